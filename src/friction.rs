@@ -1,0 +1,201 @@
+//! Friction cones (Eq. 7-10, Fig. 3): the inscribed and circumscribed L-edge pyramids, the exact
+//! Coulomb cone, and explicit generators per contact.
+//!
+//! **Tangent basis.** For an inward normal `n`, `t1 = normalize(e x n)` where `e` is the world
+//! axis least aligned with `n` (smallest `|n_i|`, the lowest index on ties), and
+//! `t2 = n x t1`. Edge `l` (0-based) of an L-edge pyramid points along
+//! `n + mu' (cos(2 pi l / L) t1 + sin(2 pi l / L) t2)`, normalized, with `mu' = mu` for the
+//! inscribed pyramid (edges on the Coulomb cone) and `mu' = mu / cos(pi / L)` for the
+//! circumscribed one (faces tangent to it).
+
+use crate::error::{check_finite, Error, Result};
+use crate::math::{try_unit, Real, UnitVector3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Which cone models Coulomb friction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ConeKind {
+    /// L-edge pyramid with its edges on the Coulomb cone (the paper's; inside the true cone).
+    Inscribed,
+    /// L-edge pyramid with its faces tangent to the Coulomb cone (contains the true cone).
+    Circumscribed,
+    /// The exact Coulomb cone `|f_t| <= mu f_n` (solved as an SOCP).
+    Exact,
+}
+
+/// A friction model: coefficient, cone kind and, for pyramids, the number of edges `L`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionModel {
+    mu: Real,
+    edges: usize,
+    kind: ConeKind,
+}
+
+impl FrictionModel {
+    /// A validated friction model. `edges` is ignored (but still checked) for
+    /// [`ConeKind::Exact`].
+    ///
+    /// # Errors
+    /// `mu` negative or non-finite, or `edges < 3`.
+    pub fn try_new(mu: Real, edges: usize, kind: ConeKind) -> Result<Self> {
+        check_finite(|| "friction coefficient mu".into(), &[mu])?;
+        if mu < 0.0 {
+            return Err(Error::NegativeFriction { mu });
+        }
+        if edges < 3 {
+            return Err(Error::TooFewEdges { edges });
+        }
+        Ok(Self { mu, edges, kind })
+    }
+
+    /// The paper's model: inscribed pyramid.
+    ///
+    /// # Errors
+    /// As [`FrictionModel::try_new`].
+    pub fn inscribed(mu: Real, edges: usize) -> Result<Self> {
+        Self::try_new(mu, edges, ConeKind::Inscribed)
+    }
+
+    /// Friction coefficient.
+    #[must_use]
+    pub fn mu(&self) -> Real {
+        self.mu
+    }
+
+    /// Number of pyramid edges `L`.
+    #[must_use]
+    pub fn edges(&self) -> usize {
+        self.edges
+    }
+
+    /// The cone kind.
+    #[must_use]
+    pub fn kind(&self) -> ConeKind {
+        self.kind
+    }
+
+    /// The same coefficient and edge count with another cone kind.
+    #[must_use]
+    pub fn with_kind(self, kind: ConeKind) -> Self {
+        Self { kind, ..self }
+    }
+
+    /// The cone at a contact with inward normal `normal`.
+    #[must_use]
+    pub fn cone(&self, normal: &UnitVector3) -> Cone {
+        match self.kind {
+            ConeKind::Inscribed => Cone::Polyhedral(pyramid(normal, self.mu, self.edges)),
+            ConeKind::Circumscribed => {
+                let half = std::f64::consts::PI / self.edges as Real;
+                Cone::Polyhedral(pyramid(normal, self.mu / half.cos(), self.edges))
+            }
+            ConeKind::Exact => Cone::Coulomb {
+                normal: *normal,
+                mu: self.mu,
+            },
+        }
+    }
+}
+
+/// A contact's cone of admissible forces (force applied by the link to the object).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cone {
+    /// Non-negative combinations of unit generators `V_ij` (Eq. 7-9).
+    Polyhedral(Vec<UnitVector3>),
+    /// The exact Coulomb cone about `normal`.
+    Coulomb {
+        /// Inward normal.
+        normal: UnitVector3,
+        /// Friction coefficient.
+        mu: Real,
+    },
+}
+
+impl Cone {
+    /// A cone from explicit generators (any non-zero lengths; normalized here).
+    ///
+    /// # Errors
+    /// An empty list, a zero or non-finite generator.
+    pub fn from_generators(gens: &[Vector3]) -> Result<Self> {
+        if gens.is_empty() {
+            return Err(Error::EmptyGenerators { what: "cone".into() });
+        }
+        gens.iter()
+            .map(|g| {
+                check_finite(|| "generator".into(), g.as_slice())?;
+                try_unit(*g).ok_or_else(|| Error::ZeroVector {
+                    what: "generator".into(),
+                })
+            })
+            .collect::<Result<Vec<_>>>()
+            .map(Cone::Polyhedral)
+    }
+}
+
+/// The deterministic tangent basis `(t1, t2)` of the module docs.
+#[must_use]
+pub fn tangent_basis(n: &UnitVector3) -> (UnitVector3, UnitVector3) {
+    let a = n.abs();
+    let idx = if a.x <= a.y && a.x <= a.z {
+        0
+    } else if a.y <= a.z {
+        1
+    } else {
+        2
+    };
+    let e = Vector3::ith(idx, 1.0);
+    let t1 = UnitVector3::new_normalize(e.cross(n));
+    let t2 = UnitVector3::new_normalize(n.cross(&t1));
+    (t1, t2)
+}
+
+/// Unit edges of the L-edge pyramid of half-opening `atan(mu_edge)` about `n`.
+#[must_use]
+pub fn pyramid(n: &UnitVector3, mu_edge: Real, edges: usize) -> Vec<UnitVector3> {
+    let (t1, t2) = tangent_basis(n);
+    (0..edges)
+        .map(|l| {
+            let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
+            UnitVector3::new_normalize(
+                n.into_inner() + mu_edge * (th.cos() * t1.into_inner() + th.sin() * t2.into_inner()),
+            )
+        })
+        .collect()
+}
+
+/// Worst-direction loss of the inscribed pyramid: `1 - cos(pi / L)`, the fraction of the
+/// Coulomb cone's tangential capacity lost in the direction between two edges.
+#[must_use]
+pub fn inscribed_worst_loss(edges: usize) -> Real {
+    1.0 - (std::f64::consts::PI / edges as Real).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn basis_is_orthonormal_and_right_handed() {
+        let n = UnitVector3::new_normalize(Vector3::new(-0.6, 0.0, 0.8));
+        let (t1, t2) = tangent_basis(&n);
+        approx::assert_abs_diff_eq!(t1.dot(&n), 0.0, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(t2.dot(&n), 0.0, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(t1.cross(&t2).dot(&n), 1.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn bad_models_are_errors() {
+        assert!(matches!(
+            FrictionModel::inscribed(-0.1, 8),
+            Err(Error::NegativeFriction { .. })
+        ));
+        assert!(matches!(
+            FrictionModel::inscribed(0.1, 2),
+            Err(Error::TooFewEdges { edges: 2 })
+        ));
+        assert!(FrictionModel::inscribed(Real::NAN, 8).is_err());
+        assert!(Cone::from_generators(&[]).is_err());
+        assert!(Cone::from_generators(&[Vector3::zeros()]).is_err());
+    }
+}

@@ -1,0 +1,267 @@
+//! Finger kinematics (paper 3.1-3.2): revolute chains, forward kinematics and the contact
+//! Jacobian `J_ij` with `tau_i = J_i^T f_i` (Eq. 1-6, 11, 14-15).
+
+use crate::error::{check_finite, Error, Result};
+use crate::math::{try_unit, DMatrix, DVector, Isometry3, Point3, Real, UnitVector3, Vector3};
+use nalgebra::{Translation3, UnitQuaternion};
+
+/// A revolute joint: a point on its axis and the axis direction. Positive angles turn by the
+/// right-hand rule about `axis`. (Only revolute joints exist, so no other kind can be built.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Joint {
+    /// A point on the joint axis.
+    pub origin: Point3,
+    /// The joint axis (unit).
+    pub axis: UnitVector3,
+}
+
+impl Joint {
+    /// A joint from an origin and any non-zero axis vector (normalized here).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] or [`Error::ZeroVector`] for a bad origin or axis.
+    pub fn try_new(origin: Point3, axis: Vector3) -> Result<Self> {
+        check_finite(|| "joint origin".into(), origin.coords.as_slice())?;
+        let axis = try_unit(axis).ok_or_else(|| Error::ZeroVector {
+            what: "joint axis".into(),
+        })?;
+        Ok(Self { origin, axis })
+    }
+
+    /// The same joint after a rigid motion.
+    #[must_use]
+    pub fn transformed(&self, iso: &Isometry3) -> Self {
+        Self {
+            origin: iso * self.origin,
+            axis: iso.rotation * self.axis,
+        }
+    }
+
+    /// The rigid motion of turning by `angle` about this joint.
+    #[must_use]
+    pub fn rotation(&self, angle: Real) -> Isometry3 {
+        let o = Translation3::from(self.origin.coords);
+        let r = UnitQuaternion::from_axis_angle(&self.axis, angle);
+        Isometry3::from_parts(o, UnitQuaternion::identity())
+            * Isometry3::from_parts(Translation3::identity(), r)
+            * Isometry3::from_parts(o.inverse(), UnitQuaternion::identity())
+    }
+}
+
+/// A line segment (a link's core; the link itself is the capsule of `radius` around it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Proximal end (the link's joint).
+    pub a: Point3,
+    /// Distal end (the next joint, or the fingertip).
+    pub b: Point3,
+}
+
+/// A finger: a serial chain of revolute joints, described at zero joint angles in the hand
+/// (world) frame, proximal first. Link `k` runs from joint `k` to joint `k + 1` (the last link
+/// to `tip`) and is moved by joints `0..=k`; links are capsules of `link_radius`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finger {
+    joints: Vec<Joint>,
+    tip: Point3,
+    link_radius: Real,
+    limits: Vec<(Real, Real)>,
+}
+
+impl Finger {
+    /// A finger from its joints at zero angles, its fingertip, the capsule radius of its links
+    /// and each joint's limits `(lo, hi)` in radians.
+    ///
+    /// # Errors
+    /// No joints, limits of the wrong count or with `lo > hi`, a negative radius, a non-finite
+    /// value, or a zero-length link.
+    pub fn try_new(
+        joints: Vec<Joint>,
+        tip: Point3,
+        link_radius: Real,
+        limits: Vec<(Real, Real)>,
+    ) -> Result<Self> {
+        if joints.is_empty() {
+            return Err(Error::NoJoints { finger: 0 });
+        }
+        if limits.len() != joints.len() {
+            return Err(Error::DimensionMismatch {
+                what: "joint limits".into(),
+                expected: joints.len(),
+                got: limits.len(),
+            });
+        }
+        check_finite(|| "fingertip".into(), tip.coords.as_slice())?;
+        check_finite(|| "link radius".into(), &[link_radius])?;
+        if link_radius < 0.0 {
+            return Err(Error::OutOfRange {
+                what: "link radius".into(),
+                value: link_radius,
+                range: ">= 0".into(),
+            });
+        }
+        for &(lo, hi) in &limits {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(Error::OutOfRange {
+                    what: "joint limit lo".into(),
+                    value: lo,
+                    range: format!("a number <= hi = {hi}"),
+                });
+            }
+        }
+        let f = Self {
+            joints,
+            tip,
+            link_radius,
+            limits,
+        };
+        for k in 0..f.links() {
+            let s = f.link_at_zero(k);
+            if (s.b - s.a).norm() <= Real::EPSILON * (1.0 + s.a.coords.norm()) {
+                return Err(Error::ZeroVector {
+                    what: format!("link {k}"),
+                });
+            }
+        }
+        Ok(f)
+    }
+
+    /// Number of joints (= number of links).
+    #[must_use]
+    pub fn links(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joints at zero angles.
+    #[must_use]
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The fingertip at zero angles.
+    #[must_use]
+    pub fn tip(&self) -> Point3 {
+        self.tip
+    }
+
+    /// Capsule radius of every link.
+    #[must_use]
+    pub fn link_radius(&self) -> Real {
+        self.link_radius
+    }
+
+    /// Joint limits `(lo, hi)` in radians.
+    #[must_use]
+    pub fn limits(&self) -> &[(Real, Real)] {
+        &self.limits
+    }
+
+    fn link_at_zero(&self, k: usize) -> Segment {
+        let b = self.joints.get(k + 1).map_or(self.tip, |j| j.origin);
+        Segment {
+            a: self.joints[k].origin,
+            b,
+        }
+    }
+
+    /// Forward kinematics: the joints and link segments in the world at `angles`.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for the wrong number of angles, [`Error::NonFinite`] for a
+    /// non-finite angle.
+    pub fn pose(&self, angles: &[Real]) -> Result<FingerPose> {
+        if angles.len() != self.links() {
+            return Err(Error::DimensionMismatch {
+                what: "joint angles".into(),
+                expected: self.links(),
+                got: angles.len(),
+            });
+        }
+        check_finite(|| "joint angles".into(), angles)?;
+        let mut t = Isometry3::identity();
+        let mut joints = Vec::with_capacity(self.links());
+        let mut links = Vec::with_capacity(self.links());
+        for (k, (j, &q)) in self.joints.iter().zip(angles).enumerate() {
+            joints.push(j.transformed(&t));
+            t *= j.rotation(q);
+            let s = self.link_at_zero(k);
+            links.push(Segment {
+                a: t * s.a,
+                b: t * s.b,
+            });
+        }
+        Ok(FingerPose { joints, links })
+    }
+
+    /// The same finger after a rigid motion of the whole hand.
+    #[must_use]
+    pub fn transformed(&self, iso: &Isometry3) -> Self {
+        Self {
+            joints: self.joints.iter().map(|j| j.transformed(iso)).collect(),
+            tip: iso * self.tip,
+            link_radius: self.link_radius,
+            limits: self.limits.clone(),
+        }
+    }
+}
+
+/// A finger at given joint angles: the world joints (what the wrench analysis needs) and links.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FingerPose {
+    /// Joints in the world at these angles, proximal first.
+    pub joints: Vec<Joint>,
+    /// Link segments in the world at these angles.
+    pub links: Vec<Segment>,
+}
+
+/// The contact Jacobian `J_ij` (3 x n) of a point `p` on link `link` of a chain whose world
+/// joints are `joints`: column `k` is `a_k x (p - o_k)` for `k <= link`, zero beyond (Eq. 1).
+/// With `f` the force the finger applies at `p`, the joint torques it holds are `J^T f`.
+///
+/// # Example
+/// ```
+/// use forceflow::{contact_jacobian, Joint, Point3, Vector3};
+/// let j = Joint::try_new(Point3::origin(), Vector3::z()).unwrap();
+/// let jac = contact_jacobian(&[j], 0, &Point3::new(1.0, 0.0, 0.0));
+/// // A force +y at (1, 0, 0) has moment +1 about +z.
+/// approx::assert_relative_eq!((jac.transpose() * Vector3::y())[0], 1.0);
+/// ```
+#[must_use]
+pub fn contact_jacobian(joints: &[Joint], link: usize, p: &Point3) -> DMatrix {
+    let mut jac = DMatrix::zeros(3, joints.len());
+    for (k, j) in joints.iter().enumerate().take(link + 1) {
+        let col = j.axis.cross(&(p - j.origin));
+        jac.fixed_view_mut::<3, 1>(0, k).copy_from(&col);
+    }
+    jac
+}
+
+/// Joint torques `J^T f` held by a force `f` applied by link `link` at `p` (Eq. 1).
+#[must_use]
+pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> DVector {
+    contact_jacobian(joints, link, p).transpose() * f
+}
+
+/// A hand: fingers fixed to a palm. The palm is the plane through `palm_point` with unit normal
+/// `palm_normal` pointing into the workspace (toward the fingers and the object).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hand {
+    /// The fingers, in a fixed order.
+    pub fingers: Vec<Finger>,
+    /// A point on the palm plane.
+    pub palm_point: Point3,
+    /// The palm normal, pointing into the workspace.
+    pub palm_normal: UnitVector3,
+}
+
+impl Hand {
+    /// The same hand after a rigid motion.
+    #[must_use]
+    pub fn transformed(&self, iso: &Isometry3) -> Self {
+        Self {
+            fingers: self.fingers.iter().map(|f| f.transformed(iso)).collect(),
+            palm_point: iso * self.palm_point,
+            palm_normal: iso.rotation * self.palm_normal,
+        }
+    }
+}

@@ -1,0 +1,16 @@
+#![doc = include_str!("../README.md")]
+
+mod error;
+mod friction;
+mod kinematics;
+mod math;
+pub mod wrench;
+
+pub use error::{Error, Result};
+pub use friction::{inscribed_worst_loss, pyramid, tangent_basis, Cone, ConeKind, FrictionModel};
+pub use kinematics::{contact_jacobian, joint_torques, Finger, FingerPose, Hand, Joint, Segment};
+pub use math::{DMatrix, DVector, Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
+pub use wrench::{
+    Accuracy, Axis, Bound, Contact, Extremes, FingerState, GraspState, Membership, Method, PalmContact, Phi,
+    PhiOutcome, SolverTrouble, SupportOutcome,
+};

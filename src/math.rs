@@ -1,0 +1,33 @@
+//! Scalar and linear-algebra aliases used throughout the crate (one place, as in parry).
+
+/// The scalar type: every length is in metres, every force in newtons, every torque in N m.
+pub type Real = f64;
+/// A point in 3-D space (metres).
+pub type Point3 = nalgebra::Point3<Real>;
+/// A free vector in 3-D space.
+pub type Vector3 = nalgebra::Vector3<Real>;
+/// A unit vector: normals and joint axes use it so that a non-unit axis cannot be built.
+pub type UnitVector3 = nalgebra::Unit<Vector3>;
+/// A rotation in 3-D space.
+pub type Rotation3 = nalgebra::UnitQuaternion<Real>;
+/// A rigid motion (rotation followed by translation).
+pub type Isometry3 = nalgebra::Isometry3<Real>;
+/// A 6-D object wrench `u_o = [f_o; m_o]` (Eq. 22): force first, then moment.
+pub type Wrench = nalgebra::Vector6<Real>;
+/// A dynamically sized column vector (joint torques, LP variables).
+pub type DVector = nalgebra::DVector<Real>;
+/// A dynamically sized matrix (Jacobians, torque maps).
+pub type DMatrix = nalgebra::DMatrix<Real>;
+
+/// True when every component of `v` is finite.
+pub(crate) fn all_finite(v: &[Real]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Normalizes `v`, or returns `None` for a zero, tiny or non-finite vector.
+pub(crate) fn try_unit(v: Vector3) -> Option<UnitVector3> {
+    if !all_finite(v.as_slice()) {
+        return None;
+    }
+    nalgebra::Unit::try_new(v, Real::MIN_POSITIVE.sqrt())
+}

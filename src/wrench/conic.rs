@@ -1,0 +1,211 @@
+//! The reference path: the whole Phi problem as one LP (or SOCP, for exact Coulomb cones)
+//! solved by clarabel. This is the only module that talks to clarabel.
+//!
+//! Variables `x`: every block's columns, concatenated. Constraints (`A x + s = b`, `s in K`):
+//! the torque equalities (zero cone), `lambda >= 0` (non-negative cone), and for each exact
+//! contact `(mu n^T f, t1^T f, t2^T f)` in the second-order cone.
+
+use super::assemble::Block;
+use super::outcome::{Accuracy, Membership, SolverTrouble, SupportOutcome};
+use super::Global;
+use crate::friction::tangent_basis;
+use crate::math::{Real, Wrench};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// Solver tolerances of the reference path (absolute and relative gap, feasibility).
+pub(crate) const CLARABEL_TOL: Real = 1e-10;
+
+struct Problem {
+    n: usize,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<Real>,
+    b: Vec<Real>,
+    cones: Vec<SupportedConeT<Real>>,
+    wrench: Vec<Wrench>,
+}
+
+impl Problem {
+    fn push(&mut self, r: usize, c: usize, v: Real) {
+        if v != 0.0 {
+            self.rows.push(r);
+            self.cols.push(c);
+            self.vals.push(v);
+        }
+    }
+
+    /// Equalities first (torques, then optionally `sum W x = -offset`), then cones.
+    fn build(blocks: &[Block], rest_at: Option<&Wrench>) -> Self {
+        let n: usize = blocks.iter().map(Block::cols).sum();
+        let mut p = Problem {
+            n,
+            rows: Vec::new(),
+            cols: Vec::new(),
+            vals: Vec::new(),
+            b: Vec::new(),
+            cones: Vec::new(),
+            wrench: blocks.iter().flat_map(|b| b.wrench.iter().copied()).collect(),
+        };
+        let mut off = 0;
+        for bl in blocks {
+            let m = bl.cols();
+            for (i, t) in bl.tau.iter().enumerate() {
+                let r = p.b.len();
+                for j in 0..m {
+                    p.push(r, off + j, bl.torque_map[i * m + j]);
+                }
+                p.b.push(*t);
+            }
+            off += m;
+        }
+        if let Some(offset) = rest_at {
+            for k in 0..6 {
+                let r = p.b.len();
+                for j in 0..n {
+                    let v = p.wrench[j][k];
+                    p.push(r, j, v);
+                }
+                p.b.push(-offset[k]);
+            }
+        }
+        if !p.b.is_empty() {
+            p.cones.push(SupportedConeT::ZeroConeT(p.b.len()));
+        }
+        let mut nonneg = 0;
+        let mut off = 0;
+        for bl in blocks {
+            let lin = bl.soc.first().map_or(bl.cols(), |s| s.0);
+            for j in 0..lin {
+                let r = p.b.len();
+                p.push(r, off + j, -1.0);
+                p.b.push(0.0);
+                nonneg += 1;
+            }
+            off += bl.cols();
+        }
+        if nonneg > 0 {
+            p.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+        }
+        let mut off = 0;
+        for bl in blocks {
+            for (first, normal, mu) in &bl.soc {
+                let (t1, t2) = tangent_basis(normal);
+                for v in [normal.into_inner() * *mu, t1.into_inner(), t2.into_inner()] {
+                    let r = p.b.len();
+                    for k in 0..3 {
+                        p.push(r, off + first + k, -v[k]);
+                    }
+                    p.b.push(0.0);
+                }
+                p.cones.push(SupportedConeT::SecondOrderConeT(3));
+            }
+            off += bl.cols();
+        }
+        p
+    }
+
+    /// Minimizes `q^T x`; returns the status, `x` and the objective.
+    fn solve(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
+        let m = self.b.len();
+        let a =
+            CscMatrix::new_from_triplets(m, self.n, self.rows.clone(), self.cols.clone(), self.vals.clone());
+        let pm = CscMatrix::<Real>::zeros((self.n, self.n));
+        let settings = DefaultSettings {
+            verbose: false,
+            tol_gap_abs: CLARABEL_TOL,
+            tol_gap_rel: CLARABEL_TOL,
+            tol_feas: CLARABEL_TOL,
+            max_iter: 200,
+            ..DefaultSettings::default()
+        };
+        let mut s = DefaultSolver::new(&pm, q, &a, &self.b, &self.cones, settings)
+            .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
+        s.solve();
+        Ok((s.solution.status, s.solution.x.clone(), s.solution.obj_val))
+    }
+
+    fn combine(&self, x: &[Real]) -> Wrench {
+        self.wrench.iter().zip(x).map(|(w, &xi)| w * xi).sum()
+    }
+}
+
+/// The verdict of one clarabel status. Matched exhaustively: a new status must be classified.
+enum Verdict {
+    Solved(Accuracy),
+    Infeasible,
+    Unbounded(Accuracy),
+    Trouble(SolverTrouble),
+}
+
+fn classify(status: SolverStatus) -> Verdict {
+    match status {
+        SolverStatus::Solved => Verdict::Solved(Accuracy::Full),
+        SolverStatus::AlmostSolved => Verdict::Solved(Accuracy::Reduced),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Verdict::Infeasible,
+        SolverStatus::DualInfeasible => Verdict::Unbounded(Accuracy::Full),
+        SolverStatus::AlmostDualInfeasible => Verdict::Unbounded(Accuracy::Reduced),
+        SolverStatus::MaxIterations => Verdict::Trouble(SolverTrouble::MaxIterations),
+        SolverStatus::MaxTime => Verdict::Trouble(SolverTrouble::MaxTime),
+        SolverStatus::NumericalError => Verdict::Trouble(SolverTrouble::NumericalError),
+        SolverStatus::InsufficientProgress => Verdict::Trouble(SolverTrouble::InsufficientProgress),
+        SolverStatus::CallbackTerminated | SolverStatus::Unsolved => Verdict::Trouble(SolverTrouble::NotRun),
+    }
+}
+
+pub(crate) fn solve_dirs(
+    blocks: &[Block],
+    offset: &Wrench,
+    dirs: &[Wrench],
+) -> Result<Vec<SupportOutcome>, Global> {
+    let p = Problem::build(blocks, None);
+    // Feasibility first, with a zero objective: when the primal is infeasible and an objective
+    // is unbounded on its recession cone, both certificates exist and the homogeneous embedding
+    // may return either, so an objective's status alone cannot tell infeasible from unbounded.
+    if !feasible(&p).map_err(Global::Trouble)? {
+        return Err(Global::Infeasible);
+    }
+    let mut out = Vec::with_capacity(dirs.len());
+    for d in dirs {
+        let q: Vec<Real> = p.wrench.iter().map(|w| -w.dot(d)).collect();
+        let (status, x, obj) = p.solve(&q).map_err(Global::Trouble)?;
+        out.push(match classify(status) {
+            Verdict::Solved(accuracy) => SupportOutcome::Bounded {
+                value: d.dot(offset) - obj,
+                point: offset + p.combine(&x),
+                accuracy,
+            },
+            Verdict::Unbounded(accuracy) => SupportOutcome::Unbounded {
+                ray: p.combine(&x),
+                accuracy,
+            },
+            Verdict::Infeasible => return Err(Global::Trouble(SolverTrouble::Inconsistent)),
+            Verdict::Trouble(t) => return Err(Global::Trouble(t)),
+        });
+    }
+    Ok(out)
+}
+
+fn feasible(p: &Problem) -> Result<bool, SolverTrouble> {
+    let (status, _, _) = p.solve(&vec![0.0; p.n])?;
+    match classify(status) {
+        Verdict::Solved(_) | Verdict::Unbounded(_) => Ok(true),
+        Verdict::Infeasible => Ok(false),
+        Verdict::Trouble(t) => Err(t),
+    }
+}
+
+/// Origin membership: first whether Phi is non-empty, then whether `u_o = 0` is reachable.
+pub(crate) fn contains_origin(blocks: &[Block], offset: &Wrench) -> Membership {
+    let run = || -> Result<Membership, SolverTrouble> {
+        if !feasible(&Problem::build(blocks, None))? {
+            return Ok(Membership::Infeasible);
+        }
+        Ok(if feasible(&Problem::build(blocks, Some(offset)))? {
+            Membership::Inside
+        } else {
+            Membership::Outside
+        })
+    };
+    run().unwrap_or_else(Membership::SolverTrouble)
+}

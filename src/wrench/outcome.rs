@@ -1,0 +1,205 @@
+//! Typed outcomes of Phi queries.
+
+use crate::math::{Real, Wrench};
+
+/// How accurately a solver verdict was reached (clarabel's `Almost*` statuses give the same
+/// verdict at reduced accuracy).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Accuracy {
+    /// To the solver's full tolerance.
+    Full,
+    /// Reduced accuracy (clarabel `AlmostSolved`, `AlmostPrimalInfeasible`, `AlmostDualInfeasible`).
+    Reduced,
+}
+
+/// Why a solver gave no verdict. Never a number: the caller decides what to do.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SolverTrouble {
+    /// Iteration limit reached.
+    MaxIterations,
+    /// Time limit reached.
+    MaxTime,
+    /// Numerical error in the solver.
+    NumericalError,
+    /// The solver stopped making progress.
+    InsufficientProgress,
+    /// Terminated by a callback, or never ran.
+    NotRun,
+    /// The solver refused the problem data.
+    Setup(String),
+    /// The solver called a problem feasible, then infeasible under an objective.
+    Inconsistent,
+}
+
+impl std::fmt::Display for SolverTrouble {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Setup(s) => write!(f, "solver setup failed: {s}"),
+            other => write!(f, "{other:?}"),
+        }
+    }
+}
+
+/// The support function of Phi in one direction `d`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SupportOutcome {
+    /// `h(d) = value`, attained at `point` in Phi.
+    Bounded {
+        /// `max d^T u_o`.
+        value: Real,
+        /// A wrench of Phi attaining it.
+        point: Wrench,
+        /// Solver accuracy.
+        accuracy: Accuracy,
+    },
+    /// `h(d) = +inf`: Phi contains `u + t ray` for all `t >= 0`, with `d^T ray > 0`.
+    Unbounded {
+        /// A recession direction of Phi.
+        ray: Wrench,
+        /// Solver accuracy.
+        accuracy: Accuracy,
+    },
+    /// Phi is empty: no contact forces in the cones hold the torque command.
+    Infeasible,
+    /// The solver gave no verdict.
+    SolverTrouble(SolverTrouble),
+}
+
+/// A coordinate of `u_o = [f_x, f_y, f_z, m_x, m_y, m_z]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// Force along x.
+    Fx = 0,
+    /// Force along y.
+    Fy,
+    /// Force along z.
+    Fz,
+    /// Moment about x.
+    Mx,
+    /// Moment about y.
+    My,
+    /// Moment about z.
+    Mz,
+}
+
+impl Axis {
+    /// All six, in wrench order.
+    pub const ALL: [Axis; 6] = [Axis::Fx, Axis::Fy, Axis::Fz, Axis::Mx, Axis::My, Axis::Mz];
+}
+
+/// One side of an axis range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// A finite extreme.
+    Finite(Real),
+    /// Infinite (`-inf` for a min, `+inf` for a max), along a recession ray of Phi.
+    Infinite {
+        /// The recession direction of Phi that makes it infinite.
+        ray: Wrench,
+    },
+}
+
+impl Bound {
+    /// The finite value, if any.
+    #[must_use]
+    pub fn finite(&self) -> Option<Real> {
+        match self {
+            Bound::Finite(v) => Some(*v),
+            Bound::Infinite { .. } => None,
+        }
+    }
+}
+
+/// The twelve axis extremes of a non-empty Phi.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Extremes {
+    /// `min` of each coordinate, in wrench order.
+    pub min: [Bound; 6],
+    /// `max` of each coordinate, in wrench order.
+    pub max: [Bound; 6],
+    /// The lowest accuracy among the twelve solves.
+    pub accuracy: Accuracy,
+}
+
+impl Extremes {
+    /// `(min, max)` of one coordinate, `None` for an infinite side.
+    #[must_use]
+    pub fn range(&self, axis: Axis) -> (Option<Real>, Option<Real>) {
+        (self.min[axis as usize].finite(), self.max[axis as usize].finite())
+    }
+
+    /// True when all twelve are finite.
+    #[must_use]
+    pub fn is_bounded(&self) -> bool {
+        self.min.iter().chain(&self.max).all(|b| b.finite().is_some())
+    }
+}
+
+/// The twelve axis extremes of Phi.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PhiOutcome {
+    /// Phi is non-empty and bounded in all twelve.
+    Bounded(Extremes),
+    /// Phi is non-empty and at least one extreme is infinite.
+    Unbounded(Extremes),
+    /// Phi is empty: the torque command cannot be held in this posture.
+    Infeasible,
+    /// A solver gave no verdict.
+    SolverTrouble(SolverTrouble),
+}
+
+impl PhiOutcome {
+    /// From the twelve supports in the order (-e0, +e0, -e1, +e1, ...).
+    pub(crate) fn from_supports(s: &[SupportOutcome]) -> Self {
+        let mut min = [Bound::Finite(0.0); 6];
+        let mut max = [Bound::Finite(0.0); 6];
+        let mut accuracy = Accuracy::Full;
+        for (k, o) in s.iter().enumerate() {
+            let (b, acc) = match o {
+                SupportOutcome::Bounded { value, accuracy, .. } => {
+                    (Bound::Finite(if k % 2 == 0 { -value } else { *value }), *accuracy)
+                }
+                SupportOutcome::Unbounded { ray, accuracy } => (Bound::Infinite { ray: *ray }, *accuracy),
+                SupportOutcome::Infeasible => return PhiOutcome::Infeasible,
+                SupportOutcome::SolverTrouble(t) => return PhiOutcome::SolverTrouble(t.clone()),
+            };
+            if acc == Accuracy::Reduced {
+                accuracy = Accuracy::Reduced;
+            }
+            if k % 2 == 0 {
+                min[k / 2] = b;
+            } else {
+                max[k / 2] = b;
+            }
+        }
+        let e = Extremes { min, max, accuracy };
+        if e.is_bounded() {
+            PhiOutcome::Bounded(e)
+        } else {
+            PhiOutcome::Unbounded(e)
+        }
+    }
+
+    /// The extremes, when Phi is non-empty.
+    #[must_use]
+    pub fn extremes(&self) -> Option<&Extremes> {
+        match self {
+            PhiOutcome::Bounded(e) | PhiOutcome::Unbounded(e) => Some(e),
+            PhiOutcome::Infeasible | PhiOutcome::SolverTrouble(_) => None,
+        }
+    }
+}
+
+/// Whether the origin lies in Phi (the object can stay at rest).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Membership {
+    /// Some admissible contact forces give `u_o = 0`.
+    Inside,
+    /// Phi is non-empty but excludes the origin: the object must move.
+    Outside,
+    /// Phi is empty.
+    Infeasible,
+    /// A solver gave no verdict.
+    SolverTrouble(SolverTrouble),
+}

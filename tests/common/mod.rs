@@ -1,0 +1,215 @@
+//! Shared helpers for the integration tests: random instances and a brute-force reference.
+#![allow(dead_code)]
+
+use forceflow::*;
+use nalgebra::DMatrix as M;
+
+pub fn unit(x: f64, y: f64, z: f64) -> UnitVector3 {
+    UnitVector3::new_normalize(Vector3::new(x, y, z))
+}
+
+pub fn joint(o: [f64; 3], a: [f64; 3]) -> Joint {
+    Joint::try_new(Point3::from(o), Vector3::from(a)).unwrap()
+}
+
+pub fn contact(link: usize, p: [f64; 3], n: [f64; 3]) -> Contact {
+    Contact {
+        link,
+        point: Point3::from(p),
+        normal: unit(n[0], n[1], n[2]),
+        generators: None,
+    }
+}
+
+/// A small deterministic PRNG (xorshift), so instance generation needs no extra crate.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    pub fn vec(&mut self, s: f64) -> Vector3 {
+        Vector3::new(self.range(-s, s), self.range(-s, s), self.range(-s, s))
+    }
+}
+
+/// A random planar-ish hand state: `fingers` fingers of `joints` joints, `contacts` contacts
+/// per finger on random links, normals roughly pointing "inward" so most cases are feasible.
+pub fn random_state(
+    rng: &mut Rng,
+    fingers: usize,
+    joints: usize,
+    contacts: usize,
+    kind: ConeKind,
+) -> GraspState {
+    let fs = (0..fingers)
+        .map(|_| {
+            let mut o = Point3::from(rng.vec(0.3));
+            let js: Vec<Joint> = (0..joints)
+                .map(|_| {
+                    let j = Joint::try_new(o, Vector3::new(0.0, 1.0, 0.0) + rng.vec(0.3)).unwrap();
+                    o += rng.vec(0.3);
+                    j
+                })
+                .collect();
+            let cs = (0..contacts)
+                .map(|_| Contact {
+                    link: (rng.next() * joints as f64) as usize % joints,
+                    point: Point3::from(rng.vec(0.4)),
+                    normal: UnitVector3::new_normalize(rng.vec(1.0) + Vector3::new(0.0, 0.0, 0.3)),
+                    generators: None,
+                })
+                .collect();
+            FingerState {
+                joints: js,
+                torques: (0..joints).map(|_| rng.range(-0.5, 0.5)).collect(),
+                contacts: cs,
+            }
+        })
+        .collect::<Vec<_>>();
+    let friction =
+        FrictionModel::try_new(rng.range(0.05, 0.6), 3 + (rng.next() * 6.0) as usize, kind).unwrap();
+    // Mostly feasible: torques held by random forces inside the inscribed pyramid.
+    let fs = fs
+        .into_iter()
+        .map(|mut f| {
+            if rng.next() < 0.7 {
+                let mut tau = DVector::zeros(f.joints.len());
+                for c in &f.contacts {
+                    for g in pyramid(&c.normal, friction.mu(), friction.edges()) {
+                        tau += joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * rng.next()));
+                    }
+                }
+                f.torques = tau.as_slice().to_vec();
+            }
+            f
+        })
+        .collect();
+    GraspState {
+        fingers: fs,
+        palm: vec![],
+        friction,
+        weight: Vector3::new(0.0, 0.0, -1.0),
+        center_of_gravity: Point3::from(rng.vec(0.2)),
+    }
+}
+
+/// Brute-force support of one finger block: vertices by enumerating bases, rays by enumerating
+/// minimal dependent column sets (Minkowski-Weyl). `b` is `rows x cols`, `c` the objective
+/// (maximized). Returns `None` when infeasible, `Some(None)` when unbounded.
+pub fn brute_max(b: &M<f64>, tau: &[f64], c: &[f64]) -> Option<Option<f64>> {
+    let (rows, cols) = b.shape();
+    let tol = 1e-9;
+    let mut best: Option<f64> = None;
+    let rank = b.clone().svd(false, false).rank(1e-10);
+    let tau_v = nalgebra::DVector::from_column_slice(tau);
+    // Vertices: subsets of size rank with a solution that satisfies all rows.
+    for s in subsets(cols, rank) {
+        let bs = b.select_columns(&s);
+        let Some(x) = bs.clone().svd(true, true).solve(&tau_v, 1e-12).ok() else {
+            continue;
+        };
+        if (&bs * &x - &tau_v).amax() > tol * (1.0 + tau_v.amax()) {
+            continue;
+        }
+        if x.iter().any(|&v| v < -tol) {
+            continue;
+        }
+        let val: f64 = s.iter().zip(x.iter()).map(|(&j, &xj)| c[j] * xj).sum();
+        best = Some(best.map_or(val, |b: f64| b.max(val)));
+    }
+    if rank == 0 && tau.iter().all(|t| t.abs() < tol) {
+        best = Some(0.0);
+    }
+    best?;
+    // Rays: minimal dependent sets of size 1..=rank+1 with a one-signed null vector.
+    for k in 1..=(rank + 1).min(cols) {
+        for s in subsets(cols, k) {
+            // Pad with zero rows so that the SVD's V is square (holds the null space).
+            let mut bs = M::zeros(rows.max(k), k);
+            bs.rows_mut(0, rows).copy_from(&b.select_columns(&s));
+            let svd = bs.svd(false, true);
+            let vt = svd.v_t.unwrap();
+            let sv = &svd.singular_values;
+            let null_dim = k - sv.iter().filter(|&&x| x > 1e-10).count();
+            if null_dim != 1 {
+                continue;
+            }
+            let v = vt.row(k - 1);
+            let sign = if v.iter().all(|&x| x > 1e-9) {
+                1.0
+            } else if v.iter().all(|&x| x < -1e-9) {
+                -1.0
+            } else {
+                continue;
+            };
+            let obj: f64 = s.iter().zip(v.iter()).map(|(&j, &vj)| sign * c[j] * vj).sum();
+            if obj > 1e-9 {
+                return Some(None);
+            }
+        }
+    }
+    Some(best)
+}
+
+pub fn subsets(n: usize, k: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    fn rec(start: usize, n: usize, k: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if cur.len() == k {
+            out.push(cur.clone());
+            return;
+        }
+        for i in start..n {
+            cur.push(i);
+            rec(i + 1, n, k, cur, out);
+            cur.pop();
+        }
+    }
+    rec(0, n, k, &mut cur, &mut out);
+    out
+}
+
+/// The brute-force LP data of one finger of a polyhedral state: `(J^T V, tau, wrench columns)`.
+pub fn finger_lp(state: &GraspState, i: usize) -> (M<f64>, Vec<f64>, Vec<Wrench>) {
+    let f = &state.fingers[i];
+    let n = f.joints.len();
+    let mut cols: Vec<(Vec<f64>, Wrench)> = Vec::new();
+    for c in &f.contacts {
+        let gens = match &c.generators {
+            Some(g) => g.clone(),
+            None => match state.friction.cone(&c.normal) {
+                Cone::Polyhedral(g) => g,
+                Cone::Coulomb { .. } => panic!("polyhedral only"),
+            },
+        };
+        for g in gens {
+            let t = joint_torques(&f.joints, c.link, &c.point, &g);
+            let m = (c.point - state.center_of_gravity).cross(&g);
+            cols.push((t.as_slice().to_vec(), Wrench::new(g.x, g.y, g.z, m.x, m.y, m.z)));
+        }
+    }
+    let b = M::from_fn(n, cols.len(), |r, c| cols[c].0[r]);
+    (b, f.torques.clone(), cols.into_iter().map(|c| c.1).collect())
+}
+
+/// Brute-force support of a whole polyhedral state (no palm) in direction `d`.
+pub fn brute_support(state: &GraspState, d: &Wrench) -> Option<Option<f64>> {
+    let w = state.weight;
+    let mut total = d.dot(&Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0));
+    let mut unbounded = false;
+    for i in 0..state.fingers.len() {
+        let (b, tau, ws) = finger_lp(state, i);
+        let c: Vec<f64> = ws.iter().map(|wc| wc.dot(d)).collect();
+        match brute_max(&b, &tau, &c)? {
+            Some(v) => total += v,
+            None => unbounded = true,
+        }
+    }
+    Some(if unbounded { None } else { Some(total) })
+}
