@@ -4,12 +4,19 @@ mod error;
 mod friction;
 mod kinematics;
 mod math;
+mod sliding;
+mod snapshot;
+pub mod tools;
 pub mod wrench;
 
 pub use error::{Error, Result};
 pub use friction::{inscribed_worst_loss, pyramid, tangent_basis, Cone, ConeKind, FrictionModel};
 pub use kinematics::{contact_jacobian, joint_torques, Finger, FingerPose, Hand, Joint, Segment};
 pub use math::{DMatrix, DVector, Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
+pub use sliding::{sliding_test, theorem1, Sense, SlidingOutcome, SlidingVerdict};
+pub use snapshot::{
+    extremes_report, Snapshot, SnapshotContact, SnapshotFinger, SnapshotFriction, SnapshotJoint,
+};
 pub use wrench::{
     Accuracy, Axis, Bound, Contact, Extremes, FingerState, GraspState, Membership, Method, PalmContact, Phi,
     PhiOutcome, SolverTrouble, SupportOutcome,

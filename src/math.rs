@@ -29,5 +29,10 @@ pub(crate) fn try_unit(v: Vector3) -> Option<UnitVector3> {
     if !all_finite(v.as_slice()) {
         return None;
     }
-    nalgebra::Unit::try_new(v, Real::MIN_POSITIVE.sqrt())
+    // Scale first so that huge components cannot overflow the norm to infinity.
+    let m = v.amax();
+    if m < Real::MIN_POSITIVE.sqrt() {
+        return None;
+    }
+    nalgebra::Unit::try_new(v / m, Real::EPSILON)
 }

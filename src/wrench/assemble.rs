@@ -215,6 +215,16 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
         }
         blocks.push(block_from(0, Vec::new(), lin, soc));
     }
+    // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
+    for (i, b) in blocks.iter().enumerate() {
+        let finite = b.torque_map.iter().all(|v| v.is_finite())
+            && b.wrench.iter().all(|w| w.iter().all(|v| v.is_finite()));
+        if !finite {
+            return Err(Error::NonFinite {
+                what: format!("LP data of block {i} (inputs too large)"),
+            });
+        }
+    }
     let w = state.weight;
     Ok((blocks, Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0)))
 }

@@ -107,6 +107,23 @@ impl Problem {
 
     /// Minimizes `q^T x`; returns the status, `x` and the objective.
     fn solve(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
+        if self.n == 0 {
+            // No variables (no contacts): clarabel cannot factor an empty system. The problem
+            // is feasible exactly when every torque is zero, and the objective is 0.
+            let status = if self.b.iter().all(|&v| v == 0.0) {
+                SolverStatus::Solved
+            } else {
+                SolverStatus::PrimalInfeasible
+            };
+            return Ok((status, Vec::new(), 0.0));
+        }
+        // clarabel is not expected to panic on finite data; if it ever does, that is solver
+        // trouble for this query, not a crash of the caller.
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.solve_clarabel(q)))
+            .unwrap_or_else(|_| Err(SolverTrouble::Setup("clarabel panicked".into())))
+    }
+
+    fn solve_clarabel(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
         let m = self.b.len();
         let a =
             CscMatrix::new_from_triplets(m, self.n, self.rows.clone(), self.cols.clone(), self.vals.clone());

@@ -1,0 +1,23 @@
+//! Reads a posture snapshot (JSON) on stdin and prints Phi's twelve axis extremes as one JSON
+//! object. Exit codes: 0 for a verdict (bounded, unbounded, infeasible), 2 for malformed or
+//! invalid input (one line on stderr), 3 for solver trouble.
+//!
+//! `cargo run --release --example phi_extremes < examples/data/paper_sphere.json`
+
+use std::io::{Read, Write};
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let mut text = String::new();
+    let out = match std::io::stdin().read_to_string(&mut text) {
+        Ok(_) => forceflow::tools::phi_extremes(&text),
+        Err(e) => forceflow::tools::ToolOutput {
+            stdout: String::new(),
+            stderr: format!("phi_extremes: cannot read stdin: {e}\n"),
+            code: 2,
+        },
+    };
+    let _ = std::io::stdout().write_all(out.stdout.as_bytes());
+    let _ = std::io::stderr().write_all(out.stderr.as_bytes());
+    ExitCode::from(out.code)
+}

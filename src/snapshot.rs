@@ -1,0 +1,261 @@
+//! Posture snapshots: a JSON exchange format for a posture with its torque command, so any case
+//! can be saved, shared and re-evaluated (see `docs/snapshot.md` for the schema).
+
+use crate::error::{check_finite, Error, Result};
+use crate::friction::{ConeKind, FrictionModel};
+use crate::kinematics::Joint;
+use crate::math::{try_unit, Point3, Real, UnitVector3, Vector3};
+use crate::wrench::{Contact, FingerState, GraspState, PalmContact};
+use serde::{Deserialize, Serialize};
+
+/// Friction in a snapshot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotFriction {
+    /// Friction coefficient.
+    pub mu: Real,
+    /// Pyramid edges `L` (ignored by the exact model; default 8).
+    #[serde(default = "default_edges")]
+    pub edges: usize,
+    /// `"inscribed"`, `"circumscribed"` or `"exact"`.
+    pub model: ConeKind,
+}
+
+fn default_edges() -> usize {
+    8
+}
+
+/// A joint in a snapshot: world origin and axis at the posture's own angles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotJoint {
+    /// A point on the axis.
+    pub origin: [Real; 3],
+    /// The axis (any non-zero length).
+    pub axis: [Real; 3],
+}
+
+/// A contact in a snapshot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotContact {
+    /// Link index (moved by joints `0..=link`). Ignored for palm contacts.
+    #[serde(default)]
+    pub link: usize,
+    /// Contact point.
+    pub point: [Real; 3],
+    /// Inward normal (any non-zero length).
+    pub normal: [Real; 3],
+    /// Explicit generators replacing the model's cone (any non-zero lengths).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub generators: Option<Vec<[Real; 3]>>,
+}
+
+/// A finger in a snapshot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotFinger {
+    /// Joints, proximal first.
+    pub joints: Vec<SnapshotJoint>,
+    /// Torque command, one per joint.
+    pub torques: Vec<Real>,
+    /// Contacts on this finger's links.
+    #[serde(default)]
+    pub contacts: Vec<SnapshotContact>,
+}
+
+/// A posture snapshot (the JSON document).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The weight force `Mg` (N).
+    pub gravity: [Real; 3],
+    /// The centre of gravity; moments are about it.
+    pub center_of_gravity: [Real; 3],
+    /// Friction of every contact without explicit generators.
+    pub friction: SnapshotFriction,
+    /// The fingers.
+    pub fingers: Vec<SnapshotFinger>,
+    /// Palm contacts (forces no joint torque constrains); absent when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub palm_contacts: Vec<SnapshotContact>,
+}
+
+fn unit(what: &str, v: [Real; 3]) -> Result<UnitVector3> {
+    check_finite(|| what.to_string(), &v)?;
+    try_unit(Vector3::from(v)).ok_or_else(|| Error::ZeroVector {
+        what: what.to_string(),
+    })
+}
+
+fn point(what: &str, v: [Real; 3]) -> Result<Point3> {
+    check_finite(|| what.to_string(), &v)?;
+    Ok(Point3::from(v))
+}
+
+fn gens(what: &str, g: &Option<Vec<[Real; 3]>>) -> Result<Option<Vec<UnitVector3>>> {
+    g.as_ref()
+        .map(|g| {
+            if g.is_empty() {
+                return Err(Error::EmptyGenerators {
+                    what: what.to_string(),
+                });
+            }
+            g.iter().map(|v| unit(&format!("{what} generator"), *v)).collect()
+        })
+        .transpose()
+}
+
+fn arr(v: &Vector3) -> [Real; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Snapshot {
+    /// Parses a snapshot from JSON text.
+    ///
+    /// # Errors
+    /// [`Error::Json`] for malformed JSON or a document that does not fit the schema.
+    pub fn from_json(text: &str) -> Result<Self> {
+        Ok(serde_json::from_str(text)?)
+    }
+
+    /// The snapshot as pretty JSON.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        // Derived serialization of plain structs cannot fail (non-finite floats become null).
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// The validated grasp state this snapshot describes.
+    ///
+    /// # Errors
+    /// Non-finite values, zero normals, axes or generators, a bad friction model; the checks of
+    /// [`crate::Phi::new`] (link indices, torque counts) follow when Phi is built.
+    pub fn to_state(&self) -> Result<GraspState> {
+        let friction = FrictionModel::try_new(self.friction.mu, self.friction.edges, self.friction.model)?;
+        let fingers = self
+            .fingers
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let joints = f
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .map(|(k, j)| {
+                        Ok(Joint {
+                            origin: point(&format!("finger {i} joint {k} origin"), j.origin)?,
+                            axis: unit(&format!("finger {i} joint {k} axis"), j.axis)?,
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                let contacts = f
+                    .contacts
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| {
+                        let what = format!("finger {i} contact {k}");
+                        Ok(Contact {
+                            link: c.link,
+                            point: point(&format!("{what} point"), c.point)?,
+                            normal: unit(&format!("{what} normal"), c.normal)?,
+                            generators: gens(&what, &c.generators)?,
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Ok(FingerState {
+                    joints,
+                    torques: f.torques.clone(),
+                    contacts,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let palm = self
+            .palm_contacts
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let what = format!("palm contact {k}");
+                Ok(PalmContact {
+                    point: point(&format!("{what} point"), c.point)?,
+                    normal: unit(&format!("{what} normal"), c.normal)?,
+                    generators: gens(&what, &c.generators)?,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        check_finite(|| "gravity".into(), &self.gravity)?;
+        Ok(GraspState {
+            fingers,
+            palm,
+            friction,
+            weight: Vector3::from(self.gravity),
+            center_of_gravity: point("center_of_gravity", self.center_of_gravity)?,
+        })
+    }
+
+    /// The snapshot of a grasp state.
+    #[must_use]
+    pub fn from_state(s: &GraspState) -> Self {
+        let contact = |link, p: &Point3, n: &UnitVector3, g: &Option<Vec<UnitVector3>>| SnapshotContact {
+            link,
+            point: arr(&p.coords),
+            normal: arr(n),
+            generators: g.as_ref().map(|g| g.iter().map(|v| arr(v)).collect()),
+        };
+        Self {
+            gravity: arr(&s.weight),
+            center_of_gravity: arr(&s.center_of_gravity.coords),
+            friction: SnapshotFriction {
+                mu: s.friction.mu(),
+                edges: s.friction.edges(),
+                model: s.friction.kind(),
+            },
+            fingers: s
+                .fingers
+                .iter()
+                .map(|f| SnapshotFinger {
+                    joints: f
+                        .joints
+                        .iter()
+                        .map(|j| SnapshotJoint {
+                            origin: arr(&j.origin.coords),
+                            axis: arr(&j.axis),
+                        })
+                        .collect(),
+                    torques: f.torques.clone(),
+                    contacts: f
+                        .contacts
+                        .iter()
+                        .map(|c| contact(c.link, &c.point, &c.normal, &c.generators))
+                        .collect(),
+                })
+                .collect(),
+            palm_contacts: s
+                .palm
+                .iter()
+                .map(|c| contact(0, &c.point, &c.normal, &c.generators))
+                .collect(),
+        }
+    }
+}
+
+/// The JSON report of Phi's twelve extremes printed by the `phi_extremes` example:
+/// `{"status": "bounded" | "unbounded" | "infeasible" | "solver_trouble", "force_min": [..],
+/// "force_max": [..], "moment_min": [..], "moment_max": [..]}` with `null` for an infinite side;
+/// the arrays are absent when infeasible, and `"detail"` names the trouble.
+#[must_use]
+pub fn extremes_report(outcome: &crate::wrench::PhiOutcome) -> serde_json::Value {
+    use crate::wrench::PhiOutcome;
+    use serde_json::json;
+    let arrays = |e: &crate::wrench::Extremes, status: &str| {
+        let side = |b: &[crate::wrench::Bound]| b.iter().map(|x| x.finite()).collect::<Vec<_>>();
+        json!({
+            "status": status,
+            "force_min": side(&e.min[..3]),
+            "force_max": side(&e.max[..3]),
+            "moment_min": side(&e.min[3..]),
+            "moment_max": side(&e.max[3..]),
+        })
+    };
+    match outcome {
+        PhiOutcome::Bounded(e) => arrays(e, "bounded"),
+        PhiOutcome::Unbounded(e) => arrays(e, "unbounded"),
+        PhiOutcome::Infeasible => json!({"status": "infeasible"}),
+        PhiOutcome::SolverTrouble(t) => json!({"status": "solver_trouble", "detail": t.to_string()}),
+    }
+}

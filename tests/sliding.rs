@@ -1,0 +1,170 @@
+//! Theorem 1: verdicts on known cases and invariance under rigid motions.
+mod common;
+use approx::assert_relative_eq;
+use common::*;
+use forceflow::*;
+use proptest::prelude::*;
+
+fn lever(tau: f64, weight: Vector3) -> GraspState {
+    // One joint about +z at the origin; the link presses a block at (0.25, 0, 0) along +y.
+    GraspState {
+        fingers: vec![FingerState {
+            joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
+            torques: vec![tau],
+            contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
+        }],
+        palm: vec![],
+        friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+        weight,
+        center_of_gravity: Point3::new(0.25, 0.1, 0.0),
+    }
+}
+
+fn axis(k: usize) -> UnitVector3 {
+    UnitVector3::new_normalize(Vector3::ith(k, 1.0))
+}
+
+#[test]
+fn lever_verdicts() {
+    // f_y = tau / a = 2 (pushed to +y); f_z = -w + [-0.4, 0.4]: slides down for w = 1, undetermined
+    // for w = 0.3; f_x in [-0.4, 0.4]: undetermined.
+    let phi = Phi::new(&lever(0.5, Vector3::new(0.0, 0.0, -1.0))).unwrap();
+    let out = sliding_test(std::slice::from_ref(&phi), &[axis(0), axis(1), axis(2)], Method::Auto);
+    let v: Vec<_> = out.iter().map(|o| *o.verdict().unwrap()).collect();
+    assert_eq!(v[0].slides, None);
+    assert_eq!(v[1].slides, Some(Sense::Positive));
+    assert_relative_eq!(v[1].min_min, 2.0, max_relative = 1e-9);
+    assert_eq!(v[2].slides, Some(Sense::Negative));
+    assert_relative_eq!(v[2].max_max, -1.0 + 0.4, max_relative = 1e-9);
+    let light = Phi::new(&lever(0.5, Vector3::new(0.0, 0.0, -0.3))).unwrap();
+    let out = theorem1(std::slice::from_ref(&light), &Vector3::z()).unwrap();
+    assert_eq!(out.verdict().unwrap().slides, None);
+    // Over both orientations (weights) the min of mins and max of maxes are taken.
+    let both = theorem1(&[phi, light], &Vector3::z()).unwrap();
+    let v = both.verdict().unwrap();
+    assert_relative_eq!(v.min_min, -1.4, max_relative = 1e-9);
+    assert_relative_eq!(v.max_max, 0.1, max_relative = 1e-9);
+    assert_eq!(v.slides, None);
+}
+
+#[test]
+fn two_finger_pinch_slides_toward_the_stronger_finger() {
+    // Two one-joint fingers squeeze a block along x; the stronger one wins: f_x > 0 always.
+    let finger = |x: f64, tau: f64, n: f64| FingerState {
+        joints: vec![joint([x, 0.0, 0.3], [0.0, -n, 0.0])],
+        torques: vec![tau],
+        contacts: vec![contact(0, [x * 0.2, 0.0, 0.0], [n, 0.0, 0.0])],
+    };
+    let s = GraspState {
+        fingers: vec![finger(-0.3, 0.6, 1.0), finger(0.3, 0.3, -1.0)],
+        palm: vec![],
+        friction: FrictionModel::inscribed(0.1, 8).unwrap(),
+        weight: Vector3::zeros(),
+        center_of_gravity: Point3::origin(),
+    };
+    let phi = Phi::new(&s).unwrap();
+    let out = theorem1(&[phi], &Vector3::x()).unwrap();
+    let v = out.verdict().unwrap();
+    assert_eq!(v.slides, Some(Sense::Positive), "{v:?}");
+    // Normal forces tau / lever-arm with arm 0.3 (vertical offset): 2 and 1, friction changes the
+    // arm: each edge's torque is n-component * 0.3 + tangential * horizontal offset.
+    assert!(v.min_min > 0.0 && v.max_max > v.min_min);
+}
+
+#[test]
+fn empty_set_and_infeasible_are_reported() {
+    assert_eq!(
+        theorem1(&[], &Vector3::z()).unwrap(),
+        SlidingOutcome::NoOrientations
+    );
+    let ok = Phi::new(&lever(0.5, Vector3::new(0.0, 0.0, -1.0))).unwrap();
+    let bad = Phi::new(&lever(-0.5, Vector3::new(0.0, 0.0, -1.0))).unwrap();
+    assert_eq!(
+        theorem1(&[ok, bad], &Vector3::z()).unwrap(),
+        SlidingOutcome::Infeasible { orientation: 1 }
+    );
+    assert!(matches!(
+        theorem1(&[], &Vector3::zeros()),
+        Err(Error::ZeroVector { .. })
+    ));
+}
+
+#[test]
+fn unbounded_is_reported() {
+    let mut s = lever(0.5, Vector3::new(0.0, 0.0, -1.0));
+    s.palm.push(PalmContact {
+        point: Point3::new(0.25, 0.1, 0.1),
+        normal: unit(0.0, 0.0, -1.0),
+        generators: None,
+    });
+    let out = theorem1(&[Phi::new(&s).unwrap()], &Vector3::z()).unwrap();
+    assert_eq!(
+        out,
+        SlidingOutcome::Unbounded {
+            orientation: 0,
+            max_side: false
+        }
+    );
+}
+
+fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
+    GraspState {
+        fingers: s
+            .fingers
+            .iter()
+            .map(|f| FingerState {
+                joints: f.joints.iter().map(|j| j.transformed(iso)).collect(),
+                torques: f.torques.clone(),
+                contacts: f
+                    .contacts
+                    .iter()
+                    .map(|c| {
+                        // The scene moves rigidly, cones included: the default tangent basis is
+                        // world-fixed, so carry the original pyramid's edges along explicitly.
+                        let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else {
+                            unreachable!()
+                        };
+                        let generators = Some(g.iter().map(|g| iso.rotation * *g).collect());
+                        Contact {
+                            link: c.link,
+                            point: iso * c.point,
+                            normal: iso.rotation * c.normal,
+                            generators,
+                        }
+                    })
+                    .collect(),
+            })
+            .collect(),
+        palm: vec![],
+        friction: s.friction,
+        weight: iso.rotation * s.weight,
+        center_of_gravity: iso * s.center_of_gravity,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn rigid_motion_leaves_verdicts_unchanged(seed in 1u64..u64::MAX, ax in -1.0..1.0f64, ay in -1.0..1.0f64,
+                                               az in -1.0..1.0f64, t in -1.0..1.0f64) {
+        let mut rng = Rng(seed);
+        let states: Vec<GraspState> = (0..2).map(|_| random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed)).collect();
+        let iso = Isometry3::new(Vector3::new(t, -t, 0.5 * t), Vector3::new(ax, ay, az) * 2.0);
+        let e: Vec<UnitVector3> = (0..3).map(|k| UnitVector3::new_normalize(Vector3::ith(k, 1.0) + Vector3::new(0.1, 0.2, 0.3))).collect();
+        let e_moved: Vec<UnitVector3> = e.iter().map(|e| iso.rotation * *e).collect();
+        let phis: Vec<Phi> = states.iter().map(|s| Phi::new(s).unwrap()).collect();
+        let phis_moved: Vec<Phi> = states.iter().map(|s| Phi::new(&moved(s, &iso)).unwrap()).collect();
+        let a = sliding_test(&phis, &e, Method::Auto);
+        let b = sliding_test(&phis_moved, &e_moved, Method::Auto);
+        for (x, y) in a.iter().zip(&b) {
+            match (x, y) {
+                (SlidingOutcome::Verdict(x), SlidingOutcome::Verdict(y)) => {
+                    prop_assert_eq!(x.slides, y.slides);
+                    prop_assert!((x.min_min - y.min_min).abs() < 1e-7 * (1.0 + x.min_min.abs()));
+                    prop_assert!((x.max_max - y.max_max).abs() < 1e-7 * (1.0 + x.max_max.abs()));
+                }
+                _ => prop_assert_eq!(x, y),
+            }
+        }
+    }
+}
