@@ -2,8 +2,10 @@
 
 mod error;
 mod friction;
+pub mod geometry;
 mod kinematics;
 mod math;
+pub mod paper;
 mod sliding;
 mod snapshot;
 pub mod tools;
@@ -11,6 +13,9 @@ pub mod wrench;
 
 pub use error::{Error, Result};
 pub use friction::{inscribed_worst_loss, pyramid, tangent_basis, Cone, ConeKind, FrictionModel};
+pub use geometry::{
+    envelop, tilt_grid, EnvelopOptions, Envelopment, Object, OutsideReason, Posture, Profile, Shape,
+};
 pub use kinematics::{contact_jacobian, joint_torques, Finger, FingerPose, Hand, Joint, Segment};
 pub use math::{DMatrix, DVector, Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
 pub use sliding::{sliding_test, theorem1, Sense, SlidingOutcome, SlidingVerdict};

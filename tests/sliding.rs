@@ -29,7 +29,11 @@ fn lever_verdicts() {
     // f_y = tau / a = 2 (pushed to +y); f_z = -w + [-0.4, 0.4]: slides down for w = 1, undetermined
     // for w = 0.3; f_x in [-0.4, 0.4]: undetermined.
     let phi = Phi::new(&lever(0.5, Vector3::new(0.0, 0.0, -1.0))).unwrap();
-    let out = sliding_test(std::slice::from_ref(&phi), &[axis(0), axis(1), axis(2)], Method::Auto);
+    let out = sliding_test(
+        std::slice::from_ref(&phi),
+        &[axis(0), axis(1), axis(2)],
+        Method::Auto,
+    );
     let v: Vec<_> = out.iter().map(|o| *o.verdict().unwrap()).collect();
     assert_eq!(v[0].slides, None);
     assert_eq!(v[1].slides, Some(Sense::Positive));

@@ -1,0 +1,338 @@
+//! The closing rule (Assumption 6): joint 1 turns in its closing direction from its lower limit
+//! until link 1 touches the object, then joint 2 until link 2 touches, and so on. While a joint
+//! closes, the links beyond it are not considered (they are placed afterwards, in turn).
+//!
+//! Two paths: for a planar finger (parallel joint axes, links in one plane) whose plane cuts the
+//! object grown by the link radius in a circle (spheres always; solids of revolution whose axis
+//! is normal to the finger plane), each closing angle is a circle tangency in closed form. Every
+//! other case scans the joint angle (the link tip moves at most half a link radius a step),
+//! then bisects the first touch to `ANGLE_TOL`.
+
+use super::shape::{section, Section};
+use super::{Object, OutsideReason};
+use crate::kinematics::{Finger, Segment};
+use crate::math::{Point3, Real, UnitVector3, Vector3};
+use crate::wrench::Contact;
+use std::f64::consts::TAU;
+
+/// Angle tolerance of the bisection path (radians).
+pub const ANGLE_TOL: Real = 1e-12;
+
+/// Relative length tolerance: penetration, touching and multiple-contact decisions use
+/// `LENGTH_TOL * scale`, `scale` being the object's bounding radius plus the link length.
+pub const LENGTH_TOL: Real = 1e-9;
+
+/// Relative tolerance under which two local minima of the link-object distance both count as
+/// touching (a straight link across a concave waist touches twice).
+pub const MULTI_CONTACT_TOL: Real = 1e-7;
+
+/// A finger closed onto the object.
+pub(crate) struct Closed {
+    pub angles: Vec<Real>,
+    pub contacts: Vec<Contact>,
+}
+
+struct Ctx<'a> {
+    obj: &'a Object,
+    rc: Real,
+}
+
+impl Ctx<'_> {
+    fn to_local(&self, p: &Point3) -> Point3 {
+        self.obj.pose.inverse_transform_point(p)
+    }
+
+    /// Contact at the point `q` on the link's core (world): the nearest object point and the
+    /// inward normal (minus the object's outward normal).
+    fn contact_at(&self, link: usize, q: &Point3) -> Contact {
+        let n = self.obj.shape.nearest(&self.to_local(q));
+        Contact {
+            link,
+            point: self.obj.pose * n.point,
+            normal: UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.normal.into_inner())),
+            generators: None,
+        }
+    }
+
+    /// Signed distance from the point on the segment at parameter `t` to the object's surface.
+    fn dist_at(&self, seg: &Segment, t: Real) -> Real {
+        let p = seg.a + (seg.b - seg.a) * t;
+        self.obj.shape.nearest(&self.to_local(&p)).distance
+    }
+
+    /// Local minima of the distance along the segment: `(t, distance)`, refined.
+    fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
+        const K: usize = 32;
+        let ds: Vec<Real> = (0..=K)
+            .map(|k| self.dist_at(seg, k as Real / K as Real))
+            .collect();
+        let mut out = Vec::new();
+        for k in 0..=K {
+            let l = if k > 0 { ds[k - 1] } else { Real::INFINITY };
+            let r = if k < K { ds[k + 1] } else { Real::INFINITY };
+            if ds[k] <= l && ds[k] <= r {
+                let (a, b) = (
+                    (k.saturating_sub(1)) as Real / K as Real,
+                    ((k + 1).min(K)) as Real / K as Real,
+                );
+                let t = super::shape::golden_max(&|t| -self.dist_at(seg, t), a, b);
+                out.push((t, self.dist_at(seg, t)));
+            }
+        }
+        out
+    }
+
+    fn clearance(&self, seg: &Segment) -> Real {
+        self.minima(seg)
+            .iter()
+            .map(|m| m.1)
+            .fold(Real::INFINITY, Real::min)
+            - self.rc
+    }
+}
+
+/// Closes every link of `finger` in turn.
+pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Closed, OutsideReason> {
+    let ctx = Ctx {
+        obj,
+        rc: finger.link_radius(),
+    };
+    let n = finger.links();
+    let mut angles: Vec<Real> = finger.limits().iter().map(|l| l.0).collect();
+    let mut contacts = Vec::new();
+    let planar = planar_frame(finger);
+    for k in 0..n {
+        let (lo, hi) = finger.limits()[k];
+        let seg_at = |th: Real, angles: &mut Vec<Real>| {
+            angles[k] = th;
+            finger.pose(angles).map(|p| p.links[k]).ok()
+        };
+        let len = {
+            let s = seg_at(0.0, &mut angles).ok_or(OutsideReason::CannotReach {
+                finger: index,
+                link: k,
+            })?;
+            (s.b - s.a).norm()
+        };
+        let scale = obj.shape.bounding_radius() + len;
+        let analytic = planar.as_ref().and_then(|(o, a)| {
+            let local_o = ctx.to_local(o);
+            let local_a = obj.pose.rotation.inverse() * a;
+            match section(&obj.shape, &local_o, &local_a, ctx.rc) {
+                Section::Circle { center, radius } => Some(Some((obj.pose * center, radius))),
+                Section::Miss => Some(None),
+                Section::General => None,
+            }
+        });
+        let (theta, cs) = match analytic {
+            Some(None) => {
+                return Err(OutsideReason::CannotReach {
+                    finger: index,
+                    link: k,
+                })
+            }
+            Some(Some((center, radius))) => {
+                let (o, a) = planar.as_ref().expect("analytic implies planar");
+                tangency(
+                    finger,
+                    index,
+                    k,
+                    &mut angles,
+                    (lo, hi),
+                    o,
+                    a,
+                    &center,
+                    radius,
+                    scale,
+                    &ctx,
+                )?
+            }
+            None => scan(index, k, &mut angles, (lo, hi), len, scale, &ctx, &seg_at)?,
+        };
+        angles[k] = theta;
+        contacts.extend(cs);
+    }
+    Ok(Closed { angles, contacts })
+}
+
+/// `(point, normal)` of the finger's plane when it is planar.
+fn planar_frame(f: &Finger) -> Option<(Point3, Vector3)> {
+    let j0 = f.joints()[0];
+    let a = j0.axis.into_inner();
+    let scale = 1.0 + f.tip().coords.norm();
+    let in_plane = |p: &Point3| ((p - j0.origin).dot(&a)).abs() <= 1e-12 * scale;
+    let parallel = f.joints().iter().all(|j| j.axis.cross(&a).norm() <= 1e-12);
+    (parallel && f.joints().iter().all(|j| in_plane(&j.origin)) && in_plane(&f.tip()))
+        .then_some((j0.origin, a))
+}
+
+/// Closed-form circle tangency of link `k` in the finger plane.
+#[allow(clippy::too_many_arguments)]
+fn tangency(
+    finger: &Finger,
+    index: usize,
+    k: usize,
+    angles: &mut [Real],
+    (lo, hi): (Real, Real),
+    o: &Point3,
+    a: &Vector3,
+    center: &Point3,
+    rho: Real,
+    scale: Real,
+    ctx: &Ctx<'_>,
+) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let tol = LENGTH_TOL * scale;
+    let e1 = a
+        .cross(&if a.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        })
+        .normalize();
+    let e2 = a.cross(&e1);
+    let to2 = |p: &Point3| ((p - o).dot(&e1), (p - o).dot(&e2));
+    angles[k] = 0.0;
+    let pose = finger.pose(angles).map_err(|_| OutsideReason::CannotReach {
+        finger: index,
+        link: k,
+    })?;
+    let seg0 = pose.links[k];
+    let sign = pose.joints[k].axis.dot(a).signum();
+    let (px, py) = to2(&seg0.a);
+    let (bx, by) = to2(&seg0.b);
+    let len = ((bx - px).powi(2) + (by - py).powi(2)).sqrt();
+    let gamma0 = (by - py).atan2(bx - px);
+    let (cx, cy) = to2(center);
+    let (dx, dy) = (cx - px, cy - py);
+    let dist = (dx * dx + dy * dy).sqrt();
+    if dist <= rho + tol {
+        return Err(OutsideReason::Penetrates {
+            finger: index,
+            link: k,
+        });
+    }
+    let foot = (dist * dist - rho * rho).sqrt();
+    if foot > len {
+        return Err(OutsideReason::CannotReach {
+            finger: index,
+            link: k,
+        });
+    }
+    // Penetration at the open limit: distance from the centre to the segment at `lo`.
+    let g_lo = gamma0 + sign * lo;
+    let (ux, uy) = (g_lo.cos(), g_lo.sin());
+    let t = (dx * ux + dy * uy).clamp(0.0, len);
+    let (qx, qy) = (px + t * ux - cx, py + t * uy - cy);
+    if (qx * qx + qy * qy).sqrt() < rho - tol {
+        return Err(OutsideReason::Penetrates {
+            finger: index,
+            link: k,
+        });
+    }
+    let beta = dy.atan2(dx);
+    let delta = (rho / dist).asin();
+    let mut wrap = (sign * (beta - gamma0) - delta - lo).rem_euclid(TAU);
+    if wrap > TAU - 1e-12 {
+        wrap = 0.0;
+    }
+    let theta = lo + wrap;
+    if theta > hi {
+        return Err(OutsideReason::JointLimit {
+            finger: index,
+            joint: k,
+        });
+    }
+    let g = gamma0 + sign * theta;
+    let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
+    Ok((theta, vec![ctx.contact_at(k, &q)]))
+}
+
+/// Numerical closing: scan, bisect, then collect every touching local minimum.
+#[allow(clippy::too_many_arguments)]
+fn scan(
+    index: usize,
+    k: usize,
+    angles: &mut Vec<Real>,
+    (lo, hi): (Real, Real),
+    len: Real,
+    scale: Real,
+    ctx: &Ctx<'_>,
+    seg_at: &dyn Fn(Real, &mut Vec<Real>) -> Option<Segment>,
+) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let tol = LENGTH_TOL * scale;
+    let cannot = OutsideReason::CannotReach {
+        finger: index,
+        link: k,
+    };
+    let clear =
+        |th: Real, angles: &mut Vec<Real>| seg_at(th, angles).map(|s| ctx.clearance(&s)).ok_or(cannot);
+    if clear(lo, angles)? < -tol {
+        return Err(OutsideReason::Penetrates {
+            finger: index,
+            link: k,
+        });
+    }
+    let step = (0.5 * ctx.rc.max(tol) / len).min(0.05);
+    let end = lo + TAU;
+    let (mut prev, mut th) = (lo, lo);
+    let mut hit = None;
+    while th < end {
+        let c = clear(th, angles)?;
+        if c <= 0.0 {
+            hit = Some((prev, th));
+            break;
+        }
+        prev = th;
+        th = (th + step).min(end);
+        if prev == end {
+            break;
+        }
+    }
+    let Some((mut a, mut b)) = hit else {
+        return Err(cannot);
+    };
+    if b > lo {
+        while b - a > ANGLE_TOL {
+            let m = 0.5 * (a + b);
+            if clear(m, angles)? <= 0.0 {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+    }
+    let theta = b;
+    if theta > hi {
+        return Err(OutsideReason::JointLimit {
+            finger: index,
+            joint: k,
+        });
+    }
+    let seg = seg_at(theta, angles).ok_or(cannot)?;
+    let minima = ctx.minima(&seg);
+    let dmin = minima.iter().map(|m| m.1).fold(Real::INFINITY, Real::min);
+    let touching: Vec<Real> = minima
+        .iter()
+        .filter(|m| m.1 <= dmin + MULTI_CONTACT_TOL * scale)
+        .map(|m| m.0)
+        .collect();
+    // The tip (or the joint end) touching first means the link's side cannot reach.
+    if touching.iter().all(|&t| t >= 1.0 - 1e-9) {
+        return Err(cannot);
+    }
+    let contacts = touching
+        .into_iter()
+        .filter(|&t| t < 1.0 - 1e-9)
+        .map(|t| ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t)))
+        .collect();
+    Ok((theta, contacts))
+}
+
+/// The object's signed clearance above the palm plane and its point nearest the palm.
+pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &UnitVector3) -> (Real, Point3) {
+    // Nearest the palm = farthest along -normal.
+    let v_local = obj.pose.rotation.inverse() * (-palm_normal.into_inner());
+    let (reach, p_local) = obj.shape.support(&v_local);
+    let centre_height = (obj.pose.translation.vector - palm_point.coords).dot(palm_normal);
+    (centre_height - reach, obj.pose * p_local)
+}

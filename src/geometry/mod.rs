@@ -1,0 +1,235 @@
+//! Contact geometry: objects, the enveloping posture (Assumption 6) and its contacts.
+//!
+//! [`envelop`] closes every finger of a [`Hand`] onto an [`Object`] by the closing rule (see
+//! [`closing`](self#closing-rule)) and returns the joint angles and, per link, the contacts:
+//! the point on the object's surface, the inward normal there (into the object: the direction
+//! in which the link pushes), and the link index. When no enveloping posture exists the
+//! [`OutsideReason`] says why; diagrams show such cells as "outside U_G".
+//!
+//! # Closing rule
+//! Joint 1 turns in its closing direction (positive angles) from its lower limit until link 1
+//! touches, then joint 2 until link 2 touches, and so on; while a joint closes the links beyond
+//! it are not considered. Spheres, and solids of revolution whose axis is normal to a planar
+//! finger's plane, take a closed-form circle-tangency path (no mesh queries, no iterative
+//! time-of-impact); all other cases scan and bisect the joint angle to [`ANGLE_TOL`], with
+//! length tolerances [`LENGTH_TOL`] and [`MULTI_CONTACT_TOL`] relative to the object's
+//! bounding radius plus the link length.
+
+mod closing;
+mod mesh_io;
+mod profile;
+mod shape;
+
+pub use closing::{ANGLE_TOL, LENGTH_TOL, MULTI_CONTACT_TOL};
+pub use profile::{Profile, ProfileFn};
+pub use shape::Shape;
+
+use crate::error::{check_finite, Result};
+use crate::friction::FrictionModel;
+use crate::kinematics::{Hand, Joint};
+use crate::math::{Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3};
+use crate::wrench::{Contact, FingerState, GraspState, PalmContact};
+
+/// An object: a shape placed at a pose (its local origin is the centre of gravity `p_G`), and
+/// its weight force `Mg`.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// The shape, in its local frame.
+    pub shape: Shape,
+    /// Local frame to world: translation `p_G`, rotation the object's orientation.
+    pub pose: Isometry3,
+    /// The weight force `Mg` (N), applied at `p_G`.
+    pub weight: Vector3,
+}
+
+impl Object {
+    /// A validated object.
+    ///
+    /// # Errors
+    /// A non-finite pose or weight.
+    pub fn try_new(shape: Shape, pose: Isometry3, weight: Vector3) -> Result<Self> {
+        check_finite(|| "object position".into(), pose.translation.vector.as_slice())?;
+        check_finite(|| "object orientation".into(), pose.rotation.coords.as_slice())?;
+        check_finite(|| "object weight".into(), weight.as_slice())?;
+        Ok(Self { shape, pose, weight })
+    }
+
+    /// The centre of gravity `p_G`.
+    #[must_use]
+    pub fn center_of_gravity(&self) -> Point3 {
+        Point3::from(self.pose.translation.vector)
+    }
+
+    /// The same object moved to `p_g` with `orientation`.
+    #[must_use]
+    pub fn placed(&self, p_g: &Point3, orientation: &Rotation3) -> Self {
+        Self {
+            shape: self.shape.clone(),
+            pose: Isometry3::from_parts(p_g.coords.into(), *orientation),
+            weight: self.weight,
+        }
+    }
+}
+
+/// Why there is no enveloping posture: `p_G` lies outside U_G.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OutsideReason {
+    /// The link cannot reach the object: its touching point would lie beyond its ends (or its
+    /// plane misses the object).
+    CannotReach {
+        /// Finger index.
+        finger: usize,
+        /// Link index.
+        link: usize,
+    },
+    /// The joint would have to pass its limit to touch.
+    JointLimit {
+        /// Finger index.
+        finger: usize,
+        /// Joint index.
+        joint: usize,
+    },
+    /// The link would penetrate the object (at its open limit, or at its joint).
+    Penetrates {
+        /// Finger index.
+        finger: usize,
+        /// Link index.
+        link: usize,
+    },
+    /// The object reaches (crosses) the palm.
+    ReachesPalm,
+}
+
+impl OutsideReason {
+    /// A short machine-readable name: `cannot_reach`, `joint_limit`, `penetrates`,
+    /// `reaches_palm`.
+    #[must_use]
+    pub fn code(&self) -> &'static str {
+        match self {
+            OutsideReason::CannotReach { .. } => "cannot_reach",
+            OutsideReason::JointLimit { .. } => "joint_limit",
+            OutsideReason::Penetrates { .. } => "penetrates",
+            OutsideReason::ReachesPalm => "reaches_palm",
+        }
+    }
+}
+
+impl std::fmt::Display for OutsideReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OutsideReason::CannotReach { finger, link } => {
+                write!(f, "cannot_reach: finger {finger} link {link}")
+            }
+            OutsideReason::JointLimit { finger, joint } => {
+                write!(f, "joint_limit: finger {finger} joint {joint}")
+            }
+            OutsideReason::Penetrates { finger, link } => {
+                write!(f, "penetrates: finger {finger} link {link}")
+            }
+            OutsideReason::ReachesPalm => write!(f, "reaches_palm"),
+        }
+    }
+}
+
+/// Options of [`envelop`].
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct EnvelopOptions {
+    /// Add a palm contact when the object touches the palm (within [`LENGTH_TOL`] of the
+    /// object's size); otherwise touching is allowed and adds nothing.
+    pub palm_contact: bool,
+}
+
+/// An enveloping posture: per finger, its joint angles, its world joints and its contacts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posture {
+    /// Joint angles per finger (radians).
+    pub angles: Vec<Vec<Real>>,
+    /// World joints at the posture, per finger.
+    pub joints: Vec<Vec<Joint>>,
+    /// Contacts per finger (each names its link).
+    pub contacts: Vec<Vec<Contact>>,
+    /// Palm contacts (only with [`EnvelopOptions::palm_contact`]).
+    pub palm: Vec<PalmContact>,
+}
+
+impl Posture {
+    /// The grasp state of this posture under a torque command, ready for [`crate::Phi::new`].
+    #[must_use]
+    pub fn grasp_state(&self, torques: &[Vec<Real>], friction: FrictionModel, object: &Object) -> GraspState {
+        GraspState {
+            fingers: self
+                .joints
+                .iter()
+                .zip(&self.contacts)
+                .enumerate()
+                .map(|(i, (j, c))| FingerState {
+                    joints: j.clone(),
+                    torques: torques.get(i).cloned().unwrap_or_default(),
+                    contacts: c.clone(),
+                })
+                .collect(),
+            palm: self.palm.clone(),
+            friction,
+            weight: object.weight,
+            center_of_gravity: object.center_of_gravity(),
+        }
+    }
+}
+
+/// The outcome of [`envelop`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Envelopment {
+    /// Every link touches.
+    Posture(Posture),
+    /// No enveloping posture: `p_G` is outside U_G.
+    Outside(OutsideReason),
+}
+
+/// Closes the hand onto the object (module docs: closing rule).
+#[must_use]
+pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelopment {
+    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
+    let tol = LENGTH_TOL * object.shape.bounding_radius();
+    if gap < -tol {
+        return Envelopment::Outside(OutsideReason::ReachesPalm);
+    }
+    let mut posture = Posture {
+        angles: vec![],
+        joints: vec![],
+        contacts: vec![],
+        palm: vec![],
+    };
+    if options.palm_contact && gap <= tol {
+        posture.palm.push(PalmContact {
+            point: lowest,
+            normal: hand.palm_normal,
+            generators: None,
+        });
+    }
+    for (i, f) in hand.fingers.iter().enumerate() {
+        match closing::close(f, i, object) {
+            Ok(c) => {
+                let joints = f.pose(&c.angles).map(|p| p.joints).unwrap_or_default();
+                posture.angles.push(c.angles);
+                posture.joints.push(joints);
+                posture.contacts.push(c.contacts);
+            }
+            Err(r) => return Envelopment::Outside(r),
+        }
+    }
+    Envelopment::Posture(posture)
+}
+
+/// A tilt grid: every product `R(axes[0], t0) * R(axes[1], t1) * ...` over `angles` per axis.
+/// With one axis, one rotation per angle. Include `0.0` in `angles` to keep the nominal pose.
+#[must_use]
+pub fn tilt_grid(axes: &[UnitVector3], angles: &[Real]) -> Vec<Rotation3> {
+    let mut out = vec![Rotation3::identity()];
+    for a in axes {
+        out = out
+            .iter()
+            .flat_map(|r| angles.iter().map(move |t| r * Rotation3::from_axis_angle(a, *t)))
+            .collect();
+    }
+    out
+}

@@ -1,0 +1,161 @@
+//! Radius profiles `rho(s)` of solids of revolution, with the derivatives the analytic surface
+//! normal needs (the normal comes from `rho'(s)`, never from facets).
+
+use crate::error::{Error, Result};
+use crate::math::Real;
+use std::sync::Arc;
+
+/// A user profile: `s -> (rho(s), rho'(s))`.
+pub type ProfileFn = Arc<dyn Fn(Real) -> (Real, Real) + Send + Sync>;
+
+/// The radius profile of a solid of revolution over `s in [-half_length, half_length]`.
+#[derive(Clone)]
+pub enum Profile {
+    /// `rho(s) = r`.
+    Constant {
+        /// The radius.
+        r: Real,
+    },
+    /// The paper's tsuzumi: `rho(s) = r + (R - r) (s / h)^2`.
+    Tsuzumi {
+        /// Middle radius `r`.
+        r: Real,
+        /// End radius `R`.
+        end_radius: Real,
+        /// Half-length `h`.
+        h: Real,
+    },
+    /// Any smooth profile, given as a function returning `(rho, rho')`.
+    Function(ProfileFn),
+    /// Samples `(s_k, rho_k)` (increasing `s`), interpolated by a C1 monotone cubic Hermite
+    /// spline (Fritsch-Carlson slopes), so the normal is continuous.
+    Samples {
+        /// Axial positions, strictly increasing.
+        s: Vec<Real>,
+        /// Radii at `s`.
+        rho: Vec<Real>,
+        /// Hermite slopes at `s` (computed at construction).
+        slope: Vec<Real>,
+    },
+}
+
+impl std::fmt::Debug for Profile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Profile::Constant { r } => write!(f, "Constant({r})"),
+            Profile::Tsuzumi { r, end_radius, h } => write!(f, "Tsuzumi(r={r}, R={end_radius}, h={h})"),
+            Profile::Function(_) => write!(f, "Function"),
+            Profile::Samples { s, .. } => write!(f, "Samples({} points)", s.len()),
+        }
+    }
+}
+
+impl Profile {
+    /// A sampled profile.
+    ///
+    /// # Errors
+    /// Fewer than two samples, lengths that differ, non-increasing `s`, a negative or
+    /// non-finite radius.
+    pub fn from_samples(s: Vec<Real>, rho: Vec<Real>) -> Result<Self> {
+        let bad = |reason: &str| Error::InvalidShape {
+            reason: reason.into(),
+        };
+        if s.len() < 2 || s.len() != rho.len() {
+            return Err(bad(
+                "a sampled profile needs at least two (s, rho) pairs of equal count",
+            ));
+        }
+        if !s.iter().chain(&rho).all(|v| v.is_finite()) {
+            return Err(bad("profile samples must be finite"));
+        }
+        if s.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(bad("profile s samples must be strictly increasing"));
+        }
+        if rho.iter().any(|&r| r < 0.0) {
+            return Err(bad("profile radii must be non-negative"));
+        }
+        let n = s.len();
+        let d: Vec<Real> = (0..n - 1)
+            .map(|k| (rho[k + 1] - rho[k]) / (s[k + 1] - s[k]))
+            .collect();
+        let mut slope = vec![0.0; n];
+        slope[0] = d[0];
+        slope[n - 1] = d[n - 2];
+        for k in 1..n - 1 {
+            slope[k] = if d[k - 1] * d[k] <= 0.0 {
+                0.0
+            } else {
+                let (w1, w2) = (
+                    2.0 * (s[k + 1] - s[k]) + (s[k] - s[k - 1]),
+                    (s[k + 1] - s[k]) + 2.0 * (s[k] - s[k - 1]),
+                );
+                (w1 + w2) / (w1 / d[k - 1] + w2 / d[k])
+            };
+        }
+        Ok(Profile::Samples { s, rho, slope })
+    }
+
+    /// `(rho(s), rho'(s))`.
+    #[must_use]
+    pub fn eval(&self, s: Real) -> (Real, Real) {
+        match self {
+            Profile::Constant { r } => (*r, 0.0),
+            Profile::Tsuzumi { r, end_radius, h } => {
+                let k = (end_radius - r) / (h * h);
+                (r + k * s * s, 2.0 * k * s)
+            }
+            Profile::Function(f) => f(s),
+            Profile::Samples { s: xs, rho, slope } => {
+                let n = xs.len();
+                let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
+                    Ok(i) => i.min(n - 2),
+                    Err(i) => i.clamp(1, n - 1) - 1,
+                };
+                let hk = xs[k + 1] - xs[k];
+                let t = ((s - xs[k]) / hk).clamp(0.0, 1.0);
+                let (t2, t3) = (t * t, t * t * t);
+                let (h00, h10, h01, h11) = (
+                    2.0 * t3 - 3.0 * t2 + 1.0,
+                    t3 - 2.0 * t2 + t,
+                    -2.0 * t3 + 3.0 * t2,
+                    t3 - t2,
+                );
+                let v = h00 * rho[k] + h10 * hk * slope[k] + h01 * rho[k + 1] + h11 * hk * slope[k + 1];
+                let (d00, d10, d01, d11) = (
+                    6.0 * t2 - 6.0 * t,
+                    3.0 * t2 - 4.0 * t + 1.0,
+                    -6.0 * t2 + 6.0 * t,
+                    3.0 * t2 - 2.0 * t,
+                );
+                let dv = (d00 * rho[k] + d01 * rho[k + 1]) / hk + d10 * slope[k] + d11 * slope[k + 1];
+                (v, dv)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_interpolate_and_differentiate() {
+        let s: Vec<Real> = (0..=40).map(|k| -0.3 + 0.6 * k as Real / 40.0).collect();
+        let tsu = Profile::Tsuzumi {
+            r: 0.1,
+            end_radius: 0.2,
+            h: 0.3,
+        };
+        let rho = s.iter().map(|&x| tsu.eval(x).0).collect();
+        let p = Profile::from_samples(s, rho).unwrap();
+        for k in 0..100 {
+            let x = -0.29 + 0.58 * k as Real / 99.0;
+            let (a, da) = p.eval(x);
+            let (b, db) = tsu.eval(x);
+            assert!((a - b).abs() < 1e-5, "{x}: {a} vs {b}");
+            assert!((da - db).abs() < 2e-2, "{x}: {da} vs {db}");
+        }
+        assert!(Profile::from_samples(vec![0.0, 0.0], vec![1.0, 1.0]).is_err());
+        assert!(Profile::from_samples(vec![0.0, 1.0], vec![1.0, -1.0]).is_err());
+    }
+}

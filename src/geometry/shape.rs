@@ -1,0 +1,450 @@
+//! Object shapes and their distance queries, in the object's local frame. This is the only
+//! module that talks to parry's query API.
+//!
+//! Local frames: a shape's local origin is the object's centre of gravity; solids of revolution
+//! (cylinders, tsuzumi, profiles) have their axis along local `y`, `s` measured along it.
+
+use super::profile::Profile;
+use crate::error::{Error, Result};
+use crate::math::{Point3, Real, UnitVector3, Vector3};
+use parry3d_f64::math::Vector as PVec;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::{ConvexPolyhedron, TriMesh};
+use std::sync::Arc;
+
+/// An object shape.
+#[derive(Clone, Debug)]
+pub struct Shape {
+    pub(crate) kind: Kind,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum Kind {
+    Sphere { radius: Real },
+    Revolution { profile: Profile, half_length: Real },
+    Convex(Arc<ConvexPolyhedron>),
+    Mesh(Arc<TriMesh>),
+}
+
+/// The nearest surface point to a query point.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Nearest {
+    /// The surface point.
+    pub point: Point3,
+    /// Outward unit normal there (analytic for spheres and solids of revolution).
+    pub normal: UnitVector3,
+    /// Signed distance from the query point (negative inside).
+    pub distance: Real,
+}
+
+fn pv(p: &Point3) -> PVec {
+    PVec::new(p.x, p.y, p.z)
+}
+
+fn np(v: PVec) -> Point3 {
+    Point3::new(v.x, v.y, v.z)
+}
+
+fn bad(reason: impl Into<String>) -> Error {
+    Error::InvalidShape {
+        reason: reason.into(),
+    }
+}
+
+impl Shape {
+    /// A sphere.
+    ///
+    /// # Errors
+    /// A radius that is not positive and finite.
+    pub fn sphere(radius: Real) -> Result<Self> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(bad(format!("sphere radius {radius} must be positive and finite")));
+        }
+        Ok(Self {
+            kind: Kind::Sphere { radius },
+        })
+    }
+
+    /// A solid of revolution about local `y` with radius profile `rho(s)`, `|s| <= half_length`,
+    /// closed by flat end caps.
+    ///
+    /// # Errors
+    /// A half-length that is not positive and finite, or a profile that is negative or
+    /// non-finite somewhere on 257 evenly spaced samples.
+    pub fn revolution(profile: Profile, half_length: Real) -> Result<Self> {
+        if !(half_length.is_finite() && half_length > 0.0) {
+            return Err(bad(format!(
+                "half-length {half_length} must be positive and finite"
+            )));
+        }
+        for k in 0..=256 {
+            let s = -half_length + 2.0 * half_length * k as Real / 256.0;
+            let (r, dr) = profile.eval(s);
+            if !(r.is_finite() && dr.is_finite() && r >= 0.0) {
+                return Err(bad(format!(
+                    "profile rho({s}) = {r}, rho' = {dr}: must be finite and >= 0"
+                )));
+            }
+        }
+        Ok(Self {
+            kind: Kind::Revolution { profile, half_length },
+        })
+    }
+
+    /// A cylinder of `radius` about local `y`, `|y| <= half_length`.
+    ///
+    /// # Errors
+    /// As [`Shape::revolution`], and a radius that is not positive.
+    pub fn cylinder(radius: Real, half_length: Real) -> Result<Self> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(bad(format!(
+                "cylinder radius {radius} must be positive and finite"
+            )));
+        }
+        Self::revolution(Profile::Constant { r: radius }, half_length)
+    }
+
+    /// The paper's tsuzumi (Fig. 9): `rho(s) = r + (R - r) (s / h)^2` about local `y`.
+    ///
+    /// # Errors
+    /// Non-positive or non-finite `r`, `R` or `h`.
+    pub fn tsuzumi(r: Real, end_radius: Real, h: Real) -> Result<Self> {
+        if !(r.is_finite() && r > 0.0 && end_radius.is_finite() && end_radius > 0.0) {
+            return Err(bad("tsuzumi radii must be positive and finite"));
+        }
+        Self::revolution(Profile::Tsuzumi { r, end_radius, h }, h)
+    }
+
+    /// The convex hull of `points` (the local origin is taken as the centre of gravity).
+    ///
+    /// # Errors
+    /// Non-finite points, or points whose hull has no volume.
+    pub fn convex_hull(points: &[Point3]) -> Result<Self> {
+        if points.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
+            return Err(bad("convex hull points must be finite"));
+        }
+        let pts: Vec<PVec> = points.iter().map(pv).collect();
+        let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
+        Ok(Self {
+            kind: Kind::Convex(Arc::new(hull)),
+        })
+    }
+
+    /// A closed, consistently oriented triangle mesh (possibly non-convex).
+    ///
+    /// # Errors
+    /// Non-finite vertices, out-of-range indices, or a mesh parry refuses.
+    pub fn mesh(vertices: &[Point3], triangles: &[[u32; 3]]) -> Result<Self> {
+        if vertices.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
+            return Err(bad("mesh vertices must be finite"));
+        }
+        if triangles.iter().flatten().any(|&i| i as usize >= vertices.len()) {
+            return Err(bad("mesh triangle index out of range"));
+        }
+        let flags = parry3d_f64::shape::TriMeshFlags::ORIENTED
+            | parry3d_f64::shape::TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+        let mesh = TriMesh::with_flags(vertices.iter().map(pv).collect(), triangles.to_vec(), flags)
+            .map_err(|e| bad(format!("mesh: {e:?}")))?;
+        Ok(Self {
+            kind: Kind::Mesh(Arc::new(mesh)),
+        })
+    }
+
+    /// True for shapes with an analytic path (sphere, solids of revolution).
+    #[must_use]
+    pub fn is_analytic(&self) -> bool {
+        matches!(self.kind, Kind::Sphere { .. } | Kind::Revolution { .. })
+    }
+
+    /// A bounding radius about the local origin (for scale-aware tolerances).
+    #[must_use]
+    pub fn bounding_radius(&self) -> Real {
+        match &self.kind {
+            Kind::Sphere { radius } => *radius,
+            Kind::Revolution { profile, half_length } => {
+                let rmax = (0..=64)
+                    .map(|k| {
+                        profile
+                            .eval(-half_length + 2.0 * half_length * k as Real / 64.0)
+                            .0
+                    })
+                    .fold(0.0, Real::max);
+                (rmax * rmax + half_length * half_length).sqrt()
+            }
+            Kind::Convex(c) => c.points().iter().map(|p| p.length()).fold(0.0, Real::max),
+            Kind::Mesh(m) => m.vertices().iter().map(|p| p.length()).fold(0.0, Real::max),
+        }
+    }
+
+    /// The largest `v . x` over the solid (its support function) and a point attaining it,
+    /// `v` in the local frame.
+    #[must_use]
+    pub(crate) fn support(&self, v: &Vector3) -> (Real, Point3) {
+        let best_of = |pts: &mut dyn Iterator<Item = Point3>| {
+            pts.map(|p| (v.dot(&p.coords), p))
+                .fold((Real::NEG_INFINITY, Point3::origin()), |b, x| {
+                    if x.0 > b.0 {
+                        x
+                    } else {
+                        b
+                    }
+                })
+        };
+        match &self.kind {
+            Kind::Sphere { radius } => {
+                let p = Point3::from(v.normalize() * *radius);
+                (radius * v.norm(), p)
+            }
+            Kind::Revolution { profile, half_length } => {
+                let perp = Vector3::new(v.x, 0.0, v.z);
+                let e = perp.try_normalize(1e-300).unwrap_or_else(Vector3::x);
+                let at = |s: Real| Point3::from(Vector3::y() * s + e * profile.eval(s).0);
+                let f = |s: Real| v.dot(&at(s).coords);
+                let (lo, hi) = (-half_length, *half_length);
+                let step = (hi - lo) / 64.0;
+                let s0 = (0..=64)
+                    .map(|k| lo + step * k as Real)
+                    .fold(lo, |b, s| if f(s) > f(b) { s } else { b });
+                let s = golden_max(&f, (s0 - step).max(lo), (s0 + step).min(hi));
+                let s = if f(s) > f(s0) { s } else { s0 };
+                (f(s), at(s))
+            }
+            Kind::Convex(c) => best_of(&mut c.points().iter().map(|p| np(*p))),
+            Kind::Mesh(m) => best_of(&mut m.vertices().iter().map(|p| np(*p))),
+        }
+    }
+
+    /// The nearest surface point to `q` (local frame).
+    pub(crate) fn nearest(&self, q: &Point3) -> Nearest {
+        match &self.kind {
+            Kind::Sphere { radius } => {
+                let d = q.coords.norm();
+                let n = if d > 0.0 {
+                    UnitVector3::new_unchecked(q.coords / d)
+                } else {
+                    Vector3::y_axis()
+                };
+                Nearest {
+                    point: Point3::from(n.into_inner() * *radius),
+                    normal: n,
+                    distance: d - radius,
+                }
+            }
+            Kind::Revolution { profile, half_length } => nearest_revolution(profile, *half_length, q),
+            Kind::Convex(c) => nearest_parry(c.as_ref(), q),
+            Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
+        }
+    }
+}
+
+fn nearest_parry(shape: &dyn PointQuery, q: &Point3) -> Nearest {
+    let proj = shape.project_local_point(pv(q), false);
+    let point = np(proj.point);
+    let d = (q - point).norm();
+    let sign = if proj.is_inside { -1.0 } else { 1.0 };
+    let normal = UnitVector3::try_new((q - point) * sign, 1e-300).unwrap_or(Vector3::y_axis());
+    Nearest {
+        point,
+        normal,
+        distance: sign * d,
+    }
+}
+
+/// Golden-section maximization of `f` on `[a, b]`.
+pub(crate) fn golden_max(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> Real {
+    let g = 0.5 * (5.0_f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..80 {
+        if (b - a).abs() <= 1e-15 * (1.0 + a.abs()) {
+            break;
+        }
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// Meridian-plane nearest point of a solid of revolution (axis local y, flat end caps).
+fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
+    let (s0, radial) = (q.y, Vector3::new(q.x, 0.0, q.z));
+    let dist_r = radial.norm();
+    let e_r = if dist_r > 0.0 {
+        radial / dist_r
+    } else {
+        Vector3::x()
+    };
+    let to3 = |rr: Real, s: Real| Point3::from(e_r * rr + Vector3::y() * s);
+    let g = |s: Real| {
+        let r = profile.eval(s).0;
+        -((dist_r - r).powi(2) + (s - s0).powi(2))
+    };
+    // Lateral curve: sample, then refine every sampled local minimum of the distance.
+    const N: usize = 48;
+    let ss: Vec<Real> = (0..=N).map(|k| -h + 2.0 * h * k as Real / N as Real).collect();
+    let gs: Vec<Real> = ss.iter().map(|&s| g(s)).collect();
+    let mut best: Option<(Real, Point3, UnitVector3)> = None;
+    let mut consider = |d2: Real, p: Point3, n: UnitVector3| {
+        if best.is_none_or(|b| d2 < b.0) {
+            best = Some((d2, p, n));
+        }
+    };
+    for k in 0..=N {
+        let left = if k > 0 { gs[k - 1] } else { Real::NEG_INFINITY };
+        let right = if k < N { gs[k + 1] } else { Real::NEG_INFINITY };
+        if gs[k] >= left && gs[k] >= right {
+            let s = golden_max(&g, ss[k.saturating_sub(1)], ss[(k + 1).min(N)]);
+            let (r, dr) = profile.eval(s);
+            let n = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
+            consider(-g(s), to3(r, s), n);
+        }
+    }
+    // End caps: the disks at s = +-h.
+    for sign in [-1.0, 1.0] {
+        let s = sign * h;
+        let r_cap = profile.eval(s).0;
+        let rr = dist_r.clamp(0.0, r_cap);
+        let d2 = (dist_r - rr).powi(2) + (s0 - s).powi(2);
+        let n = if dist_r <= r_cap {
+            UnitVector3::new_unchecked(Vector3::y() * sign)
+        } else {
+            UnitVector3::try_new(q - to3(rr, s), 1e-300)
+                .unwrap_or(UnitVector3::new_unchecked(Vector3::y() * sign))
+        };
+        consider(d2, to3(rr, s), n);
+    }
+    let (d2, point, normal) = best.expect("the caps are always candidates");
+    let inside = s0.abs() <= h && dist_r <= profile.eval(s0).0;
+    Nearest {
+        point,
+        normal,
+        distance: if inside { -d2.sqrt() } else { d2.sqrt() },
+    }
+}
+
+/// The cross-section of the object grown by `rc` in the plane through `o` with unit normal
+/// `a` (local frame), when it is a circle with one tangency per radius: `(centre, radius)`.
+pub(crate) enum Section {
+    /// A circle: every capsule tangency is a circle tangency in the plane.
+    Circle { center: Point3, radius: Real },
+    /// The plane misses the grown object.
+    Miss,
+    /// No analytic section here (mesh, tilted axis, several touching places).
+    General,
+}
+
+/// See [`Section`].
+pub(crate) fn section(shape: &Shape, o: &Point3, a: &Vector3, rc: Real) -> Section {
+    match &shape.kind {
+        Kind::Sphere { radius } => {
+            let hgt = o.coords.dot(a);
+            let rr = radius + rc;
+            if hgt.abs() >= rr {
+                Section::Miss
+            } else {
+                Section::Circle {
+                    center: Point3::from(a * hgt),
+                    radius: (rr * rr - hgt * hgt).sqrt(),
+                }
+            }
+        }
+        Kind::Revolution { profile, half_length } => {
+            if a.y.abs() < 1.0 - 1e-12 {
+                return Section::General;
+            }
+            let s0 = o.y;
+            match offset_radius(profile, *half_length, s0, rc) {
+                Some(Some(r)) => Section::Circle {
+                    center: Point3::new(0.0, s0, 0.0),
+                    radius: r,
+                },
+                Some(None) => Section::Miss,
+                None => Section::General,
+            }
+        }
+        Kind::Convex(_) | Kind::Mesh(_) => Section::General,
+    }
+}
+
+/// Radius `D*` of the grown solid's cross-section at axial `s0`: `Some(Some(D))` when one
+/// lateral foot point gives it, `Some(None)` when the plane misses, `None` when end caps or
+/// several feet are involved (left to the general path).
+fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Option<Real>> {
+    if s0.abs() >= h + rc {
+        return Some(None);
+    }
+    // Offset curve: s + rc n_s(s) = s0 with n = (1, -rho') / sqrt(1 + rho'^2), bracketed in
+    // [s0 - rc, s0 + rc]. Sample for sign changes, then bisect each.
+    let f = |s: Real| {
+        let (_, dr) = profile.eval(s);
+        s - rc * dr / (1.0 + dr * dr).sqrt() - s0
+    };
+    const M: usize = 8;
+    let (lo, hi) = (s0 - rc, s0 + rc);
+    let xs: Vec<Real> = (0..=M).map(|k| lo + (hi - lo) * k as Real / M as Real).collect();
+    let mut roots = Vec::new();
+    for (k, w) in xs.windows(2).enumerate() {
+        let (mut a, mut b) = (w[0], w[1]);
+        let (mut fa, fb) = (f(a), f(b));
+        if fa == 0.0 {
+            roots.push(a);
+            continue;
+        }
+        // Windows are half-open: a root exactly at `b` belongs to the next window (or to this
+        // one, for the last).
+        if fa * fb > 0.0 || (fb == 0.0 && k + 1 < M) {
+            continue;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            let fm = f(m);
+            if fm * fa > 0.0 {
+                a = m;
+                fa = fm;
+            } else {
+                b = m;
+            }
+        }
+        roots.push(0.5 * (a + b));
+    }
+    // Candidates: lateral feet inside the axial range, and the rims at s = +-h (whose grown
+    // section also covers a plane just beyond an end face).
+    let mut cands: Vec<Real> = roots
+        .iter()
+        .filter(|s| s.abs() <= h)
+        .map(|&s| {
+            let (r, dr) = profile.eval(s);
+            r + rc / (1.0 + dr * dr).sqrt()
+        })
+        .collect();
+    for end in [-h, h] {
+        let ds = s0 - end;
+        if ds.abs() < rc {
+            cands.push(profile.eval(end).0 + (rc * rc - ds * ds).sqrt());
+        }
+    }
+    let best = cands.iter().copied().fold(Real::NEG_INFINITY, Real::max);
+    if cands.is_empty() {
+        return Some(None);
+    }
+    // Two candidates (nearly) tied: the link touches in two places; the general path finds both.
+    let ties = cands.iter().filter(|&&d| d >= best - 1e-7 * (h + rc)).count();
+    if ties > 1 {
+        return None;
+    }
+    Some(Some(best))
+}
