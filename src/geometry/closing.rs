@@ -83,6 +83,10 @@ impl Ctx<'_> {
     }
 
     fn clearance(&self, seg: &Segment) -> Real {
+        let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
+        if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
+            return d - self.rc;
+        }
         self.minima(seg)
             .iter()
             .map(|m| m.1)

@@ -214,6 +214,19 @@ impl Shape {
         }
     }
 
+    /// Distance from the segment `[a, b]` (local frame) to a mesh or polyhedron, through parry
+    /// (`0` when they intersect); `None` for the analytic shapes.
+    pub(crate) fn segment_distance(&self, a: &Point3, b: &Point3) -> Option<Real> {
+        let seg = parry3d_f64::shape::Segment::new(pv(a), pv(b));
+        let id = parry3d_f64::math::Pose::IDENTITY;
+        let d = match &self.kind {
+            Kind::Convex(c) => parry3d_f64::query::distance(&id, &seg, &id, c.as_ref()),
+            Kind::Mesh(m) => parry3d_f64::query::distance(&id, &seg, &id, m.as_ref()),
+            Kind::Sphere { .. } | Kind::Revolution { .. } => return None,
+        };
+        d.ok().map(|d| d.distance)
+    }
+
     /// The nearest surface point to `q` (local frame).
     pub(crate) fn nearest(&self, q: &Point3) -> Nearest {
         match &self.kind {
@@ -276,6 +289,23 @@ pub(crate) fn golden_max(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> 
     0.5 * (a + b)
 }
 
+/// A root of an increasing-through-zero `f` on `[a, b]` (`f(a) <= 0 <= f(b)`), by bisection to
+/// rounding.
+pub(crate) fn bisect(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> Real {
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        if f(m) <= 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// Meridian-plane nearest point of a solid of revolution (axis local y, flat end caps).
 fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
     let (s0, radial) = (q.y, Vector3::new(q.x, 0.0, q.z));
@@ -304,7 +334,20 @@ fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
         let left = if k > 0 { gs[k - 1] } else { Real::NEG_INFINITY };
         let right = if k < N { gs[k + 1] } else { Real::NEG_INFINITY };
         if gs[k] >= left && gs[k] >= right {
-            let s = golden_max(&g, ss[k.saturating_sub(1)], ss[(k + 1).min(N)]);
+            let (a, b) = (ss[k.saturating_sub(1)], ss[(k + 1).min(N)]);
+            // Stationary distance: (rho - D) rho' + (s - s0) = 0, from - to + at a minimum.
+            // Bisection on it is exact to rounding (golden section on the distance itself only
+            // reaches the square root of the machine precision); at an end of the axial range
+            // the minimum may sit on the boundary, where golden section is used.
+            let dg = |s: Real| {
+                let (r, dr) = profile.eval(s);
+                (r - dist_r) * dr + (s - s0)
+            };
+            let s = if dg(a) <= 0.0 && dg(b) >= 0.0 {
+                bisect(&dg, a, b)
+            } else {
+                golden_max(&g, a, b)
+            };
             let (r, dr) = profile.eval(s);
             let n = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
             consider(-g(s), to3(r, s), n);
