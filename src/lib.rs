@@ -1,16 +1,21 @@
 #![doc = include_str!("../README.md")]
 
+pub mod diagram;
 mod error;
 mod friction;
 pub mod geometry;
 mod kinematics;
 mod math;
 pub mod paper;
+pub mod pipe;
+pub mod render;
+pub mod report;
 mod sliding;
 mod snapshot;
 pub mod tools;
 pub mod wrench;
 
+pub use diagram::{evaluate, force_flow, AxisFlow, Cell, CellState, Diagram, FlowAxis, Grid, Plane, Scene};
 pub use error::{Error, Result};
 pub use friction::{inscribed_worst_loss, pyramid, tangent_basis, Cone, ConeKind, FrictionModel};
 pub use geometry::{

@@ -185,3 +185,44 @@ pub const FIGURES: [Figure; 5] = [
         v: (1, -0.15, 0.15),
     },
 ];
+
+impl Figure {
+    /// The grid of this figure with `n` points per axis (the paper: 40).
+    #[must_use]
+    pub fn grid(&self, n: usize) -> crate::diagram::Grid {
+        use crate::diagram::{Grid, Plane};
+        let plane = match self.fixed.0 {
+            0 => Plane::yz(self.fixed.1),
+            1 => Plane::xz(self.fixed.1),
+            _ => Plane::xy(self.fixed.1),
+        };
+        Grid { plane, u_range: (self.u.1, self.u.2), v_range: (self.v.1, self.v.2), n }
+    }
+
+    /// The in-plane axes shown (`["x", "z"]` for the side view, `["x", "y"]` otherwise).
+    #[must_use]
+    pub fn axes(&self) -> Vec<crate::diagram::FlowAxis> {
+        let name = |k: usize| ["x", "y", "z"][k];
+        [self.u.0, self.v.0].iter().filter_map(|&k| crate::diagram::FlowAxis::world(name(k))).collect()
+    }
+
+    /// The scene: paper hand, torques, friction, this figure's object, nominal orientation.
+    #[must_use]
+    pub fn scene(&self) -> crate::diagram::Scene {
+        crate::diagram::Scene {
+            hand: hand(),
+            torques: torques(),
+            object: self.object(Point3::new(0.0, 0.0, -0.25)),
+            friction: friction(),
+            orientations: vec![Rotation3::identity()],
+            envelop: crate::geometry::EnvelopOptions::default(),
+            method: crate::wrench::Method::Auto,
+        }
+    }
+}
+
+/// The figure named `name`.
+#[must_use]
+pub fn figure(name: &str) -> Option<Figure> {
+    FIGURES.iter().find(|f| f.name == name).copied()
+}

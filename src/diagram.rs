@@ -1,0 +1,327 @@
+//! Force-flow diagrams (Definition 3): Theorem 1 at every point of a plane grid of centres of
+//! gravity `p_G`.
+//!
+//! Each cell is one of: `Flow` (every orientation has an enveloping posture and a non-empty,
+//! bounded Phi; per chosen axis the Theorem 1 verdict with `{f^min}^min` and `{f^max}^max`),
+//! `NoEquilibrium` (Phi is empty for some orientation: the torque command cannot be held in
+//! that posture), `Outside` (no enveloping posture for some orientation: `p_G` is outside
+//! U_G), or, rarely, `Unbounded` / `SolverTrouble`. Cells are independent and evaluated in
+//! parallel (rayon); the result is identical to a serial run.
+
+use crate::error::{check_finite, Error, Result};
+use crate::friction::FrictionModel;
+use crate::geometry::{envelop, EnvelopOptions, Envelopment, Object, OutsideReason};
+use crate::kinematics::Hand;
+use crate::math::{Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
+use crate::sliding::{Sense, SlidingVerdict};
+use crate::wrench::{Global, Method, Phi, SolverTrouble, SupportOutcome};
+use rayon::prelude::*;
+
+/// A plane: a point and two orthonormal in-plane axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// The point at in-plane coordinates (0, 0).
+    pub origin: Point3,
+    /// First in-plane axis.
+    pub u: UnitVector3,
+    /// Second in-plane axis.
+    pub v: UnitVector3,
+}
+
+impl Plane {
+    /// A plane from a point and two in-plane axes (any lengths; must be orthogonal).
+    ///
+    /// # Errors
+    /// Zero, non-finite or non-orthogonal axes.
+    pub fn try_new(origin: Point3, u: Vector3, v: Vector3) -> Result<Self> {
+        check_finite(|| "plane".into(), origin.coords.as_slice())?;
+        let unit = |w: Vector3, what: &str| {
+            crate::math::try_unit(w).ok_or_else(|| Error::ZeroVector { what: what.into() })
+        };
+        let (u, v) = (unit(u, "plane axis u")?, unit(v, "plane axis v")?);
+        if u.dot(&v).abs() > 1e-9 {
+            return Err(Error::OutOfRange { what: "u . v".into(), value: u.dot(&v), range: "0 (orthogonal axes)".into() });
+        }
+        Ok(Self { origin, u, v })
+    }
+
+    /// The plane `z = z` with axes x, y (the top views of the paper).
+    #[must_use]
+    pub fn xy(z: Real) -> Self {
+        Self { origin: Point3::new(0.0, 0.0, z), u: Vector3::x_axis(), v: Vector3::y_axis() }
+    }
+
+    /// The plane `y = y` with axes x, z (the side view of the paper).
+    #[must_use]
+    pub fn xz(y: Real) -> Self {
+        Self { origin: Point3::new(0.0, y, 0.0), u: Vector3::x_axis(), v: Vector3::z_axis() }
+    }
+
+    /// The plane `x = x` with axes y, z.
+    #[must_use]
+    pub fn yz(x: Real) -> Self {
+        Self { origin: Point3::new(x, 0.0, 0.0), u: Vector3::y_axis(), v: Vector3::z_axis() }
+    }
+
+    /// The world point at in-plane coordinates `(a, b)`.
+    #[must_use]
+    pub fn at(&self, a: Real, b: Real) -> Point3 {
+        self.origin + self.u.into_inner() * a + self.v.into_inner() * b
+    }
+}
+
+/// An `n x n` grid on a plane: points `lo + (hi - lo) i / (n - 1)` per axis, both ends included.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    /// The plane.
+    pub plane: Plane,
+    /// Range of the first in-plane coordinate.
+    pub u_range: (Real, Real),
+    /// Range of the second in-plane coordinate.
+    pub v_range: (Real, Real),
+    /// Points per axis (>= 2).
+    pub n: usize,
+}
+
+impl Grid {
+    /// In-plane coordinates of grid index `k` on a range.
+    #[must_use]
+    pub fn coord(range: (Real, Real), k: usize, n: usize) -> Real {
+        range.0 + (range.1 - range.0) * k as Real / (n - 1) as Real
+    }
+
+    /// The world point of cell `(i, j)` (`i` along `u`, `j` along `v`).
+    #[must_use]
+    pub fn point(&self, i: usize, j: usize) -> Point3 {
+        self.plane.at(Self::coord(self.u_range, i, self.n), Self::coord(self.v_range, j, self.n))
+    }
+}
+
+/// A named direction in which Theorem 1 is tested.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlowAxis {
+    /// The name used in reports (`"x"`, `"y"`, ...).
+    pub name: String,
+    /// The direction.
+    pub dir: UnitVector3,
+}
+
+impl FlowAxis {
+    /// The world axes x, y, z by name.
+    #[must_use]
+    pub fn world(name: &str) -> Option<Self> {
+        let dir = match name {
+            "x" => Vector3::x_axis(),
+            "y" => Vector3::y_axis(),
+            "z" => Vector3::z_axis(),
+            _ => return None,
+        };
+        Some(Self { name: name.into(), dir })
+    }
+}
+
+/// Everything a force-flow analysis needs: the hand and its torque command, the object, the
+/// friction model and the orientation set.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The hand.
+    pub hand: Hand,
+    /// Torque command per finger (N m).
+    pub torques: Vec<Vec<Real>>,
+    /// The object (its pose is replaced by each `p_G` and orientation).
+    pub object: Object,
+    /// The friction model.
+    pub friction: FrictionModel,
+    /// Object orientations (Theorem 1 takes min and max over them); must not be empty.
+    pub orientations: Vec<Rotation3>,
+    /// Envelopment options (palm contacts).
+    pub envelop: EnvelopOptions,
+    /// The solver.
+    pub method: Method,
+}
+
+/// One axis of a flow cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisFlow {
+    /// Axis name.
+    pub name: String,
+    /// Theorem 1 on that axis.
+    pub verdict: SlidingVerdict,
+}
+
+impl AxisFlow {
+    /// `"+"`, `"-"` or `"o"`.
+    #[must_use]
+    pub fn symbol(&self) -> &'static str {
+        match self.verdict.slides {
+            Some(Sense::Positive) => "+",
+            Some(Sense::Negative) => "-",
+            None => "o",
+        }
+    }
+}
+
+/// The state of one `p_G`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CellState {
+    /// Theorem 1 applies.
+    Flow {
+        /// Verdict per chosen axis.
+        axes: Vec<AxisFlow>,
+        /// `{f^min}^min` of the world force components x, y, z.
+        force_min: Vector3,
+        /// `{f^max}^max` of the world force components x, y, z.
+        force_max: Vector3,
+    },
+    /// Phi is empty for this orientation: no equilibrium can hold the torque command.
+    NoEquilibrium {
+        /// Orientation index.
+        orientation: usize,
+    },
+    /// No enveloping posture for this orientation.
+    Outside {
+        /// Orientation index.
+        orientation: usize,
+        /// Why.
+        reason: OutsideReason,
+    },
+    /// Phi is unbounded along a tested direction (palm contacts can do this).
+    Unbounded {
+        /// Orientation index.
+        orientation: usize,
+    },
+    /// A solver gave no verdict.
+    SolverTrouble {
+        /// Orientation index.
+        orientation: usize,
+        /// What went wrong.
+        trouble: SolverTrouble,
+    },
+}
+
+impl CellState {
+    /// `"flow"`, `"no_equilibrium"`, `"outside"`, `"unbounded"`, `"solver_trouble"`.
+    #[must_use]
+    pub fn code(&self) -> &'static str {
+        match self {
+            CellState::Flow { .. } => "flow",
+            CellState::NoEquilibrium { .. } => "no_equilibrium",
+            CellState::Outside { .. } => "outside",
+            CellState::Unbounded { .. } => "unbounded",
+            CellState::SolverTrouble { .. } => "solver_trouble",
+        }
+    }
+
+    /// The verdict symbol of axis `name`, for flow cells.
+    #[must_use]
+    pub fn symbol(&self, name: &str) -> Option<&'static str> {
+        match self {
+            CellState::Flow { axes, .. } => axes.iter().find(|a| a.name == name).map(AxisFlow::symbol),
+            _ => None,
+        }
+    }
+}
+
+/// One cell of a diagram.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// Index along `u`.
+    pub i: usize,
+    /// Index along `v`.
+    pub j: usize,
+    /// The centre of gravity.
+    pub p_g: Point3,
+    /// What Theorem 1 says there.
+    pub state: CellState,
+}
+
+/// A force-flow diagram.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagram {
+    /// The grid.
+    pub grid: Grid,
+    /// The tested axes, in order.
+    pub axes: Vec<FlowAxis>,
+    /// Cells, `j` major then `i` (row by row along `v`).
+    pub cells: Vec<Cell>,
+}
+
+/// Evaluates Theorem 1 at one `p_G` over the scene's orientations, for `axes`.
+#[must_use]
+pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
+    // Directions: +-x, +-y, +-z (for the force extremes), then +-each axis not among them.
+    let mut dirs: Vec<Wrench> = (0..6).map(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 })).collect();
+    let slots: Vec<usize> = axes
+        .iter()
+        .map(|a| match (0..3).find(|&k| (a.dir.into_inner() - Vector3::ith(k, 1.0)).norm() < 1e-15) {
+            Some(k) => 2 * k,
+            None => {
+                let d = Wrench::new(a.dir.x, a.dir.y, a.dir.z, 0.0, 0.0, 0.0);
+                dirs.push(-d);
+                dirs.push(d);
+                dirs.len() - 2
+            }
+        })
+        .collect();
+    let mut lo = vec![Real::INFINITY; dirs.len() / 2];
+    let mut hi = vec![Real::NEG_INFINITY; dirs.len() / 2];
+    for (o, rot) in scene.orientations.iter().enumerate() {
+        let obj = scene.object.placed(p_g, rot);
+        let posture = match envelop(&scene.hand, &obj, &scene.envelop) {
+            Envelopment::Posture(p) => p,
+            Envelopment::Outside(reason) => return CellState::Outside { orientation: o, reason },
+        };
+        let state = posture.grasp_state(&scene.torques, scene.friction, &obj);
+        let phi = match Phi::new(&state) {
+            Ok(p) => p,
+            Err(_) => return CellState::SolverTrouble { orientation: o, trouble: SolverTrouble::Setup("invalid posture data".into()) },
+        };
+        match phi.solve_dirs(&dirs, scene.method) {
+            Err(Global::Infeasible) => return CellState::NoEquilibrium { orientation: o },
+            Err(Global::Trouble(trouble)) => return CellState::SolverTrouble { orientation: o, trouble },
+            Ok(s) => {
+                for (k, out) in s.iter().enumerate() {
+                    match out {
+                        SupportOutcome::Bounded { value, .. } if k % 2 == 0 => lo[k / 2] = lo[k / 2].min(-value),
+                        SupportOutcome::Bounded { value, .. } => hi[k / 2] = hi[k / 2].max(*value),
+                        SupportOutcome::Unbounded { .. } => return CellState::Unbounded { orientation: o },
+                        SupportOutcome::Infeasible => return CellState::NoEquilibrium { orientation: o },
+                        SupportOutcome::SolverTrouble(t) => return CellState::SolverTrouble { orientation: o, trouble: t.clone() },
+                    }
+                }
+            }
+        }
+    }
+    CellState::Flow {
+        axes: axes
+            .iter()
+            .zip(&slots)
+            .map(|(a, &s)| AxisFlow { name: a.name.clone(), verdict: SlidingVerdict::from_values(lo[s / 2], hi[s / 2]) })
+            .collect(),
+        force_min: Vector3::new(lo[0], lo[1], lo[2]),
+        force_max: Vector3::new(hi[0], hi[1], hi[2]),
+    }
+}
+
+/// Computes a force-flow diagram. With `parallel`, cells are spread over rayon's pool; the
+/// result is the same as the serial one, cell for cell.
+///
+/// # Errors
+/// An empty orientation set, a grid with fewer than 2 points per axis or non-finite ranges.
+pub fn force_flow(scene: &Scene, grid: &Grid, axes: &[FlowAxis], parallel: bool) -> Result<Diagram> {
+    if scene.orientations.is_empty() {
+        return Err(Error::DimensionMismatch { what: "orientation set".into(), expected: 1, got: 0 });
+    }
+    if grid.n < 2 {
+        return Err(Error::OutOfRange { what: "grid n".into(), value: grid.n as Real, range: ">= 2".into() });
+    }
+    check_finite(|| "grid ranges".into(), &[grid.u_range.0, grid.u_range.1, grid.v_range.0, grid.v_range.1])?;
+    let n = grid.n;
+    let one = |k: usize| {
+        let (i, j) = (k % n, k / n);
+        let p_g = grid.point(i, j);
+        Cell { i, j, p_g, state: evaluate(scene, &p_g, axes) }
+    };
+    let cells = if parallel { (0..n * n).into_par_iter().map(one).collect() } else { (0..n * n).map(one).collect() };
+    Ok(Diagram { grid: *grid, axes: axes.to_vec(), cells })
+}
