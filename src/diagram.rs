@@ -40,7 +40,11 @@ impl Plane {
         };
         let (u, v) = (unit(u, "plane axis u")?, unit(v, "plane axis v")?);
         if u.dot(&v).abs() > 1e-9 {
-            return Err(Error::OutOfRange { what: "u . v".into(), value: u.dot(&v), range: "0 (orthogonal axes)".into() });
+            return Err(Error::OutOfRange {
+                what: "u . v".into(),
+                value: u.dot(&v),
+                range: "0 (orthogonal axes)".into(),
+            });
         }
         Ok(Self { origin, u, v })
     }
@@ -48,19 +52,31 @@ impl Plane {
     /// The plane `z = z` with axes x, y (the top views of the paper).
     #[must_use]
     pub fn xy(z: Real) -> Self {
-        Self { origin: Point3::new(0.0, 0.0, z), u: Vector3::x_axis(), v: Vector3::y_axis() }
+        Self {
+            origin: Point3::new(0.0, 0.0, z),
+            u: Vector3::x_axis(),
+            v: Vector3::y_axis(),
+        }
     }
 
     /// The plane `y = y` with axes x, z (the side view of the paper).
     #[must_use]
     pub fn xz(y: Real) -> Self {
-        Self { origin: Point3::new(0.0, y, 0.0), u: Vector3::x_axis(), v: Vector3::z_axis() }
+        Self {
+            origin: Point3::new(0.0, y, 0.0),
+            u: Vector3::x_axis(),
+            v: Vector3::z_axis(),
+        }
     }
 
     /// The plane `x = x` with axes y, z.
     #[must_use]
     pub fn yz(x: Real) -> Self {
-        Self { origin: Point3::new(x, 0.0, 0.0), u: Vector3::y_axis(), v: Vector3::z_axis() }
+        Self {
+            origin: Point3::new(x, 0.0, 0.0),
+            u: Vector3::y_axis(),
+            v: Vector3::z_axis(),
+        }
     }
 
     /// The world point at in-plane coordinates `(a, b)`.
@@ -93,7 +109,10 @@ impl Grid {
     /// The world point of cell `(i, j)` (`i` along `u`, `j` along `v`).
     #[must_use]
     pub fn point(&self, i: usize, j: usize) -> Point3 {
-        self.plane.at(Self::coord(self.u_range, i, self.n), Self::coord(self.v_range, j, self.n))
+        self.plane.at(
+            Self::coord(self.u_range, i, self.n),
+            Self::coord(self.v_range, j, self.n),
+        )
     }
 }
 
@@ -116,7 +135,10 @@ impl FlowAxis {
             "z" => Vector3::z_axis(),
             _ => return None,
         };
-        Some(Self { name: name.into(), dir })
+        Some(Self {
+            name: name.into(),
+            dir,
+        })
     }
 }
 
@@ -250,18 +272,22 @@ pub struct Diagram {
 #[must_use]
 pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
     // Directions: +-x, +-y, +-z (for the force extremes), then +-each axis not among them.
-    let mut dirs: Vec<Wrench> = (0..6).map(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 })).collect();
+    let mut dirs: Vec<Wrench> = (0..6)
+        .map(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 }))
+        .collect();
     let slots: Vec<usize> = axes
         .iter()
-        .map(|a| match (0..3).find(|&k| (a.dir.into_inner() - Vector3::ith(k, 1.0)).norm() < 1e-15) {
-            Some(k) => 2 * k,
-            None => {
-                let d = Wrench::new(a.dir.x, a.dir.y, a.dir.z, 0.0, 0.0, 0.0);
-                dirs.push(-d);
-                dirs.push(d);
-                dirs.len() - 2
-            }
-        })
+        .map(
+            |a| match (0..3).find(|&k| (a.dir.into_inner() - Vector3::ith(k, 1.0)).norm() < 1e-15) {
+                Some(k) => 2 * k,
+                None => {
+                    let d = Wrench::new(a.dir.x, a.dir.y, a.dir.z, 0.0, 0.0, 0.0);
+                    dirs.push(-d);
+                    dirs.push(d);
+                    dirs.len() - 2
+                }
+            },
+        )
         .collect();
     let mut lo = vec![Real::INFINITY; dirs.len() / 2];
     let mut hi = vec![Real::NEG_INFINITY; dirs.len() / 2];
@@ -269,24 +295,46 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
         let obj = scene.object.placed(p_g, rot);
         let posture = match envelop(&scene.hand, &obj, &scene.envelop) {
             Envelopment::Posture(p) => p,
-            Envelopment::Outside(reason) => return CellState::Outside { orientation: o, reason },
+            Envelopment::Outside(reason) => {
+                return CellState::Outside {
+                    orientation: o,
+                    reason,
+                }
+            }
         };
         let state = posture.grasp_state(&scene.torques, scene.friction, &obj);
         let phi = match Phi::new(&state) {
             Ok(p) => p,
-            Err(_) => return CellState::SolverTrouble { orientation: o, trouble: SolverTrouble::Setup("invalid posture data".into()) },
+            Err(_) => {
+                return CellState::SolverTrouble {
+                    orientation: o,
+                    trouble: SolverTrouble::Setup("invalid posture data".into()),
+                }
+            }
         };
         match phi.solve_dirs(&dirs, scene.method) {
             Err(Global::Infeasible) => return CellState::NoEquilibrium { orientation: o },
-            Err(Global::Trouble(trouble)) => return CellState::SolverTrouble { orientation: o, trouble },
+            Err(Global::Trouble(trouble)) => {
+                return CellState::SolverTrouble {
+                    orientation: o,
+                    trouble,
+                }
+            }
             Ok(s) => {
                 for (k, out) in s.iter().enumerate() {
                     match out {
-                        SupportOutcome::Bounded { value, .. } if k % 2 == 0 => lo[k / 2] = lo[k / 2].min(-value),
+                        SupportOutcome::Bounded { value, .. } if k % 2 == 0 => {
+                            lo[k / 2] = lo[k / 2].min(-value)
+                        }
                         SupportOutcome::Bounded { value, .. } => hi[k / 2] = hi[k / 2].max(*value),
                         SupportOutcome::Unbounded { .. } => return CellState::Unbounded { orientation: o },
                         SupportOutcome::Infeasible => return CellState::NoEquilibrium { orientation: o },
-                        SupportOutcome::SolverTrouble(t) => return CellState::SolverTrouble { orientation: o, trouble: t.clone() },
+                        SupportOutcome::SolverTrouble(t) => {
+                            return CellState::SolverTrouble {
+                                orientation: o,
+                                trouble: t.clone(),
+                            }
+                        }
                     }
                 }
             }
@@ -296,7 +344,10 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
         axes: axes
             .iter()
             .zip(&slots)
-            .map(|(a, &s)| AxisFlow { name: a.name.clone(), verdict: SlidingVerdict::from_values(lo[s / 2], hi[s / 2]) })
+            .map(|(a, &s)| AxisFlow {
+                name: a.name.clone(),
+                verdict: SlidingVerdict::from_values(lo[s / 2], hi[s / 2]),
+            })
             .collect(),
         force_min: Vector3::new(lo[0], lo[1], lo[2]),
         force_max: Vector3::new(hi[0], hi[1], hi[2]),
@@ -310,18 +361,42 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
 /// An empty orientation set, a grid with fewer than 2 points per axis or non-finite ranges.
 pub fn force_flow(scene: &Scene, grid: &Grid, axes: &[FlowAxis], parallel: bool) -> Result<Diagram> {
     if scene.orientations.is_empty() {
-        return Err(Error::DimensionMismatch { what: "orientation set".into(), expected: 1, got: 0 });
+        return Err(Error::DimensionMismatch {
+            what: "orientation set".into(),
+            expected: 1,
+            got: 0,
+        });
     }
     if grid.n < 2 {
-        return Err(Error::OutOfRange { what: "grid n".into(), value: grid.n as Real, range: ">= 2".into() });
+        return Err(Error::OutOfRange {
+            what: "grid n".into(),
+            value: grid.n as Real,
+            range: ">= 2".into(),
+        });
     }
-    check_finite(|| "grid ranges".into(), &[grid.u_range.0, grid.u_range.1, grid.v_range.0, grid.v_range.1])?;
+    check_finite(
+        || "grid ranges".into(),
+        &[grid.u_range.0, grid.u_range.1, grid.v_range.0, grid.v_range.1],
+    )?;
     let n = grid.n;
     let one = |k: usize| {
         let (i, j) = (k % n, k / n);
         let p_g = grid.point(i, j);
-        Cell { i, j, p_g, state: evaluate(scene, &p_g, axes) }
+        Cell {
+            i,
+            j,
+            p_g,
+            state: evaluate(scene, &p_g, axes),
+        }
     };
-    let cells = if parallel { (0..n * n).into_par_iter().map(one).collect() } else { (0..n * n).map(one).collect() };
-    Ok(Diagram { grid: *grid, axes: axes.to_vec(), cells })
+    let cells = if parallel {
+        (0..n * n).into_par_iter().map(one).collect()
+    } else {
+        (0..n * n).map(one).collect()
+    };
+    Ok(Diagram {
+        grid: *grid,
+        axes: axes.to_vec(),
+        cells,
+    })
 }

@@ -196,14 +196,22 @@ impl Figure {
             1 => Plane::xz(self.fixed.1),
             _ => Plane::xy(self.fixed.1),
         };
-        Grid { plane, u_range: (self.u.1, self.u.2), v_range: (self.v.1, self.v.2), n }
+        Grid {
+            plane,
+            u_range: (self.u.1, self.u.2),
+            v_range: (self.v.1, self.v.2),
+            n,
+        }
     }
 
     /// The in-plane axes shown (`["x", "z"]` for the side view, `["x", "y"]` otherwise).
     #[must_use]
     pub fn axes(&self) -> Vec<crate::diagram::FlowAxis> {
         let name = |k: usize| ["x", "y", "z"][k];
-        [self.u.0, self.v.0].iter().filter_map(|&k| crate::diagram::FlowAxis::world(name(k))).collect()
+        [self.u.0, self.v.0]
+            .iter()
+            .filter_map(|&k| crate::diagram::FlowAxis::world(name(k)))
+            .collect()
     }
 
     /// The scene: paper hand, torques, friction, this figure's object, nominal orientation.

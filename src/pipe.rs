@@ -54,7 +54,11 @@ pub struct PipeSampling {
 
 impl Default for PipeSampling {
     fn default() -> Self {
-        Self { sections: 9, rings: 3, angles: 16 }
+        Self {
+            sections: 9,
+            rings: 3,
+            angles: 16,
+        }
     }
 }
 
@@ -107,8 +111,16 @@ fn perpendicular_basis(t: &UnitVector3) -> (Vector3, Vector3) {
     (a.into_inner(), b.into_inner())
 }
 
-fn margin_at(scene: &Scene, p: &Point3, dir: &UnitVector3, sign: Real) -> std::result::Result<Real, CellState> {
-    let axis = FlowAxis { name: "d".into(), dir: *dir };
+fn margin_at(
+    scene: &Scene,
+    p: &Point3,
+    dir: &UnitVector3,
+    sign: Real,
+) -> std::result::Result<Real, CellState> {
+    let axis = FlowAxis {
+        name: "d".into(),
+        dir: *dir,
+    };
     match evaluate(scene, p, std::slice::from_ref(&axis)) {
         CellState::Flow { axes, .. } => {
             let SlidingVerdict { min_min, max_max, .. } = axes[0].verdict;
@@ -122,8 +134,22 @@ fn margin_at(scene: &Scene, p: &Point3, dir: &UnitVector3, sign: Real) -> std::r
 ///
 /// # Errors
 /// A non-finite pipe, a negative radius, an inverted range, or sampling below its minimums.
-pub fn transition_stability(scene: &Scene, pipe: &VirtualPipe, sampling: &PipeSampling) -> Result<TransitionReport> {
-    check_finite(|| "pipe".into(), &[pipe.base.x, pipe.base.y, pipe.base.z, pipe.radius, pipe.z_range.0, pipe.z_range.1])?;
+pub fn transition_stability(
+    scene: &Scene,
+    pipe: &VirtualPipe,
+    sampling: &PipeSampling,
+) -> Result<TransitionReport> {
+    check_finite(
+        || "pipe".into(),
+        &[
+            pipe.base.x,
+            pipe.base.y,
+            pipe.base.z,
+            pipe.radius,
+            pipe.z_range.0,
+            pipe.z_range.1,
+        ],
+    )?;
     if pipe.radius < 0.0 || pipe.z_range.0 > pipe.z_range.1 || sampling.sections == 0 || sampling.angles < 3 {
         return Err(Error::OutOfRange {
             what: "pipe radius / range / sampling".into(),
@@ -168,8 +194,14 @@ pub fn transition_stability(scene: &Scene, pipe: &VirtualPipe, sampling: &PipeSa
         }
     }
     let goal_dir = pipe.t;
-    let res_i: Vec<_> = disk.par_iter().map(|p| (*p, margin_at(scene, p, &goal_dir, sign))).collect();
-    let res_ii: Vec<_> = rim.par_iter().map(|(p, n)| (*p, margin_at(scene, p, n, 1.0))).collect();
+    let res_i: Vec<_> = disk
+        .par_iter()
+        .map(|p| (*p, margin_at(scene, p, &goal_dir, sign)))
+        .collect();
+    let res_ii: Vec<_> = rim
+        .par_iter()
+        .map(|(p, n)| (*p, margin_at(scene, p, n, 1.0)))
+        .collect();
     let mut excluded = Vec::new();
     let mut summarize = |res: Vec<(Point3, std::result::Result<Real, CellState>)>| {
         let samples = res.len();
@@ -196,7 +228,13 @@ pub fn transition_stability(scene: &Scene, pipe: &VirtualPipe, sampling: &PipeSa
     let condition_i = summarize(res_i);
     let condition_ii = summarize(res_ii);
     let stable = condition_i.pass && condition_ii.pass && excluded.is_empty();
-    Ok(TransitionReport { pipe: *pipe, condition_i, condition_ii, excluded, stable })
+    Ok(TransitionReport {
+        pipe: *pipe,
+        condition_i,
+        condition_ii,
+        excluded,
+        stable,
+    })
 }
 
 /// The result of a pipe search.
@@ -224,14 +262,24 @@ pub fn widest_pipe(
     let mut tried = Vec::new();
     for off in axis_offsets {
         for &radius in radii {
-            let pipe = VirtualPipe { base: template.base + off, radius, ..*template };
+            let pipe = VirtualPipe {
+                base: template.base + off,
+                radius,
+                ..*template
+            };
             tried.push(transition_stability(scene, &pipe, sampling)?);
         }
     }
     let widest = tried
         .iter()
         .filter(|r| r.stable)
-        .fold(None::<&TransitionReport>, |b, r| if b.is_none_or(|b| r.pipe.radius > b.pipe.radius) { Some(r) } else { b })
+        .fold(None::<&TransitionReport>, |b, r| {
+            if b.is_none_or(|b| r.pipe.radius > b.pipe.radius) {
+                Some(r)
+            } else {
+                b
+            }
+        })
         .cloned();
     Ok(PipeSearch { tried, widest })
 }

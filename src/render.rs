@@ -25,13 +25,20 @@ pub struct Labels {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn tick_step(span: Real) -> Real {
     let raw = span / 5.0;
     let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * p).find(|s| *s >= raw).unwrap_or(10.0 * p)
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p)
 }
 
 /// Renders `d` as a standalone SVG document.
@@ -73,26 +80,55 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
             let lab = format!("{:.2}", if t.abs() < 1e-12 { 0.0 } else { t });
             if horizontal {
                 let x = px(t);
-                let _ = writeln!(s, r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="11" text-anchor="middle">{lab}</text>"##, b = top + plot_h, b2 = top + plot_h + 5.0, ty = top + plot_h + 19.0);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="11" text-anchor="middle">{lab}</text>"##,
+                    b = top + plot_h,
+                    b2 = top + plot_h + 5.0,
+                    ty = top + plot_h + 19.0
+                );
             } else {
                 let y = py(t);
-                let _ = writeln!(s, r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="end">{lab}</text>"##, l2 = left - 5.0, tx = left - 8.0, ty = y + 4.0);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="end">{lab}</text>"##,
+                    l2 = left - 5.0,
+                    tx = left - 8.0,
+                    ty = y + 4.0
+                );
             }
             t += step;
         }
     }
-    let _ = writeln!(s, r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle">{u} [m]</text>"##, x = left + plot_w / 2.0, y = top + plot_h + 38.0, u = esc(&labels.u_name));
-    let _ = writeln!(s, r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{v} [m]</text>"##, x = left - 50.0, y = top + plot_h / 2.0, v = esc(&labels.v_name));
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle">{u} [m]</text>"##,
+        x = left + plot_w / 2.0,
+        y = top + plot_h + 38.0,
+        u = esc(&labels.u_name)
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{v} [m]</text>"##,
+        x = left - 50.0,
+        y = top + plot_h / 2.0,
+        v = esc(&labels.v_name)
+    );
     // Cells.
     let (u_axis, v_axis) = (g.plane.u.into_inner(), g.plane.v.into_inner());
     for c in &d.cells {
-        let (x, y) = (px(Grid::coord(g.u_range, c.i, g.n)), py(Grid::coord(g.v_range, c.j, g.n)));
+        let (x, y) = (
+            px(Grid::coord(g.u_range, c.i, g.n)),
+            py(Grid::coord(g.v_range, c.j, g.n)),
+        );
         match &c.state {
             CellState::Flow { axes, .. } => {
                 let (mut su, mut sv) = (0.0, 0.0);
                 for a in axes {
                     let Some(sense) = a.verdict.slides else { continue };
-                    let Some(f) = d.axes.iter().find(|f| f.name == a.name) else { continue };
+                    let Some(f) = d.axes.iter().find(|f| f.name == a.name) else {
+                        continue;
+                    };
                     let sg = if sense == Sense::Positive { 1.0 } else { -1.0 };
                     su += sg * f.dir.dot(&u_axis);
                     sv += sg * f.dir.dot(&v_axis);
@@ -101,17 +137,37 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
                 if len > 1e-9 {
                     let (ex, ey) = (x + su / len * arrow, y - sv / len * arrow);
                     let (bx, by) = (x - su / len * arrow * 0.5, y + sv / len * arrow * 0.5);
-                    let _ = writeln!(s, r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##);
+                    let _ = writeln!(
+                        s,
+                        r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
+                    );
                 } else {
-                    let _ = writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="none" stroke="#2a2a2a" stroke-width="1"/>"##, r = 0.22 * cell);
+                    let _ = writeln!(
+                        s,
+                        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="none" stroke="#2a2a2a" stroke-width="1"/>"##,
+                        r = 0.22 * cell
+                    );
                 }
             }
-            CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } | CellState::SolverTrouble { .. } => {
+            CellState::NoEquilibrium { .. }
+            | CellState::Unbounded { .. }
+            | CellState::SolverTrouble { .. } => {
                 let k = 0.18 * cell;
-                let _ = writeln!(s, r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b" stroke-width="1"/>"##, a = x - k, b = y - k, c = x + k, e = y + k);
+                let _ = writeln!(
+                    s,
+                    r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b" stroke-width="1"/>"##,
+                    a = x - k,
+                    b = y - k,
+                    c = x + k,
+                    e = y + k
+                );
             }
             CellState::Outside { .. } => {
-                let _ = writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##, r = (0.08 * cell).max(0.8));
+                let _ = writeln!(
+                    s,
+                    r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##,
+                    r = (0.08 * cell).max(0.8)
+                );
             }
         }
     }
@@ -127,12 +183,45 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
         let x = left + (k % 2) as Real * 270.0;
         let y = ly + (k / 2) as Real * 22.0;
         match *kind {
-            "arrow" => { let _ = write!(s, r##"<line x1="{x:.1}" y1="{y:.1}" x2="{x2:.1}" y2="{y:.1}" stroke="#1f4e9c" stroke-width="1.3" marker-end="url(#head)"/>"##, x2 = x + 16.0); }
-            "circle" => { let _ = write!(s, r##"<circle cx="{cx:.1}" cy="{y:.1}" r="4" fill="none" stroke="#2a2a2a"/>"##, cx = x + 8.0); }
-            "cross" => { let _ = write!(s, r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b"/>"##, a = x + 4.0, b = y - 4.0, c = x + 12.0, e = y + 4.0); }
-            _ => { let _ = write!(s, r##"<circle cx="{cx:.1}" cy="{y:.1}" r="2" fill="#bbbbbb"/>"##, cx = x + 8.0); }
+            "arrow" => {
+                let _ = write!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{y:.1}" x2="{x2:.1}" y2="{y:.1}" stroke="#1f4e9c" stroke-width="1.3" marker-end="url(#head)"/>"##,
+                    x2 = x + 16.0
+                );
+            }
+            "circle" => {
+                let _ = write!(
+                    s,
+                    r##"<circle cx="{cx:.1}" cy="{y:.1}" r="4" fill="none" stroke="#2a2a2a"/>"##,
+                    cx = x + 8.0
+                );
+            }
+            "cross" => {
+                let _ = write!(
+                    s,
+                    r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b"/>"##,
+                    a = x + 4.0,
+                    b = y - 4.0,
+                    c = x + 12.0,
+                    e = y + 4.0
+                );
+            }
+            _ => {
+                let _ = write!(
+                    s,
+                    r##"<circle cx="{cx:.1}" cy="{y:.1}" r="2" fill="#bbbbbb"/>"##,
+                    cx = x + 8.0
+                );
+            }
         }
-        let _ = writeln!(s, r##"<text x="{tx:.1}" y="{ty:.1}" font-size="12">{t}</text>"##, tx = x + 24.0, ty = y + 4.0, t = esc(text));
+        let _ = writeln!(
+            s,
+            r##"<text x="{tx:.1}" y="{ty:.1}" font-size="12">{t}</text>"##,
+            tx = x + 24.0,
+            ty = y + 4.0,
+            t = esc(text)
+        );
     }
     s.push_str("</svg>\n");
     s

@@ -25,7 +25,11 @@ pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
         .map(|c| {
             let mut o = json!({ "p_g": p3(&c.p_g), "state": c.state.code() });
             match &c.state {
-                CellState::Flow { axes, force_min, force_max } => {
+                CellState::Flow {
+                    axes,
+                    force_min,
+                    force_max,
+                } => {
                     let flow: serde_json::Map<String, Value> =
                         axes.iter().map(|a| (a.name.clone(), json!(a.symbol()))).collect();
                     o["flow"] = Value::Object(flow);

@@ -125,16 +125,23 @@ fn posture_inner(args: &[String]) -> Result<String, String> {
 /// `0.01, 0.02, ..., 0.12` m, over `z_range`, sampled by [`PAPER_PIPE_SAMPLING`].
 #[must_use]
 pub fn paper_pipe_candidates() -> (Vec<crate::math::Vector3>, Vec<crate::math::Real>) {
-    let offsets = (0..=6).map(|k| crate::math::Vector3::new(0.01 * k as crate::math::Real, 0.0, 0.0)).collect();
+    let offsets = (0..=6)
+        .map(|k| crate::math::Vector3::new(0.01 * k as crate::math::Real, 0.0, 0.0))
+        .collect();
     let radii = (1..=12).map(|k| 0.01 * k as crate::math::Real).collect();
     (offsets, radii)
 }
 
 /// Sampling of the paper pipe searches: 5 sections, 3 rings, 24 angles.
-pub const PAPER_PIPE_SAMPLING: crate::pipe::PipeSampling = crate::pipe::PipeSampling { sections: 5, rings: 3, angles: 24 };
+pub const PAPER_PIPE_SAMPLING: crate::pipe::PipeSampling = crate::pipe::PipeSampling {
+    sections: 5,
+    rings: 3,
+    angles: 24,
+};
 
 /// The `z_s` ranges of the paper pipe searches: where the side views' z flow is positive.
-pub const PAPER_PIPE_Z: [(&str, crate::math::Real, crate::math::Real); 2] = [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.26, -0.22)];
+pub const PAPER_PIPE_Z: [(&str, crate::math::Real, crate::math::Real); 2] =
+    [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.23, -0.21)];
 
 /// `paper_figures OUT_DIR [--n N]`: writes `fig8a`, `fig8b`, `fig10`, `fig11`, `fig12` as SVG
 /// and JSON, and the transition-stability searches of the sphere and of the concave tsuzumi
@@ -142,7 +149,11 @@ pub const PAPER_PIPE_Z: [(&str, crate::math::Real, crate::math::Real); 2] = [("s
 #[must_use]
 pub fn paper_figures(args: &[String]) -> ToolOutput {
     match paper_figures_inner(args) {
-        Ok(s) => ToolOutput { stdout: s, stderr: String::new(), code: 0 },
+        Ok(s) => ToolOutput {
+            stdout: s,
+            stderr: String::new(),
+            code: 0,
+        },
         Err(e) => ToolOutput::error("paper_figures", e),
     }
 }
@@ -150,11 +161,18 @@ pub fn paper_figures(args: &[String]) -> ToolOutput {
 fn paper_figures_inner(args: &[String]) -> Result<String, String> {
     use crate::{paper, pipe, render, report};
     use std::fmt::Write;
-    let out = args.iter().find(|a| !a.starts_with("--") && Some(a.as_str()) != flag(args, "--n")).ok_or("usage: paper_figures OUT_DIR [--n N]")?;
-    let n: usize = flag(args, "--n").map_or(Ok(40), str::parse).map_err(|e| format!("bad --n: {e}"))?;
+    let out = args
+        .iter()
+        .find(|a| !a.starts_with("--") && Some(a.as_str()) != flag(args, "--n"))
+        .ok_or("usage: paper_figures OUT_DIR [--n N]")?;
+    let n: usize = flag(args, "--n")
+        .map_or(Ok(40), str::parse)
+        .map_err(|e| format!("bad --n: {e}"))?;
     let dir = std::path::Path::new(out);
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {out}: {e}"))?;
-    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {name}: {e}"));
+    let write = |name: &str, text: &str| {
+        std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {name}: {e}"))
+    };
     let mut summary = String::new();
     for fig in paper::FIGURES {
         let scene = fig.scene();
@@ -180,10 +198,20 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         for c in &d.cells {
             *counts.entry(c.state.code()).or_insert(0usize) += 1;
         }
-        let _ = writeln!(summary, "{}: {} cells in {:.1} ms, {:?}", fig.name, d.cells.len(), dt.as_secs_f64() * 1e3, counts);
+        let _ = writeln!(
+            summary,
+            "{}: {} cells in {:.1} ms, {:?}",
+            fig.name,
+            d.cells.len(),
+            dt.as_secs_f64() * 1e3,
+            counts
+        );
     }
     let (offsets, radii) = paper_pipe_candidates();
-    for (file, fig, (label, z0, z1)) in [("transition_sphere.json", "fig8b", PAPER_PIPE_Z[0]), ("transition_tsuzumi.json", "fig12", PAPER_PIPE_Z[1])] {
+    for (file, fig, (label, z0, z1)) in [
+        ("transition_sphere.json", "fig8b", PAPER_PIPE_Z[0]),
+        ("transition_tsuzumi.json", "fig12", PAPER_PIPE_Z[1]),
+    ] {
         let scene = paper::figure(fig).ok_or("missing preset")?.scene();
         let template = pipe::VirtualPipe {
             base: crate::math::Point3::origin(),
@@ -192,9 +220,24 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             z_range: (z0, z1),
             goal: pipe::Goal::Positive,
         };
-        let s = pipe::widest_pipe(&scene, &template, &offsets, &radii, &PAPER_PIPE_SAMPLING).map_err(|e| e.to_string())?;
-        write(file, &serde_json::to_string_pretty(&report::search_json(label, &s)).unwrap_or_default())?;
-        let best_ii = s.tried.iter().filter_map(|r| r.condition_ii.worst.map(|w| (w.margin, r.pipe.base.x, r.pipe.radius))).fold(None, |b: Option<(f64, f64, f64)>, x| if b.is_none_or(|b| x.0 > b.0) { Some(x) } else { b });
+        let s = pipe::widest_pipe(&scene, &template, &offsets, &radii, &PAPER_PIPE_SAMPLING)
+            .map_err(|e| e.to_string())?;
+        write(
+            file,
+            &serde_json::to_string_pretty(&report::search_json(label, &s)).unwrap_or_default(),
+        )?;
+        let best_ii = s
+            .tried
+            .iter()
+            .filter_map(|r| {
+                r.condition_ii
+                    .worst
+                    .map(|w| (w.margin, r.pipe.base.x, r.pipe.radius))
+            })
+            .fold(
+                None,
+                |b: Option<(f64, f64, f64)>, x| if b.is_none_or(|b| x.0 > b.0) { Some(x) } else { b },
+            );
         let _ = match &s.widest {
             Some(w) => writeln!(summary, "{label}: widest stable pipe radius {:.2} m through ({:.2}, 0), z in [{z0}, {z1}]", w.pipe.radius, w.pipe.base.x),
             None => writeln!(summary, "{label}: no stable pipe among {} candidates (z in [{z0}, {z1}]); best condition (ii) margin {:?} (margin, x0, radius)", s.tried.len(), best_ii),

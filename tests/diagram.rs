@@ -1,0 +1,330 @@
+//! Force-flow diagrams: the paper's findings on the N = 40 figures, formats, parallel runs,
+//! and transition stability.
+use forceflow::pipe::*;
+use forceflow::*;
+use std::collections::HashMap;
+
+fn figure(name: &str) -> (paper::Figure, Diagram) {
+    let fig = paper::figure(name).unwrap();
+    let d = force_flow(&fig.scene(), &fig.grid(40), &fig.axes(), true).unwrap();
+    (fig, d)
+}
+
+/// Shares of "+", "-", "o" for `axis` among flow cells whose p_G satisfies `keep`.
+fn shares(d: &Diagram, axis: &str, keep: impl Fn(&Point3) -> bool) -> (f64, f64, f64, usize) {
+    let mut c: HashMap<&str, usize> = HashMap::new();
+    let mut n = 0;
+    for cell in d.cells.iter().filter(|c| keep(&c.p_g)) {
+        if let Some(s) = cell.state.symbol(axis) {
+            *c.entry(s).or_default() += 1;
+            n += 1;
+        }
+    }
+    let f = |s| *c.get(s).unwrap_or(&0) as f64 / n.max(1) as f64;
+    (f("+"), f("-"), f("o"), n)
+}
+
+#[test]
+fn finding_1_sphere_side_view_lifts_below_and_converges_in_x() {
+    let (_, d) = figure("fig8a");
+    let (up, down, _, n) = shares(&d, "z", |p| p.z < -0.29);
+    assert!(
+        n > 100 && up >= 0.95 && down == 0.0,
+        "lower part: + {up}, - {down} of {n}"
+    );
+    let (up, _, circ, n) = shares(&d, "z", |p| p.z > -0.245);
+    assert!(
+        n > 200 && circ >= 0.85 && up == 0.0,
+        "upper part: o {circ}, + {up} of {n}"
+    );
+    let (plus, _, _, n) = shares(&d, "x", |p| p.x < 0.02);
+    assert!(n > 200 && plus >= 0.95, "left of the line: + {plus}");
+    let (_, minus, _, n) = shares(&d, "x", |p| p.x > 0.06);
+    assert!(n > 50 && minus >= 0.95, "right of the line: - {minus}");
+    let xs: Vec<f64> = d
+        .cells
+        .iter()
+        .filter(|c| c.state.symbol("x") == Some("o"))
+        .map(|c| c.p_g.x)
+        .collect();
+    let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+    assert!(
+        (0.03..=0.05).contains(&mean),
+        "x flow converges near x = 0.04: {mean}"
+    );
+}
+
+/// In each half-plane beyond the band |y| <= band: the share of `away` (y > 0 "+", y < 0 "-")
+/// or `toward` verdicts.
+fn beyond_band(d: &Diagram, band: f64) -> [(f64, f64, f64, usize); 2] {
+    [shares(d, "y", |p| p.y > band), shares(d, "y", |p| p.y < -band)]
+}
+
+#[test]
+fn finding_2_sphere_top_view_pushes_away_from_the_x_axis() {
+    let (_, d) = figure("fig8b");
+    let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.04);
+    assert!(
+        n_up > 300 && p_up >= 0.95 && m_up == 0.0,
+        "y > band: + {p_up}, - {m_up}"
+    );
+    assert!(
+        n_lo > 300 && m_lo >= 0.95 && p_lo == 0.0,
+        "y < -band: - {m_lo}, + {p_lo}"
+    );
+    let (_, _, circ, n) = shares(&d, "y", |p| p.y.abs() < 0.025);
+    assert!(n > 300 && circ >= 0.95, "inside the band: o {circ}");
+}
+
+#[test]
+fn finding_3_convex_tsuzumi_pushes_away() {
+    let (_, d) = figure("fig10");
+    let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.11);
+    assert!(n_up > 80 && p_up >= 0.95 && m_up == 0.0, "y > band: + {p_up}");
+    assert!(n_lo > 80 && m_lo >= 0.95 && p_lo == 0.0, "y < -band: - {m_lo}");
+    let (_, _, circ, _) = shares(&d, "y", |p| p.y.abs() < 0.07);
+    assert!(circ >= 0.95);
+}
+
+#[test]
+fn finding_4_cylinder_is_critical() {
+    let (_, d) = figure("fig11");
+    let (_, _, circ, n) = shares(&d, "y", |_| true);
+    assert!(n >= 1500 && circ == 1.0, "o share {circ} of {n}");
+}
+
+#[test]
+fn finding_5_concave_tsuzumi_pulls_toward_y0() {
+    let (_, d) = figure("fig12");
+    let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.085);
+    assert!(
+        n_up > 200 && m_up >= 0.95 && p_up == 0.0,
+        "y > band: - {m_up}, + {p_up}"
+    );
+    assert!(
+        n_lo > 200 && p_lo >= 0.95 && m_lo == 0.0,
+        "y < -band: + {p_lo}, - {m_lo}"
+    );
+}
+
+#[test]
+fn parallel_equals_serial_and_formats_parse() {
+    let fig = paper::figure("fig12").unwrap();
+    let (scene, grid, axes) = (fig.scene(), fig.grid(12), fig.axes());
+    let a = force_flow(&scene, &grid, &axes, true).unwrap();
+    let b = force_flow(&scene, &grid, &axes, false).unwrap();
+    assert_eq!(a, b);
+    let json = report::diagram_json(&a, fig.name, &fig.object_name());
+    let v: serde_json::Value = serde_json::from_str(&json.to_string()).unwrap();
+    assert_eq!(v["figure"], "fig12");
+    assert_eq!(v["axes"], serde_json::json!(["x", "y"]));
+    let cells = v["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 144);
+    for (c, cell) in cells.iter().zip(&a.cells) {
+        let p = c["p_g"].as_array().unwrap();
+        assert!((p[2].as_f64().unwrap() + 0.22).abs() < 1e-12);
+        match c["state"].as_str().unwrap() {
+            "flow" => {
+                assert!(["+", "-", "o"].contains(&c["flow"]["x"].as_str().unwrap()));
+                assert_eq!(c["flow"]["y"].as_str(), cell.state.symbol("y"));
+                let (lo, hi) = (
+                    c["force_min"].as_array().unwrap(),
+                    c["force_max"].as_array().unwrap(),
+                );
+                for k in 0..3 {
+                    assert!(lo[k].as_f64().unwrap() <= hi[k].as_f64().unwrap());
+                }
+            }
+            "outside" => assert!(c["reason"].is_string()),
+            "no_equilibrium" => assert!(c.get("flow").is_none()),
+            s => panic!("unexpected state {s}"),
+        }
+    }
+    let labels = render::Labels {
+        title: "t <&>".into(),
+        subtitle: "s".into(),
+        u_name: "x".into(),
+        v_name: "y".into(),
+    };
+    let svg = render::svg(&a, &labels);
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    let marks = doc
+        .descendants()
+        .filter(|n| matches!(n.tag_name().name(), "line" | "circle" | "path"))
+        .count();
+    assert!(marks >= 144, "one mark per cell at least: {marks}");
+}
+
+#[test]
+fn grid_points_include_both_ends() {
+    let g = Grid {
+        plane: Plane::xy(-0.2),
+        u_range: (-0.1, 0.1),
+        v_range: (0.0, 0.3),
+        n: 4,
+    };
+    assert!((g.point(0, 0) - Point3::new(-0.1, 0.0, -0.2)).norm() < 1e-15);
+    assert!((g.point(3, 3) - Point3::new(0.1, 0.3, -0.2)).norm() < 1e-15);
+    assert!((g.point(1, 2) - Point3::new(-0.1 + 0.2 / 3.0, 0.2, -0.2)).norm() < 1e-15);
+    let scene = paper::figure("fig8b").unwrap().scene();
+    assert!(force_flow(
+        &Scene {
+            orientations: vec![],
+            ..scene.clone()
+        },
+        &g,
+        &[],
+        true
+    )
+    .is_err());
+    assert!(force_flow(&scene, &Grid { n: 1, ..g }, &[], true).is_err());
+}
+
+fn fingerless() -> Scene {
+    Scene {
+        hand: Hand {
+            fingers: vec![],
+            palm_point: Point3::origin(),
+            palm_normal: -Vector3::z_axis(),
+        },
+        torques: vec![],
+        object: paper::sphere(Point3::new(0.0, 0.0, -1.0)),
+        friction: paper::friction(),
+        orientations: vec![Rotation3::identity()],
+        envelop: EnvelopOptions::default(),
+        method: Method::Auto,
+    }
+}
+
+#[test]
+fn pipe_closed_form_without_fingers() {
+    // Phi = {Mg} = {(0, 0, -1)}: falling along -z passes (i) with margin 1; the inward normals
+    // are horizontal, so (ii) has margin exactly 0 and fails.
+    let pipe = VirtualPipe {
+        base: Point3::new(0.0, 0.0, -1.0),
+        t: -Vector3::z_axis(),
+        radius: 0.05,
+        z_range: (0.0, 0.1),
+        goal: Goal::Positive,
+    };
+    let r = transition_stability(&fingerless(), &pipe, &PipeSampling::default()).unwrap();
+    assert!(r.condition_i.pass && (r.condition_i.worst.unwrap().margin - 1.0).abs() < 1e-12);
+    assert!(!r.condition_ii.pass && r.condition_ii.worst.unwrap().margin.abs() < 1e-12);
+    assert_eq!(r.condition_i.samples, 9 * (1 + 3 * 16));
+    assert_eq!(r.condition_ii.samples, 9 * 16);
+    assert!(!r.stable && r.excluded.is_empty());
+    // The mirrored goal fails (i) with margin -1.
+    let r = transition_stability(
+        &fingerless(),
+        &VirtualPipe {
+            goal: Goal::Negative,
+            ..pipe
+        },
+        &PipeSampling::default(),
+    )
+    .unwrap();
+    assert!(!r.condition_i.pass && (r.condition_i.worst.unwrap().margin + 1.0).abs() < 1e-12);
+    assert!(transition_stability(
+        &fingerless(),
+        &VirtualPipe { radius: -1.0, ..pipe },
+        &PipeSampling::default()
+    )
+    .is_err());
+}
+
+#[test]
+fn pipe_margins_match_a_direct_phi_computation() {
+    let fig = paper::figure("fig12").unwrap();
+    let scene = fig.scene();
+    let pipe = VirtualPipe {
+        base: Point3::new(0.02, 0.0, 0.0),
+        t: Vector3::z_axis(),
+        radius: 0.05,
+        z_range: (-0.24, -0.22),
+        goal: Goal::Positive,
+    };
+    let r = transition_stability(
+        &scene,
+        &pipe,
+        &PipeSampling {
+            sections: 3,
+            rings: 2,
+            angles: 12,
+        },
+    )
+    .unwrap();
+    let direct = |p: &Point3, d: Vector3| {
+        let obj = scene.object.placed(p, &Rotation3::identity());
+        let Envelopment::Posture(post) = envelop(&scene.hand, &obj, &EnvelopOptions::default()) else {
+            panic!()
+        };
+        let phi = Phi::new(&post.grasp_state(&scene.torques, scene.friction, &obj)).unwrap();
+        // min over Phi of d . f = -h(-d).
+        match phi.support_with(&-Wrench::new(d.x, d.y, d.z, 0.0, 0.0, 0.0), Method::Clarabel) {
+            SupportOutcome::Bounded { value, .. } => -value,
+            o => panic!("{o:?}"),
+        }
+    };
+    let w = r.condition_i.worst.unwrap();
+    assert!((w.margin - direct(&w.p_g, Vector3::z())).abs() < 1e-6);
+    let w = r.condition_ii.worst.unwrap();
+    let radial = Vector3::new(w.p_g.x - 0.02, w.p_g.y, 0.0);
+    assert!((radial.norm() - 0.05).abs() < 1e-12, "witness on the boundary");
+    assert!((w.margin - direct(&w.p_g, -radial.normalize())).abs() < 1e-6);
+}
+
+#[test]
+fn sphere_has_no_stable_pipe() {
+    let scene = paper::figure("fig8b").unwrap().scene();
+    let (offsets, radii) = tools::paper_pipe_candidates();
+    let template = VirtualPipe {
+        base: Point3::origin(),
+        t: Vector3::z_axis(),
+        radius: 0.0,
+        z_range: (-0.30, -0.26),
+        goal: Goal::Positive,
+    };
+    let s = widest_pipe(
+        &scene,
+        &template,
+        &offsets[..3],
+        &radii[..4],
+        &PipeSampling {
+            sections: 3,
+            rings: 2,
+            angles: 12,
+        },
+    )
+    .unwrap();
+    assert!(s.widest.is_none());
+    // Condition (ii) fails by a wide margin wherever it can be evaluated: the sphere is pushed
+    // away from the x axis.
+    for r in &s.tried {
+        assert!(
+            !r.condition_ii.pass && r.condition_ii.worst.unwrap().margin < -1.0,
+            "{:?}",
+            r.condition_ii
+        );
+    }
+}
+
+#[test]
+fn paper_figures_tool_writes_every_file() {
+    let dir = std::env::temp_dir().join(format!("forceflow-figs-{}", std::process::id()));
+    let out = tools::paper_figures(&[dir.to_string_lossy().into_owned(), "--n".into(), "5".into()]);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    for f in ["fig8a", "fig8b", "fig10", "fig11", "fig12"] {
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{f}.json"))).unwrap()).unwrap();
+        assert_eq!(j["cells"].as_array().unwrap().len(), 25);
+        roxmltree::Document::parse(&std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap()).unwrap();
+    }
+    for f in ["transition_sphere.json", "transition_tsuzumi.json"] {
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap();
+        assert_eq!(j["candidates"].as_array().unwrap().len(), 84);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(tools::paper_figures(&[]).code, 2);
+}
