@@ -226,22 +226,68 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             file,
             &serde_json::to_string_pretty(&report::search_json(label, &s)).unwrap_or_default(),
         )?;
-        let best_ii = s
-            .tried
-            .iter()
-            .filter_map(|r| {
-                r.condition_ii
-                    .worst
-                    .map(|w| (w.margin, r.pipe.base.x, r.pipe.radius))
-            })
-            .fold(
-                None,
-                |b: Option<(f64, f64, f64)>, x| if b.is_none_or(|b| x.0 > b.0) { Some(x) } else { b },
-            );
-        let _ = match &s.widest {
-            Some(w) => writeln!(summary, "{label}: widest stable pipe radius {:.2} m through ({:.2}, 0), z in [{z0}, {z1}]", w.pipe.radius, w.pipe.base.x),
-            None => writeln!(summary, "{label}: no stable pipe among {} candidates (z in [{z0}, {z1}]); best condition (ii) margin {:?} (margin, x0, radius)", s.tried.len(), best_ii),
-        };
+        let _ = writeln!(summary, "{}", search_summary(label, (z0, z1), &s));
     }
     Ok(summary)
+}
+
+/// A few lines on a pipe search: the widest stable pipe, or why none was found.
+#[must_use]
+pub fn search_summary(
+    label: &str,
+    z: (crate::math::Real, crate::math::Real),
+    s: &crate::pipe::PipeSearch,
+) -> String {
+    if let Some(w) = &s.widest {
+        return format!(
+            "{label}: widest stable pipe radius {:.3} m, axis along z through ({:.3}, {:.3}), z in [{}, {}]; margins (i) {:.4}, (ii) {:.4}",
+            w.pipe.radius,
+            w.pipe.base.x,
+            w.pipe.base.y,
+            z.0,
+            z.1,
+            w.condition_i.worst.map_or(f64::NAN, |m| m.margin),
+            w.condition_ii.worst.map_or(f64::NAN, |m| m.margin)
+        );
+    }
+    let evaluable_pass = |c: &crate::pipe::ConditionReport| c.worst.is_some_and(|w| w.margin > 0.0);
+    let fail_i = s.tried.iter().filter(|r| !evaluable_pass(&r.condition_i)).count();
+    let fail_ii = s
+        .tried
+        .iter()
+        .filter(|r| !evaluable_pass(&r.condition_ii))
+        .count();
+    let excl = s.tried.iter().filter(|r| !r.excluded.is_empty()).count();
+    let best_ii = s
+        .tried
+        .iter()
+        .filter(|r| r.excluded.is_empty())
+        .filter_map(|r| r.condition_ii.worst.map(|w| (w.margin, r)))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    let both = s
+        .tried
+        .iter()
+        .filter(|r| evaluable_pass(&r.condition_i) && evaluable_pass(&r.condition_ii))
+        .max_by(|a, b| a.pipe.radius.total_cmp(&b.pipe.radius));
+    let mut out = format!(
+        "{label}: no stable pipe among {} candidates (axis along z, z in [{}, {}]): {fail_i} fail (i) and {fail_ii} fail (ii) at samples in U_G, {excl} reach samples outside U_G or without equilibrium",
+        s.tried.len(),
+        z.0,
+        z.1
+    );
+    if let Some((m, r)) = best_ii {
+        out += &format!(
+            "; best (ii) margin of a pipe inside U_G: {m:.4} (radius {:.3} through x = {:.3})",
+            r.pipe.radius, r.pipe.base.x
+        );
+    }
+    if let Some(r) = both {
+        out += &format!(
+            "; widest pipe passing (i) and (ii) at every sample in U_G: radius {:.3} through x = {:.3}, with {} samples outside U_G or without equilibrium",
+            r.pipe.radius,
+            r.pipe.base.x,
+            r.excluded.len()
+        );
+    }
+    out
 }
