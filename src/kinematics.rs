@@ -156,6 +156,16 @@ impl Finger {
         &self.limits
     }
 
+    /// Length of link `k` (the distance between its joint and the next joint, or the tip).
+    ///
+    /// # Panics
+    /// If `k >= self.links()`.
+    #[must_use]
+    pub fn link_length(&self, k: usize) -> Real {
+        let s = self.link_at_zero(k);
+        (s.b - s.a).norm()
+    }
+
     fn link_at_zero(&self, k: usize) -> Segment {
         let b = self.joints.get(k + 1).map_or(self.tip, |j| j.origin);
         Segment {

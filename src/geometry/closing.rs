@@ -8,7 +8,7 @@
 //! other case scans the joint angle (the link tip moves at most half a link radius a step),
 //! then bisects the first touch to `ANGLE_TOL`.
 
-use super::shape::{section, Section};
+use super::shape::{section, Foot, Section};
 use super::{Object, OutsideReason};
 use crate::kinematics::{Finger, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
@@ -50,6 +50,17 @@ impl Ctx<'_> {
             link,
             point: self.obj.pose * n.point,
             normal: UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.normal.into_inner())),
+            generators: None,
+        }
+    }
+
+    /// As [`Ctx::contact_at`], in closed form at a known foot point.
+    fn touch_at(&self, link: usize, q: &Point3, foot: Foot) -> Contact {
+        let (p, n) = self.obj.shape.touch(&self.to_local(q), foot);
+        Contact {
+            link,
+            point: self.obj.pose * p,
+            normal: UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.into_inner())),
             generators: None,
         }
     }
@@ -111,32 +122,26 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
             angles[k] = th;
             finger.pose(angles).map(|p| p.links[k]).ok()
         };
-        let len = {
-            let s = seg_at(0.0, &mut angles).ok_or(OutsideReason::CannotReach {
-                finger: index,
-                link: k,
-            })?;
-            (s.b - s.a).norm()
-        };
+        let len = finger.link_length(k);
         let scale = obj.shape.bounding_radius() + len;
-        let analytic = planar.as_ref().and_then(|(o, a)| {
-            let local_o = ctx.to_local(o);
+        // The closed-form path needs a planar finger and a circular grown section.
+        let section_here = planar.as_ref().map(|(o, a)| {
             let local_a = obj.pose.rotation.inverse() * a;
-            match section(&obj.shape, &local_o, &local_a, ctx.rc) {
-                Section::Circle { center, radius } => Some(Some((obj.pose * center, radius))),
-                Section::Miss => Some(None),
-                Section::General => None,
-            }
+            ((o, a), section(&obj.shape, &ctx.to_local(o), &local_a, ctx.rc))
         });
-        let (theta, cs) = match analytic {
-            Some(None) => {
+        let (theta, cs) = match section_here {
+            Some((_, Section::Miss)) => {
                 return Err(OutsideReason::CannotReach {
                     finger: index,
                     link: k,
                 })
             }
-            Some(Some((center, radius))) => {
-                let (o, a) = planar.as_ref().expect("analytic implies planar");
+            Some(((o, a), Section::Circle { center, radius, foot })) => {
+                let circle = Circle {
+                    center: obj.pose * center,
+                    radius,
+                    foot,
+                };
                 tangency(
                     finger,
                     index,
@@ -145,13 +150,14 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
                     (lo, hi),
                     o,
                     a,
-                    &center,
-                    radius,
+                    &circle,
                     scale,
                     &ctx,
                 )?
             }
-            None => scan(index, k, &mut angles, (lo, hi), len, scale, &ctx, &seg_at)?,
+            None | Some((_, Section::General)) => {
+                scan(index, k, &mut angles, (lo, hi), len, scale, &ctx, &seg_at)?
+            }
         };
         angles[k] = theta;
         contacts.extend(cs);
@@ -170,6 +176,13 @@ fn planar_frame(f: &Finger) -> Option<(Point3, Vector3)> {
         .then_some((j0.origin, a))
 }
 
+/// A grown cross-section circle (world) and where a tangency touches the object.
+struct Circle {
+    center: Point3,
+    radius: Real,
+    foot: Foot,
+}
+
 /// Closed-form circle tangency of link `k` in the finger plane.
 #[allow(clippy::too_many_arguments)]
 fn tangency(
@@ -180,11 +193,11 @@ fn tangency(
     (lo, hi): (Real, Real),
     o: &Point3,
     a: &Vector3,
-    center: &Point3,
-    rho: Real,
+    circle: &Circle,
     scale: Real,
     ctx: &Ctx<'_>,
 ) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let (center, rho) = (&circle.center, circle.radius);
     let tol = LENGTH_TOL * scale;
     let e1 = a
         .cross(&if a.x.abs() < 0.9 {
@@ -248,7 +261,7 @@ fn tangency(
     }
     let g = gamma0 + sign * theta;
     let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
-    Ok((theta, vec![ctx.contact_at(k, &q)]))
+    Ok((theta, vec![ctx.touch_at(k, &q, circle.foot)]))
 }
 
 /// Numerical closing: scan, bisect, then collect every touching local minimum.

@@ -27,8 +27,8 @@ pub enum Profile {
     },
     /// Any smooth profile, given as a function returning `(rho, rho')`.
     Function(ProfileFn),
-    /// Samples `(s_k, rho_k)` (increasing `s`), interpolated by a C1 monotone cubic Hermite
-    /// spline (Fritsch-Carlson slopes), so the normal is continuous.
+    /// Samples `(s_k, rho_k)` (increasing `s`), interpolated by a C1 cubic Hermite spline with
+    /// three-point slopes (exact for quadratic profiles), so the normal is continuous.
     Samples {
         /// Axial positions, strictly increasing.
         s: Vec<Real>,
@@ -79,18 +79,18 @@ impl Profile {
             .map(|k| (rho[k + 1] - rho[k]) / (s[k + 1] - s[k]))
             .collect();
         let mut slope = vec![0.0; n];
-        slope[0] = d[0];
-        slope[n - 1] = d[n - 2];
-        for k in 1..n - 1 {
-            slope[k] = if d[k - 1] * d[k] <= 0.0 {
-                0.0
-            } else {
-                let (w1, w2) = (
-                    2.0 * (s[k + 1] - s[k]) + (s[k] - s[k - 1]),
-                    (s[k + 1] - s[k]) + 2.0 * (s[k] - s[k - 1]),
-                );
-                (w1 + w2) / (w1 / d[k - 1] + w2 / d[k])
-            };
+        // Three-point slopes (exact for quadratic profiles): centred inside, one-sided at the
+        // ends; the cubic Hermite interpolant is C1, so the normal is continuous.
+        if n == 2 {
+            slope = vec![d[0]; 2];
+        } else {
+            for k in 1..n - 1 {
+                let (h0, h1) = (s[k] - s[k - 1], s[k + 1] - s[k]);
+                slope[k] = (h1 * d[k - 1] + h0 * d[k]) / (h0 + h1);
+            }
+            let end = |h0: Real, h1: Real, d0: Real, d1: Real| ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+            slope[0] = end(s[1] - s[0], s[2] - s[1], d[0], d[1]);
+            slope[n - 1] = end(s[n - 1] - s[n - 2], s[n - 2] - s[n - 3], d[n - 2], d[n - 3]);
         }
         Ok(Profile::Samples { s, rho, slope })
     }
@@ -152,8 +152,8 @@ mod tests {
             let x = -0.29 + 0.58 * k as Real / 99.0;
             let (a, da) = p.eval(x);
             let (b, db) = tsu.eval(x);
-            assert!((a - b).abs() < 1e-5, "{x}: {a} vs {b}");
-            assert!((da - db).abs() < 2e-2, "{x}: {da} vs {db}");
+            assert!((a - b).abs() < 1e-12, "{x}: {a} vs {b}");
+            assert!((da - db).abs() < 1e-9, "{x}: {da} vs {db}");
         }
         assert!(Profile::from_samples(vec![0.0, 0.0], vec![1.0, 1.0]).is_err());
         assert!(Profile::from_samples(vec![0.0, 1.0], vec![1.0, -1.0]).is_err());

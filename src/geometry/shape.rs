@@ -16,12 +16,24 @@ use std::sync::Arc;
 #[derive(Clone, Debug)]
 pub struct Shape {
     pub(crate) kind: Kind,
+    /// Bounding radius about the local origin, computed once.
+    bounding: Real,
 }
+
+/// Samples of a revolution profile used for coarse searches: `rho` at `TABLE + 1` evenly
+/// spaced `s` over `[-h, h]`.
+const TABLE: usize = 64;
 
 #[derive(Clone, Debug)]
 pub(crate) enum Kind {
-    Sphere { radius: Real },
-    Revolution { profile: Profile, half_length: Real },
+    Sphere {
+        radius: Real,
+    },
+    Revolution {
+        profile: Arc<Profile>,
+        half_length: Real,
+        table: Arc<[Real]>,
+    },
     Convex(Arc<ConvexPolyhedron>),
     Mesh(Arc<TriMesh>),
 }
@@ -60,9 +72,7 @@ impl Shape {
         if !(radius.is_finite() && radius > 0.0) {
             return Err(bad(format!("sphere radius {radius} must be positive and finite")));
         }
-        Ok(Self {
-            kind: Kind::Sphere { radius },
-        })
+        Ok(Self::from_kind(Kind::Sphere { radius }))
     }
 
     /// A solid of revolution about local `y` with radius profile `rho(s)`, `|s| <= half_length`,
@@ -86,9 +96,18 @@ impl Shape {
                 )));
             }
         }
-        Ok(Self {
-            kind: Kind::Revolution { profile, half_length },
-        })
+        let table: Arc<[Real]> = (0..=TABLE)
+            .map(|k| {
+                profile
+                    .eval(-half_length + 2.0 * half_length * k as Real / TABLE as Real)
+                    .0
+            })
+            .collect();
+        Ok(Self::from_kind(Kind::Revolution {
+            profile: Arc::new(profile),
+            half_length,
+            table,
+        }))
     }
 
     /// A cylinder of `radius` about local `y`, `|y| <= half_length`.
@@ -125,9 +144,7 @@ impl Shape {
         }
         let pts: Vec<PVec> = points.iter().map(pv).collect();
         let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
-        Ok(Self {
-            kind: Kind::Convex(Arc::new(hull)),
-        })
+        Ok(Self::from_kind(Kind::Convex(Arc::new(hull))))
     }
 
     /// A closed, consistently oriented triangle mesh (possibly non-convex).
@@ -145,9 +162,7 @@ impl Shape {
             | parry3d_f64::shape::TriMeshFlags::MERGE_DUPLICATE_VERTICES;
         let mesh = TriMesh::with_flags(vertices.iter().map(pv).collect(), triangles.to_vec(), flags)
             .map_err(|e| bad(format!("mesh: {e:?}")))?;
-        Ok(Self {
-            kind: Kind::Mesh(Arc::new(mesh)),
-        })
+        Ok(Self::from_kind(Kind::Mesh(Arc::new(mesh))))
     }
 
     /// True for shapes with an analytic path (sphere, solids of revolution).
@@ -156,24 +171,26 @@ impl Shape {
         matches!(self.kind, Kind::Sphere { .. } | Kind::Revolution { .. })
     }
 
-    /// A bounding radius about the local origin (for scale-aware tolerances).
-    #[must_use]
-    pub fn bounding_radius(&self) -> Real {
-        match &self.kind {
+    fn from_kind(kind: Kind) -> Self {
+        let bounding = match &kind {
             Kind::Sphere { radius } => *radius,
-            Kind::Revolution { profile, half_length } => {
-                let rmax = (0..=64)
-                    .map(|k| {
-                        profile
-                            .eval(-half_length + 2.0 * half_length * k as Real / 64.0)
-                            .0
-                    })
-                    .fold(0.0, Real::max);
+            Kind::Revolution {
+                half_length, table, ..
+            } => {
+                let rmax = table.iter().copied().fold(0.0, Real::max);
                 (rmax * rmax + half_length * half_length).sqrt()
             }
             Kind::Convex(c) => c.points().iter().map(|p| p.length()).fold(0.0, Real::max),
             Kind::Mesh(m) => m.vertices().iter().map(|p| p.length()).fold(0.0, Real::max),
-        }
+        };
+        Self { kind, bounding }
+    }
+
+    /// A bounding radius about the local origin (for scale-aware tolerances; for solids of
+    /// revolution from the profile sampled at 65 points).
+    #[must_use]
+    pub fn bounding_radius(&self) -> Real {
+        self.bounding
     }
 
     /// The largest `v . x` over the solid (its support function) and a point attaining it,
@@ -195,16 +212,23 @@ impl Shape {
                 let p = Point3::from(v.normalize() * *radius);
                 (radius * v.norm(), p)
             }
-            Kind::Revolution { profile, half_length } => {
+            Kind::Revolution {
+                profile,
+                half_length,
+                table,
+            } => {
                 let perp = Vector3::new(v.x, 0.0, v.z);
                 let e = perp.try_normalize(1e-300).unwrap_or_else(Vector3::x);
                 let at = |s: Real| Point3::from(Vector3::y() * s + e * profile.eval(s).0);
                 let f = |s: Real| v.dot(&at(s).coords);
                 let (lo, hi) = (-half_length, *half_length);
-                let step = (hi - lo) / 64.0;
-                let s0 = (0..=64)
-                    .map(|k| lo + step * k as Real)
-                    .fold(lo, |b, s| if f(s) > f(b) { s } else { b });
+                let step = (hi - lo) / TABLE as Real;
+                let pn = perp.norm();
+                let k0 = (0..=TABLE)
+                    .map(|k| (k, (lo + step * k as Real) * v.y + table[k] * pn))
+                    .fold((0, Real::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b })
+                    .0;
+                let s0 = lo + step * k0 as Real;
                 let s = golden_max(&f, (s0 - step).max(lo), (s0 + step).min(hi));
                 let s = if f(s) > f(s0) { s } else { s0 };
                 (f(s), at(s))
@@ -243,7 +267,9 @@ impl Shape {
                     distance: d - radius,
                 }
             }
-            Kind::Revolution { profile, half_length } => nearest_revolution(profile, *half_length, q),
+            Kind::Revolution {
+                profile, half_length, ..
+            } => nearest_revolution(profile, *half_length, q),
             Kind::Convex(c) => nearest_parry(c.as_ref(), q),
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
         }
@@ -376,11 +402,27 @@ fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
     }
 }
 
+/// Where the object is touched when a capsule touches its grown cross-section circle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Foot {
+    /// A sphere: the nearest point toward the capsule core.
+    Sphere,
+    /// A solid of revolution's lateral surface at axial `s`.
+    Lateral(Real),
+    /// A solid of revolution's end rim at axial `s = +-h`.
+    Rim(Real),
+}
+
 /// The cross-section of the object grown by `rc` in the plane through `o` with unit normal
-/// `a` (local frame), when it is a circle with one tangency per radius: `(centre, radius)`.
+/// `a` (local frame), when it is a circle with one tangency per radius.
 pub(crate) enum Section {
-    /// A circle: every capsule tangency is a circle tangency in the plane.
-    Circle { center: Point3, radius: Real },
+    /// A circle (local frame): every capsule tangency is a circle tangency in the plane, and
+    /// touches the object at `foot`.
+    Circle {
+        center: Point3,
+        radius: Real,
+        foot: Foot,
+    },
     /// The plane misses the grown object.
     Miss,
     /// No analytic section here (mesh, tilted axis, several touching places).
@@ -399,18 +441,22 @@ pub(crate) fn section(shape: &Shape, o: &Point3, a: &Vector3, rc: Real) -> Secti
                 Section::Circle {
                     center: Point3::from(a * hgt),
                     radius: (rr * rr - hgt * hgt).sqrt(),
+                    foot: Foot::Sphere,
                 }
             }
         }
-        Kind::Revolution { profile, half_length } => {
+        Kind::Revolution {
+            profile, half_length, ..
+        } => {
             if a.y.abs() < 1.0 - 1e-12 {
                 return Section::General;
             }
             let s0 = o.y;
             match offset_radius(profile, *half_length, s0, rc) {
-                Some(Some(r)) => Section::Circle {
+                Some(Some((radius, foot))) => Section::Circle {
                     center: Point3::new(0.0, s0, 0.0),
-                    radius: r,
+                    radius,
+                    foot,
                 },
                 Some(None) => Section::Miss,
                 None => Section::General,
@@ -420,72 +466,135 @@ pub(crate) fn section(shape: &Shape, o: &Point3, a: &Vector3, rc: Real) -> Secti
     }
 }
 
-/// Radius `D*` of the grown solid's cross-section at axial `s0`: `Some(Some(D))` when one
-/// lateral foot point gives it, `Some(None)` when the plane misses, `None` when end caps or
-/// several feet are involved (left to the general path).
-fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Option<Real>> {
+impl Shape {
+    /// The touching point and outward normal (local frame) for a capsule core point `q`
+    /// (local) that touches at `foot`: closed forms, no search.
+    pub(crate) fn touch(&self, q: &Point3, foot: Foot) -> (Point3, UnitVector3) {
+        let (profile, _) = match &self.kind {
+            Kind::Revolution {
+                profile, half_length, ..
+            } => (profile, half_length),
+            _ => {
+                let n = self.nearest(q);
+                return (n.point, n.normal);
+            }
+        };
+        let radial = Vector3::new(q.x, 0.0, q.z);
+        let e_r = radial.try_normalize(0.0).unwrap_or_else(Vector3::x);
+        match foot {
+            Foot::Lateral(s) => {
+                let (r, dr) = profile.eval(s);
+                (
+                    Point3::from(e_r * r + Vector3::y() * s),
+                    UnitVector3::new_normalize(e_r - Vector3::y() * dr),
+                )
+            }
+            Foot::Rim(s) => {
+                let p = Point3::from(e_r * profile.eval(s).0 + Vector3::y() * s);
+                (
+                    p,
+                    UnitVector3::try_new(q - p, 0.0).unwrap_or(UnitVector3::new_normalize(e_r)),
+                )
+            }
+            Foot::Sphere => {
+                let n = self.nearest(q);
+                (n.point, n.normal)
+            }
+        }
+    }
+}
+
+/// A root of `f` on `[a, b]` with `f(a) f(b) <= 0`, by the Illinois variant of regula falsi
+/// (superlinear, and never leaves the bracket), to rounding.
+fn illinois(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mut fb: Real) -> Real {
+    let mut side = 0;
+    for _ in 0..100 {
+        if fa == 0.0 {
+            return a;
+        }
+        if fb == 0.0 {
+            return b;
+        }
+        let c = (a * fb - b * fa) / (fb - fa);
+        let c = if c > a.min(b) && c < a.max(b) {
+            c
+        } else {
+            0.5 * (a + b)
+        };
+        let fc = f(c);
+        if fc == 0.0 || (b - a).abs() <= 4.0 * Real::EPSILON * (1.0 + c.abs()) {
+            return c;
+        }
+        if fc * fb < 0.0 {
+            a = b;
+            fa = fb;
+            side = 0;
+        } else {
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+        b = c;
+        fb = fc;
+    }
+    0.5 * (a + b)
+}
+
+/// Radius `D*` of the grown solid's cross-section at axial `s0` and where it touches:
+/// `Some(Some(..))` when one foot point gives it, `Some(None)` when the plane misses, `None`
+/// when several feet tie (left to the general path, which finds them all).
+fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Option<(Real, Foot)>> {
     if s0.abs() >= h + rc {
         return Some(None);
     }
     // Offset curve: s + rc n_s(s) = s0 with n = (1, -rho') / sqrt(1 + rho'^2), bracketed in
-    // [s0 - rc, s0 + rc]. Sample for sign changes, then bisect each.
+    // [s0 - rc, s0 + rc]: f(s0 - rc) <= 0 <= f(s0 + rc). Sample for sign changes (several roots
+    // where the grown surface folds), then solve each.
     let f = |s: Real| {
         let (_, dr) = profile.eval(s);
         s - rc * dr / (1.0 + dr * dr).sqrt() - s0
     };
-    const M: usize = 8;
+    const M: usize = 4;
     let (lo, hi) = (s0 - rc, s0 + rc);
-    let xs: Vec<Real> = (0..=M).map(|k| lo + (hi - lo) * k as Real / M as Real).collect();
-    let mut roots = Vec::new();
-    for (k, w) in xs.windows(2).enumerate() {
-        let (mut a, mut b) = (w[0], w[1]);
-        let (mut fa, fb) = (f(a), f(b));
-        if fa == 0.0 {
-            roots.push(a);
-            continue;
-        }
+    let mut cands: Vec<(Real, Foot)> = Vec::with_capacity(4);
+    let mut fa = f(lo);
+    for k in 0..M {
+        let (a, b) = (
+            lo + (hi - lo) * k as Real / M as Real,
+            lo + (hi - lo) * (k + 1) as Real / M as Real,
+        );
+        let fb = f(b);
         // Windows are half-open: a root exactly at `b` belongs to the next window (or to this
         // one, for the last).
-        if fa * fb > 0.0 || (fb == 0.0 && k + 1 < M) {
-            continue;
-        }
-        for _ in 0..200 {
-            let m = 0.5 * (a + b);
-            if m <= a || m >= b {
-                break;
-            }
-            let fm = f(m);
-            if fm * fa > 0.0 {
-                a = m;
-                fa = fm;
-            } else {
-                b = m;
+        if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < M) && !(fa == 0.0 && k > 0 && cands.last().is_some()) {
+            let s = illinois(&f, a, b, fa, fb);
+            if s.abs() <= h {
+                let (r, dr) = profile.eval(s);
+                cands.push((r + rc / (1.0 + dr * dr).sqrt(), Foot::Lateral(s)));
             }
         }
-        roots.push(0.5 * (a + b));
+        fa = fb;
     }
-    // Candidates: lateral feet inside the axial range, and the rims at s = +-h (whose grown
-    // section also covers a plane just beyond an end face).
-    let mut cands: Vec<Real> = roots
-        .iter()
-        .filter(|s| s.abs() <= h)
-        .map(|&s| {
-            let (r, dr) = profile.eval(s);
-            r + rc / (1.0 + dr * dr).sqrt()
-        })
-        .collect();
+    // The rims at s = +-h (whose grown section also covers a plane just beyond an end face).
     for end in [-h, h] {
         let ds = s0 - end;
         if ds.abs() < rc {
-            cands.push(profile.eval(end).0 + (rc * rc - ds * ds).sqrt());
+            cands.push((profile.eval(end).0 + (rc * rc - ds * ds).sqrt(), Foot::Rim(end)));
         }
     }
-    let best = cands.iter().copied().fold(Real::NEG_INFINITY, Real::max);
-    if cands.is_empty() {
+    let best = cands.iter().copied().fold(None::<(Real, Foot)>, |b, c| {
+        if b.is_none_or(|b| c.0 > b.0) {
+            Some(c)
+        } else {
+            b
+        }
+    });
+    let Some(best) = best else {
         return Some(None);
-    }
+    };
     // Two candidates (nearly) tied: the link touches in two places; the general path finds both.
-    let ties = cands.iter().filter(|&&d| d >= best - 1e-7 * (h + rc)).count();
+    let ties = cands.iter().filter(|c| c.0 >= best.0 - 1e-7 * (h + rc)).count();
     if ties > 1 {
         return None;
     }

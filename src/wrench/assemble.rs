@@ -1,8 +1,8 @@
 //! The input of Phi (a posture with a torque command) and its assembly into per-finger blocks.
 
 use crate::error::{check_finite, Error, Result};
-use crate::friction::{Cone, FrictionModel};
-use crate::kinematics::{contact_jacobian, Joint};
+use crate::friction::{tangent_basis, ConeKind, FrictionModel};
+use crate::kinematics::Joint;
 use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
 
 /// A contact between a finger link and the object.
@@ -76,10 +76,6 @@ impl Block {
     pub(crate) fn cols(&self) -> usize {
         self.wrench.len()
     }
-
-    pub(crate) fn combine(&self, x: &[Real]) -> Wrench {
-        self.wrench.iter().zip(x).map(|(w, &xi)| w * xi).sum()
-    }
 }
 
 fn unit_wrench(f: &Vector3, p: &Point3, r_g: &Point3) -> Wrench {
@@ -87,82 +83,109 @@ fn unit_wrench(f: &Vector3, p: &Point3, r_g: &Point3) -> Wrench {
     Wrench::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
 
-/// A force column (one generator, or one axis of a Coulomb contact's force).
-struct Column {
-    wrench: Wrench,
-    torque: Vec<Real>,
-}
-
-fn columns_of(
-    joints: &[Joint],
-    link: Option<usize>,
-    point: &Point3,
-    cone: &Cone,
-    r_g: &Point3,
-    lin: &mut Vec<Column>,
-    soc: &mut Vec<(Vec<Column>, UnitVector3, Real)>,
-) {
-    let jt = link.map(|l| contact_jacobian(joints, l, point).transpose());
-    let column = |f: &Vector3| Column {
-        wrench: unit_wrench(f, point, r_g),
-        torque: jt
-            .as_ref()
-            .map_or_else(Vec::new, |jt| (jt * f).as_slice().to_vec()),
-    };
-    match cone {
-        Cone::Polyhedral(gens) => lin.extend(gens.iter().map(|g| column(g))),
-        Cone::Coulomb { normal, mu } => soc.push((
-            (0..3).map(|k| column(&Vector3::ith(k, 1.0))).collect(),
-            *normal,
-            *mu,
-        )),
-    }
-}
-
-fn block_from(
-    rows: usize,
-    tau: Vec<Real>,
-    lin: Vec<Column>,
-    soc: Vec<(Vec<Column>, UnitVector3, Real)>,
-) -> Block {
-    let mut all: Vec<Column> = lin;
-    let mut soc_idx = Vec::with_capacity(soc.len());
-    for (cols, n, mu) in soc {
-        soc_idx.push((all.len(), n, mu));
-        all.extend(cols);
-    }
-    let mut torque_map = vec![0.0; rows * all.len()];
-    for (j, c) in all.iter().enumerate() {
-        for (i, t) in c.torque.iter().enumerate() {
-            torque_map[i * all.len() + j] = *t;
-        }
-    }
-    Block {
-        tau,
-        torque_map,
-        wrench: all.into_iter().map(|c| c.wrench).collect(),
-        soc: soc_idx,
-    }
-}
-
-fn contact_cone(
-    model: &FrictionModel,
+/// Validates a contact's cone data: `Some(gens)` for explicit generators, `None` for the model.
+fn check_cone(
     normal: &UnitVector3,
     gens: &Option<Vec<UnitVector3>>,
     what: &dyn Fn() -> String,
-) -> Result<Cone> {
+) -> Result<()> {
+    check_finite(what, normal.as_slice())?;
     match gens {
         Some(g) if g.is_empty() => Err(Error::EmptyGenerators { what: what() }),
-        Some(g) => {
-            for v in g {
-                check_finite(what, v.as_slice())?;
+        Some(g) => g.iter().try_for_each(|v| check_finite(what, v.as_slice())),
+        None => Ok(()),
+    }
+}
+
+/// Fills a block from its contacts: polyhedral columns first, then three force columns per
+/// exact Coulomb contact. `jac` maps a contact to its Jacobian columns `a_k x (p - o_k)` for
+/// `k <= link` (empty for the palm); `unit_circle` is `(cos, sin)` of the model's edges.
+struct BlockBuilder<'a> {
+    model: &'a FrictionModel,
+    unit_circle: &'a [(Real, Real)],
+    r_g: Point3,
+}
+
+impl BlockBuilder<'_> {
+    fn build<'c>(
+        &self,
+        rows: usize,
+        tau: Vec<Real>,
+        contacts: impl Iterator<
+                Item = (
+                    &'c Point3,
+                    &'c UnitVector3,
+                    &'c Option<Vec<UnitVector3>>,
+                    Vec<Vector3>,
+                ),
+            > + Clone,
+    ) -> Block {
+        let exact = self.model.kind() == ConeKind::Exact;
+        let lin: usize = contacts
+            .clone()
+            .map(|(_, _, g, _)| match g {
+                Some(g) => g.len(),
+                None if exact => 0,
+                None => self.unit_circle.len(),
+            })
+            .sum();
+        let n_soc = if exact {
+            contacts.clone().filter(|c| c.2.is_none()).count()
+        } else {
+            0
+        };
+        let cols = lin + 3 * n_soc;
+        let mut b = Block {
+            tau,
+            torque_map: vec![0.0; rows * cols],
+            wrench: Vec::with_capacity(cols),
+            soc: Vec::with_capacity(n_soc),
+        };
+        let push = |b: &mut Block, col: usize, f: &Vector3, p: &Point3, jac: &[Vector3]| {
+            for (k, jk) in jac.iter().enumerate() {
+                b.torque_map[k * cols + col] = jk.dot(f);
             }
-            Ok(Cone::Polyhedral(g.clone()))
+            b.wrench.push(unit_wrench(f, p, &self.r_g));
+        };
+        let mut col = 0;
+        for (p, n, g, jac) in contacts.clone() {
+            match g {
+                Some(g) => {
+                    for v in g {
+                        push(&mut b, col, v, p, &jac);
+                        col += 1;
+                    }
+                }
+                None if exact => {}
+                None => {
+                    let mu = match self.model.kind() {
+                        ConeKind::Circumscribed => {
+                            self.model.mu() / (std::f64::consts::PI / self.unit_circle.len() as Real).cos()
+                        }
+                        _ => self.model.mu(),
+                    };
+                    let (t1, t2) = tangent_basis(n);
+                    for &(c, s) in self.unit_circle {
+                        let v =
+                            (n.into_inner() + (t1.into_inner() * c + t2.into_inner() * s) * mu).normalize();
+                        push(&mut b, col, &v, p, &jac);
+                        col += 1;
+                    }
+                }
+            }
         }
-        None => {
-            check_finite(what, normal.as_slice())?;
-            Ok(model.cone(normal))
+        if exact {
+            for (p, n, g, jac) in contacts {
+                if g.is_none() {
+                    b.soc.push((col, *n, self.model.mu()));
+                    for k in 0..3 {
+                        push(&mut b, col, &Vector3::ith(k, 1.0), p, &jac);
+                        col += 1;
+                    }
+                }
+            }
         }
+        b
     }
 }
 
@@ -171,6 +194,18 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
     check_finite(|| "weight".into(), state.weight.as_slice())?;
     let r_g = state.center_of_gravity;
     check_finite(|| "center of gravity".into(), r_g.coords.as_slice())?;
+    let edges = state.friction.edges();
+    let unit_circle: Vec<(Real, Real)> = (0..edges)
+        .map(|l| {
+            let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
+            (th.cos(), th.sin())
+        })
+        .collect();
+    let builder = BlockBuilder {
+        model: &state.friction,
+        unit_circle: &unit_circle,
+        r_g,
+    };
     let mut blocks = Vec::with_capacity(state.fingers.len() + 1);
     for (i, f) in state.fingers.iter().enumerate() {
         let n = f.joints.len();
@@ -189,7 +224,6 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
             check_finite(|| format!("finger {i} joint {k}"), j.origin.coords.as_slice())?;
             check_finite(|| format!("finger {i} joint {k} axis"), j.axis.as_slice())?;
         }
-        let (mut lin, mut soc) = (Vec::new(), Vec::new());
         for (c_idx, c) in f.contacts.iter().enumerate() {
             if c.link >= n {
                 return Err(Error::LinkOutOfRange {
@@ -200,20 +234,33 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
             }
             let what = || format!("finger {i} contact {c_idx}");
             check_finite(what, c.point.coords.as_slice())?;
-            let cone = contact_cone(&state.friction, &c.normal, &c.generators, &what)?;
-            columns_of(&f.joints, Some(c.link), &c.point, &cone, &r_g, &mut lin, &mut soc);
+            check_cone(&c.normal, &c.generators, &what)?;
         }
-        blocks.push(block_from(n, f.torques.clone(), lin, soc));
+        let contacts = f.contacts.iter().map(|c| {
+            // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1); zero beyond.
+            let mut jac: Vec<Vector3> = f
+                .joints
+                .iter()
+                .map(|j| j.axis.cross(&(c.point - j.origin)))
+                .collect();
+            for v in jac.iter_mut().skip(c.link + 1) {
+                *v = Vector3::zeros();
+            }
+            (&c.point, &c.normal, &c.generators, jac)
+        });
+        blocks.push(builder.build(n, f.torques.clone(), contacts));
     }
     if !state.palm.is_empty() {
-        let (mut lin, mut soc) = (Vec::new(), Vec::new());
         for (c_idx, c) in state.palm.iter().enumerate() {
             let what = || format!("palm contact {c_idx}");
             check_finite(what, c.point.coords.as_slice())?;
-            let cone = contact_cone(&state.friction, &c.normal, &c.generators, &what)?;
-            columns_of(&[], None, &c.point, &cone, &r_g, &mut lin, &mut soc);
+            check_cone(&c.normal, &c.generators, &what)?;
         }
-        blocks.push(block_from(0, Vec::new(), lin, soc));
+        let contacts = state
+            .palm
+            .iter()
+            .map(|c| (&c.point, &c.normal, &c.generators, Vec::new()));
+        blocks.push(builder.build(0, Vec::new(), contacts));
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     for (i, b) in blocks.iter().enumerate() {

@@ -31,7 +31,6 @@ pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, Solve
 use crate::error::Result;
 use crate::math::{Real, Wrench};
 use assemble::Block;
-use simplex::LpResult;
 
 /// Which solver computes Phi's support function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -155,18 +154,22 @@ impl Phi {
         let mut point = vec![self.offset; dirs.len()];
         let mut ray: Vec<Option<Wrench>> = vec![None; dirs.len()];
         let mut c = Vec::new();
+        let mut scratch = simplex::Scratch::default();
         for b in &self.blocks {
             let fb = simplex::phase1(&b.torque_map, &b.tau, b.cols()).ok_or(Global::Infeasible)?;
+            let n = fb.cols();
             for (k, d) in dirs.iter().enumerate() {
                 c.clear();
                 c.extend(b.wrench.iter().map(|w| -w.dot(d)));
-                match fb.minimize(&c) {
-                    LpResult::Optimal { value: v, x } => {
+                match fb.solve(&c, &mut scratch) {
+                    simplex::Solved::Optimal(v) => {
                         value[k] -= v;
-                        point[k] += b.combine(&x);
+                        for (j, x) in scratch.basic(n) {
+                            point[k] += b.wrench[j] * x;
+                        }
                     }
-                    LpResult::Unbounded { ray: r } => {
-                        ray[k].get_or_insert_with(|| b.combine(&r));
+                    simplex::Solved::Unbounded(j) => {
+                        ray[k].get_or_insert_with(|| scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum());
                     }
                 }
             }

@@ -1,5 +1,5 @@
-//! A dense two-phase simplex for tiny LPs `min c^T x  s.t.  A x = b, x >= 0`, with Bland's rule
-//! (so it cannot cycle). Phase 1 finds one feasible basis; phase 2 starts every objective from
+//! A dense two-phase simplex for tiny LPs `min c^T x  s.t.  A x = b, x >= 0`: Dantzig's rule,
+//! switching to Bland's rule after a run of degenerate pivots (so it cannot cycle). Phase 1 finds one feasible basis; phase 2 starts every objective from
 //! it, which is what the twelve extremes of Phi per finger need.
 //!
 //! Tolerances are relative: a pivot element must exceed `PIVOT_REL * scale` where `scale` is the
@@ -14,7 +14,8 @@ pub(crate) const FEAS_REL: Real = 1e-9;
 /// Relative optimality tolerance on reduced costs.
 const COST_REL: Real = 1e-11;
 
-/// The outcome of one phase-2 solve.
+/// The outcome of one phase-2 solve, dense (tests).
+#[cfg(test)]
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum LpResult {
     /// Optimal value and an optimal `x`.
@@ -104,47 +105,111 @@ pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> 
     })
 }
 
+/// Reusable working storage for [`FeasibleBasis::solve`] (no allocation per objective).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    t: Vec<Real>,
+    basis: Vec<usize>,
+    cost: Vec<Real>,
+}
+
+/// The outcome of one phase-2 solve, its solution left in the [`Scratch`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Solved {
+    /// Optimal: `x[basis[i]] = value_i` (see [`Scratch::basic`]).
+    Optimal(Real),
+    /// Unbounded along entering column `j`: `ray = e_j - B^-1 A_j` (see [`Scratch::ray`]).
+    Unbounded(usize),
+}
+
+impl Scratch {
+    /// The basic variables of the last solve: `(column, value)`.
+    pub(crate) fn basic(&self, n: usize) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let w = n + 1;
+        self.basis
+            .iter()
+            .enumerate()
+            .map(move |(i, &j)| (j, self.t[i * w + n]))
+    }
+
+    /// The recession ray of an unbounded solve along entering column `j`: `(column, weight)`.
+    pub(crate) fn ray(&self, n: usize, j: usize) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let w = n + 1;
+        std::iter::once((j, 1.0)).chain(
+            self.basis
+                .iter()
+                .enumerate()
+                .map(move |(i, &b)| (b, (-self.t[i * w + j]).max(0.0))),
+        )
+    }
+}
+
 impl FeasibleBasis {
     /// Phase 2 from this basis: minimize `c^T x` (reduced costs count as negative below
-    /// `-COST_REL * max |c_j|`).
-    pub(crate) fn minimize(&self, c: &[Real]) -> LpResult {
+    /// `-COST_REL * max |c_j|`), working in `s`.
+    pub(crate) fn solve(&self, c: &[Real], s: &mut Scratch) -> Solved {
         let (m, n, w) = (self.rows, self.n, self.n + 1);
-        let mut t = self.tab.clone();
-        let mut basis = self.basis.clone();
-        let mut cost = vec![0.0; w];
-        cost[..n].copy_from_slice(c);
+        s.t.clear();
+        s.t.extend_from_slice(&self.tab);
+        s.basis.clear();
+        s.basis.extend_from_slice(&self.basis);
+        s.cost.clear();
+        s.cost.extend_from_slice(c);
+        s.cost.push(0.0);
         for i in 0..m {
-            let cb = c[basis[i]];
+            let cb = c[s.basis[i]];
             if cb != 0.0 {
                 for j in 0..w {
-                    cost[j] -= cb * t[i * w + j];
+                    s.cost[j] -= cb * s.t[i * w + j];
                 }
             }
         }
-        let c_scale = c.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
+        let c_scale = c.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
         let cost_tol = COST_REL * c_scale.max(Real::MIN_POSITIVE);
-        match run(&mut t, &mut cost, &mut basis, m, w, n, self.piv_tol, cost_tol) {
-            Ok(()) => {
-                let mut x = vec![0.0; n];
-                for i in 0..m {
-                    x[basis[i]] = t[i * w + n];
+        match run(
+            &mut s.t,
+            &mut s.cost,
+            &mut s.basis,
+            m,
+            w,
+            n,
+            self.piv_tol,
+            cost_tol,
+        ) {
+            Ok(()) => Solved::Optimal(-s.cost[w - 1]),
+            Err(j) => Solved::Unbounded(j),
+        }
+    }
+
+    /// [`FeasibleBasis::solve`] with a dense, allocated result.
+    #[cfg(test)]
+    pub(crate) fn minimize(&self, c: &[Real]) -> LpResult {
+        let mut s = Scratch::default();
+        match self.solve(c, &mut s) {
+            Solved::Optimal(value) => {
+                let mut x = vec![0.0; self.n];
+                for (j, v) in s.basic(self.n) {
+                    x[j] = v;
                 }
-                let value = c.iter().zip(&x).map(|(a, b)| a * b).sum();
                 LpResult::Optimal { value, x }
             }
-            Err(j) => {
-                let mut ray = vec![0.0; n];
-                ray[j] = 1.0;
-                for i in 0..m {
-                    ray[basis[i]] = (-t[i * w + j]).max(0.0);
+            Solved::Unbounded(j) => {
+                let mut ray = vec![0.0; self.n];
+                for (k, v) in s.ray(self.n, j) {
+                    ray[k] = v;
                 }
                 LpResult::Unbounded { ray }
             }
         }
     }
+
+    /// Number of structural columns.
+    pub(crate) fn cols(&self) -> usize {
+        self.n
+    }
 }
 
-/// Simplex iterations with Bland's rule over columns `0..enter_cols`. `Err(j)`: unbounded along
+/// Simplex iterations over columns `0..enter_cols`. `Err(j)`: unbounded along
 /// entering column `j`.
 #[allow(clippy::too_many_arguments)]
 fn run(
@@ -157,10 +222,21 @@ fn run(
     piv_tol: Real,
     cost_tol: Real,
 ) -> Result<(), usize> {
-    // Bland's rule terminates; the cap only guards against floating-point pathologies.
+    // Dantzig's rule (most negative reduced cost) until a run of degenerate pivots, then
+    // Bland's rule (lowest index), which cannot cycle; the cap only guards against
+    // floating-point pathologies.
     let cap = 50 * (w + m) + 100;
+    let mut degenerate = 0;
     for _ in 0..cap {
-        let Some(j) = (0..enter_cols).find(|&j| cost[j] < -cost_tol) else {
+        let bland = degenerate > 2 * m + 4;
+        let entering = if bland {
+            (0..enter_cols).find(|&j| cost[j] < -cost_tol)
+        } else {
+            (0..enter_cols)
+                .filter(|&j| cost[j] < -cost_tol)
+                .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+        };
+        let Some(j) = entering else {
             return Ok(());
         };
         let mut best: Option<(usize, Real)> = None;
@@ -181,9 +257,14 @@ fn run(
                 };
             }
         }
-        let Some((i, _)) = best else {
+        let Some((i, ratio)) = best else {
             return Err(j);
         };
+        if ratio <= 0.0 {
+            degenerate += 1;
+        } else if !bland {
+            degenerate = 0;
+        }
         pivot(t, basis, m, w, i, j);
         let f = cost[j];
         for k in 0..w {
