@@ -302,7 +302,7 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
                 }
             }
         };
-        let state = posture.grasp_state(&scene.torques, scene.friction, &obj);
+        let state = posture.into_grasp_state(&scene.torques, scene.friction, &obj);
         let phi = match Phi::new(&state) {
             Ok(p) => p,
             Err(_) => {

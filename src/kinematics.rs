@@ -203,6 +203,29 @@ impl Finger {
         Ok(FingerPose { joints, links })
     }
 
+    /// Joint `k` and link `k` in the world, with `angles[..k]` for the joints before it and
+    /// `angle` for joint `k` (later angles are irrelevant); no allocation.
+    ///
+    /// # Panics
+    /// If `k >= self.links()` or `angles.len() < k`.
+    #[must_use]
+    pub fn link_pose(&self, angles: &[Real], k: usize, angle: Real) -> (Joint, Segment) {
+        let mut t = Isometry3::identity();
+        for (j, &q) in self.joints.iter().zip(&angles[..k]) {
+            t *= j.rotation(q);
+        }
+        let joint = self.joints[k].transformed(&t);
+        t *= self.joints[k].rotation(angle);
+        let s = self.link_at_zero(k);
+        (
+            joint,
+            Segment {
+                a: t * s.a,
+                b: t * s.b,
+            },
+        )
+    }
+
     /// The same finger after a rigid motion of the whole hand.
     #[must_use]
     pub fn transformed(&self, iso: &Isometry3) -> Self {

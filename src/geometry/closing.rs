@@ -29,6 +29,7 @@ pub const MULTI_CONTACT_TOL: Real = 1e-7;
 /// A finger closed onto the object.
 pub(crate) struct Closed {
     pub angles: Vec<Real>,
+    pub joints: Vec<crate::kinematics::Joint>,
     pub contacts: Vec<Contact>,
 }
 
@@ -114,14 +115,12 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
     };
     let n = finger.links();
     let mut angles: Vec<Real> = finger.limits().iter().map(|l| l.0).collect();
-    let mut contacts = Vec::new();
+    let mut contacts = Vec::with_capacity(n);
+    let mut joints = Vec::with_capacity(n);
     let planar = planar_frame(finger);
     for k in 0..n {
         let (lo, hi) = finger.limits()[k];
-        let seg_at = |th: Real, angles: &mut Vec<Real>| {
-            angles[k] = th;
-            finger.pose(angles).map(|p| p.links[k]).ok()
-        };
+        let seg_at = |th: Real, angles: &mut Vec<Real>| Some(finger.link_pose(angles, k, th).1);
         let len = finger.link_length(k);
         let scale = obj.shape.bounding_radius() + len;
         // The closed-form path needs a planar finger and a circular grown section.
@@ -160,9 +159,14 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
             }
         };
         angles[k] = theta;
+        joints.push(finger.link_pose(&angles, k, theta).0);
         contacts.extend(cs);
     }
-    Ok(Closed { angles, contacts })
+    Ok(Closed {
+        angles,
+        joints,
+        contacts,
+    })
 }
 
 /// `(point, normal)` of the finger's plane when it is planar.
@@ -208,13 +212,8 @@ fn tangency(
         .normalize();
     let e2 = a.cross(&e1);
     let to2 = |p: &Point3| ((p - o).dot(&e1), (p - o).dot(&e2));
-    angles[k] = 0.0;
-    let pose = finger.pose(angles).map_err(|_| OutsideReason::CannotReach {
-        finger: index,
-        link: k,
-    })?;
-    let seg0 = pose.links[k];
-    let sign = pose.joints[k].axis.dot(a).signum();
+    let (joint, seg0) = finger.link_pose(angles, k, 0.0);
+    let sign = joint.axis.dot(a).signum();
     let (px, py) = to2(&seg0.a);
     let (bx, by) = to2(&seg0.b);
     let len = ((bx - px).powi(2) + (by - py).powi(2)).sqrt();

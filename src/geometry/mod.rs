@@ -153,6 +153,33 @@ pub struct Posture {
 }
 
 impl Posture {
+    /// [`Posture::grasp_state`], consuming the posture (no copies).
+    #[must_use]
+    pub fn into_grasp_state(
+        self,
+        torques: &[Vec<Real>],
+        friction: FrictionModel,
+        object: &Object,
+    ) -> GraspState {
+        GraspState {
+            fingers: self
+                .joints
+                .into_iter()
+                .zip(self.contacts)
+                .enumerate()
+                .map(|(i, (joints, contacts))| FingerState {
+                    joints,
+                    torques: torques.get(i).cloned().unwrap_or_default(),
+                    contacts,
+                })
+                .collect(),
+            palm: self.palm,
+            friction,
+            weight: object.weight,
+            center_of_gravity: object.center_of_gravity(),
+        }
+    }
+
     /// The grasp state of this posture under a torque command, ready for [`crate::Phi::new`].
     #[must_use]
     pub fn grasp_state(&self, torques: &[Vec<Real>], friction: FrictionModel, object: &Object) -> GraspState {
@@ -209,9 +236,8 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
     for (i, f) in hand.fingers.iter().enumerate() {
         match closing::close(f, i, object) {
             Ok(c) => {
-                let joints = f.pose(&c.angles).map(|p| p.joints).unwrap_or_default();
                 posture.angles.push(c.angles);
-                posture.joints.push(joints);
+                posture.joints.push(c.joints);
                 posture.contacts.push(c.contacts);
             }
             Err(r) => return Envelopment::Outside(r),

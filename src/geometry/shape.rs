@@ -555,26 +555,42 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
         let (_, dr) = profile.eval(s);
         s - rc * dr / (1.0 + dr * dr).sqrt() - s0
     };
-    const M: usize = 4;
     let (lo, hi) = (s0 - rc, s0 + rc);
     let mut cands: Vec<(Real, Foot)> = Vec::with_capacity(4);
-    let mut fa = f(lo);
-    for k in 0..M {
-        let (a, b) = (
-            lo + (hi - lo) * k as Real / M as Real,
-            lo + (hi - lo) * (k + 1) as Real / M as Real,
-        );
-        let fb = f(b);
-        // Windows are half-open: a root exactly at `b` belongs to the next window (or to this
-        // one, for the last).
-        if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < M) && !(fa == 0.0 && k > 0 && cands.last().is_some()) {
-            let s = illinois(&f, a, b, fa, fb);
-            if s.abs() <= h {
-                let (r, dr) = profile.eval(s);
-                cands.push((r + rc / (1.0 + dr * dr).sqrt(), Foot::Lateral(s)));
+    let lateral = |s: Real, cands: &mut Vec<(Real, Foot)>| {
+        if s.abs() <= h {
+            let (r, dr) = profile.eval(s);
+            cands.push((r + rc / (1.0 + dr * dr).sqrt(), Foot::Lateral(s)));
+        }
+    };
+    match profile {
+        // rho' = 0: the foot is at s0 itself.
+        Profile::Constant { .. } => lateral(s0, &mut cands),
+        // f'(s) = 1 - 2 k rc / (1 + (2 k s)^2)^(3/2) >= 1 - 2 |k| rc > 0: one root.
+        Profile::Tsuzumi { r, end_radius, h: hh }
+            if 2.0 * ((end_radius - r) / (hh * hh)).abs() * rc < 1.0 =>
+        {
+            lateral(illinois(&f, lo, hi, f(lo), f(hi)), &mut cands);
+        }
+        _ => {
+            // Several roots where the grown surface folds: sample for sign changes, then
+            // solve each.
+            const M: usize = 4;
+            let mut fa = f(lo);
+            for k in 0..M {
+                let (a, b) = (
+                    lo + (hi - lo) * k as Real / M as Real,
+                    lo + (hi - lo) * (k + 1) as Real / M as Real,
+                );
+                let fb = f(b);
+                // Windows are half-open: a root exactly at `b` belongs to the next window (or to
+                // this one, for the last).
+                if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < M) {
+                    lateral(illinois(&f, a, b, fa, fb), &mut cands);
+                }
+                fa = fb;
             }
         }
-        fa = fb;
     }
     // The rims at s = +-h (whose grown section also covers a plane just beyond an end face).
     for end in [-h, h] {

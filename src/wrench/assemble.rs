@@ -116,7 +116,7 @@ impl BlockBuilder<'_> {
                     &'c Point3,
                     &'c UnitVector3,
                     &'c Option<Vec<UnitVector3>>,
-                    Vec<Vector3>,
+                    &'c [Vector3],
                 ),
             > + Clone,
     ) -> Block {
@@ -152,7 +152,7 @@ impl BlockBuilder<'_> {
             match g {
                 Some(g) => {
                     for v in g {
-                        push(&mut b, col, v, p, &jac);
+                        push(&mut b, col, v, p, jac);
                         col += 1;
                     }
                 }
@@ -168,7 +168,7 @@ impl BlockBuilder<'_> {
                     for &(c, s) in self.unit_circle {
                         let v =
                             (n.into_inner() + (t1.into_inner() * c + t2.into_inner() * s) * mu).normalize();
-                        push(&mut b, col, &v, p, &jac);
+                        push(&mut b, col, &v, p, jac);
                         col += 1;
                     }
                 }
@@ -179,7 +179,7 @@ impl BlockBuilder<'_> {
                 if g.is_none() {
                     b.soc.push((col, *n, self.model.mu()));
                     for k in 0..3 {
-                        push(&mut b, col, &Vector3::ith(k, 1.0), p, &jac);
+                        push(&mut b, col, &Vector3::ith(k, 1.0), p, jac);
                         col += 1;
                     }
                 }
@@ -236,18 +236,25 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
             check_finite(what, c.point.coords.as_slice())?;
             check_cone(&c.normal, &c.generators, &what)?;
         }
-        let contacts = f.contacts.iter().map(|c| {
-            // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1); zero beyond.
-            let mut jac: Vec<Vector3> = f
-                .joints
-                .iter()
-                .map(|j| j.axis.cross(&(c.point - j.origin)))
-                .collect();
-            for v in jac.iter_mut().skip(c.link + 1) {
-                *v = Vector3::zeros();
-            }
-            (&c.point, &c.normal, &c.generators, jac)
-        });
+        // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1), zero beyond: one buffer per finger.
+        let jac: Vec<Vector3> = f
+            .contacts
+            .iter()
+            .flat_map(|c| {
+                f.joints.iter().enumerate().map(move |(k, j)| {
+                    if k <= c.link {
+                        j.axis.cross(&(c.point - j.origin))
+                    } else {
+                        Vector3::zeros()
+                    }
+                })
+            })
+            .collect();
+        let contacts = f
+            .contacts
+            .iter()
+            .zip(jac.chunks_exact(n))
+            .map(|(c, jac)| (&c.point, &c.normal, &c.generators, jac));
         blocks.push(builder.build(n, f.torques.clone(), contacts));
     }
     if !state.palm.is_empty() {
@@ -259,7 +266,7 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
         let contacts = state
             .palm
             .iter()
-            .map(|c| (&c.point, &c.normal, &c.generators, Vec::new()));
+            .map(|c| (&c.point, &c.normal, &c.generators, &[][..]));
         blocks.push(builder.build(0, Vec::new(), contacts));
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.

@@ -155,8 +155,11 @@ impl Phi {
         let mut ray: Vec<Option<Wrench>> = vec![None; dirs.len()];
         let mut c = Vec::new();
         let mut scratch = simplex::Scratch::default();
+        let mut fb = simplex::FeasibleBasis::default();
         for b in &self.blocks {
-            let fb = simplex::phase1(&b.torque_map, &b.tau, b.cols()).ok_or(Global::Infeasible)?;
+            if !simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), &mut fb, &mut scratch) {
+                return Err(Global::Infeasible);
+            }
             let n = fb.cols();
             for (k, d) in dirs.iter().enumerate() {
                 c.clear();

@@ -25,7 +25,7 @@ pub(crate) enum LpResult {
 }
 
 /// A feasible basis of `A x = b, x >= 0`, ready for any number of objectives.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct FeasibleBasis {
     /// Rows kept (redundant rows dropped), each `n + 1` wide: `[B^-1 A | B^-1 b]`.
     tab: Vec<Real>,
@@ -37,7 +37,15 @@ pub(crate) struct FeasibleBasis {
 
 /// Phase 1: a feasible basis, or `None` when `A x = b, x >= 0` has no solution.
 /// `a` is row-major `m x n`.
+#[cfg(test)]
 pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> {
+    let mut fb = FeasibleBasis::default();
+    phase1_into(a, b, n, &mut fb, &mut Scratch::default()).then_some(fb)
+}
+
+/// Phase 1 into reused storage: `true` and a feasible basis in `fb`, or `false` when
+/// `A x = b, x >= 0` has no solution. `a` is row-major `m x n`.
+pub(crate) fn phase1_into(a: &[Real], b: &[Real], n: usize, fb: &mut FeasibleBasis, s: &mut Scratch) -> bool {
     let m = b.len();
     debug_assert_eq!(a.len(), m * n);
     let scale = a
@@ -49,7 +57,9 @@ pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> 
     let feas_tol = FEAS_REL * (bnorm + scale);
     // Tableau over n structural + m artificial columns, plus rhs.
     let w = n + m + 1;
-    let mut t = vec![0.0; m * w];
+    let t = &mut s.t;
+    t.clear();
+    t.resize(m * w, 0.0);
     for i in 0..m {
         let sg = if b[i] < 0.0 { -1.0 } else { 1.0 };
         for j in 0..n {
@@ -58,9 +68,13 @@ pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> 
         t[i * w + n + i] = 1.0;
         t[i * w + w - 1] = sg * b[i];
     }
-    let mut basis: Vec<usize> = (n..n + m).collect();
+    let basis = &mut s.basis;
+    basis.clear();
+    basis.extend(n..n + m);
     // Phase-1 cost: sum of artificials; reduced costs r_j = -sum_i t_ij over structurals.
-    let mut cost = vec![0.0; w];
+    let cost = &mut s.cost;
+    cost.clear();
+    cost.resize(w, 0.0);
     for i in 0..m {
         for j in 0..n {
             cost[j] -= t[i * w + j];
@@ -70,39 +84,35 @@ pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> 
     let cost_tol = COST_REL * scale;
     // Phase 1 is bounded below by 0; an `Err` can only mean that every positive entry of the
     // entering column is below the pivot tolerance, and then the residual below decides.
-    let _ = run(&mut t, &mut cost, &mut basis, m, w, n + m, piv_tol, cost_tol);
+    let _ = run(t, cost, basis, m, w, n + m, piv_tol, cost_tol);
     if -cost[w - 1] > feas_tol {
-        return None;
+        return false;
     }
     // Drive artificials out of the basis, dropping redundant rows.
-    let mut keep = Vec::with_capacity(m);
+    fb.tab.clear();
+    fb.basis.clear();
     for i in 0..m {
         if basis[i] >= n {
             let piv = (0..n)
                 .filter(|&j| t[i * w + j].abs() > piv_tol)
                 .max_by(|&p, &q| t[i * w + p].abs().total_cmp(&t[i * w + q].abs()));
             match piv {
-                Some(j) => pivot(&mut t, &mut basis, m, w, i, j),
+                Some(j) => pivot(t, basis, m, w, i, j),
                 None => continue,
             }
         }
-        keep.push(i);
     }
-    let rows = keep.len();
-    let mut tab = vec![0.0; rows * (n + 1)];
-    let mut kept_basis = Vec::with_capacity(rows);
-    for (r, &i) in keep.iter().enumerate() {
-        tab[r * (n + 1)..r * (n + 1) + n].copy_from_slice(&t[i * w..i * w + n]);
-        tab[r * (n + 1) + n] = t[i * w + w - 1].max(0.0);
-        kept_basis.push(basis[i]);
+    for i in 0..m {
+        if basis[i] < n {
+            fb.tab.extend_from_slice(&t[i * w..i * w + n]);
+            fb.tab.push(t[i * w + w - 1].max(0.0));
+            fb.basis.push(basis[i]);
+        }
     }
-    Some(FeasibleBasis {
-        tab,
-        rows,
-        n,
-        basis: kept_basis,
-        piv_tol,
-    })
+    fb.rows = fb.basis.len();
+    fb.n = n;
+    fb.piv_tol = piv_tol;
+    true
 }
 
 /// Reusable working storage for [`FeasibleBasis::solve`] (no allocation per objective).
