@@ -1,0 +1,59 @@
+//! One snapshot's twelve extremes: the per-finger simplex against clarabel.
+use criterion::{criterion_group, criterion_main, Criterion};
+use forceflow::{envelop, paper, EnvelopOptions, Envelopment, Method, Phi, Point3};
+use std::hint::black_box;
+
+fn phi_of(obj: &forceflow::Object) -> Phi {
+    let Envelopment::Posture(p) = envelop(&paper::hand(), obj, &EnvelopOptions::default()) else {
+        panic!("the benchmark point lies in U_G")
+    };
+    Phi::new(&p.grasp_state(&paper::torques(), paper::friction(), obj)).expect("valid posture")
+}
+
+fn bench(c: &mut Criterion) {
+    let phi = phi_of(&paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).expect("preset"));
+    let mut g = c.benchmark_group("extremes_fig12_cell");
+    g.bench_function("simplex", |b| b.iter(|| black_box(&phi).extremes_with(Method::Simplex)));
+    g.sample_size(20);
+    g.bench_function("clarabel", |b| b.iter(|| black_box(&phi).extremes_with(Method::Clarabel)));
+    g.finish();
+    let hand = paper::hand();
+    let sphere = paper::sphere(Point3::new(0.02, 0.03, -0.26));
+    let tsuzumi = paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).expect("preset");
+    c.bench_function("envelop_sphere", |b| b.iter(|| envelop(&hand, black_box(&sphere), &EnvelopOptions::default())));
+    c.bench_function("envelop_tsuzumi", |b| b.iter(|| envelop(&hand, black_box(&tsuzumi), &EnvelopOptions::default())));
+    // A mesh: the sphere as a 64 x 32 UV mesh, through parry (scan-and-bisect path).
+    let mesh = forceflow::Object::try_new(uv_sphere(paper::R, 32), sphere.pose, paper::weight()).expect("mesh object");
+    let mut g = c.benchmark_group("envelop_mesh");
+    g.sample_size(10);
+    g.bench_function("uv_sphere_4k_triangles", |b| b.iter(|| envelop(&hand, black_box(&mesh), &EnvelopOptions::default())));
+    g.finish();
+}
+
+fn uv_sphere(r: f64, n: usize) -> forceflow::Shape {
+    let m = 2 * n;
+    let mut v = vec![Point3::new(0.0, 0.0, r), Point3::new(0.0, 0.0, -r)];
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        for j in 0..m {
+            let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
+            v.push(Point3::new(r * th.sin() * ph.cos(), r * th.sin() * ph.sin(), r * th.cos()));
+        }
+    }
+    let idx = |i: usize, j: usize| (2 + (i - 1) * m + j % m) as u32;
+    let mut t = Vec::new();
+    for j in 0..m {
+        t.push([0, idx(1, j), idx(1, j + 1)]);
+        t.push([1, idx(n - 1, j + 1), idx(n - 1, j)]);
+    }
+    for i in 1..n - 1 {
+        for j in 0..m {
+            t.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
+            t.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
+        }
+    }
+    forceflow::Shape::mesh(&v, &t).expect("valid mesh")
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,124 @@
+//! The fast path (per-finger simplex) against the reference path (clarabel): random and
+//! degenerate instances, and whole paper diagrams cell for cell.
+mod common;
+use common::*;
+use forceflow::*;
+use proptest::prelude::*;
+
+/// Relative agreement of two outcomes: same status, values to `1e-7 (1 + |v|)`.
+fn agree(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
+    match (a, b) {
+        (PhiOutcome::Infeasible, PhiOutcome::Infeasible) => Ok(()),
+        (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y)) | (PhiOutcome::Unbounded(x), PhiOutcome::Unbounded(y)) => {
+            for k in 0..6 {
+                for (p, q) in [(x.min[k].finite(), y.min[k].finite()), (x.max[k].finite(), y.max[k].finite())] {
+                    match (p, q) {
+                        (Some(p), Some(q)) if (p - q).abs() <= 1e-7 * (1.0 + p.abs().max(q.abs())) => {}
+                        (None, None) => {}
+                        _ => return Err(format!("axis {k}: {p:?} vs {q:?}")),
+                    }
+                }
+            }
+            Ok(())
+        }
+        _ => Err(format!("status differs: {a:?} vs {b:?}")),
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Degeneracy {
+    None,
+    /// Two identical contacts (ties between bases).
+    DuplicateContacts,
+    /// Explicit generator lists with repeated generators.
+    DuplicateGenerators,
+    /// A contact at the finger's first joint on link 0: a zero torque column.
+    ContactAtJoint,
+    /// Torques produced by a single generator: on the boundary of the feasible cone.
+    EdgeOfFeasibility,
+}
+
+fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
+    let mut s = random_state(rng, 2, 2, 2, ConeKind::Inscribed);
+    match kind {
+        Degeneracy::None => {}
+        Degeneracy::DuplicateContacts => {
+            for f in &mut s.fingers {
+                if let Some(c) = f.contacts.first().cloned() {
+                    f.contacts.push(c);
+                }
+            }
+        }
+        Degeneracy::DuplicateGenerators => {
+            for f in &mut s.fingers {
+                for c in &mut f.contacts {
+                    let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else { unreachable!() };
+                    let mut g2 = g.clone();
+                    g2.extend(g.iter().take(3).copied());
+                    c.generators = Some(g2);
+                }
+            }
+        }
+        Degeneracy::ContactAtJoint => {
+            let f = &mut s.fingers[0];
+            let o = f.joints[0].origin;
+            f.contacts.push(Contact { link: 0, point: o, normal: UnitVector3::new_normalize(rng.vec(1.0)), generators: None });
+        }
+        Degeneracy::EdgeOfFeasibility => {
+            for f in &mut s.fingers {
+                if let Some(c) = f.contacts.first() {
+                    let g = pyramid(&c.normal, s.friction.mu(), s.friction.edges())[0];
+                    f.torques = joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * 0.7)).as_slice().to_vec();
+                }
+            }
+        }
+    }
+    s
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(120))]
+    #[test]
+    fn fast_and_reference_agree(seed in 1u64..u64::MAX, kind in 0usize..5, fingers in 1usize..4, joints in 1usize..4, contacts in 0usize..4) {
+        let mut rng = Rng(seed);
+        let kinds = [Degeneracy::None, Degeneracy::DuplicateContacts, Degeneracy::DuplicateGenerators, Degeneracy::ContactAtJoint, Degeneracy::EdgeOfFeasibility];
+        let s = if kinds[kind] as usize == 0 { random_state(&mut rng, fingers, joints, contacts, ConeKind::Inscribed) } else { degenerate(&mut rng, kinds[kind]) };
+        let phi = Phi::new(&s).unwrap();
+        let (a, b) = (phi.extremes_with(Method::Simplex), phi.extremes_with(Method::Clarabel));
+        prop_assert!(agree(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree(&a, &b).unwrap_err());
+    }
+}
+
+#[test]
+fn edge_of_feasibility_is_feasible_on_both_paths() {
+    let mut rng = Rng(42);
+    for _ in 0..30 {
+        let s = degenerate(&mut rng, Degeneracy::EdgeOfFeasibility);
+        let phi = Phi::new(&s).unwrap();
+        assert!(phi.extremes_with(Method::Simplex).extremes().is_some());
+        assert!(phi.extremes_with(Method::Clarabel).extremes().is_some());
+    }
+}
+
+#[test]
+fn paper_diagrams_are_identical_on_both_paths() {
+    for fig in paper::FIGURES {
+        let fast = fig.scene();
+        let reference = Scene { method: Method::Clarabel, ..fig.scene() };
+        let (g, axes) = (fig.grid(40), fig.axes());
+        let a = force_flow(&fast, &g, &axes, true).unwrap();
+        let b = force_flow(&reference, &g, &axes, true).unwrap();
+        let mut flow = 0;
+        for (x, y) in a.cells.iter().zip(&b.cells) {
+            assert_eq!(x.state.code(), y.state.code(), "{} at {:?}", fig.name, x.p_g);
+            for ax in &axes {
+                assert_eq!(x.state.symbol(&ax.name), y.state.symbol(&ax.name), "{} {} at {:?}", fig.name, ax.name, x.p_g);
+            }
+            if let (CellState::Flow { force_min: p, force_max: q, .. }, CellState::Flow { force_min: r, force_max: s, .. }) = (&x.state, &y.state) {
+                assert!((p - r).amax() < 1e-6 && (q - s).amax() < 1e-6);
+                flow += 1;
+            }
+        }
+        assert!(flow > 700, "{}: {flow} flow cells", fig.name);
+    }
+}
