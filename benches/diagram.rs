@@ -10,12 +10,23 @@ fn bench(c: &mut Criterion) {
     for name in ["fig8b", "fig12"] {
         let fig = paper::figure(name).expect("preset");
         let (scene, grid, axes) = (fig.scene(), fig.grid(40), fig.axes());
-        g.bench_function(format!("{name}_n40_fast_serial"), |b| b.iter(|| force_flow(&scene, &grid, &axes, false)));
-        g.bench_function(format!("{name}_n40_fast_parallel"), |b| b.iter(|| force_flow(&scene, &grid, &axes, true)));
-        let reference = Scene { method: Method::Clarabel, ..fig.scene() };
+        g.bench_function(format!("{name}_n40_fast_serial"), |b| {
+            b.iter(|| force_flow(&scene, &grid, &axes, false))
+        });
+        g.bench_function(format!("{name}_n40_fast_parallel"), |b| {
+            b.iter(|| force_flow(&scene, &grid, &axes, true))
+        });
+        let reference = Scene {
+            method: Method::Clarabel,
+            ..fig.scene()
+        };
         let small = fig.grid(10);
-        g.bench_function(format!("{name}_n10_clarabel_serial"), |b| b.iter(|| force_flow(&reference, &small, &axes, false)));
-        g.bench_function(format!("{name}_n10_fast_serial"), |b| b.iter(|| force_flow(&scene, &small, &axes, false)));
+        g.bench_function(format!("{name}_n10_clarabel_serial"), |b| {
+            b.iter(|| force_flow(&reference, &small, &axes, false))
+        });
+        g.bench_function(format!("{name}_n10_fast_serial"), |b| {
+            b.iter(|| force_flow(&scene, &small, &axes, false))
+        });
     }
     g.finish();
 }

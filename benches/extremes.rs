@@ -13,20 +13,31 @@ fn phi_of(obj: &forceflow::Object) -> Phi {
 fn bench(c: &mut Criterion) {
     let phi = phi_of(&paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).expect("preset"));
     let mut g = c.benchmark_group("extremes_fig12_cell");
-    g.bench_function("simplex", |b| b.iter(|| black_box(&phi).extremes_with(Method::Simplex)));
+    g.bench_function("simplex", |b| {
+        b.iter(|| black_box(&phi).extremes_with(Method::Simplex))
+    });
     g.sample_size(20);
-    g.bench_function("clarabel", |b| b.iter(|| black_box(&phi).extremes_with(Method::Clarabel)));
+    g.bench_function("clarabel", |b| {
+        b.iter(|| black_box(&phi).extremes_with(Method::Clarabel))
+    });
     g.finish();
     let hand = paper::hand();
     let sphere = paper::sphere(Point3::new(0.02, 0.03, -0.26));
     let tsuzumi = paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).expect("preset");
-    c.bench_function("envelop_sphere", |b| b.iter(|| envelop(&hand, black_box(&sphere), &EnvelopOptions::default())));
-    c.bench_function("envelop_tsuzumi", |b| b.iter(|| envelop(&hand, black_box(&tsuzumi), &EnvelopOptions::default())));
+    c.bench_function("envelop_sphere", |b| {
+        b.iter(|| envelop(&hand, black_box(&sphere), &EnvelopOptions::default()))
+    });
+    c.bench_function("envelop_tsuzumi", |b| {
+        b.iter(|| envelop(&hand, black_box(&tsuzumi), &EnvelopOptions::default()))
+    });
     // A mesh: the sphere as a 64 x 32 UV mesh, through parry (scan-and-bisect path).
-    let mesh = forceflow::Object::try_new(uv_sphere(paper::R, 32), sphere.pose, paper::weight()).expect("mesh object");
+    let mesh = forceflow::Object::try_new(uv_sphere(paper::R, 32), sphere.pose, paper::weight())
+        .expect("mesh object");
     let mut g = c.benchmark_group("envelop_mesh");
     g.sample_size(10);
-    g.bench_function("uv_sphere_4k_triangles", |b| b.iter(|| envelop(&hand, black_box(&mesh), &EnvelopOptions::default())));
+    g.bench_function("uv_sphere_4k_triangles", |b| {
+        b.iter(|| envelop(&hand, black_box(&mesh), &EnvelopOptions::default()))
+    });
     g.finish();
 }
 
@@ -37,7 +48,11 @@ fn uv_sphere(r: f64, n: usize) -> forceflow::Shape {
         let th = std::f64::consts::PI * i as f64 / n as f64;
         for j in 0..m {
             let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
-            v.push(Point3::new(r * th.sin() * ph.cos(), r * th.sin() * ph.sin(), r * th.cos()));
+            v.push(Point3::new(
+                r * th.sin() * ph.cos(),
+                r * th.sin() * ph.sin(),
+                r * th.cos(),
+            ));
         }
     }
     let idx = |i: usize, j: usize| (2 + (i - 1) * m + j % m) as u32;

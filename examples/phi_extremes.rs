@@ -3,6 +3,7 @@
 //! invalid input (one line on stderr), 3 for solver trouble.
 //!
 //! `cargo run --release --example phi_extremes < examples/data/paper_sphere.json`
+//! (more snapshots in `examples/data/`: bounded, unbounded, infeasible, exact cone).
 
 use std::io::{Read, Write};
 use std::process::ExitCode;

@@ -268,9 +268,56 @@ pub struct Diagram {
     pub cells: Vec<Cell>,
 }
 
+impl Scene {
+    /// Checks the scene: a non-empty orientation set of finite rotations, one finite torque per
+    /// joint of every finger.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`].
+    pub fn validate(&self) -> Result<()> {
+        if self.orientations.is_empty() {
+            return Err(Error::DimensionMismatch {
+                what: "orientation set".into(),
+                expected: 1,
+                got: 0,
+            });
+        }
+        for r in &self.orientations {
+            check_finite(|| "orientation".into(), r.coords.as_slice())?;
+        }
+        if self.torques.len() != self.hand.fingers.len() {
+            return Err(Error::DimensionMismatch {
+                what: "torque command (fingers)".into(),
+                expected: self.hand.fingers.len(),
+                got: self.torques.len(),
+            });
+        }
+        for (i, (t, f)) in self.torques.iter().zip(&self.hand.fingers).enumerate() {
+            if t.len() != f.links() {
+                return Err(Error::DimensionMismatch {
+                    what: format!("finger {i} torques"),
+                    expected: f.links(),
+                    got: t.len(),
+                });
+            }
+            check_finite(|| format!("finger {i} torques"), t)?;
+        }
+        Ok(())
+    }
+}
+
 /// Evaluates Theorem 1 at one `p_G` over the scene's orientations, for `axes`.
-#[must_use]
-pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
+///
+/// # Errors
+/// An invalid scene ([`Scene::validate`]) or a non-finite `p_G`.
+pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> Result<CellState> {
+    scene.validate()?;
+    check_finite(|| "p_G".into(), p_g.coords.as_slice())?;
+    Ok(evaluate_unchecked(scene, p_g, axes))
+}
+
+/// [`evaluate`] on a validated scene.
+pub(crate) fn evaluate_unchecked(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
     // Directions: +-x, +-y, +-z (for the force extremes), then +-each axis not among them.
     let mut dirs: Vec<Wrench> = (0..6)
         .map(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 }))
@@ -305,10 +352,11 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
         let state = posture.into_grasp_state(&scene.torques, scene.friction, &obj);
         let phi = match Phi::new(&state) {
             Ok(p) => p,
-            Err(_) => {
+            // A validated scene yields valid postures; only overflowing coordinates remain.
+            Err(e) => {
                 return CellState::SolverTrouble {
                     orientation: o,
-                    trouble: SolverTrouble::Setup("invalid posture data".into()),
+                    trouble: SolverTrouble::Setup(e.to_string()),
                 }
             }
         };
@@ -358,15 +406,10 @@ pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
 /// result is the same as the serial one, cell for cell.
 ///
 /// # Errors
-/// An empty orientation set, a grid with fewer than 2 points per axis or non-finite ranges.
+/// An invalid scene ([`Scene::validate`]), a grid with fewer than 2 points per axis or
+/// non-finite ranges.
 pub fn force_flow(scene: &Scene, grid: &Grid, axes: &[FlowAxis], parallel: bool) -> Result<Diagram> {
-    if scene.orientations.is_empty() {
-        return Err(Error::DimensionMismatch {
-            what: "orientation set".into(),
-            expected: 1,
-            got: 0,
-        });
-    }
+    scene.validate()?;
     if grid.n < 2 {
         return Err(Error::OutOfRange {
             what: "grid n".into(),
@@ -386,7 +429,7 @@ pub fn force_flow(scene: &Scene, grid: &Grid, axes: &[FlowAxis], parallel: bool)
             i,
             j,
             p_g,
-            state: evaluate(scene, &p_g, axes),
+            state: evaluate_unchecked(scene, &p_g, axes),
         }
     };
     let cells = if parallel {

@@ -11,7 +11,7 @@
 //!
 //! and every sampled point lies in U_G with a feasible Phi for every orientation.
 
-use crate::diagram::{evaluate, CellState, FlowAxis, Scene};
+use crate::diagram::{evaluate_unchecked, CellState, FlowAxis, Scene};
 use crate::error::{check_finite, Error, Result};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use crate::sliding::SlidingVerdict;
@@ -121,7 +121,7 @@ fn margin_at(
         name: "d".into(),
         dir: *dir,
     };
-    match evaluate(scene, p, std::slice::from_ref(&axis)) {
+    match evaluate_unchecked(scene, p, std::slice::from_ref(&axis)) {
         CellState::Flow { axes, .. } => {
             let SlidingVerdict { min_min, max_max, .. } = axes[0].verdict;
             Ok(if sign > 0.0 { min_min } else { -max_max })
@@ -133,12 +133,14 @@ fn margin_at(
 /// Checks transition stability of `pipe` (Definition 2) on the scene.
 ///
 /// # Errors
-/// A non-finite pipe, a negative radius, an inverted range, or sampling below its minimums.
+/// An invalid scene ([`Scene::validate`]), a non-finite pipe, a negative radius, an inverted
+/// range, or sampling below its minimums.
 pub fn transition_stability(
     scene: &Scene,
     pipe: &VirtualPipe,
     sampling: &PipeSampling,
 ) -> Result<TransitionReport> {
+    scene.validate()?;
     check_finite(
         || "pipe".into(),
         &[

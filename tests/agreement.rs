@@ -9,9 +9,13 @@ use proptest::prelude::*;
 fn agree(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
     match (a, b) {
         (PhiOutcome::Infeasible, PhiOutcome::Infeasible) => Ok(()),
-        (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y)) | (PhiOutcome::Unbounded(x), PhiOutcome::Unbounded(y)) => {
+        (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y))
+        | (PhiOutcome::Unbounded(x), PhiOutcome::Unbounded(y)) => {
             for k in 0..6 {
-                for (p, q) in [(x.min[k].finite(), y.min[k].finite()), (x.max[k].finite(), y.max[k].finite())] {
+                for (p, q) in [
+                    (x.min[k].finite(), y.min[k].finite()),
+                    (x.max[k].finite(), y.max[k].finite()),
+                ] {
                     match (p, q) {
                         (Some(p), Some(q)) if (p - q).abs() <= 1e-7 * (1.0 + p.abs().max(q.abs())) => {}
                         (None, None) => {}
@@ -52,7 +56,9 @@ fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
         Degeneracy::DuplicateGenerators => {
             for f in &mut s.fingers {
                 for c in &mut f.contacts {
-                    let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else { unreachable!() };
+                    let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else {
+                        unreachable!()
+                    };
                     let mut g2 = g.clone();
                     g2.extend(g.iter().take(3).copied());
                     c.generators = Some(g2);
@@ -62,13 +68,20 @@ fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
         Degeneracy::ContactAtJoint => {
             let f = &mut s.fingers[0];
             let o = f.joints[0].origin;
-            f.contacts.push(Contact { link: 0, point: o, normal: UnitVector3::new_normalize(rng.vec(1.0)), generators: None });
+            f.contacts.push(Contact {
+                link: 0,
+                point: o,
+                normal: UnitVector3::new_normalize(rng.vec(1.0)),
+                generators: None,
+            });
         }
         Degeneracy::EdgeOfFeasibility => {
             for f in &mut s.fingers {
                 if let Some(c) = f.contacts.first() {
                     let g = pyramid(&c.normal, s.friction.mu(), s.friction.edges())[0];
-                    f.torques = joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * 0.7)).as_slice().to_vec();
+                    f.torques = joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * 0.7))
+                        .as_slice()
+                        .to_vec();
                 }
             }
         }
@@ -104,7 +117,10 @@ fn edge_of_feasibility_is_feasible_on_both_paths() {
 fn paper_diagrams_are_identical_on_both_paths() {
     for fig in paper::FIGURES {
         let fast = fig.scene();
-        let reference = Scene { method: Method::Clarabel, ..fig.scene() };
+        let reference = Scene {
+            method: Method::Clarabel,
+            ..fig.scene()
+        };
         let (g, axes) = (fig.grid(40), fig.axes());
         let a = force_flow(&fast, &g, &axes, true).unwrap();
         let b = force_flow(&reference, &g, &axes, true).unwrap();
@@ -112,9 +128,28 @@ fn paper_diagrams_are_identical_on_both_paths() {
         for (x, y) in a.cells.iter().zip(&b.cells) {
             assert_eq!(x.state.code(), y.state.code(), "{} at {:?}", fig.name, x.p_g);
             for ax in &axes {
-                assert_eq!(x.state.symbol(&ax.name), y.state.symbol(&ax.name), "{} {} at {:?}", fig.name, ax.name, x.p_g);
+                assert_eq!(
+                    x.state.symbol(&ax.name),
+                    y.state.symbol(&ax.name),
+                    "{} {} at {:?}",
+                    fig.name,
+                    ax.name,
+                    x.p_g
+                );
             }
-            if let (CellState::Flow { force_min: p, force_max: q, .. }, CellState::Flow { force_min: r, force_max: s, .. }) = (&x.state, &y.state) {
+            if let (
+                CellState::Flow {
+                    force_min: p,
+                    force_max: q,
+                    ..
+                },
+                CellState::Flow {
+                    force_min: r,
+                    force_max: s,
+                    ..
+                },
+            ) = (&x.state, &y.state)
+            {
                 assert!((p - r).amax() < 1e-6 && (q - s).amax() < 1e-6);
                 flow += 1;
             }

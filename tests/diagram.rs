@@ -328,3 +328,100 @@ fn paper_figures_tool_writes_every_file() {
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(tools::paper_figures(&[]).code, 2);
 }
+
+#[test]
+fn orientation_sets_take_the_min_of_mins_and_max_of_maxes() {
+    let fig = paper::figure("fig12").unwrap();
+    let p = Point3::new(0.02, 0.1, -0.22);
+    let tilts = tilt_grid(&[Vector3::x_axis()], &[-0.02, 0.0, 0.02]);
+    let axes = fig.axes();
+    let one = |r: Rotation3| match evaluate(
+        &Scene {
+            orientations: vec![r],
+            ..fig.scene()
+        },
+        &p,
+        &axes,
+    )
+    .unwrap()
+    {
+        CellState::Flow { axes, .. } => axes,
+        s => panic!("{s:?}"),
+    };
+    let singles: Vec<_> = tilts.iter().map(|r| one(*r)).collect();
+    let CellState::Flow { axes: all, .. } = evaluate(
+        &Scene {
+            orientations: tilts.clone(),
+            ..fig.scene()
+        },
+        &p,
+        &axes,
+    )
+    .unwrap() else {
+        panic!()
+    };
+    for (k, a) in all.iter().enumerate() {
+        let lo = singles
+            .iter()
+            .map(|s| s[k].verdict.min_min)
+            .fold(f64::INFINITY, f64::min);
+        let hi = singles
+            .iter()
+            .map(|s| s[k].verdict.max_max)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(a.verdict.min_min, lo);
+        assert_eq!(a.verdict.max_max, hi);
+        assert_eq!(a.verdict, SlidingVerdict::from_values(lo, hi));
+    }
+}
+
+#[test]
+fn invalid_scenes_are_errors() {
+    let fig = paper::figure("fig8b").unwrap();
+    let axes = fig.axes();
+    let p = Point3::new(0.0, 0.0, -0.24);
+    assert!(evaluate(
+        &Scene {
+            torques: vec![vec![0.5, 0.1]; 2],
+            ..fig.scene()
+        },
+        &p,
+        &axes
+    )
+    .is_err());
+    assert!(evaluate(
+        &Scene {
+            torques: vec![vec![0.5]; 3],
+            ..fig.scene()
+        },
+        &p,
+        &axes
+    )
+    .is_err());
+    assert!(evaluate(
+        &Scene {
+            torques: vec![vec![f64::NAN, 0.1]; 3],
+            ..fig.scene()
+        },
+        &p,
+        &axes
+    )
+    .is_err());
+    assert!(evaluate(&fig.scene(), &Point3::new(f64::NAN, 0.0, 0.0), &axes).is_err());
+    let pipe = VirtualPipe {
+        base: Point3::origin(),
+        t: Vector3::z_axis(),
+        radius: 0.02,
+        z_range: (-0.3, -0.26),
+        goal: Goal::Positive,
+    };
+    assert!(transition_stability(
+        &Scene {
+            orientations: vec![],
+            ..fig.scene()
+        },
+        &pipe,
+        &PipeSampling::default()
+    )
+    .is_err());
+}

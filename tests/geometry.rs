@@ -411,3 +411,87 @@ fn meshes_load_from_obj_and_stl() {
     ));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn function_and_sampled_profiles_match_the_closed_form_tsuzumi() {
+    let (r, big, h) = (0.1, paper::R, paper::TSUZUMI_HALF_LENGTH);
+    let k = (big - r) / (h * h);
+    let function = Profile::Function(std::sync::Arc::new(move |s: f64| (r + k * s * s, 2.0 * k * s)));
+    let s: Vec<f64> = (0..=30).map(|i| -h + 2.0 * h * i as f64 / 30.0).collect();
+    let rho = s.iter().map(|x| r + k * x * x).collect();
+    let sampled = Profile::from_samples(s, rho).unwrap();
+    let p_g = Point3::new(0.03, -0.05, -0.22);
+    let reference = posture(&paper::tsuzumi(r, p_g).unwrap());
+    for profile in [function, sampled] {
+        let obj = Object::try_new(
+            Shape::revolution(profile, h).unwrap(),
+            paper::sphere(p_g).pose,
+            paper::weight(),
+        )
+        .unwrap();
+        let p = posture(&obj);
+        for i in 0..3 {
+            for j in 0..2 {
+                assert!((p.angles[i][j] - reference.angles[i][j]).abs() < 1e-9);
+                assert!((p.contacts[i][j].point - reference.contacts[i][j].point).norm() < 1e-9);
+                assert!(
+                    (p.contacts[i][j].normal.into_inner() - reference.contacts[i][j].normal.into_inner())
+                        .norm()
+                        < 1e-9
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn convex_hull_of_sphere_points_approximates_the_sphere() {
+    let p_g = Point3::new(-0.02, 0.02, -0.27);
+    let exact = posture(&paper::sphere(p_g));
+    let n = 48;
+    let mut pts = vec![Point3::new(0.0, 0.0, paper::R), Point3::new(0.0, 0.0, -paper::R)];
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        for j in 0..2 * n {
+            let ph = std::f64::consts::PI * j as f64 / n as f64;
+            pts.push(Point3::new(
+                paper::R * th.sin() * ph.cos(),
+                paper::R * th.sin() * ph.sin(),
+                paper::R * th.cos(),
+            ));
+        }
+    }
+    let sag = paper::R * (1.0 - (std::f64::consts::PI / n as f64).cos());
+    let hull = Object::try_new(
+        Shape::convex_hull(&pts).unwrap(),
+        paper::sphere(p_g).pose,
+        paper::weight(),
+    )
+    .unwrap();
+    let approx = posture(&hull);
+    for i in 0..3 {
+        for k in 0..2 {
+            assert!((approx.angles[i][k] - exact.angles[i][k]).abs() < 4.0 * sag / 0.15);
+        }
+    }
+    assert!(
+        Shape::convex_hull(&[Point3::origin(), Point3::new(1.0, 0.0, 0.0)]).is_err(),
+        "no volume"
+    );
+    assert!(Shape::sphere(-1.0).is_err() && Shape::cylinder(0.1, f64::NAN).is_err());
+}
+
+#[test]
+fn tilt_grids_compose_rotations() {
+    let angles = [-0.1, 0.0, 0.1];
+    let grid = tilt_grid(&[Vector3::x_axis(), Vector3::y_axis()], &angles);
+    assert_eq!(grid.len(), 9);
+    assert!(
+        grid.iter().any(|r| r.angle() < 1e-15),
+        "the nominal pose is included"
+    );
+    let expected = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), -0.1);
+    assert!(grid.iter().any(|r| r.angle_to(&expected) < 1e-12));
+    assert_eq!(tilt_grid(&[], &angles).len(), 1);
+}

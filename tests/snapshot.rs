@@ -202,3 +202,26 @@ proptest! {
         prop_assert!(out.code == 2 || out.code == 0);
     }
 }
+
+#[test]
+fn shipped_snapshots_evaluate_as_documented() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data");
+    for (file, status) in [
+        ("issue_example.json", "bounded"),
+        ("exact_cone.json", "bounded"),
+        ("infeasible.json", "infeasible"),
+        ("palm_unbounded.json", "unbounded"),
+        ("paper_sphere.json", "bounded"),
+        ("paper_tsuzumi.json", "bounded"),
+    ] {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        let out = phi_extremes(&text);
+        assert_eq!(out.code, 0, "{file}: {}", out.stderr);
+        let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+        assert_eq!(v["status"], status, "{file}");
+        // The reference path reaches the same status.
+        let phi = Phi::new(&Snapshot::from_json(&text).unwrap().to_state().unwrap()).unwrap();
+        let reference = extremes_report(&phi.extremes_with(Method::Clarabel));
+        assert_eq!(reference["status"], status, "{file}");
+    }
+}
