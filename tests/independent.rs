@@ -20,7 +20,7 @@ fn finger_posture(c: Point3, base: Point3, w: Vector3) -> Option<[(Point3, Point
     let mut joint = base;
     let mut abs_prev = 0.0;
     let mut out = Vec::new();
-    for (k, len) in [paper::LINK1, paper::LINK2].into_iter().enumerate() {
+    for len in [paper::LINK1, paper::LINK2] {
         let d = Point3::new(c.x, base.y, c.z) - joint;
         let (cx, cz) = (d.dot(&w), d.dot(&down));
         let dist = (cx * cx + cz * cz).sqrt();
@@ -47,7 +47,6 @@ fn finger_posture(c: Point3, base: Point3, w: Vector3) -> Option<[(Point3, Point
         let abs = abs_prev + rel;
         let foot = joint + dir(abs) * (dist * dist - rho * rho).sqrt();
         let contact = c + (foot - c).normalize() * paper::R;
-        let _ = k;
         out.push((joint, contact, (c - contact).normalize()));
         joint += dir(abs) * len;
         abs_prev = abs;
