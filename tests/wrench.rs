@@ -310,3 +310,15 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn origin_membership_inside_when_the_weight_is_balanced() {
+    // The lever holds f_y = tau / a = 2 exactly, f_x and f_z within +-mu * 2 (0 included),
+    // and moments vanish about the contact point: a weight of (0, -2, 0) is balanced.
+    let mut s = lever(0.5, 0.2, 8);
+    s.weight = Vector3::new(0.0, -2.0, 0.0);
+    s.center_of_gravity = Point3::new(0.25, 0.0, 0.0);
+    assert_eq!(Phi::new(&s).unwrap().contains_origin(), Membership::Inside);
+    s.weight = Vector3::new(0.0, -2.1, 0.0);
+    assert_eq!(Phi::new(&s).unwrap().contains_origin(), Membership::Outside);
+}

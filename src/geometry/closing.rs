@@ -27,6 +27,7 @@ pub const LENGTH_TOL: Real = 1e-9;
 pub const MULTI_CONTACT_TOL: Real = 1e-7;
 
 /// A finger closed onto the object.
+#[derive(Default)]
 pub(crate) struct Closed {
     pub angles: Vec<Real>,
     pub joints: Vec<crate::kinematics::Joint>,
@@ -107,16 +108,27 @@ impl Ctx<'_> {
     }
 }
 
-/// Closes every link of `finger` in turn.
-pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Closed, OutsideReason> {
+/// Closes every link of `finger` in turn, into `out` (its vectors are reused).
+pub(crate) fn close_into(
+    finger: &Finger,
+    index: usize,
+    obj: &Object,
+    out: &mut Closed,
+) -> Result<(), OutsideReason> {
     let ctx = Ctx {
         obj,
         rc: finger.link_radius(),
     };
     let n = finger.links();
-    let mut angles: Vec<Real> = finger.limits().iter().map(|l| l.0).collect();
-    let mut contacts = Vec::with_capacity(n);
-    let mut joints = Vec::with_capacity(n);
+    let Closed {
+        angles,
+        joints,
+        contacts,
+    } = out;
+    angles.clear();
+    angles.extend(finger.limits().iter().map(|l| l.0));
+    contacts.clear();
+    joints.clear();
     let planar = planar_frame(finger);
     for k in 0..n {
         let (lo, hi) = finger.limits()[k];
@@ -128,7 +140,7 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
             let local_a = obj.pose.rotation.inverse() * a;
             ((o, a), section(&obj.shape, &ctx.to_local(o), &local_a, ctx.rc))
         });
-        let (theta, cs) = match section_here {
+        let theta = match section_here {
             Some((_, Section::Miss)) => {
                 return Err(OutsideReason::CannotReach {
                     finger: index,
@@ -141,32 +153,20 @@ pub(crate) fn close(finger: &Finger, index: usize, obj: &Object) -> Result<Close
                     radius,
                     foot,
                 };
-                tangency(
-                    finger,
-                    index,
-                    k,
-                    &mut angles,
-                    (lo, hi),
-                    o,
-                    a,
-                    &circle,
-                    scale,
-                    &ctx,
-                )?
+                let (theta, c) = tangency(finger, index, k, angles, (lo, hi), o, a, &circle, scale, &ctx)?;
+                contacts.push(c);
+                theta
             }
             None | Some((_, Section::General)) => {
-                scan(index, k, &mut angles, (lo, hi), len, scale, &ctx, &seg_at)?
+                let (theta, cs) = scan(index, k, angles, (lo, hi), len, scale, &ctx, &seg_at)?;
+                contacts.extend(cs);
+                theta
             }
         };
         angles[k] = theta;
-        joints.push(finger.link_pose(&angles, k, theta).0);
-        contacts.extend(cs);
+        joints.push(finger.link_pose(angles, k, theta).0);
     }
-    Ok(Closed {
-        angles,
-        joints,
-        contacts,
-    })
+    Ok(())
 }
 
 /// `(point, normal)` of the finger's plane when it is planar.
@@ -200,7 +200,7 @@ fn tangency(
     circle: &Circle,
     scale: Real,
     ctx: &Ctx<'_>,
-) -> Result<(Real, Vec<Contact>), OutsideReason> {
+) -> Result<(Real, Contact), OutsideReason> {
     let (center, rho) = (&circle.center, circle.radius);
     let tol = LENGTH_TOL * scale;
     let e1 = a
@@ -260,7 +260,7 @@ fn tangency(
     }
     let g = gamma0 + sign * theta;
     let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
-    Ok((theta, vec![ctx.touch_at(k, &q, circle.foot)]))
+    Ok((theta, ctx.touch_at(k, &q, circle.foot)))
 }
 
 /// Numerical closing: scan, bisect, then collect every touching local minimum.

@@ -234,16 +234,69 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
         });
     }
     for (i, f) in hand.fingers.iter().enumerate() {
-        match closing::close(f, i, object) {
-            Ok(c) => {
-                posture.angles.push(c.angles);
-                posture.joints.push(c.joints);
-                posture.contacts.push(c.contacts);
-            }
-            Err(r) => return Envelopment::Outside(r),
+        let mut c = closing::Closed::default();
+        if let Err(r) = closing::close_into(f, i, object, &mut c) {
+            return Envelopment::Outside(r);
         }
+        posture.angles.push(c.angles);
+        posture.joints.push(c.joints);
+        posture.contacts.push(c.contacts);
     }
     Envelopment::Posture(posture)
+}
+
+/// Working storage of [`envelop_state_into`].
+#[derive(Default)]
+pub(crate) struct EnvelopScratch {
+    closed: closing::Closed,
+}
+
+/// [`envelop`] straight into a reused grasp state (the diagram's hot loop: no allocation once
+/// the vectors have grown): fingers' world joints and contacts, the torque command, palm
+/// contacts, friction, weight and centre of gravity.
+pub(crate) fn envelop_state_into(
+    hand: &Hand,
+    object: &Object,
+    options: &EnvelopOptions,
+    torques: &[Vec<Real>],
+    friction: FrictionModel,
+    state: &mut GraspState,
+    scratch: &mut EnvelopScratch,
+) -> std::result::Result<(), OutsideReason> {
+    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
+    let tol = LENGTH_TOL * object.shape.bounding_radius();
+    if gap < -tol {
+        return Err(OutsideReason::ReachesPalm);
+    }
+    state.palm.clear();
+    if options.palm_contact && gap <= tol {
+        state.palm.push(PalmContact {
+            point: lowest,
+            normal: hand.palm_normal,
+            generators: None,
+        });
+    }
+    state.fingers.resize_with(hand.fingers.len(), || FingerState {
+        joints: vec![],
+        torques: vec![],
+        contacts: vec![],
+    });
+    let c = &mut scratch.closed;
+    for (i, (f, fs)) in hand.fingers.iter().zip(state.fingers.iter_mut()).enumerate() {
+        std::mem::swap(&mut c.joints, &mut fs.joints);
+        std::mem::swap(&mut c.contacts, &mut fs.contacts);
+        let r = closing::close_into(f, i, object, c);
+        std::mem::swap(&mut c.joints, &mut fs.joints);
+        std::mem::swap(&mut c.contacts, &mut fs.contacts);
+        r?;
+        fs.torques.clear();
+        fs.torques
+            .extend_from_slice(torques.get(i).map_or(&[][..], Vec::as_slice));
+    }
+    state.friction = friction;
+    state.weight = object.weight;
+    state.center_of_gravity = object.center_of_gravity();
+    Ok(())
 }
 
 /// A tilt grid: every product `R(axes[0], t0) * R(axes[1], t1) * ...` over `angles` per axis.

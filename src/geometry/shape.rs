@@ -541,6 +541,28 @@ fn illinois(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mu
     0.5 * (a + b)
 }
 
+/// Up to six `(radius, foot)` candidates of [`offset_radius`].
+#[derive(Default)]
+struct Candidates {
+    items: [(Real, Option<Foot>); 6],
+    len: usize,
+}
+
+impl Candidates {
+    fn push(&mut self, (r, f): (Real, Foot)) {
+        if self.len < self.items.len() {
+            self.items[self.len] = (r, Some(f));
+            self.len += 1;
+        }
+    }
+
+    fn iter(&self) -> impl Iterator<Item = (Real, Foot)> + '_ {
+        self.items[..self.len]
+            .iter()
+            .filter_map(|&(r, f)| f.map(|f| (r, f)))
+    }
+}
+
 /// Radius `D*` of the grown solid's cross-section at axial `s0` and where it touches:
 /// `Some(Some(..))` when one foot point gives it, `Some(None)` when the plane misses, `None`
 /// when several feet tie (left to the general path, which finds them all).
@@ -556,8 +578,9 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
         s - rc * dr / (1.0 + dr * dr).sqrt() - s0
     };
     let (lo, hi) = (s0 - rc, s0 + rc);
-    let mut cands: Vec<(Real, Foot)> = Vec::with_capacity(4);
-    let lateral = |s: Real, cands: &mut Vec<(Real, Foot)>| {
+    // At most M lateral roots and two rims: a fixed buffer, no allocation.
+    let mut cands = Candidates::default();
+    let lateral = |s: Real, cands: &mut Candidates| {
         if s.abs() <= h {
             let (r, dr) = profile.eval(s);
             cands.push((r + rc / (1.0 + dr * dr).sqrt(), Foot::Lateral(s)));
@@ -599,7 +622,7 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
             cands.push((profile.eval(end).0 + (rc * rc - ds * ds).sqrt(), Foot::Rim(end)));
         }
     }
-    let best = cands.iter().copied().fold(None::<(Real, Foot)>, |b, c| {
+    let best = cands.iter().fold(None::<(Real, Foot)>, |b, c| {
         if b.is_none_or(|b| c.0 > b.0) {
             Some(c)
         } else {

@@ -60,7 +60,7 @@ pub struct GraspState {
 }
 
 /// One finger (or the palm: zero torque rows) as LP data.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Block {
     /// Commanded torques (the equality right-hand side).
     pub tau: Vec<Real>,
@@ -107,10 +107,11 @@ struct BlockBuilder<'a> {
 }
 
 impl BlockBuilder<'_> {
-    fn build<'c>(
+    fn build_into<'c>(
         &self,
+        b: &mut Block,
         rows: usize,
-        tau: Vec<Real>,
+        tau: &[Real],
         contacts: impl Iterator<
                 Item = (
                     &'c Point3,
@@ -119,7 +120,7 @@ impl BlockBuilder<'_> {
                     &'c [Vector3],
                 ),
             > + Clone,
-    ) -> Block {
+    ) {
         let exact = self.model.kind() == ConeKind::Exact;
         let lin: usize = contacts
             .clone()
@@ -135,12 +136,12 @@ impl BlockBuilder<'_> {
             0
         };
         let cols = lin + 3 * n_soc;
-        let mut b = Block {
-            tau,
-            torque_map: vec![0.0; rows * cols],
-            wrench: Vec::with_capacity(cols),
-            soc: Vec::with_capacity(n_soc),
-        };
+        b.tau.clear();
+        b.tau.extend_from_slice(tau);
+        b.torque_map.clear();
+        b.torque_map.resize(rows * cols, 0.0);
+        b.wrench.clear();
+        b.soc.clear();
         let push = |b: &mut Block, col: usize, f: &Vector3, p: &Point3, jac: &[Vector3]| {
             for (k, jk) in jac.iter().enumerate() {
                 b.torque_map[k * cols + col] = jk.dot(f);
@@ -152,7 +153,7 @@ impl BlockBuilder<'_> {
             match g {
                 Some(g) => {
                     for v in g {
-                        push(&mut b, col, v, p, jac);
+                        push(b, col, v, p, jac);
                         col += 1;
                     }
                 }
@@ -168,7 +169,7 @@ impl BlockBuilder<'_> {
                     for &(c, s) in self.unit_circle {
                         let v =
                             (n.into_inner() + (t1.into_inner() * c + t2.into_inner() * s) * mu).normalize();
-                        push(&mut b, col, &v, p, jac);
+                        push(b, col, &v, p, jac);
                         col += 1;
                     }
                 }
@@ -179,34 +180,46 @@ impl BlockBuilder<'_> {
                 if g.is_none() {
                     b.soc.push((col, *n, self.model.mu()));
                     for k in 0..3 {
-                        push(&mut b, col, &Vector3::ith(k, 1.0), p, jac);
+                        push(b, col, &Vector3::ith(k, 1.0), p, jac);
                         col += 1;
                     }
                 }
             }
         }
-        b
     }
 }
 
-/// Validates `state` and builds one block per finger, plus one for the palm if it has contacts.
-pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
+/// Reusable storage of [`assemble_into`].
+#[derive(Clone, Debug, Default)]
+pub(crate) struct AssembleScratch {
+    jac: Vec<Vector3>,
+    unit_circle: Vec<(Real, Real)>,
+}
+
+/// Validates `state` and builds one block per finger, plus one for the palm if it has contacts,
+/// into `blocks` (their vectors are reused). Returns `[Mg; 0]`.
+pub(crate) fn assemble_into(
+    state: &GraspState,
+    blocks: &mut Vec<Block>,
+    scratch: &mut AssembleScratch,
+) -> Result<Wrench> {
     check_finite(|| "weight".into(), state.weight.as_slice())?;
     let r_g = state.center_of_gravity;
     check_finite(|| "center of gravity".into(), r_g.coords.as_slice())?;
     let edges = state.friction.edges();
-    let unit_circle: Vec<(Real, Real)> = (0..edges)
-        .map(|l| {
-            let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
-            (th.cos(), th.sin())
-        })
-        .collect();
+    let AssembleScratch { jac, unit_circle } = scratch;
+    unit_circle.clear();
+    unit_circle.extend((0..edges).map(|l| {
+        let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
+        (th.cos(), th.sin())
+    }));
     let builder = BlockBuilder {
         model: &state.friction,
-        unit_circle: &unit_circle,
+        unit_circle,
         r_g,
     };
-    let mut blocks = Vec::with_capacity(state.fingers.len() + 1);
+    let n_blocks = state.fingers.len() + usize::from(!state.palm.is_empty());
+    blocks.resize_with(n_blocks, Block::default);
     for (i, f) in state.fingers.iter().enumerate() {
         let n = f.joints.len();
         if n == 0 {
@@ -237,25 +250,22 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
             check_cone(&c.normal, &c.generators, &what)?;
         }
         // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1), zero beyond: one buffer per finger.
-        let jac: Vec<Vector3> = f
-            .contacts
-            .iter()
-            .flat_map(|c| {
-                f.joints.iter().enumerate().map(move |(k, j)| {
-                    if k <= c.link {
-                        j.axis.cross(&(c.point - j.origin))
-                    } else {
-                        Vector3::zeros()
-                    }
-                })
+        jac.clear();
+        jac.extend(f.contacts.iter().flat_map(|c| {
+            f.joints.iter().enumerate().map(move |(k, j)| {
+                if k <= c.link {
+                    j.axis.cross(&(c.point - j.origin))
+                } else {
+                    Vector3::zeros()
+                }
             })
-            .collect();
+        }));
         let contacts = f
             .contacts
             .iter()
             .zip(jac.chunks_exact(n))
             .map(|(c, jac)| (&c.point, &c.normal, &c.generators, jac));
-        blocks.push(builder.build(n, f.torques.clone(), contacts));
+        builder.build_into(&mut blocks[i], n, &f.torques, contacts);
     }
     if !state.palm.is_empty() {
         for (c_idx, c) in state.palm.iter().enumerate() {
@@ -267,7 +277,7 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
             .palm
             .iter()
             .map(|c| (&c.point, &c.normal, &c.generators, &[][..]));
-        blocks.push(builder.build(0, Vec::new(), contacts));
+        builder.build_into(&mut blocks[n_blocks - 1], 0, &[], contacts);
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     for (i, b) in blocks.iter().enumerate() {
@@ -280,5 +290,5 @@ pub(crate) fn assemble(state: &GraspState) -> Result<(Vec<Block>, Wrench)> {
         }
     }
     let w = state.weight;
-    Ok((blocks, Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0)))
+    Ok(Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0))
 }

@@ -51,6 +51,7 @@ pub struct Phi {
     blocks: Vec<Block>,
     offset: Wrench,
     polyhedral: bool,
+    scratch: assemble::AssembleScratch,
 }
 
 /// What every direction of one multi-direction solve needs to know.
@@ -65,13 +66,34 @@ impl Phi {
     /// # Errors
     /// Any invalid input: see [`GraspState`].
     pub fn new(state: &GraspState) -> Result<Self> {
-        let (blocks, offset) = assemble::assemble(state)?;
-        let polyhedral = blocks.iter().all(|b| b.soc.is_empty());
-        Ok(Self {
-            blocks,
-            offset,
-            polyhedral,
-        })
+        let mut phi = Self {
+            blocks: Vec::new(),
+            offset: Wrench::zeros(),
+            polyhedral: true,
+            scratch: Default::default(),
+        };
+        phi.rebuild(state)?;
+        Ok(phi)
+    }
+
+    /// Re-assembles this Phi for another grasp state, reusing its storage (for loops over many
+    /// postures: no allocation once the buffers have grown). On error `self` is left empty.
+    ///
+    /// # Errors
+    /// As [`Phi::new`].
+    pub fn rebuild(&mut self, state: &GraspState) -> Result<()> {
+        match assemble::assemble_into(state, &mut self.blocks, &mut self.scratch) {
+            Ok(offset) => {
+                self.offset = offset;
+                self.polyhedral = self.blocks.iter().all(|b| b.soc.is_empty());
+                Ok(())
+            }
+            Err(e) => {
+                self.blocks.clear();
+                self.offset = Wrench::zeros();
+                Err(e)
+            }
+        }
     }
 
     /// `[Mg; 0]`: the part of every `u_o` that does not depend on the contact forces.
@@ -138,57 +160,83 @@ impl Phi {
         dirs: &[Wrench],
         method: Method,
     ) -> std::result::Result<Vec<SupportOutcome>, Global> {
+        let mut out = Vec::with_capacity(dirs.len());
+        self.solve_dirs_into(dirs, method, &mut LpScratch::default(), &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Phi::solve_dirs`] into reused storage (the diagram's hot loop).
+    pub(crate) fn solve_dirs_into(
+        &self,
+        dirs: &[Wrench],
+        method: Method,
+        ws: &mut LpScratch,
+        out: &mut Vec<SupportOutcome>,
+    ) -> std::result::Result<(), Global> {
         let simplex = match method {
             Method::Auto | Method::Simplex => self.polyhedral,
             Method::Clarabel => false,
         };
         if simplex {
-            self.simplex_dirs(dirs)
+            self.simplex_dirs(dirs, ws, out)
         } else {
-            conic::solve_dirs(&self.blocks, &self.offset, dirs)
+            *out = conic::solve_dirs(&self.blocks, &self.offset, dirs)?;
+            Ok(())
         }
     }
 
-    fn simplex_dirs(&self, dirs: &[Wrench]) -> std::result::Result<Vec<SupportOutcome>, Global> {
-        let mut value: Vec<Real> = dirs.iter().map(|d| d.dot(&self.offset)).collect();
-        let mut point = vec![self.offset; dirs.len()];
-        let mut ray: Vec<Option<Wrench>> = vec![None; dirs.len()];
-        let mut c = Vec::new();
-        let mut scratch = simplex::Scratch::default();
-        let mut fb = simplex::FeasibleBasis::default();
+    fn simplex_dirs(
+        &self,
+        dirs: &[Wrench],
+        ws: &mut LpScratch,
+        out: &mut Vec<SupportOutcome>,
+    ) -> std::result::Result<(), Global> {
+        // `out` accumulates: Bounded (value, point) per direction until a block is unbounded.
+        out.clear();
+        out.extend(dirs.iter().map(|d| SupportOutcome::Bounded {
+            value: d.dot(&self.offset),
+            point: self.offset,
+            accuracy: Accuracy::Full,
+        }));
+        let LpScratch { scratch, fb, c } = ws;
         for b in &self.blocks {
-            if !simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), &mut fb, &mut scratch) {
+            if !simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), fb, scratch) {
                 return Err(Global::Infeasible);
             }
             let n = fb.cols();
-            for (k, d) in dirs.iter().enumerate() {
+            for (d, o) in dirs.iter().zip(out.iter_mut()) {
+                if matches!(o, SupportOutcome::Unbounded { .. }) {
+                    continue;
+                }
                 c.clear();
                 c.extend(b.wrench.iter().map(|w| -w.dot(d)));
-                match fb.solve(&c, &mut scratch) {
+                match fb.solve(c, scratch) {
                     simplex::Solved::Optimal(v) => {
-                        value[k] -= v;
-                        for (j, x) in scratch.basic(n) {
-                            point[k] += b.wrench[j] * x;
+                        if let SupportOutcome::Bounded { value, point, .. } = o {
+                            *value -= v;
+                            for (j, x) in scratch.basic(n) {
+                                *point += b.wrench[j] * x;
+                            }
                         }
                     }
                     simplex::Solved::Unbounded(j) => {
-                        ray[k].get_or_insert_with(|| scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum());
+                        let ray = scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
+                        *o = SupportOutcome::Unbounded {
+                            ray,
+                            accuracy: Accuracy::Full,
+                        };
                     }
                 }
             }
         }
-        Ok((0..dirs.len())
-            .map(|k| match ray[k] {
-                Some(r) => SupportOutcome::Unbounded {
-                    ray: r,
-                    accuracy: Accuracy::Full,
-                },
-                None => SupportOutcome::Bounded {
-                    value: value[k],
-                    point: point[k],
-                    accuracy: Accuracy::Full,
-                },
-            })
-            .collect())
+        Ok(())
     }
+}
+
+/// Reusable storage of the simplex path.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LpScratch {
+    scratch: simplex::Scratch,
+    fb: simplex::FeasibleBasis,
+    c: Vec<Real>,
 }
