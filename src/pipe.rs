@@ -272,7 +272,13 @@ pub fn widest_pipe(
             tried.push(transition_stability(scene, &pipe, sampling)?);
         }
     }
-    let widest = tried
+    let widest = widest_of(&tried);
+    Ok(PipeSearch { tried, widest })
+}
+
+/// The widest stable report (the first among equals), if any.
+fn widest_of(tried: &[TransitionReport]) -> Option<TransitionReport> {
+    tried
         .iter()
         .filter(|r| r.stable)
         .fold(None::<&TransitionReport>, |b, r| {
@@ -282,6 +288,44 @@ pub fn widest_pipe(
                 b
             }
         })
-        .cloned();
-    Ok(PipeSearch { tried, widest })
+        .cloned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(radius: Real, stable: bool) -> TransitionReport {
+        let c = ConditionReport {
+            pass: stable,
+            worst: None,
+            samples: 1,
+        };
+        TransitionReport {
+            pipe: VirtualPipe {
+                base: Point3::origin(),
+                t: Vector3::z_axis(),
+                radius,
+                z_range: (0.0, 1.0),
+                goal: Goal::Positive,
+            },
+            condition_i: c,
+            condition_ii: c,
+            excluded: vec![],
+            stable,
+        }
+    }
+
+    #[test]
+    fn widest_picks_the_widest_stable_candidate() {
+        let tried = [
+            report(0.1, true),
+            report(0.3, false),
+            report(0.2, true),
+            report(0.2, true),
+        ];
+        assert_eq!(widest_of(&tried).map(|r| r.pipe.radius), Some(0.2));
+        assert_eq!(widest_of(&[report(0.1, false)]), None);
+        assert_eq!(widest_of(&[]), None);
+    }
 }
