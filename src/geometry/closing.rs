@@ -5,8 +5,8 @@
 //! Two paths: for a planar finger (parallel joint axes, links in one plane) whose plane cuts the
 //! object grown by the link radius in a circle (spheres always; solids of revolution whose axis
 //! is normal to the finger plane), each closing angle is a circle tangency in closed form. Every
-//! other case scans the joint angle (the link tip moves at most half a link radius a step),
-//! then bisects the first touch to `ANGLE_TOL`.
+//! other case advances the joint angle conservatively (by the clearance over the link length, at
+//! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
 use super::shape::{section, Foot, Section};
 use super::{Object, OutsideReason};
@@ -288,7 +288,11 @@ fn scan(
             link: k,
         });
     }
-    let step = (0.5 * ctx.rc.max(tol) / len).min(0.05);
+    // Conservative advancement: no point of the link is farther than `len` from the joint
+    // axis, so turning by `c / len` cannot close a clearance `c`; the floor (the tip moves at
+    // most half a link radius) keeps the capsules of consecutive steps overlapping, so nothing
+    // is stepped over, and makes the scan overshoot into contact, which bisection then refines.
+    let min_step = (0.5 * ctx.rc.max(tol) / len).min(0.05);
     let end = lo + TAU;
     let (mut prev, mut th) = (lo, lo);
     let mut hit = None;
@@ -299,7 +303,7 @@ fn scan(
             break;
         }
         prev = th;
-        th = (th + step).min(end);
+        th = (th + (c / len).clamp(min_step, 0.25)).min(end);
         if prev == end {
             break;
         }
@@ -307,13 +311,36 @@ fn scan(
     let Some((mut a, mut b)) = hit else {
         return Err(cannot);
     };
+    // Refine the first touch in [a, b] (clear(a) > 0 >= clear(b)) to ANGLE_TOL: Illinois
+    // steps (regula falsi that halves a retained end's value), with every fourth step a
+    // bisection so that the bracket always shrinks.
     if b > lo {
+        let (mut fa, mut fb) = (clear(a, angles)?, clear(b, angles)?);
+        let mut kept: i32 = 0; // > 0: `a` kept that many times in a row; < 0: `b`.
+        let mut step = 0;
         while b - a > ANGLE_TOL {
-            let m = 0.5 * (a + b);
-            if clear(m, angles)? <= 0.0 {
+            step += 1;
+            let secant = (a * fb - b * fa) / (fb - fa);
+            let m = if step % 4 != 0 && secant > a && secant < b {
+                secant
+            } else {
+                0.5 * (a + b)
+            };
+            let fm = clear(m, angles)?;
+            if fm <= 0.0 {
                 b = m;
+                fb = fm;
+                kept = kept.max(0) + 1;
+                if kept >= 2 {
+                    fa *= 0.5;
+                }
             } else {
                 a = m;
+                fa = fm;
+                kept = kept.min(0) - 1;
+                if kept <= -2 {
+                    fb *= 0.5;
+                }
             }
         }
     }

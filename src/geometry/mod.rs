@@ -11,7 +11,8 @@
 //! touches, then joint 2 until link 2 touches, and so on; while a joint closes the links beyond
 //! it are not considered. Spheres, and solids of revolution whose axis is normal to a planar
 //! finger's plane, take a closed-form circle-tangency path (no mesh queries, no iterative
-//! time-of-impact); all other cases scan and bisect the joint angle to [`ANGLE_TOL`], with
+//! time-of-impact); all other cases advance the joint angle conservatively and refine the touch
+//! to [`ANGLE_TOL`], with
 //! length tolerances [`LENGTH_TOL`] and [`MULTI_CONTACT_TOL`] relative to the object's
 //! bounding radius plus the link length.
 

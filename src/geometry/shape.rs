@@ -268,8 +268,10 @@ impl Shape {
                 }
             }
             Kind::Revolution {
-                profile, half_length, ..
-            } => nearest_revolution(profile, *half_length, q),
+                profile,
+                half_length,
+                table,
+            } => nearest_revolution(profile, *half_length, table, q),
             Kind::Convex(c) => nearest_parry(c.as_ref(), q),
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
         }
@@ -315,25 +317,8 @@ pub(crate) fn golden_max(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> 
     0.5 * (a + b)
 }
 
-/// A root of an increasing-through-zero `f` on `[a, b]` (`f(a) <= 0 <= f(b)`), by bisection to
-/// rounding.
-pub(crate) fn bisect(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> Real {
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
-            break;
-        }
-        if f(m) <= 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
-}
-
 /// Meridian-plane nearest point of a solid of revolution (axis local y, flat end caps).
-fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
+fn nearest_revolution(profile: &Profile, h: Real, table: &[Real], q: &Point3) -> Nearest {
     let (s0, radial) = (q.y, Vector3::new(q.x, 0.0, q.z));
     let dist_r = radial.norm();
     let e_r = if dist_r > 0.0 {
@@ -346,37 +331,40 @@ fn nearest_revolution(profile: &Profile, h: Real, q: &Point3) -> Nearest {
         let r = profile.eval(s).0;
         -((dist_r - r).powi(2) + (s - s0).powi(2))
     };
-    // Lateral curve: sample, then refine every sampled local minimum of the distance.
-    const N: usize = 48;
-    let ss: Vec<Real> = (0..=N).map(|k| -h + 2.0 * h * k as Real / N as Real).collect();
-    let gs: Vec<Real> = ss.iter().map(|&s| g(s)).collect();
+    // Lateral curve: the sampled table first (no profile calls), then every sampled local
+    // minimum of the distance refined.
+    let n = table.len() - 1;
+    let s_at = |k: usize| -h + 2.0 * h * k as Real / n as Real;
+    let g_at = |k: usize| -((dist_r - table[k]).powi(2) + (s_at(k) - s0).powi(2));
     let mut best: Option<(Real, Point3, UnitVector3)> = None;
     let mut consider = |d2: Real, p: Point3, n: UnitVector3| {
         if best.is_none_or(|b| d2 < b.0) {
             best = Some((d2, p, n));
         }
     };
-    for k in 0..=N {
-        let left = if k > 0 { gs[k - 1] } else { Real::NEG_INFINITY };
-        let right = if k < N { gs[k + 1] } else { Real::NEG_INFINITY };
-        if gs[k] >= left && gs[k] >= right {
-            let (a, b) = (ss[k.saturating_sub(1)], ss[(k + 1).min(N)]);
+    for k in 0..=n {
+        let gk = g_at(k);
+        let left = if k > 0 { g_at(k - 1) } else { Real::NEG_INFINITY };
+        let right = if k < n { g_at(k + 1) } else { Real::NEG_INFINITY };
+        if gk >= left && gk >= right {
+            let (a, b) = (s_at(k.saturating_sub(1)), s_at((k + 1).min(n)));
             // Stationary distance: (rho - D) rho' + (s - s0) = 0, from - to + at a minimum.
-            // Bisection on it is exact to rounding (golden section on the distance itself only
-            // reaches the square root of the machine precision); at an end of the axial range
-            // the minimum may sit on the boundary, where golden section is used.
+            // A root solve on it is exact to rounding (golden section on the distance itself
+            // only reaches the square root of the machine precision); at an end of the axial
+            // range the minimum may sit on the boundary, where golden section is used.
             let dg = |s: Real| {
                 let (r, dr) = profile.eval(s);
                 (r - dist_r) * dr + (s - s0)
             };
-            let s = if dg(a) <= 0.0 && dg(b) >= 0.0 {
-                bisect(&dg, a, b)
+            let (da, db) = (dg(a), dg(b));
+            let s = if da <= 0.0 && db >= 0.0 {
+                illinois(&dg, a, b, da, db)
             } else {
                 golden_max(&g, a, b)
             };
             let (r, dr) = profile.eval(s);
-            let n = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
-            consider(-g(s), to3(r, s), n);
+            let nrm = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
+            consider(-g(s), to3(r, s), nrm);
         }
     }
     // End caps: the disks at s = +-h.
