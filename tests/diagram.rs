@@ -425,3 +425,57 @@ fn invalid_scenes_are_errors() {
     )
     .is_err());
 }
+
+#[test]
+fn guarantees_nest_with_the_cone_models() {
+    // Phi(inscribed) within Phi(exact) within Phi(circumscribed): an arrow under a larger cone
+    // is an arrow, the same way, under every smaller one; never the reverse direction.
+    let fig = paper::figure("fig8b").unwrap();
+    let axes = fig.axes();
+    let run = |kind| {
+        force_flow(
+            &Scene {
+                friction: paper::friction().with_kind(kind),
+                ..fig.scene()
+            },
+            &fig.grid(20),
+            &axes,
+            true,
+        )
+        .unwrap()
+    };
+    let (ins, ext, cir) = (
+        run(ConeKind::Inscribed),
+        run(ConeKind::Exact),
+        run(ConeKind::Circumscribed),
+    );
+    let mut arrows = [0; 3];
+    for ((a, b), c) in ins.cells.iter().zip(&ext.cells).zip(&cir.cells) {
+        for ax in &axes {
+            let s: Vec<Option<&str>> = [a, b, c].iter().map(|x| x.state.symbol(&ax.name)).collect();
+            for (k, v) in s.iter().enumerate() {
+                if matches!(v, Some("+") | Some("-")) {
+                    arrows[k] += 1;
+                }
+            }
+            if let (Some(big), Some(small)) = (s[2], s[1]) {
+                assert!(
+                    big == "o" || big == small,
+                    "circumscribed {big} vs exact {small} at {:?}",
+                    a.p_g
+                );
+            }
+            if let (Some(big), Some(small)) = (s[1], s[0]) {
+                assert!(
+                    big == "o" || big == small,
+                    "exact {big} vs inscribed {small} at {:?}",
+                    a.p_g
+                );
+            }
+        }
+    }
+    assert!(
+        arrows[0] >= arrows[1] && arrows[1] >= arrows[2] && arrows[2] > 100,
+        "{arrows:?}"
+    );
+}
