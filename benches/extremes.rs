@@ -3,6 +3,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use forceflow::{envelop, paper, EnvelopOptions, Envelopment, Method, Phi, Point3};
 use std::hint::black_box;
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::uv_sphere;
+
 fn phi_of(obj: &forceflow::Object) -> Phi {
     let Envelopment::Posture(p) = envelop(&paper::hand(), obj, &EnvelopOptions::default()) else {
         panic!("the benchmark point lies in U_G")
@@ -39,35 +43,6 @@ fn bench(c: &mut Criterion) {
         b.iter(|| envelop(&hand, black_box(&mesh), &EnvelopOptions::default()))
     });
     g.finish();
-}
-
-fn uv_sphere(r: f64, n: usize) -> forceflow::Shape {
-    let m = 2 * n;
-    let mut v = vec![Point3::new(0.0, 0.0, r), Point3::new(0.0, 0.0, -r)];
-    for i in 1..n {
-        let th = std::f64::consts::PI * i as f64 / n as f64;
-        for j in 0..m {
-            let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
-            v.push(Point3::new(
-                r * th.sin() * ph.cos(),
-                r * th.sin() * ph.sin(),
-                r * th.cos(),
-            ));
-        }
-    }
-    let idx = |i: usize, j: usize| (2 + (i - 1) * m + j % m) as u32;
-    let mut t = Vec::new();
-    for j in 0..m {
-        t.push([0, idx(1, j), idx(1, j + 1)]);
-        t.push([1, idx(n - 1, j + 1), idx(n - 1, j)]);
-    }
-    for i in 1..n - 1 {
-        for j in 0..m {
-            t.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
-            t.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
-        }
-    }
-    forceflow::Shape::mesh(&v, &t).expect("valid mesh")
 }
 
 criterion_group!(benches, bench);

@@ -1,5 +1,6 @@
 //! Contact geometry: closed forms, analytic surfaces, meshes, outside reasons, rigid motions.
 mod common;
+use common::uv_sphere;
 use forceflow::*;
 use proptest::prelude::*;
 
@@ -134,35 +135,6 @@ fn tsuzumi_contacts_lie_on_the_analytic_surface() {
             }
         }
     }
-}
-
-fn uv_sphere(r: f64, n: usize) -> Shape {
-    let mut v = vec![Point3::new(0.0, 0.0, r), Point3::new(0.0, 0.0, -r)];
-    let m = 2 * n;
-    for i in 1..n {
-        let th = std::f64::consts::PI * i as f64 / n as f64;
-        for j in 0..m {
-            let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
-            v.push(Point3::new(
-                r * th.sin() * ph.cos(),
-                r * th.sin() * ph.sin(),
-                r * th.cos(),
-            ));
-        }
-    }
-    let idx = |i: usize, j: usize| (2 + (i - 1) * m + j % m) as u32;
-    let mut t = Vec::new();
-    for j in 0..m {
-        t.push([0, idx(1, j), idx(1, j + 1)]);
-        t.push([1, idx(n - 1, j + 1), idx(n - 1, j)]);
-    }
-    for i in 1..n - 1 {
-        for j in 0..m {
-            t.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
-            t.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
-        }
-    }
-    Shape::mesh(&v, &t).unwrap()
 }
 
 #[test]

@@ -6,18 +6,12 @@ use forceflow::*;
 use proptest::prelude::*;
 
 fn lever(tau: f64, weight: Vector3) -> GraspState {
-    // One joint about +z at the origin; the link presses a block at (0.25, 0, 0) along +y.
-    GraspState {
-        fingers: vec![FingerState {
-            joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
-            torques: vec![tau],
-            contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
-        }],
-        palm: vec![],
-        friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+    lever_state(
+        tau,
+        FrictionModel::inscribed(0.2, 8).unwrap(),
         weight,
-        center_of_gravity: Point3::new(0.25, 0.1, 0.0),
-    }
+        Point3::new(0.25, 0.1, 0.0),
+    )
 }
 
 fn axis(k: usize) -> UnitVector3 {

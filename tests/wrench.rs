@@ -6,18 +6,13 @@ use forceflow::*;
 use proptest::prelude::*;
 
 fn lever(tau: f64, mu: f64, edges: usize) -> GraspState {
-    // One joint at the origin about +z; link along +x touches a block at (a, 0, 0) pushing +y.
-    GraspState {
-        fingers: vec![FingerState {
-            joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
-            torques: vec![tau],
-            contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
-        }],
-        palm: vec![],
-        friction: FrictionModel::inscribed(mu, edges).unwrap(),
-        weight: Vector3::new(0.0, 0.0, -1.0),
-        center_of_gravity: Point3::new(0.25, -0.1, 0.0),
-    }
+    let friction = FrictionModel::inscribed(mu, edges).unwrap();
+    lever_state(
+        tau,
+        friction,
+        Vector3::new(0.0, 0.0, -1.0),
+        Point3::new(0.25, -0.1, 0.0),
+    )
 }
 
 #[test]

@@ -21,6 +21,57 @@ pub fn contact(link: usize, p: [f64; 3], n: [f64; 3]) -> Contact {
     }
 }
 
+/// The one-joint lever: a joint at the origin about +z, its link along +x pressing a block at
+/// (0.25, 0, 0) along +y, with the given torque, friction, weight and centre of gravity.
+pub fn lever_state(
+    tau: f64,
+    friction: FrictionModel,
+    weight: Vector3,
+    center_of_gravity: Point3,
+) -> GraspState {
+    GraspState {
+        fingers: vec![FingerState {
+            joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
+            torques: vec![tau],
+            contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
+        }],
+        palm: vec![],
+        friction,
+        weight,
+        center_of_gravity,
+    }
+}
+
+/// A UV sphere mesh of radius `r`: `n` latitude bands and `2 n` longitudes.
+pub fn uv_sphere(r: f64, n: usize) -> Shape {
+    let mut v = vec![Point3::new(0.0, 0.0, r), Point3::new(0.0, 0.0, -r)];
+    let m = 2 * n;
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        for j in 0..m {
+            let ph = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
+            v.push(Point3::new(
+                r * th.sin() * ph.cos(),
+                r * th.sin() * ph.sin(),
+                r * th.cos(),
+            ));
+        }
+    }
+    let idx = |i: usize, j: usize| (2 + (i - 1) * m + j % m) as u32;
+    let mut t = Vec::new();
+    for j in 0..m {
+        t.push([0, idx(1, j), idx(1, j + 1)]);
+        t.push([1, idx(n - 1, j + 1), idx(n - 1, j)]);
+    }
+    for i in 1..n - 1 {
+        for j in 0..m {
+            t.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
+            t.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
+        }
+    }
+    Shape::mesh(&v, &t).unwrap()
+}
+
 /// A small deterministic PRNG (xorshift), so instance generation needs no extra crate.
 pub struct Rng(pub u64);
 impl Rng {
