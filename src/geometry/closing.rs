@@ -8,7 +8,7 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
-use super::shape::{section, Foot, Section};
+use super::section::{section, Foot, Section};
 use super::{Object, OutsideReason};
 use crate::kinematics::{Finger, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
@@ -88,7 +88,7 @@ impl Ctx<'_> {
                     (k.saturating_sub(1)) as Real / K as Real,
                     ((k + 1).min(K)) as Real / K as Real,
                 );
-                let t = super::shape::golden_max(&|t| -self.dist_at(seg, t), a, b);
+                let t = super::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
                 out.push((t, self.dist_at(seg, t)));
             }
         }

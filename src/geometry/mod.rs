@@ -19,6 +19,8 @@
 mod closing;
 mod mesh_io;
 mod profile;
+mod roots;
+mod section;
 mod shape;
 
 pub use closing::{ANGLE_TOL, LENGTH_TOL, MULTI_CONTACT_TOL};
