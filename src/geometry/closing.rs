@@ -48,17 +48,17 @@ impl Ctx<'_> {
     /// inward normal (minus the object's outward normal).
     fn contact_at(&self, link: usize, q: &Point3) -> Contact {
         let n = self.obj.shape.nearest(&self.to_local(q));
-        Contact {
-            link,
-            point: self.obj.pose * n.point,
-            normal: UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.normal.into_inner())),
-            generators: None,
-        }
+        self.world_contact(link, n.point, n.normal)
     }
 
     /// As [`Ctx::contact_at`], in closed form at a known foot point.
     fn touch_at(&self, link: usize, q: &Point3, foot: Foot) -> Contact {
         let (p, n) = self.obj.shape.touch(&self.to_local(q), foot);
+        self.world_contact(link, p, n)
+    }
+
+    /// A contact from a local surface point and its outward normal.
+    fn world_contact(&self, link: usize, p: Point3, n: UnitVector3) -> Contact {
         Contact {
             link,
             point: self.obj.pose * p,

@@ -186,23 +186,7 @@ impl Posture {
     /// The grasp state of this posture under a torque command, ready for [`crate::Phi::new`].
     #[must_use]
     pub fn grasp_state(&self, torques: &[Vec<Real>], friction: FrictionModel, object: &Object) -> GraspState {
-        GraspState {
-            fingers: self
-                .joints
-                .iter()
-                .zip(&self.contacts)
-                .enumerate()
-                .map(|(i, (j, c))| FingerState {
-                    joints: j.clone(),
-                    torques: torques.get(i).cloned().unwrap_or_default(),
-                    contacts: c.clone(),
-                })
-                .collect(),
-            palm: self.palm.clone(),
-            friction,
-            weight: object.weight,
-            center_of_gravity: object.center_of_gravity(),
-        }
+        self.clone().into_grasp_state(torques, friction, object)
     }
 }
 
@@ -218,24 +202,16 @@ pub enum Envelopment {
 /// Closes the hand onto the object (module docs: closing rule).
 #[must_use]
 pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelopment {
-    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
-    let tol = LENGTH_TOL * object.shape.bounding_radius();
-    if gap < -tol {
-        return Envelopment::Outside(OutsideReason::ReachesPalm);
-    }
+    let palm = match palm_check(hand, object, options) {
+        Ok(p) => p,
+        Err(r) => return Envelopment::Outside(r),
+    };
     let mut posture = Posture {
         angles: vec![],
         joints: vec![],
         contacts: vec![],
-        palm: vec![],
+        palm: palm.into_iter().collect(),
     };
-    if options.palm_contact && gap <= tol {
-        posture.palm.push(PalmContact {
-            point: lowest,
-            normal: hand.palm_normal,
-            generators: None,
-        });
-    }
     for (i, f) in hand.fingers.iter().enumerate() {
         let mut c = closing::Closed::default();
         if let Err(r) = closing::close_into(f, i, object, &mut c) {
@@ -246,6 +222,25 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
         posture.contacts.push(c.contacts);
     }
     Envelopment::Posture(posture)
+}
+
+/// The palm rule: `Err` when the object crosses the palm, the palm contact when it touches and
+/// the options ask for one.
+fn palm_check(
+    hand: &Hand,
+    object: &Object,
+    options: &EnvelopOptions,
+) -> std::result::Result<Option<PalmContact>, OutsideReason> {
+    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
+    let tol = LENGTH_TOL * object.shape.bounding_radius();
+    if gap < -tol {
+        return Err(OutsideReason::ReachesPalm);
+    }
+    Ok((options.palm_contact && gap <= tol).then_some(PalmContact {
+        point: lowest,
+        normal: hand.palm_normal,
+        generators: None,
+    }))
 }
 
 /// Working storage of [`envelop_state_into`].
@@ -266,19 +261,9 @@ pub(crate) fn envelop_state_into(
     state: &mut GraspState,
     scratch: &mut EnvelopScratch,
 ) -> std::result::Result<(), OutsideReason> {
-    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
-    let tol = LENGTH_TOL * object.shape.bounding_radius();
-    if gap < -tol {
-        return Err(OutsideReason::ReachesPalm);
-    }
+    let palm = palm_check(hand, object, options)?;
     state.palm.clear();
-    if options.palm_contact && gap <= tol {
-        state.palm.push(PalmContact {
-            point: lowest,
-            normal: hand.palm_normal,
-            generators: None,
-        });
-    }
+    state.palm.extend(palm);
     state.fingers.resize_with(hand.fingers.len(), || FingerState {
         joints: vec![],
         torques: vec![],
