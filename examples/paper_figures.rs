@@ -3,13 +3,9 @@
 //! (N = 40 by default), and the transition-stability searches `transition_sphere.json` and
 //! `transition_tsuzumi.json`. Exit code 2 on bad arguments or unwritable files.
 
-use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let out = forceflow::tools::paper_figures(&args);
-    let _ = std::io::stdout().write_all(out.stdout.as_bytes());
-    let _ = std::io::stderr().write_all(out.stderr.as_bytes());
-    ExitCode::from(out.code)
+    forceflow::tools::paper_figures(&args).emit()
 }

@@ -5,7 +5,7 @@
 //! `cargo run --release --example phi_extremes < examples/data/paper_sphere.json`
 //! (more snapshots in `examples/data/`: bounded, unbounded, infeasible, exact cone).
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -18,7 +18,5 @@ fn main() -> ExitCode {
             code: 2,
         },
     };
-    let _ = std::io::stdout().write_all(out.stdout.as_bytes());
-    let _ = std::io::stderr().write_all(out.stderr.as_bytes());
-    ExitCode::from(out.code)
+    out.emit()
 }

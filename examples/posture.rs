@@ -4,13 +4,9 @@
 //! (`--object tsuzumi:0.1` for the tsuzumi with middle radius 0.1). Exit code 2 on bad
 //! arguments.
 
-use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let out = forceflow::tools::posture(&args);
-    let _ = std::io::stdout().write_all(out.stdout.as_bytes());
-    let _ = std::io::stderr().write_all(out.stderr.as_bytes());
-    ExitCode::from(out.code)
+    forceflow::tools::posture(&args).emit()
 }

@@ -16,6 +16,15 @@ pub struct ToolOutput {
 }
 
 impl ToolOutput {
+    /// Writes stdout and stderr and returns the exit code (what each example's `main` does).
+    #[must_use]
+    pub fn emit(&self) -> std::process::ExitCode {
+        use std::io::Write;
+        let _ = std::io::stdout().write_all(self.stdout.as_bytes());
+        let _ = std::io::stderr().write_all(self.stderr.as_bytes());
+        std::process::ExitCode::from(self.code)
+    }
+
     pub(crate) fn error(tool: &str, msg: impl std::fmt::Display) -> Self {
         Self {
             stdout: String::new(),

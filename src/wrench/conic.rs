@@ -24,6 +24,8 @@ struct Problem {
     b: Vec<Real>,
     cones: Vec<SupportedConeT<Real>>,
     wrench: Vec<Wrench>,
+    /// The constraint matrix, built once from the triplets (every direction reuses it).
+    a: CscMatrix<Real>,
 }
 
 impl Problem {
@@ -46,6 +48,7 @@ impl Problem {
             b: Vec::new(),
             cones: Vec::new(),
             wrench: blocks.iter().flat_map(|b| b.wrench.iter().copied()).collect(),
+            a: CscMatrix::zeros((0, 0)),
         };
         let mut off = 0;
         for bl in blocks {
@@ -102,6 +105,12 @@ impl Problem {
             }
             off += bl.cols();
         }
+        let (rows, cols, vals) = (
+            std::mem::take(&mut p.rows),
+            std::mem::take(&mut p.cols),
+            std::mem::take(&mut p.vals),
+        );
+        p.a = CscMatrix::new_from_triplets(p.b.len(), n, rows, cols, vals);
         p
     }
 
@@ -124,9 +133,6 @@ impl Problem {
     }
 
     fn solve_clarabel(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
-        let m = self.b.len();
-        let a =
-            CscMatrix::new_from_triplets(m, self.n, self.rows.clone(), self.cols.clone(), self.vals.clone());
         let pm = CscMatrix::<Real>::zeros((self.n, self.n));
         let settings = DefaultSettings {
             verbose: false,
@@ -136,7 +142,7 @@ impl Problem {
             max_iter: 200,
             ..DefaultSettings::default()
         };
-        let mut s = DefaultSolver::new(&pm, q, &a, &self.b, &self.cones, settings)
+        let mut s = DefaultSolver::new(&pm, q, &self.a, &self.b, &self.cones, settings)
             .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
         s.solve();
         Ok((s.solution.status, s.solution.x.clone(), s.solution.obj_val))
