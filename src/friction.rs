@@ -85,15 +85,23 @@ impl FrictionModel {
     #[must_use]
     pub fn cone(&self, normal: &UnitVector3) -> Cone {
         match self.kind {
-            ConeKind::Inscribed => Cone::Polyhedral(pyramid(normal, self.mu, self.edges)),
-            ConeKind::Circumscribed => {
-                let half = std::f64::consts::PI / self.edges as Real;
-                Cone::Polyhedral(pyramid(normal, self.mu / half.cos(), self.edges))
+            ConeKind::Inscribed | ConeKind::Circumscribed => {
+                Cone::Polyhedral(pyramid(normal, self.edge_mu(), self.edges))
             }
             ConeKind::Exact => Cone::Coulomb {
                 normal: *normal,
                 mu: self.mu,
             },
+        }
+    }
+
+    /// The tangential reach `mu'` of the pyramid's edges: `mu` inscribed, `mu / cos(pi / L)`
+    /// circumscribed (and `mu` for the exact cone).
+    #[must_use]
+    pub fn edge_mu(&self) -> Real {
+        match self.kind {
+            ConeKind::Circumscribed => self.mu / (std::f64::consts::PI / self.edges as Real).cos(),
+            ConeKind::Inscribed | ConeKind::Exact => self.mu,
         }
     }
 }
@@ -154,14 +162,29 @@ pub fn tangent_basis(n: &UnitVector3) -> (UnitVector3, UnitVector3) {
 #[must_use]
 pub fn pyramid(n: &UnitVector3, mu_edge: Real, edges: usize) -> Vec<UnitVector3> {
     let (t1, t2) = tangent_basis(n);
-    (0..edges)
-        .map(|l| {
-            let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
-            UnitVector3::new_normalize(
-                n.into_inner() + mu_edge * (th.cos() * t1.into_inner() + th.sin() * t2.into_inner()),
-            )
-        })
+    unit_circle(edges)
+        .map(|(c, s)| UnitVector3::new_unchecked(edge(n, &t1, &t2, mu_edge, c, s)))
         .collect()
+}
+
+/// `(cos, sin)` of the edge angles `2 pi l / L`, `l = 0..L`.
+pub(crate) fn unit_circle(edges: usize) -> impl Iterator<Item = (Real, Real)> {
+    (0..edges).map(move |l| {
+        let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
+        (th.cos(), th.sin())
+    })
+}
+
+/// The unit edge `normalize(n + mu' (c t1 + s t2))`.
+pub(crate) fn edge(
+    n: &UnitVector3,
+    t1: &UnitVector3,
+    t2: &UnitVector3,
+    mu_edge: Real,
+    c: Real,
+    s: Real,
+) -> Vector3 {
+    (n.into_inner() + (t1.into_inner() * c + t2.into_inner() * s) * mu_edge).normalize()
 }
 
 /// Worst-direction loss of the inscribed pyramid: `1 - cos(pi / L)`, the fraction of the

@@ -1,7 +1,7 @@
 //! The input of Phi (a posture with a torque command) and its assembly into per-finger blocks.
 
 use crate::error::{check_finite, Error, Result};
-use crate::friction::{tangent_basis, ConeKind, FrictionModel};
+use crate::friction::{edge, tangent_basis, ConeKind, FrictionModel};
 use crate::kinematics::Joint;
 use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
 
@@ -159,17 +159,10 @@ impl BlockBuilder<'_> {
                 }
                 None if exact => {}
                 None => {
-                    let mu = match self.model.kind() {
-                        ConeKind::Circumscribed => {
-                            self.model.mu() / (std::f64::consts::PI / self.unit_circle.len() as Real).cos()
-                        }
-                        _ => self.model.mu(),
-                    };
+                    let mu = self.model.edge_mu();
                     let (t1, t2) = tangent_basis(n);
                     for &(c, s) in self.unit_circle {
-                        let v =
-                            (n.into_inner() + (t1.into_inner() * c + t2.into_inner() * s) * mu).normalize();
-                        push(b, col, &v, p, jac);
+                        push(b, col, &edge(n, &t1, &t2, mu, c, s), p, jac);
                         col += 1;
                     }
                 }
@@ -209,10 +202,7 @@ pub(crate) fn assemble_into(
     let edges = state.friction.edges();
     let AssembleScratch { jac, unit_circle } = scratch;
     unit_circle.clear();
-    unit_circle.extend((0..edges).map(|l| {
-        let th = 2.0 * std::f64::consts::PI * l as Real / edges as Real;
-        (th.cos(), th.sin())
-    }));
+    unit_circle.extend(crate::friction::unit_circle(edges));
     let builder = BlockBuilder {
         model: &state.friction,
         unit_circle,
