@@ -8,12 +8,14 @@
 //! and the fast path on all threads. With `--json` the last line is one JSON object for fig12 on
 //! one thread.
 
-use forceflow::{force_flow, paper, Method, Scene};
+use forceflow::diagram::{force_flow, Scene, ValidScene};
+use forceflow::paper;
+use forceflow::wrench::Method;
 use std::time::Instant;
 
-fn time_diagram(scene: &Scene, fig: &paper::Figure, n: usize, parallel: bool) -> (f64, usize) {
+fn time_diagram(scene: &ValidScene, fig: &paper::Figure, n: usize) -> (f64, usize) {
     let t = Instant::now();
-    let d = force_flow(scene, &fig.grid(n), &fig.axes(), parallel).expect("valid preset");
+    let d = force_flow(scene, &fig.grid(n), &fig.axes()).expect("valid preset");
     (t.elapsed().as_secs_f64() * 1e3, d.cells.len())
 }
 
@@ -46,20 +48,22 @@ fn main() {
     let mut last = None;
     for name in ["fig8b", "fig12"] {
         let fig = paper::figure(name).expect("preset");
-        let fast = fig.scene();
+        let fast = fig.valid_scene();
         let reference = Scene {
             method: Method::Clarabel,
             ..fig.scene()
-        };
+        }
+        .validate()
+        .expect("valid preset");
         let (mut t_fast, mut cells) = (f64::INFINITY, 0);
         for _ in 0..reps {
-            let (t, c) = one.install(|| time_diagram(&fast, &fig, n, false));
+            let (t, c) = one.install(|| time_diagram(&fast, &fig, n));
             t_fast = t_fast.min(t);
             cells = c;
         }
-        let (t_ref, _) = one.install(|| time_diagram(&reference, &fig, n, false));
+        let (t_ref, _) = one.install(|| time_diagram(&reference, &fig, n));
         let t_par = (0..reps)
-            .map(|_| time_diagram(&fast, &fig, n, true).0)
+            .map(|_| time_diagram(&fast, &fig, n).0)
             .fold(f64::INFINITY, f64::min);
         println!(
             "{:<7} {:>6} {:>12.2} {:>14.1} {:>8.0} {:>12.2} {:>16.2}",

@@ -3,9 +3,11 @@
 //! (N = 40 by default), and the transition-stability searches `transition_sphere.json` and
 //! `transition_tsuzumi.json`. Exit code 2 on bad arguments or unwritable files.
 
+mod common;
+
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    forceflow::tools::paper_figures(&args).emit()
+    common::paper_figures(&args).emit()
 }

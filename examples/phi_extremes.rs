@@ -5,14 +5,16 @@
 //! `cargo run --release --example phi_extremes < examples/data/paper_sphere.json`
 //! (more snapshots in `examples/data/`: bounded, unbounded, infeasible, exact cone).
 
+mod common;
+
 use std::io::Read;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let mut text = String::new();
     let out = match std::io::stdin().read_to_string(&mut text) {
-        Ok(_) => forceflow::tools::phi_extremes(&text),
-        Err(e) => forceflow::tools::ToolOutput {
+        Ok(_) => common::phi_extremes(&text),
+        Err(e) => common::ToolOutput {
             stdout: String::new(),
             stderr: format!("phi_extremes: cannot read stdin: {e}\n"),
             code: 2,

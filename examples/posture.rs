@@ -4,9 +4,11 @@
 //! (`--object tsuzumi:0.1` for the tsuzumi with middle radius 0.1). Exit code 2 on bad
 //! arguments.
 
+mod common;
+
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    forceflow::tools::posture(&args).emit()
+    common::posture(&args).emit()
 }

@@ -3,6 +3,63 @@
 
 use crate::math::Real;
 
+/// What an input error is about: a typed place in the input, so that callers can match on the
+/// finger, joint or contact instead of parsing a message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Subject {
+    /// Joint `joint` of finger `finger` (its origin or axis).
+    Joint {
+        /// Finger index.
+        finger: usize,
+        /// Joint index.
+        joint: usize,
+    },
+    /// The torque command of finger `finger`.
+    Torques {
+        /// Finger index.
+        finger: usize,
+    },
+    /// Contact `contact` of finger `finger` (its point, normal, generators or friction).
+    Contact {
+        /// Finger index.
+        finger: usize,
+        /// Contact index within the finger.
+        contact: usize,
+    },
+    /// Palm contact `contact`.
+    PalmContact {
+        /// Palm contact index.
+        contact: usize,
+    },
+    /// The object's weight force `Mg`.
+    Weight,
+    /// The centre of gravity `r_G`.
+    CenterOfGravity,
+    /// Orientation `index` of an orientation set.
+    Orientation {
+        /// Index in the set.
+        index: usize,
+    },
+    /// Any other named quantity (`"joint axis"`, `"grid n"`, `"pipe radius"`, ...).
+    Named(&'static str),
+}
+
+impl std::fmt::Display for Subject {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Subject::Joint { finger, joint } => write!(f, "finger {finger} joint {joint}"),
+            Subject::Torques { finger } => write!(f, "finger {finger} torques"),
+            Subject::Contact { finger, contact } => write!(f, "finger {finger} contact {contact}"),
+            Subject::PalmContact { contact } => write!(f, "palm contact {contact}"),
+            Subject::Weight => write!(f, "weight"),
+            Subject::CenterOfGravity => write!(f, "center of gravity"),
+            Subject::Orientation { index } => write!(f, "orientation {index}"),
+            Subject::Named(s) => write!(f, "{s}"),
+        }
+    }
+}
+
 /// Invalid input to any part of the crate.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -11,13 +68,13 @@ pub enum Error {
     #[error("{what} is not finite")]
     NonFinite {
         /// Which value.
-        what: String,
+        what: Subject,
     },
     /// A vector that must have a direction (a normal, an axis, a generator) is zero.
     #[error("{what} is a zero vector")]
     ZeroVector {
         /// Which vector.
-        what: String,
+        what: Subject,
     },
     /// The friction coefficient is negative.
     #[error("friction coefficient mu = {mu} is negative")]
@@ -35,7 +92,7 @@ pub enum Error {
     #[error("{what}: expected {expected}, got {got}")]
     DimensionMismatch {
         /// What was being sized.
-        what: String,
+        what: Subject,
         /// The size required.
         expected: usize,
         /// The size given.
@@ -61,17 +118,17 @@ pub enum Error {
     #[error("{what}: an explicit generator list must not be empty")]
     EmptyGenerators {
         /// Which contact.
-        what: String,
+        what: Subject,
     },
     /// A value outside its documented range.
     #[error("{what} = {value} is out of range: {range}")]
     OutOfRange {
         /// Which value.
-        what: String,
+        what: Subject,
         /// The value given.
         value: Real,
         /// The allowed range, in words.
-        range: String,
+        range: &'static str,
     },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
@@ -80,6 +137,7 @@ pub enum Error {
         reason: String,
     },
     /// Malformed JSON (or JSON that does not fit the schema).
+    #[cfg(feature = "serde-serialize")]
     #[error("malformed JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// An I/O failure while reading a file (a mesh, a snapshot).
@@ -90,10 +148,11 @@ pub enum Error {
 /// `Result` with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
-pub(crate) fn check_finite(what: impl FnOnce() -> String, v: &[Real]) -> Result<()> {
+/// `Ok` when every value of `v` is finite, else [`Error::NonFinite`] about `what`.
+pub(crate) fn check_finite(what: Subject, v: &[Real]) -> Result<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(Error::NonFinite { what: what() })
+        Err(Error::NonFinite { what })
     }
 }

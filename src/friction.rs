@@ -8,13 +8,13 @@
 //! inscribed pyramid (edges on the Coulomb cone) and `mu' = mu / cos(pi / L)` for the
 //! circumscribed one (faces tangent to it).
 
-use crate::error::{check_finite, Error, Result};
-use crate::math::{try_unit, Real, UnitVector3, Vector3};
-use serde::{Deserialize, Serialize};
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::math::{Real, UnitVector3, Vector3};
 
 /// Which cone models Coulomb friction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde-serialize", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde-serialize", serde(rename_all = "lowercase"))]
 pub enum ConeKind {
     /// L-edge pyramid with its edges on the Coulomb cone (the paper's; inside the true cone).
     Inscribed,
@@ -39,7 +39,7 @@ impl FrictionModel {
     /// # Errors
     /// `mu` negative or non-finite, or `edges < 3`.
     pub fn try_new(mu: Real, edges: usize, kind: ConeKind) -> Result<Self> {
-        check_finite(|| "friction coefficient mu".into(), &[mu])?;
+        check_finite(Subject::Named("friction coefficient mu"), &[mu])?;
         if mu < 0.0 {
             return Err(Error::NegativeFriction { mu });
         }
@@ -81,17 +81,13 @@ impl FrictionModel {
         Self { kind, ..self }
     }
 
-    /// The cone at a contact with inward normal `normal`.
+    /// The unit edges `V_ij` of the pyramid at a contact with inward normal `normal` (Eq. 7-9),
+    /// or `None` for the exact Coulomb cone, which has no edges.
     #[must_use]
-    pub fn cone(&self, normal: &UnitVector3) -> Cone {
+    pub fn generators(&self, normal: &UnitVector3) -> Option<Vec<UnitVector3>> {
         match self.kind {
-            ConeKind::Inscribed | ConeKind::Circumscribed => {
-                Cone::Polyhedral(pyramid(normal, self.edge_mu(), self.edges))
-            }
-            ConeKind::Exact => Cone::Coulomb {
-                normal: *normal,
-                mu: self.mu,
-            },
+            ConeKind::Inscribed | ConeKind::Circumscribed => Some(pyramid(normal, self.edge_mu(), self.edges)),
+            ConeKind::Exact => None,
         }
     }
 
@@ -99,51 +95,22 @@ impl FrictionModel {
     /// circumscribed (and `mu` for the exact cone).
     #[must_use]
     pub fn edge_mu(&self) -> Real {
-        match self.kind {
-            ConeKind::Circumscribed => self.mu / (std::f64::consts::PI / self.edges as Real).cos(),
-            ConeKind::Inscribed | ConeKind::Exact => self.mu,
-        }
+        self.edge_mu_of(self.mu)
     }
-}
 
-/// A contact's cone of admissible forces (force applied by the link to the object).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Cone {
-    /// Non-negative combinations of unit generators `V_ij` (Eq. 7-9).
-    Polyhedral(Vec<UnitVector3>),
-    /// The exact Coulomb cone about `normal`.
-    Coulomb {
-        /// Inward normal.
-        normal: UnitVector3,
-        /// Friction coefficient.
-        mu: Real,
-    },
-}
-
-impl Cone {
-    /// A cone from explicit generators (any non-zero lengths; normalized here).
-    ///
-    /// # Errors
-    /// An empty list, a zero or non-finite generator.
-    pub fn from_generators(gens: &[Vector3]) -> Result<Self> {
-        if gens.is_empty() {
-            return Err(Error::EmptyGenerators { what: "cone".into() });
+    /// [`FrictionModel::edge_mu`] for a contact with its own coefficient `mu`.
+    #[must_use]
+    pub fn edge_mu_of(&self, mu: Real) -> Real {
+        match self.kind {
+            ConeKind::Circumscribed => mu / (std::f64::consts::PI / self.edges as Real).cos(),
+            ConeKind::Inscribed | ConeKind::Exact => mu,
         }
-        gens.iter()
-            .map(|g| {
-                check_finite(|| "generator".into(), g.as_slice())?;
-                try_unit(*g).ok_or_else(|| Error::ZeroVector {
-                    what: "generator".into(),
-                })
-            })
-            .collect::<Result<Vec<_>>>()
-            .map(Cone::Polyhedral)
     }
 }
 
 /// The deterministic tangent basis `(t1, t2)` of the module docs.
 #[must_use]
-pub fn tangent_basis(n: &UnitVector3) -> (UnitVector3, UnitVector3) {
+pub(crate) fn tangent_basis(n: &UnitVector3) -> (UnitVector3, UnitVector3) {
     let a = n.abs();
     let idx = if a.x <= a.y && a.x <= a.z {
         0
@@ -160,7 +127,7 @@ pub fn tangent_basis(n: &UnitVector3) -> (UnitVector3, UnitVector3) {
 
 /// Unit edges of the L-edge pyramid of half-opening `atan(mu_edge)` about `n`.
 #[must_use]
-pub fn pyramid(n: &UnitVector3, mu_edge: Real, edges: usize) -> Vec<UnitVector3> {
+pub(crate) fn pyramid(n: &UnitVector3, mu_edge: Real, edges: usize) -> Vec<UnitVector3> {
     let (t1, t2) = tangent_basis(n);
     unit_circle(edges)
         .map(|(c, s)| UnitVector3::new_unchecked(edge(n, &t1, &t2, mu_edge, c, s)))
@@ -218,7 +185,5 @@ mod tests {
             Err(Error::TooFewEdges { edges: 2 })
         ));
         assert!(FrictionModel::inscribed(Real::NAN, 8).is_err());
-        assert!(Cone::from_generators(&[]).is_err());
-        assert!(Cone::from_generators(&[Vector3::zeros()]).is_err());
     }
 }

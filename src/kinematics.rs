@@ -1,18 +1,19 @@
 //! Finger kinematics (paper 3.1-3.2): revolute chains, forward kinematics and the contact
 //! Jacobian `J_ij` with `tau_i = J_i^T f_i` (Eq. 1-6, 11, 14-15).
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::{try_unit, DMatrix, DVector, Isometry3, Point3, Real, UnitVector3, Vector3};
 use nalgebra::{Translation3, UnitQuaternion};
 
 /// A revolute joint: a point on its axis and the axis direction. Positive angles turn by the
 /// right-hand rule about `axis`. (Only revolute joints exist, so no other kind can be built.)
+///
+/// Fields are private: every joint comes from [`Joint::try_new`] (or [`Joint::new`]), so its
+/// origin is finite and its axis a finite unit vector.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Joint {
-    /// A point on the joint axis.
-    pub origin: Point3,
-    /// The joint axis (unit).
-    pub axis: UnitVector3,
+    origin: Point3,
+    axis: UnitVector3,
 }
 
 impl Joint {
@@ -21,11 +22,33 @@ impl Joint {
     /// # Errors
     /// [`Error::NonFinite`] or [`Error::ZeroVector`] for a bad origin or axis.
     pub fn try_new(origin: Point3, axis: Vector3) -> Result<Self> {
-        check_finite(|| "joint origin".into(), origin.coords.as_slice())?;
-        let axis = try_unit(axis).ok_or_else(|| Error::ZeroVector {
-            what: "joint axis".into(),
+        check_finite(Subject::Named("joint origin"), origin.coords.as_slice())?;
+        check_finite(Subject::Named("joint axis"), axis.as_slice())?;
+        let axis = try_unit(axis).ok_or(Error::ZeroVector {
+            what: Subject::Named("joint axis"),
         })?;
         Ok(Self { origin, axis })
+    }
+
+    /// A joint from a finite origin and a finite unit axis.
+    ///
+    /// # Panics
+    /// On a non-finite origin or axis (a programmer error; use [`Joint::try_new`] for input).
+    #[must_use]
+    pub fn new(origin: Point3, axis: UnitVector3) -> Self {
+        Self::try_new(origin, axis.into_inner()).expect("a finite origin and a finite unit axis")
+    }
+
+    /// A point on the joint axis.
+    #[must_use]
+    pub fn origin(&self) -> Point3 {
+        self.origin
+    }
+
+    /// The joint axis (unit).
+    #[must_use]
+    pub fn axis(&self) -> UnitVector3 {
+        self.axis
     }
 
     /// The same joint after a rigid motion.
@@ -86,26 +109,26 @@ impl Finger {
         }
         if limits.len() != joints.len() {
             return Err(Error::DimensionMismatch {
-                what: "joint limits".into(),
+                what: Subject::Named("joint limits"),
                 expected: joints.len(),
                 got: limits.len(),
             });
         }
-        check_finite(|| "fingertip".into(), tip.coords.as_slice())?;
-        check_finite(|| "link radius".into(), &[link_radius])?;
+        check_finite(Subject::Named("fingertip"), tip.coords.as_slice())?;
+        check_finite(Subject::Named("link radius"), &[link_radius])?;
         if link_radius < 0.0 {
             return Err(Error::OutOfRange {
-                what: "link radius".into(),
+                what: Subject::Named("link radius"),
                 value: link_radius,
-                range: ">= 0".into(),
+                range: ">= 0",
             });
         }
         for &(lo, hi) in &limits {
             if lo.is_nan() || hi.is_nan() || lo > hi {
                 return Err(Error::OutOfRange {
-                    what: "joint limit lo".into(),
+                    what: Subject::Named("joint limit lo"),
                     value: lo,
-                    range: format!("a number <= hi = {hi}"),
+                    range: "a number <= the joint's upper limit",
                 });
             }
         }
@@ -119,7 +142,7 @@ impl Finger {
             let s = f.link_at_zero(k);
             if (s.b - s.a).norm() <= Real::EPSILON * (1.0 + s.a.coords.norm()) {
                 return Err(Error::ZeroVector {
-                    what: format!("link {k}"),
+                    what: Subject::Named("link (zero length)"),
                 });
             }
         }
@@ -148,6 +171,15 @@ impl Finger {
     #[must_use]
     pub fn link_radius(&self) -> Real {
         self.link_radius
+    }
+
+    /// The collision shape of link `k` (today every link is a capsule of
+    /// [`Finger::link_radius`] around its segment).
+    #[must_use]
+    pub fn link_shape(&self, _k: usize) -> LinkShape {
+        LinkShape::Capsule {
+            radius: self.link_radius,
+        }
     }
 
     /// Joint limits `(lo, hi)` in radians.
@@ -182,12 +214,12 @@ impl Finger {
     pub fn pose(&self, angles: &[Real]) -> Result<FingerPose> {
         if angles.len() != self.links() {
             return Err(Error::DimensionMismatch {
-                what: "joint angles".into(),
+                what: Subject::Named("joint angles"),
                 expected: self.links(),
                 got: angles.len(),
             });
         }
-        check_finite(|| "joint angles".into(), angles)?;
+        check_finite(Subject::Named("joint angles"), angles)?;
         let mut t = Isometry3::identity();
         let mut joints = Vec::with_capacity(self.links());
         let mut links = Vec::with_capacity(self.links());
@@ -275,19 +307,68 @@ pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> 
     contact_jacobian(joints, link, p).transpose() * f
 }
 
+/// The collision shape of a link about its segment.
+///
+/// Capsules are what the closing rule and the analytic contact paths handle today; the enum is
+/// open so that link shapes read from real hands (boxes, meshes) can join it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum LinkShape {
+    /// The capsule of `radius` around the link's segment.
+    Capsule {
+        /// Capsule radius (m).
+        radius: Real,
+    },
+}
+
 /// A hand: fingers fixed to a palm. The palm is the plane through `palm_point` with unit normal
 /// `palm_normal` pointing into the workspace (toward the fingers and the object).
+///
+/// Each finger is driven by one actuator per joint: the torque command of a hand is one torque
+/// per joint, finger by finger (`torques[i][k]` for joint `k` of finger `i`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hand {
-    /// The fingers, in a fixed order.
-    pub fingers: Vec<Finger>,
-    /// A point on the palm plane.
-    pub palm_point: Point3,
-    /// The palm normal, pointing into the workspace.
-    pub palm_normal: UnitVector3,
+    fingers: Vec<Finger>,
+    palm_point: Point3,
+    palm_normal: UnitVector3,
 }
 
 impl Hand {
+    /// A validated hand.
+    ///
+    /// # Errors
+    /// A non-finite palm point, or a zero or non-finite palm normal.
+    pub fn try_new(fingers: Vec<Finger>, palm_point: Point3, palm_normal: Vector3) -> Result<Self> {
+        check_finite(Subject::Named("palm point"), palm_point.coords.as_slice())?;
+        check_finite(Subject::Named("palm normal"), palm_normal.as_slice())?;
+        let palm_normal = try_unit(palm_normal).ok_or(Error::ZeroVector {
+            what: Subject::Named("palm normal"),
+        })?;
+        Ok(Self {
+            fingers,
+            palm_point,
+            palm_normal,
+        })
+    }
+
+    /// The fingers, in a fixed order.
+    #[must_use]
+    pub fn fingers(&self) -> &[Finger] {
+        &self.fingers
+    }
+
+    /// A point on the palm plane.
+    #[must_use]
+    pub fn palm_point(&self) -> Point3 {
+        self.palm_point
+    }
+
+    /// The palm normal, pointing into the workspace.
+    #[must_use]
+    pub fn palm_normal(&self) -> UnitVector3 {
+        self.palm_normal
+    }
+
     /// The same hand after a rigid motion.
     #[must_use]
     pub fn transformed(&self, iso: &Isometry3) -> Self {

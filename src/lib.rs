@@ -1,33 +1,36 @@
 #![doc = include_str!("../README.md")]
+//!
+//! # Layout
+//!
+//! Each layer is a public module, and every item has exactly one path, in its module (as in
+//! parry): `forceflow::wrench::Phi`, `forceflow::geometry::Shape`. Only the error type sits at
+//! the root. Data flows one way: [`kinematics`] and [`grasp`] -> [`geometry`] -> [`wrench`] ->
+//! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`].
+//!
+//! # Features
+//!
+//! - `parallel` (default): diagrams and pipes on the caller's rayon pool.
+//! - `serde-serialize` (default): the JSON formats ([`snapshot`], [`report`]).
+//! - `mesh-io` (default): STL and OBJ files ([`geometry::Shape::from_stl`],
+//!   [`geometry::Shape::from_obj`]).
+//!
+//! The core (everything else) builds with `--no-default-features`.
 
 pub mod diagram;
 mod error;
-mod friction;
+pub mod friction;
 pub mod geometry;
-mod kinematics;
-mod math;
+pub mod grasp;
+pub mod kinematics;
+pub mod math;
 pub mod paper;
 pub mod pipe;
 pub mod render;
+#[cfg(feature = "serde-serialize")]
 pub mod report;
-mod sliding;
-mod snapshot;
-pub mod tools;
+pub mod sliding;
+#[cfg(feature = "serde-serialize")]
+pub mod snapshot;
 pub mod wrench;
 
-pub use diagram::{evaluate, force_flow, AxisFlow, Cell, CellState, Diagram, FlowAxis, Grid, Plane, Scene};
-pub use error::{Error, Result};
-pub use friction::{inscribed_worst_loss, pyramid, tangent_basis, Cone, ConeKind, FrictionModel};
-pub use geometry::{
-    envelop, tilt_grid, EnvelopOptions, Envelopment, Object, OutsideReason, Posture, Profile, Shape,
-};
-pub use kinematics::{contact_jacobian, joint_torques, Finger, FingerPose, Hand, Joint, Segment};
-pub use math::{DMatrix, DVector, Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
-pub use sliding::{sliding_test, theorem1, Sense, SlidingOutcome, SlidingVerdict};
-pub use snapshot::{
-    extremes_report, Snapshot, SnapshotContact, SnapshotFinger, SnapshotFriction, SnapshotJoint,
-};
-pub use wrench::{
-    Accuracy, Axis, Bound, Contact, Extremes, FingerState, GraspState, Membership, Method, PalmContact, Phi,
-    PhiOutcome, SolverTrouble, SupportOutcome,
-};
+pub use error::{Error, Result, Subject};

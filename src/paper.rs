@@ -50,21 +50,14 @@ pub fn hand() -> Hand {
         .map(|(b, w)| {
             let base = Point3::from(*b);
             let axis = UnitVector3::new_normalize(Vector3::from(*w).cross(&Vector3::z()));
-            let j1 = Joint { origin: base, axis };
-            let j2 = Joint {
-                origin: base - Vector3::z() * LINK1,
-                axis,
-            };
+            let j1 = Joint::new(base, axis);
+            let j2 = Joint::new(base - Vector3::z() * LINK1, axis);
             let tip = base - Vector3::z() * (LINK1 + LINK2);
             Finger::try_new(vec![j1, j2], tip, LINK_RADIUS, vec![lim, lim])
                 .expect("the preset finger is valid")
         })
         .collect();
-    Hand {
-        fingers,
-        palm_point: Point3::origin(),
-        palm_normal: -Vector3::z_axis(),
-    }
+    Hand::try_new(fingers, Point3::origin(), -Vector3::z()).expect("the preset palm is valid")
 }
 
 /// The torque command of every finger, in the hand's order.
@@ -87,25 +80,20 @@ pub fn weight() -> Vector3 {
 
 /// The sphere of radius `R` at `p_g`.
 #[must_use]
+///
+/// # Panics
+/// On a non-finite `p_g`.
 pub fn sphere(p_g: Point3) -> Object {
-    Object {
-        shape: Shape::sphere(R).expect("valid preset"),
-        pose: at(p_g),
-        weight: weight(),
-    }
+    Object::try_new(Shape::sphere(R).expect("valid preset"), at(p_g), weight()).expect("a finite p_G")
 }
 
 /// The tsuzumi with middle radius `r` (0.3 convex, 0.2 cylinder, 0.1 concave), axis along `y`
 /// in its nominal orientation, at `p_g`.
 ///
 /// # Errors
-/// A middle radius that is not positive and finite.
+/// A middle radius that is not positive and finite, or a non-finite `p_g`.
 pub fn tsuzumi(r: Real, p_g: Point3) -> crate::Result<Object> {
-    Ok(Object {
-        shape: Shape::tsuzumi(r, R, TSUZUMI_HALF_LENGTH)?,
-        pose: at(p_g),
-        weight: weight(),
-    })
+    Object::try_new(Shape::tsuzumi(r, R, TSUZUMI_HALF_LENGTH)?, at(p_g), weight())
 }
 
 fn at(p_g: Point3) -> Isometry3 {
@@ -129,6 +117,9 @@ pub struct Figure {
 
 impl Figure {
     /// The object of this figure at `p_g`.
+    ///
+    /// # Panics
+    /// On a non-finite `p_g`.
     #[must_use]
     pub fn object(&self, p_g: Point3) -> Object {
         match self.tsuzumi {
@@ -226,6 +217,12 @@ impl Figure {
             envelop: crate::geometry::EnvelopOptions::default(),
             method: crate::wrench::Method::Auto,
         }
+    }
+
+    /// [`Figure::scene`], validated.
+    #[must_use]
+    pub fn valid_scene(&self) -> crate::diagram::ValidScene {
+        self.scene().validate().expect("the preset scene is valid")
     }
 }
 

@@ -9,36 +9,28 @@
 //! - (ii) of every cross-section's boundary, with `n` the inward normal there:
 //!   `{(n^T f_o)^min}^min > 0` (which implies the paper's `{(n^T f_o)^max}^max > 0`);
 //!
-//! and every sampled point lies in U_G with a feasible Phi for every orientation.
+//! and every sampled point lies in U_G with a feasible Phi for every orientation. "> 0" is
+//! Theorem 1's test with its sign tolerance ([`crate::sliding::SIGN_REL`]): the margins reported
+//! are the values minus that tolerance.
 
-use crate::diagram::{evaluate_unchecked, CellState, FlowAxis, Scene};
-use crate::error::{check_finite, Error, Result};
+use crate::diagram::{CellState, CellWorkspace, FlowAxis, ValidScene};
+use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
-use crate::sliding::SlidingVerdict;
-use rayon::prelude::*;
-
-/// Which way along `t` the goal lies.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Goal {
-    /// Toward `+t`.
-    Positive,
-    /// Toward `-t`.
-    Negative,
-}
+use crate::sliding::Sense;
 
 /// A virtual pipe.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VirtualPipe {
     /// The point of the axis at `z_s = 0`.
     pub base: Point3,
-    /// The axis `t` (toward the goal for [`Goal::Positive`]).
+    /// The axis `t` (toward the goal for a goal on [`Sense::Positive`]).
     pub t: UnitVector3,
     /// Radius (m).
     pub radius: Real,
     /// `z_s` range `[z_ss, z_so]` (m from `base` along `t`).
     pub z_range: (Real, Real),
-    /// Goal side.
-    pub goal: Goal,
+    /// Which way along `t` the goal lies.
+    pub goal: Sense,
 }
 
 /// How densely a pipe is sampled.
@@ -59,6 +51,82 @@ impl Default for PipeSampling {
             rings: 3,
             angles: 16,
         }
+    }
+}
+
+/// The sample points of a pipe: disk points for condition (i), boundary points with their
+/// inward normals for condition (ii).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PipeSamples {
+    /// Points of the cross-sections (centre and rings).
+    pub disk: Vec<Point3>,
+    /// Points of the cross-sections' boundaries, each with its inward normal.
+    pub rim: Vec<(Point3, UnitVector3)>,
+}
+
+impl PipeSampling {
+    /// Checks the minimums (`sections >= 1`, `angles >= 3`).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.sections == 0 {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("pipe sampling sections"),
+                value: 0.0,
+                range: ">= 1",
+            });
+        }
+        if self.angles < 3 {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("pipe sampling angles"),
+                value: self.angles as Real,
+                range: ">= 3",
+            });
+        }
+        Ok(())
+    }
+
+    /// The sample points of `pipe`: per cross-section (evenly spaced over `z_range`), its centre
+    /// and `rings` rings of `angles` points for condition (i), and the boundary ring with its
+    /// inward normals for condition (ii).
+    #[must_use]
+    pub fn samples(&self, pipe: &VirtualPipe) -> PipeSamples {
+        let (a, b) = crate::friction::tangent_basis(&pipe.t);
+        let (e1, e2) = (a.into_inner(), b.into_inner());
+        let t = pipe.t.into_inner();
+        let radial = |k: usize| {
+            let phi = std::f64::consts::TAU * k as Real / self.angles as Real;
+            e1 * phi.cos() + e2 * phi.sin()
+        };
+        let mut out = PipeSamples {
+            disk: Vec::new(),
+            rim: Vec::new(),
+        };
+        for s in 0..self.sections {
+            let z = if self.sections == 1 {
+                pipe.z_range.0
+            } else {
+                pipe.z_range.0 + (pipe.z_range.1 - pipe.z_range.0) * s as Real / (self.sections - 1) as Real
+            };
+            let c = pipe.base + t * z;
+            out.disk.push(c);
+            for ring in 1..=self.rings {
+                let r = pipe.radius * ring as Real / self.rings as Real;
+                out.disk.extend((0..self.angles).map(|k| c + radial(k) * r));
+            }
+            // The boundary is the outermost ring (the same rounding as the disk's points).
+            let r = if self.rings == 0 {
+                pipe.radius
+            } else {
+                pipe.radius * self.rings as Real / self.rings as Real
+            };
+            out.rim.extend((0..self.angles).map(|k| {
+                let d = radial(k);
+                (c + d * r, UnitVector3::new_normalize(-d))
+            }));
+        }
+        out
     }
 }
 
@@ -106,129 +174,116 @@ pub struct TransitionReport {
     pub stable: bool,
 }
 
-fn perpendicular_basis(t: &UnitVector3) -> (Vector3, Vector3) {
-    let (a, b) = crate::friction::tangent_basis(t);
-    (a.into_inner(), b.into_inner())
-}
-
+/// The margin of Theorem 1 toward `sense` along `dir` at `p` ([`SlidingVerdict::margin`]:
+/// positive when sliding that way is guaranteed), or the cell state when there is no verdict.
+///
+/// [`SlidingVerdict::margin`]: crate::sliding::SlidingVerdict::margin
 fn margin_at(
-    scene: &Scene,
+    scene: &ValidScene,
     p: &Point3,
     dir: &UnitVector3,
-    sign: Real,
+    sense: Sense,
+    ws: &mut CellWorkspace,
 ) -> std::result::Result<Real, CellState> {
     let axis = FlowAxis {
         name: "d".into(),
         dir: *dir,
     };
-    match evaluate_unchecked(scene, p, std::slice::from_ref(&axis)) {
-        CellState::Flow { axes, .. } => {
-            let SlidingVerdict { min_min, max_max, .. } = axes[0].verdict;
-            Ok(if sign > 0.0 { min_min } else { -max_max })
-        }
-        other => Err(other),
+    match scene.evaluate_in(p, std::slice::from_ref(&axis), ws) {
+        Ok(CellState::Flow { axes, .. }) => Ok(axes[0].verdict.margin(sense)),
+        Ok(other) => Err(other),
+        Err(e) => Err(CellState::SolverTrouble {
+            orientation: 0,
+            trouble: crate::wrench::SolverTrouble::Setup(e.to_string()),
+        }),
     }
 }
 
-/// Checks transition stability of `pipe` (Definition 2) on the scene.
-///
-/// # Errors
-/// An invalid scene ([`Scene::validate`]), a non-finite pipe, a negative radius, an inverted
-/// range, or sampling below its minimums.
-pub fn transition_stability(
-    scene: &Scene,
-    pipe: &VirtualPipe,
-    sampling: &PipeSampling,
-) -> Result<TransitionReport> {
-    scene.validate()?;
+/// Margins at many points, each with its own direction and sense (in parallel with the
+/// `parallel` feature).
+fn margins(
+    scene: &ValidScene,
+    points: &[(Point3, UnitVector3, Sense)],
+) -> Vec<(Point3, std::result::Result<Real, CellState>)> {
+    let one = |ws: &mut CellWorkspace, (p, d, s): &(Point3, UnitVector3, Sense)| (*p, margin_at(scene, p, d, *s, ws));
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        points.par_iter().map_init(CellWorkspace::default, one).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut ws = CellWorkspace::default();
+        points.iter().map(|x| one(&mut ws, x)).collect()
+    }
+}
+
+/// One condition's report from its margins; points without a verdict go to `excluded` (once).
+fn summarize(
+    res: Vec<(Point3, std::result::Result<Real, CellState>)>,
+    excluded: &mut Vec<Excluded>,
+) -> ConditionReport {
+    let samples = res.len();
+    let mut worst: Option<Witness> = None;
+    let mut pass = true;
+    for (p, r) in res {
+        match r {
+            Ok(m) => {
+                pass &= m > 0.0;
+                if worst.is_none_or(|w| m < w.margin) {
+                    worst = Some(Witness { p_g: p, margin: m });
+                }
+            }
+            Err(state) => {
+                pass = false;
+                if !excluded.iter().any(|e| e.p_g == p) {
+                    excluded.push(Excluded { p_g: p, state });
+                }
+            }
+        }
+    }
+    ConditionReport { pass, worst, samples }
+}
+
+/// Checks that `pipe` is finite with a non-negative radius and an ordered range.
+fn check_pipe(pipe: &VirtualPipe) -> Result<()> {
+    let p = &pipe.base;
     check_finite(
-        || "pipe".into(),
-        &[
-            pipe.base.x,
-            pipe.base.y,
-            pipe.base.z,
-            pipe.radius,
-            pipe.z_range.0,
-            pipe.z_range.1,
-        ],
+        Subject::Named("pipe"),
+        &[p.x, p.y, p.z, pipe.radius, pipe.z_range.0, pipe.z_range.1],
     )?;
-    if pipe.radius < 0.0 || pipe.z_range.0 > pipe.z_range.1 || sampling.sections == 0 || sampling.angles < 3 {
+    if pipe.radius < 0.0 {
         return Err(Error::OutOfRange {
-            what: "pipe radius / range / sampling".into(),
+            what: Subject::Named("pipe radius"),
             value: pipe.radius,
-            range: "radius >= 0, z_ss <= z_so, sections >= 1, angles >= 3".into(),
+            range: ">= 0",
         });
     }
-    let (e1, e2) = perpendicular_basis(&pipe.t);
-    let t = pipe.t.into_inner();
-    let sign = match pipe.goal {
-        Goal::Positive => 1.0,
-        Goal::Negative => -1.0,
-    };
-    // Condition (i): disk points; condition (ii): boundary points with their inward normals.
-    let mut disk = Vec::new();
-    let mut rim = Vec::new();
-    for s in 0..sampling.sections {
-        let z = if sampling.sections == 1 {
-            pipe.z_range.0
-        } else {
-            pipe.z_range.0 + (pipe.z_range.1 - pipe.z_range.0) * s as Real / (sampling.sections - 1) as Real
-        };
-        let c = pipe.base + t * z;
-        disk.push(c);
-        for ring in 1..=sampling.rings {
-            let r = pipe.radius * ring as Real / sampling.rings as Real;
-            for k in 0..sampling.angles {
-                let phi = std::f64::consts::TAU * k as Real / sampling.angles as Real;
-                let radial = e1 * phi.cos() + e2 * phi.sin();
-                disk.push(c + radial * r);
-                if ring == sampling.rings {
-                    rim.push((c + radial * r, UnitVector3::new_normalize(-radial)));
-                }
-            }
-        }
-        if sampling.rings == 0 || pipe.radius == 0.0 {
-            for k in 0..sampling.angles {
-                let phi = std::f64::consts::TAU * k as Real / sampling.angles as Real;
-                let radial = e1 * phi.cos() + e2 * phi.sin();
-                rim.push((c + radial * pipe.radius, UnitVector3::new_normalize(-radial)));
-            }
-        }
+    if pipe.z_range.0 > pipe.z_range.1 {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("pipe z_range start"),
+            value: pipe.z_range.0,
+            range: "<= the end of the range",
+        });
     }
-    let goal_dir = pipe.t;
-    let res_i: Vec<_> = disk
-        .par_iter()
-        .map(|p| (*p, margin_at(scene, p, &goal_dir, sign)))
-        .collect();
-    let res_ii: Vec<_> = rim
-        .par_iter()
-        .map(|(p, n)| (*p, margin_at(scene, p, n, 1.0)))
-        .collect();
+    Ok(())
+}
+
+/// Checks transition stability of `pipe` (Definition 2) on the scene: condition (i) at the
+/// disk samples (margin toward the goal along `t`), condition (ii) at the boundary samples
+/// (margin toward the inward normal); margins use Theorem 1's sign tolerance.
+///
+/// # Errors
+/// A non-finite pipe, a negative radius, an inverted range, or sampling below its minimums.
+pub fn transition_stability(scene: &ValidScene, pipe: &VirtualPipe, sampling: &PipeSampling) -> Result<TransitionReport> {
+    check_pipe(pipe)?;
+    sampling.validate()?;
+    let samples = sampling.samples(pipe);
+    let disk: Vec<_> = samples.disk.iter().map(|p| (*p, pipe.t, pipe.goal)).collect();
+    let rim: Vec<_> = samples.rim.iter().map(|(p, n)| (*p, *n, Sense::Positive)).collect();
     let mut excluded = Vec::new();
-    let mut summarize = |res: Vec<(Point3, std::result::Result<Real, CellState>)>| {
-        let samples = res.len();
-        let mut worst: Option<Witness> = None;
-        let mut pass = true;
-        for (p, r) in res {
-            match r {
-                Ok(m) => {
-                    pass &= m > 0.0;
-                    if worst.is_none_or(|w| m < w.margin) {
-                        worst = Some(Witness { p_g: p, margin: m });
-                    }
-                }
-                Err(state) => {
-                    pass = false;
-                    if !excluded.iter().any(|e: &Excluded| e.p_g == p) {
-                        excluded.push(Excluded { p_g: p, state });
-                    }
-                }
-            }
-        }
-        ConditionReport { pass, worst, samples }
-    };
-    let condition_i = summarize(res_i);
-    let condition_ii = summarize(res_ii);
+    let condition_i = summarize(margins(scene, &disk), &mut excluded);
+    let condition_ii = summarize(margins(scene, &rim), &mut excluded);
     let stable = condition_i.pass && condition_ii.pass && excluded.is_empty();
     Ok(TransitionReport {
         pipe: *pipe,
@@ -255,7 +310,7 @@ pub struct PipeSearch {
 /// # Errors
 /// As [`transition_stability`].
 pub fn widest_pipe(
-    scene: &Scene,
+    scene: &ValidScene,
     template: &VirtualPipe,
     axis_offsets: &[Vector3],
     radii: &[Real],
@@ -307,7 +362,7 @@ mod tests {
                 t: Vector3::z_axis(),
                 radius,
                 z_range: (0.0, 1.0),
-                goal: Goal::Positive,
+                goal: Sense::Positive,
             },
             condition_i: c,
             condition_ii: c,

@@ -41,22 +41,91 @@ fn tick_step(span: Real) -> Real {
         .unwrap_or(10.0 * p)
 }
 
+/// The marks of a diagram: one per cell kind, and the same marks in the legend.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mark {
+    /// An arrow from `(x, y)` along the unit screen direction `(dx, dy)`, `len` long.
+    Arrow { dx: Real, dy: Real, len: Real },
+    /// An open circle of radius `r`.
+    Circle { r: Real },
+    /// A cross of half-width `k`.
+    Cross { k: Real },
+    /// A filled dot of radius `r`.
+    Dot { r: Real },
+}
+
+/// Writes `mark` centred at `(x, y)`.
+fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
+    let _ = match m {
+        Mark::Arrow { dx, dy, len } => {
+            let (ex, ey) = (x + dx * len, y + dy * len);
+            let (bx, by) = (x - dx * len * 0.5, y - dy * len * 0.5);
+            writeln!(
+                s,
+                r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
+            )
+        }
+        Mark::Circle { r } => writeln!(
+            s,
+            r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="none" stroke="#2a2a2a" stroke-width="1"/>"##
+        ),
+        Mark::Cross { k } => writeln!(
+            s,
+            r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b" stroke-width="1"/>"##,
+            a = x - k,
+            b = y - k,
+            c = x + k,
+            e = y + k
+        ),
+        Mark::Dot { r } => writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##),
+    };
+}
+
+/// Screen geometry of a diagram: the plot's placement and the cell pitch.
+struct Frame {
+    left: Real,
+    top: Real,
+    plot_w: Real,
+    plot_h: Real,
+    scale: Real,
+    u0: Real,
+    v1: Real,
+    cell: Real,
+}
+
+impl Frame {
+    fn new(g: &Grid) -> Self {
+        let (u0, u1) = g.u_range;
+        let (v0, v1) = g.v_range;
+        let plot_w = 520.0;
+        let scale = plot_w / (u1 - u0).abs().max(1e-12);
+        Self {
+            left: 80.0,
+            top: 70.0,
+            plot_w,
+            plot_h: (v1 - v0).abs() * scale,
+            scale,
+            u0,
+            v1,
+            cell: scale * (u1 - u0).abs() / (g.n.max(2) - 1) as Real,
+        }
+    }
+
+    fn px(&self, u: Real) -> Real {
+        self.left + (u - self.u0) * self.scale
+    }
+
+    fn py(&self, v: Real) -> Real {
+        self.top + (self.v1 - v) * self.scale
+    }
+}
+
 /// Renders `d` as a standalone SVG document.
 #[must_use]
-pub fn svg(d: &Diagram, labels: &Labels) -> String {
-    let g = &d.grid;
-    let (u0, u1) = g.u_range;
-    let (v0, v1) = g.v_range;
-    let plot_w = 520.0;
-    let scale = plot_w / (u1 - u0).abs().max(1e-12);
-    let plot_h = (v1 - v0).abs() * scale;
-    let (left, top) = (80.0, 70.0);
+pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
+    let f = Frame::new(&d.grid);
     let legend_h = 70.0;
-    let (width, height) = (left + plot_w + 30.0, top + plot_h + 60.0 + legend_h);
-    let px = |u: Real| left + (u - u0) * scale;
-    let py = |v: Real| top + (v1 - v) * scale;
-    let cell = scale * (u1 - u0).abs() / (g.n.max(2) - 1) as Real;
-    let arrow = 0.45 * cell;
+    let (width, height) = (f.left + f.plot_w + 30.0, f.top + f.plot_h + 60.0 + legend_h);
     let mut s = String::new();
     let _ = write!(
         s,
@@ -71,15 +140,31 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
         cx = width / 2.0,
         title = esc(&labels.title),
         sub = esc(&labels.subtitle),
+        left = f.left,
+        top = f.top,
+        plot_w = f.plot_w,
+        plot_h = f.plot_h,
     );
-    // Ticks and labels.
-    for (lo, hi, horizontal) in [(u0, u1, true), (v0, v1, false)] {
+    axes(&mut s, &f, &d.grid, labels);
+    for c in &d.cells {
+        let (u, v) = d.grid.coords(c.i, c.j);
+        mark(&mut s, cell_mark(d, &c.state, f.cell), f.px(u), f.py(v));
+    }
+    legend(&mut s, &f);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Ticks, tick labels and axis names.
+fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
+    let (top, left, plot_h) = (f.top, f.left, f.plot_h);
+    for (lo, hi, horizontal) in [(g.u_range.0, g.u_range.1, true), (g.v_range.0, g.v_range.1, false)] {
         let step = tick_step(hi - lo);
         let mut t = (lo / step).ceil() * step;
         while t <= hi + 1e-9 * step {
             let lab = format!("{:.2}", if t.abs() < 1e-12 { 0.0 } else { t });
             if horizontal {
-                let x = px(t);
+                let x = f.px(t);
                 let _ = writeln!(
                     s,
                     r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="11" text-anchor="middle">{lab}</text>"##,
@@ -88,7 +173,7 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
                     ty = top + plot_h + 19.0
                 );
             } else {
-                let y = py(t);
+                let y = f.py(t);
                 let _ = writeln!(
                     s,
                     r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="end">{lab}</text>"##,
@@ -103,7 +188,7 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
     let _ = writeln!(
         s,
         r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle">{u} [m]</text>"##,
-        x = left + plot_w / 2.0,
+        x = left + f.plot_w / 2.0,
         y = top + plot_h + 38.0,
         u = esc(&labels.u_name)
     );
@@ -114,107 +199,65 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
         y = top + plot_h / 2.0,
         v = esc(&labels.v_name)
     );
-    // Cells.
-    let (u_axis, v_axis) = (g.plane.u.into_inner(), g.plane.v.into_inner());
-    for c in &d.cells {
-        let (x, y) = (
-            px(Grid::coord(g.u_range, c.i, g.n)),
-            py(Grid::coord(g.v_range, c.j, g.n)),
-        );
-        match &c.state {
-            CellState::Flow { axes, .. } => {
-                let (mut su, mut sv) = (0.0, 0.0);
-                for a in axes {
-                    let Some(sense) = a.verdict.slides else { continue };
-                    let Some(f) = d.axes.iter().find(|f| f.name == a.name) else {
-                        continue;
-                    };
-                    let sg = if sense == Sense::Positive { 1.0 } else { -1.0 };
-                    su += sg * f.dir.dot(&u_axis);
-                    sv += sg * f.dir.dot(&v_axis);
-                }
-                let len = su.hypot(sv);
-                if len > 1e-9 {
-                    let (ex, ey) = (x + su / len * arrow, y - sv / len * arrow);
-                    let (bx, by) = (x - su / len * arrow * 0.5, y + sv / len * arrow * 0.5);
-                    let _ = writeln!(
-                        s,
-                        r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
-                    );
-                } else {
-                    let _ = writeln!(
-                        s,
-                        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="none" stroke="#2a2a2a" stroke-width="1"/>"##,
-                        r = 0.22 * cell
-                    );
-                }
+}
+
+/// The mark of one cell: an arrow along the sum of the determined axes' senses, a circle when
+/// none is determined, a cross without equilibrium, a dot outside U_G.
+fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
+    let (u_axis, v_axis) = (d.grid.plane.u.into_inner(), d.grid.plane.v.into_inner());
+    match state {
+        CellState::Flow { axes, .. } => {
+            let (mut su, mut sv) = (0.0, 0.0);
+            for a in axes {
+                let Some(sense) = a.verdict.slides else { continue };
+                let Some(f) = d.axes.iter().find(|f| f.name == a.name) else {
+                    continue;
+                };
+                let sg = if sense == Sense::Positive { 1.0 } else { -1.0 };
+                su += sg * f.dir.dot(&u_axis);
+                sv += sg * f.dir.dot(&v_axis);
             }
-            CellState::NoEquilibrium { .. }
-            | CellState::Unbounded { .. }
-            | CellState::SolverTrouble { .. } => {
-                let k = 0.18 * cell;
-                let _ = writeln!(
-                    s,
-                    r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b" stroke-width="1"/>"##,
-                    a = x - k,
-                    b = y - k,
-                    c = x + k,
-                    e = y + k
-                );
-            }
-            CellState::Outside { .. } => {
-                let _ = writeln!(
-                    s,
-                    r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##,
-                    r = (0.08 * cell).max(0.8)
-                );
+            let len = su.hypot(sv);
+            if len > 1e-9 {
+                // Screen y points down.
+                Mark::Arrow {
+                    dx: su / len,
+                    dy: -sv / len,
+                    len: 0.45 * cell,
+                }
+            } else {
+                Mark::Circle { r: 0.22 * cell }
             }
         }
+        CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } | CellState::SolverTrouble { .. } => {
+            Mark::Cross { k: 0.18 * cell }
+        }
+        CellState::Outside { .. } => Mark::Dot {
+            r: (0.08 * cell).max(0.8),
+        },
     }
-    // Legend.
-    let ly = top + plot_h + 62.0;
+}
+
+/// The legend: each mark with its meaning.
+fn legend(s: &mut String, f: &Frame) {
+    let ly = f.top + f.plot_h + 62.0;
     let items = [
-        ("arrow", "guaranteed sliding, Theorem 1 (i)"),
-        ("circle", "undetermined, Theorem 1 (ii)"),
-        ("cross", "no equilibrium (Phi empty)"),
-        ("dot", "outside U_G (no enveloping posture)"),
+        (
+            Mark::Arrow {
+                dx: 1.0,
+                dy: 0.0,
+                len: 10.0,
+            },
+            "guaranteed sliding, Theorem 1 (i)",
+        ),
+        (Mark::Circle { r: 4.0 }, "undetermined, Theorem 1 (ii)"),
+        (Mark::Cross { k: 4.0 }, "no equilibrium (Phi empty)"),
+        (Mark::Dot { r: 2.0 }, "outside U_G (no enveloping posture)"),
     ];
-    for (k, (kind, text)) in items.iter().enumerate() {
-        let x = left + (k % 2) as Real * 270.0;
+    for (k, (m, text)) in items.iter().enumerate() {
+        let x = f.left + (k % 2) as Real * 270.0;
         let y = ly + (k / 2) as Real * 22.0;
-        match *kind {
-            "arrow" => {
-                let _ = write!(
-                    s,
-                    r##"<line x1="{x:.1}" y1="{y:.1}" x2="{x2:.1}" y2="{y:.1}" stroke="#1f4e9c" stroke-width="1.3" marker-end="url(#head)"/>"##,
-                    x2 = x + 16.0
-                );
-            }
-            "circle" => {
-                let _ = write!(
-                    s,
-                    r##"<circle cx="{cx:.1}" cy="{y:.1}" r="4" fill="none" stroke="#2a2a2a"/>"##,
-                    cx = x + 8.0
-                );
-            }
-            "cross" => {
-                let _ = write!(
-                    s,
-                    r##"<path d="M{a:.1},{b:.1} L{c:.1},{e:.1} M{a:.1},{e:.1} L{c:.1},{b:.1}" stroke="#c0392b"/>"##,
-                    a = x + 4.0,
-                    b = y - 4.0,
-                    c = x + 12.0,
-                    e = y + 4.0
-                );
-            }
-            _ => {
-                let _ = write!(
-                    s,
-                    r##"<circle cx="{cx:.1}" cy="{y:.1}" r="2" fill="#bbbbbb"/>"##,
-                    cx = x + 8.0
-                );
-            }
-        }
+        mark(s, *m, x + 8.0, y);
         let _ = writeln!(
             s,
             r##"<text x="{tx:.1}" y="{ty:.1}" font-size="12">{t}</text>"##,
@@ -223,6 +266,4 @@ pub fn svg(d: &Diagram, labels: &Labels) -> String {
             t = esc(text)
         );
     }
-    s.push_str("</svg>\n");
-    s
 }

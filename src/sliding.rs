@@ -5,19 +5,43 @@
 //! `{f_e^max}^max = max_k max_{Phi_k} f_e`. (i) If their product is positive, the object is
 //! guaranteed to slide toward `sgn({f_e^min}^min) e`; (ii) otherwise its motion along `e` is not
 //! determined.
+//!
+//! **Sign tolerance.** The crate decides (i) with an explicit band: an arrow toward `+e` only
+//! when `{f_e^min}^min > tol`, toward `-e` only when `{f_e^max}^max < -tol`, and undetermined
+//! inside the band, with `tol = SIGN_REL * scale`. The scale is the largest
+//! [`SupportOutcome::Bounded::scale`] behind the two values over the orientations (the sum of
+//! the magnitudes of the LP terms they add up), so the test is invariant under a change of
+//! units and LP rounding never becomes an arrow.
+//!
+//! One accumulator, [`Theorem1`], computes this everywhere (the diagrams, the pipes, and
+//! [`sliding_test`]), fed one Phi at a time, so an orientation set need not sit in memory.
 
-use crate::error::{Error, Result};
-use crate::math::{Real, UnitVector3, Wrench};
-use crate::wrench::Global;
-use crate::wrench::{Method, Phi, SolverTrouble, SupportOutcome};
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::math::{try_unit, Real, UnitVector3, Vector3, Wrench};
+use crate::wrench::{LpWorkspace, Method, Phi, SolverTrouble, SupportOutcome};
 
-/// Which way along `e`.
+/// The relative sign tolerance of Theorem 1 (see the module docs): `1e-9`, above the rounding
+/// of both solvers (the simplex's pivots at `1e-11` relative, clarabel's gap at `1e-10`).
+pub const SIGN_REL: Real = 1e-9;
+
+/// Which way along a direction: of a guaranteed slide, of an unbounded side of Phi, of a goal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Sense {
     /// Toward `+e`.
     Positive,
     /// Toward `-e`.
     Negative,
+}
+
+impl Sense {
+    /// `+1` or `-1`.
+    #[must_use]
+    pub fn sign(self) -> Real {
+        match self {
+            Sense::Positive => 1.0,
+            Sense::Negative => -1.0,
+        }
+    }
 }
 
 /// Theorem 1's verdict for one direction, with the values it rests on.
@@ -27,24 +51,40 @@ pub struct SlidingVerdict {
     pub min_min: Real,
     /// `{f_e^max}^max`.
     pub max_max: Real,
+    /// The sign tolerance `tol` the verdict used (module docs).
+    pub tolerance: Real,
     /// `Some(sense)` in case (i): sliding toward `sense` is guaranteed; `None` in case (ii).
     pub slides: Option<Sense>,
 }
 
 impl SlidingVerdict {
-    /// Theorem 1 on the two values.
+    /// Theorem 1 on the two values with the sign tolerance `tolerance` (`>= 0`): an arrow toward
+    /// `+e` when `min_min > tolerance`, toward `-e` when `max_max < -tolerance`.
     #[must_use]
-    pub fn from_values(min_min: Real, max_max: Real) -> Self {
-        let sense = if min_min > 0.0 {
-            Sense::Positive
+    pub fn from_values(min_min: Real, max_max: Real, tolerance: Real) -> Self {
+        let slides = if min_min > tolerance {
+            Some(Sense::Positive)
+        } else if max_max < -tolerance {
+            Some(Sense::Negative)
         } else {
-            Sense::Negative
+            None
         };
-        let slides = (min_min * max_max > 0.0).then_some(sense);
         Self {
             min_min,
             max_max,
+            tolerance,
             slides,
+        }
+    }
+
+    /// How far the direction's force is from the sign band toward `sense`: `min_min - tol` for
+    /// [`Sense::Positive`], `-max_max - tol` for [`Sense::Negative`]; positive exactly when
+    /// sliding toward `sense` is guaranteed.
+    #[must_use]
+    pub fn margin(&self, sense: Sense) -> Real {
+        match sense {
+            Sense::Positive => self.min_min - self.tolerance,
+            Sense::Negative => -self.max_max - self.tolerance,
         }
     }
 }
@@ -61,12 +101,12 @@ pub enum SlidingOutcome {
         /// Index in the orientation set.
         orientation: usize,
     },
-    /// Phi of this orientation is unbounded along `e` (`max_side`: toward `+e`, else `-e`).
+    /// Phi of this orientation is unbounded along `e`, toward `side`.
     Unbounded {
         /// Index in the orientation set.
         orientation: usize,
-        /// True when `f_e` is unbounded above, false when unbounded below.
-        max_side: bool,
+        /// `Positive` when `f_e` is unbounded above, `Negative` when unbounded below.
+        side: Sense,
     },
     /// A solver gave no verdict for this orientation.
     SolverTrouble {
@@ -86,98 +126,209 @@ impl SlidingOutcome {
             _ => None,
         }
     }
+
+    /// The orientation a failure comes from, `None` for a verdict or an empty set.
+    #[must_use]
+    pub fn orientation(&self) -> Option<usize> {
+        match self {
+            SlidingOutcome::Infeasible { orientation }
+            | SlidingOutcome::Unbounded { orientation, .. }
+            | SlidingOutcome::SolverTrouble { orientation, .. } => Some(*orientation),
+            SlidingOutcome::Verdict(_) | SlidingOutcome::NoOrientations => None,
+        }
+    }
 }
 
-/// Theorem 1 for several directions at once over the orientation set `phis`.
+/// Theorem 1's accumulator: the min and max of `e^T f_o` over the orientations added so far,
+/// for several directions at once, and per direction the first orientation that fails
+/// (empty Phi, Phi unbounded along `e`, solver trouble). Later orientations cannot undo a
+/// failure.
 ///
 /// # Example
 /// ```
-/// use forceflow::{sliding_test, GraspState, FrictionModel, Phi, Point3, Sense, UnitVector3, Vector3};
+/// use forceflow::friction::FrictionModel;
+/// use forceflow::grasp::GraspState;
+/// use forceflow::math::{Point3, Vector3};
+/// use forceflow::sliding::{Sense, Theorem1};
+/// use forceflow::wrench::{Method, Phi};
+/// // No contacts: Phi = {Mg}, so the object falls along -z.
+/// let state = GraspState {
+///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
+/// };
+/// let mut t1 = Theorem1::new(&[Vector3::z_axis()]);
+/// t1.add(&Phi::new(&state).unwrap(), Method::Auto);
+/// assert_eq!(t1.outcome(0).verdict().unwrap().slides, Some(Sense::Negative));
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct Theorem1 {
+    /// `-e, +e` (force part) per direction.
+    dirs: Vec<Wrench>,
+    lo: Vec<Real>,
+    hi: Vec<Real>,
+    scale: Vec<Real>,
+    failure: Vec<Option<SlidingOutcome>>,
+    orientations: usize,
+    supports: Vec<SupportOutcome>,
+    lp: LpWorkspace,
+}
+
+impl Theorem1 {
+    /// An accumulator for `directions`, with no orientation yet.
+    #[must_use]
+    pub fn new(directions: &[UnitVector3]) -> Self {
+        let mut t = Self::default();
+        t.reset(directions.iter().map(|e| e.into_inner()));
+        t
+    }
+
+    /// Starts over with `directions` (unit vectors), keeping the storage.
+    pub(crate) fn reset(&mut self, directions: impl Iterator<Item = Vector3>) {
+        self.dirs.clear();
+        for e in directions {
+            let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+            self.dirs.push(-d);
+            self.dirs.push(d);
+        }
+        let n = self.dirs.len() / 2;
+        self.lo.clear();
+        self.lo.resize(n, Real::INFINITY);
+        self.hi.clear();
+        self.hi.resize(n, Real::NEG_INFINITY);
+        self.scale.clear();
+        self.scale.resize(n, 0.0);
+        self.failure.clear();
+        self.failure.resize(n, None);
+        self.orientations = 0;
+    }
+
+    /// Number of directions.
+    #[must_use]
+    pub fn directions(&self) -> usize {
+        self.lo.len()
+    }
+
+    /// Adds the next orientation's Phi.
+    pub fn add(&mut self, phi: &Phi, method: Method) {
+        let mut supports = std::mem::take(&mut self.supports);
+        phi.support_batch(&self.dirs, method, &mut self.lp, &mut supports);
+        self.add_supports(&supports);
+        self.supports = supports;
+    }
+
+    /// Adds the next orientation from its support values in the accumulator's directions, in
+    /// the order `h(-e_0), h(+e_0), h(-e_1), ...` (what [`Phi::support_batch`] returns for
+    /// them).
+    ///
+    /// # Panics
+    /// If `supports` does not hold two values per direction (a programmer error).
+    pub fn add_supports(&mut self, supports: &[SupportOutcome]) {
+        assert_eq!(supports.len(), self.dirs.len(), "two support values per direction");
+        let k = self.orientations;
+        self.orientations += 1;
+        for (j, pair) in supports.chunks_exact(2).enumerate() {
+            for (side, s) in pair.iter().enumerate() {
+                let fail = match s {
+                    SupportOutcome::Bounded { value, scale, .. } => {
+                        if side == 0 {
+                            self.lo[j] = self.lo[j].min(-value);
+                        } else {
+                            self.hi[j] = self.hi[j].max(*value);
+                        }
+                        self.scale[j] = self.scale[j].max(*scale);
+                        continue;
+                    }
+                    SupportOutcome::Unbounded { .. } => SlidingOutcome::Unbounded {
+                        orientation: k,
+                        side: if side == 1 { Sense::Positive } else { Sense::Negative },
+                    },
+                    SupportOutcome::Infeasible => SlidingOutcome::Infeasible { orientation: k },
+                    SupportOutcome::SolverTrouble(t) => SlidingOutcome::SolverTrouble {
+                        orientation: k,
+                        trouble: t.clone(),
+                    },
+                };
+                self.failure[j].get_or_insert(fail);
+            }
+        }
+    }
+
+    /// The first failure over all directions: the one of the earliest orientation, and among
+    /// those the first direction's.
+    #[must_use]
+    pub fn first_failure(&self) -> Option<&SlidingOutcome> {
+        self.failure
+            .iter()
+            .flatten()
+            .min_by_key(|f| f.orientation().unwrap_or(usize::MAX))
+    }
+
+    /// Theorem 1 for direction `j` over the orientations added so far.
+    ///
+    /// # Panics
+    /// If `j >= self.directions()`.
+    #[must_use]
+    pub fn outcome(&self, j: usize) -> SlidingOutcome {
+        if let Some(f) = &self.failure[j] {
+            return f.clone();
+        }
+        if self.orientations == 0 {
+            return SlidingOutcome::NoOrientations;
+        }
+        SlidingOutcome::Verdict(self.verdict_unchecked(j))
+    }
+
+    /// The verdict of direction `j` from the values so far (meaningful only without failure).
+    pub(crate) fn verdict_unchecked(&self, j: usize) -> SlidingVerdict {
+        SlidingVerdict::from_values(self.lo[j], self.hi[j], SIGN_REL * self.scale[j])
+    }
+
+    /// Theorem 1 for every direction, in order.
+    #[must_use]
+    pub fn outcomes(&self) -> Vec<SlidingOutcome> {
+        (0..self.directions()).map(|j| self.outcome(j)).collect()
+    }
+}
+
+/// Theorem 1 for several directions at once over the orientation set `phis` (a
+/// [`Theorem1`] accumulator fed each Phi in turn).
+///
+/// # Example
+/// ```
+/// use forceflow::friction::FrictionModel;
+/// use forceflow::grasp::GraspState;
+/// use forceflow::math::{Point3, Vector3};
+/// use forceflow::sliding::{sliding_test, Sense};
+/// use forceflow::wrench::Phi;
 /// // No contacts: Phi = {Mg}, so the object falls along -z.
 /// let state = GraspState {
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
 /// };
 /// let phi = Phi::new(&state).unwrap();
-/// let out = sliding_test(&[phi], &[UnitVector3::new_normalize(Vector3::z())], Default::default());
+/// let out = sliding_test(&[phi], &[Vector3::z_axis()], Default::default());
 /// assert_eq!(out[0].verdict().unwrap().slides, Some(Sense::Negative));
 /// ```
 #[must_use]
 pub fn sliding_test(phis: &[Phi], directions: &[UnitVector3], method: Method) -> Vec<SlidingOutcome> {
-    let dirs: Vec<Wrench> = directions
-        .iter()
-        .flat_map(|e| {
-            let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-            [-d, d]
-        })
-        .collect();
-    let mut out: Vec<Option<SlidingOutcome>> = vec![None; directions.len()];
-    let mut acc = vec![(Real::INFINITY, Real::NEG_INFINITY); directions.len()];
-    if phis.is_empty() {
-        return vec![SlidingOutcome::NoOrientations; directions.len()];
+    let mut t = Theorem1::new(directions);
+    for phi in phis {
+        t.add(phi, method);
     }
-    for (k, phi) in phis.iter().enumerate() {
-        let supports = match phi.solve_dirs(&dirs, method) {
-            Ok(s) => s,
-            Err(g) => {
-                let o = match g {
-                    Global::Infeasible => SlidingOutcome::Infeasible { orientation: k },
-                    Global::Trouble(trouble) => SlidingOutcome::SolverTrouble {
-                        orientation: k,
-                        trouble,
-                    },
-                };
-                for slot in out.iter_mut().filter(|s| s.is_none()) {
-                    *slot = Some(o.clone());
-                }
-                continue;
-            }
-        };
-        for (j, pair) in supports.chunks(2).enumerate() {
-            for (side, s) in pair.iter().enumerate() {
-                match s {
-                    SupportOutcome::Bounded { value, .. } => {
-                        if side == 0 {
-                            acc[j].0 = acc[j].0.min(-value);
-                        } else {
-                            acc[j].1 = acc[j].1.max(*value);
-                        }
-                    }
-                    SupportOutcome::Unbounded { .. } => {
-                        out[j].get_or_insert(SlidingOutcome::Unbounded {
-                            orientation: k,
-                            max_side: side == 1,
-                        });
-                    }
-                    SupportOutcome::Infeasible => {
-                        out[j].get_or_insert(SlidingOutcome::Infeasible { orientation: k });
-                    }
-                    SupportOutcome::SolverTrouble(t) => {
-                        out[j].get_or_insert(SlidingOutcome::SolverTrouble {
-                            orientation: k,
-                            trouble: t.clone(),
-                        });
-                    }
-                }
-            }
-        }
-    }
-    out.into_iter()
-        .zip(acc)
-        .map(|(o, (lo, hi))| o.unwrap_or(SlidingOutcome::Verdict(SlidingVerdict::from_values(lo, hi))))
-        .collect()
+    t.outcomes()
 }
 
 /// Theorem 1 for one direction `e` (any non-zero vector; normalized).
 ///
 /// # Errors
 /// [`Error::ZeroVector`] or [`Error::NonFinite`] for a bad `e`.
-pub fn theorem1(phis: &[Phi], e: &crate::math::Vector3) -> Result<SlidingOutcome> {
-    crate::error::check_finite(|| "direction e".into(), e.as_slice())?;
-    let e = crate::math::try_unit(*e).ok_or_else(|| Error::ZeroVector {
-        what: "direction e".into(),
-    })?;
-    Ok(sliding_test(phis, &[e], Method::Auto)
-        .pop()
-        .expect("one direction"))
+pub fn theorem1(phis: &[Phi], e: &Vector3) -> Result<SlidingOutcome> {
+    let what = Subject::Named("direction e");
+    check_finite(what, e.as_slice())?;
+    let e = try_unit(*e).ok_or(Error::ZeroVector { what })?;
+    let mut t = Theorem1::new(&[e]);
+    for phi in phis {
+        t.add(phi, Method::Auto);
+    }
+    Ok(t.outcome(0))
 }

@@ -1,11 +1,11 @@
 //! Posture snapshots: a JSON exchange format for a posture with its torque command, so any case
-//! can be saved, shared and re-evaluated (see `docs/snapshot.md` for the schema).
+//! can be saved, shared and re-evaluated (the schema is in `docs/formats.md`).
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::{ConeKind, FrictionModel};
+use crate::grasp::{Contact, FingerState, GraspState, PalmContact};
 use crate::kinematics::Joint;
 use crate::math::{try_unit, Point3, Real, UnitVector3, Vector3};
-use crate::wrench::{Contact, FingerState, GraspState, PalmContact};
 use serde::{Deserialize, Serialize};
 
 /// Friction in a snapshot.
@@ -46,6 +46,9 @@ pub struct SnapshotContact {
     /// Explicit generators replacing the model's cone (any non-zero lengths).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub generators: Option<Vec<[Real; 3]>>,
+    /// This contact's own friction coefficient, replacing the model's `mu`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu: Option<Real>,
 }
 
 /// A finger in a snapshot.
@@ -76,27 +79,23 @@ pub struct Snapshot {
     pub palm_contacts: Vec<SnapshotContact>,
 }
 
-fn unit(what: &str, v: [Real; 3]) -> Result<UnitVector3> {
-    check_finite(|| what.to_string(), &v)?;
-    try_unit(Vector3::from(v)).ok_or_else(|| Error::ZeroVector {
-        what: what.to_string(),
-    })
+fn unit(what: Subject, v: [Real; 3]) -> Result<UnitVector3> {
+    check_finite(what, &v)?;
+    try_unit(Vector3::from(v)).ok_or(Error::ZeroVector { what })
 }
 
-fn point(what: &str, v: [Real; 3]) -> Result<Point3> {
-    check_finite(|| what.to_string(), &v)?;
+fn point(what: Subject, v: [Real; 3]) -> Result<Point3> {
+    check_finite(what, &v)?;
     Ok(Point3::from(v))
 }
 
-fn gens(what: &str, g: &Option<Vec<[Real; 3]>>) -> Result<Option<Vec<UnitVector3>>> {
+fn gens(what: Subject, g: &Option<Vec<[Real; 3]>>) -> Result<Option<Vec<UnitVector3>>> {
     g.as_ref()
         .map(|g| {
             if g.is_empty() {
-                return Err(Error::EmptyGenerators {
-                    what: what.to_string(),
-                });
+                return Err(Error::EmptyGenerators { what });
             }
-            g.iter().map(|v| unit(&format!("{what} generator"), *v)).collect()
+            g.iter().map(|v| unit(what, *v)).collect()
         })
         .transpose()
 }
@@ -132,70 +131,41 @@ impl Snapshot {
             .fingers
             .iter()
             .enumerate()
-            .map(|(i, f)| {
-                let joints = f
-                    .joints
-                    .iter()
-                    .enumerate()
-                    .map(|(k, j)| {
-                        Ok(Joint {
-                            origin: point(&format!("finger {i} joint {k} origin"), j.origin)?,
-                            axis: unit(&format!("finger {i} joint {k} axis"), j.axis)?,
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                let contacts = f
-                    .contacts
-                    .iter()
-                    .enumerate()
-                    .map(|(k, c)| {
-                        let what = format!("finger {i} contact {k}");
-                        Ok(Contact {
-                            link: c.link,
-                            point: point(&format!("{what} point"), c.point)?,
-                            normal: unit(&format!("{what} normal"), c.normal)?,
-                            generators: gens(&what, &c.generators)?,
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok(FingerState {
-                    joints,
-                    torques: f.torques.clone(),
-                    contacts,
-                })
-            })
+            .map(|(i, f)| f.to_state(i))
             .collect::<Result<Vec<_>>>()?;
         let palm = self
             .palm_contacts
             .iter()
             .enumerate()
             .map(|(k, c)| {
-                let what = format!("palm contact {k}");
+                let what = Subject::PalmContact { contact: k };
                 Ok(PalmContact {
-                    point: point(&format!("{what} point"), c.point)?,
-                    normal: unit(&format!("{what} normal"), c.normal)?,
-                    generators: gens(&what, &c.generators)?,
+                    point: point(what, c.point)?,
+                    normal: unit(what, c.normal)?,
+                    generators: gens(what, &c.generators)?,
+                    mu: c.mu,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        check_finite(|| "gravity".into(), &self.gravity)?;
+        check_finite(Subject::Weight, &self.gravity)?;
         Ok(GraspState {
             fingers,
             palm,
             friction,
             weight: Vector3::from(self.gravity),
-            center_of_gravity: point("center_of_gravity", self.center_of_gravity)?,
+            center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
         })
     }
 
     /// The snapshot of a grasp state.
     #[must_use]
     pub fn from_state(s: &GraspState) -> Self {
-        let contact = |link, p: &Point3, n: &UnitVector3, g: &Option<Vec<UnitVector3>>| SnapshotContact {
+        let contact = |link, p: &Point3, n: &UnitVector3, g: &Option<Vec<UnitVector3>>, mu| SnapshotContact {
             link,
             point: arr(&p.coords),
             normal: arr(n),
             generators: g.as_ref().map(|g| g.iter().map(|v| arr(v)).collect()),
+            mu,
         };
         Self {
             gravity: arr(&s.weight),
@@ -213,24 +183,59 @@ impl Snapshot {
                         .joints
                         .iter()
                         .map(|j| SnapshotJoint {
-                            origin: arr(&j.origin.coords),
-                            axis: arr(&j.axis),
+                            origin: arr(&j.origin().coords),
+                            axis: arr(&j.axis()),
                         })
                         .collect(),
                     torques: f.torques.clone(),
                     contacts: f
                         .contacts
                         .iter()
-                        .map(|c| contact(c.link, &c.point, &c.normal, &c.generators))
+                        .map(|c| contact(c.link, &c.point, &c.normal, &c.generators, c.mu))
                         .collect(),
                 })
                 .collect(),
             palm_contacts: s
                 .palm
                 .iter()
-                .map(|c| contact(0, &c.point, &c.normal, &c.generators))
+                .map(|c| contact(0, &c.point, &c.normal, &c.generators, c.mu))
                 .collect(),
         }
+    }
+}
+
+impl SnapshotFinger {
+    /// Finger `i` of a grasp state.
+    fn to_state(&self, i: usize) -> Result<FingerState> {
+        let joints = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| {
+                let what = Subject::Joint { finger: i, joint: k };
+                Joint::try_new(point(what, j.origin)?, Vector3::from(unit(what, j.axis)?.into_inner()))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let contacts = self
+            .contacts
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let what = Subject::Contact { finger: i, contact: k };
+                Ok(Contact {
+                    link: c.link,
+                    point: point(what, c.point)?,
+                    normal: unit(what, c.normal)?,
+                    generators: gens(what, &c.generators)?,
+                    mu: c.mu,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(FingerState {
+            joints,
+            torques: self.torques.clone(),
+            contacts,
+        })
     }
 }
 

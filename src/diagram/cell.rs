@@ -1,164 +1,147 @@
-//! One cell of a diagram: Theorem 1 at one `p_G` over the orientation set, with per-thread
-//! storage so that a diagram's hot loop does not allocate.
+//! One cell of a diagram: Theorem 1 at one `p_G` over the orientation set, one
+//! [`Theorem1`] accumulation fed one posture's Phi at a time.
 
 use super::{AxisFlow, CellState, FlowAxis, Scene};
-use crate::error::{check_finite, Result};
-use crate::geometry::{envelop_state_into, EnvelopScratch};
-use crate::math::{Point3, Real, Vector3, Wrench};
-use crate::sliding::SlidingVerdict;
-use crate::wrench::{Global, GraspState, LpScratch, Phi, SolverTrouble, SupportOutcome};
+use crate::geometry::{envelop_into, EnvelopScratch, OutsideReason};
+use crate::grasp::{GraspState, Posture};
+use crate::math::{Point3, Rotation3, Vector3};
+use crate::sliding::{SlidingOutcome, Theorem1};
+use crate::wrench::{Phi, SolverTrouble};
 
-/// Evaluates Theorem 1 at one `p_G` over the scene's orientations, for `axes`.
-///
-/// # Errors
-/// An invalid scene ([`Scene::validate`]) or a non-finite `p_G`.
-pub fn evaluate(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> Result<CellState> {
-    scene.validate()?;
-    check_finite(|| "p_G".into(), p_g.coords.as_slice())?;
-    Ok(evaluate_unchecked(scene, p_g, axes))
-}
-
-/// [`evaluate`] on a validated scene.
-pub(crate) fn evaluate_unchecked(scene: &Scene, p_g: &Point3, axes: &[FlowAxis]) -> CellState {
-    WORKSPACE.with(|ws| match ws.try_borrow_mut() {
-        Ok(mut ws) => evaluate_in(scene, p_g, axes, &mut ws),
-        // Re-entered on this thread (not done by the crate): use fresh storage.
-        Err(_) => evaluate_in(scene, p_g, axes, &mut Workspace::default()),
-    })
-}
-
-/// Per-thread storage of the cell evaluation, so that a diagram's hot loop does not allocate
-/// once the buffers have grown (only the returned cell's verdicts are new).
+/// Storage of cell evaluations that a caller owns and reuses ([`super::ValidScene::evaluate_in`]):
+/// the posture, the grasp state, Phi and the Theorem 1 accumulator, so that a diagram's hot loop
+/// does not allocate once the buffers have grown (only the returned cell's verdicts are new).
 #[derive(Default)]
-struct Workspace {
-    dirs: Vec<Wrench>,
+pub struct CellWorkspace {
+    /// Directions of the accumulator: world x, y, z (the force extremes), then each tested
+    /// axis that is not one of them; `slots[a]` is axis `a`'s direction index.
     slots: Vec<usize>,
-    lo: Vec<Real>,
-    hi: Vec<Real>,
-    state: Option<GraspState>,
+    extra: Vec<Vector3>,
+    posture: Posture,
     envelop: EnvelopScratch,
+    state: Option<GraspState>,
     phi: Option<Phi>,
-    lp: LpScratch,
-    out: Vec<SupportOutcome>,
+    theorem: Theorem1,
 }
 
-thread_local! {
-    static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::new(Workspace::default());
-}
-
-fn evaluate_in(scene: &Scene, p_g: &Point3, axes: &[FlowAxis], ws: &mut Workspace) -> CellState {
-    // Directions: +-x, +-y, +-z (for the force extremes), then +-each axis not among them.
-    let Workspace {
-        dirs,
-        slots,
-        lo,
-        hi,
-        state,
-        envelop,
-        phi,
-        lp,
-        out,
-    } = ws;
-    dirs.clear();
-    dirs.extend((0..6).map(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 })));
-    slots.clear();
-    for a in axes {
-        let slot = match (0..3).find(|&k| (a.dir.into_inner() - Vector3::ith(k, 1.0)).norm() < 1e-15) {
-            Some(k) => 2 * k,
-            None => {
-                let d = Wrench::new(a.dir.x, a.dir.y, a.dir.z, 0.0, 0.0, 0.0);
-                dirs.push(-d);
-                dirs.push(d);
-                dirs.len() - 2
-            }
-        };
-        slots.push(slot);
+impl std::fmt::Debug for CellWorkspace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CellWorkspace").finish_non_exhaustive()
     }
-    lo.clear();
-    lo.resize(dirs.len() / 2, Real::INFINITY);
-    hi.clear();
-    hi.resize(dirs.len() / 2, Real::NEG_INFINITY);
-    let state = state.get_or_insert_with(|| GraspState {
-        fingers: vec![],
-        palm: vec![],
-        friction: scene.friction,
-        weight: Vector3::zeros(),
-        center_of_gravity: Point3::origin(),
-    });
+}
+
+/// Evaluates Theorem 1 at one `p_G` over the (validated) scene's orientations, for `axes`.
+pub(crate) fn evaluate_in(scene: &Scene, p_g: &Point3, axes: &[FlowAxis], ws: &mut CellWorkspace) -> CellState {
+    ws.set_directions(axes);
     for (o, rot) in scene.orientations.iter().enumerate() {
-        let obj = scene.object.placed(p_g, rot);
-        if let Err(reason) = envelop_state_into(
-            &scene.hand,
-            &obj,
-            &scene.envelop,
-            &scene.torques,
-            scene.friction,
-            state,
-            envelop,
-        ) {
+        if let Err(reason) = ws.posture_at(scene, p_g, rot) {
             return CellState::Outside {
                 orientation: o,
                 reason,
             };
         }
-        let rebuilt = match phi {
-            Some(p) => p.rebuild(state),
-            None => Phi::new(state).map(|p| *phi = Some(p)),
-        };
-        let phi = match (rebuilt, phi.as_ref()) {
-            (Ok(()), Some(p)) => p,
-            // A validated scene yields valid postures; only overflowing coordinates remain.
-            (Err(e), _) => {
-                return CellState::SolverTrouble {
-                    orientation: o,
-                    trouble: SolverTrouble::Setup(e.to_string()),
-                }
-            }
-            (Ok(()), None) => {
-                return CellState::SolverTrouble {
-                    orientation: o,
-                    trouble: SolverTrouble::NotRun,
-                }
-            }
-        };
-        match phi.solve_dirs_into(dirs, scene.method, lp, out) {
-            Err(Global::Infeasible) => return CellState::NoEquilibrium { orientation: o },
-            Err(Global::Trouble(trouble)) => {
+        let phi = match phi_of_state(ws.state.as_ref(), &mut ws.phi) {
+            Ok(phi) => phi,
+            Err(trouble) => {
                 return CellState::SolverTrouble {
                     orientation: o,
                     trouble,
                 }
             }
-            Ok(()) => {
-                for (k, s) in out.iter().enumerate() {
-                    match s {
-                        SupportOutcome::Bounded { value, .. } if k % 2 == 0 => {
-                            lo[k / 2] = lo[k / 2].min(-value)
-                        }
-                        SupportOutcome::Bounded { value, .. } => hi[k / 2] = hi[k / 2].max(*value),
-                        SupportOutcome::Unbounded { .. } => return CellState::Unbounded { orientation: o },
-                        SupportOutcome::Infeasible => return CellState::NoEquilibrium { orientation: o },
-                        SupportOutcome::SolverTrouble(t) => {
-                            return CellState::SolverTrouble {
-                                orientation: o,
-                                trouble: t.clone(),
-                            }
-                        }
-                    }
-                }
-            }
+        };
+        ws.theorem.add(phi, scene.method);
+        // A failure at this orientation decides the cell: later orientations cannot undo it.
+        if let Some(f) = ws.theorem.first_failure() {
+            return failure_state(f);
         }
     }
-    CellState::Flow {
-        axes: axes
-            .iter()
-            .zip(slots.iter())
-            .map(|(a, &s)| AxisFlow {
-                name: a.name.clone(),
-                verdict: SlidingVerdict::from_values(lo[s / 2], hi[s / 2]),
-            })
-            .collect(),
-        force_min: Vector3::new(lo[0], lo[1], lo[2]),
-        force_max: Vector3::new(hi[0], hi[1], hi[2]),
+    ws.flow_state(axes)
+}
+
+impl CellWorkspace {
+    fn set_directions(&mut self, axes: &[FlowAxis]) {
+        self.slots.clear();
+        self.extra.clear();
+        for a in axes {
+            let d = a.dir.into_inner();
+            let slot = match (0..3).find(|&k| (d - Vector3::ith(k, 1.0)).norm() < 1e-15) {
+                Some(k) => k,
+                None => {
+                    self.extra.push(d);
+                    2 + self.extra.len()
+                }
+            };
+            self.slots.push(slot);
+        }
+        let world = (0..3).map(|k| Vector3::ith(k, 1.0));
+        self.theorem.reset(world.chain(self.extra.iter().copied()));
+    }
+
+    /// Closes the hand on the object at `p_g` with `rot` and joins the command to the posture.
+    fn posture_at(&mut self, scene: &Scene, p_g: &Point3, rot: &Rotation3) -> Result<(), OutsideReason> {
+        let obj = scene.object.placed(p_g, rot);
+        envelop_into(&scene.hand, &obj, &scene.envelop, &mut self.posture, &mut self.envelop)?;
+        let state = self.state.get_or_insert_with(|| {
+            GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)
+        });
+        state.set_from_posture(
+            &self.posture,
+            &scene.torques,
+            scene.friction,
+            obj.weight(),
+            obj.center_of_gravity(),
+        );
+        Ok(())
+    }
+
+    fn flow_state(&self, axes: &[FlowAxis]) -> CellState {
+        let v = |j: usize| self.theorem.verdict_unchecked(j);
+        let (x, y, z) = (v(0), v(1), v(2));
+        CellState::Flow {
+            axes: axes
+                .iter()
+                .zip(&self.slots)
+                .map(|(a, &s)| AxisFlow {
+                    name: a.name.clone(),
+                    verdict: v(s),
+                })
+                .collect(),
+            force_min: Vector3::new(x.min_min, y.min_min, z.min_min),
+            force_max: Vector3::new(x.max_max, y.max_max, z.max_max),
+        }
+    }
+}
+
+/// Phi of the current grasp state, re-assembled into the reused storage.
+fn phi_of_state<'p>(state: Option<&GraspState>, phi: &'p mut Option<Phi>) -> Result<&'p Phi, SolverTrouble> {
+    let Some(state) = state else {
+        return Err(SolverTrouble::NotRun);
+    };
+    let rebuilt = match phi {
+        Some(p) => p.rebuild(state),
+        None => Phi::new(state).map(|p| *phi = Some(p)),
+    };
+    // A validated scene yields valid postures; only overflowing coordinates remain.
+    rebuilt.map_err(|e| SolverTrouble::Setup(e.to_string()))?;
+    phi.as_ref().ok_or(SolverTrouble::NotRun)
+}
+
+/// The cell state of a Theorem 1 failure.
+fn failure_state(f: &SlidingOutcome) -> CellState {
+    match f {
+        SlidingOutcome::Infeasible { orientation } => CellState::NoEquilibrium {
+            orientation: *orientation,
+        },
+        SlidingOutcome::Unbounded { orientation, .. } => CellState::Unbounded {
+            orientation: *orientation,
+        },
+        SlidingOutcome::SolverTrouble { orientation, trouble } => CellState::SolverTrouble {
+            orientation: *orientation,
+            trouble: trouble.clone(),
+        },
+        SlidingOutcome::Verdict(_) | SlidingOutcome::NoOrientations => CellState::SolverTrouble {
+            orientation: 0,
+            trouble: SolverTrouble::Inconsistent,
+        },
     }
 }

@@ -5,21 +5,23 @@
 //! bounded Phi; per chosen axis the Theorem 1 verdict with `{f^min}^min` and `{f^max}^max`),
 //! `NoEquilibrium` (Phi is empty for some orientation: the torque command cannot be held in
 //! that posture), `Outside` (no enveloping posture for some orientation: `p_G` is outside
-//! U_G), or, rarely, `Unbounded` / `SolverTrouble`. Cells are independent and evaluated in
-//! parallel (rayon); the result is identical to a serial run.
+//! U_G), or, rarely, `Unbounded` / `SolverTrouble`. Every cell is one [`Theorem1`]
+//! accumulation over the orientation set. A scene is validated once ([`ValidScene`]); cells
+//! are independent and, with the `parallel` feature, evaluated on the caller's rayon pool (run
+//! inside `pool.install` to choose it); the result is identical to a serial run.
+//!
+//! [`Theorem1`]: crate::sliding::Theorem1
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::FrictionModel;
 use crate::geometry::{EnvelopOptions, Object, OutsideReason};
 use crate::kinematics::Hand;
 use crate::math::{Point3, Real, Rotation3, UnitVector3, Vector3};
 use crate::sliding::{Sense, SlidingVerdict};
 use crate::wrench::{Method, SolverTrouble};
-use rayon::prelude::*;
 
 mod cell;
-pub use cell::evaluate;
-pub(crate) use cell::evaluate_unchecked;
+pub use cell::CellWorkspace;
 
 /// A plane: a point and two orthonormal in-plane axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,16 +40,19 @@ impl Plane {
     /// # Errors
     /// Zero, non-finite or non-orthogonal axes.
     pub fn try_new(origin: Point3, u: Vector3, v: Vector3) -> Result<Self> {
-        check_finite(|| "plane".into(), origin.coords.as_slice())?;
-        let unit = |w: Vector3, what: &str| {
-            crate::math::try_unit(w).ok_or_else(|| Error::ZeroVector { what: what.into() })
+        check_finite(Subject::Named("plane origin"), origin.coords.as_slice())?;
+        let unit = |w: Vector3, what: &'static str| {
+            check_finite(Subject::Named(what), w.as_slice())?;
+            crate::math::try_unit(w).ok_or(Error::ZeroVector {
+                what: Subject::Named(what),
+            })
         };
         let (u, v) = (unit(u, "plane axis u")?, unit(v, "plane axis v")?);
         if u.dot(&v).abs() > 1e-9 {
             return Err(Error::OutOfRange {
-                what: "u . v".into(),
+                what: Subject::Named("plane axes u . v"),
                 value: u.dot(&v),
-                range: "0 (orthogonal axes)".into(),
+                range: "0 (orthogonal axes)",
             });
         }
         Ok(Self { origin, u, v })
@@ -105,18 +110,24 @@ pub struct Grid {
 
 impl Grid {
     /// In-plane coordinates of grid index `k` on a range.
-    #[must_use]
-    pub fn coord(range: (Real, Real), k: usize, n: usize) -> Real {
+    pub(crate) fn coord(range: (Real, Real), k: usize, n: usize) -> Real {
         range.0 + (range.1 - range.0) * k as Real / (n - 1) as Real
+    }
+
+    /// The in-plane coordinates `(u, v)` of cell `(i, j)`.
+    #[must_use]
+    pub fn coords(&self, i: usize, j: usize) -> (Real, Real) {
+        (
+            Self::coord(self.u_range, i, self.n),
+            Self::coord(self.v_range, j, self.n),
+        )
     }
 
     /// The world point of cell `(i, j)` (`i` along `u`, `j` along `v`).
     #[must_use]
     pub fn point(&self, i: usize, j: usize) -> Point3 {
-        self.plane.at(
-            Self::coord(self.u_range, i, self.n),
-            Self::coord(self.v_range, j, self.n),
-        )
+        let (u, v) = self.coords(i, j);
+        self.plane.at(u, v)
     }
 }
 
@@ -272,78 +283,114 @@ pub struct Diagram {
     pub cells: Vec<Cell>,
 }
 
+/// A scene checked once ([`Scene::validate`]): what diagrams, pipes and cell evaluations take,
+/// so that no cell repeats the checks.
+#[derive(Clone, Debug)]
+pub struct ValidScene(Scene);
+
 impl Scene {
     /// Checks the scene: a non-empty orientation set of finite rotations, one finite torque per
     /// joint of every finger.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`].
-    pub fn validate(&self) -> Result<()> {
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`], naming the orientation or finger.
+    pub fn validate(self) -> Result<ValidScene> {
         if self.orientations.is_empty() {
             return Err(Error::DimensionMismatch {
-                what: "orientation set".into(),
+                what: Subject::Named("orientation set"),
                 expected: 1,
                 got: 0,
             });
         }
-        for r in &self.orientations {
-            check_finite(|| "orientation".into(), r.coords.as_slice())?;
+        for (index, r) in self.orientations.iter().enumerate() {
+            check_finite(Subject::Orientation { index }, r.coords.as_slice())?;
         }
-        if self.torques.len() != self.hand.fingers.len() {
+        let fingers = self.hand.fingers();
+        if self.torques.len() != fingers.len() {
             return Err(Error::DimensionMismatch {
-                what: "torque command (fingers)".into(),
-                expected: self.hand.fingers.len(),
+                what: Subject::Named("torque command (fingers)"),
+                expected: fingers.len(),
                 got: self.torques.len(),
             });
         }
-        for (i, (t, f)) in self.torques.iter().zip(&self.hand.fingers).enumerate() {
+        for (i, (t, f)) in self.torques.iter().zip(fingers).enumerate() {
             if t.len() != f.links() {
                 return Err(Error::DimensionMismatch {
-                    what: format!("finger {i} torques"),
+                    what: Subject::Torques { finger: i },
                     expected: f.links(),
                     got: t.len(),
                 });
             }
-            check_finite(|| format!("finger {i} torques"), t)?;
+            check_finite(Subject::Torques { finger: i }, t)?;
         }
-        Ok(())
+        Ok(ValidScene(self))
     }
 }
 
-/// Computes a force-flow diagram. With `parallel`, cells are spread over rayon's pool; the
-/// result is the same as the serial one, cell for cell.
+impl ValidScene {
+    /// The scene.
+    #[must_use]
+    pub fn scene(&self) -> &Scene {
+        &self.0
+    }
+
+    /// Theorem 1 at one `p_G` over the scene's orientations, for `axes` (Definition 3's cell).
+    ///
+    /// # Errors
+    /// A non-finite `p_G`.
+    pub fn evaluate(&self, p_g: &Point3, axes: &[FlowAxis]) -> Result<CellState> {
+        self.evaluate_in(p_g, axes, &mut CellWorkspace::default())
+    }
+
+    /// [`ValidScene::evaluate`] with storage the caller owns and reuses (no allocation per call
+    /// once it has grown, besides the returned verdicts).
+    ///
+    /// # Errors
+    /// A non-finite `p_G`.
+    pub fn evaluate_in(&self, p_g: &Point3, axes: &[FlowAxis], ws: &mut CellWorkspace) -> Result<CellState> {
+        check_finite(Subject::Named("p_G"), p_g.coords.as_slice())?;
+        Ok(cell::evaluate_in(&self.0, p_g, axes, ws))
+    }
+}
+
+/// Computes a force-flow diagram. With the `parallel` feature, cells are spread over the
+/// current rayon pool (the caller's, inside `pool.install`); the result is the same as a serial
+/// run, cell for cell.
 ///
 /// # Errors
-/// An invalid scene ([`Scene::validate`]), a grid with fewer than 2 points per axis or
-/// non-finite ranges.
-pub fn force_flow(scene: &Scene, grid: &Grid, axes: &[FlowAxis], parallel: bool) -> Result<Diagram> {
-    scene.validate()?;
+/// A grid with fewer than 2 points per axis or non-finite ranges.
+pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<Diagram> {
     if grid.n < 2 {
         return Err(Error::OutOfRange {
-            what: "grid n".into(),
+            what: Subject::Named("grid n"),
             value: grid.n as Real,
-            range: ">= 2".into(),
+            range: ">= 2",
         });
     }
     check_finite(
-        || "grid ranges".into(),
+        Subject::Named("grid ranges"),
         &[grid.u_range.0, grid.u_range.1, grid.v_range.0, grid.v_range.1],
     )?;
     let n = grid.n;
-    let one = |k: usize| {
+    let one = |ws: &mut CellWorkspace, k: usize| {
         let (i, j) = (k % n, k / n);
         let p_g = grid.point(i, j);
         Cell {
             i,
             j,
             p_g,
-            state: evaluate_unchecked(scene, &p_g, axes),
+            state: cell::evaluate_in(&scene.0, &p_g, axes, ws),
         }
     };
-    let cells = if parallel {
-        (0..n * n).into_par_iter().map(one).collect()
-    } else {
-        (0..n * n).map(one).collect()
+    #[cfg(feature = "parallel")]
+    let cells = {
+        use rayon::prelude::*;
+        (0..n * n).into_par_iter().map_init(CellWorkspace::default, one).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let cells = {
+        let mut ws = CellWorkspace::default();
+        (0..n * n).map(|k| one(&mut ws, k)).collect()
     };
     Ok(Diagram {
         grid: *grid,

@@ -8,15 +8,16 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
+use super::roots::illinois;
 use super::section::{section, Foot, Section};
 use super::{Object, OutsideReason};
+use crate::grasp::Contact;
 use crate::kinematics::{Finger, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
-use crate::wrench::Contact;
 use std::f64::consts::TAU;
 
-/// Angle tolerance of the bisection path (radians).
-pub const ANGLE_TOL: Real = 1e-12;
+/// Angle tolerance of the numerical closing path (radians).
+pub(crate) const ANGLE_TOL: Real = 1e-12;
 
 /// Relative length tolerance: penetration, touching and multiple-contact decisions use
 /// `LENGTH_TOL * scale`, `scale` being the object's bounding radius plus the link length.
@@ -59,12 +60,11 @@ impl Ctx<'_> {
 
     /// A contact from a local surface point and its outward normal.
     fn world_contact(&self, link: usize, p: Point3, n: UnitVector3) -> Contact {
-        Contact {
+        Contact::new(
             link,
-            point: self.obj.pose * p,
-            normal: UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.into_inner())),
-            generators: None,
-        }
+            self.obj.pose * p,
+            UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.into_inner())),
+        )
     }
 
     /// Signed distance from the point on the segment at parameter `t` to the object's surface.
@@ -108,6 +108,47 @@ impl Ctx<'_> {
     }
 }
 
+/// Link `k` of finger `index` while it closes: what every closing path needs to know.
+struct LinkCtx<'a> {
+    finger: &'a Finger,
+    index: usize,
+    k: usize,
+    /// Joint `k`'s limits.
+    limits: (Real, Real),
+    /// The link's length.
+    len: Real,
+    /// Length scale of the tolerances: the object's bounding radius plus the link length.
+    scale: Real,
+}
+
+impl LinkCtx<'_> {
+    fn cannot_reach(&self) -> OutsideReason {
+        OutsideReason::CannotReach {
+            finger: self.index,
+            link: self.k,
+        }
+    }
+
+    fn penetrates(&self) -> OutsideReason {
+        OutsideReason::Penetrates {
+            finger: self.index,
+            link: self.k,
+        }
+    }
+
+    fn joint_limit(&self) -> OutsideReason {
+        OutsideReason::JointLimit {
+            finger: self.index,
+            joint: self.k,
+        }
+    }
+
+    /// The link's segment with joint `k` at `theta` (earlier joints at `angles`).
+    fn segment(&self, angles: &[Real], theta: Real) -> Segment {
+        self.finger.link_pose(angles, self.k, theta).1
+    }
+}
+
 /// Closes every link of `finger` in turn, into `out` (its vectors are reused).
 pub(crate) fn close_into(
     finger: &Finger,
@@ -119,7 +160,6 @@ pub(crate) fn close_into(
         obj,
         rc: finger.link_radius(),
     };
-    let n = finger.links();
     let Closed {
         angles,
         joints,
@@ -130,35 +170,36 @@ pub(crate) fn close_into(
     contacts.clear();
     joints.clear();
     let planar = planar_frame(finger);
-    for k in 0..n {
-        let (lo, hi) = finger.limits()[k];
-        let seg_at = |th: Real, angles: &mut Vec<Real>| Some(finger.link_pose(angles, k, th).1);
+    for k in 0..finger.links() {
         let len = finger.link_length(k);
-        let scale = obj.shape.bounding_radius() + len;
+        let link = LinkCtx {
+            finger,
+            index,
+            k,
+            limits: finger.limits()[k],
+            len,
+            scale: obj.shape.bounding_radius() + len,
+        };
         // The closed-form path needs a planar finger and a circular grown section.
         let section_here = planar.as_ref().map(|(o, a)| {
             let local_a = obj.pose.rotation.inverse() * a;
             ((o, a), section(&obj.shape, &ctx.to_local(o), &local_a, ctx.rc))
         });
         let theta = match section_here {
-            Some((_, Section::Miss)) => {
-                return Err(OutsideReason::CannotReach {
-                    finger: index,
-                    link: k,
-                })
-            }
+            Some((_, Section::Miss)) => return Err(link.cannot_reach()),
             Some(((o, a), Section::Circle { center, radius, foot })) => {
+                let plane = FingerPlane { o: *o, a: *a };
                 let circle = Circle {
                     center: obj.pose * center,
                     radius,
                     foot,
                 };
-                let (theta, c) = tangency(finger, index, k, angles, (lo, hi), o, a, &circle, scale, &ctx)?;
+                let (theta, c) = tangency(&link, angles, &plane, &circle, &ctx)?;
                 contacts.push(c);
                 theta
             }
             None | Some((_, Section::General)) => {
-                let (theta, cs) = scan(index, k, angles, (lo, hi), len, scale, &ctx, &seg_at)?;
+                let (theta, cs) = scan(&link, angles, &ctx)?;
                 contacts.extend(cs);
                 theta
             }
@@ -172,12 +213,18 @@ pub(crate) fn close_into(
 /// `(point, normal)` of the finger's plane when it is planar.
 fn planar_frame(f: &Finger) -> Option<(Point3, Vector3)> {
     let j0 = f.joints()[0];
-    let a = j0.axis.into_inner();
+    let a = j0.axis().into_inner();
     let scale = 1.0 + f.tip().coords.norm();
-    let in_plane = |p: &Point3| ((p - j0.origin).dot(&a)).abs() <= 1e-12 * scale;
-    let parallel = f.joints().iter().all(|j| j.axis.cross(&a).norm() <= 1e-12);
-    (parallel && f.joints().iter().all(|j| in_plane(&j.origin)) && in_plane(&f.tip()))
-        .then_some((j0.origin, a))
+    let in_plane = |p: &Point3| ((p - j0.origin()).dot(&a)).abs() <= 1e-12 * scale;
+    let parallel = f.joints().iter().all(|j| j.axis().cross(&a).norm() <= 1e-12);
+    (parallel && f.joints().iter().all(|j| in_plane(&j.origin())) && in_plane(&f.tip()))
+        .then_some((j0.origin(), a))
+}
+
+/// A planar finger's plane: a point and its unit normal (the joints' common axis).
+struct FingerPlane {
+    o: Point3,
+    a: Vector3,
 }
 
 /// A grown cross-section circle (world) and where a tangency touches the object.
@@ -187,22 +234,18 @@ struct Circle {
     foot: Foot,
 }
 
-/// Closed-form circle tangency of link `k` in the finger plane.
-#[allow(clippy::too_many_arguments)]
+/// Closed-form circle tangency of the link in the finger plane.
 fn tangency(
-    finger: &Finger,
-    index: usize,
-    k: usize,
-    angles: &mut [Real],
-    (lo, hi): (Real, Real),
-    o: &Point3,
-    a: &Vector3,
+    link: &LinkCtx<'_>,
+    angles: &[Real],
+    plane: &FingerPlane,
     circle: &Circle,
-    scale: Real,
     ctx: &Ctx<'_>,
 ) -> Result<(Real, Contact), OutsideReason> {
     let (center, rho) = (&circle.center, circle.radius);
-    let tol = LENGTH_TOL * scale;
+    let (o, a) = (&plane.o, &plane.a);
+    let (lo, hi) = link.limits;
+    let tol = LENGTH_TOL * link.scale;
     let e1 = a
         .cross(&if a.x.abs() < 0.9 {
             Vector3::x()
@@ -212,8 +255,8 @@ fn tangency(
         .normalize();
     let e2 = a.cross(&e1);
     let to2 = |p: &Point3| ((p - o).dot(&e1), (p - o).dot(&e2));
-    let (joint, seg0) = finger.link_pose(angles, k, 0.0);
-    let sign = joint.axis.dot(a).signum();
+    let (joint, seg0) = link.finger.link_pose(angles, link.k, 0.0);
+    let sign = joint.axis().dot(a).signum();
     let (px, py) = to2(&seg0.a);
     let (bx, by) = to2(&seg0.b);
     let len = ((bx - px).powi(2) + (by - py).powi(2)).sqrt();
@@ -222,17 +265,11 @@ fn tangency(
     let (dx, dy) = (cx - px, cy - py);
     let dist = (dx * dx + dy * dy).sqrt();
     if dist <= rho + tol {
-        return Err(OutsideReason::Penetrates {
-            finger: index,
-            link: k,
-        });
+        return Err(link.penetrates());
     }
     let foot = (dist * dist - rho * rho).sqrt();
     if foot > len {
-        return Err(OutsideReason::CannotReach {
-            finger: index,
-            link: k,
-        });
+        return Err(link.cannot_reach());
     }
     // Penetration at the open limit: distance from the centre to the segment at `lo`.
     let g_lo = gamma0 + sign * lo;
@@ -240,10 +277,7 @@ fn tangency(
     let t = (dx * ux + dy * uy).clamp(0.0, len);
     let (qx, qy) = (px + t * ux - cx, py + t * uy - cy);
     if (qx * qx + qy * qy).sqrt() < rho - tol {
-        return Err(OutsideReason::Penetrates {
-            finger: index,
-            link: k,
-        });
+        return Err(link.penetrates());
     }
     let beta = dy.atan2(dx);
     let delta = (rho / dist).asin();
@@ -253,122 +287,80 @@ fn tangency(
     }
     let theta = lo + wrap;
     if theta > hi {
-        return Err(OutsideReason::JointLimit {
-            finger: index,
-            joint: k,
-        });
+        return Err(link.joint_limit());
     }
     let g = gamma0 + sign * theta;
     let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
-    Ok((theta, ctx.touch_at(k, &q, circle.foot)))
+    Ok((theta, ctx.touch_at(link.k, &q, circle.foot)))
 }
 
-/// Numerical closing: scan, bisect, then collect every touching local minimum.
-#[allow(clippy::too_many_arguments)]
-fn scan(
-    index: usize,
-    k: usize,
-    angles: &mut Vec<Real>,
-    (lo, hi): (Real, Real),
-    len: Real,
-    scale: Real,
-    ctx: &Ctx<'_>,
-    seg_at: &dyn Fn(Real, &mut Vec<Real>) -> Option<Segment>,
-) -> Result<(Real, Vec<Contact>), OutsideReason> {
-    let tol = LENGTH_TOL * scale;
-    let cannot = OutsideReason::CannotReach {
-        finger: index,
-        link: k,
-    };
-    let clear =
-        |th: Real, angles: &mut Vec<Real>| seg_at(th, angles).map(|s| ctx.clearance(&s)).ok_or(cannot);
-    if clear(lo, angles)? < -tol {
-        return Err(OutsideReason::Penetrates {
-            finger: index,
-            link: k,
-        });
+/// Numerical closing: advance conservatively to the first touch, refine it, then collect every
+/// touching local minimum.
+fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let tol = LENGTH_TOL * link.scale;
+    let (lo, hi) = link.limits;
+    let clear = |th: Real| ctx.clearance(&link.segment(angles, th));
+    if clear(lo) < -tol {
+        return Err(link.penetrates());
     }
-    // Conservative advancement: no point of the link is farther than `len` from the joint
-    // axis, so turning by `c / len` cannot close a clearance `c`; the floor (the tip moves at
-    // most half a link radius) keeps the capsules of consecutive steps overlapping, so nothing
-    // is stepped over, and makes the scan overshoot into contact, which bisection then refines.
-    let min_step = (0.5 * ctx.rc.max(tol) / len).min(0.05);
+    let (a, b) = first_touch(link, &clear, ctx.rc.max(tol)).ok_or_else(|| link.cannot_reach())?;
+    // Refine the first touch in [a, b] (clear(a) > 0 >= clear(b)) to ANGLE_TOL, keeping the
+    // touching side.
+    let theta = if b > lo {
+        illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+    } else {
+        b
+    };
+    if theta > hi {
+        return Err(link.joint_limit());
+    }
+    touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs))
+}
+
+/// Conservative advancement from the open limit: a bracket `(a, b)` with the link clear at `a`
+/// and touching at `b`, or `None` when a whole turn touches nothing. No point of the link is
+/// farther than `len` from the joint axis, so turning by `c / len` cannot close a clearance `c`;
+/// the floor (the tip moves at most half of `floor`, a link radius) keeps the capsules of
+/// consecutive steps overlapping, so nothing is stepped over, and makes the scan overshoot into
+/// contact, which the refinement then undoes.
+fn first_touch(link: &LinkCtx<'_>, clear: &dyn Fn(Real) -> Real, floor: Real) -> Option<(Real, Real)> {
+    let lo = link.limits.0;
+    let min_step = (0.5 * floor / link.len).min(0.05);
     let end = lo + TAU;
     let (mut prev, mut th) = (lo, lo);
-    let mut hit = None;
     while th < end {
-        let c = clear(th, angles)?;
+        let c = clear(th);
         if c <= 0.0 {
-            hit = Some((prev, th));
-            break;
+            return Some((prev, th));
         }
         prev = th;
-        th = (th + (c / len).clamp(min_step, 0.25)).min(end);
+        th = (th + (c / link.len).clamp(min_step, 0.25)).min(end);
         if prev == end {
             break;
         }
     }
-    let Some((mut a, mut b)) = hit else {
-        return Err(cannot);
-    };
-    // Refine the first touch in [a, b] (clear(a) > 0 >= clear(b)) to ANGLE_TOL: Illinois
-    // steps (regula falsi that halves a retained end's value), with every fourth step a
-    // bisection so that the bracket always shrinks.
-    if b > lo {
-        let (mut fa, mut fb) = (clear(a, angles)?, clear(b, angles)?);
-        let mut kept: i32 = 0; // > 0: `a` kept that many times in a row; < 0: `b`.
-        let mut step = 0;
-        while b - a > ANGLE_TOL {
-            step += 1;
-            let secant = (a * fb - b * fa) / (fb - fa);
-            let m = if step % 4 != 0 && secant > a && secant < b {
-                secant
-            } else {
-                0.5 * (a + b)
-            };
-            let fm = clear(m, angles)?;
-            if fm <= 0.0 {
-                b = m;
-                fb = fm;
-                kept = kept.max(0) + 1;
-                if kept >= 2 {
-                    fa *= 0.5;
-                }
-            } else {
-                a = m;
-                fa = fm;
-                kept = kept.min(0) - 1;
-                if kept <= -2 {
-                    fb *= 0.5;
-                }
-            }
-        }
-    }
-    let theta = b;
-    if theta > hi {
-        return Err(OutsideReason::JointLimit {
-            finger: index,
-            joint: k,
-        });
-    }
-    let seg = seg_at(theta, angles).ok_or(cannot)?;
-    let minima = ctx.minima(&seg);
+    None
+}
+
+/// Every local minimum of the link-object distance within [`MULTI_CONTACT_TOL`] of the
+/// smallest, as contacts; the tip (or the joint end) touching first means the link's side cannot
+/// reach.
+fn touching_contacts(link: &LinkCtx<'_>, seg: &Segment, ctx: &Ctx<'_>) -> Result<Vec<Contact>, OutsideReason> {
+    let minima = ctx.minima(seg);
     let dmin = minima.iter().map(|m| m.1).fold(Real::INFINITY, Real::min);
     let touching: Vec<Real> = minima
         .iter()
-        .filter(|m| m.1 <= dmin + MULTI_CONTACT_TOL * scale)
+        .filter(|m| m.1 <= dmin + MULTI_CONTACT_TOL * link.scale)
         .map(|m| m.0)
         .collect();
-    // The tip (or the joint end) touching first means the link's side cannot reach.
     if touching.iter().all(|&t| t >= 1.0 - 1e-9) {
-        return Err(cannot);
+        return Err(link.cannot_reach());
     }
-    let contacts = touching
+    Ok(touching
         .into_iter()
         .filter(|&t| t < 1.0 - 1e-9)
-        .map(|t| ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t)))
-        .collect();
-    Ok((theta, contacts))
+        .map(|t| ctx.contact_at(link.k, &(seg.a + (seg.b - seg.a) * t)))
+        .collect())
 }
 
 /// The object's signed clearance above the palm plane and its point nearest the palm.

@@ -12,37 +12,37 @@
 //! it are not considered. Spheres, and solids of revolution whose axis is normal to a planar
 //! finger's plane, take a closed-form circle-tangency path (no mesh queries, no iterative
 //! time-of-impact); all other cases advance the joint angle conservatively and refine the touch
-//! to [`ANGLE_TOL`], with
+//! to `1e-12` rad, with
 //! length tolerances [`LENGTH_TOL`] and [`MULTI_CONTACT_TOL`] relative to the object's
 //! bounding radius plus the link length.
 
 mod closing;
+#[cfg(feature = "mesh-io")]
 mod mesh_io;
 mod profile;
 mod roots;
 mod section;
 mod shape;
 
-pub use closing::{ANGLE_TOL, LENGTH_TOL, MULTI_CONTACT_TOL};
+pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};
 pub use profile::{Profile, ProfileFn};
 pub use shape::Shape;
 
-use crate::error::{check_finite, Result};
-use crate::friction::FrictionModel;
-use crate::kinematics::{Hand, Joint};
+use crate::error::{check_finite, Result, Subject};
+use crate::grasp::{PalmContact, Posture};
+use crate::kinematics::Hand;
 use crate::math::{Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3};
-use crate::wrench::{Contact, FingerState, GraspState, PalmContact};
 
 /// An object: a shape placed at a pose (its local origin is the centre of gravity `p_G`), and
 /// its weight force `Mg`.
+///
+/// Fields are private: every object comes from [`Object::try_new`], so its pose and weight are
+/// finite.
 #[derive(Clone, Debug)]
 pub struct Object {
-    /// The shape, in its local frame.
-    pub shape: Shape,
-    /// Local frame to world: translation `p_G`, rotation the object's orientation.
-    pub pose: Isometry3,
-    /// The weight force `Mg` (N), applied at `p_G`.
-    pub weight: Vector3,
+    shape: Shape,
+    pose: Isometry3,
+    weight: Vector3,
 }
 
 impl Object {
@@ -51,10 +51,28 @@ impl Object {
     /// # Errors
     /// A non-finite pose or weight.
     pub fn try_new(shape: Shape, pose: Isometry3, weight: Vector3) -> Result<Self> {
-        check_finite(|| "object position".into(), pose.translation.vector.as_slice())?;
-        check_finite(|| "object orientation".into(), pose.rotation.coords.as_slice())?;
-        check_finite(|| "object weight".into(), weight.as_slice())?;
+        check_finite(Subject::Named("object position"), pose.translation.vector.as_slice())?;
+        check_finite(Subject::Named("object orientation"), pose.rotation.coords.as_slice())?;
+        check_finite(Subject::Weight, weight.as_slice())?;
         Ok(Self { shape, pose, weight })
+    }
+
+    /// The shape, in its local frame.
+    #[must_use]
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// Local frame to world: translation `p_G`, rotation the object's orientation.
+    #[must_use]
+    pub fn pose(&self) -> &Isometry3 {
+        &self.pose
+    }
+
+    /// The weight force `Mg` (N), applied at `p_G`.
+    #[must_use]
+    pub fn weight(&self) -> Vector3 {
+        self.weight
     }
 
     /// The centre of gravity `p_G`.
@@ -63,7 +81,8 @@ impl Object {
         Point3::from(self.pose.translation.vector)
     }
 
-    /// The same object moved to `p_g` with `orientation`.
+    /// The same object moved to `p_g` with `orientation` (both finite: the caller's scene was
+    /// validated).
     #[must_use]
     pub fn placed(&self, p_g: &Point3, orientation: &Rotation3) -> Self {
         Self {
@@ -142,54 +161,6 @@ pub struct EnvelopOptions {
     pub palm_contact: bool,
 }
 
-/// An enveloping posture: per finger, its joint angles, its world joints and its contacts.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Posture {
-    /// Joint angles per finger (radians).
-    pub angles: Vec<Vec<Real>>,
-    /// World joints at the posture, per finger.
-    pub joints: Vec<Vec<Joint>>,
-    /// Contacts per finger (each names its link).
-    pub contacts: Vec<Vec<Contact>>,
-    /// Palm contacts (only with [`EnvelopOptions::palm_contact`]).
-    pub palm: Vec<PalmContact>,
-}
-
-impl Posture {
-    /// [`Posture::grasp_state`], consuming the posture (no copies).
-    #[must_use]
-    pub fn into_grasp_state(
-        self,
-        torques: &[Vec<Real>],
-        friction: FrictionModel,
-        object: &Object,
-    ) -> GraspState {
-        GraspState {
-            fingers: self
-                .joints
-                .into_iter()
-                .zip(self.contacts)
-                .enumerate()
-                .map(|(i, (joints, contacts))| FingerState {
-                    joints,
-                    torques: torques.get(i).cloned().unwrap_or_default(),
-                    contacts,
-                })
-                .collect(),
-            palm: self.palm,
-            friction,
-            weight: object.weight,
-            center_of_gravity: object.center_of_gravity(),
-        }
-    }
-
-    /// The grasp state of this posture under a torque command, ready for [`crate::Phi::new`].
-    #[must_use]
-    pub fn grasp_state(&self, torques: &[Vec<Real>], friction: FrictionModel, object: &Object) -> GraspState {
-        self.clone().into_grasp_state(torques, friction, object)
-    }
-}
-
 /// The outcome of [`envelop`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Envelopment {
@@ -202,26 +173,11 @@ pub enum Envelopment {
 /// Closes the hand onto the object (module docs: closing rule).
 #[must_use]
 pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelopment {
-    let palm = match palm_check(hand, object, options) {
-        Ok(p) => p,
-        Err(r) => return Envelopment::Outside(r),
-    };
-    let mut posture = Posture {
-        angles: vec![],
-        joints: vec![],
-        contacts: vec![],
-        palm: palm.into_iter().collect(),
-    };
-    for (i, f) in hand.fingers.iter().enumerate() {
-        let mut c = closing::Closed::default();
-        if let Err(r) = closing::close_into(f, i, object, &mut c) {
-            return Envelopment::Outside(r);
-        }
-        posture.angles.push(c.angles);
-        posture.joints.push(c.joints);
-        posture.contacts.push(c.contacts);
+    let mut posture = Posture::default();
+    match envelop_into(hand, object, options, &mut posture, &mut EnvelopScratch::default()) {
+        Ok(()) => Envelopment::Posture(posture),
+        Err(r) => Envelopment::Outside(r),
     }
-    Envelopment::Posture(posture)
 }
 
 /// The palm rule: `Err` when the object crosses the palm, the palm contact when it touches and
@@ -231,59 +187,52 @@ fn palm_check(
     object: &Object,
     options: &EnvelopOptions,
 ) -> std::result::Result<Option<PalmContact>, OutsideReason> {
-    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point, &hand.palm_normal);
+    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
     let tol = LENGTH_TOL * object.shape.bounding_radius();
     if gap < -tol {
         return Err(OutsideReason::ReachesPalm);
     }
     Ok((options.palm_contact && gap <= tol).then_some(PalmContact {
         point: lowest,
-        normal: hand.palm_normal,
+        normal: hand.palm_normal(),
         generators: None,
+        mu: None,
     }))
 }
 
-/// Working storage of [`envelop_state_into`].
+/// Working storage of [`envelop_into`].
 #[derive(Default)]
 pub(crate) struct EnvelopScratch {
     closed: closing::Closed,
 }
 
-/// [`envelop`] straight into a reused grasp state (the diagram's hot loop: no allocation once
-/// the vectors have grown): fingers' world joints and contacts, the torque command, palm
-/// contacts, friction, weight and centre of gravity.
-pub(crate) fn envelop_state_into(
+/// [`envelop`] into a reused posture (the diagram's hot loop: no allocation once the vectors
+/// have grown). On `Err` the posture is partial.
+pub(crate) fn envelop_into(
     hand: &Hand,
     object: &Object,
     options: &EnvelopOptions,
-    torques: &[Vec<Real>],
-    friction: FrictionModel,
-    state: &mut GraspState,
+    posture: &mut Posture,
     scratch: &mut EnvelopScratch,
 ) -> std::result::Result<(), OutsideReason> {
     let palm = palm_check(hand, object, options)?;
-    state.palm.clear();
-    state.palm.extend(palm);
-    state.fingers.resize_with(hand.fingers.len(), || FingerState {
-        joints: vec![],
-        torques: vec![],
-        contacts: vec![],
-    });
+    posture.palm.clear();
+    posture.palm.extend(palm);
+    let n = hand.fingers().len();
+    posture.angles.resize_with(n, Vec::new);
+    posture.joints.resize_with(n, Vec::new);
+    posture.contacts.resize_with(n, Vec::new);
     let c = &mut scratch.closed;
-    for (i, (f, fs)) in hand.fingers.iter().zip(state.fingers.iter_mut()).enumerate() {
-        std::mem::swap(&mut c.joints, &mut fs.joints);
-        std::mem::swap(&mut c.contacts, &mut fs.contacts);
+    for (i, f) in hand.fingers().iter().enumerate() {
+        std::mem::swap(&mut c.angles, &mut posture.angles[i]);
+        std::mem::swap(&mut c.joints, &mut posture.joints[i]);
+        std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
         let r = closing::close_into(f, i, object, c);
-        std::mem::swap(&mut c.joints, &mut fs.joints);
-        std::mem::swap(&mut c.contacts, &mut fs.contacts);
+        std::mem::swap(&mut c.angles, &mut posture.angles[i]);
+        std::mem::swap(&mut c.joints, &mut posture.joints[i]);
+        std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
         r?;
-        fs.torques.clear();
-        fs.torques
-            .extend_from_slice(torques.get(i).map_or(&[][..], Vec::as_slice));
     }
-    state.friction = friction;
-    state.weight = object.weight;
-    state.center_of_gravity = object.center_of_gravity();
     Ok(())
 }
 

@@ -9,8 +9,16 @@ use std::sync::Arc;
 pub type ProfileFn = Arc<dyn Fn(Real) -> (Real, Real) + Send + Sync>;
 
 /// The radius profile of a solid of revolution over `s in [-half_length, half_length]`.
+///
+/// Opaque: every profile comes from a constructor that checks its invariants
+/// ([`Profile::constant`], [`Profile::tsuzumi`], [`Profile::function`],
+/// [`Profile::from_samples`]).
+#[derive(Clone, Debug)]
+pub struct Profile(pub(crate) Repr);
+
+/// The kinds of profile (crate-internal: the analytic fast paths match on them).
 #[derive(Clone)]
-pub enum Profile {
+pub(crate) enum Repr {
     /// `rho(s) = r`.
     Constant {
         /// The radius.
@@ -39,27 +47,63 @@ pub enum Profile {
     },
 }
 
-impl std::fmt::Debug for Profile {
+impl std::fmt::Debug for Repr {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Profile::Constant { r } => write!(f, "Constant({r})"),
-            Profile::Tsuzumi { r, end_radius, h } => write!(f, "Tsuzumi(r={r}, R={end_radius}, h={h})"),
-            Profile::Function(_) => write!(f, "Function"),
-            Profile::Samples { s, .. } => write!(f, "Samples({} points)", s.len()),
+            Repr::Constant { r } => write!(f, "Constant({r})"),
+            Repr::Tsuzumi { r, end_radius, h } => write!(f, "Tsuzumi(r={r}, R={end_radius}, h={h})"),
+            Repr::Function(_) => write!(f, "Function"),
+            Repr::Samples { s, .. } => write!(f, "Samples({} points)", s.len()),
         }
     }
 }
 
+fn bad(reason: &str) -> Error {
+    Error::InvalidShape {
+        reason: reason.into(),
+    }
+}
+
 impl Profile {
+    /// `rho(s) = r`.
+    ///
+    /// # Errors
+    /// A radius that is negative or not finite.
+    pub fn constant(r: Real) -> Result<Self> {
+        if !(r.is_finite() && r >= 0.0) {
+            return Err(bad("a constant profile needs a finite radius >= 0"));
+        }
+        Ok(Self(Repr::Constant { r }))
+    }
+
+    /// The paper's tsuzumi: `rho(s) = r + (R - r) (s / h)^2`.
+    ///
+    /// # Errors
+    /// Radii that are negative or not finite, or a half-length `h` that is not positive and
+    /// finite.
+    pub fn tsuzumi(r: Real, end_radius: Real, h: Real) -> Result<Self> {
+        if !(r.is_finite() && r >= 0.0 && end_radius.is_finite() && end_radius >= 0.0) {
+            return Err(bad("tsuzumi radii must be finite and >= 0"));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(bad("the tsuzumi half-length must be positive and finite"));
+        }
+        Ok(Self(Repr::Tsuzumi { r, end_radius, h }))
+    }
+
+    /// Any smooth profile, as a function returning `(rho, rho')`. Its values are checked where
+    /// a shape samples it ([`crate::geometry::Shape::revolution`]).
+    #[must_use]
+    pub fn function(f: ProfileFn) -> Self {
+        Self(Repr::Function(f))
+    }
+
     /// A sampled profile.
     ///
     /// # Errors
     /// Fewer than two samples, lengths that differ, non-increasing `s`, a negative or
     /// non-finite radius.
     pub fn from_samples(s: Vec<Real>, rho: Vec<Real>) -> Result<Self> {
-        let bad = |reason: &str| Error::InvalidShape {
-            reason: reason.into(),
-        };
         if s.len() < 2 || s.len() != rho.len() {
             return Err(bad(
                 "a sampled profile needs at least two (s, rho) pairs of equal count",
@@ -92,20 +136,20 @@ impl Profile {
             slope[0] = end(s[1] - s[0], s[2] - s[1], d[0], d[1]);
             slope[n - 1] = end(s[n - 1] - s[n - 2], s[n - 2] - s[n - 3], d[n - 2], d[n - 3]);
         }
-        Ok(Profile::Samples { s, rho, slope })
+        Ok(Self(Repr::Samples { s, rho, slope }))
     }
 
     /// `(rho(s), rho'(s))`.
     #[must_use]
     pub fn eval(&self, s: Real) -> (Real, Real) {
-        match self {
-            Profile::Constant { r } => (*r, 0.0),
-            Profile::Tsuzumi { r, end_radius, h } => {
+        match &self.0 {
+            Repr::Constant { r } => (*r, 0.0),
+            Repr::Tsuzumi { r, end_radius, h } => {
                 let k = (end_radius - r) / (h * h);
                 (r + k * s * s, 2.0 * k * s)
             }
-            Profile::Function(f) => f(s),
-            Profile::Samples { s: xs, rho, slope } => {
+            Repr::Function(f) => f(s),
+            Repr::Samples { s: xs, rho, slope } => {
                 let n = xs.len();
                 let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
                     Ok(i) => i.min(n - 2),
@@ -141,11 +185,7 @@ mod tests {
     #[test]
     fn samples_interpolate_and_differentiate() {
         let s: Vec<Real> = (0..=40).map(|k| -0.3 + 0.6 * k as Real / 40.0).collect();
-        let tsu = Profile::Tsuzumi {
-            r: 0.1,
-            end_radius: 0.2,
-            h: 0.3,
-        };
+        let tsu = Profile::tsuzumi(0.1, 0.2, 0.3).unwrap();
         let rho = s.iter().map(|&x| tsu.eval(x).0).collect();
         let p = Profile::from_samples(s, rho).unwrap();
         for k in 0..100 {
@@ -157,5 +197,8 @@ mod tests {
         }
         assert!(Profile::from_samples(vec![0.0, 0.0], vec![1.0, 1.0]).is_err());
         assert!(Profile::from_samples(vec![0.0, 1.0], vec![1.0, -1.0]).is_err());
+        assert!(Profile::from_samples(vec![0.0], vec![1.0]).is_err());
+        assert!(Profile::constant(-1.0).is_err());
+        assert!(Profile::tsuzumi(0.1, 0.2, 0.0).is_err());
     }
 }

@@ -28,45 +28,83 @@ pub(crate) fn golden_max(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real) -> 
     0.5 * (a + b)
 }
 
+/// The final bracket of [`illinois`]: `f(a)` has the sign of the initial `f(a)` (or is zero),
+/// `f(b)` that of the initial `f(b)` (or is zero).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Bracket {
+    pub a: Real,
+    pub fa: Real,
+    pub b: Real,
+    pub fb: Real,
+}
+
+impl Bracket {
+    /// The end with the smaller `|f|`: the root to the bracket's width.
+    pub(crate) fn root(&self) -> Real {
+        if self.fa.abs() <= self.fb.abs() {
+            self.a
+        } else {
+            self.b
+        }
+    }
+}
+
 /// A root of `f` on `[a, b]` with `f(a) f(b) <= 0`, by the Illinois variant of regula falsi
-/// (superlinear, and never leaves the bracket), to rounding.
-pub(crate) fn illinois(
-    f: &dyn Fn(Real) -> Real,
-    mut a: Real,
-    mut b: Real,
-    mut fa: Real,
-    mut fb: Real,
-) -> Real {
-    let mut side = 0;
-    for _ in 0..100 {
+/// (superlinear, and never leaves the bracket), with every fourth step a bisection so that the
+/// bracket always shrinks. Stops at an exact zero, when the bracket is narrower than `tol` (or
+/// than rounding), or after 200 steps; returns the bracket.
+pub(crate) fn illinois(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mut fb: Real, tol: Real) -> Bracket {
+    // > 0: `a` kept that many times in a row; < 0: `b`.
+    let mut kept: i32 = 0;
+    for step in 1..=200 {
         if fa == 0.0 {
-            return a;
+            return Bracket { a, fa, b: a, fb: fa };
         }
         if fb == 0.0 {
-            return b;
+            return Bracket { a: b, fa: fb, b, fb };
         }
-        let c = (a * fb - b * fa) / (fb - fa);
-        let c = if c > a.min(b) && c < a.max(b) {
-            c
+        let width = (b - a).abs();
+        if width <= tol || width <= 4.0 * Real::EPSILON * (1.0 + a.abs().max(b.abs())) {
+            break;
+        }
+        let secant = (a * fb - b * fa) / (fb - fa);
+        let m = if step % 4 != 0 && secant > a.min(b) && secant < a.max(b) {
+            secant
         } else {
             0.5 * (a + b)
         };
-        let fc = f(c);
-        if fc == 0.0 || (b - a).abs() <= 4.0 * Real::EPSILON * (1.0 + c.abs()) {
-            return c;
-        }
-        if fc * fb < 0.0 {
-            a = b;
-            fa = fb;
-            side = 0;
-        } else {
-            if side == 1 {
+        let fm = f(m);
+        if fm == 0.0 || (fm > 0.0) == (fb > 0.0) {
+            b = m;
+            fb = fm;
+            kept = kept.max(0) + 1;
+            if kept >= 2 {
                 fa *= 0.5;
             }
-            side = 1;
+        } else {
+            a = m;
+            fa = fm;
+            kept = kept.min(0) - 1;
+            if kept <= -2 {
+                fb *= 0.5;
+            }
         }
-        b = c;
-        fb = fc;
     }
-    0.5 * (a + b)
+    Bracket { a, fa, b, fb }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn illinois_keeps_the_bracket_and_reaches_the_root() {
+        let f = |x: Real| x * x * x - 2.0;
+        let br = illinois(&f, 0.0, 2.0, f(0.0), f(2.0), 0.0);
+        assert!(br.fa <= 0.0 && br.fb >= 0.0);
+        assert!((br.root() - 2f64.cbrt()).abs() < 1e-15);
+        // A tolerance stops early with the bracket still around the root.
+        let br = illinois(&f, 0.0, 2.0, f(0.0), f(2.0), 1e-6);
+        assert!(br.a <= 2f64.cbrt() && 2f64.cbrt() <= br.b && br.b - br.a <= 1e-6);
+    }
 }

@@ -2,7 +2,7 @@
 //! radius in a circle (spheres; solids of revolution whose axis is normal to the plane), the
 //! circle, and where a tangency touches the object, in closed form.
 
-use super::profile::Profile;
+use super::profile::{Profile, Repr};
 use super::roots::illinois;
 use super::shape::{Kind, Shape};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
@@ -154,14 +154,14 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
             cands.push((r + rc / (1.0 + dr * dr).sqrt(), Foot::Lateral(s)));
         }
     };
-    match profile {
+    match &profile.0 {
         // rho' = 0: the foot is at s0 itself.
-        Profile::Constant { .. } => lateral(s0, &mut cands),
+        Repr::Constant { .. } => lateral(s0, &mut cands),
         // f'(s) = 1 - 2 k rc / (1 + (2 k s)^2)^(3/2) >= 1 - 2 |k| rc > 0: one root.
-        Profile::Tsuzumi { r, end_radius, h: hh }
+        Repr::Tsuzumi { r, end_radius, h: hh }
             if 2.0 * ((end_radius - r) / (hh * hh)).abs() * rc < 1.0 =>
         {
-            lateral(illinois(&f, lo, hi, f(lo), f(hi)), &mut cands);
+            lateral(illinois(&f, lo, hi, f(lo), f(hi), 0.0).root(), &mut cands);
         }
         _ => {
             // Several roots where the grown surface folds: sample for sign changes, then
@@ -177,7 +177,7 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
                 // Windows are half-open: a root exactly at `b` belongs to the next window (or to
                 // this one, for the last).
                 if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < M) {
-                    lateral(illinois(&f, a, b, fa, fb), &mut cands);
+                    lateral(illinois(&f, a, b, fa, fb, 0.0).root(), &mut cands);
                 }
                 fa = fb;
             }

@@ -121,7 +121,7 @@ impl Shape {
                 "cylinder radius {radius} must be positive and finite"
             )));
         }
-        Self::revolution(Profile::Constant { r: radius }, half_length)
+        Self::revolution(Profile::constant(radius)?, half_length)
     }
 
     /// The paper's tsuzumi (Fig. 9): `rho(s) = r + (R - r) (s / h)^2` about local `y`.
@@ -132,7 +132,7 @@ impl Shape {
         if !(r.is_finite() && r > 0.0 && end_radius.is_finite() && end_radius > 0.0) {
             return Err(bad("tsuzumi radii must be positive and finite"));
         }
-        Self::revolution(Profile::Tsuzumi { r, end_radius, h }, h)
+        Self::revolution(Profile::tsuzumi(r, end_radius, h)?, h)
     }
 
     /// The convex hull of `points` (the local origin is taken as the centre of gravity).
@@ -333,7 +333,7 @@ fn nearest_revolution(profile: &Profile, h: Real, table: &[Real], q: &Point3) ->
             };
             let (da, db) = (dg(a), dg(b));
             let s = if da <= 0.0 && db >= 0.0 {
-                illinois(&dg, a, b, da, db)
+                illinois(&dg, a, b, da, db, 0.0).root()
             } else {
                 golden_max(&g, a, b)
             };

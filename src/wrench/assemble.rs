@@ -1,68 +1,18 @@
-//! The input of Phi (a posture with a torque command) and its assembly into per-finger blocks.
+//! Assembly of a grasp state into per-block LP data: a torque-independent template (the
+//! torque map `J^T V` and the unit wrenches of every column), then the torque command as the
+//! right-hand side.
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::{edge, tangent_basis, ConeKind, FrictionModel};
-use crate::kinematics::Joint;
+use crate::grasp::GraspState;
 use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
 
-/// A contact between a finger link and the object.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Contact {
-    /// The link that touches (link `k` is moved by joints `0..=k`).
-    pub link: usize,
-    /// The contact point (world).
-    pub point: Point3,
-    /// The inward normal: the direction in which the link pushes the object.
-    pub normal: UnitVector3,
-    /// Explicit cone generators replacing the friction model's cone at this contact.
-    pub generators: Option<Vec<UnitVector3>>,
-}
-
-/// A contact between the palm and the object: no joint torque constrains its force.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PalmContact {
-    /// The contact point (world).
-    pub point: Point3,
-    /// The inward normal (palm pushing the object).
-    pub normal: UnitVector3,
-    /// Explicit cone generators replacing the friction model's cone.
-    pub generators: Option<Vec<UnitVector3>>,
-}
-
-/// One finger of a posture: its joints at the posture's angles (world), its torque command and
-/// its contacts.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FingerState {
-    /// World joints at the posture, proximal first.
-    pub joints: Vec<Joint>,
-    /// Commanded joint torques (N m, positive = about the joint axis), one per joint.
-    pub torques: Vec<Real>,
-    /// Contacts on this finger's links.
-    pub contacts: Vec<Contact>,
-}
-
-/// A posture with a torque command: everything Phi depends on.
-///
-/// Valid when every value is finite, every finger has joints, `torques` has one entry per joint,
-/// and every contact names an existing link; unit types already exclude zero normals.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GraspState {
-    /// The fingers.
-    pub fingers: Vec<FingerState>,
-    /// Palm contacts (none in the paper's lifting phase).
-    pub palm: Vec<PalmContact>,
-    /// The friction model of every contact without explicit generators.
-    pub friction: FrictionModel,
-    /// The object's weight force `Mg` (N).
-    pub weight: Vector3,
-    /// The centre of gravity `r_G`: moments are taken about it.
-    pub center_of_gravity: Point3,
-}
-
-/// One finger (or the palm: zero torque rows) as LP data.
+/// A coupled block: the contacts whose forces share actuator rows, as LP data. Today each
+/// finger is one block (one actuator per joint, no coupling across fingers), and the palm is a
+/// block with no actuator rows.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Block {
-    /// Commanded torques (the equality right-hand side).
+pub(crate) struct CoupledBlock {
+    /// Commanded actuator torques (the equality right-hand side), set after the template.
     pub tau: Vec<Real>,
     /// `J^T V`, row-major `tau.len() x cols`.
     pub torque_map: Vec<Real>,
@@ -70,9 +20,11 @@ pub(crate) struct Block {
     pub wrench: Vec<Wrench>,
     /// Coulomb contacts: first of their three force columns (x, y, z), inward normal, mu.
     pub soc: Vec<(usize, UnitVector3, Real)>,
+    /// The contact (index within the finger, or within the palm) of each column.
+    pub contact_of: Vec<usize>,
 }
 
-impl Block {
+impl CoupledBlock {
     pub(crate) fn cols(&self) -> usize {
         self.wrench.len()
     }
@@ -83,23 +35,19 @@ fn unit_wrench(f: &Vector3, p: &Point3, r_g: &Point3) -> Wrench {
     Wrench::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
 
-/// Validates a contact's cone data: `Some(gens)` for explicit generators, `None` for the model.
-fn check_cone(
-    normal: &UnitVector3,
-    gens: &Option<Vec<UnitVector3>>,
-    what: &dyn Fn() -> String,
-) -> Result<()> {
-    check_finite(what, normal.as_slice())?;
-    match gens {
-        Some(g) if g.is_empty() => Err(Error::EmptyGenerators { what: what() }),
-        Some(g) => g.iter().try_for_each(|v| check_finite(what, v.as_slice())),
-        None => Ok(()),
-    }
-}
+/// One contact as the builder sees it: point, inward normal, explicit generators, its own
+/// coefficient, and its Jacobian columns `a_k x (p - o_k)` for every joint of its finger (zero
+/// beyond its link; none for the palm).
+type ContactRef<'c> = (
+    &'c Point3,
+    &'c UnitVector3,
+    &'c Option<Vec<UnitVector3>>,
+    Option<Real>,
+    &'c [Vector3],
+);
 
-/// Fills a block from its contacts: polyhedral columns first, then three force columns per
-/// exact Coulomb contact. `jac` maps a contact to its Jacobian columns `a_k x (p - o_k)` for
-/// `k <= link` (empty for the palm); `unit_circle` is `(cos, sin)` of the model's edges.
+/// Fills a block's template from its contacts: polyhedral columns first, then three force
+/// columns per exact Coulomb contact. `unit_circle` is `(cos, sin)` of the model's edges.
 struct BlockBuilder<'a> {
     model: &'a FrictionModel,
     unit_circle: &'a [(Real, Real)],
@@ -109,22 +57,14 @@ struct BlockBuilder<'a> {
 impl BlockBuilder<'_> {
     fn build_into<'c>(
         &self,
-        b: &mut Block,
+        b: &mut CoupledBlock,
         rows: usize,
-        tau: &[Real],
-        contacts: impl Iterator<
-                Item = (
-                    &'c Point3,
-                    &'c UnitVector3,
-                    &'c Option<Vec<UnitVector3>>,
-                    &'c [Vector3],
-                ),
-            > + Clone,
+        contacts: impl Iterator<Item = ContactRef<'c>> + Clone,
     ) {
         let exact = self.model.kind() == ConeKind::Exact;
         let lin: usize = contacts
             .clone()
-            .map(|(_, _, g, _)| match g {
+            .map(|(_, _, g, _, _)| match g {
                 Some(g) => g.len(),
                 None if exact => 0,
                 None => self.unit_circle.len(),
@@ -137,44 +77,39 @@ impl BlockBuilder<'_> {
         };
         let cols = lin + 3 * n_soc;
         b.tau.clear();
-        b.tau.extend_from_slice(tau);
+        b.tau.resize(rows, 0.0);
         b.torque_map.clear();
         b.torque_map.resize(rows * cols, 0.0);
         b.wrench.clear();
         b.soc.clear();
-        let push = |b: &mut Block, col: usize, f: &Vector3, p: &Point3, jac: &[Vector3]| {
+        b.contact_of.clear();
+        let push = |b: &mut CoupledBlock, ci: usize, f: &Vector3, p: &Point3, jac: &[Vector3]| {
+            let col = b.wrench.len();
             for (k, jk) in jac.iter().enumerate() {
                 b.torque_map[k * cols + col] = jk.dot(f);
             }
             b.wrench.push(unit_wrench(f, p, &self.r_g));
+            b.contact_of.push(ci);
         };
-        let mut col = 0;
-        for (p, n, g, jac) in contacts.clone() {
+        for (ci, (p, n, g, mu, jac)) in contacts.clone().enumerate() {
             match g {
-                Some(g) => {
-                    for v in g {
-                        push(b, col, v, p, jac);
-                        col += 1;
-                    }
-                }
+                Some(g) => g.iter().for_each(|v| push(b, ci, v, p, jac)),
                 None if exact => {}
                 None => {
-                    let mu = self.model.edge_mu();
+                    let mu = self.model.edge_mu_of(mu.unwrap_or(self.model.mu()));
                     let (t1, t2) = tangent_basis(n);
                     for &(c, s) in self.unit_circle {
-                        push(b, col, &edge(n, &t1, &t2, mu, c, s), p, jac);
-                        col += 1;
+                        push(b, ci, &edge(n, &t1, &t2, mu, c, s), p, jac);
                     }
                 }
             }
         }
         if exact {
-            for (p, n, g, jac) in contacts {
+            for (ci, (p, n, g, mu, jac)) in contacts.enumerate() {
                 if g.is_none() {
-                    b.soc.push((col, *n, self.model.mu()));
+                    b.soc.push((b.wrench.len(), *n, mu.unwrap_or(self.model.mu())));
                     for k in 0..3 {
-                        push(b, col, &Vector3::ith(k, 1.0), p, jac);
-                        col += 1;
+                        push(b, ci, &Vector3::ith(k, 1.0), p, jac);
                     }
                 }
             }
@@ -189,62 +124,35 @@ pub(crate) struct AssembleScratch {
     unit_circle: Vec<(Real, Real)>,
 }
 
-/// Validates `state` and builds one block per finger, plus one for the palm if it has contacts,
-/// into `blocks` (their vectors are reused). Returns `[Mg; 0]`.
+/// Builds the torque-independent template of a validated `state`: one block per finger, plus
+/// one for the palm if it has contacts, into `blocks` (their vectors are reused; every `tau`
+/// is zero until [`set_command`]). Returns `[Mg; 0]`.
+///
+/// # Errors
+/// [`Error::NonFinite`] when finite inputs overflow the LP data (coordinates near `f64::MAX`).
 pub(crate) fn assemble_into(
     state: &GraspState,
-    blocks: &mut Vec<Block>,
+    blocks: &mut Vec<CoupledBlock>,
     scratch: &mut AssembleScratch,
 ) -> Result<Wrench> {
-    check_finite(|| "weight".into(), state.weight.as_slice())?;
-    let r_g = state.center_of_gravity;
-    check_finite(|| "center of gravity".into(), r_g.coords.as_slice())?;
-    let edges = state.friction.edges();
     let AssembleScratch { jac, unit_circle } = scratch;
     unit_circle.clear();
-    unit_circle.extend(crate::friction::unit_circle(edges));
+    unit_circle.extend(crate::friction::unit_circle(state.friction.edges()));
     let builder = BlockBuilder {
         model: &state.friction,
         unit_circle,
-        r_g,
+        r_g: state.center_of_gravity,
     };
     let n_blocks = state.fingers.len() + usize::from(!state.palm.is_empty());
-    blocks.resize_with(n_blocks, Block::default);
-    for (i, f) in state.fingers.iter().enumerate() {
+    blocks.resize_with(n_blocks, CoupledBlock::default);
+    for (f, block) in state.fingers.iter().zip(blocks.iter_mut()) {
         let n = f.joints.len();
-        if n == 0 {
-            return Err(Error::NoJoints { finger: i });
-        }
-        if f.torques.len() != n {
-            return Err(Error::DimensionMismatch {
-                what: format!("finger {i} torques"),
-                expected: n,
-                got: f.torques.len(),
-            });
-        }
-        check_finite(|| format!("finger {i} torques"), &f.torques)?;
-        for (k, j) in f.joints.iter().enumerate() {
-            check_finite(|| format!("finger {i} joint {k}"), j.origin.coords.as_slice())?;
-            check_finite(|| format!("finger {i} joint {k} axis"), j.axis.as_slice())?;
-        }
-        for (c_idx, c) in f.contacts.iter().enumerate() {
-            if c.link >= n {
-                return Err(Error::LinkOutOfRange {
-                    finger: i,
-                    link: c.link,
-                    links: n,
-                });
-            }
-            let what = || format!("finger {i} contact {c_idx}");
-            check_finite(what, c.point.coords.as_slice())?;
-            check_cone(&c.normal, &c.generators, &what)?;
-        }
         // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1), zero beyond: one buffer per finger.
         jac.clear();
         jac.extend(f.contacts.iter().flat_map(|c| {
             f.joints.iter().enumerate().map(move |(k, j)| {
                 if k <= c.link {
-                    j.axis.cross(&(c.point - j.origin))
+                    j.axis().cross(&(c.point - j.origin()))
                 } else {
                     Vector3::zeros()
                 }
@@ -254,31 +162,58 @@ pub(crate) fn assemble_into(
             .contacts
             .iter()
             .zip(jac.chunks_exact(n))
-            .map(|(c, jac)| (&c.point, &c.normal, &c.generators, jac));
-        builder.build_into(&mut blocks[i], n, &f.torques, contacts);
+            .map(|(c, jac)| (&c.point, &c.normal, &c.generators, c.mu, jac));
+        builder.build_into(block, n, contacts);
     }
     if !state.palm.is_empty() {
-        for (c_idx, c) in state.palm.iter().enumerate() {
-            let what = || format!("palm contact {c_idx}");
-            check_finite(what, c.point.coords.as_slice())?;
-            check_cone(&c.normal, &c.generators, &what)?;
-        }
         let contacts = state
             .palm
             .iter()
-            .map(|c| (&c.point, &c.normal, &c.generators, &[][..]));
-        builder.build_into(&mut blocks[n_blocks - 1], 0, &[], contacts);
+            .map(|c| (&c.point, &c.normal, &c.generators, c.mu, &[][..]));
+        builder.build_into(&mut blocks[n_blocks - 1], 0, contacts);
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
-    for (i, b) in blocks.iter().enumerate() {
-        let finite = b.torque_map.iter().all(|v| v.is_finite())
-            && b.wrench.iter().all(|w| w.iter().all(|v| v.is_finite()));
-        if !finite {
-            return Err(Error::NonFinite {
-                what: format!("LP data of block {i} (inputs too large)"),
-            });
-        }
+    let finite = blocks.iter().all(|b| {
+        b.torque_map.iter().all(|v| v.is_finite()) && b.wrench.iter().all(|w| w.iter().all(|v| v.is_finite()))
+    });
+    if !finite {
+        return Err(Error::NonFinite {
+            what: Subject::Named("LP data (inputs too large)"),
+        });
     }
     let w = state.weight;
     Ok(Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0))
+}
+
+/// Sets the torque command of every finger block (`torques[i]` for finger `i`; the palm block
+/// has no rows).
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] or [`Error::NonFinite`] naming the finger.
+pub(crate) fn set_command<'t>(
+    blocks: &mut [CoupledBlock],
+    fingers: usize,
+    torques: impl ExactSizeIterator<Item = &'t [Real]> + Clone,
+) -> Result<()> {
+    if torques.len() != fingers {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("torque command (fingers)"),
+            expected: fingers,
+            got: torques.len(),
+        });
+    }
+    for (i, (b, t)) in blocks.iter().zip(torques.clone()).enumerate() {
+        if t.len() != b.tau.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Torques { finger: i },
+                expected: b.tau.len(),
+                got: t.len(),
+            });
+        }
+        check_finite(Subject::Torques { finger: i }, t)?;
+    }
+    for (b, t) in blocks.iter_mut().zip(torques) {
+        b.tau.copy_from_slice(t);
+    }
+    Ok(())
 }

@@ -5,7 +5,7 @@
 //! the torque equalities (zero cone), `lambda >= 0` (non-negative cone), and for each exact
 //! contact `(mu n^T f, t1^T f, t2^T f)` in the second-order cone.
 
-use super::assemble::Block;
+use super::assemble::CoupledBlock;
 use super::outcome::{Accuracy, Membership, SolverTrouble, SupportOutcome};
 use super::Global;
 use crate::friction::tangent_basis;
@@ -38,8 +38,8 @@ impl Problem {
     }
 
     /// Equalities first (torques, then optionally `sum W x = -offset`), then cones.
-    fn build(blocks: &[Block], rest_at: Option<&Wrench>) -> Self {
-        let n: usize = blocks.iter().map(Block::cols).sum();
+    fn build(blocks: &[CoupledBlock], rest_at: Option<&Wrench>) -> Self {
+        let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
         let mut p = Problem {
             n,
             rows: Vec::new(),
@@ -151,6 +151,27 @@ impl Problem {
     fn combine(&self, x: &[Real]) -> Wrench {
         self.wrench.iter().zip(x).map(|(w, &xi)| w * xi).sum()
     }
+
+    /// The outcome of one direction's solve, with the solution `x`.
+    fn support(&self, offset: &Wrench, d: &Wrench) -> Result<(SupportOutcome, Vec<Real>), Global> {
+        let q: Vec<Real> = self.wrench.iter().map(|w| -w.dot(d)).collect();
+        let (status, x, obj) = self.solve(&q).map_err(Global::Trouble)?;
+        let outcome = match classify(status) {
+            Verdict::Solved(accuracy) => SupportOutcome::Bounded {
+                value: d.dot(offset) - obj,
+                point: offset + self.combine(&x),
+                scale: d.dot(offset).abs() + q.iter().zip(&x).map(|(qi, xi)| (qi * xi).abs()).sum::<Real>(),
+                accuracy,
+            },
+            Verdict::Unbounded(accuracy) => SupportOutcome::Unbounded {
+                ray: self.combine(&x),
+                accuracy,
+            },
+            Verdict::Infeasible => return Err(Global::Trouble(SolverTrouble::Inconsistent)),
+            Verdict::Trouble(t) => return Err(Global::Trouble(t)),
+        };
+        Ok((outcome, x))
+    }
 }
 
 /// The verdict of one clarabel status. Matched exhaustively: a new status must be classified.
@@ -177,10 +198,25 @@ fn classify(status: SolverStatus) -> Verdict {
 }
 
 pub(crate) fn solve_dirs(
-    blocks: &[Block],
+    blocks: &[CoupledBlock],
     offset: &Wrench,
     dirs: &[Wrench],
 ) -> Result<Vec<SupportOutcome>, Global> {
+    let p = feasible_problem(blocks)?;
+    dirs.iter().map(|d| p.support(offset, d).map(|(o, _)| o)).collect()
+}
+
+/// One direction's outcome with the solution `x` (every block's columns, concatenated).
+pub(crate) fn solve_with_x(
+    blocks: &[CoupledBlock],
+    offset: &Wrench,
+    d: &Wrench,
+) -> Result<(SupportOutcome, Vec<Real>), Global> {
+    feasible_problem(blocks)?.support(offset, d)
+}
+
+/// The problem of `blocks`, once it is known to be feasible.
+fn feasible_problem(blocks: &[CoupledBlock]) -> Result<Problem, Global> {
     let p = Problem::build(blocks, None);
     // Feasibility first, with a zero objective: when the primal is infeasible and an objective
     // is unbounded on its recession cone, both certificates exist and the homogeneous embedding
@@ -188,25 +224,7 @@ pub(crate) fn solve_dirs(
     if !feasible(&p).map_err(Global::Trouble)? {
         return Err(Global::Infeasible);
     }
-    let mut out = Vec::with_capacity(dirs.len());
-    for d in dirs {
-        let q: Vec<Real> = p.wrench.iter().map(|w| -w.dot(d)).collect();
-        let (status, x, obj) = p.solve(&q).map_err(Global::Trouble)?;
-        out.push(match classify(status) {
-            Verdict::Solved(accuracy) => SupportOutcome::Bounded {
-                value: d.dot(offset) - obj,
-                point: offset + p.combine(&x),
-                accuracy,
-            },
-            Verdict::Unbounded(accuracy) => SupportOutcome::Unbounded {
-                ray: p.combine(&x),
-                accuracy,
-            },
-            Verdict::Infeasible => return Err(Global::Trouble(SolverTrouble::Inconsistent)),
-            Verdict::Trouble(t) => return Err(Global::Trouble(t)),
-        });
-    }
-    Ok(out)
+    Ok(p)
 }
 
 fn feasible(p: &Problem) -> Result<bool, SolverTrouble> {
@@ -219,7 +237,7 @@ fn feasible(p: &Problem) -> Result<bool, SolverTrouble> {
 }
 
 /// Origin membership: first whether Phi is non-empty, then whether `u_o = 0` is reachable.
-pub(crate) fn contains_origin(blocks: &[Block], offset: &Wrench) -> Membership {
+pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
     let run = || -> Result<Membership, SolverTrouble> {
         if !feasible(&Problem::build(blocks, None))? {
             return Ok(Membership::Infeasible);

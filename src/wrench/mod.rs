@@ -11,6 +11,11 @@
 //! Phi is a convex polyhedron (possibly unbounded, possibly empty). Its support function in a
 //! 6-D direction `d` is the LP `h(d) = max d^T u_o` over it.
 //!
+//! Assembly is torque-independent: a [`Phi`] holds the template (`J^T V` and the unit wrench of
+//! every column) and the command as the LP's right-hand side, so [`Phi::set_torques`] changes
+//! the command without re-assembling, and the fast path's duals give `d h / d tau`
+//! ([`Phi::support_detail`]).
+//!
 //! Outcomes are typed ([`SupportOutcome`], [`PhiOutcome`]): bounded values, unbounded with a
 //! recession ray of Phi, infeasible (no contact forces inside the cones hold the torque command:
 //! the fingers cannot stay in contact), or [`SolverTrouble`], never a number.
@@ -22,15 +27,19 @@
 
 mod assemble;
 mod conic;
+mod detail;
+mod fast;
 mod outcome;
 pub(crate) mod simplex;
 
-pub use assemble::{Contact, FingerState, GraspState, PalmContact};
+pub use detail::SupportDetail;
+pub use fast::LpWorkspace;
 pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, SolverTrouble, SupportOutcome};
 
 use crate::error::Result;
+use crate::grasp::GraspState;
 use crate::math::{Real, Wrench};
-use assemble::Block;
+use assemble::CoupledBlock;
 
 /// Which solver computes Phi's support function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -48,7 +57,8 @@ pub enum Method {
 /// The wrench set Phi of one posture under one torque command, ready for queries.
 #[derive(Clone, Debug)]
 pub struct Phi {
-    blocks: Vec<Block>,
+    blocks: Vec<CoupledBlock>,
+    fingers: usize,
     offset: Wrench,
     polyhedral: bool,
     scratch: assemble::AssembleScratch,
@@ -61,13 +71,15 @@ pub(crate) enum Global {
 }
 
 impl Phi {
-    /// Validates a grasp state and assembles its Phi.
+    /// Validates a grasp state ([`GraspState::validate`]) and assembles its Phi under the
+    /// state's torque command.
     ///
     /// # Errors
-    /// Any invalid input: see [`GraspState`].
+    /// Any invalid input: see [`GraspState::validate`].
     pub fn new(state: &GraspState) -> Result<Self> {
         let mut phi = Self {
             blocks: Vec::new(),
+            fingers: 0,
             offset: Wrench::zeros(),
             polyhedral: true,
             scratch: Default::default(),
@@ -82,18 +94,42 @@ impl Phi {
     /// # Errors
     /// As [`Phi::new`].
     pub fn rebuild(&mut self, state: &GraspState) -> Result<()> {
-        match assemble::assemble_into(state, &mut self.blocks, &mut self.scratch) {
+        let built = state.validate().and_then(|()| {
+            let offset = assemble::assemble_into(state, &mut self.blocks, &mut self.scratch)?;
+            let torques = state.fingers.iter().map(|f| f.torques.as_slice());
+            assemble::set_command(&mut self.blocks, state.fingers.len(), torques)?;
+            Ok(offset)
+        });
+        match built {
             Ok(offset) => {
                 self.offset = offset;
+                self.fingers = state.fingers.len();
                 self.polyhedral = self.blocks.iter().all(|b| b.soc.is_empty());
                 Ok(())
             }
             Err(e) => {
                 self.blocks.clear();
+                self.fingers = 0;
                 self.offset = Wrench::zeros();
                 Err(e)
             }
         }
+    }
+
+    /// Replaces the torque command (`torques[i]`: one torque per joint of finger `i`) without
+    /// re-assembling: the posture, cones and weight stay.
+    ///
+    /// # Errors
+    /// [`crate::Error::DimensionMismatch`] or [`crate::Error::NonFinite`] naming the finger; on
+    /// error the command is unchanged.
+    pub fn set_torques(&mut self, torques: &[Vec<Real>]) -> Result<()> {
+        assemble::set_command(&mut self.blocks, self.fingers, torques.iter().map(Vec::as_slice))
+    }
+
+    /// The torque command, finger by finger.
+    #[must_use]
+    pub fn torques(&self) -> Vec<Vec<Real>> {
+        self.blocks[..self.fingers].iter().map(|b| b.tau.clone()).collect()
     }
 
     /// `[Mg; 0]`: the part of every `u_o` that does not depend on the contact forces.
@@ -117,10 +153,23 @@ impl Phi {
     /// [`Phi::support`] with a chosen solver.
     #[must_use]
     pub fn support_with(&self, d: &Wrench, method: Method) -> SupportOutcome {
-        match self.solve_dirs(std::slice::from_ref(d), method) {
-            Ok(mut v) => v.pop().expect("one direction in, one out"),
-            Err(Global::Infeasible) => SupportOutcome::Infeasible,
-            Err(Global::Trouble(t)) => SupportOutcome::SolverTrouble(t),
+        let mut out = Vec::with_capacity(1);
+        self.support_batch(std::slice::from_ref(d), method, &mut LpWorkspace::default(), &mut out);
+        out.pop().unwrap_or(SupportOutcome::SolverTrouble(SolverTrouble::NotRun))
+    }
+
+    /// The support function in many directions at once, into `out` (one outcome per direction,
+    /// in order), with storage the caller owns: one feasibility solve per finger on the simplex
+    /// path, and no allocation once `ws` and `out` have grown. When Phi is empty every outcome
+    /// is [`SupportOutcome::Infeasible`]; when a solver fails, every outcome is its trouble.
+    pub fn support_batch(&self, dirs: &[Wrench], method: Method, ws: &mut LpWorkspace, out: &mut Vec<SupportOutcome>) {
+        if let Err(g) = self.solve_dirs_into(dirs, method, ws, out) {
+            let o = match g {
+                Global::Infeasible => SupportOutcome::Infeasible,
+                Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
+            };
+            out.clear();
+            out.resize(dirs.len(), o);
         }
     }
 
@@ -133,110 +182,112 @@ impl Phi {
     /// [`Phi::extremes`] with a chosen solver.
     #[must_use]
     pub fn extremes_with(&self, method: Method) -> PhiOutcome {
-        let dirs: Vec<Wrench> = (0..12)
-            .map(|k| {
-                let sign = if k % 2 == 0 { -1.0 } else { 1.0 };
-                Wrench::ith(k / 2, sign)
-            })
-            .collect();
-        match self.solve_dirs(&dirs, method) {
-            Ok(s) => PhiOutcome::from_supports(&s),
+        let mut out = Vec::with_capacity(12);
+        match self.solve_dirs_into(&axis_directions(), method, &mut LpWorkspace::default(), &mut out) {
+            Ok(()) => PhiOutcome::from_supports(&out),
             Err(Global::Infeasible) => PhiOutcome::Infeasible,
             Err(Global::Trouble(t)) => PhiOutcome::SolverTrouble(t),
         }
     }
 
     /// Whether Phi contains the origin: the torque command can hold the object at rest in this
-    /// posture (Fig. 4(a)).
+    /// posture (Fig. 4(a)). On the simplex path (polyhedral cones) one dense LP over all fingers
+    /// with the six rows `u_o = 0`; clarabel otherwise.
     #[must_use]
     pub fn contains_origin(&self) -> Membership {
-        conic::contains_origin(&self.blocks, &self.offset)
+        self.contains_origin_with(Method::Auto)
     }
 
-    /// The support function in several directions at once (one feasibility solve per finger on
-    /// the simplex path).
-    pub(crate) fn solve_dirs(
-        &self,
-        dirs: &[Wrench],
-        method: Method,
-    ) -> std::result::Result<Vec<SupportOutcome>, Global> {
-        let mut out = Vec::with_capacity(dirs.len());
-        self.solve_dirs_into(dirs, method, &mut LpScratch::default(), &mut out)?;
-        Ok(out)
+    /// [`Phi::contains_origin`] with a chosen solver.
+    #[must_use]
+    pub fn contains_origin_with(&self, method: Method) -> Membership {
+        if self.uses_simplex(method) {
+            fast::contains_origin(&self.blocks, &self.offset)
+        } else {
+            conic::contains_origin(&self.blocks, &self.offset)
+        }
     }
 
-    /// [`Phi::solve_dirs`] into reused storage (the diagram's hot loop).
+    fn uses_simplex(&self, method: Method) -> bool {
+        match method {
+            Method::Auto | Method::Simplex => self.polyhedral,
+            Method::Clarabel => false,
+        }
+    }
+
+    /// The support function in several directions into reused storage (the diagram's hot loop).
     pub(crate) fn solve_dirs_into(
         &self,
         dirs: &[Wrench],
         method: Method,
-        ws: &mut LpScratch,
+        ws: &mut LpWorkspace,
         out: &mut Vec<SupportOutcome>,
     ) -> std::result::Result<(), Global> {
-        let simplex = match method {
-            Method::Auto | Method::Simplex => self.polyhedral,
-            Method::Clarabel => false,
-        };
-        if simplex {
-            self.simplex_dirs(dirs, ws, out)
+        if self.uses_simplex(method) {
+            fast::solve_dirs(&self.blocks, &self.offset, dirs, ws, out)
         } else {
             *out = conic::solve_dirs(&self.blocks, &self.offset, dirs)?;
             Ok(())
         }
     }
-
-    fn simplex_dirs(
-        &self,
-        dirs: &[Wrench],
-        ws: &mut LpScratch,
-        out: &mut Vec<SupportOutcome>,
-    ) -> std::result::Result<(), Global> {
-        // `out` accumulates: Bounded (value, point) per direction until a block is unbounded.
-        out.clear();
-        out.extend(dirs.iter().map(|d| SupportOutcome::Bounded {
-            value: d.dot(&self.offset),
-            point: self.offset,
-            accuracy: Accuracy::Full,
-        }));
-        let LpScratch { scratch, fb, c } = ws;
-        for b in &self.blocks {
-            if !simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), fb, scratch) {
-                return Err(Global::Infeasible);
-            }
-            let n = fb.cols();
-            for (d, o) in dirs.iter().zip(out.iter_mut()) {
-                if matches!(o, SupportOutcome::Unbounded { .. }) {
-                    continue;
-                }
-                c.clear();
-                c.extend(b.wrench.iter().map(|w| -w.dot(d)));
-                match fb.solve(c, scratch) {
-                    simplex::Solved::Optimal(v) => {
-                        if let SupportOutcome::Bounded { value, point, .. } = o {
-                            *value -= v;
-                            for (j, x) in scratch.basic(n) {
-                                *point += b.wrench[j] * x;
-                            }
-                        }
-                    }
-                    simplex::Solved::Unbounded(j) => {
-                        let ray = scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
-                        *o = SupportOutcome::Unbounded {
-                            ray,
-                            accuracy: Accuracy::Full,
-                        };
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
 }
 
-/// Reusable storage of the simplex path.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct LpScratch {
-    scratch: simplex::Scratch,
-    fb: simplex::FeasibleBasis,
-    c: Vec<Real>,
+/// The twelve directions `-e_0, +e_0, -e_1, ...` of the axis extremes.
+fn axis_directions() -> [Wrench; 12] {
+    std::array::from_fn(|k| Wrench::ith(k / 2, if k % 2 == 0 { -1.0 } else { 1.0 }))
+}
+
+/// The tolerance under which two extremes of one coordinate count as equal when a solver
+/// returns `min > max` (an interior-point method's rounding): `EXTREME_REL` times the larger
+/// magnitude behind them; a larger crossing is [`SolverTrouble::Inconsistent`].
+pub const EXTREME_REL: Real = 1e-9;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::friction::FrictionModel;
+    use crate::grasp::{Contact, FingerState};
+    use crate::kinematics::Joint;
+    use crate::math::{Point3, Vector3};
+
+    fn lever() -> GraspState {
+        GraspState {
+            fingers: vec![FingerState {
+                joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
+                torques: vec![0.5],
+                contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
+            }],
+            palm: vec![],
+            friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+            weight: Vector3::new(0.0, 0.0, -1.0),
+            center_of_gravity: Point3::origin(),
+        }
+    }
+
+    #[test]
+    fn the_simplex_cap_reaches_the_fast_path_as_trouble() {
+        let phi = Phi::new(&lever()).unwrap();
+        assert!(matches!(phi.extremes_with(Method::Simplex), PhiOutcome::Bounded(_)));
+        simplex::TEST_CAP.with(|c| c.set(Some(0)));
+        let capped = phi.extremes_with(Method::Simplex);
+        let support = phi.support_with(&Wrench::ith(1, 1.0), Method::Simplex);
+        let member = phi.contains_origin_with(Method::Simplex);
+        simplex::TEST_CAP.with(|c| c.set(None));
+        assert_eq!(capped, PhiOutcome::SolverTrouble(SolverTrouble::MaxIterations));
+        assert_eq!(support, SupportOutcome::SolverTrouble(SolverTrouble::MaxIterations));
+        assert_eq!(member, Membership::SolverTrouble(SolverTrouble::MaxIterations));
+    }
+
+    #[test]
+    fn set_torques_equals_a_fresh_assembly() {
+        let mut phi = Phi::new(&lever()).unwrap();
+        phi.set_torques(&[vec![0.8]]).unwrap();
+        let mut s = lever();
+        s.fingers[0].torques = vec![0.8];
+        assert_eq!(phi.extremes(), Phi::new(&s).unwrap().extremes());
+        assert_eq!(phi.torques(), vec![vec![0.8]]);
+        assert!(phi.set_torques(&[vec![0.8, 0.1]]).is_err());
+        assert!(phi.set_torques(&[vec![Real::NAN]]).is_err());
+        assert_eq!(phi.torques(), vec![vec![0.8]], "a refused command changes nothing");
+    }
 }

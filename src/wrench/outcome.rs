@@ -28,7 +28,8 @@ pub enum SolverTrouble {
     NotRun,
     /// The solver refused the problem data.
     Setup(String),
-    /// The solver called a problem feasible, then infeasible under an objective.
+    /// The solver contradicted itself: a problem called feasible, then infeasible under an
+    /// objective, or a minimum above the maximum of the same coordinate beyond rounding.
     Inconsistent,
 }
 
@@ -50,6 +51,10 @@ pub enum SupportOutcome {
         value: Real,
         /// A wrench of Phi attaining it.
         point: Wrench,
+        /// The magnitude of the terms whose sum is `value`: `|d^T Mg|` plus the sum over the
+        /// LP's columns of `|lambda_c d^T w_c|`. Rounding in `value` is relative to it, so
+        /// sign decisions on `value` use tolerances relative to it.
+        scale: Real,
         /// Solver accuracy.
         accuracy: Accuracy,
     },
@@ -150,14 +155,23 @@ pub enum PhiOutcome {
 }
 
 impl PhiOutcome {
-    /// From the twelve supports in the order (-e0, +e0, -e1, +e1, ...).
+    /// From the twelve supports in the order (-e0, +e0, -e1, +e1, ...). A solver's `min > max`
+    /// within [`super::EXTREME_REL`] of the magnitudes behind them collapses to their mean, so
+    /// that `min <= max` always holds; a larger crossing is [`SolverTrouble::Inconsistent`].
     pub(crate) fn from_supports(s: &[SupportOutcome]) -> Self {
         let mut min = [Bound::Finite(0.0); 6];
         let mut max = [Bound::Finite(0.0); 6];
+        let mut scale = [0.0; 12];
         let mut accuracy = Accuracy::Full;
         for (k, o) in s.iter().enumerate() {
             let (b, acc) = match o {
-                SupportOutcome::Bounded { value, accuracy, .. } => {
+                SupportOutcome::Bounded {
+                    value,
+                    accuracy,
+                    scale: sc,
+                    ..
+                } => {
+                    scale[k] = *sc;
                     (Bound::Finite(if k % 2 == 0 { -value } else { *value }), *accuracy)
                 }
                 SupportOutcome::Unbounded { ray, accuracy } => (Bound::Infinite { ray: *ray }, *accuracy),
@@ -171,6 +185,18 @@ impl PhiOutcome {
                 min[k / 2] = b;
             } else {
                 max[k / 2] = b;
+            }
+        }
+        for k in 0..6 {
+            if let (Bound::Finite(lo), Bound::Finite(hi)) = (min[k], max[k]) {
+                if lo > hi {
+                    let tol = super::EXTREME_REL * scale[2 * k].max(scale[2 * k + 1]).max(lo.abs()).max(hi.abs());
+                    if lo - hi > tol {
+                        return PhiOutcome::SolverTrouble(SolverTrouble::Inconsistent);
+                    }
+                    let mid = 0.5 * (lo + hi);
+                    (min[k], max[k]) = (Bound::Finite(mid), Bound::Finite(mid));
+                }
             }
         }
         let e = Extremes { min, max, accuracy };

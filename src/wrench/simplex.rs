@@ -1,11 +1,34 @@
 //! A dense two-phase simplex for tiny LPs `min c^T x  s.t.  A x = b, x >= 0`: Dantzig's rule,
-//! switching to Bland's rule after a run of degenerate pivots (so it cannot cycle). Phase 1 finds one feasible basis; phase 2 starts every objective from
-//! it, which is what the twelve extremes of Phi per finger need.
+//! switching to Bland's rule after a run of degenerate pivots (so it cannot cycle). Phase 1
+//! finds one feasible basis; phase 2 starts every objective from it, which is what the twelve
+//! extremes of Phi per finger need.
 //!
 //! Tolerances are relative: a pivot element must exceed `PIVOT_REL * scale` where `scale` is the
 //! largest `|A_ij|`; the phase-1 residual counts as zero below `FEAS_REL * (|b|_inf + scale)`.
+//!
+//! Bland's rule terminates in exact arithmetic; in floating point an iteration cap guards
+//! against pathologies. Reaching it is never reported as an optimum: it is
+//! [`SolverTrouble::MaxIterations`](super::SolverTrouble::MaxIterations).
 
 use crate::math::Real;
+
+#[cfg(test)]
+thread_local! {
+    /// A lower iteration cap for tests that must reach the cap.
+    pub(crate) static TEST_CAP: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// The iteration cap of a tableau with `w` columns and `m` rows.
+fn iteration_cap(w: usize, m: usize) -> usize {
+    let cap = 50 * (w + m) + 100;
+    #[cfg(test)]
+    let cap = TEST_CAP.with(|c| c.get()).unwrap_or(cap);
+    cap
+}
+
+/// The simplex stopped at its iteration cap (floating-point trouble, never an optimum).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct CapReached;
 
 /// Relative pivot tolerance.
 pub(crate) const PIVOT_REL: Real = 1e-11;
@@ -22,6 +45,8 @@ pub(crate) enum LpResult {
     Optimal { value: Real, x: Vec<Real> },
     /// The objective decreases without bound along `x0 + t ray`, `ray >= 0`, `A ray = 0`.
     Unbounded { ray: Vec<Real> },
+    /// The iteration cap was reached.
+    Cap,
 }
 
 /// A feasible basis of `A x = b, x >= 0`, ready for any number of objectives.
@@ -40,12 +65,20 @@ pub(crate) struct FeasibleBasis {
 #[cfg(test)]
 pub(crate) fn phase1(a: &[Real], b: &[Real], n: usize) -> Option<FeasibleBasis> {
     let mut fb = FeasibleBasis::default();
-    phase1_into(a, b, n, &mut fb, &mut Scratch::default()).then_some(fb)
+    phase1_into(a, b, n, &mut fb, &mut Scratch::default())
+        .expect("no cap in these tests")
+        .then_some(fb)
 }
 
-/// Phase 1 into reused storage: `true` and a feasible basis in `fb`, or `false` when
-/// `A x = b, x >= 0` has no solution. `a` is row-major `m x n`.
-pub(crate) fn phase1_into(a: &[Real], b: &[Real], n: usize, fb: &mut FeasibleBasis, s: &mut Scratch) -> bool {
+/// Phase 1 into reused storage: `Ok(true)` and a feasible basis in `fb`, `Ok(false)` when
+/// `A x = b, x >= 0` has no solution, `Err` at the iteration cap. `a` is row-major `m x n`.
+pub(crate) fn phase1_into(
+    a: &[Real],
+    b: &[Real],
+    n: usize,
+    fb: &mut FeasibleBasis,
+    s: &mut Scratch,
+) -> Result<bool, CapReached> {
     let m = b.len();
     debug_assert_eq!(a.len(), m * n);
     let scale = a
@@ -82,11 +115,14 @@ pub(crate) fn phase1_into(a: &[Real], b: &[Real], n: usize, fb: &mut FeasibleBas
         cost[w - 1] -= t[i * w + w - 1];
     }
     let cost_tol = COST_REL * scale;
-    // Phase 1 is bounded below by 0; an `Err` can only mean that every positive entry of the
-    // entering column is below the pivot tolerance, and then the residual below decides.
-    let _ = run(t, cost, basis, m, w, n + m, piv_tol, cost_tol);
+    // Phase 1 is bounded below by 0; `Unbounded` can only mean that every positive entry of
+    // the entering column is below the pivot tolerance, and then the residual below decides.
+    let tab = Tableau { m, w, piv_tol, cost_tol };
+    if tab.run(t, cost, basis, n + m) == Run::Cap {
+        return Err(CapReached);
+    }
     if -cost[w - 1] > feas_tol {
-        return false;
+        return Ok(false);
     }
     // Drive artificials out of the basis, dropping redundant rows.
     fb.tab.clear();
@@ -112,7 +148,7 @@ pub(crate) fn phase1_into(a: &[Real], b: &[Real], n: usize, fb: &mut FeasibleBas
     fb.rows = fb.basis.len();
     fb.n = n;
     fb.piv_tol = piv_tol;
-    true
+    Ok(true)
 }
 
 /// Reusable working storage for [`FeasibleBasis::solve`] (no allocation per objective).
@@ -130,6 +166,8 @@ pub(crate) enum Solved {
     Optimal(Real),
     /// Unbounded along entering column `j`: `ray = e_j - B^-1 A_j` (see [`Scratch::ray`]).
     Unbounded(usize),
+    /// The iteration cap was reached: no verdict.
+    Cap,
 }
 
 impl Scratch {
@@ -176,19 +214,38 @@ impl FeasibleBasis {
         }
         let c_scale = c.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
         let cost_tol = COST_REL * c_scale.max(Real::MIN_POSITIVE);
-        match run(
-            &mut s.t,
-            &mut s.cost,
-            &mut s.basis,
+        let tab = Tableau {
             m,
             w,
-            n,
-            self.piv_tol,
+            piv_tol: self.piv_tol,
             cost_tol,
-        ) {
-            Ok(()) => Solved::Optimal(-s.cost[w - 1]),
-            Err(j) => Solved::Unbounded(j),
+        };
+        match tab.run(&mut s.t, &mut s.cost, &mut s.basis, n) {
+            Run::Optimal => Solved::Optimal(-s.cost[w - 1]),
+            Run::Unbounded(j) => Solved::Unbounded(j),
+            Run::Cap => Solved::Cap,
         }
+    }
+
+    /// The duals `y` of the last optimal solve in `s` (`y^T A_B = c_B^T` over the optimal basis
+    /// `B`): the sensitivity `d value / d b` of the optimum to the right-hand side. `a` is the
+    /// original row-major `m x n` matrix of phase 1. With redundant rows the minimum-norm `y`
+    /// is returned; every solution gives the same `y^T db` for `db` in the range of `A`.
+    pub(crate) fn duals(&self, a: &[Real], c: &[Real], s: &Scratch) -> Vec<Real> {
+        let n = self.n;
+        let m = if n == 0 { 0 } else { a.len() / n };
+        let r = s.basis.len();
+        if m == 0 || r == 0 {
+            return vec![0.0; m];
+        }
+        // A_B^T (r x m) y = c_B.
+        let abt = nalgebra::DMatrix::from_fn(r, m, |i, k| a[k * n + s.basis[i]]);
+        let cb = nalgebra::DVector::from_fn(r, |i, _| c[s.basis[i]]);
+        let svd = abt.svd(true, true);
+        let tol = 1e-12 * svd.singular_values.max().max(Real::MIN_POSITIVE);
+        svd.solve(&cb, tol)
+            .map(|y| y.iter().copied().collect())
+            .unwrap_or_else(|_| vec![0.0; m])
     }
 
     /// [`FeasibleBasis::solve`] with a dense, allocated result.
@@ -210,6 +267,7 @@ impl FeasibleBasis {
                 }
                 LpResult::Unbounded { ray }
             }
+            Solved::Cap => LpResult::Cap,
         }
     }
 
@@ -219,40 +277,76 @@ impl FeasibleBasis {
     }
 }
 
-/// Simplex iterations over columns `0..enter_cols`. `Err(j)`: unbounded along
-/// entering column `j`.
-#[allow(clippy::too_many_arguments)]
-fn run(
-    t: &mut [Real],
-    cost: &mut [Real],
-    basis: &mut [usize],
+/// How a run of simplex iterations ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Run {
+    /// No reduced cost below `-cost_tol`: optimal.
+    Optimal,
+    /// Unbounded along entering column `j`.
+    Unbounded(usize),
+    /// The iteration cap was reached.
+    Cap,
+}
+
+/// The shape and tolerances of a tableau: `m` rows of width `w` (the last column is the
+/// right-hand side).
+struct Tableau {
     m: usize,
     w: usize,
-    enter_cols: usize,
     piv_tol: Real,
     cost_tol: Real,
-) -> Result<(), usize> {
-    // Dantzig's rule (most negative reduced cost) until a run of degenerate pivots, then
-    // Bland's rule (lowest index), which cannot cycle; the cap only guards against
-    // floating-point pathologies.
-    let cap = 50 * (w + m) + 100;
-    let mut degenerate = 0;
-    for _ in 0..cap {
-        let bland = degenerate > 2 * m + 4;
-        let entering = if bland {
-            (0..enter_cols).find(|&j| cost[j] < -cost_tol)
+}
+
+impl Tableau {
+    /// Simplex iterations over entering columns `0..enter_cols`.
+    fn run(&self, t: &mut [Real], cost: &mut [Real], basis: &mut [usize], enter_cols: usize) -> Run {
+        let Tableau { m, w, .. } = *self;
+        // Dantzig's rule (most negative reduced cost) until a run of degenerate pivots, then
+        // Bland's rule (lowest index), which cannot cycle; the cap only guards against
+        // floating-point pathologies.
+        let mut degenerate = 0;
+        for _ in 0..iteration_cap(w, m) {
+            let bland = degenerate > 2 * m + 4;
+            let Some(j) = self.entering(cost, enter_cols, bland) else {
+                return Run::Optimal;
+            };
+            let Some((i, ratio)) = self.leaving(t, basis, j) else {
+                return Run::Unbounded(j);
+            };
+            if ratio <= 0.0 {
+                degenerate += 1;
+            } else if !bland {
+                degenerate = 0;
+            }
+            pivot(t, basis, m, w, i, j);
+            let f = cost[j];
+            for k in 0..w {
+                cost[k] -= f * t[i * w + k];
+            }
+        }
+        Run::Cap
+    }
+
+    /// The entering column: the most negative reduced cost, or with `bland` the lowest index.
+    fn entering(&self, cost: &[Real], enter_cols: usize, bland: bool) -> Option<usize> {
+        let tol = self.cost_tol;
+        if bland {
+            (0..enter_cols).find(|&j| cost[j] < -tol)
         } else {
             (0..enter_cols)
-                .filter(|&j| cost[j] < -cost_tol)
+                .filter(|&j| cost[j] < -tol)
                 .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
-        };
-        let Some(j) = entering else {
-            return Ok(());
-        };
+        }
+    }
+
+    /// The ratio test for entering column `j`: the leaving row and its ratio (ties to the
+    /// lowest basic index), or `None` when the column has no positive pivot (unbounded).
+    fn leaving(&self, t: &[Real], basis: &[usize], j: usize) -> Option<(usize, Real)> {
+        let w = self.w;
         let mut best: Option<(usize, Real)> = None;
-        for i in 0..m {
+        for i in 0..self.m {
             let aij = t[i * w + j];
-            if aij > piv_tol {
+            if aij > self.piv_tol {
                 let ratio = t[i * w + w - 1] / aij;
                 best = match best {
                     None => Some((i, ratio)),
@@ -267,21 +361,8 @@ fn run(
                 };
             }
         }
-        let Some((i, ratio)) = best else {
-            return Err(j);
-        };
-        if ratio <= 0.0 {
-            degenerate += 1;
-        } else if !bland {
-            degenerate = 0;
-        }
-        pivot(t, basis, m, w, i, j);
-        let f = cost[j];
-        for k in 0..w {
-            cost[k] -= f * t[i * w + k];
-        }
+        best
     }
-    Ok(())
 }
 
 fn pivot(t: &mut [Real], basis: &mut [usize], m: usize, w: usize, i: usize, j: usize) {
@@ -327,6 +408,42 @@ mod tests {
             fb.minimize(&[-1.0, 0.0]),
             LpResult::Unbounded { ray: vec![1.0, 1.0] }
         );
+    }
+
+    #[test]
+    fn the_iteration_cap_is_trouble_not_an_optimum() {
+        // The LP of `small_lp_known_answer` needs two phase-2 pivots; a cap of one stops it.
+        let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
+        let fb = phase1(&a, &[4.0, 6.0], 4).unwrap();
+        TEST_CAP.with(|c| c.set(Some(1)));
+        let capped = fb.minimize(&[-1.0, -1.0, 0.0, 0.0]);
+        // Phase 1 of a problem that needs pivots also stops at the cap.
+        let mut s = Scratch::default();
+        let p1 = phase1_into(&[1.0, 1.0, 1.0, -1.0], &[2.0, 0.5], 2, &mut FeasibleBasis::default(), &mut s);
+        TEST_CAP.with(|c| c.set(None));
+        assert_eq!(capped, LpResult::Cap);
+        assert_eq!(p1, Err(CapReached));
+    }
+
+    #[test]
+    fn duals_are_the_sensitivity_of_the_optimum() {
+        // min -x0 - x1 s.t. x0 + 2 x1 + s = b0, 3 x0 + x1 + s' = b1: the optimum is
+        // -(2 b0 + b1) / 5 while both slacks are non-basic, so d value / d b = (-2/5, -1/5).
+        let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
+        let c = [-1.0, -1.0, 0.0, 0.0];
+        let fb = phase1(&a, &[4.0, 6.0], 4).unwrap();
+        let mut s = Scratch::default();
+        assert!(matches!(fb.solve(&c, &mut s), Solved::Optimal(_)));
+        let y = fb.duals(&a, &c, &s);
+        approx::assert_relative_eq!(y[0], -0.4, epsilon = 1e-12);
+        approx::assert_relative_eq!(y[1], -0.2, epsilon = 1e-12);
+        // A finite difference of the optimum agrees.
+        let value = |b: [Real; 2]| match phase1(&a, &b, 4).unwrap().minimize(&c) {
+            LpResult::Optimal { value, .. } => value,
+            r => panic!("{r:?}"),
+        };
+        let h = 1e-6;
+        approx::assert_relative_eq!((value([4.0 + h, 6.0]) - value([4.0, 6.0])) / h, -0.4, epsilon = 1e-8);
     }
 
     #[test]

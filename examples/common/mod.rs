@@ -1,8 +1,16 @@
 //! The logic of the command-line examples, as functions so that tests can drive them exactly as
-//! the binaries do (input text in, stdout, stderr and exit code out).
+//! the binaries do (input text in, stdout, stderr and exit code out). Shared by the examples and
+//! the tests (`#[path]`), and not part of the library's API.
+#![allow(dead_code)]
 
-use crate::snapshot::{extremes_report, Snapshot};
-use crate::wrench::{Phi, PhiOutcome};
+use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object};
+use forceflow::grasp::GraspState;
+use forceflow::math::{Point3, Real, Vector3};
+use forceflow::pipe::{self, PipeSampling, PipeSearch};
+use forceflow::sliding::Sense;
+use forceflow::snapshot::{extremes_report, Snapshot};
+use forceflow::wrench::{Phi, PhiOutcome};
+use forceflow::{paper, render, report};
 
 /// What a tool prints and returns.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -25,7 +33,7 @@ impl ToolOutput {
         std::process::ExitCode::from(self.code)
     }
 
-    pub(crate) fn error(tool: &str, msg: impl std::fmt::Display) -> Self {
+    pub fn error(tool: &str, msg: impl std::fmt::Display) -> Self {
         Self {
             stdout: String::new(),
             stderr: format!("{tool}: {}\n", msg.to_string().replace('\n', " ")),
@@ -72,7 +80,7 @@ pub fn posture(args: &[String]) -> ToolOutput {
 }
 
 /// The value of `--name=V` or `--name V`.
-pub(crate) fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
+pub fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     let eq = format!("{name}=");
     args.iter().enumerate().find_map(|(i, a)| {
         if let Some(v) = a.strip_prefix(&eq) {
@@ -86,35 +94,32 @@ pub(crate) fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
 }
 
 /// Parses `X,Y,Z`.
-pub(crate) fn parse_point(s: &str) -> Result<crate::math::Point3, String> {
-    let v: Vec<crate::math::Real> = s
+pub fn parse_point(s: &str) -> Result<Point3, String> {
+    let v: Vec<Real> = s
         .split(',')
-        .map(|x| x.trim().parse::<crate::math::Real>())
+        .map(|x| x.trim().parse::<Real>())
         .collect::<Result<_, _>>()
         .map_err(|e| format!("bad point {s:?}: {e}"))?;
     match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(crate::math::Point3::new(x, y, z)),
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Point3::new(x, y, z)),
         _ => Err(format!("bad point {s:?}: need three finite numbers X,Y,Z")),
     }
 }
 
 /// Parses `sphere` or `tsuzumi:R` into a paper object at `p_g`.
-pub(crate) fn parse_object(s: &str, p_g: crate::math::Point3) -> Result<crate::geometry::Object, String> {
-    use crate::paper;
+pub fn parse_object(s: &str, p_g: Point3) -> Result<Object, String> {
     if s == "sphere" {
         return Ok(paper::sphere(p_g));
     }
     let r = s
         .strip_prefix("tsuzumi:")
         .ok_or_else(|| format!("unknown object {s:?}: use sphere or tsuzumi:R"))?
-        .parse::<crate::math::Real>()
+        .parse::<Real>()
         .map_err(|e| format!("bad tsuzumi radius in {s:?}: {e}"))?;
     paper::tsuzumi(r, p_g).map_err(|e| e.to_string())
 }
 
 fn posture_inner(args: &[String]) -> Result<String, String> {
-    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
-    use crate::paper;
     let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
     let obj = parse_object(
         flag(args, "--object").ok_or("missing --object sphere|tsuzumi:R")?,
@@ -122,7 +127,13 @@ fn posture_inner(args: &[String]) -> Result<String, String> {
     )?;
     Ok(match envelop(&paper::hand(), &obj, &EnvelopOptions::default()) {
         Envelopment::Posture(p) => {
-            let state = p.grasp_state(&paper::torques(), paper::friction(), &obj);
+            let state = GraspState::from_posture(
+                p,
+                &paper::torques(),
+                paper::friction(),
+                obj.weight(),
+                obj.center_of_gravity(),
+            );
             format!("{}\n", Snapshot::from_state(&state).to_json())
         }
         Envelopment::Outside(r) => format!("{}\n", serde_json::json!({ "outside": r.to_string() })),
@@ -133,23 +144,21 @@ fn posture_inner(args: &[String]) -> Result<String, String> {
 /// `0.00, 0.01, ..., 0.06` (the side view's x flow converges near `x = 0.04`), radii
 /// `0.01, 0.02, ..., 0.12` m, over `z_range`, sampled by [`PAPER_PIPE_SAMPLING`].
 #[must_use]
-pub fn paper_pipe_candidates() -> (Vec<crate::math::Vector3>, Vec<crate::math::Real>) {
-    let offsets = (0..=6)
-        .map(|k| crate::math::Vector3::new(0.01 * k as crate::math::Real, 0.0, 0.0))
-        .collect();
-    let radii = (1..=12).map(|k| 0.01 * k as crate::math::Real).collect();
+pub fn paper_pipe_candidates() -> (Vec<Vector3>, Vec<Real>) {
+    let offsets = (0..=6).map(|k| Vector3::new(0.01 * k as Real, 0.0, 0.0)).collect();
+    let radii = (1..=12).map(|k| 0.01 * k as Real).collect();
     (offsets, radii)
 }
 
 /// Sampling of the paper pipe searches: 5 sections, 3 rings, 24 angles.
-pub const PAPER_PIPE_SAMPLING: crate::pipe::PipeSampling = crate::pipe::PipeSampling {
+pub const PAPER_PIPE_SAMPLING: PipeSampling = PipeSampling {
     sections: 5,
     rings: 3,
     angles: 24,
 };
 
 /// The `z_s` ranges of the paper pipe searches: where the side views' z flow is positive.
-pub const PAPER_PIPE_Z: [(&str, crate::math::Real, crate::math::Real); 2] =
+pub const PAPER_PIPE_Z: [(&str, Real, Real); 2] =
     [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.23, -0.21)];
 
 /// `paper_figures OUT_DIR [--n N]`: writes `fig8a`, `fig8b`, `fig10`, `fig11`, `fig12` as SVG
@@ -168,7 +177,6 @@ pub fn paper_figures(args: &[String]) -> ToolOutput {
 }
 
 fn paper_figures_inner(args: &[String]) -> Result<String, String> {
-    use crate::{paper, pipe, render, report};
     use std::fmt::Write;
     let out = args
         .iter()
@@ -184,10 +192,10 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
     };
     let mut summary = String::new();
     for fig in paper::FIGURES {
-        let scene = fig.scene();
+        let scene = fig.valid_scene();
         let axes = fig.axes();
         let t0 = std::time::Instant::now();
-        let d = crate::diagram::force_flow(&scene, &fig.grid(n), &axes, true).map_err(|e| e.to_string())?;
+        let d = forceflow::diagram::force_flow(&scene, &fig.grid(n), &axes).map_err(|e| e.to_string())?;
         let dt = t0.elapsed();
         let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
         let labels = render::Labels {
@@ -200,7 +208,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             u_name: names[0].clone(),
             v_name: names[1].clone(),
         };
-        write(&format!("{}.svg", fig.name), &render::svg(&d, &labels))?;
+        write(&format!("{}.svg", fig.name), &render::diagram_svg(&d, &labels))?;
         let json = report::diagram_json(&d, fig.name, &fig.object_name());
         write(&format!("{}.json", fig.name), &json.to_string())?;
         let mut counts = std::collections::BTreeMap::new();
@@ -221,13 +229,13 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         ("transition_sphere.json", "fig8b", PAPER_PIPE_Z[0]),
         ("transition_tsuzumi.json", "fig12", PAPER_PIPE_Z[1]),
     ] {
-        let scene = paper::figure(fig).ok_or("missing preset")?.scene();
+        let scene = paper::figure(fig).ok_or("missing preset")?.valid_scene();
         let template = pipe::VirtualPipe {
-            base: crate::math::Point3::origin(),
-            t: crate::math::Vector3::z_axis(),
+            base: Point3::origin(),
+            t: Vector3::z_axis(),
             radius: 0.0,
             z_range: (z0, z1),
-            goal: pipe::Goal::Positive,
+            goal: Sense::Positive,
         };
         let s = pipe::widest_pipe(&scene, &template, &offsets, &radii, &PAPER_PIPE_SAMPLING)
             .map_err(|e| e.to_string())?;
@@ -242,11 +250,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
 
 /// A few lines on a pipe search: the widest stable pipe, or why none was found.
 #[must_use]
-pub fn search_summary(
-    label: &str,
-    z: (crate::math::Real, crate::math::Real),
-    s: &crate::pipe::PipeSearch,
-) -> String {
+pub fn search_summary(label: &str, z: (Real, Real), s: &PipeSearch) -> String {
     if let Some(w) = &s.widest {
         return format!(
             "{label}: widest stable pipe radius {:.3} m, axis along z through ({:.3}, {:.3}), z in [{}, {}]; margins (i) {:.4}, (ii) {:.4}",
@@ -259,7 +263,7 @@ pub fn search_summary(
             w.condition_ii.worst.map_or(f64::NAN, |m| m.margin)
         );
     }
-    let evaluable_pass = |c: &crate::pipe::ConditionReport| c.worst.is_some_and(|w| w.margin > 0.0);
+    let evaluable_pass = |c: &pipe::ConditionReport| c.worst.is_some_and(|w| w.margin > 0.0);
     let fail_i = s.tried.iter().filter(|r| !evaluable_pass(&r.condition_i)).count();
     let fail_ii = s
         .tried

@@ -1,0 +1,244 @@
+//! The data of one grasp: contacts, the posture that geometry finds, and the grasp state that
+//! the wrench analysis takes. This module sits below both `geometry` (which produces
+//! [`Posture`]s) and `wrench` (which consumes [`GraspState`]s); the torque command and the
+//! friction model join a posture in one place, [`GraspState::from_posture`].
+
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::friction::FrictionModel;
+use crate::kinematics::Joint;
+use crate::math::{Point3, Real, UnitVector3, Vector3};
+
+/// A contact between a finger link and the object.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// The link that touches (link `k` is moved by joints `0..=k`).
+    pub link: usize,
+    /// The contact point (world).
+    pub point: Point3,
+    /// The inward normal: the direction in which the link pushes the object.
+    pub normal: UnitVector3,
+    /// Explicit cone generators replacing the friction model's cone at this contact.
+    pub generators: Option<Vec<UnitVector3>>,
+    /// A friction coefficient of this contact (links of different materials), replacing the
+    /// model's `mu`; the model's cone kind and edge count still apply.
+    pub mu: Option<Real>,
+}
+
+impl Contact {
+    /// A contact with the model's cone and coefficient.
+    #[must_use]
+    pub fn new(link: usize, point: Point3, normal: UnitVector3) -> Self {
+        Self {
+            link,
+            point,
+            normal,
+            generators: None,
+            mu: None,
+        }
+    }
+}
+
+/// A contact between the palm and the object: no joint torque constrains its force.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PalmContact {
+    /// The contact point (world).
+    pub point: Point3,
+    /// The inward normal (palm pushing the object).
+    pub normal: UnitVector3,
+    /// Explicit cone generators replacing the friction model's cone.
+    pub generators: Option<Vec<UnitVector3>>,
+    /// A friction coefficient of this contact, replacing the model's `mu`.
+    pub mu: Option<Real>,
+}
+
+/// An enveloping posture: per finger, its joint angles, its world joints and its contacts.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Posture {
+    /// Joint angles per finger (radians).
+    pub angles: Vec<Vec<Real>>,
+    /// World joints at the posture, per finger.
+    pub joints: Vec<Vec<Joint>>,
+    /// Contacts per finger (each names its link).
+    pub contacts: Vec<Vec<Contact>>,
+    /// Palm contacts.
+    pub palm: Vec<PalmContact>,
+}
+
+/// One finger of a grasp state: its joints at the posture's angles (world), its torque command
+/// and its contacts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FingerState {
+    /// World joints at the posture, proximal first.
+    pub joints: Vec<Joint>,
+    /// Commanded joint torques (N m, positive = about the joint axis), one per joint.
+    pub torques: Vec<Real>,
+    /// Contacts on this finger's links.
+    pub contacts: Vec<Contact>,
+}
+
+/// A posture with a torque command: everything Phi depends on.
+///
+/// Valid ([`GraspState::validate`]) when every value is finite, every finger has joints,
+/// `torques` has one entry per joint, every contact names an existing link, explicit generator
+/// lists are non-empty and per-contact coefficients are non-negative; unit types already exclude
+/// zero normals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspState {
+    /// The fingers.
+    pub fingers: Vec<FingerState>,
+    /// Palm contacts (none in the paper's lifting phase).
+    pub palm: Vec<PalmContact>,
+    /// The friction model of every contact (its `mu` unless the contact has its own).
+    pub friction: FrictionModel,
+    /// The object's weight force `Mg` (N).
+    pub weight: Vector3,
+    /// The centre of gravity `r_G`: moments are taken about it.
+    pub center_of_gravity: Point3,
+}
+
+impl GraspState {
+    /// A posture joined with its torque command (`torques[i]` for finger `i`; a missing finger
+    /// gets an empty command, which [`GraspState::validate`] refuses), the friction model and
+    /// the object's weight `Mg` at its centre of gravity.
+    #[must_use]
+    pub fn from_posture(
+        posture: Posture,
+        torques: &[Vec<Real>],
+        friction: FrictionModel,
+        weight: Vector3,
+        center_of_gravity: Point3,
+    ) -> Self {
+        let fingers = posture
+            .joints
+            .into_iter()
+            .zip(posture.contacts)
+            .enumerate()
+            .map(|(i, (joints, contacts))| FingerState {
+                joints,
+                torques: torques.get(i).cloned().unwrap_or_default(),
+                contacts,
+            })
+            .collect();
+        Self {
+            fingers,
+            palm: posture.palm,
+            friction,
+            weight,
+            center_of_gravity,
+        }
+    }
+
+    /// [`GraspState::from_posture`] into this state's storage (no allocation once its vectors
+    /// have grown): the diagram's hot loop.
+    pub(crate) fn set_from_posture(
+        &mut self,
+        posture: &Posture,
+        torques: &[Vec<Real>],
+        friction: FrictionModel,
+        weight: Vector3,
+        center_of_gravity: Point3,
+    ) {
+        self.fingers.resize_with(posture.joints.len(), || FingerState {
+            joints: vec![],
+            torques: vec![],
+            contacts: vec![],
+        });
+        for (i, (fs, (joints, contacts))) in self
+            .fingers
+            .iter_mut()
+            .zip(posture.joints.iter().zip(&posture.contacts))
+            .enumerate()
+        {
+            fs.joints.clear();
+            fs.joints.extend_from_slice(joints);
+            fs.contacts.clone_from(contacts);
+            fs.torques.clear();
+            fs.torques
+                .extend_from_slice(torques.get(i).map_or(&[][..], Vec::as_slice));
+        }
+        self.palm.clone_from(&posture.palm);
+        self.friction = friction;
+        self.weight = weight;
+        self.center_of_gravity = center_of_gravity;
+    }
+
+    /// The torque command, finger by finger.
+    #[must_use]
+    pub fn torques(&self) -> Vec<Vec<Real>> {
+        self.fingers.iter().map(|f| f.torques.clone()).collect()
+    }
+
+    /// Checks the invariants of the type docs.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`], [`Error::NoJoints`], [`Error::DimensionMismatch`],
+    /// [`Error::LinkOutOfRange`], [`Error::EmptyGenerators`] or [`Error::OutOfRange`] (a
+    /// negative per-contact coefficient), each naming the finger, joint or contact.
+    pub fn validate(&self) -> Result<()> {
+        check_finite(Subject::Weight, self.weight.as_slice())?;
+        check_finite(Subject::CenterOfGravity, self.center_of_gravity.coords.as_slice())?;
+        for (i, f) in self.fingers.iter().enumerate() {
+            validate_finger(i, f)?;
+        }
+        for (k, c) in self.palm.iter().enumerate() {
+            let what = Subject::PalmContact { contact: k };
+            check_finite(what, c.point.coords.as_slice())?;
+            check_cone(what, &c.normal, &c.generators, c.mu)?;
+        }
+        Ok(())
+    }
+}
+
+fn validate_finger(i: usize, f: &FingerState) -> Result<()> {
+    let n = f.joints.len();
+    if n == 0 {
+        return Err(Error::NoJoints { finger: i });
+    }
+    if f.torques.len() != n {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Torques { finger: i },
+            expected: n,
+            got: f.torques.len(),
+        });
+    }
+    check_finite(Subject::Torques { finger: i }, &f.torques)?;
+    for (k, j) in f.joints.iter().enumerate() {
+        let what = Subject::Joint { finger: i, joint: k };
+        check_finite(what, j.origin().coords.as_slice())?;
+        check_finite(what, j.axis().as_slice())?;
+    }
+    for (k, c) in f.contacts.iter().enumerate() {
+        if c.link >= n {
+            return Err(Error::LinkOutOfRange {
+                finger: i,
+                link: c.link,
+                links: n,
+            });
+        }
+        let what = Subject::Contact { finger: i, contact: k };
+        check_finite(what, c.point.coords.as_slice())?;
+        check_cone(what, &c.normal, &c.generators, c.mu)?;
+    }
+    Ok(())
+}
+
+/// Validates a contact's cone data: finite normal, non-empty finite generators, a finite
+/// non-negative coefficient.
+fn check_cone(what: Subject, normal: &UnitVector3, gens: &Option<Vec<UnitVector3>>, mu: Option<Real>) -> Result<()> {
+    check_finite(what, normal.as_slice())?;
+    if let Some(mu) = mu {
+        check_finite(what, &[mu])?;
+        if mu < 0.0 {
+            return Err(Error::OutOfRange {
+                what,
+                value: mu,
+                range: "a friction coefficient >= 0",
+            });
+        }
+    }
+    match gens {
+        Some(g) if g.is_empty() => Err(Error::EmptyGenerators { what }),
+        Some(g) => g.iter().try_for_each(|v| check_finite(what, v.as_slice())),
+        None => Ok(()),
+    }
+}

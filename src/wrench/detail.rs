@@ -1,0 +1,123 @@
+//! What lies behind one support value: the contact forces that attain it and, on the fast
+//! path, the duals of the torque rows (`d h / d tau`).
+
+use super::fast::{self, LpWorkspace};
+use super::outcome::{SolverTrouble, SupportOutcome};
+use super::simplex::Solved;
+use super::{Global, Method, Phi};
+use crate::math::{Real, Vector3, Wrench};
+
+/// The support value in one direction with the contact forces behind it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SupportDetail {
+    /// The support value, as [`Phi::support_with`] gives it.
+    pub outcome: SupportOutcome,
+    /// For a bounded outcome: the force each contact applies to the object at the optimum,
+    /// per finger, in the order of the grasp state's contacts (empty otherwise).
+    pub contact_forces: Vec<Vec<Vector3>>,
+    /// For a bounded outcome: the force of each palm contact at the optimum.
+    pub palm_forces: Vec<Vector3>,
+    /// For a bounded outcome on the simplex path: `d h / d tau`, per finger one value per joint
+    /// (the LP duals of the torque rows; a subgradient where the optimal basis is degenerate).
+    /// `None` on the clarabel path.
+    pub torque_gradient: Option<Vec<Vec<Real>>>,
+}
+
+impl Phi {
+    /// The support value in direction `d` with the contact forces that attain it and, on the
+    /// simplex path, its gradient with respect to the torque command.
+    #[must_use]
+    pub fn support_detail(&self, d: &Wrench, method: Method) -> SupportDetail {
+        let empty = |outcome| SupportDetail {
+            outcome,
+            contact_forces: vec![],
+            palm_forces: vec![],
+            torque_gradient: None,
+        };
+        if !self.uses_simplex(method) {
+            return match super::conic::solve_with_x(&self.blocks, &self.offset, d) {
+                Ok((outcome, x)) => {
+                    let columns: Vec<&[Real]> = split(&self.blocks, &x);
+                    let (contact_forces, palm_forces) = self.forces(&columns);
+                    SupportDetail {
+                        outcome,
+                        contact_forces,
+                        palm_forces,
+                        torque_gradient: None,
+                    }
+                }
+                Err(Global::Infeasible) => empty(SupportOutcome::Infeasible),
+                Err(Global::Trouble(t)) => empty(SupportOutcome::SolverTrouble(t)),
+            };
+        }
+        let outcome = self.support_with(d, method);
+        if !matches!(outcome, SupportOutcome::Bounded { .. }) {
+            return empty(outcome);
+        }
+        // Re-solve block by block, keeping each optimum's columns and duals.
+        let mut ws = LpWorkspace::default();
+        let mut values: Vec<Vec<Real>> = Vec::with_capacity(self.blocks.len());
+        let mut gradient = Vec::with_capacity(self.fingers);
+        for b in &self.blocks {
+            if fast::feasible_basis(b, &mut ws).is_err() {
+                return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
+            }
+            fast::objective(b, d, &mut ws.c);
+            if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+                return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
+            }
+            let mut x = vec![0.0; b.cols()];
+            for (j, v) in ws.scratch.basic(b.cols()) {
+                x[j] = v;
+            }
+            values.push(x);
+            // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
+            let y = ws.fb.duals(&b.torque_map, &ws.c, &ws.scratch);
+            gradient.push(y.into_iter().map(|v| -v).collect::<Vec<_>>());
+        }
+        gradient.truncate(self.fingers);
+        let columns: Vec<&[Real]> = values.iter().map(Vec::as_slice).collect();
+        let (contact_forces, palm_forces) = self.forces(&columns);
+        SupportDetail {
+            outcome,
+            contact_forces,
+            palm_forces,
+            torque_gradient: Some(gradient),
+        }
+    }
+
+    /// Per-contact forces from per-block column values.
+    fn forces(&self, columns: &[&[Real]]) -> (Vec<Vec<Vector3>>, Vec<Vector3>) {
+        let mut per_block: Vec<Vec<Vector3>> = self
+            .blocks
+            .iter()
+            .zip(columns)
+            .map(|(b, x)| {
+                let contacts = b.contact_of.iter().max().map_or(0, |m| m + 1);
+                let mut f = vec![Vector3::zeros(); contacts];
+                for ((w, &ci), &xj) in b.wrench.iter().zip(&b.contact_of).zip(x.iter()) {
+                    f[ci] += w.fixed_rows::<3>(0) * xj;
+                }
+                f
+            })
+            .collect();
+        let palm = if per_block.len() > self.fingers {
+            per_block.pop().unwrap_or_default()
+        } else {
+            vec![]
+        };
+        (per_block, palm)
+    }
+}
+
+/// The concatenated column values `x` split per block.
+fn split<'a>(blocks: &[super::assemble::CoupledBlock], x: &'a [Real]) -> Vec<&'a [Real]> {
+    let mut out = Vec::with_capacity(blocks.len());
+    let mut off = 0;
+    for b in blocks {
+        let end = (off + b.cols()).min(x.len());
+        out.push(&x[off.min(end)..end]);
+        off += b.cols();
+    }
+    out
+}

@@ -1,0 +1,132 @@
+//! The fast path: Phi's support function as a sum of per-block dense simplex optima (the torque
+//! rows are block-diagonal, Eq. 15, 17), and origin membership as one dense LP over all blocks.
+
+use super::assemble::CoupledBlock;
+use super::outcome::{Accuracy, Membership, SolverTrouble, SupportOutcome};
+use super::simplex::{self, CapReached, FeasibleBasis, Scratch, Solved};
+use super::Global;
+use crate::math::{Real, Wrench};
+
+/// Storage of the simplex path that a caller owns and reuses across queries (no allocation once
+/// it has grown). One per thread: it is plain data, so a planner keeps one per worker.
+#[derive(Clone, Debug, Default)]
+pub struct LpWorkspace {
+    pub(crate) scratch: Scratch,
+    pub(crate) fb: FeasibleBasis,
+    pub(crate) c: Vec<Real>,
+    dense: Vec<Real>,
+    rhs: Vec<Real>,
+}
+
+fn cap_trouble(_: CapReached) -> Global {
+    Global::Trouble(SolverTrouble::MaxIterations)
+}
+
+/// The objective of block `b` for direction `d`: `c_j = -d^T w_j` (the simplex minimizes).
+pub(crate) fn objective(b: &CoupledBlock, d: &Wrench, c: &mut Vec<Real>) {
+    c.clear();
+    c.extend(b.wrench.iter().map(|w| -w.dot(d)));
+}
+
+/// Phase 1 of block `b` into `ws.fb`.
+pub(crate) fn feasible_basis(b: &CoupledBlock, ws: &mut LpWorkspace) -> Result<(), Global> {
+    match simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), &mut ws.fb, &mut ws.scratch) {
+        Ok(true) => Ok(()),
+        Ok(false) => Err(Global::Infeasible),
+        Err(cap) => Err(cap_trouble(cap)),
+    }
+}
+
+/// The support function in `dirs`, into `out`: per block one phase 1, then one phase 2 per
+/// direction from its basis; the per-block optima add up.
+pub(crate) fn solve_dirs(
+    blocks: &[CoupledBlock],
+    offset: &Wrench,
+    dirs: &[Wrench],
+    ws: &mut LpWorkspace,
+    out: &mut Vec<SupportOutcome>,
+) -> Result<(), Global> {
+    // `out` accumulates: Bounded (value, point, scale) per direction until a block is unbounded.
+    out.clear();
+    out.extend(dirs.iter().map(|d| SupportOutcome::Bounded {
+        value: d.dot(offset),
+        point: *offset,
+        scale: d.dot(offset).abs(),
+        accuracy: Accuracy::Full,
+    }));
+    for b in blocks {
+        feasible_basis(b, ws)?;
+        let n = ws.fb.cols();
+        for (d, o) in dirs.iter().zip(out.iter_mut()) {
+            if matches!(o, SupportOutcome::Unbounded { .. }) {
+                continue;
+            }
+            objective(b, d, &mut ws.c);
+            match ws.fb.solve(&ws.c, &mut ws.scratch) {
+                Solved::Optimal(v) => {
+                    if let SupportOutcome::Bounded { value, point, scale, .. } = o {
+                        *value -= v;
+                        for (j, x) in ws.scratch.basic(n) {
+                            *point += b.wrench[j] * x;
+                            *scale += (x * ws.c[j]).abs();
+                        }
+                    }
+                }
+                Solved::Unbounded(j) => {
+                    let ray = ws.scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
+                    *o = SupportOutcome::Unbounded {
+                        ray,
+                        accuracy: Accuracy::Full,
+                    };
+                }
+                Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Origin membership: each block feasible (else Phi is empty), then one dense LP over all
+/// blocks with the torque rows and the six rows `sum_c w_c lambda_c = -offset`.
+pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
+    let mut ws = LpWorkspace::default();
+    for b in blocks {
+        match feasible_basis(b, &mut ws) {
+            Ok(()) => {}
+            Err(Global::Infeasible) => return Membership::Infeasible,
+            Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
+        }
+    }
+    let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
+    let rows: usize = blocks.iter().map(|b| b.tau.len()).sum::<usize>() + 6;
+    let LpWorkspace {
+        dense, rhs, fb, scratch, ..
+    } = &mut ws;
+    dense.clear();
+    dense.resize(rows * n, 0.0);
+    rhs.clear();
+    let (mut row, mut col) = (0, 0);
+    for b in blocks {
+        let m = b.cols();
+        for (i, t) in b.tau.iter().enumerate() {
+            dense[row * n + col..row * n + col + m].copy_from_slice(&b.torque_map[i * m..(i + 1) * m]);
+            rhs.push(*t);
+            row += 1;
+        }
+        col += m;
+    }
+    for k in 0..6 {
+        let mut c = 0;
+        for w in blocks.iter().flat_map(|b| &b.wrench) {
+            dense[row * n + c] = w[k];
+            c += 1;
+        }
+        rhs.push(-offset[k]);
+        row += 1;
+    }
+    match simplex::phase1_into(dense, rhs, n, fb, scratch) {
+        Ok(true) => Membership::Inside,
+        Ok(false) => Membership::Outside,
+        Err(CapReached) => Membership::SolverTrouble(SolverTrouble::MaxIterations),
+    }
+}
