@@ -1,17 +1,20 @@
 //! One snapshot's twelve extremes: the per-finger simplex against clarabel.
 use criterion::{criterion_group, criterion_main, Criterion};
-use forceflow::{envelop, paper, EnvelopOptions, Envelopment, Method, Phi, Point3};
+use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object};
+use forceflow::math::Point3;
+use forceflow::paper;
+use forceflow::wrench::{Method, Phi};
 use std::hint::black_box;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
-use common::uv_sphere;
+use common::{grasp_state, uv_sphere};
 
-fn phi_of(obj: &forceflow::Object) -> Phi {
+fn phi_of(obj: &Object) -> Phi {
     let Envelopment::Posture(p) = envelop(&paper::hand(), obj, &EnvelopOptions::default()) else {
         panic!("the benchmark point lies in U_G")
     };
-    Phi::new(&p.grasp_state(&paper::torques(), paper::friction(), obj)).expect("valid posture")
+    Phi::new(&grasp_state(&p, &paper::torques(), paper::friction(), obj)).expect("valid posture")
 }
 
 fn bench(c: &mut Criterion) {
@@ -35,7 +38,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| envelop(&hand, black_box(&tsuzumi), &EnvelopOptions::default()))
     });
     // A mesh: the sphere as a 64 x 32 UV mesh, through parry (scan-and-bisect path).
-    let mesh = forceflow::Object::try_new(uv_sphere(paper::R, 32), sphere.pose, paper::weight())
+    let mesh = Object::try_new(uv_sphere(paper::R, 32), *sphere.pose(), paper::weight())
         .expect("mesh object");
     let mut g = c.benchmark_group("envelop_mesh");
     g.sample_size(10);

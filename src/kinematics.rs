@@ -285,7 +285,8 @@ pub struct FingerPose {
 ///
 /// # Example
 /// ```
-/// use forceflow::{contact_jacobian, Joint, Point3, Vector3};
+/// use forceflow::kinematics::{contact_jacobian, Joint};
+/// use forceflow::math::{Point3, Vector3};
 /// let j = Joint::try_new(Point3::origin(), Vector3::z()).unwrap();
 /// let jac = contact_jacobian(&[j], 0, &Point3::new(1.0, 0.0, 0.0));
 /// // A force +y at (1, 0, 0) has moment +1 about +z.

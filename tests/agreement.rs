@@ -2,7 +2,17 @@
 //! degenerate instances, and whole paper diagrams cell for cell.
 mod common;
 use common::*;
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 /// Relative agreement of two outcomes: same status, values to `1e-7 (1 + |v|)`.
@@ -56,7 +66,7 @@ fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
         Degeneracy::DuplicateGenerators => {
             for f in &mut s.fingers {
                 for c in &mut f.contacts {
-                    let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else {
+                    let Some(g) = s.friction.generators(&c.normal) else {
                         unreachable!()
                     };
                     let mut g2 = g.clone();
@@ -67,18 +77,19 @@ fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
         }
         Degeneracy::ContactAtJoint => {
             let f = &mut s.fingers[0];
-            let o = f.joints[0].origin;
+            let o = f.joints[0].origin();
             f.contacts.push(Contact {
                 link: 0,
                 point: o,
                 normal: UnitVector3::new_normalize(rng.vec(1.0)),
                 generators: None,
+                mu: None,
             });
         }
         Degeneracy::EdgeOfFeasibility => {
             for f in &mut s.fingers {
                 if let Some(c) = f.contacts.first() {
-                    let g = pyramid(&c.normal, s.friction.mu(), s.friction.edges())[0];
+                    let g = edges_of(&FrictionModel::inscribed(s.friction.mu(), s.friction.edges()).unwrap(), &c.normal)[0];
                     f.torques = joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * 0.7))
                         .as_slice()
                         .to_vec();
@@ -116,14 +127,16 @@ fn edge_of_feasibility_is_feasible_on_both_paths() {
 #[test]
 fn paper_diagrams_are_identical_on_both_paths() {
     for fig in paper::FIGURES {
-        let fast = fig.scene();
+        let fast = fig.valid_scene();
         let reference = Scene {
             method: Method::Clarabel,
             ..fig.scene()
-        };
+        }
+        .validate()
+        .unwrap();
         let (g, axes) = (fig.grid(40), fig.axes());
-        let a = force_flow(&fast, &g, &axes, true).unwrap();
-        let b = force_flow(&reference, &g, &axes, true).unwrap();
+        let a = force_flow(&fast, &g, &axes).unwrap();
+        let b = force_flow(&reference, &g, &axes).unwrap();
         let mut flow = 0;
         for (x, y) in a.cells.iter().zip(&b.cells) {
             assert_eq!(x.state.code(), y.state.code(), "{} at {:?}", fig.name, x.p_g);

@@ -1,12 +1,29 @@
 //! Force-flow diagrams: the paper's findings on the N = 40 figures, formats, parallel runs,
 //! and transition stability.
+//!
+//! Two kinds of figure tests: `paper_statement_*` check what the paper says of each figure
+//! (band-free: which way the arrows point); `regression_pin_*` pin the bands and shares read off
+//! the N = 40 figures as they are, so a change of a figure shows.
+mod common;
+#[path = "../examples/common/mod.rs"]
+mod tools;
+use common::grasp_state;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
 use forceflow::pipe::*;
-use forceflow::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use std::collections::HashMap;
 
 fn figure(name: &str) -> (paper::Figure, Diagram) {
     let fig = paper::figure(name).unwrap();
-    let d = force_flow(&fig.scene(), &fig.grid(40), &fig.axes(), true).unwrap();
+    let d = force_flow(&fig.valid_scene(), &fig.grid(40), &fig.axes()).unwrap();
     (fig, d)
 }
 
@@ -25,7 +42,7 @@ fn shares(d: &Diagram, axis: &str, keep: impl Fn(&Point3) -> bool) -> (f64, f64,
 }
 
 #[test]
-fn finding_1_sphere_side_view_lifts_below_and_converges_in_x() {
+fn regression_pin_fig8a_lifts_below_z_0_29_and_converges_near_x_0_04() {
     let (_, d) = figure("fig8a");
     let (up, down, _, n) = shares(&d, "z", |p| p.z < -0.29);
     assert!(
@@ -61,7 +78,7 @@ fn beyond_band(d: &Diagram, band: f64) -> [(f64, f64, f64, usize); 2] {
 }
 
 #[test]
-fn finding_2_sphere_top_view_pushes_away_from_the_x_axis() {
+fn regression_pin_fig8b_band_0_04() {
     let (_, d) = figure("fig8b");
     let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.04);
     assert!(
@@ -77,7 +94,7 @@ fn finding_2_sphere_top_view_pushes_away_from_the_x_axis() {
 }
 
 #[test]
-fn finding_3_convex_tsuzumi_pushes_away() {
+fn regression_pin_fig10_band_0_11() {
     let (_, d) = figure("fig10");
     let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.11);
     assert!(n_up > 80 && p_up >= 0.95 && m_up == 0.0, "y > band: + {p_up}");
@@ -87,14 +104,14 @@ fn finding_3_convex_tsuzumi_pushes_away() {
 }
 
 #[test]
-fn finding_4_cylinder_is_critical() {
+fn paper_statement_4_cylinder_is_critical() {
     let (_, d) = figure("fig11");
     let (_, _, circ, n) = shares(&d, "y", |_| true);
     assert!(n >= 1500 && circ == 1.0, "o share {circ} of {n}");
 }
 
 #[test]
-fn finding_5_concave_tsuzumi_pulls_toward_y0() {
+fn regression_pin_fig12_band_0_085() {
     let (_, d) = figure("fig12");
     let [(p_up, m_up, _, n_up), (p_lo, m_lo, _, n_lo)] = beyond_band(&d, 0.085);
     assert!(
@@ -107,12 +124,44 @@ fn finding_5_concave_tsuzumi_pulls_toward_y0() {
     );
 }
 
+/// Counts of y arrows pointing toward `y = 0` and away from it, over flow cells.
+fn y_arrows(d: &Diagram) -> (usize, usize) {
+    let (mut toward, mut away) = (0, 0);
+    for c in &d.cells {
+        match (c.state.symbol("y"), c.p_g.y > 0.0) {
+            (Some("+"), false) | (Some("-"), true) => toward += 1,
+            (Some("+"), true) | (Some("-"), false) => away += 1,
+            _ => {}
+        }
+    }
+    (toward, away)
+}
+
+#[test]
+fn paper_statement_2_and_3_convex_objects_are_pushed_away_from_y0() {
+    // "the object placed with a bit shift from x axis receives a force, such that it may always
+    // push the object away from the axis" (sphere, Fig. 8(b)); the same for the convex tsuzumi.
+    for name in ["fig8b", "fig10"] {
+        let (toward, away) = y_arrows(&figure(name).1);
+        assert!(away > 100 && toward == 0, "{name}: {away} away, {toward} toward");
+    }
+}
+
+#[test]
+fn paper_statement_5_concave_tsuzumi_always_moves_toward_y0() {
+    // "the object whose center of gravity is placed in an arbitrary point always moves toward
+    // y = 0" (Fig. 12).
+    let (toward, away) = y_arrows(&figure("fig12").1);
+    assert!(toward > 100 && away == 0, "{toward} toward, {away} away");
+}
+
 #[test]
 fn parallel_equals_serial_and_formats_parse() {
     let fig = paper::figure("fig12").unwrap();
-    let (scene, grid, axes) = (fig.scene(), fig.grid(12), fig.axes());
-    let a = force_flow(&scene, &grid, &axes, true).unwrap();
-    let b = force_flow(&scene, &grid, &axes, false).unwrap();
+    let (scene, grid, axes) = (fig.valid_scene(), fig.grid(12), fig.axes());
+    let serial = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let a = serial.install(|| force_flow(&scene, &grid, &axes)).unwrap();
+    let b = force_flow(&scene, &grid, &axes).unwrap();
     assert_eq!(a, b);
     let json = report::diagram_json(&a, fig.name, &fig.object_name());
     let v: serde_json::Value = serde_json::from_str(&json.to_string()).unwrap();
@@ -127,12 +176,23 @@ fn parallel_equals_serial_and_formats_parse() {
             "flow" => {
                 assert!(["+", "-", "o"].contains(&c["flow"]["x"].as_str().unwrap()));
                 assert_eq!(c["flow"]["y"].as_str(), cell.state.symbol("y"));
+                // The force extremes against an independent solve: clarabel on a fresh posture.
                 let (lo, hi) = (
                     c["force_min"].as_array().unwrap(),
                     c["force_max"].as_array().unwrap(),
                 );
+                let sc = scene.scene();
+                let obj = sc.object.placed(&cell.p_g, &Rotation3::identity());
+                let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
+                    panic!("a flow cell has a posture")
+                };
+                let phi = Phi::new(&grasp_state(&post, &sc.torques, sc.friction, &obj)).unwrap();
+                let PhiOutcome::Bounded(e) = phi.extremes_with(Method::Clarabel) else {
+                    panic!("a flow cell is bounded")
+                };
                 for k in 0..3 {
-                    assert!(lo[k].as_f64().unwrap() <= hi[k].as_f64().unwrap());
+                    assert!((lo[k].as_f64().unwrap() - e.min[k].finite().unwrap()).abs() < 1e-7);
+                    assert!((hi[k].as_f64().unwrap() - e.max[k].finite().unwrap()).abs() < 1e-7);
                 }
             }
             "outside" => assert!(c["reason"].is_string()),
@@ -146,14 +206,20 @@ fn parallel_equals_serial_and_formats_parse() {
         u_name: "x".into(),
         v_name: "y".into(),
     };
-    let svg = render::svg(&a, &labels);
+    let svg = render::diagram_svg(&a, &labels);
     let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
     assert_eq!(doc.root_element().tag_name().name(), "svg");
-    let marks = doc
-        .descendants()
-        .filter(|n| matches!(n.tag_name().name(), "line" | "circle" | "path"))
-        .count();
-    assert!(marks >= 144, "one mark per cell at least: {marks}");
+    // One mark per cell, of the cell's kind, plus one of each kind in the legend.
+    let count = |f: &dyn Fn(&roxmltree::Node) -> bool| doc.descendants().filter(|n| f(n)).count();
+    let arrows = count(&|n| n.tag_name().name() == "line" && n.attribute("marker-end").is_some());
+    let circles = count(&|n| n.tag_name().name() == "circle" && n.attribute("fill") == Some("none"));
+    let crosses = count(&|n| n.tag_name().name() == "path" && n.attribute("stroke") == Some("#c0392b"));
+    let flow = |c: &&Cell| matches!(c.state, CellState::Flow { .. });
+    let determined = |c: &&Cell| ["x", "y"].iter().any(|ax| matches!(c.state.symbol(ax), Some("+") | Some("-")));
+    let want_arrows = a.cells.iter().filter(flow).filter(determined).count();
+    let want_circles = a.cells.iter().filter(flow).count() - want_arrows;
+    let want_crosses = a.cells.iter().filter(|c| c.state.code() == "no_equilibrium").count();
+    assert_eq!((arrows, circles, crosses), (want_arrows + 1, want_circles + 1, want_crosses + 1));
 }
 
 #[test]
@@ -168,26 +234,20 @@ fn grid_points_include_both_ends() {
     assert!((g.point(3, 3) - Point3::new(0.1, 0.3, -0.2)).norm() < 1e-15);
     assert!((g.point(1, 2) - Point3::new(-0.1 + 0.2 / 3.0, 0.2, -0.2)).norm() < 1e-15);
     let scene = paper::figure("fig8b").unwrap().scene();
-    assert!(force_flow(
-        &Scene {
+    assert!(matches!(
+        Scene {
             orientations: vec![],
             ..scene.clone()
-        },
-        &g,
-        &[],
-        true
-    )
-    .is_err());
-    assert!(force_flow(&scene, &Grid { n: 1, ..g }, &[], true).is_err());
+        }
+        .validate(),
+        Err(Error::DimensionMismatch { expected: 1, got: 0, .. })
+    ));
+    assert!(force_flow(&scene.validate().unwrap(), &Grid { n: 1, ..g }, &[]).is_err());
 }
 
-fn fingerless() -> Scene {
+fn fingerless() -> ValidScene {
     Scene {
-        hand: Hand {
-            fingers: vec![],
-            palm_point: Point3::origin(),
-            palm_normal: -Vector3::z_axis(),
-        },
+        hand: Hand::try_new(vec![], Point3::origin(), -Vector3::z()).unwrap(),
         torques: vec![],
         object: paper::sphere(Point3::new(0.0, 0.0, -1.0)),
         friction: paper::friction(),
@@ -195,21 +255,25 @@ fn fingerless() -> Scene {
         envelop: EnvelopOptions::default(),
         method: Method::Auto,
     }
+    .validate()
+    .unwrap()
 }
 
 #[test]
 fn pipe_closed_form_without_fingers() {
-    // Phi = {Mg} = {(0, 0, -1)}: falling along -z passes (i) with margin 1; the inward normals
-    // are horizontal, so (ii) has margin exactly 0 and fails.
+    // Phi = {Mg} = {(0, 0, -1)}: falling along -z passes (i) with margin 1 less the sign
+    // tolerance (SIGN_REL times |t . Mg| = 1); the inward normals are horizontal, so (ii) has
+    // margin exactly 0 (its scale is 0) and fails.
     let pipe = VirtualPipe {
         base: Point3::new(0.0, 0.0, -1.0),
         t: -Vector3::z_axis(),
         radius: 0.05,
         z_range: (0.0, 0.1),
-        goal: Goal::Positive,
+        goal: Sense::Positive,
     };
     let r = transition_stability(&fingerless(), &pipe, &PipeSampling::default()).unwrap();
-    assert!(r.condition_i.pass && (r.condition_i.worst.unwrap().margin - 1.0).abs() < 1e-12);
+    assert!(r.condition_i.pass);
+    assert_eq!(r.condition_i.worst.unwrap().margin, 1.0 - SIGN_REL);
     assert!(!r.condition_ii.pass && r.condition_ii.worst.unwrap().margin.abs() < 1e-12);
     assert_eq!(r.condition_i.samples, 9 * (1 + 3 * 16));
     assert_eq!(r.condition_ii.samples, 9 * 16);
@@ -218,13 +282,14 @@ fn pipe_closed_form_without_fingers() {
     let r = transition_stability(
         &fingerless(),
         &VirtualPipe {
-            goal: Goal::Negative,
+            goal: Sense::Negative,
             ..pipe
         },
         &PipeSampling::default(),
     )
     .unwrap();
-    assert!(!r.condition_i.pass && (r.condition_i.worst.unwrap().margin + 1.0).abs() < 1e-12);
+    assert!(!r.condition_i.pass);
+    assert_eq!(r.condition_i.worst.unwrap().margin, -1.0 - SIGN_REL);
     assert!(transition_stability(
         &fingerless(),
         &VirtualPipe { radius: -1.0, ..pipe },
@@ -236,13 +301,13 @@ fn pipe_closed_form_without_fingers() {
 #[test]
 fn pipe_margins_match_a_direct_phi_computation() {
     let fig = paper::figure("fig12").unwrap();
-    let scene = fig.scene();
+    let scene = fig.valid_scene();
     let pipe = VirtualPipe {
         base: Point3::new(0.02, 0.0, 0.0),
         t: Vector3::z_axis(),
         radius: 0.05,
         z_range: (-0.24, -0.22),
-        goal: Goal::Positive,
+        goal: Sense::Positive,
     };
     let r = transition_stability(
         &scene,
@@ -255,11 +320,12 @@ fn pipe_margins_match_a_direct_phi_computation() {
     )
     .unwrap();
     let direct = |p: &Point3, d: Vector3| {
-        let obj = scene.object.placed(p, &Rotation3::identity());
-        let Envelopment::Posture(post) = envelop(&scene.hand, &obj, &EnvelopOptions::default()) else {
+        let sc = scene.scene();
+        let obj = sc.object.placed(p, &Rotation3::identity());
+        let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
             panic!()
         };
-        let phi = Phi::new(&post.grasp_state(&scene.torques, scene.friction, &obj)).unwrap();
+        let phi = Phi::new(&grasp_state(&post, &sc.torques, sc.friction, &obj)).unwrap();
         // min over Phi of d . f = -h(-d).
         match phi.support_with(&-Wrench::new(d.x, d.y, d.z, 0.0, 0.0, 0.0), Method::Clarabel) {
             SupportOutcome::Bounded { value, .. } => -value,
@@ -276,14 +342,14 @@ fn pipe_margins_match_a_direct_phi_computation() {
 
 #[test]
 fn sphere_has_no_stable_pipe() {
-    let scene = paper::figure("fig8b").unwrap().scene();
+    let scene = paper::figure("fig8b").unwrap().valid_scene();
     let (offsets, radii) = tools::paper_pipe_candidates();
     let template = VirtualPipe {
         base: Point3::origin(),
         t: Vector3::z_axis(),
         radius: 0.0,
         z_range: (-0.30, -0.26),
-        goal: Goal::Positive,
+        goal: Sense::Positive,
     };
     let s = widest_pipe(
         &scene,
@@ -335,28 +401,24 @@ fn orientation_sets_take_the_min_of_mins_and_max_of_maxes() {
     let p = Point3::new(0.02, 0.1, -0.22);
     let tilts = tilt_grid(&[Vector3::x_axis()], &[-0.02, 0.0, 0.02]);
     let axes = fig.axes();
-    let one = |r: Rotation3| match evaluate(
-        &Scene {
+    let one = |r: Rotation3| {
+        let scene = Scene {
             orientations: vec![r],
             ..fig.scene()
-        },
-        &p,
-        &axes,
-    )
-    .unwrap()
-    {
-        CellState::Flow { axes, .. } => axes,
-        s => panic!("{s:?}"),
+        };
+        match scene.validate().unwrap().evaluate(&p, &axes).unwrap() {
+            CellState::Flow { axes, .. } => axes,
+            s => panic!("{s:?}"),
+        }
     };
     let singles: Vec<_> = tilts.iter().map(|r| one(*r)).collect();
-    let CellState::Flow { axes: all, .. } = evaluate(
-        &Scene {
-            orientations: tilts.clone(),
-            ..fig.scene()
-        },
-        &p,
-        &axes,
-    )
+    let CellState::Flow { axes: all, .. } = Scene {
+        orientations: tilts.clone(),
+        ..fig.scene()
+    }
+    .validate()
+    .unwrap()
+    .evaluate(&p, &axes)
     .unwrap() else {
         panic!()
     };
@@ -371,59 +433,68 @@ fn orientation_sets_take_the_min_of_mins_and_max_of_maxes() {
             .fold(f64::NEG_INFINITY, f64::max);
         assert_eq!(a.verdict.min_min, lo);
         assert_eq!(a.verdict.max_max, hi);
-        assert_eq!(a.verdict, SlidingVerdict::from_values(lo, hi));
+        // A guarantee over the set is a guarantee for every member, the same way.
+        if let Some(sense) = a.verdict.slides {
+            assert!(singles.iter().all(|s| s[k].verdict.slides == Some(sense)));
+        }
     }
+    // The y verdict over the tilts here is determined and toward y = 0 (the paper's Fig. 12).
+    assert_eq!(all[1].verdict.slides, Some(Sense::Negative));
 }
 
 #[test]
 fn invalid_scenes_are_errors() {
     let fig = paper::figure("fig8b").unwrap();
     let axes = fig.axes();
-    let p = Point3::new(0.0, 0.0, -0.24);
-    assert!(evaluate(
-        &Scene {
-            torques: vec![vec![0.5, 0.1]; 2],
-            ..fig.scene()
-        },
-        &p,
-        &axes
-    )
-    .is_err());
-    assert!(evaluate(
-        &Scene {
-            torques: vec![vec![0.5]; 3],
-            ..fig.scene()
-        },
-        &p,
-        &axes
-    )
-    .is_err());
-    assert!(evaluate(
-        &Scene {
-            torques: vec![vec![f64::NAN, 0.1]; 3],
-            ..fig.scene()
-        },
-        &p,
-        &axes
-    )
-    .is_err());
-    assert!(evaluate(&fig.scene(), &Point3::new(f64::NAN, 0.0, 0.0), &axes).is_err());
+    let bad = |torques: Vec<Vec<f64>>| Scene { torques, ..fig.scene() }.validate();
+    assert!(matches!(
+        bad(vec![vec![0.5, 0.1]; 2]),
+        Err(Error::DimensionMismatch { expected: 3, got: 2, .. })
+    ));
+    assert!(matches!(
+        bad(vec![vec![0.5]; 3]),
+        Err(Error::DimensionMismatch {
+            what: forceflow::Subject::Torques { finger: 0 },
+            expected: 2,
+            got: 1
+        })
+    ));
+    assert!(matches!(
+        bad(vec![vec![f64::NAN, 0.1]; 3]),
+        Err(Error::NonFinite {
+            what: forceflow::Subject::Torques { finger: 0 }
+        })
+    ));
+    assert!(fig
+        .valid_scene()
+        .evaluate(&Point3::new(f64::NAN, 0.0, 0.0), &axes)
+        .is_err());
     let pipe = VirtualPipe {
         base: Point3::origin(),
         t: Vector3::z_axis(),
         radius: 0.02,
         z_range: (-0.3, -0.26),
-        goal: Goal::Positive,
+        goal: Sense::Positive,
     };
-    assert!(transition_stability(
-        &Scene {
-            orientations: vec![],
-            ..fig.scene()
+    let scene = fig.valid_scene();
+    for bad in [
+        VirtualPipe { radius: -0.1, ..pipe },
+        VirtualPipe {
+            z_range: (-0.2, -0.3),
+            ..pipe
         },
-        &pipe,
-        &PipeSampling::default()
-    )
-    .is_err());
+        VirtualPipe {
+            base: Point3::new(f64::NAN, 0.0, 0.0),
+            ..pipe
+        },
+    ] {
+        assert!(transition_stability(&scene, &bad, &PipeSampling::default()).is_err());
+    }
+    let few = PipeSampling {
+        angles: 2,
+        ..PipeSampling::default()
+    };
+    assert!(transition_stability(&scene, &pipe, &few).is_err());
 }
 
 #[test]
@@ -433,16 +504,11 @@ fn guarantees_nest_with_the_cone_models() {
     let fig = paper::figure("fig8b").unwrap();
     let axes = fig.axes();
     let run = |kind| {
-        force_flow(
-            &Scene {
-                friction: paper::friction().with_kind(kind),
-                ..fig.scene()
-            },
-            &fig.grid(20),
-            &axes,
-            true,
-        )
-        .unwrap()
+        let scene = Scene {
+            friction: paper::friction().with_kind(kind),
+            ..fig.scene()
+        };
+        force_flow(&scene.validate().unwrap(), &fig.grid(20), &axes).unwrap()
     };
     let (ins, ext, cir) = (
         run(ConeKind::Inscribed),

@@ -1,6 +1,16 @@
 //! Friction cones: generators against the Coulomb cone.
 use approx::assert_relative_eq;
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -16,10 +26,31 @@ fn split(n: &UnitVector3, f: &Vector3) -> (f64, f64) {
 }
 
 fn gens(model: FrictionModel, n: &UnitVector3) -> Vec<UnitVector3> {
-    match model.cone(n) {
-        Cone::Polyhedral(g) => g,
-        Cone::Coulomb { .. } => unreachable!("polyhedral models only"),
+    model.generators(n).expect("polyhedral models only")
+}
+
+/// The tangent basis `(t1, t2)` the pyramid's edges are laid out in: edge 0 is along
+/// `n + mu' t1`, and `t2 = n x t1` (the documented layout), recovered from the edges.
+fn basis(n: &UnitVector3, edges: usize) -> (UnitVector3, UnitVector3) {
+    let g0 = gens(FrictionModel::inscribed(0.5, edges).unwrap(), n)[0];
+    let t1 = UnitVector3::new_normalize(g0.into_inner() / g0.dot(n) - n.into_inner());
+    (t1, UnitVector3::new_normalize(n.cross(&t1)))
+}
+
+#[test]
+fn tangent_basis_is_orthonormal_and_edges_follow_it() {
+    let n = UnitVector3::new_normalize(Vector3::new(-0.6, 0.0, 0.8));
+    let (t1, t2) = basis(&n, 8);
+    assert!(t1.dot(&n).abs() < 1e-15 && t2.dot(&n).abs() < 1e-15);
+    assert!((t1.cross(&t2).dot(&n) - 1.0).abs() < 1e-15);
+    // Edge l lies at angle 2 pi l / L in that basis.
+    let mu = 0.3;
+    for (l, g) in gens(FrictionModel::inscribed(mu, 8).unwrap(), &n).iter().enumerate() {
+        let v = g.into_inner() / g.dot(&n) - n.into_inner();
+        let th = 2.0 * PI * l as f64 / 8.0;
+        assert!((v.dot(&t1) - mu * th.cos()).abs() < 1e-12 && (v.dot(&t2) - mu * th.sin()).abs() < 1e-12);
     }
+    assert_eq!(FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap().generators(&n), None);
 }
 
 proptest! {
@@ -48,7 +79,7 @@ proptest! {
         // triangle fan of the polygon {g / (g . n) - n} from its centre.
         let model = FrictionModel::try_new(mu, edges, ConeKind::Circumscribed).unwrap();
         let g = gens(model, &n);
-        let (t1, t2) = tangent_basis(&n);
+        let (t1, t2) = basis(&n, edges);
         let t = (t1.into_inner() * phi.cos() + t2.into_inner() * phi.sin()) * (r * mu);
         let f = n.into_inner() + t;
         let verts: Vec<(f64, f64)> = g.iter().map(|g| {
@@ -75,7 +106,7 @@ proptest! {
 #[test]
 fn inscribed_worst_direction_loss() {
     let n = UnitVector3::new_normalize(Vector3::new(0.3, -0.2, 0.9));
-    let (t1, t2) = tangent_basis(&n);
+    let (t1, t2) = basis(&n, 8);
     for edges in [3, 4, 5, 8, 12] {
         let mu = 0.3;
         let g = gens(FrictionModel::inscribed(mu, edges).unwrap(), &n);
@@ -124,8 +155,16 @@ fn invalid_models() {
         FrictionModel::inscribed(f64::INFINITY, 8),
         Err(Error::NonFinite { .. })
     ));
+    // A zero generator in a grasp state is refused by its validation (here through a snapshot).
+    let snap = r#"{"gravity": [0, 0, -1], "center_of_gravity": [0, 0, 0],
+        "friction": {"mu": 0.2, "model": "inscribed"},
+        "fingers": [{"joints": [{"origin": [0, 0, 0], "axis": [0, 0, 1]}], "torques": [0.5],
+                     "contacts": [{"link": 0, "point": [0.25, 0, 0], "normal": [0, 1, 0],
+                                   "generators": [[0, 0, 0]]}]}]}"#;
     assert!(matches!(
-        Cone::from_generators(&[Vector3::zeros()]),
-        Err(Error::ZeroVector { .. })
+        Snapshot::from_json(snap).unwrap().to_state(),
+        Err(Error::ZeroVector {
+            what: forceflow::Subject::Contact { finger: 0, contact: 0 }
+        })
     ));
 }

@@ -1,7 +1,19 @@
 //! Contact geometry: closed forms, analytic surfaces, meshes, outside reasons, rigid motions.
 mod common;
-use common::uv_sphere;
-use forceflow::*;
+#[path = "../examples/common/mod.rs"]
+mod tools;
+use common::{grasp_state, uv_sphere};
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 const RC: f64 = paper::LINK_RADIUS;
@@ -80,7 +92,7 @@ fn sphere_posture_touches_by_parry_distance() {
     let post = posture(&paper::sphere(p_g));
     let ball = Ball::new(paper::R);
     let at = Pose::from_translation(V::new(p_g.x, p_g.y, p_g.z));
-    for (f, q) in hand.fingers.iter().zip(&post.angles) {
+    for (f, q) in hand.fingers().iter().zip(&post.angles) {
         for k in 0..2 {
             let capsule_at = |q: &[f64]| {
                 let s = f.pose(q).unwrap().links[k];
@@ -124,7 +136,7 @@ fn tsuzumi_contacts_lie_on_the_analytic_surface() {
                     "analytic inward normal"
                 );
                 // The link's core lies rc away along the outward normal.
-                let seg = hand.fingers[i].pose(&post.angles[i]).unwrap().links[c.link];
+                let seg = hand.fingers()[i].pose(&post.angles[i]).unwrap().links[c.link];
                 let q = c.point + outward * RC;
                 let t = (q - seg.a).dot(&(seg.b - seg.a)) / (seg.b - seg.a).norm_squared();
                 assert!((0.0..=1.0).contains(&t));
@@ -144,7 +156,7 @@ fn fine_mesh_reproduces_the_sphere() {
     let n = 96;
     // Facets lie inside the sphere by at most the chord sag; vertices are exact.
     let sag = paper::R * (1.0 - (std::f64::consts::PI / n as f64).cos());
-    let mesh = Object::try_new(uv_sphere(paper::R, n), paper::sphere(p_g).pose, paper::weight()).unwrap();
+    let mesh = Object::try_new(uv_sphere(paper::R, n), *paper::sphere(p_g).pose(), paper::weight()).unwrap();
     let approx = posture(&mesh);
     for i in 0..3 {
         for k in 0..2 {
@@ -164,11 +176,7 @@ fn single_finger(lo: f64, hi: f64) -> Hand {
     let j1 = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
     let j2 = Joint::try_new(Point3::new(0.0, 0.0, -0.4), Vector3::y()).unwrap();
     let f = Finger::try_new(vec![j1, j2], Point3::new(0.0, 0.0, -0.7), RC, vec![(lo, hi); 2]).unwrap();
-    Hand {
-        fingers: vec![f],
-        palm_point: Point3::new(0.0, 0.0, 0.1),
-        palm_normal: -Vector3::z_axis(),
-    }
+    Hand::try_new(vec![f], Point3::new(0.0, 0.0, 0.1), -Vector3::z()).unwrap()
 }
 
 fn outside(hand: &Hand, obj: &Object) -> OutsideReason {
@@ -238,7 +246,7 @@ proptest! {
         let p_g = Point3::new(x, y, -0.25);
         let obj = if tsu { paper::tsuzumi(0.1, p_g).unwrap() } else { paper::sphere(p_g) };
         let iso = Isometry3::new(Vector3::new(tx, 0.3 * tx, -tx), Vector3::new(ax, ay, az) * 1.5);
-        let moved = Object::try_new(obj.shape.clone(), iso * obj.pose, obj.weight).unwrap();
+        let moved = Object::try_new(obj.shape().clone(), iso * obj.pose(), obj.weight()).unwrap();
         let a = envelop(&paper::hand(), &obj, &EnvelopOptions::default());
         let b = envelop(&paper::hand().transformed(&iso), &moved, &EnvelopOptions::default());
         match (a, b) {
@@ -262,7 +270,7 @@ proptest! {
 #[test]
 fn snapshot_of_a_posture_gives_the_same_phi() {
     let obj = paper::tsuzumi(0.1, Point3::new(0.03, 0.04, -0.22)).unwrap();
-    let state = posture(&obj).grasp_state(&paper::torques(), paper::friction(), &obj);
+    let state = grasp_state(&posture(&obj), &paper::torques(), paper::friction(), &obj);
     let direct = Phi::new(&state).unwrap().extremes();
     let out = tools::posture(&[
         "--object".into(),
@@ -292,11 +300,7 @@ fn straight_link_across_a_concave_waist_touches_twice() {
     // to both rims (z = -0.1 + rc): it reaches horizontal touching both rims at once.
     let j = Joint::try_new(Point3::new(-0.6, 0.0, -0.1 + RC), Vector3::y()).unwrap();
     let f = Finger::try_new(vec![j], Point3::new(-0.6, 0.0, 1.1 + RC), RC, vec![(0.0, 3.0)]).unwrap();
-    let hand = Hand {
-        fingers: vec![f],
-        palm_point: Point3::new(0.0, 0.0, 5.0),
-        palm_normal: -Vector3::z_axis(),
-    };
+    let hand = Hand::try_new(vec![f], Point3::new(0.0, 0.0, 5.0), -Vector3::z()).unwrap();
     let pose = Isometry3::from_parts(
         Vector3::new(0.0, 0.0, -0.3).into(),
         Rotation3::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_2),
@@ -388,7 +392,7 @@ fn meshes_load_from_obj_and_stl() {
 fn function_and_sampled_profiles_match_the_closed_form_tsuzumi() {
     let (r, big, h) = (0.1, paper::R, paper::TSUZUMI_HALF_LENGTH);
     let k = (big - r) / (h * h);
-    let function = Profile::Function(std::sync::Arc::new(move |s: f64| (r + k * s * s, 2.0 * k * s)));
+    let function = Profile::function(std::sync::Arc::new(move |s: f64| (r + k * s * s, 2.0 * k * s)));
     let s: Vec<f64> = (0..=30).map(|i| -h + 2.0 * h * i as f64 / 30.0).collect();
     let rho = s.iter().map(|x| r + k * x * x).collect();
     let sampled = Profile::from_samples(s, rho).unwrap();
@@ -397,7 +401,7 @@ fn function_and_sampled_profiles_match_the_closed_form_tsuzumi() {
     for profile in [function, sampled] {
         let obj = Object::try_new(
             Shape::revolution(profile, h).unwrap(),
-            paper::sphere(p_g).pose,
+            *paper::sphere(p_g).pose(),
             paper::weight(),
         )
         .unwrap();
@@ -436,7 +440,7 @@ fn convex_hull_of_sphere_points_approximates_the_sphere() {
     let sag = paper::R * (1.0 - (std::f64::consts::PI / n as f64).cos());
     let hull = Object::try_new(
         Shape::convex_hull(&pts).unwrap(),
-        paper::sphere(p_g).pose,
+        *paper::sphere(p_g).pose(),
         paper::weight(),
     )
     .unwrap();

@@ -1,7 +1,17 @@
 //! An independent computation of the sphere figures (8a, 8b), cell by cell: the posture in
 //! closed form from plane geometry, Phi's extremes by enumerating the vertices of each finger's
 //! two-row feasible set (Cramer's rule, no LP solver), Theorem 1 by hand.
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 
 const RC: f64 = paper::LINK_RADIUS;
 
@@ -101,7 +111,7 @@ fn cell(c: Point3) -> std::result::Result<Option<(Vector3, Vector3)>, ()> {
         // Columns: torque on joints 1 and 2 of every generator of both contacts.
         let mut cols = Vec::new();
         for (k, (_, p, n)) in links.iter().enumerate() {
-            let Cone::Polyhedral(gens) = paper::friction().cone(&UnitVector3::new_normalize(*n)) else {
+            let Some(gens) = paper::friction().generators(&UnitVector3::new_normalize(*n)) else {
                 unreachable!()
             };
             for g in gens {
@@ -144,7 +154,7 @@ fn symbol(lo: f64, hi: f64) -> &'static str {
 fn sphere_figures_agree_cell_by_cell_with_an_independent_computation() {
     for name in ["fig8a", "fig8b"] {
         let fig = paper::figure(name).unwrap();
-        let d = force_flow(&fig.scene(), &fig.grid(40), &fig.axes(), true).unwrap();
+        let d = force_flow(&fig.valid_scene(), &fig.grid(40), &fig.axes()).unwrap();
         let mut flow = 0;
         for c in &d.cells {
             let mine = cell(c.p_g);

@@ -1,7 +1,17 @@
 //! Finger kinematics: Jacobians against finite differences and against direct statics.
 mod common;
 use approx::assert_relative_eq;
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 fn vec3() -> impl Strategy<Value = Vector3> {
@@ -61,9 +71,9 @@ proptest! {
         let tau = joint_torques(&pose.joints, link, &p, &force);
         for (k, j) in pose.joints.iter().enumerate() {
             // The moment about the axis line, taken about another point on it, as a determinant.
-            let o = j.origin + j.axis.into_inner() * shift;
+            let o = j.origin() + j.axis().into_inner() * shift;
             let direct = if k <= link {
-                nalgebra::Matrix3::from_columns(&[j.axis.into_inner(), p - o, force]).determinant()
+                nalgebra::Matrix3::from_columns(&[j.axis().into_inner(), p - o, force]).determinant()
             } else {
                 0.0
             };
@@ -89,7 +99,7 @@ fn planar_two_link_forward_kinematics() {
     assert_relative_eq!(pose.links[0].b, Point3::new(-0.2, 0.0, 0.0), epsilon = 1e-12);
     assert_relative_eq!(pose.links[1].b, Point3::new(-0.2, 0.0, 0.3), epsilon = 1e-12);
     assert_relative_eq!(
-        pose.joints[1].origin,
+        pose.joints[1].origin(),
         Point3::new(-0.2, 0.0, 0.0),
         epsilon = 1e-12
     );

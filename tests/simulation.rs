@@ -6,7 +6,17 @@
 //! slide even under the circumscribed pyramid (which contains every Coulomb force), the sphere
 //! must move that way. Where sliding everywhere would need a negative normal force (the real
 //! forces rely on sticking there, which this model does not resolve) the cell is skipped.
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 
 const G: f64 = 9.81;
 
@@ -96,9 +106,11 @@ fn the_sphere_moves_the_way_the_guaranteed_arrows_say() {
         let circ = Scene {
             friction: paper::friction().with_kind(ConeKind::Circumscribed),
             ..fig.scene()
-        };
-        let d = force_flow(&circ, &fig.grid(16), &axes, true).unwrap();
-        let ins = force_flow(&fig.scene(), &fig.grid(16), &axes, true).unwrap();
+        }
+        .validate()
+        .unwrap();
+        let d = force_flow(&circ, &fig.grid(16), &axes).unwrap();
+        let ins = force_flow(&fig.valid_scene(), &fig.grid(16), &axes).unwrap();
         for (c, c_ins) in d.cells.iter().zip(&ins.cells) {
             let CellState::Flow { axes: flows, .. } = &c.state else {
                 continue;

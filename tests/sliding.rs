@@ -2,7 +2,17 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 fn lever(tau: f64, weight: Vector3) -> GraspState {
@@ -64,9 +74,25 @@ fn two_finger_pinch_slides_toward_the_stronger_finger() {
     let out = theorem1(&[phi], &Vector3::x()).unwrap();
     let v = out.verdict().unwrap();
     assert_eq!(v.slides, Some(Sense::Positive), "{v:?}");
-    // Normal forces tau / lever-arm with arm 0.3 (vertical offset): 2 and 1, friction changes the
-    // arm: each edge's torque is n-component * 0.3 + tangential * horizontal offset.
-    assert!(v.min_min > 0.0 && v.max_max > v.min_min);
+    // Each finger's torque is 0.3 f_n + 0.24 f_z (arms: 0.3 vertical, 0.24 horizontal from its
+    // joint), with f_z = +-mu f_n at the pyramid's extreme edges (edge 0 and edge L/2 lie in the
+    // x-z plane). So finger 1 presses with f_n in [0.6 / (0.3 + 0.24 mu), 0.6 / (0.3 - 0.24 mu)],
+    // finger 2 with f_n in [0.3 / (0.3 + 0.24 mu), 0.3 / (0.3 - 0.24 mu)] (without friction:
+    // exactly 2 N and 1 N), and f_x = f_n1 - f_n2.
+    let (lo, hi) = (0.3 + 0.24 * 0.1, 0.3 - 0.24 * 0.1);
+    assert_relative_eq!(v.min_min, 0.6 / lo - 0.3 / hi, max_relative = 1e-9);
+    assert_relative_eq!(v.max_max, 0.6 / hi - 0.3 / lo, max_relative = 1e-9);
+    // Frictionless: a single point, f_x = 2 - 1.
+    let frictionless = GraspState {
+        friction: FrictionModel::inscribed(0.0, 8).unwrap(),
+        ..s
+    };
+    let v0 = *theorem1(&[Phi::new(&frictionless).unwrap()], &Vector3::x())
+        .unwrap()
+        .verdict()
+        .unwrap();
+    assert_relative_eq!(v0.min_min, 1.0, max_relative = 1e-9);
+    assert_relative_eq!(v0.max_max, 1.0, max_relative = 1e-9);
 }
 
 #[test]
@@ -94,13 +120,14 @@ fn unbounded_is_reported() {
         point: Point3::new(0.25, 0.1, 0.1),
         normal: unit(0.0, 0.0, -1.0),
         generators: None,
+        mu: None,
     });
     let out = theorem1(&[Phi::new(&s).unwrap()], &Vector3::z()).unwrap();
     assert_eq!(
         out,
         SlidingOutcome::Unbounded {
             orientation: 0,
-            max_side: false
+            side: Sense::Negative
         }
     );
 }
@@ -119,7 +146,7 @@ fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
                     .map(|c| {
                         // The scene moves rigidly, cones included: the default tangent basis is
                         // world-fixed, so carry the original pyramid's edges along explicitly.
-                        let Cone::Polyhedral(g) = s.friction.cone(&c.normal) else {
+                        let Some(g) = s.friction.generators(&c.normal) else {
                             unreachable!()
                         };
                         let generators = Some(g.iter().map(|g| iso.rotation * *g).collect());
@@ -128,6 +155,7 @@ fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
                             point: iso * c.point,
                             normal: iso.rotation * c.normal,
                             generators,
+                            mu: None,
                         }
                     })
                     .collect(),

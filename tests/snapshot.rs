@@ -1,8 +1,20 @@
 //! Snapshots: round trips, the phi_extremes tool, and no input reaching a panic.
 mod common;
 use common::*;
-use forceflow::tools::phi_extremes;
-use forceflow::*;
+#[path = "../examples/common/mod.rs"]
+mod tools;
+use tools::phi_extremes;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 const ISSUE_EXAMPLE: &str = include_str!("../examples/data/issue_example.json");
@@ -69,6 +81,7 @@ fn tool_reports_unbounded_with_null_and_infeasible_without_arrays() {
         point: [0.0, 0.0, -0.05],
         normal: [0.0, 0.0, -1.0],
         generators: None,
+        mu: None,
     });
     let out = phi_extremes(&snap.to_json());
     let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
@@ -128,12 +141,14 @@ fn snapshot() -> impl Strategy<Value = Snapshot> {
             v3(),
             v3(),
             prop::option::of(prop::collection::vec(v3(), 0..4)),
+            prop::option::of(wild()),
         )
-            .prop_map(|(link, point, normal, generators)| SnapshotContact {
+            .prop_map(|(link, point, normal, generators, mu)| SnapshotContact {
                 link,
                 point,
                 normal,
                 generators,
+                mu,
             })
     };
     let finger = (

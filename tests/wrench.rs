@@ -2,7 +2,17 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 fn lever(tau: f64, mu: f64, edges: usize) -> GraspState {
@@ -129,6 +139,7 @@ fn palm_contact_makes_phi_unbounded_along_its_normal() {
         point: Point3::new(0.25, -0.1, 0.1),
         normal: unit(0.0, 0.0, -1.0),
         generators: None,
+        mu: None,
     });
     let phi = Phi::new(&s).unwrap();
     for method in [Method::Simplex, Method::Clarabel] {

@@ -72,7 +72,7 @@ impl Phi {
             }
             values.push(x);
             // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
-            let y = ws.fb.duals(&b.torque_map, &ws.c, &ws.scratch);
+            let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
             gradient.push(y.into_iter().map(|v| -v).collect::<Vec<_>>());
         }
         gradient.truncate(self.fingers);

@@ -116,10 +116,8 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         col += m;
     }
     for k in 0..6 {
-        let mut c = 0;
-        for w in blocks.iter().flat_map(|b| &b.wrench) {
+        for (c, w) in blocks.iter().flat_map(|b| &b.wrench).enumerate() {
             dense[row * n + c] = w[k];
-            c += 1;
         }
         rhs.push(-offset[k]);
         row += 1;

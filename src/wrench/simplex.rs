@@ -231,9 +231,8 @@ impl FeasibleBasis {
     /// `B`): the sensitivity `d value / d b` of the optimum to the right-hand side. `a` is the
     /// original row-major `m x n` matrix of phase 1. With redundant rows the minimum-norm `y`
     /// is returned; every solution gives the same `y^T db` for `db` in the range of `A`.
-    pub(crate) fn duals(&self, a: &[Real], c: &[Real], s: &Scratch) -> Vec<Real> {
+    pub(crate) fn duals(&self, a: &[Real], m: usize, c: &[Real], s: &Scratch) -> Vec<Real> {
         let n = self.n;
-        let m = if n == 0 { 0 } else { a.len() / n };
         let r = s.basis.len();
         if m == 0 || r == 0 {
             return vec![0.0; m];
@@ -305,11 +304,15 @@ impl Tableau {
         // Bland's rule (lowest index), which cannot cycle; the cap only guards against
         // floating-point pathologies.
         let mut degenerate = 0;
-        for _ in 0..iteration_cap(w, m) {
+        let cap = iteration_cap(w, m);
+        for it in 0..=cap {
             let bland = degenerate > 2 * m + 4;
             let Some(j) = self.entering(cost, enter_cols, bland) else {
                 return Run::Optimal;
             };
+            if it == cap {
+                break;
+            }
             let Some((i, ratio)) = self.leaving(t, basis, j) else {
                 return Run::Unbounded(j);
             };
@@ -412,17 +415,32 @@ mod tests {
 
     #[test]
     fn the_iteration_cap_is_trouble_not_an_optimum() {
-        // The LP of `small_lp_known_answer` needs two phase-2 pivots; a cap of one stops it.
+        // Two objectives with different optimal bases (x = (8/5, 6/5) and the slacks (4, 6)):
+        // no single basis is optimal for both, so with no pivot allowed one of them stops at
+        // the cap, and neither is reported as an optimum it did not reach.
         let a = [1.0, 2.0, 1.0, 0.0, 3.0, 1.0, 0.0, 1.0];
         let fb = phase1(&a, &[4.0, 6.0], 4).unwrap();
-        TEST_CAP.with(|c| c.set(Some(1)));
-        let capped = fb.minimize(&[-1.0, -1.0, 0.0, 0.0]);
+        let objectives = [[-1.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, -1.0]];
+        let optima = [-2.8, -10.0];
+        TEST_CAP.with(|c| c.set(Some(0)));
+        let capped: Vec<LpResult> = objectives.iter().map(|c| fb.minimize(c)).collect();
         // Phase 1 of a problem that needs pivots also stops at the cap.
         let mut s = Scratch::default();
         let p1 = phase1_into(&[1.0, 1.0, 1.0, -1.0], &[2.0, 0.5], 2, &mut FeasibleBasis::default(), &mut s);
         TEST_CAP.with(|c| c.set(None));
-        assert_eq!(capped, LpResult::Cap);
+        assert!(capped.contains(&LpResult::Cap), "{capped:?}");
+        for (r, v) in capped.iter().zip(optima) {
+            if let LpResult::Optimal { value, .. } = r {
+                approx::assert_relative_eq!(*value, v, epsilon = 1e-12);
+            }
+        }
         assert_eq!(p1, Err(CapReached));
+        for (c, v) in objectives.iter().zip(optima) {
+            match fb.minimize(c) {
+                LpResult::Optimal { value, .. } => approx::assert_relative_eq!(value, v, epsilon = 1e-12),
+                r => panic!("{r:?}"),
+            }
+        }
     }
 
     #[test]
@@ -434,7 +452,7 @@ mod tests {
         let fb = phase1(&a, &[4.0, 6.0], 4).unwrap();
         let mut s = Scratch::default();
         assert!(matches!(fb.solve(&c, &mut s), Solved::Optimal(_)));
-        let y = fb.duals(&a, &c, &s);
+        let y = fb.duals(&a, 2, &c, &s);
         approx::assert_relative_eq!(y[0], -0.4, epsilon = 1e-12);
         approx::assert_relative_eq!(y[1], -0.2, epsilon = 1e-12);
         // A finite difference of the optimum agrees.

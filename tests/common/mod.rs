@@ -1,7 +1,17 @@
 //! Shared helpers for the integration tests: random instances and a brute-force reference.
 #![allow(dead_code)]
 
-use forceflow::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::geometry::*;
+use forceflow::grasp::*;
+use forceflow::kinematics::*;
+use forceflow::math::*;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::snapshot::*;
+use forceflow::wrench::*;
+use forceflow::{paper, render, report, Error};
 use nalgebra::DMatrix as M;
 
 pub fn unit(x: f64, y: f64, z: f64) -> UnitVector3 {
@@ -18,6 +28,7 @@ pub fn contact(link: usize, p: [f64; 3], n: [f64; 3]) -> Contact {
         point: Point3::from(p),
         normal: unit(n[0], n[1], n[2]),
         generators: None,
+        mu: None,
     }
 }
 
@@ -114,6 +125,7 @@ pub fn random_state(
                     point: Point3::from(rng.vec(0.4)),
                     normal: UnitVector3::new_normalize(rng.vec(1.0) + Vector3::new(0.0, 0.0, 0.3)),
                     generators: None,
+                    mu: None,
                 })
                 .collect();
             FingerState {
@@ -132,7 +144,7 @@ pub fn random_state(
             if rng.next() < 0.7 {
                 let mut tau = DVector::zeros(f.joints.len());
                 for c in &f.contacts {
-                    for g in pyramid(&c.normal, friction.mu(), friction.edges()) {
+                    for g in edges_of(&FrictionModel::inscribed(friction.mu(), friction.edges()).unwrap(), &c.normal) {
                         tau += joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * rng.next()));
                     }
                 }
@@ -234,10 +246,7 @@ pub fn finger_lp(state: &GraspState, i: usize) -> (M<f64>, Vec<f64>, Vec<Wrench>
     for c in &f.contacts {
         let gens = match &c.generators {
             Some(g) => g.clone(),
-            None => match state.friction.cone(&c.normal) {
-                Cone::Polyhedral(g) => g,
-                Cone::Coulomb { .. } => panic!("polyhedral only"),
-            },
+            None => edges_of(&state.friction, &c.normal),
         };
         for g in gens {
             let t = joint_torques(&f.joints, c.link, &c.point, &g);
@@ -263,4 +272,14 @@ pub fn brute_support(state: &GraspState, d: &Wrench) -> Option<Option<f64>> {
         }
     }
     Some(if unbounded { None } else { Some(total) })
+}
+
+/// A posture joined with a torque command, friction and the object's weight.
+pub fn grasp_state(post: &Posture, torques: &[Vec<f64>], friction: FrictionModel, obj: &Object) -> GraspState {
+    GraspState::from_posture(post.clone(), torques, friction, obj.weight(), obj.center_of_gravity())
+}
+
+/// The pyramid edges of a polyhedral model at `n`.
+pub fn edges_of(model: &FrictionModel, n: &UnitVector3) -> Vec<UnitVector3> {
+    model.generators(n).expect("a polyhedral model")
 }
