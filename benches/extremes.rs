@@ -38,8 +38,8 @@ fn bench(c: &mut Criterion) {
         b.iter(|| envelop(&hand, black_box(&tsuzumi), &EnvelopOptions::default()))
     });
     // A mesh: the sphere as a 64 x 32 UV mesh, through parry (scan-and-bisect path).
-    let mesh = Object::try_new(uv_sphere(paper::R, 32), *sphere.pose(), paper::weight())
-        .expect("mesh object");
+    let mesh =
+        Object::try_new(uv_sphere(paper::R, 32), *sphere.pose(), paper::weight()).expect("mesh object");
     let mut g = c.benchmark_group("envelop_mesh");
     g.sample_size(10);
     g.bench_function("uv_sphere_4k_triangles", |b| {

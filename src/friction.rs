@@ -86,7 +86,9 @@ impl FrictionModel {
     #[must_use]
     pub fn generators(&self, normal: &UnitVector3) -> Option<Vec<UnitVector3>> {
         match self.kind {
-            ConeKind::Inscribed | ConeKind::Circumscribed => Some(pyramid(normal, self.edge_mu(), self.edges)),
+            ConeKind::Inscribed | ConeKind::Circumscribed => {
+                Some(pyramid(normal, self.edge_mu(), self.edges))
+            }
             ConeKind::Exact => None,
         }
     }

@@ -215,7 +215,10 @@ fn validate_finger(i: usize, f: &FingerState) -> Result<()> {
                 links: n,
             });
         }
-        let what = Subject::Contact { finger: i, contact: k };
+        let what = Subject::Contact {
+            finger: i,
+            contact: k,
+        };
         check_finite(what, c.point.coords.as_slice())?;
         check_cone(what, &c.normal, &c.generators, c.mu)?;
     }
@@ -224,7 +227,12 @@ fn validate_finger(i: usize, f: &FingerState) -> Result<()> {
 
 /// Validates a contact's cone data: finite normal, non-empty finite generators, a finite
 /// non-negative coefficient.
-fn check_cone(what: Subject, normal: &UnitVector3, gens: &Option<Vec<UnitVector3>>, mu: Option<Real>) -> Result<()> {
+fn check_cone(
+    what: Subject,
+    normal: &UnitVector3,
+    gens: &Option<Vec<UnitVector3>>,
+    mu: Option<Real>,
+) -> Result<()> {
     check_finite(what, normal.as_slice())?;
     if let Some(mu) = mu {
         check_finite(what, &[mu])?;

@@ -205,7 +205,9 @@ fn margins(
     scene: &ValidScene,
     points: &[(Point3, UnitVector3, Sense)],
 ) -> Vec<(Point3, std::result::Result<Real, CellState>)> {
-    let one = |ws: &mut CellWorkspace, (p, d, s): &(Point3, UnitVector3, Sense)| (*p, margin_at(scene, p, d, *s, ws));
+    let one = |ws: &mut CellWorkspace, (p, d, s): &(Point3, UnitVector3, Sense)| {
+        (*p, margin_at(scene, p, d, *s, ws))
+    };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
@@ -275,12 +277,20 @@ fn check_pipe(pipe: &VirtualPipe) -> Result<()> {
 ///
 /// # Errors
 /// A non-finite pipe, a negative radius, an inverted range, or sampling below its minimums.
-pub fn transition_stability(scene: &ValidScene, pipe: &VirtualPipe, sampling: &PipeSampling) -> Result<TransitionReport> {
+pub fn transition_stability(
+    scene: &ValidScene,
+    pipe: &VirtualPipe,
+    sampling: &PipeSampling,
+) -> Result<TransitionReport> {
     check_pipe(pipe)?;
     sampling.validate()?;
     let samples = sampling.samples(pipe);
     let disk: Vec<_> = samples.disk.iter().map(|p| (*p, pipe.t, pipe.goal)).collect();
-    let rim: Vec<_> = samples.rim.iter().map(|(p, n)| (*p, *n, Sense::Positive)).collect();
+    let rim: Vec<_> = samples
+        .rim
+        .iter()
+        .map(|(p, n)| (*p, *n, Sense::Positive))
+        .collect();
     let mut excluded = Vec::new();
     let condition_i = summarize(margins(scene, &disk), &mut excluded);
     let condition_ii = summarize(margins(scene, &rim), &mut excluded);

@@ -77,7 +77,10 @@ fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
             c = x + k,
             e = y + k
         ),
-        Mark::Dot { r } => writeln!(s, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##),
+        Mark::Dot { r } => writeln!(
+            s,
+            r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##
+        ),
     };
 }
 
@@ -158,7 +161,10 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
 /// Ticks, tick labels and axis names.
 fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
     let (top, left, plot_h) = (f.top, f.left, f.plot_h);
-    for (lo, hi, horizontal) in [(g.u_range.0, g.u_range.1, true), (g.v_range.0, g.v_range.1, false)] {
+    for (lo, hi, horizontal) in [
+        (g.u_range.0, g.u_range.1, true),
+        (g.v_range.0, g.v_range.1, false),
+    ] {
         let step = tick_step(hi - lo);
         let mut t = (lo / step).ceil() * step;
         while t <= hi + 1e-9 * step {

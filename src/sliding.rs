@@ -223,7 +223,11 @@ impl Theorem1 {
     /// # Panics
     /// If `supports` does not hold two values per direction (a programmer error).
     pub fn add_supports(&mut self, supports: &[SupportOutcome]) {
-        assert_eq!(supports.len(), self.dirs.len(), "two support values per direction");
+        assert_eq!(
+            supports.len(),
+            self.dirs.len(),
+            "two support values per direction"
+        );
         let k = self.orientations;
         self.orientations += 1;
         for (j, pair) in supports.chunks_exact(2).enumerate() {
@@ -240,7 +244,11 @@ impl Theorem1 {
                     }
                     SupportOutcome::Unbounded { .. } => SlidingOutcome::Unbounded {
                         orientation: k,
-                        side: if side == 1 { Sense::Positive } else { Sense::Negative },
+                        side: if side == 1 {
+                            Sense::Positive
+                        } else {
+                            Sense::Negative
+                        },
                     },
                     SupportOutcome::Infeasible => SlidingOutcome::Infeasible { orientation: k },
                     SupportOutcome::SolverTrouble(t) => SlidingOutcome::SolverTrouble {

@@ -123,8 +123,9 @@ impl Snapshot {
     /// The validated grasp state this snapshot describes.
     ///
     /// # Errors
-    /// Non-finite values, zero normals, axes or generators, a bad friction model; the checks of
-    /// [`crate::Phi::new`] (link indices, torque counts) follow when Phi is built.
+    /// Non-finite values, zero normals, axes or generators, a bad friction model, and every
+    /// check of [`GraspState::validate`] (link indices, torque counts, per-contact `mu`), each
+    /// naming the finger, joint or contact.
     pub fn to_state(&self) -> Result<GraspState> {
         let friction = FrictionModel::try_new(self.friction.mu, self.friction.edges, self.friction.model)?;
         let fingers = self
@@ -148,13 +149,15 @@ impl Snapshot {
             })
             .collect::<Result<Vec<_>>>()?;
         check_finite(Subject::Weight, &self.gravity)?;
-        Ok(GraspState {
+        let state = GraspState {
             fingers,
             palm,
             friction,
             weight: Vector3::from(self.gravity),
             center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
-        })
+        };
+        state.validate()?;
+        Ok(state)
     }
 
     /// The snapshot of a grasp state.
@@ -213,7 +216,10 @@ impl SnapshotFinger {
             .enumerate()
             .map(|(k, j)| {
                 let what = Subject::Joint { finger: i, joint: k };
-                Joint::try_new(point(what, j.origin)?, Vector3::from(unit(what, j.axis)?.into_inner()))
+                Joint::try_new(
+                    point(what, j.origin)?,
+                    Vector3::from(unit(what, j.axis)?.into_inner()),
+                )
             })
             .collect::<Result<Vec<_>>>()?;
         let contacts = self
@@ -221,7 +227,10 @@ impl SnapshotFinger {
             .iter()
             .enumerate()
             .map(|(k, c)| {
-                let what = Subject::Contact { finger: i, contact: k };
+                let what = Subject::Contact {
+                    finger: i,
+                    contact: k,
+                };
                 Ok(Contact {
                     link: c.link,
                     point: point(what, c.point)?,

@@ -4,15 +4,11 @@ mod common;
 use common::*;
 use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::geometry::*;
 use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
+use forceflow::paper;
 use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
 
 /// Relative agreement of two outcomes: same status, values to `1e-7 (1 + |v|)`.
@@ -89,7 +85,10 @@ fn degenerate(rng: &mut common::Rng, kind: Degeneracy) -> GraspState {
         Degeneracy::EdgeOfFeasibility => {
             for f in &mut s.fingers {
                 if let Some(c) = f.contacts.first() {
-                    let g = edges_of(&FrictionModel::inscribed(s.friction.mu(), s.friction.edges()).unwrap(), &c.normal)[0];
+                    let g = edges_of(
+                        &FrictionModel::inscribed(s.friction.mu(), s.friction.edges()).unwrap(),
+                        &c.normal,
+                    )[0];
                     f.torques = joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * 0.7))
                         .as_slice()
                         .to_vec();

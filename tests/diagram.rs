@@ -11,12 +11,10 @@ use common::grasp_state;
 use forceflow::diagram::*;
 use forceflow::friction::*;
 use forceflow::geometry::*;
-use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
 use forceflow::pipe::*;
 use forceflow::sliding::*;
-use forceflow::snapshot::*;
 use forceflow::wrench::*;
 use forceflow::{paper, render, report, Error};
 use std::collections::HashMap;
@@ -215,11 +213,22 @@ fn parallel_equals_serial_and_formats_parse() {
     let circles = count(&|n| n.tag_name().name() == "circle" && n.attribute("fill") == Some("none"));
     let crosses = count(&|n| n.tag_name().name() == "path" && n.attribute("stroke") == Some("#c0392b"));
     let flow = |c: &&Cell| matches!(c.state, CellState::Flow { .. });
-    let determined = |c: &&Cell| ["x", "y"].iter().any(|ax| matches!(c.state.symbol(ax), Some("+") | Some("-")));
+    let determined = |c: &&Cell| {
+        ["x", "y"]
+            .iter()
+            .any(|ax| matches!(c.state.symbol(ax), Some("+") | Some("-")))
+    };
     let want_arrows = a.cells.iter().filter(flow).filter(determined).count();
     let want_circles = a.cells.iter().filter(flow).count() - want_arrows;
-    let want_crosses = a.cells.iter().filter(|c| c.state.code() == "no_equilibrium").count();
-    assert_eq!((arrows, circles, crosses), (want_arrows + 1, want_circles + 1, want_crosses + 1));
+    let want_crosses = a
+        .cells
+        .iter()
+        .filter(|c| c.state.code() == "no_equilibrium")
+        .count();
+    assert_eq!(
+        (arrows, circles, crosses),
+        (want_arrows + 1, want_circles + 1, want_crosses + 1)
+    );
 }
 
 #[test]
@@ -240,7 +249,11 @@ fn grid_points_include_both_ends() {
             ..scene.clone()
         }
         .validate(),
-        Err(Error::DimensionMismatch { expected: 1, got: 0, .. })
+        Err(Error::DimensionMismatch {
+            expected: 1,
+            got: 0,
+            ..
+        })
     ));
     assert!(force_flow(&scene.validate().unwrap(), &Grid { n: 1, ..g }, &[]).is_err());
 }
@@ -446,10 +459,20 @@ fn orientation_sets_take_the_min_of_mins_and_max_of_maxes() {
 fn invalid_scenes_are_errors() {
     let fig = paper::figure("fig8b").unwrap();
     let axes = fig.axes();
-    let bad = |torques: Vec<Vec<f64>>| Scene { torques, ..fig.scene() }.validate();
+    let bad = |torques: Vec<Vec<f64>>| {
+        Scene {
+            torques,
+            ..fig.scene()
+        }
+        .validate()
+    };
     assert!(matches!(
         bad(vec![vec![0.5, 0.1]; 2]),
-        Err(Error::DimensionMismatch { expected: 3, got: 2, .. })
+        Err(Error::DimensionMismatch {
+            expected: 3,
+            got: 2,
+            ..
+        })
     ));
     assert!(matches!(
         bad(vec![vec![0.5]; 3]),

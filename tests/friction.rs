@@ -1,16 +1,9 @@
 //! Friction cones: generators against the Coulomb cone.
 use approx::assert_relative_eq;
-use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::geometry::*;
-use forceflow::grasp::*;
-use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
 use forceflow::snapshot::*;
-use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::Error;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -45,12 +38,20 @@ fn tangent_basis_is_orthonormal_and_edges_follow_it() {
     assert!((t1.cross(&t2).dot(&n) - 1.0).abs() < 1e-15);
     // Edge l lies at angle 2 pi l / L in that basis.
     let mu = 0.3;
-    for (l, g) in gens(FrictionModel::inscribed(mu, 8).unwrap(), &n).iter().enumerate() {
+    for (l, g) in gens(FrictionModel::inscribed(mu, 8).unwrap(), &n)
+        .iter()
+        .enumerate()
+    {
         let v = g.into_inner() / g.dot(&n) - n.into_inner();
         let th = 2.0 * PI * l as f64 / 8.0;
         assert!((v.dot(&t1) - mu * th.cos()).abs() < 1e-12 && (v.dot(&t2) - mu * th.sin()).abs() < 1e-12);
     }
-    assert_eq!(FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap().generators(&n), None);
+    assert_eq!(
+        FrictionModel::try_new(mu, 8, ConeKind::Exact)
+            .unwrap()
+            .generators(&n),
+        None
+    );
 }
 
 proptest! {
@@ -164,7 +165,10 @@ fn invalid_models() {
     assert!(matches!(
         Snapshot::from_json(snap).unwrap().to_state(),
         Err(Error::ZeroVector {
-            what: forceflow::Subject::Contact { finger: 0, contact: 0 }
+            what: forceflow::Subject::Contact {
+                finger: 0,
+                contact: 0
+            }
         })
     ));
 }

@@ -3,17 +3,12 @@ mod common;
 #[path = "../examples/common/mod.rs"]
 mod tools;
 use common::{grasp_state, uv_sphere};
-use forceflow::diagram::*;
-use forceflow::friction::*;
 use forceflow::geometry::*;
 use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
 use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::{paper, Error};
 use proptest::prelude::*;
 
 const RC: f64 = paper::LINK_RADIUS;
@@ -156,7 +151,12 @@ fn fine_mesh_reproduces_the_sphere() {
     let n = 96;
     // Facets lie inside the sphere by at most the chord sag; vertices are exact.
     let sag = paper::R * (1.0 - (std::f64::consts::PI / n as f64).cos());
-    let mesh = Object::try_new(uv_sphere(paper::R, n), *paper::sphere(p_g).pose(), paper::weight()).unwrap();
+    let mesh = Object::try_new(
+        uv_sphere(paper::R, n),
+        *paper::sphere(p_g).pose(),
+        paper::weight(),
+    )
+    .unwrap();
     let approx = posture(&mesh);
     for i in 0..3 {
         for k in 0..2 {

@@ -2,16 +2,8 @@
 //! closed form from plane geometry, Phi's extremes by enumerating the vertices of each finger's
 //! two-row feasible set (Cramer's rule, no LP solver), Theorem 1 by hand.
 use forceflow::diagram::*;
-use forceflow::friction::*;
-use forceflow::geometry::*;
-use forceflow::grasp::*;
-use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
-use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::paper;
 
 const RC: f64 = paper::LINK_RADIUS;
 

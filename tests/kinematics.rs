@@ -1,17 +1,9 @@
 //! Finger kinematics: Jacobians against finite differences and against direct statics.
 mod common;
 use approx::assert_relative_eq;
-use forceflow::diagram::*;
-use forceflow::friction::*;
-use forceflow::geometry::*;
-use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
-use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::Error;
 use proptest::prelude::*;
 
 fn vec3() -> impl Strategy<Value = Vector3> {

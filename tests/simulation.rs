@@ -9,14 +9,10 @@
 use forceflow::diagram::*;
 use forceflow::friction::*;
 use forceflow::geometry::*;
-use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
+use forceflow::paper;
 use forceflow::sliding::*;
-use forceflow::snapshot::*;
-use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
 
 const G: f64 = 9.81;
 

@@ -2,17 +2,13 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
-use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::geometry::*;
 use forceflow::grasp::*;
-use forceflow::kinematics::*;
+use forceflow::kinematics::Joint;
 use forceflow::math::*;
-use forceflow::pipe::*;
 use forceflow::sliding::*;
-use forceflow::snapshot::*;
 use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::Error;
 use proptest::prelude::*;
 
 fn lever(tau: f64, weight: Vector3) -> GraspState {
@@ -190,6 +186,116 @@ proptest! {
                     prop_assert!((x.max_max - y.max_max).abs() < 1e-7 * (1.0 + x.max_max.abs()));
                 }
                 _ => prop_assert_eq!(x, y),
+            }
+        }
+    }
+}
+
+fn bounded(value: f64, scale: f64) -> SupportOutcome {
+    SupportOutcome::Bounded {
+        value,
+        point: Wrench::zeros(),
+        scale,
+        accuracy: Accuracy::Full,
+    }
+}
+
+#[test]
+fn lp_noise_is_not_an_arrow_and_the_band_scales() {
+    // f_e in [1e-13, 2e-13]: noise next to terms of 10 N is undetermined...
+    let mut t = Theorem1::new(&[axis(0)]);
+    t.add_supports(&[bounded(-1e-13, 10.0), bounded(2e-13, 10.0)]);
+    let v = *t.outcome(0).verdict().unwrap();
+    assert_eq!(v.slides, None);
+    assert_eq!(v.tolerance, SIGN_REL * 10.0);
+    // ... while the same values, with terms of 1e-6 N, are a real micro-newton-scale force.
+    let mut t = Theorem1::new(&[axis(0)]);
+    t.add_supports(&[bounded(-1e-13, 1e-6), bounded(2e-13, 1e-6)]);
+    assert_eq!(t.outcome(0).verdict().unwrap().slides, Some(Sense::Positive));
+    // The band is symmetric: an arrow toward -e only below -tol.
+    assert_eq!(
+        SlidingVerdict::from_values(-3.0, -1.0, 0.5).slides,
+        Some(Sense::Negative)
+    );
+    assert_eq!(SlidingVerdict::from_values(-3.0, -0.4, 0.5).slides, None);
+    assert_eq!(SlidingVerdict::from_values(0.4, 3.0, 0.5).slides, None);
+    // The product test underflowed here: 1e-200 * 1e-200 = 0; the band does not.
+    assert_eq!(
+        SlidingVerdict::from_values(1e-200, 2e-200, 1e-210).slides,
+        Some(Sense::Positive)
+    );
+}
+
+#[test]
+fn the_first_failing_orientation_decides_each_direction() {
+    // Orientation 0 is unbounded along -z only; orientation 1 is infeasible.
+    let mut t = Theorem1::new(&[axis(0), axis(2)]);
+    let unbounded = SupportOutcome::Unbounded {
+        ray: Wrench::ith(2, -1.0),
+        accuracy: Accuracy::Full,
+    };
+    t.add_supports(&[bounded(1.0, 1.0), bounded(2.0, 1.0), unbounded, bounded(0.0, 1.0)]);
+    assert_eq!(
+        t.first_failure(),
+        Some(&SlidingOutcome::Unbounded {
+            orientation: 0,
+            side: Sense::Negative
+        })
+    );
+    assert!(t.outcome(0).verdict().is_some());
+    t.add_supports(&[
+        SupportOutcome::Infeasible,
+        SupportOutcome::Infeasible,
+        SupportOutcome::Infeasible,
+        SupportOutcome::Infeasible,
+    ]);
+    assert_eq!(t.outcome(0), SlidingOutcome::Infeasible { orientation: 1 });
+    assert_eq!(
+        t.outcome(1),
+        SlidingOutcome::Unbounded {
+            orientation: 0,
+            side: Sense::Negative
+        }
+    );
+}
+
+/// `s` with every force scaled by `k` (torques and weight times `k`) and every length by `l`
+/// (points and joint origins times `l`, torques times `l` as well).
+fn scaled(s: &GraspState, k: f64, l: f64) -> GraspState {
+    let mut out = s.clone();
+    for f in &mut out.fingers {
+        f.joints = f
+            .joints
+            .iter()
+            .map(|j| Joint::new(Point3::from(j.origin().coords * l), j.axis()))
+            .collect();
+        f.torques.iter_mut().for_each(|t| *t *= k * l);
+        for c in &mut f.contacts {
+            c.point = Point3::from(c.point.coords * l);
+        }
+    }
+    out.weight *= k;
+    out.center_of_gravity = Point3::from(out.center_of_gravity.coords * l);
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn verdicts_are_invariant_under_units(seed in 1u64..u64::MAX, k_exp in -6i32..=6, l_exp in -6i32..=6) {
+        let (k, l) = (10f64.powi(k_exp), 10f64.powi(l_exp));
+        let mut rng = Rng(seed);
+        let s = random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed);
+        let e: Vec<UnitVector3> = (0..3).map(axis).collect();
+        let a = sliding_test(&[Phi::new(&s).unwrap()], &e, Method::Simplex);
+        let b = sliding_test(&[Phi::new(&scaled(&s, k, l)).unwrap()], &e, Method::Simplex);
+        for (x, y) in a.iter().zip(&b) {
+            match (x, y) {
+                (SlidingOutcome::Verdict(x), SlidingOutcome::Verdict(y)) => {
+                    prop_assert_eq!(x.slides, y.slides);
+                    prop_assert!((y.min_min - k * x.min_min).abs() <= 1e-9 * k * (1.0 + x.min_min.abs()));
+                }
+                (x, y) => prop_assert_eq!(std::mem::discriminant(x), std::mem::discriminant(y)),
             }
         }
     }

@@ -3,19 +3,13 @@ mod common;
 use common::*;
 #[path = "../examples/common/mod.rs"]
 mod tools;
-use tools::phi_extremes;
-use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::geometry::*;
-use forceflow::grasp::*;
-use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
 use forceflow::sliding::*;
 use forceflow::snapshot::*;
 use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
 use proptest::prelude::*;
+use tools::phi_extremes;
 
 const ISSUE_EXAMPLE: &str = include_str!("../examples/data/issue_example.json");
 

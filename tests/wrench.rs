@@ -2,17 +2,11 @@
 mod common;
 use approx::assert_relative_eq;
 use common::*;
-use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::geometry::*;
 use forceflow::grasp::*;
-use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
 use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
+use forceflow::Error;
 use proptest::prelude::*;
 
 fn lever(tau: f64, mu: f64, edges: usize) -> GraspState {
@@ -155,8 +149,10 @@ fn palm_contact_makes_phi_unbounded_along_its_normal() {
 }
 
 #[test]
-fn unbounded_by_opposing_contacts() {
-    // Two contacts on one link whose torques cancel: the squeeze is unbounded.
+fn opposing_contacts_squeeze_without_moving_phi() {
+    // Two frictionless contacts on one link whose torques cancel: the squeeze lambda1 = lambda2
+    // grows without bound in the LP, but moves no wrench coordinate, so Phi is one point:
+    // f_y = lambda1 - lambda2 = 0.2 / 0.3, m_z = 0.3 f_y, every other coordinate 0.
     let s = GraspState {
         fingers: vec![FingerState {
             joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
@@ -172,19 +168,205 @@ fn unbounded_by_opposing_contacts() {
         center_of_gravity: Point3::origin(),
     };
     let phi = Phi::new(&s).unwrap();
+    let want = [0.0, 0.2 / 0.3, 0.0, 0.0, 0.0, 0.2];
     for method in [Method::Simplex, Method::Clarabel] {
-        match phi.extremes_with(method) {
-            PhiOutcome::Unbounded(e) => {
-                // f_y = lambda1 - lambda2 = 0.2 / 0.3 exactly: the squeeze cancels in f_y.
-                let (lo, hi) = e.range(Axis::Fy);
-                assert_relative_eq!(lo.unwrap(), 0.2 / 0.3, max_relative = 1e-7);
-                assert_relative_eq!(hi.unwrap(), 0.2 / 0.3, max_relative = 1e-7);
+        let PhiOutcome::Bounded(e) = phi.extremes_with(method) else {
+            panic!("{method:?}: Phi is a point, so it is bounded")
+        };
+        for (k, w) in want.iter().enumerate() {
+            let (lo, hi) = e.range(Axis::ALL[k]);
+            assert_relative_eq!(lo.unwrap(), *w, max_relative = 1e-7, epsilon = 1e-8);
+            assert_relative_eq!(hi.unwrap(), *w, max_relative = 1e-7, epsilon = 1e-8);
+        }
+    }
+}
+
+#[test]
+fn a_contact_coefficient_replaces_the_models() {
+    // The lever with mu = 0.4 at its contact and 0.2 in the model equals the lever with 0.4.
+    let mut own = lever(0.5, 0.2, 8);
+    own.fingers[0].contacts[0].mu = Some(0.4);
+    let model = lever(0.5, 0.4, 8);
+    for method in [Method::Simplex, Method::Clarabel] {
+        assert_eq!(
+            Phi::new(&own).unwrap().extremes_with(method),
+            Phi::new(&model).unwrap().extremes_with(method)
+        );
+    }
+    // The same under the exact cone (clarabel's SOCP reads the contact's mu).
+    let exact = |mut s: GraspState| {
+        s.friction = s.friction.with_kind(ConeKind::Exact);
+        Phi::new(&s).unwrap().extremes()
+    };
+    let (a, b) = (exact(own.clone()), exact(model));
+    let (Some(a), Some(b)) = (a.extremes(), b.extremes()) else {
+        panic!()
+    };
+    for k in 0..6 {
+        assert_relative_eq!(
+            a.max[k].finite().unwrap(),
+            b.max[k].finite().unwrap(),
+            epsilon = 1e-8
+        );
+    }
+    // f_z's reach is mu f_n = 0.4 * 2 (closed form, exact cone).
+    assert_relative_eq!(a.max[2].finite().unwrap(), -1.0 + 0.8, epsilon = 1e-7);
+    own.fingers[0].contacts[0].mu = Some(-0.1);
+    assert!(matches!(
+        Phi::new(&own),
+        Err(Error::OutOfRange {
+            what: forceflow::Subject::Contact {
+                finger: 0,
+                contact: 0
+            },
+            ..
+        })
+    ));
+}
+
+#[test]
+fn support_detail_gives_the_forces_and_the_torque_gradient() {
+    // The lever: f_y = tau / a, so h(+f_y) = tau / a and d h / d tau = 1 / a = 4.
+    let phi = Phi::new(&lever(0.5, 0.2, 8)).unwrap();
+    let d = Wrench::ith(1, 1.0);
+    let det = phi.support_detail(&d, Method::Simplex);
+    let SupportOutcome::Bounded { value, .. } = det.outcome else {
+        panic!()
+    };
+    assert_relative_eq!(value, 2.0, max_relative = 1e-12);
+    assert_relative_eq!(det.torque_gradient.unwrap()[0][0], 4.0, max_relative = 1e-12);
+    assert_relative_eq!(det.contact_forces[0][0].y, 2.0, max_relative = 1e-12);
+    // On random instances: the forces lie in their cones, hold the torques (J^T f = tau) and add
+    // up to the optimal wrench; the gradient matches a finite difference of the command.
+    let mut rng = Rng(0x51ed);
+    let mut checked = 0;
+    for _ in 0..40 {
+        let s = random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed);
+        let mut phi = Phi::new(&s).unwrap();
+        for d in dirs() {
+            let det = phi.support_detail(&d, Method::Simplex);
+            let SupportOutcome::Bounded { value, point, .. } = det.outcome else {
+                continue;
+            };
+            let reference = phi.support_detail(&d, Method::Clarabel);
+            assert!(reference.torque_gradient.is_none());
+            let mut u = Wrench::new(s.weight.x, s.weight.y, s.weight.z, 0.0, 0.0, 0.0);
+            for (f, forces) in s.fingers.iter().zip(&det.contact_forces) {
+                let mut tau = DVector::zeros(f.joints.len());
+                for (c, fc) in f.contacts.iter().zip(forces) {
+                    let (fn_, ft) = (
+                        fc.dot(&c.normal),
+                        (fc - c.normal.into_inner() * fc.dot(&c.normal)).norm(),
+                    );
+                    assert!(
+                        ft <= s.friction.mu() * fn_ + 1e-9 * (1.0 + fc.norm()),
+                        "inside the cone"
+                    );
+                    tau += forceflow::kinematics::joint_torques(&f.joints, c.link, &c.point, fc);
+                    let m = (c.point - s.center_of_gravity).cross(fc);
+                    u += Wrench::new(fc.x, fc.y, fc.z, m.x, m.y, m.z);
+                }
+                for (t, want) in tau.iter().zip(&f.torques) {
+                    assert!((t - want).abs() <= 1e-9 * (1.0 + want.abs()), "J^T f = tau");
+                }
             }
-            // A pure squeeze changes no coordinate: Phi is a point, so bounded is right too.
-            PhiOutcome::Bounded(e) => {
-                assert_relative_eq!(e.range(Axis::Fy).0.unwrap(), 0.2 / 0.3, max_relative = 1e-7)
+            assert!((u - point).norm() <= 1e-9 * (1.0 + point.norm()));
+            assert!((d.dot(&u) - value).abs() <= 1e-9 * (1.0 + value.abs()));
+            let grad = det.torque_gradient.unwrap();
+            let h = 1e-7;
+            let torques = s.torques();
+            for i in 0..torques.len() {
+                for k in 0..torques[i].len() {
+                    let mut t = torques.clone();
+                    t[i][k] += h;
+                    phi.set_torques(&t).unwrap();
+                    let plus = phi.support_with(&d, Method::Simplex);
+                    t[i][k] -= 2.0 * h;
+                    phi.set_torques(&t).unwrap();
+                    let minus = phi.support_with(&d, Method::Simplex);
+                    phi.set_torques(&torques).unwrap();
+                    // Where the optimal basis changes inside +-h the value is not differentiable:
+                    // then the gradient is a subgradient, between the one-sided slopes.
+                    if let (
+                        SupportOutcome::Bounded { value: vp, .. },
+                        SupportOutcome::Bounded { value: vm, .. },
+                    ) = (plus, minus)
+                    {
+                        let (right, left) = ((vp - value) / h, (value - vm) / h);
+                        let (lo, hi) = (left.min(right), left.max(right));
+                        let tol = 1e-5 * (1.0 + grad[i][k].abs());
+                        assert!(
+                            grad[i][k] >= lo - tol && grad[i][k] <= hi + tol,
+                            "{left} {} {right}",
+                            grad[i][k]
+                        );
+                        checked += 1;
+                    }
+                }
             }
-            o => panic!("{o:?}"),
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn origin_membership_agrees_on_both_paths() {
+    let mut rng = Rng(0xfeed);
+    let mut seen = std::collections::HashSet::new();
+    for _ in 0..80 {
+        // Random instances (mostly outside or infeasible), with and without weight.
+        let mut s = random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed);
+        let phi = Phi::new(&s).unwrap();
+        let a = phi.contains_origin_with(Method::Simplex);
+        let b = phi.contains_origin_with(Method::Clarabel);
+        assert_eq!(a, b, "{s:?}");
+        seen.insert(format!("{a:?}"));
+        s.weight = Vector3::zeros();
+        let phi = Phi::new(&s).unwrap();
+        assert_eq!(
+            phi.contains_origin_with(Method::Simplex),
+            phi.contains_origin_with(Method::Clarabel)
+        );
+    }
+    assert!(
+        seen.contains("Outside") && seen.contains("Infeasible"),
+        "{seen:?}"
+    );
+    // The lever balances a weight of (0, -2, 0) at the contact point exactly (both paths).
+    let mut s = lever(0.5, 0.2, 8);
+    s.weight = Vector3::new(0.0, -2.0, 0.0);
+    s.center_of_gravity = Point3::new(0.25, 0.0, 0.0);
+    for method in [Method::Simplex, Method::Clarabel] {
+        assert_eq!(
+            Phi::new(&s).unwrap().contains_origin_with(method),
+            Membership::Inside
+        );
+    }
+}
+
+#[test]
+fn extremes_keep_min_at_most_max_for_every_cone() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data");
+    for file in std::fs::read_dir(dir).unwrap() {
+        let text = std::fs::read_to_string(file.unwrap().path()).unwrap();
+        let base = forceflow::snapshot::Snapshot::from_json(&text)
+            .unwrap()
+            .to_state()
+            .unwrap();
+        for kind in [ConeKind::Inscribed, ConeKind::Circumscribed, ConeKind::Exact] {
+            let s = GraspState {
+                friction: base.friction.with_kind(kind),
+                ..base.clone()
+            };
+            for method in [Method::Simplex, Method::Clarabel] {
+                if let Some(e) = Phi::new(&s).unwrap().extremes_with(method).extremes() {
+                    for k in 0..6 {
+                        if let (Some(lo), Some(hi)) = e.range(Axis::ALL[k]) {
+                            assert!(lo <= hi, "{kind:?} {method:?}: {lo} > {hi}");
+                        }
+                    }
+                }
+            }
         }
     }
 }
@@ -210,6 +392,15 @@ fn invalid_inputs_are_errors() {
     let mut s = lever(0.5, 0.2, 8);
     s.fingers[0].contacts[0].generators = Some(vec![]);
     assert!(matches!(Phi::new(&s), Err(Error::EmptyGenerators { .. })));
+    // Errors name where they are.
+    let mut s = lever(0.5, 0.2, 8);
+    s.fingers[0].torques[0] = f64::INFINITY;
+    assert!(matches!(
+        Phi::new(&s),
+        Err(Error::NonFinite {
+            what: forceflow::Subject::Torques { finger: 0 }
+        })
+    ));
 }
 
 fn dirs() -> Vec<Wrench> {

@@ -145,7 +145,9 @@ fn posture_inner(args: &[String]) -> Result<String, String> {
 /// `0.01, 0.02, ..., 0.12` m, over `z_range`, sampled by [`PAPER_PIPE_SAMPLING`].
 #[must_use]
 pub fn paper_pipe_candidates() -> (Vec<Vector3>, Vec<Real>) {
-    let offsets = (0..=6).map(|k| Vector3::new(0.01 * k as Real, 0.0, 0.0)).collect();
+    let offsets = (0..=6)
+        .map(|k| Vector3::new(0.01 * k as Real, 0.0, 0.0))
+        .collect();
     let radii = (1..=12).map(|k| 0.01 * k as Real).collect();
     (offsets, radii)
 }
@@ -158,8 +160,7 @@ pub const PAPER_PIPE_SAMPLING: PipeSampling = PipeSampling {
 };
 
 /// The `z_s` ranges of the paper pipe searches: where the side views' z flow is positive.
-pub const PAPER_PIPE_Z: [(&str, Real, Real); 2] =
-    [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.23, -0.21)];
+pub const PAPER_PIPE_Z: [(&str, Real, Real); 2] = [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.23, -0.21)];
 
 /// `paper_figures OUT_DIR [--n N]`: writes `fig8a`, `fig8b`, `fig10`, `fig11`, `fig12` as SVG
 /// and JSON, and the transition-stability searches of the sphere and of the concave tsuzumi

@@ -31,7 +31,12 @@ impl std::fmt::Debug for CellWorkspace {
 }
 
 /// Evaluates Theorem 1 at one `p_G` over the (validated) scene's orientations, for `axes`.
-pub(crate) fn evaluate_in(scene: &Scene, p_g: &Point3, axes: &[FlowAxis], ws: &mut CellWorkspace) -> CellState {
+pub(crate) fn evaluate_in(
+    scene: &Scene,
+    p_g: &Point3,
+    axes: &[FlowAxis],
+    ws: &mut CellWorkspace,
+) -> CellState {
     ws.set_directions(axes);
     for (o, rot) in scene.orientations.iter().enumerate() {
         if let Err(reason) = ws.posture_at(scene, p_g, rot) {
@@ -80,7 +85,13 @@ impl CellWorkspace {
     /// Closes the hand on the object at `p_g` with `rot` and joins the command to the posture.
     fn posture_at(&mut self, scene: &Scene, p_g: &Point3, rot: &Rotation3) -> Result<(), OutsideReason> {
         let obj = scene.object.placed(p_g, rot);
-        envelop_into(&scene.hand, &obj, &scene.envelop, &mut self.posture, &mut self.envelop)?;
+        envelop_into(
+            &scene.hand,
+            &obj,
+            &scene.envelop,
+            &mut self.posture,
+            &mut self.envelop,
+        )?;
         let state = self.state.get_or_insert_with(|| {
             GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)
         });

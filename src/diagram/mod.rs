@@ -385,7 +385,10 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
     #[cfg(feature = "parallel")]
     let cells = {
         use rayon::prelude::*;
-        (0..n * n).into_par_iter().map_init(CellWorkspace::default, one).collect()
+        (0..n * n)
+            .into_par_iter()
+            .map_init(CellWorkspace::default, one)
+            .collect()
     };
     #[cfg(not(feature = "parallel"))]
     let cells = {

@@ -345,7 +345,11 @@ fn first_touch(link: &LinkCtx<'_>, clear: &dyn Fn(Real) -> Real, floor: Real) ->
 /// Every local minimum of the link-object distance within [`MULTI_CONTACT_TOL`] of the
 /// smallest, as contacts; the tip (or the joint end) touching first means the link's side cannot
 /// reach.
-fn touching_contacts(link: &LinkCtx<'_>, seg: &Segment, ctx: &Ctx<'_>) -> Result<Vec<Contact>, OutsideReason> {
+fn touching_contacts(
+    link: &LinkCtx<'_>,
+    seg: &Segment,
+    ctx: &Ctx<'_>,
+) -> Result<Vec<Contact>, OutsideReason> {
     let minima = ctx.minima(seg);
     let dmin = minima.iter().map(|m| m.1).fold(Real::INFINITY, Real::min);
     let touching: Vec<Real> = minima

@@ -51,8 +51,14 @@ impl Object {
     /// # Errors
     /// A non-finite pose or weight.
     pub fn try_new(shape: Shape, pose: Isometry3, weight: Vector3) -> Result<Self> {
-        check_finite(Subject::Named("object position"), pose.translation.vector.as_slice())?;
-        check_finite(Subject::Named("object orientation"), pose.rotation.coords.as_slice())?;
+        check_finite(
+            Subject::Named("object position"),
+            pose.translation.vector.as_slice(),
+        )?;
+        check_finite(
+            Subject::Named("object orientation"),
+            pose.rotation.coords.as_slice(),
+        )?;
         check_finite(Subject::Weight, weight.as_slice())?;
         Ok(Self { shape, pose, weight })
     }
@@ -174,7 +180,13 @@ pub enum Envelopment {
 #[must_use]
 pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelopment {
     let mut posture = Posture::default();
-    match envelop_into(hand, object, options, &mut posture, &mut EnvelopScratch::default()) {
+    match envelop_into(
+        hand,
+        object,
+        options,
+        &mut posture,
+        &mut EnvelopScratch::default(),
+    ) {
         Ok(()) => Envelopment::Posture(posture),
         Err(r) => Envelopment::Outside(r),
     }

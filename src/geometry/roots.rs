@@ -53,7 +53,14 @@ impl Bracket {
 /// (superlinear, and never leaves the bracket), with every fourth step a bisection so that the
 /// bracket always shrinks. Stops at an exact zero, when the bracket is narrower than `tol` (or
 /// than rounding), or after 200 steps; returns the bracket.
-pub(crate) fn illinois(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mut fb: Real, tol: Real) -> Bracket {
+pub(crate) fn illinois(
+    f: &dyn Fn(Real) -> Real,
+    mut a: Real,
+    mut b: Real,
+    mut fa: Real,
+    mut fb: Real,
+    tol: Real,
+) -> Bracket {
     // > 0: `a` kept that many times in a row; < 0: `b`.
     let mut kept: i32 = 0;
     for step in 1..=200 {

@@ -203,7 +203,9 @@ pub(crate) fn solve_dirs(
     dirs: &[Wrench],
 ) -> Result<Vec<SupportOutcome>, Global> {
     let p = feasible_problem(blocks)?;
-    dirs.iter().map(|d| p.support(offset, d).map(|(o, _)| o)).collect()
+    dirs.iter()
+        .map(|d| p.support(offset, d).map(|(o, _)| o))
+        .collect()
 }
 
 /// One direction's outcome with the solution `x` (every block's columns, concatenated).

@@ -64,7 +64,10 @@ pub(crate) fn solve_dirs(
             objective(b, d, &mut ws.c);
             match ws.fb.solve(&ws.c, &mut ws.scratch) {
                 Solved::Optimal(v) => {
-                    if let SupportOutcome::Bounded { value, point, scale, .. } = o {
+                    if let SupportOutcome::Bounded {
+                        value, point, scale, ..
+                    } = o
+                    {
                         *value -= v;
                         for (j, x) in ws.scratch.basic(n) {
                             *point += b.wrench[j] * x;
@@ -100,7 +103,11 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
     let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
     let rows: usize = blocks.iter().map(|b| b.tau.len()).sum::<usize>() + 6;
     let LpWorkspace {
-        dense, rhs, fb, scratch, ..
+        dense,
+        rhs,
+        fb,
+        scratch,
+        ..
     } = &mut ws;
     dense.clear();
     dense.resize(rows * n, 0.0);

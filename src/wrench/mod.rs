@@ -129,7 +129,10 @@ impl Phi {
     /// The torque command, finger by finger.
     #[must_use]
     pub fn torques(&self) -> Vec<Vec<Real>> {
-        self.blocks[..self.fingers].iter().map(|b| b.tau.clone()).collect()
+        self.blocks[..self.fingers]
+            .iter()
+            .map(|b| b.tau.clone())
+            .collect()
     }
 
     /// `[Mg; 0]`: the part of every `u_o` that does not depend on the contact forces.
@@ -154,15 +157,27 @@ impl Phi {
     #[must_use]
     pub fn support_with(&self, d: &Wrench, method: Method) -> SupportOutcome {
         let mut out = Vec::with_capacity(1);
-        self.support_batch(std::slice::from_ref(d), method, &mut LpWorkspace::default(), &mut out);
-        out.pop().unwrap_or(SupportOutcome::SolverTrouble(SolverTrouble::NotRun))
+        self.support_batch(
+            std::slice::from_ref(d),
+            method,
+            &mut LpWorkspace::default(),
+            &mut out,
+        );
+        out.pop()
+            .unwrap_or(SupportOutcome::SolverTrouble(SolverTrouble::NotRun))
     }
 
     /// The support function in many directions at once, into `out` (one outcome per direction,
     /// in order), with storage the caller owns: one feasibility solve per finger on the simplex
     /// path, and no allocation once `ws` and `out` have grown. When Phi is empty every outcome
     /// is [`SupportOutcome::Infeasible`]; when a solver fails, every outcome is its trouble.
-    pub fn support_batch(&self, dirs: &[Wrench], method: Method, ws: &mut LpWorkspace, out: &mut Vec<SupportOutcome>) {
+    pub fn support_batch(
+        &self,
+        dirs: &[Wrench],
+        method: Method,
+        ws: &mut LpWorkspace,
+        out: &mut Vec<SupportOutcome>,
+    ) {
         if let Err(g) = self.solve_dirs_into(dirs, method, ws, out) {
             let o = match g {
                 Global::Infeasible => SupportOutcome::Infeasible,
@@ -267,14 +282,20 @@ mod tests {
     #[test]
     fn the_simplex_cap_reaches_the_fast_path_as_trouble() {
         let phi = Phi::new(&lever()).unwrap();
-        assert!(matches!(phi.extremes_with(Method::Simplex), PhiOutcome::Bounded(_)));
+        assert!(matches!(
+            phi.extremes_with(Method::Simplex),
+            PhiOutcome::Bounded(_)
+        ));
         simplex::TEST_CAP.with(|c| c.set(Some(0)));
         let capped = phi.extremes_with(Method::Simplex);
         let support = phi.support_with(&Wrench::ith(1, 1.0), Method::Simplex);
         let member = phi.contains_origin_with(Method::Simplex);
         simplex::TEST_CAP.with(|c| c.set(None));
         assert_eq!(capped, PhiOutcome::SolverTrouble(SolverTrouble::MaxIterations));
-        assert_eq!(support, SupportOutcome::SolverTrouble(SolverTrouble::MaxIterations));
+        assert_eq!(
+            support,
+            SupportOutcome::SolverTrouble(SolverTrouble::MaxIterations)
+        );
         assert_eq!(member, Membership::SolverTrouble(SolverTrouble::MaxIterations));
     }
 
@@ -288,6 +309,10 @@ mod tests {
         assert_eq!(phi.torques(), vec![vec![0.8]]);
         assert!(phi.set_torques(&[vec![0.8, 0.1]]).is_err());
         assert!(phi.set_torques(&[vec![Real::NAN]]).is_err());
-        assert_eq!(phi.torques(), vec![vec![0.8]], "a refused command changes nothing");
+        assert_eq!(
+            phi.torques(),
+            vec![vec![0.8]],
+            "a refused command changes nothing"
+        );
     }
 }

@@ -190,7 +190,8 @@ impl PhiOutcome {
         for k in 0..6 {
             if let (Bound::Finite(lo), Bound::Finite(hi)) = (min[k], max[k]) {
                 if lo > hi {
-                    let tol = super::EXTREME_REL * scale[2 * k].max(scale[2 * k + 1]).max(lo.abs()).max(hi.abs());
+                    let tol =
+                        super::EXTREME_REL * scale[2 * k].max(scale[2 * k + 1]).max(lo.abs()).max(hi.abs());
                     if lo - hi > tol {
                         return PhiOutcome::SolverTrouble(SolverTrouble::Inconsistent);
                     }
@@ -228,4 +229,48 @@ pub enum Membership {
     Infeasible,
     /// A solver gave no verdict.
     SolverTrouble(SolverTrouble),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bounded(value: Real) -> SupportOutcome {
+        SupportOutcome::Bounded {
+            value,
+            point: Wrench::zeros(),
+            scale: 1.0,
+            accuracy: Accuracy::Full,
+        }
+    }
+
+    /// Twelve supports where coordinate 0 has `min = lo`, `max = hi`, the others `[0, 1]`.
+    fn supports(lo: Real, hi: Real) -> Vec<SupportOutcome> {
+        (0..12)
+            .map(|k| match k {
+                0 => bounded(-lo),
+                1 => bounded(hi),
+                k if k % 2 == 0 => bounded(0.0),
+                _ => bounded(1.0),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_rounding_crossing_collapses_and_a_real_one_is_trouble() {
+        let PhiOutcome::Bounded(e) = PhiOutcome::from_supports(&supports(0.5 + 1e-27, 0.5)) else {
+            panic!()
+        };
+        let (lo, hi) = e.range(Axis::Fx);
+        assert!(lo.unwrap() <= hi.unwrap());
+        assert!((lo.unwrap() - 0.5).abs() < 1e-15);
+        assert_eq!(
+            PhiOutcome::from_supports(&supports(0.5 + 1e-3, 0.5)),
+            PhiOutcome::SolverTrouble(SolverTrouble::Inconsistent)
+        );
+        let PhiOutcome::Bounded(e) = PhiOutcome::from_supports(&supports(0.25, 0.5)) else {
+            panic!()
+        };
+        assert_eq!(e.range(Axis::Fx), (Some(0.25), Some(0.5)));
+    }
 }

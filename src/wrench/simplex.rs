@@ -117,7 +117,12 @@ pub(crate) fn phase1_into(
     let cost_tol = COST_REL * scale;
     // Phase 1 is bounded below by 0; `Unbounded` can only mean that every positive entry of
     // the entering column is below the pivot tolerance, and then the residual below decides.
-    let tab = Tableau { m, w, piv_tol, cost_tol };
+    let tab = Tableau {
+        m,
+        w,
+        piv_tol,
+        cost_tol,
+    };
     if tab.run(t, cost, basis, n + m) == Run::Cap {
         return Err(CapReached);
     }
@@ -426,7 +431,13 @@ mod tests {
         let capped: Vec<LpResult> = objectives.iter().map(|c| fb.minimize(c)).collect();
         // Phase 1 of a problem that needs pivots also stops at the cap.
         let mut s = Scratch::default();
-        let p1 = phase1_into(&[1.0, 1.0, 1.0, -1.0], &[2.0, 0.5], 2, &mut FeasibleBasis::default(), &mut s);
+        let p1 = phase1_into(
+            &[1.0, 1.0, 1.0, -1.0],
+            &[2.0, 0.5],
+            2,
+            &mut FeasibleBasis::default(),
+            &mut s,
+        );
         TEST_CAP.with(|c| c.set(None));
         assert!(capped.contains(&LpResult::Cap), "{capped:?}");
         for (r, v) in capped.iter().zip(optima) {
@@ -461,7 +472,11 @@ mod tests {
             r => panic!("{r:?}"),
         };
         let h = 1e-6;
-        approx::assert_relative_eq!((value([4.0 + h, 6.0]) - value([4.0, 6.0])) / h, -0.4, epsilon = 1e-8);
+        approx::assert_relative_eq!(
+            (value([4.0 + h, 6.0]) - value([4.0, 6.0])) / h,
+            -0.4,
+            epsilon = 1e-8
+        );
     }
 
     #[test]

@@ -1,17 +1,11 @@
 //! Shared helpers for the integration tests: random instances and a brute-force reference.
 #![allow(dead_code)]
 
-use forceflow::diagram::*;
 use forceflow::friction::*;
 use forceflow::geometry::*;
 use forceflow::grasp::*;
 use forceflow::kinematics::*;
 use forceflow::math::*;
-use forceflow::pipe::*;
-use forceflow::sliding::*;
-use forceflow::snapshot::*;
-use forceflow::wrench::*;
-use forceflow::{paper, render, report, Error};
 use nalgebra::DMatrix as M;
 
 pub fn unit(x: f64, y: f64, z: f64) -> UnitVector3 {
@@ -144,7 +138,10 @@ pub fn random_state(
             if rng.next() < 0.7 {
                 let mut tau = DVector::zeros(f.joints.len());
                 for c in &f.contacts {
-                    for g in edges_of(&FrictionModel::inscribed(friction.mu(), friction.edges()).unwrap(), &c.normal) {
+                    for g in edges_of(
+                        &FrictionModel::inscribed(friction.mu(), friction.edges()).unwrap(),
+                        &c.normal,
+                    ) {
                         tau += joint_torques(&f.joints, c.link, &c.point, &(g.into_inner() * rng.next()));
                     }
                 }
@@ -275,8 +272,19 @@ pub fn brute_support(state: &GraspState, d: &Wrench) -> Option<Option<f64>> {
 }
 
 /// A posture joined with a torque command, friction and the object's weight.
-pub fn grasp_state(post: &Posture, torques: &[Vec<f64>], friction: FrictionModel, obj: &Object) -> GraspState {
-    GraspState::from_posture(post.clone(), torques, friction, obj.weight(), obj.center_of_gravity())
+pub fn grasp_state(
+    post: &Posture,
+    torques: &[Vec<f64>],
+    friction: FrictionModel,
+    obj: &Object,
+) -> GraspState {
+    GraspState::from_posture(
+        post.clone(),
+        torques,
+        friction,
+        obj.weight(),
+        obj.center_of_gravity(),
+    )
 }
 
 /// The pyramid edges of a polyhedral model at `n`.
