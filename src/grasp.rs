@@ -128,11 +128,12 @@ impl GraspState {
         }
     }
 
-    /// [`GraspState::from_posture`] into this state's storage (no allocation once its vectors
-    /// have grown): the diagram's hot loop.
-    pub(crate) fn set_from_posture(
+    /// [`GraspState::from_posture`] into this state's storage, without copies: the posture's
+    /// joints, contacts and palm contacts are swapped in (the posture keeps this state's old
+    /// vectors, to be refilled by the next closing). The diagram's hot loop.
+    pub(crate) fn swap_in_posture(
         &mut self,
-        posture: &Posture,
+        posture: &mut Posture,
         torques: &[Vec<Real>],
         friction: FrictionModel,
         weight: Vector3,
@@ -146,17 +147,16 @@ impl GraspState {
         for (i, (fs, (joints, contacts))) in self
             .fingers
             .iter_mut()
-            .zip(posture.joints.iter().zip(&posture.contacts))
+            .zip(posture.joints.iter_mut().zip(posture.contacts.iter_mut()))
             .enumerate()
         {
-            fs.joints.clear();
-            fs.joints.extend_from_slice(joints);
-            fs.contacts.clone_from(contacts);
+            std::mem::swap(&mut fs.joints, joints);
+            std::mem::swap(&mut fs.contacts, contacts);
             fs.torques.clear();
             fs.torques
                 .extend_from_slice(torques.get(i).map_or(&[][..], Vec::as_slice));
         }
-        self.palm.clone_from(&posture.palm);
+        std::mem::swap(&mut self.palm, &mut posture.palm);
         self.friction = friction;
         self.weight = weight;
         self.center_of_gravity = center_of_gravity;

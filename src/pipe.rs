@@ -211,7 +211,12 @@ fn margins(
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        points.par_iter().map_init(CellWorkspace::default, one).collect()
+        // Chunks of at least 16 points: one workspace per chunk, not per point.
+        points
+            .par_iter()
+            .with_min_len(16)
+            .map_init(CellWorkspace::default, one)
+            .collect()
     }
     #[cfg(not(feature = "parallel"))]
     {

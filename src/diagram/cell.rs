@@ -95,8 +95,8 @@ impl CellWorkspace {
         let state = self.state.get_or_insert_with(|| {
             GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)
         });
-        state.set_from_posture(
-            &self.posture,
+        state.swap_in_posture(
+            &mut self.posture,
             &scene.torques,
             scene.friction,
             obj.weight(),
@@ -128,11 +128,12 @@ fn phi_of_state<'p>(state: Option<&GraspState>, phi: &'p mut Option<Phi>) -> Res
     let Some(state) = state else {
         return Err(SolverTrouble::NotRun);
     };
+    // A validated scene yields valid postures (finite, one torque per joint, contacts on existing
+    // links): its checks are not repeated here; only overflowing coordinates remain.
     let rebuilt = match phi {
-        Some(p) => p.rebuild(state),
+        Some(p) => p.rebuild_validated(state),
         None => Phi::new(state).map(|p| *phi = Some(p)),
     };
-    // A validated scene yields valid postures; only overflowing coordinates remain.
     rebuilt.map_err(|e| SolverTrouble::Setup(e.to_string()))?;
     phi.as_ref().ok_or(SolverTrouble::NotRun)
 }

@@ -50,9 +50,11 @@ impl Bracket {
 }
 
 /// A root of `f` on `[a, b]` with `f(a) f(b) <= 0`, by the Illinois variant of regula falsi
-/// (superlinear, and never leaves the bracket), with every fourth step a bisection so that the
-/// bracket always shrinks. Stops at an exact zero, when the bracket is narrower than `tol` (or
-/// than rounding), or after 200 steps; returns the bracket.
+/// (superlinear, and never leaves the bracket), safeguarded: when two steps have not halved the
+/// bracket, the next step bisects, so the bracket always shrinks. Stops at an exact zero, when
+/// the bracket is narrower than `tol` (or than rounding), or after 200 steps; returns the
+/// bracket.
+#[inline]
 pub(crate) fn illinois(
     f: &dyn Fn(Real) -> Real,
     mut a: Real,
@@ -63,7 +65,8 @@ pub(crate) fn illinois(
 ) -> Bracket {
     // > 0: `a` kept that many times in a row; < 0: `b`.
     let mut kept: i32 = 0;
-    for step in 1..=200 {
+    let mut widths = [Real::INFINITY; 2];
+    for _ in 0..200 {
         if fa == 0.0 {
             return Bracket { a, fa, b: a, fb: fa };
         }
@@ -74,12 +77,17 @@ pub(crate) fn illinois(
         if width <= tol || width <= 4.0 * Real::EPSILON * (1.0 + a.abs().max(b.abs())) {
             break;
         }
+        let stalled = width > 0.5 * widths[0];
+        widths = [widths[1], width];
         let secant = (a * fb - b * fa) / (fb - fa);
-        let m = if step % 4 != 0 && secant > a.min(b) && secant < a.max(b) {
+        let m = if !stalled && secant > a.min(b) && secant < a.max(b) {
             secant
         } else {
             0.5 * (a + b)
         };
+        if stalled {
+            widths = [Real::INFINITY; 2];
+        }
         let fm = f(m);
         if fm == 0.0 || (fm > 0.0) == (fb > 0.0) {
             b = m;

@@ -94,8 +94,14 @@ impl Phi {
     /// # Errors
     /// As [`Phi::new`].
     pub fn rebuild(&mut self, state: &GraspState) -> Result<()> {
-        let built = state.validate().and_then(|()| {
-            let offset = assemble::assemble_into(state, &mut self.blocks, &mut self.scratch)?;
+        state.validate().and_then(|()| self.rebuild_validated(state))
+    }
+
+    /// [`Phi::rebuild`] for a state whose invariants hold by construction (a posture of a
+    /// validated scene): the scene's checks are not repeated per cell. Overflowing LP data is
+    /// still refused.
+    pub(crate) fn rebuild_validated(&mut self, state: &GraspState) -> Result<()> {
+        let built = assemble::assemble_into(state, &mut self.blocks, &mut self.scratch).and_then(|offset| {
             let torques = state.fingers.iter().map(|f| f.torques.as_slice());
             assemble::set_command(&mut self.blocks, state.fingers.len(), torques)?;
             Ok(offset)
