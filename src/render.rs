@@ -210,7 +210,7 @@ fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
 /// The mark of one cell: an arrow along the sum of the determined axes' senses, a circle when
 /// none is determined, a cross without equilibrium, a dot outside U_G.
 fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
-    let (u_axis, v_axis) = (d.grid.plane.u.into_inner(), d.grid.plane.v.into_inner());
+    let (u_axis, v_axis) = (d.grid.plane.u().into_inner(), d.grid.plane.v().into_inner());
     match state {
         CellState::Flow { axes, .. } => {
             let (mut su, mut sv) = (0.0, 0.0);

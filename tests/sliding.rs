@@ -300,3 +300,24 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn solver_trouble_is_reported_not_a_verdict() {
+    let mut t = Theorem1::new(&[axis(1)]);
+    t.add_supports(&[bounded(-1.0, 1.0), bounded(2.0, 1.0)]);
+    t.add_supports(&[
+        SupportOutcome::SolverTrouble(SolverTrouble::MaxIterations),
+        bounded(2.0, 1.0),
+    ]);
+    assert_eq!(
+        t.outcome(0),
+        SlidingOutcome::SolverTrouble {
+            orientation: 1,
+            trouble: SolverTrouble::MaxIterations
+        }
+    );
+    assert_eq!(
+        Theorem1::new(&[axis(1)]).outcome(0),
+        SlidingOutcome::NoOrientations
+    );
+}

@@ -23,18 +23,35 @@ use crate::wrench::{Method, SolverTrouble};
 mod cell;
 pub use cell::CellWorkspace;
 
-/// A plane: a point and two orthonormal in-plane axes.
+/// A plane: a point and two orthonormal in-plane axes. Fields are private: every plane comes
+/// from [`Plane::try_new`] or a preset ([`Plane::xy`], [`Plane::xz`], [`Plane::yz`]), so its
+/// axes are orthonormal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
-    /// The point at in-plane coordinates (0, 0).
-    pub origin: Point3,
-    /// First in-plane axis.
-    pub u: UnitVector3,
-    /// Second in-plane axis.
-    pub v: UnitVector3,
+    origin: Point3,
+    u: UnitVector3,
+    v: UnitVector3,
 }
 
 impl Plane {
+    /// The point at in-plane coordinates (0, 0).
+    #[must_use]
+    pub fn origin(&self) -> Point3 {
+        self.origin
+    }
+
+    /// First in-plane axis.
+    #[must_use]
+    pub fn u(&self) -> UnitVector3 {
+        self.u
+    }
+
+    /// Second in-plane axis.
+    #[must_use]
+    pub fn v(&self) -> UnitVector3 {
+        self.v
+    }
+
     /// A plane from a point and two in-plane axes (any lengths; must be orthogonal).
     ///
     /// # Errors
