@@ -5,7 +5,8 @@
 //! Each layer is a public module, and every item has exactly one path, in its module (as in
 //! parry): `forceflow::wrench::Phi`, `forceflow::geometry::Shape`. Only the error type sits at
 //! the root. Data flows one way: [`kinematics`] and [`grasp`] -> [`geometry`] -> [`wrench`] ->
-//! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`].
+//! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`]; [`polytope`] (the shape of Phi) uses
+//! [`wrench`].
 //!
 //! # Features
 //!
@@ -25,6 +26,7 @@ pub mod kinematics;
 pub mod math;
 pub mod paper;
 pub mod pipe;
+pub mod polytope;
 pub mod render;
 #[cfg(feature = "serde-serialize")]
 pub mod report;

@@ -37,8 +37,9 @@ impl Problem {
         }
     }
 
-    /// Equalities first (torques, then optionally `sum W x = -offset`), then cones.
-    fn build(blocks: &[CoupledBlock], rest_at: Option<&Wrench>) -> Self {
+    /// Equalities first (torques, then `sum_j W_kj x_j = -offset_k` for every coordinate `k`
+    /// that `pin` holds at zero), then cones.
+    fn build(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -> Self {
         let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
         let mut p = Problem {
             n,
@@ -62,8 +63,8 @@ impl Problem {
             }
             off += m;
         }
-        if let Some(offset) = rest_at {
-            for k in 0..6 {
+        if let Some((offset, pinned)) = pin {
+            for k in (0..6).filter(|&k| pinned[k]) {
                 let r = p.b.len();
                 for j in 0..n {
                     let v = p.wrench[j][k];
@@ -208,6 +209,18 @@ pub(crate) fn solve_dirs(
         .collect()
 }
 
+/// The support function of the section of Phi where the `pinned` coordinates of `u_o` are zero.
+/// `Global::Infeasible` when that section is empty (Phi itself may not be).
+pub(crate) fn section_dirs(
+    blocks: &[CoupledBlock],
+    offset: &Wrench,
+    pinned: [bool; 6],
+    dirs: &[Wrench],
+) -> Result<Vec<SupportOutcome>, Global> {
+    let p = feasible_pinned(blocks, Some((offset, pinned)))?;
+    dirs.iter().map(|d| p.support(offset, d).map(|(o, _)| o)).collect()
+}
+
 /// One direction's outcome with the solution `x` (every block's columns, concatenated).
 pub(crate) fn solve_with_x(
     blocks: &[CoupledBlock],
@@ -219,7 +232,12 @@ pub(crate) fn solve_with_x(
 
 /// The problem of `blocks`, once it is known to be feasible.
 fn feasible_problem(blocks: &[CoupledBlock]) -> Result<Problem, Global> {
-    let p = Problem::build(blocks, None);
+    feasible_pinned(blocks, None)
+}
+
+/// The problem of `blocks` with `pin`'s coordinates held at zero, once it is known feasible.
+fn feasible_pinned(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -> Result<Problem, Global> {
+    let p = Problem::build(blocks, pin);
     // Feasibility first, with a zero objective: when the primal is infeasible and an objective
     // is unbounded on its recession cone, both certificates exist and the homogeneous embedding
     // may return either, so an objective's status alone cannot tell infeasible from unbounded.
@@ -244,7 +262,7 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         if !feasible(&Problem::build(blocks, None))? {
             return Ok(Membership::Infeasible);
         }
-        Ok(if feasible(&Problem::build(blocks, Some(offset)))? {
+        Ok(if feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
             Membership::Inside
         } else {
             Membership::Outside

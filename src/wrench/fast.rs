@@ -89,26 +89,12 @@ pub(crate) fn solve_dirs(
     Ok(())
 }
 
-/// Origin membership: each block feasible (else Phi is empty), then one dense LP over all
-/// blocks with the torque rows and the six rows `sum_c w_c lambda_c = -offset`.
-pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
-    let mut ws = LpWorkspace::default();
-    for b in blocks {
-        match feasible_basis(b, &mut ws) {
-            Ok(()) => {}
-            Err(Global::Infeasible) => return Membership::Infeasible,
-            Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
-        }
-    }
+/// The dense LP over all blocks: their torque rows, plus `sum_c w_c[k] lambda_c = -offset[k]`
+/// for every `k` that `pinned` holds, into `ws.dense` and `ws.rhs`; returns the column count.
+fn dense_pinned(blocks: &[CoupledBlock], offset: &Wrench, pinned: [bool; 6], ws: &mut LpWorkspace) -> usize {
     let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
-    let rows: usize = blocks.iter().map(|b| b.tau.len()).sum::<usize>() + 6;
-    let LpWorkspace {
-        dense,
-        rhs,
-        fb,
-        scratch,
-        ..
-    } = &mut ws;
+    let rows: usize = blocks.iter().map(|b| b.tau.len()).sum::<usize>() + pinned.iter().filter(|p| **p).count();
+    let LpWorkspace { dense, rhs, .. } = ws;
     dense.clear();
     dense.resize(rows * n, 0.0);
     rhs.clear();
@@ -122,13 +108,83 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         }
         col += m;
     }
-    for k in 0..6 {
+    for k in (0..6).filter(|&k| pinned[k]) {
         for (c, w) in blocks.iter().flat_map(|b| &b.wrench).enumerate() {
             dense[row * n + c] = w[k];
         }
         rhs.push(-offset[k]);
         row += 1;
     }
+    n
+}
+
+/// The support function of the section of Phi where the `pinned` coordinates are zero, in
+/// `dirs`, into `out`: one dense phase 1 over all blocks, then one phase 2 per direction.
+pub(crate) fn section_dirs(
+    blocks: &[CoupledBlock],
+    offset: &Wrench,
+    pinned: [bool; 6],
+    dirs: &[Wrench],
+    ws: &mut LpWorkspace,
+    out: &mut Vec<SupportOutcome>,
+) -> Result<(), Global> {
+    let n = dense_pinned(blocks, offset, pinned, ws);
+    let LpWorkspace {
+        dense,
+        rhs,
+        fb,
+        scratch,
+        c,
+    } = ws;
+    match simplex::phase1_into(dense, rhs, n, fb, scratch) {
+        Ok(true) => {}
+        Ok(false) => return Err(Global::Infeasible),
+        Err(cap) => return Err(cap_trouble(cap)),
+    }
+    let wrench: Vec<&Wrench> = blocks.iter().flat_map(|b| &b.wrench).collect();
+    out.clear();
+    for d in dirs {
+        c.clear();
+        c.extend(wrench.iter().map(|w| -w.dot(d)));
+        out.push(match fb.solve(c, scratch) {
+            Solved::Optimal(v) => {
+                let (mut point, mut scale) = (*offset, d.dot(offset).abs());
+                for (j, x) in scratch.basic(n) {
+                    point += wrench[j] * x;
+                    scale += (x * c[j]).abs();
+                }
+                SupportOutcome::Bounded {
+                    value: d.dot(offset) - v,
+                    point,
+                    scale,
+                    accuracy: Accuracy::Full,
+                }
+            }
+            Solved::Unbounded(j) => SupportOutcome::Unbounded {
+                ray: scratch.ray(n, j).map(|(i, x)| wrench[i] * x).sum(),
+                accuracy: Accuracy::Full,
+            },
+            Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
+        });
+    }
+    Ok(())
+}
+
+/// Origin membership: each block feasible (else Phi is empty), then one dense LP over all
+/// blocks with the torque rows and the six rows `sum_c w_c lambda_c = -offset`.
+pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
+    let mut ws = LpWorkspace::default();
+    for b in blocks {
+        match feasible_basis(b, &mut ws) {
+            Ok(()) => {}
+            Err(Global::Infeasible) => return Membership::Infeasible,
+            Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
+        }
+    }
+    let n = dense_pinned(blocks, offset, [true; 6], &mut ws);
+    let LpWorkspace {
+        dense, rhs, fb, scratch, ..
+    } = &mut ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
         Ok(true) => Membership::Inside,
         Ok(false) => Membership::Outside,

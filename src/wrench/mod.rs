@@ -229,6 +229,35 @@ impl Phi {
         }
     }
 
+    /// The support function of a section of Phi (the wrenches of Phi whose `section`
+    /// coordinates are zero) in many directions, into `out`, like [`Phi::support_batch`]. The
+    /// section couples the fingers, so the simplex path solves one dense LP over all of them
+    /// (the torque rows plus three rows `sum w lambda = -[Mg; 0]` on the pinned coordinates).
+    /// When the section is empty every outcome is [`SupportOutcome::Infeasible`].
+    pub fn section_batch(
+        &self,
+        section: Section,
+        dirs: &[Wrench],
+        method: Method,
+        ws: &mut LpWorkspace,
+        out: &mut Vec<SupportOutcome>,
+    ) {
+        let pinned = section.pinned();
+        let solved = if self.uses_simplex(method) {
+            fast::section_dirs(&self.blocks, &self.offset, pinned, dirs, ws, out)
+        } else {
+            conic::section_dirs(&self.blocks, &self.offset, pinned, dirs).map(|o| *out = o)
+        };
+        if let Err(g) = solved {
+            let o = match g {
+                Global::Infeasible => SupportOutcome::Infeasible,
+                Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
+            };
+            out.clear();
+            out.resize(dirs.len(), o);
+        }
+    }
+
     fn uses_simplex(&self, method: Method) -> bool {
         match method {
             Method::Auto | Method::Simplex => self.polyhedral,
@@ -249,6 +278,26 @@ impl Phi {
         } else {
             *out = conic::solve_dirs(&self.blocks, &self.offset, dirs)?;
             Ok(())
+        }
+    }
+}
+
+/// A section of Phi through the origin of one half of wrench space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Section {
+    /// The wrenches of Phi with zero moment: a set of forces.
+    ZeroMoment,
+    /// The wrenches of Phi with zero force: a set of moments.
+    ZeroForce,
+}
+
+impl Section {
+    /// The coordinates of `u_o` the section holds at zero.
+    #[must_use]
+    pub fn pinned(self) -> [bool; 6] {
+        match self {
+            Section::ZeroMoment => [false, false, false, true, true, true],
+            Section::ZeroForce => [true, true, true, false, false, false],
         }
     }
 }

@@ -1,0 +1,716 @@
+//! The shape of Phi: exact projections onto 2-D to 6-D subspaces of wrench space, sections
+//! (forces at zero moment, moments at zero force), the admissible external force space
+//! `Phi_ext` (Eq. 23: `u_o + u_ext = 0`, so `Phi_ext = -Phi`) and its robustness indices (after
+//! Zhang, Nakamura and Yoshimoto, the paper's ref. [5]).
+//!
+//! **Method.** Bretl and Lall's incremental projection: an inner polytope from a few support
+//! points, then, facet by facet, the support point of Phi in the facet's outward normal (one LP
+//! on the fast path, [`Phi::support_batch`] or [`Phi::section_batch`]). A point beyond the facet
+//! by more than the tolerance joins the inner polytope (a beneath-beyond convex hull); a facet
+//! whose support lies within the tolerance is a facet of the projection. Every vertex is an LP
+//! optimum, so the result is exact to the LP tolerance, stated as [`Polytope::tolerance`]:
+//! `rel_tol` (default `1e-9`) times the largest LP scale met.
+//!
+//! **Limits.** The number of vertices is capped ([`ProjectionOptions::max_vertices`], default
+//! 2000), and a query past it returns [`ProjectionOutcome::TooLarge`] instead of running on;
+//! 6-D hulls of a few hundred vertices have many thousand facets, so the 6-D volume of
+//! `Phi_ext` is exact for moderate grasps and typed "too large" beyond.
+//!
+//! # Example
+//! ```
+//! use forceflow::friction::FrictionModel;
+//! use forceflow::grasp::{Contact, FingerState, GraspState};
+//! use forceflow::kinematics::Joint;
+//! use forceflow::math::{Point3, Vector3};
+//! use forceflow::polytope::{projection, ProjectionOptions, ProjectionOutcome, Subspace};
+//! use forceflow::wrench::{Axis, Phi};
+//! // The lever: a joint about z at the origin pressing along +y at (0.25, 0, 0) with 0.5 N m, so
+//! // f_y = 2 N exactly and (f_x, f_z) range over the pyramid's 8-gon of radius mu f_y.
+//! let state = GraspState {
+//!     fingers: vec![FingerState {
+//!         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
+//!         torques: vec![0.5],
+//!         contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
+//!     }],
+//!     palm: vec![],
+//!     friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+//!     weight: Vector3::zeros(),
+//!     center_of_gravity: Point3::new(0.25, 0.0, 0.0),
+//! };
+//! let phi = Phi::new(&state).unwrap();
+//! let sub = Subspace::axes(&[Axis::Fx, Axis::Fz]).unwrap();
+//! let ProjectionOutcome::Bounded(p) = projection(&phi, &sub, &ProjectionOptions::default()) else {
+//!     panic!()
+//! };
+//! // A regular octagon of circumradius 0.4 N: area 2 sqrt(2) r^2.
+//! assert_eq!(p.vertices().len(), 8);
+//! approx::assert_relative_eq!(p.measure(), 2.0 * 2f64.sqrt() * 0.16, max_relative = 1e-9);
+//! ```
+
+mod hull;
+
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::math::{DMatrix, DVector, Real, Wrench};
+use crate::wrench::{Axis, LpWorkspace, Method, Phi, Section, SolverTrouble, SupportOutcome};
+use hull::Hull;
+
+/// A linear subspace of wrench space to project onto: `k x 6` rows, `2 <= k <= 6`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Subspace {
+    rows: DMatrix,
+}
+
+impl Subspace {
+    /// The coordinates `axes` of `u_o` (2 to 6 distinct axes), in that order.
+    ///
+    /// # Errors
+    /// Fewer than 2 or more than 6 axes, or a repeated axis.
+    pub fn axes(axes: &[Axis]) -> Result<Self> {
+        let mut seen = [false; 6];
+        for a in axes {
+            if std::mem::replace(&mut seen[*a as usize], true) {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("projection axes"),
+                    value: *a as usize as Real,
+                    range: "distinct axes",
+                });
+            }
+        }
+        Self::matrix(DMatrix::from_fn(axes.len(), 6, |i, j| {
+            if axes[i] as usize == j {
+                1.0
+            } else {
+                0.0
+            }
+        }))
+    }
+
+    /// Any `k x 6` matrix of full row rank, `2 <= k <= 6`: the projection `u -> M u`.
+    ///
+    /// # Errors
+    /// A row count outside `2..=6`, a column count other than 6, a non-finite entry, or rank
+    /// below `k`.
+    pub fn matrix(rows: DMatrix) -> Result<Self> {
+        let k = rows.nrows();
+        if rows.ncols() != 6 {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("projection matrix columns"),
+                expected: 6,
+                got: rows.ncols(),
+            });
+        }
+        if !(2..=6).contains(&k) {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("projection dimension"),
+                value: k as Real,
+                range: "2 to 6 rows",
+            });
+        }
+        check_finite(Subject::Named("projection matrix"), rows.as_slice())?;
+        let sv = rows.clone().svd(false, false).singular_values;
+        if sv.min() <= 1e-12 * sv.max().max(Real::MIN_POSITIVE) {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("projection matrix rank"),
+                value: sv.min(),
+                range: "full row rank",
+            });
+        }
+        Ok(Self { rows })
+    }
+
+    /// The dimension `k`.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.rows.nrows()
+    }
+
+    /// The `k x 6` matrix.
+    #[must_use]
+    pub fn rows(&self) -> &DMatrix {
+        &self.rows
+    }
+
+    fn lift(&self, c: &DVector) -> Wrench {
+        Wrench::from_iterator((0..6).map(|j| (0..self.dim()).map(|i| self.rows[(i, j)] * c[i]).sum()))
+    }
+
+    fn project(&self, u: &Wrench) -> DVector {
+        DVector::from_fn(self.dim(), |i, _| (0..6).map(|j| self.rows[(i, j)] * u[j]).sum())
+    }
+}
+
+/// Options of the projections.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProjectionOptions {
+    /// The solver of the support queries.
+    pub method: Method,
+    /// The relative tolerance: a support point counts as beyond a facet when it exceeds its
+    /// offset by more than `rel_tol` times the largest LP scale met.
+    pub rel_tol: Real,
+    /// The vertex budget: past it the outcome is [`ProjectionOutcome::TooLarge`].
+    pub max_vertices: usize,
+}
+
+impl Default for ProjectionOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Auto,
+            rel_tol: 1e-9,
+            max_vertices: 2000,
+        }
+    }
+}
+
+/// One facet of a projection: its vertices (indices into [`Polytope::vertices`]; in 2-D the
+/// two ends of an edge, counter-clockwise; in 3-D a polygon, counter-clockwise seen from
+/// outside; in more dimensions a simplex of a triangulated facet), its outward unit normal
+/// and offset (`normal . x <= offset` on the polytope).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Facet {
+    /// Vertex indices.
+    pub vertices: Vec<usize>,
+    /// Outward unit normal.
+    pub normal: DVector,
+    /// Offset: the polytope lies in `normal . x <= offset`.
+    pub offset: Real,
+}
+
+/// An exact bounded projection or section.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polytope {
+    vertices: Vec<DVector>,
+    facets: Vec<Facet>,
+    measure: Real,
+    tolerance: Real,
+}
+
+impl Polytope {
+    /// The dimension.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.vertices.first().map_or(0, |v| v.len())
+    }
+
+    /// The vertices (in 2-D counter-clockwise).
+    #[must_use]
+    pub fn vertices(&self) -> &[DVector] {
+        &self.vertices
+    }
+
+    /// The facets.
+    #[must_use]
+    pub fn facets(&self) -> &[Facet] {
+        &self.facets
+    }
+
+    /// Area (2-D), volume (3-D) or `k`-D measure.
+    #[must_use]
+    pub fn measure(&self) -> Real {
+        self.measure
+    }
+
+    /// The tolerance of the vertices and facets (each vertex is an LP optimum to it).
+    #[must_use]
+    pub fn tolerance(&self) -> Real {
+        self.tolerance
+    }
+
+    /// The support function `max { c . x }` over the vertices.
+    #[must_use]
+    pub fn support(&self, c: &DVector) -> Real {
+        self.vertices.iter().map(|v| v.dot(c)).fold(Real::NEG_INFINITY, Real::max)
+    }
+
+    /// Whether `x` satisfies every facet inequality within the tolerance.
+    #[must_use]
+    pub fn contains(&self, x: &DVector) -> bool {
+        self.facets.iter().all(|f| f.normal.dot(x) <= f.offset + self.tolerance)
+    }
+
+    /// The radius of the largest ball about the origin inside the polytope: the smallest facet
+    /// offset, or 0 when the origin is outside.
+    #[must_use]
+    pub fn ball_radius(&self) -> Real {
+        self.facets.iter().map(|f| f.offset).fold(Real::INFINITY, Real::min).max(0.0)
+    }
+
+    /// The polytope mirrored through the origin (`-P`).
+    #[must_use]
+    pub fn negated(&self) -> Self {
+        Self {
+            vertices: self.vertices.iter().map(|v| -v).collect(),
+            facets: self
+                .facets
+                .iter()
+                .map(|f| Facet {
+                    vertices: f.vertices.clone(),
+                    normal: -&f.normal,
+                    offset: f.offset,
+                })
+                .collect(),
+            ..self.clone()
+        }
+    }
+}
+
+/// The outcome of a projection or a section.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProjectionOutcome {
+    /// Bounded and full-dimensional.
+    Bounded(Polytope),
+    /// Unbounded: the recession directions found (unit vectors of the subspace).
+    Unbounded {
+        /// Recession directions.
+        rays: Vec<DVector>,
+    },
+    /// Bounded but flat: its support points span only `dimension` dimensions (measure 0).
+    Degenerate {
+        /// The affine dimension of the support points.
+        dimension: usize,
+        /// The support points found.
+        points: Vec<DVector>,
+    },
+    /// Phi (or the section) is empty.
+    Infeasible,
+    /// A solver gave no verdict.
+    SolverTrouble(SolverTrouble),
+    /// The vertex budget was reached before the projection was complete.
+    TooLarge {
+        /// Vertices found when the budget ran out.
+        vertices: usize,
+        /// The budget.
+        limit: usize,
+    },
+}
+
+/// A support point in the subspace: the point, the value `c . x` and the LP scale behind it.
+struct Support {
+    point: DVector,
+    scale: Real,
+}
+
+/// Why a batch of support queries has no points.
+enum Stop {
+    Infeasible,
+    Trouble(SolverTrouble),
+    Unbounded(Vec<DVector>),
+}
+
+/// A support oracle in the subspace.
+type Oracle<'a> = dyn FnMut(&[DVector]) -> std::result::Result<Vec<Support>, Stop> + 'a;
+
+/// The projection of Phi onto `sub` (module docs: method and limits).
+#[must_use]
+pub fn projection(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions) -> ProjectionOutcome {
+    projection_signed(phi, sub, opts, 1.0)
+}
+
+/// The projection of the admissible external force space `Phi_ext = -Phi` (Eq. 23) onto
+/// `sub`: the external wrenches the grasp resists without changing its torques.
+#[must_use]
+pub fn admissible_external(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions) -> ProjectionOutcome {
+    projection_signed(phi, sub, opts, -1.0)
+}
+
+fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: Real) -> ProjectionOutcome {
+    let mut ws = LpWorkspace::default();
+    let mut out = Vec::new();
+    let mut oracle = |cs: &[DVector]| {
+        let dirs: Vec<Wrench> = cs.iter().map(|c| sub.lift(c) * sign).collect();
+        phi.support_batch(&dirs, opts.method, &mut ws, &mut out);
+        collect(&out, |u| sub.project(u) * sign)
+    };
+    refine(sub.dim(), &mut oracle, opts)
+}
+
+/// A section of Phi (forces at zero moment, or moments at zero force), in its three free
+/// coordinates.
+#[must_use]
+pub fn section(phi: &Phi, which: Section, opts: &ProjectionOptions) -> ProjectionOutcome {
+    let free: Vec<usize> = (0..6).filter(|&k| !which.pinned()[k]).collect();
+    let mut ws = LpWorkspace::default();
+    let mut out = Vec::new();
+    let mut oracle = |cs: &[DVector]| {
+        let dirs: Vec<Wrench> = cs
+            .iter()
+            .map(|c| {
+                let mut d = Wrench::zeros();
+                for (i, &k) in free.iter().enumerate() {
+                    d[k] = c[i];
+                }
+                d
+            })
+            .collect();
+        phi.section_batch(which, &dirs, opts.method, &mut ws, &mut out);
+        collect(&out, |u| DVector::from_iterator(3, free.iter().map(|&k| u[k])))
+    };
+    refine(3, &mut oracle, opts)
+}
+
+/// Support outcomes as points in the subspace, or why there are none.
+fn collect(out: &[SupportOutcome], project: impl Fn(&Wrench) -> DVector) -> std::result::Result<Vec<Support>, Stop> {
+    let mut points = Vec::with_capacity(out.len());
+    let mut rays = Vec::new();
+    for o in out {
+        match o {
+            SupportOutcome::Bounded { point, scale, .. } => points.push(Support {
+                point: project(point),
+                scale: *scale,
+            }),
+            SupportOutcome::Unbounded { ray, .. } => {
+                if let Some(r) = project(ray).try_normalize(1e-12) {
+                    rays.push(r);
+                }
+            }
+            SupportOutcome::Infeasible => return Err(Stop::Infeasible),
+            SupportOutcome::SolverTrouble(t) => return Err(Stop::Trouble(t.clone())),
+        }
+    }
+    if rays.is_empty() {
+        Ok(points)
+    } else {
+        Err(Stop::Unbounded(rays))
+    }
+}
+
+/// The first directions: `+-e_i` and the `2^k` diagonals (`k <= 3`) or `2 k` more mixed ones.
+fn initial_directions(k: usize) -> Vec<DVector> {
+    let mut dirs = Vec::new();
+    for i in 0..k {
+        for s in [1.0, -1.0] {
+            dirs.push(DVector::from_fn(k, |j, _| if i == j { s } else { 0.0 }));
+        }
+    }
+    for m in 0..(1usize << k).min(64) {
+        let v = DVector::from_fn(k, |j, _| if m >> j & 1 == 1 { -1.0 } else { 1.0 } * (1.0 + 0.1 * j as Real));
+        dirs.push(v.normalize());
+    }
+    dirs
+}
+
+/// Bretl and Lall's incremental projection with the support oracle.
+fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> ProjectionOutcome {
+    let first = match oracle(&initial_directions(k)) {
+        Ok(p) => p,
+        Err(Stop::Infeasible) => return ProjectionOutcome::Infeasible,
+        Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+        Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+    };
+    let mut scale = first
+        .iter()
+        .map(|s| s.scale.max(s.point.amax()))
+        .fold(Real::MIN_POSITIVE, Real::max);
+    let points: Vec<DVector> = first.into_iter().map(|s| s.point).collect();
+    let Some(simplex) = independent_simplex(&points, 1e-9 * scale) else {
+        let dimension = affine_dimension(&points, 1e-9 * scale);
+        return ProjectionOutcome::Degenerate { dimension, points };
+    };
+    let Some(mut hull) = Hull::simplex(simplex) else {
+        return ProjectionOutcome::Degenerate {
+            dimension: affine_dimension(&points, 1e-9 * scale),
+            points,
+        };
+    };
+    for p in points {
+        hull.add(p, opts.rel_tol * scale);
+    }
+    loop {
+        if hull.points.len() > opts.max_vertices {
+            return ProjectionOutcome::TooLarge {
+                vertices: hull.points.len(),
+                limit: opts.max_vertices,
+            };
+        }
+        let open: Vec<(usize, DVector, Real)> = hull
+            .facets
+            .iter()
+            .filter(|f| !f.done)
+            .map(|f| (f.id, f.normal.clone(), f.offset))
+            .collect();
+        if open.is_empty() {
+            break;
+        }
+        let normals: Vec<DVector> = open.iter().map(|o| o.1.clone()).collect();
+        let found = match oracle(&normals) {
+            Ok(p) => p,
+            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
+            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        };
+        for s in &found {
+            scale = scale.max(s.scale).max(s.point.amax());
+        }
+        let tol = opts.rel_tol * scale;
+        for ((id, n, b), s) in open.into_iter().zip(found) {
+            // A facet replaced earlier in this batch is gone; its successors are queried next.
+            if !hull.facets.iter().any(|f| f.id == id) {
+                continue;
+            }
+            if s.point.dot(&n) <= b + tol {
+                if let Some(f) = hull.facets.iter_mut().find(|f| f.id == id) {
+                    f.done = true;
+                }
+            } else if !hull.add(s.point, tol) {
+                // Beyond a facet yet not addable (a new facet would be degenerate): never
+                // report a partial projection as exact.
+                return ProjectionOutcome::SolverTrouble(SolverTrouble::NumericalError);
+            }
+        }
+    }
+    ProjectionOutcome::Bounded(finish(&hull, opts.rel_tol * scale))
+}
+
+/// Unit rays with near-duplicates removed.
+fn dedupe(rays: Vec<DVector>) -> Vec<DVector> {
+    let mut out: Vec<DVector> = Vec::new();
+    for r in rays {
+        if !out.iter().any(|o| o.dot(&r) > 1.0 - 1e-9) {
+            out.push(r);
+        }
+    }
+    out
+}
+
+/// `k + 1` affinely independent points from `points`, chosen greedily (each the farthest from
+/// the affine span of those before), or `None` when they span fewer dimensions than `k`.
+fn independent_simplex(points: &[DVector], tol: Real) -> Option<Vec<DVector>> {
+    let k = points.first()?.len();
+    let (chosen, _) = greedy_span(points, tol);
+    (chosen.len() == k + 1).then(|| chosen.into_iter().map(|i| points[i].clone()).collect())
+}
+
+fn affine_dimension(points: &[DVector], tol: Real) -> usize {
+    greedy_span(points, tol).0.len().saturating_sub(1)
+}
+
+/// Greedy affine span: indices of the chosen points and the orthonormal basis of their span.
+fn greedy_span(points: &[DVector], tol: Real) -> (Vec<usize>, Vec<DVector>) {
+    let Some(p0) = points.first() else {
+        return (vec![], vec![]);
+    };
+    let k = p0.len();
+    let mut chosen = vec![0];
+    let mut basis: Vec<DVector> = Vec::new();
+    while basis.len() < k {
+        let residual = |p: &DVector| {
+            let mut v = p - p0;
+            for b in &basis {
+                let proj = b.dot(&v);
+                v -= b * proj;
+            }
+            v
+        };
+        let best = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, residual(p)))
+            .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()));
+        match best {
+            Some((i, v)) if v.norm() > tol => {
+                chosen.push(i);
+                basis.push(v.normalize());
+            }
+            _ => break,
+        }
+    }
+    (chosen, basis)
+}
+
+/// The polytope of a finished hull: vertices, merged facets (2-D and 3-D), measure.
+fn finish(h: &Hull, tol: Real) -> Polytope {
+    let measure = h.measure();
+    match h.k {
+        2 => finish_2d(h, tol, measure),
+        3 => finish_3d(h, tol, measure),
+        _ => {
+            let mut map = std::collections::BTreeMap::new();
+            for f in &h.facets {
+                for &v in &f.verts {
+                    let n = map.len();
+                    map.entry(v).or_insert(n);
+                }
+            }
+            let mut vertices = vec![DVector::zeros(h.k); map.len()];
+            for (&old, &new) in &map {
+                vertices[new] = h.points[old].clone();
+            }
+            let facets = h
+                .facets
+                .iter()
+                .map(|f| Facet {
+                    vertices: f.verts.iter().map(|v| map[v]).collect(),
+                    normal: f.normal.clone(),
+                    offset: f.offset,
+                })
+                .collect();
+            Polytope {
+                vertices,
+                facets,
+                measure,
+                tolerance: tol,
+            }
+        }
+    }
+}
+
+/// A cyclic polygon (points in order) without the vertices whose neighbours make them collinear
+/// within `tol` (their distance from the chord).
+fn drop_collinear(mut poly: Vec<DVector>, tol: Real) -> Vec<DVector> {
+    let mut changed = true;
+    while changed && poly.len() > 3 {
+        changed = false;
+        for i in 0..poly.len() {
+            let n = poly.len();
+            let (a, b, c) = (&poly[(i + n - 1) % n], &poly[i], &poly[(i + 1) % n]);
+            let chord = c - a;
+            let len = chord.norm();
+            let off = b - a;
+            let dist = if len > 0.0 {
+                (&off - &chord * (off.dot(&chord) / (len * len))).norm()
+            } else {
+                off.norm()
+            };
+            if dist <= tol {
+                poly.remove(i);
+                changed = true;
+                break;
+            }
+        }
+    }
+    poly
+}
+
+fn finish_2d(h: &Hull, tol: Real, measure: Real) -> Polytope {
+    let c = &h.inside;
+    let mut idx: Vec<usize> = h.facets.iter().flat_map(|f| f.verts.iter().copied()).collect();
+    idx.sort_unstable();
+    idx.dedup();
+    let angle = |p: &DVector| (p[1] - c[1]).atan2(p[0] - c[0]);
+    idx.sort_by(|&a, &b| angle(&h.points[a]).total_cmp(&angle(&h.points[b])));
+    let vertices = drop_collinear(idx.iter().map(|&i| h.points[i].clone()).collect(), tol);
+    let n = vertices.len();
+    let facets = (0..n)
+        .map(|i| {
+            let (a, b) = (&vertices[i], &vertices[(i + 1) % n]);
+            let e = b - a;
+            let normal = DVector::from_vec(vec![e[1], -e[0]]).normalize();
+            let offset = normal.dot(a);
+            Facet {
+                vertices: vec![i, (i + 1) % n],
+                normal,
+                offset,
+            }
+        })
+        .collect();
+    Polytope {
+        vertices,
+        facets,
+        measure,
+        tolerance: tol,
+    }
+}
+
+fn finish_3d(h: &Hull, tol: Real, measure: Real) -> Polytope {
+    // Group the simplicial facets by their plane.
+    let mut groups: Vec<(DVector, Real, Vec<usize>)> = Vec::new();
+    for f in &h.facets {
+        match groups
+            .iter_mut()
+            .find(|g| g.0.dot(&f.normal) > 1.0 - 1e-9 && (g.1 - f.offset).abs() <= 10.0 * tol)
+        {
+            Some(g) => g.2.extend(&f.verts),
+            None => groups.push((f.normal.clone(), f.offset, f.verts.clone())),
+        }
+    }
+    let mut vertices: Vec<DVector> = Vec::new();
+    let mut facets = Vec::new();
+    for (normal, offset, mut idx) in groups {
+        idx.sort_unstable();
+        idx.dedup();
+        // Counter-clockwise seen from outside: angles in a basis (t1, t2) with t1 x t2 = n.
+        let n3 = crate::math::Vector3::new(normal[0], normal[1], normal[2]);
+        let t1 = n3.cross(&if n3.x.abs() < 0.9 { crate::math::Vector3::x() } else { crate::math::Vector3::y() }).normalize();
+        let t2 = n3.cross(&t1);
+        let centre = idx.iter().fold(DVector::zeros(3), |a, &i| a + &h.points[i]) / idx.len() as Real;
+        let angle = |p: &DVector| {
+            let d = crate::math::Vector3::new(p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]);
+            d.dot(&t2).atan2(d.dot(&t1))
+        };
+        idx.sort_by(|&a, &b| angle(&h.points[a]).total_cmp(&angle(&h.points[b])));
+        let poly = drop_collinear(idx.iter().map(|&i| h.points[i].clone()).collect(), tol);
+        let ids = poly
+            .into_iter()
+            .map(|p| match vertices.iter().position(|v| (v - &p).amax() <= tol) {
+                Some(i) => i,
+                None => {
+                    vertices.push(p);
+                    vertices.len() - 1
+                }
+            })
+            .collect();
+        facets.push(Facet {
+            vertices: ids,
+            normal,
+            offset,
+        });
+    }
+    Polytope {
+        vertices,
+        facets,
+        measure,
+        tolerance: tol,
+    }
+}
+
+/// The robustness indices of a grasp (ref. [5] after the paper's Eq. 23).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robustness {
+    /// The largest origin-centred ball of forces in the zero-moment section of `Phi_ext` (N;
+    /// 0 when the origin is outside, the transition case).
+    pub force_ball: Real,
+    /// The largest origin-centred ball of moments in the zero-force section (N m).
+    pub moment_ball: Real,
+    /// The volume of `Phi_ext`'s projection onto the forces (N^3), `None` when it is not a
+    /// bounded full-dimensional polytope.
+    pub force_volume: Option<Real>,
+    /// The 6-D projection of `Phi_ext` with moments divided by the characteristic length:
+    /// its measure (N^6) is the index of ref. [5].
+    pub volume_6d: ProjectionOutcome,
+}
+
+/// The robustness indices of Phi's admissible external force space, with moments scaled by the
+/// characteristic length `length` (m) for the 6-D volume.
+///
+/// # Errors
+/// A `length` that is not positive and finite.
+pub fn robustness(phi: &Phi, length: Real, opts: &ProjectionOptions) -> Result<Robustness> {
+    if !(length.is_finite() && length > 0.0) {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("characteristic length"),
+            value: length,
+            range: "positive and finite",
+        });
+    }
+    let ball = |which| match section(phi, which, opts) {
+        // Phi_ext = -Phi: the same ball about the origin.
+        ProjectionOutcome::Bounded(p) => p.ball_radius(),
+        _ => 0.0,
+    };
+    let forces = Subspace::axes(&[Axis::Fx, Axis::Fy, Axis::Fz])?;
+    let force_volume = match admissible_external(phi, &forces, opts) {
+        ProjectionOutcome::Bounded(p) => Some(p.measure()),
+        ProjectionOutcome::Degenerate { .. } => Some(0.0),
+        _ => None,
+    };
+    let scaled = Subspace::matrix(DMatrix::from_fn(6, 6, |i, j| match (i == j, i < 3) {
+        (true, true) => 1.0,
+        (true, false) => 1.0 / length,
+        _ => 0.0,
+    }))?;
+    Ok(Robustness {
+        force_ball: ball(Section::ZeroMoment),
+        moment_ball: ball(Section::ZeroForce),
+        force_volume,
+        volume_6d: admissible_external(phi, &scaled, opts),
+    })
+}
