@@ -86,3 +86,52 @@ pub fn search_json(object: &str, s: &PipeSearch) -> Value {
         "candidates": s.tried.iter().map(transition_json).collect::<Vec<_>>(),
     })
 }
+
+fn dv(v: &crate::math::DVector) -> Value {
+    json!(v.iter().copied().collect::<Vec<_>>())
+}
+
+/// A projection or section as printed by the `phi_projection` example (docs/formats.md):
+/// `{"status", "vertices", "facets" (3-D), "rays" (unbounded), "area" | "volume",
+/// "ball_radius", "tolerance"}`. `status` is `"bounded"` (with `"degenerate": true` when the set
+/// is flat: its support points as vertices and measure 0), `"unbounded"`, `"infeasible"`,
+/// `"too_large"` or `"solver_trouble"`.
+#[must_use]
+pub fn projection_json(o: &crate::polytope::ProjectionOutcome, dim: usize) -> Value {
+    use crate::polytope::ProjectionOutcome;
+    let measure = if dim == 2 { "area" } else { "volume" };
+    match o {
+        ProjectionOutcome::Bounded(p) => {
+            let mut v = json!({
+                "status": "bounded",
+                "vertices": p.vertices().iter().map(dv).collect::<Vec<_>>(),
+                measure: p.measure(),
+                "ball_radius": p.ball_radius(),
+                "tolerance": p.tolerance(),
+            });
+            if dim >= 3 {
+                v["facets"] = json!(p.facets().iter().map(|f| f.vertices.clone()).collect::<Vec<_>>());
+            }
+            v
+        }
+        ProjectionOutcome::Degenerate { dimension, points } => json!({
+            "status": "bounded",
+            "degenerate": true,
+            "dimension": dimension,
+            "vertices": points.iter().map(dv).collect::<Vec<_>>(),
+            measure: 0.0,
+            "ball_radius": 0.0,
+        }),
+        ProjectionOutcome::Unbounded { rays } => json!({
+            "status": "unbounded",
+            "rays": rays.iter().map(dv).collect::<Vec<_>>(),
+            measure: null,
+            "ball_radius": null,
+        }),
+        ProjectionOutcome::Infeasible => json!({"status": "infeasible"}),
+        ProjectionOutcome::TooLarge { vertices, limit } => {
+            json!({"status": "too_large", "vertices": vertices, "limit": limit})
+        }
+        ProjectionOutcome::SolverTrouble(t) => json!({"status": "solver_trouble", "detail": t.to_string()}),
+    }
+}

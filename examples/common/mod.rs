@@ -7,8 +7,10 @@ use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object};
 use forceflow::grasp::GraspState;
 use forceflow::math::{Point3, Real, Vector3};
 use forceflow::pipe::{self, PipeSampling, PipeSearch};
+use forceflow::polytope::{self, ProjectionOptions, ProjectionOutcome, Subspace};
 use forceflow::sliding::Sense;
 use forceflow::snapshot::{extremes_report, Snapshot};
+use forceflow::wrench::{Axis, Section};
 use forceflow::wrench::{Phi, PhiOutcome};
 use forceflow::{paper, render, report};
 
@@ -225,6 +227,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             counts
         );
     }
+    let _ = writeln!(summary, "{}", shape_figures(&write)?);
     let (offsets, radii) = paper_pipe_candidates();
     for (file, fig, (label, z0, z1)) in [
         ("transition_sphere.json", "fig8b", PAPER_PIPE_Z[0]),
@@ -304,4 +307,239 @@ pub fn search_summary(label: &str, z: (Real, Real), s: &PipeSearch) -> String {
         );
     }
     out
+}
+
+/// Parses `fx,fz` (axis names `fx fy fz mx my mz`) into 2 or 3 distinct axes.
+pub fn parse_axes(s: &str) -> Result<Vec<Axis>, String> {
+    let axes = s
+        .split(',')
+        .map(|a| match a.trim() {
+            "fx" => Ok(Axis::Fx),
+            "fy" => Ok(Axis::Fy),
+            "fz" => Ok(Axis::Fz),
+            "mx" => Ok(Axis::Mx),
+            "my" => Ok(Axis::My),
+            "mz" => Ok(Axis::Mz),
+            other => Err(format!("unknown axis {other:?}: use fx fy fz mx my mz")),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if !(2..=3).contains(&axes.len()) {
+        return Err(format!("--axes takes 2 or 3 axes, got {}", axes.len()));
+    }
+    Ok(axes)
+}
+
+/// The name of an axis as the pictures write it.
+pub fn axis_label(a: Axis) -> &'static str {
+    ["f_x", "f_y", "f_z", "m_x", "m_y", "m_z"][a as usize]
+}
+
+/// `phi_projection --axes A,B[,C] [--section] [--svg FILE]`: a snapshot (JSON text) in, the
+/// exact projection (or section) of its Phi out as one JSON object ([`report::projection_json`]).
+#[must_use]
+pub fn phi_projection(args: &[String], input: &str) -> ToolOutput {
+    match phi_projection_inner(args, input) {
+        Ok((json, code)) => ToolOutput {
+            stdout: format!("{json}\n"),
+            stderr: String::new(),
+            code,
+        },
+        Err(e) => ToolOutput::error("phi_projection", e),
+    }
+}
+
+fn phi_projection_inner(args: &[String], input: &str) -> Result<(String, u8), String> {
+    let known = ["--axes", "--section", "--svg"];
+    if let Some(a) = args
+        .iter()
+        .enumerate()
+        .find(|(i, a)| {
+            let value_of_flag = *i > 0 && ["--axes", "--svg"].contains(&args[i - 1].as_str());
+            !value_of_flag
+                && !known
+                    .iter()
+                    .any(|k| a.as_str() == *k || a.starts_with(&format!("{k}=")))
+        })
+        .map(|(_, a)| a)
+    {
+        return Err(format!(
+            "unknown argument {a:?}: usage --axes fx,fz [--section] [--svg FILE]"
+        ));
+    }
+    let axes = parse_axes(flag(args, "--axes").ok_or("missing --axes (e.g. --axes fx,fz)")?)?;
+    let state = Snapshot::from_json(input)
+        .and_then(|s| s.to_state())
+        .map_err(|e| e.to_string())?;
+    let phi = Phi::new(&state).map_err(|e| e.to_string())?;
+    let opts = ProjectionOptions::default();
+    let outcome = if args.iter().any(|a| a == "--section") {
+        let forces = axes.iter().all(|a| (*a as usize) < 3);
+        let moments = axes.iter().all(|a| (*a as usize) >= 3);
+        let which = match (forces, moments) {
+            (true, _) => Section::ZeroMoment,
+            (_, true) => Section::ZeroForce,
+            _ => return Err("--section needs force axes only (zero-moment section) or moment axes only (zero-force section)".into()),
+        };
+        polytope::section(&phi, which, &axes, &opts).map_err(|e| e.to_string())?
+    } else {
+        polytope::projection(&phi, &Subspace::axes(&axes).map_err(|e| e.to_string())?, &opts)
+    };
+    if let Some(file) = flag(args, "--svg") {
+        let labels = render::ProjectionLabels {
+            title: "Projection of Phi".into(),
+            subtitle: format!(
+                "axes {}",
+                axes.iter().map(|a| axis_label(*a)).collect::<Vec<_>>().join(", ")
+            ),
+            axes: axes.iter().map(|a| axis_label(*a).to_string()).collect(),
+            unit: if (axes[0] as usize) < 3 {
+                "N".into()
+            } else {
+                "N m".into()
+            },
+        };
+        let ProjectionOutcome::Bounded(p) = &outcome else {
+            return Err("--svg needs a bounded, full-dimensional projection".into());
+        };
+        let svg = if axes.len() == 2 {
+            let w = state.weight;
+            let mg = forceflow::math::Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0);
+            let mg2 = forceflow::math::DVector::from_iterator(2, axes.iter().map(|a| mg[*a as usize]));
+            render::projection_svg(p, &mg2, &labels)
+        } else {
+            render::projection_svg_3d(p, &labels)
+        };
+        std::fs::write(file, svg).map_err(|e| format!("cannot write {file}: {e}"))?;
+    }
+    let code = match outcome {
+        ProjectionOutcome::SolverTrouble(_) | ProjectionOutcome::TooLarge { .. } => 3,
+        _ => 0,
+    };
+    Ok((report::projection_json(&outcome, axes.len()).to_string(), code))
+}
+
+/// The paper hand's Phi for the sphere at `p_g` (`None` outside U_G).
+fn sphere_phi(p_g: Point3) -> Option<Phi> {
+    let obj = paper::sphere(p_g);
+    let Envelopment::Posture(post) = envelop(&paper::hand(), &obj, &EnvelopOptions::default()) else {
+        return None;
+    };
+    let state = GraspState::from_posture(
+        post,
+        &paper::torques(),
+        paper::friction(),
+        obj.weight(),
+        obj.center_of_gravity(),
+    );
+    Phi::new(&state).ok()
+}
+
+/// The centres of gravity of Fig. 4 and Fig. 5 on the side view's plane (y = 0), N = 40: Fig. 4
+/// at the first grid point (row by row from the bottom) where Phi contains the origin, Fig. 5 at
+/// the grid point nearest (0.04, 0, -0.30) where Theorem 1 guarantees sliding toward the palm
+/// (f_z^min > tol) and Phi excludes the origin.
+pub fn shape_figure_points() -> Result<(Point3, Point3), String> {
+    use forceflow::wrench::Membership;
+    let fig = paper::figure("fig8a").ok_or("missing preset")?;
+    let grid = fig.grid(40);
+    let mut fig4 = None;
+    let mut fig5: Option<(Real, Point3)> = None;
+    for j in 0..grid.n {
+        for i in 0..grid.n {
+            let p = grid.point(i, j);
+            let Some(phi) = sphere_phi(p) else { continue };
+            match phi.contains_origin() {
+                Membership::Inside if fig4.is_none() => fig4 = Some(p),
+                Membership::Outside => {
+                    let t = forceflow::sliding::sliding_test(
+                        std::slice::from_ref(&phi),
+                        &[Vector3::z_axis()],
+                        forceflow::wrench::Method::Auto,
+                    );
+                    let up = t[0].verdict().is_some_and(|v| v.slides == Some(Sense::Positive));
+                    let dist = (p - Point3::new(0.04, 0.0, -0.30)).norm();
+                    if up && fig5.is_none_or(|(d, _)| dist < d) {
+                        fig5 = Some((dist, p));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok((
+        fig4.ok_or("no grid point of Fig. 8(a) where Phi contains the origin")?,
+        fig5.ok_or("no grid point of Fig. 8(a) guaranteed to slide to the palm")?
+            .1,
+    ))
+}
+
+/// Fig. 4 and Fig. 5: the (f_x, f_z) projection of Phi for the sphere where it contains the
+/// origin and where it slides toward the palm, as SVG and JSON, and the 3-D force projection
+/// of Fig. 4's Phi; returns a summary line.
+fn shape_figures(write: &dyn Fn(&str, &str) -> Result<(), String>) -> Result<String, String> {
+    let (p4, p5) = shape_figure_points()?;
+    let axes = [Axis::Fx, Axis::Fz];
+    let sub = Subspace::axes(&axes).map_err(|e| e.to_string())?;
+    let opts = ProjectionOptions::default();
+    let mut line = String::new();
+    for (name, p, what) in [
+        ("fig4", p4, "Phi contains O: the sphere can stop"),
+        ("fig5", p5, "Phi excludes O: the sphere slides to the palm"),
+    ] {
+        let phi = sphere_phi(p).ok_or("the chosen p_G lies in U_G")?;
+        let outcome = polytope::projection(&phi, &sub, &opts);
+        let ProjectionOutcome::Bounded(poly) = &outcome else {
+            return Err(format!("{name}: the projection is not a bounded polygon"));
+        };
+        let mg = forceflow::math::DVector::from_vec(vec![0.0, paper::weight().z]);
+        let labels = render::ProjectionLabels {
+            title: format!("{name}: Phi of the sphere projected on (f_x, f_z)"),
+            subtitle: format!("p_G = ({:.3}, {:.3}, {:.3}) m: {what}", p.x, p.y, p.z),
+            axes: axes.iter().map(|a| axis_label(*a).to_string()).collect(),
+            unit: "N".into(),
+        };
+        write(
+            &format!("{name}.svg"),
+            &render::projection_svg(poly, &mg, &labels),
+        )?;
+        let json = serde_json::json!({
+            "figure": name,
+            "object": "sphere",
+            "p_g": [p.x, p.y, p.z],
+            "axes": ["fx", "fz"],
+            "contains_origin": matches!(phi.contains_origin(), forceflow::wrench::Membership::Inside),
+            "projection": report::projection_json(&outcome, 2),
+        });
+        write(
+            &format!("{name}.json"),
+            &serde_json::to_string_pretty(&json).unwrap_or_default(),
+        )?;
+        line += &format!(
+            "{name}: p_G = ({:.3}, {:.3}, {:.3}), {} vertices, area {:.4} N^2; ",
+            p.x,
+            p.y,
+            p.z,
+            poly.vertices().len(),
+            poly.measure()
+        );
+        if name == "fig4" {
+            let forces = Subspace::axes(&[Axis::Fx, Axis::Fy, Axis::Fz]).map_err(|e| e.to_string())?;
+            if let ProjectionOutcome::Bounded(p3) = polytope::projection(&phi, &forces, &opts) {
+                let labels = render::ProjectionLabels {
+                    title: "fig4: the force projection of Phi (sphere), orthographic".into(),
+                    subtitle: format!(
+                        "p_G = ({:.3}, {:.3}, {:.3}) m, volume {:.4} N^3",
+                        p.x,
+                        p.y,
+                        p.z,
+                        p3.measure()
+                    ),
+                    axes: vec!["f_x".into(), "f_y".into(), "f_z".into()],
+                    unit: "N".into(),
+                };
+                write("fig4_forces_3d.svg", &render::projection_svg_3d(&p3, &labels))?;
+            }
+        }
+    }
+    Ok(line)
 }

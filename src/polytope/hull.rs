@@ -33,7 +33,7 @@ pub(crate) struct Hull {
 fn hyperplane(pts: &[&DVector], inside: &DVector, k: usize) -> Option<(DVector, Real)> {
     let d = DMatrix::from_fn(k - 1, k, |i, j| pts[i + 1][j] - pts[0][j]);
     let scale = d.amax();
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return None;
     }
     // The right singular vectors of the (k - 1) x k differences span their row space; the
@@ -121,7 +121,12 @@ impl Hull {
         for &fi in &visible {
             let v = &self.facets[fi].verts;
             for skip in 0..v.len() {
-                let mut ridge: Vec<usize> = v.iter().enumerate().filter(|(i, _)| *i != skip).map(|(_, &x)| x).collect();
+                let mut ridge: Vec<usize> = v
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != skip)
+                    .map(|(_, &x)| x)
+                    .collect();
                 ridge.sort_unstable();
                 count.entry(ridge).or_insert((0, fi)).0 += 1;
             }

@@ -218,20 +218,29 @@ impl Polytope {
     /// The support function `max { c . x }` over the vertices.
     #[must_use]
     pub fn support(&self, c: &DVector) -> Real {
-        self.vertices.iter().map(|v| v.dot(c)).fold(Real::NEG_INFINITY, Real::max)
+        self.vertices
+            .iter()
+            .map(|v| v.dot(c))
+            .fold(Real::NEG_INFINITY, Real::max)
     }
 
     /// Whether `x` satisfies every facet inequality within the tolerance.
     #[must_use]
     pub fn contains(&self, x: &DVector) -> bool {
-        self.facets.iter().all(|f| f.normal.dot(x) <= f.offset + self.tolerance)
+        self.facets
+            .iter()
+            .all(|f| f.normal.dot(x) <= f.offset + self.tolerance)
     }
 
     /// The radius of the largest ball about the origin inside the polytope: the smallest facet
     /// offset, or 0 when the origin is outside.
     #[must_use]
     pub fn ball_radius(&self) -> Real {
-        self.facets.iter().map(|f| f.offset).fold(Real::INFINITY, Real::min).max(0.0)
+        self.facets
+            .iter()
+            .map(|f| f.offset)
+            .fold(Real::INFINITY, Real::min)
+            .max(0.0)
     }
 
     /// The polytope mirrored through the origin (`-P`).
@@ -323,32 +332,48 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
     refine(sub.dim(), &mut oracle, opts)
 }
 
-/// A section of Phi (forces at zero moment, or moments at zero force), in its three free
-/// coordinates.
-#[must_use]
-pub fn section(phi: &Phi, which: Section, opts: &ProjectionOptions) -> ProjectionOutcome {
-    let free: Vec<usize> = (0..6).filter(|&k| !which.pinned()[k]).collect();
+/// A section of Phi (forces at zero moment, or moments at zero force), projected onto `axes`:
+/// two or three distinct coordinates of its free half (all three for the whole section).
+///
+/// # Errors
+/// Fewer than two or more than three axes, a repeated axis, or an axis the section pins.
+pub fn section(
+    phi: &Phi,
+    which: Section,
+    axes: &[Axis],
+    opts: &ProjectionOptions,
+) -> Result<ProjectionOutcome> {
+    let pinned = which.pinned();
+    if let Some(a) = axes.iter().find(|a| pinned[**a as usize]) {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("section axis (pinned at zero by the section)"),
+            value: *a as usize as Real,
+            range: "an axis of the section's free half",
+        });
+    }
+    if axes.len() > 3 {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("section axes"),
+            expected: 3,
+            got: axes.len(),
+        });
+    }
+    let sub = Subspace::axes(axes)?;
     let mut ws = LpWorkspace::default();
     let mut out = Vec::new();
     let mut oracle = |cs: &[DVector]| {
-        let dirs: Vec<Wrench> = cs
-            .iter()
-            .map(|c| {
-                let mut d = Wrench::zeros();
-                for (i, &k) in free.iter().enumerate() {
-                    d[k] = c[i];
-                }
-                d
-            })
-            .collect();
+        let dirs: Vec<Wrench> = cs.iter().map(|c| sub.lift(c)).collect();
         phi.section_batch(which, &dirs, opts.method, &mut ws, &mut out);
-        collect(&out, |u| DVector::from_iterator(3, free.iter().map(|&k| u[k])))
+        collect(&out, |u| sub.project(u))
     };
-    refine(3, &mut oracle, opts)
+    Ok(refine(sub.dim(), &mut oracle, opts))
 }
 
 /// Support outcomes as points in the subspace, or why there are none.
-fn collect(out: &[SupportOutcome], project: impl Fn(&Wrench) -> DVector) -> std::result::Result<Vec<Support>, Stop> {
+fn collect(
+    out: &[SupportOutcome],
+    project: impl Fn(&Wrench) -> DVector,
+) -> std::result::Result<Vec<Support>, Stop> {
     let mut points = Vec::with_capacity(out.len());
     let mut rays = Vec::new();
     for o in out {
@@ -382,7 +407,10 @@ fn initial_directions(k: usize) -> Vec<DVector> {
         }
     }
     for m in 0..(1usize << k).min(64) {
-        let v = DVector::from_fn(k, |j, _| if m >> j & 1 == 1 { -1.0 } else { 1.0 } * (1.0 + 0.1 * j as Real));
+        let v = DVector::from_fn(
+            k,
+            |j, _| if m >> j & 1 == 1 { -1.0 } else { 1.0 } * (1.0 + 0.1 * j as Real),
+        );
         dirs.push(v.normalize());
     }
     dirs
@@ -400,7 +428,15 @@ fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> Projec
         .iter()
         .map(|s| s.scale.max(s.point.amax()))
         .fold(Real::MIN_POSITIVE, Real::max);
-    let points: Vec<DVector> = first.into_iter().map(|s| s.point).collect();
+    let mut points: Vec<DVector> = Vec::new();
+    for s in first {
+        if !points
+            .iter()
+            .any(|p| (p - &s.point).amax() <= opts.rel_tol * scale)
+        {
+            points.push(s.point);
+        }
+    }
     let Some(simplex) = independent_simplex(&points, 1e-9 * scale) else {
         let dimension = affine_dimension(&points, 1e-9 * scale);
         return ProjectionOutcome::Degenerate { dimension, points };
@@ -629,7 +665,13 @@ fn finish_3d(h: &Hull, tol: Real, measure: Real) -> Polytope {
         idx.dedup();
         // Counter-clockwise seen from outside: angles in a basis (t1, t2) with t1 x t2 = n.
         let n3 = crate::math::Vector3::new(normal[0], normal[1], normal[2]);
-        let t1 = n3.cross(&if n3.x.abs() < 0.9 { crate::math::Vector3::x() } else { crate::math::Vector3::y() }).normalize();
+        let t1 = n3
+            .cross(&if n3.x.abs() < 0.9 {
+                crate::math::Vector3::x()
+            } else {
+                crate::math::Vector3::y()
+            })
+            .normalize();
         let t2 = n3.cross(&t1);
         let centre = idx.iter().fold(DVector::zeros(3), |a, &i| a + &h.points[i]) / idx.len() as Real;
         let angle = |p: &DVector| {
@@ -691,9 +733,9 @@ pub fn robustness(phi: &Phi, length: Real, opts: &ProjectionOptions) -> Result<R
             range: "positive and finite",
         });
     }
-    let ball = |which| match section(phi, which, opts) {
+    let ball = |which, axes: &[Axis]| match section(phi, which, axes, opts) {
         // Phi_ext = -Phi: the same ball about the origin.
-        ProjectionOutcome::Bounded(p) => p.ball_radius(),
+        Ok(ProjectionOutcome::Bounded(p)) => p.ball_radius(),
         _ => 0.0,
     };
     let forces = Subspace::axes(&[Axis::Fx, Axis::Fy, Axis::Fz])?;
@@ -708,8 +750,8 @@ pub fn robustness(phi: &Phi, length: Real, opts: &ProjectionOptions) -> Result<R
         _ => 0.0,
     }))?;
     Ok(Robustness {
-        force_ball: ball(Section::ZeroMoment),
-        moment_ball: ball(Section::ZeroForce),
+        force_ball: ball(Section::ZeroMoment, &[Axis::Fx, Axis::Fy, Axis::Fz]),
+        moment_ball: ball(Section::ZeroForce, &[Axis::Mx, Axis::My, Axis::Mz]),
         force_volume,
         volume_6d: admissible_external(phi, &scaled, opts),
     })

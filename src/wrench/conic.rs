@@ -218,7 +218,9 @@ pub(crate) fn section_dirs(
     dirs: &[Wrench],
 ) -> Result<Vec<SupportOutcome>, Global> {
     let p = feasible_pinned(blocks, Some((offset, pinned)))?;
-    dirs.iter().map(|d| p.support(offset, d).map(|(o, _)| o)).collect()
+    dirs.iter()
+        .map(|d| p.support(offset, d).map(|(o, _)| o))
+        .collect()
 }
 
 /// One direction's outcome with the solution `x` (every block's columns, concatenated).

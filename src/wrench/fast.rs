@@ -93,7 +93,8 @@ pub(crate) fn solve_dirs(
 /// for every `k` that `pinned` holds, into `ws.dense` and `ws.rhs`; returns the column count.
 fn dense_pinned(blocks: &[CoupledBlock], offset: &Wrench, pinned: [bool; 6], ws: &mut LpWorkspace) -> usize {
     let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
-    let rows: usize = blocks.iter().map(|b| b.tau.len()).sum::<usize>() + pinned.iter().filter(|p| **p).count();
+    let rows: usize =
+        blocks.iter().map(|b| b.tau.len()).sum::<usize>() + pinned.iter().filter(|p| **p).count();
     let LpWorkspace { dense, rhs, .. } = ws;
     dense.clear();
     dense.resize(rows * n, 0.0);
@@ -183,7 +184,11 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
     }
     let n = dense_pinned(blocks, offset, [true; 6], &mut ws);
     let LpWorkspace {
-        dense, rhs, fb, scratch, ..
+        dense,
+        rhs,
+        fb,
+        scratch,
+        ..
     } = &mut ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
         Ok(true) => Membership::Inside,

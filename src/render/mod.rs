@@ -1,4 +1,5 @@
-//! SVG rendering of force-flow diagrams.
+//! SVG rendering: force-flow diagrams, and pictures of Phi's projections (Fig. 4 and 5 style
+//! polygons, orthographic 3-D views).
 //!
 //! Each flow cell shows one arrow: the sum of the unit vectors of the tested in-plane axes
 //! whose Theorem 1 verdict is determined, each signed the way the object is guaranteed to slide
@@ -10,6 +11,9 @@ use crate::diagram::{CellState, Diagram, Grid};
 use crate::math::Real;
 use crate::sliding::Sense;
 use std::fmt::Write;
+
+mod polytope;
+pub use polytope::{projection_svg, projection_svg_3d, ProjectionLabels};
 
 /// Labels of a rendered diagram.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,14 +28,14 @@ pub struct Labels {
     pub v_name: String,
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
 }
 
-fn tick_step(span: Real) -> Real {
+pub(crate) fn tick_step(span: Real) -> Real {
     let raw = span / 5.0;
     let p = 10f64.powf(raw.log10().floor());
     [1.0, 2.0, 5.0, 10.0]

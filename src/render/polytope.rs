@@ -1,0 +1,388 @@
+//! Pictures of Phi's shape: a Fig. 4-style 2-D projection (the polygon, the origin, the weight
+//! offset `Mg`, the axis extremes) and an orthographic 3-D view of a force projection (shaded
+//! facets, the origin, and the admissible external force set `Phi_ext = -Phi` in outline).
+
+use super::{esc, tick_step};
+use crate::math::{DVector, Real, Vector3};
+use crate::polytope::Polytope;
+use std::fmt::Write;
+
+/// Labels of a projection picture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProjectionLabels {
+    /// The title.
+    pub title: String,
+    /// A subtitle (parameters).
+    pub subtitle: String,
+    /// Axis names, in the projection's order (`"f_x"`, `"f_z"`, ...).
+    pub axes: Vec<String>,
+    /// The unit of every axis (`"N"` or `"N m"`).
+    pub unit: String,
+}
+
+/// A linear map from data to screen: `equal` keeps one scale for both axes (a 3-D view), else
+/// each axis fills the plot (a 2-D chart with its own ticks).
+struct View2 {
+    lo: [Real; 2],
+    scale: [Real; 2],
+    left: Real,
+    top: Real,
+    size: [Real; 2],
+}
+
+impl View2 {
+    fn new(lo: [Real; 2], hi: [Real; 2], width: Real, left: Real, top: Real, equal: bool) -> Self {
+        let span = [(hi[0] - lo[0]).max(1e-12), (hi[1] - lo[1]).max(1e-12)];
+        let scale = if equal {
+            let s = width / span[0].max(span[1]);
+            [s, s]
+        } else {
+            [width / span[0], width / span[1]]
+        };
+        Self {
+            lo,
+            scale,
+            left,
+            top,
+            size: [span[0] * scale[0], span[1] * scale[1]],
+        }
+    }
+
+    fn x(&self, u: Real) -> Real {
+        self.left + (u - self.lo[0]) * self.scale[0]
+    }
+
+    fn y(&self, v: Real) -> Real {
+        self.top + self.size[1] - (v - self.lo[1]) * self.scale[1]
+    }
+}
+
+fn header(s: &mut String, width: Real, height: Real, labels: &ProjectionLabels) {
+    let _ = write!(
+        s,
+        r##"<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{cx:.1}" y="26" font-size="16" text-anchor="middle">{title}</text>
+<text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
+"##,
+        cx = width / 2.0,
+        title = esc(&labels.title),
+        sub = esc(&labels.subtitle),
+    );
+}
+
+/// Ticks and axis names of a 2-D plot.
+fn axes2(s: &mut String, v: &View2, lo: [Real; 2], hi: [Real; 2], labels: &ProjectionLabels) {
+    let (l, t, w, h) = (v.left, v.top, v.size[0], v.size[1]);
+    let _ = writeln!(
+        s,
+        r##"<rect x="{l:.1}" y="{t:.1}" width="{w:.1}" height="{h:.1}" fill="none" stroke="#888"/>"##
+    );
+    for axis in 0..2 {
+        let step = tick_step(hi[axis] - lo[axis]);
+        let mut x = (lo[axis] / step).ceil() * step;
+        while x <= hi[axis] + 1e-9 * step {
+            let r = (x / step).round() * step;
+            let lab = format!("{}", if r.abs() < 1e-9 * step { 0.0 } else { r });
+            let lab = if lab.len() > 7 { format!("{x:.3}") } else { lab };
+            if axis == 0 {
+                let px = v.x(x);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{px:.1}" y1="{b:.1}" x2="{px:.1}" y2="{b2:.1}" stroke="#444"/><text x="{px:.1}" y="{ty:.1}" font-size="10" text-anchor="middle">{lab}</text>"##,
+                    b = t + h,
+                    b2 = t + h + 5.0,
+                    ty = t + h + 17.0
+                );
+            } else {
+                let py = v.y(x);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{l2:.1}" y1="{py:.1}" x2="{l:.1}" y2="{py:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" text-anchor="end">{lab}</text>"##,
+                    l2 = l - 5.0,
+                    tx = l - 8.0,
+                    ty = py + 3.5
+                );
+            }
+            x += step;
+        }
+    }
+    let name = |k: usize| {
+        esc(&format!(
+            "{} [{}]",
+            labels.axes.get(k).map_or("", String::as_str),
+            labels.unit
+        ))
+    };
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle">{n}</text>"##,
+        x = l + w / 2.0,
+        y = t + h + 36.0,
+        n = name(0)
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{n}</text>"##,
+        x = l - 48.0,
+        y = t + h / 2.0,
+        n = name(1)
+    );
+}
+
+/// The bounding box of `pts` padded by 12% (and including the origin).
+fn bounds2(pts: &[[Real; 2]]) -> ([Real; 2], [Real; 2]) {
+    let mut lo: [Real; 2] = [0.0; 2];
+    let mut hi: [Real; 2] = [0.0; 2];
+    for p in pts {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    for k in 0..2 {
+        let pad = 0.12 * (hi[k] - lo[k]).max(1e-9);
+        lo[k] -= pad;
+        hi[k] += pad;
+    }
+    (lo, hi)
+}
+
+/// A Fig. 4-style picture of a 2-D projection: the polygon, the origin O, the weight offset
+/// `mg` (the projection of `[Mg; 0]`), and the axis extremes (dashed lines at the min and max of
+/// each coordinate, labelled `f^min`, `f^max`).
+///
+/// # Panics
+/// If the polytope is not 2-D (a programmer error).
+#[must_use]
+pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> String {
+    assert_eq!(p.dim(), 2, "a 2-D projection");
+    let pts: Vec<[Real; 2]> = p
+        .vertices()
+        .iter()
+        .map(|v| [v[0], v[1]])
+        .chain([[mg[0], mg[1]]])
+        .collect();
+    let (lo, hi) = bounds2(&pts);
+    let v = View2::new(lo, hi, 400.0, 80.0, 70.0, false);
+    let width = v.left + v.size[0] + 90.0;
+    let columns = 2;
+    let height = v.top + v.size[1] + 70.0 + 20.0 * (4 / columns) as Real;
+    let mut s = String::new();
+    header(&mut s, width, height, labels);
+    axes2(&mut s, &v, lo, hi, labels);
+    let poly: Vec<String> = p
+        .vertices()
+        .iter()
+        .map(|q| format!("{:.2},{:.2}", v.x(q[0]), v.y(q[1])))
+        .collect();
+    let _ = writeln!(
+        s,
+        r##"<polygon points="{}" fill="#9ecae1" fill-opacity="0.6" stroke="#1f4e9c" stroke-width="1.5"/>"##,
+        poly.join(" ")
+    );
+    // Axis extremes: dashed lines at the min and max of each coordinate.
+    for k in 0..2 {
+        let e = DVector::from_fn(2, |i, _| if i == k { 1.0 } else { 0.0 });
+        let (min, max) = (-p.support(&-&e), p.support(&e));
+        for (val, tag) in [(min, "min"), (max, "max")] {
+            let name = esc(labels.axes.get(k).map_or("", String::as_str));
+            if k == 0 {
+                let x = v.x(val);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{t:.1}" x2="{x:.1}" y2="{b:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{x:.1}" y="{ty:.1}" font-size="10" fill="#b15928" text-anchor="middle">{name}^{tag}</text>"##,
+                    t = v.top,
+                    b = v.top + v.size[1],
+                    ty = v.top - 4.0
+                );
+            } else {
+                let y = v.y(val);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{l:.1}" y1="{y:.1}" x2="{r:.1}" y2="{y:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" fill="#b15928">{name}^{tag}</text>"##,
+                    l = v.left,
+                    r = v.left + v.size[0],
+                    tx = v.left + v.size[0] + 3.0,
+                    ty = y + 3.5
+                );
+            }
+        }
+    }
+    // The origin and the weight offset.
+    let (ox, oy) = (v.x(0.0), v.y(0.0));
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{ox:.1}" cy="{oy:.1}" r="4" fill="black"/><text x="{tx:.1}" y="{ty:.1}" font-size="12">O</text>"##,
+        tx = ox + 6.0,
+        ty = oy - 6.0
+    );
+    let (gx, gy) = (v.x(mg[0]), v.y(mg[1]));
+    let _ = writeln!(
+        s,
+        r##"<rect x="{x:.1}" y="{y:.1}" width="8" height="8" fill="#e31a1c"/><text x="{tx:.1}" y="{ty:.1}" font-size="12" fill="#e31a1c">Mg</text>"##,
+        x = gx - 4.0,
+        y = gy - 4.0,
+        tx = gx + 7.0,
+        ty = gy + 14.0
+    );
+    legend(
+        &mut s,
+        v.left,
+        v.top + v.size[1] + 60.0,
+        columns,
+        &[
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="#9ecae1" stroke="#1f4e9c"/>"##,
+                "projection of Phi",
+            ),
+            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
+            (
+                r##"<rect x="4" y="-6" width="8" height="8" fill="#e31a1c"/>"##,
+                "weight offset Mg",
+            ),
+            (
+                r##"<line x1="0" y1="-2" x2="16" y2="-2" stroke="#b15928" stroke-dasharray="4 3"/>"##,
+                "axis extremes f^min, f^max",
+            ),
+        ],
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+fn legend(s: &mut String, x0: Real, y0: Real, columns: usize, items: &[(&str, &str)]) {
+    for (k, (mark, text)) in items.iter().enumerate() {
+        let x = x0 + (k % columns) as Real * 230.0;
+        let y = y0 + (k / columns) as Real * 20.0;
+        let _ = writeln!(
+            s,
+            r##"<g transform="translate({x:.1},{y:.1})">{mark}<text x="24" y="2" font-size="11">{t}</text></g>"##,
+            t = esc(text)
+        );
+    }
+}
+
+/// An orthographic 3-D view of a 3-D force projection: facets shaded by their normal, drawn
+/// back to front, the origin, and `Phi_ext = -Phi` (the admissible external forces) in dashed
+/// outline. Axes are drawn from the origin with their names.
+///
+/// # Panics
+/// If the polytope is not 3-D (a programmer error).
+#[must_use]
+pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
+    assert_eq!(p.dim(), 3, "a 3-D projection");
+    // View: azimuth 35 degrees about z, elevation 25 degrees.
+    let (az, el) = (35f64.to_radians(), 25f64.to_radians());
+    let right = Vector3::new(az.cos(), az.sin(), 0.0);
+    let up = Vector3::new(-az.sin() * el.sin(), az.cos() * el.sin(), el.cos());
+    let toward = right.cross(&up);
+    let v3 = |q: &DVector| Vector3::new(q[0], q[1], q[2]);
+    let screen = |q: &Vector3| [q.dot(&right), q.dot(&up)];
+    let ext = p.negated();
+    let mut all: Vec<[Real; 2]> = p
+        .vertices()
+        .iter()
+        .chain(ext.vertices())
+        .map(|q| screen(&v3(q)))
+        .collect();
+    let reach = p.vertices().iter().map(|q| q.norm()).fold(0.0, Real::max);
+    for k in 0..3 {
+        all.push(screen(&(Vector3::ith(k, 1.0) * reach)));
+    }
+    let (lo, hi) = bounds2(&all);
+    let v = View2::new(lo, hi, 440.0, 60.0, 70.0, true);
+    let (width, height) = (560.0, v.top + v.size[1] + 110.0);
+    let mut s = String::new();
+    header(&mut s, width, height, labels);
+    let at = |q: &Vector3| {
+        let [a, b] = screen(q);
+        (v.x(a), v.y(b))
+    };
+    let poly = |f: &crate::polytope::Facet, verts: &[DVector]| {
+        f.vertices
+            .iter()
+            .map(|&i| {
+                let (x, y) = at(&v3(&verts[i]));
+                format!("{x:.2},{y:.2}")
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    // Phi_ext in dashed outline, behind.
+    for f in ext.facets() {
+        let _ = writeln!(
+            s,
+            r##"<polygon points="{}" fill="none" stroke="#888" stroke-width="0.8" stroke-dasharray="3 2"/>"##,
+            poly(f, ext.vertices())
+        );
+    }
+    // Phi's facets, back to front, shaded by the normal against a light from the viewer's side.
+    let light = (toward * 0.8 + up * 0.45 + right * 0.25).normalize();
+    let mut order: Vec<(Real, usize)> = p
+        .facets()
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let c =
+                f.vertices.iter().map(|&j| v3(&p.vertices()[j])).sum::<Vector3>() / f.vertices.len() as Real;
+            (c.dot(&toward), i)
+        })
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (_, i) in order {
+        let f = &p.facets()[i];
+        let n = v3(&f.normal);
+        let shade = 0.2 + 0.8 * n.dot(&light).max(0.0);
+        let (r, g, b) = (
+            (40.0 + 190.0 * shade) as u8,
+            (80.0 + 160.0 * shade) as u8,
+            (140.0 + 110.0 * shade) as u8,
+        );
+        let _ = writeln!(
+            s,
+            r##"<polygon points="{}" fill="rgb({r},{g},{b})" stroke="#1f4e9c" stroke-width="0.5"/>"##,
+            poly(f, p.vertices())
+        );
+    }
+    // Axes from the origin, and the origin.
+    let (ox, oy) = at(&Vector3::zeros());
+    for k in 0..3 {
+        let (x, y) = at(&(Vector3::ith(k, 1.0) * reach));
+        let name = esc(&format!(
+            "{} [{}]",
+            labels.axes.get(k).map_or("", String::as_str),
+            labels.unit
+        ));
+        let _ = writeln!(
+            s,
+            r##"<line x1="{ox:.1}" y1="{oy:.1}" x2="{x:.1}" y2="{y:.1}" stroke="#333" stroke-width="1"/><text x="{x:.1}" y="{y:.1}" font-size="11" dx="4" dy="-3">{name}</text>"##
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{ox:.1}" cy="{oy:.1}" r="4" fill="black"/><text x="{tx:.1}" y="{ty:.1}" font-size="12">O</text>"##,
+        tx = ox + 6.0,
+        ty = oy + 14.0
+    );
+    legend(
+        &mut s,
+        v.left,
+        v.top + v.size[1] + 40.0,
+        1,
+        &[
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="rgb(160,200,230)" stroke="#1f4e9c"/>"##,
+                "force projection of Phi",
+            ),
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="none" stroke="#888" stroke-dasharray="3 2"/>"##,
+                "admissible external forces Phi_ext = -Phi",
+            ),
+            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
+        ],
+    );
+    s.push_str("</svg>\n");
+    s
+}
