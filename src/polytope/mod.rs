@@ -149,6 +149,9 @@ pub struct ProjectionOptions {
     pub rel_tol: Real,
     /// The vertex budget: past it the outcome is [`ProjectionOutcome::TooLarge`].
     pub max_vertices: usize,
+    /// The facet budget of the inner hull (simplicial facets; in 6-D they grow much faster
+    /// than the vertices): past it the outcome is [`ProjectionOutcome::TooLarge`].
+    pub max_facets: usize,
 }
 
 impl Default for ProjectionOptions {
@@ -157,6 +160,7 @@ impl Default for ProjectionOptions {
             method: Method::Auto,
             rel_tol: 1e-9,
             max_vertices: 2000,
+            max_facets: 20_000,
         }
     }
 }
@@ -283,7 +287,7 @@ pub enum ProjectionOutcome {
     Infeasible,
     /// A solver gave no verdict.
     SolverTrouble(SolverTrouble),
-    /// The vertex budget was reached before the projection was complete.
+    /// The vertex or facet budget was reached before the projection was complete.
     TooLarge {
         /// Vertices found when the budget ran out.
         vertices: usize,
@@ -429,12 +433,39 @@ fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> Projec
         .map(|s| s.scale.max(s.point.amax()))
         .fold(Real::MIN_POSITIVE, Real::max);
     let mut points: Vec<DVector> = Vec::new();
+    let mut push = |points: &mut Vec<DVector>, p: DVector, tol: Real| {
+        if !points.iter().any(|q| (q - &p).amax() <= tol) {
+            points.push(p);
+        }
+    };
     for s in first {
-        if !points
-            .iter()
-            .any(|p| (p - &s.point).amax() <= opts.rel_tol * scale)
-        {
-            points.push(s.point);
+        push(&mut points, s.point, opts.rel_tol * scale);
+    }
+    // Grow the affine span until it is k-dimensional: query both ways along a direction
+    // orthogonal to it; if neither leaves it, the set is flat.
+    loop {
+        let (_, basis) = greedy_span(&points, 1e-9 * scale);
+        if basis.len() == k {
+            break;
+        }
+        let Some(n) = orthogonal_to(&basis, k) else { break };
+        let found = match oracle(&[n.clone(), -&n]) {
+            Ok(p) => p,
+            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
+            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        };
+        let before = points.len();
+        for s in found {
+            scale = scale.max(s.scale).max(s.point.amax());
+            push(&mut points, s.point, opts.rel_tol * scale);
+        }
+        let (_, grown) = greedy_span(&points, 1e-9 * scale);
+        if grown.len() == basis.len() || points.len() == before {
+            return ProjectionOutcome::Degenerate {
+                dimension: grown.len(),
+                points,
+            };
         }
     }
     let Some(simplex) = independent_simplex(&points, 1e-9 * scale) else {
@@ -451,7 +482,7 @@ fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> Projec
         hull.add(p, opts.rel_tol * scale);
     }
     loop {
-        if hull.points.len() > opts.max_vertices {
+        if hull.points.len() > opts.max_vertices || hull.facets.len() > opts.max_facets {
             return ProjectionOutcome::TooLarge {
                 vertices: hull.points.len(),
                 limit: opts.max_vertices,
@@ -494,6 +525,23 @@ fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> Projec
         }
     }
     ProjectionOutcome::Bounded(finish(&hull, opts.rel_tol * scale))
+}
+
+/// A unit vector orthogonal to the orthonormal `basis` (fewer than `k` vectors).
+fn orthogonal_to(basis: &[DVector], k: usize) -> Option<DVector> {
+    (0..k)
+        .map(|e| {
+            let mut v = DVector::from_fn(k, |i, _| if i == e { 1.0 } else { 0.0 });
+            for _ in 0..2 {
+                for b in basis {
+                    let proj = b.dot(&v);
+                    v -= b * proj;
+                }
+            }
+            v
+        })
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .and_then(|v| v.try_normalize(1e-9))
 }
 
 /// Unit rays with near-duplicates removed.
