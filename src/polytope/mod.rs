@@ -1,7 +1,7 @@
 //! The shape of Phi: exact projections onto 2-D to 6-D subspaces of wrench space, sections
 //! (forces at zero moment, moments at zero force), the admissible external force space
 //! `Phi_ext` (Eq. 23: `u_o + u_ext = 0`, so `Phi_ext = -Phi`) and its robustness indices (after
-//! Zhang, Nakamura and Yoshimoto, the paper's ref. [5]).
+//! Zhang, Nakamura and Yoshimoto, the paper's ref. \[5\]).
 //!
 //! **Method.** Bretl and Lall's incremental projection: an inner polytope from a few support
 //! points, then, facet by facet, the support point of Phi in the facet's outward normal (one LP
@@ -339,6 +339,38 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
 /// A section of Phi (forces at zero moment, or moments at zero force), projected onto `axes`:
 /// two or three distinct coordinates of its free half (all three for the whole section).
 ///
+/// # Example
+/// ```
+/// use forceflow::friction::FrictionModel;
+/// use forceflow::grasp::{Contact, FingerState, GraspState};
+/// use forceflow::kinematics::Joint;
+/// use forceflow::math::{Point3, Vector3};
+/// use forceflow::polytope::{section, ProjectionOptions, ProjectionOutcome};
+/// use forceflow::wrench::{Axis, Phi, Section};
+/// // The lever of the module example, moments about its contact point: every wrench of Phi has
+/// // zero moment, so the zero-moment section is all of Phi's forces: the same octagon.
+/// let state = GraspState {
+///     fingers: vec![FingerState {
+///         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
+///         torques: vec![0.5],
+///         contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
+///     }],
+///     palm: vec![],
+///     friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+///     weight: Vector3::zeros(),
+///     center_of_gravity: Point3::new(0.25, 0.0, 0.0),
+/// };
+/// let phi = Phi::new(&state).unwrap();
+/// let opts = ProjectionOptions::default();
+/// let ProjectionOutcome::Bounded(p) = section(&phi, Section::ZeroMoment, &[Axis::Fx, Axis::Fz], &opts).unwrap() else {
+///     panic!()
+/// };
+/// approx::assert_relative_eq!(p.measure(), 2.0 * 2f64.sqrt() * 0.16, max_relative = 1e-9);
+/// // No wrench of Phi has zero force (f_y = 2 N always): the zero-force section is empty.
+/// let empty = section(&phi, Section::ZeroForce, &[Axis::Mx, Axis::My, Axis::Mz], &opts).unwrap();
+/// assert_eq!(empty, ProjectionOutcome::Infeasible);
+/// ```
+///
 /// # Errors
 /// Fewer than two or more than three axes, a repeated axis, or an axis the section pins.
 pub fn section(
@@ -433,7 +465,7 @@ fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> Projec
         .map(|s| s.scale.max(s.point.amax()))
         .fold(Real::MIN_POSITIVE, Real::max);
     let mut points: Vec<DVector> = Vec::new();
-    let mut push = |points: &mut Vec<DVector>, p: DVector, tol: Real| {
+    let push = |points: &mut Vec<DVector>, p: DVector, tol: Real| {
         if !points.iter().any(|q| (q - &p).amax() <= tol) {
             points.push(p);
         }
@@ -752,7 +784,7 @@ fn finish_3d(h: &Hull, tol: Real, measure: Real) -> Polytope {
     }
 }
 
-/// The robustness indices of a grasp (ref. [5] after the paper's Eq. 23).
+/// The robustness indices of a grasp (ref. \[5\] after the paper's Eq. 23).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Robustness {
     /// The largest origin-centred ball of forces in the zero-moment section of `Phi_ext` (N;
@@ -764,12 +796,32 @@ pub struct Robustness {
     /// bounded full-dimensional polytope.
     pub force_volume: Option<Real>,
     /// The 6-D projection of `Phi_ext` with moments divided by the characteristic length:
-    /// its measure (N^6) is the index of ref. [5].
+    /// its measure (N^6) is the index of ref. \[5\].
     pub volume_6d: ProjectionOutcome,
 }
 
 /// The robustness indices of Phi's admissible external force space, with moments scaled by the
 /// characteristic length `length` (m) for the 6-D volume.
+///
+/// # Example
+/// ```
+/// use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+/// use forceflow::grasp::GraspState;
+/// use forceflow::math::Point3;
+/// use forceflow::paper;
+/// use forceflow::polytope::{robustness, ProjectionOptions};
+/// use forceflow::wrench::Phi;
+/// // The paper's sphere low in the hand, where it is guaranteed to slide up (Fig. 5): the
+/// // origin lies outside Phi, so no ball of external forces is resisted.
+/// let sphere = paper::sphere(Point3::new(0.038, 0.0, -0.298));
+/// let Envelopment::Posture(p) = envelop(&paper::hand(), &sphere, &EnvelopOptions::default()) else {
+///     panic!()
+/// };
+/// let state = GraspState::from_posture(p, &paper::torques(), paper::friction(), sphere.weight(), sphere.center_of_gravity());
+/// let r = robustness(&Phi::new(&state).unwrap(), 0.2, &ProjectionOptions::default()).unwrap();
+/// assert_eq!(r.force_ball, 0.0);
+/// assert!(r.force_volume.unwrap() > 0.0);
+/// ```
 ///
 /// # Errors
 /// A `length` that is not positive and finite.
