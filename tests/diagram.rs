@@ -404,6 +404,24 @@ fn paper_figures_tool_writes_every_file() {
             serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap();
         assert_eq!(j["candidates"].as_array().unwrap().len(), 84);
     }
+    // Fig. 4 holds the origin, Fig. 5 does not; both are bounded polygons, and the sphere of
+    // Fig. 5 is guaranteed to slide up: its polygon lies above f_z = 0.
+    for (f, inside) in [("fig4", true), ("fig5", false)] {
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{f}.json"))).unwrap()).unwrap();
+        assert_eq!(j["contains_origin"], inside, "{f}");
+        assert_eq!(j["projection"]["status"], "bounded");
+        let fz_min = j["projection"]["vertices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v[1].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(fz_min > 0.0, !inside, "{f}: f_z min {fz_min}");
+        assert_eq!(j["projection"]["ball_radius"].as_f64().unwrap() > 0.0, inside);
+        roxmltree::Document::parse(&std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap()).unwrap();
+    }
+    roxmltree::Document::parse(&std::fs::read_to_string(dir.join("fig4_forces_3d.svg")).unwrap()).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(tools::paper_figures(&[]).code, 2);
 }
