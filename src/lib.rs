@@ -6,7 +6,7 @@
 //! parry): `forceflow::wrench::Phi`, `forceflow::geometry::Shape`. Only the error type sits at
 //! the root. Data flows one way: [`kinematics`] and [`grasp`] -> [`geometry`] -> [`wrench`] ->
 //! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`]; [`polytope`] (the shape of Phi) uses
-//! [`wrench`].
+//! [`wrench`]; [`synthesis`] (torque commands) uses [`pipe`].
 //!
 //! # Features
 //!
@@ -33,6 +33,7 @@ pub mod report;
 pub mod sliding;
 #[cfg(feature = "serde-serialize")]
 pub mod snapshot;
+pub mod synthesis;
 pub mod wrench;
 
 pub use error::{Error, Result, Subject};

@@ -253,7 +253,7 @@ fn summarize(
 }
 
 /// Checks that `pipe` is finite with a non-negative radius and an ordered range.
-fn check_pipe(pipe: &VirtualPipe) -> Result<()> {
+pub(crate) fn check_pipe(pipe: &VirtualPipe) -> Result<()> {
     let p = &pipe.base;
     check_finite(
         Subject::Named("pipe"),

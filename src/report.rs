@@ -135,3 +135,63 @@ pub fn projection_json(o: &crate::polytope::ProjectionOutcome, dim: usize) -> Va
         ProjectionOutcome::SolverTrouble(t) => json!({"status": "solver_trouble", "detail": t.to_string()}),
     }
 }
+
+fn pipe_json(p: &crate::pipe::VirtualPipe) -> Value {
+    json!({
+        "base": p3(&p.base),
+        "axis": v3(&p.t),
+        "radius": p.radius,
+        "z_range": [p.z_range.0, p.z_range.1],
+    })
+}
+
+/// A torque atlas (docs/formats.md): `{"object", "tau1", "tau2", "margin" (rows along tau2,
+/// each along tau1; null where no candidate could be evaluated), "best": {"torques", "pipe",
+/// "margin"}, "evaluations"}`.
+#[must_use]
+pub fn atlas_json(
+    object: &str,
+    a: &crate::synthesis::Atlas,
+    candidates: &[crate::synthesis::PreparedPipe],
+) -> Value {
+    json!({
+        "object": object,
+        "tau1": a.tau1,
+        "tau2": a.tau2,
+        "margin": a.margin,
+        "best": a.best.as_ref().map(|b| json!({
+            "torques": b.torques,
+            "pipe": candidates.get(b.candidate).map(|c| pipe_json(c.pipe())),
+            "margin": b.margin,
+        })),
+        "evaluations": a.evaluations,
+    })
+}
+
+/// A torque synthesis (docs/formats.md): `{"object", "bounds", "stable", "best": {"torques",
+/// "margin", "report"}, "evaluations", "time_ms"}`; `report` is the best pair's transition
+/// report recomputed from scratch, as in `transition_*.json`.
+#[must_use]
+pub fn synthesis_json(
+    object: &str,
+    bounds: &crate::synthesis::TorqueBounds,
+    s: &crate::synthesis::Synthesis,
+    report: Option<&TransitionReport>,
+) -> Value {
+    json!({
+        "object": object,
+        "bounds": {"lower": bounds.lower(), "upper": bounds.upper()},
+        "stable": s.stable,
+        "best": s.best.as_ref().map(|b| json!({
+            "torques": b.torques,
+            "margin": b.margin.worst(),
+            "margin_i": b.margin.condition_i.map(|w| w.margin),
+            "margin_ii": b.margin.condition_ii.map(|w| w.margin),
+            "no_equilibrium": b.margin.no_equilibrium,
+            "outside": b.margin.outside,
+            "report": report.map(transition_json),
+        })),
+        "evaluations": s.evaluations,
+        "time_ms": s.elapsed.as_secs_f64() * 1e3,
+    })
+}

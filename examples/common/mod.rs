@@ -248,6 +248,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             &serde_json::to_string_pretty(&report::search_json(label, &s)).unwrap_or_default(),
         )?;
         let _ = writeln!(summary, "{}", search_summary(label, (z0, z1), &s));
+        let _ = writeln!(summary, "{}", torque_figures(&write, &scene, &template, label)?);
     }
     Ok(summary)
 }
@@ -542,4 +543,110 @@ fn shape_figures(write: &dyn Fn(&str, &str) -> Result<(), String>) -> Result<Str
         }
     }
     Ok(line)
+}
+
+/// The torque slice of the paper atlases: tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m, 41 x 41.
+pub fn paper_atlas_grid() -> (Vec<Real>, Vec<Real>) {
+    let lin = |a: Real, b: Real| {
+        (0..41)
+            .map(move |k| a + (b - a) * k as Real / 40.0)
+            .collect::<Vec<_>>()
+    };
+    (lin(0.05, 1.5), lin(0.0, 0.6))
+}
+
+/// The paper's 84 candidate pipes around `template`, prepared once.
+pub fn paper_candidates(
+    scene: &forceflow::diagram::ValidScene,
+    template: &pipe::VirtualPipe,
+) -> Result<Vec<forceflow::synthesis::PreparedPipe>, String> {
+    let (offsets, radii) = paper_pipe_candidates();
+    let mut out = Vec::new();
+    for off in &offsets {
+        for &radius in &radii {
+            let p = pipe::VirtualPipe {
+                base: template.base + off,
+                radius,
+                ..*template
+            };
+            out.push(
+                forceflow::synthesis::PreparedPipe::new(scene, &p, &PAPER_PIPE_SAMPLING)
+                    .map_err(|e| e.to_string())?,
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// The torque atlas and the synthesis of one object: writes `torque_atlas_<obj>.svg/.json` and
+/// `synthesis_<obj>.json`; returns a summary line.
+fn torque_figures(
+    write: &dyn Fn(&str, &str) -> Result<(), String>,
+    scene: &forceflow::diagram::ValidScene,
+    template: &pipe::VirtualPipe,
+    label: &str,
+) -> Result<String, String> {
+    use forceflow::synthesis::{synthesize, torque_atlas, SynthesisOptions, TorqueBounds};
+    let key = if label == "sphere" { "sphere" } else { "tsuzumi" };
+    let t0 = std::time::Instant::now();
+    let candidates = paper_candidates(scene, template)?;
+    let fingers = scene.scene().hand.fingers().len();
+    let (tau1, tau2) = paper_atlas_grid();
+    let slice = move |a: Real, b: Real| vec![vec![a, b]; fingers];
+    let atlas = torque_atlas(&candidates, &tau1, &tau2, &slice, forceflow::wrench::Method::Auto)
+        .map_err(|e| e.to_string())?;
+    let atlas_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let labels = render::AtlasLabels {
+        title: format!("Torque atlas: {label}, best of 84 candidate pipes"),
+        subtitle:
+            "worst margin of Definition 2 under the shared command (tau_1, tau_2); black line: margin 0"
+                .into(),
+        axes: ["tau_1".into(), "tau_2".into()],
+    };
+    write(
+        &format!("torque_atlas_{key}.svg"),
+        &render::atlas_svg(&atlas, &labels),
+    )?;
+    write(
+        &format!("torque_atlas_{key}.json"),
+        &report::atlas_json(label, &atlas, &candidates).to_string(),
+    )?;
+    let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], fingers).map_err(|e| e.to_string())?;
+    let syn = synthesize(&candidates, &bounds, &SynthesisOptions::default()).map_err(|e| e.to_string())?;
+    let report = match &syn.best {
+        Some(b) => {
+            let sc = forceflow::diagram::Scene {
+                torques: b.torques.clone(),
+                ..scene.scene().clone()
+            }
+            .validate()
+            .map_err(|e| e.to_string())?;
+            Some(
+                pipe::transition_stability(&sc, candidates[b.candidate].pipe(), &PAPER_PIPE_SAMPLING)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+        None => None,
+    };
+    write(
+        &format!("synthesis_{key}.json"),
+        &serde_json::to_string_pretty(&report::synthesis_json(label, &bounds, &syn, report.as_ref()))
+            .unwrap_or_default(),
+    )?;
+    let best = syn.best.as_ref().map_or("none".to_string(), |b| {
+        format!(
+            "tau = ({:.3}, {:.3}) N m, pipe radius {:.2} m through x = {:.2}, worst margin {:.4} N",
+            b.torques[0][0],
+            b.torques[0][1],
+            candidates[b.candidate].pipe().radius,
+            candidates[b.candidate].pipe().base.x,
+            b.margin.worst().unwrap_or(f64::NAN)
+        )
+    });
+    Ok(format!(
+        "{label}: a stable (pipe, command) pair {} in the box tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m; best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
+        if syn.stable { "exists" } else { "does not exist" },
+        syn.evaluations,
+        syn.elapsed.as_secs_f64() * 1e3
+    ))
 }

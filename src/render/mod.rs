@@ -1,5 +1,5 @@
-//! SVG rendering: force-flow diagrams, and pictures of Phi's projections (Fig. 4 and 5 style
-//! polygons, orthographic 3-D views).
+//! SVG rendering: force-flow diagrams, pictures of Phi's projections (Fig. 4 and 5 style
+//! polygons, orthographic 3-D views), and torque atlases (heat maps).
 //!
 //! Each flow cell shows one arrow: the sum of the unit vectors of the tested in-plane axes
 //! whose Theorem 1 verdict is determined, each signed the way the object is guaranteed to slide
@@ -12,7 +12,9 @@ use crate::math::Real;
 use crate::sliding::Sense;
 use std::fmt::Write;
 
+mod atlas;
 mod polytope;
+pub use atlas::{atlas_svg, AtlasLabels};
 pub use polytope::{projection_svg, projection_svg_3d, ProjectionLabels};
 
 /// Labels of a rendered diagram.

@@ -185,15 +185,14 @@ pub(crate) fn assemble_into(
     Ok(Wrench::new(w.x, w.y, w.z, 0.0, 0.0, 0.0))
 }
 
-/// Sets the torque command of every finger block (`torques[i]` for finger `i`; the palm block
-/// has no rows).
+/// Checks a torque command against the finger blocks: one finite torque per row.
 ///
 /// # Errors
 /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] naming the finger.
-pub(crate) fn set_command<'t>(
-    blocks: &mut [CoupledBlock],
+pub(crate) fn check_command<'t>(
+    blocks: &[CoupledBlock],
     fingers: usize,
-    torques: impl ExactSizeIterator<Item = &'t [Real]> + Clone,
+    torques: impl ExactSizeIterator<Item = &'t [Real]>,
 ) -> Result<()> {
     if torques.len() != fingers {
         return Err(Error::DimensionMismatch {
@@ -202,7 +201,7 @@ pub(crate) fn set_command<'t>(
             got: torques.len(),
         });
     }
-    for (i, (b, t)) in blocks.iter().zip(torques.clone()).enumerate() {
+    for (i, (b, t)) in blocks.iter().zip(torques).enumerate() {
         if t.len() != b.tau.len() {
             return Err(Error::DimensionMismatch {
                 what: Subject::Torques { finger: i },
@@ -212,6 +211,20 @@ pub(crate) fn set_command<'t>(
         }
         check_finite(Subject::Torques { finger: i }, t)?;
     }
+    Ok(())
+}
+
+/// Sets the torque command of every finger block (`torques[i]` for finger `i`; the palm block
+/// has no rows).
+///
+/// # Errors
+/// As [`check_command`]; on error nothing changes.
+pub(crate) fn set_command<'t>(
+    blocks: &mut [CoupledBlock],
+    fingers: usize,
+    torques: impl ExactSizeIterator<Item = &'t [Real]> + Clone,
+) -> Result<()> {
+    check_command(blocks, fingers, torques.clone())?;
     for (b, t) in blocks.iter_mut().zip(torques) {
         b.tau.copy_from_slice(t);
     }

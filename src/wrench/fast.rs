@@ -30,7 +30,12 @@ pub(crate) fn objective(b: &CoupledBlock, d: &Wrench, c: &mut Vec<Real>) {
 
 /// Phase 1 of block `b` into `ws.fb`.
 pub(crate) fn feasible_basis(b: &CoupledBlock, ws: &mut LpWorkspace) -> Result<(), Global> {
-    match simplex::phase1_into(&b.torque_map, &b.tau, b.cols(), &mut ws.fb, &mut ws.scratch) {
+    feasible_basis_for(b, &b.tau, ws)
+}
+
+/// Phase 1 of block `b` under the command `tau` (one torque per row of the block).
+fn feasible_basis_for(b: &CoupledBlock, tau: &[Real], ws: &mut LpWorkspace) -> Result<(), Global> {
+    match simplex::phase1_into(&b.torque_map, tau, b.cols(), &mut ws.fb, &mut ws.scratch) {
         Ok(true) => Ok(()),
         Ok(false) => Err(Global::Infeasible),
         Err(cap) => Err(cap_trouble(cap)),
@@ -46,6 +51,18 @@ pub(crate) fn solve_dirs(
     ws: &mut LpWorkspace,
     out: &mut Vec<SupportOutcome>,
 ) -> Result<(), Global> {
+    solve_dirs_for(blocks, offset, dirs, None, ws, out)
+}
+
+/// [`solve_dirs`] under the command `torques` (per finger block) instead of the blocks' own.
+pub(crate) fn solve_dirs_for(
+    blocks: &[CoupledBlock],
+    offset: &Wrench,
+    dirs: &[Wrench],
+    torques: Option<&[Vec<Real>]>,
+    ws: &mut LpWorkspace,
+    out: &mut Vec<SupportOutcome>,
+) -> Result<(), Global> {
     // `out` accumulates: Bounded (value, point, scale) per direction until a block is unbounded.
     out.clear();
     out.extend(dirs.iter().map(|d| SupportOutcome::Bounded {
@@ -54,8 +71,9 @@ pub(crate) fn solve_dirs(
         scale: d.dot(offset).abs(),
         accuracy: Accuracy::Full,
     }));
-    for b in blocks {
-        feasible_basis(b, ws)?;
+    for (i, b) in blocks.iter().enumerate() {
+        let tau = torques.and_then(|t| t.get(i)).map_or(&b.tau[..], Vec::as_slice);
+        feasible_basis_for(b, tau, ws)?;
         let n = ws.fb.cols();
         for (d, o) in dirs.iter().zip(out.iter_mut()) {
             if matches!(o, SupportOutcome::Unbounded { .. }) {

@@ -185,13 +185,37 @@ impl Phi {
         out: &mut Vec<SupportOutcome>,
     ) {
         if let Err(g) = self.solve_dirs_into(dirs, method, ws, out) {
-            let o = match g {
-                Global::Infeasible => SupportOutcome::Infeasible,
-                Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
-            };
-            out.clear();
-            out.resize(dirs.len(), o);
+            fill_failure(g, dirs.len(), out);
         }
+    }
+
+    /// [`Phi::support_batch`] under another torque command (`torques[i]` for finger `i`, one
+    /// torque per joint) without changing this Phi: Phi is torque-independent until the LP's
+    /// right-hand side, so one assembled posture serves every command (torque synthesis).
+    /// Polyhedral cones use the simplex path; otherwise a copy with the command goes to
+    /// clarabel.
+    ///
+    /// # Errors
+    /// A command of the wrong shape or with a non-finite torque.
+    pub fn support_batch_under(
+        &self,
+        torques: &[Vec<Real>],
+        dirs: &[Wrench],
+        method: Method,
+        ws: &mut LpWorkspace,
+        out: &mut Vec<SupportOutcome>,
+    ) -> Result<()> {
+        assemble::check_command(&self.blocks, self.fingers, torques.iter().map(Vec::as_slice))?;
+        if self.uses_simplex(method) {
+            if let Err(g) = fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(torques), ws, out) {
+                fill_failure(g, dirs.len(), out);
+            }
+        } else {
+            let mut phi = self.clone();
+            phi.set_torques(torques)?;
+            phi.support_batch(dirs, method, ws, out);
+        }
+        Ok(())
     }
 
     /// The twelve axis extremes: min and max of `f_x, f_y, f_z, m_x, m_y, m_z` over Phi.
@@ -249,12 +273,7 @@ impl Phi {
             conic::section_dirs(&self.blocks, &self.offset, pinned, dirs).map(|o| *out = o)
         };
         if let Err(g) = solved {
-            let o = match g {
-                Global::Infeasible => SupportOutcome::Infeasible,
-                Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
-            };
-            out.clear();
-            out.resize(dirs.len(), o);
+            fill_failure(g, dirs.len(), out);
         }
     }
 
@@ -280,6 +299,16 @@ impl Phi {
             Ok(())
         }
     }
+}
+
+/// Every outcome of a batch set to the failure `g`.
+fn fill_failure(g: Global, n: usize, out: &mut Vec<SupportOutcome>) {
+    let o = match g {
+        Global::Infeasible => SupportOutcome::Infeasible,
+        Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
+    };
+    out.clear();
+    out.resize(n, o);
 }
 
 /// A section of Phi through the origin of one half of wrench space.

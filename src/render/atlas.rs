@@ -1,0 +1,274 @@
+//! The torque atlas as a heat map: a diverging colour map centred at 0 N with a colour bar, the
+//! margin-0 contour (the stable region's edge), the best command marked, axes in N m.
+
+use super::{esc, tick_step};
+use crate::math::Real;
+use crate::synthesis::Atlas;
+use std::fmt::Write;
+
+/// Labels of an atlas picture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AtlasLabels {
+    /// The title.
+    pub title: String,
+    /// A subtitle.
+    pub subtitle: String,
+    /// Names of the two slice coordinates (`"tau_1"`, `"tau_2"`).
+    pub axes: [String; 2],
+}
+
+/// The two halves of the diverging map: negative margins saturate at `-neg`, positive ones at
+/// `pos` (each half spans its own range, so a small stable region still shows).
+#[derive(Clone, Copy)]
+struct Scale {
+    neg: Real,
+    pos: Real,
+}
+
+/// Blue (negative) - white (0) - red (positive).
+fn colour(m: Real, sc: Scale) -> (u8, u8, u8) {
+    let t = if m < 0.0 {
+        (m / sc.neg).max(-1.0)
+    } else {
+        (m / sc.pos).min(1.0)
+    };
+    let mix = |a: Real, b: Real, w: Real| (a + (b - a) * w).round() as u8;
+    if t < 0.0 {
+        let w = -t;
+        (mix(247.0, 33.0, w), mix(247.0, 102.0, w), mix(247.0, 172.0, w))
+    } else {
+        (mix(247.0, 178.0, t), mix(247.0, 24.0, t), mix(247.0, 43.0, t))
+    }
+}
+
+/// Renders `a` as a standalone SVG document.
+#[must_use]
+pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
+    let (nx, ny) = (a.tau1.len().max(1), a.tau2.len().max(1));
+    let (left, top, w, h) = (80.0, 70.0, 440.0, 360.0);
+    let (x0, x1) = (a.tau1[0], a.tau1[nx - 1]);
+    let (y0, y1) = (a.tau2[0], a.tau2[ny - 1]);
+    let px = |x: Real| left + (x - x0) / (x1 - x0).max(1e-12) * w;
+    let py = |y: Real| top + h - (y - y0) / (y1 - y0).max(1e-12) * h;
+    let (cw, ch) = (w / (nx - 1).max(1) as Real, h / (ny - 1).max(1) as Real);
+    let values = || a.margin.iter().flatten().flatten();
+    let scale = Scale {
+        neg: values().fold(0.0, |s: Real, m| s.max(-m)).max(1e-9),
+        pos: values().fold(0.0, |s: Real, m| s.max(*m)).max(1e-9),
+    };
+    let (width, height) = (left + w + 130.0, top + h + 90.0);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{cx:.1}" y="26" font-size="16" text-anchor="middle">{title}</text>
+<text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
+<defs><clipPath id="plot"><rect x="{left}" y="{top}" width="{w}" height="{h}"/></clipPath></defs>
+"##,
+        cx = width / 2.0,
+        title = esc(&labels.title),
+        sub = esc(&labels.subtitle),
+    );
+    // Cells: one rectangle per grid point, centred on it (clipped to the frame); grey where no
+    // candidate is evaluable.
+    s.push_str("<g clip-path=\"url(#plot)\">\n");
+    for (j, row) in a.margin.iter().enumerate() {
+        for (i, m) in row.iter().enumerate() {
+            let fill = match m {
+                Some(m) => {
+                    let (r, g, b) = colour(*m, scale);
+                    format!("rgb({r},{g},{b})")
+                }
+                None => "#bdbdbd".into(),
+            };
+            let _ = writeln!(
+                s,
+                r##"<rect x="{x:.2}" y="{y:.2}" width="{cw:.2}" height="{ch:.2}" fill="{fill}"/>"##,
+                x = px(a.tau1[i]) - cw / 2.0,
+                y = py(a.tau2[j]) - ch / 2.0,
+                cw = cw + 0.3,
+                ch = ch + 0.3
+            );
+        }
+    }
+    contour(&mut s, a, &px, &py);
+    s.push_str("</g>\n");
+    frame(&mut s, a, labels, (left, top, w, h), &px, &py);
+    if let Some(b) = &a.best {
+        let t = &b.torques[0];
+        let (x, y) = (px(t[0]), py(t[1]));
+        let (anchor, dx) = if x > left + 0.7 * w {
+            ("end", -9.0)
+        } else {
+            ("start", 9.0)
+        };
+        let _ = writeln!(
+            s,
+            r##"<path d="M{x:.1},{a:.1} L{b:.1},{y2:.1} L{c:.1},{y2:.1} z" fill="black" stroke="white" stroke-width="1"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="{anchor}" stroke="white" stroke-width="3" paint-order="stroke">best: {m:.3} N at ({t0:.2}, {t1:.2}) N m</text>"##,
+            a = y - 7.0,
+            b = x - 6.0,
+            c = x + 6.0,
+            y2 = y + 5.0,
+            tx = x + dx,
+            ty = y - 8.0,
+            m = b.margin,
+            t0 = t[0],
+            t1 = t[1]
+        );
+    }
+    colour_bar(&mut s, scale, (left + w + 30.0, top, h));
+    let _ = writeln!(
+        s,
+        r##"<rect x="{left}" y="{y:.1}" width="16" height="10" fill="#bdbdbd"/><text x="{tx:.1}" y="{ty:.1}" font-size="11">no candidate pipe evaluable (a sample outside U_G or without equilibrium)</text>"##,
+        y = top + h + 52.0,
+        tx = left + 22.0,
+        ty = top + h + 61.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The margin-0 contour by marching squares over the grid (cells with a missing corner skipped).
+fn contour(s: &mut String, a: &Atlas, px: &dyn Fn(Real) -> Real, py: &dyn Fn(Real) -> Real) {
+    let at = |i: usize, j: usize| a.margin[j][i];
+    let mut d = String::new();
+    for j in 0..a.tau2.len().saturating_sub(1) {
+        for i in 0..a.tau1.len().saturating_sub(1) {
+            let (Some(v00), Some(v10), Some(v01), Some(v11)) =
+                (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1))
+            else {
+                continue;
+            };
+            // Crossings on the four edges, linearly interpolated.
+            let (xa, xb, ya, yb) = (a.tau1[i], a.tau1[i + 1], a.tau2[j], a.tau2[j + 1]);
+            let cross = |p: Real, q: Real| (p > 0.0) != (q > 0.0);
+            let lerp = |p: Real, q: Real| p / (p - q);
+            let mut pts = Vec::new();
+            if cross(v00, v10) {
+                pts.push((xa + (xb - xa) * lerp(v00, v10), ya));
+            }
+            if cross(v10, v11) {
+                pts.push((xb, ya + (yb - ya) * lerp(v10, v11)));
+            }
+            if cross(v01, v11) {
+                pts.push((xa + (xb - xa) * lerp(v01, v11), yb));
+            }
+            if cross(v00, v01) {
+                pts.push((xa, ya + (yb - ya) * lerp(v00, v01)));
+            }
+            for pair in pts.chunks_exact(2) {
+                let _ = write!(
+                    d,
+                    "M{:.2},{:.2} L{:.2},{:.2} ",
+                    px(pair[0].0),
+                    py(pair[0].1),
+                    px(pair[1].0),
+                    py(pair[1].1)
+                );
+            }
+        }
+    }
+    if !d.is_empty() {
+        let _ = writeln!(
+            s,
+            r##"<path d="{d}" fill="none" stroke="black" stroke-width="1.6"/>"##
+        );
+    }
+}
+
+fn frame(
+    s: &mut String,
+    a: &Atlas,
+    labels: &AtlasLabels,
+    (left, top, w, h): (Real, Real, Real, Real),
+    px: &dyn Fn(Real) -> Real,
+    py: &dyn Fn(Real) -> Real,
+) {
+    let _ = writeln!(
+        s,
+        r##"<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#555"/>"##
+    );
+    for (axis, vals) in [(0, &a.tau1), (1, &a.tau2)] {
+        let (lo, hi) = (vals[0], vals[vals.len() - 1]);
+        let step = tick_step(hi - lo);
+        let mut t = (lo / step).ceil() * step;
+        while t <= hi + 1e-9 * step {
+            let lab = format!("{:.2}", if t.abs() < 1e-12 { 0.0 } else { t });
+            if axis == 0 {
+                let x = px(t);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="10" text-anchor="middle">{lab}</text>"##,
+                    b = top + h,
+                    b2 = top + h + 5.0,
+                    ty = top + h + 17.0
+                );
+            } else {
+                let y = py(t);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" text-anchor="end">{lab}</text>"##,
+                    l2 = left - 5.0,
+                    tx = left - 8.0,
+                    ty = y + 3.5
+                );
+            }
+            t += step;
+        }
+    }
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle">{n} [N m]</text>"##,
+        x = left + w / 2.0,
+        y = top + h + 36.0,
+        n = esc(&labels.axes[0])
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{n} [N m]</text>"##,
+        x = left - 48.0,
+        y = top + h / 2.0,
+        n = esc(&labels.axes[1])
+    );
+}
+
+fn colour_bar(s: &mut String, sc: Scale, (x, top, h): (Real, Real, Real)) {
+    // The upper half spans [0, pos], the lower [-neg, 0]; 0 sits in the middle.
+    let n = 40;
+    for k in 0..n {
+        let f = (k as Real + 0.5) / n as Real;
+        let m = if f < 0.5 {
+            sc.pos * (1.0 - 2.0 * f)
+        } else {
+            -sc.neg * (2.0 * f - 1.0)
+        };
+        let (r, g, b) = colour(m, sc);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{x:.1}" y="{y:.2}" width="16" height="{hh:.2}" fill="rgb({r},{g},{b})"/>"##,
+            y = top + h * k as Real / n as Real,
+            hh = h / n as Real + 0.3
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<rect x="{x:.1}" y="{top}" width="16" height="{h}" fill="none" stroke="#555"/>"##
+    );
+    for (frac, v) in [(0.0, sc.pos), (0.5, 0.0), (1.0, -sc.neg)] {
+        let y = top + h * frac;
+        let _ = writeln!(
+            s,
+            r##"<text x="{tx:.1}" y="{ty:.1}" font-size="10">{v:+.2} N</text>"##,
+            tx = x + 20.0,
+            ty = y + 3.5
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<text x="{tx:.1}" y="{ty:.1}" font-size="10" transform="rotate(-90 {tx:.1} {ty:.1})" text-anchor="middle">worst margin [N]</text>"##,
+        tx = x + 78.0,
+        ty = top + h / 2.0
+    );
+}

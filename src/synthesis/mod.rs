@@ -1,0 +1,347 @@
+//! Torque commands that make the transition stable: the margin of a virtual pipe as a function
+//! of the torque command, the best command within actuator bounds, and torque atlases.
+//!
+//! A [`PreparedPipe`] closes the hand at every sample of a pipe once (the posture does not depend
+//! on the command) and keeps each sample's Phi; the margin under a command is then one LP per
+//! sample and orientation on the fast path ([`Phi::support_batch_under`]). The margin of a
+//! sample is Theorem 1's [`SlidingVerdict::margin`] toward the goal (condition (i)) or toward the
+//! inward normal (condition (ii)); the pipe's worst margin is the smallest over its samples, and
+//! a sample without equilibrium, or outside U_G, makes the pipe unstable whatever its margins.
+//!
+//! Search ([`synthesize`]): multi-start over the bounds' box (seeded, deterministic), each start
+//! taking the best candidate pipe by branch and bound (a candidate is abandoned as soon as one of
+//! its samples falls below the best margin so far), then a local ascent from the best starts
+//! that uses the LP duals as subgradients: the margin's active sample gives
+//! `d margin / d tau = -d h(d) / d tau` ([`crate::wrench::SupportDetail::torque_gradient`]),
+//! projected on the box, with a backtracking step. docs/method.md reports the measurement behind
+//! this choice.
+//!
+//! [`SlidingVerdict::margin`]: crate::sliding::SlidingVerdict::margin
+
+mod atlas;
+mod search;
+
+pub use atlas::{torque_atlas, Atlas, AtlasBest};
+pub use search::{synthesize, Synthesis, SynthesisBest, SynthesisOptions, TorqueBounds};
+
+use crate::diagram::ValidScene;
+use crate::error::Result;
+use crate::geometry::{envelop, Envelopment, OutsideReason};
+use crate::grasp::GraspState;
+use crate::math::{Point3, Real, UnitVector3, Wrench};
+use crate::pipe::{PipeSampling, VirtualPipe, Witness};
+use crate::sliding::{Sense, Theorem1};
+use crate::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
+
+/// Which condition of Definition 2 a sample tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Condition {
+    /// (i): along the pipe's axis toward the goal, at a disk point.
+    I,
+    /// (ii): toward the inward normal, at a boundary point.
+    II,
+}
+
+/// One sample of a prepared pipe: where, which direction and sense, and its Phi per orientation
+/// (empty when the sample lies outside U_G).
+#[derive(Clone, Debug)]
+pub struct PreparedSample {
+    /// The centre of gravity.
+    pub p_g: Point3,
+    /// The tested direction.
+    pub dir: UnitVector3,
+    /// The sense that passes.
+    pub sense: Sense,
+    /// The condition.
+    pub condition: Condition,
+    /// Phi of each orientation (torque-independent templates), or why the sample is outside.
+    pub phis: std::result::Result<Vec<Phi>, OutsideReason>,
+}
+
+/// A pipe whose samples are closed once, ready for margins under any command.
+#[derive(Clone, Debug)]
+pub struct PreparedPipe {
+    pipe: VirtualPipe,
+    samples: Vec<PreparedSample>,
+}
+
+/// The margin of a pipe under one command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PipeMargin {
+    /// The worst margin of condition (i) over the samples with a verdict, and where.
+    pub condition_i: Option<Witness>,
+    /// The worst margin of condition (ii).
+    pub condition_ii: Option<Witness>,
+    /// Samples whose Phi is empty under this command (no equilibrium).
+    pub no_equilibrium: usize,
+    /// Samples outside U_G (for every command).
+    pub outside: usize,
+    /// Samples where Phi is unbounded along the tested direction or a solver gave no verdict.
+    pub other: usize,
+    /// The evaluation stopped early, below the floor it was given: the margins are upper bounds.
+    pub pruned: bool,
+}
+
+impl PipeMargin {
+    /// The worst margin of both conditions when every sample has a verdict, else `None` (the
+    /// pipe is unstable for another reason).
+    #[must_use]
+    pub fn worst(&self) -> Option<Real> {
+        if self.no_equilibrium + self.outside + self.other > 0 {
+            return None;
+        }
+        match (self.condition_i, self.condition_ii) {
+            (Some(a), Some(b)) => Some(a.margin.min(b.margin)),
+            (Some(a), None) | (None, Some(a)) => Some(a.margin),
+            (None, None) => None,
+        }
+    }
+
+    /// Transition stability (Definition 2): every sample passes.
+    #[must_use]
+    pub fn stable(&self) -> bool {
+        !self.pruned && self.worst().is_some_and(|m| m > 0.0)
+    }
+}
+
+impl PreparedPipe {
+    /// Closes the hand at every sample of `pipe` (sampled by `sampling`, as
+    /// [`crate::pipe::transition_stability`] does) for every orientation of the scene.
+    ///
+    /// # Errors
+    /// As [`crate::pipe::transition_stability`]: a bad pipe or sampling.
+    pub fn new(scene: &ValidScene, pipe: &VirtualPipe, sampling: &PipeSampling) -> Result<Self> {
+        crate::pipe::check_pipe(pipe)?;
+        sampling.validate()?;
+        let s = sampling.samples(pipe);
+        let disk = s.disk.iter().map(|p| (*p, pipe.t, pipe.goal, Condition::I));
+        let rim = s
+            .rim
+            .iter()
+            .map(|(p, n)| (*p, *n, Sense::Positive, Condition::II));
+        let samples = disk
+            .chain(rim)
+            .map(|(p_g, dir, sense, condition)| PreparedSample {
+                p_g,
+                dir,
+                sense,
+                condition,
+                phis: phis_at(scene, &p_g),
+            })
+            .collect();
+        let mut p = Self { pipe: *pipe, samples };
+        p.order_worst_first(&scene.scene().torques)?;
+        Ok(p)
+    }
+
+    /// Orders the samples by their margin under `torques`, outside U_G and without equilibrium
+    /// first, then the smallest margins: a branch-and-bound evaluation meets its cut early.
+    /// (The order changes no result: margins are minima over all samples.)
+    fn order_worst_first(&mut self, torques: &[Vec<Real>]) -> Result<()> {
+        let mut ws = MarginWorkspace::default();
+        let mut keyed = Vec::with_capacity(self.samples.len());
+        for s in self.samples.drain(..) {
+            let key = match &s.phis {
+                Err(_) => Real::NEG_INFINITY,
+                Ok(phis) => match sample_margin(&s, phis, torques, Method::Auto, &mut ws)? {
+                    SampleMargin::Value(v) => v,
+                    SampleMargin::NoEquilibrium | SampleMargin::Other => Real::MIN,
+                },
+            };
+            keyed.push((key, s));
+        }
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self.samples = keyed.into_iter().map(|(_, s)| s).collect();
+        Ok(())
+    }
+
+    /// A prepared pipe from samples the caller built (for grasps not closed by a scene).
+    #[must_use]
+    pub fn from_samples(pipe: VirtualPipe, samples: Vec<PreparedSample>) -> Self {
+        Self { pipe, samples }
+    }
+
+    /// The pipe.
+    #[must_use]
+    pub fn pipe(&self) -> &VirtualPipe {
+        &self.pipe
+    }
+
+    /// The samples.
+    #[must_use]
+    pub fn samples(&self) -> &[PreparedSample] {
+        &self.samples
+    }
+
+    /// The margin under `torques` (one torque per joint, finger by finger). With `floor`, the
+    /// evaluation stops (`pruned`) as soon as a margin falls to it or a sample is outside U_G
+    /// or without equilibrium: the pipe cannot beat the floor then.
+    ///
+    /// # Errors
+    /// A command of the wrong shape or with a non-finite torque.
+    pub fn margin(
+        &self,
+        torques: &[Vec<Real>],
+        method: Method,
+        floor: Option<Real>,
+        ws: &mut MarginWorkspace,
+    ) -> Result<PipeMargin> {
+        let mut m = PipeMargin {
+            condition_i: None,
+            condition_ii: None,
+            no_equilibrium: 0,
+            outside: 0,
+            other: 0,
+            pruned: false,
+        };
+        for s in &self.samples {
+            let Ok(phis) = &s.phis else {
+                m.outside += 1;
+                if floor.is_some() {
+                    m.pruned = true;
+                    return Ok(m);
+                }
+                continue;
+            };
+            let v = match sample_margin(s, phis, torques, method, ws)? {
+                SampleMargin::Value(v) => v,
+                other => {
+                    if matches!(other, SampleMargin::NoEquilibrium) {
+                        m.no_equilibrium += 1;
+                    } else {
+                        m.other += 1;
+                    }
+                    if floor.is_some() {
+                        m.pruned = true;
+                        return Ok(m);
+                    }
+                    continue;
+                }
+            };
+            let slot = match s.condition {
+                Condition::I => &mut m.condition_i,
+                Condition::II => &mut m.condition_ii,
+            };
+            if slot.is_none_or(|w| v < w.margin) {
+                *slot = Some(Witness {
+                    p_g: s.p_g,
+                    margin: v,
+                });
+            }
+            if floor.is_some_and(|f| v <= f) {
+                m.pruned = true;
+                return Ok(m);
+            }
+        }
+        Ok(m)
+    }
+
+    /// The sample with the smallest margin under `torques` and its margin (the active one).
+    fn active(
+        &self,
+        torques: &[Vec<Real>],
+        method: Method,
+        ws: &mut MarginWorkspace,
+    ) -> Result<Option<(usize, Real)>> {
+        let mut best: Option<(usize, Real)> = None;
+        for (i, s) in self.samples.iter().enumerate() {
+            let Ok(phis) = &s.phis else { continue };
+            if let SampleMargin::Value(v) = sample_margin(s, phis, torques, method, ws)? {
+                if best.is_none_or(|b| v < b.1) {
+                    best = Some((i, v));
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// `d margin / d tau` of sample `i` under `torques` (per finger, per joint), from the LP
+    /// duals of its active orientation; `None` off the simplex path or without a verdict.
+    fn gradient(&self, i: usize, torques: &[Vec<Real>]) -> Option<Vec<Vec<Real>>> {
+        let s = &self.samples[i];
+        let phis = s.phis.as_ref().ok()?;
+        let e = s.dir.into_inner();
+        // margin = -max_k h_k(d) with d = -sense e (module docs).
+        let d = -Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0) * s.sense.sign();
+        let mut best: Option<(Real, Vec<Vec<Real>>)> = None;
+        for phi in phis {
+            let mut phi = phi.clone();
+            phi.set_torques(torques).ok()?;
+            let det = phi.support_detail(&d, Method::Simplex);
+            let SupportOutcome::Bounded { value, .. } = det.outcome else {
+                return None;
+            };
+            let g = det.torque_gradient?;
+            if best.as_ref().is_none_or(|b| value > b.0) {
+                best = Some((
+                    value,
+                    g.into_iter()
+                        .map(|r| r.into_iter().map(|x| -x).collect())
+                        .collect(),
+                ));
+            }
+        }
+        best.map(|b| b.1)
+    }
+}
+
+/// Phi of every orientation at `p_g`, or why `p_g` is outside U_G.
+fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, OutsideReason> {
+    let sc = scene.scene();
+    sc.orientations
+        .iter()
+        .map(|rot| {
+            let obj = sc.object.placed(p_g, rot);
+            match envelop(&sc.hand, &obj, &sc.envelop) {
+                Envelopment::Posture(post) => {
+                    let state = GraspState::from_posture(
+                        post,
+                        &sc.torques,
+                        sc.friction,
+                        obj.weight(),
+                        obj.center_of_gravity(),
+                    );
+                    // A validated scene gives valid states; an overflow counts as outside.
+                    Phi::new(&state).map_err(|_| OutsideReason::ReachesPalm)
+                }
+                Envelopment::Outside(r) => Err(r),
+            }
+        })
+        .collect()
+}
+
+/// Storage of margin evaluations that a caller owns (one per thread).
+#[derive(Clone, Debug, Default)]
+pub struct MarginWorkspace {
+    theorem: Theorem1,
+    lp: LpWorkspace,
+    out: Vec<SupportOutcome>,
+}
+
+enum SampleMargin {
+    Value(Real),
+    NoEquilibrium,
+    Other,
+}
+
+fn sample_margin(
+    s: &PreparedSample,
+    phis: &[Phi],
+    torques: &[Vec<Real>],
+    method: Method,
+    ws: &mut MarginWorkspace,
+) -> Result<SampleMargin> {
+    let e = s.dir.into_inner();
+    ws.theorem.reset(std::iter::once(e));
+    let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+    let dirs = [-d, d];
+    for phi in phis {
+        phi.support_batch_under(torques, &dirs, method, &mut ws.lp, &mut ws.out)?;
+        ws.theorem.add_supports(&ws.out);
+    }
+    Ok(match ws.theorem.outcome(0) {
+        crate::sliding::SlidingOutcome::Verdict(v) => SampleMargin::Value(v.margin(s.sense)),
+        crate::sliding::SlidingOutcome::Infeasible { .. } => SampleMargin::NoEquilibrium,
+        _ => SampleMargin::Other,
+    })
+}

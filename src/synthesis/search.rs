@@ -1,0 +1,320 @@
+//! The best torque command within actuator bounds: seeded multi-start with branch and bound
+//! over the candidate pipes, then a local ascent on the LP duals.
+
+use super::atlas::best_candidate;
+use super::{MarginWorkspace, PipeMargin, PreparedPipe};
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::math::Real;
+use crate::wrench::Method;
+
+/// Actuator bounds: a box per finger and joint, or one box for a command shared by all fingers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorqueBounds {
+    lo: Vec<Real>,
+    hi: Vec<Real>,
+    /// `Some(fingers)`: the command is shared; `lo`/`hi` have one entry per joint.
+    shared: Option<usize>,
+    /// Joints per finger (per-finger bounds).
+    joints: Vec<usize>,
+}
+
+impl TorqueBounds {
+    /// One command `(tau_1 .. tau_n)` shared by `fingers` fingers, each `tau_k` in
+    /// `[lo[k], hi[k]]`.
+    ///
+    /// # Errors
+    /// Lengths that differ, non-finite bounds, or `lo > hi`.
+    pub fn shared(lo: Vec<Real>, hi: Vec<Real>, fingers: usize) -> Result<Self> {
+        Self::check(&lo, &hi)?;
+        let n = lo.len();
+        Ok(Self {
+            lo,
+            hi,
+            shared: Some(fingers),
+            joints: vec![n; fingers],
+        })
+    }
+
+    /// A box per finger and joint (`lo[i][k] <= tau[i][k] <= hi[i][k]`).
+    ///
+    /// # Errors
+    /// Shapes that differ, non-finite bounds, or `lo > hi`.
+    pub fn per_finger(lo: Vec<Vec<Real>>, hi: Vec<Vec<Real>>) -> Result<Self> {
+        if lo.len() != hi.len() || lo.iter().zip(&hi).any(|(a, b)| a.len() != b.len()) {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("torque bounds"),
+                expected: lo.iter().map(Vec::len).sum(),
+                got: hi.iter().map(Vec::len).sum(),
+            });
+        }
+        let joints = lo.iter().map(Vec::len).collect();
+        let (lo, hi): (Vec<Real>, Vec<Real>) = (lo.concat(), hi.concat());
+        Self::check(&lo, &hi)?;
+        Ok(Self {
+            lo,
+            hi,
+            shared: None,
+            joints,
+        })
+    }
+
+    fn check(lo: &[Real], hi: &[Real]) -> Result<()> {
+        if lo.len() != hi.len() || lo.is_empty() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("torque bounds"),
+                expected: lo.len(),
+                got: hi.len(),
+            });
+        }
+        check_finite(Subject::Named("torque bounds"), lo)?;
+        check_finite(Subject::Named("torque bounds"), hi)?;
+        if let Some((a, _)) = lo.iter().zip(hi).find(|(a, b)| a > b) {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("torque lower bound"),
+                value: *a,
+                range: "<= its upper bound",
+            });
+        }
+        Ok(())
+    }
+
+    /// The number of free variables.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.lo.len()
+    }
+
+    /// The lower corner of the box (free variables).
+    #[must_use]
+    pub fn lower(&self) -> &[Real] {
+        &self.lo
+    }
+
+    /// The upper corner of the box (free variables).
+    #[must_use]
+    pub fn upper(&self) -> &[Real] {
+        &self.hi
+    }
+
+    /// The command of the free variables `x`, per finger and joint.
+    #[must_use]
+    pub fn torques(&self, x: &[Real]) -> Vec<Vec<Real>> {
+        match self.shared {
+            Some(f) => vec![x.to_vec(); f],
+            None => {
+                let mut out = Vec::with_capacity(self.joints.len());
+                let mut at = 0;
+                for &n in &self.joints {
+                    out.push(x[at..at + n].to_vec());
+                    at += n;
+                }
+                out
+            }
+        }
+    }
+
+    /// A per-finger gradient folded onto the free variables (summed over fingers when shared).
+    fn fold(&self, g: &[Vec<Real>]) -> Vec<Real> {
+        match self.shared {
+            Some(_) => (0..self.dim())
+                .map(|k| g.iter().map(|r| r.get(k).copied().unwrap_or(0.0)).sum())
+                .collect(),
+            None => g.concat(),
+        }
+    }
+
+    fn clamp(&self, x: &mut [Real]) {
+        for ((v, lo), hi) in x.iter_mut().zip(&self.lo).zip(&self.hi) {
+            *v = v.clamp(*lo, *hi);
+        }
+    }
+}
+
+/// Options of [`synthesize`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthesisOptions {
+    /// The seed of the starts (the search is deterministic given it).
+    pub seed: u64,
+    /// Random starts in the box (besides its centre).
+    pub starts: usize,
+    /// Starts refined by the local ascent (the best ones).
+    pub refine: usize,
+    /// Steps of each local ascent.
+    pub iterations: usize,
+    /// The solver.
+    pub method: Method,
+}
+
+impl Default for SynthesisOptions {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            starts: 48,
+            refine: 4,
+            iterations: 40,
+            method: Method::Auto,
+        }
+    }
+}
+
+/// The best command found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthesisBest {
+    /// The command, per finger and joint.
+    pub torques: Vec<Vec<Real>>,
+    /// The candidate pipe (index) that attains it.
+    pub candidate: usize,
+    /// Its margin report.
+    pub margin: PipeMargin,
+}
+
+/// The result of a search.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Synthesis {
+    /// A stable (pipe, command) pair was found: its worst margin is positive and every sample
+    /// has a verdict.
+    pub stable: bool,
+    /// The best pair found (`None` when no candidate had a verdict at every sample anywhere).
+    pub best: Option<SynthesisBest>,
+    /// Pipe-margin evaluations made.
+    pub evaluations: usize,
+    /// Wall-clock time of the search.
+    pub elapsed: std::time::Duration,
+}
+
+/// A seeded xorshift stream in `[0, 1)`.
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> Real {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as Real / (1u64 << 53) as Real
+    }
+}
+
+/// Searches the bounds' box and the candidate pipes for the command with the largest worst
+/// margin (module docs of [`crate::synthesis`]).
+///
+/// # Errors
+/// Bounds whose command does not fit the candidates' hand.
+pub fn synthesize(
+    candidates: &[PreparedPipe],
+    bounds: &TorqueBounds,
+    opts: &SynthesisOptions,
+) -> Result<Synthesis> {
+    let t0 = std::time::Instant::now();
+    let mut ws = MarginWorkspace::default();
+    let mut evaluations = 0;
+    let mut rng = Stream(opts.seed.max(1).wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let centre: Vec<Real> = bounds
+        .lo
+        .iter()
+        .zip(&bounds.hi)
+        .map(|(a, b)| 0.5 * (a + b))
+        .collect();
+    let mut starts = vec![centre];
+    for _ in 0..opts.starts {
+        starts.push(
+            bounds
+                .lo
+                .iter()
+                .zip(&bounds.hi)
+                .map(|(a, b)| a + (b - a) * rng.next())
+                .collect(),
+        );
+    }
+    let mut scored: Vec<(Real, usize, Vec<Real>)> = Vec::new();
+    let mut warm = None;
+    for x in starts {
+        let (b, e) = best_candidate(candidates, &bounds.torques(&x), opts.method, warm, &mut ws)?;
+        evaluations += e;
+        if let Some((c, m)) = b {
+            warm = Some(c);
+            scored.push((m, c, x));
+        }
+    }
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut best: Option<(Real, usize, Vec<Real>)> = scored.first().cloned();
+    for (m, c, x) in scored.into_iter().take(opts.refine) {
+        let (m, x, e) = ascend(&candidates[c], bounds, x, m, opts, &mut ws)?;
+        evaluations += e;
+        if best.as_ref().is_none_or(|b| m > b.0) {
+            best = Some((m, c, x));
+        }
+    }
+    let best = match best {
+        Some((_, c, x)) => {
+            // The best candidate at the final command (the ascent kept its candidate fixed).
+            let torques = bounds.torques(&x);
+            let (b, e) = best_candidate(candidates, &torques, opts.method, Some(c), &mut ws)?;
+            evaluations += e + 1;
+            let cand = b.map_or(c, |b| b.0);
+            let margin = candidates[cand].margin(&torques, opts.method, None, &mut ws)?;
+            Some(SynthesisBest {
+                torques,
+                candidate: cand,
+                margin,
+            })
+        }
+        None => None,
+    };
+    Ok(Synthesis {
+        stable: best.as_ref().is_some_and(|b| b.margin.stable()),
+        best,
+        evaluations,
+        elapsed: t0.elapsed(),
+    })
+}
+
+/// Projected subgradient ascent on one candidate's worst margin from `x` (margin `m`): the LP
+/// duals of the active sample give the step direction; a step that does not improve is halved.
+fn ascend(
+    pipe: &PreparedPipe,
+    bounds: &TorqueBounds,
+    mut x: Vec<Real>,
+    mut m: Real,
+    opts: &SynthesisOptions,
+    ws: &mut MarginWorkspace,
+) -> Result<(Real, Vec<Real>, usize)> {
+    let span = bounds
+        .lo
+        .iter()
+        .zip(&bounds.hi)
+        .map(|(a, b)| b - a)
+        .fold(0.0, Real::max);
+    let mut step = 0.1 * span;
+    let mut evaluations = 0;
+    for _ in 0..opts.iterations {
+        if step < 1e-4 * span {
+            break;
+        }
+        let torques = bounds.torques(&x);
+        let Some((active, _)) = pipe.active(&torques, opts.method, ws)? else {
+            break;
+        };
+        evaluations += 1;
+        let Some(g) = pipe.gradient(active, &torques) else {
+            break;
+        };
+        let g = bounds.fold(&g);
+        let norm = g.iter().map(|v| v * v).sum::<Real>().sqrt();
+        if norm == 0.0 || !norm.is_finite() {
+            break;
+        }
+        let mut y: Vec<Real> = x.iter().zip(&g).map(|(a, d)| a + step * d / norm).collect();
+        bounds.clamp(&mut y);
+        let trial = pipe.margin(&bounds.torques(&y), opts.method, None, ws)?;
+        evaluations += 1;
+        match trial.worst() {
+            Some(v) if v > m => {
+                m = v;
+                x = y;
+                step *= 1.5;
+            }
+            _ => step *= 0.5,
+        }
+    }
+    Ok((m, x, evaluations))
+}
