@@ -1,0 +1,180 @@
+//! Torque synthesis: margins against a closed-form lever, the atlas against the transition
+//! reports, the synthesized command's report recomputed from scratch, the pictures and formats.
+mod common;
+#[path = "../examples/common/mod.rs"]
+mod tools;
+use common::*;
+use forceflow::diagram::*;
+use forceflow::friction::*;
+use forceflow::math::*;
+use forceflow::paper;
+use forceflow::pipe::*;
+use forceflow::sliding::*;
+use forceflow::synthesis::*;
+use forceflow::wrench::*;
+
+#[test]
+fn margin_of_a_lever_in_closed_form() {
+    // The lever holds f_y = tau / a exactly (a = 0.25 m): condition (i) along +y has margin
+    // tau / a less the sign tolerance SIGN_REL * tau / a (the LP's one term); a negative torque
+    // has no equilibrium.
+    let phi = Phi::new(&lever_state(
+        0.5,
+        FrictionModel::inscribed(0.2, 8).unwrap(),
+        Vector3::zeros(),
+        Point3::new(0.25, 0.0, 0.0),
+    ))
+    .unwrap();
+    let sample = PreparedSample {
+        p_g: Point3::new(0.25, 0.0, 0.0),
+        dir: Vector3::y_axis(),
+        sense: Sense::Positive,
+        condition: Condition::I,
+        phis: Ok(vec![phi]),
+    };
+    let pipe = VirtualPipe {
+        base: Point3::origin(),
+        t: Vector3::y_axis(),
+        radius: 0.0,
+        z_range: (0.0, 0.0),
+        goal: Sense::Positive,
+    };
+    let prepared = PreparedPipe::from_samples(pipe, vec![sample]);
+    let mut ws = MarginWorkspace::default();
+    for tau in [0.1, 0.5, 2.0] {
+        let m = prepared.margin(&[vec![tau]], Method::Simplex, None, &mut ws).unwrap();
+        let want = tau / 0.25 * (1.0 - SIGN_REL);
+        assert!((m.worst().unwrap() - want).abs() < 1e-12 * want, "{tau}: {:?}", m.worst());
+        assert!(m.stable());
+    }
+    let m = prepared.margin(&[vec![-0.5]], Method::Simplex, None, &mut ws).unwrap();
+    assert_eq!((m.no_equilibrium, m.worst(), m.stable()), (1, None, false));
+    assert!(prepared.margin(&[vec![0.5, 0.1]], Method::Simplex, None, &mut ws).is_err());
+    // The bounded search finds the upper bound of the box (the margin grows with tau).
+    let bounds = TorqueBounds::per_finger(vec![vec![0.1]], vec![vec![1.0]]).unwrap();
+    let s = synthesize(std::slice::from_ref(&prepared), &bounds, &SynthesisOptions::default()).unwrap();
+    let best = s.best.unwrap();
+    assert!(s.stable && (best.torques[0][0] - 1.0).abs() < 1e-3, "{:?}", best.torques);
+}
+
+fn small_candidates(scene: &ValidScene, z: (f64, f64)) -> Vec<PreparedPipe> {
+    let mut out = Vec::new();
+    for x0 in [0.02, 0.04] {
+        for radius in [0.03, 0.09] {
+            let pipe = VirtualPipe {
+                base: Point3::new(x0, 0.0, 0.0),
+                t: Vector3::z_axis(),
+                radius,
+                z_range: z,
+                goal: Sense::Positive,
+            };
+            out.push(PreparedPipe::new(scene, &pipe, &SAMPLING).unwrap());
+        }
+    }
+    out
+}
+
+const SAMPLING: PipeSampling = PipeSampling {
+    sections: 3,
+    rings: 2,
+    angles: 12,
+};
+
+#[test]
+fn the_atlas_cell_at_the_paper_command_equals_the_transition_reports() {
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    let atlas = torque_atlas(&candidates, &[0.3, 0.5], &[0.1, 0.2], &slice, Method::Auto).unwrap();
+    // Today's reports at the reconstructed command (0.5, 0.1): the best worst margin over the
+    // candidates whose every sample is in U_G with an equilibrium.
+    let mut want: Option<f64> = None;
+    for c in &candidates {
+        let r = transition_stability(&scene, c.pipe(), &SAMPLING).unwrap();
+        if r.excluded.is_empty() {
+            let m = r.condition_i.worst.unwrap().margin.min(r.condition_ii.worst.unwrap().margin);
+            want = Some(want.map_or(m, |w: f64| w.max(m)));
+        }
+    }
+    assert_eq!(atlas.margin[0][1], want);
+    // Every cell against a direct (non-pruned) evaluation of every candidate.
+    let mut ws = MarginWorkspace::default();
+    for (j, &t2) in atlas.tau2.iter().enumerate() {
+        for (i, &t1) in atlas.tau1.iter().enumerate() {
+            let direct = candidates
+                .iter()
+                .filter_map(|c| c.margin(&slice(t1, t2), Method::Auto, None, &mut ws).unwrap().worst())
+                .fold(None, |b: Option<f64>, m| Some(b.map_or(m, |b| b.max(m))));
+            assert_eq!(atlas.margin[j][i], direct, "({t1}, {t2})");
+        }
+    }
+}
+
+#[test]
+fn the_synthesized_command_reproduces_from_scratch() {
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], 3).unwrap();
+    let opts = SynthesisOptions {
+        starts: 12,
+        ..SynthesisOptions::default()
+    };
+    let a = synthesize(&candidates, &bounds, &opts).unwrap();
+    let b = synthesize(&candidates, &bounds, &opts).unwrap();
+    assert_eq!(a.best, b.best, "deterministic given the seed");
+    let best = a.best.unwrap();
+    let fresh = Scene {
+        torques: best.torques.clone(),
+        ..scene.scene().clone()
+    }
+    .validate()
+    .unwrap();
+    let r = transition_stability(&fresh, candidates[best.candidate].pipe(), &SAMPLING).unwrap();
+    assert_eq!(r.condition_i.worst.map(|w| w.margin), best.margin.condition_i.map(|w| w.margin));
+    assert_eq!(r.condition_ii.worst.map(|w| w.margin), best.margin.condition_ii.map(|w| w.margin));
+    assert_eq!(r.stable, a.stable);
+    // The search does at least as well as every start of a grid over the box.
+    let mut ws = MarginWorkspace::default();
+    let found = best.margin.worst().unwrap();
+    for t1 in [0.05, 0.5, 1.0, 1.5] {
+        for t2 in [0.0, 0.2, 0.4, 0.6] {
+            for c in &candidates {
+                if let Some(m) = c.margin(&bounds.torques(&[t1, t2]), Method::Auto, None, &mut ws).unwrap().worst() {
+                    assert!(m <= found + 1e-9, "grid point ({t1}, {t2}) beats the search: {m} > {found}");
+                }
+            }
+        }
+    }
+    assert!(TorqueBounds::shared(vec![1.0, 0.0], vec![0.5, 0.6], 3).is_err());
+    assert!(TorqueBounds::shared(vec![f64::NAN, 0.0], vec![0.5, 0.6], 3).is_err());
+}
+
+#[test]
+fn atlas_picture_and_formats() {
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let tau1: Vec<f64> = (0..6).map(|k| 0.3 + 0.24 * k as f64).collect();
+    let tau2: Vec<f64> = (0..5).map(|k| 0.05 * k as f64).collect();
+    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    let atlas = torque_atlas(&candidates, &tau1, &tau2, &slice, Method::Auto).unwrap();
+    let labels = forceflow::render::AtlasLabels {
+        title: "t".into(),
+        subtitle: "s".into(),
+        axes: ["tau_1".into(), "tau_2".into()],
+    };
+    let svg = forceflow::render::atlas_svg(&atlas, &labels);
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    let cells = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "rect" && n.attribute("width").and_then(|w| w.parse::<f64>().ok()).is_some_and(|w| w > 20.0))
+        .count();
+    assert!(cells >= 30, "one cell per grid point: {cells}");
+    let v = forceflow::report::atlas_json("tsuzumi r=0.1", &atlas, &candidates);
+    assert_eq!(v["margin"].as_array().unwrap().len(), 5, "rows along tau2");
+    assert_eq!(v["margin"][0].as_array().unwrap().len(), 6, "each along tau1");
+    if let Some(b) = &atlas.best {
+        assert_eq!(v["best"]["margin"].as_f64().unwrap(), b.margin);
+        assert_eq!(v["best"]["torques"].as_array().unwrap().len(), 3);
+        assert!(v["best"]["pipe"]["radius"].is_number());
+    }
+}
