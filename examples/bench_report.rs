@@ -5,13 +5,63 @@
 //!
 //! For fig8b and fig12 at N = 40 it prints cells, the total time on the fast path (best of R
 //! runs, one thread), on the clarabel path (one run, one thread), their ratio, the time per cell,
-//! and the fast path on all threads. With `--json` the last line is one JSON object for fig12 on
-//! one thread.
+//! and the fast path on all threads. It then times torque synthesis on the concave tsuzumi: one
+//! pipe evaluation with the paper sampling (485 samples) on one thread, from scratch and
+//! prepared, and the 41 x 41 torque atlas on all threads (candidates prepared). With `--json` the
+//! last line is one JSON object for fig12 on one thread with those timings too (`pipe_ms`,
+//! `pipe_prepared_ms`, `atlas_s`).
+
+mod common;
 
 use forceflow::diagram::{force_flow, Scene, ValidScene};
+use forceflow::math::{Point3, Vector3};
 use forceflow::paper;
+use forceflow::pipe::{transition_stability, VirtualPipe};
+use forceflow::sliding::Sense;
+use forceflow::synthesis::{torque_atlas, MarginWorkspace};
 use forceflow::wrench::Method;
 use std::time::Instant;
+
+/// Torque synthesis on the concave tsuzumi (fig12 scene): one pipe with the paper sampling (485
+/// samples) on one thread, from scratch and prepared, and the 41 x 41 atlas on all threads.
+fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64) {
+    let scene = paper::figure("fig12").expect("preset").valid_scene();
+    let template = VirtualPipe {
+        base: Point3::origin(),
+        t: Vector3::z_axis(),
+        radius: 0.0,
+        z_range: (-0.23, -0.21),
+        goal: Sense::Positive,
+    };
+    let pipe = VirtualPipe {
+        base: Point3::new(0.04, 0.0, 0.0),
+        radius: 0.09,
+        ..template
+    };
+    let best = |f: &dyn Fn() -> f64| (0..reps).map(|_| f()).fold(f64::INFINITY, f64::min);
+    let scratch = best(&|| {
+        let t = Instant::now();
+        one.install(|| transition_stability(&scene, &pipe, &common::PAPER_PIPE_SAMPLING))
+            .expect("valid pipe");
+        t.elapsed().as_secs_f64() * 1e3
+    });
+    let prepared = forceflow::synthesis::PreparedPipe::new(&scene, &pipe, &common::PAPER_PIPE_SAMPLING)
+        .expect("valid pipe");
+    let torques = paper::torques();
+    let margin = best(&|| {
+        let t = Instant::now();
+        prepared
+            .margin(&torques, Method::Auto, None, &mut MarginWorkspace::default())
+            .expect("valid command");
+        t.elapsed().as_secs_f64() * 1e3
+    });
+    let t = Instant::now();
+    let candidates = common::paper_candidates(&scene, &template).expect("preset candidates");
+    let (tau1, tau2) = common::paper_atlas_grid();
+    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    torque_atlas(&candidates, &tau1, &tau2, &slice, Method::Auto).expect("valid atlas");
+    (scratch, margin, t.elapsed().as_secs_f64())
+}
 
 fn time_diagram(scene: &ValidScene, fig: &paper::Figure, n: usize) -> (f64, usize) {
     let t = Instant::now();
@@ -77,11 +127,16 @@ fn main() {
         );
         last = Some((name, cells, t_fast, t_ref));
     }
+    let (pipe_ms, margin_ms, atlas_s) = time_synthesis(&one, reps);
+    println!(
+        "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s"
+    );
     if json {
         if let Some((name, cells, fast_ms, reference_ms)) = last {
             println!(
                 "{}",
-                serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms})
+                serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
+                    "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s})
             );
         }
     }

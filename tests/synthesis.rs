@@ -42,19 +42,38 @@ fn margin_of_a_lever_in_closed_form() {
     let prepared = PreparedPipe::from_samples(pipe, vec![sample]);
     let mut ws = MarginWorkspace::default();
     for tau in [0.1, 0.5, 2.0] {
-        let m = prepared.margin(&[vec![tau]], Method::Simplex, None, &mut ws).unwrap();
+        let m = prepared
+            .margin(&[vec![tau]], Method::Simplex, None, &mut ws)
+            .unwrap();
         let want = tau / 0.25 * (1.0 - SIGN_REL);
-        assert!((m.worst().unwrap() - want).abs() < 1e-12 * want, "{tau}: {:?}", m.worst());
+        assert!(
+            (m.worst().unwrap() - want).abs() < 1e-12 * want,
+            "{tau}: {:?}",
+            m.worst()
+        );
         assert!(m.stable());
     }
-    let m = prepared.margin(&[vec![-0.5]], Method::Simplex, None, &mut ws).unwrap();
+    let m = prepared
+        .margin(&[vec![-0.5]], Method::Simplex, None, &mut ws)
+        .unwrap();
     assert_eq!((m.no_equilibrium, m.worst(), m.stable()), (1, None, false));
-    assert!(prepared.margin(&[vec![0.5, 0.1]], Method::Simplex, None, &mut ws).is_err());
+    assert!(prepared
+        .margin(&[vec![0.5, 0.1]], Method::Simplex, None, &mut ws)
+        .is_err());
     // The bounded search finds the upper bound of the box (the margin grows with tau).
     let bounds = TorqueBounds::per_finger(vec![vec![0.1]], vec![vec![1.0]]).unwrap();
-    let s = synthesize(std::slice::from_ref(&prepared), &bounds, &SynthesisOptions::default()).unwrap();
+    let s = synthesize(
+        std::slice::from_ref(&prepared),
+        &bounds,
+        &SynthesisOptions::default(),
+    )
+    .unwrap();
     let best = s.best.unwrap();
-    assert!(s.stable && (best.torques[0][0] - 1.0).abs() < 1e-3, "{:?}", best.torques);
+    assert!(
+        s.stable && (best.torques[0][0] - 1.0).abs() < 1e-3,
+        "{:?}",
+        best.torques
+    );
 }
 
 fn small_candidates(scene: &ValidScene, z: (f64, f64)) -> Vec<PreparedPipe> {
@@ -92,7 +111,12 @@ fn the_atlas_cell_at_the_paper_command_equals_the_transition_reports() {
     for c in &candidates {
         let r = transition_stability(&scene, c.pipe(), &SAMPLING).unwrap();
         if r.excluded.is_empty() {
-            let m = r.condition_i.worst.unwrap().margin.min(r.condition_ii.worst.unwrap().margin);
+            let m = r
+                .condition_i
+                .worst
+                .unwrap()
+                .margin
+                .min(r.condition_ii.worst.unwrap().margin);
             want = Some(want.map_or(m, |w: f64| w.max(m)));
         }
     }
@@ -103,7 +127,11 @@ fn the_atlas_cell_at_the_paper_command_equals_the_transition_reports() {
         for (i, &t1) in atlas.tau1.iter().enumerate() {
             let direct = candidates
                 .iter()
-                .filter_map(|c| c.margin(&slice(t1, t2), Method::Auto, None, &mut ws).unwrap().worst())
+                .filter_map(|c| {
+                    c.margin(&slice(t1, t2), Method::Auto, None, &mut ws)
+                        .unwrap()
+                        .worst()
+                })
                 .fold(None, |b: Option<f64>, m| Some(b.map_or(m, |b| b.max(m))));
             assert_eq!(atlas.margin[j][i], direct, "({t1}, {t2})");
         }
@@ -130,8 +158,14 @@ fn the_synthesized_command_reproduces_from_scratch() {
     .validate()
     .unwrap();
     let r = transition_stability(&fresh, candidates[best.candidate].pipe(), &SAMPLING).unwrap();
-    assert_eq!(r.condition_i.worst.map(|w| w.margin), best.margin.condition_i.map(|w| w.margin));
-    assert_eq!(r.condition_ii.worst.map(|w| w.margin), best.margin.condition_ii.map(|w| w.margin));
+    assert_eq!(
+        r.condition_i.worst.map(|w| w.margin),
+        best.margin.condition_i.map(|w| w.margin)
+    );
+    assert_eq!(
+        r.condition_ii.worst.map(|w| w.margin),
+        best.margin.condition_ii.map(|w| w.margin)
+    );
     assert_eq!(r.stable, a.stable);
     // The search does at least as well as every start of a grid over the box.
     let mut ws = MarginWorkspace::default();
@@ -139,8 +173,15 @@ fn the_synthesized_command_reproduces_from_scratch() {
     for t1 in [0.05, 0.5, 1.0, 1.5] {
         for t2 in [0.0, 0.2, 0.4, 0.6] {
             for c in &candidates {
-                if let Some(m) = c.margin(&bounds.torques(&[t1, t2]), Method::Auto, None, &mut ws).unwrap().worst() {
-                    assert!(m <= found + 1e-9, "grid point ({t1}, {t2}) beats the search: {m} > {found}");
+                if let Some(m) = c
+                    .margin(&bounds.torques(&[t1, t2]), Method::Auto, None, &mut ws)
+                    .unwrap()
+                    .worst()
+                {
+                    assert!(
+                        m <= found + 1e-9,
+                        "grid point ({t1}, {t2}) beats the search: {m} > {found}"
+                    );
                 }
             }
         }
@@ -166,7 +207,12 @@ fn atlas_picture_and_formats() {
     let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
     let cells = doc
         .descendants()
-        .filter(|n| n.tag_name().name() == "rect" && n.attribute("width").and_then(|w| w.parse::<f64>().ok()).is_some_and(|w| w > 20.0))
+        .filter(|n| {
+            n.tag_name().name() == "rect"
+                && n.attribute("width")
+                    .and_then(|w| w.parse::<f64>().ok())
+                    .is_some_and(|w| w > 20.0)
+        })
         .count();
     assert!(cells >= 30, "one cell per grid point: {cells}");
     let v = forceflow::report::atlas_json("tsuzumi r=0.1", &atlas, &candidates);
