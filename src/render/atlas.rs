@@ -258,9 +258,15 @@ fn colour_bar(s: &mut String, sc: Scale, (x, top, h): (Real, Real, Real)) {
     );
     for (frac, v) in [(0.0, sc.pos), (0.5, 0.0), (1.0, -sc.neg)] {
         let y = top + h * frac;
+        // A half without values says so instead of showing its placeholder range.
+        let text = if frac != 0.5 && v.abs() <= 1e-9 {
+            "none".to_string()
+        } else {
+            format!("{v:+.2} N")
+        };
         let _ = writeln!(
             s,
-            r##"<text x="{tx:.1}" y="{ty:.1}" font-size="10">{v:+.2} N</text>"##,
+            r##"<text x="{tx:.1}" y="{ty:.1}" font-size="10">{text}</text>"##,
             tx = x + 20.0,
             ty = y + 3.5
         );
