@@ -422,6 +422,32 @@ fn paper_figures_tool_writes_every_file() {
         roxmltree::Document::parse(&std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap()).unwrap();
     }
     roxmltree::Document::parse(&std::fs::read_to_string(dir.join("fig4_forces_3d.svg")).unwrap()).unwrap();
+    // The torque atlases (41 x 41 whatever --n) and the syntheses.
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap()
+    };
+    for (obj, stable) in [("sphere", false), ("tsuzumi", true)] {
+        let a = read(&format!("torque_atlas_{obj}.json"));
+        assert_eq!(a["margin"].as_array().unwrap().len(), 41);
+        assert_eq!(a["tau1"].as_array().unwrap().len(), 41);
+        roxmltree::Document::parse(
+            &std::fs::read_to_string(dir.join(format!("torque_atlas_{obj}.svg"))).unwrap(),
+        )
+        .unwrap();
+        let s = read(&format!("synthesis_{obj}.json"));
+        assert_eq!(s["stable"], stable, "{obj}");
+        assert_eq!(
+            s["best"]["report"]["stable"], stable,
+            "{obj}: the recomputed report agrees"
+        );
+        assert!(s["evaluations"].as_u64().unwrap() > 0);
+    }
+    assert!(out
+        .stdout
+        .contains("tsuzumi r=0.1: a stable (pipe, command) pair exists"));
+    assert!(out
+        .stdout
+        .contains("sphere: a stable (pipe, command) pair does not exist"));
     std::fs::remove_dir_all(&dir).ok();
     assert_eq!(tools::paper_figures(&[]).code, 2);
 }
