@@ -1,7 +1,7 @@
 //! The torque atlas as a heat map: a diverging colour map centred at 0 N with a colour bar, the
 //! margin-0 contour (the stable region's edge), the best command marked, axes in N m.
 
-use super::{esc, tick_step};
+use super::{esc, ticks, Edge};
 use crate::math::Real;
 use crate::synthesis::Atlas;
 use std::fmt::Write;
@@ -190,34 +190,10 @@ fn frame(
         s,
         r##"<rect x="{left}" y="{top}" width="{w}" height="{h}" fill="none" stroke="#555"/>"##
     );
-    for (axis, vals) in [(0, &a.tau1), (1, &a.tau2)] {
-        let (lo, hi) = (vals[0], vals[vals.len() - 1]);
-        let step = tick_step(hi - lo);
-        let mut t = (lo / step).ceil() * step;
-        while t <= hi + 1e-9 * step {
-            let lab = format!("{:.2}", if t.abs() < 1e-12 { 0.0 } else { t });
-            if axis == 0 {
-                let x = px(t);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="10" text-anchor="middle">{lab}</text>"##,
-                    b = top + h,
-                    b2 = top + h + 5.0,
-                    ty = top + h + 17.0
-                );
-            } else {
-                let y = py(t);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" text-anchor="end">{lab}</text>"##,
-                    l2 = left - 5.0,
-                    tx = left - 8.0,
-                    ty = y + 3.5
-                );
-            }
-            t += step;
-        }
-    }
+    let label = |t: Real| format!("{t:.2}");
+    let range = |v: &[Real]| (v[0], v[v.len() - 1]);
+    ticks(s, range(&a.tau1), Edge::Bottom(top + h), px, &label, 10.0);
+    ticks(s, range(&a.tau2), Edge::Left(left), py, &label, 10.0);
     let _ = writeln!(
         s,
         r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle">{n} [N m]</text>"##,

@@ -47,6 +47,52 @@ pub(crate) fn tick_step(span: Real) -> Real {
         .unwrap_or(10.0 * p)
 }
 
+/// Where a tick row sits: along the bottom edge at this `y`, or the left edge at this `x`.
+#[derive(Clone, Copy)]
+pub(crate) enum Edge {
+    Bottom(Real),
+    Left(Real),
+}
+
+/// Ticks over `range` (a 1-2-5 step) on `edge`, placed by `pos`, labelled by `label` (values
+/// within rounding of 0 shown as 0), text of `font` px.
+pub(crate) fn ticks(
+    s: &mut String,
+    (lo, hi): (Real, Real),
+    edge: Edge,
+    pos: &dyn Fn(Real) -> Real,
+    label: &dyn Fn(Real) -> String,
+    font: Real,
+) {
+    let step = tick_step(hi - lo);
+    let mut t = (lo / step).ceil() * step;
+    while t <= hi + 1e-9 * step {
+        let lab = esc(&label(if t.abs() < 1e-9 * step { 0.0 } else { t }));
+        let _ = match edge {
+            Edge::Bottom(b) => {
+                let x = pos(t);
+                writeln!(
+                    s,
+                    r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="{font}" text-anchor="middle">{lab}</text>"##,
+                    b2 = b + 5.0,
+                    ty = b + 2.0 * font - 3.0
+                )
+            }
+            Edge::Left(l) => {
+                let y = pos(t);
+                writeln!(
+                    s,
+                    r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{l:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="{font}" text-anchor="end">{lab}</text>"##,
+                    l2 = l - 5.0,
+                    tx = l - 8.0,
+                    ty = y + (font - 3.0) / 2.0
+                )
+            }
+        };
+        t += step;
+    }
+}
+
 /// The marks of a diagram: one per cell kind, and the same marks in the legend.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Mark {
@@ -167,36 +213,10 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
 /// Ticks, tick labels and axis names.
 fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
     let (top, left, plot_h) = (f.top, f.left, f.plot_h);
-    for (lo, hi, horizontal) in [
-        (g.u_range.0, g.u_range.1, true),
-        (g.v_range.0, g.v_range.1, false),
-    ] {
-        let step = tick_step(hi - lo);
-        let mut t = (lo / step).ceil() * step;
-        while t <= hi + 1e-9 * step {
-            let lab = format!("{:.2}", if t.abs() < 1e-12 { 0.0 } else { t });
-            if horizontal {
-                let x = f.px(t);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{x:.1}" y1="{b:.1}" x2="{x:.1}" y2="{b2:.1}" stroke="#444"/><text x="{x:.1}" y="{ty:.1}" font-size="11" text-anchor="middle">{lab}</text>"##,
-                    b = top + plot_h,
-                    b2 = top + plot_h + 5.0,
-                    ty = top + plot_h + 19.0
-                );
-            } else {
-                let y = f.py(t);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{l2:.1}" y1="{y:.1}" x2="{left:.1}" y2="{y:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="end">{lab}</text>"##,
-                    l2 = left - 5.0,
-                    tx = left - 8.0,
-                    ty = y + 4.0
-                );
-            }
-            t += step;
-        }
-    }
+    let label = |t: Real| format!("{t:.2}");
+    let bottom = top + plot_h;
+    ticks(s, g.u_range, Edge::Bottom(bottom), &|u| f.px(u), &label, 11.0);
+    ticks(s, g.v_range, Edge::Left(left), &|v| f.py(v), &label, 11.0);
     let _ = writeln!(
         s,
         r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle">{u} [m]</text>"##,

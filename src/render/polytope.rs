@@ -2,7 +2,7 @@
 //! offset `Mg`, the axis extremes) and an orthographic 3-D view of a force projection (shaded
 //! facets, the origin, and the admissible external force set `Phi_ext = -Phi` in outline).
 
-use super::{esc, tick_step};
+use super::{esc, tick_step, ticks, Edge};
 use crate::math::{DVector, Real, Vector3};
 use crate::polytope::Polytope;
 use std::fmt::Write;
@@ -79,35 +79,34 @@ fn axes2(s: &mut String, v: &View2, lo: [Real; 2], hi: [Real; 2], labels: &Proje
         s,
         r##"<rect x="{l:.1}" y="{t:.1}" width="{w:.1}" height="{h:.1}" fill="none" stroke="#888"/>"##
     );
-    for axis in 0..2 {
-        let step = tick_step(hi[axis] - lo[axis]);
-        let mut x = (lo[axis] / step).ceil() * step;
-        while x <= hi[axis] + 1e-9 * step {
-            let r = (x / step).round() * step;
-            let lab = format!("{}", if r.abs() < 1e-9 * step { 0.0 } else { r });
-            let lab = if lab.len() > 7 { format!("{x:.3}") } else { lab };
-            if axis == 0 {
-                let px = v.x(x);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{px:.1}" y1="{b:.1}" x2="{px:.1}" y2="{b2:.1}" stroke="#444"/><text x="{px:.1}" y="{ty:.1}" font-size="10" text-anchor="middle">{lab}</text>"##,
-                    b = t + h,
-                    b2 = t + h + 5.0,
-                    ty = t + h + 17.0
-                );
-            } else {
-                let py = v.y(x);
-                let _ = writeln!(
-                    s,
-                    r##"<line x1="{l2:.1}" y1="{py:.1}" x2="{l:.1}" y2="{py:.1}" stroke="#444"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" text-anchor="end">{lab}</text>"##,
-                    l2 = l - 5.0,
-                    tx = l - 8.0,
-                    ty = py + 3.5
-                );
-            }
-            x += step;
+    let label = |x: Real| {
+        let lab = format!("{x}");
+        if lab.len() > 7 {
+            format!("{x:.3}")
+        } else {
+            lab
         }
-    }
+    };
+    let round = |x: Real, k: usize| {
+        let step = tick_step(hi[k] - lo[k]);
+        (x / step).round() * step
+    };
+    ticks(
+        s,
+        (lo[0], hi[0]),
+        Edge::Bottom(t + h),
+        &|x| v.x(x),
+        &|x| label(round(x, 0)),
+        10.0,
+    );
+    ticks(
+        s,
+        (lo[1], hi[1]),
+        Edge::Left(l),
+        &|y| v.y(y),
+        &|y| label(round(y, 1)),
+        10.0,
+    );
     let name = |k: usize| {
         esc(&format!(
             "{} [{}]",
