@@ -54,8 +54,17 @@ pub struct PreparedSample {
     pub sense: Sense,
     /// The condition.
     pub condition: Condition,
-    /// Phi of each orientation (torque-independent templates), or why the sample is outside.
-    pub phis: std::result::Result<Vec<Phi>, OutsideReason>,
+    /// Phi of each orientation (torque-independent templates), or why the sample has none.
+    pub phis: std::result::Result<Vec<Phi>, Exclusion>,
+}
+
+/// Why a sample has no Phi, whatever the command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exclusion {
+    /// No enveloping posture: the sample lies outside U_G.
+    Outside(OutsideReason),
+    /// The posture's LP data overflow (coordinates near `f64::MAX`).
+    Overflow,
 }
 
 /// A pipe whose samples are closed once, ready for margins under any command.
@@ -74,7 +83,7 @@ pub struct PipeMargin {
     pub condition_ii: Option<Witness>,
     /// Samples whose Phi is empty under this command (no equilibrium).
     pub no_equilibrium: usize,
-    /// Samples outside U_G (for every command).
+    /// Samples outside U_G, or whose posture overflows (for every command).
     pub outside: usize,
     /// Samples where Phi is unbounded along the tested direction or a solver gave no verdict.
     pub other: usize,
@@ -285,8 +294,8 @@ impl PreparedPipe {
     }
 }
 
-/// Phi of every orientation at `p_g`, or why `p_g` is outside U_G.
-fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, OutsideReason> {
+/// Phi of every orientation at `p_g`, or why there is none.
+fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, Exclusion> {
     let sc = scene.scene();
     sc.orientations
         .iter()
@@ -301,10 +310,10 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, Ou
                         obj.weight(),
                         obj.center_of_gravity(),
                     );
-                    // A validated scene gives valid states; an overflow counts as outside.
-                    Phi::new(&state).map_err(|_| OutsideReason::ReachesPalm)
+                    // A validated scene gives valid states; only an overflow remains.
+                    Phi::new(&state).map_err(|_| Exclusion::Overflow)
                 }
-                Envelopment::Outside(r) => Err(r),
+                Envelopment::Outside(r) => Err(Exclusion::Outside(r)),
             }
         })
         .collect()
