@@ -12,7 +12,10 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let mut text = String::new();
-    let out = match std::io::stdin().read_to_string(&mut text) {
+    let out = match std::io::stdin()
+        .take(forceflow::limits::MAX_SNAPSHOT_BYTES as u64 + 1)
+        .read_to_string(&mut text)
+    {
         Ok(_) => common::phi_extremes(&text),
         Err(e) => common::ToolOutput {
             stdout: String::new(),

@@ -16,7 +16,10 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut text = String::new();
-    let out = match std::io::stdin().read_to_string(&mut text) {
+    let out = match std::io::stdin()
+        .take(forceflow::limits::MAX_SNAPSHOT_BYTES as u64 + 1)
+        .read_to_string(&mut text)
+    {
         Ok(_) => common::phi_projection(&args, &text),
         Err(e) => common::ToolOutput::error("phi_projection", format!("cannot read stdin: {e}")),
     };

@@ -130,6 +130,16 @@ pub enum Error {
         /// The allowed range, in words.
         range: &'static str,
     },
+    /// An input past a documented size limit, refused before memory is spent on it.
+    #[error("{what}: {size} is past the limit of {limit}")]
+    TooLarge {
+        /// Which input.
+        what: Subject,
+        /// Its size (bytes, edges, cells or samples, as the limit says).
+        size: u64,
+        /// The limit.
+        limit: u64,
+    },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
     InvalidShape {
@@ -155,4 +165,28 @@ pub(crate) fn check_finite(what: Subject, v: &[Real]) -> Result<()> {
     } else {
         Err(Error::NonFinite { what })
     }
+}
+
+/// `Ok` when `size <= limit`, else [`Error::TooLarge`] about `what`.
+pub(crate) fn check_size(what: Subject, size: u64, limit: u64) -> Result<()> {
+    if size <= limit {
+        Ok(())
+    } else {
+        Err(Error::TooLarge { what, size, limit })
+    }
+}
+
+/// Documented size limits on inputs: past them the crate returns [`Error::TooLarge`] before
+/// reading or allocating.
+pub mod limits {
+    /// Pyramid edges per contact (`L`).
+    pub const MAX_EDGES: usize = 1024;
+    /// Bytes of a mesh file (STL or OBJ), checked before it is read.
+    pub const MAX_MESH_BYTES: u64 = 256 << 20;
+    /// Bytes of snapshot JSON text.
+    pub const MAX_SNAPSHOT_BYTES: usize = 64 << 20;
+    /// Cells of a force-flow diagram (`n * n`).
+    pub const MAX_GRID_CELLS: usize = 4 << 20;
+    /// Samples of one pipe.
+    pub const MAX_PIPE_SAMPLES: usize = 1 << 20;
 }

@@ -37,8 +37,14 @@ impl FrictionModel {
     /// [`ConeKind::Exact`].
     ///
     /// # Errors
-    /// `mu` negative or non-finite, or `edges < 3`.
+    /// `mu` negative or non-finite, `edges < 3`, or `edges` past
+    /// [`limits::MAX_EDGES`](crate::limits::MAX_EDGES).
     pub fn try_new(mu: Real, edges: usize, kind: ConeKind) -> Result<Self> {
+        crate::error::check_size(
+            Subject::Named("pyramid edges"),
+            edges as u64,
+            crate::limits::MAX_EDGES as u64,
+        )?;
         check_finite(Subject::Named("friction coefficient mu"), &[mu])?;
         if mu < 0.0 {
             return Err(Error::NegativeFriction { mu });

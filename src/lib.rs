@@ -36,4 +36,4 @@ pub mod snapshot;
 pub mod synthesis;
 pub mod wrench;
 
-pub use error::{Error, Result, Subject};
+pub use error::{limits, Error, Result, Subject};

@@ -65,10 +65,11 @@ pub struct PipeSamples {
 }
 
 impl PipeSampling {
-    /// Checks the minimums (`sections >= 1`, `angles >= 3`).
+    /// Checks the minimums (`sections >= 1`, `angles >= 3`) and the sample budget
+    /// ([`crate::limits::MAX_PIPE_SAMPLES`]).
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] naming the field.
+    /// [`Error::OutOfRange`] naming the field, or [`Error::TooLarge`].
     pub fn validate(&self) -> Result<()> {
         if self.sections == 0 {
             return Err(Error::OutOfRange {
@@ -84,7 +85,16 @@ impl PipeSampling {
                 range: ">= 3",
             });
         }
-        Ok(())
+        // sections * (1 + (rings + 1) * angles) samples, counted without overflow.
+        let per = (self.rings as u64)
+            .saturating_add(1)
+            .saturating_mul(self.angles as u64)
+            .saturating_add(1);
+        crate::error::check_size(
+            Subject::Named("pipe samples"),
+            per.saturating_mul(self.sections as u64),
+            crate::limits::MAX_PIPE_SAMPLES as u64,
+        )
     }
 
     /// The sample points of `pipe`: per cross-section (evenly spaced over `z_range`), its centre

@@ -108,8 +108,14 @@ impl Snapshot {
     /// Parses a snapshot from JSON text.
     ///
     /// # Errors
-    /// [`Error::Json`] for malformed JSON or a document that does not fit the schema.
+    /// [`Error::Json`] for malformed JSON or a document that does not fit the schema,
+    /// [`Error::TooLarge`] past [`crate::limits::MAX_SNAPSHOT_BYTES`].
     pub fn from_json(text: &str) -> Result<Self> {
+        crate::error::check_size(
+            Subject::Named("snapshot text (bytes)"),
+            text.len() as u64,
+            crate::limits::MAX_SNAPSHOT_BYTES as u64,
+        )?;
         Ok(serde_json::from_str(text)?)
     }
 

@@ -650,3 +650,5 @@ fn torque_figures(
         syn.elapsed.as_secs_f64() * 1e3
     ))
 }
+
+pub mod stress;

@@ -375,7 +375,8 @@ impl ValidScene {
 /// run, cell for cell.
 ///
 /// # Errors
-/// A grid with fewer than 2 points per axis or non-finite ranges.
+/// A grid with fewer than 2 points per axis, non-finite ranges, or more cells than
+/// [`crate::limits::MAX_GRID_CELLS`].
 pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<Diagram> {
     if grid.n < 2 {
         return Err(Error::OutOfRange {
@@ -387,6 +388,11 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
     check_finite(
         Subject::Named("grid ranges"),
         &[grid.u_range.0, grid.u_range.1, grid.v_range.0, grid.v_range.1],
+    )?;
+    crate::error::check_size(
+        Subject::Named("grid cells (n * n)"),
+        (grid.n as u64).saturating_mul(grid.n as u64),
+        crate::limits::MAX_GRID_CELLS as u64,
     )?;
     let n = grid.n;
     let one = |ws: &mut CellWorkspace, k: usize| {

@@ -1,16 +1,28 @@
 //! Reading triangle meshes from STL and OBJ files (through `stl_io` and `tobj`).
 
 use super::shape::Shape;
-use crate::error::{Error, Result};
+use crate::error::{check_size, Error, Result, Subject};
 use crate::math::Point3;
+
+/// Refuses a file past [`crate::limits::MAX_MESH_BYTES`] before reading it.
+fn check_file(path: &std::path::Path) -> Result<()> {
+    let size = std::fs::metadata(path)?.len();
+    check_size(
+        Subject::Named("mesh file (bytes)"),
+        size,
+        crate::limits::MAX_MESH_BYTES,
+    )
+}
 
 impl Shape {
     /// A mesh from an STL file (binary or ASCII), in the file's units and frame: its origin is
     /// taken as the centre of gravity.
     ///
     /// # Errors
-    /// I/O errors, a malformed file, or a mesh [`Shape::mesh`] refuses.
+    /// I/O errors, a file past [`crate::limits::MAX_MESH_BYTES`], a malformed file, or a mesh
+    /// [`Shape::mesh`] refuses.
     pub fn from_stl(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        check_file(path.as_ref())?;
         let mut file = std::fs::File::open(path)?;
         let mesh = stl_io::read_stl(&mut file)?;
         let vertices: Vec<Point3> = mesh
@@ -29,8 +41,10 @@ impl Shape {
     /// A mesh from a Wavefront OBJ file (all its models, triangulated).
     ///
     /// # Errors
-    /// I/O errors, a malformed file, or a mesh [`Shape::mesh`] refuses.
+    /// I/O errors, a file past [`crate::limits::MAX_MESH_BYTES`], a malformed file, or a mesh
+    /// [`Shape::mesh`] refuses.
     pub fn from_obj(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        check_file(path.as_ref())?;
         let opts = tobj::LoadOptions {
             triangulate: true,
             single_index: true,
