@@ -1,0 +1,251 @@
+//! Bretl and Lall's incremental projection on a support oracle: the inner hull, grown until it
+//! spans the subspace, then refined facet by facet.
+
+use super::finish::finish;
+use super::hull::Hull;
+use super::{ProjectionOptions, ProjectionOutcome};
+use crate::math::{DVector, Real, Wrench};
+use crate::wrench::{SolverTrouble, SupportOutcome};
+
+/// A support point in the subspace: the point, the value `c . x` and the LP scale behind it.
+pub(super) struct Support {
+    point: DVector,
+    scale: Real,
+}
+
+/// Why a batch of support queries has no points.
+pub(super) enum Stop {
+    Infeasible,
+    Trouble(SolverTrouble),
+    Unbounded(Vec<DVector>),
+}
+
+/// A support oracle in the subspace.
+pub(super) type Oracle<'a> = dyn FnMut(&[DVector]) -> std::result::Result<Vec<Support>, Stop> + 'a;
+
+/// Support outcomes as points in the subspace, or why there are none.
+pub(super) fn collect(
+    out: &[SupportOutcome],
+    project: impl Fn(&Wrench) -> DVector,
+) -> std::result::Result<Vec<Support>, Stop> {
+    let mut points = Vec::with_capacity(out.len());
+    let mut rays = Vec::new();
+    for o in out {
+        match o {
+            SupportOutcome::Bounded { point, scale, .. } => points.push(Support {
+                point: project(point),
+                scale: *scale,
+            }),
+            SupportOutcome::Unbounded { ray, .. } => {
+                if let Some(r) = project(ray).try_normalize(1e-12) {
+                    rays.push(r);
+                }
+            }
+            SupportOutcome::Infeasible => return Err(Stop::Infeasible),
+            SupportOutcome::SolverTrouble(t) => return Err(Stop::Trouble(t.clone())),
+        }
+    }
+    if rays.is_empty() {
+        Ok(points)
+    } else {
+        Err(Stop::Unbounded(rays))
+    }
+}
+
+/// The first directions: `+-e_i` and the `2^k` diagonals (`k <= 3`) or `2 k` more mixed ones.
+fn initial_directions(k: usize) -> Vec<DVector> {
+    let mut dirs = Vec::new();
+    for i in 0..k {
+        for s in [1.0, -1.0] {
+            dirs.push(DVector::from_fn(k, |j, _| if i == j { s } else { 0.0 }));
+        }
+    }
+    for m in 0..(1usize << k).min(64) {
+        let v = DVector::from_fn(
+            k,
+            |j, _| if m >> j & 1 == 1 { -1.0 } else { 1.0 } * (1.0 + 0.1 * j as Real),
+        );
+        dirs.push(v.normalize());
+    }
+    dirs
+}
+
+/// Bretl and Lall's incremental projection with the support oracle.
+pub(super) fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> ProjectionOutcome {
+    let first = match oracle(&initial_directions(k)) {
+        Ok(p) => p,
+        Err(Stop::Infeasible) => return ProjectionOutcome::Infeasible,
+        Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+        Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+    };
+    let mut scale = first
+        .iter()
+        .map(|s| s.scale.max(s.point.amax()))
+        .fold(Real::MIN_POSITIVE, Real::max);
+    let mut points: Vec<DVector> = Vec::new();
+    let push = |points: &mut Vec<DVector>, p: DVector, tol: Real| {
+        if !points.iter().any(|q| (q - &p).amax() <= tol) {
+            points.push(p);
+        }
+    };
+    for s in first {
+        push(&mut points, s.point, opts.rel_tol * scale);
+    }
+    // Grow the affine span until it is k-dimensional: query both ways along a direction
+    // orthogonal to it; if neither leaves it, the set is flat.
+    loop {
+        let (_, basis) = greedy_span(&points, 1e-9 * scale);
+        if basis.len() == k {
+            break;
+        }
+        let Some(n) = orthogonal_to(&basis, k) else { break };
+        let found = match oracle(&[n.clone(), -&n]) {
+            Ok(p) => p,
+            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
+            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        };
+        let before = points.len();
+        for s in found {
+            scale = scale.max(s.scale).max(s.point.amax());
+            push(&mut points, s.point, opts.rel_tol * scale);
+        }
+        let (_, grown) = greedy_span(&points, 1e-9 * scale);
+        if grown.len() == basis.len() || points.len() == before {
+            return ProjectionOutcome::Degenerate {
+                dimension: grown.len(),
+                points,
+            };
+        }
+    }
+    let Some(simplex) = independent_simplex(&points, 1e-9 * scale) else {
+        let dimension = affine_dimension(&points, 1e-9 * scale);
+        return ProjectionOutcome::Degenerate { dimension, points };
+    };
+    let Some(mut hull) = Hull::simplex(simplex) else {
+        return ProjectionOutcome::Degenerate {
+            dimension: affine_dimension(&points, 1e-9 * scale),
+            points,
+        };
+    };
+    for p in points {
+        hull.add(p, opts.rel_tol * scale);
+    }
+    loop {
+        if hull.points.len() > opts.max_vertices || hull.facets.len() > opts.max_facets {
+            return ProjectionOutcome::TooLarge {
+                vertices: hull.points.len(),
+                limit: opts.max_vertices,
+            };
+        }
+        let open: Vec<(usize, DVector, Real)> = hull
+            .facets
+            .iter()
+            .filter(|f| !f.done)
+            .map(|f| (f.id, f.normal.clone(), f.offset))
+            .collect();
+        if open.is_empty() {
+            break;
+        }
+        let normals: Vec<DVector> = open.iter().map(|o| o.1.clone()).collect();
+        let found = match oracle(&normals) {
+            Ok(p) => p,
+            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
+            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
+            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        };
+        for s in &found {
+            scale = scale.max(s.scale).max(s.point.amax());
+        }
+        let tol = opts.rel_tol * scale;
+        for ((id, n, b), s) in open.into_iter().zip(found) {
+            // A facet replaced earlier in this batch is gone; its successors are queried next.
+            if !hull.facets.iter().any(|f| f.id == id) {
+                continue;
+            }
+            if s.point.dot(&n) <= b + tol {
+                if let Some(f) = hull.facets.iter_mut().find(|f| f.id == id) {
+                    f.done = true;
+                }
+            } else if !hull.add(s.point, tol) {
+                // Beyond a facet yet not addable (a new facet would be degenerate): never
+                // report a partial projection as exact.
+                return ProjectionOutcome::SolverTrouble(SolverTrouble::NumericalError);
+            }
+        }
+    }
+    ProjectionOutcome::Bounded(finish(&hull, opts.rel_tol * scale))
+}
+
+/// A unit vector orthogonal to the orthonormal `basis` (fewer than `k` vectors).
+fn orthogonal_to(basis: &[DVector], k: usize) -> Option<DVector> {
+    (0..k)
+        .map(|e| {
+            let mut v = DVector::from_fn(k, |i, _| if i == e { 1.0 } else { 0.0 });
+            for _ in 0..2 {
+                for b in basis {
+                    let proj = b.dot(&v);
+                    v -= b * proj;
+                }
+            }
+            v
+        })
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .and_then(|v| v.try_normalize(1e-9))
+}
+
+/// Unit rays with near-duplicates removed.
+fn dedupe(rays: Vec<DVector>) -> Vec<DVector> {
+    let mut out: Vec<DVector> = Vec::new();
+    for r in rays {
+        if !out.iter().any(|o| o.dot(&r) > 1.0 - 1e-9) {
+            out.push(r);
+        }
+    }
+    out
+}
+
+/// `k + 1` affinely independent points from `points`, chosen greedily (each the farthest from
+/// the affine span of those before), or `None` when they span fewer dimensions than `k`.
+fn independent_simplex(points: &[DVector], tol: Real) -> Option<Vec<DVector>> {
+    let k = points.first()?.len();
+    let (chosen, _) = greedy_span(points, tol);
+    (chosen.len() == k + 1).then(|| chosen.into_iter().map(|i| points[i].clone()).collect())
+}
+
+fn affine_dimension(points: &[DVector], tol: Real) -> usize {
+    greedy_span(points, tol).0.len().saturating_sub(1)
+}
+
+/// Greedy affine span: indices of the chosen points and the orthonormal basis of their span.
+fn greedy_span(points: &[DVector], tol: Real) -> (Vec<usize>, Vec<DVector>) {
+    let Some(p0) = points.first() else {
+        return (vec![], vec![]);
+    };
+    let k = p0.len();
+    let mut chosen = vec![0];
+    let mut basis: Vec<DVector> = Vec::new();
+    while basis.len() < k {
+        let residual = |p: &DVector| {
+            let mut v = p - p0;
+            for b in &basis {
+                let proj = b.dot(&v);
+                v -= b * proj;
+            }
+            v
+        };
+        let best = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (i, residual(p)))
+            .max_by(|a, b| a.1.norm().total_cmp(&b.1.norm()));
+        match best {
+            Some((i, v)) if v.norm() > tol => {
+                chosen.push(i);
+                basis.push(v.normalize());
+            }
+            _ => break,
+        }
+    }
+    (chosen, basis)
+}
