@@ -644,7 +644,7 @@ fn torque_figures(
         )
     });
     Ok(format!(
-        "{label}: a stable (pipe, command) pair {} in the box tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m; best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
+        "{label}: a stable (pipe, command) pair {} among the 84 candidate pipes and the box tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m; best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
         if syn.stable { "exists" } else { "does not exist" },
         syn.evaluations,
         syn.elapsed.as_secs_f64() * 1e3
