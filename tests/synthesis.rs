@@ -224,3 +224,40 @@ fn atlas_picture_and_formats() {
         assert!(v["best"]["pipe"]["radius"].is_number());
     }
 }
+
+#[test]
+fn the_pipe_search_improves_on_the_candidates_and_reproduces() {
+    let scene = paper::figure("fig8b").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.30, -0.26));
+    let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], 3).unwrap();
+    let opts = SynthesisOptions {
+        starts: 12,
+        ..SynthesisOptions::default()
+    };
+    let plain = synthesize(&candidates, &bounds, &opts).unwrap();
+    let search = PipeSearchOptions {
+        max_pipes: 12,
+        ..PipeSearchOptions::default()
+    };
+    let (s, pipes) = synthesize_pipe(&scene, &SAMPLING, candidates, &bounds, &opts, &search).unwrap();
+    let (a, b) = (plain.best.unwrap(), s.best.unwrap());
+    assert!(b.margin.worst().unwrap() >= a.margin.worst().unwrap());
+    let pipe = pipes[b.candidate].pipe();
+    assert!(pipe.radius >= search.min_radius);
+    // The best pair, recomputed from scratch.
+    let fresh = Scene {
+        torques: b.torques.clone(),
+        ..scene.scene().clone()
+    }
+    .validate()
+    .unwrap();
+    let r = transition_stability(&fresh, pipe, &SAMPLING).unwrap();
+    let worst = r
+        .condition_i
+        .worst
+        .unwrap()
+        .margin
+        .min(r.condition_ii.worst.unwrap().margin);
+    assert_eq!(Some(worst), b.margin.worst());
+    assert_eq!(r.stable, s.stable);
+}

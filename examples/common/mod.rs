@@ -586,7 +586,9 @@ fn torque_figures(
     template: &pipe::VirtualPipe,
     label: &str,
 ) -> Result<String, String> {
-    use forceflow::synthesis::{synthesize, torque_atlas, SynthesisOptions, TorqueBounds};
+    use forceflow::synthesis::{
+        synthesize_pipe, torque_atlas, PipeSearchOptions, SynthesisOptions, TorqueBounds,
+    };
     let key = if label == "sphere" { "sphere" } else { "tsuzumi" };
     let t0 = std::time::Instant::now();
     let candidates = paper_candidates(scene, template)?;
@@ -612,7 +614,16 @@ fn torque_figures(
         &report::atlas_json(label, &atlas, &candidates).to_string(),
     )?;
     let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], fingers).map_err(|e| e.to_string())?;
-    let syn = synthesize(&candidates, &bounds, &SynthesisOptions::default()).map_err(|e| e.to_string())?;
+    // The command with the candidate pipes, then the pipe's axis and radius with it.
+    let (syn, candidates) = synthesize_pipe(
+        scene,
+        &PAPER_PIPE_SAMPLING,
+        candidates,
+        &bounds,
+        &SynthesisOptions::default(),
+        &PipeSearchOptions::default(),
+    )
+    .map_err(|e| e.to_string())?;
     let report = match &syn.best {
         Some(b) => {
             let sc = forceflow::diagram::Scene {
@@ -635,16 +646,17 @@ fn torque_figures(
     )?;
     let best = syn.best.as_ref().map_or("none".to_string(), |b| {
         format!(
-            "tau = ({:.3}, {:.3}) N m, pipe radius {:.2} m through x = {:.2}, worst margin {:.4} N",
+            "tau = ({:.3}, {:.3}) N m, pipe radius {:.3} m through ({:.3}, {:.3}), worst margin {:.4} N",
             b.torques[0][0],
             b.torques[0][1],
             candidates[b.candidate].pipe().radius,
             candidates[b.candidate].pipe().base.x,
+            candidates[b.candidate].pipe().base.y,
             b.margin.worst().unwrap_or(f64::NAN)
         )
     });
     Ok(format!(
-        "{label}: a stable (pipe, command) pair {} among the 84 candidate pipes and the box tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m; best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
+        "{label}: a stable (pipe, command) pair {} (the 84 candidate pipes and a local pipe search from the best; tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m); best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
         if syn.stable { "exists" } else { "does not exist" },
         syn.evaluations,
         syn.elapsed.as_secs_f64() * 1e3

@@ -22,7 +22,9 @@ mod atlas;
 mod search;
 
 pub use atlas::{torque_atlas, Atlas, AtlasBest};
-pub use search::{synthesize, Synthesis, SynthesisBest, SynthesisOptions, TorqueBounds};
+pub use search::{
+    synthesize, synthesize_pipe, PipeSearchOptions, Synthesis, SynthesisBest, SynthesisOptions, TorqueBounds,
+};
 
 use crate::diagram::ValidScene;
 use crate::error::Result;

@@ -123,6 +123,14 @@ impl TorqueBounds {
         }
     }
 
+    /// The free variables of a command (its first finger's when shared).
+    fn free_of(&self, torques: &[Vec<Real>]) -> Vec<Real> {
+        match self.shared {
+            Some(_) => torques.first().cloned().unwrap_or_default(),
+            None => torques.concat(),
+        }
+    }
+
     fn clamp(&self, x: &mut [Real]) {
         for ((v, lo), hi) in x.iter_mut().zip(&self.lo).zip(&self.hi) {
             *v = v.clamp(*lo, *hi);
@@ -317,4 +325,117 @@ fn ascend(
         }
     }
     Ok((m, x, evaluations))
+}
+
+/// Options of the pipe search of [`synthesize_pipe`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PipeSearchOptions {
+    /// The first step of the axis position and of the radius (m).
+    pub step: Real,
+    /// The smallest step (m): the search stops below it.
+    pub min_step: Real,
+    /// The most pipes prepared.
+    pub max_pipes: usize,
+    /// The narrowest pipe tried (m): a pipe of radius 0 is a line, not a region the object
+    /// stays in.
+    pub min_radius: Real,
+}
+
+impl Default for PipeSearchOptions {
+    fn default() -> Self {
+        Self {
+            step: 0.01,
+            min_step: 0.001,
+            max_pipes: 60,
+            min_radius: 0.01,
+        }
+    }
+}
+
+/// Searches the pipe together with the command: [`synthesize`] over the candidates, then a
+/// pattern search on the best pipe's axis position (the two directions normal to its axis) and
+/// radius, each trial pipe prepared afresh and its command refined by the dual ascent. A move is
+/// kept when it raises the worst margin; the step halves when no move does. Returns the search
+/// (its `candidate` indexes the returned pipes: the candidates, then the trial pipes kept) and
+/// those pipes.
+///
+/// # Errors
+/// As [`synthesize`], or a trial pipe that cannot be sampled.
+pub fn synthesize_pipe(
+    scene: &crate::diagram::ValidScene,
+    sampling: &crate::pipe::PipeSampling,
+    mut candidates: Vec<PreparedPipe>,
+    bounds: &TorqueBounds,
+    opts: &SynthesisOptions,
+    search: &PipeSearchOptions,
+) -> Result<(Synthesis, Vec<PreparedPipe>)> {
+    let t0 = std::time::Instant::now();
+    let first = synthesize(&candidates, bounds, opts)?;
+    let Some(best) = first.best.clone() else {
+        return Ok((first, candidates));
+    };
+    let mut evaluations = first.evaluations;
+    let mut ws = MarginWorkspace::default();
+    let mut cand = best.candidate;
+    let mut x_free: Vec<Real> = bounds.free_of(&best.torques);
+    let mut m = best.margin.worst().unwrap_or(Real::NEG_INFINITY);
+    let mut step = search.step;
+    let mut prepared = 0;
+    let (e1, e2) = {
+        let (a, b) = crate::friction::tangent_basis(&candidates[cand].pipe().t);
+        (a.into_inner(), b.into_inner())
+    };
+    while step >= search.min_step && prepared < search.max_pipes {
+        let base = *candidates[cand].pipe();
+        let moves = [
+            (e1 * step, 0.0),
+            (-e1 * step, 0.0),
+            (e2 * step, 0.0),
+            (-e2 * step, 0.0),
+            (crate::math::Vector3::zeros(), step),
+            (crate::math::Vector3::zeros(), -step),
+        ];
+        let mut improved = false;
+        for (off, dr) in moves {
+            if prepared >= search.max_pipes || base.radius + dr < search.min_radius {
+                continue;
+            }
+            let pipe = crate::pipe::VirtualPipe {
+                base: base.base + off,
+                radius: base.radius + dr,
+                ..base
+            };
+            let trial = PreparedPipe::new(scene, &pipe, sampling)?;
+            prepared += 1;
+            let start = trial.margin(&bounds.torques(&x_free), opts.method, None, &mut ws)?;
+            evaluations += 1;
+            let Some(v0) = start.worst() else { continue };
+            let (v, y, e) = ascend(&trial, bounds, x_free.clone(), v0, opts, &mut ws)?;
+            evaluations += e;
+            if v > m {
+                candidates.push(trial);
+                (cand, m, x_free, improved) = (candidates.len() - 1, v, y, true);
+                break;
+            }
+        }
+        if !improved {
+            step *= 0.5;
+        }
+    }
+    let torques = bounds.torques(&x_free);
+    let margin = candidates[cand].margin(&torques, opts.method, None, &mut ws)?;
+    evaluations += 1;
+    Ok((
+        Synthesis {
+            stable: margin.stable(),
+            best: Some(SynthesisBest {
+                torques,
+                candidate: cand,
+                margin,
+            }),
+            evaluations,
+            elapsed: t0.elapsed(),
+        },
+        candidates,
+    ))
 }
