@@ -191,20 +191,23 @@ fn support_matches_the_lp_in_1000_directions() {
     }
 }
 
+/// The zero-moment section of Phi in all three force coordinates.
+fn force_section(phi: &Phi) -> ProjectionOutcome {
+    section(
+        phi,
+        Section::ZeroMoment,
+        &[Axis::Fx, Axis::Fy, Axis::Fz],
+        &ProjectionOptions::default(),
+    )
+    .unwrap()
+}
+
 /// The paper sphere posture with its weight replaced so that the fingers balance it at the
 /// centroid of the zero-moment section: Phi then contains the origin.
 fn held_sphere() -> GraspState {
     let s = state_of("paper_sphere.json");
     let phi = Phi::new(&s).unwrap();
-    let sec = bounded(
-        section(
-            &phi,
-            Section::ZeroMoment,
-            &[Axis::Fx, Axis::Fy, Axis::Fz],
-            &ProjectionOptions::default(),
-        )
-        .unwrap(),
-    );
+    let sec = bounded(force_section(&phi));
     let centre = sec.vertices().iter().fold(DVector::zeros(3), |a, v| a + v) / sec.vertices().len() as f64;
     GraspState {
         weight: s.weight - Vector3::new(centre[0], centre[1], centre[2]),
@@ -268,15 +271,7 @@ fn sections_match_the_lp_with_equality_rows() {
     // The section lies inside the projection (a section is a subset).
     let forces = Subspace::axes(&[Axis::Fx, Axis::Fy, Axis::Fz]).unwrap();
     let proj = bounded(projection(&phi, &forces, &ProjectionOptions::default()));
-    let sec = bounded(
-        section(
-            &phi,
-            Section::ZeroMoment,
-            &[Axis::Fx, Axis::Fy, Axis::Fz],
-            &ProjectionOptions::default(),
-        )
-        .unwrap(),
-    );
+    let sec = bounded(force_section(&phi));
     assert!(sec.vertices().iter().all(|v| proj.contains(v)));
     assert!(sec.measure() < proj.measure());
     // A pinned axis is refused.
@@ -453,15 +448,7 @@ fn robustness_balls_of_a_grasp_that_holds() {
     // the section's support in any direction bounds it from above, and in some direction comes
     // within the tolerance of it.
     assert!(r.force_ball > 0.0 && r.moment_ball > 0.0);
-    let sec = bounded(
-        section(
-            &phi,
-            Section::ZeroMoment,
-            &[Axis::Fx, Axis::Fy, Axis::Fz],
-            &ProjectionOptions::default(),
-        )
-        .unwrap(),
-    );
+    let sec = bounded(force_section(&phi));
     let mut rng = Rng(3);
     let mut closest = f64::INFINITY;
     for _ in 0..2000 {

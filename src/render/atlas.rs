@@ -1,7 +1,7 @@
 //! The torque atlas as a heat map: a diverging colour map centred at 0 N with a colour bar, the
 //! margin-0 contour (the stable region's edge), the best command marked, axes in N m.
 
-use super::{esc, ticks, Edge};
+use super::{esc, ticks, titled_header, Edge};
 use crate::math::Real;
 use crate::synthesis::Atlas;
 use std::fmt::Write;
@@ -58,18 +58,10 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
     };
     let (width, height) = (left + w + 130.0, top + h + 90.0);
     let mut s = String::new();
-    let _ = write!(
+    titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
+    let _ = writeln!(
         s,
-        r##"<?xml version="1.0" encoding="UTF-8"?>
-<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
-<rect width="100%" height="100%" fill="white"/>
-<text x="{cx:.1}" y="26" font-size="16" text-anchor="middle">{title}</text>
-<text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
-<defs><clipPath id="plot"><rect x="{left}" y="{top}" width="{w}" height="{h}"/></clipPath></defs>
-"##,
-        cx = width / 2.0,
-        title = esc(&labels.title),
-        sub = esc(&labels.subtitle),
+        r##"<defs><clipPath id="plot"><rect x="{left}" y="{top}" width="{w}" height="{h}"/></clipPath></defs>"##
     );
     // Cells: one rectangle per grid point, centred on it (clipped to the frame); grey where no
     // candidate is evaluable.

@@ -47,6 +47,23 @@ pub(crate) fn tick_step(span: Real) -> Real {
         .unwrap_or(10.0 * p)
 }
 
+/// The opening of a standalone SVG picture: the root element, a white background, the title and
+/// the subtitle (the projection and atlas pictures share it).
+pub(crate) fn titled_header(s: &mut String, width: Real, height: Real, title: &str, subtitle: &str) {
+    let _ = write!(
+        s,
+        r##"<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{cx:.1}" y="26" font-size="16" text-anchor="middle">{title}</text>
+<text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
+"##,
+        cx = width / 2.0,
+        title = esc(title),
+        sub = esc(subtitle),
+    );
+}
+
 /// Where a tick row sits: along the bottom edge at this `y`, or the left edge at this `x`.
 #[derive(Clone, Copy)]
 pub(crate) enum Edge {

@@ -2,7 +2,7 @@
 //! offset `Mg`, the axis extremes) and an orthographic 3-D view of a force projection (shaded
 //! facets, the origin, and the admissible external force set `Phi_ext = -Phi` in outline).
 
-use super::{esc, tick_step, ticks, Edge};
+use super::{esc, tick_step, ticks, titled_header, Edge};
 use crate::math::{DVector, Real, Vector3};
 use crate::polytope::Polytope;
 use std::fmt::Write;
@@ -55,21 +55,6 @@ impl View2 {
     fn y(&self, v: Real) -> Real {
         self.top + self.size[1] - (v - self.lo[1]) * self.scale[1]
     }
-}
-
-fn header(s: &mut String, width: Real, height: Real, labels: &ProjectionLabels) {
-    let _ = write!(
-        s,
-        r##"<?xml version="1.0" encoding="UTF-8"?>
-<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
-<rect width="100%" height="100%" fill="white"/>
-<text x="{cx:.1}" y="26" font-size="16" text-anchor="middle">{title}</text>
-<text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
-"##,
-        cx = width / 2.0,
-        title = esc(&labels.title),
-        sub = esc(&labels.subtitle),
-    );
 }
 
 /// Ticks and axis names of a 2-D plot.
@@ -169,7 +154,7 @@ pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> 
     let columns = 2;
     let height = v.top + v.size[1] + 70.0 + 20.0 * (4 / columns) as Real;
     let mut s = String::new();
-    header(&mut s, width, height, labels);
+    titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
     axes2(&mut s, &v, lo, hi, labels);
     let poly: Vec<String> = p
         .vertices()
@@ -294,7 +279,7 @@ pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
     let v = View2::new(lo, hi, 440.0, 60.0, 70.0, true);
     let (width, height) = (560.0, v.top + v.size[1] + 110.0);
     let mut s = String::new();
-    header(&mut s, width, height, labels);
+    titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
     let at = |q: &Vector3| {
         let [a, b] = screen(q);
         (v.x(a), v.y(b))
