@@ -2,7 +2,7 @@
 //! facets: the inner approximation that Bretl and Lall's projection refines.
 
 use crate::math::{DMatrix, DVector, Real};
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// A simplicial facet: `k` point indices, its outward unit normal and offset (`n . x <= b` on
 /// the hull).
@@ -117,7 +117,8 @@ impl Hull {
         }
         // Horizon ridges: the (k - 1)-subsets of visible facets that exactly one visible facet
         // has (the other facet of the ridge does not see q).
-        let mut count: HashMap<Vec<usize>, (usize, usize)> = HashMap::new();
+        // Ordered, so that the new facets (and every output) come out the same on every run.
+        let mut count: BTreeMap<Vec<usize>, (usize, usize)> = BTreeMap::new();
         for &fi in &visible {
             let v = &self.facets[fi].verts;
             for skip in 0..v.len() {
