@@ -140,6 +140,50 @@ pub enum Error {
         /// The limit.
         limit: u64,
     },
+    /// A URDF document that cannot be read as a hand (malformed XML, a missing link, a cycle,
+    /// xacro text).
+    #[error("URDF: {reason}")]
+    Urdf {
+        /// Why.
+        reason: String,
+    },
+    /// A URDF joint kind the hand model does not support (prismatic, planar, floating,
+    /// spherical).
+    #[error("URDF joint {joint:?}: unsupported joint type {kind}")]
+    UnsupportedJoint {
+        /// The joint's name.
+        joint: String,
+        /// Its type as written.
+        kind: &'static str,
+    },
+    /// A mesh that a URDF names cannot be used: a path outside the caller's directory, an
+    /// unknown format, a missing file.
+    #[error("mesh {path:?}: {reason}")]
+    Mesh {
+        /// The path as written in the URDF.
+        path: String,
+        /// Why.
+        reason: &'static str,
+    },
+    /// Joint coupling that is not valid for this hand (an index out of range, a joint driven
+    /// by no actuator, a closing rule that needs a rigid coupling).
+    #[error("coupling: {reason}")]
+    Coupling {
+        /// Why.
+        reason: String,
+    },
+    /// A link penetrates the object deeper than the contact tolerance at the given posture.
+    #[error("finger {finger} link {link} penetrates the object by {depth} m (tolerance {tolerance} m)")]
+    Penetration {
+        /// Finger index.
+        finger: usize,
+        /// Link index.
+        link: usize,
+        /// Penetration depth (m).
+        depth: Real,
+        /// The contact tolerance (m).
+        tolerance: Real,
+    },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
     InvalidShape {
@@ -189,4 +233,8 @@ pub mod limits {
     pub const MAX_GRID_CELLS: usize = 4 << 20;
     /// Samples of one pipe.
     pub const MAX_PIPE_SAMPLES: usize = 1 << 20;
+    /// Bytes of URDF text, checked before a file is read.
+    pub const MAX_URDF_BYTES: u64 = 16 << 20;
+    /// Links (and joints) of one URDF hand.
+    pub const MAX_URDF_LINKS: usize = 4096;
 }

@@ -5,7 +5,7 @@
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::FrictionModel;
-use crate::kinematics::Joint;
+use crate::kinematics::{Drive, Joint};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 
 /// A contact between a finger link and the object.
@@ -76,6 +76,16 @@ pub struct FingerState {
     pub contacts: Vec<Contact>,
 }
 
+/// One actuator of a coupled grasp state: the joints it drives (with their ratios) and its
+/// commanded torque, which balances `sum_j ratio_j (J_j^T f)` (virtual work).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActuatorCommand {
+    /// The joints it drives. Offsets play no part in the statics.
+    pub drives: Vec<Drive>,
+    /// Commanded torque (N m, positive = about the leader joint's axis).
+    pub torque: Real,
+}
+
 /// A posture with a torque command: everything Phi depends on.
 ///
 /// Valid ([`GraspState::validate`]) when every value is finite, every finger has joints,
@@ -94,6 +104,10 @@ pub struct GraspState {
     pub weight: Vector3,
     /// The centre of gravity `r_G`: moments are taken about it.
     pub center_of_gravity: Point3,
+    /// The actuators of a coupled hand, carrying the torque command; then every finger's
+    /// `torques` is empty. Empty for a hand with one actuator per joint (the command is then
+    /// `fingers[i].torques`).
+    pub actuators: Vec<ActuatorCommand>,
 }
 
 impl GraspState {
@@ -125,7 +139,31 @@ impl GraspState {
             friction,
             weight,
             center_of_gravity,
+            actuators: Vec::new(),
         }
+    }
+
+    /// A posture of a coupled hand joined with one torque per actuator (`actuators[a]` and
+    /// `torques[a]`), the friction model and the weight.
+    #[must_use]
+    pub fn from_posture_coupled(
+        posture: Posture,
+        actuators: &[crate::kinematics::Actuator],
+        torques: &[Real],
+        friction: FrictionModel,
+        weight: Vector3,
+        center_of_gravity: Point3,
+    ) -> Self {
+        let mut s = Self::from_posture(posture, &[], friction, weight, center_of_gravity);
+        s.actuators = actuators
+            .iter()
+            .zip(torques)
+            .map(|(a, &t)| ActuatorCommand {
+                drives: a.drives().to_vec(),
+                torque: t,
+            })
+            .collect();
+        s
     }
 
     /// [`GraspState::from_posture`] into this state's storage, without copies: the posture's
@@ -157,6 +195,7 @@ impl GraspState {
                 .extend_from_slice(torques.get(i).map_or(&[][..], Vec::as_slice));
         }
         std::mem::swap(&mut self.palm, &mut posture.palm);
+        self.actuators.clear();
         self.friction = friction;
         self.weight = weight;
         self.center_of_gravity = center_of_gravity;
@@ -177,8 +216,21 @@ impl GraspState {
     pub fn validate(&self) -> Result<()> {
         check_finite(Subject::Weight, self.weight.as_slice())?;
         check_finite(Subject::CenterOfGravity, self.center_of_gravity.coords.as_slice())?;
+        let coupled = !self.actuators.is_empty();
         for (i, f) in self.fingers.iter().enumerate() {
-            validate_finger(i, f)?;
+            validate_finger(i, f, coupled)?;
+        }
+        if coupled {
+            let acts = self
+                .actuators
+                .iter()
+                .map(|a| {
+                    check_finite(Subject::Named("actuator torque"), &[a.torque])?;
+                    crate::kinematics::Actuator::try_new(a.drives.clone())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let joints: Vec<usize> = self.fingers.iter().map(|f| f.joints.len()).collect();
+            crate::kinematics::check_actuators(&acts, &joints)?;
         }
         for (k, c) in self.palm.iter().enumerate() {
             let what = Subject::PalmContact { contact: k };
@@ -189,15 +241,16 @@ impl GraspState {
     }
 }
 
-fn validate_finger(i: usize, f: &FingerState) -> Result<()> {
+fn validate_finger(i: usize, f: &FingerState, coupled: bool) -> Result<()> {
     let n = f.joints.len();
     if n == 0 {
         return Err(Error::NoJoints { finger: i });
     }
-    if f.torques.len() != n {
+    let expected = if coupled { 0 } else { n };
+    if f.torques.len() != expected {
         return Err(Error::DimensionMismatch {
             what: Subject::Torques { finger: i },
-            expected: n,
+            expected,
             got: f.torques.len(),
         });
     }

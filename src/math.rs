@@ -36,3 +36,23 @@ pub(crate) fn try_unit(v: Vector3) -> Option<UnitVector3> {
     }
     nalgebra::Unit::try_new(v / m, Real::EPSILON)
 }
+
+/// A point as parry's vector type.
+pub(crate) fn pv(p: &Point3) -> parry3d_f64::math::Vector {
+    parry3d_f64::math::Vector::new(p.x, p.y, p.z)
+}
+
+/// A parry vector as a point.
+pub(crate) fn from_pv(v: parry3d_f64::math::Vector) -> Point3 {
+    Point3::new(v.x, v.y, v.z)
+}
+
+/// A rigid motion as parry's pose type.
+pub(crate) fn parry_pose(iso: &Isometry3) -> parry3d_f64::math::Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.quaternion();
+    parry3d_f64::math::Pose::from_parts(
+        parry3d_f64::math::Vector::new(t.x, t.y, t.z),
+        parry3d_f64::math::Rot3::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}

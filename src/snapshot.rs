@@ -3,8 +3,8 @@
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::{ConeKind, FrictionModel};
-use crate::grasp::{Contact, FingerState, GraspState, PalmContact};
-use crate::kinematics::Joint;
+use crate::grasp::{ActuatorCommand, Contact, FingerState, GraspState, PalmContact};
+use crate::kinematics::{Drive, Joint};
 use crate::math::{try_unit, Point3, Real, UnitVector3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +56,8 @@ pub struct SnapshotContact {
 pub struct SnapshotFinger {
     /// Joints, proximal first.
     pub joints: Vec<SnapshotJoint>,
-    /// Torque command, one per joint.
+    /// Torque command, one per joint; empty (or absent) when the snapshot has `actuators`.
+    #[serde(default)]
     pub torques: Vec<Real>,
     /// Contacts on this finger's links.
     #[serde(default)]
@@ -77,6 +78,23 @@ pub struct Snapshot {
     /// Palm contacts (forces no joint torque constrains); absent when empty.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub palm_contacts: Vec<SnapshotContact>,
+    /// The actuators of a coupled hand, carrying the torque command; absent for a hand with one
+    /// actuator per joint (older snapshots).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub actuators: Vec<SnapshotActuator>,
+}
+
+/// An actuator in a snapshot: the joints it drives as `[finger, joint]` pairs, their
+/// multipliers (default 1 each), and its torque.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotActuator {
+    /// The joints it drives, `[finger, joint]`, leader first.
+    pub joints: Vec<[usize; 2]>,
+    /// `d q_joint / d q_actuator` per joint (absent: all 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multipliers: Option<Vec<Real>>,
+    /// Commanded torque (N m).
+    pub torque: Real,
 }
 
 fn unit(what: Subject, v: [Real; 3]) -> Result<UnitVector3> {
@@ -155,12 +173,41 @@ impl Snapshot {
             })
             .collect::<Result<Vec<_>>>()?;
         check_finite(Subject::Weight, &self.gravity)?;
+        let actuators = self
+            .actuators
+            .iter()
+            .map(|a| {
+                let m = a.multipliers.clone().unwrap_or_else(|| vec![1.0; a.joints.len()]);
+                if m.len() != a.joints.len() {
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named("actuator multipliers"),
+                        expected: a.joints.len(),
+                        got: m.len(),
+                    });
+                }
+                Ok(ActuatorCommand {
+                    drives: a
+                        .joints
+                        .iter()
+                        .zip(m)
+                        .map(|(&[finger, joint], ratio)| Drive {
+                            finger,
+                            joint,
+                            ratio,
+                            offset: 0.0,
+                        })
+                        .collect(),
+                    torque: a.torque,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         let state = GraspState {
             fingers,
             palm,
             friction,
             weight: Vector3::from(self.gravity),
             center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
+            actuators,
         };
         state.validate()?;
         Ok(state)
@@ -208,6 +255,19 @@ impl Snapshot {
                 .palm
                 .iter()
                 .map(|c| contact(0, &c.point, &c.normal, &c.generators, c.mu))
+                .collect(),
+            actuators: s
+                .actuators
+                .iter()
+                .map(|a| SnapshotActuator {
+                    joints: a.drives.iter().map(|d| [d.finger, d.joint]).collect(),
+                    multipliers: a
+                        .drives
+                        .iter()
+                        .any(|d| d.ratio != 1.0)
+                        .then(|| a.drives.iter().map(|d| d.ratio).collect()),
+                    torque: a.torque,
+                })
                 .collect(),
         }
     }

@@ -227,7 +227,10 @@ fn palm_contact_is_added_when_touching() {
     match envelop(
         &paper::hand(),
         &paper::sphere(p_g),
-        &EnvelopOptions { palm_contact: true },
+        &EnvelopOptions {
+            palm_contact: true,
+            ..Default::default()
+        },
     ) {
         Envelopment::Posture(p) => {
             assert_eq!(p.palm.len(), 1);

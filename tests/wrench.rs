@@ -87,6 +87,7 @@ fn two_link(tau: [f64; 2]) -> (GraspState, Option<[f64; 2]>) {
     let l1 = tau[1] / c22;
     let l0 = (tau[0] - c12 * l1) / c11;
     let state = GraspState {
+        actuators: vec![],
         fingers: vec![FingerState {
             joints: vec![j0, j1],
             torques: tau.to_vec(),
@@ -154,6 +155,7 @@ fn opposing_contacts_squeeze_without_moving_phi() {
     // grows without bound in the LP, but moves no wrench coordinate, so Phi is one point:
     // f_y = lambda1 - lambda2 = 0.2 / 0.3, m_z = 0.3 f_y, every other coordinate 0.
     let s = GraspState {
+        actuators: vec![],
         fingers: vec![FingerState {
             joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
             torques: vec![0.2],

@@ -144,6 +144,7 @@ fn snapshot(g: &mut Gen) -> Snapshot {
         })
         .collect();
     Snapshot {
+        actuators: vec![],
         gravity: g.vec(1.0),
         center_of_gravity: g.vec(0.3),
         friction: SnapshotFriction {
@@ -195,6 +196,7 @@ fn state(g: &mut Gen) -> GraspState {
         ConeKind::Inscribed
     };
     GraspState {
+        actuators: vec![],
         fingers,
         palm: if g.below(10) == 0 {
             vec![PalmContact {

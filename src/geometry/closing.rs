@@ -12,7 +12,7 @@ use super::roots::illinois;
 use super::section::{section, Foot, Section};
 use super::{Object, OutsideReason};
 use crate::grasp::Contact;
-use crate::kinematics::{Finger, Segment};
+use crate::kinematics::{Finger, LinkShape, LinkSolid, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::TAU;
 
@@ -35,9 +35,9 @@ pub(crate) struct Closed {
     pub contacts: Vec<Contact>,
 }
 
-struct Ctx<'a> {
-    obj: &'a Object,
-    rc: Real,
+pub(crate) struct Ctx<'a> {
+    pub obj: &'a Object,
+    pub rc: Real,
 }
 
 impl Ctx<'_> {
@@ -47,7 +47,7 @@ impl Ctx<'_> {
 
     /// Contact at the point `q` on the link's core (world): the nearest object point and the
     /// inward normal (minus the object's outward normal).
-    fn contact_at(&self, link: usize, q: &Point3) -> Contact {
+    pub(crate) fn contact_at(&self, link: usize, q: &Point3) -> Contact {
         let n = self.obj.shape.nearest(&self.to_local(q));
         self.world_contact(link, n.point, n.normal)
     }
@@ -74,7 +74,7 @@ impl Ctx<'_> {
     }
 
     /// Local minima of the distance along the segment: `(t, distance)`, refined.
-    fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
+    pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
         const K: usize = 32;
         let ds: Vec<Real> = (0..=K)
             .map(|k| self.dist_at(seg, k as Real / K as Real))
@@ -119,6 +119,8 @@ struct LinkCtx<'a> {
     len: Real,
     /// Length scale of the tolerances: the object's bounding radius plus the link length.
     scale: Real,
+    /// Whether a touch at the link's end (its tip cap, a box's end face) counts.
+    tip: bool,
 }
 
 impl LinkCtx<'_> {
@@ -147,6 +149,11 @@ impl LinkCtx<'_> {
     fn segment(&self, angles: &[Real], theta: Real) -> Segment {
         self.finger.link_pose(angles, self.k, theta).1
     }
+
+    /// Whether segment parameter `t` lies at the link's distal end.
+    fn at_end(&self, t: Real) -> bool {
+        !self.tip && t >= 1.0 - 1e-9
+    }
 }
 
 /// Closes every link of `finger` in turn, into `out` (its vectors are reused).
@@ -154,12 +161,9 @@ pub(crate) fn close_into(
     finger: &Finger,
     index: usize,
     obj: &Object,
+    tip: bool,
     out: &mut Closed,
 ) -> Result<(), OutsideReason> {
-    let ctx = Ctx {
-        obj,
-        rc: finger.link_radius(),
-    };
     let Closed {
         angles,
         joints,
@@ -177,9 +181,21 @@ pub(crate) fn close_into(
             index,
             k,
             limits: finger.limits()[k],
-            len,
+            len: finger.link_reach(k),
             scale: obj.shape.bounding_radius() + len,
+            tip,
         };
+        let rc = match finger.link_shape(k) {
+            LinkShape::Capsule { radius } => *radius,
+            LinkShape::Solid(solid) => {
+                let (theta, cs) = scan_solid(&link, angles, solid, obj)?;
+                contacts.extend(cs);
+                angles[k] = theta;
+                joints.push(finger.link_pose(angles, k, theta).0);
+                continue;
+            }
+        };
+        let ctx = Ctx { obj, rc };
         // The closed-form path needs a planar finger and a circular grown section.
         let section_here = planar.as_ref().map(|(o, a)| {
             let local_a = obj.pose.rotation.inverse() * a;
@@ -268,7 +284,7 @@ fn tangency(
         return Err(link.penetrates());
     }
     let foot = (dist * dist - rho * rho).sqrt();
-    if foot > len {
+    if foot > len && !link.tip {
         return Err(link.cannot_reach());
     }
     // Penetration at the open limit: distance from the centre to the segment at `lo`.
@@ -280,7 +296,17 @@ fn tangency(
         return Err(link.penetrates());
     }
     let beta = dy.atan2(dx);
-    let delta = (rho / dist).asin();
+    // Sign-adjusted angle from the centre's direction at which the link first touches: the
+    // tangency, or (past the tip) the tip cap reaching the grown circle.
+    let (delta, reach) = if foot > len {
+        let c = (len * len + dist * dist - rho * rho) / (2.0 * len * dist);
+        if !(-1.0..=1.0).contains(&c) {
+            return Err(link.cannot_reach());
+        }
+        (c.acos(), len)
+    } else {
+        ((rho / dist).asin(), foot)
+    };
     let mut wrap = (sign * (beta - gamma0) - delta - lo).rem_euclid(TAU);
     if wrap > TAU - 1e-12 {
         wrap = 0.0;
@@ -290,7 +316,10 @@ fn tangency(
         return Err(link.joint_limit());
     }
     let g = gamma0 + sign * theta;
-    let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
+    let q = o + e1 * (px + reach * g.cos()) + e2 * (py + reach * g.sin());
+    if reach < foot {
+        return Ok((theta, ctx.contact_at(link.k, &q)));
+    }
     Ok((theta, ctx.touch_at(link.k, &q, circle.foot)))
 }
 
@@ -357,13 +386,76 @@ fn touching_contacts(
         .filter(|m| m.1 <= dmin + MULTI_CONTACT_TOL * link.scale)
         .map(|m| m.0)
         .collect();
-    if touching.iter().all(|&t| t >= 1.0 - 1e-9) {
+    if touching.iter().all(|&t| link.at_end(t)) {
         return Err(link.cannot_reach());
     }
     Ok(touching
         .into_iter()
-        .filter(|&t| t < 1.0 - 1e-9)
+        .filter(|&t| !link.at_end(t))
         .map(|t| ctx.contact_at(link.k, &(seg.a + (seg.b - seg.a) * t)))
+        .collect())
+}
+
+/// Numerical closing of a solid link: conservative advancement on parry's signed clearance,
+/// the first touch refined to `ANGLE_TOL`, then every contact within [`MULTI_CONTACT_TOL`].
+fn scan_solid(
+    link: &LinkCtx<'_>,
+    angles: &[Real],
+    solid: &LinkSolid,
+    obj: &Object,
+) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let tol = LENGTH_TOL * link.scale;
+    let (lo, hi) = link.limits;
+    let horizon = link.scale;
+    let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
+    let clear = |th: Real| super::solid::clearance(solid, &motion(th), obj, horizon);
+    if clear(lo) < -tol {
+        return Err(link.penetrates());
+    }
+    let (a, b) = first_touch(link, &clear, (1e-3 * link.len).max(tol)).ok_or_else(|| link.cannot_reach())?;
+    let theta = if b > lo {
+        illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+    } else {
+        b
+    };
+    if theta > hi {
+        return Err(link.joint_limit());
+    }
+    solid_contacts(link, angles, theta, solid, obj).map(|cs| (theta, cs))
+}
+
+/// The contacts of a solid link at `theta` within [`MULTI_CONTACT_TOL`] of its smallest gap;
+/// contacts at the link's end (past its distal joint or tip) only with the tip option.
+fn solid_contacts(
+    link: &LinkCtx<'_>,
+    angles: &[Real],
+    theta: Real,
+    solid: &LinkSolid,
+    obj: &Object,
+) -> Result<Vec<Contact>, OutsideReason> {
+    let tol = LENGTH_TOL * link.scale;
+    let motion = link.finger.link_motion(angles, link.k, theta);
+    let seg = link.segment(angles, theta);
+    let hits = super::solid::hits(
+        solid,
+        &motion,
+        obj,
+        MULTI_CONTACT_TOL * link.scale + tol,
+        1e-6 * link.scale,
+    );
+    let dmin = hits.iter().map(|h| h.gap).fold(Real::INFINITY, Real::min);
+    let touching: Vec<_> = hits
+        .into_iter()
+        .filter(|h| h.gap <= dmin + MULTI_CONTACT_TOL * link.scale)
+        .collect();
+    let t_of = |h: &super::solid::Hit| super::solid::along(&seg.a, &seg.b, &h.link_point);
+    if touching.iter().all(|h| link.at_end(t_of(h))) {
+        return Err(link.cannot_reach());
+    }
+    Ok(touching
+        .iter()
+        .filter(|h| !link.at_end(t_of(h)))
+        .map(|h| Contact::new(link.k, h.point, h.normal))
         .collect())
 }
 
@@ -374,4 +466,176 @@ pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &Un
     let (reach, p_local) = obj.shape.support(&v_local);
     let centre_height = (obj.pose.translation.vector - palm_point.coords).dot(palm_normal);
     (centre_height - reach, obj.pose * p_local)
+}
+
+/// The closing rule of a coupled hand: actuators close one at a time, each as one joint. An
+/// actuator may close once every joint before its joints (in their fingers) has closed; the
+/// first such actuator in the hand's order goes next. It turns from its leader's lower limit,
+/// its joints following (`q_j = ratio_j q + offset_j`), until a link it drives directly
+/// touches, and then stops (the coupling is rigid): the links it drives that touch give the
+/// contacts, and the others stay free.
+pub(crate) fn close_coupled(
+    hand: &crate::kinematics::Hand,
+    obj: &Object,
+    tip: bool,
+    posture: &mut crate::grasp::Posture,
+) -> Result<(), OutsideReason> {
+    let fingers = hand.fingers();
+    let acts = hand.actuators();
+    if !hand.is_rigid() {
+        return Err(OutsideReason::NoClosingRule);
+    }
+    let mut angles: Vec<Vec<Real>> = fingers
+        .iter()
+        .map(|f| f.limits().iter().map(|l| l.0).collect())
+        .collect();
+    let mut closed: Vec<Vec<bool>> = fingers.iter().map(|f| vec![false; f.links()]).collect();
+    let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
+    let mut done = vec![false; acts.len()];
+    for _ in 0..acts.len() {
+        let ready = |a: &crate::kinematics::Actuator| {
+            a.drives().iter().all(|d| {
+                (0..d.joint).all(|j| {
+                    closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j)
+                })
+            })
+        };
+        let Some(ai) = (0..acts.len()).find(|&a| !done[a] && ready(&acts[a])) else {
+            return Err(OutsideReason::NoClosingRule);
+        };
+        done[ai] = true;
+        let drives = acts[ai].drives();
+        let lead = acts[ai].leader();
+        let lf = &fingers[lead.finger];
+        let (lo, hi) = lf.limits()[lead.joint];
+        // A bound on how fast any point of a driven link moves per unit actuator angle.
+        let speed: Real = drives
+            .iter()
+            .map(|d| {
+                d.ratio.abs()
+                    * (0..fingers[d.finger].links())
+                        .map(|k| fingers[d.finger].link_reach(k))
+                        .sum::<Real>()
+            })
+            .sum::<Real>()
+            .max(Real::MIN_POSITIVE);
+        let scale = obj.shape.bounding_radius()
+            + drives
+                .iter()
+                .map(|d| fingers[d.finger].link_reach(d.joint))
+                .fold(0.0, Real::max);
+        let set = |q: &mut Vec<Vec<Real>>, th: Real| {
+            for d in drives {
+                q[d.finger][d.joint] = d.ratio * th + d.offset;
+            }
+        };
+        let link_clear = |q: &[Vec<Real>], d: &crate::kinematics::Drive| -> Real {
+            let f = &fingers[d.finger];
+            match f.link_shape(d.joint) {
+                LinkShape::Capsule { radius } => Ctx { obj, rc: *radius }
+                    .clearance(&f.link_pose(&q[d.finger], d.joint, q[d.finger][d.joint]).1),
+                LinkShape::Solid(s) => super::solid::clearance(
+                    s,
+                    &f.link_motion(&q[d.finger], d.joint, q[d.finger][d.joint]),
+                    obj,
+                    scale,
+                ),
+            }
+        };
+        let clear = |th: Real| {
+            let mut q = angles.clone();
+            set(&mut q, th);
+            drives
+                .iter()
+                .map(|d| link_clear(&q, d))
+                .fold(Real::INFINITY, Real::min)
+        };
+        let link = LinkCtx {
+            finger: lf,
+            index: lead.finger,
+            k: lead.joint,
+            limits: (lo, hi),
+            len: speed,
+            scale,
+            tip,
+        };
+        let tol = LENGTH_TOL * scale;
+        if clear(lo) < -tol {
+            return Err(link.penetrates());
+        }
+        let floor = drives
+            .iter()
+            .map(|d| match fingers[d.finger].link_shape(d.joint) {
+                LinkShape::Capsule { radius } => *radius,
+                LinkShape::Solid(_) => 1e-3 * fingers[d.finger].link_reach(d.joint),
+            })
+            .fold(Real::INFINITY, Real::min)
+            .max(tol);
+        let (a, b) = first_touch(&link, &clear, floor).ok_or_else(|| link.cannot_reach())?;
+        let theta = if b > lo {
+            illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+        } else {
+            b
+        };
+        if theta > hi {
+            return Err(link.joint_limit());
+        }
+        set(&mut angles, theta);
+        for d in drives {
+            let (dlo, dhi) = fingers[d.finger].limits()[d.joint];
+            let q = angles[d.finger][d.joint];
+            if q < dlo - ANGLE_TOL || q > dhi + ANGLE_TOL {
+                return Err(OutsideReason::JointLimit {
+                    finger: d.finger,
+                    joint: d.joint,
+                });
+            }
+            closed[d.finger][d.joint] = true;
+        }
+        let dmin = drives
+            .iter()
+            .map(|d| link_clear(&angles, d))
+            .fold(Real::INFINITY, Real::min);
+        let mut found = false;
+        for d in drives {
+            if link_clear(&angles, d) > dmin + MULTI_CONTACT_TOL * scale {
+                continue;
+            }
+            let f = &fingers[d.finger];
+            let lc = LinkCtx {
+                finger: f,
+                index: d.finger,
+                k: d.joint,
+                limits: f.limits()[d.joint],
+                len: f.link_reach(d.joint),
+                scale,
+                tip,
+            };
+            let q = &angles[d.finger];
+            let cs = match f.link_shape(d.joint) {
+                LinkShape::Capsule { radius } => {
+                    touching_contacts(&lc, &lc.segment(q, q[d.joint]), &Ctx { obj, rc: *radius })
+                }
+                LinkShape::Solid(s) => solid_contacts(&lc, q, q[d.joint], s, obj),
+            };
+            if let Ok(cs) = cs {
+                found |= !cs.is_empty();
+                contacts[d.finger].extend(cs);
+            }
+        }
+        if !found {
+            return Err(link.cannot_reach());
+        }
+    }
+    posture.joints = fingers
+        .iter()
+        .zip(&angles)
+        .map(|(f, q)| f.pose(q).map(|p| p.joints).unwrap_or_default())
+        .collect();
+    posture.angles = angles;
+    for c in &mut contacts {
+        c.sort_by_key(|c| c.link);
+    }
+    posture.contacts = contacts;
+    Ok(())
 }

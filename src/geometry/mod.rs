@@ -16,6 +16,7 @@
 //! length tolerances [`LENGTH_TOL`] and [`MULTI_CONTACT_TOL`] relative to the object's
 //! bounding radius plus the link length.
 
+mod at_angles;
 mod closing;
 #[cfg(feature = "mesh-io")]
 mod mesh_io;
@@ -23,10 +24,13 @@ mod profile;
 mod roots;
 mod section;
 mod shape;
+mod solid;
 
+pub use at_angles::{posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
 pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};
 pub use profile::{Profile, ProfileFn};
 pub use shape::Shape;
+pub use shape::{REVOLUTION_ALONG, REVOLUTION_AROUND};
 
 use crate::error::{check_finite, Result, Subject};
 use crate::grasp::{PalmContact, Posture};
@@ -126,11 +130,14 @@ pub enum OutsideReason {
     },
     /// The object reaches (crosses) the palm.
     ReachesPalm,
+    /// The hand's coupling is not rigid (a joint driven by several actuators, a cycle), so the
+    /// closing rule does not apply: give the posture's joint angles ([`posture_at`]).
+    NoClosingRule,
 }
 
 impl OutsideReason {
     /// A short machine-readable name: `cannot_reach`, `joint_limit`, `penetrates`,
-    /// `reaches_palm`.
+    /// `reaches_palm`, `no_closing_rule`.
     #[must_use]
     pub fn code(&self) -> &'static str {
         match self {
@@ -138,6 +145,7 @@ impl OutsideReason {
             OutsideReason::JointLimit { .. } => "joint_limit",
             OutsideReason::Penetrates { .. } => "penetrates",
             OutsideReason::ReachesPalm => "reaches_palm",
+            OutsideReason::NoClosingRule => "no_closing_rule",
         }
     }
 }
@@ -155,6 +163,7 @@ impl std::fmt::Display for OutsideReason {
                 write!(f, "penetrates: finger {finger} link {link}")
             }
             OutsideReason::ReachesPalm => write!(f, "reaches_palm"),
+            OutsideReason::NoClosingRule => write!(f, "no_closing_rule"),
         }
     }
 }
@@ -165,6 +174,9 @@ pub struct EnvelopOptions {
     /// Add a palm contact when the object touches the palm (within [`LENGTH_TOL`] of the
     /// object's size); otherwise touching is allowed and adds nothing.
     pub palm_contact: bool,
+    /// Accept a touch at a link's distal end (a fingertip cap, a box's end face) as a contact.
+    /// Off by default: the paper's rule, under which such a touch means "outside U_G".
+    pub tip_contacts: bool,
 }
 
 /// The outcome of [`envelop`].
@@ -230,6 +242,9 @@ pub(crate) fn envelop_into(
     let palm = palm_check(hand, object, options)?;
     posture.palm.clear();
     posture.palm.extend(palm);
+    if hand.is_coupled() {
+        return closing::close_coupled(hand, object, options.tip_contacts, posture);
+    }
     let n = hand.fingers().len();
     posture.angles.resize_with(n, Vec::new);
     posture.joints.resize_with(n, Vec::new);
@@ -239,7 +254,7 @@ pub(crate) fn envelop_into(
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
-        let r = closing::close_into(f, i, object, c);
+        let r = closing::close_into(f, i, object, options.tip_contacts, c);
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);

@@ -19,6 +19,23 @@ pub struct Shape {
     pub(crate) kind: Kind,
     /// Bounding radius about the local origin, computed once.
     bounding: Real,
+    /// The shape as a parry collider for solid links, built on first use.
+    collider: Arc<std::sync::OnceLock<Collider>>,
+}
+
+/// Segments of the tessellation a solid of revolution gets for solid-link queries: around the
+/// axis, and along it. Its chordal error is `rho (1 - cos(pi / AROUND))`, about `7.5e-5 rho`;
+/// contact points and normals are then projected onto the true surface.
+pub const REVOLUTION_AROUND: usize = 256;
+/// See [`REVOLUTION_AROUND`].
+pub const REVOLUTION_ALONG: usize = 128;
+
+/// An object shape as parry sees it (for solid links).
+#[derive(Debug)]
+pub(crate) enum Collider {
+    Ball(parry3d_f64::shape::Ball),
+    Convex(Arc<ConvexPolyhedron>),
+    Mesh(Arc<TriMesh>),
 }
 
 /// Samples of a revolution profile used for coarse searches: `rho` at `TABLE + 1` evenly
@@ -184,7 +201,23 @@ impl Shape {
             Kind::Convex(c) => c.points().iter().map(|p| p.length()).fold(0.0, Real::max),
             Kind::Mesh(m) => m.vertices().iter().map(|p| p.length()).fold(0.0, Real::max),
         };
-        Self { kind, bounding }
+        Self {
+            kind,
+            bounding,
+            collider: Arc::default(),
+        }
+    }
+
+    /// The parry collider (solids of revolution tessellated, see [`REVOLUTION_AROUND`]).
+    pub(crate) fn collider(&self) -> &Collider {
+        self.collider.get_or_init(|| match &self.kind {
+            Kind::Sphere { radius } => Collider::Ball(parry3d_f64::shape::Ball::new(*radius)),
+            Kind::Convex(c) => Collider::Convex(c.clone()),
+            Kind::Mesh(m) => Collider::Mesh(m.clone()),
+            Kind::Revolution {
+                profile, half_length, ..
+            } => Collider::Mesh(Arc::new(tessellate(profile, *half_length))),
+        })
     }
 
     /// A bounding radius about the local origin (for scale-aware tolerances; for solids of
@@ -277,6 +310,36 @@ impl Shape {
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
         }
     }
+}
+
+/// A closed triangle mesh of a solid of revolution about `y` (flat end caps).
+fn tessellate(profile: &Profile, h: Real) -> TriMesh {
+    let (na, nl) = (REVOLUTION_AROUND, REVOLUTION_ALONG);
+    let mut v = Vec::with_capacity(na * (nl + 1) + 2);
+    for i in 0..=nl {
+        let s = -h + 2.0 * h * i as Real / nl as Real;
+        let r = profile.eval(s).0.max(0.0);
+        for j in 0..na {
+            let t = std::f64::consts::TAU * j as Real / na as Real;
+            v.push(PVec::new(r * t.cos(), s, r * t.sin()));
+        }
+    }
+    let (bottom, top) = (v.len() as u32, v.len() as u32 + 1);
+    v.push(PVec::new(0.0, -h, 0.0));
+    v.push(PVec::new(0.0, h, 0.0));
+    let at = |i: usize, j: usize| (i * na + j % na) as u32;
+    let mut t = Vec::with_capacity(2 * na * (nl + 1));
+    for i in 0..nl {
+        for j in 0..na {
+            t.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            t.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    for j in 0..na {
+        t.push([bottom, at(0, j), at(0, j + 1)]);
+        t.push([top, at(nl, j + 1), at(nl, j)]);
+    }
+    TriMesh::new(v, t).expect("a tessellated profile is a valid mesh")
 }
 
 fn nearest_parry(shape: &dyn PointQuery, q: &Point3) -> Nearest {

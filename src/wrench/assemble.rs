@@ -22,6 +22,8 @@ pub(crate) struct CoupledBlock {
     pub soc: Vec<(usize, UnitVector3, Real)>,
     /// The contact (index within the finger, or within the palm) of each column.
     pub contact_of: Vec<usize>,
+    /// The finger of each column (the finger count for the palm block).
+    pub finger_of: Vec<usize>,
 }
 
 impl CoupledBlock {
@@ -36,14 +38,16 @@ fn unit_wrench(f: &Vector3, p: &Point3, r_g: &Point3) -> Wrench {
 }
 
 /// One contact as the builder sees it: point, inward normal, explicit generators, its own
-/// coefficient, and its Jacobian columns `a_k x (p - o_k)` for every joint of its finger (zero
-/// beyond its link; none for the palm).
+/// coefficient, its torque-map columns (one per row of its block: for an uncoupled finger the
+/// Jacobian columns `a_k x (p - o_k)`, zero beyond its link; none for the palm), and its
+/// (finger, index within the finger).
 type ContactRef<'c> = (
     &'c Point3,
     &'c UnitVector3,
     &'c Option<Vec<UnitVector3>>,
     Option<Real>,
     &'c [Vector3],
+    (usize, usize),
 );
 
 /// Fills a block's template from its contacts: polyhedral columns first, then three force
@@ -64,7 +68,7 @@ impl BlockBuilder<'_> {
         let exact = self.model.kind() == ConeKind::Exact;
         let lin: usize = contacts
             .clone()
-            .map(|(_, _, g, _, _)| match g {
+            .map(|(_, _, g, _, _, _)| match g {
                 Some(g) => g.len(),
                 None if exact => 0,
                 None => self.unit_circle.len(),
@@ -83,15 +87,20 @@ impl BlockBuilder<'_> {
         b.wrench.clear();
         b.soc.clear();
         b.contact_of.clear();
-        let push = |b: &mut CoupledBlock, ci: usize, f: &Vector3, p: &Point3, jac: &[Vector3]| {
-            let col = b.wrench.len();
-            for (k, jk) in jac.iter().enumerate() {
-                b.torque_map[k * cols + col] = jk.dot(f);
-            }
-            b.wrench.push(unit_wrench(f, p, &self.r_g));
-            b.contact_of.push(ci);
-        };
-        for (ci, (p, n, g, mu, jac)) in contacts.clone().enumerate() {
+        b.finger_of.clear();
+        // `jac` holds `rows` torque-map columns per contact: the row `k` entry of a force `f`
+        // is `jac[k] . f`.
+        let push =
+            |b: &mut CoupledBlock, (fi, ci): (usize, usize), f: &Vector3, p: &Point3, jac: &[Vector3]| {
+                let col = b.wrench.len();
+                for (k, jk) in jac.iter().enumerate() {
+                    b.torque_map[k * cols + col] = jk.dot(f);
+                }
+                b.wrench.push(unit_wrench(f, p, &self.r_g));
+                b.contact_of.push(ci);
+                b.finger_of.push(fi);
+            };
+        for (p, n, g, mu, jac, ci) in contacts.clone() {
             match g {
                 Some(g) => g.iter().for_each(|v| push(b, ci, v, p, jac)),
                 None if exact => {}
@@ -105,7 +114,7 @@ impl BlockBuilder<'_> {
             }
         }
         if exact {
-            for (ci, (p, n, g, mu, jac)) in contacts.enumerate() {
+            for (p, n, g, mu, jac, ci) in contacts {
                 if g.is_none() {
                     b.soc.push((b.wrench.len(), *n, mu.unwrap_or(self.model.mu())));
                     for k in 0..3 {
@@ -122,6 +131,8 @@ impl BlockBuilder<'_> {
 pub(crate) struct AssembleScratch {
     jac: Vec<Vector3>,
     unit_circle: Vec<(Real, Real)>,
+    /// For a coupled state: the (block, row) of each actuator.
+    pub actuator_rows: Vec<(usize, usize)>,
 }
 
 /// Builds the torque-independent template of a validated `state`: one block per finger, plus
@@ -135,7 +146,12 @@ pub(crate) fn assemble_into(
     blocks: &mut Vec<CoupledBlock>,
     scratch: &mut AssembleScratch,
 ) -> Result<Wrench> {
-    let AssembleScratch { jac, unit_circle } = scratch;
+    let AssembleScratch {
+        jac,
+        unit_circle,
+        actuator_rows,
+    } = scratch;
+    actuator_rows.clear();
     unit_circle.clear();
     unit_circle.extend(crate::friction::unit_circle(state.friction.edges()));
     let builder = BlockBuilder {
@@ -143,9 +159,12 @@ pub(crate) fn assemble_into(
         unit_circle,
         r_g: state.center_of_gravity,
     };
+    if !state.actuators.is_empty() {
+        return assemble_coupled(state, &builder, blocks, jac, actuator_rows);
+    }
     let n_blocks = state.fingers.len() + usize::from(!state.palm.is_empty());
     blocks.resize_with(n_blocks, CoupledBlock::default);
-    for (f, block) in state.fingers.iter().zip(blocks.iter_mut()) {
+    for (fi, (f, block)) in state.fingers.iter().zip(blocks.iter_mut()).enumerate() {
         let n = f.joints.len();
         // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1), zero beyond: one buffer per finger.
         jac.clear();
@@ -162,16 +181,113 @@ pub(crate) fn assemble_into(
             .contacts
             .iter()
             .zip(jac.chunks_exact(n))
-            .map(|(c, jac)| (&c.point, &c.normal, &c.generators, c.mu, jac));
+            .enumerate()
+            .map(|(ci, (c, jac))| (&c.point, &c.normal, &c.generators, c.mu, jac, (fi, ci)));
         builder.build_into(block, n, contacts);
+    }
+    if !state.palm.is_empty() {
+        let nf = state.fingers.len();
+        let contacts = state
+            .palm
+            .iter()
+            .enumerate()
+            .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
+        builder.build_into(&mut blocks[n_blocks - 1], 0, contacts);
+    }
+    finish(state, blocks)
+}
+
+/// The coupled blocks of a state with actuators: fingers joined by an actuator that drives
+/// joints of both fall in one block, whose rows are its actuators (in the state's order) and
+/// whose columns are its fingers' contacts; the row of actuator `a` holds
+/// `sum_{j in a} ratio_j (J_j^T f)`. The palm block comes last, as without coupling.
+fn assemble_coupled(
+    state: &GraspState,
+    builder: &BlockBuilder<'_>,
+    blocks: &mut Vec<CoupledBlock>,
+    jac: &mut Vec<Vector3>,
+    actuator_rows: &mut Vec<(usize, usize)>,
+) -> Result<Wrench> {
+    let nf = state.fingers.len();
+    actuator_rows.resize(state.actuators.len(), (0, 0));
+    // Union-find over fingers.
+    let mut root: Vec<usize> = (0..nf).collect();
+    fn find(root: &mut [usize], mut i: usize) -> usize {
+        while root[i] != i {
+            root[i] = root[root[i]];
+            i = root[i];
+        }
+        i
+    }
+    for a in &state.actuators {
+        let first = a.drives[0].finger;
+        for d in &a.drives[1..] {
+            let (x, y) = (find(&mut root, first), find(&mut root, d.finger));
+            root[x.max(y)] = x.min(y);
+        }
+    }
+    let comp: Vec<usize> = (0..nf).map(|i| find(&mut root, i)).collect();
+    let mut roots: Vec<usize> = comp.clone();
+    roots.sort_unstable();
+    roots.dedup();
+    let n_blocks = roots.len() + usize::from(!state.palm.is_empty());
+    blocks.resize_with(n_blocks, CoupledBlock::default);
+    for (bi, (block, &r)) in blocks.iter_mut().zip(&roots).enumerate() {
+        let acts: Vec<_> = state
+            .actuators
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| comp[a.drives[0].finger] == r)
+            .map(|(ai, a)| (ai, a))
+            .collect();
+        for (row, (ai, _)) in acts.iter().enumerate() {
+            actuator_rows[*ai] = (bi, row);
+        }
+        let acts: Vec<_> = acts.into_iter().map(|(_, a)| a).collect();
+        let rows = acts.len();
+        let members: Vec<usize> = (0..nf).filter(|&i| comp[i] == r).collect();
+        jac.clear();
+        for &fi in &members {
+            let f = &state.fingers[fi];
+            for c in &f.contacts {
+                for a in &acts {
+                    let mut col = Vector3::zeros();
+                    for d in a.drives.iter().filter(|d| d.finger == fi && d.joint <= c.link) {
+                        let j = &f.joints[d.joint];
+                        col += j.axis().cross(&(c.point - j.origin())) * d.ratio;
+                    }
+                    jac.push(col);
+                }
+            }
+        }
+        let refs = members.iter().flat_map(|&fi| {
+            state.fingers[fi]
+                .contacts
+                .iter()
+                .enumerate()
+                .map(move |(ci, c)| (fi, ci, c))
+        });
+        let contacts = refs
+            .zip(jac.chunks_exact(rows.max(1)))
+            .map(|((fi, ci, c), j)| (&c.point, &c.normal, &c.generators, c.mu, &j[..rows], (fi, ci)));
+        builder.build_into(block, rows, contacts);
+        for (t, a) in block.tau.iter_mut().zip(&acts) {
+            *t = a.torque;
+        }
     }
     if !state.palm.is_empty() {
         let contacts = state
             .palm
             .iter()
-            .map(|c| (&c.point, &c.normal, &c.generators, c.mu, &[][..]));
+            .enumerate()
+            .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
         builder.build_into(&mut blocks[n_blocks - 1], 0, contacts);
     }
+    finish(state, blocks)
+}
+
+/// Refuses overflowing LP data and returns `[Mg; 0]`.
+fn finish(state: &GraspState, blocks: &[CoupledBlock]) -> Result<Wrench> {
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     let finite = blocks.iter().all(|b| {
         b.torque_map.iter().all(|v| v.is_finite()) && b.wrench.iter().all(|w| w.iter().all(|v| v.is_finite()))

@@ -18,8 +18,8 @@ pub struct SupportDetail {
     /// For a bounded outcome: the force of each palm contact at the optimum.
     pub palm_forces: Vec<Vector3>,
     /// For a bounded outcome on the simplex path: `d h / d tau`, per finger one value per joint
-    /// (the LP duals of the torque rows; a subgradient where the optimal basis is degenerate).
-    /// `None` on the clarabel path.
+    /// (the LP duals of the torque rows; a subgradient where the optimal basis is degenerate);
+    /// for a coupled Phi one list, one value per actuator. `None` on the clarabel path.
     pub torque_gradient: Option<Vec<Vec<Real>>>,
 }
 
@@ -75,7 +75,12 @@ impl Phi {
             let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
             gradient.push(y.into_iter().map(|v| -v).collect::<Vec<_>>());
         }
-        gradient.truncate(self.fingers);
+        if self.is_coupled() {
+            let per_actuator = self.actuator_rows.iter().map(|&(b, r)| gradient[b][r]).collect();
+            gradient = vec![per_actuator];
+        } else {
+            gradient.truncate(self.fingers);
+        }
         let columns: Vec<&[Real]> = values.iter().map(Vec::as_slice).collect();
         let (contact_forces, palm_forces) = self.forces(&columns);
         SupportDetail {
@@ -88,25 +93,18 @@ impl Phi {
 
     /// Per-contact forces from per-block column values.
     fn forces(&self, columns: &[&[Real]]) -> (Vec<Vec<Vector3>>, Vec<Vector3>) {
-        let mut per_block: Vec<Vec<Vector3>> = self
-            .blocks
-            .iter()
-            .zip(columns)
-            .map(|(b, x)| {
-                let contacts = b.contact_of.iter().max().map_or(0, |m| m + 1);
-                let mut f = vec![Vector3::zeros(); contacts];
-                for ((w, &ci), &xj) in b.wrench.iter().zip(&b.contact_of).zip(x.iter()) {
-                    f[ci] += w.fixed_rows::<3>(0) * xj;
+        let mut per_finger: Vec<Vec<Vector3>> = vec![Vec::new(); self.fingers + 1];
+        for (b, x) in self.blocks.iter().zip(columns) {
+            for (((w, &ci), &fi), &xj) in b.wrench.iter().zip(&b.contact_of).zip(&b.finger_of).zip(x.iter()) {
+                let f = &mut per_finger[fi.min(self.fingers)];
+                if f.len() <= ci {
+                    f.resize(ci + 1, Vector3::zeros());
                 }
-                f
-            })
-            .collect();
-        let palm = if per_block.len() > self.fingers {
-            per_block.pop().unwrap_or_default()
-        } else {
-            vec![]
-        };
-        (per_block, palm)
+                f[ci] += w.fixed_rows::<3>(0) * xj;
+            }
+        }
+        let palm = per_finger.pop().unwrap_or_default();
+        (per_finger, palm)
     }
 }
 

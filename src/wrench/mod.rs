@@ -59,6 +59,8 @@ pub enum Method {
 pub struct Phi {
     blocks: Vec<CoupledBlock>,
     fingers: usize,
+    /// Coupled: the (block, row) of each actuator; empty for one actuator per joint.
+    actuator_rows: Vec<(usize, usize)>,
     offset: Wrench,
     polyhedral: bool,
     scratch: assemble::AssembleScratch,
@@ -80,6 +82,7 @@ impl Phi {
         let mut phi = Self {
             blocks: Vec::new(),
             fingers: 0,
+            actuator_rows: Vec::new(),
             offset: Wrench::zeros(),
             polyhedral: true,
             scratch: Default::default(),
@@ -102,20 +105,24 @@ impl Phi {
     /// still refused.
     pub(crate) fn rebuild_validated(&mut self, state: &GraspState) -> Result<()> {
         let built = assemble::assemble_into(state, &mut self.blocks, &mut self.scratch).and_then(|offset| {
-            let torques = state.fingers.iter().map(|f| f.torques.as_slice());
-            assemble::set_command(&mut self.blocks, state.fingers.len(), torques)?;
+            if state.actuators.is_empty() {
+                let torques = state.fingers.iter().map(|f| f.torques.as_slice());
+                assemble::set_command(&mut self.blocks, state.fingers.len(), torques)?;
+            }
             Ok(offset)
         });
         match built {
             Ok(offset) => {
                 self.offset = offset;
                 self.fingers = state.fingers.len();
+                self.actuator_rows.clone_from(&self.scratch.actuator_rows);
                 self.polyhedral = self.blocks.iter().all(|b| b.soc.is_empty());
                 Ok(())
             }
             Err(e) => {
                 self.blocks.clear();
                 self.fingers = 0;
+                self.actuator_rows.clear();
                 self.offset = Wrench::zeros();
                 Err(e)
             }
@@ -129,12 +136,68 @@ impl Phi {
     /// [`crate::Error::DimensionMismatch`] or [`crate::Error::NonFinite`] naming the finger; on
     /// error the command is unchanged.
     pub fn set_torques(&mut self, torques: &[Vec<Real>]) -> Result<()> {
+        self.uncoupled()?;
         assemble::set_command(&mut self.blocks, self.fingers, torques.iter().map(Vec::as_slice))
     }
 
-    /// The torque command, finger by finger.
+    fn uncoupled(&self) -> Result<()> {
+        if self.actuator_rows.is_empty() {
+            Ok(())
+        } else {
+            Err(crate::Error::Coupling {
+                reason: "this Phi is coupled: its command is one torque per actuator".into(),
+            })
+        }
+    }
+
+    /// Whether the state had actuators (a coupled hand): the command is then one torque per
+    /// actuator ([`Phi::set_actuator_torques`]).
+    #[must_use]
+    pub fn is_coupled(&self) -> bool {
+        !self.actuator_rows.is_empty()
+    }
+
+    /// Replaces the command of a coupled Phi: one torque per actuator, in the state's order.
+    ///
+    /// # Errors
+    /// [`crate::Error::Coupling`] for an uncoupled Phi, [`crate::Error::DimensionMismatch`] or
+    /// [`crate::Error::NonFinite`]; on error the command is unchanged.
+    pub fn set_actuator_torques(&mut self, torques: &[Real]) -> Result<()> {
+        if self.actuator_rows.is_empty() {
+            return Err(crate::Error::Coupling {
+                reason: "this Phi has one actuator per joint: use set_torques".into(),
+            });
+        }
+        if torques.len() != self.actuator_rows.len() {
+            return Err(crate::Error::DimensionMismatch {
+                what: crate::Subject::Named("actuator torques"),
+                expected: self.actuator_rows.len(),
+                got: torques.len(),
+            });
+        }
+        crate::error::check_finite(crate::Subject::Named("actuator torques"), torques)?;
+        for (&(b, r), &t) in self.actuator_rows.iter().zip(torques) {
+            self.blocks[b].tau[r] = t;
+        }
+        Ok(())
+    }
+
+    /// The command of a coupled Phi, one torque per actuator (empty when uncoupled).
+    #[must_use]
+    pub fn actuator_torques(&self) -> Vec<Real> {
+        self.actuator_rows
+            .iter()
+            .map(|&(b, r)| self.blocks[b].tau[r])
+            .collect()
+    }
+
+    /// The torque command, finger by finger (empty lists for a coupled Phi: see
+    /// [`Phi::actuator_torques`]).
     #[must_use]
     pub fn torques(&self) -> Vec<Vec<Real>> {
+        if self.is_coupled() {
+            return vec![Vec::new(); self.fingers];
+        }
         self.blocks[..self.fingers]
             .iter()
             .map(|b| b.tau.clone())
@@ -205,6 +268,7 @@ impl Phi {
         ws: &mut LpWorkspace,
         out: &mut Vec<SupportOutcome>,
     ) -> Result<()> {
+        self.uncoupled()?;
         assemble::check_command(&self.blocks, self.fingers, torques.iter().map(Vec::as_slice))?;
         if self.uses_simplex(method) {
             if let Err(g) = fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(torques), ws, out) {
@@ -351,6 +415,7 @@ mod tests {
 
     fn lever() -> GraspState {
         GraspState {
+            actuators: vec![],
             fingers: vec![FingerState {
                 joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
                 torques: vec![0.5],

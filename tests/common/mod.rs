@@ -35,6 +35,7 @@ pub fn lever_state(
     center_of_gravity: Point3,
 ) -> GraspState {
     GraspState {
+        actuators: vec![],
         fingers: vec![FingerState {
             joints: vec![joint([0.0; 3], [0.0, 0.0, 1.0])],
             torques: vec![tau],
@@ -151,6 +152,7 @@ pub fn random_state(
         })
         .collect();
     GraspState {
+        actuators: vec![],
         fingers: fs,
         palm: vec![],
         friction,

@@ -1,6 +1,13 @@
 //! Finger kinematics (paper 3.1-3.2): revolute chains, forward kinematics and the contact
 //! Jacobian `J_ij` with `tau_i = J_i^T f_i` (Eq. 1-6, 11, 14-15).
 
+mod actuator;
+mod link;
+
+pub(crate) use actuator::check_actuators;
+pub use actuator::{Actuator, Drive};
+pub use link::{LinkPart, LinkShape, LinkSolid, Primitive};
+
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::{try_unit, DMatrix, DVector, Isometry3, Point3, Real, UnitVector3, Vector3};
 use nalgebra::{Translation3, UnitQuaternion};
@@ -82,12 +89,13 @@ pub struct Segment {
 
 /// A finger: a serial chain of revolute joints, described at zero joint angles in the hand
 /// (world) frame, proximal first. Link `k` runs from joint `k` to joint `k + 1` (the last link
-/// to `tip`) and is moved by joints `0..=k`; links are capsules of `link_radius`.
+/// to `tip`) and is moved by joints `0..=k`; each link has a collision shape ([`LinkShape`]):
+/// a capsule around that segment, or a solid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Finger {
     joints: Vec<Joint>,
     tip: Point3,
-    link_radius: Real,
+    shapes: Vec<LinkShape>,
     limits: Vec<(Real, Real)>,
 }
 
@@ -104,6 +112,20 @@ impl Finger {
         link_radius: Real,
         limits: Vec<(Real, Real)>,
     ) -> Result<Self> {
+        let shapes = vec![LinkShape::Capsule { radius: link_radius }; joints.len()];
+        Self::with_shapes(joints, tip, shapes, limits)
+    }
+
+    /// A finger whose links have their own shapes (`shapes[k]` for link `k`).
+    ///
+    /// # Errors
+    /// As [`Finger::try_new`], and a shape count that differs from the joint count.
+    pub fn with_shapes(
+        joints: Vec<Joint>,
+        tip: Point3,
+        shapes: Vec<LinkShape>,
+        limits: Vec<(Real, Real)>,
+    ) -> Result<Self> {
         if joints.is_empty() {
             return Err(Error::NoJoints { finger: 0 });
         }
@@ -114,28 +136,39 @@ impl Finger {
                 got: limits.len(),
             });
         }
-        check_finite(Subject::Named("fingertip"), tip.coords.as_slice())?;
-        check_finite(Subject::Named("link radius"), &[link_radius])?;
-        if link_radius < 0.0 {
-            return Err(Error::OutOfRange {
-                what: Subject::Named("link radius"),
-                value: link_radius,
-                range: ">= 0",
+        if shapes.len() != joints.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("link shapes"),
+                expected: joints.len(),
+                got: shapes.len(),
             });
         }
+        check_finite(Subject::Named("fingertip"), tip.coords.as_slice())?;
+        for s in &shapes {
+            if let LinkShape::Capsule { radius } = s {
+                check_finite(Subject::Named("link radius"), &[*radius])?;
+                if *radius < 0.0 {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("link radius"),
+                        value: *radius,
+                        range: ">= 0",
+                    });
+                }
+            }
+        }
         for &(lo, hi) in &limits {
-            if lo.is_nan() || hi.is_nan() || lo > hi {
+            if !lo.is_finite() || !hi.is_finite() || lo > hi {
                 return Err(Error::OutOfRange {
                     what: Subject::Named("joint limit lo"),
                     value: lo,
-                    range: "a number <= the joint's upper limit",
+                    range: "a finite number <= the joint's finite upper limit",
                 });
             }
         }
         let f = Self {
             joints,
             tip,
-            link_radius,
+            shapes,
             limits,
         };
         for k in 0..f.links() {
@@ -167,19 +200,40 @@ impl Finger {
         self.tip
     }
 
-    /// Capsule radius of every link.
+    /// The collision shape of link `k`.
+    ///
+    /// # Panics
+    /// If `k >= self.links()`.
     #[must_use]
-    pub fn link_radius(&self) -> Real {
-        self.link_radius
+    pub fn link_shape(&self, k: usize) -> &LinkShape {
+        &self.shapes[k]
     }
 
-    /// The collision shape of link `k` (today every link is a capsule of
-    /// [`Finger::link_radius`] around its segment).
+    /// The largest distance of any point of link `k`'s collision shape from joint `k` (the
+    /// core segment's length for a capsule, whose radius the clearance already subtracts).
+    ///
+    /// # Panics
+    /// If `k >= self.links()`.
     #[must_use]
-    pub fn link_shape(&self, _k: usize) -> LinkShape {
-        LinkShape::Capsule {
-            radius: self.link_radius,
+    pub fn link_reach(&self, k: usize) -> Real {
+        match &self.shapes[k] {
+            LinkShape::Capsule { .. } => self.link_length(k),
+            LinkShape::Solid(s) => s.reach_from(&self.joints[k].origin).max(self.link_length(k)),
         }
+    }
+
+    /// The rigid motion of link `k` at `angles[..k]` with joint `k` at `angle`: zero-angle hand
+    /// frame to its place (no allocation).
+    ///
+    /// # Panics
+    /// If `k >= self.links()` or `angles.len() < k`.
+    #[must_use]
+    pub fn link_motion(&self, angles: &[Real], k: usize, angle: Real) -> Isometry3 {
+        let mut t = Isometry3::identity();
+        for (j, &q) in self.joints.iter().zip(&angles[..k]) {
+            t *= j.rotation(q);
+        }
+        t * self.joints[k].rotation(angle)
     }
 
     /// Joint limits `(lo, hi)` in radians.
@@ -264,7 +318,14 @@ impl Finger {
         Self {
             joints: self.joints.iter().map(|j| j.transformed(iso)).collect(),
             tip: iso * self.tip,
-            link_radius: self.link_radius,
+            shapes: self
+                .shapes
+                .iter()
+                .map(|s| match s {
+                    LinkShape::Capsule { radius } => LinkShape::Capsule { radius: *radius },
+                    LinkShape::Solid(solid) => LinkShape::Solid(solid.transformed(iso)),
+                })
+                .collect(),
             limits: self.limits.clone(),
         }
     }
@@ -308,30 +369,18 @@ pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> 
     contact_jacobian(joints, link, p).transpose() * f
 }
 
-/// The collision shape of a link about its segment.
-///
-/// Capsules are what the closing rule and the analytic contact paths handle today; the enum is
-/// open so that link shapes read from real hands (boxes, meshes) can join it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum LinkShape {
-    /// The capsule of `radius` around the link's segment.
-    Capsule {
-        /// Capsule radius (m).
-        radius: Real,
-    },
-}
-
 /// A hand: fingers fixed to a palm. The palm is the plane through `palm_point` with unit normal
 /// `palm_normal` pointing into the workspace (toward the fingers and the object).
 ///
-/// Each finger is driven by one actuator per joint: the torque command of a hand is one torque
-/// per joint, finger by finger (`torques[i][k]` for joint `k` of finger `i`).
+/// By default each joint has its own actuator: the torque command of a hand is one torque per
+/// joint, finger by finger (`torques[i][k]` for joint `k` of finger `i`). A coupled hand
+/// ([`Hand::with_actuators`]) has one torque per actuator instead.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hand {
     fingers: Vec<Finger>,
     palm_point: Point3,
     palm_normal: UnitVector3,
+    actuators: Option<Vec<Actuator>>,
 }
 
 impl Hand {
@@ -349,7 +398,84 @@ impl Hand {
             fingers,
             palm_point,
             palm_normal,
+            actuators: None,
         })
+    }
+
+    /// The same hand with coupled joints: `actuators` lists every actuator (leader joint first
+    /// in each). A list in which every actuator drives one joint one to one, in finger and joint
+    /// order, is the uncoupled hand.
+    ///
+    /// # Errors
+    /// [`Error::Coupling`] for an index out of range or a joint that no actuator drives.
+    pub fn with_actuators(mut self, actuators: Vec<Actuator>) -> Result<Self> {
+        let joints: Vec<usize> = self.fingers.iter().map(Finger::links).collect();
+        actuator::check_actuators(&actuators, &joints)?;
+        let plain: Vec<Actuator> = self.default_actuators();
+        self.actuators = (actuators != plain).then_some(actuators);
+        Ok(self)
+    }
+
+    fn default_actuators(&self) -> Vec<Actuator> {
+        self.fingers
+            .iter()
+            .enumerate()
+            .flat_map(|(i, f)| {
+                (0..f.links()).map(move |k| Actuator::try_new(vec![Drive::direct(i, k)]).expect("one drive"))
+            })
+            .collect()
+    }
+
+    /// Whether some actuator drives more than one joint (or at a ratio other than 1).
+    #[must_use]
+    pub fn is_coupled(&self) -> bool {
+        self.actuators.is_some()
+    }
+
+    /// Every actuator, in command order (one per joint, finger by finger, when uncoupled).
+    #[must_use]
+    pub fn actuators(&self) -> Vec<Actuator> {
+        self.actuators.clone().unwrap_or_else(|| self.default_actuators())
+    }
+
+    /// Whether every joint is driven by exactly one actuator, so that joint angles follow from
+    /// actuator angles (mimic groups; not a general transmission).
+    #[must_use]
+    pub fn is_rigid(&self) -> bool {
+        let joints: Vec<usize> = self.fingers.iter().map(Finger::links).collect();
+        actuator::is_rigid(&self.actuators(), &joints)
+    }
+
+    /// Joint angles, finger by finger, from one angle per actuator (`q_j = ratio_j q_a +
+    /// offset_j`).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for the wrong count, [`Error::NonFinite`], or
+    /// [`Error::Coupling`] when the coupling is not rigid.
+    pub fn joint_angles(&self, actuator_angles: &[Real]) -> Result<Vec<Vec<Real>>> {
+        let acts = self.actuators();
+        if actuator_angles.len() != acts.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("actuator angles"),
+                expected: acts.len(),
+                got: actuator_angles.len(),
+            });
+        }
+        check_finite(Subject::Named("actuator angles"), actuator_angles)?;
+        if !self.is_rigid() {
+            return Err(Error::Coupling {
+                reason:
+                    "joint angles follow from actuator angles only when every joint has exactly one actuator"
+                        .into(),
+            });
+        }
+        let mut q: Vec<Vec<Real>> = self.fingers.iter().map(|f| vec![0.0; f.links()]).collect();
+        for (a, &qa) in acts.iter().zip(actuator_angles) {
+            for d in a.drives() {
+                q[d.finger][d.joint] = d.ratio * qa + d.offset;
+            }
+        }
+        Ok(q)
     }
 
     /// The fingers, in a fixed order.
@@ -377,6 +503,7 @@ impl Hand {
             fingers: self.fingers.iter().map(|f| f.transformed(iso)).collect(),
             palm_point: iso * self.palm_point,
             palm_normal: iso.rotation * self.palm_normal,
+            actuators: self.actuators.clone(),
         }
     }
 }

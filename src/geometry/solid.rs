@@ -1,0 +1,134 @@
+//! Solid links against any object, through parry: signed clearance and the contacts within a
+//! distance. Convex objects give one contact per link part (parry's GJK/EPA); meshes (and the
+//! tessellated solids of revolution) give one per touching triangle, merged where they
+//! coincide, so a link across a concave region touches at several places.
+
+use super::shape::{Collider, Kind};
+use super::Object;
+use crate::kinematics::LinkSolid;
+use crate::math::{from_pv, parry_pose, Isometry3, Point3, Real, UnitVector3, Vector3};
+use parry3d_f64::bounding_volume::BoundingVolume;
+use parry3d_f64::math::Pose;
+use parry3d_f64::query;
+
+/// A contact between a solid link and the object (world frame).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Hit {
+    /// The point on the object's surface.
+    pub point: Point3,
+    /// The point on the link's surface.
+    pub link_point: Point3,
+    /// The inward normal (into the object).
+    pub normal: UnitVector3,
+    /// Signed gap (negative: penetration).
+    pub gap: Real,
+}
+
+/// The pose of each part in the object's local frame, for a link at `motion`.
+fn local_frames<'s>(
+    solid: &'s LinkSolid,
+    motion: &'s Isometry3,
+    obj: &'s Object,
+) -> impl Iterator<Item = (Isometry3, &'s parry3d_f64::shape::SharedShape)> + 's {
+    let inv = obj.pose.inverse();
+    solid.shapes().map(move |(frame, _, s)| (inv * motion * frame, s))
+}
+
+/// Signed clearance between the link and the object: the smallest gap over the link's parts
+/// (negative: penetration depth). `horizon` bounds the search: gaps beyond it come back as
+/// parry's unsigned distance.
+pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, horizon: Real) -> Real {
+    let id = Pose::IDENTITY;
+    let mut best = Real::INFINITY;
+    for (local, s) in local_frames(solid, motion, obj) {
+        let pp = parry_pose(&local);
+        let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
+            Collider::Ball(b) => b,
+            Collider::Convex(c) => c.as_ref(),
+            Collider::Mesh(m) => m.as_ref(),
+        };
+        let d = match query::contact(&pp, s.as_ref(), &id, g, horizon) {
+            Ok(Some(c)) => c.dist,
+            _ => query::distance(&pp, s.as_ref(), &id, g).map_or(Real::INFINITY, |d| d.distance),
+        };
+        best = best.min(d);
+    }
+    best
+}
+
+/// Every contact of the link with a gap at most `within`, in the world frame; `merge` is the
+/// distance under which two contacts on the object count as one (the one with the smaller gap
+/// stays).
+pub(crate) fn hits(
+    solid: &LinkSolid,
+    motion: &Isometry3,
+    obj: &Object,
+    within: Real,
+    merge: Real,
+) -> Vec<Hit> {
+    let id = Pose::IDENTITY;
+    let mut out: Vec<Hit> = Vec::new();
+    let push = |out: &mut Vec<Hit>, c: query::Contact| {
+        let (p2, p1) = (from_pv(c.point2), from_pv(c.point1));
+        // point1 and normal1 come out in the object's local frame (shape 2's frame is the
+        // identity there).
+        let (point, normal) = match &obj.shape.kind {
+            Kind::Revolution { .. } => {
+                let n = obj.shape.nearest(&p2);
+                (n.point, -n.normal.into_inner())
+            }
+            Kind::Sphere { .. } => {
+                let n = obj.shape.nearest(&p2);
+                (n.point, -n.normal.into_inner())
+            }
+            _ => (p2, Vector3::new(c.normal1.x, c.normal1.y, c.normal1.z)),
+        };
+        let Some(normal) = UnitVector3::try_new(obj.pose.rotation * normal, 1e-300) else {
+            return;
+        };
+        let hit = Hit {
+            point: obj.pose * point,
+            link_point: obj.pose * p1,
+            normal,
+            gap: c.dist,
+        };
+        if let Some(h) = out.iter_mut().find(|h| (h.point - hit.point).norm() <= merge) {
+            if hit.gap < h.gap {
+                *h = hit;
+            }
+        } else {
+            out.push(hit);
+        }
+    };
+    for (local, s) in local_frames(solid, motion, obj) {
+        let pp = parry_pose(&local);
+        match obj.shape.collider() {
+            Collider::Ball(b) => {
+                if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, b, within) {
+                    push(&mut out, c);
+                }
+            }
+            Collider::Convex(cv) => {
+                if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, cv.as_ref(), within) {
+                    push(&mut out, c);
+                }
+            }
+            Collider::Mesh(m) => {
+                let aabb = s.compute_aabb(&pp).loosened(within.max(0.0));
+                for t in m.bvh().intersect_aabb(&aabb) {
+                    let tri = m.triangle(t);
+                    if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, &tri, within) {
+                        push(&mut out, c);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The parameter of `p` along the segment `a -> b` (0 at `a`, 1 at `b`).
+pub(crate) fn along(a: &Point3, b: &Point3, p: &Point3) -> Real {
+    let ab = b - a;
+    (p - a).dot(&ab) / ab.norm_squared()
+}
