@@ -34,6 +34,8 @@ pub mod sliding;
 #[cfg(feature = "serde-serialize")]
 pub mod snapshot;
 pub mod synthesis;
+#[cfg(feature = "urdf")]
+pub mod urdf;
 pub mod wrench;
 
 pub use error::{limits, Error, Result, Subject};

@@ -91,6 +91,7 @@ pub fn posture_at(
                         }
                     }
                 }
+                LinkShape::None => {}
                 LinkShape::Solid(s) => {
                     let motion = f.link_motion(q, k, q[k]);
                     for h in solid::hits(s, &motion, object, tol, 1e-6 * scale) {

@@ -187,6 +187,7 @@ pub(crate) fn close_into(
         };
         let rc = match finger.link_shape(k) {
             LinkShape::Capsule { radius } => *radius,
+            LinkShape::None => return Err(link.cannot_reach()),
             LinkShape::Solid(solid) => {
                 let (theta, cs) = scan_solid(&link, angles, solid, obj)?;
                 contacts.extend(cs);
@@ -540,6 +541,7 @@ pub(crate) fn close_coupled(
                     obj,
                     scale,
                 ),
+                LinkShape::None => Real::INFINITY,
             }
         };
         let clear = |th: Real| {
@@ -567,7 +569,7 @@ pub(crate) fn close_coupled(
             .iter()
             .map(|d| match fingers[d.finger].link_shape(d.joint) {
                 LinkShape::Capsule { radius } => *radius,
-                LinkShape::Solid(_) => 1e-3 * fingers[d.finger].link_reach(d.joint),
+                LinkShape::Solid(_) | LinkShape::None => 1e-3 * fingers[d.finger].link_reach(d.joint),
             })
             .fold(Real::INFINITY, Real::min)
             .max(tol);
@@ -617,6 +619,7 @@ pub(crate) fn close_coupled(
                     touching_contacts(&lc, &lc.segment(q, q[d.joint]), &Ctx { obj, rc: *radius })
                 }
                 LinkShape::Solid(s) => solid_contacts(&lc, q, q[d.joint], s, obj),
+                LinkShape::None => continue,
             };
             if let Ok(cs) = cs {
                 found |= !cs.is_empty();

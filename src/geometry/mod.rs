@@ -19,7 +19,7 @@
 mod at_angles;
 mod closing;
 #[cfg(feature = "mesh-io")]
-mod mesh_io;
+pub(crate) mod mesh_io;
 mod profile;
 mod roots;
 mod section;

@@ -237,4 +237,6 @@ pub enum LinkShape {
     },
     /// A solid of primitives and meshes, in the hand frame at zero angles.
     Solid(LinkSolid),
+    /// No collision geometry (a URDF link without `<collision>`): the link never touches.
+    None,
 }

@@ -217,7 +217,7 @@ impl Finger {
     #[must_use]
     pub fn link_reach(&self, k: usize) -> Real {
         match &self.shapes[k] {
-            LinkShape::Capsule { .. } => self.link_length(k),
+            LinkShape::Capsule { .. } | LinkShape::None => self.link_length(k),
             LinkShape::Solid(s) => s.reach_from(&self.joints[k].origin).max(self.link_length(k)),
         }
     }
@@ -324,6 +324,7 @@ impl Finger {
                 .map(|s| match s {
                     LinkShape::Capsule { radius } => LinkShape::Capsule { radius: *radius },
                     LinkShape::Solid(solid) => LinkShape::Solid(solid.transformed(iso)),
+                    LinkShape::None => LinkShape::None,
                 })
                 .collect(),
             limits: self.limits.clone(),
