@@ -1,10 +1,11 @@
 //! Hands from URDF (through `urdf-rs`; feature `urdf`).
 //!
 //! # The model read
-//! - **Palm and fingers.** The palm is a link the caller names (default: the root link). Each
-//!   finger is the chain of movable joints from the palm to a leaf link, in the order the
-//!   file lists the joints; a chain without a movable joint (a sensor on a fixed joint) is no
-//!   finger. A movable joint shared by two leaves (a tree that branches below a movable joint)
+//! - **Palm and fingers.** The palm is a link the caller names (default: the link named
+//!   `palm` if there is one, else the root link); with the links fixed to it, it is one rigid
+//!   body. Each finger is the chain of movable joints from that body to a leaf link, in the
+//!   order the file lists the joints; a chain without a movable joint (a sensor on a fixed
+//!   joint, the palm link itself) is no finger. A movable joint shared by two leaves (a tree that branches below a movable joint)
 //!   is refused: a finger is a serial chain.
 //! - **Joints.** `revolute` (its `<limit>`; limits absent or infinite read as `[-pi, pi]`) and
 //!   `continuous` (`[-pi, pi]`). `fixed` joints are folded into their parent: the child's
@@ -45,7 +46,7 @@ use std::path::{Path, PathBuf};
 /// Options of [`hand_from_urdf`].
 #[derive(Clone, Debug, Default)]
 pub struct UrdfOptions {
-    /// The palm link (default: the root link).
+    /// The palm link (default: the link named `palm` if there is one, else the root link).
     pub palm: Option<String>,
     /// The palm normal in the palm link's frame (default `+z`).
     pub palm_normal: Option<Vector3>,
@@ -254,7 +255,7 @@ impl<'a> Loader<'a> {
             }));
         };
         let palm = match &self.options.palm {
-            None => root,
+            None => self.link_index.get("palm").copied().unwrap_or(root),
             Some(name) => *self
                 .link_index
                 .get(name.as_str())
@@ -278,8 +279,20 @@ impl<'a> Loader<'a> {
         Ok((palm, frame))
     }
 
+    /// The top link of the rigid body the palm belongs to (fixed joints fold a child into its
+    /// parent), and its frame.
+    fn palm_body(&self, palm: usize, palm_frame: Isometry3) -> Result<(usize, Isometry3)> {
+        let (mut l, mut frame) = (palm, palm_frame);
+        while let Some(j) = self.parent[l].filter(|&j| !self.is_movable(j)) {
+            frame = compose(&frame, &pose(&self.robot.joints[j].origin)?.inverse());
+            l = self.link_index[self.robot.joints[j].parent.link.as_str()];
+        }
+        Ok((l, frame))
+    }
+
     fn hand(&self) -> Result<UrdfHand> {
-        let (palm, palm_frame) = self.palm()?;
+        let (palm_link, palm_frame) = self.palm()?;
+        let (palm, body_frame) = self.palm_body(palm_link, palm_frame)?;
         let mut chains = Vec::new();
         let start = Chain {
             joints: vec![],
@@ -288,7 +301,7 @@ impl<'a> Loader<'a> {
             frames: vec![],
             leaf: palm,
         };
-        self.walk(palm, palm_frame, start, &mut chains, 0)?;
+        self.walk(palm, body_frame, start, &mut chains, 0)?;
         let mut fingers = Vec::new();
         let mut names = Vec::new();
         let mut index_of: HashMap<usize, (usize, usize)> = HashMap::new();

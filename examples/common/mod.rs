@@ -663,4 +663,6 @@ fn torque_figures(
     ))
 }
 
+#[cfg(feature = "urdf")]
+pub mod grasp;
 pub mod stress;

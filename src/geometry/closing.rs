@@ -185,6 +185,14 @@ pub(crate) fn close_into(
             scale: obj.shape.bounding_radius() + len,
             tip,
         };
+        if link.limits.0 == link.limits.1 {
+            // A held joint: placed at its one angle; its link touches only if it happens to.
+            let th = link.limits.0;
+            contacts.extend(held_contacts(&link, angles, th, obj)?);
+            angles[k] = th;
+            joints.push(finger.link_pose(angles, k, th).0);
+            continue;
+        }
         let rc = match finger.link_shape(k) {
             LinkShape::Capsule { radius } => *radius,
             LinkShape::None => return Err(link.cannot_reach()),
@@ -285,7 +293,7 @@ fn tangency(
         return Err(link.penetrates());
     }
     let foot = (dist * dist - rho * rho).sqrt();
-    if foot > len && !link.tip {
+    if foot > len {
         return Err(link.cannot_reach());
     }
     // Penetration at the open limit: distance from the centre to the segment at `lo`.
@@ -297,17 +305,7 @@ fn tangency(
         return Err(link.penetrates());
     }
     let beta = dy.atan2(dx);
-    // Sign-adjusted angle from the centre's direction at which the link first touches: the
-    // tangency, or (past the tip) the tip cap reaching the grown circle.
-    let (delta, reach) = if foot > len {
-        let c = (len * len + dist * dist - rho * rho) / (2.0 * len * dist);
-        if !(-1.0..=1.0).contains(&c) {
-            return Err(link.cannot_reach());
-        }
-        (c.acos(), len)
-    } else {
-        ((rho / dist).asin(), foot)
-    };
+    let delta = (rho / dist).asin();
     let mut wrap = (sign * (beta - gamma0) - delta - lo).rem_euclid(TAU);
     if wrap > TAU - 1e-12 {
         wrap = 0.0;
@@ -317,10 +315,7 @@ fn tangency(
         return Err(link.joint_limit());
     }
     let g = gamma0 + sign * theta;
-    let q = o + e1 * (px + reach * g.cos()) + e2 * (py + reach * g.sin());
-    if reach < foot {
-        return Ok((theta, ctx.contact_at(link.k, &q)));
-    }
+    let q = o + e1 * (px + foot * g.cos()) + e2 * (py + foot * g.sin());
     Ok((theta, ctx.touch_at(link.k, &q, circle.foot)))
 }
 
@@ -460,6 +455,32 @@ fn solid_contacts(
         .collect())
 }
 
+/// The contacts of a held link (a joint whose limits coincide) at its angle: none when it is
+/// clear of the object, its touching contacts when within the tolerance; deeper is
+/// penetration.
+fn held_contacts(link: &LinkCtx<'_>, angles: &[Real], th: Real, obj: &Object) -> Result<Vec<Contact>, OutsideReason> {
+    let tol = LENGTH_TOL * link.scale;
+    let (c, cs) = match link.finger.link_shape(link.k) {
+        LinkShape::None => return Ok(Vec::new()),
+        LinkShape::Capsule { radius } => {
+            let ctx = Ctx { obj, rc: *radius };
+            let seg = link.segment(angles, th);
+            (ctx.clearance(&seg), touching_contacts(link, &seg, &ctx))
+        }
+        LinkShape::Solid(s) => {
+            let motion = link.finger.link_motion(angles, link.k, th);
+            (
+                super::solid::clearance(s, &motion, obj, link.scale),
+                solid_contacts(link, angles, th, s, obj),
+            )
+        }
+    };
+    if c < -tol {
+        return Err(link.penetrates());
+    }
+    Ok(if c <= tol { cs.unwrap_or_default() } else { Vec::new() })
+}
+
 /// The object's signed clearance above the palm plane and its point nearest the palm.
 pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &UnitVector3) -> (Real, Point3) {
     // Nearest the palm = farthest along -normal.
@@ -469,36 +490,47 @@ pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &Un
     (centre_height - reach, obj.pose * p_local)
 }
 
-/// The closing rule of a coupled hand: actuators close one at a time, each as one joint. An
-/// actuator may close once every joint before its joints (in their fingers) has closed; the
-/// first such actuator in the hand's order goes next. It turns from its leader's lower limit,
-/// its joints following (`q_j = ratio_j q + offset_j`), until a link it drives directly
-/// touches, and then stops (the coupling is rigid): the links it drives that touch give the
-/// contacts, and the others stay free.
+/// The closing rule of a coupled hand, and of any hand with the tip option: actuators close
+/// one at a time, each as one joint. An actuator may close once every joint before its joints
+/// (in their fingers) has closed; the first such actuator in the hand's order goes next. It
+/// turns from its leader's lower limit, its joints following (`q_j = ratio_j q + offset_j`),
+/// until a link it moves touches, and then stops (the coupling is rigid). Without the tip
+/// option the links it moves are those of its own joints (the paper's rule: links beyond are
+/// not considered) and one of them must touch; with it, every link distal to its joints counts
+/// (a real finger closes until any part of it, often the tip, touches), touches at link ends
+/// count, and a link that touches nothing stays free. A held actuator (its leader's limits
+/// coincide) is placed, not closed. Contacts are collected at the final posture, on every link
+/// within [`MULTI_CONTACT_TOL`] of touching.
 pub(crate) fn close_coupled(
     hand: &crate::kinematics::Hand,
     obj: &Object,
     tip: bool,
     posture: &mut crate::grasp::Posture,
 ) -> Result<(), OutsideReason> {
+    use crate::kinematics::Drive;
     let fingers = hand.fingers();
     let acts = hand.actuators();
     if !hand.is_rigid() {
         return Err(OutsideReason::NoClosingRule);
     }
-    let mut angles: Vec<Vec<Real>> = fingers
-        .iter()
-        .map(|f| f.limits().iter().map(|l| l.0).collect())
-        .collect();
+    let mut angles: Vec<Vec<Real>> = fingers.iter().map(|f| f.limits().iter().map(|l| l.0).collect()).collect();
     let mut closed: Vec<Vec<bool>> = fingers.iter().map(|f| vec![false; f.links()]).collect();
-    let mut contacts: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
     let mut done = vec![false; acts.len()];
+    let r_obj = obj.shape.bounding_radius();
+    let link_scale = |i: usize, k: usize| r_obj + fingers[i].link_length(k);
+    // Signed clearance of link `k` of finger `i` at the angles `q`.
+    let link_clear = |q: &[Vec<Real>], i: usize, k: usize| -> Real {
+        let f = &fingers[i];
+        match f.link_shape(k) {
+            LinkShape::Capsule { radius } => Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1),
+            LinkShape::Solid(s) => super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k)),
+            LinkShape::None => Real::INFINITY,
+        }
+    };
     for _ in 0..acts.len() {
         let ready = |a: &crate::kinematics::Actuator| {
             a.drives().iter().all(|d| {
-                (0..d.joint).all(|j| {
-                    closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j)
-                })
+                (0..d.joint).all(|j| closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j))
             })
         };
         let Some(ai) = (0..acts.len()).find(|&a| !done[a] && ready(&acts[a])) else {
@@ -509,48 +541,35 @@ pub(crate) fn close_coupled(
         let lead = acts[ai].leader();
         let lf = &fingers[lead.finger];
         let (lo, hi) = lf.limits()[lead.joint];
-        // A bound on how fast any point of a driven link moves per unit actuator angle.
+        // The links this actuator moves that count: (finger, link).
+        let mut moved: Vec<(usize, usize)> = Vec::new();
+        for d in drives {
+            let end = if tip { fingers[d.finger].links() } else { d.joint + 1 };
+            for k in d.joint..end {
+                if !moved.contains(&(d.finger, k)) {
+                    moved.push((d.finger, k));
+                }
+            }
+        }
+        // A bound on how fast any point of a moved link moves per unit actuator angle.
         let speed: Real = drives
             .iter()
-            .map(|d| {
-                d.ratio.abs()
-                    * (0..fingers[d.finger].links())
-                        .map(|k| fingers[d.finger].link_reach(k))
-                        .sum::<Real>()
+            .map(|d: &Drive| {
+                let f = &fingers[d.finger];
+                d.ratio.abs() * (d.joint..f.links()).map(|k| f.link_reach(k)).sum::<Real>()
             })
             .sum::<Real>()
             .max(Real::MIN_POSITIVE);
-        let scale = obj.shape.bounding_radius()
-            + drives
-                .iter()
-                .map(|d| fingers[d.finger].link_reach(d.joint))
-                .fold(0.0, Real::max);
+        let scale = moved.iter().map(|&(i, k)| link_scale(i, k)).fold(0.0, Real::max);
         let set = |q: &mut Vec<Vec<Real>>, th: Real| {
             for d in drives {
                 q[d.finger][d.joint] = d.ratio * th + d.offset;
             }
         };
-        let link_clear = |q: &[Vec<Real>], d: &crate::kinematics::Drive| -> Real {
-            let f = &fingers[d.finger];
-            match f.link_shape(d.joint) {
-                LinkShape::Capsule { radius } => Ctx { obj, rc: *radius }
-                    .clearance(&f.link_pose(&q[d.finger], d.joint, q[d.finger][d.joint]).1),
-                LinkShape::Solid(s) => super::solid::clearance(
-                    s,
-                    &f.link_motion(&q[d.finger], d.joint, q[d.finger][d.joint]),
-                    obj,
-                    scale,
-                ),
-                LinkShape::None => Real::INFINITY,
-            }
-        };
         let clear = |th: Real| {
             let mut q = angles.clone();
             set(&mut q, th);
-            drives
-                .iter()
-                .map(|d| link_clear(&q, d))
-                .fold(Real::INFINITY, Real::min)
+            moved.iter().map(|&(i, k)| link_clear(&q, i, k)).fold(Real::INFINITY, Real::min)
         };
         let link = LinkCtx {
             finger: lf,
@@ -565,23 +584,28 @@ pub(crate) fn close_coupled(
         if clear(lo) < -tol {
             return Err(link.penetrates());
         }
-        let floor = drives
-            .iter()
-            .map(|d| match fingers[d.finger].link_shape(d.joint) {
-                LinkShape::Capsule { radius } => *radius,
-                LinkShape::Solid(_) | LinkShape::None => 1e-3 * fingers[d.finger].link_reach(d.joint),
-            })
-            .fold(Real::INFINITY, Real::min)
-            .max(tol);
-        let (a, b) = first_touch(&link, &clear, floor).ok_or_else(|| link.cannot_reach())?;
-        let theta = if b > lo {
-            illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+        let theta = if lo == hi {
+            lo
         } else {
-            b
+            let floor = moved
+                .iter()
+                .map(|&(i, k)| match fingers[i].link_shape(k) {
+                    LinkShape::Capsule { radius } => *radius,
+                    LinkShape::Solid(_) | LinkShape::None => 1e-3 * fingers[i].link_reach(k),
+                })
+                .fold(Real::INFINITY, Real::min)
+                .max(tol);
+            let (a, b) = first_touch(&link, &clear, floor).ok_or_else(|| link.cannot_reach())?;
+            let theta = if b > lo {
+                illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+            } else {
+                b
+            };
+            if theta > hi {
+                return Err(link.joint_limit());
+            }
+            theta
         };
-        if theta > hi {
-            return Err(link.joint_limit());
-        }
         set(&mut angles, theta);
         for d in drives {
             let (dlo, dhi) = fingers[d.finger].limits()[d.joint];
@@ -594,51 +618,68 @@ pub(crate) fn close_coupled(
             }
             closed[d.finger][d.joint] = true;
         }
-        let dmin = drives
-            .iter()
-            .map(|d| link_clear(&angles, d))
-            .fold(Real::INFINITY, Real::min);
-        let mut found = false;
-        for d in drives {
-            if link_clear(&angles, d) > dmin + MULTI_CONTACT_TOL * scale {
-                continue;
+        // The paper's rule: a link of the actuator's own joints touches, not at its end.
+        if !tip && lo != hi {
+            let touching = link_contacts(fingers, &angles, obj, &moved, false, &link_clear)?;
+            if touching.iter().all(Vec::is_empty) {
+                return Err(link.cannot_reach());
             }
-            let f = &fingers[d.finger];
-            let lc = LinkCtx {
-                finger: f,
-                index: d.finger,
-                k: d.joint,
-                limits: f.limits()[d.joint],
-                len: f.link_reach(d.joint),
-                scale,
-                tip,
-            };
-            let q = &angles[d.finger];
-            let cs = match f.link_shape(d.joint) {
-                LinkShape::Capsule { radius } => {
-                    touching_contacts(&lc, &lc.segment(q, q[d.joint]), &Ctx { obj, rc: *radius })
-                }
-                LinkShape::Solid(s) => solid_contacts(&lc, q, q[d.joint], s, obj),
-                LinkShape::None => continue,
-            };
-            if let Ok(cs) = cs {
-                found |= !cs.is_empty();
-                contacts[d.finger].extend(cs);
-            }
-        }
-        if !found {
-            return Err(link.cannot_reach());
         }
     }
+    let all: Vec<(usize, usize)> = fingers
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| (0..f.links()).map(move |k| (i, k)))
+        .collect();
+    let contacts = link_contacts(fingers, &angles, obj, &all, tip, &link_clear)?;
     posture.joints = fingers
         .iter()
         .zip(&angles)
         .map(|(f, q)| f.pose(q).map(|p| p.joints).unwrap_or_default())
         .collect();
     posture.angles = angles;
-    for c in &mut contacts {
-        c.sort_by_key(|c| c.link);
-    }
     posture.contacts = contacts;
     Ok(())
+}
+
+/// Contacts per finger of the links `which` at `angles`: every link within
+/// [`MULTI_CONTACT_TOL`] of touching, its contacts as the closing rule finds them (end touches
+/// only with `tip`); a link deeper in the object than [`LENGTH_TOL`] penetrates.
+fn link_contacts(
+    fingers: &[Finger],
+    angles: &[Vec<Real>],
+    obj: &Object,
+    which: &[(usize, usize)],
+    tip: bool,
+    link_clear: &dyn Fn(&[Vec<Real>], usize, usize) -> Real,
+) -> Result<Vec<Vec<Contact>>, OutsideReason> {
+    let mut out: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
+    for &(i, k) in which {
+        let f = &fingers[i];
+        let scale = obj.shape.bounding_radius() + f.link_length(k);
+        let c = link_clear(angles, i, k);
+        let lc = LinkCtx {
+            finger: f,
+            index: i,
+            k,
+            limits: f.limits()[k],
+            len: f.link_reach(k),
+            scale,
+            tip,
+        };
+        if c < -LENGTH_TOL * scale - ANGLE_TOL * lc.len {
+            return Err(lc.penetrates());
+        }
+        if c > MULTI_CONTACT_TOL * scale {
+            continue;
+        }
+        let q = &angles[i];
+        let cs = match f.link_shape(k) {
+            LinkShape::Capsule { radius } => touching_contacts(&lc, &lc.segment(q, q[k]), &Ctx { obj, rc: *radius }),
+            LinkShape::Solid(s) => solid_contacts(&lc, q, q[k], s, obj),
+            LinkShape::None => continue,
+        };
+        out[i].extend(cs.unwrap_or_default());
+    }
+    Ok(out)
 }

@@ -174,8 +174,11 @@ pub struct EnvelopOptions {
     /// Add a palm contact when the object touches the palm (within [`LENGTH_TOL`] of the
     /// object's size); otherwise touching is allowed and adds nothing.
     pub palm_contact: bool,
-    /// Accept a touch at a link's distal end (a fingertip cap, a box's end face) as a contact.
-    /// Off by default: the paper's rule, under which such a touch means "outside U_G".
+    /// The rule for real fingers: a touch at a link's distal end (a fingertip cap, a box's end
+    /// face) is a contact, a joint stops when any link distal to it touches (so a finger may
+    /// touch with its tip alone), and links that touch nothing stay free. Off by default: the
+    /// paper's rule, under which every link touches at a tangent point and a touch at a link's
+    /// end means "outside U_G".
     pub tip_contacts: bool,
 }
 
@@ -242,7 +245,7 @@ pub(crate) fn envelop_into(
     let palm = palm_check(hand, object, options)?;
     posture.palm.clear();
     posture.palm.extend(palm);
-    if hand.is_coupled() {
+    if hand.is_coupled() || options.tip_contacts {
         return closing::close_coupled(hand, object, options.tip_contacts, posture);
     }
     let n = hand.fingers().len();

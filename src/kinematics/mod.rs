@@ -427,6 +427,37 @@ impl Hand {
             .collect()
     }
 
+    /// The same hand with actuator `actuator` held at `angle`: the limits of every joint it
+    /// drives become that joint's angle (`ratio * angle + offset`), and the closing rule places
+    /// a held joint there instead of closing it (a spread or abduction joint the planner sets).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for an unknown actuator or an angle outside the leader's limits,
+    /// [`Error::NonFinite`].
+    pub fn with_held(mut self, actuator: usize, angle: Real) -> Result<Self> {
+        check_finite(Subject::Named("held angle"), &[angle])?;
+        let acts = self.actuators();
+        let a = acts.get(actuator).ok_or(Error::OutOfRange {
+            what: Subject::Named("held actuator"),
+            value: actuator as Real,
+            range: "an actuator index of the hand",
+        })?;
+        let lead = a.leader();
+        let (lo, hi) = self.fingers[lead.finger].limits[lead.joint];
+        if !(lo..=hi).contains(&angle) {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("held angle"),
+                value: angle,
+                range: "within the leader joint's limits",
+            });
+        }
+        for d in a.drives() {
+            let q = d.ratio * angle + d.offset;
+            self.fingers[d.finger].limits[d.joint] = (q, q);
+        }
+        Ok(self)
+    }
+
     /// Whether some actuator drives more than one joint (or at a ratio other than 1).
     #[must_use]
     pub fn is_coupled(&self) -> bool {

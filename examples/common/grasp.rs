@@ -1,0 +1,233 @@
+//! The `grasp` tool: a URDF hand around an object, closed by the closing rule or placed at
+//! given actuator angles, printed as a posture snapshot.
+
+use super::{flag, parse_point, ToolOutput};
+use forceflow::friction::{ConeKind, FrictionModel};
+use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
+use forceflow::grasp::GraspState;
+use forceflow::kinematics::Hand;
+use forceflow::math::{Isometry3, Point3, Real, Rotation3};
+use forceflow::snapshot::Snapshot;
+use forceflow::urdf::{hand_from_urdf_file, UrdfHand, UrdfOptions};
+
+/// The flags `grasp` takes: with a value, and switches.
+const VALUED: [&str; 13] = [
+    "--hand",
+    "--palm",
+    "--object",
+    "--p-g",
+    "--rpy",
+    "--angles",
+    "--torques",
+    "--mu",
+    "--edges",
+    "--cone",
+    "--weight",
+    "--tolerance",
+    "--mesh-dir",
+];
+const SWITCHES: [&str; 2] = ["--tip-contacts", "--list"];
+
+/// `grasp --hand FILE.urdf [--palm LINK] --object sphere:R | tsuzumi:r | cylinder:R,H |
+/// mesh:FILE --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,...] --torques=T1,... [--mu=M]
+/// [--edges=L] [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--tip-contacts]
+/// [--tolerance=D] [--list]`.
+#[must_use]
+pub fn grasp(args: &[String]) -> ToolOutput {
+    match grasp_inner(args) {
+        Ok(s) => ToolOutput {
+            stdout: s,
+            stderr: String::new(),
+            code: 0,
+        },
+        Err(e) => ToolOutput::error("grasp", e),
+    }
+}
+
+fn check_flags(args: &[String]) -> Result<(), String> {
+    let mut i = 0;
+    while i < args.len() {
+        let a = &args[i];
+        let name = a.split_once('=').map_or(a.as_str(), |(n, _)| n);
+        if SWITCHES.contains(&name) {
+            if a.contains('=') {
+                return Err(format!("{name} takes no value"));
+            }
+        } else if VALUED.contains(&name) {
+            if !a.contains('=') {
+                i += 1;
+                if i >= args.len() {
+                    return Err(format!("{name} needs a value"));
+                }
+            }
+        } else {
+            return Err(format!("unknown argument {a:?}"));
+        }
+        i += 1;
+    }
+    Ok(())
+}
+
+/// Parses a comma-separated list of finite numbers.
+pub fn parse_list(s: &str, what: &str) -> Result<Vec<Real>, String> {
+    let v: Vec<Real> = s
+        .split(',')
+        .map(|x| x.trim().parse::<Real>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("bad {what} {s:?}: {e}"))?;
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(format!("bad {what} {s:?}: numbers must be finite"))
+    }
+}
+
+fn parse_shape(s: &str) -> Result<Shape, String> {
+    let (kind, arg) = s.split_once(':').ok_or_else(|| {
+        format!("bad object {s:?}: use sphere:R, tsuzumi:r, cylinder:R,H or mesh:FILE")
+    })?;
+    let shape = match kind {
+        "sphere" => Shape::sphere(parse_list(arg, "sphere radius")?.first().copied().unwrap_or(Real::NAN)),
+        "tsuzumi" => {
+            let r = parse_list(arg, "tsuzumi radius")?;
+            match r[..] {
+                [r] => Shape::tsuzumi(r, forceflow::paper::R, forceflow::paper::TSUZUMI_HALF_LENGTH),
+                _ => return Err(format!("bad object {s:?}: tsuzumi:r takes one number")),
+            }
+        }
+        "cylinder" => match parse_list(arg, "cylinder size")?[..] {
+            [r, h] => Shape::cylinder(r, 0.5 * h),
+            _ => return Err(format!("bad object {s:?}: cylinder:R,H takes two numbers")),
+        },
+        "mesh" => {
+            let lower = arg.to_ascii_lowercase();
+            if lower.ends_with(".stl") {
+                Shape::from_stl(arg)
+            } else if lower.ends_with(".obj") {
+                Shape::from_obj(arg)
+            } else {
+                return Err(format!("bad object {s:?}: mesh files are .stl or .obj"));
+            }
+        }
+        _ => return Err(format!("unknown object kind {kind:?}: use sphere, tsuzumi, cylinder or mesh")),
+    };
+    shape.map_err(|e| e.to_string())
+}
+
+/// The hand's structure as JSON: fingers with their joints, actuators in command order.
+pub fn hand_listing(h: &UrdfHand) -> serde_json::Value {
+    let acts = h.hand.actuators();
+    serde_json::json!({
+        "fingers": h.fingers.iter().map(|f| serde_json::json!({"leaf": f.leaf, "joints": f.joints})).collect::<Vec<_>>(),
+        "actuators": acts.iter().zip(&h.actuators).map(|(a, names)| serde_json::json!({
+            "names": names,
+            "joints": a.drives().iter().map(|d| [d.finger, d.joint]).collect::<Vec<_>>(),
+            "multipliers": a.drives().iter().map(|d| d.ratio).collect::<Vec<_>>(),
+            "offsets": a.drives().iter().map(|d| d.offset).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "coupled": h.hand.is_coupled(),
+    })
+}
+
+/// The grasp state of a posture under one torque per actuator.
+pub fn state_of(
+    hand: &Hand,
+    posture: forceflow::grasp::Posture,
+    torques: &[Real],
+    friction: FrictionModel,
+    obj: &Object,
+) -> GraspState {
+    if hand.is_coupled() {
+        GraspState::from_posture_coupled(
+            posture,
+            &hand.actuators(),
+            torques,
+            friction,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    } else {
+        let mut it = torques.iter().copied();
+        let per_finger: Vec<Vec<Real>> = hand
+            .fingers()
+            .iter()
+            .map(|f| it.by_ref().take(f.links()).collect())
+            .collect();
+        GraspState::from_posture(posture, &per_finger, friction, obj.weight(), obj.center_of_gravity())
+    }
+}
+
+fn grasp_inner(args: &[String]) -> Result<String, String> {
+    check_flags(args)?;
+    let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
+    let options = UrdfOptions {
+        palm: flag(args, "--palm").map(str::to_string),
+        ..Default::default()
+    };
+    let h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
+    let n_act = h.hand.actuators().len();
+    if args.iter().any(|a| a == "--list") {
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&hand_listing(&h)).unwrap_or_default()));
+    }
+    let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
+    let rpy = flag(args, "--rpy").map_or(Ok(Point3::origin()), parse_point)?;
+    let shape = parse_shape(flag(args, "--object").ok_or("missing --object")?)?;
+    let weight = flag(args, "--weight").map_or(Ok(Point3::new(0.0, 0.0, -1.0)), parse_point)?;
+    let pose = Isometry3::from_parts(p_g.coords.into(), Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z));
+    let obj = Object::try_new(shape, pose, weight.coords).map_err(|e| e.to_string())?;
+    let torques = parse_list(flag(args, "--torques").ok_or("missing --torques=T1,... (one per actuator; see --list)")?, "torques")?;
+    if torques.len() != n_act {
+        return Err(format!("--torques has {} values; the hand has {n_act} actuators (see --list)", torques.len()));
+    }
+    let mu = flag(args, "--mu").map_or(Ok((std::f64::consts::PI / 18.0).tan()), |s| {
+        s.parse::<Real>().map_err(|e| format!("bad --mu {s:?}: {e}"))
+    })?;
+    let edges = flag(args, "--edges").map_or(Ok(8), |s| s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}")))?;
+    let cone = match flag(args, "--cone").unwrap_or("inscribed") {
+        "inscribed" => ConeKind::Inscribed,
+        "circumscribed" => ConeKind::Circumscribed,
+        "exact" => ConeKind::Exact,
+        c => return Err(format!("bad --cone {c:?}: inscribed, circumscribed or exact")),
+    };
+    let friction = FrictionModel::try_new(mu, edges, cone).map_err(|e| e.to_string())?;
+    let tip = args.iter().any(|a| a == "--tip-contacts");
+    let tolerance = flag(args, "--tolerance")
+        .map(|s| s.parse::<Real>().map_err(|e| format!("bad --tolerance {s:?}: {e}")))
+        .transpose()?;
+    // `--angles` with `_` entries (an extension): hold the given actuators, close the others.
+    let partial = flag(args, "--angles").filter(|a| a.split(',').any(|x| x.trim() == "_"));
+    let mut hand = h.hand.clone();
+    if let Some(a) = partial {
+        let entries: Vec<&str> = a.split(',').map(str::trim).collect();
+        if entries.len() != n_act {
+            return Err(format!("--angles has {} entries; the hand has {n_act} actuators (see --list)", entries.len()));
+        }
+        for (i, e) in entries.iter().enumerate().filter(|(_, e)| **e != "_") {
+            let q = parse_list(e, "angle")?[0];
+            hand = hand.with_held(i, q).map_err(|err| format!("--angles entry {i}: {err}"))?;
+        }
+    }
+    let posture = if let Some(a) = flag(args, "--angles").filter(|_| partial.is_none()) {
+        let q = parse_list(a, "angles")?;
+        let joints = h.hand.joint_angles(&q).map_err(|e| format!("--angles: {e}"))?;
+        let opts = ContactOptions {
+            tolerance,
+            palm_contact: false,
+        };
+        posture_at(&h.hand, &obj, &joints, &opts).map_err(|e| e.to_string())?
+    } else {
+        let opts = EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: tip,
+        };
+        match envelop(&hand, &obj, &opts) {
+            Envelopment::Posture(p) => p,
+            Envelopment::Outside(r) => {
+                return Ok(format!("{}\n", serde_json::json!({ "outside": r.to_string() })));
+            }
+        }
+    };
+    let state = state_of(&h.hand, posture, &torques, friction, &obj);
+    state.validate().map_err(|e| e.to_string())?;
+    Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
+}
