@@ -78,7 +78,9 @@ pub struct UrdfFinger {
 }
 
 fn urdf_err(reason: impl Into<String>) -> Error {
-    Error::Urdf { reason: reason.into() }
+    Error::Urdf {
+        reason: reason.into(),
+    }
 }
 
 /// Reads a URDF file; meshes resolve against its directory unless `options.mesh_dir` says
@@ -90,11 +92,18 @@ fn urdf_err(reason: impl Into<String>) -> Error {
 pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfHand> {
     let path = path.as_ref();
     let size = std::fs::metadata(path)?.len();
-    check_size(Subject::Named("URDF file (bytes)"), size, crate::limits::MAX_URDF_BYTES)?;
+    check_size(
+        Subject::Named("URDF file (bytes)"),
+        size,
+        crate::limits::MAX_URDF_BYTES,
+    )?;
     let text = std::fs::read_to_string(path)?;
     let mut opts = options.clone();
     if opts.mesh_dir.is_none() {
-        opts.mesh_dir = Some(path.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf));
+        opts.mesh_dir = Some(
+            path.parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+        );
     }
     hand_from_urdf(&text, &opts)
 }
@@ -106,7 +115,11 @@ pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Res
 /// a branching finger, a bad limit or mimic), [`Error::UnsupportedJoint`], [`Error::Mesh`],
 /// [`Error::TooLarge`], [`Error::InvalidShape`] and the checks of [`Finger::with_shapes`].
 pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
-    check_size(Subject::Named("URDF text (bytes)"), text.len() as u64, crate::limits::MAX_URDF_BYTES)?;
+    check_size(
+        Subject::Named("URDF text (bytes)"),
+        text.len() as u64,
+        crate::limits::MAX_URDF_BYTES,
+    )?;
     if text.contains("xacro:") {
         return Err(urdf_err(
             "the text holds xacro: tags; xacro is not expanded here (run xacro first)",
@@ -130,7 +143,9 @@ fn rotation(rpy: [Real; 3]) -> Rotation3 {
             v
         }
     });
-    let is_perm = m.iter().all(|v| v.abs() <= 1e-12 || (v.abs() - 1.0).abs() <= 1e-12);
+    let is_perm = m
+        .iter()
+        .all(|v| v.abs() <= 1e-12 || (v.abs() - 1.0).abs() <= 1e-12);
     if is_perm {
         Rotation3::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(snapped))
     } else {
@@ -188,7 +203,11 @@ struct Chain {
 impl<'a> Loader<'a> {
     fn new(robot: &'a urdf_rs::Robot, options: &'a UrdfOptions) -> Result<Self> {
         let n = robot.links.len();
-        check_size(Subject::Named("URDF links"), n as u64, crate::limits::MAX_URDF_LINKS as u64)?;
+        check_size(
+            Subject::Named("URDF links"),
+            n as u64,
+            crate::limits::MAX_URDF_LINKS as u64,
+        )?;
         check_size(
             Subject::Named("URDF joints"),
             robot.joints.len() as u64,
@@ -207,7 +226,9 @@ impl<'a> Loader<'a> {
         let mut parent = vec![None; n];
         for (j, joint) in robot.joints.iter().enumerate() {
             let kind = match joint.joint_type {
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => None,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => {
+                    None
+                }
                 urdf_rs::JointType::Prismatic => Some("prismatic"),
                 urdf_rs::JointType::Planar => Some("planar"),
                 urdf_rs::JointType::Floating => Some("floating"),
@@ -227,7 +248,10 @@ impl<'a> Loader<'a> {
             };
             let (p, c) = (find(&joint.parent.link)?, find(&joint.child.link)?);
             if parent[c].replace(j).is_some() {
-                return Err(urdf_err(format!("link {:?} has two parent joints", joint.child.link)));
+                return Err(urdf_err(format!(
+                    "link {:?} has two parent joints",
+                    joint.child.link
+                )));
             }
             children[p].push(j);
         }
@@ -246,7 +270,9 @@ impl<'a> Loader<'a> {
 
     /// The palm link and its frame in the root's frame (joints at zero).
     fn palm(&self) -> Result<(usize, Isometry3)> {
-        let roots: Vec<usize> = (0..self.robot.links.len()).filter(|&l| self.parent[l].is_none()).collect();
+        let roots: Vec<usize> = (0..self.robot.links.len())
+            .filter(|&l| self.parent[l].is_none())
+            .collect();
         let [root] = roots[..] else {
             return Err(urdf_err(if roots.is_empty() {
                 "no root link (the joints form a cycle)".to_string()
@@ -317,7 +343,11 @@ impl<'a> Loader<'a> {
             }
             names.push(UrdfFinger {
                 leaf: self.robot.links[chain.leaf].name.clone(),
-                joints: chain.joints.iter().map(|&j| self.robot.joints[j].name.clone()).collect(),
+                joints: chain
+                    .joints
+                    .iter()
+                    .map(|&j| self.robot.joints[j].name.clone())
+                    .collect(),
             });
             fingers.push(self.finger(&chain)?);
         }
@@ -325,7 +355,11 @@ impl<'a> Loader<'a> {
             return Err(urdf_err("no finger: no movable joint below the palm"));
         }
         let normal = self.options.palm_normal.unwrap_or_else(Vector3::z);
-        let hand = Hand::try_new(fingers, palm_frame * Point3::origin(), rotate(&palm_frame.rotation, &normal))?;
+        let hand = Hand::try_new(
+            fingers,
+            palm_frame * Point3::origin(),
+            rotate(&palm_frame.rotation, &normal),
+        )?;
         let (actuators, act_names) = self.actuators(&index_of)?;
         let hand = hand.with_actuators(actuators)?;
         Ok(UrdfHand {
@@ -336,7 +370,14 @@ impl<'a> Loader<'a> {
     }
 
     /// Depth-first walk from `link` (at `frame`), extending `chain`; leaves end chains.
-    fn walk(&self, link: usize, frame: Isometry3, mut chain: Chain, out: &mut Vec<Chain>, depth: usize) -> Result<()> {
+    fn walk(
+        &self,
+        link: usize,
+        frame: Isometry3,
+        mut chain: Chain,
+        out: &mut Vec<Chain>,
+        depth: usize,
+    ) -> Result<()> {
         if depth > self.robot.links.len() {
             return Err(urdf_err("the joints form a cycle"));
         }
@@ -410,7 +451,9 @@ impl<'a> Loader<'a> {
                 half_length: 0.5 * length,
             },
             urdf_rs::Geometry::Sphere { radius } => Primitive::Ball { radius: *radius },
-            urdf_rs::Geometry::Mesh { filename, scale } => self.mesh(filename, scale.as_ref().map(|s| s.0))?,
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                self.mesh(filename, scale.as_ref().map(|s| s.0))?
+            }
         }])
     }
 
@@ -448,7 +491,10 @@ impl<'a> Loader<'a> {
                 return Err(err("the path leaves the mesh directory through a link"));
             }
         }
-        let ext = full.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let ext = full
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         let (vertices, triangles) = match ext.as_deref() {
             Some("stl") => crate::geometry::mesh_io::read_stl(&full)?,
             Some("obj") => crate::geometry::mesh_io::read_obj(&full)?,
@@ -458,7 +504,10 @@ impl<'a> Loader<'a> {
         if !s.iter().all(|v| v.is_finite()) {
             return Err(err("the scale is not finite"));
         }
-        let vertices = vertices.iter().map(|p| Point3::from(p.coords.component_mul(&s))).collect();
+        let vertices = vertices
+            .iter()
+            .map(|p| Point3::from(p.coords.component_mul(&s)))
+            .collect();
         Ok(Primitive::TriMesh { vertices, triangles })
     }
 
@@ -477,19 +526,26 @@ impl<'a> Loader<'a> {
         for (&j, frame) in chain.joints.iter().zip(&chain.frames) {
             let joint = &self.robot.joints[j];
             let axis = rotate(&frame.rotation, &Vector3::from(joint.axis.xyz.0));
-            joints.push(Joint::try_new(frame * Point3::origin(), axis).map_err(|e| {
-                urdf_err(format!("joint {:?}: {e}", joint.name))
-            })?);
+            joints.push(
+                Joint::try_new(frame * Point3::origin(), axis)
+                    .map_err(|e| urdf_err(format!("joint {:?}: {e}", joint.name)))?,
+            );
             let pi = std::f64::consts::PI;
             let (lo, hi) = match joint.joint_type {
                 urdf_rs::JointType::Continuous => (-pi, pi),
                 _ => {
                     let (lo, hi) = (joint.limit.lower, joint.limit.upper);
-                    (if lo.is_finite() { lo } else { -pi }, if hi.is_finite() { hi } else { pi })
+                    (
+                        if lo.is_finite() { lo } else { -pi },
+                        if hi.is_finite() { hi } else { pi },
+                    )
                 }
             };
             if lo > hi {
-                return Err(urdf_err(format!("joint {:?}: lower limit {lo} > upper limit {hi}", joint.name)));
+                return Err(urdf_err(format!(
+                    "joint {:?}: lower limit {lo} > upper limit {hi}",
+                    joint.name
+                )));
             }
             limits.push((lo, hi));
         }
@@ -507,20 +563,32 @@ impl<'a> Loader<'a> {
                 b
             }
         } else if !last.is_empty() {
-            let solid = LinkSolid::try_new(last.iter().map(|(at, p)| LinkPart { pose: *at, primitive: p.clone() }).collect())?;
+            let solid = LinkSolid::try_new(
+                last.iter()
+                    .map(|(at, p)| LinkPart {
+                        pose: *at,
+                        primitive: p.clone(),
+                    })
+                    .collect(),
+            )?;
             let reach = solid.reach_from(&o);
             let dir = last
                 .iter()
                 .map(|(at, _)| at.translation.vector - o.coords)
                 .sum::<Vector3>();
-            o + dir.try_normalize(1e-300).unwrap_or_else(|| rotate(&chain.frames[n - 1].rotation, &Vector3::z())) * reach
+            o + dir
+                .try_normalize(1e-300)
+                .unwrap_or_else(|| rotate(&chain.frames[n - 1].rotation, &Vector3::z()))
+                * reach
         } else {
             return Err(urdf_err(format!(
                 "finger ending at {:?}: its last link has no geometry and no tip frame",
                 self.robot.links[chain.leaf].name
             )));
         };
-        let ends: Vec<Point3> = (0..n).map(|k| joints.get(k + 1).map_or(tip, Joint::origin)).collect();
+        let ends: Vec<Point3> = (0..n)
+            .map(|k| joints.get(k + 1).map_or(tip, Joint::origin))
+            .collect();
         let shapes = (0..n)
             .map(|k| {
                 let parts = &chain.parts[k];
@@ -530,7 +598,9 @@ impl<'a> Loader<'a> {
                         let (a, b) = capsule_ends(at, *half_length);
                         let (s, e) = (joints[k].origin(), ends[k]);
                         let tol = 1e-9 * (1.0 + s.coords.norm() + e.coords.norm());
-                        if ((a - s).norm() <= tol && (b - e).norm() <= tol) || ((b - s).norm() <= tol && (a - e).norm() <= tol) {
+                        if ((a - s).norm() <= tol && (b - e).norm() <= tol)
+                            || ((b - s).norm() <= tol && (a - e).norm() <= tol)
+                        {
                             Ok(LinkShape::Capsule { radius: *radius })
                         } else {
                             solid_of(parts)
@@ -543,7 +613,10 @@ impl<'a> Loader<'a> {
         Finger::with_shapes(joints, tip, shapes, limits)
     }
 
-    fn actuators(&self, index_of: &HashMap<usize, (usize, usize)>) -> Result<(Vec<Actuator>, Vec<Vec<String>>)> {
+    fn actuators(
+        &self,
+        index_of: &HashMap<usize, (usize, usize)>,
+    ) -> Result<(Vec<Actuator>, Vec<Vec<String>>)> {
         let by_name: HashMap<&str, usize> = self
             .robot
             .joints
@@ -566,7 +639,10 @@ impl<'a> Loader<'a> {
                 })?;
                 let (mj, cj) = (mimic.multiplier.unwrap_or(1.0), mimic.offset.unwrap_or(0.0));
                 if !(mj.is_finite() && cj.is_finite()) {
-                    return Err(urdf_err(format!("joint {:?}: mimic values not finite", self.robot.joints[j].name)));
+                    return Err(urdf_err(format!(
+                        "joint {:?}: mimic values not finite",
+                        self.robot.joints[j].name
+                    )));
                 }
                 // q = m q_j + c and q_j = mj q_leader + cj: q = (m mj) q_leader + (c + m cj).
                 c += m * cj;

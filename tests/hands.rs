@@ -1,31 +1,656 @@
-//! Real hands: URDF loading, link solids, coupling, postures at given angles.
+//! Real hands: URDF loading, link solids, coupling, postures at given angles, checked against
+//! the code-built paper hand, closed forms and the clarabel path.
 
+use forceflow::diagram::{force_flow, FlowAxis, Scene};
+use forceflow::friction::FrictionModel;
+use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
+use forceflow::grasp::{ActuatorCommand, Contact, FingerState, GraspState};
+use forceflow::kinematics::{Drive, Finger, Hand, Joint, LinkPart, LinkShape, LinkSolid, Primitive};
+use forceflow::math::{Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3};
 use forceflow::urdf::{hand_from_urdf, hand_from_urdf_file, UrdfOptions};
+use forceflow::wrench::{Method, Phi, PhiOutcome};
+use forceflow::{paper, Error};
+use proptest::prelude::*;
 
 fn data(name: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands").join(name)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/data/hands")
+        .join(name)
+}
+
+fn load(name: &str) -> forceflow::urdf::UrdfHand {
+    hand_from_urdf_file(data(name), &UrdfOptions::default()).unwrap()
 }
 
 #[test]
-fn urdf_paper_hand_is_the_code_built_hand() {
-    let h = hand_from_urdf_file(data("paper_hand.urdf"), &UrdfOptions::default()).unwrap();
-    assert_eq!(h.hand, forceflow::paper::hand());
+fn urdf_paper_hand_is_the_code_built_hand_cell_for_cell() {
+    let h = load("paper_hand.urdf");
+    assert_eq!(h.hand, paper::hand());
     assert!(!h.hand.is_coupled());
     assert_eq!(h.fingers[1].joints, ["f1_j0", "f1_j1"]);
-    let _ = hand_from_urdf;
+    // The five figures, cell for cell (coarser grid than the paper's, same cells checked).
+    for fig in paper::FIGURES {
+        let reference = fig.valid_scene();
+        let scene = Scene {
+            hand: h.hand.clone(),
+            ..fig.scene()
+        }
+        .validate()
+        .unwrap();
+        let grid = fig.grid(12);
+        let axes = fig.axes();
+        let a = force_flow(&reference, &grid, &axes).unwrap();
+        let b = force_flow(&scene, &grid, &axes).unwrap();
+        assert_eq!(a, b, "{}", fig.name);
+    }
 }
 
 #[test]
-fn shipped_hands_load() {
-    let a = hand_from_urdf_file(data("allegro_class.urdf"), &UrdfOptions::default()).unwrap();
+fn shipped_hands_have_the_published_structure() {
+    let a = load("allegro_class.urdf");
     assert_eq!(a.hand.fingers().len(), 4);
-    assert_eq!(a.hand.fingers().iter().map(|f| f.links()).sum::<usize>(), 16);
+    assert_eq!(a.hand.fingers().iter().map(Finger::links).sum::<usize>(), 16);
     assert!(!a.hand.is_coupled());
-    let b = hand_from_urdf_file(data("bh8_class.urdf"), &UrdfOptions::default()).unwrap();
-    assert_eq!(b.hand.fingers().iter().map(|f| f.links()).collect::<Vec<_>>(), [3, 3, 2]);
-    assert_eq!(b.actuators, [vec!["j11", "j21"], vec!["j12", "j13"], vec!["j22", "j23"], vec!["j32", "j33"]]);
+    // Box links and a sphere fingertip folded into the distal link.
+    match a.hand.fingers()[0].link_shape(3) {
+        LinkShape::Solid(s) => {
+            assert_eq!(s.parts().len(), 2);
+            assert!(matches!(s.parts()[1].primitive, Primitive::Ball { radius } if radius == 0.012));
+        }
+        s => panic!("{s:?}"),
+    }
+    // The index fingertip at zero angles: base + 0.0164 + 0.054 + 0.0384 + 0.0267 along the
+    // finger's axis (tilted by -0.0873 rad about x).
+    let tip = a.hand.fingers()[0].tip();
+    let len: Real = 0.0164 + 0.054 + 0.0384 + 0.0267;
+    let t: Real = -0.08726646255;
+    let expected = Point3::new(0.0, 0.0435 - len * t.sin(), -0.001542 + len * t.cos());
+    assert!((tip - expected).norm() < 1e-12, "{tip} vs {expected}");
+    // The palm plane faces +x at the palm box's front face.
+    assert!((a.hand.palm_normal().into_inner() - Vector3::x()).norm() < 1e-15);
+    assert!((a.hand.palm_point().x - 0.0111).abs() < 1e-15);
+
+    let b = load("bh8_class.urdf");
+    assert_eq!(
+        b.hand.fingers().iter().map(Finger::links).collect::<Vec<_>>(),
+        [3, 3, 2]
+    );
+    assert_eq!(
+        b.actuators,
+        [
+            vec!["j11", "j21"],
+            vec!["j12", "j13"],
+            vec!["j22", "j23"],
+            vec!["j32", "j33"]
+        ]
+    );
     let acts = b.hand.actuators();
     assert!((acts[1].drives()[1].ratio - 0.84 / 2.44).abs() < 1e-15);
-    println!("{:#?}", b.hand.fingers()[0].joints());
-    println!("{:#?}", b.hand.palm_point());
+    assert!(b.hand.is_coupled() && b.hand.is_rigid());
+    // The spread turns fingers 0 and 1 (BH8 fingers 1 and 2) about parallel axes 0.05 m apart.
+    let (j0, j1) = (b.hand.fingers()[0].joints()[0], b.hand.fingers()[1].joints()[0]);
+    assert!((j0.origin() - j1.origin()).norm() - 0.05 < 1e-12);
+    assert!(j0.axis().dot(&j1.axis()) < -1.0 + 1e-12);
+}
+
+/// A planar two-joint finger along -z from the origin, joint axes +y, and a contact on link 1.
+fn lever(ratio: Real) -> (GraspState, Point3, UnitVector3) {
+    let j0 = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
+    let j1 = Joint::try_new(Point3::new(0.0, 0.0, -0.3), Vector3::y()).unwrap();
+    let p = Point3::new(0.0, 0.0, -0.5);
+    let n = UnitVector3::new_normalize(Vector3::new(-1.0, 0.0, 0.2));
+    let mut c = Contact::new(1, p, n);
+    // Frictionless: the force is along the normal only.
+    c.generators = Some(vec![n]);
+    let state = GraspState {
+        fingers: vec![FingerState {
+            joints: vec![j0, j1],
+            torques: vec![],
+            contacts: vec![c],
+        }],
+        palm: vec![],
+        friction: FrictionModel::inscribed(0.3, 8).unwrap(),
+        weight: Vector3::zeros(),
+        center_of_gravity: Point3::new(-0.1, 0.0, -0.5),
+        actuators: vec![ActuatorCommand {
+            drives: vec![
+                Drive::direct(0, 0),
+                Drive {
+                    finger: 0,
+                    joint: 1,
+                    ratio,
+                    offset: 0.2,
+                },
+            ],
+            torque: 0.4,
+        }],
+    };
+    (state, p, n)
+}
+
+#[test]
+fn mimic_coupling_matches_the_lever_closed_form() {
+    for ratio in [0.0, 0.5, 1.0, 2.0] {
+        let (state, p, n) = lever(ratio);
+        // Virtual work: tau = lambda (a0 x (p - o0) + m a1 x (p - o1)) . n.
+        let a = Vector3::y();
+        let lever_arm = a.cross(&(p - Point3::origin())).dot(&n)
+            + ratio * a.cross(&(p - Point3::new(0.0, 0.0, -0.3))).dot(&n);
+        let lambda = 0.4 / lever_arm;
+        assert!(lambda > 0.0);
+        let f = n.into_inner() * lambda;
+        let phi = Phi::new(&state).unwrap();
+        assert!(phi.is_coupled());
+        for method in [Method::Simplex, Method::Clarabel] {
+            let PhiOutcome::Bounded(e) = phi.extremes_with(method) else {
+                panic!("{method:?}: {:?}", phi.extremes_with(method))
+            };
+            for k in 0..3 {
+                let (lo, hi) = (e.min[k].finite().unwrap(), e.max[k].finite().unwrap());
+                assert!(
+                    (lo - f[k]).abs() < 1e-7 && (hi - f[k]).abs() < 1e-7,
+                    "{method:?} axis {k}: [{lo}, {hi}] vs {}",
+                    f[k]
+                );
+            }
+        }
+        // The command is per actuator.
+        let mut phi = phi;
+        assert!(matches!(
+            phi.set_torques(&[vec![0.1, 0.1]]),
+            Err(Error::Coupling { .. })
+        ));
+        phi.set_actuator_torques(&[0.8]).unwrap();
+        let PhiOutcome::Bounded(e) = phi.extremes() else {
+            panic!()
+        };
+        assert!((e.max[0].finite().unwrap() - 2.0 * f.x).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_transmission_matches_the_equivalent_uncoupled_command() {
+    // Tendon-style rows: tau_a0 = tau_j0 + tau_j1, tau_a1 = tau_j1 (a joint in two rows). It
+    // is the uncoupled finger under tau_j1 = tau_a1, tau_j0 = tau_a0 - tau_a1.
+    let s = forceflow::snapshot::Snapshot::from_json(
+        &std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/paper_sphere.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let plain = s.to_state().unwrap();
+    let (ta0, ta1) = (0.7, 0.15);
+    let mut coupled = plain.clone();
+    for f in &mut coupled.fingers {
+        f.torques.clear();
+    }
+    for i in 0..plain.fingers.len() {
+        coupled.actuators.push(ActuatorCommand {
+            drives: vec![Drive::direct(i, 0), Drive::direct(i, 1)],
+            torque: ta0,
+        });
+        coupled.actuators.push(ActuatorCommand {
+            drives: vec![Drive::direct(i, 1)],
+            torque: ta1,
+        });
+    }
+    let mut uncoupled = plain.clone();
+    for f in &mut uncoupled.fingers {
+        f.torques = vec![ta0 - ta1, ta1];
+    }
+    let (a, b) = (
+        Phi::new(&coupled).unwrap().extremes(),
+        Phi::new(&uncoupled).unwrap().extremes(),
+    );
+    let (PhiOutcome::Bounded(a), PhiOutcome::Bounded(b)) = (a, b) else {
+        panic!()
+    };
+    for k in 0..6 {
+        assert!(
+            (a.min[k].finite().unwrap() - b.min[k].finite().unwrap()).abs() < 1e-9
+                && (a.max[k].finite().unwrap() - b.max[k].finite().unwrap()).abs() < 1e-9
+        );
+    }
+    // The same rows as mimic actuators of a snapshot (multipliers), through JSON.
+    let snap = forceflow::snapshot::Snapshot::from_state(&coupled);
+    let back = forceflow::snapshot::Snapshot::from_json(&snap.to_json())
+        .unwrap()
+        .to_state()
+        .unwrap();
+    assert_eq!(back, coupled);
+}
+
+/// The BH8-class hand, spread held at 0.3 rad, closed by the tip rule around a sphere.
+fn bh8_state(p_g: Point3, torques: &[Real], cone: FrictionModel) -> GraspState {
+    let h = load("bh8_class.urdf");
+    let hand = h.hand.with_held(0, 0.3).unwrap();
+    let obj = Object::try_new(
+        Shape::sphere(0.04).unwrap(),
+        Isometry3::translation(p_g.x, p_g.y, p_g.z),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let opts = EnvelopOptions {
+        tip_contacts: true,
+        ..Default::default()
+    };
+    let Envelopment::Posture(p) = envelop(&hand, &obj, &opts) else {
+        panic!()
+    };
+    // The distal joints follow their proximal ones at the published ratio.
+    assert!((p.angles[0][2] - 0.84 / 2.44 * p.angles[0][1]).abs() < 1e-12);
+    assert!((p.angles[0][0] - 0.3).abs() < 1e-15 && (p.angles[1][0] - 0.3).abs() < 1e-15);
+    GraspState::from_posture_coupled(
+        p,
+        &hand.actuators(),
+        torques,
+        cone,
+        obj.weight(),
+        obj.center_of_gravity(),
+    )
+}
+
+#[test]
+fn bh8_cross_finger_coupling_fast_path_agrees_with_clarabel() {
+    let mut bounded = 0;
+    for model in [
+        FrictionModel::inscribed(0.8, 8).unwrap(),
+        FrictionModel::try_new(0.6, 6, forceflow::friction::ConeKind::Circumscribed).unwrap(),
+    ] {
+        for (p, t) in [
+            ([0.0, 0.0, 0.1], [0.0, 0.4, 0.4, 0.4]),
+            ([0.0, 0.01, 0.1], [-0.02, 0.3, 0.3, 0.3]),
+            ([0.0, 0.0, 0.12], [-0.02, 0.3, 0.3, 0.3]),
+            ([0.0, 0.01, 0.1], [0.0, 0.4, 0.4, 0.4]),
+            ([0.0, 0.0, 0.12], [0.01, 0.2, 0.2, 0.4]),
+        ] {
+            let state = bh8_state(Point3::from(p), &t, model);
+            let phi = Phi::new(&state).unwrap();
+            let (a, b) = (
+                phi.extremes_with(Method::Simplex),
+                phi.extremes_with(Method::Clarabel),
+            );
+            match (&a, &b) {
+                (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y)) => {
+                    bounded += 1;
+                    for k in 0..6 {
+                        for (u, v) in [
+                            (x.min[k].finite().unwrap(), y.min[k].finite().unwrap()),
+                            (x.max[k].finite().unwrap(), y.max[k].finite().unwrap()),
+                        ] {
+                            assert!((u - v).abs() <= 1e-7 * (1.0 + v.abs()), "axis {k}: {u} vs {v}");
+                        }
+                    }
+                }
+                _ => assert_eq!(
+                    std::mem::discriminant(&a),
+                    std::mem::discriminant(&b),
+                    "{a:?} vs {b:?}"
+                ),
+            }
+        }
+    }
+    assert!(bounded >= 4, "{bounded}");
+}
+
+fn capsule_finger(shape: LinkShape) -> Hand {
+    let j = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
+    let f = Finger::with_shapes(
+        vec![j],
+        Point3::new(0.0, 0.0, -0.4),
+        vec![shape],
+        vec![(-1.0, 3.0)],
+    )
+    .unwrap();
+    Hand::try_new(vec![f], Point3::origin(), -Vector3::z()).unwrap()
+}
+
+#[test]
+fn parry_contacts_match_the_analytic_capsule_sphere_contact() {
+    let r = 0.025;
+    let solid = LinkSolid::try_new(vec![LinkPart {
+        pose: Isometry3::translation(0.0, 0.0, -0.2),
+        primitive: Primitive::Capsule {
+            radius: r,
+            half_length: 0.2,
+        },
+    }])
+    .unwrap();
+    let analytic = capsule_finger(LinkShape::Capsule { radius: r });
+    let parry = capsule_finger(LinkShape::Solid(solid));
+    for (x, z, q) in [(0.1, -0.25, 0.0), (0.08, -0.3, 0.1), (-0.12, -0.2, -0.3)] {
+        // Sphere radius so that the capsule touches it (gap 0) at angle q.
+        let seg_dir = Vector3::new(-(q as Real).sin(), 0.0, -(q as Real).cos());
+        let c = Point3::new(x, 0.0, z);
+        let t = c.coords.dot(&seg_dir).clamp(0.0, 0.4);
+        let radius = (c.coords - seg_dir * t).norm() - r;
+        let obj = Object::try_new(
+            Shape::sphere(radius).unwrap(),
+            Isometry3::translation(x, 0.0, z),
+            Vector3::zeros(),
+        )
+        .unwrap();
+        let opts = ContactOptions {
+            tolerance: Some(1e-6),
+            palm_contact: false,
+        };
+        let a = posture_at(&analytic, &obj, &[vec![q]], &opts).unwrap();
+        let b = posture_at(&parry, &obj, &[vec![q]], &opts).unwrap();
+        assert_eq!(a.contacts[0].len(), 1);
+        assert_eq!(b.contacts[0].len(), 1);
+        let (ca, cb) = (&a.contacts[0][0], &b.contacts[0][0]);
+        assert!(
+            (ca.point - cb.point).norm() < 1e-9,
+            "{} vs {}",
+            ca.point,
+            cb.point
+        );
+        assert!(
+            (ca.normal.into_inner() - cb.normal.into_inner()).norm() < 1e-12,
+            "{:?} vs {:?}",
+            ca.normal,
+            cb.normal
+        );
+        // And the closed form: the sphere point toward the segment foot.
+        let foot = Point3::from(seg_dir * t);
+        let expected = c + (foot - c).normalize() * radius;
+        assert!((ca.point - expected).norm() < 1e-9);
+        // The closing rule through parry's clearance lands on the same tangency as the
+        // analytic path, from the open limit.
+        let opts = EnvelopOptions::default();
+        if let (Envelopment::Posture(pa), Envelopment::Posture(pb)) =
+            (envelop(&analytic, &obj, &opts), envelop(&parry, &obj, &opts))
+        {
+            assert!(
+                (pa.angles[0][0] - pb.angles[0][0]).abs() < 1e-9,
+                "{} vs {}",
+                pa.angles[0][0],
+                pb.angles[0][0]
+            );
+            assert!((pa.contacts[0][0].point - pb.contacts[0][0].point).norm() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn postures_at_angles_count_every_pair_within_the_tolerance_and_refuse_penetration() {
+    let hand = capsule_finger(LinkShape::Capsule { radius: 0.02 });
+    let obj = Object::try_new(
+        Shape::sphere(0.1).unwrap(),
+        Isometry3::translation(0.13, 0.0, -0.2),
+        Vector3::zeros(),
+    )
+    .unwrap();
+    // Gap 0.13 - 0.1 - 0.02 = 0.01 m at q = 0.
+    let at = |tol: Real| {
+        posture_at(
+            &hand,
+            &obj,
+            &[vec![0.0]],
+            &ContactOptions {
+                tolerance: Some(tol),
+                palm_contact: false,
+            },
+        )
+    };
+    assert_eq!(at(0.005).unwrap().contacts[0].len(), 0);
+    assert_eq!(at(0.011).unwrap().contacts[0].len(), 1);
+    let deep = Object::try_new(
+        Shape::sphere(0.1).unwrap(),
+        Isometry3::translation(0.1, 0.0, -0.2),
+        Vector3::zeros(),
+    )
+    .unwrap();
+    match posture_at(&hand, &deep, &[vec![0.0]], &ContactOptions::default()) {
+        Err(Error::Penetration {
+            finger: 0,
+            link: 0,
+            depth,
+            ..
+        }) => assert!((depth - 0.02).abs() < 1e-9),
+        r => panic!("{r:?}"),
+    }
+}
+
+#[test]
+fn a_mimic_group_closes_as_one_joint() {
+    // Two coupled joints (q1 = 0.5 q0), capsule links: the group turns until link 0 or link 1
+    // touches, and stops. Check against a brute-force sweep of the same coupling.
+    let j0 = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
+    let j1 = Joint::try_new(Point3::new(0.0, 0.0, -0.2), Vector3::y()).unwrap();
+    let f = Finger::try_new(
+        vec![j0, j1],
+        Point3::new(0.0, 0.0, -0.35),
+        0.01,
+        vec![(-0.5, 2.0), (-1.0, 2.0)],
+    )
+    .unwrap();
+    let act = forceflow::kinematics::Actuator::try_new(vec![
+        Drive::direct(0, 0),
+        Drive {
+            finger: 0,
+            joint: 1,
+            ratio: 0.5,
+            offset: 0.0,
+        },
+    ])
+    .unwrap();
+    let hand = Hand::try_new(vec![f.clone()], Point3::new(0.0, 0.0, 0.5), -Vector3::z())
+        .unwrap()
+        .with_actuators(vec![act])
+        .unwrap();
+    assert!(hand.is_coupled());
+    let obj = Object::try_new(
+        Shape::sphere(0.05).unwrap(),
+        Isometry3::translation(-0.2, 0.0, -0.25),
+        Vector3::zeros(),
+    )
+    .unwrap();
+    let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+        panic!("{:?}", envelop(&hand, &obj, &EnvelopOptions::default()))
+    };
+    let th = p.angles[0][0];
+    assert!((p.angles[0][1] - 0.5 * th).abs() < 1e-15);
+    // Brute force: the first angle from the open limit where either capsule meets the sphere.
+    let gap = |q: Real| {
+        let pose = f.pose(&[q, 0.5 * q]).unwrap();
+        pose.links
+            .iter()
+            .map(|s| {
+                let c = Point3::new(-0.2, 0.0, -0.25);
+                let ab = s.b - s.a;
+                let t = ((c - s.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                (c - (s.a + ab * t)).norm() - 0.06
+            })
+            .fold(Real::INFINITY, Real::min)
+    };
+    let mut q = -0.5;
+    while gap(q) > 0.0 {
+        q += 1e-6;
+    }
+    assert!((th - q).abs() < 2e-6, "{th} vs {q}");
+    assert!(!p.contacts[0].is_empty());
+}
+
+#[test]
+fn bad_urdf_gives_typed_errors() {
+    let opts = UrdfOptions::default();
+    let robot = |joints: &str| {
+        format!(r#"<robot name="r"><link name="palm"/><link name="a"/><link name="b"/>{joints}</robot>"#)
+    };
+    let joint = |name: &str, kind: &str, parent: &str, child: &str| {
+        format!(
+            r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#
+        )
+    };
+    let prismatic = robot(&(joint("j0", "revolute", "palm", "a") + &joint("slide", "prismatic", "a", "b")));
+    assert!(
+        matches!(hand_from_urdf(&prismatic, &opts), Err(Error::UnsupportedJoint { joint, kind: "prismatic" }) if joint == "slide")
+    );
+    let floating = robot(&joint("fly", "floating", "palm", "a"));
+    assert!(matches!(
+        hand_from_urdf(&floating, &opts),
+        Err(Error::UnsupportedJoint { kind: "floating", .. })
+    ));
+    assert!(matches!(
+        hand_from_urdf("<robot name=\"r\"><link name=", &opts),
+        Err(Error::Urdf { .. })
+    ));
+    assert!(matches!(
+        hand_from_urdf("not xml at all", &opts),
+        Err(Error::Urdf { .. })
+    ));
+    let xacro = r#"<robot xmlns:xacro="http://ros.org/wiki/xacro" name="r"><xacro:macro name="m"/></robot>"#;
+    match hand_from_urdf(xacro, &opts) {
+        Err(Error::Urdf { reason }) => assert!(reason.contains("xacro")),
+        r => panic!("{r:?}"),
+    }
+    let missing_link = robot(&joint("j0", "revolute", "palm", "nowhere"));
+    assert!(matches!(
+        hand_from_urdf(&missing_link, &opts),
+        Err(Error::Urdf { .. })
+    ));
+    // Meshes: missing, outside the directory, unknown format, no directory.
+    let dir = tempdir();
+    std::fs::write(dir.join("part.dae"), "x").unwrap();
+    let with_mesh = |file: &str| {
+        robot(&(joint("j0", "revolute", "palm", "a") + &joint("j1", "fixed", "a", "b").replace("<axis", "<origin xyz=\"0 0 -0.1\"/><axis"))).replace(
+            r#"<link name="a"/>"#,
+            &format!(r#"<link name="a"><collision><geometry><mesh filename="{file}"/></geometry></collision></link>"#),
+        )
+    };
+    let in_dir = UrdfOptions {
+        mesh_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    let reason = |r: forceflow::Result<forceflow::urdf::UrdfHand>| match r {
+        Err(Error::Mesh { reason, .. }) => reason,
+        r => panic!("{r:?}"),
+    };
+    assert_eq!(
+        reason(hand_from_urdf(&with_mesh("missing.stl"), &in_dir)),
+        "file not found"
+    );
+    assert!(reason(hand_from_urdf(&with_mesh("../secret.stl"), &in_dir)).contains("leaves"));
+    assert!(reason(hand_from_urdf(&with_mesh("/etc/passwd.stl"), &in_dir)).contains("leaves"));
+    assert!(reason(hand_from_urdf(&with_mesh("package://pkg/part.dae"), &in_dir)).contains("format"));
+    assert!(reason(hand_from_urdf(&with_mesh("part.stl"), &opts)).contains("directory"));
+    // A symbolic link out of the directory is refused, allowed on request.
+    let outside = tempdir();
+    write_cube_stl(&outside.join("cube.stl"));
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(outside.join("cube.stl"), dir.join("link.stl")).unwrap();
+        assert!(reason(hand_from_urdf(&with_mesh("link.stl"), &in_dir)).contains("link"));
+        let allow = UrdfOptions {
+            allow_outside_paths: true,
+            ..in_dir.clone()
+        };
+        let r = hand_from_urdf(&with_mesh("link.stl"), &allow);
+        assert!(r.is_ok(), "{r:?}");
+    }
+    // A mesh inside the directory, with a scale, is read.
+    write_cube_stl(&dir.join("cube.stl"));
+    let scaled = with_mesh("package://anything/cube.stl")
+        .replace("cube.stl\"/>", "cube.stl\" scale=\"0.5 0.5 0.5\"/>");
+    let h = hand_from_urdf(&scaled, &in_dir).unwrap();
+    match h.hand.fingers()[0].link_shape(0) {
+        LinkShape::Solid(s) => match &s.parts()[0].primitive {
+            Primitive::TriMesh { vertices, .. } => assert!(vertices.iter().all(|v| v.coords.amax() <= 0.5)),
+            p => panic!("{p:?}"),
+        },
+        s => panic!("{s:?}"),
+    }
+    // Too large text is refused before parsing.
+    let big = " ".repeat(forceflow::limits::MAX_URDF_BYTES as usize + 1);
+    assert!(matches!(hand_from_urdf(&big, &opts), Err(Error::TooLarge { .. })));
+}
+
+fn tempdir() -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "forceflow-hands-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A unit cube (side 1, centred) as ASCII STL.
+fn write_cube_stl(path: &std::path::Path) {
+    let v = |i: usize| {
+        [
+            ((i >> 0) & 1) as f64 - 0.5,
+            ((i >> 1) & 1) as f64 - 0.5,
+            ((i >> 2) & 1) as f64 - 0.5,
+        ]
+    };
+    let faces = [
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    let mut s = String::from("solid cube\n");
+    for f in faces {
+        s.push_str(" facet normal 0 0 0\n  outer loop\n");
+        for i in f {
+            let p = v(i);
+            s.push_str(&format!("   vertex {} {} {}\n", p[0], p[1], p[2]));
+        }
+        s.push_str("  endloop\n endfacet\n");
+    }
+    s.push_str("endsolid cube\n");
+    std::fs::write(path, s).unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+    /// Mutated URDF text (bytes replaced, cut, duplicated) never panics: a hand or a typed error.
+    #[test]
+    fn mutated_urdf_never_panics(seed in any::<u64>(), cuts in proptest::collection::vec((any::<usize>(), any::<u8>()), 1..6)) {
+        let base = std::fs::read_to_string(data(if seed % 3 == 0 { "bh8_class.urdf" } else if seed % 3 == 1 { "allegro_class.urdf" } else { "paper_hand.urdf" })).unwrap();
+        let mut bytes = base.into_bytes();
+        for (at, b) in cuts {
+            let i = at % bytes.len().max(1);
+            match b % 3 {
+                0 => bytes[i] = b" <>/=\"0-.e9x"[usize::from(b) % 12],
+                1 => bytes.truncate(i.max(1)),
+                _ => {
+                    let piece = bytes[i..(i + 40).min(bytes.len())].to_vec();
+                    bytes.splice(i..i, piece);
+                }
+            }
+        }
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = hand_from_urdf(&text, &UrdfOptions::default());
+    }
+}
+
+#[test]
+fn coupled_hands_are_refused_by_diagrams_with_a_typed_error() {
+    let b = load("bh8_class.urdf");
+    let scene = Scene {
+        hand: b.hand.clone(),
+        torques: vec![vec![0.1; 3], vec![0.1; 3], vec![0.1; 2]],
+        object: paper::sphere(Point3::new(0.0, 0.0, 0.1)),
+        friction: paper::friction(),
+        orientations: vec![Rotation3::identity()],
+        envelop: EnvelopOptions::default(),
+        method: Method::Auto,
+    };
+    assert!(matches!(scene.validate(), Err(Error::Coupling { .. })));
+    let _ = FlowAxis::world("x");
 }

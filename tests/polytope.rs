@@ -387,7 +387,8 @@ fn six_d_volume_of_two_tetrahedra_is_their_determinant() {
     // T1 + T2, the image of the product of two 3-simplices under [A B] (their edge vectors):
     // its volume is |det [A B]| / (3! 3!).
     let mut rng = Rng(0x6d);
-    let s = GraspState { actuators: vec![],
+    let s = GraspState {
+        actuators: vec![],
         fingers: vec![
             tetra_finger(&mut rng, [0.3, 0.0, 0.0], [0.0, 0.0, 1.0]),
             tetra_finger(&mut rng, [0.0, 0.3, 0.2], [1.0, 0.0, 0.0]),

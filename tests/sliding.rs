@@ -59,7 +59,8 @@ fn two_finger_pinch_slides_toward_the_stronger_finger() {
         torques: vec![tau],
         contacts: vec![contact(0, [x * 0.2, 0.0, 0.0], [n, 0.0, 0.0])],
     };
-    let s = GraspState { actuators: vec![],
+    let s = GraspState {
+        actuators: vec![],
         fingers: vec![finger(-0.3, 0.6, 1.0), finger(0.3, 0.3, -1.0)],
         palm: vec![],
         friction: FrictionModel::inscribed(0.1, 8).unwrap(),
@@ -129,7 +130,8 @@ fn unbounded_is_reported() {
 }
 
 fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
-    GraspState { actuators: vec![],
+    GraspState {
+        actuators: vec![],
         fingers: s
             .fingers
             .iter()

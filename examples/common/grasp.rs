@@ -83,11 +83,16 @@ pub fn parse_list(s: &str, what: &str) -> Result<Vec<Real>, String> {
 }
 
 fn parse_shape(s: &str) -> Result<Shape, String> {
-    let (kind, arg) = s.split_once(':').ok_or_else(|| {
-        format!("bad object {s:?}: use sphere:R, tsuzumi:r, cylinder:R,H or mesh:FILE")
-    })?;
+    let (kind, arg) = s
+        .split_once(':')
+        .ok_or_else(|| format!("bad object {s:?}: use sphere:R, tsuzumi:r, cylinder:R,H or mesh:FILE"))?;
     let shape = match kind {
-        "sphere" => Shape::sphere(parse_list(arg, "sphere radius")?.first().copied().unwrap_or(Real::NAN)),
+        "sphere" => Shape::sphere(
+            parse_list(arg, "sphere radius")?
+                .first()
+                .copied()
+                .unwrap_or(Real::NAN),
+        ),
         "tsuzumi" => {
             let r = parse_list(arg, "tsuzumi radius")?;
             match r[..] {
@@ -109,7 +114,11 @@ fn parse_shape(s: &str) -> Result<Shape, String> {
                 return Err(format!("bad object {s:?}: mesh files are .stl or .obj"));
             }
         }
-        _ => return Err(format!("unknown object kind {kind:?}: use sphere, tsuzumi, cylinder or mesh")),
+        _ => {
+            return Err(format!(
+                "unknown object kind {kind:?}: use sphere, tsuzumi, cylinder or mesh"
+            ))
+        }
     };
     shape.map_err(|e| e.to_string())
 }
@@ -153,7 +162,13 @@ pub fn state_of(
             .iter()
             .map(|f| it.by_ref().take(f.links()).collect())
             .collect();
-        GraspState::from_posture(posture, &per_finger, friction, obj.weight(), obj.center_of_gravity())
+        GraspState::from_posture(
+            posture,
+            &per_finger,
+            friction,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
     }
 }
 
@@ -167,22 +182,36 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     let h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
     let n_act = h.hand.actuators().len();
     if args.iter().any(|a| a == "--list") {
-        return Ok(format!("{}\n", serde_json::to_string_pretty(&hand_listing(&h)).unwrap_or_default()));
+        return Ok(format!(
+            "{}\n",
+            serde_json::to_string_pretty(&hand_listing(&h)).unwrap_or_default()
+        ));
     }
     let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
     let rpy = flag(args, "--rpy").map_or(Ok(Point3::origin()), parse_point)?;
     let shape = parse_shape(flag(args, "--object").ok_or("missing --object")?)?;
     let weight = flag(args, "--weight").map_or(Ok(Point3::new(0.0, 0.0, -1.0)), parse_point)?;
-    let pose = Isometry3::from_parts(p_g.coords.into(), Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z));
+    let pose = Isometry3::from_parts(
+        p_g.coords.into(),
+        Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z),
+    );
     let obj = Object::try_new(shape, pose, weight.coords).map_err(|e| e.to_string())?;
-    let torques = parse_list(flag(args, "--torques").ok_or("missing --torques=T1,... (one per actuator; see --list)")?, "torques")?;
+    let torques = parse_list(
+        flag(args, "--torques").ok_or("missing --torques=T1,... (one per actuator; see --list)")?,
+        "torques",
+    )?;
     if torques.len() != n_act {
-        return Err(format!("--torques has {} values; the hand has {n_act} actuators (see --list)", torques.len()));
+        return Err(format!(
+            "--torques has {} values; the hand has {n_act} actuators (see --list)",
+            torques.len()
+        ));
     }
     let mu = flag(args, "--mu").map_or(Ok((std::f64::consts::PI / 18.0).tan()), |s| {
         s.parse::<Real>().map_err(|e| format!("bad --mu {s:?}: {e}"))
     })?;
-    let edges = flag(args, "--edges").map_or(Ok(8), |s| s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}")))?;
+    let edges = flag(args, "--edges").map_or(Ok(8), |s| {
+        s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}"))
+    })?;
     let cone = match flag(args, "--cone").unwrap_or("inscribed") {
         "inscribed" => ConeKind::Inscribed,
         "circumscribed" => ConeKind::Circumscribed,
@@ -192,7 +221,10 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     let friction = FrictionModel::try_new(mu, edges, cone).map_err(|e| e.to_string())?;
     let tip = args.iter().any(|a| a == "--tip-contacts");
     let tolerance = flag(args, "--tolerance")
-        .map(|s| s.parse::<Real>().map_err(|e| format!("bad --tolerance {s:?}: {e}")))
+        .map(|s| {
+            s.parse::<Real>()
+                .map_err(|e| format!("bad --tolerance {s:?}: {e}"))
+        })
         .transpose()?;
     // `--angles` with `_` entries (an extension): hold the given actuators, close the others.
     let partial = flag(args, "--angles").filter(|a| a.split(',').any(|x| x.trim() == "_"));
@@ -200,11 +232,16 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     if let Some(a) = partial {
         let entries: Vec<&str> = a.split(',').map(str::trim).collect();
         if entries.len() != n_act {
-            return Err(format!("--angles has {} entries; the hand has {n_act} actuators (see --list)", entries.len()));
+            return Err(format!(
+                "--angles has {} entries; the hand has {n_act} actuators (see --list)",
+                entries.len()
+            ));
         }
         for (i, e) in entries.iter().enumerate().filter(|(_, e)| **e != "_") {
             let q = parse_list(e, "angle")?[0];
-            hand = hand.with_held(i, q).map_err(|err| format!("--angles entry {i}: {err}"))?;
+            hand = hand
+                .with_held(i, q)
+                .map_err(|err| format!("--angles entry {i}: {err}"))?;
         }
     }
     let posture = if let Some(a) = flag(args, "--angles").filter(|_| partial.is_none()) {

@@ -307,10 +307,11 @@ pub struct ValidScene(Scene);
 
 impl Scene {
     /// Checks the scene: a non-empty orientation set of finite rotations, one finite torque per
-    /// joint of every finger.
+    /// joint of every finger, an uncoupled hand.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`], naming the orientation or finger.
+    /// [`Error::DimensionMismatch`] or [`Error::NonFinite`], naming the orientation or finger;
+    /// [`Error::Coupling`] for a coupled hand.
     pub fn validate(self) -> Result<ValidScene> {
         if self.orientations.is_empty() {
             return Err(Error::DimensionMismatch {
@@ -321,6 +322,11 @@ impl Scene {
         }
         for (index, r) in self.orientations.iter().enumerate() {
             check_finite(Subject::Orientation { index }, r.coords.as_slice())?;
+        }
+        if self.hand.is_coupled() {
+            return Err(Error::Coupling {
+                reason: "diagrams and pipes take a hand with one actuator per joint (a coupled hand's postures go through GraspState::from_posture_coupled)".into(),
+            });
         }
         let fingers = self.hand.fingers();
         if self.torques.len() != fingers.len() {

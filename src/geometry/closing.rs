@@ -75,6 +75,13 @@ impl Ctx<'_> {
 
     /// Local minima of the distance along the segment: `(t, distance)`, refined.
     pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
+        if let super::shape::Kind::Sphere { .. } = self.obj.shape.kind {
+            // One minimum, in closed form: the foot of the centre on the segment.
+            let c = Point3::from(self.obj.pose.translation.vector);
+            let ab = seg.b - seg.a;
+            let t = ((c - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            return vec![(t, self.dist_at(seg, t))];
+        }
         const K: usize = 32;
         let ds: Vec<Real> = (0..=K)
             .map(|k| self.dist_at(seg, k as Real / K as Real))
@@ -458,7 +465,12 @@ fn solid_contacts(
 /// The contacts of a held link (a joint whose limits coincide) at its angle: none when it is
 /// clear of the object, its touching contacts when within the tolerance; deeper is
 /// penetration.
-fn held_contacts(link: &LinkCtx<'_>, angles: &[Real], th: Real, obj: &Object) -> Result<Vec<Contact>, OutsideReason> {
+fn held_contacts(
+    link: &LinkCtx<'_>,
+    angles: &[Real],
+    th: Real,
+    obj: &Object,
+) -> Result<Vec<Contact>, OutsideReason> {
     let tol = LENGTH_TOL * link.scale;
     let (c, cs) = match link.finger.link_shape(link.k) {
         LinkShape::None => return Ok(Vec::new()),
@@ -478,7 +490,11 @@ fn held_contacts(link: &LinkCtx<'_>, angles: &[Real], th: Real, obj: &Object) ->
     if c < -tol {
         return Err(link.penetrates());
     }
-    Ok(if c <= tol { cs.unwrap_or_default() } else { Vec::new() })
+    Ok(if c <= tol {
+        cs.unwrap_or_default()
+    } else {
+        Vec::new()
+    })
 }
 
 /// The object's signed clearance above the palm plane and its point nearest the palm.
@@ -513,7 +529,10 @@ pub(crate) fn close_coupled(
     if !hand.is_rigid() {
         return Err(OutsideReason::NoClosingRule);
     }
-    let mut angles: Vec<Vec<Real>> = fingers.iter().map(|f| f.limits().iter().map(|l| l.0).collect()).collect();
+    let mut angles: Vec<Vec<Real>> = fingers
+        .iter()
+        .map(|f| f.limits().iter().map(|l| l.0).collect())
+        .collect();
     let mut closed: Vec<Vec<bool>> = fingers.iter().map(|f| vec![false; f.links()]).collect();
     let mut done = vec![false; acts.len()];
     let r_obj = obj.shape.bounding_radius();
@@ -522,15 +541,21 @@ pub(crate) fn close_coupled(
     let link_clear = |q: &[Vec<Real>], i: usize, k: usize| -> Real {
         let f = &fingers[i];
         match f.link_shape(k) {
-            LinkShape::Capsule { radius } => Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1),
-            LinkShape::Solid(s) => super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k)),
+            LinkShape::Capsule { radius } => {
+                Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1)
+            }
+            LinkShape::Solid(s) => {
+                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
+            }
             LinkShape::None => Real::INFINITY,
         }
     };
     for _ in 0..acts.len() {
         let ready = |a: &crate::kinematics::Actuator| {
             a.drives().iter().all(|d| {
-                (0..d.joint).all(|j| closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j))
+                (0..d.joint).all(|j| {
+                    closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j)
+                })
             })
         };
         let Some(ai) = (0..acts.len()).find(|&a| !done[a] && ready(&acts[a])) else {
@@ -544,7 +569,11 @@ pub(crate) fn close_coupled(
         // The links this actuator moves that count: (finger, link).
         let mut moved: Vec<(usize, usize)> = Vec::new();
         for d in drives {
-            let end = if tip { fingers[d.finger].links() } else { d.joint + 1 };
+            let end = if tip {
+                fingers[d.finger].links()
+            } else {
+                d.joint + 1
+            };
             for k in d.joint..end {
                 if !moved.contains(&(d.finger, k)) {
                     moved.push((d.finger, k));
@@ -569,7 +598,10 @@ pub(crate) fn close_coupled(
         let clear = |th: Real| {
             let mut q = angles.clone();
             set(&mut q, th);
-            moved.iter().map(|&(i, k)| link_clear(&q, i, k)).fold(Real::INFINITY, Real::min)
+            moved
+                .iter()
+                .map(|&(i, k)| link_clear(&q, i, k))
+                .fold(Real::INFINITY, Real::min)
         };
         let link = LinkCtx {
             finger: lf,
@@ -675,7 +707,9 @@ fn link_contacts(
         }
         let q = &angles[i];
         let cs = match f.link_shape(k) {
-            LinkShape::Capsule { radius } => touching_contacts(&lc, &lc.segment(q, q[k]), &Ctx { obj, rc: *radius }),
+            LinkShape::Capsule { radius } => {
+                touching_contacts(&lc, &lc.segment(q, q[k]), &Ctx { obj, rc: *radius })
+            }
             LinkShape::Solid(s) => solid_contacts(&lc, q, q[k], s, obj),
             LinkShape::None => continue,
         };

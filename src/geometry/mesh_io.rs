@@ -54,12 +54,13 @@ pub(crate) fn read_obj(path: &std::path::Path) -> Result<(Vec<Point3>, Vec<[u32;
             p.chunks_exact(3)
                 .map(|c| Point3::new(c[0].into(), c[1].into(), c[2].into())),
         );
-        tris.extend(
-            m.mesh
-                .indices
-                .chunks_exact(3)
-                .map(|c| [base.saturating_add(c[0]), base.saturating_add(c[1]), base.saturating_add(c[2])]),
-        );
+        tris.extend(m.mesh.indices.chunks_exact(3).map(|c| {
+            [
+                base.saturating_add(c[0]),
+                base.saturating_add(c[1]),
+                base.saturating_add(c[2]),
+            ]
+        }));
     }
     Ok((vertices, tris))
 }
