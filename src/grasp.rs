@@ -105,7 +105,8 @@ pub struct GraspState {
     /// The centre of gravity `r_G`: moments are taken about it.
     pub center_of_gravity: Point3,
     /// The actuators of a coupled hand, carrying the torque command; then every finger's
-    /// `torques` is empty. Empty for a hand with one actuator per joint (the command is then
+    /// `torques` is empty, and a joint that no actuator drives is held in position (its torque
+    /// is free). Empty for a hand with one actuator per joint (the command is then
     /// `fingers[i].torques`).
     pub actuators: Vec<ActuatorCommand>,
 }
@@ -201,6 +202,56 @@ impl GraspState {
         self.center_of_gravity = center_of_gravity;
     }
 
+    /// Holds the joints of the hand's held actuators ([`crate::kinematics::Hand::is_held`]) in
+    /// position: their torque is free, so Phi gets no row for them. The state moves to the
+    /// actuator form (one row per actuator that is not held); the command of the other joints
+    /// is kept (from `fingers[i].torques`, or from the actuators already there) and the held
+    /// ones' entries are dropped. A state whose fingers do not match the hand is left as it is
+    /// (validation then reports the mismatch).
+    pub fn hold_in_position(&mut self, hand: &crate::kinematics::Hand) {
+        let acts = hand.actuators();
+        let shape_ok = self.fingers.len() == hand.fingers().len()
+            && self
+                .fingers
+                .iter()
+                .zip(hand.fingers())
+                .all(|(s, f)| s.joints.len() == f.links());
+        if !shape_ok {
+            return;
+        }
+        let mut kept = Vec::with_capacity(acts.len());
+        if self.actuators.is_empty() {
+            for a in &acts {
+                let d = a.leader();
+                let torque = self.fingers[d.finger]
+                    .torques
+                    .get(d.joint)
+                    .copied()
+                    .unwrap_or(Real::NAN);
+                if !hand.is_held(a) {
+                    kept.push(ActuatorCommand {
+                        drives: a.drives().to_vec(),
+                        torque,
+                    });
+                }
+            }
+        } else {
+            for c in self.actuators.drain(..) {
+                let held = acts
+                    .iter()
+                    .find(|a| a.drives() == c.drives.as_slice())
+                    .is_some_and(|a| hand.is_held(a));
+                if !held {
+                    kept.push(c);
+                }
+            }
+        }
+        for f in &mut self.fingers {
+            f.torques.clear();
+        }
+        self.actuators = kept;
+    }
+
     /// The torque command, finger by finger.
     #[must_use]
     pub fn torques(&self) -> Vec<Vec<Real>> {
@@ -230,7 +281,7 @@ impl GraspState {
                 })
                 .collect::<Result<Vec<_>>>()?;
             let joints: Vec<usize> = self.fingers.iter().map(|f| f.joints.len()).collect();
-            crate::kinematics::check_actuators(&acts, &joints)?;
+            crate::kinematics::check_actuators(&acts, &joints, false)?;
         }
         for (k, c) in self.palm.iter().enumerate() {
             let what = Subject::PalmContact { contact: k };

@@ -228,6 +228,30 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         );
     }
     let _ = writeln!(summary, "{}", shape_figures(&write)?);
+    #[cfg(feature = "urdf")]
+    {
+        let t0 = std::time::Instant::now();
+        let (d, labels) = hands::allegro_figure(24)?;
+        let dt = t0.elapsed();
+        write("allegro_sphere.svg", &render::diagram_svg(&d, &labels))?;
+        let json = report::diagram_json(
+            &d,
+            "allegro_sphere",
+            &format!("sphere R={}", hands::ALLEGRO_SPHERE),
+        );
+        write("allegro_sphere.json", &json.to_string())?;
+        let mut counts = std::collections::BTreeMap::new();
+        for c in &d.cells {
+            *counts.entry(c.state.code()).or_insert(0usize) += 1;
+        }
+        let _ = writeln!(
+            summary,
+            "allegro_sphere (Allegro-class hand from URDF): {} cells in {:.1} ms, {:?}",
+            d.cells.len(),
+            dt.as_secs_f64() * 1e3,
+            counts
+        );
+    }
     let (offsets, radii) = paper_pipe_candidates();
     for (file, fig, (label, z0, z1)) in [
         ("transition_sphere.json", "fig8b", PAPER_PIPE_Z[0]),
@@ -665,4 +689,6 @@ fn torque_figures(
 
 #[cfg(feature = "urdf")]
 pub mod grasp;
+#[cfg(feature = "urdf")]
+pub mod hands;
 pub mod stress;

@@ -102,6 +102,9 @@ impl CellWorkspace {
             obj.weight(),
             obj.center_of_gravity(),
         );
+        if scene.hand.has_held() {
+            state.hold_in_position(&scene.hand);
+        }
         Ok(())
     }
 

@@ -94,7 +94,7 @@ pub fn posture_at(
                 LinkShape::None => {}
                 LinkShape::Solid(s) => {
                     let motion = f.link_motion(q, k, q[k]);
-                    for h in solid::hits(s, &motion, object, tol, 1e-6 * scale) {
+                    for h in solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k)) {
                         if h.gap < -tol {
                             return Err(penetration(-h.gap));
                         }

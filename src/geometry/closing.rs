@@ -409,9 +409,8 @@ fn scan_solid(
 ) -> Result<(Real, Vec<Contact>), OutsideReason> {
     let tol = LENGTH_TOL * link.scale;
     let (lo, hi) = link.limits;
-    let horizon = link.scale;
     let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
-    let clear = |th: Real| super::solid::clearance(solid, &motion(th), obj, horizon);
+    let clear = |th: Real| super::solid::clearance(solid, &motion(th), obj);
     if clear(lo) < -tol {
         return Err(link.penetrates());
     }
@@ -482,7 +481,7 @@ fn held_contacts(
         LinkShape::Solid(s) => {
             let motion = link.finger.link_motion(angles, link.k, th);
             (
-                super::solid::clearance(s, &motion, obj, link.scale),
+                super::solid::clearance(s, &motion, obj),
                 solid_contacts(link, angles, th, s, obj),
             )
         }
@@ -544,9 +543,7 @@ pub(crate) fn close_coupled(
             LinkShape::Capsule { radius } => {
                 Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
-            LinkShape::Solid(s) => {
-                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
-            }
+            LinkShape::Solid(s) => super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj),
             LinkShape::None => Real::INFINITY,
         }
     };

@@ -28,7 +28,7 @@ pub struct Shape {
 /// contact points and normals are then projected onto the true surface.
 pub const REVOLUTION_AROUND: usize = 256;
 /// See [`REVOLUTION_AROUND`].
-pub const REVOLUTION_ALONG: usize = 128;
+pub const REVOLUTION_ALONG: usize = 64;
 
 /// An object shape as parry sees it (for solid links).
 #[derive(Debug)]

@@ -11,6 +11,11 @@ use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::math::Pose;
 use parry3d_f64::query;
 
+/// Contacts of one link closer than `MERGE` times its reach are one contact (the smaller gap
+/// stays): a face touching a mesh across many triangles gives one contact, two separate touches
+/// of a concave object give two.
+pub(crate) const MERGE: Real = 0.25;
+
 /// A contact between a solid link and the object (world frame).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Hit {
@@ -35,9 +40,8 @@ fn local_frames<'s>(
 }
 
 /// Signed clearance between the link and the object: the smallest gap over the link's parts
-/// (negative: penetration depth). `horizon` bounds the search: gaps beyond it come back as
-/// parry's unsigned distance.
-pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, horizon: Real) -> Real {
+/// (negative: penetration depth).
+pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> Real {
     let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;
     for (local, s) in local_frames(solid, motion, obj) {
@@ -47,18 +51,23 @@ pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, hor
             Collider::Convex(c) => c.as_ref(),
             Collider::Mesh(m) => m.as_ref(),
         };
-        let d = match query::contact(&pp, s.as_ref(), &id, g, horizon) {
-            Ok(Some(c)) => c.dist,
-            _ => query::distance(&pp, s.as_ref(), &id, g).map_or(Real::INFINITY, |d| d.distance),
+        // Separated: parry's distance (best-first over a mesh's BVH). Touching or overlapping:
+        // the penetration depth from a contact query without prediction margin.
+        let d = match query::distance(&pp, s.as_ref(), &id, g) {
+            Ok(d) if d.distance > 0.0 => d.distance,
+            Ok(_) => match query::contact(&pp, s.as_ref(), &id, g, 0.0) {
+                Ok(Some(c)) => c.dist.min(0.0),
+                _ => 0.0,
+            },
+            Err(_) => Real::INFINITY,
         };
         best = best.min(d);
     }
     best
 }
 
-/// Every contact of the link with a gap at most `within`, in the world frame; `merge` is the
-/// distance under which two contacts on the object count as one (the one with the smaller gap
-/// stays).
+/// Every contact of the link with a gap at most `within`, in the world frame, as local minima:
+/// two contacts closer than `merge` on the object count as one (the smaller gap stays).
 pub(crate) fn hits(
     solid: &LinkSolid,
     motion: &Isometry3,
@@ -92,13 +101,7 @@ pub(crate) fn hits(
             normal,
             gap: c.dist,
         };
-        if let Some(h) = out.iter_mut().find(|h| (h.point - hit.point).norm() <= merge) {
-            if hit.gap < h.gap {
-                *h = hit;
-            }
-        } else {
-            out.push(hit);
-        }
+        out.push(hit);
     };
     for (local, s) in local_frames(solid, motion, obj) {
         let pp = parry_pose(&local);
@@ -124,7 +127,16 @@ pub(crate) fn hits(
             }
         }
     }
-    out
+    // Keep the local minima: the smallest gap first, then every hit farther than `merge` from
+    // all kept ones (a mesh face touched by many triangles gives one contact per region).
+    out.sort_by(|a, b| a.gap.total_cmp(&b.gap));
+    let mut kept: Vec<Hit> = Vec::with_capacity(out.len().min(8));
+    for h in out {
+        if kept.iter().all(|k| (k.point - h.point).norm() > merge) {
+            kept.push(h);
+        }
+    }
+    kept
 }
 
 /// The parameter of `p` along the segment `a -> b` (0 at `a`, 1 at `b`).

@@ -84,9 +84,9 @@ impl Actuator {
     }
 }
 
-/// Checks actuators against the joint counts of each finger: every index in range, every joint
-/// driven by at least one actuator.
-pub(crate) fn check_actuators(actuators: &[Actuator], joints: &[usize]) -> Result<()> {
+/// Checks actuators against the joint counts of each finger: every index in range and, with
+/// `all_driven`, every joint driven by at least one actuator.
+pub(crate) fn check_actuators(actuators: &[Actuator], joints: &[usize], all_driven: bool) -> Result<()> {
     let mut driven: Vec<Vec<bool>> = joints.iter().map(|&n| vec![false; n]).collect();
     for (a, act) in actuators.iter().enumerate() {
         for d in act.drives() {
@@ -102,7 +102,7 @@ pub(crate) fn check_actuators(actuators: &[Actuator], joints: &[usize]) -> Resul
             *slot = true;
         }
     }
-    for (i, f) in driven.iter().enumerate() {
+    for (i, f) in driven.iter().enumerate().filter(|_| all_driven) {
         if let Some(k) = f.iter().position(|d| !d) {
             return Err(Error::Coupling {
                 reason: format!("finger {i} joint {k} is driven by no actuator"),

@@ -411,7 +411,7 @@ impl Hand {
     /// [`Error::Coupling`] for an index out of range or a joint that no actuator drives.
     pub fn with_actuators(mut self, actuators: Vec<Actuator>) -> Result<Self> {
         let joints: Vec<usize> = self.fingers.iter().map(Finger::links).collect();
-        actuator::check_actuators(&actuators, &joints)?;
+        actuator::check_actuators(&actuators, &joints, true)?;
         let plain: Vec<Actuator> = self.default_actuators();
         self.actuators = (actuators != plain).then_some(actuators);
         Ok(self)
@@ -456,6 +456,23 @@ impl Hand {
             self.fingers[d.finger].limits[d.joint] = (q, q);
         }
         Ok(self)
+    }
+
+    /// Whether actuator `a` is held (its leader joint's limits coincide): the closing rule places
+    /// it, and the statics treat its joints as held in position (their torque is free).
+    #[must_use]
+    pub fn is_held(&self, a: &Actuator) -> bool {
+        let l = a.leader();
+        self.fingers
+            .get(l.finger)
+            .and_then(|f| f.limits.get(l.joint))
+            .is_some_and(|&(lo, hi)| lo == hi)
+    }
+
+    /// Whether some actuator is held ([`Hand::is_held`]).
+    #[must_use]
+    pub fn has_held(&self) -> bool {
+        self.actuators().iter().any(|a| self.is_held(a))
     }
 
     /// Whether some actuator drives more than one joint (or at a ratio other than 1).

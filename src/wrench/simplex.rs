@@ -245,6 +245,11 @@ impl FeasibleBasis {
         // A_B^T (r x m) y = c_B.
         let abt = nalgebra::DMatrix::from_fn(r, m, |i, k| a[k * n + s.basis[i]]);
         let cb = nalgebra::DVector::from_fn(r, |i, _| c[s.basis[i]]);
+        if r == m {
+            if let Some(y) = square_solve(&abt, &cb) {
+                return y;
+            }
+        }
         let svd = abt.svd(true, true);
         let tol = 1e-12 * svd.singular_values.max().max(Real::MIN_POSITIVE);
         svd.solve(&cb, tol)
@@ -455,6 +460,31 @@ mod tests {
     }
 
     #[test]
+    fn square_solves_agree_with_svd_on_both_sides_of_the_faer_crossover() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
+        };
+        for m in [6, 20, 50, super::FAER_MIN_ROWS - 1, super::FAER_MIN_ROWS, 64] {
+            let a = nalgebra::DMatrix::from_fn(m, m, |i, j| next() + if i == j { 2.0 } else { 0.0 });
+            let b = nalgebra::DVector::from_fn(m, |_, _| next());
+            let y = super::square_solve(&a, &b).expect("a non-singular system");
+            let reference = a.clone().svd(true, true).solve(&b, 1e-14).unwrap();
+            for (u, v) in y.iter().zip(reference.iter()) {
+                approx::assert_relative_eq!(*u, *v, epsilon = 1e-11);
+            }
+            // A singular system is refused on both paths (the caller falls back to the SVD).
+            let mut s = a.clone();
+            let row = s.row(0).clone_owned();
+            s.set_row(1, &row);
+            assert!(super::square_solve(&s, &b).is_none(), "m = {m}");
+        }
+    }
+
+    #[test]
     fn duals_are_the_sensitivity_of_the_optimum() {
         // min -x0 - x1 s.t. x0 + 2 x1 + s = b0, 3 x0 + x1 + s' = b1: the optimum is
         // -(2 b0 + b1) / 5 while both slacks are non-basic, so d value / d b = (-2/5, -1/5).
@@ -488,4 +518,29 @@ mod tests {
             r => panic!("{r:?}"),
         }
     }
+}
+
+/// Rows from which faer's LU replaces nalgebra's in [`square_solve`]: measured on the 2-core
+/// machines (docs/dependencies.md, `cargo bench --bench factorization`), nalgebra is faster on
+/// the small blocks of uncoupled fingers and faer on the large coupled blocks of tendon hands.
+pub(crate) const FAER_MIN_ROWS: usize = 56;
+
+/// Solves a square system by LU with partial pivoting (faer from [`FAER_MIN_ROWS`] rows,
+/// nalgebra below), or `None` when the matrix is singular to working precision (the residual
+/// check fails), for the caller's SVD fallback.
+pub(crate) fn square_solve(a: &nalgebra::DMatrix<Real>, b: &nalgebra::DVector<Real>) -> Option<Vec<Real>> {
+    let m = a.nrows();
+    let y: Vec<Real> = if m >= FAER_MIN_ROWS {
+        use faer::linalg::solvers::Solve;
+        let fa = faer::MatRef::from_column_major_slice(a.as_slice(), m, m);
+        let mut rhs = faer::Mat::<Real>::from_fn(m, 1, |i, _| b[i]);
+        fa.partial_piv_lu().solve_in_place(&mut rhs);
+        (0..m).map(|i| rhs[(i, 0)]).collect()
+    } else {
+        a.clone().lu().solve(b)?.iter().copied().collect()
+    };
+    let x = nalgebra::DVector::from_column_slice(&y);
+    let res = (a * &x - b).amax();
+    let scale = a.amax() * x.amax() + b.amax();
+    (y.iter().all(|v| v.is_finite()) && res <= 1e-10 * scale.max(Real::MIN_POSITIVE)).then_some(y)
 }
