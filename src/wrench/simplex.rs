@@ -526,8 +526,8 @@ mod tests {
 pub(crate) const FAER_MIN_ROWS: usize = 56;
 
 /// Solves a square system by LU with partial pivoting (faer from [`FAER_MIN_ROWS`] rows,
-/// nalgebra below), or `None` when the matrix is singular to working precision (the residual
-/// check fails), for the caller's SVD fallback.
+/// nalgebra below), or `None` when the matrix is singular or ill-conditioned (condition number
+/// past about `1e10`), for the caller's SVD fallback.
 pub(crate) fn square_solve(a: &nalgebra::DMatrix<Real>, b: &nalgebra::DVector<Real>) -> Option<Vec<Real>> {
     let m = a.nrows();
     let y: Vec<Real> = if m >= FAER_MIN_ROWS {
@@ -539,8 +539,13 @@ pub(crate) fn square_solve(a: &nalgebra::DMatrix<Real>, b: &nalgebra::DVector<Re
     } else {
         a.clone().lu().solve(b)?.iter().copied().collect()
     };
+    // Refuse ill-conditioned systems: a backward-stable solve of a singular matrix has a small
+    // residual but a huge solution (||A|| ||x|| / ||b|| bounds the condition number from below).
     let x = nalgebra::DVector::from_column_slice(&y);
     let res = (a * &x - b).amax();
-    let scale = a.amax() * x.amax() + b.amax();
-    (y.iter().all(|v| v.is_finite()) && res <= 1e-10 * scale.max(Real::MIN_POSITIVE)).then_some(y)
+    let (na, nx, nb) = (a.amax(), x.amax(), b.amax());
+    let ok = y.iter().all(|v| v.is_finite())
+        && res <= 1e-10 * (na * nx + nb).max(Real::MIN_POSITIVE)
+        && na * nx <= 1e10 * nb.max(Real::MIN_POSITIVE);
+    ok.then_some(y)
 }
