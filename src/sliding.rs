@@ -153,6 +153,7 @@ impl SlidingOutcome {
 /// use forceflow::wrench::{Method, Phi};
 /// // No contacts: Phi = {Mg}, so the object falls along -z.
 /// let state = GraspState {
+///     actuators: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
 /// };
@@ -310,6 +311,7 @@ impl Theorem1 {
 /// use forceflow::wrench::Phi;
 /// // No contacts: Phi = {Mg}, so the object falls along -z.
 /// let state = GraspState {
+///     actuators: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
 /// };

@@ -27,6 +27,7 @@
 //! // The lever: a joint about z at the origin pressing along +y at (0.25, 0, 0) with 0.5 N m, so
 //! // f_y = 2 N exactly and (f_x, f_z) range over the pyramid's 8-gon of radius mu f_y.
 //! let state = GraspState {
+//!     actuators: vec![],
 //!     fingers: vec![FingerState {
 //!         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 //!         torques: vec![0.5],
@@ -336,6 +337,7 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
 /// // The lever of the module example, moments about its contact point: every wrench of Phi has
 /// // zero moment, so the zero-moment section is all of Phi's forces: the same octagon.
 /// let state = GraspState {
+///     actuators: vec![],
 ///     fingers: vec![FingerState {
 ///         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 ///         torques: vec![0.5],
