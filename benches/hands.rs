@@ -1,0 +1,123 @@
+//! Real hands: a posture from joint angles plus Phi's twelve extremes. The Allegro-class hand
+//! (16 joints, box links, sphere fingertips) on a 4k-triangle mesh and on an analytic sphere,
+//! and the paper hand's capsule links on its sphere.
+//!
+//! `cargo bench --bench hands`
+use criterion::{criterion_group, criterion_main, Criterion};
+use forceflow::friction::FrictionModel;
+use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
+use forceflow::grasp::GraspState;
+use forceflow::kinematics::Hand;
+use forceflow::math::{Isometry3, Point3, Real, Vector3};
+use forceflow::paper;
+use forceflow::urdf::{hand_from_urdf_file, UrdfOptions};
+use forceflow::wrench::Phi;
+use std::hint::black_box;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+/// The README's Allegro posture: joint angles (rad) around a 5 cm sphere at (0.075, 0, -0.01).
+const ANGLES: [[Real; 4]; 4] = [
+    [0.0, 1.265, -0.174, 1.366],
+    [0.0, 1.070, 0.042, 1.063],
+    [0.0, 1.265, -0.174, 1.366],
+    [1.3, 0.4, 0.336, 0.091],
+];
+
+fn allegro() -> Hand {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/hands/allegro_class.urdf"
+    );
+    let mut hand = hand_from_urdf_file(file, &UrdfOptions::default())
+        .expect("shipped hand")
+        .hand;
+    for (a, q) in [(0, 0.0), (4, 0.0), (8, 0.0), (12, 1.3), (13, 0.4)] {
+        hand = hand.with_held(a, q).expect("a held angle within limits");
+    }
+    hand
+}
+
+/// Posture at the angles plus the twelve extremes, into a reused Phi (a planner's loop).
+fn posture_and_extremes(
+    phi: &mut Phi,
+    hand: &Hand,
+    obj: &Object,
+    angles: &[Vec<Real>],
+    torques: &[Vec<Real>],
+    friction: FrictionModel,
+) -> bool {
+    let opts = ContactOptions {
+        tolerance: Some(1e-3),
+        palm_contact: false,
+    };
+    let posture = posture_at(hand, obj, angles, &opts).expect("no penetration");
+    let mut state =
+        GraspState::from_posture(posture, torques, friction, obj.weight(), obj.center_of_gravity());
+    state.hold_in_position(hand);
+    phi.rebuild(&state).expect("a valid state");
+    matches!(phi.extremes(), forceflow::wrench::PhiOutcome::Bounded(_))
+}
+
+fn bench(c: &mut Criterion) {
+    let hand = allegro();
+    let angles: Vec<Vec<Real>> = ANGLES.iter().map(|a| a.to_vec()).collect();
+    let torques: Vec<Vec<Real>> = vec![
+        vec![0.0, 0.2, 0.1, 0.05],
+        vec![0.0, 0.2, 0.1, 0.05],
+        vec![0.0, 0.2, 0.1, 0.05],
+        vec![0.0, 0.0, 0.6, 0.05],
+    ];
+    let friction = FrictionModel::inscribed(0.5, 8).expect("valid");
+    let pose = Isometry3::translation(0.075, 0.0, -0.01);
+    let sphere = Object::try_new(
+        Shape::sphere(0.05).expect("valid"),
+        pose,
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .expect("valid");
+    let mesh =
+        Object::try_new(common::uv_sphere(0.05, 32), pose, Vector3::new(0.0, 0.0, -1.0)).expect("valid");
+    let mut g = c.benchmark_group("hand_posture_extremes");
+    // Any valid Phi to start from: each iteration rebuilds it for its own posture.
+    let start = || {
+        let p = posture_at(&hand, &sphere, &angles, &ContactOptions::default()).expect("no penetration");
+        Phi::new(&GraspState::from_posture(
+            p,
+            &torques,
+            friction,
+            sphere.weight(),
+            sphere.center_of_gravity(),
+        ))
+        .expect("valid")
+    };
+    let mut phi = start();
+    g.bench_function("allegro_box_links_sphere", |b| {
+        b.iter(|| posture_and_extremes(&mut phi, black_box(&hand), &sphere, &angles, &torques, friction))
+    });
+    g.bench_function("allegro_box_links_mesh_4k", |b| {
+        b.iter(|| posture_and_extremes(&mut phi, black_box(&hand), &mesh, &angles, &torques, friction))
+    });
+    // The paper hand (capsule links) at its own closing angles around its sphere.
+    let p_sphere = paper::sphere(Point3::new(0.0, 0.0, -0.26));
+    let Envelopment::Posture(p) = envelop(&paper::hand(), &p_sphere, &EnvelopOptions::default()) else {
+        panic!("inside U_G")
+    };
+    g.bench_function("paper_capsule_links_sphere", |b| {
+        b.iter(|| {
+            posture_and_extremes(
+                &mut phi,
+                black_box(&paper::hand()),
+                &p_sphere,
+                &p.angles,
+                &paper::torques(),
+                paper::friction(),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
