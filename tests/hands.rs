@@ -654,3 +654,100 @@ fn coupled_hands_are_refused_by_diagrams_with_a_typed_error() {
     assert!(matches!(scene.validate(), Err(Error::Coupling { .. })));
     let _ = FlowAxis::world("x");
 }
+
+#[path = "../examples/common/mod.rs"]
+mod tools;
+
+fn grasp(args: &str) -> tools::ToolOutput {
+    let args: Vec<String> = args
+        .split_whitespace()
+        .map(|a| a.replace("$H", &data("").to_string_lossy()))
+        .collect();
+    tools::grasp::grasp(&args)
+}
+
+#[test]
+fn grasp_tool_on_the_three_shipped_hands() {
+    // The paper hand from URDF prints exactly what the posture tool prints.
+    let a = grasp("--hand $H/paper_hand.urdf --object tsuzumi:0.1 --p-g=0.02,0.04,-0.22 --torques=0.5,0.1,0.5,0.1,0.5,0.1");
+    let b = tools::posture(&[
+        "--object".into(),
+        "tsuzumi:0.1".into(),
+        "--p-g=0.02,0.04,-0.22".into(),
+    ]);
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    assert_eq!(a.stdout, b.stdout);
+    // Outside U_G is a verdict, not an error.
+    let out = grasp(
+        "--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.1 --torques=0.5,0.1,0.5,0.1,0.5,0.1",
+    );
+    assert_eq!(
+        (out.code, out.stdout.trim()),
+        (0, r#"{"outside":"reaches_palm"}"#)
+    );
+
+    // The Allegro-class hand: closing with held abduction, and the README's joint angles.
+    let t = "--torques=0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0,0.6,0.05";
+    let closed = grasp(&format!("--hand $H/allegro_class.urdf --object sphere:0.05 --p-g=0.075,0,-0.01 --angles=0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_ --tip-contacts --mu=0.5 {t}"));
+    assert_eq!(closed.code, 0, "{}", closed.stderr);
+    let snap: serde_json::Value = serde_json::from_str(&closed.stdout).unwrap();
+    // Held joints have no torque row: the command is per actuator, 11 of 16 left.
+    assert_eq!(snap["actuators"].as_array().unwrap().len(), 11);
+    let phi = tools::phi_extremes(&closed.stdout);
+    assert_eq!(phi.code, 0, "{}", phi.stderr);
+    assert!(phi.stdout.contains("\"bounded\""), "{}", phi.stdout);
+    let at = grasp(&format!("--hand $H/allegro_class.urdf --object sphere:0.05 --p-g=0.075,0,-0.01 --angles=0,1.265,-0.174,1.366,0,1.070,0.042,1.063,0,1.265,-0.174,1.366,1.3,0.4,0.336,0.091 --tolerance=0.001 {t}"));
+    assert_eq!(at.code, 0, "{}", at.stderr);
+    let snap: serde_json::Value = serde_json::from_str(&at.stdout).unwrap();
+    let counts: Vec<usize> = snap["fingers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["contacts"].as_array().unwrap().len())
+        .collect();
+    assert_eq!(counts, [3, 3, 3, 2]);
+
+    // The BH8-class hand: its listing, and a coupled snapshot that phi_extremes reads.
+    let list = grasp("--hand $H/bh8_class.urdf --list");
+    let l: serde_json::Value = serde_json::from_str(&list.stdout).unwrap();
+    assert_eq!(l["actuators"].as_array().unwrap().len(), 4);
+    assert_eq!(l["actuators"][0]["joints"], serde_json::json!([[0, 0], [1, 0]]));
+    assert_eq!(l["coupled"], true);
+    let bh = grasp("--hand $H/bh8_class.urdf --object sphere:0.04 --p-g=0,0,0.1 --angles=0.3,_,_,_ --tip-contacts --mu=0.8 --torques=0,0.4,0.4,0.4");
+    assert_eq!(bh.code, 0, "{}", bh.stderr);
+    let s: serde_json::Value = serde_json::from_str(&bh.stdout).unwrap();
+    // The spread is held: three flexion actuators, each driving its finger's last two joints.
+    assert_eq!(s["actuators"].as_array().unwrap().len(), 3);
+    assert_eq!(s["actuators"][0]["joints"], serde_json::json!([[0, 1], [0, 2]]));
+    assert!(tools::phi_extremes(&bh.stdout).stdout.contains("\"bounded\""));
+    // Given angles on the coupled hand: per actuator, the mimic joints follow.
+    let q = grasp("--hand $H/bh8_class.urdf --object sphere:0.02 --p-g=0,0,0.3 --angles=0.3,0.5,0.5,0.5 --torques=0,0.4,0.4,0.4");
+    assert_eq!(q.code, 0, "{}", q.stderr);
+}
+
+#[test]
+fn grasp_tool_refuses_bad_input_with_one_line_and_exit_2() {
+    let t6 = "--torques=0.5,0.1,0.5,0.1,0.5,0.1";
+    for bad in [
+        format!("--object sphere:0.2 --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/missing.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/paper_hand.urdf --object cube:1 --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/paper_hand.urdf --object sphere:-1 --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0 {t6}"),
+        "--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 --torques=0.5".to_string(),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6} --cone=round"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6} --edges=2"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6} --angles=0,0"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0.1,0,-0.3 {t6} --angles=0,0,0,0,0,0"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6} --frobnicate"),
+        format!("--hand $H/paper_hand.urdf --palm nowhere --object sphere:0.2 --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/paper_hand.urdf --object mesh:nothing.ply --p-g=0,0,-0.3 {t6}"),
+        format!("--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.3 {t6} --tolerance=-1 --angles=0,0,0,0,0,0"),
+    ] {
+        let out = grasp(&bad);
+        assert_eq!(out.code, 2, "{bad}: {out:?}");
+        assert!(out.stdout.is_empty());
+        assert_eq!(out.stderr.lines().count(), 1, "{bad}: {}", out.stderr);
+        assert!(out.stderr.starts_with("grasp: "));
+    }
+}

@@ -138,7 +138,8 @@ pub fn hand_listing(h: &UrdfHand) -> serde_json::Value {
     })
 }
 
-/// The grasp state of a posture under one torque per actuator.
+/// The grasp state of a posture under one torque per actuator (held actuators: their joints
+/// are held in position, and their entries of `torques` are not used).
 pub fn state_of(
     hand: &Hand,
     posture: forceflow::grasp::Posture,
@@ -146,7 +147,7 @@ pub fn state_of(
     friction: FrictionModel,
     obj: &Object,
 ) -> GraspState {
-    if hand.is_coupled() {
+    let mut state = if hand.is_coupled() {
         GraspState::from_posture_coupled(
             posture,
             &hand.actuators(),
@@ -169,7 +170,11 @@ pub fn state_of(
             obj.weight(),
             obj.center_of_gravity(),
         )
+    };
+    if hand.has_held() {
+        state.hold_in_position(hand);
     }
+    state
 }
 
 fn grasp_inner(args: &[String]) -> Result<String, String> {
@@ -264,7 +269,7 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
             }
         }
     };
-    let state = state_of(&h.hand, posture, &torques, friction, &obj);
+    let state = state_of(&hand, posture, &torques, friction, &obj);
     state.validate().map_err(|e| e.to_string())?;
     Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
 }
