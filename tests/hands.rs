@@ -584,7 +584,7 @@ fn tempdir() -> std::path::PathBuf {
 fn write_cube_stl(path: &std::path::Path) {
     let v = |i: usize| {
         [
-            ((i >> 0) & 1) as f64 - 0.5,
+            (i & 1) as f64 - 0.5,
             ((i >> 1) & 1) as f64 - 0.5,
             ((i >> 2) & 1) as f64 - 0.5,
         ]

@@ -671,6 +671,9 @@ pub(crate) fn close_coupled(
     Ok(())
 }
 
+/// Signed clearance of link `k` of finger `i` at the angles `q`: `(q, i, k)`.
+type LinkClear<'a> = dyn Fn(&[Vec<Real>], usize, usize) -> Real + 'a;
+
 /// Contacts per finger of the links `which` at `angles`: every link within
 /// [`MULTI_CONTACT_TOL`] of touching, its contacts as the closing rule finds them (end touches
 /// only with `tip`); a link deeper in the object than [`LENGTH_TOL`] penetrates.
@@ -680,7 +683,7 @@ fn link_contacts(
     obj: &Object,
     which: &[(usize, usize)],
     tip: bool,
-    link_clear: &dyn Fn(&[Vec<Real>], usize, usize) -> Real,
+    link_clear: &LinkClear<'_>,
 ) -> Result<Vec<Vec<Contact>>, OutsideReason> {
     let mut out: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
     for &(i, k) in which {

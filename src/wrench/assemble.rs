@@ -238,7 +238,6 @@ fn assemble_coupled(
             .iter()
             .enumerate()
             .filter(|(_, a)| comp[a.drives[0].finger] == r)
-            .map(|(ai, a)| (ai, a))
             .collect();
         for (row, (ai, _)) in acts.iter().enumerate() {
             actuator_rows[*ai] = (bi, row);

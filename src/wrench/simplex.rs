@@ -396,6 +396,36 @@ fn pivot(t: &mut [Real], basis: &mut [usize], m: usize, w: usize, i: usize, j: u
     basis[i] = j;
 }
 
+/// Rows from which faer's LU replaces nalgebra's in [`square_solve`]: measured on the 2-core
+/// machines (docs/dependencies.md, `cargo bench --bench factorization`), nalgebra is faster on
+/// the small blocks of uncoupled fingers and faer on the large coupled blocks of tendon hands.
+pub(crate) const FAER_MIN_ROWS: usize = 56;
+
+/// Solves a square system by LU with partial pivoting (faer from [`FAER_MIN_ROWS`] rows,
+/// nalgebra below), or `None` when the matrix is singular or ill-conditioned (condition number
+/// past about `1e10`), for the caller's SVD fallback.
+pub(crate) fn square_solve(a: &nalgebra::DMatrix<Real>, b: &nalgebra::DVector<Real>) -> Option<Vec<Real>> {
+    let m = a.nrows();
+    let y: Vec<Real> = if m >= FAER_MIN_ROWS {
+        use faer::linalg::solvers::Solve;
+        let fa = faer::MatRef::from_column_major_slice(a.as_slice(), m, m);
+        let mut rhs = faer::Mat::<Real>::from_fn(m, 1, |i, _| b[i]);
+        fa.partial_piv_lu().solve_in_place(&mut rhs);
+        (0..m).map(|i| rhs[(i, 0)]).collect()
+    } else {
+        a.clone().lu().solve(b)?.iter().copied().collect()
+    };
+    // Refuse ill-conditioned systems: a backward-stable solve of a singular matrix has a small
+    // residual but a huge solution (||A|| ||x|| / ||b|| bounds the condition number from below).
+    let x = nalgebra::DVector::from_column_slice(&y);
+    let res = (a * &x - b).amax();
+    let (na, nx, nb) = (a.amax(), x.amax(), b.amax());
+    let ok = y.iter().all(|v| v.is_finite())
+        && res <= 1e-10 * (na * nx + nb).max(Real::MIN_POSITIVE)
+        && na * nx <= 1e10 * nb.max(Real::MIN_POSITIVE);
+    ok.then_some(y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -518,34 +548,4 @@ mod tests {
             r => panic!("{r:?}"),
         }
     }
-}
-
-/// Rows from which faer's LU replaces nalgebra's in [`square_solve`]: measured on the 2-core
-/// machines (docs/dependencies.md, `cargo bench --bench factorization`), nalgebra is faster on
-/// the small blocks of uncoupled fingers and faer on the large coupled blocks of tendon hands.
-pub(crate) const FAER_MIN_ROWS: usize = 56;
-
-/// Solves a square system by LU with partial pivoting (faer from [`FAER_MIN_ROWS`] rows,
-/// nalgebra below), or `None` when the matrix is singular or ill-conditioned (condition number
-/// past about `1e10`), for the caller's SVD fallback.
-pub(crate) fn square_solve(a: &nalgebra::DMatrix<Real>, b: &nalgebra::DVector<Real>) -> Option<Vec<Real>> {
-    let m = a.nrows();
-    let y: Vec<Real> = if m >= FAER_MIN_ROWS {
-        use faer::linalg::solvers::Solve;
-        let fa = faer::MatRef::from_column_major_slice(a.as_slice(), m, m);
-        let mut rhs = faer::Mat::<Real>::from_fn(m, 1, |i, _| b[i]);
-        fa.partial_piv_lu().solve_in_place(&mut rhs);
-        (0..m).map(|i| rhs[(i, 0)]).collect()
-    } else {
-        a.clone().lu().solve(b)?.iter().copied().collect()
-    };
-    // Refuse ill-conditioned systems: a backward-stable solve of a singular matrix has a small
-    // residual but a huge solution (||A|| ||x|| / ||b|| bounds the condition number from below).
-    let x = nalgebra::DVector::from_column_slice(&y);
-    let res = (a * &x - b).amax();
-    let (na, nx, nb) = (a.amax(), x.amax(), b.amax());
-    let ok = y.iter().all(|v| v.is_finite())
-        && res <= 1e-10 * (na * nx + nb).max(Real::MIN_POSITIVE)
-        && na * nx <= 1e10 * nb.max(Real::MIN_POSITIVE);
-    ok.then_some(y)
 }
