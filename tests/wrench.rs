@@ -350,7 +350,11 @@ fn origin_membership_agrees_on_both_paths() {
 fn extremes_keep_min_at_most_max_for_every_cone() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data");
     for file in std::fs::read_dir(dir).unwrap() {
-        let text = std::fs::read_to_string(file.unwrap().path()).unwrap();
+        let path = file.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(path).unwrap();
         let base = forceflow::snapshot::Snapshot::from_json(&text)
             .unwrap()
             .to_state()
