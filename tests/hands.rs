@@ -751,3 +751,31 @@ fn grasp_tool_refuses_bad_input_with_one_line_and_exit_2() {
         assert!(out.stderr.starts_with("grasp: "));
     }
 }
+
+#[test]
+fn a_urdf_file_past_the_limit_is_refused_before_it_is_read() {
+    let dir = tempdir();
+    let path = dir.join("huge.urdf");
+    // A sparse file: its size is past the limit, and nothing of it is written or read.
+    std::fs::File::create(&path)
+        .unwrap()
+        .set_len(forceflow::limits::MAX_URDF_BYTES + 1)
+        .unwrap();
+    assert!(matches!(
+        hand_from_urdf_file(&path, &UrdfOptions::default()),
+        Err(Error::TooLarge { .. })
+    ));
+    // A mesh past its limit, named by a URDF, likewise.
+    std::fs::File::create(dir.join("huge.stl"))
+        .unwrap()
+        .set_len(forceflow::limits::MAX_MESH_BYTES + 1)
+        .unwrap();
+    let text = r#"<robot name="r"><link name="palm"/><link name="a"><collision><geometry><mesh filename="huge.stl"/></geometry></collision></link><link name="b"/>
+        <joint name="j0" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="t" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 0 0.1"/></joint></robot>"#;
+    let opts = UrdfOptions {
+        mesh_dir: Some(dir),
+        ..Default::default()
+    };
+    assert!(matches!(hand_from_urdf(text, &opts), Err(Error::TooLarge { .. })));
+}

@@ -1,18 +1,25 @@
-//! The short stress campaign: 10^4 structured random inputs through every public entry point,
+//! The short stress campaign: 1.2 x 10^4 structured random inputs through every public entry point,
 //! with no panic and no call over the stated bound (the long run is recorded in docs/testing.md).
 #[path = "../examples/common/mod.rs"]
 mod tools;
 
 #[test]
 fn ten_thousand_inputs_without_a_panic_or_a_hang() {
-    let counts = match tools::stress::campaign(10_000, 20261215) {
+    let counts = match tools::stress::campaign(12_000, 20261215) {
         Ok(c) => c,
         Err(f) => panic!("iteration {} ({}): {}", f.iteration, f.generator, f.what),
     };
     // Every generator ran its share, and the campaign reached the interesting outcomes (not
     // only the input errors).
-    for g in ["snapshot_text", "structured", "shapes", "mesh_bytes"] {
-        assert_eq!(counts[&format!("{g}: inputs")], 2500, "{g}");
+    for g in [
+        "snapshot_text",
+        "structured",
+        "shapes",
+        "mesh_bytes",
+        "urdf",
+        "grasp_cli",
+    ] {
+        assert_eq!(counts[&format!("{g}: inputs")], 2000, "{g}");
     }
     for k in [
         "structured: bounded",
@@ -23,6 +30,12 @@ fn ten_thousand_inputs_without_a_panic_or_a_hang() {
         "snapshot_text: phi_extremes:exit0",
         "snapshot_text: phi_extremes:exit2",
         "mesh_bytes: mesh:ok",
+        "urdf: urdf:hand",
+        "urdf: urdf:error:UnsupportedJoint",
+        "urdf: urdf:error:Urdf",
+        "urdf: urdf:posture_at",
+        "grasp_cli: grasp:exit_0",
+        "grasp_cli: grasp:exit_2",
     ] {
         assert!(
             counts.get(k).copied().unwrap_or(0) > 0,

@@ -691,4 +691,5 @@ fn torque_figures(
 pub mod grasp;
 #[cfg(feature = "urdf")]
 pub mod hands;
+#[cfg(all(feature = "urdf", feature = "mesh-io"))]
 pub mod stress;

@@ -381,7 +381,69 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
             }
             "shapes"
         }
-        _ => {
+        4 => {
+            urdf_input(g, kinds);
+            "urdf"
+        }
+        5 => {
+            // The grasp command line: random flags and values around a shipped hand.
+            let flags = [
+                "--object",
+                "--p-g",
+                "--rpy",
+                "--angles",
+                "--torques",
+                "--mu",
+                "--edges",
+                "--cone",
+                "--weight",
+                "--tolerance",
+                "--palm",
+                "--tip-contacts",
+                "--list",
+                "--bogus",
+            ];
+            let values = [
+                "sphere:0.05",
+                "sphere:-1",
+                "tsuzumi:0.1",
+                "cylinder:0.03,0.2",
+                "cube:1",
+                "0,0,0.1",
+                "0.07,0,0.05",
+                "nan,0,0",
+                "1,2",
+                "0.3,_,_,_",
+                "_",
+                "0,0.4,0.4,0.4",
+                "1e300",
+                "-0.5",
+                "exact",
+                "2",
+                "",
+                "palm",
+            ];
+            let hand = ["paper_hand.urdf", "allegro_class.urdf", "bh8_class.urdf"][g.below(3)];
+            let mut args = vec![
+                "--hand".to_string(),
+                hands_dir().join(hand).to_string_lossy().into_owned(),
+            ];
+            for _ in 0..g.below(8) {
+                let f = flags[g.below(flags.len())];
+                if g.below(3) == 0 {
+                    args.push(f.to_string());
+                } else {
+                    args.push(format!("{f}={}", values[g.below(values.len())]));
+                }
+            }
+            let out = super::grasp::grasp(&args);
+            kinds.push(format!("grasp:exit_{}", out.code));
+            if out.code == 2 && out.stderr.lines().count() != 1 {
+                panic!("grasp error not one line: {:?}", out.stderr);
+            }
+            "grasp_cli"
+        }
+        3 => {
             // STL and OBJ bytes into the mesh loaders (through a temporary file).
             let dir = std::env::temp_dir().join(format!("forceflow-stress-{}", std::process::id()));
             let _ = std::fs::create_dir_all(&dir);
@@ -425,6 +487,149 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
             });
             "mesh_bytes"
         }
+        _ => unreachable!("six generators"),
+    }
+}
+
+/// The shipped hands.
+fn hands_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands")
+}
+
+/// URDF text (a shipped hand, mutated or not, or a random chain) into the loader; a loaded hand
+/// through both closing rules, a posture at random angles, and Phi.
+fn urdf_input(g: &mut Gen, kinds: &mut Vec<String>) {
+    use forceflow::geometry::{posture_at, ContactOptions};
+    use forceflow::urdf::{hand_from_urdf, UrdfOptions};
+    let text = if g.below(4) == 0 {
+        // A random serial chain of revolute, fixed and other joints with random geometry.
+        let mut t = String::from("<robot name=\"r\"><link name=\"palm\"/>");
+        let n = 1 + g.below(5);
+        for k in 0..n {
+            let geom = match g.below(6) {
+                0 => format!(
+                    "<box size=\"{} {} {}\"/>",
+                    g.wild(0.05),
+                    g.wild(0.05),
+                    g.wild(0.1)
+                ),
+                1 => format!(
+                    "<cylinder radius=\"{}\" length=\"{}\"/>",
+                    g.wild(0.02),
+                    g.wild(0.1)
+                ),
+                2 => format!("<sphere radius=\"{}\"/>", g.wild(0.02)),
+                3 => format!(
+                    "<capsule radius=\"{}\" length=\"{}\"/>",
+                    g.wild(0.02),
+                    g.wild(0.1)
+                ),
+                4 => "<mesh filename=\"package://x/m.stl\"/>".to_string(),
+                _ => String::new(),
+            };
+            t += &format!("<link name=\"l{k}\"><collision><origin xyz=\"0 0 {}\"/><geometry>{geom}</geometry></collision></link>", g.wild(0.05));
+            let kind = [
+                "revolute",
+                "revolute",
+                "continuous",
+                "fixed",
+                "prismatic",
+                "floating",
+            ][g.below(6)];
+            let parent = if k == 0 {
+                "palm".to_string()
+            } else {
+                format!("l{}", k - 1)
+            };
+            let v = g.vec(1.0);
+            let mimic = if k > 0 && g.below(4) == 0 {
+                format!("<mimic joint=\"j{}\" multiplier=\"{}\"/>", k - 1, g.wild(1.0))
+            } else {
+                String::new()
+            };
+            t += &format!(
+                "<joint name=\"j{k}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"l{k}\"/><origin xyz=\"{} {} {}\" rpy=\"{} 0 0\"/><axis xyz=\"{} {} {}\"/><limit lower=\"{}\" upper=\"{}\" effort=\"1\" velocity=\"1\"/>{mimic}</joint>",
+                g.wild(0.05), g.wild(0.05), g.wild(0.1), g.wild(3.0), v[0], v[1], v[2], g.wild(1.0), g.wild(2.0)
+            );
+        }
+        t += "</robot>";
+        t
+    } else {
+        let file = ["paper_hand.urdf", "allegro_class.urdf", "bh8_class.urdf"][g.below(3)];
+        let mut bytes = std::fs::read(hands_dir().join(file)).unwrap_or_default();
+        for _ in 0..g.below(4) {
+            if bytes.is_empty() {
+                break;
+            }
+            let at = g.below(bytes.len());
+            match g.below(3) {
+                0 => bytes[at] = b" <>/=\"0-.e9x"[g.below(12)],
+                1 => bytes.truncate(at.max(1)),
+                _ => {
+                    let piece = bytes[at..(at + 30).min(bytes.len())].to_vec();
+                    bytes.splice(at..at, piece);
+                }
+            }
+        }
+        String::from_utf8_lossy(&bytes).into_owned()
+    };
+    let hand = match hand_from_urdf(&text, &UrdfOptions::default()) {
+        Ok(h) => h.hand,
+        Err(e) => {
+            kinds.push(format!("urdf:{}", error_kind(&e)));
+            return;
+        }
+    };
+    kinds.push("urdf:hand".into());
+    let Ok(obj) = Shape::sphere(0.02 + 0.1 * g.unit()).and_then(|s| {
+        Object::try_new(
+            s,
+            Isometry3::translation(g.wild(0.1), g.wild(0.1), g.wild(0.2)),
+            Vector3::new(0.0, 0.0, -1.0),
+        )
+    }) else {
+        kinds.push("urdf:bad_object".into());
+        return;
+    };
+    let acts = hand.actuators();
+    let torques: Vec<Real> = acts.iter().map(|_| g.wild(0.5)).collect();
+    for tip in [false, true] {
+        let opts = EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: tip,
+        };
+        match envelop(&hand, &obj, &opts) {
+            Envelopment::Outside(r) => kinds.push(format!("urdf:outside:{}", r.code())),
+            Envelopment::Posture(p) => {
+                let state = GraspState::from_posture_coupled(
+                    p,
+                    &acts,
+                    &torques,
+                    forceflow::paper::friction(),
+                    obj.weight(),
+                    obj.center_of_gravity(),
+                );
+                match Phi::new(&state) {
+                    Ok(phi) => kinds.push(format!("urdf:{}", phi_kind(&phi.extremes()))),
+                    Err(e) => kinds.push(format!("urdf:{}", error_kind(&e))),
+                }
+            }
+        }
+    }
+    let q: Vec<Real> = acts.iter().map(|_| g.wild(1.5)).collect();
+    match hand.joint_angles(&q).and_then(|q| {
+        posture_at(
+            &hand,
+            &obj,
+            &q,
+            &ContactOptions {
+                tolerance: Some(g.wild(0.01)),
+                palm_contact: g.below(2) == 0,
+            },
+        )
+    }) {
+        Ok(_) => kinds.push("urdf:posture_at".into()),
+        Err(e) => kinds.push(format!("urdf:posture_at:{}", error_kind(&e))),
     }
 }
 
@@ -441,12 +646,19 @@ pub fn campaign(iterations: u64, seed: u64) -> Result<Counts, Failure> {
     let mut result = Ok(());
     for it in 0..iterations {
         let mut g = Gen::new(seed ^ it.wrapping_mul(0x2545_f491_4f6c_dd1d));
-        let which = (it % 4) as usize;
+        let which = (it % 6) as usize;
         kinds.clear();
         let t0 = Instant::now();
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| one(&mut g, which, &mut kinds)));
         let dt = t0.elapsed();
-        let name = ["snapshot_text", "structured", "shapes", "mesh_bytes"][which];
+        let name = [
+            "snapshot_text",
+            "structured",
+            "shapes",
+            "mesh_bytes",
+            "urdf",
+            "grasp_cli",
+        ][which];
         match run {
             Err(p) => {
                 let msg = p
