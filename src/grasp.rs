@@ -86,6 +86,56 @@ pub struct ActuatorCommand {
     pub torque: Real,
 }
 
+impl ActuatorCommand {
+    /// The actuators of a transmission matrix `t` (actuators x joints): row `a` drives joint
+    /// `joints[j]` (as `(finger, joint)`) at ratio `t[(a, j)]` where it is non-zero, and carries
+    /// `torques[a]`. The actuator's torque then balances `sum_j t[(a, j)] (J_j^T f)`, a joint in
+    /// no row is held in position, and a joint in several rows is tendon-coupled.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `joints` or `torques` do not match the matrix,
+    /// [`Error::NonFinite`], or [`Error::Coupling`] for a row without a non-zero entry.
+    pub fn from_matrix(
+        t: &crate::math::DMatrix,
+        joints: &[(usize, usize)],
+        torques: &[Real],
+    ) -> Result<Vec<Self>> {
+        if t.ncols() != joints.len() || t.nrows() != torques.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("transmission matrix"),
+                expected: joints.len() * torques.len(),
+                got: t.ncols() * t.nrows(),
+            });
+        }
+        check_finite(Subject::Named("transmission matrix"), t.as_slice())?;
+        check_finite(Subject::Named("actuator torques"), torques)?;
+        (0..t.nrows())
+            .map(|a| {
+                let drives: Vec<Drive> = joints
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| t[(a, j)] != 0.0)
+                    .map(|(j, &(finger, joint))| Drive {
+                        finger,
+                        joint,
+                        ratio: t[(a, j)],
+                        offset: 0.0,
+                    })
+                    .collect();
+                if drives.is_empty() {
+                    return Err(Error::Coupling {
+                        reason: format!("transmission row {a} drives no joint"),
+                    });
+                }
+                Ok(Self {
+                    drives,
+                    torque: torques[a],
+                })
+            })
+            .collect()
+    }
+}
+
 /// A posture with a torque command: everything Phi depends on.
 ///
 /// Valid ([`GraspState::validate`]) when every value is finite, every finger has joints,

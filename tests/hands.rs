@@ -779,3 +779,57 @@ fn a_urdf_file_past_the_limit_is_refused_before_it_is_read() {
     };
     assert!(matches!(hand_from_urdf(text, &opts), Err(Error::TooLarge { .. })));
 }
+
+#[test]
+fn a_transmission_matrix_equals_the_equivalent_mimic_hand() {
+    // The BH8-class hand's mimic actuators (spread across fingers 0 and 1, distal joints at
+    // 0.84 / 2.44 of the proximal), and the same coupling written as a transmission matrix
+    // (4 actuators x 8 joints): the same actuators, the same Phi on both solvers.
+    let model = FrictionModel::inscribed(0.8, 8).unwrap();
+    let mimic = bh8_state(Point3::new(0.0, 0.0, 0.1), &[0.0, 0.4, 0.4, 0.4], model);
+    let joints = [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2), (2, 0), (2, 1)];
+    let m = 0.84 / 2.44;
+    #[rustfmt::skip]
+    let t = forceflow::math::DMatrix::from_row_slice(4, 8, &[
+        1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 1.0, m, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 1.0, m, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, m,
+    ]);
+    let mut matrix = mimic.clone();
+    matrix.actuators = ActuatorCommand::from_matrix(&t, &joints, &[0.0, 0.4, 0.4, 0.4]).unwrap();
+    assert_eq!(matrix.actuators, mimic.actuators);
+    for method in [Method::Simplex, Method::Clarabel] {
+        assert_eq!(
+            Phi::new(&matrix).unwrap().extremes_with(method),
+            Phi::new(&mimic).unwrap().extremes_with(method)
+        );
+    }
+    // The spread held in position is the matrix without its row.
+    let held = load("bh8_class.urdf").hand.with_held(0, 0.3).unwrap();
+    let mut hold = mimic.clone();
+    hold.hold_in_position(&held);
+    let rows = t.clone().remove_row(0);
+    let mut matrix3 = mimic.clone();
+    matrix3.actuators = ActuatorCommand::from_matrix(&rows, &joints, &[0.4, 0.4, 0.4]).unwrap();
+    assert_eq!(matrix3.actuators, hold.actuators);
+    // Freeing the spread row can only enlarge Phi: every extreme moves outward or stays.
+    let (PhiOutcome::Bounded(a), PhiOutcome::Bounded(b)) = (
+        Phi::new(&mimic).unwrap().extremes(),
+        Phi::new(&matrix3).unwrap().extremes(),
+    ) else {
+        panic!("both bounded")
+    };
+    for k in 0..6 {
+        assert!(b.min[k].finite().unwrap() <= a.min[k].finite().unwrap() + 1e-9);
+        assert!(b.max[k].finite().unwrap() >= a.max[k].finite().unwrap() - 1e-9);
+    }
+    assert!(matches!(
+        ActuatorCommand::from_matrix(&forceflow::math::DMatrix::zeros(1, 8), &joints, &[0.1]),
+        Err(Error::Coupling { .. })
+    ));
+    assert!(matches!(
+        ActuatorCommand::from_matrix(&t, &joints[..4], &[0.1; 4]),
+        Err(Error::DimensionMismatch { .. })
+    ));
+}
