@@ -237,4 +237,6 @@ pub mod limits {
     pub const MAX_URDF_BYTES: u64 = 16 << 20;
     /// Links (and joints) of one URDF hand.
     pub const MAX_URDF_LINKS: usize = 4096;
+    /// Element nesting of URDF text (a URDF is about five levels deep).
+    pub const MAX_URDF_DEPTH: usize = 64;
 }

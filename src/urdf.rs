@@ -29,7 +29,8 @@
 //!   permutation (quarter turns in `rpy`) are made exact.
 //!
 //! # Untrusted input
-//! Text past [`crate::limits::MAX_URDF_BYTES`] (checked before a file is read), more than
+//! Text past [`crate::limits::MAX_URDF_BYTES`] (checked before a file is read), XML nested
+//! deeper than [`crate::limits::MAX_URDF_DEPTH`] (checked before parsing), more than
 //! [`crate::limits::MAX_URDF_LINKS`] links or joints, and meshes past
 //! [`crate::limits::MAX_MESH_BYTES`] are [`Error::TooLarge`]. A mesh path is resolved against
 //! the caller's directory (`package://NAME/` is stripped first); a path with `..`, an absolute
@@ -125,8 +126,64 @@ pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
             "the text holds xacro: tags; xacro is not expanded here (run xacro first)",
         ));
     }
+    check_depth(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| urdf_err(format!("malformed: {e}")))?;
     Loader::new(&robot, options)?.hand()
+}
+
+/// Refuses XML nested deeper than [`crate::limits::MAX_URDF_DEPTH`] before the parser sees it
+/// (the XML deserializer recurses per level, and a URDF is a few levels deep). A light scan:
+/// comments, processing instructions, declarations and quoted attribute values are skipped.
+fn check_depth(text: &str) -> Result<()> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    let find = |from: usize, pat: &[u8]| {
+        b[from.min(b.len())..]
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map(|p| from + p + pat.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        match b.get(i + 1) {
+            Some(b'!') if b[i..].starts_with(b"<!--") => i = find(i + 4, b"-->").unwrap_or(b.len()),
+            Some(b'!') if b[i..].starts_with(b"<![CDATA[") => i = find(i + 9, b"]]>").unwrap_or(b.len()),
+            Some(b'!') | Some(b'?') => i = find(i + 2, b">").unwrap_or(b.len()),
+            Some(b'/') => {
+                depth = depth.saturating_sub(1);
+                i = find(i + 2, b">").unwrap_or(b.len());
+            }
+            _ => {
+                // An opening tag: to its `>` outside quotes; `/>` closes it at once.
+                let mut j = i + 1;
+                let mut quote = None;
+                while j < b.len() {
+                    match (quote, b[j]) {
+                        (None, b'"' | b'\'') => quote = Some(b[j]),
+                        (Some(q), c) if c == q => quote = None,
+                        (None, b'>') => break,
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                if j > 0 && b.get(j - 1) != Some(&b'/') {
+                    depth += 1;
+                    if depth > crate::limits::MAX_URDF_DEPTH {
+                        return Err(Error::TooLarge {
+                            what: Subject::Named("URDF element nesting"),
+                            size: depth as u64,
+                            limit: crate::limits::MAX_URDF_DEPTH as u64,
+                        });
+                    }
+                }
+                i = j + 1;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Rotation from URDF's roll-pitch-yaw (`R = Rz(yaw) Ry(pitch) Rx(roll)`), snapped to a signed
@@ -369,70 +426,63 @@ impl<'a> Loader<'a> {
         })
     }
 
-    /// Depth-first walk from `link` (at `frame`), extending `chain`; leaves end chains.
+    /// Depth-first walk from `link` (at `frame`), extending `chain`; leaves end chains, in
+    /// file order. Iterative (an explicit stack), so that a long chain cannot overflow the
+    /// call stack.
     fn walk(
         &self,
         link: usize,
         frame: Isometry3,
-        mut chain: Chain,
+        chain: Chain,
         out: &mut Vec<Chain>,
-        depth: usize,
+        _depth: usize,
     ) -> Result<()> {
-        if depth > self.robot.links.len() {
-            return Err(urdf_err("the joints form a cycle"));
-        }
-        // This link's collisions belong to the chain's last movable link.
-        if !chain.joints.is_empty() {
-            let k = chain.joints.len() - 1;
-            for c in &self.robot.links[link].collision {
-                let parts = self.primitives(&c.geometry)?;
-                let at = compose(&frame, &pose(&c.origin)?);
-                chain.parts[k].extend(parts.into_iter().map(|p| (at, p)));
+        let mut stack = vec![(link, frame, chain)];
+        let mut visited = 0usize;
+        while let Some((link, frame, mut chain)) = stack.pop() {
+            visited += 1;
+            if visited > self.robot.links.len() {
+                return Err(urdf_err("the joints form a cycle"));
             }
-        }
-        let kids = &self.children[link];
-        if kids.is_empty() {
-            if !chain.joints.is_empty() {
-                let k = chain.joints.len() - 1;
-                if self.parent[link].is_some_and(|j| !self.is_movable(j)) {
-                    chain.tips[k].push(frame * Point3::origin());
+            // This link's collisions belong to the chain's last movable link.
+            if let Some(k) = chain.joints.len().checked_sub(1) {
+                for c in &self.robot.links[link].collision {
+                    let parts = self.primitives(&c.geometry)?;
+                    let at = compose(&frame, &pose(&c.origin)?);
+                    chain.parts[k].extend(parts.into_iter().map(|p| (at, p)));
                 }
             }
-            chain.leaf = link;
-            out.push(chain);
-            return Ok(());
-        }
-        for (n, &j) in kids.iter().enumerate() {
-            let joint = &self.robot.joints[j];
-            let child = self.link_index[joint.child.link.as_str()];
-            let at = compose(&frame, &pose(&joint.origin)?);
-            let mut next = if n + 1 == kids.len() {
-                std::mem::replace(
-                    &mut chain,
-                    Chain {
-                        joints: vec![],
-                        parts: vec![],
-                        tips: vec![],
-                        frames: vec![],
-                        leaf: 0,
-                    },
-                )
-            } else {
-                Chain {
+            let kids = &self.children[link];
+            if kids.is_empty() {
+                if let Some(k) = chain.joints.len().checked_sub(1) {
+                    if self.parent[link].is_some_and(|j| !self.is_movable(j)) {
+                        chain.tips[k].push(frame * Point3::origin());
+                    }
+                }
+                chain.leaf = link;
+                out.push(chain);
+                continue;
+            }
+            // Children in reverse, so that the first in the file is walked first.
+            for &j in kids.iter().rev() {
+                let joint = &self.robot.joints[j];
+                let child = self.link_index[joint.child.link.as_str()];
+                let at = compose(&frame, &pose(&joint.origin)?);
+                let mut next = Chain {
                     joints: chain.joints.clone(),
                     parts: chain.parts.clone(),
                     tips: chain.tips.clone(),
                     frames: chain.frames.clone(),
                     leaf: chain.leaf,
+                };
+                if self.is_movable(j) {
+                    next.joints.push(j);
+                    next.parts.push(Vec::new());
+                    next.tips.push(Vec::new());
+                    next.frames.push(at);
                 }
-            };
-            if self.is_movable(j) {
-                next.joints.push(j);
-                next.parts.push(Vec::new());
-                next.tips.push(Vec::new());
-                next.frames.push(at);
+                stack.push((child, at, next));
             }
-            self.walk(child, at, next, out, depth + 1)?;
         }
         Ok(())
     }

@@ -562,6 +562,22 @@ fn bad_urdf_gives_typed_errors() {
         },
         s => panic!("{s:?}"),
     }
+    // Deep nesting is refused before the XML parser recurses into it; quoted '>' and comments
+    // do not count.
+    let deep = format!(
+        r#"<robot name="r"><link name="a">{}{}</link></robot>"#,
+        "<x>".repeat(100_000),
+        "</x>".repeat(100_000)
+    );
+    assert!(matches!(
+        hand_from_urdf(&deep, &opts),
+        Err(Error::TooLarge { .. })
+    ));
+    let shallow = format!(
+        r#"<robot name="r"><!-- <a><a><a> --><link name="a" x="<<<>>>"/>{}</robot>"#,
+        "<y/>".repeat(1000)
+    );
+    assert!(matches!(hand_from_urdf(&shallow, &opts), Err(Error::Urdf { .. })));
     // Too large text is refused before parsing.
     let big = " ".repeat(forceflow::limits::MAX_URDF_BYTES as usize + 1);
     assert!(matches!(hand_from_urdf(&big, &opts), Err(Error::TooLarge { .. })));
@@ -832,4 +848,31 @@ fn a_transmission_matrix_equals_the_equivalent_mimic_hand() {
         ActuatorCommand::from_matrix(&t, &joints[..4], &[0.1; 4]),
         Err(Error::DimensionMismatch { .. })
     ));
+}
+
+#[test]
+fn a_long_chain_at_the_link_limit_is_read_without_overflowing_the_stack() {
+    // MAX_URDF_LINKS links in one chain (fixed joints, then a revolute one): deep, but bounded.
+    let n = forceflow::limits::MAX_URDF_LINKS;
+    let mut t = String::from(r#"<robot name="r"><link name="palm"/>"#);
+    for k in 1..n {
+        t += &format!(r#"<link name="l{k}"/>"#);
+        let parent = if k == 1 {
+            "palm".to_string()
+        } else {
+            format!("l{}", k - 1)
+        };
+        let kind = if k == n - 2 { "revolute" } else { "fixed" };
+        t += &format!(
+            r#"<joint name="j{k}" type="{kind}"><parent link="{parent}"/><child link="l{k}"/><origin xyz="0 0 0.001"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>"#
+        );
+    }
+    t += "</robot>";
+    let h = std::thread::Builder::new()
+        .stack_size(1 << 20)
+        .spawn(move || hand_from_urdf(&t, &UrdfOptions::default()).map(|h| h.hand.fingers().len()))
+        .unwrap()
+        .join()
+        .unwrap();
+    assert_eq!(h.unwrap(), 1);
 }
