@@ -2,7 +2,7 @@
 //! every analysis call.
 #![no_main]
 use arbitrary::Arbitrary;
-use forceflow::snapshot::{Snapshot, SnapshotContact, SnapshotFinger, SnapshotFriction, SnapshotJoint};
+use forceflow::snapshot::{Snapshot, SnapshotActuator, SnapshotContact, SnapshotFinger, SnapshotFriction, SnapshotJoint};
 use libfuzzer_sys::fuzz_target;
 
 #[derive(Arbitrary, Debug)]
@@ -31,6 +31,8 @@ struct Input {
     fingers: Vec<Finger>,
     palm: Vec<Contact>,
     direction: [f64; 3],
+    /// Coupled actuators: `[finger, joint]` pairs (any indices), multipliers and a torque.
+    actuators: Vec<(Vec<(u8, u8)>, Option<Vec<f64>>, f64)>,
 }
 
 fn contact(c: Contact) -> SnapshotContact {
@@ -64,6 +66,16 @@ fuzz_target!(|input: Input| {
             })
             .collect(),
         palm_contacts: input.palm.into_iter().take(2).map(contact).collect(),
+        actuators: input
+            .actuators
+            .into_iter()
+            .take(6)
+            .map(|(joints, multipliers, torque)| SnapshotActuator {
+                joints: joints.into_iter().take(6).map(|(f, j)| [f as usize, j as usize]).collect(),
+                multipliers,
+                torque,
+            })
+            .collect(),
     };
     let Ok(state) = snap.to_state() else { return };
     let Ok(phi) = forceflow::wrench::Phi::new(&state) else { return };
