@@ -876,3 +876,55 @@ fn a_long_chain_at_the_link_limit_is_read_without_overflowing_the_stack() {
         .unwrap();
     assert_eq!(h.unwrap(), 1);
 }
+
+#[test]
+fn coupling_ratios_past_the_bound_are_refused() {
+    use forceflow::kinematics::{Actuator, MAX_RATIO};
+    let d = |ratio, offset| Drive {
+        finger: 0,
+        joint: 1,
+        ratio,
+        offset,
+    };
+    assert!(Actuator::try_new(vec![Drive::direct(0, 0), d(MAX_RATIO, 0.0)]).is_ok());
+    assert!(matches!(
+        Actuator::try_new(vec![Drive::direct(0, 0), d(1e300, 0.0)]),
+        Err(Error::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        Actuator::try_new(vec![Drive::direct(0, 0), d(1.0, -2e3)]),
+        Err(Error::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        Actuator::try_new(vec![Drive::direct(0, 0), d(Real::NAN, 0.0)]),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        Actuator::try_new(vec![Drive::direct(0, 0), Drive::direct(0, 0)]),
+        Err(Error::Coupling { .. })
+    ));
+    assert!(matches!(Actuator::try_new(vec![]), Err(Error::Coupling { .. })));
+    // Through URDF: a mimic multiplier of 1e300 is a typed error, not a crawl.
+    let text = std::fs::read_to_string(data("bh8_class.urdf"))
+        .unwrap()
+        .replace("multiplier=\"1\"", "multiplier=\"1e300\"");
+    assert!(matches!(
+        hand_from_urdf(&text, &UrdfOptions::default()),
+        Err(Error::OutOfRange { .. })
+    ));
+}
+
+#[test]
+fn joint_limits_past_the_bound_are_refused() {
+    let j = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
+    let tip = Point3::new(0.0, 0.0, -0.1);
+    assert!(Finger::try_new(vec![j], tip, 0.01, vec![(-1e3, 1e3)]).is_ok());
+    assert!(matches!(
+        Finger::try_new(vec![j], tip, 0.01, vec![(-1e15, 0.0)]),
+        Err(Error::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        Finger::try_new(vec![j], tip, 0.01, vec![(0.0, Real::INFINITY)]),
+        Err(Error::OutOfRange { .. })
+    ));
+}

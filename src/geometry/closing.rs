@@ -367,7 +367,8 @@ fn first_touch(link: &LinkCtx<'_>, clear: &dyn Fn(Real) -> Real, floor: Real) ->
         }
         prev = th;
         th = (th + (c / link.len).clamp(min_step, 0.25)).min(end);
-        if prev == end {
+        // No progress (an angle so large that the step rounds away): stop rather than spin.
+        if prev == end || th <= prev {
             break;
         }
     }

@@ -9,6 +9,9 @@
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::Real;
 
+/// The largest magnitude of a coupling ratio or offset (rad) an [`Actuator`] accepts.
+pub const MAX_RATIO: Real = 1e3;
+
 /// One joint an actuator drives.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Drive {
@@ -47,7 +50,9 @@ impl Actuator {
     ///
     /// # Errors
     /// [`Error::Coupling`] for no drives or one joint listed twice; [`Error::NonFinite`] for a
-    /// non-finite ratio or offset.
+    /// non-finite ratio or offset; [`Error::OutOfRange`] for a ratio or offset past
+    /// [`MAX_RATIO`] in magnitude (the closing rule steps the actuator angle by the clearance
+    /// over the fastest link speed, so an absurd ratio would make it crawl).
     pub fn try_new(drives: Vec<Drive>) -> Result<Self> {
         if drives.is_empty() {
             return Err(Error::Coupling {
@@ -56,6 +61,15 @@ impl Actuator {
         }
         for (k, d) in drives.iter().enumerate() {
             check_finite(Subject::Named("actuator ratio or offset"), &[d.ratio, d.offset])?;
+            for v in [d.ratio, d.offset] {
+                if v.abs() > MAX_RATIO {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("actuator ratio or offset"),
+                        value: v,
+                        range: "magnitude at most 1e3",
+                    });
+                }
+            }
             if drives[..k]
                 .iter()
                 .any(|e| (e.finger, e.joint) == (d.finger, d.joint))

@@ -5,7 +5,7 @@ mod actuator;
 mod link;
 
 pub(crate) use actuator::check_actuators;
-pub use actuator::{Actuator, Drive};
+pub use actuator::{Actuator, Drive, MAX_RATIO};
 pub use link::{LinkPart, LinkShape, LinkSolid, Primitive};
 
 use crate::error::{check_finite, Error, Result, Subject};
@@ -78,6 +78,10 @@ impl Joint {
     }
 }
 
+/// The largest joint-limit magnitude (rad) a [`Finger`] accepts: angles past it are not
+/// mechanisms, and the closing rule's steps must not round away against them.
+pub const MAX_JOINT_ANGLE: Real = 1e3;
+
 /// A line segment (a link's core; the link itself is the capsule of `radius` around it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Segment {
@@ -104,8 +108,8 @@ impl Finger {
     /// and each joint's limits `(lo, hi)` in radians.
     ///
     /// # Errors
-    /// No joints, limits of the wrong count or with `lo > hi`, a negative radius, a non-finite
-    /// value, or a zero-length link.
+    /// No joints, limits of the wrong count, with `lo > hi` or past [`MAX_JOINT_ANGLE`], a
+    /// negative radius, a non-finite value, or a zero-length link.
     pub fn try_new(
         joints: Vec<Joint>,
         tip: Point3,
@@ -162,6 +166,13 @@ impl Finger {
                     what: Subject::Named("joint limit lo"),
                     value: lo,
                     range: "a finite number <= the joint's finite upper limit",
+                });
+            }
+            if lo.abs().max(hi.abs()) > MAX_JOINT_ANGLE {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("joint limit"),
+                    value: if lo.abs() > hi.abs() { lo } else { hi },
+                    range: "magnitude at most 1e3 rad",
                 });
             }
         }
