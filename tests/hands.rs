@@ -928,3 +928,68 @@ fn joint_limits_past_the_bound_are_refused() {
         Err(Error::OutOfRange { .. })
     ));
 }
+
+/// The paper hand with its capsules as parry solids (the general closing path).
+fn paper_hand_as_solids() -> Hand {
+    let h = paper::hand();
+    let fingers = h
+        .fingers()
+        .iter()
+        .map(|f| {
+            let shapes = (0..f.links())
+                .map(|k| {
+                    let a = f.joints()[k].origin();
+                    let b = f.joints().get(k + 1).map_or(f.tip(), |j| j.origin());
+                    let mid = nalgebra::center(&a, &b);
+                    // Capsules run along local z: turn z onto the segment.
+                    let rot = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &(b - a))
+                        .unwrap_or_else(|| {
+                            nalgebra::UnitQuaternion::from_axis_angle(
+                                &Vector3::x_axis(),
+                                std::f64::consts::PI,
+                            )
+                        });
+                    LinkShape::Solid(
+                        LinkSolid::try_new(vec![LinkPart {
+                            pose: Isometry3::from_parts(mid.coords.into(), rot),
+                            primitive: Primitive::Capsule {
+                                radius: paper::LINK_RADIUS,
+                                half_length: 0.5 * (b - a).norm(),
+                            },
+                        }])
+                        .unwrap(),
+                    )
+                })
+                .collect();
+            Finger::with_shapes(f.joints().to_vec(), f.tip(), shapes, f.limits().to_vec()).unwrap()
+        })
+        .collect();
+    Hand::try_new(fingers, h.palm_point(), h.palm_normal().into_inner()).unwrap()
+}
+
+#[test]
+fn solid_links_close_like_the_analytic_capsules_on_convex_and_concave_objects() {
+    // The general path (parry's clearance; solids of revolution tessellated, the mesh's hull as a
+    // lower bound far from it) against the analytic closed forms of the paper hand.
+    let solid = paper_hand_as_solids();
+    let mut compared = 0;
+    for (obj, tol) in [
+        (paper::sphere(Point3::new(0.0, 0.0, -0.26)), 1e-9),
+        (paper::sphere(Point3::new(0.03, -0.02, -0.24)), 1e-9),
+        // The concave tsuzumi as a 256 x 64 mesh: chordal error 7.5e-5 rho, ~1e-4 rad.
+        (paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).unwrap(), 5e-4),
+        (paper::tsuzumi(0.3, Point3::new(0.0, 0.0, -0.34)).unwrap(), 5e-4),
+    ] {
+        let opts = EnvelopOptions::default();
+        let (Envelopment::Posture(a), Envelopment::Posture(b)) =
+            (envelop(&paper::hand(), &obj, &opts), envelop(&solid, &obj, &opts))
+        else {
+            panic!("inside U_G on both paths")
+        };
+        for (qa, qb) in a.angles.iter().flatten().zip(b.angles.iter().flatten()) {
+            assert!((qa - qb).abs() < tol, "{qa} vs {qb}");
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 4);
+}

@@ -411,10 +411,11 @@ fn scan_solid(
     let tol = LENGTH_TOL * link.scale;
     let (lo, hi) = link.limits;
     let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
-    let clear = |th: Real| super::solid::clearance(solid, &motion(th), obj);
-    if clear(lo) < -tol {
+    if super::solid::clearance(solid, &motion(lo), obj) < -tol {
         return Err(link.penetrates());
     }
+    // Root finding needs the gap, and of an overlap only its sign.
+    let clear = |th: Real| super::solid::clearance_sign(solid, &motion(th), obj);
     let (a, b) = first_touch(link, &clear, (1e-3 * link.len).max(tol)).ok_or_else(|| link.cannot_reach())?;
     let theta = if b > lo {
         illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
@@ -537,17 +538,22 @@ pub(crate) fn close_coupled(
     let mut done = vec![false; acts.len()];
     let r_obj = obj.shape.bounding_radius();
     let link_scale = |i: usize, k: usize| r_obj + fingers[i].link_length(k);
-    // Signed clearance of link `k` of finger `i` at the angles `q`.
-    let link_clear = |q: &[Vec<Real>], i: usize, k: usize| -> Real {
+    // Signed clearance of link `k` of finger `i` at the angles `q` (of a solid's overlap only
+    // its sign unless `depth`).
+    let clear_of = |q: &[Vec<Real>], i: usize, k: usize, depth: bool| -> Real {
         let f = &fingers[i];
         match f.link_shape(k) {
             LinkShape::Capsule { radius } => {
                 Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
-            LinkShape::Solid(s) => super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj),
+            LinkShape::Solid(s) if depth => {
+                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj)
+            }
+            LinkShape::Solid(s) => super::solid::clearance_sign(s, &f.link_motion(&q[i], k, q[i][k]), obj),
             LinkShape::None => Real::INFINITY,
         }
     };
+    let link_clear = |q: &[Vec<Real>], i: usize, k: usize| clear_of(q, i, k, true);
     for _ in 0..acts.len() {
         let ready = |a: &crate::kinematics::Actuator| {
             a.drives().iter().all(|d| {
@@ -593,12 +599,12 @@ pub(crate) fn close_coupled(
                 q[d.finger][d.joint] = d.ratio * th + d.offset;
             }
         };
-        let clear = |th: Real| {
+        let clear_with = |th: Real, depth: bool| {
             let mut q = angles.clone();
             set(&mut q, th);
             moved
                 .iter()
-                .map(|&(i, k)| link_clear(&q, i, k))
+                .map(|&(i, k)| clear_of(&q, i, k, depth))
                 .fold(Real::INFINITY, Real::min)
         };
         let link = LinkCtx {
@@ -611,9 +617,10 @@ pub(crate) fn close_coupled(
             tip,
         };
         let tol = LENGTH_TOL * scale;
-        if clear(lo) < -tol {
+        if clear_with(lo, true) < -tol {
             return Err(link.penetrates());
         }
+        let clear = |th: Real| clear_with(th, false);
         let theta = if lo == hi {
             lo
         } else {

@@ -35,7 +35,9 @@ pub const REVOLUTION_ALONG: usize = 64;
 pub(crate) enum Collider {
     Ball(parry3d_f64::shape::Ball),
     Convex(Arc<ConvexPolyhedron>),
-    Mesh(Arc<TriMesh>),
+    /// A mesh and, when its vertices span a volume, their convex hull (a lower bound of the
+    /// distance from outside it).
+    Mesh(Arc<TriMesh>, Option<ConvexPolyhedron>),
 }
 
 /// Samples of a revolution profile used for coarse searches: `rho` at `TABLE + 1` evenly
@@ -213,10 +215,10 @@ impl Shape {
         self.collider.get_or_init(|| match &self.kind {
             Kind::Sphere { radius } => Collider::Ball(parry3d_f64::shape::Ball::new(*radius)),
             Kind::Convex(c) => Collider::Convex(c.clone()),
-            Kind::Mesh(m) => Collider::Mesh(m.clone()),
+            Kind::Mesh(m) => mesh_collider(m.clone()),
             Kind::Revolution {
                 profile, half_length, ..
-            } => Collider::Mesh(Arc::new(tessellate(profile, *half_length))),
+            } => mesh_collider(Arc::new(tessellate(profile, *half_length))),
         })
     }
 
@@ -310,6 +312,12 @@ impl Shape {
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
         }
     }
+}
+
+/// A mesh collider with its convex hull.
+fn mesh_collider(m: Arc<TriMesh>) -> Collider {
+    let hull = ConvexPolyhedron::from_convex_hull(m.vertices());
+    Collider::Mesh(m, hull)
 }
 
 /// A closed triangle mesh of a solid of revolution about `y` (flat end caps).

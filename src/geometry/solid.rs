@@ -40,8 +40,22 @@ fn local_frames<'s>(
 }
 
 /// Signed clearance between the link and the object: the smallest gap over the link's parts
-/// (negative: penetration depth).
+/// (negative: penetration depth). Against a mesh, a part clear of the mesh's bounding sphere or
+/// of its convex hull contributes that gap, a lower bound of its own that is positive exactly
+/// where it is (so every sign, and every touch the closing rule finds, is the same; on a convex
+/// mesh outside it the value is the distance itself).
 pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> Real {
+    clearance_with(solid, motion, obj, true)
+}
+
+/// [`clearance`] for root finding: the gap where the link is clear, and for an overlap only its
+/// sign (`-MIN_POSITIVE`), which spares the penetration-depth query (tens of microseconds on a
+/// mesh against the distance query's one).
+pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> Real {
+    clearance_with(solid, motion, obj, false)
+}
+
+fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
     let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;
     for (local, s) in local_frames(solid, motion, obj) {
@@ -49,12 +63,45 @@ pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> 
         let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
             Collider::Ball(b) => b,
             Collider::Convex(c) => c.as_ref(),
-            Collider::Mesh(m) => m.as_ref(),
+            Collider::Mesh(m, _) => m.as_ref(),
         };
+        // Far from a mesh, a bounding-sphere lower bound: parry's best-first search over the
+        // mesh's BVH prunes poorly there (100 us against 1 us near the surface), and a lower
+        // bound with the right sign is all the conservative advancement needs.
+        if let Collider::Mesh(_, hull) = obj.shape.collider() {
+            let bs = s.compute_bounding_sphere(&pp);
+            let c = Vector3::new(bs.center.x, bs.center.y, bs.center.z);
+            let lb = c.norm() - bs.radius - obj.shape.bounding_radius();
+            if lb > 0.0 {
+                best = best.min(lb);
+                continue;
+            }
+            // Outside the mesh's convex hull, the (convex, fast) distance to the hull: a lower
+            // bound of the distance to the mesh, equal to it where the mesh is convex. Inside
+            // the hull (a concavity, or touching) the mesh query below decides.
+            if let Some(h) = hull {
+                if let Ok(d) = query::distance(&pp, s.as_ref(), &id, h) {
+                    if d.distance > 0.0 {
+                        best = best.min(d.distance);
+                        continue;
+                    }
+                }
+            }
+        }
         // Separated: parry's distance (best-first over a mesh's BVH). Touching or overlapping:
-        // the penetration depth from a contact query without prediction margin.
-        let d = match query::distance(&pp, s.as_ref(), &id, g) {
-            Ok(d) if d.distance > 0.0 => d.distance,
+        // the penetration depth from a contact query without prediction margin. Against a
+        // mesh an intersection test goes first: it stops at the first triangle it finds, where
+        // the distance query, whose bounds are all zero when the shapes overlap, visits many.
+        let overlaps = matches!(obj.shape.collider(), Collider::Mesh(..))
+            && query::intersection_test(&pp, s.as_ref(), &id, g).is_ok_and(|i| i.intersecting);
+        let separated = if overlaps {
+            Ok(0.0)
+        } else {
+            query::distance(&pp, s.as_ref(), &id, g).map(|d| d.distance)
+        };
+        let d = match separated {
+            Ok(d) if d > 0.0 => d,
+            Ok(_) if !depth => -Real::MIN_POSITIVE,
             Ok(_) => match query::contact(&pp, s.as_ref(), &id, g, 0.0) {
                 Ok(Some(c)) => c.dist.min(0.0),
                 _ => 0.0,
@@ -116,7 +163,7 @@ pub(crate) fn hits(
                     push(&mut out, c);
                 }
             }
-            Collider::Mesh(m) => {
+            Collider::Mesh(m, ..) => {
                 let aabb = s.compute_aabb(&pp).loosened(within.max(0.0));
                 for t in m.bvh().intersect_aabb(&aabb) {
                     let tri = m.triangle(t);
