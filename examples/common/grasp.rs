@@ -1,7 +1,7 @@
 //! The `grasp` tool: a URDF hand around an object, closed by the closing rule or placed at
 //! given actuator angles, printed as a posture snapshot.
 
-use super::{flag, parse_point, ToolOutput};
+use super::{flag, parse_list, parse_point, ToolOutput};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
 use forceflow::grasp::GraspState;
@@ -66,20 +66,6 @@ fn check_flags(args: &[String]) -> Result<(), String> {
         i += 1;
     }
     Ok(())
-}
-
-/// Parses a comma-separated list of finite numbers.
-pub fn parse_list(s: &str, what: &str) -> Result<Vec<Real>, String> {
-    let v: Vec<Real> = s
-        .split(',')
-        .map(|x| x.trim().parse::<Real>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("bad {what} {s:?}: {e}"))?;
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(v)
-    } else {
-        Err(format!("bad {what} {s:?}: numbers must be finite"))
-    }
 }
 
 fn parse_shape(s: &str) -> Result<Shape, String> {

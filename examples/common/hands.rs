@@ -7,9 +7,14 @@ use forceflow::render;
 use forceflow::urdf::{hand_from_urdf_file, UrdfOptions};
 use forceflow::wrench::Method;
 
+/// The directory of the shipped hands.
+pub fn hands_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands")
+}
+
 /// The shipped Allegro-class hand file.
 pub fn allegro_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands/allegro_class.urdf")
+    hands_dir().join("allegro_class.urdf")
 }
 
 /// Sphere radius of the Allegro figure (m).

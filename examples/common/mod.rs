@@ -95,15 +95,24 @@ pub fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     })
 }
 
-/// Parses `X,Y,Z`.
-pub fn parse_point(s: &str) -> Result<Point3, String> {
+/// Parses a comma-separated list of finite numbers.
+pub fn parse_list(s: &str, what: &str) -> Result<Vec<Real>, String> {
     let v: Vec<Real> = s
         .split(',')
         .map(|x| x.trim().parse::<Real>())
         .collect::<Result<_, _>>()
-        .map_err(|e| format!("bad point {s:?}: {e}"))?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Point3::new(x, y, z)),
+        .map_err(|e| format!("bad {what} {s:?}: {e}"))?;
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(format!("bad {what} {s:?}: numbers must be finite"))
+    }
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_point(s: &str) -> Result<Point3, String> {
+    match parse_list(s, "point")?[..] {
+        [x, y, z] => Ok(Point3::new(x, y, z)),
         _ => Err(format!("bad point {s:?}: need three finite numbers X,Y,Z")),
     }
 }

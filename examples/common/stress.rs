@@ -3,6 +3,7 @@
 //! seed and iteration that reproduce it. Shared by `examples/stress.rs` and the short campaign
 //! in `cargo test`.
 
+use super::hands::hands_dir;
 use super::{phi_extremes, phi_projection};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
@@ -489,11 +490,6 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
         }
         _ => unreachable!("six generators"),
     }
-}
-
-/// The shipped hands.
-fn hands_dir() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands")
 }
 
 /// URDF text (a shipped hand, mutated or not, or a random chain) into the loader; a loaded hand

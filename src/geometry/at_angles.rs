@@ -3,7 +3,7 @@
 
 use super::closing::{palm_clearance, Ctx};
 use super::{solid, Object};
-use crate::error::{check_finite, Error, Result, Subject};
+use crate::error::{Error, Result, Subject};
 use crate::grasp::{Contact, PalmContact, Posture};
 use crate::kinematics::{Hand, LinkShape};
 use crate::math::Real;
@@ -58,8 +58,8 @@ pub fn posture_at(
     }
     let mut posture = Posture::default();
     for (i, (f, q)) in fingers.iter().zip(angles).enumerate() {
+        // Checks the angle count and finiteness.
         let pose = f.pose(q)?;
-        check_finite(Subject::Named("joint angles"), q)?;
         let mut contacts = Vec::new();
         for k in 0..f.links() {
             let scale = object.shape().bounding_radius() + f.link_reach(k);
@@ -81,13 +81,15 @@ pub fn posture_at(
                         if gap < -tol {
                             return Err(penetration(-gap));
                         }
-                        let dup = |c: &Contact| {
-                            c.link == k
-                                && (c.point - ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t)).point).norm()
-                                    <= 1e-9 * scale
-                        };
-                        if gap <= tol && !contacts.iter().any(dup) {
-                            contacts.push(ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t)));
+                        if gap > tol {
+                            continue;
+                        }
+                        let c = ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t));
+                        if !contacts
+                            .iter()
+                            .any(|d: &Contact| d.link == k && (d.point - c.point).norm() <= 1e-9 * scale)
+                        {
+                            contacts.push(c);
                         }
                     }
                 }

@@ -330,23 +330,34 @@ fn tangency(
 /// touching local minimum.
 fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec<Contact>), OutsideReason> {
     let tol = LENGTH_TOL * link.scale;
-    let (lo, hi) = link.limits;
+    let lo = link.limits.0;
     let clear = |th: Real| ctx.clearance(&link.segment(angles, th));
     if clear(lo) < -tol {
         return Err(link.penetrates());
     }
-    let (a, b) = first_touch(link, &clear, ctx.rc.max(tol)).ok_or_else(|| link.cannot_reach())?;
-    // Refine the first touch in [a, b] (clear(a) > 0 >= clear(b)) to ANGLE_TOL, keeping the
-    // touching side.
+    let theta = closing_angle(link, &clear, ctx.rc.max(tol))?;
+    touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs))
+}
+
+/// The closing angle from the open limit: the first touch by [`first_touch`], refined in its
+/// bracket (`clear(a) > 0 >= clear(b)`) to `ANGLE_TOL` on the touching side; outside U_G when a
+/// whole turn touches nothing or the touch lies past the upper limit.
+fn closing_angle(
+    link: &LinkCtx<'_>,
+    clear: &dyn Fn(Real) -> Real,
+    floor: Real,
+) -> Result<Real, OutsideReason> {
+    let (lo, hi) = link.limits;
+    let (a, b) = first_touch(link, clear, floor).ok_or_else(|| link.cannot_reach())?;
     let theta = if b > lo {
-        illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+        illinois(clear, a, b, clear(a), clear(b), ANGLE_TOL).b
     } else {
         b
     };
     if theta > hi {
         return Err(link.joint_limit());
     }
-    touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs))
+    Ok(theta)
 }
 
 /// Conservative advancement from the open limit: a bracket `(a, b)` with the link clear at `a`
@@ -409,22 +420,14 @@ fn scan_solid(
     obj: &Object,
 ) -> Result<(Real, Vec<Contact>), OutsideReason> {
     let tol = LENGTH_TOL * link.scale;
-    let (lo, hi) = link.limits;
+    let lo = link.limits.0;
     let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
     if super::solid::clearance(solid, &motion(lo), obj) < -tol {
         return Err(link.penetrates());
     }
     // Root finding needs the gap, and of an overlap only its sign.
     let clear = |th: Real| super::solid::clearance_sign(solid, &motion(th), obj);
-    let (a, b) = first_touch(link, &clear, (1e-3 * link.len).max(tol)).ok_or_else(|| link.cannot_reach())?;
-    let theta = if b > lo {
-        illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
-    } else {
-        b
-    };
-    if theta > hi {
-        return Err(link.joint_limit());
-    }
+    let theta = closing_angle(link, &clear, (1e-3 * link.len).max(tol))?;
     solid_contacts(link, angles, theta, solid, obj).map(|cs| (theta, cs))
 }
 
@@ -632,16 +635,7 @@ pub(crate) fn close_coupled(
                 })
                 .fold(Real::INFINITY, Real::min)
                 .max(tol);
-            let (a, b) = first_touch(&link, &clear, floor).ok_or_else(|| link.cannot_reach())?;
-            let theta = if b > lo {
-                illinois(&clear, a, b, clear(a), clear(b), ANGLE_TOL).b
-            } else {
-                b
-            };
-            if theta > hi {
-                return Err(link.joint_limit());
-            }
-            theta
+            closing_angle(&link, &clear, floor)?
         };
         set(&mut angles, theta);
         for d in drives {

@@ -128,12 +128,10 @@ pub(crate) fn hits(
         let (p2, p1) = (from_pv(c.point2), from_pv(c.point1));
         // point1 and normal1 come out in the object's local frame (shape 2's frame is the
         // identity there).
+        // The analytic shapes' own nearest point and normal (exact for the sphere; for a solid
+        // of revolution, the tessellation's contact projected back onto the true surface).
         let (point, normal) = match &obj.shape.kind {
-            Kind::Revolution { .. } => {
-                let n = obj.shape.nearest(&p2);
-                (n.point, -n.normal.into_inner())
-            }
-            Kind::Sphere { .. } => {
+            Kind::Revolution { .. } | Kind::Sphere { .. } => {
                 let n = obj.shape.nearest(&p2);
                 (n.point, -n.normal.into_inner())
             }

@@ -483,7 +483,16 @@ impl Hand {
     /// Whether some actuator is held ([`Hand::is_held`]).
     #[must_use]
     pub fn has_held(&self) -> bool {
-        self.actuators().iter().any(|a| self.is_held(a))
+        // Without coupling every joint leads its own actuator: no list to build (the diagram
+        // asks this once per cell).
+        match &self.actuators {
+            Some(acts) => acts.iter().any(|a| self.is_held(a)),
+            None => self
+                .fingers
+                .iter()
+                .flat_map(|f| &f.limits)
+                .any(|&(lo, hi)| lo == hi),
+        }
     }
 
     /// Whether some actuator drives more than one joint (or at a ratio other than 1).

@@ -185,16 +185,7 @@ pub(crate) fn assemble_into(
             .map(|(ci, (c, jac))| (&c.point, &c.normal, &c.generators, c.mu, jac, (fi, ci)));
         builder.build_into(block, n, contacts);
     }
-    if !state.palm.is_empty() {
-        let nf = state.fingers.len();
-        let contacts = state
-            .palm
-            .iter()
-            .enumerate()
-            .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
-        builder.build_into(&mut blocks[n_blocks - 1], 0, contacts);
-    }
-    finish(state, blocks)
+    finish(state, &builder, blocks)
 }
 
 /// The coupled blocks of a state with actuators: fingers joined by an actuator that drives
@@ -274,19 +265,21 @@ fn assemble_coupled(
             *t = a.torque;
         }
     }
-    if !state.palm.is_empty() {
+    finish(state, builder, blocks)
+}
+
+/// Fills the palm block (the last one, no actuator rows) when the state has palm contacts,
+/// refuses overflowing LP data and returns `[Mg; 0]`.
+fn finish(state: &GraspState, builder: &BlockBuilder<'_>, blocks: &mut [CoupledBlock]) -> Result<Wrench> {
+    if let (false, Some(palm)) = (state.palm.is_empty(), blocks.last_mut()) {
+        let nf = state.fingers.len();
         let contacts = state
             .palm
             .iter()
             .enumerate()
             .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
-        builder.build_into(&mut blocks[n_blocks - 1], 0, contacts);
+        builder.build_into(palm, 0, contacts);
     }
-    finish(state, blocks)
-}
-
-/// Refuses overflowing LP data and returns `[Mg; 0]`.
-fn finish(state: &GraspState, blocks: &[CoupledBlock]) -> Result<Wrench> {
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     let finite = blocks.iter().all(|b| {
         b.torque_map.iter().all(|v| v.is_finite()) && b.wrench.iter().all(|w| w.iter().all(|v| v.is_finite()))
