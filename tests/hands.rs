@@ -993,3 +993,32 @@ fn solid_links_close_like_the_analytic_capsules_on_convex_and_concave_objects() 
     }
     assert_eq!(compared, 4);
 }
+
+#[test]
+fn grasp_tool_resolves_meshes_against_mesh_dir() {
+    // The URDF in one directory, its package's mesh in another.
+    let (urdf_dir, pkg) = (tempdir(), tempdir());
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    write_cube_stl(&pkg.join("meshes/cube.stl"));
+    let text = r#"<robot name="r"><link name="palm"/><link name="a"><collision><origin xyz="0 0 -0.05"/><geometry><mesh filename="package://pkg/meshes/cube.stl" scale="0.02 0.02 0.1"/></geometry></collision></link><link name="tip"/>
+        <joint name="j0" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="t" type="fixed"><parent link="a"/><child link="tip"/><origin xyz="0 0 -0.1"/></joint></robot>"#;
+    let file = urdf_dir.join("hand.urdf");
+    std::fs::write(&file, text).unwrap();
+    let args = |extra: &[String]| {
+        let mut a = vec![
+            "--hand".to_string(),
+            file.to_string_lossy().into_owned(),
+            "--list".to_string(),
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    // Beside the URDF there is no mesh: a typed error, exit 2.
+    let out = tools::grasp::grasp(&args(&[]));
+    assert_eq!(out.code, 2, "{out:?}");
+    assert!(out.stderr.contains("file not found"), "{}", out.stderr);
+    let out = tools::grasp::grasp(&args(&[format!("--mesh-dir={}", pkg.to_string_lossy())]));
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("\"j0\""));
+}

@@ -168,6 +168,7 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
     let options = UrdfOptions {
         palm: flag(args, "--palm").map(str::to_string),
+        mesh_dir: flag(args, "--mesh-dir").map(std::path::PathBuf::from),
         ..Default::default()
     };
     let h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
