@@ -297,7 +297,7 @@ proptest! {
                     prop_assert_eq!(x.slides, y.slides);
                     prop_assert!((y.min_min - k * x.min_min).abs() <= 1e-9 * k * (1.0 + x.min_min.abs()));
                 }
-                (x, y) => prop_assert_eq!(std::mem::discriminant(x), std::mem::discriminant(y)),
+                (x, y) => prop_assert_eq!(std::mem::discriminant(x), std::mem::discriminant(y), "{:?} vs {:?}", x, y),
             }
         }
     }

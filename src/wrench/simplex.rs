@@ -81,26 +81,31 @@ pub(crate) fn phase1_into(
 ) -> Result<bool, CapReached> {
     let m = b.len();
     debug_assert_eq!(a.len(), m * n);
-    let scale = a
-        .iter()
-        .fold(0.0, |s: Real, v| s.max(v.abs()))
-        .max(Real::MIN_POSITIVE);
-    let bnorm = b.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
-    let piv_tol = PIVOT_REL * scale;
-    let feas_tol = FEAS_REL * (bnorm + scale);
-    // Tableau over n structural + m artificial columns, plus rhs.
+    // Tableau over n structural + m artificial columns, plus rhs. Each row is equilibrated to a
+    // largest entry of 1: the same system in units that no longer matter, so the tolerances
+    // below (relative to the largest entry) mean the same at every scale of lengths and forces
+    // (`B^-1 A` and `B^-1 b` do not change).
     let w = n + m + 1;
     let t = &mut s.t;
     t.clear();
     t.resize(m * w, 0.0);
+    let (mut scale, mut bnorm): (Real, Real) = (0.0, 0.0);
     for i in 0..m {
-        let sg = if b[i] < 0.0 { -1.0 } else { 1.0 };
-        for j in 0..n {
-            t[i * w + j] = sg * a[i * n + j];
+        let row = &a[i * n..(i + 1) * n];
+        let r = row.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
+        let eq = if r > 0.0 && r.is_finite() { 1.0 / r } else { 1.0 };
+        let sg = if b[i] < 0.0 { -eq } else { eq };
+        for (j, v) in row.iter().enumerate() {
+            t[i * w + j] = sg * v;
+            scale = scale.max(t[i * w + j].abs());
         }
         t[i * w + n + i] = 1.0;
         t[i * w + w - 1] = sg * b[i];
+        bnorm = bnorm.max(t[i * w + w - 1].abs());
     }
+    let scale = scale.max(Real::MIN_POSITIVE);
+    let piv_tol = PIVOT_REL * scale;
+    let feas_tol = FEAS_REL * (bnorm + scale);
     let basis = &mut s.basis;
     basis.clear();
     basis.extend(n..n + m);
