@@ -169,3 +169,60 @@ fn paper_diagrams_are_identical_on_both_paths() {
         assert!(flow > 700, "{}: {flow} flow cells", fig.name);
     }
 }
+
+/// Relative agreement of the exact-cone fast path and clarabel's SOCP: same status, values
+/// to `1e-6 (1 + |v|)`, and the fast path's gap bound below `1e-9 (1 + |v|)`.
+fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
+    if let Some(e) = a.extremes() {
+        let mag = e
+            .min
+            .iter()
+            .chain(&e.max)
+            .filter_map(Bound::finite)
+            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        if e.gap > 1e-9 * (1.0 + mag) {
+            return Err(format!("gap {} at magnitude {mag}", e.gap));
+        }
+    }
+    match (a, b) {
+        (PhiOutcome::Infeasible, PhiOutcome::Infeasible) => Ok(()),
+        (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y))
+        | (PhiOutcome::Unbounded(x), PhiOutcome::Unbounded(y)) => {
+            for k in 0..6 {
+                for (p, q) in [
+                    (x.min[k].finite(), y.min[k].finite()),
+                    (x.max[k].finite(), y.max[k].finite()),
+                ] {
+                    match (p, q) {
+                        (Some(p), Some(q)) if (p - q).abs() <= 1e-6 * (1.0 + p.abs().max(q.abs())) => {}
+                        (None, None) => {}
+                        _ => return Err(format!("axis {k}: {p:?} vs {q:?}")),
+                    }
+                }
+            }
+            Ok(())
+        }
+        _ => Err(format!("status differs: {a:?} vs {b:?}")),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn exact_fast_path_and_clarabel_agree(seed in 1u64..u64::MAX, kind in 0usize..5, fingers in 1usize..4, joints in 1usize..4, contacts in 0usize..4) {
+        let mut rng = Rng(seed);
+        let kinds = [Degeneracy::None, Degeneracy::DuplicateContacts, Degeneracy::DuplicateGenerators, Degeneracy::ContactAtJoint, Degeneracy::EdgeOfFeasibility];
+        let mut s = if kinds[kind] as usize == 0 { random_state(&mut rng, fingers, joints, contacts, ConeKind::Exact) } else { degenerate(&mut rng, kinds[kind]) };
+        s.friction = s.friction.with_kind(ConeKind::Exact);
+        let phi = Phi::new(&s).unwrap();
+        let (a, b) = (phi.extremes_with(Method::Auto), phi.extremes_with(Method::Clarabel));
+        if let (PhiOutcome::Infeasible, PhiOutcome::SolverTrouble(_)) = (&a, &b) {
+            // clarabel gave no verdict: the circumscribed pyramid (containing the true cones)
+            // must then be infeasible too, which is what the fast path's verdict rests on.
+            s.friction = s.friction.with_kind(ConeKind::Circumscribed);
+            prop_assert_eq!(Phi::new(&s).unwrap().extremes(), PhiOutcome::Infeasible);
+            return Ok(());
+        }
+        prop_assert!(agree_exact(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree_exact(&a, &b).unwrap_err());
+    }
+}

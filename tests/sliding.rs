@@ -198,6 +198,7 @@ fn bounded(value: f64, scale: f64) -> SupportOutcome {
         value,
         point: Wrench::zeros(),
         scale,
+        gap: 0.0,
         accuracy: Accuracy::Full,
     }
 }
@@ -282,20 +283,25 @@ fn scaled(s: &GraspState, k: f64, l: f64) -> GraspState {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(96))]
+    /// Every cone kind on its default path (the simplex for pyramids, the exact fast path for
+    /// Coulomb cones): forces times `k`, lengths times `l`, from 1e-6 to 1e6 each.
     #[test]
-    fn verdicts_are_invariant_under_units(seed in 1u64..u64::MAX, k_exp in -6i32..=6, l_exp in -6i32..=6) {
+    fn verdicts_are_invariant_under_units(seed in 1u64..u64::MAX, k_exp in -6i32..=6, l_exp in -6i32..=6, kind in 0usize..3) {
         let (k, l) = (10f64.powi(k_exp), 10f64.powi(l_exp));
         let mut rng = Rng(seed);
-        let s = random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed);
+        let kind = [ConeKind::Inscribed, ConeKind::Circumscribed, ConeKind::Exact][kind];
+        let s = random_state(&mut rng, 2, 2, 2, kind);
         let e: Vec<UnitVector3> = (0..3).map(axis).collect();
-        let a = sliding_test(&[Phi::new(&s).unwrap()], &e, Method::Simplex);
-        let b = sliding_test(&[Phi::new(&scaled(&s, k, l)).unwrap()], &e, Method::Simplex);
+        let a = sliding_test(&[Phi::new(&s).unwrap()], &e, Method::Auto);
+        let b = sliding_test(&[Phi::new(&scaled(&s, k, l)).unwrap()], &e, Method::Auto);
         for (x, y) in a.iter().zip(&b) {
             match (x, y) {
                 (SlidingOutcome::Verdict(x), SlidingOutcome::Verdict(y)) => {
                     prop_assert_eq!(x.slides, y.slides);
-                    prop_assert!((y.min_min - k * x.min_min).abs() <= 1e-9 * k * (1.0 + x.min_min.abs()));
+                    for (p, q) in [(x.min_min, y.min_min), (x.max_max, y.max_max)] {
+                        prop_assert!((q - k * p).abs() <= 1e-9 * k * (x.tolerance / 1e-9 + p.abs()), "{:?}: {} vs {} (k = {})", kind, q, k * p, k);
+                    }
                 }
                 (x, y) => prop_assert_eq!(std::mem::discriminant(x), std::mem::discriminant(y), "{:?} vs {:?}", x, y),
             }

@@ -24,6 +24,19 @@ pub(crate) struct CoupledBlock {
     pub contact_of: Vec<usize>,
     /// The finger of each column (the finger count for the palm block).
     pub finger_of: Vec<usize>,
+    /// What each column is: an explicit column (its index among the block's linear columns) or
+    /// an edge of a contact's pyramid (the index of that contact among the pyramid contacts).
+    /// An exact block's inner pyramid maps onto its linear columns and its Coulomb contacts.
+    pub column_kind: Vec<ColumnKind>,
+}
+
+/// What one LP column of a block is ([`CoupledBlock::column_kind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ColumnKind {
+    /// An explicit generator, or the normal of a frictionless contact: linear column `k`.
+    Linear(usize),
+    /// An edge of the pyramid of pyramid contact `k` (in contact order).
+    Edge(usize),
 }
 
 impl CoupledBlock {
@@ -56,6 +69,9 @@ struct BlockBuilder<'a> {
     model: &'a FrictionModel,
     unit_circle: &'a [(Real, Real)],
     r_g: Point3,
+    /// Frictionless contacts (`mu = 0`) become their normal column: set for exact models and
+    /// their inner pyramids, whose Coulomb contacts must correspond one to one.
+    ray_at_zero_mu: bool,
 }
 
 impl BlockBuilder<'_> {
@@ -66,16 +82,25 @@ impl BlockBuilder<'_> {
         contacts: impl Iterator<Item = ContactRef<'c>> + Clone,
     ) {
         let exact = self.model.kind() == ConeKind::Exact;
+        // A contact without explicit generators is a pyramid (or a Coulomb cone); with `mu = 0`
+        // under `ray_at_zero_mu` it is the single normal column (its exact cone is that ray).
+        let is_ray = |g: &Option<Vec<UnitVector3>>, mu: Option<Real>| {
+            g.is_none() && self.ray_at_zero_mu && mu.unwrap_or(self.model.mu()) == 0.0
+        };
         let lin: usize = contacts
             .clone()
-            .map(|(_, _, g, _, _, _)| match g {
+            .map(|(_, _, g, mu, _, _)| match g {
                 Some(g) => g.len(),
+                None if is_ray(g, mu) => 1,
                 None if exact => 0,
                 None => self.unit_circle.len(),
             })
             .sum();
         let n_soc = if exact {
-            contacts.clone().filter(|c| c.2.is_none()).count()
+            contacts
+                .clone()
+                .filter(|c| c.2.is_none() && !is_ray(c.2, c.3))
+                .count()
         } else {
             0
         };
@@ -88,38 +113,61 @@ impl BlockBuilder<'_> {
         b.soc.clear();
         b.contact_of.clear();
         b.finger_of.clear();
+        b.column_kind.clear();
         // `jac` holds `rows` torque-map columns per contact: the row `k` entry of a force `f`
         // is `jac[k] . f`.
-        let push =
-            |b: &mut CoupledBlock, (fi, ci): (usize, usize), f: &Vector3, p: &Point3, jac: &[Vector3]| {
-                let col = b.wrench.len();
-                for (k, jk) in jac.iter().enumerate() {
-                    b.torque_map[k * cols + col] = jk.dot(f);
-                }
-                b.wrench.push(unit_wrench(f, p, &self.r_g));
-                b.contact_of.push(ci);
-                b.finger_of.push(fi);
-            };
+        let push = |b: &mut CoupledBlock,
+                    (fi, ci): (usize, usize),
+                    f: &Vector3,
+                    p: &Point3,
+                    jac: &[Vector3],
+                    kind: ColumnKind| {
+            let col = b.wrench.len();
+            for (k, jk) in jac.iter().enumerate() {
+                b.torque_map[k * cols + col] = jk.dot(f);
+            }
+            b.wrench.push(unit_wrench(f, p, &self.r_g));
+            b.contact_of.push(ci);
+            b.finger_of.push(fi);
+            b.column_kind.push(kind);
+        };
+        let (mut n_lin, mut n_pyr) = (0, 0);
         for (p, n, g, mu, jac, ci) in contacts.clone() {
             match g {
-                Some(g) => g.iter().for_each(|v| push(b, ci, v, p, jac)),
+                Some(g) => g.iter().for_each(|v| {
+                    push(b, ci, v, p, jac, ColumnKind::Linear(n_lin));
+                    n_lin += 1;
+                }),
+                None if is_ray(g, mu) => {
+                    push(b, ci, n, p, jac, ColumnKind::Linear(n_lin));
+                    n_lin += 1;
+                }
                 None if exact => {}
                 None => {
                     let mu = self.model.edge_mu_of(mu.unwrap_or(self.model.mu()));
                     let (t1, t2) = tangent_basis(n);
                     for &(c, s) in self.unit_circle {
-                        push(b, ci, &edge(n, &t1, &t2, mu, c, s), p, jac);
+                        push(
+                            b,
+                            ci,
+                            &edge(n, &t1, &t2, mu, c, s),
+                            p,
+                            jac,
+                            ColumnKind::Edge(n_pyr),
+                        );
                     }
+                    n_pyr += 1;
                 }
             }
         }
         if exact {
             for (p, n, g, mu, jac, ci) in contacts {
-                if g.is_none() {
+                if g.is_none() && !is_ray(g, mu) {
                     b.soc.push((b.wrench.len(), *n, mu.unwrap_or(self.model.mu())));
                     for k in 0..3 {
-                        push(b, ci, &Vector3::ith(k, 1.0), p, jac);
+                        push(b, ci, &Vector3::ith(k, 1.0), p, jac, ColumnKind::Edge(n_pyr));
                     }
+                    n_pyr += 1;
                 }
             }
         }
@@ -146,6 +194,25 @@ pub(crate) fn assemble_into(
     blocks: &mut Vec<CoupledBlock>,
     scratch: &mut AssembleScratch,
 ) -> Result<Wrench> {
+    assemble_model_into(
+        state,
+        &state.friction,
+        state.friction.kind() == ConeKind::Exact,
+        blocks,
+        scratch,
+    )
+}
+
+/// [`assemble_into`] under another friction `model` (an exact model's inner pyramid: the same
+/// contacts, each Coulomb cone replaced by its inscribed pyramid), with frictionless contacts
+/// as single normal columns when `ray_at_zero_mu`.
+pub(crate) fn assemble_model_into(
+    state: &GraspState,
+    model: &FrictionModel,
+    ray_at_zero_mu: bool,
+    blocks: &mut Vec<CoupledBlock>,
+    scratch: &mut AssembleScratch,
+) -> Result<Wrench> {
     let AssembleScratch {
         jac,
         unit_circle,
@@ -153,11 +220,12 @@ pub(crate) fn assemble_into(
     } = scratch;
     actuator_rows.clear();
     unit_circle.clear();
-    unit_circle.extend(crate::friction::unit_circle(state.friction.edges()));
+    unit_circle.extend(crate::friction::unit_circle(model.edges()));
     let builder = BlockBuilder {
-        model: &state.friction,
+        model,
         unit_circle,
         r_g: state.center_of_gravity,
+        ray_at_zero_mu,
     };
     if !state.actuators.is_empty() {
         return assemble_coupled(state, &builder, blocks, jac, actuator_rows);

@@ -24,6 +24,9 @@ struct Problem {
     b: Vec<Real>,
     cones: Vec<SupportedConeT<Real>>,
     wrench: Vec<Wrench>,
+    /// The unit of the variables: the solver sees `x / x_scale` (the largest right-hand side
+    /// of the equilibrated rows is 1).
+    x_scale: Real,
     /// The constraint matrix, built once from the triplets (every direction reuses it).
     a: CscMatrix<Real>,
 }
@@ -49,6 +52,7 @@ impl Problem {
             b: Vec::new(),
             cones: Vec::new(),
             wrench: blocks.iter().flat_map(|b| b.wrench.iter().copied()).collect(),
+            x_scale: 1.0,
             a: CscMatrix::zeros((0, 0)),
         };
         let mut off = 0;
@@ -72,6 +76,27 @@ impl Problem {
                 }
                 p.b.push(-offset[k]);
             }
+        }
+        // Equilibration: each equality row scaled to a largest entry of 1, then the variables
+        // to a largest right-hand side of 1, so that clarabel's tolerances are unit-free (the
+        // same problem in metres and in micrometres). The cone rows are homogeneous.
+        let eq = p.b.len();
+        let mut row_max = vec![0.0 as Real; eq];
+        for (&r, &v) in p.rows.iter().zip(&p.vals) {
+            row_max[r] = row_max[r].max(v.abs());
+        }
+        for (&r, v) in p.rows.iter().zip(p.vals.iter_mut()) {
+            *v /= row_max[r];
+        }
+        for (b, m) in p.b.iter_mut().zip(&row_max) {
+            if *m > 0.0 && m.is_finite() {
+                *b /= m;
+            }
+        }
+        let bmax = p.b.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
+        if bmax > 0.0 && bmax.is_finite() {
+            p.x_scale = bmax;
+            p.b.iter_mut().for_each(|b| *b /= bmax);
         }
         if !p.b.is_empty() {
             p.cones.push(SupportedConeT::ZeroConeT(p.b.len()));
@@ -115,8 +140,9 @@ impl Problem {
         p
     }
 
-    /// Minimizes `q^T x`; returns the status, `x` and the objective.
-    fn solve(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
+    /// Minimizes `q^T x`; returns the status, `x`, the objective and the gap between the
+    /// primal and dual objectives.
+    fn solve(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real, Real), SolverTrouble> {
         if self.n == 0 {
             // No variables (no contacts): clarabel cannot factor an empty system. The problem
             // is feasible exactly when every torque is zero, and the objective is 0.
@@ -125,7 +151,7 @@ impl Problem {
             } else {
                 SolverStatus::PrimalInfeasible
             };
-            return Ok((status, Vec::new(), 0.0));
+            return Ok((status, Vec::new(), 0.0, 0.0));
         }
         // clarabel is not expected to panic on finite data; if it ever does, that is solver
         // trouble for this query, not a crash of the caller.
@@ -133,8 +159,13 @@ impl Problem {
             .unwrap_or_else(|_| Err(SolverTrouble::Setup("clarabel panicked".into())))
     }
 
-    fn solve_clarabel(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real), SolverTrouble> {
+    fn solve_clarabel(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real, Real), SolverTrouble> {
         let pm = CscMatrix::<Real>::zeros((self.n, self.n));
+        // The objective scaled to a largest entry of 1 (the constraint rows are equilibrated in
+        // `build`): clarabel's absolute tolerances then mean the same at every unit scale.
+        let qs = q.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
+        let qs = if qs > 0.0 && qs.is_finite() { qs } else { 1.0 };
+        let q: Vec<Real> = q.iter().map(|v| v / qs).collect();
         let settings = DefaultSettings {
             verbose: false,
             tol_gap_abs: CLARABEL_TOL,
@@ -143,10 +174,14 @@ impl Problem {
             max_iter: 200,
             ..DefaultSettings::default()
         };
-        let mut s = DefaultSolver::new(&pm, q, &self.a, &self.b, &self.cones, settings)
+        let mut s = DefaultSolver::new(&pm, &q, &self.a, &self.b, &self.cones, settings)
             .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
         s.solve();
-        Ok((s.solution.status, s.solution.x.clone(), s.solution.obj_val))
+        let sol = &s.solution;
+        let x: Vec<Real> = sol.x.iter().map(|v| v * self.x_scale).collect();
+        let obj = sol.obj_val * qs * self.x_scale;
+        let gap = (sol.obj_val - sol.obj_val_dual).abs() * qs * self.x_scale;
+        Ok((sol.status, x, obj, gap))
     }
 
     fn combine(&self, x: &[Real]) -> Wrench {
@@ -156,12 +191,13 @@ impl Problem {
     /// The outcome of one direction's solve, with the solution `x`.
     fn support(&self, offset: &Wrench, d: &Wrench) -> Result<(SupportOutcome, Vec<Real>), Global> {
         let q: Vec<Real> = self.wrench.iter().map(|w| -w.dot(d)).collect();
-        let (status, x, obj) = self.solve(&q).map_err(Global::Trouble)?;
+        let (status, x, obj, gap) = self.solve(&q).map_err(Global::Trouble)?;
         let outcome = match classify(status) {
             Verdict::Solved(accuracy) => SupportOutcome::Bounded {
                 value: d.dot(offset) - obj,
                 point: offset + self.combine(&x),
                 scale: d.dot(offset).abs() + q.iter().zip(&x).map(|(qi, xi)| (qi * xi).abs()).sum::<Real>(),
+                gap,
                 accuracy,
             },
             Verdict::Unbounded(accuracy) => SupportOutcome::Unbounded {
@@ -250,7 +286,7 @@ fn feasible_pinned(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -
 }
 
 fn feasible(p: &Problem) -> Result<bool, SolverTrouble> {
-    let (status, _, _) = p.solve(&vec![0.0; p.n])?;
+    let (status, _, _, _) = p.solve(&vec![0.0; p.n])?;
     match classify(status) {
         Verdict::Solved(_) | Verdict::Unbounded(_) => Ok(true),
         Verdict::Infeasible => Ok(false),

@@ -16,6 +16,7 @@ pub struct LpWorkspace {
     pub(crate) c: Vec<Real>,
     dense: Vec<Real>,
     rhs: Vec<Real>,
+    pub(crate) exact: super::exact::ExactScratch,
 }
 
 fn cap_trouble(_: CapReached) -> Global {
@@ -34,7 +35,7 @@ pub(crate) fn feasible_basis(b: &CoupledBlock, ws: &mut LpWorkspace) -> Result<(
 }
 
 /// Phase 1 of block `b` under the command `tau` (one torque per row of the block).
-fn feasible_basis_for(b: &CoupledBlock, tau: &[Real], ws: &mut LpWorkspace) -> Result<(), Global> {
+pub(crate) fn feasible_basis_for(b: &CoupledBlock, tau: &[Real], ws: &mut LpWorkspace) -> Result<(), Global> {
     match simplex::phase1_into(&b.torque_map, tau, b.cols(), &mut ws.fb, &mut ws.scratch) {
         Ok(true) => Ok(()),
         Ok(false) => Err(Global::Infeasible),
@@ -64,44 +65,63 @@ pub(crate) fn solve_dirs_for(
     out: &mut Vec<SupportOutcome>,
 ) -> Result<(), Global> {
     // `out` accumulates: Bounded (value, point, scale) per direction until a block is unbounded.
+    start(offset, dirs, out);
+    for (i, b) in blocks.iter().enumerate() {
+        let tau = torques.and_then(|t| t.get(i)).map_or(&b.tau[..], Vec::as_slice);
+        add_block(b, tau, dirs, ws, out)?;
+    }
+    Ok(())
+}
+
+/// The start of every accumulation: `h(d) = d^T offset` at the point `offset`.
+pub(crate) fn start(offset: &Wrench, dirs: &[Wrench], out: &mut Vec<SupportOutcome>) {
     out.clear();
     out.extend(dirs.iter().map(|d| SupportOutcome::Bounded {
         value: d.dot(offset),
         point: *offset,
         scale: d.dot(offset).abs(),
+        gap: 0.0,
         accuracy: Accuracy::Full,
     }));
-    for (i, b) in blocks.iter().enumerate() {
-        let tau = torques.and_then(|t| t.get(i)).map_or(&b.tau[..], Vec::as_slice);
-        feasible_basis_for(b, tau, ws)?;
-        let n = ws.fb.cols();
-        for (d, o) in dirs.iter().zip(out.iter_mut()) {
-            if matches!(o, SupportOutcome::Unbounded { .. }) {
-                continue;
-            }
-            objective(b, d, &mut ws.c);
-            match ws.fb.solve(&ws.c, &mut ws.scratch) {
-                Solved::Optimal(v) => {
-                    if let SupportOutcome::Bounded {
-                        value, point, scale, ..
-                    } = o
-                    {
-                        *value -= v;
-                        for (j, x) in ws.scratch.basic(n) {
-                            *point += b.wrench[j] * x;
-                            *scale += (x * ws.c[j]).abs();
-                        }
+}
+
+/// Adds block `b`'s optima under the command `tau` to the accumulated outcomes `out` (one per
+/// direction of `dirs`): one phase 1, then one phase 2 per direction still bounded.
+pub(crate) fn add_block(
+    b: &CoupledBlock,
+    tau: &[Real],
+    dirs: &[Wrench],
+    ws: &mut LpWorkspace,
+    out: &mut [SupportOutcome],
+) -> Result<(), Global> {
+    feasible_basis_for(b, tau, ws)?;
+    let n = ws.fb.cols();
+    for (d, o) in dirs.iter().zip(out.iter_mut()) {
+        if matches!(o, SupportOutcome::Unbounded { .. }) {
+            continue;
+        }
+        objective(b, d, &mut ws.c);
+        match ws.fb.solve(&ws.c, &mut ws.scratch) {
+            Solved::Optimal(v) => {
+                if let SupportOutcome::Bounded {
+                    value, point, scale, ..
+                } = o
+                {
+                    *value -= v;
+                    for (j, x) in ws.scratch.basic(n) {
+                        *point += b.wrench[j] * x;
+                        *scale += (x * ws.c[j]).abs();
                     }
                 }
-                Solved::Unbounded(j) => {
-                    let ray = ws.scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
-                    *o = SupportOutcome::Unbounded {
-                        ray,
-                        accuracy: Accuracy::Full,
-                    };
-                }
-                Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
             }
+            Solved::Unbounded(j) => {
+                let ray = ws.scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
+                *o = SupportOutcome::Unbounded {
+                    ray,
+                    accuracy: Accuracy::Full,
+                };
+            }
+            Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
         }
     }
     Ok(())
@@ -154,6 +174,7 @@ pub(crate) fn section_dirs(
         fb,
         scratch,
         c,
+        ..
     } = ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
         Ok(true) => {}
@@ -176,6 +197,7 @@ pub(crate) fn section_dirs(
                     value: d.dot(offset) - v,
                     point,
                     scale,
+                    gap: 0.0,
                     accuracy: Accuracy::Full,
                 }
             }

@@ -28,11 +28,13 @@
 mod assemble;
 mod conic;
 mod detail;
+mod exact;
 mod fast;
 mod outcome;
 pub(crate) mod simplex;
 
 pub use detail::SupportDetail;
+pub use exact::MAX_ROUNDS as EXACT_MAX_ROUNDS;
 pub use fast::LpWorkspace;
 pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, SolverTrouble, SupportOutcome};
 
@@ -44,11 +46,14 @@ use assemble::CoupledBlock;
 /// Which solver computes Phi's support function.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Method {
-    /// The per-finger dense simplex where every contact is polyhedral, clarabel otherwise.
+    /// The per-finger dense simplex where every contact is polyhedral; with exact Coulomb cones
+    /// the exact fast path (the inscribed pyramid's optimum completed to a primal-dual
+    /// certificate of the SOCP, block by block; clarabel where that fails).
     #[default]
     Auto,
-    /// Exact per-finger dense simplex (polyhedral cones only; an exact cone falls back to
-    /// clarabel).
+    /// The same as [`Method::Auto`] for support values and extremes. Origin membership,
+    /// sections and the contact forces behind a value ([`Phi::support_detail`]) of an
+    /// exact-cone Phi go to clarabel.
     Simplex,
     /// clarabel's interior-point method on the whole problem.
     Clarabel,
@@ -64,6 +69,9 @@ pub struct Phi {
     offset: Wrench,
     polyhedral: bool,
     scratch: assemble::AssembleScratch,
+    /// For exact cones: each block with its Coulomb cones replaced by inscribed pyramids (the
+    /// start of the exact fast path); empty when every cone is polyhedral.
+    inner: Vec<CoupledBlock>,
 }
 
 /// What every direction of one multi-direction solve needs to know.
@@ -86,6 +94,7 @@ impl Phi {
             offset: Wrench::zeros(),
             polyhedral: true,
             scratch: Default::default(),
+            inner: Vec::new(),
         };
         phi.rebuild(state)?;
         Ok(phi)
@@ -111,6 +120,23 @@ impl Phi {
             }
             Ok(offset)
         });
+        let built = built.and_then(|offset| {
+            if self.blocks.iter().all(|b| b.soc.is_empty()) {
+                self.inner.clear();
+            } else {
+                let f = state.friction;
+                let model = crate::friction::FrictionModel::try_new(
+                    f.mu(),
+                    f.edges(),
+                    crate::friction::ConeKind::Inscribed,
+                )?;
+                let mut scratch = std::mem::take(&mut self.scratch);
+                let r = assemble::assemble_model_into(state, &model, true, &mut self.inner, &mut scratch);
+                self.scratch = scratch;
+                r?;
+            }
+            Ok(offset)
+        });
         match built {
             Ok(offset) => {
                 self.offset = offset;
@@ -123,6 +149,7 @@ impl Phi {
                 self.blocks.clear();
                 self.fingers = 0;
                 self.actuator_rows.clear();
+                self.inner.clear();
                 self.offset = Wrench::zeros();
                 Err(e)
             }
@@ -358,6 +385,8 @@ impl Phi {
     ) -> std::result::Result<(), Global> {
         if self.uses_simplex(method) {
             fast::solve_dirs(&self.blocks, &self.offset, dirs, ws, out)
+        } else if method != Method::Clarabel && self.inner.len() == self.blocks.len() {
+            exact::solve_dirs(&self.blocks, &self.inner, &self.offset, dirs, ws, out)
         } else {
             *out = conic::solve_dirs(&self.blocks, &self.offset, dirs)?;
             Ok(())

@@ -55,6 +55,11 @@ pub enum SupportOutcome {
         /// LP's columns of `|lambda_c d^T w_c|`. Rounding in `value` is relative to it, so
         /// sign decisions on `value` use tolerances relative to it.
         scale: Real,
+        /// A bound on `|value - h(d)|`: `0` on the simplex path (an LP optimum, exact up to
+        /// rounding at `scale`); on the exact-cone fast path the duality gap of the certificate
+        /// (a primal point and a dual point of the SOCP, with their residuals); on clarabel the
+        /// gap between its primal and dual objectives.
+        gap: Real,
         /// Solver accuracy.
         accuracy: Accuracy,
     },
@@ -125,6 +130,9 @@ pub struct Extremes {
     pub max: [Bound; 6],
     /// The lowest accuracy among the twelve solves.
     pub accuracy: Accuracy,
+    /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: each finite
+    /// extreme is within it of the true one.
+    pub gap: Real,
 }
 
 impl Extremes {
@@ -163,15 +171,18 @@ impl PhiOutcome {
         let mut max = [Bound::Finite(0.0); 6];
         let mut scale = [0.0; 12];
         let mut accuracy = Accuracy::Full;
+        let mut max_gap: Real = 0.0;
         for (k, o) in s.iter().enumerate() {
             let (b, acc) = match o {
                 SupportOutcome::Bounded {
                     value,
                     accuracy,
                     scale: sc,
+                    gap,
                     ..
                 } => {
                     scale[k] = *sc;
+                    max_gap = max_gap.max(*gap);
                     (Bound::Finite(if k % 2 == 0 { -value } else { *value }), *accuracy)
                 }
                 SupportOutcome::Unbounded { ray, accuracy } => (Bound::Infinite { ray: *ray }, *accuracy),
@@ -200,7 +211,12 @@ impl PhiOutcome {
                 }
             }
         }
-        let e = Extremes { min, max, accuracy };
+        let e = Extremes {
+            min,
+            max,
+            accuracy,
+            gap: max_gap,
+        };
         if e.is_bounded() {
             PhiOutcome::Bounded(e)
         } else {
@@ -240,6 +256,7 @@ mod tests {
             value,
             point: Wrench::zeros(),
             scale: 1.0,
+            gap: 0.0,
             accuracy: Accuracy::Full,
         }
     }

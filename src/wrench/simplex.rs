@@ -4,7 +4,7 @@
 //! extremes of Phi per finger need.
 //!
 //! Tolerances are relative: a pivot element must exceed `PIVOT_REL * scale` where `scale` is the
-//! largest `|A_ij|`; the phase-1 residual counts as zero below `FEAS_REL * (|b|_inf + scale)`.
+//! largest `|A_ij|`; the phase-1 residual counts as zero below `FEAS_REL * |b|_inf` (rows equilibrated first).
 //!
 //! Bland's rule terminates in exact arithmetic; in floating point an iteration cap guards
 //! against pathologies. Reaching it is never reported as an optimum: it is
@@ -90,9 +90,19 @@ pub(crate) fn phase1_into(
     t.clear();
     t.resize(m * w, 0.0);
     let (mut scale, mut bnorm): (Real, Real) = (0.0, 0.0);
+    let b_max = b.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
     for i in 0..m {
         let row = &a[i * n..(i + 1) * n];
         let r = row.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
+        if r == 0.0 {
+            // A row no column reaches (a joint beyond every contact): it holds only a zero
+            // right-hand side, which it compares with the others' (the only unit it has).
+            if b[i].abs() > FEAS_REL * b_max {
+                return Ok(false);
+            }
+            t[i * w + n + i] = 1.0;
+            continue;
+        }
         let eq = if r > 0.0 && r.is_finite() { 1.0 / r } else { 1.0 };
         let sg = if b[i] < 0.0 { -eq } else { eq };
         for (j, v) in row.iter().enumerate() {
@@ -105,7 +115,9 @@ pub(crate) fn phase1_into(
     }
     let scale = scale.max(Real::MIN_POSITIVE);
     let piv_tol = PIVOT_REL * scale;
-    let feas_tol = FEAS_REL * (bnorm + scale);
+    // The residual is in the units of the right-hand side (the rows are unit-free now), so
+    // only `|b|` may scale its tolerance: a term in the matrix scale would make it absolute.
+    let feas_tol = FEAS_REL * bnorm;
     let basis = &mut s.basis;
     basis.clear();
     basis.extend(n..n + m);
