@@ -226,3 +226,49 @@ proptest! {
         prop_assert!(agree_exact(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree_exact(&a, &b).unwrap_err());
     }
 }
+
+/// The shipped exact-cone snapshot in micrometres (lengths times 1e-6, torques with them):
+/// both paths give the metre-scale extremes times 1e-6, the fast path to 1e-9 relative and
+/// clarabel (its rows, variables and objective equilibrated) to 1e-6.
+#[test]
+fn the_exact_snapshot_in_micrometres_scales_on_both_paths() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/exact_cone.json"
+    ))
+    .unwrap();
+    let s = forceflow::snapshot::Snapshot::from_json(&text)
+        .unwrap()
+        .to_state()
+        .unwrap();
+    assert_eq!(s.friction.kind(), ConeKind::Exact);
+    for (method, tol) in [(Method::Auto, 1e-9), (Method::Clarabel, 1e-6)] {
+        let a = Phi::new(&s).unwrap().extremes_with(method);
+        let b = Phi::new(&scaled(&s, 1.0, 1e-6)).unwrap().extremes_with(method);
+        let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) else {
+            panic!("{a:?}")
+        };
+        let mag = ea
+            .min
+            .iter()
+            .chain(&ea.max)
+            .filter_map(Bound::finite)
+            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        for k in 0..6 {
+            // Forces keep their unit; moments scale with the lengths.
+            let unit = if k < 3 { 1.0 } else { 1e-6 };
+            let m = if k < 3 { mag } else { mag * 1e-6 };
+            for (p, q) in [(&ea.min[k], &eb.min[k]), (&ea.max[k], &eb.max[k])] {
+                match (p.finite(), q.finite()) {
+                    (Some(p), Some(q)) => assert!(
+                        (q - unit * p).abs() <= tol * m,
+                        "{method:?} axis {k}: {q} vs {}",
+                        unit * p
+                    ),
+                    (None, None) => {}
+                    other => panic!("{method:?} axis {k}: {other:?}"),
+                }
+            }
+        }
+    }
+}

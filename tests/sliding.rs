@@ -262,26 +262,6 @@ fn the_first_failing_orientation_decides_each_direction() {
     );
 }
 
-/// `s` with every force scaled by `k` (torques and weight times `k`) and every length by `l`
-/// (points and joint origins times `l`, torques times `l` as well).
-fn scaled(s: &GraspState, k: f64, l: f64) -> GraspState {
-    let mut out = s.clone();
-    for f in &mut out.fingers {
-        f.joints = f
-            .joints
-            .iter()
-            .map(|j| Joint::new(Point3::from(j.origin().coords * l), j.axis()))
-            .collect();
-        f.torques.iter_mut().for_each(|t| *t *= k * l);
-        for c in &mut f.contacts {
-            c.point = Point3::from(c.point.coords * l);
-        }
-    }
-    out.weight *= k;
-    out.center_of_gravity = Point3::from(out.center_of_gravity.coords * l);
-    out
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
     /// Every cone kind on its default path (the simplex for pyramids, the exact fast path for

@@ -1286,3 +1286,122 @@ fn force(sd: &SocData, st: &Soc) -> Vector3 {
         Soc::Stick(f) => *f,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::FALLBACKS;
+    use crate::friction::{ConeKind, FrictionModel};
+    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
+    use crate::grasp::{Contact, FingerState, GraspState, PalmContact};
+    use crate::kinematics::Joint;
+    use crate::math::{Point3, Real, Vector3};
+    use crate::wrench::{Axis, Method, Phi, PhiOutcome};
+
+    /// One link on a z joint at the origin, touching at `(0.25, 0, 0)` with normal `y`: the
+    /// torque 0.5 N m needs `f_y = 2` N, and the exact cone gives `|f_t| <= 2 mu` around it.
+    fn lever(mu: Real) -> GraspState {
+        GraspState {
+            actuators: vec![],
+            fingers: vec![FingerState {
+                joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
+                torques: vec![0.5],
+                contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
+            }],
+            palm: vec![],
+            friction: FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap(),
+            weight: Vector3::new(0.0, 0.0, -1.0),
+            center_of_gravity: Point3::origin(),
+        }
+    }
+
+    fn fallbacks() -> usize {
+        FALLBACKS.with(std::cell::Cell::get)
+    }
+
+    #[test]
+    fn the_lever_meets_its_closed_form_on_the_certificate_path() {
+        let mu = 0.3;
+        let before = fallbacks();
+        let PhiOutcome::Bounded(e) = Phi::new(&lever(mu)).unwrap().extremes() else {
+            panic!("bounded")
+        };
+        assert_eq!(fallbacks(), before, "no block went to clarabel");
+        let close = |a: Option<Real>, b: Real| (a.unwrap() - b).abs() <= 1e-12;
+        assert!(close(e.range(Axis::Fx).0, -2.0 * mu) && close(e.range(Axis::Fx).1, 2.0 * mu));
+        assert!(close(e.range(Axis::Fy).0, 2.0) && close(e.range(Axis::Fy).1, 2.0));
+        assert!(close(e.range(Axis::Fz).0, -2.0 * mu - 1.0) && close(e.range(Axis::Fz).1, 2.0 * mu - 1.0));
+        // m = (0.25, 0, 0) x f: m_y = -0.25 f_z, m_z = 0.25 f_y.
+        assert!(close(e.range(Axis::My).1, 0.25 * 2.0 * mu));
+        assert!(close(e.range(Axis::Mz).0, 0.5));
+        assert!(e.gap <= 1e-14, "gap {}", e.gap);
+    }
+
+    #[test]
+    fn paper_postures_are_certified_and_agree_with_clarabel() {
+        let fig = crate::paper::figure("fig12").unwrap();
+        let hand = crate::paper::hand();
+        let model = FrictionModel::try_new(crate::paper::friction().mu(), 8, ConeKind::Exact).unwrap();
+        let before = fallbacks();
+        let mut bounded = 0;
+        for (x, y) in [(0.0, 0.0), (0.03, 0.0), (-0.05, 0.04), (0.08, -0.1), (0.02, 0.12)] {
+            let p_g = Point3::new(x, y, -0.22);
+            let Envelopment::Posture(p) = envelop(&hand, &fig.object(p_g), &EnvelopOptions::default()) else {
+                continue;
+            };
+            let state =
+                GraspState::from_posture(p, &crate::paper::torques(), model, crate::paper::weight(), p_g);
+            let phi = Phi::new(&state).unwrap();
+            let (a, b) = (phi.extremes(), phi.extremes_with(Method::Clarabel));
+            let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) else {
+                assert_eq!(a, b);
+                continue;
+            };
+            bounded += 1;
+            for k in 0..6 {
+                for (p, q) in [(&ea.min[k], &eb.min[k]), (&ea.max[k], &eb.max[k])] {
+                    let (p, q) = (p.finite().unwrap(), q.finite().unwrap());
+                    assert!((p - q).abs() <= 1e-7 * (1.0 + q.abs()), "{k}: {p} vs {q}");
+                }
+            }
+            assert!(ea.gap <= 1e-12, "gap {}", ea.gap);
+        }
+        assert!(bounded >= 4, "{bounded} bounded postures");
+        assert_eq!(fallbacks(), before, "every block certified on the fast path");
+    }
+
+    #[test]
+    fn frictionless_and_palm_contacts_take_the_exact_cone_exactly() {
+        // mu = 0: the cone is the normal ray, a single column: f_x and f_z are pinned at 0.
+        let PhiOutcome::Bounded(e) = Phi::new(&lever(0.0)).unwrap().extremes() else {
+            panic!("bounded")
+        };
+        assert_eq!(e.range(Axis::Fx), (Some(0.0), Some(0.0)));
+        // A palm contact pushing along +z: its cone is unbounded along its own directions.
+        let mut s = lever(0.3);
+        s.palm.push(PalmContact {
+            point: Point3::new(0.0, 0.0, 0.1),
+            normal: Vector3::z_axis(),
+            generators: None,
+            mu: None,
+        });
+        let phi = Phi::new(&s).unwrap();
+        let (a, b) = (phi.extremes(), phi.extremes_with(Method::Clarabel));
+        let (PhiOutcome::Unbounded(ea), PhiOutcome::Unbounded(eb)) = (&a, &b) else {
+            panic!("{a:?} / {b:?}")
+        };
+        for k in 0..6 {
+            assert_eq!(
+                ea.min[k].finite().is_some(),
+                eb.min[k].finite().is_some(),
+                "min {k}"
+            );
+            assert_eq!(
+                ea.max[k].finite().is_some(),
+                eb.max[k].finite().is_some(),
+                "max {k}"
+            );
+        }
+        // f_z is bounded below (the palm only pushes): by the lever's -2 mu and the weight.
+        assert!((ea.range(Axis::Fz).0.unwrap() - (-0.6 - 1.0)).abs() <= 1e-12);
+    }
+}

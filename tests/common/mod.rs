@@ -293,3 +293,23 @@ pub fn grasp_state(
 pub fn edges_of(model: &FrictionModel, n: &UnitVector3) -> Vec<UnitVector3> {
     model.generators(n).expect("a polyhedral model")
 }
+
+/// `s` with every force scaled by `k` (torques and weight times `k`) and every length by `l`
+/// (points and joint origins times `l`, torques times `l` as well).
+pub fn scaled(s: &GraspState, k: f64, l: f64) -> GraspState {
+    let mut out = s.clone();
+    for f in &mut out.fingers {
+        f.joints = f
+            .joints
+            .iter()
+            .map(|j| Joint::new(Point3::from(j.origin().coords * l), j.axis()))
+            .collect();
+        f.torques.iter_mut().for_each(|t| *t *= k * l);
+        for c in &mut f.contacts {
+            c.point = Point3::from(c.point.coords * l);
+        }
+    }
+    out.weight *= k;
+    out.center_of_gravity = Point3::from(out.center_of_gravity.coords * l);
+    out
+}
