@@ -4,7 +4,6 @@ use approx::assert_relative_eq;
 use common::*;
 use forceflow::friction::*;
 use forceflow::grasp::*;
-use forceflow::kinematics::Joint;
 use forceflow::math::*;
 use forceflow::sliding::*;
 use forceflow::wrench::*;
