@@ -6,7 +6,8 @@
 //! parry): `forceflow::wrench::Phi`, `forceflow::geometry::Shape`. Only the error type sits at
 //! the root. Data flows one way: [`kinematics`] and [`grasp`] -> [`geometry`] -> [`wrench`] ->
 //! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`]; [`polytope`] (the shape of Phi) uses
-//! [`wrench`]; [`synthesis`] (torque commands) uses [`pipe`].
+//! [`wrench`]; [`synthesis`] (torque commands) uses [`pipe`]; [`certify`] (verdicts under the
+//! exact cone and an orientation set) uses [`diagram`] and [`pipe`].
 //!
 //! # Features
 //!
@@ -17,6 +18,7 @@
 //!
 //! The core (everything else) builds with `--no-default-features`.
 
+pub mod certify;
 pub mod diagram;
 mod error;
 pub mod friction;

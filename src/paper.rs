@@ -216,6 +216,7 @@ impl Figure {
             orientations: vec![Rotation3::identity()],
             envelop: crate::geometry::EnvelopOptions::default(),
             method: crate::wrench::Method::Auto,
+            skip_palm_crossing: false,
         }
     }
 

@@ -182,6 +182,9 @@ pub struct TransitionReport {
     pub excluded: Vec<Excluded>,
     /// Transition stability holds.
     pub stable: bool,
+    /// Whether the pipe is also stable under a certification (the exact Coulomb cone over an
+    /// orientation set, [`crate::certify::certified_search`]); `None` until certified.
+    pub certified: Option<bool>,
 }
 
 /// The margin of Theorem 1 toward `sense` along `dir` at `p` ([`SlidingVerdict::margin`]:
@@ -316,6 +319,7 @@ pub fn transition_stability(
         condition_ii,
         excluded,
         stable,
+        certified: None,
     })
 }
 
@@ -393,6 +397,7 @@ mod tests {
             condition_ii: c,
             excluded: vec![],
             stable,
+            certified: None,
         }
     }
 

@@ -1,7 +1,7 @@
 //! JSON reports of diagrams and transition-stability searches (the formats of
 //! `docs/formats.md`).
 
-use crate::diagram::{CellState, Diagram};
+use crate::diagram::{CellState, Certainty, Diagram};
 use crate::math::{Point3, Vector3};
 use crate::pipe::{ConditionReport, PipeSearch, TransitionReport};
 use serde_json::{json, Value};
@@ -17,6 +17,9 @@ fn v3(v: &Vector3) -> Value {
 /// A diagram as `{"figure", "object", "axes", "n", "cells": [...]}`; each cell has `p_g` and
 /// `state`, flow cells `flow` (axis name to `"+"`, `"-"`, `"o"`), `force_min` and `force_max`
 /// (`{f^min}^min`, `{f^max}^max` of the world force components), outside cells `reason`.
+/// Flow cells of a certified diagram ([`crate::certify::certified_diagram`]) also have
+/// `certified` (axis name to `true` when that axis's arrow holds for the exact Coulomb cone at
+/// every orientation of the set, `false` otherwise, an `"o"` axis included).
 #[must_use]
 pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
     let cells: Vec<Value> = d
@@ -33,6 +36,13 @@ pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
                     let flow: serde_json::Map<String, Value> =
                         axes.iter().map(|a| (a.name.clone(), json!(a.symbol()))).collect();
                     o["flow"] = Value::Object(flow);
+                    if axes.iter().all(|a| a.certainty.is_some()) && !axes.is_empty() {
+                        let certified: serde_json::Map<String, Value> = axes
+                            .iter()
+                            .map(|a| (a.name.clone(), json!(a.certainty == Some(Certainty::Certified))))
+                            .collect();
+                        o["certified"] = Value::Object(certified);
+                    }
                     o["force_min"] = v3(force_min);
                     o["force_max"] = v3(force_max);
                 }
@@ -61,10 +71,10 @@ fn condition_json(c: &ConditionReport) -> Value {
     })
 }
 
-/// One transition-stability report.
+/// One transition-stability report (with `certified` once certified).
 #[must_use]
 pub fn transition_json(r: &TransitionReport) -> Value {
-    json!({
+    let mut v = json!({
         "base": p3(&r.pipe.base),
         "axis": v3(&r.pipe.t),
         "radius": r.pipe.radius,
@@ -74,7 +84,32 @@ pub fn transition_json(r: &TransitionReport) -> Value {
         "condition_ii": condition_json(&r.condition_ii),
         "excluded": r.excluded.len(),
         "first_excluded": r.excluded.first().map(|e| json!({"p_g": p3(&e.p_g), "state": e.state.code()})),
-    })
+    });
+    if let Some(c) = r.certified {
+        v["certified"] = json!(c);
+    }
+    v
+}
+
+/// A certified pipe search ([`crate::certify::certified_search`]): the model search as in
+/// [`search_json`] (each candidate's `certified` set), the certification (`"cone": "exact"`,
+/// the number of orientations, whether palm-crossing ones are skipped), and the widest pipe
+/// stable under it (`widest_certified`, `null` when none) with the count of such pipes.
+#[must_use]
+pub fn certified_search_json(
+    object: &str,
+    s: &crate::certify::CertifiedSearch,
+    cert: &crate::certify::Certification,
+) -> Value {
+    let mut v = search_json(object, &s.model);
+    v["certification"] = json!({
+        "cone": "exact",
+        "orientations": cert.orientations().len(),
+        "skip_palm_crossing": cert.skip_palm_crossing(),
+    });
+    v["widest_certified"] = json!(s.certified.widest.as_ref().map(transition_json));
+    v["certified_stable"] = json!(s.certified.tried.iter().filter(|r| r.stable).count());
+    v
 }
 
 /// A pipe search: the widest stable pipe (or `null`) and every candidate.

@@ -209,6 +209,12 @@ impl Theorem1 {
         self.lo.len()
     }
 
+    /// Number of orientations added so far.
+    #[must_use]
+    pub fn orientations(&self) -> usize {
+        self.orientations
+    }
+
     /// Adds the next orientation's Phi.
     pub fn add(&mut self, phi: &Phi, method: Method) {
         let mut supports = std::mem::take(&mut self.supports);

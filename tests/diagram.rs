@@ -267,6 +267,7 @@ fn fingerless() -> ValidScene {
         orientations: vec![Rotation3::identity()],
         envelop: EnvelopOptions::default(),
         method: Method::Auto,
+        skip_palm_crossing: false,
     }
     .validate()
     .unwrap()

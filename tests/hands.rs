@@ -666,6 +666,7 @@ fn coupled_hands_are_refused_by_diagrams_with_a_typed_error() {
         orientations: vec![Rotation3::identity()],
         envelop: EnvelopOptions::default(),
         method: Method::Auto,
+        skip_palm_crossing: false,
     };
     assert!(matches!(scene.validate(), Err(Error::Coupling { .. })));
     let _ = FlowAxis::world("x");

@@ -60,6 +60,7 @@ pub fn allegro_figure(n: usize) -> Result<(Diagram, render::Labels), String> {
             tip_contacts: true,
         },
         method: Method::Auto,
+        skip_palm_crossing: false,
     }
     .validate()
     .map_err(|e| e.to_string())?;

@@ -170,12 +170,17 @@ pub const PAPER_PIPE_SAMPLING: PipeSampling = PipeSampling {
     angles: 24,
 };
 
+/// The figures `paper_figures` also writes certified (`<fig>_robust`).
+pub const ROBUST_FIGURES: [&str; 2] = ["fig8b", "fig12"];
+
 /// The `z_s` ranges of the paper pipe searches: where the side views' z flow is positive.
 pub const PAPER_PIPE_Z: [(&str, Real, Real); 2] = [("sphere", -0.30, -0.26), ("tsuzumi r=0.1", -0.23, -0.21)];
 
 /// `paper_figures OUT_DIR [--n N]`: writes `fig8a`, `fig8b`, `fig10`, `fig11`, `fig12` as SVG
-/// and JSON, and the transition-stability searches of the sphere and of the concave tsuzumi
-/// (`transition_sphere.json`, `transition_tsuzumi.json`); prints a summary.
+/// and JSON, `fig8b_robust` and `fig12_robust` (the same diagrams certified for the exact
+/// Coulomb cone over the 9 tilts of [`forceflow::certify::Certification::paper_tilts`]), and the
+/// transition-stability searches of the sphere and of the concave tsuzumi, certified the same
+/// way (`transition_sphere.json`, `transition_tsuzumi.json`); prints a summary.
 #[must_use]
 pub fn paper_figures(args: &[String]) -> ToolOutput {
     match paper_figures_inner(args) {
@@ -236,6 +241,38 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             counts
         );
     }
+    let cert = forceflow::certify::Certification::paper_tilts();
+    for name in ROBUST_FIGURES {
+        let fig = paper::figure(name).ok_or("missing preset")?;
+        let axes = fig.axes();
+        let t0 = std::time::Instant::now();
+        let d = forceflow::certify::certified_diagram(&fig.valid_scene(), &cert, &fig.grid(n), &axes)
+            .map_err(|e| e.to_string())?;
+        let dt = t0.elapsed();
+        let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
+        let labels = render::Labels {
+            title: format!("Force-flow diagram {} certified: {}", fig.name, fig.object_name()),
+            subtitle: format!(
+                "{} = {:.2} m, N = {n}; filled: also true for the exact cone over 9 tilts (a, b in -5, 0, 5 deg)",
+                ["x", "y", "z"][fig.fixed.0],
+                fig.fixed.1
+            ),
+            u_name: names[0].clone(),
+            v_name: names[1].clone(),
+        };
+        let file = format!("{name}_robust");
+        write(&format!("{file}.svg"), &render::diagram_svg(&d, &labels))?;
+        let json = report::diagram_json(&d, &file, &fig.object_name());
+        write(&format!("{file}.json"), &json.to_string())?;
+        let (yes, no) = forceflow::certify::arrow_counts(&d);
+        let _ = writeln!(
+            summary,
+            "{file}: {yes} of {} arrows certified ({no} model only) for the exact Coulomb cone over {} orientations R_y(b) R_x(a), a, b in (-5, 0, 5) deg (palm-crossing ones skipped), in {:.1} ms",
+            yes + no,
+            cert.orientations().len(),
+            dt.as_secs_f64() * 1e3
+        );
+    }
     let _ = writeln!(summary, "{}", shape_figures(&write)?);
     #[cfg(feature = "urdf")]
     {
@@ -274,13 +311,27 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             z_range: (z0, z1),
             goal: Sense::Positive,
         };
-        let s = pipe::widest_pipe(&scene, &template, &offsets, &radii, &PAPER_PIPE_SAMPLING)
-            .map_err(|e| e.to_string())?;
+        let cs = forceflow::certify::certified_search(
+            &scene,
+            &cert,
+            &template,
+            &offsets,
+            &radii,
+            &PAPER_PIPE_SAMPLING,
+        )
+        .map_err(|e| e.to_string())?;
         write(
             file,
-            &serde_json::to_string_pretty(&report::search_json(label, &s)).unwrap_or_default(),
+            &serde_json::to_string_pretty(&report::certified_search_json(label, &cs, &cert))
+                .unwrap_or_default(),
         )?;
-        let _ = writeln!(summary, "{}", search_summary(label, (z0, z1), &s));
+        let _ = writeln!(summary, "{}", search_summary(label, (z0, z1), &cs.model));
+        let _ = writeln!(
+            summary,
+            "{label} certified (exact Coulomb cone, {} orientations): {}",
+            cert.orientations().len(),
+            search_summary(label, (z0, z1), &cs.certified)
+        );
         let _ = writeln!(summary, "{}", torque_figures(&write, &scene, &template, label)?);
     }
     Ok(summary)

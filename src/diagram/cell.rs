@@ -38,8 +38,13 @@ pub(crate) fn evaluate_in(
     ws: &mut CellWorkspace,
 ) -> CellState {
     ws.set_directions(axes);
+    let mut crossing = None;
     for (o, rot) in scene.orientations.iter().enumerate() {
         if let Err(reason) = ws.posture_at(scene, p_g, rot) {
+            if scene.skip_palm_crossing && reason == OutsideReason::ReachesPalm {
+                crossing.get_or_insert(o);
+                continue;
+            }
             return CellState::Outside {
                 orientation: o,
                 reason,
@@ -60,7 +65,13 @@ pub(crate) fn evaluate_in(
             return failure_state(f);
         }
     }
-    ws.flow_state(axes)
+    match crossing {
+        Some(o) if ws.theorem.orientations() == 0 => CellState::Outside {
+            orientation: o,
+            reason: OutsideReason::ReachesPalm,
+        },
+        _ => ws.flow_state(axes),
+    }
 }
 
 impl CellWorkspace {
@@ -118,6 +129,7 @@ impl CellWorkspace {
                 .map(|(a, &s)| AxisFlow {
                     name: a.name.clone(),
                     verdict: v(s),
+                    certainty: None,
                 })
                 .collect(),
             force_min: Vector3::new(x.min_min, y.min_min, z.min_min),

@@ -192,6 +192,12 @@ pub struct Scene {
     pub envelop: EnvelopOptions,
     /// The solver.
     pub method: Method,
+    /// Orientations in which the object would cross the palm at a `p_G` are impossible there
+    /// (the palm stops the object before it turns that far): with this set they are skipped,
+    /// and a cell is outside U_G for that reason only when every orientation crosses. Off (the
+    /// paper's figures), one crossing orientation puts the cell outside U_G. Every other
+    /// failure (cannot reach, joint limit, penetration, no equilibrium) decides either way.
+    pub skip_palm_crossing: bool,
 }
 
 /// One axis of a flow cell.
@@ -201,6 +207,20 @@ pub struct AxisFlow {
     pub name: String,
     /// Theorem 1 on that axis.
     pub verdict: SlidingVerdict,
+    /// Whether the verdict also holds for the exact Coulomb cone at every orientation of a
+    /// certification set ([`crate::certify`]); `None` until certified.
+    pub certainty: Option<Certainty>,
+}
+
+/// How far a Theorem 1 verdict holds ([`crate::certify`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Certainty {
+    /// The arrow holds for the exact Coulomb cone and every orientation of the set.
+    Certified,
+    /// The arrow holds for the scene's friction model and orientations only.
+    ModelOnly,
+    /// No arrow: Theorem 1 case (ii), nothing to certify.
+    NoArrow,
 }
 
 impl AxisFlow {

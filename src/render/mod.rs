@@ -6,8 +6,10 @@
 //! (so x "+" and y "-" give an arrow toward +x -y; an undetermined axis adds nothing), drawn
 //! at a fixed length; a circle where no in-plane axis is determined; a cross where there is no equilibrium (Phi empty); a small dot
 //! where `p_G` is outside U_G. Axes are in metres, with ticks, labels, a legend and a title.
+//! In a certified diagram ([`crate::certify`]) an arrow is filled (blue) when every axis behind
+//! it is certified and hollow (orange) when one of them holds for the model only.
 
-use crate::diagram::{CellState, Diagram, Grid};
+use crate::diagram::{CellState, Certainty, Diagram, Grid};
 use crate::math::Real;
 use crate::sliding::Sense;
 use std::fmt::Write;
@@ -113,8 +115,14 @@ pub(crate) fn ticks(
 /// The marks of a diagram: one per cell kind, and the same marks in the legend.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Mark {
-    /// An arrow from `(x, y)` along the unit screen direction `(dx, dy)`, `len` long.
-    Arrow { dx: Real, dy: Real, len: Real },
+    /// An arrow from `(x, y)` along the unit screen direction `(dx, dy)`, `len` long; hollow
+    /// (an open head, in orange) for a verdict that holds for the model only.
+    Arrow {
+        dx: Real,
+        dy: Real,
+        len: Real,
+        hollow: bool,
+    },
     /// An open circle of radius `r`.
     Circle { r: Real },
     /// A cross of half-width `k`.
@@ -126,13 +134,20 @@ enum Mark {
 /// Writes `mark` centred at `(x, y)`.
 fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
     let _ = match m {
-        Mark::Arrow { dx, dy, len } => {
+        Mark::Arrow { dx, dy, len, hollow } => {
             let (ex, ey) = (x + dx * len, y + dy * len);
             let (bx, by) = (x - dx * len * 0.5, y - dy * len * 0.5);
-            writeln!(
-                s,
-                r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
-            )
+            if hollow {
+                writeln!(
+                    s,
+                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#d9631e" stroke-width="1.1" marker-end="url(#hollow)"/>"##
+                )
+            } else {
+                writeln!(
+                    s,
+                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
+                )
+            }
         }
         Mark::Circle { r } => writeln!(
             s,
@@ -196,19 +211,25 @@ impl Frame {
 #[must_use]
 pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
     let f = Frame::new(&d.grid);
-    let legend_h = 70.0;
+    let certified = is_certified(d);
+    let legend_h = if certified { 92.0 } else { 70.0 };
     let (width, height) = (f.left + f.plot_w + 30.0, f.top + f.plot_h + 60.0 + legend_h);
     let mut s = String::new();
     let _ = write!(
         s,
         r##"<?xml version="1.0" encoding="UTF-8"?>
 <svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="Helvetica, Arial, sans-serif">
-<defs><marker id="head" viewBox="0 0 10 10" refX="8" refY="5" markerWidth="5" markerHeight="5" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#1f4e9c"/></marker></defs>
+<defs><marker id="head" viewBox="0 0 10 10" refX="8" refY="5" markerWidth="5" markerHeight="5" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#1f4e9c"/></marker>{hollow_def}</defs>
 <rect width="100%" height="100%" fill="white"/>
 <text x="{cx:.1}" y="28" font-size="17" text-anchor="middle">{title}</text>
 <text x="{cx:.1}" y="50" font-size="12" text-anchor="middle" fill="#444">{sub}</text>
 <rect x="{left}" y="{top}" width="{plot_w:.1}" height="{plot_h:.1}" fill="none" stroke="#888"/>
 "##,
+        hollow_def = if certified {
+            r##"<marker id="hollow" viewBox="0 0 12 12" refX="9" refY="6" markerWidth="6" markerHeight="6" orient="auto-start-reverse"><path d="M1,1 L11,6 L1,11 z" fill="white" stroke="#d9631e" stroke-width="1.6"/></marker>"##
+        } else {
+            ""
+        },
         cx = width / 2.0,
         title = esc(&labels.title),
         sub = esc(&labels.subtitle),
@@ -222,7 +243,7 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
         let (u, v) = d.grid.coords(c.i, c.j);
         mark(&mut s, cell_mark(d, &c.state, f.cell), f.px(u), f.py(v));
     }
-    legend(&mut s, &f);
+    legend(&mut s, &f, certified);
     s.push_str("</svg>\n");
     s
 }
@@ -256,6 +277,7 @@ fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
     let (u_axis, v_axis) = (d.grid.plane.u().into_inner(), d.grid.plane.v().into_inner());
     match state {
         CellState::Flow { axes, .. } => {
+            let hollow = axes.iter().any(|a| a.certainty == Some(Certainty::ModelOnly));
             let (mut su, mut sv) = (0.0, 0.0);
             for a in axes {
                 let Some(sense) = a.verdict.slides else { continue };
@@ -273,6 +295,7 @@ fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
                     dx: su / len,
                     dy: -sv / len,
                     len: 0.45 * cell,
+                    hollow,
                 }
             } else {
                 Mark::Circle { r: 0.22 * cell }
@@ -287,22 +310,33 @@ fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
     }
 }
 
-/// The legend: each mark with its meaning.
-fn legend(s: &mut String, f: &Frame) {
+/// Whether the diagram's verdicts were certified ([`crate::certify`]).
+fn is_certified(d: &Diagram) -> bool {
+    d.cells.iter().any(|c| match &c.state {
+        CellState::Flow { axes, .. } => axes.iter().any(|a| a.certainty.is_some()),
+        _ => false,
+    })
+}
+
+/// The legend: each mark with its meaning (the two arrows of a certified diagram).
+fn legend(s: &mut String, f: &Frame, certified: bool) {
     let ly = f.top + f.plot_h + 62.0;
-    let items = [
-        (
-            Mark::Arrow {
-                dx: 1.0,
-                dy: 0.0,
-                len: 10.0,
-            },
-            "guaranteed sliding, Theorem 1 (i)",
-        ),
+    let arrow = |hollow| Mark::Arrow {
+        dx: 1.0,
+        dy: 0.0,
+        len: 10.0,
+        hollow,
+    };
+    let mut items = vec![(arrow(false), "guaranteed sliding, Theorem 1 (i)")];
+    if certified {
+        items[0].1 = "certified (exact cone, every orientation)";
+        items.push((arrow(true), "model only (not certified)"));
+    }
+    items.extend([
         (Mark::Circle { r: 4.0 }, "undetermined, Theorem 1 (ii)"),
         (Mark::Cross { k: 4.0 }, "no equilibrium (Phi empty)"),
         (Mark::Dot { r: 2.0 }, "outside U_G (no enveloping posture)"),
-    ];
+    ]);
     for (k, (m, text)) in items.iter().enumerate() {
         let x = f.left + (k % 2) as Real * 270.0;
         let y = ly + (k / 2) as Real * 22.0;
