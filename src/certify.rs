@@ -218,19 +218,22 @@ pub fn arrow_counts(d: &Diagram) -> (usize, usize) {
     (yes, no)
 }
 
-/// A pipe search on the model scene and the same search under the certification: every model
-/// candidate's [`crate::pipe::TransitionReport::certified`] says whether it is also stable
-/// there, and `certified` holds the certified search itself (its margins, exclusions and
-/// widest stable pipe are those of the exact cone over the set).
+/// A pipe search on the model scene and under the certification. A pipe is certified when it
+/// is stable on the model scene and under the certification (as an arrow is certified only
+/// where the model shows it), so only the model's stable candidates are searched again:
+/// `model` holds every candidate with [`crate::pipe::TransitionReport::certified`] set, and
+/// `certified` the reports under the certification of the model-stable ones (their margins,
+/// exclusions and the widest pipe stable under both).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CertifiedSearch {
     /// The model search, each candidate marked.
     pub model: PipeSearch,
-    /// The search under the certification.
+    /// The model-stable candidates under the certification.
     pub certified: PipeSearch,
 }
 
-/// [`crate::pipe::widest_pipe`] on the model scene and under `cert` ([`CertifiedSearch`]).
+/// [`crate::pipe::widest_pipe`] on the model scene, then every model-stable candidate under
+/// `cert` ([`CertifiedSearch`]).
 ///
 /// # Errors
 /// As [`crate::pipe::widest_pipe`] and [`Certification::robust_scene`].
@@ -244,21 +247,33 @@ pub fn certified_search(
 ) -> Result<CertifiedSearch> {
     let robust = cert.robust_scene(model)?;
     let mut m = crate::pipe::widest_pipe(model, template, axis_offsets, radii, sampling)?;
-    let mut r = crate::pipe::widest_pipe(&robust, template, axis_offsets, radii, sampling)?;
-    for c in &mut r.tried {
-        c.certified = Some(c.stable);
-    }
-    if let Some(w) = &mut r.widest {
-        w.certified = Some(true);
-    }
-    for (a, b) in m.tried.iter_mut().zip(&r.tried) {
-        a.certified = Some(b.stable);
+    let mut tried = Vec::new();
+    for c in &mut m.tried {
+        if c.stable {
+            let mut r = crate::pipe::transition_stability(&robust, &c.pipe, sampling)?;
+            c.certified = Some(r.stable);
+            r.certified = Some(r.stable);
+            tried.push(r);
+        } else {
+            c.certified = Some(false);
+        }
     }
     if let Some(w) = &mut m.widest {
-        w.certified = r.tried.iter().find(|t| t.pipe == w.pipe).map(|t| t.stable);
+        w.certified = tried.iter().find(|t| t.pipe == w.pipe).map(|t| t.stable);
     }
+    let widest = tried
+        .iter()
+        .filter(|r| r.stable)
+        .fold(None::<&crate::pipe::TransitionReport>, |b, r| {
+            if b.is_none_or(|b| r.pipe.radius > b.pipe.radius) {
+                Some(r)
+            } else {
+                b
+            }
+        })
+        .cloned();
     Ok(CertifiedSearch {
         model: m,
-        certified: r,
+        certified: PipeSearch { tried, widest },
     })
 }

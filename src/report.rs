@@ -93,8 +93,9 @@ pub fn transition_json(r: &TransitionReport) -> Value {
 
 /// A certified pipe search ([`crate::certify::certified_search`]): the model search as in
 /// [`search_json`] (each candidate's `certified` set), the certification (`"cone": "exact"`,
-/// the number of orientations, whether palm-crossing ones are skipped), and the widest pipe
-/// stable under it (`widest_certified`, `null` when none) with the count of such pipes.
+/// the number of orientations, whether palm-crossing ones are skipped), the widest pipe
+/// stable on the model and under the certification (`widest_certified`, its report under the
+/// certification; `null` when none), and the number of such pipes (`certified_stable`).
 #[must_use]
 pub fn certified_search_json(
     object: &str,

@@ -330,7 +330,20 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             summary,
             "{label} certified (exact Coulomb cone, {} orientations): {}",
             cert.orientations().len(),
-            search_summary(label, (z0, z1), &cs.certified)
+            match &cs.certified.widest {
+                Some(w) => format!(
+                    "widest certified pipe radius {:.3} m through ({:.3}, {:.3}), {} of {} model-stable candidates certified",
+                    w.pipe.radius,
+                    w.pipe.base.x,
+                    w.pipe.base.y,
+                    cs.certified.tried.iter().filter(|r| r.stable).count(),
+                    cs.certified.tried.len()
+                ),
+                None => format!(
+                    "no certified pipe ({} model-stable candidates, none stable under the certification)",
+                    cs.certified.tried.len()
+                ),
+            }
         );
         let _ = writeln!(summary, "{}", torque_figures(&write, &scene, &template, label)?);
     }
