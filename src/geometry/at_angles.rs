@@ -71,10 +71,7 @@ pub fn posture_at(
             };
             match f.link_shape(k) {
                 LinkShape::Capsule { radius } => {
-                    let ctx = Ctx {
-                        obj: object,
-                        rc: *radius,
-                    };
+                    let ctx = Ctx::new(object, *radius);
                     let seg = pose.links[k];
                     for (t, d) in ctx.minima(&seg) {
                         let gap = d - radius;

@@ -16,6 +16,22 @@ use crate::kinematics::{Finger, LinkShape, LinkSolid, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::TAU;
 
+#[cfg(test)]
+thread_local! {
+    /// Tests: the general path for solids of revolution too (the reference of the fast one).
+    pub(crate) static GENERAL_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+#[cfg(test)]
+fn general_only() -> bool {
+    GENERAL_ONLY.with(std::cell::Cell::get)
+}
+
+#[cfg(not(test))]
+fn general_only() -> bool {
+    false
+}
+
 /// Angle tolerance of the numerical closing path (radians).
 pub(crate) const ANGLE_TOL: Real = 1e-12;
 
@@ -38,6 +54,12 @@ pub(crate) struct Closed {
 pub(crate) struct Ctx<'a> {
     pub obj: &'a Object,
     pub rc: Real,
+}
+
+impl<'a> Ctx<'a> {
+    pub(crate) fn new(obj: &'a Object, rc: Real) -> Self {
+        Self { obj, rc }
+    }
 }
 
 impl Ctx<'_> {
@@ -75,6 +97,23 @@ impl Ctx<'_> {
 
     /// Local minima of the distance along the segment: `(t, distance)`, refined.
     pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
+        if let (
+            false,
+            super::shape::Kind::Revolution {
+                profile,
+                half_length,
+                table,
+                ..
+            },
+        ) = (general_only(), &self.obj.shape.kind)
+        {
+            // The meridian search of `revolution` (grid and Newton), each minimum's signed
+            // distance then from the point query, as on the general path.
+            let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
+            let mut m = Vec::new();
+            super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
+            return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
+        }
         if let super::shape::Kind::Sphere { .. } = self.obj.shape.kind {
             // One minimum, in closed form: the foot of the centre on the segment.
             let c = Point3::from(self.obj.pose.translation.vector);
@@ -96,16 +135,76 @@ impl Ctx<'_> {
                     ((k + 1).min(K)) as Real / K as Real,
                 );
                 let t = super::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
+                let t = self.polish(seg, t, a, b);
                 out.push((t, self.dist_at(seg, t)));
             }
         }
         out
     }
 
+    /// A minimum of the distance along the segment polished past golden section's precision
+    /// (about the square root of the rounding in `t`): secant steps on the derivative
+    /// `dD/dt = n . (b - a)` (`n` the outward normal at the nearest point), kept in `[lo, hi]`
+    /// and only where the distance does not grow beyond rounding.
+    fn polish(&self, seg: &Segment, t: Real, lo: Real, hi: Real) -> Real {
+        let ab = seg.b - seg.a;
+        let slope = |t: Real| {
+            let n = self.obj.shape.nearest(&self.to_local(&(seg.a + ab * t)));
+            (self.obj.pose.rotation * n.normal.into_inner()).dot(&ab)
+        };
+        let (mut t0, mut t1) = (t, (t + 1e-7).min(hi));
+        if t1 == t0 {
+            t1 = (t - 1e-7).max(lo);
+        }
+        let (mut g0, mut g1) = (slope(t0), slope(t1));
+        for _ in 0..8 {
+            if g1 == g0 {
+                break;
+            }
+            let t2 = (t1 - g1 * (t1 - t0) / (g1 - g0)).clamp(lo, hi);
+            (t0, g0) = (t1, g1);
+            t1 = t2;
+            g1 = slope(t1);
+            if (t1 - t0).abs() <= 1e-15 {
+                break;
+            }
+        }
+        // Flat at the minimum: equal distances to rounding count as no growth.
+        let (d1, d) = (self.dist_at(seg, t1), self.dist_at(seg, t));
+        if d1 <= d + 1e-14 * (d.abs() + ab.norm()) {
+            t1
+        } else {
+            t
+        }
+    }
+
     fn clearance(&self, seg: &Segment) -> Real {
         let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
         if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
             return d - self.rc;
+        }
+        if let (
+            false,
+            super::shape::Kind::Revolution {
+                profile,
+                half_length,
+                table,
+                slabs,
+            },
+        ) = (general_only(), &self.obj.shape.kind)
+        {
+            // Far away the spheres' lower bound (all conservative advancement needs); a sign
+            // change, and so the refined touch, only ever comes from the exact branch.
+            let lb = slabs.lower_bound(&a, &b) - self.rc;
+            if lb > 0.0 {
+                return lb;
+            }
+            if super::revolution::crosses(profile, *half_length, &a, &b) {
+                return -self.rc;
+            }
+            let mut m = Vec::new();
+            super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
+            return m.iter().map(|x| x.2).fold(Real::INFINITY, Real::min).sqrt() - self.rc;
         }
         self.minima(seg)
             .iter()
@@ -211,7 +310,7 @@ pub(crate) fn close_into(
                 continue;
             }
         };
-        let ctx = Ctx { obj, rc };
+        let ctx = Ctx::new(obj, rc);
         // The closed-form path needs a planar finger and a circular grown section.
         let section_here = planar.as_ref().map(|(o, a)| {
             let local_a = obj.pose.rotation.inverse() * a;
@@ -479,7 +578,7 @@ fn held_contacts(
     let (c, cs) = match link.finger.link_shape(link.k) {
         LinkShape::None => return Ok(Vec::new()),
         LinkShape::Capsule { radius } => {
-            let ctx = Ctx { obj, rc: *radius };
+            let ctx = Ctx::new(obj, *radius);
             let seg = link.segment(angles, th);
             (ctx.clearance(&seg), touching_contacts(link, &seg, &ctx))
         }
@@ -547,7 +646,7 @@ pub(crate) fn close_coupled(
         let f = &fingers[i];
         match f.link_shape(k) {
             LinkShape::Capsule { radius } => {
-                Ctx { obj, rc: *radius }.clearance(&f.link_pose(&q[i], k, q[i][k]).1)
+                Ctx::new(obj, *radius).clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
             LinkShape::Solid(s) if depth => {
                 super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj)
@@ -710,7 +809,7 @@ fn link_contacts(
         let q = &angles[i];
         let cs = match f.link_shape(k) {
             LinkShape::Capsule { radius } => {
-                touching_contacts(&lc, &lc.segment(q, q[k]), &Ctx { obj, rc: *radius })
+                touching_contacts(&lc, &lc.segment(q, q[k]), &Ctx::new(obj, *radius))
             }
             LinkShape::Solid(s) => solid_contacts(&lc, q, q[k], s, obj),
             LinkShape::None => continue,
@@ -718,4 +817,55 @@ fn link_contacts(
         out[i].extend(cs.unwrap_or_default());
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod revolution_tests {
+    use super::GENERAL_ONLY;
+    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
+    use crate::math::{Point3, Rotation3, Vector3};
+
+    /// Tilted tsuzumi of every kind: the fast meridian path against the general one.
+    #[test]
+    fn tilted_revolution_postures_equal_the_general_path() {
+        let hand = crate::paper::hand();
+        let mut compared = 0;
+        let mut worst: f64 = 0.0;
+        for r in [0.1, 0.2, 0.3] {
+            for (a, b) in [
+                (2.0f64, 0.0f64),
+                (-3.0, 4.0),
+                (5.0, -5.0),
+                (0.0, 0.0),
+                (1.0, 30.0),
+            ] {
+                let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+                    * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+                for (x, y, z) in [(0.0, 0.0, -0.26), (0.03, 0.05, -0.3), (-0.05, -0.08, -0.28)] {
+                    let obj = crate::paper::tsuzumi(r, Point3::origin())
+                        .unwrap()
+                        .placed(&Point3::new(x, y, z), &rot);
+                    let fast = envelop(&hand, &obj, &EnvelopOptions::default());
+                    GENERAL_ONLY.with(|g| g.set(true));
+                    let general = envelop(&hand, &obj, &EnvelopOptions::default());
+                    GENERAL_ONLY.with(|g| g.set(false));
+                    match (&fast, &general) {
+                        (Envelopment::Posture(p), Envelopment::Posture(q)) => {
+                            compared += 1;
+                            for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
+                                worst = worst.max((cf.point - cg.point).norm());
+                            }
+                            assert_eq!(
+                                p.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
+                                q.contacts.iter().map(Vec::len).collect::<Vec<_>>()
+                            );
+                        }
+                        (f, g) => assert_eq!(f, g, "r {r} tilt ({a}, {b}) at ({x}, {y}, {z})"),
+                    }
+                }
+            }
+        }
+        assert!(compared >= 20);
+        assert!(worst <= 1e-9, "worst contact difference {worst:e} m");
+    }
 }

@@ -21,6 +21,7 @@ mod closing;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;
 mod profile;
+mod revolution;
 mod roots;
 mod section;
 mod shape;

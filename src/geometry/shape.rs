@@ -53,6 +53,8 @@ pub(crate) enum Kind {
         profile: Arc<Profile>,
         half_length: Real,
         table: Arc<[Real]>,
+        /// Bounding spheres per slab of the axis (the far-field lower bound of the closing).
+        slabs: Arc<super::revolution::Slabs>,
     },
     Convex(Arc<ConvexPolyhedron>),
     Mesh(Arc<TriMesh>),
@@ -123,10 +125,12 @@ impl Shape {
                     .0
             })
             .collect();
+        let slabs = Arc::new(super::revolution::Slabs::new(&profile, half_length));
         Ok(Self::from_kind(Kind::Revolution {
             profile: Arc::new(profile),
             half_length,
             table,
+            slabs,
         }))
     }
 
@@ -252,6 +256,7 @@ impl Shape {
                 profile,
                 half_length,
                 table,
+                ..
             } => {
                 let perp = Vector3::new(v.x, 0.0, v.z);
                 let e = perp.try_normalize(1e-300).unwrap_or_else(Vector3::x);
@@ -307,6 +312,7 @@ impl Shape {
                 profile,
                 half_length,
                 table,
+                ..
             } => nearest_revolution(profile, *half_length, table, q),
             Kind::Convex(c) => nearest_parry(c.as_ref(), q),
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),

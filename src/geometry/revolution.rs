@@ -1,0 +1,271 @@
+//! Fast distances between a link's core segment and a solid of revolution in any orientation
+//! (the tilted objects of an orientation set), for the numerical closing path.
+//!
+//! In the object's meridian half-plane a segment point `q(t)` is `(s(t), r(t))`: `s` along the
+//! axis (linear in `t`), `r` its distance from the axis (the square root of a quadratic). Its
+//! distance to the solid is the planar distance from `(s(t), r(t))` to the region under the
+//! profile, so the segment's distance is a minimum over `(t, s')` of
+//! `E = (s' - s(t))^2 + (rho(s') - r(t))^2` (and the end caps).
+//!
+//! - **Far away** a lower bound suffices (conservative advancement only needs one): the solid
+//!   lies in [`SLABS`] spheres on its axis, one per slab of `s`, each holding its slab's
+//!   largest sampled radius (with a margin), so the distance to the nearest sphere bounds the
+//!   distance to the solid from below at the cost of a point-segment distance per sphere.
+//! - **Near**, the distance is found on a grid of [`T_SAMPLES`] segment points, each searched
+//!   over the profile table outward from its own `s` until the axial gap alone exceeds the best
+//!   distance so far, and every local minimum along the segment is refined by Newton's method on
+//!   `E` in `(t, s')`, to rounding.
+
+use super::profile::Profile;
+use crate::math::{Point3, Real};
+
+/// Slabs (and bounding spheres) per solid of revolution.
+pub const SLABS: usize = 32;
+/// Samples of the profile per slab for its largest radius.
+const SLAB_SAMPLES: usize = 16;
+/// Relative margin on a slab's sampled largest radius (the profile between samples).
+const SLAB_MARGIN: Real = 1e-3;
+/// Segment points of the near-field grid.
+pub const T_SAMPLES: usize = 16;
+
+/// The bounding spheres of a solid of revolution about local `y`: `(centre s, radius)`.
+#[derive(Clone, Debug)]
+pub(crate) struct Slabs(Vec<(Real, Real)>);
+
+impl Slabs {
+    /// The spheres of `profile` over `[-h, h]`.
+    pub(crate) fn new(profile: &Profile, h: Real) -> Self {
+        let ds = 2.0 * h / SLABS as Real;
+        let spheres = (0..SLABS)
+            .map(|k| {
+                let lo = -h + ds * k as Real;
+                let rmax = (0..=SLAB_SAMPLES)
+                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real).0)
+                    .fold(0.0, Real::max);
+                // The profile between samples moves by at most |rho'| times the sample gap.
+                let slope = (0..=SLAB_SAMPLES)
+                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real).1.abs())
+                    .fold(0.0, Real::max);
+                let rmax = rmax + slope * ds / SLAB_SAMPLES as Real + SLAB_MARGIN * rmax;
+                (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
+            })
+            .collect();
+        Self(spheres)
+    }
+
+    /// A lower bound of the distance from the segment `[a, b]` (local frame) to the solid.
+    pub(crate) fn lower_bound(&self, a: &Point3, b: &Point3) -> Real {
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        self.0
+            .iter()
+            .map(|&(s, r)| {
+                let c = Point3::new(0.0, s, 0.0);
+                let t = if l2 > 0.0 {
+                    ((c - a).dot(&ab) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a + ab * t - c).norm() - r
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+}
+
+/// The meridian coordinates `(s, r)` of the segment point at `t`, and their `t` derivatives.
+struct Meridian {
+    a: Point3,
+    ab: nalgebra::Vector3<Real>,
+}
+
+impl Meridian {
+    fn at(&self, t: Real) -> (Real, Real, Real, Real) {
+        let q = self.a + self.ab * t;
+        let r = (q.x * q.x + q.z * q.z).sqrt();
+        let ds = self.ab.y;
+        let dr = if r > 0.0 {
+            (q.x * self.ab.x + q.z * self.ab.z) / r
+        } else {
+            0.0
+        };
+        (q.y, r, ds, dr)
+    }
+
+    /// `r''(t) = (|ab_xz|^2 - r'^2) / r`.
+    fn ddr(&self, r: Real, dr: Real) -> Real {
+        if r > 0.0 {
+            (self.ab.x * self.ab.x + self.ab.z * self.ab.z - dr * dr) / r
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The squared distance from the meridian point `(s0, r0)` to the lateral surface at `s`.
+fn e_at(profile: &Profile, s: Real, s0: Real, r0: Real) -> Real {
+    let rho = profile.eval(s).0;
+    (s - s0).powi(2) + (rho - r0).powi(2)
+}
+
+/// Local minima of the unsigned distance from the segment `[a, b]` (local frame) to the
+/// lateral surface and the end caps of the solid `(profile, h, table)`: `(t, squared
+/// distance)` with the surface's `s` (NaN at a cap), refined to rounding, at most one per
+/// grid basin.
+pub(crate) fn segment_minima(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    out: &mut Vec<(Real, Real, Real)>,
+) {
+    out.clear();
+    let m = Meridian { a: *a, ab: b - a };
+    let n = table.len() - 1;
+    let step = 2.0 * h / n as Real;
+    let (r_end_lo, r_end_hi) = (table[0], table[n]);
+    let cap = caps(h, r_end_lo, r_end_hi);
+    // The grid: per segment point, the smallest squared distance over the table window and the
+    // caps, with the best table `s`.
+    let mut grid = [(0.0, 0.0); T_SAMPLES + 1];
+    for (i, g) in grid.iter_mut().enumerate() {
+        let t = i as Real / T_SAMPLES as Real;
+        let (s0, r0, _, _) = m.at(t);
+        // Outward from the entry nearest `s0`: an entry farther along the axis than the best
+        // distance so far cannot be nearer.
+        let mut best = (cap(s0, r0), Real::NAN);
+        let k_mid = (((s0.clamp(-h, h) + h) / step).round() as usize).min(n);
+        let consider = |k: usize, best: &mut (Real, Real)| {
+            let s = -h + step * k as Real;
+            let ds2 = (s - s0).powi(2);
+            if ds2 > best.0 {
+                return false;
+            }
+            let e = ds2 + (table[k] - r0).powi(2);
+            if e < best.0 {
+                *best = (e, s);
+            }
+            true
+        };
+        consider(k_mid, &mut best);
+        for k in (k_mid + 1)..=n {
+            if !consider(k, &mut best) {
+                break;
+            }
+        }
+        for k in (0..k_mid).rev() {
+            if !consider(k, &mut best) {
+                break;
+            }
+        }
+        *g = best;
+    }
+    for i in 0..=T_SAMPLES {
+        let l = if i > 0 { grid[i - 1].0 } else { Real::INFINITY };
+        let r = if i < T_SAMPLES {
+            grid[i + 1].0
+        } else {
+            Real::INFINITY
+        };
+        if grid[i].0 <= l && grid[i].0 <= r {
+            let t = i as Real / T_SAMPLES as Real;
+            let cell = (
+                (i.saturating_sub(1)) as Real / T_SAMPLES as Real,
+                ((i + 1).min(T_SAMPLES)) as Real / T_SAMPLES as Real,
+            );
+            out.push(refine(profile, h, &m, (t, grid[i].1), cell, &cap));
+        }
+    }
+}
+
+/// Newton's method on `E(t, s)` from `(t0, s0)` (`s0` NaN: a cap was nearest, whose distance
+/// is minimized in `t` alone), clamped to `t in [t_lo, t_hi]`, `s in [-h, h]`: `(t, s,
+/// squared distance)`.
+fn refine(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (t0, s0): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+    cap: &dyn Fn(Real, Real) -> Real,
+) -> (Real, Real, Real) {
+    let lateral = |t: Real, s: Real| {
+        let (sq, rq, _, _) = m.at(t);
+        e_at(profile, s, sq, rq)
+    };
+    let both = |t: Real, s: Real| {
+        let (sq, rq, _, _) = m.at(t);
+        lateral(t, s).min(cap(sq, rq))
+    };
+    if s0.is_nan() {
+        // A cap: golden section in t on the cap distance (smooth, one basin per grid cell).
+        let f = |t: Real| {
+            let (sq, rq, _, _) = m.at(t);
+            -cap(sq, rq)
+        };
+        let t = super::roots::golden_max(&f, t_lo, t_hi);
+        let (sq, rq, _, _) = m.at(t);
+        return (t, Real::NAN, cap(sq, rq).min(both(t, sq.clamp(-h, h))));
+    }
+    let (mut t, mut s) = (t0, s0);
+    let eps = 1e-7 * h.max(Real::MIN_POSITIVE);
+    for _ in 0..30 {
+        let (sq, rq, dsq, drq) = m.at(t);
+        let (rho, d1) = profile.eval(s);
+        let d2 = (profile.eval(s + eps).1 - profile.eval(s - eps).1) / (2.0 * eps);
+        let (u, v) = (s - sq, rho - rq);
+        // Gradient and Hessian of E / 2.
+        let gt = -u * dsq - v * drq;
+        let gs = u + v * d1;
+        let htt = dsq * dsq + drq * drq - v * m.ddr(rq, drq);
+        let hts = -dsq - d1 * drq;
+        let hss = 1.0 + d1 * d1 + v * d2;
+        let det = htt * hss - hts * hts;
+        let (mut dt, mut dsv) = if det > 0.0 && htt > 0.0 {
+            (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
+        } else {
+            (-gt / htt.max(Real::MIN_POSITIVE), -gs / hss.abs().max(1.0))
+        };
+        // Damp: E must not grow.
+        let e0 = lateral(t, s);
+        let mut k = 0;
+        loop {
+            let (tn, sn) = ((t + dt).clamp(t_lo, t_hi), (s + dsv).clamp(-h, h));
+            if lateral(tn, sn) <= e0 || k == 30 {
+                let done = (tn - t).abs() <= 1e-15 && (sn - s).abs() <= 1e-15 * h;
+                t = tn;
+                s = sn;
+                if done {
+                    return (t, s, both(t, s));
+                }
+                break;
+            }
+            dt *= 0.5;
+            dsv *= 0.5;
+            k += 1;
+        }
+        if (dt.abs() <= 1e-14) && (dsv.abs() <= 1e-14 * h) {
+            break;
+        }
+    }
+    (t, s, both(t, s))
+}
+
+/// Whether a point of the segment's grid lies inside the solid (the link's core has entered
+/// it: its clearance is negative whatever the distance to the surface).
+pub(crate) fn crosses(profile: &Profile, h: Real, a: &Point3, b: &Point3) -> bool {
+    (0..=T_SAMPLES).any(|i| {
+        let q = a + (b - a) * (i as Real / T_SAMPLES as Real);
+        q.y.abs() <= h && q.x.hypot(q.z) < profile.eval(q.y).0
+    })
+}
+
+/// The squared distance from a meridian point to the nearer end cap (disks of radii `lo`, `hi`
+/// at `s = -h`, `s = h`).
+fn caps(h: Real, lo: Real, hi: Real) -> impl Fn(Real, Real) -> Real {
+    move |s0: Real, r0: Real| {
+        let a = (s0 + h).powi(2) + (r0 - lo).max(0.0).powi(2);
+        let b = (s0 - h).powi(2) + (r0 - hi).max(0.0).powi(2);
+        a.min(b)
+    }
+}
