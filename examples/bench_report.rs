@@ -7,9 +7,10 @@
 //! runs, one thread), on the clarabel path (one run, one thread), their ratio, the time per cell,
 //! and the fast path on all threads. It then times torque synthesis on the concave tsuzumi: one
 //! pipe evaluation with the paper sampling (485 samples) on one thread, from scratch and
-//! prepared, and the 41 x 41 torque atlas on all threads (candidates prepared). With `--json` the
-//! last line is one JSON object for fig12 on one thread with those timings too (`pipe_ms`,
-//! `pipe_prepared_ms`, `atlas_s`).
+//! prepared, and the 41 x 41 torque atlas on all threads (candidates prepared), and fig12 under
+//! the exact Coulomb cone and certified over the 9 tilts of the robust figures (one thread,
+//! best of R). With `--json` the last line is one JSON object for fig12 on one thread with those
+//! timings too (`pipe_ms`, `pipe_prepared_ms`, `atlas_s`, `exact_ms`, `robust_ms`).
 
 mod common;
 
@@ -127,6 +128,36 @@ fn main() {
         );
         last = Some((name, cells, t_fast, t_ref));
     }
+    // Fig. 12 under the exact Coulomb cone (nominal orientation), and certified: the model
+    // diagram plus the exact cone over the 9 tilts of the robust figures, both on one thread.
+    let fig = paper::figure("fig12").expect("preset");
+    let exact = Scene {
+        friction: fig
+            .scene()
+            .friction
+            .with_kind(forceflow::friction::ConeKind::Exact),
+        ..fig.scene()
+    }
+    .validate()
+    .expect("valid preset");
+    let exact_ms = (0..reps)
+        .map(|_| one.install(|| time_diagram(&exact, &fig, n).0))
+        .fold(f64::INFINITY, f64::min);
+    let cert = forceflow::certify::Certification::paper_tilts();
+    let robust_ms = (0..reps)
+        .map(|_| {
+            one.install(|| {
+                let t = Instant::now();
+                forceflow::certify::certified_diagram(&fig.valid_scene(), &cert, &fig.grid(n), &fig.axes())
+                    .expect("valid preset");
+                t.elapsed().as_secs_f64() * 1e3
+            })
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "fig12 exact Coulomb cone (1 thread): {exact_ms:.2} ms ({:.2} x the inscribed pyramid); fig12_robust (certified over 9 tilts, 1 thread): {robust_ms:.2} ms",
+        exact_ms / last.map_or(f64::NAN, |l| l.2)
+    );
     let (pipe_ms, margin_ms, atlas_s) = time_synthesis(&one, reps);
     println!(
         "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s"
@@ -136,7 +167,8 @@ fn main() {
             println!(
                 "{}",
                 serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
-                    "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s})
+                    "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s,
+                    "exact_ms": exact_ms, "robust_ms": robust_ms})
             );
         }
     }

@@ -114,6 +114,17 @@ impl Ctx<'_> {
             super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
             return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
         }
+        if let Some(t) = (!general_only())
+            .then(|| {
+                self.obj
+                    .shape
+                    .convex_segment_foot(&self.to_local(&seg.a), &self.to_local(&seg.b))
+            })
+            .flatten()
+        {
+            // A convex polyhedron: one minimum, where parry's closest points put it.
+            return vec![(t, self.dist_at(seg, t))];
+        }
         if let super::shape::Kind::Sphere { .. } = self.obj.shape.kind {
             // One minimum, in closed form: the foot of the centre on the segment.
             let c = Point3::from(self.obj.pose.translation.vector);
@@ -866,6 +877,57 @@ mod revolution_tests {
             }
         }
         assert!(compared >= 20);
+        assert!(worst <= 1e-9, "worst contact difference {worst:e} m");
+    }
+
+    /// A convex polyhedron (an ellipsoid hull of about 2k triangles): parry's closest points
+    /// against the sampled minima along each link.
+    #[test]
+    fn convex_postures_equal_the_general_path() {
+        let hand = crate::paper::hand();
+        let n = 22;
+        let mut pts = Vec::new();
+        for i in 1..n {
+            let th = std::f64::consts::PI * i as f64 / n as f64;
+            for j in 0..2 * n {
+                let ph = std::f64::consts::PI * j as f64 / n as f64;
+                pts.push(Point3::new(
+                    0.2 * th.sin() * ph.cos(),
+                    0.26 * th.cos(),
+                    0.2 * th.sin() * ph.sin(),
+                ));
+            }
+        }
+        let shape = crate::geometry::Shape::convex_hull(&pts).unwrap();
+        let mut compared = 0;
+        let mut worst: f64 = 0.0;
+        for (x, y, z) in [
+            (0.0, 0.0, -0.25),
+            (0.03, 0.05, -0.28),
+            (-0.04, -0.06, -0.3),
+            (0.05, 0.0, -0.22),
+        ] {
+            let obj = crate::geometry::Object::try_new(
+                shape.clone(),
+                crate::math::Isometry3::translation(x, y, z),
+                Vector3::new(0.0, 0.0, -1.0),
+            )
+            .unwrap();
+            let fast = envelop(&hand, &obj, &EnvelopOptions::default());
+            GENERAL_ONLY.with(|g| g.set(true));
+            let general = envelop(&hand, &obj, &EnvelopOptions::default());
+            GENERAL_ONLY.with(|g| g.set(false));
+            match (&fast, &general) {
+                (Envelopment::Posture(p), Envelopment::Posture(q)) => {
+                    compared += 1;
+                    for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
+                        worst = worst.max((cf.point - cg.point).norm());
+                    }
+                }
+                (f, g) => assert_eq!(f, g),
+            }
+        }
+        assert!(compared >= 3);
         assert!(worst <= 1e-9, "worst contact difference {worst:e} m");
     }
 }

@@ -292,6 +292,25 @@ impl Shape {
         d.ok().map(|d| d.distance)
     }
 
+    /// For a convex polyhedron, the point of the segment `[a, b]` (local frame) nearest to it,
+    /// as the segment parameter `t` (the distance along a segment to a convex set has one
+    /// minimum); `None` for the other shapes, or when they intersect.
+    pub(crate) fn convex_segment_foot(&self, a: &Point3, b: &Point3) -> Option<Real> {
+        let Kind::Convex(c) = &self.kind else {
+            return None;
+        };
+        let seg = parry3d_f64::shape::Segment::new(pv(a), pv(b));
+        let id = parry3d_f64::math::Pose::IDENTITY;
+        match parry3d_f64::query::closest_points(&id, &seg, &id, c.as_ref(), Real::MAX) {
+            Ok(parry3d_f64::query::ClosestPoints::WithinMargin(p, _)) => {
+                let ab = b - a;
+                let l2 = ab.norm_squared();
+                (l2 > 0.0).then(|| ((np(p) - a).dot(&ab) / l2).clamp(0.0, 1.0))
+            }
+            _ => None,
+        }
+    }
+
     /// The nearest surface point to `q` (local frame).
     pub(crate) fn nearest(&self, q: &Point3) -> Nearest {
         match &self.kind {

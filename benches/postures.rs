@@ -1,0 +1,61 @@
+//! Postures of the paper hand (capsule links, the closing rule) on objects an orientation set
+//! produces: the concave tsuzumi tilted out of the analytic case (the meridian fast path) and
+//! untilted (closed form), and a convex mesh of about 4k triangles.
+//!
+//! `cargo bench --bench postures`
+use criterion::{criterion_group, criterion_main, Criterion};
+use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
+use forceflow::math::{Isometry3, Point3, Rotation3, Vector3};
+use forceflow::paper;
+use std::hint::black_box;
+
+/// A convex ellipsoid hull of `n x 2n` points (about `4 n^2` triangles).
+fn ellipsoid(n: usize) -> Shape {
+    let mut pts = Vec::new();
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        for j in 0..2 * n {
+            let ph = std::f64::consts::PI * j as f64 / n as f64;
+            pts.push(Point3::new(
+                0.2 * th.sin() * ph.cos(),
+                0.26 * th.cos(),
+                0.2 * th.sin() * ph.sin(),
+            ));
+        }
+    }
+    pts.push(Point3::new(0.0, 0.26, 0.0));
+    pts.push(Point3::new(0.0, -0.26, 0.0));
+    Shape::convex_hull(&pts).expect("a convex hull")
+}
+
+fn bench(c: &mut Criterion) {
+    let hand = paper::hand();
+    let opts = EnvelopOptions::default();
+    let p_g = Point3::new(0.02, 0.01, -0.26);
+    let tsuzumi = paper::tsuzumi(0.1, p_g).expect("preset");
+    let tilted = tsuzumi.placed(
+        &p_g,
+        &Rotation3::from_axis_angle(&Vector3::x_axis(), 2f64.to_radians()),
+    );
+    assert!(matches!(envelop(&hand, &tilted, &opts), Envelopment::Posture(_)));
+    c.bench_function("posture: tsuzumi tilted 2 deg (meridian path)", |b| {
+        b.iter(|| black_box(envelop(&hand, black_box(&tilted), &opts)))
+    });
+    c.bench_function("posture: tsuzumi untilted (closed form)", |b| {
+        b.iter(|| black_box(envelop(&hand, black_box(&tsuzumi), &opts)))
+    });
+    let shape = ellipsoid(32);
+    let mesh =
+        Object::try_new(shape, Isometry3::translation(0.0, 0.0, -0.25), paper::weight()).expect("finite");
+    assert!(matches!(envelop(&hand, &mesh, &opts), Envelopment::Posture(_)));
+    c.bench_function("posture: convex mesh, about 4k triangles", |b| {
+        b.iter(|| black_box(envelop(&hand, black_box(&mesh), &opts)))
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = bench
+}
+criterion_main!(benches);
