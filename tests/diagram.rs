@@ -400,10 +400,42 @@ fn paper_figures_tool_writes_every_file() {
         assert_eq!(j["cells"].as_array().unwrap().len(), 25);
         roxmltree::Document::parse(&std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap()).unwrap();
     }
+    // The certified figures: every flow cell carries a flag per shown axis, and a certified
+    // arrow is a model arrow of the same sense (the plain figure's).
+    for f in ["fig8b", "fig12"] {
+        let read = |n: &str| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(dir.join(n)).unwrap()).unwrap()
+        };
+        let (r, m) = (read(&format!("{f}_robust.json")), read(&format!("{f}.json")));
+        let (rc, mc) = (r["cells"].as_array().unwrap(), m["cells"].as_array().unwrap());
+        assert_eq!(rc.len(), 25);
+        for (a, b) in rc.iter().zip(mc) {
+            assert_eq!(a["state"], b["state"]);
+            assert_eq!(a["flow"], b["flow"]);
+            if a["state"] == "flow" {
+                for (axis, flag) in a["certified"].as_object().unwrap() {
+                    if flag == true {
+                        assert_ne!(a["flow"][axis], "o", "{f}: a certified axis has an arrow");
+                    }
+                }
+            }
+        }
+        let svg = std::fs::read_to_string(dir.join(format!("{f}_robust.svg"))).unwrap();
+        roxmltree::Document::parse(&svg).unwrap();
+        assert!(svg.contains("model only"));
+    }
+    assert!(out.stdout.contains("fig12_robust:") && out.stdout.contains("arrows certified"));
     for f in ["transition_sphere.json", "transition_tsuzumi.json"] {
         let j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join(f)).unwrap()).unwrap();
         assert_eq!(j["candidates"].as_array().unwrap().len(), 84);
+        assert_eq!(j["certification"]["orientations"], 9);
+        assert_eq!(j["certification"]["cone"], "exact");
+        for c in j["candidates"].as_array().unwrap() {
+            // Certified stability implies the model's.
+            assert!(c["certified"].is_boolean());
+            assert!(c["certified"] == false || c["stable"] == true);
+        }
     }
     // Fig. 4 holds the origin, Fig. 5 does not; both are bounded polygons, and the sphere of
     // Fig. 5 is guaranteed to slide up: its polygon lies above f_z = 0.
