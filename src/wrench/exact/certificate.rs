@@ -1,0 +1,605 @@
+//! The certificate of one block and direction: the active set from the inner optimum, the
+//! dual-vertex and closed-form solves, and the checks that make a primal-dual pair a bound.
+
+use super::kkt::{lu_solve, newton};
+use super::{slide_dirs, ExactScratch, Part, Soc, SocData, MAX_NEWTON, MAX_ROUNDS, NEWTON_REL, VERIFY_REL};
+use crate::math::{Real, Vector3, Wrench};
+use crate::wrench::assemble::{ColumnKind, CoupledBlock};
+use crate::wrench::fast::LpWorkspace;
+use crate::wrench::outcome::Accuracy;
+
+/// The certificate for block `b` in direction `d` from the inner optimum in `ws.scratch`, or
+/// `None` when it cannot be completed (then clarabel decides).
+pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut LpWorkspace) -> Option<Part> {
+    let cols = b.cols();
+    let m = ws.exact.rows.len();
+    let n_inner = ib.cols();
+    let lin = b.soc.first().map_or(cols, |s| s.0);
+    let s = &mut ws.exact;
+    // Objective pieces: q_c = -W_c^T d, c_j = -w_j . d.
+    s.q.clear();
+    for sd in &s.soc {
+        s.q.push(-Vector3::new(
+            b.wrench[sd.first].dot(d),
+            b.wrench[sd.first + 1].dot(d),
+            b.wrench[sd.first + 2].dot(d),
+        ));
+    }
+    s.c_lin.clear();
+    s.c_lin.extend(b.wrench[..lin].iter().map(|w| -w.dot(d)));
+    if m == 0 {
+        // No live rows: with rows, every torque is zero (phase 1 held it), as for the palm.
+        return rowless(b, s, lin);
+    }
+    // Active set from the inner optimum.
+    s.state.clear();
+    s.state.resize(s.soc.len(), Soc::Off);
+    s.lin.clear();
+    s.lin.resize(lin, None);
+    s.forces.clear();
+    s.forces.resize(s.soc.len(), Vector3::zeros());
+    s.edges_at.clear();
+    s.edges_at.resize(s.soc.len(), 0);
+    for (col, x) in ws.scratch.basic(n_inner) {
+        match ib.column_kind[col] {
+            ColumnKind::Linear(k) => s.lin[k] = Some(s.lin[k].unwrap_or(0.0) + x),
+            ColumnKind::Edge(j) => {
+                s.forces[j] += ib.wrench[col].fixed_rows::<3>(0) * x;
+                s.edges_at[j] += 1;
+            }
+        }
+    }
+    // Initial duals: the inner LP's. A sliding contact starts at the azimuth these duals price
+    // best (the true cone's best direction against them), with the inner optimum's normal force.
+    if !inner_duals(ib, b.tau.len(), ws) {
+        let y_all = ws.fb.duals(&ib.torque_map, b.tau.len(), &ws.c, &ws.scratch);
+        let s = &mut ws.exact;
+        s.y.clear();
+        s.y.extend(s.rows.iter().map(|&k| y_all[k]));
+    }
+    let s = &mut ws.exact;
+    for j in 0..s.soc.len() {
+        let f = s.forces[j];
+        if s.edges_at[j] == 0 || f.norm() == 0.0 {
+            continue;
+        }
+        let sd = s.soc[j];
+        s.state[j] = if s.edges_at[j] >= 3 {
+            Soc::Stick(f)
+        } else {
+            let cs = pricing_azimuth(s, j, m).unwrap_or_else(|| azimuth(f.dot(&sd.t1), f.dot(&sd.t2)));
+            Soc::Slide {
+                beta: f.dot(&sd.n),
+                cs,
+            }
+        };
+    }
+    s.y_start.clear();
+    s.y_start.extend_from_slice(&s.y);
+    // The inner optimum itself is a certificate when its duals are feasible for the true cones
+    // (forces at the apex, objectives blind to a contact's free direction): its forces lie in
+    // the cones already.
+    if let Some(part) = inner_certificate(b, ib, s, m, ws.scratch.basic(n_inner)) {
+        return Some(part);
+    }
+    if let Some(part) = dual_vertex(b, s, m).or_else(|| one_slide(b, s, m)) {
+        return Some(part);
+    }
+    for round in 0..MAX_ROUNDS {
+        if !newton(s, m) {
+            // Start again from the inner duals, with every contact they price in.
+            s.y.copy_from_slice(&s.y_start);
+            if round + 1 == MAX_ROUNDS || !price_in(s, m) {
+                return None;
+            }
+            continue;
+        }
+        match check(b, s, m) {
+            Check::Certified(part) => return Some(part),
+            Check::Changed => {}
+        }
+    }
+    None
+}
+
+/// A square active set (as many active constraints as live rows, none sticking) solved in
+/// the dual alone: Newton on `y` for `sigma_n - mu |sigma_t| = 0` at every sliding contact and
+/// a zero reduced cost at every active explicit column (each row relative to its terms), then
+/// the forces from the `m x m` system `A [f_hat | columns] x = tau`.
+pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Option<Part> {
+    let n_slide = s
+        .state
+        .iter()
+        .filter(|st| matches!(st, Soc::Slide { .. }))
+        .count();
+    let n_lin = s.lin.iter().flatten().count();
+    if n_slide + n_lin != m || s.state.iter().any(|st| matches!(st, Soc::Stick(_))) {
+        return None;
+    }
+    let lin = s.lin.len();
+    let mut converged = false;
+    for _ in 0..MAX_NEWTON {
+        s.jac.clear();
+        s.dz.clear();
+        let mut err: Real = 0.0;
+        for j in 0..lin {
+            if s.lin[j].is_none() {
+                continue;
+            }
+            let mut r = s.c_lin[j];
+            let mut sc = s.c_lin[j].abs();
+            for k in 0..m {
+                let a = s.lin_a[k * lin + j];
+                r -= a * s.y[k];
+                sc += (a * s.y[k]).abs();
+                s.jac.push(-a);
+            }
+            err = err.max(r.abs() / sc.max(Real::MIN_POSITIVE));
+            s.dz.push(-r);
+        }
+        for j in 0..s.soc.len() {
+            if !matches!(s.state[j], Soc::Slide { .. }) {
+                continue;
+            }
+            let sd = s.soc[j];
+            let sg = sigma(s, j, m, &s.y);
+            let sn = sg.dot(&sd.n);
+            let st = sg - sd.n * sn;
+            let stn = st.norm();
+            if stn.is_nan() || stn <= 0.0 {
+                return None;
+            }
+            let fhat = sd.n - st * (sd.mu / stn);
+            let g = sn - sd.mu * stn;
+            for k in 0..m {
+                s.jac.push(-s.a[j * m + k].dot(&fhat));
+            }
+            err = err.max(g.abs() / sigma_scale(s, j, m, &s.y).max(Real::MIN_POSITIVE));
+            s.dz.push(-g);
+        }
+        if err <= NEWTON_REL {
+            converged = true;
+            break;
+        }
+        if !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
+            return None;
+        }
+        for k in 0..m {
+            s.y[k] += s.dz[k];
+        }
+    }
+    if !converged {
+        return None;
+    }
+    // Forces: A [f_hat | columns] x = tau, columns in the order of the rows above.
+    s.jac.clear();
+    s.jac.resize(m * m, 0.0);
+    let mut col = 0;
+    for j in 0..lin {
+        if s.lin[j].is_some() {
+            for k in 0..m {
+                s.jac[k * m + col] = s.lin_a[k * lin + j];
+            }
+            col += 1;
+        }
+    }
+    for j in 0..s.soc.len() {
+        if !matches!(s.state[j], Soc::Slide { .. }) {
+            continue;
+        }
+        let sd = s.soc[j];
+        let sg = sigma(s, j, m, &s.y);
+        let st = sg - sd.n * sg.dot(&sd.n);
+        let e = -st / st.norm();
+        let cs = (e.dot(&sd.t1), e.dot(&sd.t2));
+        let fhat = slide_dirs(&sd, cs).0;
+        for k in 0..m {
+            s.jac[k * m + col] = s.a[j * m + k].dot(&fhat);
+        }
+        s.state[j] = Soc::Slide { beta: 0.0, cs };
+        col += 1;
+    }
+    s.dz.clear();
+    s.dz.extend_from_slice(&s.tau);
+    if !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
+        return None;
+    }
+    let mut col = 0;
+    for j in 0..lin {
+        if s.lin[j].is_some() {
+            s.lin[j] = Some(s.dz[col]);
+            col += 1;
+        }
+    }
+    for j in 0..s.soc.len() {
+        if let Soc::Slide { cs, .. } = s.state[j] {
+            s.state[j] = Soc::Slide { beta: s.dz[col], cs };
+            col += 1;
+        }
+    }
+    match check(b, s, m) {
+        Check::Certified(part) => Some(part),
+        Check::Changed => None,
+    }
+}
+
+/// The commonest active set in closed form: two live rows and one sliding contact (a planar
+/// two-joint finger pushing with one link). `A (n + mu e(phi))` must be parallel to `tau`, a
+/// trigonometric equation with two roots; each root gives `beta` and the duals by a 2 x 2
+/// solve, and the first that passes the certificate's checks wins.
+pub(super) fn one_slide(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Option<Part> {
+    if m != 2 || s.lin.iter().any(Option::is_some) {
+        return None;
+    }
+    let mut active = s.state.iter().enumerate().filter(|(_, st)| **st != Soc::Off);
+    let (j, _) = active.next()?;
+    if active.next().is_some() || !matches!(s.state[j], Soc::Slide { .. }) {
+        return None;
+    }
+    let sd = s.soc[j];
+    let (a0, a1) = (s.a[j * m], s.a[j * m + 1]);
+    let (t0, t1) = (s.tau[0], s.tau[1]);
+    let map = |v: &Vector3| (a0.dot(v), a1.dot(v));
+    let cross = |(x, y): (Real, Real)| x * t1 - y * t0;
+    let (p, qv, rv) = (map(&sd.n), map(&(sd.t1 * sd.mu)), map(&(sd.t2 * sd.mu)));
+    let (al, bq, br) = (cross(p), cross(qv), cross(rv));
+    let rho = bq.hypot(br);
+    if rho.is_nan() || rho <= 0.0 || al.abs() > rho {
+        return None;
+    }
+    let psi = br.atan2(bq);
+    let w = (-al / rho).clamp(-1.0, 1.0).acos();
+    let saved = s.state[j];
+    for phi in [psi + w, psi - w] {
+        let cs = (phi.cos(), phi.sin());
+        let (fhat, e, e_perp) = slide_dirs(&sd, cs);
+        let u = map(&fhat);
+        let uu = u.0 * u.0 + u.1 * u.1;
+        let beta = (u.0 * t0 + u.1 * t1) / uu;
+        if !(beta > 0.0 && beta.is_finite()) {
+            continue;
+        }
+        // Duals: sigma . fhat = 0 and sigma . e_perp = 0 with sigma = q - y0 a0 - y1 a1.
+        let (m00, m01, r0) = (a0.dot(&fhat), a1.dot(&fhat), s.q[j].dot(&fhat));
+        let (m10, m11, r1) = (a0.dot(&e_perp), a1.dot(&e_perp), s.q[j].dot(&e_perp));
+        let det = m00 * m11 - m01 * m10;
+        let mag = (m00 * m11).abs() + (m01 * m10).abs();
+        if det.is_nan() || det.abs() <= 1e-12 * mag {
+            continue;
+        }
+        s.y[0] = (r0 * m11 - m01 * r1) / det;
+        s.y[1] = (m00 * r1 - r0 * m10) / det;
+        let _ = e;
+        s.state[j] = Soc::Slide { beta, cs };
+        match check(b, s, m) {
+            Check::Certified(part) => return Some(part),
+            Check::Changed => {
+                s.state.iter_mut().for_each(|st| *st = Soc::Off);
+                s.state[j] = saved;
+            }
+        }
+    }
+    s.y.copy_from_slice(&s.y_start);
+    None
+}
+
+/// The duals of the inner optimum on the live rows, `y^T A_B = c_B`, into `ws.exact.y` without
+/// allocating: `false` when the basis does not span exactly the live rows (then the simplex's
+/// minimum-norm duals are used).
+pub(super) fn inner_duals(ib: &CoupledBlock, m_all: usize, ws: &mut LpWorkspace) -> bool {
+    let n_inner = ib.cols();
+    let s = &mut ws.exact;
+    let m = s.rows.len();
+    let mut count = 0;
+    s.jac.clear();
+    s.jac.resize(m * m, 0.0);
+    s.dz.clear();
+    for (i, (col, _)) in ws.scratch.basic(n_inner).enumerate() {
+        count += 1;
+        if i >= m {
+            return false;
+        }
+        for (k, &row) in s.rows.iter().enumerate() {
+            s.jac[i * m + k] = ib.torque_map[row * n_inner + col];
+        }
+        s.dz.push(ws.c[col]);
+    }
+    let _ = m_all;
+    if count != m || !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
+        return false;
+    }
+    s.y.clear();
+    s.y.extend_from_slice(&s.dz);
+    true
+}
+
+/// The inner LP's optimum (basic columns `basic`) with the duals in `s.y` as a certificate of
+/// the SOCP, when those duals are feasible for every true cone.
+pub(super) fn inner_certificate(
+    b: &CoupledBlock,
+    ib: &CoupledBlock,
+    s: &ExactScratch,
+    m: usize,
+    basic: impl Iterator<Item = (usize, Real)>,
+) -> Option<Part> {
+    let lin = s.lin.len();
+    let mut viol: Real = 0.0;
+    for j in 0..lin {
+        let mut r = s.c_lin[j];
+        let mut sc = s.c_lin[j].abs();
+        for k in 0..m {
+            r -= s.lin_a[k * lin + j] * s.y[k];
+            sc += (s.lin_a[k * lin + j] * s.y[k]).abs();
+        }
+        if r < -VERIFY_REL * sc {
+            return None;
+        }
+        viol = viol.max(-r);
+    }
+    for j in 0..s.soc.len() {
+        let sd = &s.soc[j];
+        let sg = sigma(s, j, m, &s.y);
+        let sn = sg.dot(&sd.n);
+        let v = sd.mu * (sg - sd.n * sn).norm() - sn;
+        if v > VERIFY_REL * sigma_scale(s, j, m, &s.y) {
+            return None;
+        }
+        viol = viol.max(v);
+    }
+    let (mut primal, mut scale, mut point, mut f_scale) = (0.0, 0.0, Wrench::zeros(), 0.0 as Real);
+    let mut resid = [0.0 as Real; 0].to_vec();
+    resid.extend(s.tau.iter().map(|t| -t));
+    for (col, x) in basic {
+        let c = -ib.wrench[col].dot(&Wrench::zeros()); // placeholder keeps types aligned
+        let _ = c;
+        let w = ib.wrench[col];
+        let f3 = w.fixed_rows::<3>(0) * x;
+        f_scale = f_scale.max(f3.norm());
+        let cost = match ib.column_kind[col] {
+            ColumnKind::Linear(k) => s.c_lin[k] * x,
+            ColumnKind::Edge(j) => s.q[j].dot(&f3),
+        };
+        primal += cost;
+        scale += cost.abs();
+        point += w * x;
+        let tm = &ib.torque_map;
+        let n_inner = ib.cols();
+        for (i, &k) in s.rows.iter().enumerate() {
+            resid[i] += tm[k * n_inner + col] * x;
+        }
+    }
+    let _ = b;
+    let dual: Real = s.tau.iter().zip(&s.y).map(|(t, y)| t * y).sum();
+    let resid_term: Real = resid.iter().zip(&s.y).map(|(r, y)| (r * y).abs()).sum();
+    Some(Part::Bounded {
+        value: -primal,
+        point,
+        scale,
+        gap: (primal - dual).abs() + resid_term + viol.max(0.0) * f_scale,
+        accuracy: Accuracy::Full,
+    })
+}
+
+/// The azimuth of the cone surface direction that contact `j` prices best against the current
+/// duals (`-sigma_t`), or `None` when `sigma_t` vanishes.
+pub(super) fn pricing_azimuth(s: &ExactScratch, j: usize, m: usize) -> Option<(Real, Real)> {
+    let sd = &s.soc[j];
+    let sg = sigma(s, j, m, &s.y);
+    let st = sg - sd.n * sg.dot(&sd.n);
+    let n = st.norm();
+    (n > 0.0).then(|| (-st.dot(&sd.t1) / n, -st.dot(&sd.t2) / n))
+}
+
+/// `(cos, sin)` of the azimuth of `(x, y)` (`(1, 0)` at the origin).
+pub(super) fn azimuth(x: Real, y: Real) -> (Real, Real) {
+    let r = x.hypot(y);
+    if r > 0.0 {
+        (x / r, y / r)
+    } else {
+        (1.0, 0.0)
+    }
+}
+
+/// Every Coulomb contact that is off while its cone holds a direction of negative reduced cost
+/// against the current duals starts sliding there; `false` when none does.
+pub(super) fn price_in(s: &mut ExactScratch, m: usize) -> bool {
+    let mut changed = false;
+    for j in 0..s.soc.len() {
+        if s.state[j] != Soc::Off {
+            continue;
+        }
+        let sd = s.soc[j];
+        let sg = sigma(s, j, m, &s.y);
+        let sn = sg.dot(&sd.n);
+        if sn - sd.mu * (sg - sd.n * sn).norm() < -VERIFY_REL * sigma_scale(s, j, m, &s.y) {
+            if let Some(cs) = pricing_azimuth(s, j, m) {
+                s.state[j] = Soc::Slide { beta: 0.0, cs };
+                changed = true;
+            }
+        }
+    }
+    changed
+}
+
+/// A block without torque rows (the palm): each contact alone, in closed form.
+pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch, lin: usize) -> Option<Part> {
+    let _ = b;
+    // The inner LP was bounded, so every explicit column has a non-negative cost; the optimum
+    // is 0 unless a Coulomb cone holds a direction of negative cost.
+    debug_assert!(s.c_lin.len() == lin);
+    for (sd, q) in s.soc.iter().zip(&s.q) {
+        let qn = q.dot(&sd.n);
+        let qt = q - sd.n * qn;
+        let tol = VERIFY_REL * q.norm();
+        if qn - sd.mu * qt.norm() < -tol {
+            let e = -qt / qt.norm();
+            let f = sd.n + e * sd.mu;
+            let ray: Wrench = (0..3).map(|i| b.wrench[sd.first + i] * f[i]).sum();
+            return Some(Part::Unbounded(ray));
+        }
+    }
+    Some(Part::Bounded {
+        value: 0.0,
+        point: Wrench::zeros(),
+        scale: 0.0,
+        gap: 0.0,
+        accuracy: Accuracy::Full,
+    })
+}
+
+/// `sigma_c = q_c - A_c^T y`.
+pub(super) fn sigma(s: &ExactScratch, j: usize, m: usize, y: &[Real]) -> Vector3 {
+    let mut sg = s.q[j];
+    for (a, yk) in s.a[j * m..(j + 1) * m].iter().zip(y) {
+        sg -= a * *yk;
+    }
+    sg
+}
+
+/// The magnitude of the terms of `sigma_c` (for relative tests).
+pub(super) fn sigma_scale(s: &ExactScratch, j: usize, m: usize, y: &[Real]) -> Real {
+    s.q[j].norm() + (0..m).map(|k| s.a[j * m + k].norm() * y[k].abs()).sum::<Real>()
+}
+
+pub(super) enum Check {
+    Certified(Part),
+    Changed,
+}
+
+/// Checks the Newton point as a certificate; on failure corrects the active set.
+pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
+    let lin = s.lin.len();
+    // The forces, and the scale of forces for the sign tests.
+    let mut f_scale: Real = 0.0;
+    for x in s.lin.iter().flatten() {
+        f_scale = f_scale.max(x.abs());
+    }
+    for (j, st) in s.state.iter().enumerate() {
+        let f = force(&s.soc[j], st);
+        f_scale = f_scale.max(f.norm());
+    }
+    let f_tol = VERIFY_REL * f_scale;
+    let mut changed = false;
+    for j in 0..lin {
+        let mut r = s.c_lin[j];
+        let mut sc = s.c_lin[j].abs();
+        for k in 0..m {
+            let akj = s.lin_a[k * lin + j];
+            r -= akj * s.y[k];
+            sc += (akj * s.y[k]).abs();
+        }
+        match s.lin[j] {
+            Some(x) if x < -f_tol => {
+                s.lin[j] = None;
+                changed = true;
+            }
+            None if r < -VERIFY_REL * sc => {
+                s.lin[j] = Some(0.0);
+                changed = true;
+            }
+            _ => {}
+        }
+    }
+    for j in 0..s.soc.len() {
+        let sd = s.soc[j];
+        let sg = sigma(s, j, m, &s.y);
+        let sc = sigma_scale(s, j, m, &s.y);
+        let sn = sg.dot(&sd.n);
+        let st_vec = sg - sd.n * sn;
+        match s.state[j] {
+            Soc::Off => {
+                if sn - sd.mu * st_vec.norm() < -VERIFY_REL * sc {
+                    let e = -st_vec / st_vec.norm().max(Real::MIN_POSITIVE);
+                    s.state[j] = Soc::Slide {
+                        beta: 0.0,
+                        cs: (e.dot(&sd.t1), e.dot(&sd.t2)),
+                    };
+                    changed = true;
+                }
+            }
+            Soc::Slide { beta, cs } => {
+                let (fhat, e, _) = slide_dirs(&sd, cs);
+                if beta < -f_tol {
+                    s.state[j] = Soc::Off;
+                    changed = true;
+                } else if sg.dot(&e) > VERIFY_REL * sc {
+                    // The dual lies on the wrong side (Newton found the azimuth that prices
+                    // worst): restart at the one it prices best.
+                    let _ = fhat;
+                    let cs = pricing_azimuth(s, j, m).unwrap_or((-cs.0, -cs.1));
+                    s.state[j] = Soc::Slide { beta, cs };
+                    changed = true;
+                }
+            }
+            Soc::Stick(f) => {
+                let fnrm = f.dot(&sd.n);
+                let ft = (f - sd.n * fnrm).norm();
+                if sd.mu * fnrm - ft < -VERIFY_REL * f.norm() {
+                    s.state[j] = Soc::Slide {
+                        beta: fnrm.max(0.0),
+                        cs: azimuth(f.dot(&sd.t1), f.dot(&sd.t2)),
+                    };
+                    changed = true;
+                }
+            }
+        }
+    }
+    if changed {
+        return Check::Changed;
+    }
+    // Certified: clamp to the cones, then the primal and dual values with their residuals.
+    let mut primal = 0.0;
+    let mut scale = 0.0;
+    let mut point = Wrench::zeros();
+    let mut viol_dual = 0.0;
+    let mut resid = std::mem::take(&mut s.resid);
+    resid.clear();
+    resid.extend(s.tau.iter().map(|t| -t));
+    for j in 0..lin {
+        if let Some(x) = s.lin[j] {
+            let x = x.max(0.0);
+            primal += s.c_lin[j] * x;
+            scale += (s.c_lin[j] * x).abs();
+            point += b.wrench[j] * x;
+            for (k, r) in resid.iter_mut().enumerate() {
+                *r += s.lin_a[k * lin + j] * x;
+            }
+        }
+    }
+    for j in 0..s.soc.len() {
+        let sd = s.soc[j];
+        let f = force(&sd, &s.state[j]);
+        let sg = sigma(s, j, m, &s.y);
+        let sn = sg.dot(&sd.n);
+        let v = (sd.mu * (sg - sd.n * sn).norm() - sn).max(0.0);
+        viol_dual += v * f_scale;
+        primal += s.q[j].dot(&f);
+        scale += (0..3).map(|i| (s.q[j][i] * f[i]).abs()).sum::<Real>();
+        for i in 0..3 {
+            point += b.wrench[sd.first + i] * f[i];
+        }
+        for (k, r) in resid.iter_mut().enumerate() {
+            *r += s.a[j * m + k].dot(&f);
+        }
+    }
+    let dual: Real = s.tau.iter().zip(&s.y).map(|(t, y)| t * y).sum();
+    let resid_term: Real = resid.iter().zip(&s.y).map(|(r, y)| (r * y).abs()).sum();
+    s.resid = resid;
+    let gap = (primal - dual).abs() + resid_term + viol_dual;
+    Check::Certified(Part::Bounded {
+        value: -primal,
+        point,
+        scale,
+        gap,
+        accuracy: Accuracy::Full,
+    })
+}
+
+/// The force of a Coulomb contact in the active set (sliding forces clamped to `beta >= 0`).
+pub(super) fn force(sd: &SocData, st: &Soc) -> Vector3 {
+    match st {
+        Soc::Off => Vector3::zeros(),
+        Soc::Slide { beta, cs } => slide_dirs(sd, *cs).0 * beta.max(0.0),
+        Soc::Stick(f) => *f,
+    }
+}

@@ -1,0 +1,485 @@
+//! The exact-cone fast path: Phi's support function with Coulomb cones `|f_t| <= mu f_n`, block
+//! by block, at the speed of the polyhedral path.
+//!
+//! Per block and direction `d` the problem is the small SOCP
+//!
+//! ```text
+//! min  q^T f   s.t.  A f = tau,  f_c in K_c        (q = -W^T d: the block's part of -h(d))
+//! max  tau^T y s.t.  sigma_c = q_c - A_c^T y in K_c* = { sigma_n >= mu |sigma_t| }
+//! ```
+//!
+//! 1. The inner pyramid (each Coulomb cone replaced by its inscribed `L`-edge pyramid, inside
+//!    the cone) is solved by the dense simplex. An unbounded inner LP is an unbounded SOCP
+//!    (its ray lies in the true cones). An infeasible inner LP is checked against the
+//!    circumscribed pyramid (outside the cone): infeasible there too means the SOCP is.
+//! 2. The inner optimum names the active contacts and, per contact, whether its force lies on
+//!    the cone's surface (sliding, at an azimuth `phi`) or inside it (sticking). For that active
+//!    set the KKT conditions are a square system: `A f = tau`; per sliding contact
+//!    `sigma . (n + mu e(phi)) = 0` and `sigma . e_perp(phi) = 0` (the dual on the dual cone's
+//!    surface, opposite the force); per sticking contact `sigma = 0`; per active explicit column
+//!    a zero reduced cost. Newton's method solves it from the inner optimum, with each row
+//!    equilibrated, so no unit enters.
+//! 3. The solution is a certificate: the forces lie in the cones (primal feasible) and every
+//!    `sigma_c` lies in `K_c*` (dual feasible), so `tau^T y <= min <= q^T f`. The reported
+//!    `gap` is `|q^T f - tau^T y|` plus the first-order effect of the final residuals. When a
+//!    check fails the active set is corrected (a contact leaves, joins, starts or stops
+//!    sliding) and Newton runs again; after [`MAX_ROUNDS`] corrections, or when Newton does not
+//!    converge, that block and direction go to clarabel, the reference.
+
+mod certificate;
+mod kkt;
+
+use super::assemble::{ColumnKind, CoupledBlock};
+use super::fast::{self, LpWorkspace};
+use super::outcome::{Accuracy, SolverTrouble, SupportOutcome};
+use super::simplex::{self, Solved};
+use super::Global;
+use crate::friction::tangent_basis;
+use crate::math::{Real, Vector3, Wrench};
+
+#[cfg(test)]
+thread_local! {
+    /// Blocks and directions sent to clarabel on this thread (tests assert the fast path).
+    pub(crate) static FALLBACKS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Active-set corrections before a block and direction go to clarabel.
+pub const MAX_ROUNDS: usize = 8;
+/// Newton iterations per active set.
+const MAX_NEWTON: usize = 40;
+/// Newton stops when every residual is below `NEWTON_REL` times the magnitude of its terms.
+const NEWTON_REL: Real = 1e-13;
+/// Residuals accepted after Newton stalls (rounding), relative as in [`NEWTON_REL`].
+const ACCEPT_REL: Real = 1e-11;
+/// Sign checks of the certificate (primal and dual cone membership), relative to the magnitude
+/// of the terms behind each quantity.
+const VERIFY_REL: Real = 1e-10;
+
+/// One Coulomb contact's place in the active set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Soc {
+    /// No force.
+    Off,
+    /// Force `beta (n + mu e(phi))` on the cone's surface; `cs = (cos phi, sin phi)`.
+    Slide { beta: Real, cs: (Real, Real) },
+    /// Force strictly inside the cone.
+    Stick(Vector3),
+}
+
+/// One Coulomb contact of a block: torque rows per unit force, wrench columns, cone frame.
+#[derive(Clone, Copy, Debug)]
+struct SocData {
+    first: usize,
+    n: Vector3,
+    t1: Vector3,
+    t2: Vector3,
+    mu: Real,
+}
+
+/// Reused storage of the exact path.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ExactScratch {
+    soc: Vec<SocData>,
+    /// Per Coulomb contact and row `k`: `a_ck` with torque row `k` = `a_ck . f_c`.
+    a: Vec<Vector3>,
+    q: Vec<Vector3>,
+    c_lin: Vec<Real>,
+    state: Vec<Soc>,
+    lin: Vec<Option<Real>>,
+    y: Vec<Real>,
+    z: Vec<Real>,
+    z_start: Vec<Real>,
+    res: Vec<Real>,
+    res_scale: Vec<Real>,
+    jac: Vec<Real>,
+    dz: Vec<Real>,
+    outer: Vec<Real>,
+    piv: Vec<usize>,
+    forces: Vec<Vector3>,
+    edges_at: Vec<usize>,
+    /// Per Coulomb contact: `slide_dirs` at its azimuth (sliding contacts).
+    trig: Vec<(Vector3, Vector3, Vector3)>,
+    /// The block's rows with a non-zero entry (a joint beyond every contact has none: its
+    /// torque must be zero, which phase 1 checked), their torques and explicit columns.
+    rows: Vec<usize>,
+    tau: Vec<Real>,
+    lin_a: Vec<Real>,
+    y_start: Vec<Real>,
+    resid: Vec<Real>,
+}
+
+/// The force of a sliding contact per unit `beta`, and its derivative in `phi` over `mu`.
+fn slide_dirs(s: &SocData, (c, si): (Real, Real)) -> (Vector3, Vector3, Vector3) {
+    let e = s.t1 * c + s.t2 * si;
+    let e_perp = s.t2 * c - s.t1 * si;
+    (s.n + e * s.mu, e, e_perp)
+}
+
+/// The support function of an exact-cone Phi in `dirs`, into `out`: polyhedral blocks as on the
+/// simplex path, Coulomb blocks by the certificate above (`inner[i]` is block `i`'s inner
+/// pyramid).
+pub(crate) fn solve_dirs(
+    blocks: &[CoupledBlock],
+    inner: &[CoupledBlock],
+    offset: &Wrench,
+    dirs: &[Wrench],
+    ws: &mut LpWorkspace,
+    out: &mut Vec<SupportOutcome>,
+) -> Result<(), Global> {
+    fast::start(offset, dirs, out);
+    for (b, ib) in blocks.iter().zip(inner) {
+        if b.soc.is_empty() {
+            fast::add_block(b, &b.tau, dirs, ws, out)?;
+        } else {
+            add_exact_block(b, ib, dirs, ws, out)?;
+        }
+    }
+    Ok(())
+}
+
+/// Block `b` (with Coulomb contacts; `ib` its inner pyramid) added to the outcomes.
+fn add_exact_block(
+    b: &CoupledBlock,
+    ib: &CoupledBlock,
+    dirs: &[Wrench],
+    ws: &mut LpWorkspace,
+    out: &mut [SupportOutcome],
+) -> Result<(), Global> {
+    load_block(b, &mut ws.exact);
+    match fast::feasible_basis_for(ib, &b.tau, ws) {
+        Ok(()) => {}
+        Err(Global::Infeasible) => {
+            if outer_infeasible(b, ib, ws)? {
+                return Err(Global::Infeasible);
+            }
+            // Feasible only between the pyramids: clarabel decides, for every direction.
+            return reference_block(b, dirs, out);
+        }
+        Err(g) => return Err(g),
+    }
+    let n_inner = ws.fb.cols();
+    for (d, o) in dirs.iter().zip(out.iter_mut()) {
+        if matches!(o, SupportOutcome::Unbounded { .. }) {
+            continue;
+        }
+        fast::objective(ib, d, &mut ws.c);
+        let solved = ws.fb.solve(&ws.c, &mut ws.scratch);
+        let part = match solved {
+            Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
+            Solved::Unbounded(j) => {
+                // The inner pyramid lies in the true cone: its ray is a ray of the SOCP.
+                let ray = ws.scratch.ray(n_inner, j).map(|(i, x)| ib.wrench[i] * x).sum();
+                Part::Unbounded(ray)
+            }
+            Solved::Optimal(_) => match certificate::certify(b, ib, d, ws) {
+                Some(p) => p,
+                None => {
+                    #[cfg(test)]
+                    FALLBACKS.with(|c| c.set(c.get() + 1));
+                    reference_part(b, d)?
+                }
+            },
+        };
+        match part {
+            Part::Bounded {
+                value,
+                point,
+                scale,
+                gap,
+                accuracy: acc,
+            } => {
+                if let SupportOutcome::Bounded {
+                    value: v,
+                    point: pt,
+                    scale: sc,
+                    gap: g,
+                    accuracy,
+                } = o
+                {
+                    *v += value;
+                    *pt += point;
+                    *sc += scale;
+                    *g += gap;
+                    if acc == Accuracy::Reduced {
+                        *accuracy = Accuracy::Reduced;
+                    }
+                }
+            }
+            Part::Unbounded(ray) => {
+                *o = SupportOutcome::Unbounded {
+                    ray,
+                    accuracy: Accuracy::Full,
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One block's share of a support value.
+enum Part {
+    Bounded {
+        value: Real,
+        point: Wrench,
+        scale: Real,
+        gap: Real,
+        accuracy: Accuracy,
+    },
+    Unbounded(Wrench),
+}
+
+/// The block's Coulomb contacts and live torque rows into the scratch.
+fn load_block(b: &CoupledBlock, s: &mut ExactScratch) {
+    let (m, cols) = (b.tau.len(), b.cols());
+    let lin = b.soc.first().map_or(cols, |x| x.0);
+    s.rows.clear();
+    s.rows
+        .extend((0..m).filter(|&k| b.torque_map[k * cols..(k + 1) * cols].iter().any(|v| *v != 0.0)));
+    s.tau.clear();
+    s.tau.extend(s.rows.iter().map(|&k| b.tau[k]));
+    s.lin_a.clear();
+    for &k in &s.rows {
+        s.lin_a.extend_from_slice(&b.torque_map[k * cols..k * cols + lin]);
+    }
+    s.soc.clear();
+    s.a.clear();
+    for &(first, normal, mu) in &b.soc {
+        let (t1, t2) = tangent_basis(&normal);
+        s.soc.push(SocData {
+            first,
+            n: normal.into_inner(),
+            t1: t1.into_inner(),
+            t2: t2.into_inner(),
+            mu,
+        });
+        for &k in &s.rows {
+            let r = &b.torque_map[k * cols + first..k * cols + first + 3];
+            s.a.push(Vector3::new(r[0], r[1], r[2]));
+        }
+    }
+}
+
+/// Whether the circumscribed pyramid (containing every Coulomb cone) is infeasible too: then
+/// no force in the true cones holds the command.
+fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -> Result<bool, Global> {
+    let n = ib.cols();
+    let s = &mut ws.exact;
+    s.outer.clear();
+    s.outer.extend_from_slice(&ib.torque_map);
+    for (col, kind) in ib.column_kind.iter().enumerate() {
+        if let ColumnKind::Edge(j) = kind {
+            let sd = &s.soc[*j];
+            let v = ib.wrench[col].fixed_rows::<3>(0).into_owned();
+            let vn = v.dot(&sd.n);
+            // v = (n + mu e) / |n + mu e|: the outer edge reaches mu / cos(pi / L).
+            let e = if sd.mu > 0.0 {
+                (v / vn - sd.n) / sd.mu
+            } else {
+                Vector3::zeros()
+            };
+            let edges = ib
+                .column_kind
+                .iter()
+                .filter(|k| **k == ColumnKind::Edge(*j))
+                .count();
+            let grow = 1.0 / (std::f64::consts::PI / edges.max(3) as Real).cos();
+            let w = sd.n + e * (sd.mu * grow);
+            let live = s.rows.len();
+            for (i, &k) in s.rows.iter().enumerate() {
+                s.outer[k * n + col] = s.a[*j * live + i].dot(&w);
+            }
+        }
+    }
+    let outer = std::mem::take(&mut s.outer);
+    let r = simplex::phase1_into(&outer, &b.tau, n, &mut ws.fb, &mut ws.scratch);
+    ws.exact.outer = outer;
+    match r {
+        Ok(feasible) => Ok(!feasible),
+        Err(_) => Err(Global::Trouble(SolverTrouble::MaxIterations)),
+    }
+}
+
+/// Every direction of block `b` from clarabel (the inner pyramid had no feasible basis).
+fn reference_block(b: &CoupledBlock, dirs: &[Wrench], out: &mut [SupportOutcome]) -> Result<(), Global> {
+    for (d, o) in dirs.iter().zip(out.iter_mut()) {
+        if matches!(o, SupportOutcome::Unbounded { .. }) {
+            continue;
+        }
+        match reference_part(b, d)? {
+            Part::Bounded {
+                value,
+                point,
+                scale,
+                gap,
+                accuracy: acc,
+            } => {
+                if let SupportOutcome::Bounded {
+                    value: v,
+                    point: pt,
+                    scale: sc,
+                    gap: g,
+                    accuracy,
+                } = o
+                {
+                    *v += value;
+                    *pt += point;
+                    *sc += scale;
+                    *g += gap;
+                    if acc == Accuracy::Reduced {
+                        *accuracy = Accuracy::Reduced;
+                    }
+                }
+            }
+            Part::Unbounded(ray) => {
+                *o = SupportOutcome::Unbounded {
+                    ray,
+                    accuracy: Accuracy::Full,
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Block `b`'s share in direction `d` from clarabel, the reference.
+fn reference_part(b: &CoupledBlock, d: &Wrench) -> Result<Part, Global> {
+    let r = super::conic::solve_dirs(std::slice::from_ref(b), &Wrench::zeros(), std::slice::from_ref(d))?;
+    match r.into_iter().next() {
+        Some(SupportOutcome::Bounded {
+            value,
+            point,
+            scale,
+            gap,
+            accuracy,
+        }) => Ok(Part::Bounded {
+            value,
+            point,
+            scale,
+            gap,
+            accuracy,
+        }),
+        Some(SupportOutcome::Unbounded { ray, .. }) => Ok(Part::Unbounded(ray)),
+        Some(SupportOutcome::Infeasible) => Err(Global::Trouble(SolverTrouble::Inconsistent)),
+        Some(SupportOutcome::SolverTrouble(t)) => Err(Global::Trouble(t)),
+        None => Err(Global::Trouble(SolverTrouble::NotRun)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FALLBACKS;
+    use crate::friction::{ConeKind, FrictionModel};
+    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
+    use crate::grasp::{Contact, FingerState, GraspState, PalmContact};
+    use crate::kinematics::Joint;
+    use crate::math::{Point3, Real, Vector3};
+    use crate::wrench::{Axis, Method, Phi, PhiOutcome};
+
+    /// One link on a z joint at the origin, touching at `(0.25, 0, 0)` with normal `y`: the
+    /// torque 0.5 N m needs `f_y = 2` N, and the exact cone gives `|f_t| <= 2 mu` around it.
+    fn lever(mu: Real) -> GraspState {
+        GraspState {
+            actuators: vec![],
+            fingers: vec![FingerState {
+                joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
+                torques: vec![0.5],
+                contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
+            }],
+            palm: vec![],
+            friction: FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap(),
+            weight: Vector3::new(0.0, 0.0, -1.0),
+            center_of_gravity: Point3::origin(),
+        }
+    }
+
+    fn fallbacks() -> usize {
+        FALLBACKS.with(std::cell::Cell::get)
+    }
+
+    #[test]
+    fn the_lever_meets_its_closed_form_on_the_certificate_path() {
+        let mu = 0.3;
+        let before = fallbacks();
+        let PhiOutcome::Bounded(e) = Phi::new(&lever(mu)).unwrap().extremes() else {
+            panic!("bounded")
+        };
+        assert_eq!(fallbacks(), before, "no block went to clarabel");
+        let close = |a: Option<Real>, b: Real| (a.unwrap() - b).abs() <= 1e-12;
+        assert!(close(e.range(Axis::Fx).0, -2.0 * mu) && close(e.range(Axis::Fx).1, 2.0 * mu));
+        assert!(close(e.range(Axis::Fy).0, 2.0) && close(e.range(Axis::Fy).1, 2.0));
+        assert!(close(e.range(Axis::Fz).0, -2.0 * mu - 1.0) && close(e.range(Axis::Fz).1, 2.0 * mu - 1.0));
+        // m = (0.25, 0, 0) x f: m_y = -0.25 f_z, m_z = 0.25 f_y.
+        assert!(close(e.range(Axis::My).1, 0.25 * 2.0 * mu));
+        assert!(close(e.range(Axis::Mz).0, 0.5));
+        assert!(e.gap <= 1e-14, "gap {}", e.gap);
+    }
+
+    #[test]
+    fn paper_postures_are_certified_and_agree_with_clarabel() {
+        let fig = crate::paper::figure("fig12").unwrap();
+        let hand = crate::paper::hand();
+        let model = FrictionModel::try_new(crate::paper::friction().mu(), 8, ConeKind::Exact).unwrap();
+        let before = fallbacks();
+        let mut bounded = 0;
+        for (x, y) in [(0.0, 0.0), (0.03, 0.0), (-0.05, 0.04), (0.08, -0.1), (0.02, 0.12)] {
+            let p_g = Point3::new(x, y, -0.22);
+            let Envelopment::Posture(p) = envelop(&hand, &fig.object(p_g), &EnvelopOptions::default()) else {
+                continue;
+            };
+            let state =
+                GraspState::from_posture(p, &crate::paper::torques(), model, crate::paper::weight(), p_g);
+            let phi = Phi::new(&state).unwrap();
+            let (a, b) = (phi.extremes(), phi.extremes_with(Method::Clarabel));
+            let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) else {
+                assert_eq!(a, b);
+                continue;
+            };
+            bounded += 1;
+            for k in 0..6 {
+                for (p, q) in [(&ea.min[k], &eb.min[k]), (&ea.max[k], &eb.max[k])] {
+                    let (p, q) = (p.finite().unwrap(), q.finite().unwrap());
+                    assert!((p - q).abs() <= 1e-7 * (1.0 + q.abs()), "{k}: {p} vs {q}");
+                }
+            }
+            assert!(ea.gap <= 1e-12, "gap {}", ea.gap);
+        }
+        assert!(bounded >= 4, "{bounded} bounded postures");
+        assert_eq!(fallbacks(), before, "every block certified on the fast path");
+    }
+
+    #[test]
+    fn frictionless_and_palm_contacts_take_the_exact_cone_exactly() {
+        // mu = 0: the cone is the normal ray, a single column: f_x and f_z are pinned at 0.
+        let PhiOutcome::Bounded(e) = Phi::new(&lever(0.0)).unwrap().extremes() else {
+            panic!("bounded")
+        };
+        assert_eq!(e.range(Axis::Fx), (Some(0.0), Some(0.0)));
+        // A palm contact pushing along +z: its cone is unbounded along its own directions.
+        let mut s = lever(0.3);
+        s.palm.push(PalmContact {
+            point: Point3::new(0.0, 0.0, 0.1),
+            normal: Vector3::z_axis(),
+            generators: None,
+            mu: None,
+        });
+        let phi = Phi::new(&s).unwrap();
+        let (a, b) = (phi.extremes(), phi.extremes_with(Method::Clarabel));
+        let (PhiOutcome::Unbounded(ea), PhiOutcome::Unbounded(eb)) = (&a, &b) else {
+            panic!("{a:?} / {b:?}")
+        };
+        for k in 0..6 {
+            assert_eq!(
+                ea.min[k].finite().is_some(),
+                eb.min[k].finite().is_some(),
+                "min {k}"
+            );
+            assert_eq!(
+                ea.max[k].finite().is_some(),
+                eb.max[k].finite().is_some(),
+                "max {k}"
+            );
+        }
+        // f_z is bounded below (the palm only pushes): by the lever's -2 mu and the weight.
+        assert!((ea.range(Axis::Fz).0.unwrap() - (-0.6 - 1.0)).abs() <= 1e-12);
+    }
+}
