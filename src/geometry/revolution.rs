@@ -205,7 +205,11 @@ fn refine(
         };
         let t = super::roots::golden_max(&f, t_lo, t_hi);
         let (sq, rq, _, _) = m.at(t);
-        return (t, Real::NAN, cap(sq, rq).min(both(t, sq.clamp(-h, h))));
+        let at_cap = (t, Real::NAN, cap(sq, rq));
+        // The rim's neighbourhood on the lateral surface may come closer within the cell.
+        let (sq0, _, _, _) = m.at(t0);
+        let lateral = refine(profile, h, m, (t0, sq0.clamp(-h, h)), (t_lo, t_hi), cap);
+        return if lateral.2 < at_cap.2 { lateral } else { at_cap };
     }
     let (mut t, mut s) = (t0, s0);
     let eps = 1e-7 * h.max(Real::MIN_POSITIVE);
@@ -221,30 +225,36 @@ fn refine(
         let hts = -dsq - d1 * drq;
         let hss = 1.0 + d1 * d1 + v * d2;
         let det = htt * hss - hts * hts;
-        let (mut dt, mut dsv) = if det > 0.0 && htt > 0.0 {
-            (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
-        } else {
-            (-gt / htt.max(Real::MIN_POSITIVE), -gs / hss.abs().max(1.0))
+        // A variable on its bound with the gradient pushing out stays there (projected Newton);
+        // an indefinite Hessian falls back to a diagonal step.
+        let t_fixed = (t <= t_lo && gt > 0.0) || (t >= t_hi && gt < 0.0);
+        let s_fixed = (s <= -h && gs > 0.0) || (s >= h && gs < 0.0);
+        let ab2 = m.ab.norm_squared().max(Real::MIN_POSITIVE);
+        let diag = |g: Real, hd: Real, floor: Real| -g / hd.max(floor);
+        let (mut dt, mut dsv) = match (t_fixed, s_fixed) {
+            (true, true) => break,
+            (true, false) => (0.0, diag(gs, hss, 1e-6)),
+            (false, true) => (diag(gt, htt, 1e-6 * ab2), 0.0),
+            (false, false) if det > 0.0 && htt > 0.0 => {
+                (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
+            }
+            (false, false) => (diag(gt, htt, 1e-6 * ab2), diag(gs, hss, 1e-6)),
         };
-        // Damp: E must not grow.
+        // Damp: E must not grow; no improving step means the minimum (to rounding).
         let e0 = lateral(t, s);
-        let mut k = 0;
-        loop {
+        let mut moved = false;
+        for _ in 0..50 {
             let (tn, sn) = ((t + dt).clamp(t_lo, t_hi), (s + dsv).clamp(-h, h));
-            if lateral(tn, sn) <= e0 || k == 30 {
-                let done = (tn - t).abs() <= 1e-15 && (sn - s).abs() <= 1e-15 * h;
+            if lateral(tn, sn) <= e0 {
+                moved = (tn - t).abs() > 1e-16 || (sn - s).abs() > 1e-16 * h;
                 t = tn;
                 s = sn;
-                if done {
-                    return (t, s, both(t, s));
-                }
                 break;
             }
             dt *= 0.5;
             dsv *= 0.5;
-            k += 1;
         }
-        if (dt.abs() <= 1e-14) && (dsv.abs() <= 1e-14 * h) {
+        if !moved {
             break;
         }
     }
@@ -267,5 +277,58 @@ fn caps(h: Real, lo: Real, hi: Real) -> impl Fn(Real, Real) -> Real {
         let a = (s0 + h).powi(2) + (r0 - lo).max(0.0).powi(2);
         let b = (s0 - h).powi(2) + (r0 - hi).max(0.0).powi(2);
         a.min(b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Shape;
+
+    /// Segments around the three tsuzumi: the sphere bound never exceeds the distance, and the
+    /// grid-and-Newton minimum is the smallest of 2001 samples (or smaller, to rounding).
+    #[test]
+    fn bounds_hold_and_minima_beat_dense_sampling() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        for r in [0.1, 0.2, 0.3] {
+            let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
+            let super::super::shape::Kind::Revolution {
+                profile,
+                half_length,
+                table,
+                slabs,
+            } = &shape.kind
+            else {
+                panic!("a solid of revolution")
+            };
+            let mut m = Vec::new();
+            for _ in 0..300 {
+                let mut p = || Point3::new(0.8 * next() - 0.4, 0.9 * next() - 0.45, 0.8 * next() - 0.4);
+                let (a, b) = (p(), p());
+                let dense = (0..=2000)
+                    .map(|k| shape.nearest(&(a + (b - a) * (k as Real / 2000.0))).distance)
+                    .fold(Real::INFINITY, Real::min);
+                if dense <= 0.0 {
+                    continue;
+                }
+                assert!(
+                    slabs.lower_bound(&a, &b) <= dense + 1e-12,
+                    "bound above the distance"
+                );
+                segment_minima(profile, *half_length, table, &a, &b, &mut m);
+                let best = m.iter().map(|x| x.2).fold(Real::INFINITY, Real::min).sqrt();
+                assert!(
+                    best <= dense + 1e-12,
+                    "r {r}: {best} vs dense {dense} a {a:?} b {b:?} minima {m:?}"
+                );
+                assert!(best >= dense - 1e-3, "r {r}: {best} far below dense {dense}");
+            }
+        }
     }
 }
