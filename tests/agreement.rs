@@ -184,26 +184,7 @@ fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String
             return Err(format!("gap {} at magnitude {mag}", e.gap));
         }
     }
-    match (a, b) {
-        (PhiOutcome::Infeasible, PhiOutcome::Infeasible) => Ok(()),
-        (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y))
-        | (PhiOutcome::Unbounded(x), PhiOutcome::Unbounded(y)) => {
-            for k in 0..6 {
-                for (p, q) in [
-                    (x.min[k].finite(), y.min[k].finite()),
-                    (x.max[k].finite(), y.max[k].finite()),
-                ] {
-                    match (p, q) {
-                        (Some(p), Some(q)) if (p - q).abs() <= 1e-6 * (1.0 + p.abs().max(q.abs())) => {}
-                        (None, None) => {}
-                        _ => return Err(format!("axis {k}: {p:?} vs {q:?}")),
-                    }
-                }
-            }
-            Ok(())
-        }
-        _ => Err(format!("status differs: {a:?} vs {b:?}")),
-    }
+    agree_to(a, b, 1e-6)
 }
 
 proptest! {

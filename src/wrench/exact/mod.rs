@@ -180,7 +180,16 @@ fn add_exact_block(
                 }
             },
         };
-        match part {
+        part.add_to(o);
+    }
+    Ok(())
+}
+
+impl Part {
+    /// Adds this share to the accumulated outcome `o` (bounded so far): values, points, scales
+    /// and gaps add, the lower accuracy wins, and an unbounded share makes `o` unbounded.
+    fn add_to(self, o: &mut SupportOutcome) {
+        match self {
             Part::Bounded {
                 value,
                 point,
@@ -213,7 +222,6 @@ fn add_exact_block(
             }
         }
     }
-    Ok(())
 }
 
 /// One block's share of a support value.
@@ -305,38 +313,7 @@ fn reference_block(b: &CoupledBlock, dirs: &[Wrench], out: &mut [SupportOutcome]
         if matches!(o, SupportOutcome::Unbounded { .. }) {
             continue;
         }
-        match reference_part(b, d)? {
-            Part::Bounded {
-                value,
-                point,
-                scale,
-                gap,
-                accuracy: acc,
-            } => {
-                if let SupportOutcome::Bounded {
-                    value: v,
-                    point: pt,
-                    scale: sc,
-                    gap: g,
-                    accuracy,
-                } = o
-                {
-                    *v += value;
-                    *pt += point;
-                    *sc += scale;
-                    *g += gap;
-                    if acc == Accuracy::Reduced {
-                        *accuracy = Accuracy::Reduced;
-                    }
-                }
-            }
-            Part::Unbounded(ray) => {
-                *o = SupportOutcome::Unbounded {
-                    ray,
-                    accuracy: Accuracy::Full,
-                }
-            }
-        }
+        reference_part(b, d)?.add_to(o);
     }
     Ok(())
 }
