@@ -13,6 +13,11 @@ use proptest::prelude::*;
 
 /// Relative agreement of two outcomes: same status, values to `1e-7 (1 + |v|)`.
 fn agree(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
+    agree_to(a, b, 1e-7)
+}
+
+/// Same status, finite values to `tol (1 + |v|)`, infinite sides matching.
+fn agree_to(a: &PhiOutcome, b: &PhiOutcome, tol: f64) -> std::result::Result<(), String> {
     match (a, b) {
         (PhiOutcome::Infeasible, PhiOutcome::Infeasible) => Ok(()),
         (PhiOutcome::Bounded(x), PhiOutcome::Bounded(y))
@@ -23,7 +28,7 @@ fn agree(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
                     (x.max[k].finite(), y.max[k].finite()),
                 ] {
                     match (p, q) {
-                        (Some(p), Some(q)) if (p - q).abs() <= 1e-7 * (1.0 + p.abs().max(q.abs())) => {}
+                        (Some(p), Some(q)) if (p - q).abs() <= tol * (1.0 + p.abs().max(q.abs())) => {}
                         (None, None) => {}
                         _ => return Err(format!("axis {k}: {p:?} vs {q:?}")),
                     }
