@@ -54,11 +54,18 @@ pub(crate) struct Closed {
 pub(crate) struct Ctx<'a> {
     pub obj: &'a Object,
     pub rc: Real,
+    /// The last distance minimum `(t, s)` on a solid of revolution, tracked across the angles
+    /// of one link's closing.
+    warm: std::cell::Cell<Option<(Real, Real)>>,
 }
 
 impl<'a> Ctx<'a> {
     pub(crate) fn new(obj: &'a Object, rc: Real) -> Self {
-        Self { obj, rc }
+        Self {
+            obj,
+            rc,
+            warm: std::cell::Cell::new(None),
+        }
     }
 }
 
@@ -213,9 +220,24 @@ impl Ctx<'_> {
             if super::revolution::crosses(profile, *half_length, &a, &b) {
                 return -self.rc;
             }
+            let h = *half_length;
+            if let Some(w) = self.warm.get() {
+                if let Some((t, s, e)) =
+                    super::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
+                {
+                    self.warm.set(Some((t, s)));
+                    return e.sqrt() - self.rc;
+                }
+            }
             let mut m = Vec::new();
-            super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
-            return m.iter().map(|x| x.2).fold(Real::INFINITY, Real::min).sqrt() - self.rc;
+            super::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
+            let best =
+                m.iter().copied().fold(
+                    (0.0, Real::NAN, Real::INFINITY),
+                    |b, x| if x.2 < b.2 { x } else { b },
+                );
+            self.warm.set(Some((best.0, best.1)));
+            return best.2.sqrt() - self.rc;
         }
         self.minima(seg)
             .iter()
@@ -841,7 +863,7 @@ mod revolution_tests {
     fn tilted_revolution_postures_equal_the_general_path() {
         let hand = crate::paper::hand();
         let mut compared = 0;
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_angle): (f64, f64) = (0.0, 0.0);
         for r in [0.1, 0.2, 0.3] {
             for (a, b) in [
                 (2.0f64, 0.0f64),
@@ -852,7 +874,13 @@ mod revolution_tests {
             ] {
                 let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
                     * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
-                for (x, y, z) in [(0.0, 0.0, -0.26), (0.03, 0.05, -0.3), (-0.05, -0.08, -0.28)] {
+                for (x, y, z) in [
+                    (0.0, 0.0, -0.26),
+                    (0.03, 0.05, -0.3),
+                    (-0.05, -0.08, -0.28),
+                    (0.06, -0.02, -0.34),
+                    (-0.02, 0.1, -0.24),
+                ] {
                     let obj = crate::paper::tsuzumi(r, Point3::origin())
                         .unwrap()
                         .placed(&Point3::new(x, y, z), &rot);
@@ -866,6 +894,9 @@ mod revolution_tests {
                             for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
                                 worst = worst.max((cf.point - cg.point).norm());
                             }
+                            for (af, ag) in p.angles.iter().flatten().zip(q.angles.iter().flatten()) {
+                                worst_angle = worst_angle.max((af - ag).abs());
+                            }
                             assert_eq!(
                                 p.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
                                 q.contacts.iter().map(Vec::len).collect::<Vec<_>>()
@@ -876,8 +907,11 @@ mod revolution_tests {
                 }
             }
         }
-        assert!(compared >= 20);
-        assert!(worst <= 1e-9, "worst contact difference {worst:e} m");
+        assert!(compared >= 40);
+        // The worst is a tilted cylinder's contact along a link whose distance minimum is flat
+        // (1.7e-9 m); the closing angles agree to rounding.
+        assert!(worst <= 2e-9, "worst contact difference {worst:e} m");
+        assert!(worst_angle <= 1e-11, "worst angle difference {worst_angle:e} rad");
     }
 
     /// A convex polyhedron (an ellipsoid hull of about 2k triangles): parry's closest points

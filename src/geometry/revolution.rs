@@ -28,14 +28,16 @@ const SLAB_MARGIN: Real = 1e-3;
 /// Segment points of the near-field grid.
 pub const T_SAMPLES: usize = 16;
 
-/// The bounding spheres of a solid of revolution about local `y`: `(centre s, radius)`.
+/// The bounding spheres of a solid of revolution about local `y`: `(centre s, radius)`, and
+/// per slab its largest radius (with the same margin).
 #[derive(Clone, Debug)]
-pub(crate) struct Slabs(Vec<(Real, Real)>);
+pub(crate) struct Slabs(Vec<(Real, Real)>, Vec<Real>, Real);
 
 impl Slabs {
     /// The spheres of `profile` over `[-h, h]`.
     pub(crate) fn new(profile: &Profile, h: Real) -> Self {
         let ds = 2.0 * h / SLABS as Real;
+        let mut radii = Vec::with_capacity(SLABS);
         let spheres = (0..SLABS)
             .map(|k| {
                 let lo = -h + ds * k as Real;
@@ -47,10 +49,39 @@ impl Slabs {
                     .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real).1.abs())
                     .fold(0.0, Real::max);
                 let rmax = rmax + slope * ds / SLAB_SAMPLES as Real + SLAB_MARGIN * rmax;
+                radii.push(rmax);
                 (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
             })
             .collect();
-        Self(spheres)
+        Self(spheres, radii, h)
+    }
+
+    /// Whether no slab farther than two slabs from `s` along the axis can hold a point nearer
+    /// to the segment `[a, b]` than `d`: per slab the meridian distance to its rectangle
+    /// `[s_k, s_k+1] x [0, rho_max]`, bounded below by the segment's smallest axial gap and its
+    /// smallest radial gap (each at its own point of the segment, so their combination is a
+    /// lower bound).
+    pub(crate) fn others_farther(&self, a: &Point3, b: &Point3, s: Real, d: Real) -> bool {
+        let ds = 2.0 * self.2 / SLABS as Real;
+        let (s_lo, s_hi) = (a.y.min(b.y), a.y.max(b.y));
+        // The smallest distance of the segment from the axis (the origin of the xz-plane).
+        let (ax, az, bx, bz) = (a.x, a.z, b.x - a.x, b.z - a.z);
+        let l2 = bx * bx + bz * bz;
+        let t = if l2 > 0.0 {
+            (-(ax * bx + az * bz) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let r_min = ((ax + t * bx).powi(2) + (az + t * bz).powi(2)).sqrt();
+        self.0.iter().zip(&self.1).all(|(&(mid, _), &rmax)| {
+            if (mid - s).abs() <= 2.0 * ds {
+                return true;
+            }
+            let (k_lo, k_hi) = (mid - 0.5 * ds, mid + 0.5 * ds);
+            let gs = (k_lo - s_hi).max(s_lo - k_hi).max(0.0);
+            let gr = (r_min - rmax).max(0.0);
+            gs * gs + gr * gr > d * d
+        })
     }
 
     /// A lower bound of the distance from the segment `[a, b]` (local frame) to the solid.
@@ -259,6 +290,27 @@ fn refine(
         }
     }
     (t, s, both(t, s))
+}
+
+/// The segment's distance minimum tracked from the last one (`warm = (t, s)`, `s` on the
+/// lateral surface): Newton over the whole segment from it, accepted only when no slab beyond
+/// its neighbours can hold a nearer point ([`Slabs::others_farther`]). `None`: search the grid.
+pub(crate) fn tracked_minimum(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    slabs: &Slabs,
+    a: &Point3,
+    b: &Point3,
+    warm: (Real, Real),
+) -> Option<(Real, Real, Real)> {
+    if warm.1.is_nan() {
+        return None;
+    }
+    let m = Meridian { a: *a, ab: b - a };
+    let cap = caps(h, table[0], table[table.len() - 1]);
+    let (t, s, e) = refine(profile, h, &m, warm, (0.0, 1.0), &cap);
+    (!s.is_nan() && slabs.others_farther(a, b, s, e.sqrt())).then_some((t, s, e))
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered
