@@ -27,7 +27,6 @@ use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::{ConeKind, FrictionModel};
 use crate::math::{Real, Rotation3, Vector3};
 use crate::pipe::{PipeSampling, PipeSearch, VirtualPipe};
-use crate::sliding::Sense;
 use crate::wrench::Method;
 
 /// What a certified verdict must survive: the exact Coulomb cone over an orientation set.
@@ -122,28 +121,24 @@ impl Certification {
     }
 }
 
-/// The certainty of each axis of a model cell from the robust cell at the same `p_G`.
+/// The certainty of each axis of a model cell from the robust cell at the same `p_G`: an arrow
+/// is certified when the robust cell slides the same way along that axis.
 fn certainties(model: &[AxisFlow], robust: &CellState) -> Vec<Certainty> {
+    let robust_sense = |name: &str| match robust {
+        CellState::Flow { axes, .. } => axes
+            .iter()
+            .find(|r| r.name == name)
+            .and_then(|r| r.verdict.slides),
+        _ => None,
+    };
     model
         .iter()
         .map(|a| match a.verdict.slides {
             None => Certainty::NoArrow,
-            Some(sense) => {
-                if robust.symbol(&a.name) == Some(symbol(sense)) {
-                    Certainty::Certified
-                } else {
-                    Certainty::ModelOnly
-                }
-            }
+            Some(sense) if robust_sense(&a.name) == Some(sense) => Certainty::Certified,
+            Some(_) => Certainty::ModelOnly,
         })
         .collect()
-}
-
-fn symbol(s: Sense) -> &'static str {
-    match s {
-        Sense::Positive => "+",
-        Sense::Negative => "-",
-    }
 }
 
 /// A force-flow diagram of the model scene ([`force_flow`]) with every flow cell's axes
@@ -261,17 +256,7 @@ pub fn certified_search(
     if let Some(w) = &mut m.widest {
         w.certified = tried.iter().find(|t| t.pipe == w.pipe).map(|t| t.stable);
     }
-    let widest = tried
-        .iter()
-        .filter(|r| r.stable)
-        .fold(None::<&crate::pipe::TransitionReport>, |b, r| {
-            if b.is_none_or(|b| r.pipe.radius > b.pipe.radius) {
-                Some(r)
-            } else {
-                b
-            }
-        })
-        .cloned();
+    let widest = crate::pipe::widest_of(&tried);
     Ok(CertifiedSearch {
         model: m,
         certified: PipeSearch { tried, widest },

@@ -361,7 +361,7 @@ pub fn widest_pipe(
 }
 
 /// The widest stable report (the first among equals), if any.
-fn widest_of(tried: &[TransitionReport]) -> Option<TransitionReport> {
+pub(crate) fn widest_of(tried: &[TransitionReport]) -> Option<TransitionReport> {
     tried
         .iter()
         .filter(|r| r.stable)

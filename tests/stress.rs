@@ -11,14 +11,7 @@ fn ten_thousand_inputs_without_a_panic_or_a_hang() {
     };
     // Every generator ran its share, and the campaign reached the interesting outcomes (not
     // only the input errors).
-    for g in [
-        "snapshot_text",
-        "structured",
-        "shapes",
-        "mesh_bytes",
-        "urdf",
-        "grasp_cli",
-    ] {
+    for g in tools::stress::GENERATORS {
         assert_eq!(counts[&format!("{g}: inputs")], 2000, "{g}");
     }
     for k in [

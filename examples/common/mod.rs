@@ -214,31 +214,20 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let t0 = std::time::Instant::now();
         let d = forceflow::diagram::force_flow(&scene, &fig.grid(n), &axes).map_err(|e| e.to_string())?;
         let dt = t0.elapsed();
-        let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
-        let labels = render::Labels {
-            title: format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
-            subtitle: format!(
-                "{} = {:.2} m, N = {n}, tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
-                ["x", "y", "z"][fig.fixed.0],
-                fig.fixed.1
-            ),
-            u_name: names[0].clone(),
-            v_name: names[1].clone(),
-        };
-        write(&format!("{}.svg", fig.name), &render::diagram_svg(&d, &labels))?;
-        let json = report::diagram_json(&d, fig.name, &fig.object_name());
-        write(&format!("{}.json", fig.name), &json.to_string())?;
-        let mut counts = std::collections::BTreeMap::new();
-        for c in &d.cells {
-            *counts.entry(c.state.code()).or_insert(0usize) += 1;
-        }
+        let labels = figure_labels(
+            &fig,
+            n,
+            format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
+            ", tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
+        );
+        write_diagram(&write, fig.name, &d, &labels, &fig.object_name())?;
         let _ = writeln!(
             summary,
             "{}: {} cells in {:.1} ms, {:?}",
             fig.name,
             d.cells.len(),
             dt.as_secs_f64() * 1e3,
-            counts
+            state_counts(&d)
         );
     }
     let cert = forceflow::certify::Certification::paper_tilts();
@@ -249,21 +238,14 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let d = forceflow::certify::certified_diagram(&fig.valid_scene(), &cert, &fig.grid(n), &axes)
             .map_err(|e| e.to_string())?;
         let dt = t0.elapsed();
-        let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
-        let labels = render::Labels {
-            title: format!("Force-flow diagram {} certified: {}", fig.name, fig.object_name()),
-            subtitle: format!(
-                "{} = {:.2} m, N = {n}; filled: also true for the exact cone over 9 tilts (a, b in -5, 0, 5 deg)",
-                ["x", "y", "z"][fig.fixed.0],
-                fig.fixed.1
-            ),
-            u_name: names[0].clone(),
-            v_name: names[1].clone(),
-        };
+        let labels = figure_labels(
+            &fig,
+            n,
+            format!("Force-flow diagram {} certified: {}", fig.name, fig.object_name()),
+            "; filled: also true for the exact cone over 9 tilts (a, b in -5, 0, 5 deg)",
+        );
         let file = format!("{name}_robust");
-        write(&format!("{file}.svg"), &render::diagram_svg(&d, &labels))?;
-        let json = report::diagram_json(&d, &file, &fig.object_name());
-        write(&format!("{file}.json"), &json.to_string())?;
+        write_diagram(&write, &file, &d, &labels, &fig.object_name())?;
         let (yes, no) = forceflow::certify::arrow_counts(&d);
         let _ = writeln!(
             summary,
@@ -279,23 +261,14 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let t0 = std::time::Instant::now();
         let (d, labels) = hands::allegro_figure(24)?;
         let dt = t0.elapsed();
-        write("allegro_sphere.svg", &render::diagram_svg(&d, &labels))?;
-        let json = report::diagram_json(
-            &d,
-            "allegro_sphere",
-            &format!("sphere R={}", hands::ALLEGRO_SPHERE),
-        );
-        write("allegro_sphere.json", &json.to_string())?;
-        let mut counts = std::collections::BTreeMap::new();
-        for c in &d.cells {
-            *counts.entry(c.state.code()).or_insert(0usize) += 1;
-        }
+        let object = format!("sphere R={}", hands::ALLEGRO_SPHERE);
+        write_diagram(&write, "allegro_sphere", &d, &labels, &object)?;
         let _ = writeln!(
             summary,
             "allegro_sphere (Allegro-class hand from URDF): {} cells in {:.1} ms, {:?}",
             d.cells.len(),
             dt.as_secs_f64() * 1e3,
-            counts
+            state_counts(&d)
         );
     }
     let (offsets, radii) = paper_pipe_candidates();
@@ -348,6 +321,46 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let _ = writeln!(summary, "{}", torque_figures(&write, &scene, &template, label)?);
     }
     Ok(summary)
+}
+
+/// The labels of a paper figure's diagram: `title`, and as subtitle the fixed plane and `N`
+/// followed by `detail` (with its own separator).
+fn figure_labels(fig: &paper::Figure, n: usize, title: String, detail: &str) -> render::Labels {
+    let names: Vec<String> = fig.axes().iter().map(|a| a.name.clone()).collect();
+    render::Labels {
+        title,
+        subtitle: format!(
+            "{} = {:.2} m, N = {n}{detail}",
+            ["x", "y", "z"][fig.fixed.0],
+            fig.fixed.1
+        ),
+        u_name: names[0].clone(),
+        v_name: names[1].clone(),
+    }
+}
+
+/// Writes a diagram as `<file>.svg` and `<file>.json`.
+fn write_diagram(
+    write: &dyn Fn(&str, &str) -> Result<(), String>,
+    file: &str,
+    d: &forceflow::diagram::Diagram,
+    labels: &render::Labels,
+    object: &str,
+) -> Result<(), String> {
+    write(&format!("{file}.svg"), &render::diagram_svg(d, labels))?;
+    write(
+        &format!("{file}.json"),
+        &report::diagram_json(d, file, object).to_string(),
+    )
+}
+
+/// How many cells of a diagram are in each state.
+fn state_counts(d: &forceflow::diagram::Diagram) -> std::collections::BTreeMap<&'static str, usize> {
+    let mut counts = std::collections::BTreeMap::new();
+    for c in &d.cells {
+        *counts.entry(c.state.code()).or_insert(0usize) += 1;
+    }
+    counts
 }
 
 /// A few lines on a pipe search: the widest stable pipe, or why none was found.

@@ -629,6 +629,16 @@ fn urdf_input(g: &mut Gen, kinds: &mut Vec<String>) {
     }
 }
 
+/// The campaign's generators, in the order of `iteration % 6`.
+pub const GENERATORS: [&str; 6] = [
+    "snapshot_text",
+    "structured",
+    "shapes",
+    "mesh_bytes",
+    "urdf",
+    "grasp_cli",
+];
+
 /// Runs `iterations` inputs from `seed`, cycling through the generators; returns the counts or
 /// the first failure (a panic, or an input slower than [`CALL_BOUND`]).
 ///
@@ -642,19 +652,12 @@ pub fn campaign(iterations: u64, seed: u64) -> Result<Counts, Failure> {
     let mut result = Ok(());
     for it in 0..iterations {
         let mut g = Gen::new(seed ^ it.wrapping_mul(0x2545_f491_4f6c_dd1d));
-        let which = (it % 6) as usize;
+        let which = (it % GENERATORS.len() as u64) as usize;
         kinds.clear();
         let t0 = Instant::now();
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| one(&mut g, which, &mut kinds)));
         let dt = t0.elapsed();
-        let name = [
-            "snapshot_text",
-            "structured",
-            "shapes",
-            "mesh_bytes",
-            "urdf",
-            "grasp_cli",
-        ][which];
+        let name = GENERATORS[which];
         match run {
             Err(p) => {
                 let msg = p

@@ -855,15 +855,51 @@ fn link_contacts(
 #[cfg(test)]
 mod revolution_tests {
     use super::GENERAL_ONLY;
-    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
+    use crate::geometry::{envelop, EnvelopOptions, Envelopment, Object};
     use crate::math::{Point3, Rotation3, Vector3};
+
+    /// The largest contact and angle differences so far between the fast paths and the general
+    /// one, and the postures compared.
+    #[derive(Default)]
+    struct Worst {
+        contact: f64,
+        angle: f64,
+        compared: usize,
+    }
+
+    impl Worst {
+        /// Closes the paper hand on `obj` on both paths: the same outcome, and for a posture
+        /// the same contact counts, with the differences recorded.
+        fn compare(&mut self, obj: &Object, what: &str) {
+            let hand = crate::paper::hand();
+            let fast = envelop(&hand, obj, &EnvelopOptions::default());
+            GENERAL_ONLY.with(|g| g.set(true));
+            let general = envelop(&hand, obj, &EnvelopOptions::default());
+            GENERAL_ONLY.with(|g| g.set(false));
+            match (&fast, &general) {
+                (Envelopment::Posture(p), Envelopment::Posture(q)) => {
+                    self.compared += 1;
+                    for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
+                        self.contact = self.contact.max((cf.point - cg.point).norm());
+                    }
+                    for (af, ag) in p.angles.iter().flatten().zip(q.angles.iter().flatten()) {
+                        self.angle = self.angle.max((af - ag).abs());
+                    }
+                    assert_eq!(
+                        p.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
+                        q.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
+                        "{what}"
+                    );
+                }
+                (f, g) => assert_eq!(f, g, "{what}"),
+            }
+        }
+    }
 
     /// Tilted tsuzumi of every kind: the fast meridian path against the general one.
     #[test]
     fn tilted_revolution_postures_equal_the_general_path() {
-        let hand = crate::paper::hand();
-        let mut compared = 0;
-        let (mut worst, mut worst_angle): (f64, f64) = (0.0, 0.0);
+        let mut worst = Worst::default();
         for r in [0.1, 0.2, 0.3] {
             for (a, b) in [
                 (2.0f64, 0.0f64),
@@ -871,6 +907,10 @@ mod revolution_tests {
                 (5.0, -5.0),
                 (0.0, 0.0),
                 (1.0, 30.0),
+                (10.0, 0.0),
+                (-20.0, 15.0),
+                (45.0, 0.0),
+                (90.0, 10.0),
             ] {
                 let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
                     * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
@@ -884,41 +924,29 @@ mod revolution_tests {
                     let obj = crate::paper::tsuzumi(r, Point3::origin())
                         .unwrap()
                         .placed(&Point3::new(x, y, z), &rot);
-                    let fast = envelop(&hand, &obj, &EnvelopOptions::default());
-                    GENERAL_ONLY.with(|g| g.set(true));
-                    let general = envelop(&hand, &obj, &EnvelopOptions::default());
-                    GENERAL_ONLY.with(|g| g.set(false));
-                    match (&fast, &general) {
-                        (Envelopment::Posture(p), Envelopment::Posture(q)) => {
-                            compared += 1;
-                            for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
-                                worst = worst.max((cf.point - cg.point).norm());
-                            }
-                            for (af, ag) in p.angles.iter().flatten().zip(q.angles.iter().flatten()) {
-                                worst_angle = worst_angle.max((af - ag).abs());
-                            }
-                            assert_eq!(
-                                p.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
-                                q.contacts.iter().map(Vec::len).collect::<Vec<_>>()
-                            );
-                        }
-                        (f, g) => assert_eq!(f, g, "r {r} tilt ({a}, {b}) at ({x}, {y}, {z})"),
-                    }
+                    worst.compare(&obj, &format!("r {r} tilt ({a}, {b}) at ({x}, {y}, {z})"));
                 }
             }
         }
-        assert!(compared >= 40);
+        assert!(worst.compared >= 40);
         // The worst is a tilted cylinder's contact along a link whose distance minimum is flat
         // (1.7e-9 m); the closing angles agree to rounding.
-        assert!(worst <= 2e-9, "worst contact difference {worst:e} m");
-        assert!(worst_angle <= 1e-11, "worst angle difference {worst_angle:e} rad");
+        assert!(
+            worst.contact <= 2e-9,
+            "worst contact difference {:e} m",
+            worst.contact
+        );
+        assert!(
+            worst.angle <= 1e-11,
+            "worst angle difference {:e} rad",
+            worst.angle
+        );
     }
 
     /// A convex polyhedron (an ellipsoid hull of about 2k triangles): parry's closest points
     /// against the sampled minima along each link.
     #[test]
     fn convex_postures_equal_the_general_path() {
-        let hand = crate::paper::hand();
         let n = 22;
         let mut pts = Vec::new();
         for i in 1..n {
@@ -933,35 +961,22 @@ mod revolution_tests {
             }
         }
         let shape = crate::geometry::Shape::convex_hull(&pts).unwrap();
-        let mut compared = 0;
-        let mut worst: f64 = 0.0;
+        let mut worst = Worst::default();
         for (x, y, z) in [
             (0.0, 0.0, -0.25),
             (0.03, 0.05, -0.28),
             (-0.04, -0.06, -0.3),
             (0.05, 0.0, -0.22),
         ] {
-            let obj = crate::geometry::Object::try_new(
-                shape.clone(),
-                crate::math::Isometry3::translation(x, y, z),
-                Vector3::new(0.0, 0.0, -1.0),
-            )
-            .unwrap();
-            let fast = envelop(&hand, &obj, &EnvelopOptions::default());
-            GENERAL_ONLY.with(|g| g.set(true));
-            let general = envelop(&hand, &obj, &EnvelopOptions::default());
-            GENERAL_ONLY.with(|g| g.set(false));
-            match (&fast, &general) {
-                (Envelopment::Posture(p), Envelopment::Posture(q)) => {
-                    compared += 1;
-                    for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
-                        worst = worst.max((cf.point - cg.point).norm());
-                    }
-                }
-                (f, g) => assert_eq!(f, g),
-            }
+            let pose = crate::math::Isometry3::translation(x, y, z);
+            let obj = Object::try_new(shape.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
+            worst.compare(&obj, &format!("convex at ({x}, {y}, {z})"));
         }
-        assert!(compared >= 3);
-        assert!(worst <= 1e-9, "worst contact difference {worst:e} m");
+        assert!(worst.compared >= 3);
+        assert!(
+            worst.contact <= 1e-9,
+            "worst contact difference {:e} m",
+            worst.contact
+        );
     }
 }

@@ -29,7 +29,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     s.c_lin.extend(b.wrench[..lin].iter().map(|w| -w.dot(d)));
     if m == 0 {
         // No live rows: with rows, every torque is zero (phase 1 held it), as for the palm.
-        return rowless(b, s, lin);
+        return rowless(b, s);
     }
     // Active set from the inner optimum.
     s.state.clear();
@@ -51,7 +51,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     }
     // Initial duals: the inner LP's. A sliding contact starts at the azimuth these duals price
     // best (the true cone's best direction against them), with the inner optimum's normal force.
-    if !inner_duals(ib, b.tau.len(), ws) {
+    if !inner_duals(ib, ws) {
         let y_all = ws.fb.duals(&ib.torque_map, b.tau.len(), &ws.c, &ws.scratch);
         let s = &mut ws.exact;
         s.y.clear();
@@ -79,7 +79,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     // The inner optimum itself is a certificate when its duals are feasible for the true cones
     // (forces at the apex, objectives blind to a contact's free direction): its forces lie in
     // the cones already.
-    if let Some(part) = inner_certificate(b, ib, s, m, ws.scratch.basic(n_inner)) {
+    if let Some(part) = inner_certificate(ib, s, m, ws.scratch.basic(n_inner)) {
         return Some(part);
     }
     if let Some(part) = dual_vertex(b, s, m).or_else(|| one_slide(b, s, m)) {
@@ -252,7 +252,7 @@ pub(super) fn one_slide(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Opt
     let saved = s.state[j];
     for phi in [psi + w, psi - w] {
         let cs = (phi.cos(), phi.sin());
-        let (fhat, e, e_perp) = slide_dirs(&sd, cs);
+        let (fhat, _, e_perp) = slide_dirs(&sd, cs);
         let u = map(&fhat);
         let uu = u.0 * u.0 + u.1 * u.1;
         let beta = (u.0 * t0 + u.1 * t1) / uu;
@@ -269,7 +269,6 @@ pub(super) fn one_slide(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Opt
         }
         s.y[0] = (r0 * m11 - m01 * r1) / det;
         s.y[1] = (m00 * r1 - r0 * m10) / det;
-        let _ = e;
         s.state[j] = Soc::Slide { beta, cs };
         match check(b, s, m) {
             Check::Certified(part) => return Some(part),
@@ -286,7 +285,7 @@ pub(super) fn one_slide(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Opt
 /// The duals of the inner optimum on the live rows, `y^T A_B = c_B`, into `ws.exact.y` without
 /// allocating: `false` when the basis does not span exactly the live rows (then the simplex's
 /// minimum-norm duals are used).
-pub(super) fn inner_duals(ib: &CoupledBlock, m_all: usize, ws: &mut LpWorkspace) -> bool {
+pub(super) fn inner_duals(ib: &CoupledBlock, ws: &mut LpWorkspace) -> bool {
     let n_inner = ib.cols();
     let s = &mut ws.exact;
     let m = s.rows.len();
@@ -304,7 +303,6 @@ pub(super) fn inner_duals(ib: &CoupledBlock, m_all: usize, ws: &mut LpWorkspace)
         }
         s.dz.push(ws.c[col]);
     }
-    let _ = m_all;
     if count != m || !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
         return false;
     }
@@ -316,7 +314,6 @@ pub(super) fn inner_duals(ib: &CoupledBlock, m_all: usize, ws: &mut LpWorkspace)
 /// The inner LP's optimum (basic columns `basic`) with the duals in `s.y` as a certificate of
 /// the SOCP, when those duals are feasible for every true cone.
 pub(super) fn inner_certificate(
-    b: &CoupledBlock,
     ib: &CoupledBlock,
     s: &ExactScratch,
     m: usize,
@@ -350,8 +347,6 @@ pub(super) fn inner_certificate(
     let mut resid = [0.0 as Real; 0].to_vec();
     resid.extend(s.tau.iter().map(|t| -t));
     for (col, x) in basic {
-        let c = -ib.wrench[col].dot(&Wrench::zeros()); // placeholder keeps types aligned
-        let _ = c;
         let w = ib.wrench[col];
         let f3 = w.fixed_rows::<3>(0) * x;
         f_scale = f_scale.max(f3.norm());
@@ -368,7 +363,6 @@ pub(super) fn inner_certificate(
             resid[i] += tm[k * n_inner + col] * x;
         }
     }
-    let _ = b;
     let dual: Real = s.tau.iter().zip(&s.y).map(|(t, y)| t * y).sum();
     let resid_term: Real = resid.iter().zip(&s.y).map(|(r, y)| (r * y).abs()).sum();
     Some(Part::Bounded {
@@ -422,11 +416,9 @@ pub(super) fn price_in(s: &mut ExactScratch, m: usize) -> bool {
 }
 
 /// A block without torque rows (the palm): each contact alone, in closed form.
-pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch, lin: usize) -> Option<Part> {
-    let _ = b;
+pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch) -> Option<Part> {
     // The inner LP was bounded, so every explicit column has a non-negative cost; the optimum
     // is 0 unless a Coulomb cone holds a direction of negative cost.
-    debug_assert!(s.c_lin.len() == lin);
     for (sd, q) in s.soc.iter().zip(&s.q) {
         let qn = q.dot(&sd.n);
         let qt = q - sd.n * qn;
@@ -518,14 +510,13 @@ pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
                 }
             }
             Soc::Slide { beta, cs } => {
-                let (fhat, e, _) = slide_dirs(&sd, cs);
+                let (_, e, _) = slide_dirs(&sd, cs);
                 if beta < -f_tol {
                     s.state[j] = Soc::Off;
                     changed = true;
                 } else if sg.dot(&e) > VERIFY_REL * sc {
                     // The dual lies on the wrong side (Newton found the azimuth that prices
                     // worst): restart at the one it prices best.
-                    let _ = fhat;
                     let cs = pricing_azimuth(s, j, m).unwrap_or((-cs.0, -cs.1));
                     s.state[j] = Soc::Slide { beta, cs };
                     changed = true;

@@ -125,8 +125,6 @@ pub(super) fn residual(s: &mut ExactScratch, m: usize, jac: bool) {
     }
     // Dual rows.
     let mut row = m;
-    let mut col = m + lin.iter().flatten().count();
-    let _ = col;
     for (j, x) in lin.iter().enumerate() {
         if x.is_some() {
             let mut r = c_lin[j];
@@ -144,7 +142,7 @@ pub(super) fn residual(s: &mut ExactScratch, m: usize, jac: bool) {
             row += 1;
         }
     }
-    col = m + lin.iter().flatten().count();
+    let mut col = m + lin.iter().flatten().count();
     for (j, st) in state.iter().enumerate() {
         let sd = &soc[j];
         if *st == Soc::Off {
