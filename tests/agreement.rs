@@ -192,6 +192,42 @@ fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String
     agree_to(a, b, 1e-6)
 }
 
+/// `exact` between the inscribed and circumscribed pyramids' extremes: feasible when the inner
+/// is, infeasible when the outer is; each minimum between the outer's and the inner's (to
+/// `1e-9 (1 + |v|)`), each maximum between the inner's and the outer's, an infinite side where
+/// the inner's is and a finite one where the outer's is.
+fn sandwiched(inner: &PhiOutcome, exact: &PhiOutcome, outer: &PhiOutcome) -> std::result::Result<(), String> {
+    match (inner.extremes(), exact.extremes(), outer.extremes()) {
+        (_, None, None) if matches!(exact, PhiOutcome::Infeasible) => Ok(()),
+        (None, Some(e), Some(o)) => sides(e, e, o),
+        (Some(i), Some(e), Some(o)) => sides(i, e, o),
+        _ => Err(format!("status: {inner:?} / {exact:?} / {outer:?}")),
+    }
+}
+
+/// The extreme-by-extreme sandwich of [`sandwiched`] (`i` may be `e` itself when the inner
+/// pyramid is infeasible).
+fn sides(i: &Extremes, e: &Extremes, o: &Extremes) -> std::result::Result<(), String> {
+    let tol = |v: f64| 1e-9 * (1.0 + v.abs());
+    for k in 0..6 {
+        // Minima: outer <= exact <= inner.
+        match (o.min[k].finite(), e.min[k].finite(), i.min[k].finite()) {
+            (_, None, _) if o.min[k].finite().is_none() => {}
+            (Some(lo), Some(v), Some(hi)) if lo - tol(lo) <= v && v <= hi + tol(hi) => {}
+            (None, Some(v), Some(hi)) if v <= hi + tol(hi) => {}
+            other => return Err(format!("min {k}: {other:?}")),
+        }
+        // Maxima: inner <= exact <= outer.
+        match (i.max[k].finite(), e.max[k].finite(), o.max[k].finite()) {
+            (_, None, None) => {}
+            (Some(lo), Some(v), Some(hi)) if lo - tol(lo) <= v && v <= hi + tol(hi) => {}
+            (Some(lo), Some(v), None) if lo - tol(lo) <= v => {}
+            other => return Err(format!("max {k}: {other:?}")),
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
     #[test]
@@ -202,15 +238,58 @@ proptest! {
         s.friction = s.friction.with_kind(ConeKind::Exact);
         let phi = Phi::new(&s).unwrap();
         let (a, b) = (phi.extremes_with(Method::Auto), phi.extremes_with(Method::Clarabel));
-        if let (PhiOutcome::Infeasible, PhiOutcome::SolverTrouble(_)) = (&a, &b) {
-            // clarabel gave no verdict: the circumscribed pyramid (containing the true cones)
-            // must then be infeasible too, which is what the fast path's verdict rests on.
-            s.friction = s.friction.with_kind(ConeKind::Circumscribed);
-            prop_assert_eq!(Phi::new(&s).unwrap().extremes(), PhiOutcome::Infeasible);
+        if let PhiOutcome::SolverTrouble(_) = &b {
+            // clarabel gave no verdict: the pyramids judge instead. The inscribed one lies in
+            // the true cones and the circumscribed one contains them, so the exact Phi lies
+            // between their Phis, extreme by extreme.
+            let inner = Phi::new(&GraspState { friction: s.friction.with_kind(ConeKind::Inscribed), ..s.clone() }).unwrap().extremes();
+            let outer = Phi::new(&GraspState { friction: s.friction.with_kind(ConeKind::Circumscribed), ..s.clone() }).unwrap().extremes();
+            prop_assert!(sandwiched(&inner, &a, &outer).is_ok(), "{:?}: {}", kinds[kind], sandwiched(&inner, &a, &outer).unwrap_err());
+            return Ok(());
+        }
+        if let (Some(_), PhiOutcome::Infeasible) = (a.extremes(), &b) {
+            // At the edge of feasibility clarabel may call empty what the fast path holds: the
+            // inscribed pyramid's feasible point (its forces lie in the true cones) decides.
+            prop_assert!(holds_command(&s).is_ok(), "{:?}: {}", kinds[kind], holds_command(&s).unwrap_err());
             return Ok(());
         }
         prop_assert!(agree_exact(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree_exact(&a, &b).unwrap_err());
     }
+}
+
+/// An independent feasibility certificate of an exact-cone state: the inscribed pyramid's
+/// contact forces at a point of its Phi hold the torque command (`J^T f = tau` to `1e-9` of the
+/// torques) and lie in the Coulomb cones (to `1e-9` of their normal force).
+fn holds_command(s: &GraspState) -> std::result::Result<(), String> {
+    let inner = GraspState {
+        friction: s.friction.with_kind(ConeKind::Inscribed),
+        ..s.clone()
+    };
+    let detail = Phi::new(&inner)
+        .unwrap()
+        .support_detail(&Wrench::zeros(), Method::Simplex);
+    if !matches!(detail.outcome, SupportOutcome::Bounded { .. }) {
+        return Err(format!("inscribed pyramid: {:?}", detail.outcome));
+    }
+    for (f, forces) in s.fingers.iter().zip(&detail.contact_forces) {
+        let mut tau = DVector::zeros(f.joints.len());
+        for (c, force) in f.contacts.iter().zip(forces) {
+            tau += joint_torques(&f.joints, c.link, &c.point, force);
+            let fn_ = force.dot(&c.normal);
+            let ft = (force - c.normal.into_inner() * fn_).norm();
+            let mu = c.mu.unwrap_or(s.friction.mu());
+            if ft > mu * fn_ + 1e-9 * force.norm() {
+                return Err(format!("force {force:?} outside the cone (mu {mu})"));
+            }
+        }
+        let scale = f.torques.iter().fold(0.0, |m: f64, t| m.max(t.abs()));
+        for (t, want) in tau.iter().zip(&f.torques) {
+            if (t - want).abs() > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+                return Err(format!("torque {t} against {want}"));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The shipped exact-cone snapshot in micrometres (lengths times 1e-6, torques with them):

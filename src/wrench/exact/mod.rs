@@ -130,21 +130,26 @@ pub(crate) fn solve_dirs(
     for (b, ib) in blocks.iter().zip(inner) {
         if b.soc.is_empty() {
             fast::add_block(b, &b.tau, dirs, ws, out)?;
-        } else {
-            add_exact_block(b, ib, dirs, ws, out)?;
+        } else if !add_exact_block(b, ib, dirs, ws, out)? {
+            // A block feasible only between its pyramids: the whole problem goes to clarabel,
+            // so that this edge of feasibility is decided once, as on the reference path.
+            *out = super::conic::solve_dirs(blocks, offset, dirs)?;
+            return Ok(());
         }
     }
     Ok(())
 }
 
-/// Block `b` (with Coulomb contacts; `ib` its inner pyramid) added to the outcomes.
+/// Block `b` (with Coulomb contacts; `ib` its inner pyramid) added to the outcomes; `false`
+/// when the block is feasible only between its inscribed and circumscribed pyramids (nothing
+/// added: clarabel must decide).
 fn add_exact_block(
     b: &CoupledBlock,
     ib: &CoupledBlock,
     dirs: &[Wrench],
     ws: &mut LpWorkspace,
     out: &mut [SupportOutcome],
-) -> Result<(), Global> {
+) -> Result<bool, Global> {
     load_block(b, &mut ws.exact);
     match fast::feasible_basis_for(ib, &b.tau, ws) {
         Ok(()) => {}
@@ -152,8 +157,7 @@ fn add_exact_block(
             if outer_infeasible(b, ib, ws)? {
                 return Err(Global::Infeasible);
             }
-            // Feasible only between the pyramids: clarabel decides, for every direction.
-            return reference_block(b, dirs, out);
+            return Ok(false);
         }
         Err(g) => return Err(g),
     }
@@ -182,7 +186,7 @@ fn add_exact_block(
         };
         part.add_to(o);
     }
-    Ok(())
+    Ok(true)
 }
 
 impl Part {
@@ -274,6 +278,13 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     let s = &mut ws.exact;
     s.outer.clear();
     s.outer.extend_from_slice(&ib.torque_map);
+    // Every pyramid of the block has the model's `L` edges: count the first one's.
+    let edges = ib
+        .column_kind
+        .iter()
+        .filter(|k| **k == ColumnKind::Edge(0))
+        .count();
+    let grow = 1.0 / (std::f64::consts::PI / edges.max(3) as Real).cos();
     for (col, kind) in ib.column_kind.iter().enumerate() {
         if let ColumnKind::Edge(j) = kind {
             let sd = &s.soc[*j];
@@ -285,12 +296,6 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
             } else {
                 Vector3::zeros()
             };
-            let edges = ib
-                .column_kind
-                .iter()
-                .filter(|k| **k == ColumnKind::Edge(*j))
-                .count();
-            let grow = 1.0 / (std::f64::consts::PI / edges.max(3) as Real).cos();
             let w = sd.n + e * (sd.mu * grow);
             let live = s.rows.len();
             for (i, &k) in s.rows.iter().enumerate() {
@@ -305,17 +310,6 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
         Ok(feasible) => Ok(!feasible),
         Err(_) => Err(Global::Trouble(SolverTrouble::MaxIterations)),
     }
-}
-
-/// Every direction of block `b` from clarabel (the inner pyramid had no feasible basis).
-fn reference_block(b: &CoupledBlock, dirs: &[Wrench], out: &mut [SupportOutcome]) -> Result<(), Global> {
-    for (d, o) in dirs.iter().zip(out.iter_mut()) {
-        if matches!(o, SupportOutcome::Unbounded { .. }) {
-            continue;
-        }
-        reference_part(b, d)?.add_to(o);
-    }
-    Ok(())
 }
 
 /// Block `b`'s share in direction `d` from clarabel, the reference.
