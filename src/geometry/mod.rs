@@ -18,6 +18,7 @@
 
 mod at_angles;
 mod closing;
+mod hull;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;
 mod profile;
@@ -26,6 +27,7 @@ mod roots;
 mod section;
 mod shape;
 mod solid;
+mod sweep;
 
 pub use at_angles::{posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
 pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};

@@ -67,7 +67,7 @@ pub(crate) fn section(shape: &Shape, o: &Point3, a: &Vector3, rc: Real) -> Secti
                 None => Section::General,
             }
         }
-        Kind::Convex(_) | Kind::Mesh(_) => Section::General,
+        Kind::Convex(..) | Kind::Mesh(_) => Section::General,
     }
 }
 

@@ -56,7 +56,8 @@ pub(crate) enum Kind {
         /// Bounding spheres per slab of the axis (the far-field lower bound of the closing).
         slabs: Arc<super::revolution::Slabs>,
     },
-    Convex(Arc<ConvexPolyhedron>),
+    /// A convex polyhedron and its vertex graph (the climbing support map).
+    Convex(Arc<ConvexPolyhedron>, Arc<super::hull::Graph>),
     Mesh(Arc<TriMesh>),
 }
 
@@ -168,7 +169,8 @@ impl Shape {
         }
         let pts: Vec<PVec> = points.iter().map(pv).collect();
         let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
-        Ok(Self::from_kind(Kind::Convex(Arc::new(hull))))
+        let graph = Arc::new(super::hull::Graph::new(&hull));
+        Ok(Self::from_kind(Kind::Convex(Arc::new(hull), graph)))
     }
 
     /// A closed, consistently oriented triangle mesh (possibly non-convex).
@@ -204,7 +206,7 @@ impl Shape {
                 let rmax = table.iter().copied().fold(0.0, Real::max);
                 (rmax * rmax + half_length * half_length).sqrt()
             }
-            Kind::Convex(c) => c.points().iter().map(|p| p.length()).fold(0.0, Real::max),
+            Kind::Convex(c, _) => c.points().iter().map(|p| p.length()).fold(0.0, Real::max),
             Kind::Mesh(m) => m.vertices().iter().map(|p| p.length()).fold(0.0, Real::max),
         };
         Self {
@@ -218,7 +220,7 @@ impl Shape {
     pub(crate) fn collider(&self) -> &Collider {
         self.collider.get_or_init(|| match &self.kind {
             Kind::Sphere { radius } => Collider::Ball(parry3d_f64::shape::Ball::new(*radius)),
-            Kind::Convex(c) => Collider::Convex(c.clone()),
+            Kind::Convex(c, _) => Collider::Convex(c.clone()),
             Kind::Mesh(m) => mesh_collider(m.clone()),
             Kind::Revolution {
                 profile, half_length, ..
@@ -274,7 +276,7 @@ impl Shape {
                 let s = if f(s) > f(s0) { s } else { s0 };
                 (f(s), at(s))
             }
-            Kind::Convex(c) => best_of(&mut c.points().iter().map(|p| np(*p))),
+            Kind::Convex(c, _) => best_of(&mut c.points().iter().map(|p| np(*p))),
             Kind::Mesh(m) => best_of(&mut m.vertices().iter().map(|p| np(*p))),
         }
     }
@@ -285,7 +287,7 @@ impl Shape {
         let seg = parry3d_f64::shape::Segment::new(pv(a), pv(b));
         let id = parry3d_f64::math::Pose::IDENTITY;
         let d = match &self.kind {
-            Kind::Convex(c) => parry3d_f64::query::distance(&id, &seg, &id, c.as_ref()),
+            Kind::Convex(c, _) => parry3d_f64::query::distance(&id, &seg, &id, c.as_ref()),
             Kind::Mesh(m) => parry3d_f64::query::distance(&id, &seg, &id, m.as_ref()),
             Kind::Sphere { .. } | Kind::Revolution { .. } => return None,
         };
@@ -296,7 +298,7 @@ impl Shape {
     /// as the segment parameter `t` (the distance along a segment to a convex set has one
     /// minimum); `None` for the other shapes, or when they intersect.
     pub(crate) fn convex_segment_foot(&self, a: &Point3, b: &Point3) -> Option<Real> {
-        let Kind::Convex(c) = &self.kind else {
+        let Kind::Convex(c, _) = &self.kind else {
             return None;
         };
         let seg = parry3d_f64::shape::Segment::new(pv(a), pv(b));
@@ -333,7 +335,7 @@ impl Shape {
                 table,
                 ..
             } => nearest_revolution(profile, *half_length, table, q),
-            Kind::Convex(c) => nearest_parry(c.as_ref(), q),
+            Kind::Convex(c, _) => nearest_parry(c.as_ref(), q),
             Kind::Mesh(m) => nearest_parry(m.as_ref(), q),
         }
     }

@@ -1,0 +1,230 @@
+//! A capsule link turning about its joint while it closes, in closed form: its core segment at
+//! any joint angle (Rodrigues' formula about the joint's axis), the velocity of its points, and,
+//! for a planar link (its proximal end on the axis, the segment normal to it), the first angle
+//! at which it meets a sphere.
+//!
+//! The derivative-driven closing of the numerical path builds on these: a first-touch angle
+//! against spheres holding the object is a lower bound of the object's own (nothing is stepped
+//! over by jumping to it), and the clearance's angle derivative (the envelope theorem: the
+//! distance's gradient at its minimizing pair of points, dotted with the link point's velocity)
+//! drives Newton's method on the closing angle.
+
+use crate::kinematics::{Joint, Segment};
+use crate::math::{Point3, Real, Vector3};
+use std::f64::consts::TAU;
+
+/// Relative tolerance of the planar test (the proximal end on the axis, the segment normal to
+/// it), on the link length.
+const PLANAR_TOL: Real = 1e-12;
+
+/// One end of the link: its position relative to the joint origin split about the axis.
+#[derive(Clone, Copy, Debug)]
+struct End {
+    /// The component along the axis.
+    along: Vector3,
+    /// The component normal to the axis at angle 0.
+    normal: Vector3,
+    /// `axis x normal`: where `normal` turns to at a quarter turn.
+    turned: Vector3,
+}
+
+impl End {
+    fn new(o: &Point3, w: &Vector3, p: &Point3) -> Self {
+        let d = p - o;
+        let along = w * d.dot(w);
+        let normal = d - along;
+        Self {
+            along,
+            normal,
+            turned: w.cross(&normal),
+        }
+    }
+
+    fn at(&self, o: &Point3, (sin, cos): (Real, Real)) -> Point3 {
+        o + self.along + self.normal * cos + self.turned * sin
+    }
+
+    fn velocity(&self, (sin, cos): (Real, Real)) -> Vector3 {
+        self.turned * cos - self.normal * sin
+    }
+}
+
+/// A link's core segment as a function of its joint angle (the earlier joints held).
+#[derive(Clone, Debug)]
+pub(crate) struct Sweep {
+    o: Point3,
+    w: Vector3,
+    a: End,
+    b: End,
+    len: Real,
+    planar: bool,
+}
+
+impl Sweep {
+    /// The sweep of the segment `zero` (the link at joint angle 0) about `joint`.
+    pub(crate) fn new(joint: &Joint, zero: &Segment) -> Self {
+        let (o, w) = (joint.origin(), joint.axis().into_inner());
+        let (a, b) = (End::new(&o, &w, &zero.a), End::new(&o, &w, &zero.b));
+        let len = (zero.b - zero.a).norm();
+        let tol = PLANAR_TOL * len.max(Real::MIN_POSITIVE);
+        let planar = a.normal.norm() <= tol && (zero.b - zero.a).dot(&w).abs() <= tol;
+        Self {
+            o,
+            w,
+            a,
+            b,
+            len,
+            planar,
+        }
+    }
+
+    /// The segment at joint angle `theta`.
+    pub(crate) fn at(&self, theta: Real) -> Segment {
+        let sc = theta.sin_cos();
+        Segment {
+            a: self.a.at(&self.o, sc),
+            b: self.b.at(&self.o, sc),
+        }
+    }
+
+    /// The velocity (per radian of the joint) of the segment point at parameter `t`.
+    pub(crate) fn velocity(&self, theta: Real, t: Real) -> Vector3 {
+        let sc = theta.sin_cos();
+        let (va, vb) = (self.a.velocity(sc), self.b.velocity(sc));
+        va + (vb - va) * t
+    }
+
+    /// For a planar sweep, the first turn `delta in [0, 2 pi)` from `theta` after which the
+    /// segment comes within `r` of `c` (`0` when it already is), with the segment parameter of
+    /// its point nearest `c` then; `None` when it never does (or the sweep is not planar).
+    pub(crate) fn sphere_touch(&self, theta: Real, c: &Point3, r: Real) -> Option<(Real, Real)> {
+        if !self.planar || !(self.len > 0.0) {
+            return None;
+        }
+        let seg = self.at(theta);
+        let d = c - seg.a;
+        let z = d.dot(&self.w);
+        let r2 = r * r - z * z;
+        if r2 <= 0.0 {
+            return None;
+        }
+        let rr = r2.sqrt();
+        let e1 = (seg.b - seg.a) / self.len;
+        let e2 = self.w.cross(&e1);
+        let (x, y) = (d.dot(&e1), d.dot(&e2));
+        let rho = x.hypot(y);
+        if rho <= rr {
+            return Some((0.0, 0.0));
+        }
+        let foot = (rho * rho - r2).sqrt();
+        // Half-width of the touching directions about the centre's, and the parameter there.
+        let (half, t) = if foot <= self.len {
+            ((rr / rho).asin(), foot / self.len)
+        } else {
+            let k = (rho * rho + self.len * self.len - r2) / (2.0 * rho * self.len);
+            if k > 1.0 {
+                return None;
+            }
+            (k.max(-1.0).acos(), 1.0)
+        };
+        let phi = y.atan2(x);
+        if phi.abs() <= half {
+            return Some((0.0, (x / self.len).clamp(0.0, 1.0)));
+        }
+        Some(((phi - half).rem_euclid(TAU), t))
+    }
+
+    /// Whether [`Sweep::sphere_touch`] applies.
+    pub(crate) fn is_planar(&self) -> bool {
+        self.planar
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::UnitVector3;
+
+    fn joint() -> Joint {
+        Joint::new(
+            Point3::new(0.1, -0.2, 0.3),
+            UnitVector3::new_normalize(Vector3::new(0.3, 1.0, -0.2)),
+        )
+    }
+
+    /// The closed form against the joint's own rotation, and the velocity against a central
+    /// difference.
+    #[test]
+    fn segment_and_velocity_match_the_joint_rotation() {
+        let j = joint();
+        let zero = Segment {
+            a: Point3::new(0.2, 0.1, 0.0),
+            b: Point3::new(-0.3, 0.4, 0.5),
+        };
+        let sw = Sweep::new(&j, &zero);
+        assert!(!sw.is_planar());
+        for th in [-1.0, -0.2, 0.0, 0.7, 2.5] {
+            let m = j.rotation(th);
+            let s = sw.at(th);
+            assert!((s.a - m * zero.a).norm() < 1e-15);
+            assert!((s.b - m * zero.b).norm() < 1e-15);
+            let h = 1e-6;
+            let (p, q) = (sw.at(th + h), sw.at(th - h));
+            let t = 0.3;
+            let fd = ((p.a + (p.b - p.a) * t) - (q.a + (q.b - q.a) * t)) / (2.0 * h);
+            assert!((sw.velocity(th, t) - fd).norm() < 1e-9);
+        }
+    }
+
+    /// The planar sphere touch against dense sampling of the segment's distance to the centre.
+    #[test]
+    fn sphere_touch_is_the_first_sampled_touch() {
+        let j = joint();
+        let w = j.axis().into_inner();
+        let e = w.cross(&Vector3::x()).normalize();
+        let zero = Segment {
+            a: j.origin(),
+            b: j.origin() + e * 0.4,
+        };
+        let sw = Sweep::new(&j, &zero);
+        assert!(sw.is_planar());
+        let dist = |s: &Segment, c: &Point3| {
+            let ab = s.b - s.a;
+            let t = ((c - s.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            (s.a + ab * t - c).norm()
+        };
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let mut hits = 0;
+        for _ in 0..200 {
+            let along = w * (0.2 * (next() - 0.5));
+            let c = j.origin() + e * (next() - 0.5) + w.cross(&e) * (next() - 0.5) + along;
+            let r = 0.02 + 0.2 * next();
+            let th0 = 2.0 * next() - 1.0;
+            let got = sw.sphere_touch(th0, &c, r);
+            // The first sampled touching angle over a turn, 1e-4 rad apart.
+            let n = 60_000;
+            let first = (0..n)
+                .map(|i| TAU * i as Real / n as Real)
+                .find(|&d| dist(&sw.at(th0 + d), &c) <= r);
+            match (got, first) {
+                (Some((d, t)), Some(f)) => {
+                    hits += 1;
+                    assert!(d <= f + 1e-12, "touch {d} after the sampled {f}");
+                    assert!(f - d <= TAU / n as Real + 1e-9, "touch {d} long before {f}");
+                    let s = sw.at(th0 + d);
+                    let p = s.a + (s.b - s.a) * t;
+                    assert!((p - c).norm() <= r + 1e-9, "the touching point is not within r");
+                }
+                (None, None) => {}
+                (g, f) => panic!("closed form {g:?} against sampled {f:?}"),
+            }
+        }
+        assert!(hits > 40);
+    }
+}
