@@ -8,8 +8,10 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
+use super::probe::{Prober, Start};
 use super::roots::illinois;
 use super::section::{section, Foot, Section};
+use super::sweep::{newton_closing, Sweep};
 use super::{Object, OutsideReason};
 use crate::grasp::Contact;
 use crate::kinematics::{Finger, LinkShape, LinkSolid, Segment};
@@ -70,7 +72,7 @@ impl<'a> Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn to_local(&self, p: &Point3) -> Point3 {
+    pub(crate) fn to_local(&self, p: &Point3) -> Point3 {
         self.obj.pose.inverse_transform_point(p)
     }
 
@@ -82,13 +84,13 @@ impl Ctx<'_> {
     }
 
     /// As [`Ctx::contact_at`], in closed form at a known foot point.
-    fn touch_at(&self, link: usize, q: &Point3, foot: Foot) -> Contact {
+    pub(crate) fn touch_at(&self, link: usize, q: &Point3, foot: Foot) -> Contact {
         let (p, n) = self.obj.shape.touch(&self.to_local(q), foot);
         self.world_contact(link, p, n)
     }
 
     /// A contact from a local surface point and its outward normal.
-    fn world_contact(&self, link: usize, p: Point3, n: UnitVector3) -> Contact {
+    pub(crate) fn world_contact(&self, link: usize, p: Point3, n: UnitVector3) -> Contact {
         Contact::new(
             link,
             self.obj.pose * p,
@@ -363,7 +365,10 @@ pub(crate) fn close_into(
                 theta
             }
             None | Some((_, Section::General)) => {
-                let (theta, cs) = scan(&link, angles, &ctx)?;
+                let (theta, cs) = match swept(&link, angles, &ctx) {
+                    Some(r) => r?,
+                    None => scan(&link, angles, &ctx)?,
+                };
                 contacts.extend(cs);
                 theta
             }
@@ -469,6 +474,55 @@ fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec
     }
     let theta = closing_angle(link, &clear, ctx.rc.max(tol))?;
     touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs))
+}
+
+/// The derivative-driven closing of a capsule link ([`newton_closing`] on a
+/// [`Prober`](super::probe::Prober)); `None` for the shapes without a probe (and for the
+/// general path's tests).
+fn swept(
+    link: &LinkCtx<'_>,
+    angles: &[Real],
+    ctx: &Ctx<'_>,
+) -> Option<Result<(Real, Vec<Contact>), OutsideReason>> {
+    if general_only() {
+        return None;
+    }
+    let (joint, zero) = link.finger.link_pose(angles, link.k, 0.0);
+    let sweep = Sweep::new(&joint, &zero);
+    let mut prober = Prober::new(ctx, &sweep)?;
+    Some(swept_with(link, &sweep, &mut prober, ctx))
+}
+
+fn swept_with(
+    link: &LinkCtx<'_>,
+    sweep: &Sweep,
+    prober: &mut Prober<'_>,
+    ctx: &Ctx<'_>,
+) -> Result<(Real, Vec<Contact>), OutsideReason> {
+    let tol = LENGTH_TOL * link.scale;
+    let (lo, hi) = link.limits;
+    let start = match prober.start(lo) {
+        Start::Never => return Err(link.cannot_reach()),
+        Start::At(th) => th,
+        Start::Unknown => {
+            if prober.probe(lo).c < -tol {
+                return Err(link.penetrates());
+            }
+            lo
+        }
+    };
+    let theta = newton_closing(lo, start, link.len, ctx.rc.max(tol), ANGLE_TOL, &mut |th| {
+        prober.probe(th)
+    })
+    .ok_or_else(|| link.cannot_reach())?;
+    if theta > hi {
+        return Err(link.joint_limit());
+    }
+    match prober.contact(link.k, theta, MULTI_CONTACT_TOL * link.scale) {
+        Some((t, _)) if link.at_end(t) => Err(link.cannot_reach()),
+        Some((_, c)) => Ok((theta, vec![c])),
+        None => touching_contacts(link, &sweep.at(theta), ctx).map(|cs| (theta, cs)),
+    }
 }
 
 /// The closing angle from the open limit: the first touch by [`first_touch`], refined in its

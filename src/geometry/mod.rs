@@ -21,6 +21,7 @@ mod closing;
 mod hull;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;
+mod probe;
 mod profile;
 mod revolution;
 mod roots;

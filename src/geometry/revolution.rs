@@ -84,6 +84,11 @@ impl Slabs {
         })
     }
 
+    /// The spheres: `(centre s, radius)`, one per slab.
+    pub(crate) fn spheres(&self) -> &[(Real, Real)] {
+        &self.0
+    }
+
     /// A lower bound of the distance from the segment `[a, b]` (local frame) to the solid.
     pub(crate) fn lower_bound(&self, a: &Point3, b: &Point3) -> Real {
         let ab = b - a;
@@ -271,21 +276,27 @@ fn refine(
             }
             (false, false) => (diag(gt, htt, 1e-6 * ab2), diag(gs, hss, 1e-6)),
         };
-        // Damp: E must not grow; no improving step means the minimum (to rounding).
+        // Damp: E must not grow beyond rounding; no acceptable step means the minimum (to
+        // rounding). A full step this short leaves the next one at rounding (Newton's steps
+        // shrink quadratically): take it and stop.
         let e0 = lateral(t, s);
+        let noise = 4.0 * Real::EPSILON * e0 + (Real::EPSILON * h).powi(2);
+        let short = dt.abs() <= 1e-9 && dsv.abs() <= 1e-9 * h;
         let mut moved = false;
-        for _ in 0..50 {
+        let mut full = true;
+        for _ in 0..40 {
             let (tn, sn) = ((t + dt).clamp(t_lo, t_hi), (s + dsv).clamp(-h, h));
-            if lateral(tn, sn) <= e0 {
+            if lateral(tn, sn) <= e0 + noise {
                 moved = (tn - t).abs() > 1e-16 || (sn - s).abs() > 1e-16 * h;
                 t = tn;
                 s = sn;
                 break;
             }
+            full = false;
             dt *= 0.5;
             dsv *= 0.5;
         }
-        if !moved {
+        if !moved || (full && short) {
             break;
         }
     }

@@ -140,6 +140,127 @@ impl Sweep {
     }
 }
 
+/// A Newton step (rad) below which the closing probes both sides of its estimate.
+const STRADDLE: Real = 1e-8;
+
+/// The clearance of a link at one joint angle, and its derivative in the angle (NaN when
+/// unknown: a lower bound, a core inside the object).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Probe {
+    /// Signed clearance (m).
+    pub c: Real,
+    /// `dc / dtheta` (m per rad).
+    pub dc: Real,
+}
+
+/// The closing angle by safeguarded Newton steps on the probed clearance: the first touch from
+/// `lo` (every angle in `[lo, start)` known clear), on the touching side of a bracket at most
+/// `tol` wide; `None` when a whole turn from `lo` touches nothing.
+///
+/// Approaching, a step is never longer than conservative advancement's (the clearance over
+/// `len`, the largest distance of a link point from the axis, and at least half of `floor` at
+/// the tip, so consecutive capsules overlap and nothing is stepped over), and Newton's when that
+/// is shorter. In the bracket, Newton's step from the clear end when it lands inside, else the
+/// secant, else bisection when two steps have not halved the bracket.
+pub(crate) fn newton_closing(
+    lo: Real,
+    start: Real,
+    len: Real,
+    floor: Real,
+    tol: Real,
+    probe: &mut dyn FnMut(Real) -> Probe,
+) -> Option<Real> {
+    let min_step = (0.5 * floor / len).min(0.05);
+    let end = lo + TAU;
+    let (mut a, mut pa) = (start, probe(start));
+    if pa.c <= 0.0 && start > lo {
+        // The bound did not hold (rounding at a grazing sphere): approach from the open limit.
+        (a, pa) = (lo, probe(lo));
+    }
+    if pa.c <= 0.0 {
+        return Some(a);
+    }
+    let (mut b, mut pb) = loop {
+        let bound = (pa.c / len).clamp(min_step, 0.25);
+        let newton = if pa.dc < 0.0 {
+            -pa.c / pa.dc
+        } else {
+            Real::INFINITY
+        };
+        let th = (a + newton.min(bound).max(0.5 * tol)).min(end);
+        // No progress (an angle so large that the step rounds away): stop rather than spin.
+        if th <= a {
+            return None;
+        }
+        let p = probe(th);
+        if p.c <= 0.0 {
+            break (th, p);
+        }
+        if th >= end {
+            return None;
+        }
+        (a, pa) = (th, p);
+    };
+    let mut widths = [Real::INFINITY; 2];
+    let mut straddled = false;
+    while b - a > tol {
+        let width = b - a;
+        let stalled = width > 0.5 * widths[0];
+        widths = if stalled {
+            [Real::INFINITY; 2]
+        } else {
+            [widths[1], width]
+        };
+        if pb.c == 0.0 {
+            // A root to rounding.
+            break;
+        }
+        let inside = |x: Real| x > a && x < b;
+        // Newton from the end nearer the root (both ends have a derivative once the probes are
+        // exact and the core is outside the object), else the other, else the secant.
+        let (na, nb) = (a - pa.c / pa.dc, b - pb.c / pb.dc);
+        let (near, from) = if pa.c.abs() <= pb.c.abs() {
+            (na, a)
+        } else {
+            (nb, b)
+        };
+        // A straddle that did not close the bracket is not repeated while it stalls.
+        if !(stalled && straddled) && (near - from).abs() <= STRADDLE {
+            straddled = true;
+            // Newton's estimate is good to far below the tolerance here (its error is
+            // quadratic in the step): probe both sides of it, kept inside the bracket.
+            for y in [near - 0.25 * tol, near + 0.25 * tol] {
+                if b - a <= tol {
+                    break;
+                }
+                let y = y.clamp(a + 0.25 * tol, b - 0.25 * tol);
+                let p = probe(y);
+                if p.c <= 0.0 {
+                    (b, pb) = (y, p);
+                } else {
+                    (a, pa) = (y, p);
+                }
+            }
+            continue;
+        }
+        straddled = false;
+        let newton = [na, nb].into_iter().find(|x| inside(*x));
+        let secant = a - pa.c * (b - a) / (pb.c - pa.c);
+        let x = match newton {
+            Some(x) if !stalled => x,
+            _ if !stalled && inside(secant) => secant,
+            _ => 0.5 * (a + b),
+        };
+        let p = probe(x);
+        if p.c <= 0.0 {
+            (b, pb) = (x, p);
+        } else {
+            (a, pa) = (x, p);
+        }
+    }
+    Some(b)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

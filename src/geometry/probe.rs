@@ -1,0 +1,289 @@
+//! Clearance probes for the derivative-driven closing ([`super::sweep::newton_closing`]) of a
+//! capsule link on the objects of an orientation set:
+//!
+//! - a solid of revolution in any orientation: the meridian distance minimum tracked from the
+//!   previous angle (certified by the slabs beyond its neighbours, else the grid search), the
+//!   first touch of its slab spheres as the start;
+//! - a convex polyhedron: GJK on the climbing support map, warm-started, the first touch of its
+//!   bounding sphere as the start.
+//!
+//! Each probe gives the clearance and its angle derivative: the envelope theorem makes it the
+//! unit vector from the object's nearest point to the link's, dotted with that link point's
+//! velocity. At the closing angle the probe's minimum is the contact, when it is certified to
+//! be the only one within [`MULTI_CONTACT_TOL`](super::MULTI_CONTACT_TOL).
+
+use super::closing::Ctx;
+use super::hull::{segment_closest, Climber};
+use super::profile::Profile;
+use super::revolution::{crosses, segment_minima, tracked_minimum, Slabs};
+use super::section::Foot;
+use super::shape::Kind;
+use super::sweep::{Probe, Sweep};
+use crate::grasp::Contact;
+use crate::math::{Point3, Real, UnitVector3, Vector3};
+
+/// Angle margin (rad) kept before a sphere's first touch, against rounding there.
+const START_MARGIN: Real = 1e-12;
+
+/// Where a closing starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Start {
+    /// At the open limit, which may touch (a non-planar link, or a sphere touched there).
+    Unknown,
+    /// At this angle past the open limit: every angle before it is clear.
+    At(Real),
+    /// Nowhere: no sphere holding the object is touched within a turn.
+    Never,
+}
+
+/// The minimum a probe found at one angle (local frame).
+#[derive(Clone, Copy, Debug)]
+struct Minimum {
+    theta: Real,
+    /// Segment parameter of the link's nearest core point.
+    t: Real,
+    /// That core point, and the object's nearest point (local).
+    q: Point3,
+    p: Point3,
+    /// The lateral surface's axial coordinate at `p` (NaN: an end cap, or a polyhedron).
+    s: Real,
+    /// The segment (local).
+    a: Point3,
+    b: Point3,
+}
+
+/// A probe of one link's closing onto one object.
+pub(crate) struct Prober<'a> {
+    ctx: &'a Ctx<'a>,
+    sweep: &'a Sweep,
+    kind: ProbeKind<'a>,
+    /// The last minimum on the touching side.
+    touching: Option<Minimum>,
+}
+
+enum ProbeKind<'a> {
+    Revolution {
+        profile: &'a Profile,
+        h: Real,
+        table: &'a [Real],
+        slabs: &'a Slabs,
+        /// The tracked minimum `(t, s)`, or the start's guess.
+        warm: Option<(Real, Real)>,
+        /// Whether an exact probe has run (before it: the spheres' lower bound, the full
+        /// inside test).
+        near: bool,
+    },
+    Convex {
+        climber: Climber<'a>,
+        radius: Real,
+    },
+}
+
+impl<'a> Prober<'a> {
+    /// The probe of the link `sweep` on `ctx`'s object; `None` for the shapes without one.
+    pub(crate) fn new(ctx: &'a Ctx<'a>, sweep: &'a Sweep) -> Option<Self> {
+        let kind = match &ctx.obj.shape.kind {
+            Kind::Revolution {
+                profile,
+                half_length,
+                table,
+                slabs,
+            } => ProbeKind::Revolution {
+                profile,
+                h: *half_length,
+                table,
+                slabs,
+                warm: None,
+                near: false,
+            },
+            Kind::Convex(poly, graph) => ProbeKind::Convex {
+                climber: Climber::new(poly, graph),
+                radius: ctx.obj.shape.bounding_radius(),
+            },
+            Kind::Sphere { .. } | Kind::Mesh(_) => return None,
+        };
+        Some(Self {
+            ctx,
+            sweep,
+            kind,
+            touching: None,
+        })
+    }
+
+    /// Where the closing may start: the first angle from `lo` at which the link meets the
+    /// spheres holding the object (planar links). Every angle before it is clear.
+    pub(crate) fn start(&mut self, lo: Real) -> Start {
+        if !self.sweep.is_planar() {
+            return Start::Unknown;
+        }
+        let rc = self.ctx.rc;
+        let pose = self.ctx.obj.pose;
+        let first = match &mut self.kind {
+            ProbeKind::Revolution {
+                slabs, warm, near, ..
+            } => {
+                let mut best: Option<(Real, Real, Real)> = None;
+                for &(s, r) in slabs.spheres() {
+                    let c = pose * Point3::new(0.0, s, 0.0);
+                    if let Some((d, t)) = self.sweep.sphere_touch(lo, &c, r + rc) {
+                        if best.is_none_or(|b| d < b.0) {
+                            best = Some((d, t, s));
+                        }
+                    }
+                }
+                if let Some((d, t, s)) = best {
+                    *warm = Some((t, s));
+                    // Past the open limit the core is outside every sphere, so outside the
+                    // solid: the exact probe needs no inside test there.
+                    *near = d > 0.0;
+                }
+                best.map(|b| b.0)
+            }
+            ProbeKind::Convex { radius, .. } => {
+                let c = Point3::from(pose.translation.vector);
+                self.sweep.sphere_touch(lo, &c, *radius + rc).map(|b| b.0)
+            }
+        };
+        match first {
+            None => Start::Never,
+            Some(d) if d > 0.0 => Start::At(lo + (d - START_MARGIN).max(0.0)),
+            Some(_) => Start::Unknown,
+        }
+    }
+
+    /// The clearance at joint angle `theta` and its derivative.
+    pub(crate) fn probe(&mut self, theta: Real) -> Probe {
+        let rc = self.ctx.rc;
+        let seg = self.sweep.at(theta);
+        let (a, b) = (self.ctx.to_local(&seg.a), self.ctx.to_local(&seg.b));
+        let unknown = |c: Real| Probe { c, dc: Real::NAN };
+        let m = match &mut self.kind {
+            ProbeKind::Revolution {
+                profile,
+                h,
+                table,
+                slabs,
+                warm,
+                near,
+            } => {
+                let h = *h;
+                if !*near {
+                    let lb = slabs.lower_bound(&a, &b) - rc;
+                    if lb > 0.0 {
+                        return unknown(lb);
+                    }
+                    if crosses(profile, h, &a, &b) {
+                        return unknown(-rc);
+                    }
+                    *near = true;
+                }
+                let tracked = warm.and_then(|w| tracked_minimum(profile, h, table, slabs, &a, &b, w));
+                let (t, s, _) = tracked.unwrap_or_else(|| {
+                    let mut m = Vec::new();
+                    segment_minima(profile, h, table, &a, &b, &mut m);
+                    m.into_iter().fold(
+                        (0.0, Real::NAN, Real::INFINITY),
+                        |b, x| if x.2 < b.2 { x } else { b },
+                    )
+                });
+                *warm = Some((t, s));
+                let q = a + (b - a) * t;
+                let rq = q.x.hypot(q.z);
+                // The core's nearest point inside the solid: the core has entered it.
+                if q.y.abs() <= h && rq < profile.eval(q.y).0 {
+                    return unknown(-rc);
+                }
+                let e_r = if rq > 0.0 {
+                    Vector3::new(q.x / rq, 0.0, q.z / rq)
+                } else {
+                    Vector3::x()
+                };
+                let lateral = (!s.is_nan()).then(|| Point3::from(e_r * profile.eval(s).0 + Vector3::y() * s));
+                let cap = cap_point(h, table[0], table[table.len() - 1], &q, &e_r, rq);
+                match lateral {
+                    Some(p) if (q - p).norm_squared() <= (q - cap).norm_squared() => (t, q, p, s),
+                    _ => (t, q, cap, Real::NAN),
+                }
+            }
+            ProbeKind::Convex { climber, .. } => {
+                let Some((q, p)) = segment_closest(climber, &a, &b) else {
+                    return unknown(-rc);
+                };
+                let ab = b - a;
+                let l2 = ab.norm_squared();
+                let t = if l2 > 0.0 {
+                    ((q - a).dot(&ab) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (t, q, p, Real::NAN)
+            }
+        };
+        let (t, q, p, s) = m;
+        let d = (q - p).norm();
+        let c = d - rc;
+        let dc = if d > 0.0 {
+            let v = self.ctx.obj.pose.rotation.inverse() * self.sweep.velocity(theta, t);
+            (q - p).dot(&v) / d
+        } else {
+            Real::NAN
+        };
+        if c <= 0.0 {
+            self.touching = Some(Minimum {
+                theta,
+                t,
+                q,
+                p,
+                s,
+                a,
+                b,
+            });
+        }
+        Probe { c, dc }
+    }
+
+    /// The contact at the closing angle `theta` (on the touching side) and its segment
+    /// parameter, when it is certified to be the link's only one within `multi` (m) of its
+    /// distance: `None` asks for the full search.
+    pub(crate) fn contact(&mut self, link: usize, theta: Real, multi: Real) -> Option<(Real, Contact)> {
+        if self.touching.is_none_or(|m| m.theta != theta) {
+            self.probe(theta);
+        }
+        let m = self.touching.filter(|m| m.theta == theta)?;
+        let d = (m.q - m.p).norm();
+        if !(d > 0.0) {
+            return None;
+        }
+        let single = match &self.kind {
+            ProbeKind::Revolution { slabs, .. } => {
+                !m.s.is_nan() && slabs.others_farther(&m.a, &m.b, m.s, d + multi)
+            }
+            // The distance along a segment to a convex set has one minimum.
+            ProbeKind::Convex { .. } => true,
+        };
+        if !single {
+            return None;
+        }
+        let q = self.ctx.obj.pose * m.q;
+        let contact = match &self.kind {
+            ProbeKind::Revolution { .. } => self.ctx.touch_at(link, &q, Foot::Lateral(m.s)),
+            ProbeKind::Convex { .. } => {
+                self.ctx
+                    .world_contact(link, m.p, UnitVector3::new_unchecked((m.q - m.p) / d))
+            }
+        };
+        Some((m.t, contact))
+    }
+}
+
+/// The nearest point to `q` (local, `rq` from the axis along `e_r`) of the two end caps: disks
+/// of radii `lo`, `hi` at `s = -h`, `s = h`.
+fn cap_point(h: Real, lo: Real, hi: Real, q: &Point3, e_r: &Vector3, rq: Real) -> Point3 {
+    let at = |s: Real, r: Real| Point3::from(e_r * rq.min(r) + Vector3::y() * s);
+    let (pl, ph) = (at(-h, lo), at(h, hi));
+    if (q - pl).norm_squared() <= (q - ph).norm_squared() {
+        pl
+    } else {
+        ph
+    }
+}
