@@ -251,7 +251,7 @@ impl<'a> Prober<'a> {
         }
         let m = self.touching.filter(|m| m.theta == theta)?;
         let d = (m.q - m.p).norm();
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return None;
         }
         let single = match &self.kind {

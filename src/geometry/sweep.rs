@@ -98,7 +98,7 @@ impl Sweep {
     /// segment comes within `r` of `c` (`0` when it already is), with the segment parameter of
     /// its point nearest `c` then; `None` when it never does (or the sweep is not planar).
     pub(crate) fn sphere_touch(&self, theta: Real, c: &Point3, r: Real) -> Option<(Real, Real)> {
-        if !self.planar || !(self.len > 0.0) {
+        if !self.planar || self.len.is_nan() || self.len <= 0.0 {
             return None;
         }
         let seg = self.at(theta);
