@@ -25,6 +25,9 @@ use crate::math::{Point3, Real, UnitVector3, Vector3};
 /// Angle margin (rad) kept before a sphere's first touch, against rounding there.
 const START_MARGIN: Real = 1e-12;
 
+/// The largest angle step (rad) over which a minimum's motion is extrapolated.
+const TREND_SPAN: Real = 0.1;
+
 /// Where a closing starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Start {
@@ -69,6 +72,11 @@ enum ProbeKind<'a> {
         slabs: &'a Slabs,
         /// The tracked minimum `(t, s)`, or the start's guess.
         warm: Option<(Real, Real)>,
+        /// The angle of `warm` (NaN: the start's guess).
+        warm_at: Real,
+        /// The motion `d(t, s) / dtheta` between two earlier minima: the next guess is
+        /// extrapolated along it.
+        trend: Option<(Real, Real)>,
         /// Whether an exact probe has run (before it: the spheres' lower bound, the full
         /// inside test).
         near: bool,
@@ -94,6 +102,8 @@ impl<'a> Prober<'a> {
                 table,
                 slabs,
                 warm: None,
+                warm_at: Real::NAN,
+                trend: None,
                 near: false,
             },
             Kind::Convex(poly, graph) => ProbeKind::Convex {
@@ -113,21 +123,35 @@ impl<'a> Prober<'a> {
     /// Where the closing may start: the first angle from `lo` at which the link meets the
     /// spheres holding the object (planar links). Every angle before it is clear.
     pub(crate) fn start(&mut self, lo: Real) -> Start {
-        if !self.sweep.is_planar() {
+        let Some(frame) = self.sweep.planar_at(lo) else {
             return Start::Unknown;
-        }
+        };
         let rc = self.ctx.rc;
         let pose = self.ctx.obj.pose;
         let first = match &mut self.kind {
             ProbeKind::Revolution {
                 slabs, warm, near, ..
             } => {
+                let touch = |s: Real, r: Real| frame.touch(&(pose * Point3::new(0.0, s, 0.0)), r + rc);
+                // Groups of slabs first, in the order they are touched: a group touched no
+                // earlier than the best slab so far holds no earlier slab.
+                let mut groups: Vec<(Real, usize)> = slabs
+                    .groups()
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(g, &(s, r, _))| touch(s, r).map(|x| (x.0, g)))
+                    .collect();
+                groups.sort_by(|x, y| x.0.total_cmp(&y.0));
                 let mut best: Option<(Real, Real, Real)> = None;
-                for &(s, r) in slabs.spheres() {
-                    let c = pose * Point3::new(0.0, s, 0.0);
-                    if let Some((d, t)) = self.sweep.sphere_touch(lo, &c, r + rc) {
-                        if best.is_none_or(|b| d < b.0) {
-                            best = Some((d, t, s));
+                for (dg, g) in groups {
+                    if best.is_some_and(|b| b.0 <= dg) {
+                        break;
+                    }
+                    for &(s, r) in &slabs.spheres()[slabs.groups()[g].2.clone()] {
+                        if let Some((d, t)) = touch(s, r) {
+                            if best.is_none_or(|b| d < b.0) {
+                                best = Some((d, t, s));
+                            }
                         }
                     }
                 }
@@ -141,7 +165,7 @@ impl<'a> Prober<'a> {
             }
             ProbeKind::Convex { radius, .. } => {
                 let c = Point3::from(pose.translation.vector);
-                self.sweep.sphere_touch(lo, &c, *radius + rc).map(|b| b.0)
+                frame.touch(&c, *radius + rc).map(|b| b.0)
             }
         };
         match first {
@@ -164,6 +188,8 @@ impl<'a> Prober<'a> {
                 table,
                 slabs,
                 warm,
+                warm_at,
+                trend,
                 near,
             } => {
                 let h = *h;
@@ -177,7 +203,14 @@ impl<'a> Prober<'a> {
                     }
                     *near = true;
                 }
-                let tracked = warm.and_then(|w| tracked_minimum(profile, h, table, slabs, &a, &b, w));
+                let step = theta - *warm_at;
+                let guess = warm.map(|(t, s)| match *trend {
+                    Some((dt, ds)) if step.abs() <= TREND_SPAN => {
+                        ((t + dt * step).clamp(0.0, 1.0), (s + ds * step).clamp(-h, h))
+                    }
+                    _ => (t, s),
+                });
+                let tracked = guess.and_then(|w| tracked_minimum(profile, h, table, slabs, &a, &b, w));
                 let (t, s, _) = tracked.unwrap_or_else(|| {
                     let mut m = Vec::new();
                     segment_minima(profile, h, table, &a, &b, &mut m);
@@ -186,9 +219,18 @@ impl<'a> Prober<'a> {
                         |b, x| if x.2 < b.2 { x } else { b },
                     )
                 });
+                match *warm {
+                    // Minima this close in angle differ by little more than their rounding.
+                    Some((t0, s0)) if !s0.is_nan() && !s.is_nan() && step.abs() >= 1e-7 => {
+                        *trend = (step.abs() <= TREND_SPAN).then(|| ((t - t0) / step, (s - s0) / step));
+                    }
+                    Some(_) if step.abs() >= 1e-7 => *trend = None,
+                    _ => {}
+                }
                 *warm = Some((t, s));
+                *warm_at = theta;
                 let q = a + (b - a) * t;
-                let rq = q.x.hypot(q.z);
+                let rq = (q.x * q.x + q.z * q.z).sqrt();
                 // The core's nearest point inside the solid: the core has entered it.
                 if q.y.abs() <= h && rq < profile.eval(q.y).0 {
                     return unknown(-rc);

@@ -31,7 +31,15 @@ pub const T_SAMPLES: usize = 16;
 /// The bounding spheres of a solid of revolution about local `y`: `(centre s, radius)`, and
 /// per slab its largest radius (with the same margin).
 #[derive(Clone, Debug)]
-pub(crate) struct Slabs(Vec<(Real, Real)>, Vec<Real>, Real);
+pub(crate) struct Slabs(
+    Vec<(Real, Real)>,
+    Vec<Real>,
+    Real,
+    Vec<(Real, Real, std::ops::Range<usize>)>,
+);
+
+/// Slabs per group: each group's sphere holds its slabs' spheres.
+const GROUP: usize = 8;
 
 impl Slabs {
     /// The spheres of `profile` over `[-h, h]`.
@@ -52,8 +60,25 @@ impl Slabs {
                 radii.push(rmax);
                 (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
             })
+            .collect::<Vec<(Real, Real)>>();
+        let groups = (0..SLABS.div_ceil(GROUP))
+            .map(|g| {
+                let range = g * GROUP..((g + 1) * GROUP).min(SLABS);
+                let members = &spheres[range.clone()];
+                let mid = 0.5 * (members[0].0 + members[members.len() - 1].0);
+                let r = members
+                    .iter()
+                    .map(|&(s, r)| (s - mid).abs() + r)
+                    .fold(0.0, Real::max);
+                (mid, r, range)
+            })
             .collect();
-        Self(spheres, radii, h)
+        Self(spheres, radii, h, groups)
+    }
+
+    /// Spheres holding [`GROUP`] consecutive slab spheres each: `(centre s, radius, slabs)`.
+    pub(crate) fn groups(&self) -> &[(Real, Real, std::ops::Range<usize>)] {
+        &self.3
     }
 
     /// Whether no slab farther than two slabs from `s` along the axis can hold a point nearer
@@ -329,7 +354,7 @@ pub(crate) fn tracked_minimum(
 pub(crate) fn crosses(profile: &Profile, h: Real, a: &Point3, b: &Point3) -> bool {
     (0..=T_SAMPLES).any(|i| {
         let q = a + (b - a) * (i as Real / T_SAMPLES as Real);
-        q.y.abs() <= h && q.x.hypot(q.z) < profile.eval(q.y).0
+        q.y.abs() <= h && (q.x * q.x + q.z * q.z).sqrt() < profile.eval(q.y).0
     })
 }
 

@@ -49,6 +49,56 @@ impl End {
     }
 }
 
+/// A planar sweep at one angle: the proximal end `a` on the axis `w`, the link along `e1`,
+/// turning toward `e2 = w x e1`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Planar {
+    a: Point3,
+    w: Vector3,
+    e1: Vector3,
+    e2: Vector3,
+    len: Real,
+}
+
+impl Planar {
+    /// The first turn `delta in [0, 2 pi)` after which the segment comes within `r` of `c`
+    /// (`0` when it already is), with the segment parameter of its point nearest `c` then;
+    /// `None` when it never does.
+    pub(crate) fn touch(&self, c: &Point3, r: Real) -> Option<(Real, Real)> {
+        let d = c - self.a;
+        let z = d.dot(&self.w);
+        let r2 = r * r - z * z;
+        if r2 <= 0.0 {
+            return None;
+        }
+        let (x, y) = (d.dot(&self.e1), d.dot(&self.e2));
+        let rho2 = x * x + y * y;
+        if rho2 <= r2 {
+            return Some((0.0, 0.0));
+        }
+        let foot = (rho2 - r2).sqrt();
+        // The touching directions lie within `half` of the centre's: `rho (cos, sin)` of it,
+        // and the segment parameter at the first touch.
+        let (ch, sh, t) = if foot <= self.len {
+            (foot, r2.sqrt(), foot / self.len)
+        } else {
+            let rho = rho2.sqrt();
+            let k = (rho2 + self.len * self.len - r2) / (2.0 * rho * self.len);
+            if k > 1.0 {
+                return None;
+            }
+            let k = k.max(-1.0);
+            (k * rho, (1.0 - k * k).sqrt() * rho, 1.0)
+        };
+        if x >= ch {
+            return Some((0.0, (x / self.len).clamp(0.0, 1.0)));
+        }
+        // The centre's direction turned back by `half`.
+        let delta = (y * ch - x * sh).atan2(x * ch + y * sh);
+        Some((if delta < 0.0 { delta + TAU } else { delta }, t))
+    }
+}
+
 /// A link's core segment as a function of its joint angle (the earlier joints held).
 #[derive(Clone, Debug)]
 pub(crate) struct Sweep {
@@ -94,47 +144,35 @@ impl Sweep {
         va + (vb - va) * t
     }
 
-    /// For a planar sweep, the first turn `delta in [0, 2 pi)` from `theta` after which the
-    /// segment comes within `r` of `c` (`0` when it already is), with the segment parameter of
-    /// its point nearest `c` then; `None` when it never does (or the sweep is not planar).
-    pub(crate) fn sphere_touch(&self, theta: Real, c: &Point3, r: Real) -> Option<(Real, Real)> {
+    /// The planar frame of the sweep at `theta` (`None` when it is not planar).
+    pub(crate) fn planar_at(&self, theta: Real) -> Option<Planar> {
         if !self.planar || self.len.is_nan() || self.len <= 0.0 {
             return None;
         }
         let seg = self.at(theta);
-        let d = c - seg.a;
-        let z = d.dot(&self.w);
-        let r2 = r * r - z * z;
-        if r2 <= 0.0 {
-            return None;
-        }
-        let rr = r2.sqrt();
         let e1 = (seg.b - seg.a) / self.len;
-        let e2 = self.w.cross(&e1);
-        let (x, y) = (d.dot(&e1), d.dot(&e2));
-        let rho = x.hypot(y);
-        if rho <= rr {
-            return Some((0.0, 0.0));
-        }
-        let foot = (rho * rho - r2).sqrt();
-        // Half-width of the touching directions about the centre's, and the parameter there.
-        let (half, t) = if foot <= self.len {
-            ((rr / rho).asin(), foot / self.len)
-        } else {
-            let k = (rho * rho + self.len * self.len - r2) / (2.0 * rho * self.len);
-            if k > 1.0 {
-                return None;
-            }
-            (k.max(-1.0).acos(), 1.0)
-        };
-        let phi = y.atan2(x);
-        if phi.abs() <= half {
-            return Some((0.0, (x / self.len).clamp(0.0, 1.0)));
-        }
-        Some(((phi - half).rem_euclid(TAU), t))
+        Some(Planar {
+            a: seg.a,
+            w: self.w,
+            e1,
+            e2: self.w.cross(&e1),
+            len: self.len,
+        })
+    }
+
+    /// For a planar sweep, [`Planar::touch`] from `theta`.
+    #[cfg(test)]
+    pub(crate) fn sphere_touch(&self, theta: Real, c: &Point3, r: Real) -> Option<(Real, Real)> {
+        self.planar_at(theta)?.touch(c, r)
+    }
+
+    /// The largest distance of a link point from the axis (the fastest point's speed).
+    pub(crate) fn reach(&self) -> Real {
+        self.a.normal.norm().max(self.b.normal.norm())
     }
 
     /// Whether [`Sweep::sphere_touch`] applies.
+    #[cfg(test)]
     pub(crate) fn is_planar(&self) -> bool {
         self.planar
     }
@@ -295,6 +333,50 @@ mod tests {
             let fd = ((p.a + (p.b - p.a) * t) - (q.a + (q.b - q.a) * t)) / (2.0 * h);
             assert!((sw.velocity(th, t) - fd).norm() < 1e-9);
         }
+    }
+
+    /// The first root of a clearance with a second, nearer part that Newton's step from the
+    /// first would jump over (slopes within the bound `len`), found to the tolerance on the
+    /// touching side; a smooth one to its closed form; nothing within a turn.
+    #[test]
+    fn newton_closing_finds_the_first_root_to_the_tolerance() {
+        let piecewise = |th: Real| {
+            let (f1, d1) = (0.3 - 0.1 * th, -0.1);
+            let (f2, d2) = (0.3 * (th - 1.5).abs() - 0.01, 0.3 * (th - 1.5).signum());
+            if f1 <= f2 {
+                Probe { c: f1, dc: d1 }
+            } else {
+                Probe { c: f2, dc: d2 }
+            }
+        };
+        let mut calls = 0;
+        let got = newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |th| {
+            calls += 1;
+            piecewise(th)
+        })
+        .unwrap();
+        let root = 1.5 - 0.01 / 0.3;
+        assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
+        assert!(calls < 60, "{calls} probes");
+        // Smooth: c = 0.05 - 0.1 sin(th), first root asin(0.5) from -0.5.
+        let smooth = |th: Real| Probe {
+            c: 0.05 - 0.1 * th.sin(),
+            dc: -0.1 * th.cos(),
+        };
+        let got = newton_closing(-0.5, -0.5, 0.4, 0.01, 1e-12, &mut |th| smooth(th)).unwrap();
+        let root = 0.5f64.asin();
+        assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
+        // From a start past the open limit, without derivatives (the secant and bisection).
+        let got = newton_closing(-0.5, 0.2, 0.4, 0.01, 1e-12, &mut |th| Probe {
+            c: smooth(th).c,
+            dc: Real::NAN,
+        })
+        .unwrap();
+        assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
+        assert_eq!(
+            newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |_| Probe { c: 0.01, dc: 0.0 }),
+            None
+        );
     }
 
     /// The planar sphere touch against dense sampling of the segment's distance to the centre.
