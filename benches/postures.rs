@@ -1,6 +1,7 @@
 //! Postures of the paper hand (capsule links, the closing rule) on objects an orientation set
 //! produces: the concave tsuzumi tilted out of the analytic case (the meridian fast path) and
-//! untilted (closed form), and a convex mesh of about 4k triangles.
+//! untilted (closed form), the robust figures' orientation set, and a convex mesh of about 4k
+//! triangles.
 //!
 //! `cargo bench --bench postures`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -40,6 +41,32 @@ fn bench(c: &mut Criterion) {
     assert!(matches!(envelop(&hand, &tilted, &opts), Envelopment::Posture(_)));
     c.bench_function("posture: tsuzumi tilted 2 deg (meridian path)", |b| {
         b.iter(|| black_box(envelop(&hand, black_box(&tilted), &opts)))
+    });
+    // The orientation set of the robust figures (R_y(b) R_x(a), a and b in {-5, 0, 5} degrees,
+    // the untilted one left out: closed form) at three centres: one posture per iteration, in
+    // turn, so the time is the mean per posture.
+    let mut set = Vec::new();
+    for p in [
+        p_g,
+        Point3::new(-0.03, 0.04, -0.3),
+        Point3::new(0.05, -0.02, -0.24),
+    ] {
+        for a in [-5.0f64, 0.0, 5.0] {
+            for b in [-5.0f64, 0.0, 5.0] {
+                if a != 0.0 || b != 0.0 {
+                    let r = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+                        * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+                    set.push(tsuzumi.placed(&p, &r));
+                }
+            }
+        }
+    }
+    let mut next = 0;
+    c.bench_function("posture: tsuzumi, the robust tilts (mean of 24)", |b| {
+        b.iter(|| {
+            next = (next + 1) % set.len();
+            black_box(envelop(&hand, black_box(&set[next]), &opts))
+        })
     });
     c.bench_function("posture: tsuzumi untilted (closed form)", |b| {
         b.iter(|| black_box(envelop(&hand, black_box(&tsuzumi), &opts)))

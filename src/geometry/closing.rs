@@ -487,15 +487,21 @@ fn swept(
     if general_only() {
         return None;
     }
+    // The sweep in the object's frame: the probes work there.
     let (joint, zero) = link.finger.link_pose(angles, link.k, 0.0);
-    let sweep = Sweep::new(&joint, &zero);
+    let to_local = ctx.obj.pose.inverse();
+    let local = Segment {
+        a: to_local * zero.a,
+        b: to_local * zero.b,
+    };
+    let sweep = Sweep::new(&joint.transformed(&to_local), &local);
     let mut prober = Prober::new(ctx, &sweep)?;
-    Some(swept_with(link, &sweep, &mut prober, ctx))
+    Some(swept_with(link, angles, &mut prober, ctx))
 }
 
 fn swept_with(
     link: &LinkCtx<'_>,
-    sweep: &Sweep,
+    angles: &[Real],
     prober: &mut Prober<'_>,
     ctx: &Ctx<'_>,
 ) -> Result<(Real, Vec<Contact>), OutsideReason> {
@@ -521,7 +527,7 @@ fn swept_with(
     match prober.contact(link.k, theta, MULTI_CONTACT_TOL * link.scale) {
         Some((t, _)) if link.at_end(t) => Err(link.cannot_reach()),
         Some((_, c)) => Ok((theta, vec![c])),
-        None => touching_contacts(link, &sweep.at(theta), ctx).map(|cs| (theta, cs)),
+        None => touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs)),
     }
 }
 
@@ -983,10 +989,10 @@ mod revolution_tests {
             }
         }
         assert!(worst.compared >= 40);
-        // The worst is a tilted cylinder's contact along a link whose distance minimum is flat
-        // (1.7e-9 m); the closing angles agree to rounding.
+        // Measured: contacts to 1.3e-11 m, closing angles to 8.0e-12 rad (the general path's
+        // own tolerance is 1e-12 rad on each link).
         assert!(
-            worst.contact <= 2e-9,
+            worst.contact <= 1e-9,
             "worst contact difference {:e} m",
             worst.contact
         );
@@ -1016,21 +1022,31 @@ mod revolution_tests {
         }
         let shape = crate::geometry::Shape::convex_hull(&pts).unwrap();
         let mut worst = Worst::default();
-        for (x, y, z) in [
-            (0.0, 0.0, -0.25),
-            (0.03, 0.05, -0.28),
-            (-0.04, -0.06, -0.3),
-            (0.05, 0.0, -0.22),
-        ] {
-            let pose = crate::math::Isometry3::translation(x, y, z);
-            let obj = Object::try_new(shape.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
-            worst.compare(&obj, &format!("convex at ({x}, {y}, {z})"));
+        for (a, b) in [(0.0f64, 0.0f64), (5.0, -5.0), (-20.0, 35.0)] {
+            let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+                * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+            for (x, y, z) in [
+                (0.0, 0.0, -0.25),
+                (0.03, 0.05, -0.28),
+                (-0.04, -0.06, -0.3),
+                (0.05, 0.0, -0.22),
+            ] {
+                let pose = crate::math::Isometry3::from_parts(Vector3::new(x, y, z).into(), rot.into());
+                let obj = Object::try_new(shape.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
+                worst.compare(&obj, &format!("convex tilt ({a}, {b}) at ({x}, {y}, {z})"));
+            }
         }
-        assert!(worst.compared >= 3);
+        assert!(worst.compared >= 9);
+        // Measured: contacts to 6e-14 m, angles to 1.3e-12 rad.
         assert!(
             worst.contact <= 1e-9,
             "worst contact difference {:e} m",
             worst.contact
+        );
+        assert!(
+            worst.angle <= 1e-11,
+            "worst angle difference {:e} rad",
+            worst.angle
         );
     }
 }

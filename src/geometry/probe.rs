@@ -15,12 +15,13 @@
 use super::closing::Ctx;
 use super::hull::{segment_closest, Climber};
 use super::profile::Profile;
-use super::revolution::{crosses, segment_minima, tracked_minimum, Slabs};
+use super::revolution::{crosses, segment_minima, track, Slabs};
 use super::section::Foot;
 use super::shape::Kind;
-use super::sweep::{Probe, Sweep};
+use super::sweep::{Probe, Sweep, Turn};
 use crate::grasp::Contact;
 use crate::math::{Point3, Real, UnitVector3, Vector3};
+use std::f64::consts::SQRT_2;
 
 /// Angle margin (rad) kept before a sphere's first touch, against rounding there.
 const START_MARGIN: Real = 1e-12;
@@ -77,6 +78,8 @@ enum ProbeKind<'a> {
         /// The motion `d(t, s) / dtheta` between two earlier minima: the next guess is
         /// extrapolated along it.
         trend: Option<(Real, Real)>,
+        /// The last far-slab certificate: its angle, near slabs and gap.
+        cert: Option<(Real, (i64, i64), Real)>,
         /// Whether an exact probe has run (before it: the spheres' lower bound, the full
         /// inside test).
         near: bool,
@@ -88,7 +91,8 @@ enum ProbeKind<'a> {
 }
 
 impl<'a> Prober<'a> {
-    /// The probe of the link `sweep` on `ctx`'s object; `None` for the shapes without one.
+    /// The probe of the link `sweep` (in the object's frame) on `ctx`'s object; `None` for the
+    /// shapes without one.
     pub(crate) fn new(ctx: &'a Ctx<'a>, sweep: &'a Sweep) -> Option<Self> {
         let kind = match &ctx.obj.shape.kind {
             Kind::Revolution {
@@ -104,6 +108,7 @@ impl<'a> Prober<'a> {
                 warm: None,
                 warm_at: Real::NAN,
                 trend: None,
+                cert: None,
                 near: false,
             },
             Kind::Convex(poly, graph) => ProbeKind::Convex {
@@ -127,45 +132,44 @@ impl<'a> Prober<'a> {
             return Start::Unknown;
         };
         let rc = self.ctx.rc;
-        let pose = self.ctx.obj.pose;
         let first = match &mut self.kind {
             ProbeKind::Revolution {
                 slabs, warm, near, ..
             } => {
-                let touch = |s: Real, r: Real| frame.touch(&(pose * Point3::new(0.0, s, 0.0)), r + rc);
+                let turn = |s: Real, r: Real| frame.turn(&Point3::new(0.0, s, 0.0), r + rc);
                 // Groups of slabs first, in the order they are touched: a group touched no
                 // earlier than the best slab so far holds no earlier slab.
                 let mut groups: Vec<(Real, usize)> = slabs
                     .groups()
                     .iter()
                     .enumerate()
-                    .filter_map(|(g, &(s, r, _))| touch(s, r).map(|x| (x.0, g)))
+                    .filter_map(|(g, &(s, r, _))| turn(s, r).map(|x| (x.key, g)))
                     .collect();
                 groups.sort_by(|x, y| x.0.total_cmp(&y.0));
-                let mut best: Option<(Real, Real, Real)> = None;
-                for (dg, g) in groups {
-                    if best.is_some_and(|b| b.0 <= dg) {
+                let mut best: Option<(Turn, Real)> = None;
+                for (key, g) in groups {
+                    if best.is_some_and(|b| b.0.key <= key) {
                         break;
                     }
                     for &(s, r) in &slabs.spheres()[slabs.groups()[g].2.clone()] {
-                        if let Some((d, t)) = touch(s, r) {
-                            if best.is_none_or(|b| d < b.0) {
-                                best = Some((d, t, s));
+                        if let Some(x) = turn(s, r) {
+                            if best.is_none_or(|b| x.key < b.0.key) {
+                                best = Some((x, s));
                             }
                         }
                     }
                 }
-                if let Some((d, t, s)) = best {
+                let first = best.map(|(x, s)| (x.angle(), x.t, s));
+                if let Some((d, t, s)) = first {
                     *warm = Some((t, s));
                     // Past the open limit the core is outside every sphere, so outside the
                     // solid: the exact probe needs no inside test there.
                     *near = d > 0.0;
                 }
-                best.map(|b| b.0)
+                first.map(|b| b.0)
             }
             ProbeKind::Convex { radius, .. } => {
-                let c = Point3::from(pose.translation.vector);
-                frame.touch(&c, *radius + rc).map(|b| b.0)
+                frame.turn(&Point3::origin(), *radius + rc).map(|x| x.angle())
             }
         };
         match first {
@@ -179,8 +183,9 @@ impl<'a> Prober<'a> {
     pub(crate) fn probe(&mut self, theta: Real) -> Probe {
         let rc = self.ctx.rc;
         let seg = self.sweep.at(theta);
-        let (a, b) = (self.ctx.to_local(&seg.a), self.ctx.to_local(&seg.b));
+        let (a, b) = (seg.a, seg.b);
         let unknown = |c: Real| Probe { c, dc: Real::NAN };
+        let reach = self.sweep.reach();
         let m = match &mut self.kind {
             ProbeKind::Revolution {
                 profile,
@@ -190,6 +195,7 @@ impl<'a> Prober<'a> {
                 warm,
                 warm_at,
                 trend,
+                cert,
                 near,
             } => {
                 let h = *h;
@@ -210,7 +216,24 @@ impl<'a> Prober<'a> {
                     }
                     _ => (t, s),
                 });
-                let tracked = guess.and_then(|w| tracked_minimum(profile, h, table, slabs, &a, &b, w));
+                // The tracked minimum, certified by the slabs beyond its neighbours; the last
+                // certificate stands while its gap exceeds the distance by the ends' motion since.
+                let tracked = guess
+                    .and_then(|w| track(profile, h, table, &a, &b, w))
+                    .filter(|&(_, s, e)| {
+                        if s.is_nan() {
+                            return false;
+                        }
+                        let (d, key) = (e.sqrt(), slabs.near(s));
+                        if let Some((th, k, gap)) = *cert {
+                            if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d {
+                                return true;
+                            }
+                        }
+                        let gap = slabs.far_gap(&a, &b, s);
+                        *cert = Some((theta, key, gap));
+                        gap > d
+                    });
                 let (t, s, _) = tracked.unwrap_or_else(|| {
                     let mut m = Vec::new();
                     segment_minima(profile, h, table, &a, &b, &mut m);
@@ -265,7 +288,7 @@ impl<'a> Prober<'a> {
         let d = (q - p).norm();
         let c = d - rc;
         let dc = if d > 0.0 {
-            let v = self.ctx.obj.pose.rotation.inverse() * self.sweep.velocity(theta, t);
+            let v = self.sweep.velocity(theta, t);
             (q - p).dot(&v) / d
         } else {
             Real::NAN

@@ -81,12 +81,24 @@ impl Slabs {
         &self.3
     }
 
-    /// Whether no slab farther than two slabs from `s` along the axis can hold a point nearer
-    /// to the segment `[a, b]` than `d`: per slab the meridian distance to its rectangle
-    /// `[s_k, s_k+1] x [0, rho_max]`, bounded below by the segment's smallest axial gap and its
-    /// smallest radial gap (each at its own point of the segment, so their combination is a
-    /// lower bound).
-    pub(crate) fn others_farther(&self, a: &Point3, b: &Point3, s: Real, d: Real) -> bool {
+    /// The slabs within two slab widths of `s` along the axis (their mid-planes): an index
+    /// range, empty for a NaN `s`. A tracked minimum at `s` covers these itself.
+    pub(crate) fn near(&self, s: Real) -> (i64, i64) {
+        if s.is_nan() {
+            return (1, 0);
+        }
+        let ds = 2.0 * self.2 / SLABS as Real;
+        let x = (s + self.2) / ds - 0.5;
+        ((x - 2.0).ceil() as i64, (x + 2.0).floor() as i64)
+    }
+
+    /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
+    /// slabs not [`Slabs::near`] `s` (infinite when there is none): per slab the meridian
+    /// distance to its rectangle `[s_k, s_k+1] x [0, rho_max]`, bounded below by the segment's
+    /// smallest axial gap and its smallest radial gap (each at its own point of the segment, so
+    /// their combination is a lower bound). It moves by at most `sqrt 2` times the motion of
+    /// the segment's ends.
+    pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real) -> Real {
         let ds = 2.0 * self.2 / SLABS as Real;
         let (s_lo, s_hi) = (a.y.min(b.y), a.y.max(b.y));
         // The smallest distance of the segment from the axis (the origin of the xz-plane).
@@ -98,15 +110,24 @@ impl Slabs {
             0.0
         };
         let r_min = ((ax + t * bx).powi(2) + (az + t * bz).powi(2)).sqrt();
-        self.0.iter().zip(&self.1).all(|(&(mid, _), &rmax)| {
-            if (mid - s).abs() <= 2.0 * ds {
-                return true;
+        let (k0, k1) = self.near(s);
+        let mut best = Real::INFINITY;
+        for (k, (&(mid, _), &rmax)) in self.0.iter().zip(&self.1).enumerate() {
+            if (k0..=k1).contains(&(k as i64)) {
+                continue;
             }
             let (k_lo, k_hi) = (mid - 0.5 * ds, mid + 0.5 * ds);
             let gs = (k_lo - s_hi).max(s_lo - k_hi).max(0.0);
             let gr = (r_min - rmax).max(0.0);
-            gs * gs + gr * gr > d * d
-        })
+            best = best.min(gs * gs + gr * gr);
+        }
+        best.sqrt()
+    }
+
+    /// Whether no slab beyond those [`Slabs::near`] `s` can hold a point nearer to the segment
+    /// `[a, b]` than `d` ([`Slabs::far_gap`]).
+    pub(crate) fn others_farther(&self, a: &Point3, b: &Point3, s: Real, d: Real) -> bool {
+        self.far_gap(a, b, s) > d
     }
 
     /// The spheres: `(centre s, radius)`, one per slab.
@@ -306,7 +327,7 @@ fn refine(
         // shrink quadratically): take it and stop.
         let e0 = lateral(t, s);
         let noise = 4.0 * Real::EPSILON * e0 + (Real::EPSILON * h).powi(2);
-        let short = dt.abs() <= 1e-9 && dsv.abs() <= 1e-9 * h;
+        let short = dt.abs() <= 1e-7 && dsv.abs() <= 1e-7 * h;
         let mut moved = false;
         let mut full = true;
         for _ in 0..40 {
@@ -340,13 +361,26 @@ pub(crate) fn tracked_minimum(
     b: &Point3,
     warm: (Real, Real),
 ) -> Option<(Real, Real, Real)> {
+    track(profile, h, table, a, b, warm)
+        .filter(|&(_, s, e)| !s.is_nan() && slabs.others_farther(a, b, s, e.sqrt()))
+}
+
+/// Newton over the whole segment from `warm = (t, s)` (`s` on the lateral surface): the local
+/// minimum `(t, s, squared distance)` it reaches, uncertified; `None` for a NaN `s`.
+pub(crate) fn track(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    warm: (Real, Real),
+) -> Option<(Real, Real, Real)> {
     if warm.1.is_nan() {
         return None;
     }
     let m = Meridian { a: *a, ab: b - a };
     let cap = caps(h, table[0], table[table.len() - 1]);
-    let (t, s, e) = refine(profile, h, &m, warm, (0.0, 1.0), &cap);
-    (!s.is_nan() && slabs.others_farther(a, b, s, e.sqrt())).then_some((t, s, e))
+    Some(refine(profile, h, &m, warm, (0.0, 1.0), &cap))
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered

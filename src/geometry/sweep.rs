@@ -64,7 +64,13 @@ impl Planar {
     /// The first turn `delta in [0, 2 pi)` after which the segment comes within `r` of `c`
     /// (`0` when it already is), with the segment parameter of its point nearest `c` then;
     /// `None` when it never does.
+    #[cfg(test)]
     pub(crate) fn touch(&self, c: &Point3, r: Real) -> Option<(Real, Real)> {
+        self.turn(c, r).map(|t| (t.angle(), t.t))
+    }
+
+    /// As [`Planar::touch`], the turn kept as a direction (compared without trigonometry).
+    pub(crate) fn turn(&self, c: &Point3, r: Real) -> Option<Turn> {
         let d = c - self.a;
         let z = d.dot(&self.w);
         let r2 = r * r - z * z;
@@ -74,7 +80,7 @@ impl Planar {
         let (x, y) = (d.dot(&self.e1), d.dot(&self.e2));
         let rho2 = x * x + y * y;
         if rho2 <= r2 {
-            return Some((0.0, 0.0));
+            return Some(Turn::NONE);
         }
         let foot = (rho2 - r2).sqrt();
         // The touching directions lie within `half` of the centre's: `rho (cos, sin)` of it,
@@ -91,11 +97,64 @@ impl Planar {
             (k * rho, (1.0 - k * k).sqrt() * rho, 1.0)
         };
         if x >= ch {
-            return Some((0.0, (x / self.len).clamp(0.0, 1.0)));
+            return Some(Turn {
+                t: (x / self.len).clamp(0.0, 1.0),
+                ..Turn::NONE
+            });
         }
         // The centre's direction turned back by `half`.
-        let delta = (y * ch - x * sh).atan2(x * ch + y * sh);
-        Some((if delta < 0.0 { delta + TAU } else { delta }, t))
+        Some(Turn::new(x * ch + y * sh, y * ch - x * sh, t))
+    }
+}
+
+/// A turn about the axis, as the direction `(x, y)` it reaches from `e1`, ordered by a
+/// pseudo-angle (monotone in the angle over `[0, 2 pi)`), and the segment parameter of the
+/// touching point.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Turn {
+    /// The pseudo-angle in `[0, 4)`.
+    pub key: Real,
+    x: Real,
+    y: Real,
+    /// The segment parameter of the touching point.
+    pub t: Real,
+}
+
+impl Turn {
+    /// No turn: touching already.
+    const NONE: Turn = Turn {
+        key: 0.0,
+        x: 1.0,
+        y: 0.0,
+        t: 0.0,
+    };
+
+    fn new(x: Real, y: Real, t: Real) -> Self {
+        let key = if y >= 0.0 {
+            if x >= 0.0 {
+                y / (x + y)
+            } else {
+                1.0 - x / (y - x)
+            }
+        } else if x < 0.0 {
+            2.0 - y / (-x - y)
+        } else {
+            3.0 + x / (x - y)
+        };
+        Self { key, x, y, t }
+    }
+
+    /// The angle in `[0, 2 pi)`.
+    pub(crate) fn angle(&self) -> Real {
+        if self.key == 0.0 {
+            return 0.0;
+        }
+        let a = self.y.atan2(self.x);
+        if a < 0.0 {
+            a + TAU
+        } else {
+            a
+        }
     }
 }
 
