@@ -1031,7 +1031,7 @@ mod revolution_tests {
                 (-0.04, -0.06, -0.3),
                 (0.05, 0.0, -0.22),
             ] {
-                let pose = crate::math::Isometry3::from_parts(Vector3::new(x, y, z).into(), rot.into());
+                let pose = crate::math::Isometry3::from_parts(Vector3::new(x, y, z).into(), rot);
                 let obj = Object::try_new(shape.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
                 worst.compare(&obj, &format!("convex tilt ({a}, {b}) at ({x}, {y}, {z})"));
             }

@@ -26,6 +26,10 @@ use std::f64::consts::SQRT_2;
 /// Angle margin (rad) kept before a sphere's first touch, against rounding there.
 const START_MARGIN: Real = 1e-12;
 
+/// The far-slab certificate is computed up to twice the distance plus this much of the
+/// half-length (the slack its reuse spends).
+const CERT_SLACK: Real = 0.05;
+
 /// The largest angle step (rad) over which a minimum's motion is extrapolated.
 const TREND_SPAN: Real = 0.1;
 
@@ -219,18 +223,21 @@ impl<'a> Prober<'a> {
                 // The tracked minimum, certified by the slabs beyond its neighbours; the last
                 // certificate stands while its gap exceeds the distance by the ends' motion since.
                 let tracked = guess
-                    .and_then(|w| track(profile, h, table, &a, &b, w))
-                    .filter(|&(_, s, e)| {
-                        if s.is_nan() {
-                            return false;
-                        }
+                    .map(|w| track(profile, h, table, &a, &b, w))
+                    .filter(|&(t, s, e)| {
+                        // A cap minimum is certified as one at the cap's end of the axis.
+                        let s = if s.is_nan() {
+                            (a.y + (b.y - a.y) * t).signum() * h
+                        } else {
+                            s
+                        };
                         let (d, key) = (e.sqrt(), slabs.near(s));
                         if let Some((th, k, gap)) = *cert {
                             if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d {
                                 return true;
                             }
                         }
-                        let gap = slabs.far_gap(&a, &b, s);
+                        let gap = slabs.far_gap(&a, &b, s, 2.0 * d + CERT_SLACK * h);
                         *cert = Some((theta, key, gap));
                         gap > d
                     });

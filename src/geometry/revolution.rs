@@ -38,6 +38,10 @@ pub(crate) struct Slabs(
     Vec<(Real, Real, std::ops::Range<usize>)>,
 );
 
+/// Slabs on either side of a tracked minimum's own that it covers itself (the far-slab
+/// certificate bounds the rest).
+const NEAR: Real = 4.0;
+
 /// Slabs per group: each group's sphere holds its slabs' spheres.
 const GROUP: usize = 8;
 
@@ -81,7 +85,7 @@ impl Slabs {
         &self.3
     }
 
-    /// The slabs within two slab widths of `s` along the axis (their mid-planes): an index
+    /// The slabs within [`NEAR`] slab widths of `s` along the axis (their mid-planes): an index
     /// range, empty for a NaN `s`. A tracked minimum at `s` covers these itself.
     pub(crate) fn near(&self, s: Real) -> (i64, i64) {
         if s.is_nan() {
@@ -89,27 +93,27 @@ impl Slabs {
         }
         let ds = 2.0 * self.2 / SLABS as Real;
         let x = (s + self.2) / ds - 0.5;
-        ((x - 2.0).ceil() as i64, (x + 2.0).floor() as i64)
+        ((x - NEAR).ceil() as i64, (x + NEAR).floor() as i64)
     }
 
     /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
-    /// slabs not [`Slabs::near`] `s` (infinite when there is none): per slab the meridian
-    /// distance to its rectangle `[s_k, s_k+1] x [0, rho_max]`, bounded below by the segment's
-    /// smallest axial gap and its smallest radial gap (each at its own point of the segment, so
-    /// their combination is a lower bound). It moves by at most `sqrt 2` times the motion of
-    /// the segment's ends.
-    pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real) -> Real {
+    /// slabs not [`Slabs::near`] `s`, capped at `reach` (the bound is only needed up to it):
+    /// per slab the meridian distance to its rectangle `[s_k, s_k+1] x [0, rho_max]`. Points of
+    /// the segment axially farther than `reach` from the slab are farther than `reach`; the
+    /// others are bounded by the segment's smallest axial gap and their own smallest distance
+    /// from the axis (the square root of a quadratic, minimized in closed form). A lower bound
+    /// of a 1-Lipschitz distance, so it stays one, less the motion, as the segment moves.
+    pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real, reach: Real) -> Real {
         let ds = 2.0 * self.2 / SLABS as Real;
         let (s_lo, s_hi) = (a.y.min(b.y), a.y.max(b.y));
-        // The smallest distance of the segment from the axis (the origin of the xz-plane).
+        // r(t)^2 = qa t^2 + 2 qb t + qc: the segment's squared distance from the axis.
         let (ax, az, bx, bz) = (a.x, a.z, b.x - a.x, b.z - a.z);
-        let l2 = bx * bx + bz * bz;
-        let t = if l2 > 0.0 {
-            (-(ax * bx + az * bz) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
+        let (qa, qb, qc) = (bx * bx + bz * bz, ax * bx + az * bz, ax * ax + az * az);
+        let r_min = |t0: Real, t1: Real| {
+            let t = if qa > 0.0 { (-qb / qa).clamp(t0, t1) } else { t0 };
+            (qa * t * t + 2.0 * qb * t + qc).max(0.0).sqrt()
         };
-        let r_min = ((ax + t * bx).powi(2) + (az + t * bz).powi(2)).sqrt();
+        let (ya, dy) = (a.y, b.y - a.y);
         let (k0, k1) = self.near(s);
         let mut best = Real::INFINITY;
         for (k, (&(mid, _), &rmax)) in self.0.iter().zip(&self.1).enumerate() {
@@ -118,16 +122,33 @@ impl Slabs {
             }
             let (k_lo, k_hi) = (mid - 0.5 * ds, mid + 0.5 * ds);
             let gs = (k_lo - s_hi).max(s_lo - k_hi).max(0.0);
-            let gr = (r_min - rmax).max(0.0);
-            best = best.min(gs * gs + gr * gr);
+            if gs >= reach {
+                best = best.min(gs);
+                continue;
+            }
+            // The segment's parameters axially within `reach` of the slab.
+            let (w_lo, w_hi) = (k_lo - reach, k_hi + reach);
+            let (t0, t1) = if dy.abs() > 0.0 {
+                let (u, v) = ((w_lo - ya) / dy, (w_hi - ya) / dy);
+                (u.min(v).max(0.0), u.max(v).min(1.0))
+            } else {
+                (0.0, 1.0)
+            };
+            let lb = if t0 > t1 {
+                reach
+            } else {
+                let gr = (r_min(t0, t1) - rmax).max(0.0);
+                (gs * gs + gr * gr).sqrt().min(reach)
+            };
+            best = best.min(lb);
         }
-        best.sqrt()
+        best
     }
 
     /// Whether no slab beyond those [`Slabs::near`] `s` can hold a point nearer to the segment
-    /// `[a, b]` than `d` ([`Slabs::far_gap`]).
+    /// `[a, b]` than `d` ([`Slabs::far_gap`] up to twice `d`).
     pub(crate) fn others_farther(&self, a: &Point3, b: &Point3, s: Real, d: Real) -> bool {
-        self.far_gap(a, b, s) > d
+        self.far_gap(a, b, s, 2.0 * d) > d
     }
 
     /// The spheres: `(centre s, radius)`, one per slab.
@@ -361,12 +382,16 @@ pub(crate) fn tracked_minimum(
     b: &Point3,
     warm: (Real, Real),
 ) -> Option<(Real, Real, Real)> {
-    track(profile, h, table, a, b, warm)
+    if warm.1.is_nan() {
+        return None;
+    }
+    Some(track(profile, h, table, a, b, warm))
         .filter(|&(_, s, e)| !s.is_nan() && slabs.others_farther(a, b, s, e.sqrt()))
 }
 
-/// Newton over the whole segment from `warm = (t, s)` (`s` on the lateral surface): the local
-/// minimum `(t, s, squared distance)` it reaches, uncertified; `None` for a NaN `s`.
+/// Newton over the whole segment from `warm = (t, s)` (`s` on the lateral surface; NaN: the end
+/// cap nearer the segment point at `t`): the local minimum `(t, s, squared distance)` it
+/// reaches (`s` NaN at a cap), uncertified.
 pub(crate) fn track(
     profile: &Profile,
     h: Real,
@@ -374,13 +399,28 @@ pub(crate) fn track(
     a: &Point3,
     b: &Point3,
     warm: (Real, Real),
-) -> Option<(Real, Real, Real)> {
-    if warm.1.is_nan() {
-        return None;
-    }
+) -> (Real, Real, Real) {
     let m = Meridian { a: *a, ab: b - a };
     let cap = caps(h, table[0], table[table.len() - 1]);
-    Some(refine(profile, h, &m, warm, (0.0, 1.0), &cap))
+    if warm.1.is_nan() {
+        // An end cap was nearest: its distance along the segment (convex in t: a point's
+        // distance to a disk, along a line), against the lateral surface from its rim.
+        let (sq, _, _, _) = m.at(warm.0);
+        let (side, rim) = if sq < 0.0 {
+            (-h, table[0])
+        } else {
+            (h, table[table.len() - 1])
+        };
+        let disk = |t: Real| {
+            let (sq, rq, _, _) = m.at(t);
+            -((sq - side).powi(2) + (rq - rim).max(0.0).powi(2))
+        };
+        let t = super::roots::golden_max(&disk, 0.0, 1.0);
+        let at_cap = (t, Real::NAN, -disk(t));
+        let lateral = refine(profile, h, &m, (t, side), (0.0, 1.0), &cap);
+        return if lateral.2 <= at_cap.2 { lateral } else { at_cap };
+    }
+    refine(profile, h, &m, warm, (0.0, 1.0), &cap)
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered
