@@ -277,9 +277,13 @@ pub(crate) fn newton_closing(
     if pa.c <= 0.0 {
         return Some(a);
     }
+    let mut steps = 0;
     let (mut b, mut pb) = loop {
         let bound = (pa.c / len).clamp(min_step, 0.25);
-        let newton = if pa.dc < 0.0 {
+        // Newton's steps while they converge; past that, conservative advancement's alone
+        // (which crosses a turn in a bounded number of steps).
+        steps += 1;
+        let newton = if pa.dc < 0.0 && steps <= 64 {
             -pa.c / pa.dc
         } else {
             Real::INFINITY
@@ -290,6 +294,10 @@ pub(crate) fn newton_closing(
             return None;
         }
         let p = probe(th);
+        if p.c.is_nan() {
+            // No clearance to follow (as conservative advancement, which stops on one).
+            return None;
+        }
         if p.c <= 0.0 {
             break (th, p);
         }
@@ -300,7 +308,11 @@ pub(crate) fn newton_closing(
     };
     let mut widths = [Real::INFINITY; 2];
     let mut straddled = false;
-    while b - a > tol {
+    // Bisection every other step at worst halves the bracket: 400 steps reach any tolerance.
+    for _ in 0..400 {
+        if b - a <= tol {
+            break;
+        }
         let width = b - a;
         let stalled = width > 0.5 * widths[0];
         widths = if stalled {
