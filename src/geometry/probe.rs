@@ -15,7 +15,7 @@
 use super::closing::Ctx;
 use super::hull::{segment_closest, Climber};
 use super::profile::Profile;
-use super::revolution::{crosses, segment_minima, track, Slabs};
+use super::revolution::{crosses, segment_minima, track, Slabs, GROUPS};
 use super::section::Foot;
 use super::shape::Kind;
 use super::sweep::{Probe, Sweep, Turn};
@@ -143,16 +143,16 @@ impl<'a> Prober<'a> {
                 let turn = |s: Real, r: Real| frame.turn(&Point3::new(0.0, s, 0.0), r + rc);
                 // Groups of slabs first, in the order they are touched: a group touched no
                 // earlier than the best slab so far holds no earlier slab.
-                let mut groups: Vec<(Real, usize)> = slabs
-                    .groups()
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(g, &(s, r, _))| turn(s, r).map(|x| (x.key, g)))
-                    .collect();
-                groups.sort_by(|x, y| x.0.total_cmp(&y.0));
+                // (No allocation: this runs once per link of every posture.)
+                let mut order = [(Real::INFINITY, 0); GROUPS];
+                for (o, (g, &(s, r, _))) in order.iter_mut().zip(slabs.groups().iter().enumerate()) {
+                    *o = (turn(s, r).map_or(Real::INFINITY, |x| x.key), g);
+                }
+                order.sort_by(|x, y| x.0.total_cmp(&y.0));
                 let mut best: Option<(Turn, Real)> = None;
-                for (key, g) in groups {
-                    if best.is_some_and(|b| b.0.key <= key) {
+                for (key, g) in order {
+                    // Untouched groups (an infinite key) come last and hold no touch.
+                    if key == Real::INFINITY || best.is_some_and(|b| b.0.key <= key) {
                         break;
                     }
                     for &(s, r) in &slabs.spheres()[slabs.groups()[g].2.clone()] {

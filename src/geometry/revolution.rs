@@ -28,15 +28,18 @@ const SLAB_MARGIN: Real = 1e-3;
 /// Segment points of the near-field grid.
 pub const T_SAMPLES: usize = 16;
 
-/// The bounding spheres of a solid of revolution about local `y`: `(centre s, radius)`, and
-/// per slab its largest radius (with the same margin).
+/// The bounding spheres of a solid of revolution about local `y`, per slab of its axis.
 #[derive(Clone, Debug)]
-pub(crate) struct Slabs(
-    Vec<(Real, Real)>,
-    Vec<Real>,
-    Real,
-    Vec<(Real, Real, std::ops::Range<usize>)>,
-);
+pub(crate) struct Slabs {
+    /// Per slab: `(centre s, radius)`.
+    spheres: Vec<(Real, Real)>,
+    /// Per slab: its largest radius (with the same margin).
+    radii: Vec<Real>,
+    /// The half-length.
+    h: Real,
+    /// Spheres holding [`GROUP`] consecutive slab spheres each: `(centre s, radius, slabs)`.
+    groups: Vec<(Real, Real, std::ops::Range<usize>)>,
+}
 
 /// Slabs on either side of a tracked minimum's own that it covers itself (the far-slab
 /// certificate bounds the rest).
@@ -44,6 +47,8 @@ const NEAR: Real = 4.0;
 
 /// Slabs per group: each group's sphere holds its slabs' spheres.
 const GROUP: usize = 8;
+/// Groups per solid of revolution.
+pub(crate) const GROUPS: usize = SLABS.div_ceil(GROUP);
 
 impl Slabs {
     /// The spheres of `profile` over `[-h, h]`.
@@ -65,7 +70,7 @@ impl Slabs {
                 (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
             })
             .collect::<Vec<(Real, Real)>>();
-        let groups = (0..SLABS.div_ceil(GROUP))
+        let groups = (0..GROUPS)
             .map(|g| {
                 let range = g * GROUP..((g + 1) * GROUP).min(SLABS);
                 let members = &spheres[range.clone()];
@@ -77,12 +82,17 @@ impl Slabs {
                 (mid, r, range)
             })
             .collect();
-        Self(spheres, radii, h, groups)
+        Self {
+            spheres,
+            radii,
+            h,
+            groups,
+        }
     }
 
     /// Spheres holding [`GROUP`] consecutive slab spheres each: `(centre s, radius, slabs)`.
     pub(crate) fn groups(&self) -> &[(Real, Real, std::ops::Range<usize>)] {
-        &self.3
+        &self.groups
     }
 
     /// The slabs within [`NEAR`] slab widths of `s` along the axis (their mid-planes): an index
@@ -91,20 +101,20 @@ impl Slabs {
         if s.is_nan() {
             return (1, 0);
         }
-        let ds = 2.0 * self.2 / SLABS as Real;
-        let x = (s + self.2) / ds - 0.5;
+        let ds = 2.0 * self.h / SLABS as Real;
+        let x = (s + self.h) / ds - 0.5;
         ((x - NEAR).ceil() as i64, (x + NEAR).floor() as i64)
     }
 
     /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
-    /// slabs not [`Slabs::near`] `s`, capped at `reach` (the bound is only needed up to it):
+    /// slabs not [`Slabs::near`] `s`, capped at `up_to` (the bound is only needed up to it):
     /// per slab the meridian distance to its rectangle `[s_k, s_k+1] x [0, rho_max]`. Points of
-    /// the segment axially farther than `reach` from the slab are farther than `reach`; the
+    /// the segment axially farther than `up_to` from the slab are farther than `up_to`; the
     /// others are bounded by the segment's smallest axial gap and their own smallest distance
     /// from the axis (the square root of a quadratic, minimized in closed form). A lower bound
     /// of a 1-Lipschitz distance, so it stays one, less the motion, as the segment moves.
-    pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real, reach: Real) -> Real {
-        let ds = 2.0 * self.2 / SLABS as Real;
+    pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real, up_to: Real) -> Real {
+        let ds = 2.0 * self.h / SLABS as Real;
         let (s_lo, s_hi) = (a.y.min(b.y), a.y.max(b.y));
         // r(t)^2 = qa t^2 + 2 qb t + qc: the segment's squared distance from the axis.
         let (ax, az, bx, bz) = (a.x, a.z, b.x - a.x, b.z - a.z);
@@ -116,18 +126,18 @@ impl Slabs {
         let (ya, dy) = (a.y, b.y - a.y);
         let (k0, k1) = self.near(s);
         let mut best = Real::INFINITY;
-        for (k, (&(mid, _), &rmax)) in self.0.iter().zip(&self.1).enumerate() {
+        for (k, (&(mid, _), &rmax)) in self.spheres.iter().zip(&self.radii).enumerate() {
             if (k0..=k1).contains(&(k as i64)) {
                 continue;
             }
             let (k_lo, k_hi) = (mid - 0.5 * ds, mid + 0.5 * ds);
             let gs = (k_lo - s_hi).max(s_lo - k_hi).max(0.0);
-            if gs >= reach {
+            if gs >= up_to {
                 best = best.min(gs);
                 continue;
             }
-            // The segment's parameters axially within `reach` of the slab.
-            let (w_lo, w_hi) = (k_lo - reach, k_hi + reach);
+            // The segment's parameters axially within `up_to` of the slab.
+            let (w_lo, w_hi) = (k_lo - up_to, k_hi + up_to);
             let (t0, t1) = if dy.abs() > 0.0 {
                 let (u, v) = ((w_lo - ya) / dy, (w_hi - ya) / dy);
                 (u.min(v).max(0.0), u.max(v).min(1.0))
@@ -135,10 +145,10 @@ impl Slabs {
                 (0.0, 1.0)
             };
             let lb = if t0 > t1 {
-                reach
+                up_to
             } else {
                 let gr = (r_min(t0, t1) - rmax).max(0.0);
-                (gs * gs + gr * gr).sqrt().min(reach)
+                (gs * gs + gr * gr).sqrt().min(up_to)
             };
             best = best.min(lb);
         }
@@ -153,14 +163,14 @@ impl Slabs {
 
     /// The spheres: `(centre s, radius)`, one per slab.
     pub(crate) fn spheres(&self) -> &[(Real, Real)] {
-        &self.0
+        &self.spheres
     }
 
     /// A lower bound of the distance from the segment `[a, b]` (local frame) to the solid.
     pub(crate) fn lower_bound(&self, a: &Point3, b: &Point3) -> Real {
         let ab = b - a;
         let l2 = ab.norm_squared();
-        self.0
+        self.spheres
             .iter()
             .map(|&(s, r)| {
                 let c = Point3::new(0.0, s, 0.0);

@@ -62,14 +62,8 @@ pub(crate) struct Planar {
 
 impl Planar {
     /// The first turn `delta in [0, 2 pi)` after which the segment comes within `r` of `c`
-    /// (`0` when it already is), with the segment parameter of its point nearest `c` then;
-    /// `None` when it never does.
-    #[cfg(test)]
-    pub(crate) fn touch(&self, c: &Point3, r: Real) -> Option<(Real, Real)> {
-        self.turn(c, r).map(|t| (t.angle(), t.t))
-    }
-
-    /// As [`Planar::touch`], the turn kept as a direction (compared without trigonometry).
+    /// (none when it already is), kept as a direction (compared without trigonometry), with the
+    /// segment parameter of its point nearest `c` then; `None` when it never does.
     pub(crate) fn turn(&self, c: &Point3, r: Real) -> Option<Turn> {
         let d = c - self.a;
         let z = d.dot(&self.w);
@@ -219,21 +213,9 @@ impl Sweep {
         })
     }
 
-    /// For a planar sweep, [`Planar::touch`] from `theta`.
-    #[cfg(test)]
-    pub(crate) fn sphere_touch(&self, theta: Real, c: &Point3, r: Real) -> Option<(Real, Real)> {
-        self.planar_at(theta)?.touch(c, r)
-    }
-
     /// The largest distance of a link point from the axis (the fastest point's speed).
     pub(crate) fn reach(&self) -> Real {
         self.a.normal.norm().max(self.b.normal.norm())
-    }
-
-    /// Whether [`Sweep::sphere_touch`] applies.
-    #[cfg(test)]
-    pub(crate) fn is_planar(&self) -> bool {
-        self.planar
     }
 }
 
@@ -392,7 +374,7 @@ mod tests {
             b: Point3::new(-0.3, 0.4, 0.5),
         };
         let sw = Sweep::new(&j, &zero);
-        assert!(!sw.is_planar());
+        assert!(sw.planar_at(0.0).is_none());
         for th in [-1.0, -0.2, 0.0, 0.7, 2.5] {
             let m = j.rotation(th);
             let s = sw.at(th);
@@ -461,7 +443,7 @@ mod tests {
             b: j.origin() + e * 0.4,
         };
         let sw = Sweep::new(&j, &zero);
-        assert!(sw.is_planar());
+        assert!(sw.planar_at(0.0).is_some());
         let dist = |s: &Segment, c: &Point3| {
             let ab = s.b - s.a;
             let t = ((c - s.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
@@ -480,7 +462,10 @@ mod tests {
             let c = j.origin() + e * (next() - 0.5) + w.cross(&e) * (next() - 0.5) + along;
             let r = 0.02 + 0.2 * next();
             let th0 = 2.0 * next() - 1.0;
-            let got = sw.sphere_touch(th0, &c, r);
+            let got = sw
+                .planar_at(th0)
+                .and_then(|p| p.turn(&c, r))
+                .map(|x| (x.angle(), x.t));
             // The first sampled touching angle over a turn, 1e-4 rad apart.
             let n = 60_000;
             let first = (0..n)
