@@ -126,14 +126,8 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
             if s.lin[j].is_none() {
                 continue;
             }
-            let mut r = s.c_lin[j];
-            let mut sc = s.c_lin[j].abs();
-            for k in 0..m {
-                let a = s.lin_a[k * lin + j];
-                r -= a * s.y[k];
-                sc += (a * s.y[k]).abs();
-                s.jac.push(-a);
-            }
+            let (r, sc) = lin_reduced_cost(s, j, m);
+            s.jac.extend((0..m).map(|k| -s.lin_a[k * lin + j]));
             err = err.max(r.abs() / sc.max(Real::MIN_POSITIVE));
             s.dz.push(-r);
         }
@@ -448,6 +442,20 @@ pub(super) fn sigma(s: &ExactScratch, j: usize, m: usize, y: &[Real]) -> Vector3
     sg
 }
 
+/// The reduced cost of explicit column `j` at the dual point `s.y`, and the magnitude of its
+/// terms (for relative tests).
+fn lin_reduced_cost(s: &ExactScratch, j: usize, m: usize) -> (Real, Real) {
+    let lin = s.lin.len();
+    let mut r = s.c_lin[j];
+    let mut sc = s.c_lin[j].abs();
+    for k in 0..m {
+        let a = s.lin_a[k * lin + j];
+        r -= a * s.y[k];
+        sc += (a * s.y[k]).abs();
+    }
+    (r, sc)
+}
+
 /// The magnitude of the terms of `sigma_c` (for relative tests).
 pub(super) fn sigma_scale(s: &ExactScratch, j: usize, m: usize, y: &[Real]) -> Real {
     s.q[j].norm() + (0..m).map(|k| s.a[j * m + k].norm() * y[k].abs()).sum::<Real>()
@@ -473,13 +481,7 @@ pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
     let f_tol = VERIFY_REL * f_scale;
     let mut changed = false;
     for j in 0..lin {
-        let mut r = s.c_lin[j];
-        let mut sc = s.c_lin[j].abs();
-        for k in 0..m {
-            let akj = s.lin_a[k * lin + j];
-            r -= akj * s.y[k];
-            sc += (akj * s.y[k]).abs();
-        }
+        let (r, sc) = lin_reduced_cost(s, j, m);
         match s.lin[j] {
             Some(x) if x < -f_tol => {
                 s.lin[j] = None;
