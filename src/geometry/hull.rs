@@ -5,7 +5,7 @@
 //! A closing queries the hull along a slowly turning link, so each query starts next to its
 //! answer.
 
-use crate::math::{Point3, Real};
+use crate::math::{from_pv, pv, Point3, Real};
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::query::gjk::{GJKResult, VoronoiSimplex};
 use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
@@ -123,18 +123,10 @@ pub(crate) fn segment_closest(climber: &Climber<'_>, a: &Point3, b: &Point3) -> 
     ) {
         GJKResult::ClosestPoints(p1, p2, dir) => {
             climber.dir.set(Some(dir));
-            Some((np(p1), np(p2)))
+            Some((from_pv(p1), from_pv(p2)))
         }
         _ => None,
     }
-}
-
-fn pv(p: &Point3) -> PVec {
-    PVec::new(p.x, p.y, p.z)
-}
-
-fn np(v: PVec) -> Point3 {
-    Point3::new(v.x, v.y, v.z)
 }
 
 #[cfg(test)]

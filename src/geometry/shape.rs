@@ -7,7 +7,7 @@
 use super::profile::Profile;
 use super::roots::{golden_max, illinois};
 use crate::error::{Error, Result};
-use crate::math::{Point3, Real, UnitVector3, Vector3};
+use crate::math::{from_pv, pv, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{ConvexPolyhedron, TriMesh};
@@ -70,14 +70,6 @@ pub(crate) struct Nearest {
     pub normal: UnitVector3,
     /// Signed distance from the query point (negative inside).
     pub distance: Real,
-}
-
-fn pv(p: &Point3) -> PVec {
-    PVec::new(p.x, p.y, p.z)
-}
-
-fn np(v: PVec) -> Point3 {
-    Point3::new(v.x, v.y, v.z)
 }
 
 fn bad(reason: impl Into<String>) -> Error {
@@ -276,8 +268,8 @@ impl Shape {
                 let s = if f(s) > f(s0) { s } else { s0 };
                 (f(s), at(s))
             }
-            Kind::Convex(c, _) => best_of(&mut c.points().iter().map(|p| np(*p))),
-            Kind::Mesh(m) => best_of(&mut m.vertices().iter().map(|p| np(*p))),
+            Kind::Convex(c, _) => best_of(&mut c.points().iter().map(|p| from_pv(*p))),
+            Kind::Mesh(m) => best_of(&mut m.vertices().iter().map(|p| from_pv(*p))),
         }
     }
 
@@ -307,7 +299,7 @@ impl Shape {
             Ok(parry3d_f64::query::ClosestPoints::WithinMargin(p, _)) => {
                 let ab = b - a;
                 let l2 = ab.norm_squared();
-                (l2 > 0.0).then(|| ((np(p) - a).dot(&ab) / l2).clamp(0.0, 1.0))
+                (l2 > 0.0).then(|| ((from_pv(p) - a).dot(&ab) / l2).clamp(0.0, 1.0))
             }
             _ => None,
         }
@@ -379,7 +371,7 @@ fn tessellate(profile: &Profile, h: Real) -> TriMesh {
 
 fn nearest_parry(shape: &dyn PointQuery, q: &Point3) -> Nearest {
     let proj = shape.project_local_point(pv(q), false);
-    let point = np(proj.point);
+    let point = from_pv(proj.point);
     let d = (q - point).norm();
     let sign = if proj.is_inside { -1.0 } else { 1.0 };
     let normal = UnitVector3::try_new((q - point) * sign, 1e-300).unwrap_or(Vector3::y_axis());
