@@ -56,3 +56,14 @@ pub(crate) fn parry_pose(iso: &Isometry3) -> parry3d_f64::math::Pose {
         parry3d_f64::math::Rot3::from_xyzw(q.i, q.j, q.k, q.w),
     )
 }
+
+/// Tests: a reproducible xorshift stream of uniform numbers in `[0, 1)` from `seed`.
+#[cfg(test)]
+pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> Real {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as Real / (1u64 << 53) as Real
+    }
+}

@@ -175,16 +175,20 @@ fn paper_diagrams_are_identical_on_both_paths() {
     }
 }
 
+/// The largest finite extreme's magnitude (the scale of relative tolerances).
+fn magnitude(e: &Extremes) -> f64 {
+    e.min
+        .iter()
+        .chain(&e.max)
+        .filter_map(Bound::finite)
+        .fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
 /// Relative agreement of the exact-cone fast path and clarabel's SOCP: same status, values
 /// to `1e-6 (1 + |v|)`, and the fast path's gap bound below `1e-9 (1 + |v|)`.
 fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
     if let Some(e) = a.extremes() {
-        let mag = e
-            .min
-            .iter()
-            .chain(&e.max)
-            .filter_map(Bound::finite)
-            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        let mag = magnitude(e);
         if e.gap > 1e-9 * (1.0 + mag) {
             return Err(format!("gap {} at magnitude {mag}", e.gap));
         }
@@ -313,12 +317,7 @@ fn the_exact_snapshot_in_micrometres_scales_on_both_paths() {
         let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) else {
             panic!("{a:?}")
         };
-        let mag = ea
-            .min
-            .iter()
-            .chain(&ea.max)
-            .filter_map(Bound::finite)
-            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        let mag = magnitude(ea);
         for k in 0..6 {
             // Forces keep their unit; moments scale with the lengths.
             let unit = if k < 3 { 1.0 } else { 1e-6 };

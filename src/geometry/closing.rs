@@ -956,6 +956,24 @@ mod revolution_tests {
         }
     }
 
+    impl Worst {
+        /// Both paths agree to `contact` (m) and `angle` (rad).
+        fn assert_within(&self, contact: f64, angle: f64) {
+            assert!(
+                self.contact <= contact,
+                "worst contact difference {:e} m",
+                self.contact
+            );
+            assert!(self.angle <= angle, "worst angle difference {:e} rad", self.angle);
+        }
+    }
+
+    /// `R_y(b) R_x(a)`, in degrees.
+    fn tilt(a: f64, b: f64) -> Rotation3 {
+        Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians())
+    }
+
     /// Tilted tsuzumi of every kind: the fast meridian path against the general one.
     #[test]
     fn tilted_revolution_postures_equal_the_general_path() {
@@ -972,8 +990,7 @@ mod revolution_tests {
                 (45.0, 0.0),
                 (90.0, 10.0),
             ] {
-                let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
-                    * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+                let rot = tilt(a, b);
                 for (x, y, z) in [
                     (0.0, 0.0, -0.26),
                     (0.03, 0.05, -0.3),
@@ -991,40 +1008,18 @@ mod revolution_tests {
         assert!(worst.compared >= 40);
         // Measured: contacts to 1.3e-11 m, closing angles to 8.0e-12 rad (the general path's
         // own tolerance is 1e-12 rad on each link).
-        assert!(
-            worst.contact <= 1e-9,
-            "worst contact difference {:e} m",
-            worst.contact
-        );
-        assert!(
-            worst.angle <= 1e-11,
-            "worst angle difference {:e} rad",
-            worst.angle
-        );
+        worst.assert_within(1e-9, 1e-11);
     }
 
-    /// A convex polyhedron (an ellipsoid hull of about 2k triangles): parry's closest points
-    /// against the sampled minima along each link.
+    /// A convex polyhedron (an ellipsoid hull of about 2k triangles) in three orientations: the
+    /// Newton closing on the climbing hull against the general path's sampled minima.
     #[test]
     fn convex_postures_equal_the_general_path() {
-        let n = 22;
-        let mut pts = Vec::new();
-        for i in 1..n {
-            let th = std::f64::consts::PI * i as f64 / n as f64;
-            for j in 0..2 * n {
-                let ph = std::f64::consts::PI * j as f64 / n as f64;
-                pts.push(Point3::new(
-                    0.2 * th.sin() * ph.cos(),
-                    0.26 * th.cos(),
-                    0.2 * th.sin() * ph.sin(),
-                ));
-            }
-        }
+        let pts = crate::geometry::ellipsoid_points(22, [0.2, 0.26, 0.2]);
         let shape = crate::geometry::Shape::convex_hull(&pts).unwrap();
         let mut worst = Worst::default();
         for (a, b) in [(0.0f64, 0.0f64), (5.0, -5.0), (-20.0, 35.0)] {
-            let rot = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
-                * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+            let rot = tilt(a, b);
             for (x, y, z) in [
                 (0.0, 0.0, -0.25),
                 (0.03, 0.05, -0.28),
@@ -1038,15 +1033,6 @@ mod revolution_tests {
         }
         assert!(worst.compared >= 9);
         // Measured: contacts to 6e-14 m, angles to 1.3e-12 rad.
-        assert!(
-            worst.contact <= 1e-9,
-            "worst contact difference {:e} m",
-            worst.contact
-        );
-        assert!(
-            worst.angle <= 1e-11,
-            "worst angle difference {:e} rad",
-            worst.angle
-        );
+        worst.assert_within(1e-9, 1e-11);
     }
 }

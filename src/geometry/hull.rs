@@ -137,29 +137,15 @@ mod tests {
     /// points against parry's own query on the polyhedron.
     #[test]
     fn climb_and_closest_points_match_parry() {
-        let n = 20;
-        let mut pts = Vec::new();
-        for i in 1..n {
-            let th = std::f64::consts::PI * i as f64 / n as f64;
-            for j in 0..2 * n {
-                let ph = std::f64::consts::PI * j as f64 / n as f64;
-                pts.push(PVec::new(
-                    0.2 * th.sin() * ph.cos(),
-                    0.26 * th.cos(),
-                    0.15 * th.sin() * ph.sin(),
-                ));
-            }
-        }
+        let pts: Vec<PVec> = crate::geometry::ellipsoid_points(20, [0.2, 0.26, 0.15])
+            .iter()
+            .map(pv)
+            .collect();
         let poly = ConvexPolyhedron::from_convex_hull(&pts).unwrap();
         let graph = Graph::new(&poly);
         let climber = Climber::new(&poly, &graph);
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
-        };
+        let mut u = crate::math::uniform(0x9e37_79b9_7f4a_7c15);
+        let mut next = || u() - 0.5;
         for _ in 0..500 {
             let d = PVec::new(next(), next(), next());
             let got = climber.local_support_point(d).dot(d);

@@ -283,3 +283,22 @@ pub fn tilt_grid(axes: &[UnitVector3], angles: &[Real]) -> Vec<Rotation3> {
     }
     out
 }
+
+/// Tests: `n - 1` rings of `2 n` points on the ellipsoid of semi-axes `radii` (its poles left
+/// out), a convex hull of about `4 n^2` triangles.
+#[cfg(test)]
+pub(crate) fn ellipsoid_points(n: usize, radii: [Real; 3]) -> Vec<Point3> {
+    let mut pts = Vec::new();
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as Real / n as Real;
+        for j in 0..2 * n {
+            let ph = std::f64::consts::PI * j as Real / n as Real;
+            pts.push(Point3::new(
+                radii[0] * th.sin() * ph.cos(),
+                radii[1] * th.cos(),
+                radii[2] * th.sin() * ph.sin(),
+            ));
+        }
+    }
+    pts
+}

@@ -461,13 +461,7 @@ mod tests {
     /// grid-and-Newton minimum is the smallest of 2001 samples (or smaller, to rounding).
     #[test]
     fn bounds_hold_and_minima_beat_dense_sampling() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut next = crate::math::uniform(0x9e37_79b9_7f4a_7c15);
         for r in [0.1, 0.2, 0.3] {
             let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
             let super::super::shape::Kind::Revolution {

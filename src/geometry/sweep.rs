@@ -449,13 +449,7 @@ mod tests {
             let t = ((c - s.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
             (s.a + ab * t - c).norm()
         };
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut next = crate::math::uniform(0x2545_f491_4f6c_dd1d);
         let mut hits = 0;
         for _ in 0..200 {
             let along = w * (0.2 * (next() - 0.5));

@@ -445,7 +445,9 @@ mod tests {
     use crate::kinematics::Joint;
     use crate::math::{Point3, Vector3};
 
-    fn lever() -> GraspState {
+    /// One link on a z joint at the origin, touching at `(0.25, 0, 0)` with normal `y`: the
+    /// torque 0.5 N m needs `f_y = 2` N.
+    pub(super) fn lever_with(friction: FrictionModel) -> GraspState {
         GraspState {
             actuators: vec![],
             fingers: vec![FingerState {
@@ -454,10 +456,14 @@ mod tests {
                 contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
             }],
             palm: vec![],
-            friction: FrictionModel::inscribed(0.2, 8).unwrap(),
+            friction,
             weight: Vector3::new(0.0, 0.0, -1.0),
             center_of_gravity: Point3::origin(),
         }
+    }
+
+    fn lever() -> GraspState {
+        lever_with(FrictionModel::inscribed(0.2, 8).unwrap())
     }
 
     #[test]

@@ -508,13 +508,8 @@ mod tests {
 
     #[test]
     fn square_solves_agree_with_svd_on_both_sides_of_the_faer_crossover() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
-        };
+        let mut u = crate::math::uniform(0x2545_f491_4f6c_dd1d);
+        let mut next = || u() - 0.5;
         for m in [6, 20, 50, super::FAER_MIN_ROWS - 1, super::FAER_MIN_ROWS, 64] {
             let a = nalgebra::DMatrix::from_fn(m, m, |i, j| next() + if i == j { 2.0 } else { 0.0 });
             let b = nalgebra::DVector::from_fn(m, |_, _| next());

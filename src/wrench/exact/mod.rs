@@ -341,26 +341,13 @@ mod tests {
     use super::FALLBACKS;
     use crate::friction::{ConeKind, FrictionModel};
     use crate::geometry::{envelop, EnvelopOptions, Envelopment};
-    use crate::grasp::{Contact, FingerState, GraspState, PalmContact};
-    use crate::kinematics::Joint;
+    use crate::grasp::{GraspState, PalmContact};
     use crate::math::{Point3, Real, Vector3};
     use crate::wrench::{Axis, Method, Phi, PhiOutcome};
 
-    /// One link on a z joint at the origin, touching at `(0.25, 0, 0)` with normal `y`: the
-    /// torque 0.5 N m needs `f_y = 2` N, and the exact cone gives `|f_t| <= 2 mu` around it.
+    /// The wrench tests' lever with the exact cone: `|f_t| <= 2 mu` around `f_y = 2` N.
     fn lever(mu: Real) -> GraspState {
-        GraspState {
-            actuators: vec![],
-            fingers: vec![FingerState {
-                joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
-                torques: vec![0.5],
-                contacts: vec![Contact::new(0, Point3::new(0.25, 0.0, 0.0), Vector3::y_axis())],
-            }],
-            palm: vec![],
-            friction: FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap(),
-            weight: Vector3::new(0.0, 0.0, -1.0),
-            center_of_gravity: Point3::origin(),
-        }
+        crate::wrench::tests::lever_with(FrictionModel::try_new(mu, 8, ConeKind::Exact).unwrap())
     }
 
     fn fallbacks() -> usize {
