@@ -231,13 +231,7 @@ impl Ctx<'_> {
                     return e.sqrt() - self.rc;
                 }
             }
-            let mut m = Vec::new();
-            super::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
-            let best =
-                m.iter().copied().fold(
-                    (0.0, Real::NAN, Real::INFINITY),
-                    |b, x| if x.2 < b.2 { x } else { b },
-                );
+            let best = super::revolution::nearest_minimum(profile, h, table, &a, &b);
             self.warm.set(Some((best.0, best.1)));
             return best.2.sqrt() - self.rc;
         }

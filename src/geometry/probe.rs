@@ -15,7 +15,7 @@
 use super::closing::Ctx;
 use super::hull::{segment_closest, Climber};
 use super::profile::Profile;
-use super::revolution::{crosses, segment_minima, track, Slabs, GROUPS};
+use super::revolution::{crosses, nearest_minimum, track, Slabs, GROUPS};
 use super::section::Foot;
 use super::shape::Kind;
 use super::sweep::{Probe, Sweep, Turn};
@@ -241,14 +241,7 @@ impl<'a> Prober<'a> {
                         *cert = Some((theta, key, gap));
                         gap > d
                     });
-                let (t, s, _) = tracked.unwrap_or_else(|| {
-                    let mut m = Vec::new();
-                    segment_minima(profile, h, table, &a, &b, &mut m);
-                    m.into_iter().fold(
-                        (0.0, Real::NAN, Real::INFINITY),
-                        |b, x| if x.2 < b.2 { x } else { b },
-                    )
-                });
+                let (t, s, _) = tracked.unwrap_or_else(|| nearest_minimum(profile, h, table, &a, &b));
                 match *warm {
                     // Minima this close in angle differ by little more than their rounding.
                     Some((t0, s0)) if !s0.is_nan() && !s.is_nan() && step.abs() >= 1e-7 => {

@@ -291,6 +291,22 @@ pub(crate) fn segment_minima(
     }
 }
 
+/// The nearest of [`segment_minima`]: `(t, s, squared distance)` (`s` NaN at a cap).
+pub(crate) fn nearest_minimum(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+) -> (Real, Real, Real) {
+    let mut m = Vec::new();
+    segment_minima(profile, h, table, a, b, &mut m);
+    m.into_iter().fold(
+        (0.0, Real::NAN, Real::INFINITY),
+        |b, x| if x.2 < b.2 { x } else { b },
+    )
+}
+
 /// Newton's method on `E(t, s)` from `(t0, s0)` (`s0` NaN: a cap was nearest, whose distance
 /// is minimized in `t` alone), clamped to `t in [t_lo, t_hi]`, `s in [-h, h]`: `(t, s,
 /// squared distance)`.
