@@ -32,6 +32,8 @@ pub(crate) enum Repr {
         end_radius: Real,
         /// Half-length `h`.
         h: Real,
+        /// `(R - r) / h^2`, the curvature coefficient (kept: every evaluation needs it).
+        k: Real,
     },
     /// Any smooth profile, given as a function returning `(rho, rho')`.
     Function(ProfileFn),
@@ -51,7 +53,7 @@ impl std::fmt::Debug for Repr {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Repr::Constant { r } => write!(f, "Constant({r})"),
-            Repr::Tsuzumi { r, end_radius, h } => write!(f, "Tsuzumi(r={r}, R={end_radius}, h={h})"),
+            Repr::Tsuzumi { r, end_radius, h, .. } => write!(f, "Tsuzumi(r={r}, R={end_radius}, h={h})"),
             Repr::Function(_) => write!(f, "Function"),
             Repr::Samples { s, .. } => write!(f, "Samples({} points)", s.len()),
         }
@@ -88,7 +90,8 @@ impl Profile {
         if !(h.is_finite() && h > 0.0) {
             return Err(bad("the tsuzumi half-length must be positive and finite"));
         }
-        Ok(Self(Repr::Tsuzumi { r, end_radius, h }))
+        let k = (end_radius - r) / (h * h);
+        Ok(Self(Repr::Tsuzumi { r, end_radius, h, k }))
     }
 
     /// Any smooth profile, as a function returning `(rho, rho')`. Its values are checked where
@@ -144,10 +147,7 @@ impl Profile {
     pub fn eval(&self, s: Real) -> (Real, Real) {
         match &self.0 {
             Repr::Constant { r } => (*r, 0.0),
-            Repr::Tsuzumi { r, end_radius, h } => {
-                let k = (end_radius - r) / (h * h);
-                (r + k * s * s, 2.0 * k * s)
-            }
+            Repr::Tsuzumi { r, k, .. } => (r + k * s * s, 2.0 * k * s),
             Repr::Function(f) => f(s),
             Repr::Samples { s: xs, rho, slope } => {
                 let n = xs.len();
