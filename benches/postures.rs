@@ -1,7 +1,7 @@
 //! Postures of the paper hand (capsule links, the closing rule) on objects an orientation set
 //! produces: the concave tsuzumi tilted out of the analytic case (the meridian fast path) and
 //! untilted (closed form), the robust figures' orientation set, and a convex mesh of about 4k
-//! triangles.
+//! triangles. First it prints the spread over 162 single tilted postures.
 //!
 //! `cargo bench --bench postures`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -9,6 +9,7 @@ use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
 use forceflow::math::{Isometry3, Point3, Rotation3, Vector3};
 use forceflow::paper;
 use std::hint::black_box;
+use std::time::Instant;
 
 /// A convex ellipsoid hull of `n x 2n` points (about `4 n^2` triangles).
 fn ellipsoid(n: usize) -> Shape {
@@ -29,7 +30,53 @@ fn ellipsoid(n: usize) -> Shape {
     Shape::convex_hull(&pts).expect("a convex hull")
 }
 
+/// The spread over single postures: the six tilts `R_y(b) R_x(a)`, `a = +-5`, `b` in `{-5, 0,
+/// 5}` degrees, of the tsuzumi at 27 centres (162 postures), each timed alone (best of three
+/// runs of 200 repetitions), printed as mean, median, 90th percentile and slowest.
+fn spread() {
+    let hand = paper::hand();
+    let opts = EnvelopOptions::default();
+    let mut times = Vec::new();
+    for x in [-0.03, 0.02, 0.05] {
+        for y in [-0.02, 0.01, 0.04] {
+            for z in [-0.3, -0.26, -0.24] {
+                let p = Point3::new(x, y, z);
+                let tsuzumi = paper::tsuzumi(0.1, p).expect("preset");
+                for a in [-5.0f64, 5.0] {
+                    for b in [-5.0f64, 0.0, 5.0] {
+                        let r = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
+                            * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
+                        let obj = tsuzumi.placed(&p, &r);
+                        assert!(matches!(envelop(&hand, &obj, &opts), Envelopment::Posture(_)));
+                        let us = (0..3)
+                            .map(|_| {
+                                let t = Instant::now();
+                                for _ in 0..200 {
+                                    black_box(envelop(&hand, black_box(&obj), &opts));
+                                }
+                                t.elapsed().as_secs_f64() * 1e6 / 200.0
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        times.push(us);
+                    }
+                }
+            }
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let n = times.len();
+    let mean = times.iter().sum::<f64>() / n as f64;
+    println!(
+        "posture spread, tilted tsuzumi, {n} postures: mean {mean:.1} us, median {:.1} us, 90th percentile {:.1} us, slowest {:.1} us, {} over 20 us",
+        times[n / 2],
+        times[n * 9 / 10],
+        times[n - 1],
+        times.iter().filter(|&&t| t > 20.0).count()
+    );
+}
+
 fn bench(c: &mut Criterion) {
+    spread();
     let hand = paper::hand();
     let opts = EnvelopOptions::default();
     let p_g = Point3::new(0.02, 0.01, -0.26);

@@ -1000,9 +1000,11 @@ mod revolution_tests {
             }
         }
         assert!(worst.compared >= 40);
-        // Measured: contacts to 1.3e-11 m, closing angles to 8.0e-12 rad (the general path's
-        // own tolerance is 1e-12 rad on each link).
-        worst.assert_within(1e-9, 1e-11);
+        // Measured: contacts to 1.5e-12 m, closing angles to 1.3e-11 rad. Each path closes to
+        // 1e-12 rad, but at a grazing touch (the clearance's angle derivative near zero) the
+        // root is only as sharp as the clearance's rounding over that derivative, and the two
+        // paths round differently.
+        worst.assert_within(1e-9, 5e-11);
     }
 
     /// A convex polyhedron (an ellipsoid hull of about 2k triangles) in three orientations: the

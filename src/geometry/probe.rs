@@ -3,7 +3,7 @@
 //!
 //! - a solid of revolution in any orientation: the meridian distance minimum tracked from the
 //!   previous angle (certified by the slabs beyond its neighbours, else the grid search), the
-//!   first touch of its slab spheres as the start;
+//!   first touch of its slabs' disks in the link's plane as the start;
 //! - a convex polyhedron: GJK on the climbing support map, warm-started, the first touch of its
 //!   bounding sphere as the start.
 //!
@@ -15,7 +15,7 @@
 use super::closing::Ctx;
 use super::hull::{segment_closest, Climber};
 use super::profile::Profile;
-use super::revolution::{crosses, nearest_minimum, track, Slabs, GROUPS};
+use super::revolution::{crosses, nearest_minimum, track, Slabs, SLABS};
 use super::section::Foot;
 use super::shape::Kind;
 use super::sweep::{Probe, Sweep, Turn};
@@ -23,7 +23,7 @@ use crate::grasp::Contact;
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::SQRT_2;
 
-/// Angle margin (rad) kept before a sphere's first touch, against rounding there.
+/// Angle margin (rad) kept before a bound's first touch, against rounding there.
 const START_MARGIN: Real = 1e-12;
 
 /// The far-slab certificate is computed up to twice the distance plus this much of the
@@ -36,11 +36,11 @@ const TREND_SPAN: Real = 0.1;
 /// Where a closing starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Start {
-    /// At the open limit, which may touch (a non-planar link, or a sphere touched there).
+    /// At the open limit, which may touch (a non-planar link, or a bound touched there).
     Unknown,
     /// At this angle past the open limit: every angle before it is clear.
     At(Real),
-    /// Nowhere: no sphere holding the object is touched within a turn.
+    /// Nowhere: no bound holding the object is touched within a turn.
     Never,
 }
 
@@ -129,34 +129,48 @@ impl<'a> Prober<'a> {
         })
     }
 
-    /// Where the closing may start: the first angle from `lo` at which the link meets the
-    /// spheres holding the object (planar links). Every angle before it is clear.
+    /// Where the closing may start: the first angle from `lo` at which the link meets bounds
+    /// of the object (planar links): the disks of a solid of revolution's slabs in the link's
+    /// plane ([`super::revolution::PlaneCut`]), a polyhedron's bounding sphere. Every angle
+    /// before it is clear.
     pub(crate) fn start(&mut self, lo: Real) -> Start {
         let Some(frame) = self.sweep.planar_at(lo) else {
             return Start::Unknown;
         };
+        if !(frame
+            .pivot()
+            .coords
+            .iter()
+            .chain(frame.axis().iter())
+            .all(|x| x.is_finite()))
+        {
+            return Start::Unknown;
+        }
         let rc = self.ctx.rc;
         let first = match &mut self.kind {
             ProbeKind::Revolution {
                 slabs, warm, near, ..
             } => {
-                let turn = |s: Real, r: Real| frame.turn(&Point3::new(0.0, s, 0.0), r + rc);
-                // Groups of slabs first, in the order they are touched: a group touched no
-                // earlier than the best slab so far holds no earlier slab.
-                // (No allocation: this runs once per link of every posture.)
-                let mut order = [(Real::INFINITY, 0); GROUPS];
-                for (o, (g, &(s, r, _))) in order.iter_mut().zip(slabs.groups().iter().enumerate()) {
-                    *o = (turn(s, r).map_or(Real::INFINITY, |x| x.key), g);
+                // The slabs' disks in the link's plane in the order they are touched, then their
+                // parts' disks: a slab touched no earlier than the best part so far holds no
+                // earlier part. (No allocation: this runs once per link of every posture.)
+                let cut = slabs.plane_cut(&frame.pivot(), &frame.axis(), rc);
+                let mut order = [(Real::INFINITY, 0); SLABS];
+                let mut n = 0;
+                for k in cut.candidates() {
+                    if let Some(x) = cut.slab(k).and_then(|(c, r, _)| frame.turn(&c, r)) {
+                        order[n] = (x.key, k);
+                        n += 1;
+                    }
                 }
-                order.sort_by(|x, y| x.0.total_cmp(&y.0));
+                order[..n].sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
                 let mut best: Option<(Turn, Real)> = None;
-                for (key, g) in order {
-                    // Untouched groups (an infinite key) come last and hold no touch.
-                    if key == Real::INFINITY || best.is_some_and(|b| b.0.key <= key) {
+                for &(key, k) in &order[..n] {
+                    if best.is_some_and(|b| b.0.key <= key) {
                         break;
                     }
-                    for &(s, r) in &slabs.spheres()[slabs.groups()[g].2.clone()] {
-                        if let Some(x) = turn(s, r) {
+                    for (c, r, s) in cut.parts(k) {
+                        if let Some(x) = frame.turn(&c, r) {
                             if best.is_none_or(|b| x.key < b.0.key) {
                                 best = Some((x, s));
                             }
@@ -166,8 +180,8 @@ impl<'a> Prober<'a> {
                 let first = best.map(|(x, s)| (x.angle(), x.t, s));
                 if let Some((d, t, s)) = first {
                     *warm = Some((t, s));
-                    // Past the open limit the core is outside every sphere, so outside the
-                    // solid: the exact probe needs no inside test there.
+                    // Past the open limit the capsule is clear of every disk, so its core is
+                    // outside the solid: the exact probe needs no inside test there.
                     *near = d > 0.0;
                 }
                 first.map(|b| b.0)

@@ -15,9 +15,12 @@
 //!   over the profile table outward from its own `s` until the axial gap alone exceeds the best
 //!   distance so far, and every local minimum along the segment is refined by Newton's method on
 //!   `E` in `(t, s')`, to rounding.
+//! - **In a link's plane** ([`PlaneCut`]) each slab, and each quarter of a slab, bounds the
+//!   part of the solid that can come within a link radius of the plane by a disk there, for
+//!   the closing's start.
 
 use super::profile::Profile;
-use crate::math::{Point3, Real};
+use crate::math::{Point3, Real, Vector3};
 
 /// Slabs (and bounding spheres) per solid of revolution.
 pub const SLABS: usize = 32;
@@ -35,64 +38,55 @@ pub(crate) struct Slabs {
     spheres: Vec<(Real, Real)>,
     /// Per slab: its largest radius (with the same margin).
     radii: Vec<Real>,
+    /// Per part of each slab ([`SUB`] per slab, in order): its largest radius, bounded the
+    /// same way over its own samples.
+    sub_radii: Vec<Real>,
+    /// The largest of `radii`.
+    r_max: Real,
     /// The half-length.
     h: Real,
-    /// Spheres holding [`GROUP`] consecutive slab spheres each: `(centre s, radius, slabs)`.
-    groups: Vec<(Real, Real, std::ops::Range<usize>)>,
 }
 
 /// Slabs on either side of a tracked minimum's own that it covers itself (the far-slab
 /// certificate bounds the rest).
 const NEAR: Real = 4.0;
 
-/// Slabs per group: each group's sphere holds its slabs' spheres.
-const GROUP: usize = 8;
-/// Groups per solid of revolution.
-pub(crate) const GROUPS: usize = SLABS.div_ceil(GROUP);
+/// Parts per slab of [`Slabs::plane_disks`] (each over a quarter of the slab's samples).
+const SUB: usize = 4;
 
 impl Slabs {
     /// The spheres of `profile` over `[-h, h]`.
     pub(crate) fn new(profile: &Profile, h: Real) -> Self {
         let ds = 2.0 * h / SLABS as Real;
         let mut radii = Vec::with_capacity(SLABS);
+        let mut sub_radii = Vec::with_capacity(SLABS * SUB);
         let spheres = (0..SLABS)
             .map(|k| {
                 let lo = -h + ds * k as Real;
-                let rmax = (0..=SLAB_SAMPLES)
-                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real).0)
-                    .fold(0.0, Real::max);
+                let samples: Vec<(Real, Real)> = (0..=SLAB_SAMPLES)
+                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real))
+                    .collect();
                 // The profile between samples moves by at most |rho'| times the sample gap.
-                let slope = (0..=SLAB_SAMPLES)
-                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real).1.abs())
-                    .fold(0.0, Real::max);
-                let rmax = rmax + slope * ds / SLAB_SAMPLES as Real + SLAB_MARGIN * rmax;
+                let slope = samples.iter().map(|x| x.1.abs()).fold(0.0, Real::max);
+                let bound = |part: &[(Real, Real)]| {
+                    let rmax = part.iter().map(|x| x.0).fold(0.0, Real::max);
+                    rmax + slope * ds / SLAB_SAMPLES as Real + SLAB_MARGIN * rmax
+                };
+                let per = SLAB_SAMPLES / SUB;
+                sub_radii.extend((0..SUB).map(|j| bound(&samples[j * per..=(j + 1) * per])));
+                let rmax = bound(&samples);
                 radii.push(rmax);
                 (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
             })
             .collect::<Vec<(Real, Real)>>();
-        let groups = (0..GROUPS)
-            .map(|g| {
-                let range = g * GROUP..((g + 1) * GROUP).min(SLABS);
-                let members = &spheres[range.clone()];
-                let mid = 0.5 * (members[0].0 + members[members.len() - 1].0);
-                let r = members
-                    .iter()
-                    .map(|&(s, r)| (s - mid).abs() + r)
-                    .fold(0.0, Real::max);
-                (mid, r, range)
-            })
-            .collect();
+        let r_max = radii.iter().copied().fold(0.0, Real::max);
         Self {
             spheres,
             radii,
+            sub_radii,
+            r_max,
             h,
-            groups,
         }
-    }
-
-    /// Spheres holding [`GROUP`] consecutive slab spheres each: `(centre s, radius, slabs)`.
-    pub(crate) fn groups(&self) -> &[(Real, Real, std::ops::Range<usize>)] {
-        &self.groups
     }
 
     /// The slabs within [`NEAR`] slab widths of `s` along the axis (their mid-planes): an index
@@ -161,9 +155,19 @@ impl Slabs {
         self.far_gap(a, b, s, 2.0 * d) > d
     }
 
-    /// The spheres: `(centre s, radius)`, one per slab.
-    pub(crate) fn spheres(&self) -> &[(Real, Real)] {
-        &self.spheres
+    /// The solid cut by the plane through `pivot` normal to `w` (unit) for capsules of radius
+    /// `rc` whose core lies in that plane: see [`PlaneCut`]. The plane must be finite.
+    pub(crate) fn plane_cut(&self, pivot: &Point3, w: &Vector3, rc: Real) -> PlaneCut<'_> {
+        let wy = w.y;
+        PlaneCut {
+            slabs: self,
+            w: *w,
+            wy,
+            zp: w.dot(&pivot.coords),
+            sin: (1.0 - wy * wy).max(0.0).sqrt(),
+            rc,
+            ds: 2.0 * self.h / SLABS as Real,
+        }
     }
 
     /// A lower bound of the distance from the segment `[a, b]` (local frame) to the solid.
@@ -182,6 +186,98 @@ impl Slabs {
                 (a + ab * t - c).norm() - r
             })
             .fold(Real::INFINITY, Real::min)
+    }
+}
+
+/// Disks in a plane, one per slab (or part of a slab, [`SUB`] per slab) that can come within
+/// `rc` of it: `(centre, radius, s)`, the centre in the plane and `s` the axial coordinate of
+/// the part there. A capsule of radius `rc` whose core lies in the plane touches the solid only
+/// where its core comes within `radius` of a centre. A slab's disk holds its parts' disks.
+///
+/// The points of a part are `s y + rho e` (`e` normal to the axis `y`, `rho <= rho_max`). Such a
+/// point lies `z = w_y s - w . pivot + rho (w . e)` off the plane, `|w . e| <= sin` (the angle
+/// between the axis and `w`), so only the `s` with `|w_y s - w . pivot| <= rc + rho_max sin` can
+/// touch, and no point is nearer the plane than `dz`, that distance's least over them less
+/// `rho_max sin`. Its projection onto the plane lies within `rho_max` of the projected axis
+/// point, which moves by `sin` per unit of `s`: within `rho_max + sin |S| / 2` of the projection
+/// at the middle of that range `S`. A core point in the plane within `rc` of the point is within
+/// `sqrt(rc^2 - dz^2)` of its projection (Pythagoras about the plane), so within the sum of the
+/// two of the centre.
+pub(crate) struct PlaneCut<'s> {
+    slabs: &'s Slabs,
+    w: Vector3,
+    wy: Real,
+    zp: Real,
+    sin: Real,
+    rc: Real,
+    ds: Real,
+}
+
+impl PlaneCut<'_> {
+    /// The disk of the axial range `[lo, hi]` of largest radius `rho`.
+    fn disk(&self, lo: Real, hi: Real, rho: Real) -> Option<(Point3, Real, Real)> {
+        let (wy, zp, sin, rc) = (self.wy, self.zp, self.sin, self.rc);
+        let reach = rc + rho * sin;
+        let (s0, s1) = if wy != 0.0 {
+            let (u, v) = ((zp - reach) / wy, (zp + reach) / wy);
+            (lo.max(u.min(v)), hi.min(u.max(v)))
+        } else if zp.abs() <= reach {
+            (lo, hi)
+        } else {
+            return None;
+        };
+        if s0.is_nan() || s1.is_nan() || s0 > s1 {
+            return None;
+        }
+        let (f0, f1) = (wy * s0 - zp, wy * s1 - zp);
+        let z_min = if f0 * f1 <= 0.0 {
+            0.0
+        } else {
+            f0.abs().min(f1.abs())
+        };
+        let dz = (z_min - rho * sin).max(0.0);
+        if dz >= rc {
+            return None;
+        }
+        let sm = 0.5 * (s0 + s1);
+        let centre = Point3::new(0.0, sm, 0.0) - self.w * (wy * sm - zp);
+        let radius = rho + 0.5 * (s1 - s0) * sin + (rc * rc - dz * dz).sqrt();
+        Some((centre, radius, sm))
+    }
+
+    /// The slabs that may have a disk (the others lie farther than `rc` from the plane): those
+    /// whose axial range meets the band's, widened by a slab either side against rounding.
+    pub(crate) fn candidates(&self) -> std::ops::Range<usize> {
+        let reach = self.rc + self.slabs.r_max * self.sin;
+        let (u, v) = ((self.zp - reach) / self.wy, (self.zp + reach) / self.wy);
+        let (lo, hi) = (u.min(v), u.max(v));
+        if !(lo.is_finite() && hi.is_finite() && self.ds > 0.0) {
+            return 0..SLABS;
+        }
+        // In floating point: an index this far out would overflow an integer.
+        let k = |s: Real| ((s + self.slabs.h) / self.ds).floor();
+        let (a, b) = (k(lo) - 1.0, k(hi) + 1.0);
+        let n = SLABS as Real;
+        if !(b >= 0.0 && a < n) {
+            return 0..0;
+        }
+        a.max(0.0) as usize..(b + 1.0).min(n) as usize
+    }
+
+    /// The disk of slab `k`.
+    pub(crate) fn slab(&self, k: usize) -> Option<(Point3, Real, Real)> {
+        let mid = self.slabs.spheres[k].0;
+        self.disk(mid - 0.5 * self.ds, mid + 0.5 * self.ds, self.slabs.radii[k])
+    }
+
+    /// The disks of slab `k`'s parts.
+    pub(crate) fn parts(&self, k: usize) -> impl Iterator<Item = (Point3, Real, Real)> + '_ {
+        let lo = self.slabs.spheres[k].0 - 0.5 * self.ds;
+        let part = self.ds / SUB as Real;
+        (0..SUB).filter_map(move |j| {
+            let rho = self.slabs.sub_radii[k * SUB + j];
+            self.disk(lo + part * j as Real, lo + part * (j + 1) as Real, rho)
+        })
     }
 }
 
@@ -472,6 +568,80 @@ fn caps(h: Real, lo: Real, hi: Real) -> impl Fn(Real, Real) -> Real {
 mod tests {
     use super::*;
     use crate::geometry::Shape;
+
+    /// The plane cut holds every in-plane core point within `rc` of the solid: random planes
+    /// (normal, oblique and along the axis), capsule radii and points of the solid (its surface
+    /// half the time), each offset in the plane as far as `rc` allows, lie in a part's disk and
+    /// in its slab's; the parts' disks lie in their slab's (the start's pruning), and slabs
+    /// outside the candidates have no disk.
+    #[test]
+    fn plane_disks_hold_the_solid_near_the_plane() {
+        let mut next = crate::math::uniform(0x6a09_e667_f3bc_c908);
+        let mut held = 0;
+        for r in [0.1, 0.2, 0.3] {
+            let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
+            let super::super::shape::Kind::Revolution {
+                profile,
+                half_length: h,
+                slabs,
+                ..
+            } = &shape.kind
+            else {
+                panic!("a solid of revolution")
+            };
+            for i in 0..60 {
+                let tilt = match i % 4 {
+                    0 => 0.1 * next(),
+                    1 => 1.5 * next(),
+                    2 => std::f64::consts::FRAC_PI_2,
+                    _ => 0.0,
+                };
+                let az = std::f64::consts::TAU * next();
+                let w = Vector3::new(tilt.sin() * az.cos(), tilt.cos(), tilt.sin() * az.sin());
+                let pivot = Point3::new(0.6 * next() - 0.3, 0.6 * next() - 0.3, 0.6 * next() - 0.3);
+                let rc = 0.005 + 0.04 * next();
+                let cut = slabs.plane_cut(&pivot, &w, rc);
+                let cands = cut.candidates();
+                for k in 0..SLABS {
+                    let Some((cs, rs, _)) = cut.slab(k) else {
+                        continue;
+                    };
+                    assert!(cands.contains(&k), "slab {k} has a disk outside {cands:?}");
+                    for (cp, rp, _) in cut.parts(k) {
+                        assert!((cp - cs).norm() + rp <= rs + 1e-12, "a part outside its slab");
+                    }
+                }
+                for _ in 0..400 {
+                    let sv = (2.0 * next() - 1.0) * h;
+                    let rho = profile.eval(sv).0 * if next() < 0.5 { 1.0 } else { next().sqrt() };
+                    let phi = std::f64::consts::TAU * next();
+                    let y = Point3::new(rho * phi.cos(), sv, rho * phi.sin());
+                    let z = w.dot(&(y - pivot));
+                    if z.abs() >= rc {
+                        continue;
+                    }
+                    // An in-plane direction, and the farthest core point within rc of y.
+                    let u = w
+                        .cross(&Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5))
+                        .normalize();
+                    let x = y - w * z + u * (rc * rc - z * z).sqrt();
+                    let k = (((sv + h) / (2.0 * h / SLABS as Real)).floor() as usize).min(SLABS - 1);
+                    let (cs, rs, _) = cut.slab(k).expect("the slab holding y has a disk");
+                    assert!(
+                        (x - cs).norm() <= rs + 1e-12,
+                        "slab {k}: {} > {rs}",
+                        (x - cs).norm()
+                    );
+                    assert!(
+                        cut.parts(k).any(|(c, r, _)| (x - c).norm() <= r + 1e-12),
+                        "no part of slab {k} holds the point"
+                    );
+                    held += 1;
+                }
+            }
+        }
+        assert!(held > 5000, "{held} points");
+    }
 
     /// Segments around the three tsuzumi: the sphere bound never exceeds the distance, and the
     /// grid-and-Newton minimum is the smallest of 2001 samples (or smaller, to rounding).

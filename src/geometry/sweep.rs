@@ -1,11 +1,11 @@
 //! A capsule link turning about its joint while it closes, in closed form: its core segment at
 //! any joint angle (Rodrigues' formula about the joint's axis), the velocity of its points, and,
 //! for a planar link (its proximal end on the axis, the segment normal to it), the first angle
-//! at which it meets a sphere.
+//! at which it comes within a distance of a point (a sphere, or a disk in its plane).
 //!
 //! The derivative-driven closing of the numerical path builds on these: a first-touch angle
-//! against spheres holding the object is a lower bound of the object's own (nothing is stepped
-//! over by jumping to it), and the clearance's angle derivative (the envelope theorem: the
+//! against spheres or disks holding the object is a lower bound of the object's own (nothing is
+//! stepped over by jumping to it), and the clearance's angle derivative (the envelope theorem: the
 //! distance's gradient at its minimizing pair of points, dotted with the link point's velocity)
 //! drives Newton's method on the closing angle.
 
@@ -61,6 +61,16 @@ pub(crate) struct Planar {
 }
 
 impl Planar {
+    /// The proximal end (on the axis): the pivot.
+    pub(crate) fn pivot(&self) -> Point3 {
+        self.a
+    }
+
+    /// The joint axis, normal to the plane the link turns in.
+    pub(crate) fn axis(&self) -> Vector3 {
+        self.w
+    }
+
     /// The first turn `delta in [0, 2 pi)` after which the segment comes within `r` of `c`
     /// (none when it already is), kept as a direction (compared without trigonometry), with the
     /// segment parameter of its point nearest `c` then; `None` when it never does.
@@ -253,7 +263,7 @@ pub(crate) fn newton_closing(
     let end = lo + TAU;
     let (mut a, mut pa) = (start, probe(start));
     if pa.c <= 0.0 && start > lo {
-        // The bound did not hold (rounding at a grazing sphere): approach from the open limit.
+        // The bound did not hold (rounding at a grazing bound): approach from the open limit.
         (a, pa) = (lo, probe(lo));
     }
     if pa.c <= 0.0 {
