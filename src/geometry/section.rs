@@ -158,9 +158,7 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
         // rho' = 0: the foot is at s0 itself.
         Repr::Constant { .. } => lateral(s0, &mut cands),
         // f'(s) = 1 - 2 k rc / (1 + (2 k s)^2)^(3/2) >= 1 - 2 |k| rc > 0: one root.
-        Repr::Tsuzumi {
-            r, end_radius, h: hh, ..
-        } if 2.0 * ((end_radius - r) / (hh * hh)).abs() * rc < 1.0 => {
+        Repr::Tsuzumi { k, .. } if 2.0 * k.abs() * rc < 1.0 => {
             lateral(illinois(&f, lo, hi, f(lo), f(hi), 0.0).root(), &mut cands);
         }
         _ => {
