@@ -137,15 +137,6 @@ impl<'a> Prober<'a> {
         let Some(frame) = self.sweep.planar_at(lo) else {
             return Start::Unknown;
         };
-        if !(frame
-            .pivot()
-            .coords
-            .iter()
-            .chain(frame.axis().iter())
-            .all(|x| x.is_finite()))
-        {
-            return Start::Unknown;
-        }
         let rc = self.ctx.rc;
         let first = match &mut self.kind {
             ProbeKind::Revolution {

@@ -207,14 +207,21 @@ impl Sweep {
         va + (vb - va) * t
     }
 
-    /// The planar frame of the sweep at `theta` (`None` when it is not planar).
+    /// The planar frame of the sweep at `theta` (`None` when it is not planar, or not finite).
     pub(crate) fn planar_at(&self, theta: Real) -> Option<Planar> {
         if !self.planar || self.len.is_nan() || self.len <= 0.0 {
             return None;
         }
         let seg = self.at(theta);
         let e1 = (seg.b - seg.a) / self.len;
-        Some(Planar {
+        let finite = seg
+            .a
+            .coords
+            .iter()
+            .chain(self.w.iter())
+            .chain(e1.iter())
+            .all(|x| x.is_finite());
+        finite.then(|| Planar {
             a: seg.a,
             w: self.w,
             e1,
