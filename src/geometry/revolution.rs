@@ -51,7 +51,7 @@ pub(crate) struct Slabs {
 /// certificate bounds the rest).
 const NEAR: Real = 4.0;
 
-/// Parts per slab of [`Slabs::plane_disks`] (each over a quarter of the slab's samples).
+/// Parts per slab of [`PlaneCut::parts`] (each over a quarter of the slab's samples).
 const SUB: usize = 4;
 
 impl Slabs {
@@ -89,14 +89,18 @@ impl Slabs {
         }
     }
 
+    /// A slab's width along the axis.
+    fn width(&self) -> Real {
+        2.0 * self.h / SLABS as Real
+    }
+
     /// The slabs within [`NEAR`] slab widths of `s` along the axis (their mid-planes): an index
     /// range, empty for a NaN `s`. A tracked minimum at `s` covers these itself.
     pub(crate) fn near(&self, s: Real) -> (i64, i64) {
         if s.is_nan() {
             return (1, 0);
         }
-        let ds = 2.0 * self.h / SLABS as Real;
-        let x = (s + self.h) / ds - 0.5;
+        let x = (s + self.h) / self.width() - 0.5;
         ((x - NEAR).ceil() as i64, (x + NEAR).floor() as i64)
     }
 
@@ -108,7 +112,7 @@ impl Slabs {
     /// from the axis (the square root of a quadratic, minimized in closed form). A lower bound
     /// of a 1-Lipschitz distance, so it stays one, less the motion, as the segment moves.
     pub(crate) fn far_gap(&self, a: &Point3, b: &Point3, s: Real, up_to: Real) -> Real {
-        let ds = 2.0 * self.h / SLABS as Real;
+        let ds = self.width();
         let (s_lo, s_hi) = (a.y.min(b.y), a.y.max(b.y));
         // r(t)^2 = qa t^2 + 2 qb t + qc: the segment's squared distance from the axis.
         let (ax, az, bx, bz) = (a.x, a.z, b.x - a.x, b.z - a.z);
@@ -166,7 +170,7 @@ impl Slabs {
             zp: w.dot(&pivot.coords),
             sin: (1.0 - wy * wy).max(0.0).sqrt(),
             rc,
-            ds: 2.0 * self.h / SLABS as Real,
+            ds: self.width(),
         }
     }
 
