@@ -5,6 +5,7 @@
 //!
 //! `cargo bench --bench postures`
 use criterion::{criterion_group, criterion_main, Criterion};
+use forceflow::certify::Certification;
 use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
 use forceflow::math::{Isometry3, Point3, Rotation3, Vector3};
 use forceflow::paper;
@@ -36,29 +37,26 @@ fn ellipsoid(n: usize) -> Shape {
 fn spread() {
     let hand = paper::hand();
     let opts = EnvelopOptions::default();
+    let tilts = Certification::tilts(&[-5.0, 5.0], &[-5.0, 0.0, 5.0]).expect("finite tilts");
     let mut times = Vec::new();
     for x in [-0.03, 0.02, 0.05] {
         for y in [-0.02, 0.01, 0.04] {
             for z in [-0.3, -0.26, -0.24] {
                 let p = Point3::new(x, y, z);
                 let tsuzumi = paper::tsuzumi(0.1, p).expect("preset");
-                for a in [-5.0f64, 5.0] {
-                    for b in [-5.0f64, 0.0, 5.0] {
-                        let r = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
-                            * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
-                        let obj = tsuzumi.placed(&p, &r);
-                        assert!(matches!(envelop(&hand, &obj, &opts), Envelopment::Posture(_)));
-                        let us = (0..3)
-                            .map(|_| {
-                                let t = Instant::now();
-                                for _ in 0..200 {
-                                    black_box(envelop(&hand, black_box(&obj), &opts));
-                                }
-                                t.elapsed().as_secs_f64() * 1e6 / 200.0
-                            })
-                            .fold(f64::INFINITY, f64::min);
-                        times.push(us);
-                    }
+                for r in tilts.orientations() {
+                    let obj = tsuzumi.placed(&p, r);
+                    assert!(matches!(envelop(&hand, &obj, &opts), Envelopment::Posture(_)));
+                    let us = (0..3)
+                        .map(|_| {
+                            let t = Instant::now();
+                            for _ in 0..200 {
+                                black_box(envelop(&hand, black_box(&obj), &opts));
+                            }
+                            t.elapsed().as_secs_f64() * 1e6 / 200.0
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    times.push(us);
                 }
             }
         }
@@ -98,13 +96,9 @@ fn bench(c: &mut Criterion) {
         Point3::new(-0.03, 0.04, -0.3),
         Point3::new(0.05, -0.02, -0.24),
     ] {
-        for a in [-5.0f64, 0.0, 5.0] {
-            for b in [-5.0f64, 0.0, 5.0] {
-                if a != 0.0 || b != 0.0 {
-                    let r = Rotation3::from_axis_angle(&Vector3::y_axis(), b.to_radians())
-                        * Rotation3::from_axis_angle(&Vector3::x_axis(), a.to_radians());
-                    set.push(tsuzumi.placed(&p, &r));
-                }
+        for r in Certification::paper_tilts().orientations() {
+            if *r != Rotation3::identity() {
+                set.push(tsuzumi.placed(&p, r));
             }
         }
     }
