@@ -13,14 +13,16 @@
 //!
 //! - `parallel` (default): diagrams and pipes on the caller's rayon pool.
 //! - `serde-serialize` (default): the JSON formats ([`snapshot`], [`report`]).
-//! - `mesh-io` (default): STL and OBJ files ([`geometry::Shape::from_stl`],
-//!   [`geometry::Shape::from_obj`]).
+//! - `mesh-io` (default): STL, OBJ and COLLADA files ([`geometry::Shape::from_mesh_file`]).
+//! - `urdf` (default): hands from URDF ([`urdf`]).
 //!
 //! The core (everything else) builds with `--no-default-features`.
 
 pub mod certify;
 pub mod diagram;
 mod error;
+#[cfg(any(feature = "mesh-io", feature = "urdf"))]
+mod files;
 pub mod friction;
 pub mod geometry;
 pub mod grasp;
@@ -40,4 +42,4 @@ pub mod synthesis;
 pub mod urdf;
 pub mod wrench;
 
-pub use error::{limits, Error, Result, Subject};
+pub use error::{limits, Error, Result, Subject, UrdfReason};

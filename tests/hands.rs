@@ -503,7 +503,9 @@ fn bad_urdf_gives_typed_errors() {
     ));
     let xacro = r#"<robot xmlns:xacro="http://ros.org/wiki/xacro" name="r"><xacro:macro name="m"/></robot>"#;
     match hand_from_urdf(xacro, &opts) {
-        Err(Error::Urdf { reason }) => assert!(reason.contains("xacro")),
+        Err(Error::Urdf {
+            reason: forceflow::UrdfReason::Xacro { element, line: 1 },
+        }) => assert_eq!(element, "xacro:macro"),
         r => panic!("{r:?}"),
     }
     let missing_link = robot(&joint("j0", "revolute", "palm", "nowhere"));
@@ -513,6 +515,7 @@ fn bad_urdf_gives_typed_errors() {
     ));
     // Meshes: missing, outside the directory, unknown format, no directory.
     let dir = tempdir();
+    std::fs::write(dir.join("part.ply"), "x").unwrap();
     std::fs::write(dir.join("part.dae"), "x").unwrap();
     let with_mesh = |file: &str| {
         robot(&(joint("j0", "revolute", "palm", "a") + &joint("j1", "fixed", "a", "b").replace("<axis", "<origin xyz=\"0 0 -0.1\"/><axis"))).replace(
@@ -534,7 +537,12 @@ fn bad_urdf_gives_typed_errors() {
     );
     assert!(reason(hand_from_urdf(&with_mesh("../secret.stl"), &in_dir)).contains("leaves"));
     assert!(reason(hand_from_urdf(&with_mesh("/etc/passwd.stl"), &in_dir)).contains("leaves"));
-    assert!(reason(hand_from_urdf(&with_mesh("package://pkg/part.dae"), &in_dir)).contains("format"));
+    assert!(reason(hand_from_urdf(&with_mesh("package://pkg/part.ply"), &in_dir)).contains("format"));
+    // A COLLADA file is read, and a malformed one says so.
+    assert!(matches!(
+        hand_from_urdf(&with_mesh("package://pkg/part.dae"), &in_dir),
+        Err(Error::InvalidShape { reason }) if reason.contains("Collada")
+    ));
     assert!(reason(hand_from_urdf(&with_mesh("part.stl"), &opts)).contains("directory"));
     // A symbolic link out of the directory is refused, allowed on request.
     let outside = tempdir();

@@ -3,6 +3,9 @@
 
 use crate::math::Real;
 
+mod urdf;
+pub use urdf::UrdfReason;
+
 /// What an input error is about: a typed place in the input, so that callers can match on the
 /// finger, joint or contact instead of parsing a message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -141,11 +144,11 @@ pub enum Error {
         limit: u64,
     },
     /// A URDF document that cannot be read as a hand (malformed XML, a missing link, a cycle,
-    /// xacro text).
+    /// xacro text), or names that do not fit it: [`UrdfReason`] says which.
     #[error("URDF: {reason}")]
     Urdf {
         /// Why.
-        reason: String,
+        reason: UrdfReason,
     },
     /// A URDF joint kind the hand model does not support (prismatic, planar, floating,
     /// spherical).
@@ -156,8 +159,8 @@ pub enum Error {
         /// Its type as written.
         kind: &'static str,
     },
-    /// A mesh that a URDF names cannot be used: a path outside the caller's directory, an
-    /// unknown format, a missing file.
+    /// A mesh file (named by a URDF, or opened directly) cannot be used: a path outside the
+    /// caller's directory, an unknown format, a missing file, one that is not a regular file.
     #[error("mesh {path:?}: {reason}")]
     Mesh {
         /// The path as written in the URDF.
@@ -225,8 +228,15 @@ pub(crate) fn check_size(what: Subject, size: u64, limit: u64) -> Result<()> {
 pub mod limits {
     /// Pyramid edges per contact (`L`).
     pub const MAX_EDGES: usize = 1024;
-    /// Bytes of a mesh file (STL or OBJ), checked before it is read.
+    /// Bytes of a mesh file (STL, OBJ or COLLADA), checked when it is opened and enforced while
+    /// it is read.
     pub const MAX_MESH_BYTES: u64 = 256 << 20;
+    /// Bytes of all the mesh files one URDF names, each distinct file counted once (a file
+    /// named twice is read once).
+    pub const MAX_URDF_MESH_BYTES: u64 = 1 << 30;
+    /// Triangles of all the meshes one URDF's collisions use, each use counted (a file named
+    /// twice is two copies in the hand).
+    pub const MAX_URDF_MESH_TRIANGLES: u64 = 8 << 20;
     /// Bytes of snapshot JSON text.
     pub const MAX_SNAPSHOT_BYTES: usize = 64 << 20;
     /// Cells of a force-flow diagram (`n * n`).

@@ -1,0 +1,163 @@
+//! The collision geometry a URDF names: primitives, and mesh files resolved against the
+//! caller's directory, each read once per load, within one budget per URDF.
+
+use super::UrdfOptions;
+use crate::error::{check_size, Error, Result, Subject};
+use crate::kinematics::Primitive;
+use crate::math::{Real, Vector3};
+#[cfg(feature = "mesh-io")]
+use std::collections::HashMap;
+#[cfg(feature = "mesh-io")]
+use std::path::{Path, PathBuf};
+#[cfg(feature = "mesh-io")]
+use std::sync::Arc;
+
+/// The meshes one load has read (by the path of the file opened), and what it has spent of
+/// [`crate::limits::MAX_URDF_MESH_BYTES`] and [`crate::limits::MAX_URDF_MESH_TRIANGLES`].
+pub(super) struct MeshCache<'a> {
+    options: &'a UrdfOptions,
+    #[cfg(feature = "mesh-io")]
+    read: HashMap<PathBuf, Arc<crate::geometry::mesh_io::RawMesh>>,
+    #[cfg(feature = "mesh-io")]
+    bytes: u64,
+    #[cfg(feature = "mesh-io")]
+    triangles: u64,
+}
+
+impl<'a> MeshCache<'a> {
+    pub(super) fn new(options: &'a UrdfOptions) -> Self {
+        Self {
+            options,
+            #[cfg(feature = "mesh-io")]
+            read: HashMap::new(),
+            #[cfg(feature = "mesh-io")]
+            bytes: 0,
+            #[cfg(feature = "mesh-io")]
+            triangles: 0,
+        }
+    }
+
+    /// One `<geometry>` as a primitive in its collision frame.
+    pub(super) fn primitive(&mut self, g: &urdf_rs::Geometry) -> Result<Primitive> {
+        Ok(match g {
+            urdf_rs::Geometry::Box { size } => Primitive::Cuboid {
+                half_extents: Vector3::from(size.0) * 0.5,
+            },
+            urdf_rs::Geometry::Cylinder { radius, length } => Primitive::Cylinder {
+                radius: *radius,
+                half_length: 0.5 * length,
+            },
+            urdf_rs::Geometry::Capsule { radius, length } => Primitive::Capsule {
+                radius: *radius,
+                half_length: 0.5 * length,
+            },
+            urdf_rs::Geometry::Sphere { radius } => Primitive::Ball { radius: *radius },
+            urdf_rs::Geometry::Mesh { filename, scale } => self.mesh(filename, scale.as_ref().map(|s| s.0))?,
+        })
+    }
+
+    #[cfg(not(feature = "mesh-io"))]
+    fn mesh(&mut self, filename: &str, _scale: Option<[Real; 3]>) -> Result<Primitive> {
+        let _ = self.options;
+        Err(Error::Mesh {
+            path: filename.to_string(),
+            reason: "mesh files need the mesh-io feature",
+        })
+    }
+
+    #[cfg(feature = "mesh-io")]
+    fn mesh(&mut self, filename: &str, scale: Option<[Real; 3]>) -> Result<Primitive> {
+        let err = |reason| Error::Mesh {
+            path: filename.to_string(),
+            reason,
+        };
+        let s = Vector3::from(scale.unwrap_or([1.0; 3]));
+        if !s.iter().all(|v| v.is_finite()) {
+            return Err(err("the scale is not finite"));
+        }
+        let mesh = self.load(filename)?;
+        self.triangles = self.triangles.saturating_add(mesh.triangles.len() as u64);
+        check_size(
+            Subject::Named("URDF mesh triangles (every use)"),
+            self.triangles,
+            crate::limits::MAX_URDF_MESH_TRIANGLES,
+        )?;
+        let vertices = mesh
+            .vertices
+            .iter()
+            .map(|p| crate::math::Point3::from(p.coords.component_mul(&s)))
+            .collect();
+        Ok(Primitive::TriMesh {
+            vertices,
+            triangles: mesh.triangles.clone(),
+        })
+    }
+
+    /// The mesh a filename names: resolved and checked, from the cache when this load has read
+    /// it already.
+    #[cfg(feature = "mesh-io")]
+    fn load(&mut self, filename: &str) -> Result<Arc<crate::geometry::mesh_io::RawMesh>> {
+        use crate::geometry::mesh_io::{self, MeshFormat};
+        let err = |reason| Error::Mesh {
+            path: filename.to_string(),
+            reason,
+        };
+        let (dir, rel) = self.resolve(filename)?;
+        let full = dir.join(rel);
+        let format = MeshFormat::of(&full)
+            .ok_or_else(|| err("unsupported mesh format (STL, OBJ and COLLADA .dae are read)"))?;
+        let opened = mesh_io::open(&full).map_err(|e| match e {
+            Error::Mesh { reason, .. } => err(reason),
+            e => e,
+        })?;
+        if !self.options.allow_outside_paths {
+            // The file as opened, not as named: a link swapped in between cannot lead out.
+            if !opened.resolved.starts_with(dir.canonicalize()?) {
+                return Err(err("the path leaves the mesh directory through a link"));
+            }
+        }
+        if let Some(m) = self.read.get(&opened.resolved) {
+            return Ok(Arc::clone(m));
+        }
+        let resolved = opened.resolved.clone();
+        let bytes = opened.read()?;
+        self.bytes = self.bytes.saturating_add(bytes.len() as u64);
+        check_size(
+            Subject::Named("URDF mesh files (bytes)"),
+            self.bytes,
+            crate::limits::MAX_URDF_MESH_BYTES,
+        )?;
+        let mesh = Arc::new(mesh_io::parse(&bytes, format)?);
+        self.read.insert(resolved, Arc::clone(&mesh));
+        Ok(mesh)
+    }
+
+    /// The directory and the relative path a mesh filename names (`package://NAME/` and
+    /// `file://` stripped), refused when it leaves the directory unless allowed.
+    #[cfg(feature = "mesh-io")]
+    fn resolve<'f>(&self, filename: &'f str) -> Result<(&'a Path, &'f Path)> {
+        let err = |reason| Error::Mesh {
+            path: filename.to_string(),
+            reason,
+        };
+        let dir = self
+            .options
+            .mesh_dir
+            .as_deref()
+            .ok_or_else(|| err("no mesh directory was given"))?;
+        let rel = if let Some(rest) = filename.strip_prefix("package://") {
+            rest.split_once('/').map_or("", |(_, r)| r)
+        } else {
+            filename.strip_prefix("file://").unwrap_or(filename)
+        };
+        let rel = Path::new(rel);
+        let escapes = rel.is_absolute()
+            || rel
+                .components()
+                .any(|c| !matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        if escapes && !self.options.allow_outside_paths {
+            return Err(err("the path leaves the mesh directory (absolute or '..')"));
+        }
+        Ok((dir, rel))
+    }
+}
