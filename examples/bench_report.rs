@@ -48,7 +48,7 @@ fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64) {
     });
     let prepared = forceflow::synthesis::PreparedPipe::new(&scene, &pipe, &common::PAPER_PIPE_SAMPLING)
         .expect("valid pipe");
-    let torques = paper::torques();
+    let torques = paper::torques().into();
     let margin = best(&|| {
         let t = Instant::now();
         prepared
@@ -59,7 +59,7 @@ fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64) {
     let t = Instant::now();
     let candidates = common::paper_candidates(&scene, &template).expect("preset candidates");
     let (tau1, tau2) = common::paper_atlas_grid();
-    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    let slice = |a: f64, b: f64| forceflow::grasp::Command::Joints(vec![vec![a, b]; 3]);
     torque_atlas(&candidates, &tau1, &tau2, &slice, Method::Auto).expect("valid atlas");
     (scratch, margin, t.elapsed().as_secs_f64())
 }

@@ -210,7 +210,7 @@ impl Figure {
     pub fn scene(&self) -> crate::diagram::Scene {
         crate::diagram::Scene {
             hand: hand(),
-            torques: torques(),
+            torques: torques().into(),
             object: self.object(Point3::new(0.0, 0.0, -0.25)),
             friction: friction(),
             orientations: vec![Rotation3::identity()],

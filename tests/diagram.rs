@@ -184,7 +184,7 @@ fn parallel_equals_serial_and_formats_parse() {
                 let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
                     panic!("a flow cell has a posture")
                 };
-                let phi = Phi::new(&grasp_state(&post, &sc.torques, sc.friction, &obj)).unwrap();
+                let phi = Phi::new(&grasp_state(&post, sc.torques.joints().unwrap(), sc.friction, &obj)).unwrap();
                 let PhiOutcome::Bounded(e) = phi.extremes_with(Method::Clarabel) else {
                     panic!("a flow cell is bounded")
                 };
@@ -261,7 +261,7 @@ fn grid_points_include_both_ends() {
 fn fingerless() -> ValidScene {
     Scene {
         hand: Hand::try_new(vec![], Point3::origin(), -Vector3::z()).unwrap(),
-        torques: vec![],
+        torques: forceflow::grasp::Command::Joints(vec![]),
         object: paper::sphere(Point3::new(0.0, 0.0, -1.0)),
         friction: paper::friction(),
         orientations: vec![Rotation3::identity()],
@@ -339,7 +339,7 @@ fn pipe_margins_match_a_direct_phi_computation() {
         let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
             panic!()
         };
-        let phi = Phi::new(&grasp_state(&post, &sc.torques, sc.friction, &obj)).unwrap();
+        let phi = Phi::new(&grasp_state(&post, sc.torques.joints().unwrap(), sc.friction, &obj)).unwrap();
         // min over Phi of d . f = -h(-d).
         match phi.support_with(&-Wrench::new(d.x, d.y, d.z, 0.0, 0.0, 0.0), Method::Clarabel) {
             SupportOutcome::Bounded { value, .. } => -value,
@@ -538,7 +538,7 @@ fn invalid_scenes_are_errors() {
     let axes = fig.axes();
     let bad = |torques: Vec<Vec<f64>>| {
         Scene {
-            torques,
+            torques: torques.into(),
             ..fig.scene()
         }
         .validate()

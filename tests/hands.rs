@@ -668,7 +668,7 @@ fn coupled_hands_are_refused_by_diagrams_with_a_typed_error() {
     let b = load("bh8_class.urdf");
     let scene = Scene {
         hand: b.hand.clone(),
-        torques: vec![vec![0.1; 3], vec![0.1; 3], vec![0.1; 2]],
+        torques: vec![vec![0.1; 3], vec![0.1; 3], vec![0.1; 2]].into(),
         object: paper::sphere(Point3::new(0.0, 0.0, 0.1)),
         friction: paper::friction(),
         orientations: vec![Rotation3::identity()],

@@ -3,6 +3,7 @@
 mod common;
 #[path = "../examples/common/mod.rs"]
 mod tools;
+use forceflow::grasp::Command;
 use common::*;
 use forceflow::diagram::*;
 use forceflow::friction::*;
@@ -43,7 +44,7 @@ fn margin_of_a_lever_in_closed_form() {
     let mut ws = MarginWorkspace::default();
     for tau in [0.1, 0.5, 2.0] {
         let m = prepared
-            .margin(&[vec![tau]], Method::Simplex, None, &mut ws)
+            .margin(&vec![vec![tau]].into(), Method::Simplex, None, &mut ws)
             .unwrap();
         let want = tau / 0.25 * (1.0 - SIGN_REL);
         assert!(
@@ -54,11 +55,11 @@ fn margin_of_a_lever_in_closed_form() {
         assert!(m.stable());
     }
     let m = prepared
-        .margin(&[vec![-0.5]], Method::Simplex, None, &mut ws)
+        .margin(&vec![vec![-0.5]].into(), Method::Simplex, None, &mut ws)
         .unwrap();
     assert_eq!((m.no_equilibrium, m.worst(), m.stable()), (1, None, false));
     assert!(prepared
-        .margin(&[vec![0.5, 0.1]], Method::Simplex, None, &mut ws)
+        .margin(&vec![vec![0.5, 0.1]].into(), Method::Simplex, None, &mut ws)
         .is_err());
     // The bounded search finds the upper bound of the box (the margin grows with tau).
     let bounds = TorqueBounds::per_finger(vec![vec![0.1]], vec![vec![1.0]]).unwrap();
@@ -70,7 +71,7 @@ fn margin_of_a_lever_in_closed_form() {
     .unwrap();
     let best = s.best.unwrap();
     assert!(
-        s.stable && (best.torques[0][0] - 1.0).abs() < 1e-3,
+        s.stable && (best.torques.flat()[0] - 1.0).abs() < 1e-3,
         "{:?}",
         best.torques
     );
@@ -103,7 +104,7 @@ const SAMPLING: PipeSampling = PipeSampling {
 fn the_atlas_cell_at_the_paper_command_equals_the_transition_reports() {
     let scene = paper::figure("fig12").unwrap().valid_scene();
     let candidates = small_candidates(&scene, (-0.23, -0.21));
-    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    let slice = |a: f64, b: f64| Command::Joints(vec![vec![a, b]; 3]);
     let atlas = torque_atlas(&candidates, &[0.3, 0.5], &[0.1, 0.2], &slice, Method::Auto).unwrap();
     // Today's reports at the reconstructed command (0.5, 0.1): the best worst margin over the
     // candidates whose every sample is in U_G with an equilibrium.
@@ -196,7 +197,7 @@ fn atlas_picture_and_formats() {
     let candidates = small_candidates(&scene, (-0.23, -0.21));
     let tau1: Vec<f64> = (0..6).map(|k| 0.3 + 0.24 * k as f64).collect();
     let tau2: Vec<f64> = (0..5).map(|k| 0.05 * k as f64).collect();
-    let slice = |a: f64, b: f64| vec![vec![a, b]; 3];
+    let slice = |a: f64, b: f64| Command::Joints(vec![vec![a, b]; 3]);
     let atlas = torque_atlas(&candidates, &tau1, &tau2, &slice, Method::Auto).unwrap();
     let labels = forceflow::render::AtlasLabels {
         title: "t".into(),

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object};
-use forceflow::grasp::GraspState;
+use forceflow::grasp::{Command, GraspState};
 use forceflow::math::{Point3, Real, Vector3};
 use forceflow::pipe::{self, PipeSampling, PipeSearch};
 use forceflow::polytope::{self, ProjectionOptions, ProjectionOutcome, Subspace};
@@ -704,7 +704,7 @@ fn torque_figures(
     let candidates = paper_candidates(scene, template)?;
     let fingers = scene.scene().hand.fingers().len();
     let (tau1, tau2) = paper_atlas_grid();
-    let slice = move |a: Real, b: Real| vec![vec![a, b]; fingers];
+    let slice = move |a: Real, b: Real| Command::Joints(vec![vec![a, b]; fingers]);
     let atlas = torque_atlas(&candidates, &tau1, &tau2, &slice, forceflow::wrench::Method::Auto)
         .map_err(|e| e.to_string())?;
     let atlas_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -755,10 +755,11 @@ fn torque_figures(
             .unwrap_or_default(),
     )?;
     let best = syn.best.as_ref().map_or("none".to_string(), |b| {
+        let t = b.torques.flat();
         format!(
             "tau = ({:.3}, {:.3}) N m, pipe radius {:.3} m through ({:.3}, {:.3}), worst margin {:.4} N",
-            b.torques[0][0],
-            b.torques[0][1],
+            t[0],
+            t[1],
             candidates[b.candidate].pipe().radius,
             candidates[b.candidate].pipe().base.x,
             candidates[b.candidate].pipe().base.y,

@@ -106,16 +106,14 @@ impl CellWorkspace {
         let state = self.state.get_or_insert_with(|| {
             GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)
         });
-        state.swap_in_posture(
+        state.swap_in_command(
             &mut self.posture,
+            &scene.hand,
             &scene.torques,
             scene.friction,
             obj.weight(),
             obj.center_of_gravity(),
         );
-        if scene.hand.has_held() {
-            state.hold_in_position(&scene.hand);
-        }
         Ok(())
     }
 

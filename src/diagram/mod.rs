@@ -15,6 +15,7 @@
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::FrictionModel;
 use crate::geometry::{EnvelopOptions, Object, OutsideReason};
+use crate::grasp::Command;
 use crate::kinematics::Hand;
 use crate::math::{Point3, Real, Rotation3, UnitVector3, Vector3};
 use crate::sliding::{Sense, SlidingVerdict};
@@ -180,8 +181,9 @@ impl FlowAxis {
 pub struct Scene {
     /// The hand.
     pub hand: Hand,
-    /// Torque command per finger (N m).
-    pub torques: Vec<Vec<Real>>,
+    /// The torque command: per joint, or per actuator (a coupled hand takes one torque per
+    /// actuator; [`Command::for_hand`]).
+    pub torques: Command,
     /// The object (its pose is replaced by each `p_G` and orientation).
     pub object: Object,
     /// The friction model.
@@ -326,13 +328,13 @@ pub struct Diagram {
 pub struct ValidScene(Scene);
 
 impl Scene {
-    /// Checks the scene: a non-empty orientation set of finite rotations, one finite torque per
-    /// joint of every finger, an uncoupled hand.
+    /// Checks the scene: a non-empty orientation set of finite rotations and a finite command
+    /// that fits the hand ([`Command::for_hand`], which also puts it in the hand's form).
     ///
     /// # Errors
     /// [`Error::DimensionMismatch`] or [`Error::NonFinite`], naming the orientation or finger;
-    /// [`Error::Coupling`] for a coupled hand.
-    pub fn validate(self) -> Result<ValidScene> {
+    /// [`Error::Coupling`] for a per-joint command of a coupled hand.
+    pub fn validate(mut self) -> Result<ValidScene> {
         if self.orientations.is_empty() {
             return Err(Error::DimensionMismatch {
                 what: Subject::Named("orientation set"),
@@ -343,29 +345,7 @@ impl Scene {
         for (index, r) in self.orientations.iter().enumerate() {
             check_finite(Subject::Orientation { index }, r.coords.as_slice())?;
         }
-        if self.hand.is_coupled() {
-            return Err(Error::Coupling {
-                reason: "diagrams and pipes take a hand with one actuator per joint (a coupled hand's postures go through GraspState::from_posture_coupled)".into(),
-            });
-        }
-        let fingers = self.hand.fingers();
-        if self.torques.len() != fingers.len() {
-            return Err(Error::DimensionMismatch {
-                what: Subject::Named("torque command (fingers)"),
-                expected: fingers.len(),
-                got: self.torques.len(),
-            });
-        }
-        for (i, (t, f)) in self.torques.iter().zip(fingers).enumerate() {
-            if t.len() != f.links() {
-                return Err(Error::DimensionMismatch {
-                    what: Subject::Torques { finger: i },
-                    expected: f.links(),
-                    got: t.len(),
-                });
-            }
-            check_finite(Subject::Torques { finger: i }, t)?;
-        }
+        self.torques = self.torques.for_hand(&self.hand)?;
         Ok(ValidScene(self))
     }
 }

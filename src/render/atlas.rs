@@ -88,8 +88,12 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
     contour(&mut s, a, &px, &py);
     s.push_str("</g>\n");
     frame(&mut s, a, labels, (left, top, w, h), &px, &py);
-    if let Some(b) = &a.best {
-        let t = &b.torques[0];
+    // The slice coordinates: the first finger's command when shared, else the first two.
+    let best = a.best.as_ref().and_then(|b| {
+        let t = b.torques.joints().map_or_else(|| b.torques.flat(), |t| t[0].clone());
+        (t.len() >= 2).then_some((b, t))
+    });
+    if let Some((b, t)) = best {
         let (x, y) = (px(t[0]), py(t[1]));
         let (anchor, dx) = if x > left + 0.7 * w {
             ("end", -9.0)

@@ -2,14 +2,15 @@
 
 use super::{MarginWorkspace, PreparedPipe};
 use crate::error::Result;
+use crate::grasp::Command;
 use crate::math::Real;
 use crate::wrench::Method;
 
 /// The best point of an atlas.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AtlasBest {
-    /// The command (per finger, per joint).
-    pub torques: Vec<Vec<Real>>,
+    /// The command.
+    pub torques: Command,
     /// Index of the candidate pipe that attains it.
     pub candidate: usize,
     /// Its worst margin (N).
@@ -40,7 +41,7 @@ pub struct Atlas {
 /// `(candidate, margin)` and the evaluations made.
 pub(crate) fn best_candidate(
     candidates: &[PreparedPipe],
-    torques: &[Vec<Real>],
+    torques: &Command,
     method: Method,
     first: Option<usize>,
     ws: &mut MarginWorkspace,
@@ -79,7 +80,7 @@ pub fn torque_atlas(
     candidates: &[PreparedPipe],
     tau1: &[Real],
     tau2: &[Real],
-    slice: &(dyn Fn(Real, Real) -> Vec<Vec<Real>> + Sync),
+    slice: &(dyn Fn(Real, Real) -> Command + Sync),
     method: Method,
 ) -> Result<Atlas> {
     let row = |t2: Real| -> Result<Row> {

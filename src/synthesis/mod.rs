@@ -29,7 +29,7 @@ pub use search::{
 use crate::diagram::ValidScene;
 use crate::error::Result;
 use crate::geometry::{envelop, Envelopment, OutsideReason};
-use crate::grasp::GraspState;
+use crate::grasp::{Command, GraspState};
 use crate::math::{Point3, Real, UnitVector3, Wrench};
 use crate::pipe::{PipeSampling, VirtualPipe, Witness};
 use crate::sliding::{Sense, Theorem1};
@@ -74,6 +74,9 @@ pub enum Exclusion {
 pub struct PreparedPipe {
     pipe: VirtualPipe,
     samples: Vec<PreparedSample>,
+    /// Per actuator of the hand: whether it is held in position (its torque is free, and its
+    /// entry of an actuator command is not used). Empty when none is.
+    held: Vec<bool>,
 }
 
 /// The margin of a pipe under one command.
@@ -140,21 +143,49 @@ impl PreparedPipe {
                 phis: phis_at(scene, &p_g),
             })
             .collect();
-        let mut p = Self { pipe: *pipe, samples };
+        let hand = &scene.scene().hand;
+        let held = if hand.has_held() {
+            hand.actuators().iter().map(|a| hand.is_held(a)).collect()
+        } else {
+            Vec::new()
+        };
+        let mut p = Self {
+            pipe: *pipe,
+            samples,
+            held,
+        };
         p.order_worst_first(&scene.scene().torques)?;
         Ok(p)
+    }
+
+    /// A command in the form this pipe's Phis take: as given without held actuators; with
+    /// them, one torque per actuator that is not held (a per-joint command read in actuator
+    /// order, finger by finger).
+    fn phi_command<'c>(&self, command: &'c Command) -> std::borrow::Cow<'c, Command> {
+        if self.held.is_empty() {
+            return std::borrow::Cow::Borrowed(command);
+        }
+        let flat = command.flat();
+        let free = flat
+            .iter()
+            .zip(self.held.iter().chain(std::iter::repeat(&false)))
+            .filter(|(_, &h)| !h)
+            .map(|(&t, _)| t)
+            .collect();
+        std::borrow::Cow::Owned(Command::Actuators(free))
     }
 
     /// Orders the samples by their margin under `torques`, outside U_G and without equilibrium
     /// first, then the smallest margins: a branch-and-bound evaluation meets its cut early.
     /// (The order changes no result: margins are minima over all samples.)
-    fn order_worst_first(&mut self, torques: &[Vec<Real>]) -> Result<()> {
+    fn order_worst_first(&mut self, command: &Command) -> Result<()> {
+        let command = self.phi_command(command).into_owned();
         let mut ws = MarginWorkspace::default();
         let mut keyed = Vec::with_capacity(self.samples.len());
         for s in self.samples.drain(..) {
             let key = match &s.phis {
                 Err(_) => Real::NEG_INFINITY,
-                Ok(phis) => match sample_margin(&s, phis, torques, Method::Auto, &mut ws)? {
+                Ok(phis) => match sample_margin(&s, phis, &command, Method::Auto, &mut ws)? {
                     SampleMargin::Value(v) => v,
                     SampleMargin::NoEquilibrium | SampleMargin::Other => Real::MIN,
                 },
@@ -166,10 +197,15 @@ impl PreparedPipe {
         Ok(())
     }
 
-    /// A prepared pipe from samples the caller built (for grasps not closed by a scene).
+    /// A prepared pipe from samples the caller built (for grasps not closed by a scene; no
+    /// actuator is held).
     #[must_use]
     pub fn from_samples(pipe: VirtualPipe, samples: Vec<PreparedSample>) -> Self {
-        Self { pipe, samples }
+        Self {
+            pipe,
+            samples,
+            held: Vec::new(),
+        }
     }
 
     /// The pipe.
@@ -184,7 +220,8 @@ impl PreparedPipe {
         &self.samples
     }
 
-    /// The margin under `torques` (one torque per joint, finger by finger). With `floor`, the
+    /// The margin under `command` (the scene's form: per joint or per actuator; the entries of
+    /// held actuators are not used). With `floor`, the
     /// evaluation stops (`pruned`) as soon as a margin falls to it or a sample is outside U_G
     /// or without equilibrium: the pipe cannot beat the floor then.
     ///
@@ -192,11 +229,12 @@ impl PreparedPipe {
     /// A command of the wrong shape or with a non-finite torque.
     pub fn margin(
         &self,
-        torques: &[Vec<Real>],
+        command: &Command,
         method: Method,
         floor: Option<Real>,
         ws: &mut MarginWorkspace,
     ) -> Result<PipeMargin> {
+        let command = self.phi_command(command);
         let mut m = PipeMargin {
             condition_i: None,
             condition_ii: None,
@@ -214,7 +252,7 @@ impl PreparedPipe {
                 }
                 continue;
             };
-            let v = match sample_margin(s, phis, torques, method, ws)? {
+            let v = match sample_margin(s, phis, &command, method, ws)? {
                 SampleMargin::Value(v) => v,
                 other => {
                     if matches!(other, SampleMargin::NoEquilibrium) {
@@ -247,17 +285,18 @@ impl PreparedPipe {
         Ok(m)
     }
 
-    /// The sample with the smallest margin under `torques` and its margin (the active one).
+    /// The sample with the smallest margin under `command` and its margin (the active one).
     fn active(
         &self,
-        torques: &[Vec<Real>],
+        command: &Command,
         method: Method,
         ws: &mut MarginWorkspace,
     ) -> Result<Option<(usize, Real)>> {
+        let command = self.phi_command(command);
         let mut best: Option<(usize, Real)> = None;
         for (i, s) in self.samples.iter().enumerate() {
             let Ok(phis) = &s.phis else { continue };
-            if let SampleMargin::Value(v) = sample_margin(s, phis, torques, method, ws)? {
+            if let SampleMargin::Value(v) = sample_margin(s, phis, &command, method, ws)? {
                 if best.is_none_or(|b| v < b.1) {
                     best = Some((i, v));
                 }
@@ -266,9 +305,26 @@ impl PreparedPipe {
         Ok(best)
     }
 
-    /// `d margin / d tau` of sample `i` under `torques` (per finger, per joint), from the LP
-    /// duals of its active orientation; `None` off the simplex path or without a verdict.
-    fn gradient(&self, i: usize, torques: &[Vec<Real>]) -> Option<Vec<Vec<Real>>> {
+    /// `d margin / d tau` of sample `i` under `command`, from the LP duals of its active
+    /// orientation, as one list in actuator order (per joint finger by finger for a hand with
+    /// one actuator per joint; 0 for held actuators); `None` off the simplex path or without a
+    /// verdict.
+    fn gradient(&self, i: usize, command: &Command) -> Option<Vec<Real>> {
+        let g = self.phi_gradient(i, &self.phi_command(command))?.concat();
+        if self.held.is_empty() {
+            return Some(g);
+        }
+        let mut free = g.into_iter();
+        Some(
+            self.held
+                .iter()
+                .map(|&h| if h { 0.0 } else { free.next().unwrap_or(0.0) })
+                .collect(),
+        )
+    }
+
+    /// [`PreparedPipe::gradient`] as the Phi gives it (per finger, or one per-actuator list).
+    fn phi_gradient(&self, i: usize, command: &Command) -> Option<Vec<Vec<Real>>> {
         let s = &self.samples[i];
         let phis = s.phis.as_ref().ok()?;
         let e = s.dir.into_inner();
@@ -277,7 +333,7 @@ impl PreparedPipe {
         let mut best: Option<(Real, Vec<Vec<Real>>)> = None;
         for phi in phis {
             let mut phi = phi.clone();
-            phi.set_torques(torques).ok()?;
+            phi.set_command(command).ok()?;
             let det = phi.support_detail(&d, Method::Simplex);
             let SupportOutcome::Bounded { value, .. } = det.outcome else {
                 return None;
@@ -305,8 +361,9 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, Ex
             let obj = sc.object.placed(p_g, rot);
             match envelop(&sc.hand, &obj, &sc.envelop) {
                 Envelopment::Posture(post) => {
-                    let state = GraspState::from_posture(
+                    let state = GraspState::from_command(
                         post,
+                        &sc.hand,
                         &sc.torques,
                         sc.friction,
                         obj.weight(),
@@ -338,7 +395,7 @@ enum SampleMargin {
 fn sample_margin(
     s: &PreparedSample,
     phis: &[Phi],
-    torques: &[Vec<Real>],
+    command: &Command,
     method: Method,
     ws: &mut MarginWorkspace,
 ) -> Result<SampleMargin> {
@@ -347,7 +404,7 @@ fn sample_margin(
     let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
     let dirs = [-d, d];
     for phi in phis {
-        phi.support_batch_under(torques, &dirs, method, &mut ws.lp, &mut ws.out)?;
+        phi.support_batch_under(command, &dirs, method, &mut ws.lp, &mut ws.out)?;
         ws.theorem.add_supports(&ws.out);
     }
     Ok(match ws.theorem.outcome(0) {

@@ -4,6 +4,7 @@
 use super::atlas::best_candidate;
 use super::{MarginWorkspace, PipeMargin, PreparedPipe};
 use crate::error::{check_finite, Error, Result, Subject};
+use crate::grasp::Command;
 use crate::math::Real;
 use crate::wrench::Method;
 
@@ -12,10 +13,18 @@ use crate::wrench::Method;
 pub struct TorqueBounds {
     lo: Vec<Real>,
     hi: Vec<Real>,
-    /// `Some(fingers)`: the command is shared; `lo`/`hi` have one entry per joint.
-    shared: Option<usize>,
-    /// Joints per finger (per-finger bounds).
-    joints: Vec<usize>,
+    form: Form,
+}
+
+/// How a [`TorqueBounds`]' free variables make a command.
+#[derive(Clone, Debug, PartialEq)]
+enum Form {
+    /// One command per joint shared by every finger: `joints` per finger, `fingers` of them.
+    Shared { fingers: usize },
+    /// One variable per joint, finger by finger (joints per finger).
+    PerFinger(Vec<usize>),
+    /// One variable per actuator.
+    PerActuator,
 }
 
 impl TorqueBounds {
@@ -26,12 +35,10 @@ impl TorqueBounds {
     /// Lengths that differ, non-finite bounds, or `lo > hi`.
     pub fn shared(lo: Vec<Real>, hi: Vec<Real>, fingers: usize) -> Result<Self> {
         Self::check(&lo, &hi)?;
-        let n = lo.len();
         Ok(Self {
             lo,
             hi,
-            shared: Some(fingers),
-            joints: vec![n; fingers],
+            form: Form::Shared { fingers },
         })
     }
 
@@ -53,8 +60,22 @@ impl TorqueBounds {
         Ok(Self {
             lo,
             hi,
-            shared: None,
-            joints,
+            form: Form::PerFinger(joints),
+        })
+    }
+
+    /// A box per actuator (`lo[a] <= tau[a] <= hi[a]`, in the hand's actuator order): the
+    /// command of a coupled hand ([`Command::Actuators`]). A held actuator's entry is not
+    /// used (its torque is free).
+    ///
+    /// # Errors
+    /// Lengths that differ, non-finite bounds, or `lo > hi`.
+    pub fn per_actuator(lo: Vec<Real>, hi: Vec<Real>) -> Result<Self> {
+        Self::check(&lo, &hi)?;
+        Ok(Self {
+            lo,
+            hi,
+            form: Form::PerActuator,
         })
     }
 
@@ -70,9 +91,9 @@ impl TorqueBounds {
         check_finite(Subject::Named("torque bounds"), hi)?;
         if let Some((a, _)) = lo.iter().zip(hi).find(|(a, b)| a > b) {
             return Err(Error::OutOfRange {
-                what: Subject::Named("torque lower bound"),
+                what: Subject::Named("torque bounds"),
                 value: *a,
-                range: "<= its upper bound",
+                range: "lo <= hi",
             });
         }
         Ok(())
@@ -96,38 +117,42 @@ impl TorqueBounds {
         &self.hi
     }
 
-    /// The command of the free variables `x`, per finger and joint.
+    /// The command of the free variables `x`.
     #[must_use]
-    pub fn torques(&self, x: &[Real]) -> Vec<Vec<Real>> {
-        match self.shared {
-            Some(f) => vec![x.to_vec(); f],
-            None => {
-                let mut out = Vec::with_capacity(self.joints.len());
+    pub fn torques(&self, x: &[Real]) -> Command {
+        match &self.form {
+            Form::Shared { fingers } => Command::Joints(vec![x.to_vec(); *fingers]),
+            Form::PerFinger(joints) => {
+                let mut out = Vec::with_capacity(joints.len());
                 let mut at = 0;
-                for &n in &self.joints {
+                for &n in joints {
                     out.push(x[at..at + n].to_vec());
                     at += n;
                 }
-                out
+                Command::Joints(out)
             }
+            Form::PerActuator => Command::Actuators(x.to_vec()),
         }
     }
 
-    /// A per-finger gradient folded onto the free variables (summed over fingers when shared).
-    fn fold(&self, g: &[Vec<Real>]) -> Vec<Real> {
-        match self.shared {
-            Some(_) => (0..self.dim())
-                .map(|k| g.iter().map(|r| r.get(k).copied().unwrap_or(0.0)).sum())
-                .collect(),
-            None => g.concat(),
+    /// A gradient in actuator order (per joint finger by finger without coupling) folded onto
+    /// the free variables (summed over fingers when shared).
+    fn fold(&self, g: &[Real]) -> Vec<Real> {
+        match &self.form {
+            Form::Shared { .. } => {
+                let n = self.dim();
+                (0..n).map(|k| g.iter().skip(k).step_by(n).sum()).collect()
+            }
+            Form::PerFinger(_) | Form::PerActuator => g.to_vec(),
         }
     }
 
     /// The free variables of a command (its first finger's when shared).
-    fn free_of(&self, torques: &[Vec<Real>]) -> Vec<Real> {
-        match self.shared {
-            Some(_) => torques.first().cloned().unwrap_or_default(),
-            None => torques.concat(),
+    fn free_of(&self, torques: &Command) -> Vec<Real> {
+        match (&self.form, torques) {
+            (Form::Shared { .. }, Command::Joints(t)) => t.first().cloned().unwrap_or_default(),
+            (Form::Shared { .. }, Command::Actuators(t)) => t.iter().copied().take(self.dim()).collect(),
+            _ => torques.flat(),
         }
     }
 
@@ -168,8 +193,8 @@ impl Default for SynthesisOptions {
 /// The best command found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthesisBest {
-    /// The command, per finger and joint.
-    pub torques: Vec<Vec<Real>>,
+    /// The command.
+    pub torques: Command,
     /// The candidate pipe (index) that attains it.
     pub candidate: usize,
     /// Its margin report.

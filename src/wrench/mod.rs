@@ -42,7 +42,7 @@ pub use fast::LpWorkspace;
 pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, SolverTrouble, SupportOutcome};
 
 use crate::error::Result;
-use crate::grasp::GraspState;
+use crate::grasp::{Command, GraspState};
 use crate::math::{Real, Wrench};
 use assemble::CoupledBlock;
 
@@ -282,34 +282,108 @@ impl Phi {
         }
     }
 
-    /// [`Phi::support_batch`] under another torque command (`torques[i]` for finger `i`, one
-    /// torque per joint) without changing this Phi: Phi is torque-independent until the LP's
-    /// right-hand side, so one assembled posture serves every command (torque synthesis).
-    /// Polyhedral cones use the simplex path; otherwise a copy with the command goes to
-    /// clarabel.
+    /// [`Phi::support_batch`] under another torque command without changing this Phi: Phi is
+    /// torque-independent until the LP's right-hand side, so one assembled posture serves every
+    /// command (torque synthesis). A per-joint command fits a Phi with one actuator per joint;
+    /// a per-actuator command fits either (for one actuator per joint, the joints finger by
+    /// finger). Polyhedral cones use the simplex path; otherwise a copy with the command goes
+    /// to clarabel.
     ///
     /// # Errors
-    /// A command of the wrong shape or with a non-finite torque.
+    /// A command of the wrong shape or with a non-finite torque; a per-joint command of a
+    /// coupled Phi.
     pub fn support_batch_under(
         &self,
-        torques: &[Vec<Real>],
+        command: &Command,
         dirs: &[Wrench],
         method: Method,
         ws: &mut LpWorkspace,
         out: &mut Vec<SupportOutcome>,
     ) -> Result<()> {
-        self.uncoupled()?;
-        assemble::check_command(&self.blocks, self.fingers, torques.iter().map(Vec::as_slice))?;
+        // A per-joint command is the blocks' right-hand sides as they are (no copy: the
+        // synthesis hot loop); any other is built per block.
+        let built;
+        let taus: &[Vec<Real>] = match command {
+            Command::Joints(t) => {
+                self.uncoupled()?;
+                assemble::check_command(&self.blocks, self.fingers, t.iter().map(Vec::as_slice))?;
+                t
+            }
+            Command::Actuators(_) => {
+                built = self.block_command(command)?;
+                &built
+            }
+        };
         if self.uses_simplex(method) {
-            if let Err(g) = fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(torques), ws, out) {
+            if let Err(g) = fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(taus), ws, out) {
                 fill_failure(g, dirs.len(), out);
             }
         } else {
             let mut phi = self.clone();
-            phi.set_torques(torques)?;
+            for (b, t) in phi.blocks.iter_mut().zip(taus) {
+                b.tau.clone_from(t);
+            }
             phi.support_batch(dirs, method, ws, out);
         }
         Ok(())
+    }
+
+    /// Replaces the torque command without re-assembling ([`Phi::support_batch_under`] says
+    /// which forms fit).
+    ///
+    /// # Errors
+    /// As [`Phi::support_batch_under`]; on error the command is unchanged.
+    pub fn set_command(&mut self, command: &Command) -> Result<()> {
+        let taus = self.block_command(command)?;
+        for (b, t) in self.blocks.iter_mut().zip(taus) {
+            b.tau = t;
+        }
+        Ok(())
+    }
+
+    /// The right-hand side of every block under `command`, checked.
+    fn block_command(&self, command: &Command) -> Result<Vec<Vec<Real>>> {
+        let mut taus: Vec<Vec<Real>> = self.blocks.iter().map(|b| b.tau.clone()).collect();
+        match command {
+            Command::Joints(t) => {
+                self.uncoupled()?;
+                assemble::check_command(&self.blocks, self.fingers, t.iter().map(Vec::as_slice))?;
+                for (slot, t) in taus.iter_mut().zip(t) {
+                    slot.clone_from(t);
+                }
+            }
+            Command::Actuators(t) if self.is_coupled() => {
+                if t.len() != self.actuator_rows.len() {
+                    return Err(crate::Error::DimensionMismatch {
+                        what: crate::Subject::Named("actuator torques"),
+                        expected: self.actuator_rows.len(),
+                        got: t.len(),
+                    });
+                }
+                crate::error::check_finite(crate::Subject::Named("actuator torques"), t)?;
+                for (&(b, r), &v) in self.actuator_rows.iter().zip(t) {
+                    taus[b][r] = v;
+                }
+            }
+            Command::Actuators(t) => {
+                let n: usize = self.blocks[..self.fingers].iter().map(|b| b.tau.len()).sum();
+                if t.len() != n {
+                    return Err(crate::Error::DimensionMismatch {
+                        what: crate::Subject::Named("actuator torques"),
+                        expected: n,
+                        got: t.len(),
+                    });
+                }
+                crate::error::check_finite(crate::Subject::Named("actuator torques"), t)?;
+                let mut at = 0;
+                for slot in &mut taus[..self.fingers] {
+                    let k = slot.len();
+                    slot.copy_from_slice(&t[at..at + k]);
+                    at += k;
+                }
+            }
+        }
+        Ok(taus)
     }
 
     /// The twelve axis extremes: min and max of `f_x, f_y, f_z, m_x, m_y, m_z` over Phi.

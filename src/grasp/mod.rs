@@ -3,6 +3,9 @@
 //! [`Posture`]s) and `wrench` (which consumes [`GraspState`]s); the torque command and the
 //! friction model join a posture in one place, [`GraspState::from_posture`].
 
+mod command;
+pub use command::Command;
+
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::FrictionModel;
 use crate::kinematics::{Drive, Joint};
