@@ -11,9 +11,11 @@ use forceflow::snapshot::Snapshot;
 use forceflow::urdf::{hand_from_urdf_file, UrdfHand, UrdfOptions};
 
 /// The flags `grasp` takes: with a value, and switches.
-const VALUED: [&str; 13] = [
+const VALUED: [&str; 15] = [
     "--hand",
     "--palm",
+    "--palm-normal",
+    "--joint-state",
     "--object",
     "--p-g",
     "--rpy",
@@ -44,16 +46,17 @@ pub fn grasp(args: &[String]) -> ToolOutput {
     }
 }
 
-fn check_flags(args: &[String]) -> Result<(), String> {
+/// Checks that every argument is one of `valued` (with a value) or `switches`.
+pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Result<(), String> {
     let mut i = 0;
     while i < args.len() {
         let a = &args[i];
         let name = a.split_once('=').map_or(a.as_str(), |(n, _)| n);
-        if SWITCHES.contains(&name) {
+        if switches.contains(&name) {
             if a.contains('=') {
                 return Err(format!("{name} takes no value"));
             }
-        } else if VALUED.contains(&name) {
+        } else if valued.contains(&name) {
             if !a.contains('=') {
                 i += 1;
                 if i >= args.len() {
@@ -68,7 +71,81 @@ fn check_flags(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn parse_shape(s: &str) -> Result<Shape, String> {
+/// Loads `--hand` with `--palm`, `--palm-normal` and `--mesh-dir`.
+pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
+    let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
+    let palm_normal = flag(args, "--palm-normal")
+        .map(|s| parse_point(s).map(|p| p.coords))
+        .transpose()?;
+    let options = UrdfOptions {
+        palm: flag(args, "--palm").map(str::to_string),
+        palm_normal,
+        mesh_dir: flag(args, "--mesh-dir").map(std::path::PathBuf::from),
+        ..Default::default()
+    };
+    hand_from_urdf_file(file, &options).map_err(|e| e.to_string())
+}
+
+/// The friction model of `--mu` (default `tan 10 deg`), `--edges` (8) and `--cone`
+/// (inscribed).
+pub fn parse_friction(args: &[String]) -> Result<FrictionModel, String> {
+    let mu = flag(args, "--mu").map_or(Ok((std::f64::consts::PI / 18.0).tan()), |s| {
+        s.parse::<Real>().map_err(|e| format!("bad --mu {s:?}: {e}"))
+    })?;
+    let edges = flag(args, "--edges").map_or(Ok(8), |s| {
+        s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}"))
+    })?;
+    let cone = match flag(args, "--cone").unwrap_or("inscribed") {
+        "inscribed" => ConeKind::Inscribed,
+        "circumscribed" => ConeKind::Circumscribed,
+        "exact" => ConeKind::Exact,
+        c => return Err(format!("bad --cone {c:?}: inscribed, circumscribed or exact")),
+    };
+    FrictionModel::try_new(mu, edges, cone).map_err(|e| e.to_string())
+}
+
+/// `--torques`: one per actuator.
+pub fn parse_torques(args: &[String], n_act: usize) -> Result<Vec<Real>, String> {
+    let torques = parse_list(
+        flag(args, "--torques").ok_or("missing --torques=T1,... (one per actuator; see --list)")?,
+        "torques",
+    )?;
+    if torques.len() != n_act {
+        return Err(format!(
+            "--torques has {} values; the hand has {n_act} actuators (see --list)",
+            torques.len()
+        ));
+    }
+    Ok(torques)
+}
+
+/// The hand with the actuators that `--angles` gives numbers for held there (`_` entries
+/// close); `None` when `--angles` has no `_` entry (a full posture, not a closing).
+pub fn held_hand(args: &[String], hand: &Hand) -> Result<Option<Hand>, String> {
+    let Some(a) = flag(args, "--angles").filter(|a| a.split(',').any(|x| x.trim() == "_")) else {
+        return Ok(None);
+    };
+    let n_act = hand.actuators().len();
+    let entries: Vec<&str> = a.split(',').map(str::trim).collect();
+    if entries.len() != n_act {
+        return Err(format!(
+            "--angles has {} entries; the hand has {n_act} actuators (see --list)",
+            entries.len()
+        ));
+    }
+    let mut hand = hand.clone();
+    for (i, e) in entries.iter().enumerate().filter(|(_, e)| **e != "_") {
+        let q = parse_list(e, "angle")?[0];
+        hand = hand
+            .with_held(i, q)
+            .map_err(|err| format!("--angles entry {i}: {err}"))?;
+    }
+    Ok(Some(hand))
+}
+
+/// Parses an object spec: `sphere:R`, `tsuzumi:r`, `cylinder:R,H` or `mesh:FILE` (STL, OBJ or
+/// COLLADA).
+pub fn parse_shape(s: &str) -> Result<Shape, String> {
     let (kind, arg) = s
         .split_once(':')
         .ok_or_else(|| format!("bad object {s:?}: use sphere:R, tsuzumi:r, cylinder:R,H or mesh:FILE"))?;
@@ -92,12 +169,10 @@ fn parse_shape(s: &str) -> Result<Shape, String> {
         },
         "mesh" => {
             let lower = arg.to_ascii_lowercase();
-            if lower.ends_with(".stl") {
-                Shape::from_stl(arg)
-            } else if lower.ends_with(".obj") {
-                Shape::from_obj(arg)
+            if [".stl", ".obj", ".dae"].iter().any(|e| lower.ends_with(e)) {
+                Shape::from_mesh_file(arg)
             } else {
-                return Err(format!("bad object {s:?}: mesh files are .stl or .obj"));
+                return Err(format!("bad object {s:?}: mesh files are .stl, .obj or .dae"));
             }
         }
         _ => {
@@ -164,14 +239,8 @@ pub fn state_of(
 }
 
 fn grasp_inner(args: &[String]) -> Result<String, String> {
-    check_flags(args)?;
-    let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
-    let options = UrdfOptions {
-        palm: flag(args, "--palm").map(str::to_string),
-        mesh_dir: flag(args, "--mesh-dir").map(std::path::PathBuf::from),
-        ..Default::default()
-    };
-    let h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
+    check_flags_of(args, &VALUED, &SWITCHES)?;
+    let h = load_hand(args)?;
     let n_act = h.hand.actuators().len();
     if args.iter().any(|a| a == "--list") {
         return Ok(format!(
@@ -188,29 +257,8 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z),
     );
     let obj = Object::try_new(shape, pose, weight.coords).map_err(|e| e.to_string())?;
-    let torques = parse_list(
-        flag(args, "--torques").ok_or("missing --torques=T1,... (one per actuator; see --list)")?,
-        "torques",
-    )?;
-    if torques.len() != n_act {
-        return Err(format!(
-            "--torques has {} values; the hand has {n_act} actuators (see --list)",
-            torques.len()
-        ));
-    }
-    let mu = flag(args, "--mu").map_or(Ok((std::f64::consts::PI / 18.0).tan()), |s| {
-        s.parse::<Real>().map_err(|e| format!("bad --mu {s:?}: {e}"))
-    })?;
-    let edges = flag(args, "--edges").map_or(Ok(8), |s| {
-        s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}"))
-    })?;
-    let cone = match flag(args, "--cone").unwrap_or("inscribed") {
-        "inscribed" => ConeKind::Inscribed,
-        "circumscribed" => ConeKind::Circumscribed,
-        "exact" => ConeKind::Exact,
-        c => return Err(format!("bad --cone {c:?}: inscribed, circumscribed or exact")),
-    };
-    let friction = FrictionModel::try_new(mu, edges, cone).map_err(|e| e.to_string())?;
+    let torques = parse_torques(args, n_act)?;
+    let friction = parse_friction(args)?;
     let tip = args.iter().any(|a| a == "--tip-contacts");
     let tolerance = flag(args, "--tolerance")
         .map(|s| {
@@ -218,26 +266,18 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
                 .map_err(|e| format!("bad --tolerance {s:?}: {e}"))
         })
         .transpose()?;
-    // `--angles` with `_` entries (an extension): hold the given actuators, close the others.
-    let partial = flag(args, "--angles").filter(|a| a.split(',').any(|x| x.trim() == "_"));
-    let mut hand = h.hand.clone();
-    if let Some(a) = partial {
-        let entries: Vec<&str> = a.split(',').map(str::trim).collect();
-        if entries.len() != n_act {
-            return Err(format!(
-                "--angles has {} entries; the hand has {n_act} actuators (see --list)",
-                entries.len()
-            ));
-        }
-        for (i, e) in entries.iter().enumerate().filter(|(_, e)| **e != "_") {
-            let q = parse_list(e, "angle")?[0];
-            hand = hand
-                .with_held(i, q)
-                .map_err(|err| format!("--angles entry {i}: {err}"))?;
-        }
+    if flag(args, "--angles").is_some() && flag(args, "--joint-state").is_some() {
+        return Err("--angles and --joint-state are alternatives: give one".into());
     }
-    let posture = if let Some(a) = flag(args, "--angles").filter(|_| partial.is_none()) {
-        let q = parse_list(a, "angles")?;
+    // `--angles` with `_` entries (an extension): hold the given actuators, close the others.
+    let held = held_hand(args, &h.hand)?;
+    let hand = held.clone().unwrap_or_else(|| h.hand.clone());
+    let given = match (flag(args, "--angles").filter(|_| held.is_none()), flag(args, "--joint-state")) {
+        (Some(a), _) => Some(parse_list(a, "angles")?),
+        (None, Some(file)) => Some(joint_state(&h, file)?),
+        (None, None) => None,
+    };
+    let posture = if let Some(q) = given {
         let joints = h.hand.joint_angles(&q).map_err(|e| format!("--angles: {e}"))?;
         let opts = ContactOptions {
             tolerance,
@@ -259,4 +299,12 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     let state = state_of(&hand, posture, &torques, friction, &obj);
     state.validate().map_err(|e| e.to_string())?;
     Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
+}
+
+/// The actuator angles of a joint-state file (`{"name": angle}`).
+fn joint_state(h: &UrdfHand, file: &str) -> Result<Vec<Real>, String> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("--joint-state {file:?}: {e}"))?;
+    let map: std::collections::BTreeMap<String, Real> =
+        serde_json::from_str(&text).map_err(|e| format!("--joint-state {file:?}: {e}"))?;
+    h.actuator_angles(&map).map_err(|e| format!("--joint-state: {e}"))
 }

@@ -780,3 +780,5 @@ pub mod grasp;
 pub mod hands;
 #[cfg(all(feature = "urdf", feature = "mesh-io"))]
 pub mod stress;
+#[cfg(feature = "urdf")]
+pub mod diagram;

@@ -1,0 +1,161 @@
+//! The `diagram` tool: a force-flow diagram of any URDF hand around an object.
+
+use super::grasp::{check_flags_of, held_hand, load_hand, parse_friction, parse_shape, parse_torques};
+use super::{flag, parse_list, parse_point, ToolOutput};
+use forceflow::diagram::{force_flow, FlowAxis, Grid, Plane, Scene};
+use forceflow::geometry::{EnvelopOptions, Object};
+use forceflow::grasp::Command;
+use forceflow::math::{Isometry3, Point3, Rotation3};
+use forceflow::wrench::Method;
+use forceflow::{render, report};
+
+const VALUED: [&str; 16] = [
+    "--hand",
+    "--palm",
+    "--palm-normal",
+    "--mesh-dir",
+    "--object",
+    "--plane",
+    "--at",
+    "--range",
+    "--n",
+    "--torques",
+    "--angles",
+    "--mu",
+    "--edges",
+    "--cone",
+    "--weight",
+    "--svg",
+];
+const SWITCHES: [&str; 1] = ["--tip-contacts"];
+
+/// `diagram --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
+/// sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE --plane=xy|xz|yz --at=C
+/// --range=U0,U1,V0,V1 --n=N --torques=T1,... [--angles=...with _ entries] [--tip-contacts]
+/// [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE]`:
+/// prints the diagram JSON and writes the SVG when asked.
+#[must_use]
+pub fn diagram(args: &[String]) -> ToolOutput {
+    match diagram_inner(args) {
+        Ok(s) => ToolOutput {
+            stdout: s,
+            stderr: String::new(),
+            code: 0,
+        },
+        Err(e) => ToolOutput::error("diagram", e),
+    }
+}
+
+/// The plane of `--plane` at `--at`, and its axes' names.
+fn plane_of(args: &[String]) -> Result<(Plane, [&'static str; 3]), String> {
+    let at = flag(args, "--at").ok_or("missing --at=C (the plane's offset along its normal)")?;
+    let c = match parse_list(at, "--at")?[..] {
+        [c] => c,
+        _ => return Err(format!("bad --at {at:?}: one number")),
+    };
+    match flag(args, "--plane").ok_or("missing --plane=xy|xz|yz")? {
+        "xy" => Ok((Plane::xy(c), ["x", "y", "z"])),
+        "xz" => Ok((Plane::xz(c), ["x", "z", "y"])),
+        "yz" => Ok((Plane::yz(c), ["y", "z", "x"])),
+        p => Err(format!("bad --plane {p:?}: xy, xz or yz")),
+    }
+}
+
+fn grid_of(args: &[String], plane: Plane) -> Result<Grid, String> {
+    let range = flag(args, "--range").ok_or("missing --range=U0,U1,V0,V1")?;
+    let [u0, u1, v0, v1] = parse_list(range, "--range")?[..] else {
+        return Err(format!("bad --range {range:?}: four numbers U0,U1,V0,V1"));
+    };
+    let n = flag(args, "--n").ok_or("missing --n=N")?;
+    let n = n.parse::<usize>().map_err(|e| format!("bad --n {n:?}: {e}"))?;
+    if n < 2 {
+        return Err(format!("bad --n {n}: at least 2"));
+    }
+    if n.saturating_mul(n) > forceflow::limits::MAX_GRID_CELLS {
+        return Err(format!(
+            "bad --n {n}: at most {} cells",
+            forceflow::limits::MAX_GRID_CELLS
+        ));
+    }
+    Ok(Grid {
+        plane,
+        u_range: (u0, u1),
+        v_range: (v0, v1),
+        n,
+    })
+}
+
+fn diagram_inner(args: &[String]) -> Result<String, String> {
+    check_flags_of(args, &VALUED, &SWITCHES)?;
+    let h = load_hand(args)?;
+    let n_act = h.hand.actuators().len();
+    let spec = flag(args, "--object").ok_or("missing --object")?;
+    let shape = parse_shape(spec)?;
+    let weight = flag(args, "--weight").map_or(Ok(Point3::new(0.0, 0.0, -1.0)), parse_point)?;
+    let object = Object::try_new(shape, Isometry3::identity(), weight.coords).map_err(|e| e.to_string())?;
+    let (plane, names) = plane_of(args)?;
+    let grid = grid_of(args, plane)?;
+    let torques = parse_torques(args, n_act)?;
+    let friction = parse_friction(args)?;
+    let hand = match flag(args, "--angles") {
+        None => h.hand.clone(),
+        Some(_) => held_hand(args, &h.hand)?
+            .ok_or("--angles: a diagram closes the hand at every cell; give _ for the actuators that close")?,
+    };
+    let scene = Scene {
+        hand,
+        torques: Command::Actuators(torques),
+        object,
+        friction,
+        orientations: vec![Rotation3::identity()],
+        envelop: EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: args.iter().any(|a| a == "--tip-contacts"),
+        },
+        method: Method::Auto,
+        skip_palm_crossing: false,
+    }
+    .validate()
+    .map_err(|e| e.to_string())?;
+    let axes: Vec<FlowAxis> = names[..2].iter().filter_map(|a| FlowAxis::world(a)).collect();
+    let d = force_flow(&scene, &grid, &axes).map_err(|e| e.to_string())?;
+    let hand_name = std::path::Path::new(flag(args, "--hand").unwrap_or("hand"))
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("hand")
+        .to_string();
+    if let Some(svg) = flag(args, "--svg") {
+        let labels = render::Labels {
+            title: format!("Force-flow diagram: {hand_name}, {spec}"),
+            subtitle: format!(
+                "{} = {}, N = {}, tau = ({}) N m, mu = {:.3}",
+                names[2],
+                flag(args, "--at").unwrap_or(""),
+                grid.n,
+                scene
+                    .scene()
+                    .torques
+                    .flat()
+                    .iter()
+                    .map(|t| format!("{t}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                scene.scene().friction.mu()
+            ),
+            u_name: names[0].into(),
+            v_name: names[1].into(),
+        };
+        std::fs::write(svg, render::diagram_svg(&d, &labels)).map_err(|e| format!("--svg {svg:?}: {e}"))?;
+    }
+    Ok(format!("{}\n", report::diagram_json(&d, &hand_name, spec)))
+}
+
+/// The diagram's cells as the summary `paper_figures` prints: counts per state.
+#[must_use]
+pub fn counts(json: &serde_json::Value) -> std::collections::BTreeMap<String, usize> {
+    let mut out = std::collections::BTreeMap::new();
+    for c in json["cells"].as_array().into_iter().flatten() {
+        *out.entry(c["state"].as_str().unwrap_or("?").to_string()).or_insert(0) += 1;
+    }
+    out
+}

@@ -1,0 +1,23 @@
+//! A force-flow diagram of any URDF hand around an object: prints the diagram JSON of
+//! docs/formats.md (the fields of `paper_figures`' diagrams) and writes the SVG when asked.
+//!
+//! ```text
+//! cargo run --release --example diagram -- --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z]
+//!     --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
+//!     --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
+//!     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
+//!     [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE] [--mesh-dir=DIR]
+//! ```
+//!
+//! `--torques` has one entry per actuator (the order `grasp --list` prints); `--angles`
+//! entries that are numbers hold those actuators, `_` entries close. Bad input: one line on
+//! stderr, exit code 2.
+
+mod common;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    common::diagram::diagram(&args).emit()
+}

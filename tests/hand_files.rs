@@ -1,0 +1,319 @@
+//! The hand files planners have (tests/data): xacro outputs, sensor frames, palms facing `-z`,
+//! COLLADA meshes, capsules written as cylinder + spheres, joint states by name, and the
+//! loader's limits on untrusted files.
+
+use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Shape};
+use forceflow::grasp::GraspState;
+use forceflow::kinematics::{LinkShape, Primitive};
+use forceflow::math::{Point3, Real, Vector3};
+use forceflow::urdf::{hand_from_urdf, hand_from_urdf_file, UrdfHand, UrdfOptions};
+use forceflow::wrench::{Phi, PhiOutcome};
+use forceflow::{paper, Error, UrdfReason};
+
+fn test_data(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+fn load_with(name: &str, options: &UrdfOptions) -> UrdfHand {
+    hand_from_urdf_file(test_data(name), options).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn tempdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("forceflow-hand-files-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn urdf_reason(r: forceflow::Result<UrdfHand>) -> UrdfReason {
+    match r {
+        Err(Error::Urdf { reason }) => reason,
+        r => panic!("{r:?}"),
+    }
+}
+
+#[test]
+fn a_xacro_output_with_commented_macros_is_the_paper_hand() {
+    let h = load_with("xacro_output.urdf", &UrdfOptions::default());
+    assert_eq!(h.hand, paper::hand());
+    // What xacro would still expand is refused with its element and line.
+    let text = std::fs::read_to_string(test_data("xacro_output.urdf")).unwrap();
+    let line = text.lines().position(|l| l.contains("<link name=\"f0_proximal\">")).unwrap() as u32 + 1;
+    let call = text.replacen(
+        "  <link name=\"f0_proximal\">",
+        "  <xacro:finger prefix=\"f3\"/>\n  <link name=\"f0_proximal\">",
+        1,
+    );
+    assert_eq!(
+        urdf_reason(hand_from_urdf(&call, &UrdfOptions::default())),
+        UrdfReason::Xacro {
+            element: "xacro:finger".into(),
+            line
+        }
+    );
+    let sub = text.replacen("length=\"0.4\"", "length=\"${proximal_length}\"", 1);
+    assert!(matches!(
+        urdf_reason(hand_from_urdf(&sub, &UrdfOptions::default())),
+        UrdfReason::XacroSubstitution { element, attribute, .. } if element == "capsule" && attribute == "length"
+    ));
+}
+
+#[test]
+fn sensor_frames_fold_into_the_link_they_hang_from() {
+    let h = load_with("sensor_frames.urdf", &UrdfOptions::default());
+    let paper = paper::hand();
+    let names: Vec<&[String]> = h.fingers.iter().map(|f| f.joints.as_slice()).collect();
+    assert_eq!(names, [["f0_j0", "f0_j1"], ["f1_j0", "f1_j1"], ["f2_j0", "f2_j1"]]);
+    // An IMU frame without geometry changes nothing; the palm camera neither.
+    assert_eq!(h.hand.fingers()[0], paper.fingers()[0]);
+    assert_eq!(h.hand.fingers()[1], paper.fingers()[1]);
+    // The tactile pad's box joins finger 2's distal link; the tip frame is still the tip,
+    // though another frame hangs beside it.
+    let f2 = &h.hand.fingers()[2];
+    assert_eq!(f2.tip(), paper.fingers()[2].tip());
+    assert_eq!(f2.link_shape(0), paper.fingers()[2].link_shape(0));
+    match f2.link_shape(1) {
+        LinkShape::Solid(s) => {
+            let kinds: Vec<_> = s.parts().iter().map(|p| std::mem::discriminant(&p.primitive)).collect();
+            assert_eq!(kinds.len(), 2);
+            assert!(matches!(s.parts()[0].primitive, Primitive::Capsule { radius, half_length } if radius == 0.025 && half_length == 0.15));
+            assert!(matches!(s.parts()[1].primitive, Primitive::Cuboid { .. }));
+            // The pad's centre, on the link's axis halfway down (hand frame, zero angles).
+            let c = s.parts()[1].pose.translation.vector;
+            assert!((c - Vector3::new(-0.2, -0.12, -0.55)).norm() < 1e-15, "{c}");
+        }
+        s => panic!("{s:?}"),
+    }
+    // Movable joints on two branches below one movable joint are still refused, naming it.
+    let text = std::fs::read_to_string(test_data("sensor_frames.urdf")).unwrap();
+    let branched = text.replacen(
+        "<joint name=\"f1_imu_mount\" type=\"fixed\">",
+        "<joint name=\"f1_imu_mount\" type=\"revolute\"><axis xyz=\"0 1 0\"/><limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/>",
+        1,
+    );
+    assert_eq!(
+        urdf_reason(hand_from_urdf(&branched, &UrdfOptions::default())),
+        UrdfReason::Branching { joint: "f1_j0".into() }
+    );
+}
+
+#[test]
+fn a_palm_facing_minus_z_takes_its_normal() {
+    let sphere = paper::sphere(Point3::new(0.0, 0.0, -0.26));
+    let plain = load_with("paper_hand_minus_z.urdf", &UrdfOptions::default());
+    assert_eq!(plain.hand.palm_normal().into_inner(), Vector3::z());
+    // Facing away from the object, the palm is crossed by it: no posture.
+    assert!(matches!(
+        envelop(&plain.hand, &sphere, &EnvelopOptions::default()),
+        Envelopment::Outside(_)
+    ));
+    let facing = UrdfOptions {
+        palm_normal: Some(-Vector3::z()),
+        ..Default::default()
+    };
+    let h = load_with("paper_hand_minus_z.urdf", &facing);
+    assert_eq!(h.hand, paper::hand());
+    assert!(matches!(
+        envelop(&h.hand, &sphere, &EnvelopOptions::default()),
+        Envelopment::Posture(_)
+    ));
+}
+
+/// Phi's twelve extremes of the paper sphere at `p_g` in `hand`'s posture.
+fn extremes(hand: &forceflow::kinematics::Hand, p_g: Point3) -> [Real; 12] {
+    let sphere = paper::sphere(p_g);
+    let Envelopment::Posture(p) = envelop(hand, &sphere, &EnvelopOptions::default()) else {
+        panic!("no posture at {p_g}")
+    };
+    let state = GraspState::from_posture(
+        p,
+        &paper::torques(),
+        paper::friction(),
+        sphere.weight(),
+        sphere.center_of_gravity(),
+    );
+    let PhiOutcome::Bounded(e) = Phi::new(&state).unwrap().extremes() else {
+        panic!("unbounded")
+    };
+    let mut out = [0.0; 12];
+    for (k, a) in forceflow::wrench::Axis::ALL.iter().enumerate() {
+        let (lo, hi) = e.range(*a);
+        out[2 * k] = lo.unwrap();
+        out[2 * k + 1] = hi.unwrap();
+    }
+    out
+}
+
+#[test]
+fn capsules_written_as_cylinder_and_spheres_are_the_capsule_preset() {
+    let h = load_with("paper_hand_cylinders.urdf", &UrdfOptions::default());
+    for f in h.hand.fingers() {
+        for k in 0..f.links() {
+            assert_eq!(f.link_shape(k), &LinkShape::Capsule { radius: 0.025 });
+        }
+    }
+    assert_eq!(h.hand, paper::hand());
+    for p_g in [Point3::new(0.0, 0.0, -0.26), Point3::new(0.03, -0.02, -0.24)] {
+        let (a, b) = (extremes(&h.hand, p_g), extremes(&paper::hand(), p_g));
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-6 * (1.0 + y.abs()), "{x} vs {y}");
+        }
+    }
+    // Spheres off the caps, or of another radius, leave a solid of three parts.
+    let text = std::fs::read_to_string(test_data("paper_hand_cylinders.urdf")).unwrap();
+    for (from, to) in [("<origin xyz=\"0 0 -0.4\"/>", "<origin xyz=\"0 0 -0.39\"/>"), ("<sphere radius=\"0.025\"/>", "<sphere radius=\"0.03\"/>")] {
+        let off = text.replacen(from, to, 1);
+        let h = hand_from_urdf(&off, &UrdfOptions::default()).unwrap();
+        match h.hand.fingers()[0].link_shape(0) {
+            LinkShape::Solid(s) => assert_eq!(s.parts().len(), 3),
+            s => panic!("{s:?}"),
+        }
+    }
+}
+
+/// The vertices of the single mesh link of a one-finger hand, in the hand frame.
+fn mesh_vertices(h: &UrdfHand) -> Vec<Point3> {
+    match h.hand.fingers()[0].link_shape(0) {
+        LinkShape::Solid(s) => match &s.parts()[0].primitive {
+            Primitive::TriMesh { vertices, .. } => vertices.iter().map(|v| s.parts()[0].pose * v).collect(),
+            p => panic!("{p:?}"),
+        },
+        s => panic!("{s:?}"),
+    }
+}
+
+#[test]
+fn collada_meshes_honour_their_unit_and_ignore_their_up_axis() {
+    let dae = mesh_vertices(&load_with("collada_hand.urdf", &UrdfOptions::default()));
+    let stl = mesh_vertices(&load_with("collada_hand_stl.urdf", &UrdfOptions::default()));
+    assert_eq!(dae.len(), 8);
+    assert_eq!(stl.len(), 8);
+    // Millimetres times the unit are the STL's metres (to f32 rounding), the node's 20 mm
+    // translation applied, and no Y_UP turn: 10 x 20 x 40 mm along x, y, z.
+    for (a, b) in dae.iter().zip(&stl) {
+        assert!((a - b).norm() < 1e-8, "{a} vs {b}");
+    }
+    let extent = |k: usize| {
+        let (lo, hi) = dae.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| (lo.min(p[k]), hi.max(p[k])));
+        hi - lo
+    };
+    for (k, want) in [0.01, 0.02, 0.04].into_iter().enumerate() {
+        assert!((extent(k) - want).abs() < 1e-8, "axis {k}: {}", extent(k));
+    }
+    let z_min = dae.iter().map(|p| p.z).fold(Real::INFINITY, Real::min);
+    assert!((z_min - 0.01).abs() < 1e-8, "{z_min}");
+    // The same file as a shape.
+    let shape = Shape::from_mesh_file(test_data("meshes/box_mm_y_up.dae")).unwrap();
+    let s2 = Shape::from_mesh_file(test_data("meshes/box_m.stl")).unwrap();
+    assert!((shape.bounding_radius() - s2.bounding_radius()).abs() < 1e-8);
+}
+
+#[test]
+fn untrusted_mesh_files_are_refused_within_their_limits() {
+    let dir = tempdir("limits");
+    let urdf = |mesh: &str, uses: usize| {
+        let collisions = format!(r#"<collision><geometry><mesh filename="{mesh}"/></geometry></collision>"#).repeat(uses);
+        format!(
+            r#"<robot name="r"><link name="palm"/><link name="a">{collisions}</link><joint name="j" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
+    let opts = UrdfOptions {
+        mesh_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    // A FIFO is refused at once (opened without blocking), and so is a directory.
+    #[cfg(unix)]
+    {
+        let made = std::process::Command::new("mkfifo").arg(dir.join("pipe.stl")).status().unwrap();
+        assert!(made.success());
+        match hand_from_urdf(&urdf("pipe.stl", 1), &opts) {
+            Err(Error::Mesh { reason, .. }) => assert_eq!(reason, "not a regular file"),
+            r => panic!("{r:?}"),
+        }
+        match hand_from_urdf_file(dir.join("pipe.stl"), &opts) {
+            Err(Error::Io(e)) => assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput),
+            r => panic!("{r:?}"),
+        }
+    }
+    std::fs::create_dir_all(dir.join("dir.stl")).unwrap();
+    assert!(matches!(hand_from_urdf(&urdf("dir.stl", 1), &opts), Err(Error::Mesh { reason: "not a regular file", .. })));
+    // One file named many times: every use counts against the triangle budget (it is read
+    // once). 2^17 triangles named 65 times is past 8 Mi triangles; 64 times is not.
+    let n = 1usize << 17;
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&(n as u32).to_le_bytes());
+    for i in 0..n {
+        let x = i as f32 * 1e-6;
+        for v in [[0.0, 0.0, 0.0], [x, 1e-3, 0.0], [x, 0.0, 1e-3], [0.0f32, 0.0, 0.0]] {
+            for c in v {
+                bytes.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0, 0]);
+    }
+    std::fs::write(dir.join("big.stl"), &bytes).unwrap();
+    let limit = forceflow::limits::MAX_URDF_MESH_TRIANGLES;
+    assert_eq!(limit, 64 * n as u64);
+    match hand_from_urdf(&urdf("big.stl", 65), &opts) {
+        Err(Error::TooLarge { size, limit: l, .. }) => assert_eq!((size, l), (65 * n as u64, limit)),
+        r => panic!("{:?}", r.map(|_| ())),
+    }
+}
+
+#[test]
+fn joint_states_and_torques_by_name() {
+    let h = hand_from_urdf_file(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands/bh8_class.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(h.actuator_names(), ["j11", "j12", "j22", "j32"]);
+    let ratio = 0.3442622950819672;
+    let state = [("j11", 0.3), ("j12", 1.2), ("j22", 1.0), ("j32", 0.8)];
+    let q = h.actuator_angles(state).unwrap();
+    assert_eq!(q, [0.3, 1.2, 1.0, 0.8]);
+    // A follower that agrees with its leader may be given, within 1e-9 rad.
+    let with_follower: std::collections::HashMap<String, Real> = state
+        .iter()
+        .map(|&(n, v)| (n.to_string(), v))
+        .chain([("j13".to_string(), 1.2 * ratio + 5e-10), ("j21".to_string(), 0.3)])
+        .collect();
+    assert_eq!(h.actuator_angles(&with_follower).unwrap(), q);
+    assert_eq!(h.joint_angles(&with_follower).unwrap(), h.hand.joint_angles(&q).unwrap());
+    let reason = |r: forceflow::Result<Vec<Real>>| match r {
+        Err(Error::Urdf { reason }) => reason,
+        r => panic!("{r:?}"),
+    };
+    let mut bad = with_follower.clone();
+    bad.insert("j13".into(), 1.2 * ratio + 2e-9);
+    assert!(matches!(reason(h.actuator_angles(&bad)), UrdfReason::FollowerDisagrees { joint, leader, .. } if joint == "j13" && leader == "j12"));
+    assert_eq!(
+        reason(h.actuator_angles(state.iter().copied().chain([("wrist", 0.0)]))),
+        UrdfReason::UnknownJoint { joint: "wrist".into() }
+    );
+    assert_eq!(
+        reason(h.actuator_angles(&state[1..])),
+        UrdfReason::MissingJoint { joint: "j11".into() }
+    );
+    assert_eq!(
+        reason(h.actuator_angles(state.iter().copied().chain([("j12", 1.2)]))),
+        UrdfReason::RepeatedJoint { joint: "j12".into() }
+    );
+    assert!(matches!(h.actuator_angles([("j11", Real::NAN)]), Err(Error::NonFinite { .. })));
+    // Torques by the actuator's (leader's) name; a follower's name is refused.
+    let t = h.actuator_command([("j32", 0.4), ("j12", 0.2), ("j22", 0.3), ("j11", 0.0)]).unwrap();
+    assert_eq!(t, [0.0, 0.2, 0.3, 0.4]);
+    assert_eq!(
+        reason(h.actuator_command([("j11", 0.0), ("j12", 0.2), ("j22", 0.3), ("j32", 0.4), ("j23", 0.1)])),
+        UrdfReason::FollowerTorque {
+            joint: "j23".into(),
+            leader: "j22".into()
+        }
+    );
+    assert_eq!(
+        reason(h.actuator_command([("j11", 0.0)])),
+        UrdfReason::MissingJoint { joint: "j12".into() }
+    );
+}
