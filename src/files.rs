@@ -81,7 +81,9 @@ impl OpenedFile {
     /// [`crate::Error::TooLarge`] for a file that grew past the limit, I/O errors.
     pub(crate) fn read(self) -> Result<Vec<u8>> {
         let mut bytes = Vec::with_capacity(usize::try_from(self.len.min(self.limit)).unwrap_or(0));
-        self.file.take(self.limit.saturating_add(1)).read_to_end(&mut bytes)?;
+        self.file
+            .take(self.limit.saturating_add(1))
+            .read_to_end(&mut bytes)?;
         check_size(self.what, bytes.len() as u64, self.limit)?;
         Ok(bytes)
     }
@@ -105,12 +107,22 @@ mod tests {
         assert_eq!(f.resolved, p.canonicalize().unwrap());
         // Grown after the check: the read still stops at the limit.
         std::fs::write(&p, [7u8; 11]).unwrap();
-        assert!(matches!(f.read(), Err(crate::Error::TooLarge { size: 11, limit: 10, .. })));
+        assert!(matches!(
+            f.read(),
+            Err(crate::Error::TooLarge {
+                size: 11,
+                limit: 10,
+                ..
+            })
+        ));
         assert!(matches!(
             open(&p, Subject::Named("test file"), 10),
             Err(crate::Error::TooLarge { size: 11, .. })
         ));
-        assert_eq!(open(&p, Subject::Named("test file"), 11).unwrap().read().unwrap(), vec![7u8; 11]);
+        assert_eq!(
+            open(&p, Subject::Named("test file"), 11).unwrap().read().unwrap(),
+            vec![7u8; 11]
+        );
     }
 
     #[test]
@@ -120,7 +132,10 @@ mod tests {
             Err(e) => panic!("{e}"),
             Ok(_) => panic!("opened"),
         };
-        assert_eq!(kind(open(&dir(), Subject::Named("t"), 10)), std::io::ErrorKind::InvalidInput);
+        assert_eq!(
+            kind(open(&dir(), Subject::Named("t"), 10)),
+            std::io::ErrorKind::InvalidInput
+        );
         assert_eq!(
             kind(open(&dir().join("absent"), Subject::Named("t"), 10)),
             std::io::ErrorKind::NotFound
@@ -131,7 +146,10 @@ mod tests {
             let _ = std::fs::remove_file(&fifo);
             let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
             assert!(made.success());
-            assert_eq!(kind(open(&fifo, Subject::Named("t"), 10)), std::io::ErrorKind::InvalidInput);
+            assert_eq!(
+                kind(open(&fifo, Subject::Named("t"), 10)),
+                std::io::ErrorKind::InvalidInput
+            );
         }
     }
 }

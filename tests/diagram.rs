@@ -184,7 +184,13 @@ fn parallel_equals_serial_and_formats_parse() {
                 let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
                     panic!("a flow cell has a posture")
                 };
-                let phi = Phi::new(&grasp_state(&post, sc.torques.joints().unwrap(), sc.friction, &obj)).unwrap();
+                let phi = Phi::new(&grasp_state(
+                    &post,
+                    sc.torques.joints().unwrap(),
+                    sc.friction,
+                    &obj,
+                ))
+                .unwrap();
                 let PhiOutcome::Bounded(e) = phi.extremes_with(Method::Clarabel) else {
                     panic!("a flow cell is bounded")
                 };
@@ -339,7 +345,13 @@ fn pipe_margins_match_a_direct_phi_computation() {
         let Envelopment::Posture(post) = envelop(&sc.hand, &obj, &EnvelopOptions::default()) else {
             panic!()
         };
-        let phi = Phi::new(&grasp_state(&post, sc.torques.joints().unwrap(), sc.friction, &obj)).unwrap();
+        let phi = Phi::new(&grasp_state(
+            &post,
+            sc.torques.joints().unwrap(),
+            sc.friction,
+            &obj,
+        ))
+        .unwrap();
         // min over Phi of d . f = -h(-d).
         match phi.support_with(&-Wrench::new(d.x, d.y, d.z, 0.0, 0.0, 0.0), Method::Clarabel) {
             SupportOutcome::Bounded { value, .. } => -value,

@@ -386,7 +386,10 @@ fn meshes_load_from_obj_and_stl() {
     }
     assert!(matches!(
         Shape::from_stl(dir.join("missing.stl")),
-        Err(Error::Io(_))
+        Err(Error::Mesh {
+            reason: "file not found",
+            ..
+        })
     ));
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -40,7 +40,11 @@ fn a_xacro_output_with_commented_macros_is_the_paper_hand() {
     assert_eq!(h.hand, paper::hand());
     // What xacro would still expand is refused with its element and line.
     let text = std::fs::read_to_string(test_data("xacro_output.urdf")).unwrap();
-    let line = text.lines().position(|l| l.contains("<link name=\"f0_proximal\">")).unwrap() as u32 + 1;
+    let line = text
+        .lines()
+        .position(|l| l.contains("<link name=\"f0_proximal\">"))
+        .unwrap() as u32
+        + 1;
     let call = text.replacen(
         "  <link name=\"f0_proximal\">",
         "  <xacro:finger prefix=\"f3\"/>\n  <link name=\"f0_proximal\">",
@@ -65,7 +69,10 @@ fn sensor_frames_fold_into_the_link_they_hang_from() {
     let h = load_with("sensor_frames.urdf", &UrdfOptions::default());
     let paper = paper::hand();
     let names: Vec<&[String]> = h.fingers.iter().map(|f| f.joints.as_slice()).collect();
-    assert_eq!(names, [["f0_j0", "f0_j1"], ["f1_j0", "f1_j1"], ["f2_j0", "f2_j1"]]);
+    assert_eq!(
+        names,
+        [["f0_j0", "f0_j1"], ["f1_j0", "f1_j1"], ["f2_j0", "f2_j1"]]
+    );
     // An IMU frame without geometry changes nothing; the palm camera neither.
     assert_eq!(h.hand.fingers()[0], paper.fingers()[0]);
     assert_eq!(h.hand.fingers()[1], paper.fingers()[1]);
@@ -76,9 +83,15 @@ fn sensor_frames_fold_into_the_link_they_hang_from() {
     assert_eq!(f2.link_shape(0), paper.fingers()[2].link_shape(0));
     match f2.link_shape(1) {
         LinkShape::Solid(s) => {
-            let kinds: Vec<_> = s.parts().iter().map(|p| std::mem::discriminant(&p.primitive)).collect();
+            let kinds: Vec<_> = s
+                .parts()
+                .iter()
+                .map(|p| std::mem::discriminant(&p.primitive))
+                .collect();
             assert_eq!(kinds.len(), 2);
-            assert!(matches!(s.parts()[0].primitive, Primitive::Capsule { radius, half_length } if radius == 0.025 && half_length == 0.15));
+            assert!(
+                matches!(s.parts()[0].primitive, Primitive::Capsule { radius, half_length } if radius == 0.025 && half_length == 0.15)
+            );
             assert!(matches!(s.parts()[1].primitive, Primitive::Cuboid { .. }));
             // The pad's centre, on the link's axis halfway down (hand frame, zero angles).
             let c = s.parts()[1].pose.translation.vector;
@@ -95,7 +108,9 @@ fn sensor_frames_fold_into_the_link_they_hang_from() {
     );
     assert_eq!(
         urdf_reason(hand_from_urdf(&branched, &UrdfOptions::default())),
-        UrdfReason::Branching { joint: "f1_j0".into() }
+        UrdfReason::Branching {
+            joint: "f1_j0".into()
+        }
     );
 }
 
@@ -163,7 +178,10 @@ fn capsules_written_as_cylinder_and_spheres_are_the_capsule_preset() {
     }
     // Spheres off the caps, or of another radius, leave a solid of three parts.
     let text = std::fs::read_to_string(test_data("paper_hand_cylinders.urdf")).unwrap();
-    for (from, to) in [("<origin xyz=\"0 0 -0.4\"/>", "<origin xyz=\"0 0 -0.39\"/>"), ("<sphere radius=\"0.025\"/>", "<sphere radius=\"0.03\"/>")] {
+    for (from, to) in [
+        ("<origin xyz=\"0 0 -0.4\"/>", "<origin xyz=\"0 0 -0.39\"/>"),
+        ("<sphere radius=\"0.025\"/>", "<sphere radius=\"0.03\"/>"),
+    ] {
         let off = text.replacen(from, to, 1);
         let h = hand_from_urdf(&off, &UrdfOptions::default()).unwrap();
         match h.hand.fingers()[0].link_shape(0) {
@@ -192,11 +210,16 @@ fn collada_meshes_honour_their_unit_and_ignore_their_up_axis() {
     assert_eq!(stl.len(), 8);
     // Millimetres times the unit are the STL's metres (to f32 rounding), the node's 20 mm
     // translation applied, and no Y_UP turn: 10 x 20 x 40 mm along x, y, z.
-    for (a, b) in dae.iter().zip(&stl) {
-        assert!((a - b).norm() < 1e-8, "{a} vs {b}");
+    for a in &dae {
+        let d = stl.iter().map(|b| (a - b).norm()).fold(Real::INFINITY, Real::min);
+        assert!(d < 1e-8, "{a}: {d}");
     }
     let extent = |k: usize| {
-        let (lo, hi) = dae.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| (lo.min(p[k]), hi.max(p[k])));
+        let (lo, hi) = dae
+            .iter()
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[k]), hi.max(p[k]))
+            });
         hi - lo
     };
     for (k, want) in [0.01, 0.02, 0.04].into_iter().enumerate() {
@@ -214,7 +237,8 @@ fn collada_meshes_honour_their_unit_and_ignore_their_up_axis() {
 fn untrusted_mesh_files_are_refused_within_their_limits() {
     let dir = tempdir("limits");
     let urdf = |mesh: &str, uses: usize| {
-        let collisions = format!(r#"<collision><geometry><mesh filename="{mesh}"/></geometry></collision>"#).repeat(uses);
+        let collisions =
+            format!(r#"<collision><geometry><mesh filename="{mesh}"/></geometry></collision>"#).repeat(uses);
         format!(
             r#"<robot name="r"><link name="palm"/><link name="a">{collisions}</link><joint name="j" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>"#
         )
@@ -226,7 +250,10 @@ fn untrusted_mesh_files_are_refused_within_their_limits() {
     // A FIFO is refused at once (opened without blocking), and so is a directory.
     #[cfg(unix)]
     {
-        let made = std::process::Command::new("mkfifo").arg(dir.join("pipe.stl")).status().unwrap();
+        let made = std::process::Command::new("mkfifo")
+            .arg(dir.join("pipe.stl"))
+            .status()
+            .unwrap();
         assert!(made.success());
         match hand_from_urdf(&urdf("pipe.stl", 1), &opts) {
             Err(Error::Mesh { reason, .. }) => assert_eq!(reason, "not a regular file"),
@@ -238,7 +265,13 @@ fn untrusted_mesh_files_are_refused_within_their_limits() {
         }
     }
     std::fs::create_dir_all(dir.join("dir.stl")).unwrap();
-    assert!(matches!(hand_from_urdf(&urdf("dir.stl", 1), &opts), Err(Error::Mesh { reason: "not a regular file", .. })));
+    assert!(matches!(
+        hand_from_urdf(&urdf("dir.stl", 1), &opts),
+        Err(Error::Mesh {
+            reason: "not a regular file",
+            ..
+        })
+    ));
     // One file named many times: every use counts against the triangle budget (it is read
     // once). 2^17 triangles named 65 times is past 8 Mi triangles; 64 times is not.
     let n = 1usize << 17;
@@ -246,7 +279,12 @@ fn untrusted_mesh_files_are_refused_within_their_limits() {
     bytes.extend_from_slice(&(n as u32).to_le_bytes());
     for i in 0..n {
         let x = i as f32 * 1e-6;
-        for v in [[0.0, 0.0, 0.0], [x, 1e-3, 0.0], [x, 0.0, 1e-3], [0.0f32, 0.0, 0.0]] {
+        for v in [
+            [0.0, 0.0, 0.0],
+            [x, 1e-3, 0.0],
+            [x, 0.0, 1e-3],
+            [0.0f32, 0.0, 0.0],
+        ] {
             for c in v {
                 bytes.extend_from_slice(&c.to_le_bytes());
             }
@@ -281,32 +319,50 @@ fn joint_states_and_torques_by_name() {
         .chain([("j13".to_string(), 1.2 * ratio + 5e-10), ("j21".to_string(), 0.3)])
         .collect();
     assert_eq!(h.actuator_angles(&with_follower).unwrap(), q);
-    assert_eq!(h.joint_angles(&with_follower).unwrap(), h.hand.joint_angles(&q).unwrap());
+    assert_eq!(
+        h.joint_angles(&with_follower).unwrap(),
+        h.hand.joint_angles(&q).unwrap()
+    );
     let reason = |r: forceflow::Result<Vec<Real>>| match r {
         Err(Error::Urdf { reason }) => reason,
         r => panic!("{r:?}"),
     };
     let mut bad = with_follower.clone();
     bad.insert("j13".into(), 1.2 * ratio + 2e-9);
-    assert!(matches!(reason(h.actuator_angles(&bad)), UrdfReason::FollowerDisagrees { joint, leader, .. } if joint == "j13" && leader == "j12"));
-    assert_eq!(
-        reason(h.actuator_angles(state.iter().copied().chain([("wrist", 0.0)]))),
-        UrdfReason::UnknownJoint { joint: "wrist".into() }
+    assert!(
+        matches!(reason(h.actuator_angles(&bad)), UrdfReason::FollowerDisagrees { joint, leader, .. } if joint == "j13" && leader == "j12")
     );
     assert_eq!(
-        reason(h.actuator_angles(&state[1..])),
+        reason(h.actuator_angles(state.iter().copied().chain([("wrist", 0.0)]))),
+        UrdfReason::UnknownJoint {
+            joint: "wrist".into()
+        }
+    );
+    assert_eq!(
+        reason(h.actuator_angles(state[1..].iter().copied())),
         UrdfReason::MissingJoint { joint: "j11".into() }
     );
     assert_eq!(
         reason(h.actuator_angles(state.iter().copied().chain([("j12", 1.2)]))),
         UrdfReason::RepeatedJoint { joint: "j12".into() }
     );
-    assert!(matches!(h.actuator_angles([("j11", Real::NAN)]), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        h.actuator_angles([("j11", Real::NAN)]),
+        Err(Error::NonFinite { .. })
+    ));
     // Torques by the actuator's (leader's) name; a follower's name is refused.
-    let t = h.actuator_command([("j32", 0.4), ("j12", 0.2), ("j22", 0.3), ("j11", 0.0)]).unwrap();
+    let t = h
+        .actuator_command([("j32", 0.4), ("j12", 0.2), ("j22", 0.3), ("j11", 0.0)])
+        .unwrap();
     assert_eq!(t, [0.0, 0.2, 0.3, 0.4]);
     assert_eq!(
-        reason(h.actuator_command([("j11", 0.0), ("j12", 0.2), ("j22", 0.3), ("j32", 0.4), ("j23", 0.1)])),
+        reason(h.actuator_command([
+            ("j11", 0.0),
+            ("j12", 0.2),
+            ("j22", 0.3),
+            ("j32", 0.4),
+            ("j23", 0.1)
+        ])),
         UrdfReason::FollowerTorque {
             joint: "j23".into(),
             leader: "j22".into()
@@ -316,4 +372,91 @@ fn joint_states_and_torques_by_name() {
         reason(h.actuator_command([("j11", 0.0)])),
         UrdfReason::MissingJoint { joint: "j12".into() }
     );
+}
+
+/// A closed cube mesh of side `a`, centred at the origin, outward-oriented.
+fn cube_mesh(a: Real) -> Shape {
+    let v: Vec<Point3> = (0..8)
+        .map(|i| {
+            Point3::new(
+                ((i & 1) as Real - 0.5) * a,
+                (((i >> 1) & 1) as Real - 0.5) * a,
+                (((i >> 2) & 1) as Real - 0.5) * a,
+            )
+        })
+        .collect();
+    let t = [
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    Shape::mesh(&v, &t).unwrap()
+}
+
+#[test]
+fn a_link_wholly_inside_a_closed_mesh_penetrates_like_a_capsule_link() {
+    use forceflow::geometry::{posture_at, ContactOptions, Object};
+    let box_hand = load_with("collada_hand_stl.urdf", &UrdfOptions::default()).hand;
+    // The box link spans z in [0.01, 0.05] at zero angle; a 0.4 m cube around it holds it.
+    let inside = Object::try_new(
+        cube_mesh(0.4),
+        forceflow::math::Isometry3::translation(0.0, 0.0, 0.03),
+        -Vector3::z(),
+    )
+    .unwrap();
+    let opts = ContactOptions {
+        tolerance: Some(1e-4),
+        palm_contact: false,
+    };
+    match posture_at(&box_hand, &inside, &[vec![0.0]], &opts) {
+        Err(Error::Penetration {
+            finger: 0,
+            link: 0,
+            depth,
+            ..
+        }) => assert!(depth > 0.1, "{depth}"),
+        r => panic!("{r:?}"),
+    }
+    // Clear of the cube, no contact and no error.
+    let away = Object::try_new(
+        cube_mesh(0.01),
+        forceflow::math::Isometry3::translation(0.0, 0.0, 0.2),
+        -Vector3::z(),
+    )
+    .unwrap();
+    let p = posture_at(&box_hand, &away, &[vec![0.0]], &opts).unwrap();
+    assert!(p.contacts[0].is_empty());
+    // The same cube around a capsule link of the paper hand: penetration too.
+    let paper = paper::hand();
+    let around = Object::try_new(
+        cube_mesh(0.3),
+        forceflow::math::Isometry3::translation(0.2, 0.0, -0.2),
+        -Vector3::z(),
+    )
+    .unwrap();
+    assert!(matches!(
+        posture_at(
+            &paper,
+            &around,
+            &[vec![0.0, 0.0], vec![0.0, 0.0], vec![0.0, 0.0]],
+            &ContactOptions {
+                tolerance: Some(1e-4),
+                palm_contact: false
+            }
+        ),
+        Err(Error::Penetration {
+            finger: 0,
+            link: 0,
+            ..
+        })
+    ));
 }

@@ -3,10 +3,10 @@
 mod common;
 #[path = "../examples/common/mod.rs"]
 mod tools;
-use forceflow::grasp::Command;
 use common::*;
 use forceflow::diagram::*;
 use forceflow::friction::*;
+use forceflow::grasp::Command;
 use forceflow::math::*;
 use forceflow::paper;
 use forceflow::pipe::*;

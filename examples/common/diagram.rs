@@ -99,8 +99,9 @@ fn diagram_inner(args: &[String]) -> Result<String, String> {
     let friction = parse_friction(args)?;
     let hand = match flag(args, "--angles") {
         None => h.hand.clone(),
-        Some(_) => held_hand(args, &h.hand)?
-            .ok_or("--angles: a diagram closes the hand at every cell; give _ for the actuators that close")?,
+        Some(_) => held_hand(args, &h.hand)?.ok_or(
+            "--angles: a diagram closes the hand at every cell; give _ for the actuators that close",
+        )?,
     };
     let scene = Scene {
         hand,
@@ -155,7 +156,8 @@ fn diagram_inner(args: &[String]) -> Result<String, String> {
 pub fn counts(json: &serde_json::Value) -> std::collections::BTreeMap<String, usize> {
     let mut out = std::collections::BTreeMap::new();
     for c in json["cells"].as_array().into_iter().flatten() {
-        *out.entry(c["state"].as_str().unwrap_or("?").to_string()).or_insert(0) += 1;
+        *out.entry(c["state"].as_str().unwrap_or("?").to_string())
+            .or_insert(0) += 1;
     }
     out
 }

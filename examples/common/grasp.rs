@@ -272,7 +272,10 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
     // `--angles` with `_` entries (an extension): hold the given actuators, close the others.
     let held = held_hand(args, &h.hand)?;
     let hand = held.clone().unwrap_or_else(|| h.hand.clone());
-    let given = match (flag(args, "--angles").filter(|_| held.is_none()), flag(args, "--joint-state")) {
+    let given = match (
+        flag(args, "--angles").filter(|_| held.is_none()),
+        flag(args, "--joint-state"),
+    ) {
         (Some(a), _) => Some(parse_list(a, "angles")?),
         (None, Some(file)) => Some(joint_state(&h, file)?),
         (None, None) => None,

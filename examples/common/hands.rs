@@ -51,7 +51,11 @@ pub fn allegro_figure(n: usize) -> Result<(Diagram, render::Labels), String> {
     .map_err(|e| e.to_string())?;
     let scene = Scene {
         hand,
-        torques: ALLEGRO_TORQUES.iter().map(|t| t.to_vec()).collect::<Vec<_>>().into(),
+        torques: ALLEGRO_TORQUES
+            .iter()
+            .map(|t| t.to_vec())
+            .collect::<Vec<_>>()
+            .into(),
         object,
         friction: forceflow::friction::FrictionModel::inscribed(ALLEGRO_MU, 8).map_err(|e| e.to_string())?,
         orientations: vec![Rotation3::identity()],

@@ -775,10 +775,10 @@ fn torque_figures(
 }
 
 #[cfg(feature = "urdf")]
+pub mod diagram;
+#[cfg(feature = "urdf")]
 pub mod grasp;
 #[cfg(feature = "urdf")]
 pub mod hands;
 #[cfg(all(feature = "urdf", feature = "mesh-io"))]
 pub mod stress;
-#[cfg(feature = "urdf")]
-pub mod diagram;

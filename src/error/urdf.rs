@@ -25,7 +25,9 @@ pub enum UrdfReason {
         line: u32,
     },
     /// A `${...}` or `$(...)` substitution xacro would still have to expand.
-    #[error("<{element} {attribute}=...> at line {line} holds a xacro substitution: run xacro on the file first")]
+    #[error(
+        "<{element} {attribute}=...> at line {line} holds a xacro substitution: run xacro on the file first"
+    )]
     XacroSubstitution {
         /// The element.
         element: String,

@@ -93,7 +93,15 @@ pub fn posture_at(
                 LinkShape::None => {}
                 LinkShape::Solid(s) => {
                     let motion = f.link_motion(q, k, q[k]);
-                    for h in solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k)) {
+                    let hits = solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k));
+                    // No surface within the tolerance: clear, or wholly inside the object.
+                    if hits.is_empty() {
+                        let c = solid::clearance(s, &motion, object);
+                        if c < -tol {
+                            return Err(penetration(-c));
+                        }
+                    }
+                    for h in hits {
                         if h.gap < -tol {
                             return Err(penetration(-h.gap));
                         }

@@ -1,4 +1,5 @@
-//! Reading triangle meshes from STL, Wavefront OBJ and COLLADA files (through `mesh-loader`).
+//! Reading triangle meshes from STL and Wavefront OBJ files (through `mesh-loader`) and COLLADA
+//! files ([`super::collada`]).
 //!
 //! A mesh file is untrusted input, opened as [`crate::files`] says (once, without blocking,
 //! checked as opened, read within [`crate::limits::MAX_MESH_BYTES`]). Vertices that are equal bit for bit are welded into one, in the order they
@@ -63,46 +64,59 @@ pub(crate) fn open(path: &Path) -> Result<OpenedFile> {
     )
     .map_err(|e| match e {
         Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => mesh_err(path, "file not found"),
-        Error::Io(io) if io.kind() == std::io::ErrorKind::InvalidInput => mesh_err(path, "not a regular file"),
+        Error::Io(io) if io.kind() == std::io::ErrorKind::InvalidInput => {
+            mesh_err(path, "not a regular file")
+        }
         e => e,
     })
 }
 
-/// Parses mesh bytes of a format: all the file's meshes as one (COLLADA: with its nodes'
-/// transforms and `<unit>`), vertices welded.
+/// Parses mesh bytes of a format: all the file's meshes as one (COLLADA: placed by its nodes'
+/// transforms and scaled by its `<unit>`, [`super::collada`]), vertices welded.
 ///
 /// # Errors
 /// [`Error::InvalidShape`] for a file the format's reader refuses.
 pub(crate) fn parse(bytes: &[u8], format: MeshFormat) -> Result<RawMesh> {
+    let mut mesh = RawMesh::default();
+    if format == MeshFormat::Collada {
+        let (v, t) = super::collada::read(bytes)?;
+        weld_into(&mut mesh, &v, &t)?;
+        return Ok(mesh);
+    }
     let loader = mesh_loader::Loader::default().merge_meshes(true);
     let scene = match format {
-        MeshFormat::Stl => loader.load_stl_from_slice(bytes, "mesh.stl"),
         MeshFormat::Obj => loader.load_obj_from_slice_with_reader(bytes, "mesh.obj", |_| {
             Err(std::io::Error::other("material libraries are not opened"))
         }),
-        MeshFormat::Collada => loader.load_collada_from_slice(bytes, "mesh.dae"),
+        _ => loader.load_stl_from_slice(bytes, "mesh.stl"),
     };
     let scene = scene.map_err(|e| Error::InvalidShape {
         reason: format!("{format:?} file: {e}"),
     })?;
-    let mut mesh = RawMesh::default();
     for m in &scene.meshes {
-        weld_into(&mut mesh, &m.vertices, &m.faces)?;
+        let v: Vec<Point3> = m
+            .vertices
+            .iter()
+            .map(|v| Point3::new(v[0].into(), v[1].into(), v[2].into()))
+            .collect();
+        weld_into(&mut mesh, &v, &m.faces)?;
     }
     Ok(mesh)
 }
 
-/// Appends a mesh, welding vertices equal bit for bit (first appearance first).
-fn weld_into(mesh: &mut RawMesh, vertices: &[[f32; 3]], faces: &[[u32; 3]]) -> Result<()> {
+/// Appends a mesh, welding vertices equal bit for bit (first appearance first; `f32` values
+/// widened to `f64` weld as they would unwidened).
+fn weld_into(mesh: &mut RawMesh, vertices: &[Point3], faces: &[[u32; 3]]) -> Result<()> {
     let mut index = HashMap::with_capacity(vertices.len() / 2);
     let mut map = Vec::with_capacity(vertices.len());
     for v in vertices {
         let next = u32::try_from(mesh.vertices.len()).unwrap_or(u32::MAX);
-        let i = *index.entry(v.map(f32::to_bits)).or_insert_with(|| {
-            mesh.vertices
-                .push(Point3::new(v[0].into(), v[1].into(), v[2].into()));
-            next
-        });
+        let i = *index
+            .entry([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+            .or_insert_with(|| {
+                mesh.vertices.push(*v);
+                next
+            });
         map.push(i);
     }
     for f in faces {
@@ -122,8 +136,12 @@ fn weld_into(mesh: &mut RawMesh, vertices: &[[f32; 3]], faces: &[[u32; 3]]) -> R
 /// # Errors
 /// As [`open`], [`OpenedFile::read`] and [`parse`]; [`Error::Mesh`] for an unknown extension.
 pub(crate) fn read_file(path: &Path) -> Result<RawMesh> {
-    let format = MeshFormat::of(path)
-        .ok_or_else(|| mesh_err(path, "unsupported mesh format (STL, OBJ and COLLADA .dae are read)"))?;
+    let format = MeshFormat::of(path).ok_or_else(|| {
+        mesh_err(
+            path,
+            "unsupported mesh format (STL, OBJ and COLLADA .dae are read)",
+        )
+    })?;
     parse(&open(path)?.read()?, format)
 }
 

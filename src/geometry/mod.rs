@@ -18,6 +18,8 @@
 
 mod at_angles;
 mod closing;
+#[cfg(feature = "mesh-io")]
+mod collada;
 mod hull;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;

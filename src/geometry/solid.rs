@@ -100,6 +100,14 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
             query::distance(&pp, s.as_ref(), &id, g).map(|d| d.distance)
         };
         let d = match separated {
+            // Clear of a mesh's surface, the part may still lie wholly inside it: penetration.
+            Ok(d)
+                if d > 0.0
+                    && matches!(obj.shape.collider(), Collider::Mesh(..))
+                    && inside(&pp, s.as_ref(), obj) =>
+            {
+                -d
+            }
             Ok(d) if d > 0.0 => d,
             Ok(_) if !depth => -Real::MIN_POSITIVE,
             Ok(_) => match query::contact(&pp, s.as_ref(), &id, g, 0.0) {
@@ -111,6 +119,15 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
         best = best.min(d);
     }
     best
+}
+
+/// Whether a part (at `pp` in the object's frame) clear of the object's surface lies inside it:
+/// one point of the part (its projection of its bounding sphere's centre) tested against the
+/// object's signed distance (pseudo-normals for meshes, analytic for solids of revolution).
+fn inside(pp: &Pose, part: &dyn parry3d_f64::shape::Shape, obj: &Object) -> bool {
+    let c = part.compute_local_bounding_sphere().center;
+    let on_part = part.project_local_point(c, true).point;
+    obj.shape.nearest(&from_pv(pp * on_part)).distance < 0.0
 }
 
 /// Every contact of the link with a gap at most `within`, in the world frame, as local minima:

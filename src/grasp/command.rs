@@ -134,14 +134,9 @@ impl GraspState {
     ) -> Self {
         let mut s = match command {
             Command::Joints(t) => Self::from_posture(posture, t, friction, weight, center_of_gravity),
-            Command::Actuators(t) => Self::from_posture_coupled(
-                posture,
-                &hand.actuators(),
-                t,
-                friction,
-                weight,
-                center_of_gravity,
-            ),
+            Command::Actuators(t) => {
+                Self::from_posture_coupled(posture, &hand.actuators(), t, friction, weight, center_of_gravity)
+            }
         };
         if hand.has_held() {
             s.hold_in_position(hand);
@@ -163,10 +158,15 @@ impl GraspState {
         let joints = command.joints().unwrap_or(&[]);
         self.swap_in_posture(posture, joints, friction, weight, center_of_gravity);
         if let Command::Actuators(t) = command {
-            self.actuators.extend(hand.actuators().iter().zip(t).map(|(a, &torque)| ActuatorCommand {
-                drives: a.drives().to_vec(),
-                torque,
-            }));
+            self.actuators.extend(
+                hand.actuators()
+                    .iter()
+                    .zip(t)
+                    .map(|(a, &torque)| ActuatorCommand {
+                        drives: a.drives().to_vec(),
+                        torque,
+                    }),
+            );
         }
         if hand.has_held() {
             self.hold_in_position(hand);

@@ -381,6 +381,10 @@ pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> 
     contact_jacobian(joints, link, p).transpose() * f
 }
 
+/// How far outside its limits a held actuator may put a driven joint (rad; rounding of
+/// `ratio * angle + offset`): within it the joint is placed on its limit.
+pub const HELD_TOLERANCE: Real = 1e-9;
+
 /// A hand: fingers fixed to a palm. The palm is the plane through `palm_point` with unit normal
 /// `palm_normal` pointing into the workspace (toward the fingers and the object).
 ///
@@ -443,7 +447,8 @@ impl Hand {
     /// a held joint there instead of closing it (a spread or abduction joint the planner sets).
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] for an unknown actuator or an angle outside the leader's limits,
+    /// [`Error::OutOfRange`] for an unknown actuator, an angle outside the leader's limits, or
+    /// one that puts a driven joint more than [`HELD_TOLERANCE`] outside its own limits;
     /// [`Error::NonFinite`].
     pub fn with_held(mut self, actuator: usize, angle: Real) -> Result<Self> {
         check_finite(Subject::Named("held angle"), &[angle])?;
@@ -462,8 +467,25 @@ impl Hand {
                 range: "within the leader joint's limits",
             });
         }
+        // Every driven joint within its own limits (a follower's may be narrower than its
+        // leader's image), to within `HELD_TOLERANCE` (then placed on the limit).
+        let mut placed = Vec::with_capacity(a.drives().len());
         for d in a.drives() {
             let q = d.ratio * angle + d.offset;
+            let (lo, hi) = self.fingers[d.finger].limits[d.joint];
+            if !(lo - HELD_TOLERANCE..=hi + HELD_TOLERANCE).contains(&q) {
+                return Err(Error::OutOfRange {
+                    what: Subject::Joint {
+                        finger: d.finger,
+                        joint: d.joint,
+                    },
+                    value: q,
+                    range: "a held actuator puts every joint it drives within that joint's limits",
+                });
+            }
+            placed.push((d, q.clamp(lo, hi)));
+        }
+        for (d, q) in placed {
             self.fingers[d.finger].limits[d.joint] = (q, q);
         }
         Ok(self)

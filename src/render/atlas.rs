@@ -90,7 +90,10 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
     frame(&mut s, a, labels, (left, top, w, h), &px, &py);
     // The slice coordinates: the first finger's command when shared, else the first two.
     let best = a.best.as_ref().and_then(|b| {
-        let t = b.torques.joints().map_or_else(|| b.torques.flat(), |t| t[0].clone());
+        let t = b
+            .torques
+            .joints()
+            .map_or_else(|| b.torques.flat(), |t| t[0].clone());
         (t.len() >= 2).then_some((b, t))
     });
     if let Some((b, t)) = best {

@@ -26,9 +26,11 @@ impl Tree<'_> {
         for (&j, frame) in chain.joints.iter().zip(&chain.frames) {
             let joint = &self.robot.joints[j];
             let axis = rotate(&frame.rotation, &Vector3::from(joint.axis.xyz.0));
-            joints.push(Joint::try_new(frame * Point3::origin(), axis).map_err(|_| UrdfReason::BadAxis {
-                joint: joint.name.clone(),
-            })?);
+            joints.push(
+                Joint::try_new(frame * Point3::origin(), axis).map_err(|_| UrdfReason::BadAxis {
+                    joint: joint.name.clone(),
+                })?,
+            );
             limits.push(limits_of(joint)?);
         }
         let empty = LinkParts::default();
@@ -38,7 +40,13 @@ impl Tree<'_> {
             .map(|j| capsules_of(&links.get(j).unwrap_or(&empty).parts))
             .collect();
         let last = links.get(&chain.joints[n - 1]).unwrap_or(&empty);
-        let tip = self.tip(chain, &joints[n - 1], &chain.frames[n - 1], &parts[n - 1], &last.leaves)?;
+        let tip = self.tip(
+            chain,
+            &joints[n - 1],
+            &chain.frames[n - 1],
+            &parts[n - 1],
+            &last.leaves,
+        )?;
         let ends: Vec<Point3> = (0..n)
             .map(|k| joints.get(k + 1).map_or(tip, Joint::origin))
             .collect();
@@ -98,7 +106,10 @@ fn limits_of(joint: &urdf_rs::Joint) -> Result<(Real, Real)> {
         return Ok((-pi, pi));
     }
     let (lo, hi) = (joint.limit.lower, joint.limit.upper);
-    let (lo, hi) = (if lo.is_finite() { lo } else { -pi }, if hi.is_finite() { hi } else { pi });
+    let (lo, hi) = (
+        if lo.is_finite() { lo } else { -pi },
+        if hi.is_finite() { hi } else { pi },
+    );
     if lo > hi {
         return Err(UrdfReason::BadLimits {
             joint: joint.name.clone(),
@@ -117,7 +128,9 @@ fn shape_of(parts: &[(Isometry3, Primitive)], start: &Point3, end: &Point3) -> R
         [] => Ok(LinkShape::None),
         [(at, Primitive::Capsule { radius, half_length })] => {
             let (a, b) = capsule_ends(at, *half_length);
-            if (same_point(&a, start) && same_point(&b, end)) || (same_point(&b, start) && same_point(&a, end)) {
+            if (same_point(&a, start) && same_point(&b, end))
+                || (same_point(&b, start) && same_point(&a, end))
+            {
                 Ok(LinkShape::Capsule { radius: *radius })
             } else {
                 Ok(LinkShape::Solid(solid_parts(parts)?))
@@ -200,9 +213,21 @@ mod tests {
     #[test]
     fn a_cylinder_with_balls_on_its_caps_is_a_capsule_in_any_order() {
         let at = Isometry3::translation(0.0, 0.0, 0.05);
-        let cyl = (at, Primitive::Cylinder { radius: 0.01, half_length: 0.05 });
+        let cyl = (
+            at,
+            Primitive::Cylinder {
+                radius: 0.01,
+                half_length: 0.05,
+            },
+        );
         let ball = |z: Real, r: Real| (Isometry3::translation(0.0, 0.0, z), Primitive::Ball { radius: r });
-        let capsule = vec![(at, Primitive::Capsule { radius: 0.01, half_length: 0.05 })];
+        let capsule = vec![(
+            at,
+            Primitive::Capsule {
+                radius: 0.01,
+                half_length: 0.05,
+            },
+        )];
         for parts in [
             vec![cyl.clone(), ball(0.0, 0.01), ball(0.1, 0.01)],
             vec![ball(0.1, 0.01), cyl.clone(), ball(0.0, 0.01)],

@@ -52,7 +52,9 @@ impl<'a> MeshCache<'a> {
                 half_length: 0.5 * length,
             },
             urdf_rs::Geometry::Sphere { radius } => Primitive::Ball { radius: *radius },
-            urdf_rs::Geometry::Mesh { filename, scale } => self.mesh(filename, scale.as_ref().map(|s| s.0))?,
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                self.mesh(filename, scale.as_ref().map(|s| s.0))?
+            }
         })
     }
 

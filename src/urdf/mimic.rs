@@ -19,10 +19,12 @@ impl Tree<'_> {
                 return Ok((j, m, c));
             };
             let name = &self.robot.joints[j].name;
-            let leader = *by_name.get(mimic.joint.as_str()).ok_or_else(|| UrdfReason::MimicLeader {
-                joint: name.clone(),
-                leader: mimic.joint.clone(),
-            })?;
+            let leader = *by_name
+                .get(mimic.joint.as_str())
+                .ok_or_else(|| UrdfReason::MimicLeader {
+                    joint: name.clone(),
+                    leader: mimic.joint.clone(),
+                })?;
             let (mj, cj) = (mimic.multiplier.unwrap_or(1.0), mimic.offset.unwrap_or(0.0));
             if !(mj.is_finite() && cj.is_finite()) {
                 return Err(UrdfReason::MimicNotFinite { joint: name.clone() }.into());
@@ -37,7 +39,10 @@ impl Tree<'_> {
 
     /// The actuators (leader first, ordered by their leader's place) and their joints' names.
     /// A leader drives its own joint with multiplier 1 and offset 0 by construction.
-    pub(super) fn actuators(&self, place_of: &HashMap<usize, Place>) -> Result<(Vec<Actuator>, Vec<Vec<String>>)> {
+    pub(super) fn actuators(
+        &self,
+        place_of: &HashMap<usize, Place>,
+    ) -> Result<(Vec<Actuator>, Vec<Vec<String>>)> {
         let by_name: HashMap<&str, usize> = self
             .robot
             .joints

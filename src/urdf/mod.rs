@@ -64,10 +64,10 @@ pub use names::FOLLOWER_TOLERANCE;
 mod tree;
 mod xml;
 
-#[cfg(doc)]
-use crate::kinematics::LinkSolid;
 use crate::error::{check_size, Error, Result, Subject, UrdfReason};
 use crate::kinematics::Hand;
+#[cfg(doc)]
+use crate::kinematics::LinkSolid;
 use crate::math::{Point3, Vector3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -120,9 +120,8 @@ pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Res
         crate::limits::MAX_URDF_BYTES,
     )?
     .read()?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e))
-    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
     let mut opts = options.clone();
     if opts.mesh_dir.is_none() {
         opts.mesh_dir = Some(

@@ -29,7 +29,10 @@ impl UrdfHand {
 
     /// The given values, by (actuator, drive), with names checked: each a movable joint, none
     /// twice, every value finite.
-    fn by_place<K, V>(&self, values: impl IntoIterator<Item = (K, V)>) -> Result<HashMap<(usize, usize), Real>>
+    fn by_place<K, V>(
+        &self,
+        values: impl IntoIterator<Item = (K, V)>,
+    ) -> Result<HashMap<(usize, usize), Real>>
     where
         K: AsRef<str>,
         V: Borrow<Real>,

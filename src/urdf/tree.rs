@@ -235,7 +235,9 @@ impl<'a> Tree<'a> {
 /// Refuses the joint kinds the hand model does not have.
 fn check_kind(joint: &urdf_rs::Joint) -> Result<()> {
     let kind = match joint.joint_type {
-        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => return Ok(()),
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed => {
+            return Ok(())
+        }
         urdf_rs::JointType::Prismatic => "prismatic",
         urdf_rs::JointType::Planar => "planar",
         urdf_rs::JointType::Floating => "floating",
