@@ -1,6 +1,7 @@
 //! Whole force-flow diagrams (geometry included): fig8b and fig12 at N = 40 on the fast path,
 //! one thread and all threads; the clarabel path at N = 10 (it takes seconds at N = 40; see the
-//! bench_report example for the same-run ratio at N = 40).
+//! bench_report example for the same-run ratio at N = 40); the coupled BH8-class hand at
+//! N = 24 beside fig12 at N = 24.
 use criterion::{criterion_group, criterion_main, Criterion};
 use forceflow::diagram::{force_flow, Scene};
 use forceflow::paper;
@@ -39,5 +40,59 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The coupled BH8-class hand (8 joints, 4 actuators, the spread held) around a sphere at
+/// 24 x 24, against the uncoupled paper figure fig12 at 24 x 24, one thread each: the time per
+/// cell of a coupled diagram.
+fn coupled(c: &mut Criterion) {
+    use forceflow::diagram::{FlowAxis, Grid, Plane};
+    use forceflow::geometry::{EnvelopOptions, Object, Shape};
+    use forceflow::grasp::Command;
+    use forceflow::math::{Isometry3, Rotation3, Vector3};
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/bh8_class.urdf");
+    let hand = forceflow::urdf::hand_from_urdf_file(file, &forceflow::urdf::UrdfOptions::default())
+        .expect("shipped hand")
+        .hand
+        .with_held(0, 0.0)
+        .expect("within limits");
+    let scene = Scene {
+        hand,
+        torques: Command::Actuators(vec![0.0, 0.3, 0.3, 0.3]),
+        object: Object::try_new(Shape::sphere(0.035).expect("valid"), Isometry3::identity(), -Vector3::z())
+            .expect("valid"),
+        friction: paper::friction(),
+        orientations: vec![Rotation3::identity()],
+        envelop: EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: true,
+        },
+        method: Method::Auto,
+        skip_palm_crossing: false,
+    }
+    .validate()
+    .expect("valid scene");
+    let grid = Grid {
+        plane: Plane::yz(0.0),
+        u_range: (-0.05, 0.05),
+        v_range: (0.06, 0.16),
+        n: 24,
+    };
+    let axes: Vec<FlowAxis> = ["y", "z"].iter().filter_map(|a| FlowAxis::world(a)).collect();
+    let fig = paper::figure("fig12").expect("preset");
+    let (paper_scene, paper_grid, paper_axes) = (fig.valid_scene(), fig.grid(24), fig.axes());
+    let serial = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    let mut g = c.benchmark_group("coupled_diagram");
+    g.sample_size(20);
+    g.bench_function("bh8_coupled_n24_serial", |b| {
+        b.iter(|| serial.install(|| force_flow(&scene, &grid, &axes)))
+    });
+    g.bench_function("fig12_n24_serial", |b| {
+        b.iter(|| serial.install(|| force_flow(&paper_scene, &paper_grid, &paper_axes)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, coupled);
 criterion_main!(benches);

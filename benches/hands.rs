@@ -1,6 +1,7 @@
 //! Real hands: a posture from joint angles plus Phi's twelve extremes. The Allegro-class hand
 //! (16 joints, box links, sphere fingertips) on a 4k-triangle mesh and on an analytic sphere,
-//! and the paper hand's capsule links on its sphere.
+//! and the paper hand's capsule links on its sphere; the same hand with 30k-triangle STL links:
+//! its load, and a posture + Phi + Theorem 1 on three axes.
 //!
 //! `cargo bench --bench hands`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -119,5 +120,54 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The Allegro-class hand with 30k-triangle STL links (generated: every box link as a binary
+/// STL mesh of 30 000 triangles): its load, and one posture + Phi + Theorem 1 on three axes.
+fn stl_hand(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("forceflow-bench-stl-{}", std::process::id()));
+    let file = common::allegro_stl_hand(&dir, 50);
+    let mut g = c.benchmark_group("stl_hand_30k");
+    g.sample_size(10);
+    g.bench_function("load", |b| {
+        b.iter(|| hand_from_urdf_file(black_box(&file), &UrdfOptions::default()).expect("generated hand"))
+    });
+    let mut hand = hand_from_urdf_file(&file, &UrdfOptions::default()).expect("generated hand").hand;
+    for (a, q) in [(0, 0.0), (4, 0.0), (8, 0.0), (12, 1.3), (13, 0.4)] {
+        hand = hand.with_held(a, q).expect("a held angle within limits");
+    }
+    let angles: Vec<Vec<Real>> = ANGLES.iter().map(|a| a.to_vec()).collect();
+    let torques: Vec<Vec<Real>> = vec![vec![0.0, 0.2, 0.1, 0.05]; 3]
+        .into_iter()
+        .chain([vec![0.0, 0.0, 0.6, 0.05]])
+        .collect();
+    let friction = FrictionModel::inscribed(0.5, 8).expect("valid");
+    let sphere = Object::try_new(
+        Shape::sphere(0.05).expect("valid"),
+        Isometry3::translation(0.075, 0.0, -0.01),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .expect("valid");
+    let opts = ContactOptions {
+        tolerance: Some(1e-3),
+        palm_contact: false,
+    };
+    let axes = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+    let first = posture_at(&hand, &sphere, &angles, &opts).expect("no penetration");
+    let mut phi = Phi::new(&GraspState::from_posture(first, &torques, friction, sphere.weight(), sphere.center_of_gravity()))
+        .expect("valid");
+    g.sample_size(50);
+    g.bench_function("posture_phi_theorem1", |b| {
+        b.iter(|| {
+            let posture = posture_at(black_box(&hand), &sphere, &angles, &opts).expect("no penetration");
+            let mut state =
+                GraspState::from_posture(posture, &torques, friction, sphere.weight(), sphere.center_of_gravity());
+            state.hold_in_position(&hand);
+            phi.rebuild(&state).expect("a valid state");
+            forceflow::sliding::sliding_test(std::slice::from_ref(&phi), &axes, forceflow::wrench::Method::Auto)
+        })
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, bench, stl_hand);
 criterion_main!(benches);

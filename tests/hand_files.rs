@@ -460,3 +460,43 @@ fn a_link_wholly_inside_a_closed_mesh_penetrates_like_a_capsule_link() {
         })
     ));
 }
+
+#[path = "common/mod.rs"]
+#[allow(dead_code)]
+mod common;
+
+#[test]
+fn stl_links_touch_where_their_boxes_do() {
+    use forceflow::geometry::{posture_at, ContactOptions, Object};
+    let dir = tempdir("stl-hand");
+    let file = common::allegro_stl_hand(&dir, 10);
+    let meshes = hand_from_urdf_file(&file, &UrdfOptions::default()).unwrap().hand;
+    let boxes = hand_from_urdf_file(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands/allegro_class.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap()
+    .hand;
+    let sphere = Object::try_new(Shape::sphere(0.05).unwrap(), forceflow::math::Isometry3::translation(0.075, 0.0, -0.01), -Vector3::z()).unwrap();
+    let angles = vec![
+        vec![0.0, 1.265, -0.174, 1.366],
+        vec![0.0, 1.070, 0.042, 1.063],
+        vec![0.0, 1.265, -0.174, 1.366],
+        vec![1.3, 0.4, 0.336, 0.091],
+    ];
+    let opts = ContactOptions {
+        tolerance: Some(1e-3),
+        palm_contact: false,
+    };
+    let (a, b) = (posture_at(&meshes, &sphere, &angles, &opts).unwrap(), posture_at(&boxes, &sphere, &angles, &opts).unwrap());
+    let count: usize = b.contacts.iter().map(Vec::len).sum();
+    assert!(count >= 4, "{count}");
+    for (fa, fb) in a.contacts.iter().zip(&b.contacts) {
+        assert_eq!(fa.len(), fb.len());
+        for (ca, cb) in fa.iter().zip(fb) {
+            assert_eq!(ca.link, cb.link);
+            // The mesh's vertices are the box's in f32.
+            assert!((ca.point - cb.point).norm() < 1e-7, "{} vs {}", ca.point, cb.point);
+        }
+    }
+}

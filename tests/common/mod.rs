@@ -313,3 +313,74 @@ pub fn scaled(s: &GraspState, k: f64, l: f64) -> GraspState {
     out.center_of_gravity = Point3::from(out.center_of_gravity.coords * l);
     out
 }
+
+/// A box of size `size` centred at the origin as a binary STL whose every face is an `n x n`
+/// grid of squares (`12 n^2` triangles: `n = 50` gives 30 000), outward-oriented.
+pub fn fine_box_stl(size: [f64; 3], n: usize) -> Vec<u8> {
+    let mut tris: Vec<[[f32; 3]; 3]> = Vec::with_capacity(12 * n * n);
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let at = |a: usize, b: usize| {
+                let mut p = [0.0f64; 3];
+                p[axis] = sign * 0.5 * size[axis];
+                p[u] = (a as f64 / n as f64 - 0.5) * size[u];
+                p[v] = (b as f64 / n as f64 - 0.5) * size[v];
+                p.map(|x| x as f32)
+            };
+            for a in 0..n {
+                for b in 0..n {
+                    let (p, q, r, s) = (at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1));
+                    // (u, v, axis) is right-handed: counter-clockwise seen from +axis.
+                    if sign > 0.0 {
+                        tris.push([p, q, r]);
+                        tris.push([p, r, s]);
+                    } else {
+                        tris.push([p, r, q]);
+                        tris.push([p, s, r]);
+                    }
+                }
+            }
+        }
+    }
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        bytes.extend_from_slice(&[0u8; 12]);
+        for p in t {
+            for c in p {
+                bytes.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0, 0]);
+    }
+    bytes
+}
+
+/// The shipped Allegro-class hand with every box collision replaced by a mesh of it with
+/// `12 n^2` triangles (binary STL, one file per box size, as real hands share their finger
+/// meshes), written into `dir`; returns the URDF's path.
+pub fn allegro_stl_hand(dir: &std::path::Path, n: usize) -> std::path::PathBuf {
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/allegro_class.urdf"))
+        .expect("the shipped hand");
+    std::fs::create_dir_all(dir.join("meshes")).expect("a writable directory");
+    let mut out = String::with_capacity(src.len());
+    let mut rest = src.as_str();
+    while let Some(i) = rest.find("<box size=\"") {
+        out.push_str(&rest[..i]);
+        let tail = &rest[i + "<box size=\"".len()..];
+        let end = tail.find('"').expect("a closed attribute");
+        let size: Vec<f64> = tail[..end].split_whitespace().map(|x| x.parse().expect("a number")).collect();
+        let name = format!("box_{}.stl", tail[..end].replace(' ', "_"));
+        let path = dir.join("meshes").join(&name);
+        if !path.exists() {
+            std::fs::write(&path, fine_box_stl([size[0], size[1], size[2]], n)).expect("writable");
+        }
+        out.push_str(&format!("<mesh filename=\"package://allegro/meshes/{name}\""));
+        rest = &tail[end + 1..];
+    }
+    out.push_str(rest);
+    let file = dir.join("allegro_stl.urdf");
+    std::fs::write(&file, out).expect("writable");
+    file
+}
