@@ -91,3 +91,22 @@ pub fn allegro_figure(n: usize) -> Result<(Diagram, render::Labels), String> {
 pub fn allegro_point(d: &Diagram, i: usize, j: usize) -> Point3 {
     d.grid.point(i, j)
 }
+
+/// The `diagram` tool's arguments of the BH8-class figure: the coupled hand (spread held at 0,
+/// fingers 1 and 2 facing finger 3) around a 3.5 cm sphere, in the plane `x = 0` across the
+/// fingers, tip rule, 0.3 N m on each flexion actuator.
+pub fn bh8_args(n: usize) -> Vec<String> {
+    let hand = hands_dir().join("bh8_class.urdf");
+    [
+        format!("--hand={}", hand.display()),
+        "--object=sphere:0.035".into(),
+        "--plane=yz".into(),
+        "--at=0".into(),
+        "--range=-0.05,0.05,0.06,0.16".into(),
+        format!("--n={n}"),
+        "--tip-contacts".into(),
+        "--angles=0,_,_,_".into(),
+        "--torques=0,0.3,0.3,0.3".into(),
+    ]
+    .to_vec()
+}

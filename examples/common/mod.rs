@@ -270,6 +270,28 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
             dt.as_secs_f64() * 1e3,
             state_counts(&d)
         );
+        // The coupled BH8-class hand, through the diagram tool as a user runs it.
+        let t0 = std::time::Instant::now();
+        let svg = std::env::temp_dir().join(format!("forceflow-bh8-{}.svg", std::process::id()));
+        let mut args = hands::bh8_args(24);
+        args.push(format!("--svg={}", svg.display()));
+        let out = diagram::diagram(&args);
+        if out.code != 0 {
+            return Err(out.stderr);
+        }
+        let dt = t0.elapsed();
+        let svg_text = std::fs::read_to_string(&svg).map_err(|e| e.to_string())?;
+        let _ = std::fs::remove_file(&svg);
+        write("bh8_sphere.svg", &svg_text)?;
+        write("bh8_sphere.json", out.stdout.trim_end())?;
+        let json: serde_json::Value = serde_json::from_str(&out.stdout).map_err(|e| e.to_string())?;
+        let _ = writeln!(
+            summary,
+            "bh8_sphere (coupled BH8-class hand from URDF, the diagram tool): {} cells in {:.1} ms, {:?}",
+            json["cells"].as_array().map_or(0, Vec::len),
+            dt.as_secs_f64() * 1e3,
+            diagram::counts(&json)
+        );
     }
     let (offsets, radii) = paper_pipe_candidates();
     for (file, fig, (label, z0, z1)) in [

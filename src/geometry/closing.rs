@@ -788,13 +788,53 @@ pub(crate) fn close_coupled(
                 q[d.finger][d.joint] = d.ratio * th + d.offset;
             }
         };
+        // The angles and every finger's link motions, reused by every evaluation: the joints
+        // before a finger's first driven one do not move while this actuator closes, so their
+        // product is kept and only the driven part of the chain is recomputed.
+        let first: Vec<usize> = (0..fingers.len())
+            .map(|i| drives.iter().filter(|d| d.finger == i).map(|d| d.joint).min().unwrap_or(0))
+            .collect();
+        let prefix: Vec<crate::math::Isometry3> = fingers
+            .iter()
+            .zip(&angles)
+            .zip(&first)
+            .map(|((f, q), &j0)| f.chain_prefix(q, j0))
+            .collect();
+        let motions0: Vec<Vec<crate::math::Isometry3>> = fingers
+            .iter()
+            .zip(&angles)
+            .map(|(f, q)| {
+                let mut m = Vec::new();
+                f.link_motions_into(q, &mut m);
+                m
+            })
+            .collect();
+        let scratch = std::cell::RefCell::new((angles.clone(), motions0));
         let clear_with = |th: Real, depth: bool| {
-            let mut q = angles.clone();
-            set(&mut q, th);
-            moved
-                .iter()
-                .map(|&(i, k)| clear_of(&q, i, k, depth))
-                .fold(Real::INFINITY, Real::min)
+            let mut guard = scratch.borrow_mut();
+            let (q, motions) = &mut *guard;
+            set(q, th);
+            let mut at = usize::MAX;
+            let mut best = Real::INFINITY;
+            for &(i, k) in &moved {
+                let c = match fingers[i].link_shape(k) {
+                    LinkShape::Solid(s) => {
+                        if at != i {
+                            fingers[i].link_motions_from(&q[i], first[i], prefix[i], &mut motions[i]);
+                            at = i;
+                        }
+                        let motions = &motions[i];
+                        if depth {
+                            super::solid::clearance(s, &motions[k], obj)
+                        } else {
+                            super::solid::clearance_sign(s, &motions[k], obj)
+                        }
+                    }
+                    _ => clear_of(q, i, k, depth),
+                };
+                best = best.min(c);
+            }
+            best
         };
         let link = LinkCtx {
             finger: lf,

@@ -59,6 +59,25 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
     let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;
     for (local, s) in local_frames(solid, motion, obj) {
+        // Against a ball, the signed distance of its centre to the part less its radius, from
+        // the centre's projection on the part (exact, overlaps included: the root finding gets
+        // a depth, not only a sign). For a mesh part a centre inside it goes on to the queries
+        // below (an open mesh has no inside to project from).
+        if let Collider::Ball(b) = obj.shape.collider() {
+            let centre = crate::math::pv(&local.inverse_transform_point(&Point3::origin()));
+            let d = if s.as_trimesh().is_some() {
+                let proj = s.project_local_point(centre, true);
+                (!proj.is_inside).then(|| (centre - proj.point).length())
+            } else {
+                let proj = s.project_local_point(centre, false);
+                let d = (centre - proj.point).length();
+                Some(if proj.is_inside { -d } else { d })
+            };
+            if let Some(d) = d {
+                best = best.min(d - b.radius);
+                continue;
+            }
+        }
         let pp = parry_pose(&local);
         let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
             Collider::Ball(b) => b,
@@ -121,6 +140,43 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
     best
 }
 
+/// The contact of a mesh part (at `local` in the ball's frame) with a ball of `radius` at the
+/// origin, as parry's contact query reports it (`point1` on the part, `point2` on the ball,
+/// `normal1` from the part toward the ball, `dist` the signed gap), when the gap is at most
+/// `within`: the ball's centre projected on the part. A centre inside a closed part (by its
+/// pseudo-normals) goes to parry's contact query.
+fn ball_mesh_contact(
+    local: &Isometry3,
+    part: &dyn parry3d_f64::shape::Shape,
+    radius: Real,
+    within: Real,
+) -> Option<query::Contact> {
+    let centre = local.inverse() * Point3::origin();
+    let proj = part.project_local_point(crate::math::pv(&centre), true);
+    let on_part = from_pv(proj.point);
+    let d = (centre - on_part).norm();
+    if proj.is_inside || d <= 0.0 {
+        let pp = parry_pose(local);
+        let ball = parry3d_f64::shape::Ball::new(radius);
+        return query::contact(&pp, part, &Pose::IDENTITY, &ball, within).ok().flatten();
+    }
+    let gap = d - radius;
+    if gap > within {
+        return None;
+    }
+    // In the ball's frame: from the part's point toward the centre.
+    let (p1, c) = (local * on_part, Point3::origin());
+    let n = (c - p1) / d;
+    let to = |v: Vector3| parry3d_f64::math::Vector::new(v.x, v.y, v.z);
+    Some(query::Contact::new(
+        to(p1.coords),
+        to((c - n * radius).coords),
+        to(n),
+        to(-n),
+        gap,
+    ))
+}
+
 /// Whether a part (at `pp` in the object's frame) clear of the object's surface lies inside it:
 /// one point of the part (its projection of its bounding sphere's centre) tested against the
 /// object's signed distance (pseudo-normals for meshes, analytic for solids of revolution).
@@ -168,6 +224,14 @@ pub(crate) fn hits(
     for (local, s) in local_frames(solid, motion, obj) {
         let pp = parry_pose(&local);
         match obj.shape.collider() {
+            // A mesh part against a ball: the ball's centre projected on the part (best-first
+            // over its BVH), where parry's contact query visits every triangle within the
+            // ball's box, all of a small link's.
+            Collider::Ball(b) if s.as_trimesh().is_some() => {
+                if let Some(c) = ball_mesh_contact(&local, s.as_ref(), b.radius, within) {
+                    push(&mut out, c);
+                }
+            }
             Collider::Ball(b) => {
                 if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, b, within) {
                     push(&mut out, c);

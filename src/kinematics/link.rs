@@ -91,7 +91,7 @@ fn positive(what: &str, v: Real) -> Result<()> {
 }
 
 impl Primitive {
-    fn build(&self) -> Result<SharedShape> {
+    pub(crate) fn build(&self) -> Result<SharedShape> {
         Ok(match self {
             Primitive::Cuboid { half_extents: h } => {
                 for v in h.iter() {
@@ -158,12 +158,20 @@ impl LinkSolid {
     /// # Errors
     /// No parts, a non-finite pose, or an invalid primitive ([`Error::InvalidShape`]).
     pub fn try_new(parts: Vec<LinkPart>) -> Result<Self> {
+        Self::with_built(parts, &[])
+    }
+
+    /// [`LinkSolid::try_new`] with some parts' parry shapes already built (`built[k]` for part
+    /// `k`, when `Some`): a mesh that several links share is built once. The caller vouches
+    /// that each built shape is its part's primitive.
+    pub(crate) fn with_built(parts: Vec<LinkPart>, built: &[Option<SharedShape>]) -> Result<Self> {
         if parts.is_empty() {
             return Err(bad("a link solid needs at least one part".into()));
         }
         let shapes = parts
             .iter()
-            .map(|p| {
+            .enumerate()
+            .map(|(k, p)| {
                 check_finite(
                     Subject::Named("link part position"),
                     p.pose.translation.vector.as_slice(),
@@ -172,7 +180,10 @@ impl LinkSolid {
                     Subject::Named("link part orientation"),
                     p.pose.rotation.coords.as_slice(),
                 )?;
-                p.primitive.build()
+                match built.get(k) {
+                    Some(Some(shape)) => Ok(shape.clone()),
+                    _ => p.primitive.build(),
+                }
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(Self {

@@ -247,6 +247,44 @@ impl Finger {
         t * self.joints[k].rotation(angle)
     }
 
+    /// [`Finger::link_motion`] of every link at `angles` (each at its own angle), into `out`:
+    /// one rotation per joint instead of one per joint and link, the same products in the
+    /// same order (bit for bit the same motions).
+    pub(crate) fn link_motions_into(&self, angles: &[Real], out: &mut Vec<Isometry3>) {
+        out.clear();
+        out.resize(self.joints.len().min(angles.len()), Isometry3::identity());
+        let t = self.link_motions_from(angles, 0, Isometry3::identity(), out);
+        let _ = t;
+    }
+
+    /// The motions of links `from..` into `out[from..]`, given `t`, the product of the
+    /// rotations of the joints before `from` (as [`Finger::link_motions_into`] builds it);
+    /// returns the product of them all. Links before `from` are left as they are.
+    pub(crate) fn link_motions_from(
+        &self,
+        angles: &[Real],
+        from: usize,
+        mut t: Isometry3,
+        out: &mut [Isometry3],
+    ) -> Isometry3 {
+        for ((j, &q), m) in self.joints.iter().zip(angles).zip(out.iter_mut()).skip(from) {
+            let r = j.rotation(q);
+            *m = t * r;
+            t *= r;
+        }
+        t
+    }
+
+    /// The product of the rotations of joints `0..upto` at `angles`, in the order
+    /// [`Finger::link_motion`] multiplies them.
+    pub(crate) fn chain_prefix(&self, angles: &[Real], upto: usize) -> Isometry3 {
+        let mut t = Isometry3::identity();
+        for (j, &q) in self.joints.iter().zip(&angles[..upto]) {
+            t *= j.rotation(q);
+        }
+        t
+    }
+
     /// Joint limits `(lo, hi)` in radians.
     #[must_use]
     pub fn limits(&self) -> &[(Real, Real)] {

@@ -2,7 +2,7 @@
 //! paper's analytic capsule where the file describes one, else a link solid).
 
 use super::frames::rotate;
-use super::tree::{Chain, LinkParts, Tree};
+use super::tree::{Chain, LinkParts, Part, Tree};
 use crate::error::{Result, UrdfReason};
 use crate::kinematics::{Finger, Joint, LinkPart, LinkShape, LinkSolid, Primitive};
 use crate::math::{Isometry3, Point3, Real, Vector3};
@@ -34,7 +34,7 @@ impl Tree<'_> {
             limits.push(limits_of(joint)?);
         }
         let empty = LinkParts::default();
-        let parts: Vec<Vec<(Isometry3, Primitive)>> = chain
+        let parts: Vec<Vec<Part>> = chain
             .joints
             .iter()
             .map(|j| capsules_of(&links.get(j).unwrap_or(&empty).parts))
@@ -64,7 +64,7 @@ impl Tree<'_> {
         chain: &Chain,
         joint: &Joint,
         frame: &Isometry3,
-        last: &[(Isometry3, Primitive)],
+        last: &[Part],
         leaves: &[(String, Point3)],
     ) -> Result<Point3> {
         let named = leaves
@@ -75,7 +75,12 @@ impl Tree<'_> {
             return Ok(*t);
         }
         let o = joint.origin();
-        if let [(at, Primitive::Capsule { half_length, .. })] = last {
+        if let [Part {
+            at,
+            primitive: Primitive::Capsule { half_length, .. },
+            ..
+        }] = last
+        {
             let (a, b) = capsule_ends(at, *half_length);
             return Ok(if (a - o).norm() > (b - o).norm() { a } else { b });
         }
@@ -89,7 +94,7 @@ impl Tree<'_> {
         let reach = solid.reach_from(&o);
         let dir = last
             .iter()
-            .map(|(at, _)| at.translation.vector - o.coords)
+            .map(|p| p.at.translation.vector - o.coords)
             .sum::<Vector3>();
         Ok(o + dir
             .try_normalize(1e-300)
@@ -123,10 +128,14 @@ fn limits_of(joint: &urdf_rs::Joint) -> Result<(Real, Real)> {
 
 /// The link's shape: the paper's capsule link when its one part is a capsule whose core runs
 /// from its joint to `end` (the next joint or the fingertip), else a solid of its parts.
-fn shape_of(parts: &[(Isometry3, Primitive)], start: &Point3, end: &Point3) -> Result<LinkShape> {
+fn shape_of(parts: &[Part], start: &Point3, end: &Point3) -> Result<LinkShape> {
     match parts {
         [] => Ok(LinkShape::None),
-        [(at, Primitive::Capsule { radius, half_length })] => {
+        [Part {
+            at,
+            primitive: Primitive::Capsule { radius, half_length },
+            ..
+        }] => {
             let (a, b) = capsule_ends(at, *half_length);
             if (same_point(&a, start) && same_point(&b, end))
                 || (same_point(&b, start) && same_point(&a, end))
@@ -142,20 +151,20 @@ fn shape_of(parts: &[(Isometry3, Primitive)], start: &Point3, end: &Point3) -> R
 
 /// The parts with every cylinder whose two cap centres carry balls of its radius (URDF's way
 /// of writing a capsule) replaced by that capsule, in the cylinder's place.
-fn capsules_of(parts: &[(Isometry3, Primitive)]) -> Vec<(Isometry3, Primitive)> {
+fn capsules_of(parts: &[Part]) -> Vec<Part> {
     // First the matches: each cylinder takes the first free ball on each of its caps.
     let mut taken = vec![false; parts.len()];
     let mut capsule = vec![false; parts.len()];
-    for (i, (at, p)) in parts.iter().enumerate() {
-        let Primitive::Cylinder { radius, half_length } = p else {
+    for (i, part) in parts.iter().enumerate() {
+        let Primitive::Cylinder { radius, half_length } = &part.primitive else {
             continue;
         };
-        let (a, b) = capsule_ends(at, *half_length);
+        let (a, b) = capsule_ends(&part.at, *half_length);
         let ball_at = |c: &Point3, taken: &[bool]| {
-            parts.iter().enumerate().position(|(k, (bt, q))| {
+            parts.iter().enumerate().position(|(k, q)| {
                 !taken[k]
-                    && matches!(q, Primitive::Ball { radius: r } if (r - radius).abs() <= SAME_POINT * radius.abs())
-                    && same_point(&Point3::from(bt.translation.vector), c)
+                    && matches!(q.primitive, Primitive::Ball { radius: r } if (r - radius).abs() <= SAME_POINT * radius.abs())
+                    && same_point(&Point3::from(q.at.translation.vector), c)
             })
         };
         let Some(ka) = ball_at(&a, &taken) else {
@@ -175,15 +184,13 @@ fn capsules_of(parts: &[(Isometry3, Primitive)]) -> Vec<(Isometry3, Primitive)> 
         .iter()
         .enumerate()
         .filter(|&(k, _)| !taken[k])
-        .map(|(k, (at, p))| match p {
-            Primitive::Cylinder { radius, half_length } if capsule[k] => (
-                *at,
-                Primitive::Capsule {
-                    radius: *radius,
-                    half_length: *half_length,
-                },
-            ),
-            _ => (*at, p.clone()),
+        .map(|(k, p)| match p.primitive {
+            Primitive::Cylinder { radius, half_length } if capsule[k] => Part {
+                at: p.at,
+                primitive: Primitive::Capsule { radius, half_length },
+                built: None,
+            },
+            _ => p.clone(),
         })
         .collect()
 }
@@ -194,15 +201,17 @@ fn capsule_ends(at: &Isometry3, half_length: Real) -> (Point3, Point3) {
     (c - z, c + z)
 }
 
-fn solid_parts(parts: &[(Isometry3, Primitive)]) -> Result<LinkSolid> {
-    LinkSolid::try_new(
+fn solid_parts(parts: &[Part]) -> Result<LinkSolid> {
+    let built: Vec<_> = parts.iter().map(|p| p.built.clone()).collect();
+    LinkSolid::with_built(
         parts
             .iter()
-            .map(|(at, p)| LinkPart {
-                pose: *at,
-                primitive: p.clone(),
+            .map(|p| LinkPart {
+                pose: p.at,
+                primitive: p.primitive.clone(),
             })
             .collect(),
+        &built,
     )
 }
 
@@ -210,17 +219,27 @@ fn solid_parts(parts: &[(Isometry3, Primitive)]) -> Result<LinkSolid> {
 mod tests {
     use super::*;
 
+    fn part(at: Isometry3, primitive: Primitive) -> Part {
+        Part {
+            at,
+            primitive,
+            built: None,
+        }
+    }
+
+    fn kinds(parts: &[Part]) -> Vec<(Isometry3, Primitive)> {
+        parts.iter().map(|p| (p.at, p.primitive.clone())).collect()
+    }
+
     #[test]
     fn a_cylinder_with_balls_on_its_caps_is_a_capsule_in_any_order() {
         let at = Isometry3::translation(0.0, 0.0, 0.05);
-        let cyl = (
-            at,
-            Primitive::Cylinder {
-                radius: 0.01,
-                half_length: 0.05,
-            },
-        );
-        let ball = |z: Real, r: Real| (Isometry3::translation(0.0, 0.0, z), Primitive::Ball { radius: r });
+        let cylinder = Primitive::Cylinder {
+            radius: 0.01,
+            half_length: 0.05,
+        };
+        let cyl = part(at, cylinder);
+        let ball = |z: Real, r: Real| part(Isometry3::translation(0.0, 0.0, z), Primitive::Ball { radius: r });
         let capsule = vec![(
             at,
             Primitive::Capsule {
@@ -233,7 +252,7 @@ mod tests {
             vec![ball(0.1, 0.01), cyl.clone(), ball(0.0, 0.01)],
             vec![ball(0.0, 0.01), ball(0.1, 0.01), cyl.clone()],
         ] {
-            assert_eq!(capsules_of(&parts), capsule);
+            assert_eq!(kinds(&capsules_of(&parts)), capsule);
         }
         // A ball of another radius, or off the cap, leaves the parts as they are.
         for parts in [
@@ -241,11 +260,14 @@ mod tests {
             vec![cyl.clone(), ball(0.0, 0.01), ball(0.09, 0.01)],
             vec![cyl.clone(), ball(0.0, 0.01)],
         ] {
-            assert_eq!(capsules_of(&parts), parts);
+            assert_eq!(kinds(&capsules_of(&parts)), kinds(&parts));
         }
         // A third ball stays beside the capsule.
         let extra = ball(0.2, 0.02);
         let parts = vec![extra.clone(), cyl, ball(0.0, 0.01), ball(0.1, 0.01)];
-        assert_eq!(capsules_of(&parts), vec![extra, capsule[0].clone()]);
+        assert_eq!(
+            kinds(&capsules_of(&parts)),
+            vec![(extra.at, extra.primitive), capsule[0].clone()]
+        );
     }
 }

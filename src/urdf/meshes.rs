@@ -4,6 +4,7 @@
 use super::UrdfOptions;
 use crate::error::{check_size, Error, Result, Subject};
 use crate::kinematics::Primitive;
+use parry3d_f64::shape::SharedShape;
 use crate::math::{Real, Vector3};
 #[cfg(feature = "mesh-io")]
 use std::collections::HashMap;
@@ -18,6 +19,9 @@ pub(super) struct MeshCache<'a> {
     options: &'a UrdfOptions,
     #[cfg(feature = "mesh-io")]
     read: HashMap<PathBuf, Arc<crate::geometry::mesh_io::RawMesh>>,
+    /// Each mesh at each scale, with its parry shape built once.
+    #[cfg(feature = "mesh-io")]
+    built: HashMap<(PathBuf, [u64; 3]), (Primitive, SharedShape)>,
     #[cfg(feature = "mesh-io")]
     bytes: u64,
     #[cfg(feature = "mesh-io")]
@@ -31,15 +35,18 @@ impl<'a> MeshCache<'a> {
             #[cfg(feature = "mesh-io")]
             read: HashMap::new(),
             #[cfg(feature = "mesh-io")]
+            built: HashMap::new(),
+            #[cfg(feature = "mesh-io")]
             bytes: 0,
             #[cfg(feature = "mesh-io")]
             triangles: 0,
         }
     }
 
-    /// One `<geometry>` as a primitive in its collision frame.
-    pub(super) fn primitive(&mut self, g: &urdf_rs::Geometry) -> Result<Primitive> {
-        Ok(match g {
+    /// One `<geometry>` as a primitive in its collision frame, with its parry shape for a mesh
+    /// (built once per file and scale in a load).
+    pub(super) fn primitive(&mut self, g: &urdf_rs::Geometry) -> Result<(Primitive, Option<SharedShape>)> {
+        let p = match g {
             urdf_rs::Geometry::Box { size } => Primitive::Cuboid {
                 half_extents: Vector3::from(size.0) * 0.5,
             },
@@ -53,13 +60,15 @@ impl<'a> MeshCache<'a> {
             },
             urdf_rs::Geometry::Sphere { radius } => Primitive::Ball { radius: *radius },
             urdf_rs::Geometry::Mesh { filename, scale } => {
-                self.mesh(filename, scale.as_ref().map(|s| s.0))?
+                let (p, shape) = self.mesh(filename, scale.as_ref().map(|s| s.0))?;
+                return Ok((p, Some(shape)));
             }
-        })
+        };
+        Ok((p, None))
     }
 
     #[cfg(not(feature = "mesh-io"))]
-    fn mesh(&mut self, filename: &str, _scale: Option<[Real; 3]>) -> Result<Primitive> {
+    fn mesh(&mut self, filename: &str, _scale: Option<[Real; 3]>) -> Result<(Primitive, SharedShape)> {
         let _ = self.options;
         Err(Error::Mesh {
             path: filename.to_string(),
@@ -68,7 +77,7 @@ impl<'a> MeshCache<'a> {
     }
 
     #[cfg(feature = "mesh-io")]
-    fn mesh(&mut self, filename: &str, scale: Option<[Real; 3]>) -> Result<Primitive> {
+    fn mesh(&mut self, filename: &str, scale: Option<[Real; 3]>) -> Result<(Primitive, SharedShape)> {
         let err = |reason| Error::Mesh {
             path: filename.to_string(),
             reason,
@@ -77,28 +86,35 @@ impl<'a> MeshCache<'a> {
         if !s.iter().all(|v| v.is_finite()) {
             return Err(err("the scale is not finite"));
         }
-        let mesh = self.load(filename)?;
+        let (path, mesh) = self.load(filename)?;
+        // Every use counts: each is a copy in the hand.
         self.triangles = self.triangles.saturating_add(mesh.triangles.len() as u64);
         check_size(
             Subject::Named("URDF mesh triangles (every use)"),
             self.triangles,
             crate::limits::MAX_URDF_MESH_TRIANGLES,
         )?;
-        let vertices = mesh
-            .vertices
-            .iter()
-            .map(|p| crate::math::Point3::from(p.coords.component_mul(&s)))
-            .collect();
-        Ok(Primitive::TriMesh {
-            vertices,
+        let key = (path, [s.x.to_bits(), s.y.to_bits(), s.z.to_bits()]);
+        if let Some((p, shape)) = self.built.get(&key) {
+            return Ok((p.clone(), shape.clone()));
+        }
+        let primitive = Primitive::TriMesh {
+            vertices: mesh
+                .vertices
+                .iter()
+                .map(|p| crate::math::Point3::from(p.coords.component_mul(&s)))
+                .collect(),
             triangles: mesh.triangles.clone(),
-        })
+        };
+        let shape = primitive.build()?;
+        self.built.insert(key, (primitive.clone(), shape.clone()));
+        Ok((primitive, shape))
     }
 
     /// The mesh a filename names: resolved and checked, from the cache when this load has read
     /// it already.
     #[cfg(feature = "mesh-io")]
-    fn load(&mut self, filename: &str) -> Result<Arc<crate::geometry::mesh_io::RawMesh>> {
+    fn load(&mut self, filename: &str) -> Result<(PathBuf, Arc<crate::geometry::mesh_io::RawMesh>)> {
         use crate::geometry::mesh_io::{self, MeshFormat};
         let err = |reason| Error::Mesh {
             path: filename.to_string(),
@@ -119,7 +135,7 @@ impl<'a> MeshCache<'a> {
             }
         }
         if let Some(m) = self.read.get(&opened.resolved) {
-            return Ok(Arc::clone(m));
+            return Ok((opened.resolved.clone(), Arc::clone(m)));
         }
         let resolved = opened.resolved.clone();
         let bytes = opened.read()?;
@@ -130,8 +146,8 @@ impl<'a> MeshCache<'a> {
             crate::limits::MAX_URDF_MESH_BYTES,
         )?;
         let mesh = Arc::new(mesh_io::parse(&bytes, format)?);
-        self.read.insert(resolved, Arc::clone(&mesh));
-        Ok(mesh)
+        self.read.insert(resolved.clone(), Arc::clone(&mesh));
+        Ok((resolved, mesh))
     }
 
     /// The directory and the relative path a mesh filename names (`package://NAME/` and

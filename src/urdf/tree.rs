@@ -8,6 +8,7 @@ use super::UrdfOptions;
 use crate::error::{check_size, Error, Result, Subject, UrdfReason};
 use crate::kinematics::Primitive;
 use crate::math::{Isometry3, Point3};
+use parry3d_f64::shape::SharedShape;
 use std::collections::HashMap;
 
 /// A parsed URDF with its links and joints indexed.
@@ -30,11 +31,20 @@ pub(super) struct Chain {
     pub(super) leaf: usize,
 }
 
+/// One collision part in the hand frame at zero angles, with its parry shape when the load
+/// has built it already (a mesh).
+#[derive(Clone)]
+pub(super) struct Part {
+    pub(super) at: Isometry3,
+    pub(super) primitive: Primitive,
+    pub(super) built: Option<SharedShape>,
+}
+
 /// What hangs on the link after each movable joint: collision parts (in the hand frame) and
 /// the frames of fixed leaves (name, origin), in file order.
 #[derive(Default)]
 pub(super) struct LinkParts {
-    pub(super) parts: Vec<(Isometry3, Primitive)>,
+    pub(super) parts: Vec<Part>,
     pub(super) leaves: Vec<(String, Point3)>,
 }
 
@@ -166,8 +176,8 @@ impl<'a> Tree<'a> {
                 let entry = links.entry(owner).or_default();
                 for c in &self.robot.links[link].collision {
                     let at = compose(&frame, &pose(&c.origin)?);
-                    let primitive = meshes.primitive(&c.geometry)?;
-                    entry.parts.push((at, primitive));
+                    let (primitive, built) = meshes.primitive(&c.geometry)?;
+                    entry.parts.push(Part { at, primitive, built });
                 }
                 if self.children[link].is_empty() && self.parent[link].is_some_and(|j| !self.is_movable(j)) {
                     let name = self.robot.links[link].name.clone();
