@@ -57,8 +57,12 @@ fn coupled(c: &mut Criterion) {
     let scene = Scene {
         hand,
         torques: Command::Actuators(vec![0.0, 0.3, 0.3, 0.3]),
-        object: Object::try_new(Shape::sphere(0.035).expect("valid"), Isometry3::identity(), -Vector3::z())
-            .expect("valid"),
+        object: Object::try_new(
+            Shape::sphere(0.035).expect("valid"),
+            Isometry3::identity(),
+            -Vector3::z(),
+        )
+        .expect("valid"),
         friction: paper::friction(),
         orientations: vec![Rotation3::identity()],
         envelop: EnvelopOptions {

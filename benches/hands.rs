@@ -130,7 +130,9 @@ fn stl_hand(c: &mut Criterion) {
     g.bench_function("load", |b| {
         b.iter(|| hand_from_urdf_file(black_box(&file), &UrdfOptions::default()).expect("generated hand"))
     });
-    let mut hand = hand_from_urdf_file(&file, &UrdfOptions::default()).expect("generated hand").hand;
+    let mut hand = hand_from_urdf_file(&file, &UrdfOptions::default())
+        .expect("generated hand")
+        .hand;
     for (a, q) in [(0, 0.0), (4, 0.0), (8, 0.0), (12, 1.3), (13, 0.4)] {
         hand = hand.with_held(a, q).expect("a held angle within limits");
     }
@@ -152,17 +154,32 @@ fn stl_hand(c: &mut Criterion) {
     };
     let axes = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
     let first = posture_at(&hand, &sphere, &angles, &opts).expect("no penetration");
-    let mut phi = Phi::new(&GraspState::from_posture(first, &torques, friction, sphere.weight(), sphere.center_of_gravity()))
-        .expect("valid");
+    let mut phi = Phi::new(&GraspState::from_posture(
+        first,
+        &torques,
+        friction,
+        sphere.weight(),
+        sphere.center_of_gravity(),
+    ))
+    .expect("valid");
     g.sample_size(50);
     g.bench_function("posture_phi_theorem1", |b| {
         b.iter(|| {
             let posture = posture_at(black_box(&hand), &sphere, &angles, &opts).expect("no penetration");
-            let mut state =
-                GraspState::from_posture(posture, &torques, friction, sphere.weight(), sphere.center_of_gravity());
+            let mut state = GraspState::from_posture(
+                posture,
+                &torques,
+                friction,
+                sphere.weight(),
+                sphere.center_of_gravity(),
+            );
             state.hold_in_position(&hand);
             phi.rebuild(&state).expect("a valid state");
-            forceflow::sliding::sliding_test(std::slice::from_ref(&phi), &axes, forceflow::wrench::Method::Auto)
+            forceflow::sliding::sliding_test(
+                std::slice::from_ref(&phi),
+                &axes,
+                forceflow::wrench::Method::Auto,
+            )
         })
     });
     g.finish();

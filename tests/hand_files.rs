@@ -462,7 +462,6 @@ fn a_link_wholly_inside_a_closed_mesh_penetrates_like_a_capsule_link() {
 }
 
 #[path = "common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
 #[test]
@@ -477,7 +476,12 @@ fn stl_links_touch_where_their_boxes_do() {
     )
     .unwrap()
     .hand;
-    let sphere = Object::try_new(Shape::sphere(0.05).unwrap(), forceflow::math::Isometry3::translation(0.075, 0.0, -0.01), -Vector3::z()).unwrap();
+    let sphere = Object::try_new(
+        Shape::sphere(0.05).unwrap(),
+        forceflow::math::Isometry3::translation(0.075, 0.0, -0.01),
+        -Vector3::z(),
+    )
+    .unwrap();
     let angles = vec![
         vec![0.0, 1.265, -0.174, 1.366],
         vec![0.0, 1.070, 0.042, 1.063],
@@ -488,7 +492,10 @@ fn stl_links_touch_where_their_boxes_do() {
         tolerance: Some(1e-3),
         palm_contact: false,
     };
-    let (a, b) = (posture_at(&meshes, &sphere, &angles, &opts).unwrap(), posture_at(&boxes, &sphere, &angles, &opts).unwrap());
+    let (a, b) = (
+        posture_at(&meshes, &sphere, &angles, &opts).unwrap(),
+        posture_at(&boxes, &sphere, &angles, &opts).unwrap(),
+    );
     let count: usize = b.contacts.iter().map(Vec::len).sum();
     assert!(count >= 4, "{count}");
     for (fa, fb) in a.contacts.iter().zip(&b.contacts) {
@@ -496,7 +503,12 @@ fn stl_links_touch_where_their_boxes_do() {
         for (ca, cb) in fa.iter().zip(fb) {
             assert_eq!(ca.link, cb.link);
             // The mesh's vertices are the box's in f32.
-            assert!((ca.point - cb.point).norm() < 1e-7, "{} vs {}", ca.point, cb.point);
+            assert!(
+                (ca.point - cb.point).norm() < 1e-7,
+                "{} vs {}",
+                ca.point,
+                cb.point
+            );
         }
     }
 }

@@ -445,11 +445,14 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
             "grasp_cli"
         }
         3 => {
-            // STL and OBJ bytes into the mesh loaders (through a temporary file).
+            // STL, OBJ and COLLADA bytes into the mesh readers (through a temporary file).
             let dir = std::env::temp_dir().join(format!("forceflow-stress-{}", std::process::id()));
             let _ = std::fs::create_dir_all(&dir);
-            let stl = g.below(2) == 0;
-            let bytes: Vec<u8> = if stl {
+            let format = g.below(3);
+            let stl = format == 0;
+            let bytes: Vec<u8> = if format == 2 {
+                collada_bytes(g)
+            } else if stl {
                 let tris = g.below(6) as u32;
                 let mut b = vec![0u8; 80];
                 b.extend((if g.below(4) == 0 { tris + 3 } else { tris }).to_le_bytes());
@@ -472,16 +475,10 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
                 }
                 t.into_bytes()
             };
-            let path = dir.join(if stl { "m.stl" } else { "m.obj" });
+            let path = dir.join(["m.stl", "m.obj", "m.dae"][format]);
             let r = std::fs::write(&path, &bytes)
                 .map_err(forceflow::Error::from)
-                .and_then(|()| {
-                    if stl {
-                        Shape::from_stl(&path)
-                    } else {
-                        Shape::from_obj(&path)
-                    }
-                });
+                .and_then(|()| Shape::from_mesh_file(&path));
             kinds.push(match r {
                 Ok(_) => "mesh:ok".into(),
                 Err(e) => error_kind(&e),
@@ -490,6 +487,33 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
         }
         _ => unreachable!("six generators"),
     }
+}
+
+/// A small COLLADA document with random positions, indices (some out of range), unit and node
+/// transforms, now and then truncated.
+fn collada_bytes(g: &mut Gen) -> Vec<u8> {
+    let n = g.below(6);
+    let pos: Vec<String> = (0..3 * n).map(|_| format!("{}", g.wild(0.3))).collect();
+    let p: Vec<String> = (0..3 * g.below(4))
+        .map(|_| format!("{}", g.below(n + 2)))
+        .collect();
+    let unit = if g.below(4) == 0 { g.wild(1.0) } else { 0.001 };
+    let t = g.vec(0.1);
+    let text = format!(
+        r##"<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1"><asset><unit meter="{unit}"/><up_axis>Y_UP</up_axis></asset><library_geometries><geometry id="g"><mesh><source id="s"><float_array id="a" count="{c}">{pos}</float_array><technique_common><accessor source="#a" count="{n}" stride="3"/></technique_common></source><vertices id="v"><input semantic="POSITION" source="#s"/></vertices><triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>{p}</p></triangles></mesh></geometry></library_geometries><library_visual_scenes><visual_scene id="vs"><node><translate>{} {} {}</translate><rotate>0 0 1 {}</rotate><instance_geometry url="#g"/></node></visual_scene></library_visual_scenes><scene><instance_visual_scene url="#vs"/></scene></COLLADA>"##,
+        t[0],
+        t[1],
+        t[2],
+        g.wild(180.0),
+        c = 3 * n,
+        pos = pos.join(" "),
+        p = p.join(" "),
+    );
+    let mut b = text.into_bytes();
+    if g.below(4) == 0 {
+        b.truncate(g.below(b.len() + 1));
+    }
+    b
 }
 
 /// URDF text (a shipped hand, mutated or not, or a random chain) into the loader; a loaded hand

@@ -792,7 +792,14 @@ pub(crate) fn close_coupled(
         // before a finger's first driven one do not move while this actuator closes, so their
         // product is kept and only the driven part of the chain is recomputed.
         let first: Vec<usize> = (0..fingers.len())
-            .map(|i| drives.iter().filter(|d| d.finger == i).map(|d| d.joint).min().unwrap_or(0))
+            .map(|i| {
+                drives
+                    .iter()
+                    .filter(|d| d.finger == i)
+                    .map(|d| d.joint)
+                    .min()
+                    .unwrap_or(0)
+            })
             .collect();
         let prefix: Vec<crate::math::Isometry3> = fingers
             .iter()

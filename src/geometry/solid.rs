@@ -158,7 +158,9 @@ fn ball_mesh_contact(
     if proj.is_inside || d <= 0.0 {
         let pp = parry_pose(local);
         let ball = parry3d_f64::shape::Ball::new(radius);
-        return query::contact(&pp, part, &Pose::IDENTITY, &ball, within).ok().flatten();
+        return query::contact(&pp, part, &Pose::IDENTITY, &ball, within)
+            .ok()
+            .flatten();
     }
     let gap = d - radius;
     if gap > within {

@@ -239,7 +239,8 @@ mod tests {
             half_length: 0.05,
         };
         let cyl = part(at, cylinder);
-        let ball = |z: Real, r: Real| part(Isometry3::translation(0.0, 0.0, z), Primitive::Ball { radius: r });
+        let ball =
+            |z: Real, r: Real| part(Isometry3::translation(0.0, 0.0, z), Primitive::Ball { radius: r });
         let capsule = vec![(
             at,
             Primitive::Capsule {

@@ -4,8 +4,8 @@
 use super::UrdfOptions;
 use crate::error::{check_size, Error, Result, Subject};
 use crate::kinematics::Primitive;
-use parry3d_f64::shape::SharedShape;
 use crate::math::{Real, Vector3};
+use parry3d_f64::shape::SharedShape;
 #[cfg(feature = "mesh-io")]
 use std::collections::HashMap;
 #[cfg(feature = "mesh-io")]

@@ -361,8 +361,11 @@ pub fn fine_box_stl(size: [f64; 3], n: usize) -> Vec<u8> {
 /// `12 n^2` triangles (binary STL, one file per box size, as real hands share their finger
 /// meshes), written into `dir`; returns the URDF's path.
 pub fn allegro_stl_hand(dir: &std::path::Path, n: usize) -> std::path::PathBuf {
-    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/allegro_class.urdf"))
-        .expect("the shipped hand");
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/data/hands/allegro_class.urdf"
+    ))
+    .expect("the shipped hand");
     std::fs::create_dir_all(dir.join("meshes")).expect("a writable directory");
     let mut out = String::with_capacity(src.len());
     let mut rest = src.as_str();
@@ -370,7 +373,10 @@ pub fn allegro_stl_hand(dir: &std::path::Path, n: usize) -> std::path::PathBuf {
         out.push_str(&rest[..i]);
         let tail = &rest[i + "<box size=\"".len()..];
         let end = tail.find('"').expect("a closed attribute");
-        let size: Vec<f64> = tail[..end].split_whitespace().map(|x| x.parse().expect("a number")).collect();
+        let size: Vec<f64> = tail[..end]
+            .split_whitespace()
+            .map(|x| x.parse().expect("a number"))
+            .collect();
         let name = format!("box_{}.stl", tail[..end].replace(' ', "_"));
         let path = dir.join("meshes").join(&name);
         if !path.exists() {
