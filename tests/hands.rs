@@ -985,9 +985,10 @@ fn solid_links_close_like_the_analytic_capsules_on_convex_and_concave_objects() 
     for (obj, tol) in [
         (paper::sphere(Point3::new(0.0, 0.0, -0.26)), 1e-9),
         (paper::sphere(Point3::new(0.03, -0.02, -0.24)), 1e-9),
-        // The concave tsuzumi as a 256 x 64 mesh: chordal error 7.5e-5 rho, ~1e-4 rad.
-        (paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).unwrap(), 5e-4),
-        (paper::tsuzumi(0.3, Point3::new(0.0, 0.0, -0.34)).unwrap(), 5e-4),
+        // The concave tsuzumi: its tessellation (256 x 64, chordal error 7.5e-5 rho) only seeds
+        // the solid links' search; the true surface decides.
+        (paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).unwrap(), 1e-9),
+        (paper::tsuzumi(0.3, Point3::new(0.0, 0.0, -0.34)).unwrap(), 1e-9),
     ] {
         let opts = EnvelopOptions::default();
         let (Envelopment::Posture(a), Envelopment::Posture(b)) =
@@ -997,6 +998,20 @@ fn solid_links_close_like_the_analytic_capsules_on_convex_and_concave_objects() 
         };
         for (qa, qb) in a.angles.iter().flatten().zip(b.angles.iter().flatten()) {
             assert!((qa - qb).abs() < tol, "{qa} vs {qb}");
+        }
+        // The same contacts, one per touching link, at the same points and normals.
+        for (fa, fb) in a.contacts.iter().zip(&b.contacts) {
+            assert_eq!(fa.len(), fb.len());
+            for (ca, cb) in fa.iter().zip(fb) {
+                assert_eq!(ca.link, cb.link);
+                assert!(
+                    (ca.point - cb.point).norm() < 1e-9,
+                    "{} vs {}",
+                    ca.point,
+                    cb.point
+                );
+                assert!((ca.normal.into_inner() - cb.normal.into_inner()).norm() < 1e-8);
+            }
         }
         compared += 1;
     }

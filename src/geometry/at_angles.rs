@@ -93,10 +93,10 @@ pub fn posture_at(
                 LinkShape::None => {}
                 LinkShape::Solid(s) => {
                     let motion = f.link_motion(q, k, q[k]);
-                    let hits = solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k));
+                    let hits = solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k), scale);
                     // No surface within the tolerance: clear, or wholly inside the object.
                     if hits.is_empty() {
-                        let c = solid::clearance(s, &motion, object);
+                        let c = solid::clearance(s, &motion, object, scale);
                         if c < -tol {
                             return Err(penetration(-c));
                         }

@@ -608,11 +608,11 @@ fn scan_solid(
     let tol = LENGTH_TOL * link.scale;
     let lo = link.limits.0;
     let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
-    if super::solid::clearance(solid, &motion(lo), obj) < -tol {
+    if super::solid::clearance(solid, &motion(lo), obj, link.scale) < -tol {
         return Err(link.penetrates());
     }
     // Root finding needs the gap, and of an overlap only its sign.
-    let clear = |th: Real| super::solid::clearance_sign(solid, &motion(th), obj);
+    let clear = |th: Real| super::solid::clearance_sign(solid, &motion(th), obj, link.scale);
     let theta = closing_angle(link, &clear, (1e-3 * link.len).max(tol))?;
     solid_contacts(link, angles, theta, solid, obj).map(|cs| (theta, cs))
 }
@@ -635,6 +635,7 @@ fn solid_contacts(
         obj,
         MULTI_CONTACT_TOL * link.scale + tol,
         1e-6 * link.scale,
+        link.scale,
     );
     let dmin = hits.iter().map(|h| h.gap).fold(Real::INFINITY, Real::min);
     let touching: Vec<_> = hits
@@ -672,7 +673,7 @@ fn held_contacts(
         LinkShape::Solid(s) => {
             let motion = link.finger.link_motion(angles, link.k, th);
             (
-                super::solid::clearance(s, &motion, obj),
+                super::solid::clearance(s, &motion, obj, link.scale),
                 solid_contacts(link, angles, th, s, obj),
             )
         }
@@ -736,9 +737,11 @@ pub(crate) fn close_coupled(
                 Ctx::new(obj, *radius).clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
             LinkShape::Solid(s) if depth => {
-                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj)
+                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
             }
-            LinkShape::Solid(s) => super::solid::clearance_sign(s, &f.link_motion(&q[i], k, q[i][k]), obj),
+            LinkShape::Solid(s) => {
+                super::solid::clearance_sign(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
+            }
             LinkShape::None => Real::INFINITY,
         }
     };
@@ -832,9 +835,9 @@ pub(crate) fn close_coupled(
                         }
                         let motions = &motions[i];
                         if depth {
-                            super::solid::clearance(s, &motions[k], obj)
+                            super::solid::clearance(s, &motions[k], obj, link_scale(i, k))
                         } else {
-                            super::solid::clearance_sign(s, &motions[k], obj)
+                            super::solid::clearance_sign(s, &motions[k], obj, link_scale(i, k))
                         }
                     }
                     _ => clear_of(q, i, k, depth),

@@ -25,6 +25,7 @@ mod hull;
 pub(crate) mod mesh_io;
 mod probe;
 mod profile;
+mod refine;
 mod revolution;
 mod roots;
 mod section;

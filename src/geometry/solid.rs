@@ -44,15 +44,40 @@ fn local_frames<'s>(
 /// of its convex hull contributes that gap, a lower bound of its own that is positive exactly
 /// where it is (so every sign, and every touch the closing rule finds, is the same; on a convex
 /// mesh outside it the value is the distance itself).
-pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> Real {
-    clearance_with(solid, motion, obj, true)
+///
+/// Against a solid of revolution the gap within [`super::refine::SEED_WINDOW`] times `scale`
+/// of touching is the true surface's ([`super::refine::true_clearance`]), not the
+/// tessellation's.
+pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Real {
+    on_true_surface(
+        solid,
+        motion,
+        obj,
+        scale,
+        clearance_with(solid, motion, obj, true),
+    )
+}
+
+/// The tessellation's clearance `c` of a solid of revolution made the true surface's near it.
+fn on_true_surface(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real, c: Real) -> Real {
+    if matches!(obj.shape.kind, Kind::Revolution { .. }) {
+        super::refine::true_clearance(solid, motion, obj, scale, c)
+    } else {
+        c
+    }
 }
 
 /// [`clearance`] for root finding: the gap where the link is clear, and for an overlap only its
 /// sign (`-MIN_POSITIVE`), which spares the penetration-depth query (tens of microseconds on a
 /// mesh against the distance query's one).
-pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object) -> Real {
-    clearance_with(solid, motion, obj, false)
+pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Real {
+    on_true_surface(
+        solid,
+        motion,
+        obj,
+        scale,
+        clearance_with(solid, motion, obj, false),
+    )
 }
 
 fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
@@ -189,14 +214,34 @@ fn inside(pp: &Pose, part: &dyn parry3d_f64::shape::Shape, obj: &Object) -> bool
 }
 
 /// Every contact of the link with a gap at most `within`, in the world frame, as local minima:
-/// two contacts closer than `merge` on the object count as one (the smaller gap stays).
+/// two contacts closer than `merge` on the object count as one (the smaller gap stays). Against
+/// a solid of revolution the contacts are the true surface's ([`super::refine::true_hits`],
+/// seeded by its tessellation at length `scale`).
 pub(crate) fn hits(
     solid: &LinkSolid,
     motion: &Isometry3,
     obj: &Object,
     within: Real,
     merge: Real,
+    scale: Real,
 ) -> Vec<Hit> {
+    if !matches!(obj.shape.kind, Kind::Revolution { .. }) {
+        return parry_hits(solid, motion, obj, within, merge);
+    }
+    super::refine::true_hits(solid, motion, obj, scale, merge)
+        .into_iter()
+        .filter(|h| h.gap <= within)
+        .map(|h| Hit {
+            point: obj.pose * h.point,
+            link_point: obj.pose * h.link_point,
+            normal: obj.pose.rotation * -h.normal,
+            gap: h.gap,
+        })
+        .collect()
+}
+
+/// [`hits`] through parry's contact queries (on a solid of revolution, its tessellation).
+fn parry_hits(solid: &LinkSolid, motion: &Isometry3, obj: &Object, within: Real, merge: Real) -> Vec<Hit> {
     let id = Pose::IDENTITY;
     let mut out: Vec<Hit> = Vec::new();
     let push = |out: &mut Vec<Hit>, c: query::Contact| {
