@@ -512,3 +512,142 @@ fn stl_links_touch_where_their_boxes_do() {
         }
     }
 }
+
+#[path = "../examples/common/mod.rs"]
+mod tools;
+
+fn args(list: &[String]) -> Vec<String> {
+    list.to_vec()
+}
+
+#[test]
+fn the_diagram_tool_draws_the_shipped_hands_as_the_figures() {
+    let hands = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands");
+    // The paper hand from its file, on fig12's grid: fig12's cells.
+    let fig = paper::figure("fig12").unwrap();
+    let grid = fig.grid(8);
+    let (u, v) = (grid.u_range, grid.v_range);
+    let out = tools::diagram::diagram(&args(&[
+        format!("--hand={}", hands.join("paper_hand.urdf").display()),
+        "--object=tsuzumi:0.1".into(),
+        "--plane=xy".into(),
+        format!("--at={}", grid.plane.origin().z),
+        format!("--range={},{},{},{}", u.0, u.1, v.0, v.1),
+        "--n=8".into(),
+        "--torques=0.5,0.1,0.5,0.1,0.5,0.1".into(),
+    ]));
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let json: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let d = forceflow::diagram::force_flow(&fig.valid_scene(), &grid, &fig.axes()).unwrap();
+    let want = forceflow::report::diagram_json(&d, "paper_hand", "tsuzumi:0.1");
+    assert_eq!(json, want);
+    // The Allegro-class hand: the README's figure, cell for cell.
+    let (d, _) = tools::hands::allegro_figure(6).unwrap();
+    let held = "0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_";
+    let torques: Vec<String> = tools::hands::ALLEGRO_TORQUES
+        .iter()
+        .flatten()
+        .map(|t| t.to_string())
+        .collect();
+    let out = tools::diagram::diagram(&args(&[
+        format!("--hand={}", hands.join("allegro_class.urdf").display()),
+        format!("--object=sphere:{}", tools::hands::ALLEGRO_SPHERE),
+        "--plane=xz".into(),
+        "--at=0".into(),
+        format!(
+            "--range={},{},{},{}",
+            d.grid.u_range.0, d.grid.u_range.1, d.grid.v_range.0, d.grid.v_range.1
+        ),
+        "--n=6".into(),
+        "--tip-contacts".into(),
+        format!("--mu={}", tools::hands::ALLEGRO_MU),
+        format!("--angles={held}"),
+        format!("--torques={}", torques.join(",")),
+    ]));
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let json: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let want = forceflow::report::diagram_json(
+        &d,
+        "allegro_class",
+        &format!("sphere:{}", tools::hands::ALLEGRO_SPHERE),
+    );
+    assert_eq!(json["cells"], want["cells"]);
+    // The coupled BH8-class hand: a diagram with flow cells, and its SVG.
+    let svg = tempdir("diagram-tool").join("bh8.svg");
+    let mut a = tools::hands::bh8_args(8);
+    a.push(format!("--svg={}", svg.display()));
+    let out = tools::diagram::diagram(&a);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let json: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let counts = tools::diagram::counts(&json);
+    assert_eq!(counts.values().sum::<usize>(), 64);
+    assert!(counts.get("flow").copied().unwrap_or(0) >= 10, "{counts:?}");
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    // Bad input: one line on stderr, exit code 2.
+    for bad in [
+        vec!["--plane=xy".to_string()],
+        [tools::hands::bh8_args(8), vec!["--plane=xw".into()]].concat(),
+        [tools::hands::bh8_args(8), vec!["--torques=1,2".into()]].concat(),
+        [tools::hands::bh8_args(8), vec!["--n=1".into()]].concat(),
+        [tools::hands::bh8_args(8), vec!["--bogus".into()]].concat(),
+    ] {
+        let out = tools::diagram::diagram(&bad);
+        assert_eq!(out.code, 2, "{bad:?}: {out:?}");
+        assert_eq!(out.stderr.lines().count(), 1, "{}", out.stderr);
+    }
+}
+
+#[test]
+fn grasp_takes_the_palm_side_and_a_joint_state() {
+    let minus_z = test_data("paper_hand_minus_z.urdf");
+    let base = |extra: &[&str]| {
+        let mut a = vec![
+            format!("--hand={}", minus_z.display()),
+            "--object=sphere:0.2".to_string(),
+            "--p-g=0,0,-0.26".to_string(),
+            "--torques=0.5,0.1,0.5,0.1,0.5,0.1".to_string(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    // Facing +z the object is behind the palm; with --palm-normal=0,0,-1 it is the paper's
+    // posture, the posture tool's snapshot.
+    let out = tools::grasp::grasp(&base(&[]));
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("outside"), "{}", out.stdout);
+    let out = tools::grasp::grasp(&base(&["--palm-normal=0,0,-1"]));
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let posture = tools::posture(&["--object".into(), "sphere".into(), "--p-g=0,0,-0.26".into()]);
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&out.stdout).unwrap(),
+        serde_json::from_str(&posture.stdout).unwrap(),
+    );
+    assert_eq!(a["fingers"], b["fingers"]);
+    // A joint state by name is the same posture as the angles in actuator order.
+    let dir = tempdir("joint-state");
+    let state = dir.join("state.json");
+    std::fs::write(
+        &state,
+        r#"{"f0_j0": 0.9, "f0_j1": 0.6, "f1_j0": 0.8, "f1_j1": 0.5, "f2_j0": 0.8, "f2_j1": 0.5}"#,
+    )
+    .unwrap();
+    let by_name = tools::grasp::grasp(&base(&[
+        "--palm-normal=0,0,-1",
+        &format!("--joint-state={}", state.display()),
+        "--tolerance=0.5",
+    ]));
+    let by_order = tools::grasp::grasp(&base(&[
+        "--palm-normal=0,0,-1",
+        "--angles=0.9,0.6,0.8,0.5,0.8,0.5",
+        "--tolerance=0.5",
+    ]));
+    assert_eq!(by_name.code, 0, "{}", by_name.stderr);
+    assert_eq!(by_name.stdout, by_order.stdout);
+    std::fs::write(&state, r#"{"f0_j0": 0.9}"#).unwrap();
+    let out = tools::grasp::grasp(&base(&[
+        "--palm-normal=0,0,-1",
+        &format!("--joint-state={}", state.display()),
+    ]));
+    assert_eq!(out.code, 2);
+    assert!(out.stderr.contains("missing"), "{}", out.stderr);
+}

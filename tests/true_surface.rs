@@ -348,3 +348,52 @@ fn ball_links_touch_the_true_tsuzumi() {
     }
     assert!(checked >= 4, "{checked}");
 }
+
+#[test]
+fn contacts_that_several_parts_make_at_one_point_are_one_contact() {
+    // Each link a capsule part, once and then twice over (two collisions at the same place, as
+    // a file with a duplicated or overlapping collision has): the same contacts, once each.
+    let capsule = |len: Real| Primitive::Capsule {
+        radius: paper::LINK_RADIUS,
+        half_length: 0.5 * len,
+    };
+    let once = paper_hand_of(&capsule);
+    let twice = {
+        let fingers = once
+            .fingers()
+            .iter()
+            .map(|f| {
+                let shapes = (0..f.links())
+                    .map(|k| match f.link_shape(k) {
+                        LinkShape::Solid(s) => {
+                            LinkShape::Solid(LinkSolid::try_new([s.parts(), s.parts()].concat()).unwrap())
+                        }
+                        other => other.clone(),
+                    })
+                    .collect();
+                Finger::with_shapes(f.joints().to_vec(), f.tip(), shapes, f.limits().to_vec()).unwrap()
+            })
+            .collect();
+        Hand::try_new(fingers, once.palm_point(), once.palm_normal().into_inner()).unwrap()
+    };
+    let mut compared = 0;
+    for obj in [
+        paper::tsuzumi(0.1, Point3::new(0.02, 0.04, -0.22)).unwrap(),
+        paper::sphere(Point3::new(0.0, 0.0, -0.26)),
+    ] {
+        let (Envelopment::Posture(a), Envelopment::Posture(b)) = (
+            envelop(&once, &obj, &EnvelopOptions::default()),
+            envelop(&twice, &obj, &EnvelopOptions::default()),
+        ) else {
+            panic!("inside U_G")
+        };
+        for (fa, fb) in a.contacts.iter().zip(&b.contacts) {
+            assert_eq!(fa.len(), fb.len());
+            for (ca, cb) in fa.iter().zip(fb) {
+                assert!((ca.point - cb.point).norm() < 1e-12);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 6, "{compared}");
+}

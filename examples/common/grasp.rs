@@ -49,9 +49,14 @@ pub fn grasp(args: &[String]) -> ToolOutput {
 /// Checks that every argument is one of `valued` (with a value) or `switches`.
 pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Result<(), String> {
     let mut i = 0;
+    let mut seen: Vec<&str> = Vec::new();
     while i < args.len() {
         let a = &args[i];
         let name = a.split_once('=').map_or(a.as_str(), |(n, _)| n);
+        if seen.contains(&name) {
+            return Err(format!("{name} is given twice"));
+        }
+        seen.push(name);
         if switches.contains(&name) {
             if a.contains('=') {
                 return Err(format!("{name} takes no value"));
