@@ -10,7 +10,9 @@
 //! prepared, and the 41 x 41 torque atlas on all threads (candidates prepared), and fig12 under
 //! the exact Coulomb cone and certified over the 9 tilts of the robust figures (one thread,
 //! best of R). With `--json` the last line is one JSON object for fig12 on one thread with those
-//! timings too (`pipe_ms`, `pipe_prepared_ms`, `atlas_s`, `exact_ms`, `robust_ms`).
+//! timings too (`pipe_ms`, `pipe_prepared_ms`, `atlas_s`, `exact_ms`, `robust_ms`), and the
+//! coupled BH8-class figure against fig12, both at 24 x 24 on one thread, timed alternately
+//! (`coupled_bh8_ms`, `fig12_n24_ms`), and against fig8b the same way (`fig8b_n24_ms`).
 
 mod common;
 
@@ -68,6 +70,23 @@ fn time_diagram(scene: &ValidScene, fig: &paper::Figure, n: usize) -> (f64, usiz
     let t = Instant::now();
     let d = force_flow(scene, &fig.grid(n), &fig.axes()).expect("valid preset");
     (t.elapsed().as_secs_f64() * 1e3, d.cells.len())
+}
+
+/// The coupled BH8-class figure's diagram (`common::hands::bh8_scene`) and fig12's, both at
+/// 24 x 24 on one thread, timed alternately (best of `reps` each): `(bh8_ms, fig12_ms)`.
+fn time_coupled(one: &rayon::ThreadPool, reps: usize, figure: &str) -> (f64, f64) {
+    let (bh8_scene, grid, axes) = common::hands::bh8_scene(24).expect("the shipped hand");
+    let fig = paper::figure(figure).expect("preset");
+    let scene = fig.valid_scene();
+    let (mut bh8, mut paper_ms) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..reps {
+        let t = Instant::now();
+        one.install(|| force_flow(&bh8_scene, &grid, &axes))
+            .expect("valid scene");
+        bh8 = bh8.min(t.elapsed().as_secs_f64() * 1e3);
+        paper_ms = paper_ms.min(one.install(|| time_diagram(&scene, &fig, 24).0));
+    }
+    (bh8, paper_ms)
 }
 
 fn main() {
@@ -162,13 +181,20 @@ fn main() {
     println!(
         "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s"
     );
+    let (bh8_ms, fig12_24_ms) = time_coupled(&one, reps.max(5), "fig12");
+    let (bh8_ms_b, fig8b_24_ms) = time_coupled(&one, reps.max(5), "fig8b");
+    println!(
+        "coupled BH8-class 24 x 24 (1 thread): {bh8_ms:.2} ms, fig12 24 x 24: {fig12_24_ms:.2} ms, per cell {:.2} x; {bh8_ms_b:.2} ms against fig8b 24 x 24: {fig8b_24_ms:.2} ms, {:.2} x",
+        bh8_ms / fig12_24_ms,
+        bh8_ms_b / fig8b_24_ms
+    );
     if json {
         if let Some((name, cells, fast_ms, reference_ms)) = last {
             println!(
                 "{}",
                 serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
                     "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s,
-                    "exact_ms": exact_ms, "robust_ms": robust_ms})
+                    "exact_ms": exact_ms, "robust_ms": robust_ms, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
             );
         }
     }

@@ -110,3 +110,42 @@ pub fn bh8_args(n: usize) -> Vec<String> {
     ]
     .to_vec()
 }
+
+/// The scene, grid and axes of the BH8-class figure (what the diagram tool builds from
+/// [`bh8_args`]), for timing the diagram alone.
+pub fn bh8_scene(n: usize) -> Result<(forceflow::diagram::ValidScene, Grid, Vec<FlowAxis>), String> {
+    let hand = hand_from_urdf_file(hands_dir().join("bh8_class.urdf"), &UrdfOptions::default())
+        .map_err(|e| e.to_string())?
+        .hand
+        .with_held(0, 0.0)
+        .map_err(|e| e.to_string())?;
+    let scene = Scene {
+        hand,
+        torques: forceflow::grasp::Command::Actuators(vec![0.0, 0.3, 0.3, 0.3]),
+        object: Object::try_new(
+            Shape::sphere(0.035).map_err(|e| e.to_string())?,
+            Isometry3::identity(),
+            -Vector3::z(),
+        )
+        .map_err(|e| e.to_string())?,
+        friction: forceflow::friction::FrictionModel::inscribed((std::f64::consts::PI / 18.0).tan(), 8)
+            .map_err(|e| e.to_string())?,
+        orientations: vec![Rotation3::identity()],
+        envelop: EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: true,
+        },
+        method: Method::Auto,
+        skip_palm_crossing: false,
+    }
+    .validate()
+    .map_err(|e| e.to_string())?;
+    let grid = Grid {
+        plane: Plane::yz(0.0),
+        u_range: (-0.05, 0.05),
+        v_range: (0.06, 0.16),
+        n,
+    };
+    let axes = ["y", "z"].iter().filter_map(|a| FlowAxis::world(a)).collect();
+    Ok((scene, grid, axes))
+}

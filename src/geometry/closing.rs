@@ -697,6 +697,17 @@ pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &Un
     (centre_height - reach, obj.pose * p_local)
 }
 
+/// What the coupled closing's clearance keeps between evaluations of one actuator: the angles,
+/// each finger's link motions (and whether they are this evaluation's), each moved link's last
+/// clearance with its angle, and the evaluation order.
+struct Scratch {
+    q: Vec<Vec<Real>>,
+    motions: Vec<Vec<crate::math::Isometry3>>,
+    fresh: Vec<bool>,
+    last: Vec<Option<(Real, Real)>>,
+    order: Vec<(Real, usize)>,
+}
+
 /// The closing rule of a coupled hand, and of any hand with the tip option: actuators close
 /// one at a time, each as one joint. An actuator may close once every joint before its joints
 /// (in their fingers) has closed; the first such actuator in the hand's order goes next. It
@@ -819,29 +830,55 @@ pub(crate) fn close_coupled(
                 m
             })
             .collect();
-        let scratch = std::cell::RefCell::new((angles.clone(), motions0));
+        // Against a ball every link's clearance is its exact signed distance, which no link
+        // point's speed (at most `speed` per unit angle) can change faster: a link whose last
+        // clearance, less that speed times the angle since, still exceeds the smallest found
+        // cannot be the smallest, and is not evaluated (the minimum is the same, bit for bit).
+        let lipschitz = matches!(obj.shape.collider(), super::shape::Collider::Ball(_));
+        let scratch = std::cell::RefCell::new(Scratch {
+            q: angles.clone(),
+            motions: motions0,
+            fresh: vec![false; fingers.len()],
+            last: vec![None; moved.len()],
+            order: Vec::with_capacity(moved.len()),
+        });
         let clear_with = |th: Real, depth: bool| {
             let mut guard = scratch.borrow_mut();
-            let (q, motions) = &mut *guard;
-            set(q, th);
-            let mut at = usize::MAX;
+            let sc = &mut *guard;
+            set(&mut sc.q, th);
+            sc.fresh.fill(false);
+            sc.order.clear();
+            for (m, last) in sc.last.iter().enumerate() {
+                let lb = match last {
+                    Some((t0, c0)) if lipschitz => c0 - speed * (th - t0).abs(),
+                    _ => Real::NEG_INFINITY,
+                };
+                sc.order.push((lb, m));
+            }
+            sc.order.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut best = Real::INFINITY;
-            for &(i, k) in &moved {
+            for o in 0..sc.order.len() {
+                let (lb, m) = sc.order[o];
+                if lb > best {
+                    break;
+                }
+                let (i, k) = moved[m];
                 let c = match fingers[i].link_shape(k) {
                     LinkShape::Solid(s) => {
-                        if at != i {
-                            fingers[i].link_motions_from(&q[i], first[i], prefix[i], &mut motions[i]);
-                            at = i;
+                        if !sc.fresh[i] {
+                            fingers[i].link_motions_from(&sc.q[i], first[i], prefix[i], &mut sc.motions[i]);
+                            sc.fresh[i] = true;
                         }
-                        let motions = &motions[i];
+                        let motion = &sc.motions[i][k];
                         if depth {
-                            super::solid::clearance(s, &motions[k], obj, link_scale(i, k))
+                            super::solid::clearance(s, motion, obj, link_scale(i, k))
                         } else {
-                            super::solid::clearance_sign(s, &motions[k], obj, link_scale(i, k))
+                            super::solid::clearance_sign(s, motion, obj, link_scale(i, k))
                         }
                     }
-                    _ => clear_of(q, i, k, depth),
+                    _ => clear_of(&sc.q, i, k, depth),
                 };
+                sc.last[m] = Some((th, c));
                 best = best.min(c);
             }
             best

@@ -83,13 +83,15 @@ pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object
 fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
     let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;
-    for (local, s) in local_frames(solid, motion, obj) {
+    // A ball's centre in the link's frame, once.
+    let ball_centre = motion.inverse_transform_point(&Point3::from(obj.pose.translation.vector));
+    for (frame, _, s) in solid.shapes() {
         // Against a ball, the signed distance of its centre to the part less its radius, from
         // the centre's projection on the part (exact, overlaps included: the root finding gets
         // a depth, not only a sign). For a mesh part a centre inside it goes on to the queries
         // below (an open mesh has no inside to project from).
         if let Collider::Ball(b) = obj.shape.collider() {
-            let centre = crate::math::pv(&local.inverse_transform_point(&Point3::origin()));
+            let centre = crate::math::pv(&frame.inverse_transform_point(&ball_centre));
             let d = if s.as_trimesh().is_some() {
                 let proj = s.project_local_point(centre, true);
                 (!proj.is_inside).then(|| (centre - proj.point).length())
@@ -103,6 +105,7 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
                 continue;
             }
         }
+        let local = obj.pose.inverse() * motion * frame;
         let pp = parry_pose(&local);
         let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
             Collider::Ball(b) => b,

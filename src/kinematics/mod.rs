@@ -67,6 +67,16 @@ impl Joint {
         }
     }
 
+    /// [`Joint::rotation`] built directly (`p -> R (p - o) + o`, one rotation of the origin
+    /// instead of three rigid-motion products): the same motion to rounding, for the closings'
+    /// inner loops, whose results do not depend on the last bits of a link's pose.
+    #[must_use]
+    pub(crate) fn rotation_direct(&self, angle: Real) -> Isometry3 {
+        let r = UnitQuaternion::from_axis_angle(&self.axis, angle);
+        let t = self.origin.coords - r * self.origin.coords;
+        Isometry3::from_parts(Translation3::from(t), r)
+    }
+
     /// The rigid motion of turning by `angle` about this joint.
     #[must_use]
     pub fn rotation(&self, angle: Real) -> Isometry3 {
@@ -248,8 +258,8 @@ impl Finger {
     }
 
     /// [`Finger::link_motion`] of every link at `angles` (each at its own angle), into `out`:
-    /// one rotation per joint instead of one per joint and link, the same products in the
-    /// same order (bit for bit the same motions).
+    /// one rotation per joint instead of one per joint and link, each built directly
+    /// ([`Joint::rotation_direct`]: the same motions to rounding).
     pub(crate) fn link_motions_into(&self, angles: &[Real], out: &mut Vec<Isometry3>) {
         out.clear();
         out.resize(self.joints.len().min(angles.len()), Isometry3::identity());
@@ -268,19 +278,19 @@ impl Finger {
         out: &mut [Isometry3],
     ) -> Isometry3 {
         for ((j, &q), m) in self.joints.iter().zip(angles).zip(out.iter_mut()).skip(from) {
-            let r = j.rotation(q);
+            let r = j.rotation_direct(q);
             *m = t * r;
             t *= r;
         }
         t
     }
 
-    /// The product of the rotations of joints `0..upto` at `angles`, in the order
-    /// [`Finger::link_motion`] multiplies them.
+    /// The product of the rotations of joints `0..upto` at `angles`, as
+    /// [`Finger::link_motions_from`] builds it.
     pub(crate) fn chain_prefix(&self, angles: &[Real], upto: usize) -> Isometry3 {
         let mut t = Isometry3::identity();
         for (j, &q) in self.joints.iter().zip(&angles[..upto]) {
-            t *= j.rotation(q);
+            t *= j.rotation_direct(q);
         }
         t
     }
