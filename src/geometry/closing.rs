@@ -534,9 +534,9 @@ fn closing_angle(
     floor: Real,
 ) -> Result<Real, OutsideReason> {
     let (lo, hi) = link.limits;
-    let (a, b) = first_touch(link, clear, floor).ok_or_else(|| link.cannot_reach())?;
+    let (a, b, ca, cb) = first_touch(link, clear, floor).ok_or_else(|| link.cannot_reach())?;
     let theta = if b > lo {
-        illinois(clear, a, b, clear(a), clear(b), ANGLE_TOL).b
+        illinois(clear, a, b, ca, cb, ANGLE_TOL).b
     } else {
         b
     };
@@ -547,21 +547,29 @@ fn closing_angle(
 }
 
 /// Conservative advancement from the open limit: a bracket `(a, b)` with the link clear at `a`
-/// and touching at `b`, or `None` when a whole turn touches nothing. No point of the link is
+/// and touching at `b`, with the clearances there, or `None` when a whole turn touches nothing. No point of the link is
 /// farther than `len` from the joint axis, so turning by `c / len` cannot close a clearance `c`;
 /// the floor (the tip moves at most half of `floor`, a link radius) keeps the capsules of
 /// consecutive steps overlapping, so nothing is stepped over, and makes the scan overshoot into
 /// contact, which the refinement then undoes.
-fn first_touch(link: &LinkCtx<'_>, clear: &dyn Fn(Real) -> Real, floor: Real) -> Option<(Real, Real)> {
+fn first_touch(
+    link: &LinkCtx<'_>,
+    clear: &dyn Fn(Real) -> Real,
+    floor: Real,
+) -> Option<(Real, Real, Real, Real)> {
     let lo = link.limits.0;
     let min_step = (0.5 * floor / link.len).min(0.05);
     let end = lo + TAU;
     let (mut prev, mut th) = (lo, lo);
+    // The clearance at `prev` (at the start, the one at `lo` itself: a touch there is `b = lo`).
+    let mut c_prev = Real::NAN;
     while th < end {
         let c = clear(th);
         if c <= 0.0 {
-            return Some((prev, th));
+            let c_prev = if prev == th { c } else { c_prev };
+            return Some((prev, th, c_prev, c));
         }
+        c_prev = c;
         prev = th;
         th = (th + (c / link.len).clamp(min_step, 0.25)).min(end);
         // No progress (an angle so large that the step rounds away): stop rather than spin.
@@ -739,6 +747,11 @@ pub(crate) fn close_coupled(
     let mut done = vec![false; acts.len()];
     let r_obj = obj.shape.bounding_radius();
     let link_scale = |i: usize, k: usize| r_obj + fingers[i].link_length(k);
+    // Each link's reach, once (a solid's comes from its parts' bounding spheres).
+    let reach: Vec<Vec<Real>> = fingers
+        .iter()
+        .map(|f| (0..f.links()).map(|k| f.link_reach(k)).collect())
+        .collect();
     // Signed clearance of link `k` of finger `i` at the angles `q` (of a solid's overlap only
     // its sign unless `depth`).
     let clear_of = |q: &[Vec<Real>], i: usize, k: usize, depth: bool| -> Real {
@@ -790,13 +803,26 @@ pub(crate) fn close_coupled(
         // A bound on how fast any point of a moved link moves per unit actuator angle.
         let speed: Real = drives
             .iter()
-            .map(|d: &Drive| {
-                let f = &fingers[d.finger];
-                d.ratio.abs() * (d.joint..f.links()).map(|k| f.link_reach(k)).sum::<Real>()
-            })
+            .map(|d: &Drive| d.ratio.abs() * reach[d.finger][d.joint..].iter().sum::<Real>())
             .sum::<Real>()
             .max(Real::MIN_POSITIVE);
-        let scale = moved.iter().map(|&(i, k)| link_scale(i, k)).fold(0.0, Real::max);
+        let moved_scale: Vec<Real> = moved.iter().map(|&(i, k)| link_scale(i, k)).collect();
+        let scale = moved_scale.iter().copied().fold(0.0, Real::max);
+        // Each moved link's own speed bound (the drives of its finger up to it), and the weight
+        // that turns its clearance into `speed` times its time to contact: the closing's
+        // clearance is the smallest weighted one, so that a conservative step of that over
+        // `speed` is each link's own, and its sign (the touch) is the links' smallest's.
+        let weight: Vec<Real> = moved
+            .iter()
+            .map(|&(i, k)| {
+                let own: Real = drives
+                    .iter()
+                    .filter(|d| d.finger == i && d.joint <= k)
+                    .map(|d| d.ratio.abs() * reach[i][d.joint..=k].iter().sum::<Real>())
+                    .sum();
+                speed / own.clamp(Real::MIN_POSITIVE, speed)
+            })
+            .collect();
         let set = |q: &mut Vec<Vec<Real>>, th: Real| {
             for d in drives {
                 q[d.finger][d.joint] = d.ratio * th + d.offset;
@@ -842,7 +868,10 @@ pub(crate) fn close_coupled(
             last: vec![None; moved.len()],
             order: Vec::with_capacity(moved.len()),
         });
-        let clear_with = |th: Real, depth: bool| {
+        // The smallest clearance (`weighted`: each times its link's weight), links skipped by
+        // their Lipschitz bound in the same units.
+        let clear_with = |th: Real, depth: bool, weighted: bool| {
+            let w = |m: usize| if weighted { weight[m] } else { 1.0 };
             let mut guard = scratch.borrow_mut();
             let sc = &mut *guard;
             set(&mut sc.q, th);
@@ -850,7 +879,7 @@ pub(crate) fn close_coupled(
             sc.order.clear();
             for (m, last) in sc.last.iter().enumerate() {
                 let lb = match last {
-                    Some((t0, c0)) if lipschitz => c0 - speed * (th - t0).abs(),
+                    Some((t0, c0)) if lipschitz => (c0 - speed / weight[m] * (th - t0).abs()) * w(m),
                     _ => Real::NEG_INFINITY,
                 };
                 sc.order.push((lb, m));
@@ -871,15 +900,15 @@ pub(crate) fn close_coupled(
                         }
                         let motion = &sc.motions[i][k];
                         if depth {
-                            super::solid::clearance(s, motion, obj, link_scale(i, k))
+                            super::solid::clearance(s, motion, obj, moved_scale[m])
                         } else {
-                            super::solid::clearance_sign(s, motion, obj, link_scale(i, k))
+                            super::solid::clearance_sign(s, motion, obj, moved_scale[m])
                         }
                     }
                     _ => clear_of(&sc.q, i, k, depth),
                 };
                 sc.last[m] = Some((th, c));
-                best = best.min(c);
+                best = best.min(c * w(m));
             }
             best
         };
@@ -893,10 +922,10 @@ pub(crate) fn close_coupled(
             tip,
         };
         let tol = LENGTH_TOL * scale;
-        if clear_with(lo, true) < -tol {
+        if clear_with(lo, true, false) < -tol {
             return Err(link.penetrates());
         }
-        let clear = |th: Real| clear_with(th, false);
+        let clear = |th: Real| clear_with(th, false, true);
         let theta = if lo == hi {
             lo
         } else {
@@ -904,7 +933,7 @@ pub(crate) fn close_coupled(
                 .iter()
                 .map(|&(i, k)| match fingers[i].link_shape(k) {
                     LinkShape::Capsule { radius } => *radius,
-                    LinkShape::Solid(_) | LinkShape::None => 1e-3 * fingers[i].link_reach(k),
+                    LinkShape::Solid(_) | LinkShape::None => 1e-3 * reach[i][k],
                 })
                 .fold(Real::INFINITY, Real::min)
                 .max(tol);
@@ -924,7 +953,7 @@ pub(crate) fn close_coupled(
         }
         // The paper's rule: a link of the actuator's own joints touches, not at its end.
         if !tip && lo != hi {
-            let touching = link_contacts(fingers, &angles, obj, &moved, false, &link_clear)?;
+            let touching = link_contacts(fingers, &angles, obj, &moved, false, &link_clear, &reach)?;
             if touching.iter().all(Vec::is_empty) {
                 return Err(link.cannot_reach());
             }
@@ -935,7 +964,7 @@ pub(crate) fn close_coupled(
         .enumerate()
         .flat_map(|(i, f)| (0..f.links()).map(move |k| (i, k)))
         .collect();
-    let contacts = link_contacts(fingers, &angles, obj, &all, tip, &link_clear)?;
+    let contacts = link_contacts(fingers, &angles, obj, &all, tip, &link_clear, &reach)?;
     posture.joints = fingers
         .iter()
         .zip(&angles)
@@ -959,6 +988,7 @@ fn link_contacts(
     which: &[(usize, usize)],
     tip: bool,
     link_clear: &LinkClear<'_>,
+    reach: &[Vec<Real>],
 ) -> Result<Vec<Vec<Contact>>, OutsideReason> {
     let mut out: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
     for &(i, k) in which {
@@ -970,7 +1000,7 @@ fn link_contacts(
             index: i,
             k,
             limits: f.limits()[k],
-            len: f.link_reach(k),
+            len: reach[i][k],
             scale,
             tip,
         };

@@ -278,9 +278,8 @@ impl Finger {
         out: &mut [Isometry3],
     ) -> Isometry3 {
         for ((j, &q), m) in self.joints.iter().zip(angles).zip(out.iter_mut()).skip(from) {
-            let r = j.rotation_direct(q);
-            *m = t * r;
-            t *= r;
+            t *= j.rotation_direct(q);
+            *m = t;
         }
         t
     }
