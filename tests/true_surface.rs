@@ -397,3 +397,248 @@ fn contacts_that_several_parts_make_at_one_point_are_one_contact() {
     }
     assert!(compared >= 6, "{compared}");
 }
+
+/// A box of half extents `e` as a closed triangle mesh, each face an `n x n` grid (f64
+/// vertices, outward-oriented).
+fn box_mesh(e: Vector3, n: usize) -> Primitive {
+    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+    for axis in 0..3 {
+        for side in [-1.0, 1.0] {
+            let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+            let base = vertices.len() as u32;
+            for a in 0..=n {
+                for b in 0..=n {
+                    let mut p = Vector3::zeros();
+                    p[axis] = side * e[axis];
+                    p[u] = (2.0 * a as Real / n as Real - 1.0) * e[u];
+                    p[w] = (2.0 * b as Real / n as Real - 1.0) * e[w];
+                    vertices.push(Point3::from(p));
+                }
+            }
+            let at = |a: usize, b: usize| base + (a * (n + 1) + b) as u32;
+            for a in 0..n {
+                for b in 0..n {
+                    let (p, q, r, s) = (at(a, b), at(a + 1, b), at(a + 1, b + 1), at(a, b + 1));
+                    if side > 0.0 {
+                        triangles.extend([[p, q, r], [p, r, s]]);
+                    } else {
+                        triangles.extend([[p, r, q], [p, s, r]]);
+                    }
+                }
+            }
+        }
+    }
+    Primitive::TriMesh { vertices, triangles }
+}
+
+#[test]
+fn mesh_links_touch_the_true_tsuzumi_where_their_boxes_do() {
+    // The box links of `box_links_touch_the_true_tsuzumi` (checked against the reference
+    // there) as triangle meshes of the same boxes: the same closing angles and contacts.
+    let half = |len: Real| Vector3::new(0.025, 0.025, 0.5 * len);
+    let boxes = paper_hand_of(&|len| Primitive::Cuboid {
+        half_extents: half(len),
+    });
+    let meshes = paper_hand_of(&|len| box_mesh(half(len), 4));
+    let mut compared = 0;
+    for (r, p_g) in [
+        (0.1, Point3::new(0.02, 0.04, -0.22)),
+        (0.3, Point3::new(0.0, 0.0, -0.34)),
+    ] {
+        let obj = paper::tsuzumi(r, p_g).unwrap();
+        let (Envelopment::Posture(a), Envelopment::Posture(b)) = (
+            envelop(&boxes, &obj, &EnvelopOptions::default()),
+            envelop(&meshes, &obj, &EnvelopOptions::default()),
+        ) else {
+            panic!("inside U_G")
+        };
+        for (qa, qb) in a.angles.iter().flatten().zip(b.angles.iter().flatten()) {
+            assert!((qa - qb).abs() < 1e-9, "{qa} vs {qb}");
+        }
+        for (fa, fb) in a.contacts.iter().zip(&b.contacts) {
+            assert_eq!(fa.len(), fb.len());
+            for (ca, cb) in fa.iter().zip(fb) {
+                assert!(
+                    (ca.point - cb.point).norm() < 1e-9,
+                    "{} vs {}",
+                    ca.point,
+                    cb.point
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared >= 4, "{compared}");
+}
+
+/// The stationary points of the signed distance on a surface patch `p(a, b)` (`a` in
+/// `[-1, 1]`; `b` in `[-1, 1]`, periodic when `wrap`): the grid's local minima, refined by
+/// Newton on the gradient's components along the patch's tangents (finite differences of the
+/// exact gradient), kept where Newton converges inside.
+fn patch_minima(
+    t: &Tsuzumi,
+    p: &dyn Fn(Real, Real) -> Point3,
+    tangent: &dyn Fn(Real, Real) -> (Vector3, Vector3),
+    wrap: bool,
+) -> Vec<(Real, Point3)> {
+    let grid = 48;
+    let c = |i: i64| -1.0 + 2.0 * i as Real / grid as Real;
+    let f = |a: Real, b: Real| t.nearest(&p(a, b)).0;
+    let r = |a: Real, b: Real| {
+        let g = t.gradient(&p(a, b));
+        let (ta, tb) = tangent(a, b);
+        nalgebra::Vector2::new(g.dot(&ta), g.dot(&tb))
+    };
+    let mut out = Vec::new();
+    let jmax = if wrap { grid } else { grid - 1 };
+    for i in 1..grid {
+        for j in (if wrap { 0 } else { 1 })..=jmax {
+            let v = f(c(i), c(j));
+            let minimum = [(0, 1), (0, -1), (1, 0), (-1, 0)]
+                .iter()
+                .all(|&(di, dj)| v <= f(c(i + di), c(j + dj)));
+            if !minimum {
+                continue;
+            }
+            let (mut a, mut b) = (c(i), c(j));
+            let mut ok = false;
+            for _ in 0..60 {
+                let r0 = r(a, b);
+                let eps = 1e-7;
+                let ja = (r(a + eps, b) - r(a - eps, b)) / (2.0 * eps);
+                let jb = (r(a, b + eps) - r(a, b - eps)) / (2.0 * eps);
+                let Some(step) = nalgebra::Matrix2::from_columns(&[ja, jb]).lu().solve(&-r0) else {
+                    break;
+                };
+                a += step.x;
+                b += step.y;
+                if a.abs() > 1.0 || (!wrap && b.abs() > 1.0) {
+                    break;
+                }
+                if step.norm() < 1e-14 {
+                    ok = true;
+                    break;
+                }
+            }
+            if ok {
+                out.push((f(a, b), p(a, b)));
+            }
+        }
+    }
+    out
+}
+
+/// The stationary points of the signed distance on a closed curve `p(b)`, `b` in `[-1, 1]`:
+/// bisection on its derivative along the curve.
+fn curve_minima(
+    t: &Tsuzumi,
+    p: &dyn Fn(Real) -> Point3,
+    tangent: &dyn Fn(Real) -> Vector3,
+) -> Vec<(Real, Point3)> {
+    let df = |b: Real| t.gradient(&p(b)).dot(&tangent(b));
+    let n = 400;
+    let mut out = Vec::new();
+    for i in 0..n {
+        let (mut a, mut b) = (
+            -1.0 + 2.0 * i as Real / n as Real,
+            -1.0 + 2.0 * (i + 1) as Real / n as Real,
+        );
+        if !(df(a) <= 0.0 && df(b) >= 0.0) {
+            continue;
+        }
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if df(m) <= 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        let q = p(0.5 * (a + b));
+        out.push((t.nearest(&q).0, q));
+    }
+    out
+}
+
+#[test]
+fn cylinder_links_touch_the_true_tsuzumi() {
+    let rho = 0.025;
+    let hand = paper_hand_of(&|len| Primitive::Cylinder {
+        radius: rho,
+        half_length: 0.5 * len,
+    });
+    let mut checked = 0;
+    for (r, p_g) in [
+        (0.1, Point3::new(0.02, 0.04, -0.22)),
+        (0.3, Point3::new(0.0, 0.0, -0.34)),
+    ] {
+        let obj = paper::tsuzumi(r, p_g).unwrap();
+        let t = Tsuzumi::new(r);
+        let Envelopment::Posture(post) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+            panic!("inside U_G")
+        };
+        for (i, f) in hand.fingers().iter().enumerate() {
+            for k in 0..f.links() {
+                let contacts: Vec<_> = post.contacts[i].iter().filter(|c| c.link == k).collect();
+                let LinkShape::Solid(s) = f.link_shape(k) else {
+                    unreachable!()
+                };
+                let part = &s.parts()[0];
+                let Primitive::Cylinder { half_length: h, .. } = part.primitive else {
+                    unreachable!()
+                };
+                let motion = f.link_motion(&post.angles[i], k, post.angles[i][k]);
+                let local = obj.pose().inverse() * motion * part.pose;
+                let (c, ex, ey, ez) = (
+                    local * Point3::origin(),
+                    local.rotation * Vector3::x(),
+                    local.rotation * Vector3::y(),
+                    local.rotation * Vector3::z(),
+                );
+                let pi = std::f64::consts::PI;
+                let ring = |b: Real| ex * (pi * b).cos() + ey * (pi * b).sin();
+                let along = |b: Real| (ey * (pi * b).cos() - ex * (pi * b).sin()) * pi;
+                let mut refs = patch_minima(
+                    &t,
+                    &|a, b| c + ez * (a * h) + ring(b) * rho,
+                    &|_, b| (ez * h, along(b) * rho),
+                    true,
+                );
+                for side in [-1.0, 1.0] {
+                    let end = c + ez * (side * h);
+                    refs.extend(curve_minima(&t, &|b| end + ring(b) * rho, &|b| along(b) * rho));
+                    refs.extend(patch_minima(
+                        &t,
+                        &|a, b| end + ring(b) * (rho * 0.5 * (a + 1.0)),
+                        &|a, b| (ring(b) * (0.5 * rho), along(b) * (rho * 0.5 * (a + 1.0))),
+                        true,
+                    ));
+                }
+                let gap = refs.iter().map(|r| r.0).fold(Real::INFINITY, Real::min);
+                assert!(gap > -1e-9, "finger {i} link {k}: gap {gap}");
+                if contacts.is_empty() {
+                    continue;
+                }
+                assert!(gap < 1e-9, "finger {i} link {k}: gap {gap}");
+                for ct in contacts {
+                    let q = obj.pose().inverse() * ct.point;
+                    let d = refs
+                        .iter()
+                        .filter(|r| r.0 < 1e-9)
+                        .map(|r| (t.nearest(&r.1).1 - q).norm())
+                        .fold(Real::INFINITY, Real::min);
+                    assert!(
+                        d < 1e-9,
+                        "finger {i} link {k}: contact {} is {d} m from the reference",
+                        ct.point
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 4, "{checked}");
+}

@@ -179,3 +179,41 @@ impl<'a> MeshCache<'a> {
         Ok((dir, rel))
     }
 }
+
+#[cfg(all(test, feature = "mesh-io"))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mesh_named_several_ways_is_read_once_and_built_once_per_scale() {
+        let dir = std::env::temp_dir().join(format!("forceflow-meshes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // One triangle, ASCII STL.
+        let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        std::fs::write(dir.join("a.stl"), stl).unwrap();
+        let options = UrdfOptions {
+            mesh_dir: Some(dir.clone()),
+            ..Default::default()
+        };
+        let mut cache = MeshCache::new(&options);
+        let mesh = |filename: &str, scale: Option<[Real; 3]>| urdf_rs::Geometry::Mesh {
+            filename: filename.into(),
+            scale: scale.map(urdf_rs::Vec3),
+        };
+        for name in ["a.stl", "./a.stl", "package://hand/a.stl", "file://a.stl"] {
+            let (p, shape) = cache.primitive(&mesh(name, None)).unwrap();
+            assert!(matches!(p, Primitive::TriMesh { ref triangles, .. } if triangles.len() == 1));
+            assert!(shape.is_some());
+        }
+        let (p, _) = cache.primitive(&mesh("a.stl", Some([2.0, 2.0, 2.0]))).unwrap();
+        let Primitive::TriMesh { vertices, .. } = p else {
+            panic!()
+        };
+        assert_eq!(vertices[1], crate::math::Point3::new(2.0, 0.0, 0.0));
+        // One file read, its bytes counted once; five uses of its triangle; two scales built.
+        assert_eq!(cache.read.len(), 1);
+        assert_eq!(cache.bytes, stl.len() as u64);
+        assert_eq!(cache.triangles, 5);
+        assert_eq!(cache.built.len(), 2);
+    }
+}
