@@ -287,3 +287,56 @@ fn certification_takes_a_coupled_hand() {
     let (certified, model_only) = arrow_counts(&d);
     assert!(certified + model_only > 0);
 }
+
+#[test]
+fn a_coupled_gripper_file_gets_a_diagram_that_clarabel_confirms() {
+    // tests/data/coupled_gripper.urdf: one actuator driving four joints (the second finger
+    // mirrors the first, each distal joint follows its proximal at 0.5, offset -0.1), sensor
+    // pads on fixed joints beside the tips.
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/coupled_gripper.urdf");
+    let h = hand_from_urdf_file(&file, &UrdfOptions::default()).unwrap();
+    let acts = h.hand.actuators();
+    assert_eq!(acts.len(), 1);
+    let ratios: Vec<(Real, Real)> = acts[0].drives().iter().map(|d| (d.ratio, d.offset)).collect();
+    assert_eq!(ratios, [(1.0, 0.0), (0.5, -0.1), (1.0, 0.0), (0.5, -0.1)]);
+    // The tips are the tip frames, not the pads.
+    assert!((h.hand.fingers()[0].tip() - Point3::new(-0.04, 0.0, 0.09)).norm() < 1e-15);
+    let scene = |method| {
+        Scene {
+            hand: h.hand.clone(),
+            torques: Command::Actuators(vec![0.5]),
+            object: Object::try_new(Shape::sphere(0.02).unwrap(), Isometry3::identity(), -Vector3::z())
+                .unwrap(),
+            friction: forceflow::paper::friction(),
+            orientations: vec![Rotation3::identity()],
+            envelop: EnvelopOptions {
+                palm_contact: false,
+                tip_contacts: true,
+            },
+            method,
+            skip_palm_crossing: false,
+        }
+        .validate()
+        .unwrap()
+    };
+    let grid = Grid {
+        plane: Plane::xz(0.0),
+        u_range: (-0.03, 0.03),
+        v_range: (0.02, 0.09),
+        n: 8,
+    };
+    let axes: Vec<FlowAxis> = ["x", "z"].iter().filter_map(|a| FlowAxis::world(a)).collect();
+    let a = force_flow(&scene(Method::Auto), &grid, &axes).unwrap();
+    let b = force_flow(&scene(Method::Clarabel), &grid, &axes).unwrap();
+    let mut arrows = 0;
+    for (x, y) in a.cells.iter().zip(&b.cells) {
+        assert_eq!(x.state.code(), y.state.code(), "{}", x.p_g);
+        if let (CellState::Flow { axes: fa, .. }, CellState::Flow { axes: ra, .. }) = (&x.state, &y.state) {
+            for (f, r) in fa.iter().zip(ra) {
+                assert_eq!(f.symbol(), r.symbol(), "{} {}", x.p_g, f.name);
+                arrows += usize::from(f.symbol() != "o");
+            }
+        }
+    }
+    assert!(arrows >= 20, "{arrows}");
+}
