@@ -77,9 +77,13 @@ pub(crate) fn descend(
             return None;
         }
         let g = n.normal.into_inner();
-        if (project(part, local, &(x - g * t_ref)) - x).norm() <= tol {
+        let y_ref = project(part, local, &(x - g * t_ref));
+        if (y_ref - x).norm() <= tol {
             break;
         }
+        // The fixed step is a candidate too: on an edge or a curved face it lands on the
+        // constrained minimum's neighbourhood in one projection where short steps zigzag.
+        let n_ref = shape.nearest(&y_ref);
         // Barzilai-Borwein: the last step over the change of the gradient along it.
         if let Some((px, pg)) = prev {
             let (s, y) = (x - px, g - pg);
@@ -100,7 +104,12 @@ pub(crate) fn descend(
             }
             t *= 0.5;
         }
-        let Some((y, ny, _)) = accepted else { break };
+        let long = n_ref.distance <= n.distance - 1e-4 * (y_ref - x).norm_squared() / t_ref;
+        let (y, ny) = match accepted {
+            Some((y, ny, _)) if !long || ny.distance <= n_ref.distance => (y, ny),
+            _ if long => (y_ref, n_ref),
+            _ => break,
+        };
         prev = Some((x, g));
         x = y;
         n = ny;
