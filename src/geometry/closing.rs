@@ -709,6 +709,8 @@ pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &Un
 /// each finger's link motions (and whether they are this evaluation's), each moved link's last
 /// clearance with its angle, and the evaluation order.
 struct Scratch {
+    /// Against a ball: its centre in each link's own frame.
+    centre: Vec<Vec<Point3>>,
     q: Vec<Vec<Real>>,
     motions: Vec<Vec<crate::math::Isometry3>>,
     fresh: Vec<bool>,
@@ -861,7 +863,21 @@ pub(crate) fn close_coupled(
         // clearance, less that speed times the angle since, still exceeds the smallest found
         // cannot be the smallest, and is not evaluated (the minimum is the same, bit for bit).
         let lipschitz = matches!(obj.shape.collider(), super::shape::Collider::Ball(_));
+        // A ball's radius, and its centre in each finger's frame before its first driven joint.
+        let ball = match obj.shape.collider() {
+            super::shape::Collider::Ball(b) => Some(b.radius),
+            _ => None,
+        };
+        let c_world = Point3::from(obj.pose.translation.vector);
+        let centre_base: Vec<Point3> = prefix
+            .iter()
+            .map(|t| t.inverse_transform_point(&c_world))
+            .collect();
         let scratch = std::cell::RefCell::new(Scratch {
+            centre: fingers
+                .iter()
+                .map(|f| vec![Point3::origin(); f.links()])
+                .collect(),
             q: angles.clone(),
             motions: motions0,
             fresh: vec![false; fingers.len()],
@@ -892,8 +908,41 @@ pub(crate) fn close_coupled(
                     break;
                 }
                 let (i, k) = moved[m];
-                let c = match fingers[i].link_shape(k) {
-                    LinkShape::Solid(s) => {
+                // Against a ball the same angle gives the same clearance in either mode.
+                let known = sc.last[m]
+                    .filter(|&(t0, _)| lipschitz && t0 == th)
+                    .map(|(_, c0)| c0);
+                let c = match (known, fingers[i].link_shape(k)) {
+                    (Some(c0), _) => c0,
+                    // Against a ball, the centre turned back into the link's frame, joint by
+                    // joint from the finger's first driven one (the ones before are fixed).
+                    (None, LinkShape::Solid(s)) if ball.is_some() => {
+                        if !sc.fresh[i] {
+                            let f = &fingers[i];
+                            let mut p = centre_base[i];
+                            for (j, (joint, &qj)) in
+                                f.joints().iter().zip(&sc.q[i]).enumerate().skip(first[i])
+                            {
+                                p = joint.turn_point(&p, -qj);
+                                sc.centre[i][j] = p;
+                            }
+                            sc.fresh[i] = true;
+                        }
+                        let radius = ball.unwrap_or(0.0);
+                        match super::solid::ball_clearance(s, &sc.centre[i][k], radius) {
+                            Some(c) => c,
+                            None => {
+                                fingers[i].link_motions_from(
+                                    &sc.q[i],
+                                    first[i],
+                                    prefix[i],
+                                    &mut sc.motions[i],
+                                );
+                                super::solid::clearance(s, &sc.motions[i][k], obj, moved_scale[m])
+                            }
+                        }
+                    }
+                    (None, LinkShape::Solid(s)) => {
                         if !sc.fresh[i] {
                             fingers[i].link_motions_from(&sc.q[i], first[i], prefix[i], &mut sc.motions[i]);
                             sc.fresh[i] = true;
@@ -905,7 +954,7 @@ pub(crate) fn close_coupled(
                             super::solid::clearance_sign(s, motion, obj, moved_scale[m])
                         }
                     }
-                    _ => clear_of(&sc.q, i, k, depth),
+                    (None, _) => clear_of(&sc.q, i, k, depth),
                 };
                 sc.last[m] = Some((th, c));
                 best = best.min(c * w(m));

@@ -80,6 +80,35 @@ pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object
     )
 }
 
+/// The link's signed clearance to a ball of `radius` whose centre is `centre` in the link's
+/// own (zero-angle) frame: the centre's signed distance to each part less the radius (the
+/// closings' inner loop against a ball, which moves the centre instead of the link). `None`
+/// when the centre lies inside a mesh part (an open mesh has no inside to project from: the
+/// general clearance decides).
+pub(crate) fn ball_clearance(solid: &LinkSolid, centre: &Point3, radius: Real) -> Option<Real> {
+    let mut best = Real::INFINITY;
+    for (frame, _, s) in solid.shapes() {
+        let c = crate::math::pv(&frame.inverse_transform_point(centre));
+        let d = if s.as_trimesh().is_some() {
+            let proj = s.project_local_point(c, true);
+            if proj.is_inside {
+                return None;
+            }
+            (c - proj.point).length()
+        } else {
+            let proj = s.project_local_point(c, false);
+            let d = (c - proj.point).length();
+            if proj.is_inside {
+                -d
+            } else {
+                d
+            }
+        };
+        best = best.min(d - radius);
+    }
+    Some(best)
+}
+
 fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
     let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;

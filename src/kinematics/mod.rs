@@ -77,6 +77,16 @@ impl Joint {
         Isometry3::from_parts(Translation3::from(t), r)
     }
 
+    /// The point `p` turned by `angle` about this joint (Rodrigues' formula: one sine and
+    /// cosine, no rigid-motion products).
+    #[must_use]
+    pub(crate) fn turn_point(&self, p: &Point3, angle: Real) -> Point3 {
+        let (s, c) = angle.sin_cos();
+        let a = self.axis.into_inner();
+        let v = p - self.origin;
+        self.origin + v * c + a.cross(&v) * s + a * (a.dot(&v) * (1.0 - c))
+    }
+
     /// The rigid motion of turning by `angle` about this joint.
     #[must_use]
     pub fn rotation(&self, angle: Real) -> Isometry3 {
