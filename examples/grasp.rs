@@ -2,15 +2,15 @@
 //! hand is coupled), or `{"outside": "<reason>"}`.
 //!
 //! ```text
-//! cargo run --release --example grasp -- --hand FILE.urdf [--palm LINK]
+//! cargo run --release --example grasp -- --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z]
 //!     --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
-//!     --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,...] --torques=T1,...
+//!     --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... | --joint-state=FILE.json] --torques=T1,...
 //!     [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact]
-//!     [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--list]
+//!     [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--list] [--mesh-dir=DIR]
 //! ```
 //!
-//! `--angles` and `--torques` follow the actuator order that `--list` prints. Bad input: one
-//! line on stderr, exit code 2.
+//! `--angles` and `--torques` follow the actuator order that `--list` prints; `--joint-state`
+//! gives the angles by name (`{"name": angle}`). Bad input: one line on stderr, exit code 2.
 
 mod common;
 

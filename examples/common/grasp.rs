@@ -30,10 +30,11 @@ const VALUED: [&str; 15] = [
 ];
 const SWITCHES: [&str; 2] = ["--tip-contacts", "--list"];
 
-/// `grasp --hand FILE.urdf [--palm LINK] --object sphere:R | tsuzumi:r | cylinder:R,H |
-/// mesh:FILE --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,...] --torques=T1,... [--mu=M]
-/// [--edges=L] [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--tip-contacts]
-/// [--tolerance=D] [--list]`.
+/// `grasp --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z] --object sphere:R | tsuzumi:r |
+/// cylinder:R,H | mesh:FILE --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... |
+/// --joint-state=FILE.json] --torques=T1,... [--mu=M] [--edges=L]
+/// [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D]
+/// [--list] [--mesh-dir=DIR]`.
 #[must_use]
 pub fn grasp(args: &[String]) -> ToolOutput {
     match grasp_inner(args) {
@@ -311,6 +312,15 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
 
 /// The actuator angles of a joint-state file (`{"name": angle}`).
 fn joint_state(h: &UrdfHand, file: &str) -> Result<Vec<Real>, String> {
+    let size = std::fs::metadata(file)
+        .map_err(|e| format!("--joint-state {file:?}: {e}"))?
+        .len();
+    if size > forceflow::limits::MAX_SNAPSHOT_BYTES as u64 {
+        return Err(format!(
+            "--joint-state {file:?}: {size} bytes is past the limit of {}",
+            forceflow::limits::MAX_SNAPSHOT_BYTES
+        ));
+    }
     let text = std::fs::read_to_string(file).map_err(|e| format!("--joint-state {file:?}: {e}"))?;
     let map: std::collections::BTreeMap<String, Real> =
         serde_json::from_str(&text).map_err(|e| format!("--joint-state {file:?}: {e}"))?;
