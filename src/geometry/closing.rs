@@ -849,12 +849,16 @@ pub(crate) fn close_coupled(
             .zip(&first)
             .map(|((f, q), &j0)| f.chain_prefix(q, j0))
             .collect();
+        // (Against a ball the motions are needed only when a centre lies inside a mesh part:
+        // then they are built whole.)
         let motions0: Vec<Vec<crate::math::Isometry3>> = fingers
             .iter()
             .zip(&angles)
             .map(|(f, q)| {
                 let mut m = Vec::new();
-                f.link_motions_into(q, &mut m);
+                if !matches!(obj.shape.collider(), super::shape::Collider::Ball(_)) {
+                    f.link_motions_into(q, &mut m);
+                }
                 m
             })
             .collect();
@@ -932,12 +936,7 @@ pub(crate) fn close_coupled(
                         match super::solid::ball_clearance(s, &sc.centre[i][k], radius) {
                             Some(c) => c,
                             None => {
-                                fingers[i].link_motions_from(
-                                    &sc.q[i],
-                                    first[i],
-                                    prefix[i],
-                                    &mut sc.motions[i],
-                                );
+                                fingers[i].link_motions_into(&sc.q[i], &mut sc.motions[i]);
                                 super::solid::clearance(s, &sc.motions[i][k], obj, moved_scale[m])
                             }
                         }
