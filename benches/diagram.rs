@@ -7,6 +7,10 @@ use forceflow::diagram::{force_flow, Scene};
 use forceflow::paper;
 use forceflow::wrench::Method;
 
+#[path = "../examples/common/hands.rs"]
+#[allow(dead_code)]
+mod hands;
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("diagram");
     g.sample_size(20);
@@ -44,43 +48,7 @@ fn bench(c: &mut Criterion) {
 /// 24 x 24, against the uncoupled paper figure fig12 at 24 x 24, one thread each: the time per
 /// cell of a coupled diagram.
 fn coupled(c: &mut Criterion) {
-    use forceflow::diagram::{FlowAxis, Grid, Plane};
-    use forceflow::geometry::{EnvelopOptions, Object, Shape};
-    use forceflow::grasp::Command;
-    use forceflow::math::{Isometry3, Rotation3, Vector3};
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/bh8_class.urdf");
-    let hand = forceflow::urdf::hand_from_urdf_file(file, &forceflow::urdf::UrdfOptions::default())
-        .expect("shipped hand")
-        .hand
-        .with_held(0, 0.0)
-        .expect("within limits");
-    let scene = Scene {
-        hand,
-        torques: Command::Actuators(vec![0.0, 0.3, 0.3, 0.3]),
-        object: Object::try_new(
-            Shape::sphere(0.035).expect("valid"),
-            Isometry3::identity(),
-            -Vector3::z(),
-        )
-        .expect("valid"),
-        friction: paper::friction(),
-        orientations: vec![Rotation3::identity()],
-        envelop: EnvelopOptions {
-            palm_contact: false,
-            tip_contacts: true,
-        },
-        method: Method::Auto,
-        skip_palm_crossing: false,
-    }
-    .validate()
-    .expect("valid scene");
-    let grid = Grid {
-        plane: Plane::yz(0.0),
-        u_range: (-0.05, 0.05),
-        v_range: (0.06, 0.16),
-        n: 24,
-    };
-    let axes: Vec<FlowAxis> = ["y", "z"].iter().filter_map(|a| FlowAxis::world(a)).collect();
+    let (scene, grid, axes) = hands::bh8_scene(24).expect("the shipped hand");
     let fig = paper::figure("fig12").expect("preset");
     let (paper_scene, paper_grid, paper_axes) = (fig.valid_scene(), fig.grid(24), fig.axes());
     let serial = rayon::ThreadPoolBuilder::new()

@@ -77,6 +77,18 @@ pub struct Phi {
     inner: Vec<CoupledBlock>,
 }
 
+/// Checks a per-actuator command: `n` finite torques.
+fn check_actuators(torques: &[Real], n: usize) -> Result<()> {
+    if torques.len() != n {
+        return Err(crate::Error::DimensionMismatch {
+            what: crate::Subject::Named("actuator torques"),
+            expected: n,
+            got: torques.len(),
+        });
+    }
+    crate::error::check_finite(crate::Subject::Named("actuator torques"), torques)
+}
+
 /// What every direction of one multi-direction solve needs to know.
 pub(crate) enum Global {
     Infeasible,
@@ -198,14 +210,7 @@ impl Phi {
                 reason: "this Phi has one actuator per joint: use set_torques".into(),
             });
         }
-        if torques.len() != self.actuator_rows.len() {
-            return Err(crate::Error::DimensionMismatch {
-                what: crate::Subject::Named("actuator torques"),
-                expected: self.actuator_rows.len(),
-                got: torques.len(),
-            });
-        }
-        crate::error::check_finite(crate::Subject::Named("actuator torques"), torques)?;
+        check_actuators(torques, self.actuator_rows.len())?;
         for (&(b, r), &t) in self.actuator_rows.iter().zip(torques) {
             self.blocks[b].tau[r] = t;
         }
@@ -353,28 +358,13 @@ impl Phi {
                 }
             }
             Command::Actuators(t) if self.is_coupled() => {
-                if t.len() != self.actuator_rows.len() {
-                    return Err(crate::Error::DimensionMismatch {
-                        what: crate::Subject::Named("actuator torques"),
-                        expected: self.actuator_rows.len(),
-                        got: t.len(),
-                    });
-                }
-                crate::error::check_finite(crate::Subject::Named("actuator torques"), t)?;
+                check_actuators(t, self.actuator_rows.len())?;
                 for (&(b, r), &v) in self.actuator_rows.iter().zip(t) {
                     taus[b][r] = v;
                 }
             }
             Command::Actuators(t) => {
-                let n: usize = self.blocks[..self.fingers].iter().map(|b| b.tau.len()).sum();
-                if t.len() != n {
-                    return Err(crate::Error::DimensionMismatch {
-                        what: crate::Subject::Named("actuator torques"),
-                        expected: n,
-                        got: t.len(),
-                    });
-                }
-                crate::error::check_finite(crate::Subject::Named("actuator torques"), t)?;
+                check_actuators(t, self.blocks[..self.fingers].iter().map(|b| b.tau.len()).sum())?;
                 let mut at = 0;
                 for slot in &mut taus[..self.fingers] {
                     let k = slot.len();
