@@ -52,25 +52,7 @@ impl Tsuzumi {
         // The lateral meridian: local minima of the squared distance from a dense scan,
         // refined by bisection on its derivative.
         let dd = |s: Real| -(d - self.rho(s)) * 2.0 * self.k * s + (s - q.y);
-        let n = 600;
-        let s_at = |i: usize| -self.h + 2.0 * self.h * i as Real / n as Real;
-        for i in 0..n {
-            let (mut a, mut b) = (s_at(i), s_at(i + 1));
-            if !(dd(a) <= 0.0 && dd(b) >= 0.0) {
-                continue;
-            }
-            for _ in 0..200 {
-                let m = 0.5 * (a + b);
-                if m <= a || m >= b {
-                    break;
-                }
-                if dd(m) <= 0.0 {
-                    a = m;
-                } else {
-                    b = m;
-                }
-            }
-            let s = 0.5 * (a + b);
+        for s in rising_roots(&dd, -self.h, self.h, 600) {
             let dist = ((d - self.rho(s)).powi(2) + (s - q.y).powi(2)).sqrt();
             if dist < best.0 {
                 let normal = (e - Vector3::y() * 2.0 * self.k * s).normalize();
@@ -161,30 +143,7 @@ fn box_reference(t: &Tsuzumi, box_pose: &Isometry3, e: Vector3) -> Vec<(Real, Po
                 box_pose * Point3::from(l)
             };
             let dir = box_pose.rotation * Vector3::ith(axis, 1.0);
-            let df = |s: Real| t.gradient(&point(s)).dot(&dir);
-            let n = 400;
-            for i in 0..n {
-                let (mut a, mut b) = (
-                    -1.0 + 2.0 * i as Real / n as Real,
-                    -1.0 + 2.0 * (i + 1) as Real / n as Real,
-                );
-                if !(df(a) <= 0.0 && df(b) >= 0.0) {
-                    continue;
-                }
-                for _ in 0..200 {
-                    let m = 0.5 * (a + b);
-                    if m <= a || m >= b {
-                        break;
-                    }
-                    if df(m) <= 0.0 {
-                        a = m;
-                    } else {
-                        b = m;
-                    }
-                }
-                let p = point(0.5 * (a + b));
-                out.push((t.nearest(&p).0, p));
-            }
+            out.extend(curve_minima(t, &point, &|_| dir));
         }
     }
     // Faces: normal along each axis, both sides.
@@ -536,13 +495,23 @@ fn curve_minima(
     tangent: &dyn Fn(Real) -> Vector3,
 ) -> Vec<(Real, Point3)> {
     let df = |b: Real| t.gradient(&p(b)).dot(&tangent(b));
-    let n = 400;
+    rising_roots(&df, -1.0, 1.0, 400)
+        .into_iter()
+        .map(|b| {
+            let q = p(b);
+            (t.nearest(&q).0, q)
+        })
+        .collect()
+}
+
+/// The points of `[lo, hi]` where `df` rises through zero (minima of the function it is the
+/// derivative of): `n` intervals scanned for `df(a) <= 0 <= df(b)`, each bracket bisected to
+/// rounding.
+fn rising_roots(df: &dyn Fn(Real) -> Real, lo: Real, hi: Real, n: usize) -> Vec<Real> {
+    let at = |i: usize| lo + (hi - lo) * i as Real / n as Real;
     let mut out = Vec::new();
     for i in 0..n {
-        let (mut a, mut b) = (
-            -1.0 + 2.0 * i as Real / n as Real,
-            -1.0 + 2.0 * (i + 1) as Real / n as Real,
-        );
+        let (mut a, mut b) = (at(i), at(i + 1));
         if !(df(a) <= 0.0 && df(b) >= 0.0) {
             continue;
         }
@@ -557,8 +526,7 @@ fn curve_minima(
                 b = m;
             }
         }
-        let q = p(0.5 * (a + b));
-        out.push((t.nearest(&q).0, q));
+        out.push(0.5 * (a + b));
     }
     out
 }
