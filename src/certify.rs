@@ -123,7 +123,7 @@ impl Certification {
 
 /// The certainty of each axis of a model cell from the robust cell at the same `p_G`: an arrow
 /// is certified when the robust cell slides the same way along that axis.
-fn certainties(model: &[AxisFlow], robust: &CellState) -> Vec<Certainty> {
+pub(crate) fn certainties(model: &[AxisFlow], robust: &CellState) -> Vec<Certainty> {
     let robust_sense = |name: &str| match robust {
         CellState::Flow { axes, .. } => axes
             .iter()
@@ -182,6 +182,7 @@ pub fn certified_diagram(
                 .for_each(|a| a.certainty = Some(Certainty::NoArrow));
         }
     }
+    d.certified_orientations = Some(cert.orientations().len());
     for r in robust_cells {
         let (k, state) = r?;
         if let CellState::Flow { axes, .. } = &mut d.cells[k].state {

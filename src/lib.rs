@@ -42,4 +42,7 @@ pub mod synthesis;
 pub mod urdf;
 pub mod wrench;
 
+#[cfg(test)]
+mod reduced_accuracy;
+
 pub use error::{limits, Error, Result, Subject, UrdfReason};

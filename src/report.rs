@@ -19,7 +19,9 @@ fn v3(v: &Vector3) -> Value {
 /// (`{f^min}^min`, `{f^max}^max` of the world force components), outside cells `reason`.
 /// Flow cells of a certified diagram ([`crate::certify::certified_diagram`]) also have
 /// `certified` (axis name to `true` when that axis's arrow holds for the exact Coulomb cone at
-/// every orientation of the set, `false` otherwise, an `"o"` axis included).
+/// every orientation of the set, `false` otherwise, an `"o"` axis included). `counts` holds
+/// the number of cells per state ([`Diagram::state_counts`]); a certified diagram also has
+/// `certified_orientations`.
 #[must_use]
 pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
     let cells: Vec<Value> = d
@@ -48,18 +50,25 @@ pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
                 }
                 CellState::Outside { reason, .. } => o["reason"] = json!(reason.to_string()),
                 CellState::SolverTrouble { trouble, .. } => o["detail"] = json!(trouble.to_string()),
-                CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } => {}
+                CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } | CellState::Undetermined { .. } => {}
             }
             o
         })
         .collect();
-    json!({
+    let counts: serde_json::Map<String, Value> =
+        d.state_counts().into_iter().map(|(k, n)| (k.to_string(), json!(n))).collect();
+    let mut v = json!({
         "figure": figure,
         "object": object,
         "axes": d.axes.iter().map(|a| a.name.clone()).collect::<Vec<_>>(),
         "n": d.grid.n,
+        "counts": counts,
         "cells": cells,
-    })
+    });
+    if let Some(n) = d.certified_orientations {
+        v["certified_orientations"] = json!(n);
+    }
+    v
 }
 
 fn condition_json(c: &ConditionReport) -> Value {
@@ -225,6 +234,7 @@ pub fn synthesis_json(
             "margin_ii": b.margin.condition_ii.map(|w| w.margin),
             "no_equilibrium": b.margin.no_equilibrium,
             "outside": b.margin.outside,
+            "undetermined": b.margin.undetermined,
             "report": report.map(transition_json),
         })),
         "evaluations": s.evaluations,

@@ -13,6 +13,14 @@
 //! the magnitudes of the LP terms they add up), so the test is invariant under a change of
 //! units and LP rounding never becomes an arrow.
 //!
+//! **Accuracy.** A verdict rests only on full-accuracy outcomes, and each value counts with its
+//! own error bound ([`SupportOutcome::Bounded::gap`]: `0` on the simplex path, the duality gap
+//! of the exact cone's certificate or of clarabel's solve): the band is widened by the largest
+//! gap behind the direction's two values, so an arrow's value clears the band by more than its
+//! error. A reduced-accuracy outcome at any orientation (clarabel's `AlmostSolved`,
+//! `AlmostPrimalInfeasible`, `AlmostDualInfeasible`) makes the direction
+//! [`SlidingOutcome::Undetermined`], never an arrow, an empty Phi or an unbounded side.
+//!
 //! One accumulator, [`Theorem1`], computes this everywhere (the diagrams, the pipes, and
 //! [`sliding_test`]), fed one Phi at a time, so an orientation set need not sit in memory.
 
@@ -51,7 +59,8 @@ pub struct SlidingVerdict {
     pub min_min: Real,
     /// `{f_e^max}^max`.
     pub max_max: Real,
-    /// The sign tolerance `tol` the verdict used (module docs).
+    /// The sign tolerance the verdict used: the band `SIGN_REL * scale` plus the largest error
+    /// bound of the values behind it (module docs).
     pub tolerance: Real,
     /// `Some(sense)` in case (i): sliding toward `sense` is guaranteed; `None` in case (ii).
     pub slides: Option<Sense>,
@@ -108,6 +117,11 @@ pub enum SlidingOutcome {
         /// `Positive` when `f_e` is unbounded above, `Negative` when unbounded below.
         side: Sense,
     },
+    /// A solver answered for this orientation only at reduced accuracy: no verdict rests on it.
+    Undetermined {
+        /// Index in the orientation set.
+        orientation: usize,
+    },
     /// A solver gave no verdict for this orientation.
     SolverTrouble {
         /// Index in the orientation set.
@@ -132,6 +146,7 @@ impl SlidingOutcome {
     pub fn orientation(&self) -> Option<usize> {
         match self {
             SlidingOutcome::Infeasible { orientation }
+            | SlidingOutcome::Undetermined { orientation }
             | SlidingOutcome::Unbounded { orientation, .. }
             | SlidingOutcome::SolverTrouble { orientation, .. } => Some(*orientation),
             SlidingOutcome::Verdict(_) | SlidingOutcome::NoOrientations => None,
@@ -168,6 +183,7 @@ pub struct Theorem1 {
     lo: Vec<Real>,
     hi: Vec<Real>,
     scale: Vec<Real>,
+    gap: Vec<Real>,
     failure: Vec<Option<SlidingOutcome>>,
     orientations: usize,
     supports: Vec<SupportOutcome>,
@@ -198,6 +214,8 @@ impl Theorem1 {
         self.hi.resize(n, Real::NEG_INFINITY);
         self.scale.clear();
         self.scale.resize(n, 0.0);
+        self.gap.clear();
+        self.gap.resize(n, 0.0);
         self.failure.clear();
         self.failure.resize(n, None);
         self.orientations = 0;
@@ -240,13 +258,17 @@ impl Theorem1 {
         for (j, pair) in supports.chunks_exact(2).enumerate() {
             for (side, s) in pair.iter().enumerate() {
                 let fail = match s {
-                    SupportOutcome::Bounded { value, scale, .. } => {
+                    _ if !s.is_full_accuracy() && !matches!(s, SupportOutcome::SolverTrouble(_)) => {
+                        SlidingOutcome::Undetermined { orientation: k }
+                    }
+                    SupportOutcome::Bounded { value, scale, gap, .. } => {
                         if side == 0 {
                             self.lo[j] = self.lo[j].min(-value);
                         } else {
                             self.hi[j] = self.hi[j].max(*value);
                         }
                         self.scale[j] = self.scale[j].max(*scale);
+                        self.gap[j] = self.gap[j].max(*gap);
                         continue;
                     }
                     SupportOutcome::Unbounded { .. } => SlidingOutcome::Unbounded {
@@ -258,6 +280,7 @@ impl Theorem1 {
                         },
                     },
                     SupportOutcome::Infeasible => SlidingOutcome::Infeasible { orientation: k },
+                    SupportOutcome::AlmostInfeasible => SlidingOutcome::Undetermined { orientation: k },
                     SupportOutcome::SolverTrouble(t) => SlidingOutcome::SolverTrouble {
                         orientation: k,
                         trouble: t.clone(),
@@ -295,7 +318,7 @@ impl Theorem1 {
 
     /// The verdict of direction `j` from the values so far (meaningful only without failure).
     pub(crate) fn verdict_unchecked(&self, j: usize) -> SlidingVerdict {
-        SlidingVerdict::from_values(self.lo[j], self.hi[j], SIGN_REL * self.scale[j])
+        SlidingVerdict::from_values(self.lo[j], self.hi[j], SIGN_REL * self.scale[j] + self.gap[j])
     }
 
     /// Theorem 1 for every direction, in order.

@@ -315,7 +315,8 @@ impl SnapshotFinger {
 }
 
 /// The JSON report of Phi's twelve extremes printed by the `phi_extremes` example:
-/// `{"status": "bounded" | "unbounded" | "infeasible" | "solver_trouble", "force_min": [..],
+/// `{"status": "bounded" | "unbounded" | "infeasible" | "undetermined" | "solver_trouble",
+/// "force_min": [..],
 /// "force_max": [..], "moment_min": [..], "moment_max": [..]}` with `null` for an infinite side;
 /// the arrays are absent when infeasible, and `"detail"` names the trouble.
 #[must_use]
@@ -336,6 +337,7 @@ pub fn extremes_report(outcome: &crate::wrench::PhiOutcome) -> serde_json::Value
         PhiOutcome::Bounded(e) => arrays(e, "bounded"),
         PhiOutcome::Unbounded(e) => arrays(e, "unbounded"),
         PhiOutcome::Infeasible => json!({"status": "infeasible"}),
+        PhiOutcome::AlmostInfeasible => json!({"status": "undetermined", "detail": "infeasible at reduced accuracy"}),
         PhiOutcome::SolverTrouble(t) => json!({"status": "solver_trouble", "detail": t.to_string()}),
     }
 }

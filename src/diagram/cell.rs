@@ -160,6 +160,9 @@ fn failure_state(f: &SlidingOutcome) -> CellState {
         SlidingOutcome::Unbounded { orientation, .. } => CellState::Unbounded {
             orientation: *orientation,
         },
+        SlidingOutcome::Undetermined { orientation } => CellState::Undetermined {
+            orientation: *orientation,
+        },
         SlidingOutcome::SolverTrouble { orientation, trouble } => CellState::SolverTrouble {
             orientation: *orientation,
             trouble: trouble.clone(),

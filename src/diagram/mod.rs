@@ -266,6 +266,12 @@ pub enum CellState {
         /// Orientation index.
         orientation: usize,
     },
+    /// A solver answered for this orientation only at reduced accuracy: the cell has no
+    /// verdict ([`crate::sliding::SlidingOutcome::Undetermined`]).
+    Undetermined {
+        /// Orientation index.
+        orientation: usize,
+    },
     /// A solver gave no verdict.
     SolverTrouble {
         /// Orientation index.
@@ -276,7 +282,18 @@ pub enum CellState {
 }
 
 impl CellState {
-    /// `"flow"`, `"no_equilibrium"`, `"outside"`, `"unbounded"`, `"solver_trouble"`.
+    /// Every [`CellState::code`], in the order of the variants.
+    pub const CODES: [&'static str; 6] = [
+        "flow",
+        "no_equilibrium",
+        "outside",
+        "unbounded",
+        "undetermined",
+        "solver_trouble",
+    ];
+
+    /// `"flow"`, `"no_equilibrium"`, `"outside"`, `"unbounded"`, `"undetermined"`,
+    /// `"solver_trouble"`.
     #[must_use]
     pub fn code(&self) -> &'static str {
         match self {
@@ -284,6 +301,7 @@ impl CellState {
             CellState::NoEquilibrium { .. } => "no_equilibrium",
             CellState::Outside { .. } => "outside",
             CellState::Unbounded { .. } => "unbounded",
+            CellState::Undetermined { .. } => "undetermined",
             CellState::SolverTrouble { .. } => "solver_trouble",
         }
     }
@@ -320,6 +338,21 @@ pub struct Diagram {
     pub axes: Vec<FlowAxis>,
     /// Cells, `j` major then `i` (row by row along `v`).
     pub cells: Vec<Cell>,
+    /// In a certified diagram ([`crate::certify::certified_diagram`]), the number of
+    /// orientations its arrows were checked at under the exact Coulomb cone; `None` otherwise.
+    pub certified_orientations: Option<usize>,
+}
+
+impl Diagram {
+    /// The number of cells in each state, for every code of [`CellState::CODES`] (zeros
+    /// included): the summary of a diagram, reduced-accuracy cells counted as `"undetermined"`.
+    #[must_use]
+    pub fn state_counts(&self) -> Vec<(&'static str, usize)> {
+        CellState::CODES
+            .iter()
+            .map(|&code| (code, self.cells.iter().filter(|c| c.state.code() == code).count()))
+            .collect()
+    }
 }
 
 /// A scene checked once ([`Scene::validate`]): what diagrams, pipes and cell evaluations take,
@@ -428,5 +461,6 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
         grid: *grid,
         axes: axes.to_vec(),
         cells,
+        certified_orientations: None,
     })
 }

@@ -31,6 +31,10 @@ pub(super) fn collect(
     let mut points = Vec::with_capacity(out.len());
     let mut rays = Vec::new();
     for o in out {
+        // A projection's vertices and rays are facts about Phi: none rests on a reduced solve.
+        if !o.is_full_accuracy() && !matches!(o, SupportOutcome::SolverTrouble(_)) {
+            return Err(Stop::Trouble(SolverTrouble::ReducedAccuracy));
+        }
         match o {
             SupportOutcome::Bounded { point, scale, .. } => points.push(Support {
                 point: project(point),
@@ -42,6 +46,7 @@ pub(super) fn collect(
                 }
             }
             SupportOutcome::Infeasible => return Err(Stop::Infeasible),
+            SupportOutcome::AlmostInfeasible => return Err(Stop::Trouble(SolverTrouble::ReducedAccuracy)),
             SupportOutcome::SolverTrouble(t) => return Err(Stop::Trouble(t.clone())),
         }
     }

@@ -129,6 +129,8 @@ enum Mark {
     Cross { k: Real },
     /// A filled dot of radius `r`.
     Dot { r: Real },
+    /// An open square of half-width `k`.
+    Square { k: Real },
 }
 
 /// Writes `mark` centred at `(x, y)`.
@@ -164,6 +166,13 @@ fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
         Mark::Dot { r } => writeln!(
             s,
             r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="#bbbbbb"/>"##
+        ),
+        Mark::Square { k } => writeln!(
+            s,
+            r##"<rect x="{a:.1}" y="{b:.1}" width="{w:.1}" height="{w:.1}" fill="none" stroke="#7b3fa0" stroke-width="1"/>"##,
+            a = x - k,
+            b = y - k,
+            w = 2.0 * k
         ),
     };
 }
@@ -211,8 +220,9 @@ impl Frame {
 #[must_use]
 pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
     let f = Frame::new(&d.grid);
+    let items = legend_items(d);
     let certified = is_certified(d);
-    let legend_h = if certified { 92.0 } else { 70.0 };
+    let legend_h = 70.0 + 22.0 * legend_rows(&items).saturating_sub(2) as Real;
     let (width, height) = (f.left + f.plot_w + 30.0, f.top + f.plot_h + 60.0 + legend_h);
     let mut s = String::new();
     let _ = write!(
@@ -243,7 +253,7 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
         let (u, v) = d.grid.coords(c.i, c.j);
         mark(&mut s, cell_mark(d, &c.state, f.cell), f.px(u), f.py(v));
     }
-    legend(&mut s, &f, certified);
+    legend(&mut s, &f, &items);
     s.push_str("</svg>\n");
     s
 }
@@ -307,6 +317,7 @@ fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
         CellState::Outside { .. } => Mark::Dot {
             r: (0.08 * cell).max(0.8),
         },
+        CellState::Undetermined { .. } => Mark::Square { k: 0.16 * cell },
     }
 }
 
@@ -318,28 +329,63 @@ fn is_certified(d: &Diagram) -> bool {
     })
 }
 
-/// The legend: each mark with its meaning (the two arrows of a certified diagram).
-fn legend(s: &mut String, f: &Frame, certified: bool) {
-    let ly = f.top + f.plot_h + 62.0;
+/// The legend's marks and meanings: the two arrows of a certified diagram (with its
+/// orientation count), and the reduced-accuracy square only where a cell has it.
+fn legend_items(d: &Diagram) -> Vec<(Mark, String)> {
     let arrow = |hollow| Mark::Arrow {
         dx: 1.0,
         dy: 0.0,
         len: 10.0,
         hollow,
     };
-    let mut items = vec![(arrow(false), "guaranteed sliding, Theorem 1 (i)")];
-    if certified {
-        items[0].1 = "certified (exact cone, every orientation)";
-        items.push((arrow(true), "model only (not certified)"));
+    let mut items = vec![(arrow(false), "guaranteed sliding, Theorem 1 (i)".to_string())];
+    if is_certified(d) {
+        items[0].1 = match d.certified_orientations {
+            Some(n) => format!("certified: exact Coulomb cone at these {n} orientations"),
+            None => "certified: exact Coulomb cone at the certification's orientations".to_string(),
+        };
+        items.push((arrow(true), "model only (not certified)".to_string()));
     }
     items.extend([
-        (Mark::Circle { r: 4.0 }, "undetermined, Theorem 1 (ii)"),
-        (Mark::Cross { k: 4.0 }, "no equilibrium (Phi empty)"),
-        (Mark::Dot { r: 2.0 }, "outside U_G (no enveloping posture)"),
+        (Mark::Circle { r: 4.0 }, "undetermined, Theorem 1 (ii)".to_string()),
+        (Mark::Cross { k: 4.0 }, "no equilibrium (Phi empty)".to_string()),
+        (Mark::Dot { r: 2.0 }, "outside U_G (no enveloping posture)".to_string()),
     ]);
-    for (k, (m, text)) in items.iter().enumerate() {
-        let x = f.left + (k % 2) as Real * 270.0;
-        let y = ly + (k / 2) as Real * 22.0;
+    if d.cells.iter().any(|c| matches!(c.state, CellState::Undetermined { .. })) {
+        items.push((Mark::Square { k: 4.0 }, "no verdict: reduced solver accuracy".to_string()));
+    }
+    items
+}
+
+/// Longer legend texts than this (in characters) take a row of their own.
+const LEGEND_COLUMN_CHARS: usize = 40;
+
+/// Each legend item's (column, row): two per row, a long text alone on its row.
+fn legend_slots(items: &[(Mark, String)]) -> Vec<(usize, usize)> {
+    let (mut col, mut row) = (0, 0);
+    let mut slots = Vec::with_capacity(items.len());
+    for (_, text) in items {
+        let wide = text.chars().count() > LEGEND_COLUMN_CHARS;
+        if col == 1 && wide {
+            (col, row) = (0, row + 1);
+        }
+        slots.push((col, row));
+        (col, row) = if col == 0 && !wide { (1, row) } else { (0, row + 1) };
+    }
+    slots
+}
+
+/// The number of legend rows.
+fn legend_rows(items: &[(Mark, String)]) -> usize {
+    legend_slots(items).last().map_or(0, |&(_, r)| r + 1)
+}
+
+/// Writes the legend below the plot ([`legend_slots`]).
+fn legend(s: &mut String, f: &Frame, items: &[(Mark, String)]) {
+    let ly = f.top + f.plot_h + 62.0;
+    for ((m, text), (col, row)) in items.iter().zip(legend_slots(items)) {
+        let x = f.left + col as Real * 270.0;
+        let y = ly + row as Real * 22.0;
         mark(s, *m, x + 8.0, y);
         let _ = writeln!(
             s,

@@ -90,6 +90,8 @@ pub struct PipeMargin {
     pub no_equilibrium: usize,
     /// Samples outside U_G, or whose posture overflows (for every command).
     pub outside: usize,
+    /// Samples where a solver answered only at reduced accuracy (no verdict rests on them).
+    pub undetermined: usize,
     /// Samples where Phi is unbounded along the tested direction or a solver gave no verdict.
     pub other: usize,
     /// The evaluation stopped early, below the floor it was given: the margins are upper bounds.
@@ -101,7 +103,7 @@ impl PipeMargin {
     /// pipe is unstable for another reason).
     #[must_use]
     pub fn worst(&self) -> Option<Real> {
-        if self.no_equilibrium + self.outside + self.other > 0 {
+        if self.no_equilibrium + self.outside + self.undetermined + self.other > 0 {
             return None;
         }
         match (self.condition_i, self.condition_ii) {
@@ -187,7 +189,7 @@ impl PreparedPipe {
                 Err(_) => Real::NEG_INFINITY,
                 Ok(phis) => match sample_margin(&s, phis, &command, Method::Auto, &mut ws)? {
                     SampleMargin::Value(v) => v,
-                    SampleMargin::NoEquilibrium | SampleMargin::Other => Real::MIN,
+                    SampleMargin::NoEquilibrium | SampleMargin::Undetermined | SampleMargin::Other => Real::MIN,
                 },
             };
             keyed.push((key, s));
@@ -240,6 +242,7 @@ impl PreparedPipe {
             condition_ii: None,
             no_equilibrium: 0,
             outside: 0,
+            undetermined: 0,
             other: 0,
             pruned: false,
         };
@@ -255,10 +258,10 @@ impl PreparedPipe {
             let v = match sample_margin(s, phis, &command, method, ws)? {
                 SampleMargin::Value(v) => v,
                 other => {
-                    if matches!(other, SampleMargin::NoEquilibrium) {
-                        m.no_equilibrium += 1;
-                    } else {
-                        m.other += 1;
+                    match other {
+                        SampleMargin::NoEquilibrium => m.no_equilibrium += 1,
+                        SampleMargin::Undetermined => m.undetermined += 1,
+                        _ => m.other += 1,
                     }
                     if floor.is_some() {
                         m.pruned = true;
@@ -389,6 +392,7 @@ pub struct MarginWorkspace {
 enum SampleMargin {
     Value(Real),
     NoEquilibrium,
+    Undetermined,
     Other,
 }
 
@@ -410,6 +414,7 @@ fn sample_margin(
     Ok(match ws.theorem.outcome(0) {
         crate::sliding::SlidingOutcome::Verdict(v) => SampleMargin::Value(v.margin(s.sense)),
         crate::sliding::SlidingOutcome::Infeasible { .. } => SampleMargin::NoEquilibrium,
+        crate::sliding::SlidingOutcome::Undetermined { .. } => SampleMargin::Undetermined,
         _ => SampleMargin::Other,
     })
 }

@@ -166,7 +166,8 @@ impl Problem {
         let qs = q.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
         let qs = if qs > 0.0 && qs.is_finite() { qs } else { 1.0 };
         let q: Vec<Real> = q.iter().map(|v| v / qs).collect();
-        let settings = DefaultSettings {
+        #[allow(unused_mut)]
+        let mut settings = DefaultSettings {
             verbose: false,
             tol_gap_abs: CLARABEL_TOL,
             tol_gap_rel: CLARABEL_TOL,
@@ -174,6 +175,8 @@ impl Problem {
             max_iter: 200,
             ..DefaultSettings::default()
         };
+        #[cfg(test)]
+        reduced::apply(&mut settings);
         let mut s = DefaultSolver::new(&pm, &q, &self.a, &self.b, &self.cones, settings)
             .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
         s.solve();
@@ -204,7 +207,7 @@ impl Problem {
                 ray: self.combine(&x),
                 accuracy,
             },
-            Verdict::Infeasible => return Err(Global::Trouble(SolverTrouble::Inconsistent)),
+            Verdict::Infeasible(_) => return Err(Global::Trouble(SolverTrouble::Inconsistent)),
             Verdict::Trouble(t) => return Err(Global::Trouble(t)),
         };
         Ok((outcome, x))
@@ -214,7 +217,7 @@ impl Problem {
 /// The verdict of one clarabel status. Matched exhaustively: a new status must be classified.
 enum Verdict {
     Solved(Accuracy),
-    Infeasible,
+    Infeasible(Accuracy),
     Unbounded(Accuracy),
     Trouble(SolverTrouble),
 }
@@ -223,7 +226,8 @@ fn classify(status: SolverStatus) -> Verdict {
     match status {
         SolverStatus::Solved => Verdict::Solved(Accuracy::Full),
         SolverStatus::AlmostSolved => Verdict::Solved(Accuracy::Reduced),
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Verdict::Infeasible,
+        SolverStatus::PrimalInfeasible => Verdict::Infeasible(Accuracy::Full),
+        SolverStatus::AlmostPrimalInfeasible => Verdict::Infeasible(Accuracy::Reduced),
         SolverStatus::DualInfeasible => Verdict::Unbounded(Accuracy::Full),
         SolverStatus::AlmostDualInfeasible => Verdict::Unbounded(Accuracy::Reduced),
         SolverStatus::MaxIterations => Verdict::Trouble(SolverTrouble::MaxIterations),
@@ -279,32 +283,88 @@ fn feasible_pinned(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -
     // Feasibility first, with a zero objective: when the primal is infeasible and an objective
     // is unbounded on its recession cone, both certificates exist and the homogeneous embedding
     // may return either, so an objective's status alone cannot tell infeasible from unbounded.
-    if !feasible(&p).map_err(Global::Trouble)? {
-        return Err(Global::Infeasible);
+    match feasible(&p).map_err(Global::Trouble)? {
+        (true, _) => Ok(p),
+        (false, Accuracy::Full) => Err(Global::Infeasible),
+        (false, Accuracy::Reduced) => Err(Global::AlmostInfeasible),
     }
-    Ok(p)
 }
 
-fn feasible(p: &Problem) -> Result<bool, SolverTrouble> {
+/// Whether the problem is feasible, and how accurately that was found. A feasible point found
+/// at reduced accuracy (`AlmostSolved` on the zero objective) still admits the objectives'
+/// solves, whose own accuracy then decides; a reduced infeasibility is never a verdict.
+fn feasible(p: &Problem) -> Result<(bool, Accuracy), SolverTrouble> {
     let (status, _, _, _) = p.solve(&vec![0.0; p.n])?;
     match classify(status) {
-        Verdict::Solved(_) | Verdict::Unbounded(_) => Ok(true),
-        Verdict::Infeasible => Ok(false),
+        Verdict::Solved(a) | Verdict::Unbounded(a) => Ok((true, a)),
+        Verdict::Infeasible(a) => Ok((false, a)),
         Verdict::Trouble(t) => Err(t),
     }
 }
 
 /// Origin membership: first whether Phi is non-empty, then whether `u_o = 0` is reachable.
+/// Either answer at reduced accuracy is [`Membership::Undetermined`].
 pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
     let run = || -> Result<Membership, SolverTrouble> {
-        if !feasible(&Problem::build(blocks, None))? {
-            return Ok(Membership::Infeasible);
+        match feasible(&Problem::build(blocks, None))? {
+            (_, Accuracy::Reduced) => return Ok(Membership::Undetermined),
+            (false, Accuracy::Full) => return Ok(Membership::Infeasible),
+            (true, Accuracy::Full) => {}
         }
-        Ok(if feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
-            Membership::Inside
-        } else {
-            Membership::Outside
+        Ok(match feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
+            (_, Accuracy::Reduced) => Membership::Undetermined,
+            (true, Accuracy::Full) => Membership::Inside,
+            (false, Accuracy::Full) => Membership::Outside,
         })
     };
     run().unwrap_or_else(Membership::SolverTrouble)
+}
+
+/// Tests' control of clarabel's settings on this thread, to force its reduced-accuracy
+/// statuses (`AlmostSolved`, `AlmostPrimalInfeasible`) on real problems.
+#[cfg(test)]
+pub(crate) mod reduced {
+    use super::{DefaultSettings, Real};
+    use std::cell::Cell;
+
+    /// Which reduced status to force.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub(crate) enum Force {
+        /// Stop after a few iterations and accept the iterate at the reduced tolerances:
+        /// `AlmostSolved` on a feasible problem.
+        AlmostSolved,
+        /// Full-accuracy infeasibility unreachable (`tol_infeas_rel = 0`), reduced reachable:
+        /// `AlmostPrimalInfeasible` on an infeasible problem.
+        AlmostInfeasible,
+    }
+
+    thread_local! {
+        static FORCE: Cell<Option<Force>> = const { Cell::new(None) };
+    }
+
+    /// Runs `f` with every clarabel solve on this thread forced toward `force`.
+    pub(crate) fn with<R>(force: Force, f: impl FnOnce() -> R) -> R {
+        FORCE.with(|c| c.set(Some(force)));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+        FORCE.with(|c| c.set(None));
+        r.unwrap_or_else(|e| std::panic::resume_unwind(e))
+    }
+
+    pub(super) fn apply(s: &mut DefaultSettings<Real>) {
+        match FORCE.with(Cell::get) {
+            None => {}
+            Some(Force::AlmostSolved) => {
+                s.max_iter = 3;
+                s.reduced_tol_gap_abs = 1e6;
+                s.reduced_tol_gap_rel = 1e6;
+                s.reduced_tol_feas = 1e6;
+                s.reduced_tol_ktratio = 1e6;
+            }
+            Some(Force::AlmostInfeasible) => {
+                s.tol_infeas_rel = 0.0;
+                s.tol_infeas_abs = 0.0;
+                s.max_iter = 60;
+            }
+        }
+    }
 }

@@ -4,7 +4,7 @@
 use super::fast::{self, LpWorkspace};
 use super::outcome::{SolverTrouble, SupportOutcome};
 use super::simplex::Solved;
-use super::{Global, Method, Phi};
+use super::{Method, Phi};
 use crate::math::{Real, Vector3, Wrench};
 
 /// The support value in one direction with the contact forces behind it.
@@ -46,8 +46,7 @@ impl Phi {
                         torque_gradient: None,
                     }
                 }
-                Err(Global::Infeasible) => empty(SupportOutcome::Infeasible),
-                Err(Global::Trouble(t)) => empty(SupportOutcome::SolverTrouble(t)),
+                Err(g) => empty(g.outcome()),
             };
         }
         let outcome = self.support_with(d, method);

@@ -219,6 +219,8 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         match feasible_basis(b, &mut ws) {
             Ok(()) => {}
             Err(Global::Infeasible) => return Membership::Infeasible,
+            // The simplex path decides at full accuracy; kept exhaustive for the type.
+            Err(Global::AlmostInfeasible) => return Membership::Undetermined,
             Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
         }
     }

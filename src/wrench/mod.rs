@@ -29,7 +29,7 @@
 //! cannot be completed).
 
 mod assemble;
-mod conic;
+pub(crate) mod conic;
 mod detail;
 mod exact;
 mod fast;
@@ -91,8 +91,22 @@ fn check_actuators(torques: &[Real], n: usize) -> Result<()> {
 
 /// What every direction of one multi-direction solve needs to know.
 pub(crate) enum Global {
+    /// Infeasible at full accuracy.
     Infeasible,
+    /// Infeasible only at reduced accuracy (clarabel's `AlmostPrimalInfeasible`).
+    AlmostInfeasible,
     Trouble(SolverTrouble),
+}
+
+impl Global {
+    /// The outcome every direction of the failed solve gets.
+    pub(crate) fn outcome(self) -> SupportOutcome {
+        match self {
+            Global::Infeasible => SupportOutcome::Infeasible,
+            Global::AlmostInfeasible => SupportOutcome::AlmostInfeasible,
+            Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
+        }
+    }
 }
 
 impl Phi {
@@ -389,6 +403,7 @@ impl Phi {
         match self.solve_dirs_into(&axis_directions(), method, &mut LpWorkspace::default(), &mut out) {
             Ok(()) => PhiOutcome::from_supports(&out),
             Err(Global::Infeasible) => PhiOutcome::Infeasible,
+            Err(Global::AlmostInfeasible) => PhiOutcome::AlmostInfeasible,
             Err(Global::Trouble(t)) => PhiOutcome::SolverTrouble(t),
         }
     }
@@ -463,12 +478,8 @@ impl Phi {
 
 /// Every outcome of a batch set to the failure `g`.
 fn fill_failure(g: Global, n: usize, out: &mut Vec<SupportOutcome>) {
-    let o = match g {
-        Global::Infeasible => SupportOutcome::Infeasible,
-        Global::Trouble(t) => SupportOutcome::SolverTrouble(t),
-    };
     out.clear();
-    out.resize(n, o);
+    out.resize(n, g.outcome());
 }
 
 /// A section of Phi through the origin of one half of wrench space.

@@ -28,6 +28,9 @@ pub enum SolverTrouble {
     NotRun,
     /// The solver refused the problem data.
     Setup(String),
+    /// The solver reached only reduced accuracy (clarabel's `Almost*` statuses) where a
+    /// full-accuracy answer is required.
+    ReducedAccuracy,
     /// The solver contradicted itself: a problem called feasible, then infeasible under an
     /// objective, or a minimum above the maximum of the same coordinate beyond rounding.
     Inconsistent,
@@ -70,10 +73,29 @@ pub enum SupportOutcome {
         /// Solver accuracy.
         accuracy: Accuracy,
     },
-    /// Phi is empty: no contact forces in the cones hold the torque command.
+    /// Phi is empty: no contact forces in the cones hold the torque command (at full accuracy).
     Infeasible,
+    /// Clarabel called Phi (or the queried section) empty only at reduced accuracy
+    /// (`AlmostPrimalInfeasible`). Not a verdict: Phi may be non-empty, and nothing that
+    /// rests on this outcome is decided ([`crate::sliding::SlidingOutcome::Undetermined`]).
+    AlmostInfeasible,
     /// The solver gave no verdict.
     SolverTrouble(SolverTrouble),
+}
+
+impl SupportOutcome {
+    /// True when a decision may rest on this outcome: a full-accuracy optimum, ray or
+    /// infeasibility. A reduced-accuracy outcome and solver trouble are not.
+    #[must_use]
+    pub fn is_full_accuracy(&self) -> bool {
+        match self {
+            SupportOutcome::Bounded { accuracy, .. } | SupportOutcome::Unbounded { accuracy, .. } => {
+                *accuracy == Accuracy::Full
+            }
+            SupportOutcome::Infeasible => true,
+            SupportOutcome::AlmostInfeasible | SupportOutcome::SolverTrouble(_) => false,
+        }
+    }
 }
 
 /// A coordinate of `u_o = [f_x, f_y, f_z, m_x, m_y, m_z]`.
@@ -158,6 +180,9 @@ pub enum PhiOutcome {
     Unbounded(Extremes),
     /// Phi is empty: the torque command cannot be held in this posture.
     Infeasible,
+    /// Clarabel called Phi empty only at reduced accuracy ([`SupportOutcome::AlmostInfeasible`]):
+    /// not a verdict.
+    AlmostInfeasible,
     /// A solver gave no verdict.
     SolverTrouble(SolverTrouble),
 }
@@ -187,6 +212,7 @@ impl PhiOutcome {
                 }
                 SupportOutcome::Unbounded { ray, accuracy } => (Bound::Infinite { ray: *ray }, *accuracy),
                 SupportOutcome::Infeasible => return PhiOutcome::Infeasible,
+                SupportOutcome::AlmostInfeasible => return PhiOutcome::AlmostInfeasible,
                 SupportOutcome::SolverTrouble(t) => return PhiOutcome::SolverTrouble(t.clone()),
             };
             if acc == Accuracy::Reduced {
@@ -229,7 +255,7 @@ impl PhiOutcome {
     pub fn extremes(&self) -> Option<&Extremes> {
         match self {
             PhiOutcome::Bounded(e) | PhiOutcome::Unbounded(e) => Some(e),
-            PhiOutcome::Infeasible | PhiOutcome::SolverTrouble(_) => None,
+            PhiOutcome::Infeasible | PhiOutcome::AlmostInfeasible | PhiOutcome::SolverTrouble(_) => None,
         }
     }
 }
@@ -243,6 +269,9 @@ pub enum Membership {
     Outside,
     /// Phi is empty.
     Infeasible,
+    /// Clarabel reached either answer only at reduced accuracy (`AlmostSolved` or
+    /// `AlmostPrimalInfeasible` on a feasibility problem): not a verdict.
+    Undetermined,
     /// A solver gave no verdict.
     SolverTrouble(SolverTrouble),
 }

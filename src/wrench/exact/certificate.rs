@@ -421,7 +421,7 @@ pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch) -> Option<Part> {
             let e = -qt / qt.norm();
             let f = sd.n + e * sd.mu;
             let ray: Wrench = (0..3).map(|i| b.wrench[sd.first + i] * f[i]).sum();
-            return Some(Part::Unbounded(ray));
+            return Some(Part::Unbounded(ray, Accuracy::Full));
         }
     }
     Some(Part::Bounded {

@@ -163,7 +163,7 @@ fn add_exact_block(
     }
     let n_inner = ws.fb.cols();
     for (d, o) in dirs.iter().zip(out.iter_mut()) {
-        if matches!(o, SupportOutcome::Unbounded { .. }) {
+        if matches!(o, SupportOutcome::Unbounded { accuracy: Accuracy::Full, .. }) {
             continue;
         }
         fast::objective(ib, d, &mut ws.c);
@@ -173,7 +173,7 @@ fn add_exact_block(
             Solved::Unbounded(j) => {
                 // The inner pyramid lies in the true cone: its ray is a ray of the SOCP.
                 let ray = ws.scratch.ray(n_inner, j).map(|(i, x)| ib.wrench[i] * x).sum();
-                Part::Unbounded(ray)
+                Part::Unbounded(ray, Accuracy::Full)
             }
             Solved::Optimal(_) => match certificate::certify(b, ib, d, ws) {
                 Some(p) => p,
@@ -218,10 +218,11 @@ impl Part {
                     }
                 }
             }
-            Part::Unbounded(ray) => {
-                *o = SupportOutcome::Unbounded {
-                    ray,
-                    accuracy: Accuracy::Full,
+            // One unbounded share makes the sum unbounded whatever the others' accuracy: a
+            // full-accuracy ray already found stands.
+            Part::Unbounded(ray, accuracy) => {
+                if !matches!(o, SupportOutcome::Unbounded { accuracy: Accuracy::Full, .. }) {
+                    *o = SupportOutcome::Unbounded { ray, accuracy };
                 }
             }
         }
@@ -237,7 +238,7 @@ enum Part {
         gap: Real,
         accuracy: Accuracy,
     },
-    Unbounded(Wrench),
+    Unbounded(Wrench, Accuracy),
 }
 
 /// The block's Coulomb contacts and live torque rows into the scratch.
@@ -329,8 +330,9 @@ fn reference_part(b: &CoupledBlock, d: &Wrench) -> Result<Part, Global> {
             gap,
             accuracy,
         }),
-        Some(SupportOutcome::Unbounded { ray, .. }) => Ok(Part::Unbounded(ray)),
+        Some(SupportOutcome::Unbounded { ray, accuracy }) => Ok(Part::Unbounded(ray, accuracy)),
         Some(SupportOutcome::Infeasible) => Err(Global::Trouble(SolverTrouble::Inconsistent)),
+        Some(SupportOutcome::AlmostInfeasible) => Err(Global::AlmostInfeasible),
         Some(SupportOutcome::SolverTrouble(t)) => Err(Global::Trouble(t)),
         None => Err(Global::Trouble(SolverTrouble::NotRun)),
     }
