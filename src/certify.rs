@@ -1,5 +1,12 @@
-//! Certified verdicts: whether a Theorem 1 arrow holds for the real object, not only for the
-//! model it was computed with.
+//! Certified verdicts: whether a Theorem 1 arrow of the model also holds under the exact
+//! Coulomb cone at each of a finite set of orientations.
+//!
+//! **What "certified" means, exactly.** An arrow is certified when Theorem 1 gives the same
+//! sense with the exact cone `|f_t| <= mu f_n` (the model's `mu`) at these N orientations (the
+//! ones of the [`Certification`], palm-crossing ones skipped when asked), every value at full
+//! solver accuracy and clear of the sign band by more than its error bound. It says nothing about
+//! the orientations between them, other friction coefficients or unmodelled contacts: it is a
+//! check at these N orientations, not a statement about the real object.
 //!
 //! A scene's verdicts rest on its friction model (the paper's inscribed pyramid lies inside the
 //! Coulomb cone, so its Phi is smaller than the true one) and on its orientation set (the
@@ -122,7 +129,8 @@ impl Certification {
 }
 
 /// The certainty of each axis of a model cell from the robust cell at the same `p_G`: an arrow
-/// is certified when the robust cell slides the same way along that axis.
+/// is certified when the robust cell slides the same way along that axis (a robust cell without
+/// a verdict, a reduced-accuracy one included, certifies nothing).
 pub(crate) fn certainties(model: &[AxisFlow], robust: &CellState) -> Vec<Certainty> {
     let robust_sense = |name: &str| match robust {
         CellState::Flow { axes, .. } => axes

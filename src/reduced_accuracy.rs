@@ -46,7 +46,8 @@ fn almost_solved_supports_are_reduced_and_theorem1_refuses_them() {
     let (scene, p, _) = fig12_clarabel();
     let s = scene.scene();
     let obj = s.object.placed(&p, &Rotation3::identity());
-    let crate::geometry::Envelopment::Posture(posture) = crate::geometry::envelop(&s.hand, &obj, &s.envelop) else {
+    let crate::geometry::Envelopment::Posture(posture) = crate::geometry::envelop(&s.hand, &obj, &s.envelop)
+    else {
         panic!("outside U_G")
     };
     let state = GraspState::from_command(posture, &s.hand, &s.torques, s.friction, obj.weight(), p);
@@ -101,7 +102,8 @@ fn almost_infeasible_is_never_no_equilibrium() {
         PhiOutcome::AlmostInfeasible
     );
     assert_eq!(
-        with(Force::AlmostInfeasible, || phi.contains_origin_with(Method::Clarabel)),
+        with(Force::AlmostInfeasible, || phi
+            .contains_origin_with(Method::Clarabel)),
         Membership::Undetermined
     );
     let mut t = Theorem1::new(&[Vector3::z_axis()]);
@@ -130,9 +132,14 @@ fn a_pipe_margin_never_rests_on_a_reduced_solve() {
     let prepared = PreparedPipe::new(&scene, &pipe, &sampling).expect("pipe");
     let command = scene.scene().torques.clone();
     let mut ws = MarginWorkspace::default();
-    let full = prepared.margin(&command, Method::Clarabel, None, &mut ws).expect("margin");
+    let full = prepared
+        .margin(&command, Method::Clarabel, None, &mut ws)
+        .expect("margin");
     assert_eq!(full.undetermined, 0);
-    let m = with(Force::AlmostSolved, || prepared.margin(&command, Method::Clarabel, None, &mut ws)).expect("margin");
+    let m = with(Force::AlmostSolved, || {
+        prepared.margin(&command, Method::Clarabel, None, &mut ws)
+    })
+    .expect("margin");
     let inside = prepared.samples().iter().filter(|s| s.phis.is_ok()).count();
     assert!(inside > 0);
     assert_eq!(m.undetermined, inside);
@@ -154,11 +161,50 @@ fn an_undetermined_robust_cell_certifies_no_arrow() {
     let full = robust.evaluate_in(&p, &axes, &mut ws).expect("cell");
     let certified = |r: &CellState| crate::certify::certainties(flow, r);
     assert!(certified(&full).contains(&Certainty::Certified), "{full:?}");
-    let reduced = with(Force::AlmostSolved, || robust.evaluate_in(&p, &axes, &mut ws).expect("cell"));
+    let reduced = with(Force::AlmostSolved, || {
+        robust.evaluate_in(&p, &axes, &mut ws).expect("cell")
+    });
     assert!(matches!(reduced, CellState::Undetermined { .. }), "{reduced:?}");
     let cs = certified(&reduced);
     let with_arrow = |a: &AxisFlow| a.verdict.slides.is_some();
     for (a, c) in flow.iter().zip(&cs) {
-        assert_eq!(*c, if with_arrow(a) { Certainty::ModelOnly } else { Certainty::NoArrow });
+        assert_eq!(
+            *c,
+            if with_arrow(a) {
+                Certainty::ModelOnly
+            } else {
+                Certainty::NoArrow
+            }
+        );
     }
+}
+
+#[test]
+fn undetermined_cells_are_drawn_and_counted_apart() {
+    let (scene, p, axes) = fig12_clarabel();
+    let f = crate::paper::figure("fig12").expect("fig12");
+    let grid = crate::diagram::Grid { n: 2, ..f.grid(2) };
+    let full = crate::diagram::force_flow(&scene, &grid, &axes).expect("diagram");
+    let mut d = full.clone();
+    d.cells[0].state = with(Force::AlmostSolved, || scene.evaluate(&p, &axes).expect("cell"));
+    let labels = crate::render::Labels {
+        title: "t".into(),
+        subtitle: String::new(),
+        u_name: "x".into(),
+        v_name: "y".into(),
+    };
+    let svg = crate::render::diagram_svg(&d, &labels);
+    assert!(svg.contains("no verdict: reduced solver accuracy"));
+    assert_eq!(
+        svg.matches(r##"stroke="#7b3fa0""##).count(),
+        2,
+        "the cell and its legend mark"
+    );
+    let plain = crate::render::diagram_svg(&full, &labels);
+    assert!(!plain.contains("reduced solver accuracy") && !plain.contains("#7b3fa0"));
+    let counts = d.state_counts();
+    assert!(counts.contains(&("undetermined", 1)));
+    let j = crate::report::diagram_json(&d, "t", "sphere");
+    assert_eq!(j["counts"]["undetermined"], 1);
+    assert_eq!(j["cells"][0]["state"], "undetermined");
 }

@@ -50,13 +50,18 @@ pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
                 }
                 CellState::Outside { reason, .. } => o["reason"] = json!(reason.to_string()),
                 CellState::SolverTrouble { trouble, .. } => o["detail"] = json!(trouble.to_string()),
-                CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } | CellState::Undetermined { .. } => {}
+                CellState::NoEquilibrium { .. }
+                | CellState::Unbounded { .. }
+                | CellState::Undetermined { .. } => {}
             }
             o
         })
         .collect();
-    let counts: serde_json::Map<String, Value> =
-        d.state_counts().into_iter().map(|(k, n)| (k.to_string(), json!(n))).collect();
+    let counts: serde_json::Map<String, Value> = d
+        .state_counts()
+        .into_iter()
+        .map(|(k, n)| (k.to_string(), json!(n)))
+        .collect();
     let mut v = json!({
         "figure": figure,
         "object": object,

@@ -261,7 +261,9 @@ impl Theorem1 {
                     _ if !s.is_full_accuracy() && !matches!(s, SupportOutcome::SolverTrouble(_)) => {
                         SlidingOutcome::Undetermined { orientation: k }
                     }
-                    SupportOutcome::Bounded { value, scale, gap, .. } => {
+                    SupportOutcome::Bounded {
+                        value, scale, gap, ..
+                    } => {
                         if side == 0 {
                             self.lo[j] = self.lo[j].min(-value);
                         } else {

@@ -337,7 +337,9 @@ pub fn extremes_report(outcome: &crate::wrench::PhiOutcome) -> serde_json::Value
         PhiOutcome::Bounded(e) => arrays(e, "bounded"),
         PhiOutcome::Unbounded(e) => arrays(e, "unbounded"),
         PhiOutcome::Infeasible => json!({"status": "infeasible"}),
-        PhiOutcome::AlmostInfeasible => json!({"status": "undetermined", "detail": "infeasible at reduced accuracy"}),
+        PhiOutcome::AlmostInfeasible => {
+            json!({"status": "undetermined", "detail": "infeasible at reduced accuracy"})
+        }
         PhiOutcome::SolverTrouble(t) => json!({"status": "solver_trouble", "detail": t.to_string()}),
     }
 }

@@ -94,6 +94,7 @@ fn phi_kind(o: &PhiOutcome) -> &'static str {
         PhiOutcome::Bounded(_) => "bounded",
         PhiOutcome::Unbounded(_) => "unbounded",
         PhiOutcome::Infeasible => "infeasible",
+        PhiOutcome::AlmostInfeasible => "almost_infeasible",
         PhiOutcome::SolverTrouble(_) => "solver_trouble",
     }
 }

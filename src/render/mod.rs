@@ -347,12 +347,24 @@ fn legend_items(d: &Diagram) -> Vec<(Mark, String)> {
         items.push((arrow(true), "model only (not certified)".to_string()));
     }
     items.extend([
-        (Mark::Circle { r: 4.0 }, "undetermined, Theorem 1 (ii)".to_string()),
+        (
+            Mark::Circle { r: 4.0 },
+            "undetermined, Theorem 1 (ii)".to_string(),
+        ),
         (Mark::Cross { k: 4.0 }, "no equilibrium (Phi empty)".to_string()),
-        (Mark::Dot { r: 2.0 }, "outside U_G (no enveloping posture)".to_string()),
+        (
+            Mark::Dot { r: 2.0 },
+            "outside U_G (no enveloping posture)".to_string(),
+        ),
     ]);
-    if d.cells.iter().any(|c| matches!(c.state, CellState::Undetermined { .. })) {
-        items.push((Mark::Square { k: 4.0 }, "no verdict: reduced solver accuracy".to_string()));
+    if d.cells
+        .iter()
+        .any(|c| matches!(c.state, CellState::Undetermined { .. }))
+    {
+        items.push((
+            Mark::Square { k: 4.0 },
+            "no verdict: reduced solver accuracy".to_string(),
+        ));
     }
     items
 }

@@ -189,7 +189,9 @@ impl PreparedPipe {
                 Err(_) => Real::NEG_INFINITY,
                 Ok(phis) => match sample_margin(&s, phis, &command, Method::Auto, &mut ws)? {
                     SampleMargin::Value(v) => v,
-                    SampleMargin::NoEquilibrium | SampleMargin::Undetermined | SampleMargin::Other => Real::MIN,
+                    SampleMargin::NoEquilibrium | SampleMargin::Undetermined | SampleMargin::Other => {
+                        Real::MIN
+                    }
                 },
             };
             keyed.push((key, s));

@@ -311,11 +311,13 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
             (false, Accuracy::Full) => return Ok(Membership::Infeasible),
             (true, Accuracy::Full) => {}
         }
-        Ok(match feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
-            (_, Accuracy::Reduced) => Membership::Undetermined,
-            (true, Accuracy::Full) => Membership::Inside,
-            (false, Accuracy::Full) => Membership::Outside,
-        })
+        Ok(
+            match feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
+                (_, Accuracy::Reduced) => Membership::Undetermined,
+                (true, Accuracy::Full) => Membership::Inside,
+                (false, Accuracy::Full) => Membership::Outside,
+            },
+        )
     };
     run().unwrap_or_else(Membership::SolverTrouble)
 }

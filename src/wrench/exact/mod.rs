@@ -163,7 +163,13 @@ fn add_exact_block(
     }
     let n_inner = ws.fb.cols();
     for (d, o) in dirs.iter().zip(out.iter_mut()) {
-        if matches!(o, SupportOutcome::Unbounded { accuracy: Accuracy::Full, .. }) {
+        if matches!(
+            o,
+            SupportOutcome::Unbounded {
+                accuracy: Accuracy::Full,
+                ..
+            }
+        ) {
             continue;
         }
         fast::objective(ib, d, &mut ws.c);
@@ -221,7 +227,13 @@ impl Part {
             // One unbounded share makes the sum unbounded whatever the others' accuracy: a
             // full-accuracy ray already found stands.
             Part::Unbounded(ray, accuracy) => {
-                if !matches!(o, SupportOutcome::Unbounded { accuracy: Accuracy::Full, .. }) {
+                if !matches!(
+                    o,
+                    SupportOutcome::Unbounded {
+                        accuracy: Accuracy::Full,
+                        ..
+                    }
+                ) {
                     *o = SupportOutcome::Unbounded { ray, accuracy };
                 }
             }
