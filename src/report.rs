@@ -2,7 +2,7 @@
 //! `docs/formats.md`).
 
 use crate::diagram::{CellState, Certainty, Diagram};
-use crate::math::{Point3, Vector3};
+use crate::math::{Point3, Real, Vector3};
 use crate::pipe::{ConditionReport, PipeSearch, TransitionReport};
 use serde_json::{json, Value};
 
@@ -197,7 +197,8 @@ fn pipe_json(p: &crate::pipe::VirtualPipe) -> Value {
 
 /// A torque atlas (docs/formats.md): `{"object", "tau1", "tau2", "margin" (rows along tau2,
 /// each along tau1; null where no candidate could be evaluated), "best": {"torques", "pipe",
-/// "margin"}, "evaluations"}`.
+/// "margin"}, "evaluations", "sampled": true}`: the margins hold at the grid's commands only
+/// (no bound between them; [`crate::synthesis::prove_synthesis`] bounds a whole box).
 #[must_use]
 pub fn atlas_json(
     object: &str,
@@ -215,24 +216,33 @@ pub fn atlas_json(
             "margin": b.margin,
         })),
         "evaluations": a.evaluations,
+        "sampled": true,
     })
 }
 
 /// A torque synthesis (docs/formats.md): `{"object", "bounds", "stable", "best": {"torques",
 /// "margin", "report"}, "evaluations", "time_ms"}`; `report` is the best pair's transition
-/// report recomputed from scratch, as in `transition_*.json`.
+/// report recomputed from scratch, as in `transition_*.json`. With a proof
+/// ([`crate::synthesis::prove_synthesis`]), `best` and `stable` are the proof's (the better of
+/// the search's and the branch and bound's), beside `"upper_bound"` (proven over the box and the
+/// candidates, `null` for `-inf`: no candidate can be stable), `"proven"` (the gap closed to the
+/// tolerance) and `"proof": {"lower_bound", "gap", "tolerance", "boxes", "evaluations",
+/// "time_ms", "candidates", "none_stable"}`.
 #[must_use]
 pub fn synthesis_json(
     object: &str,
     bounds: &crate::synthesis::TorqueBounds,
     s: &crate::synthesis::Synthesis,
+    proof: Option<&crate::synthesis::ProvenSynthesis>,
     report: Option<&TransitionReport>,
 ) -> Value {
-    json!({
+    let best = proof.map_or(s.best.as_ref(), |p| p.best.as_ref());
+    let finite = |v: Real| if v.is_finite() { json!(v) } else { Value::Null };
+    let mut v = json!({
         "object": object,
         "bounds": {"lower": bounds.lower(), "upper": bounds.upper()},
-        "stable": s.stable,
-        "best": s.best.as_ref().map(|b| json!({
+        "stable": best.is_some_and(|b| b.margin.stable()),
+        "best": best.map(|b| json!({
             "torques": b.torques,
             "margin": b.margin.worst(),
             "margin_i": b.margin.condition_i.map(|w| w.margin),
@@ -244,5 +254,20 @@ pub fn synthesis_json(
         })),
         "evaluations": s.evaluations,
         "time_ms": s.elapsed.as_secs_f64() * 1e3,
-    })
+    });
+    if let Some(p) = proof {
+        v["upper_bound"] = finite(p.upper_bound);
+        v["proven"] = json!(p.proven);
+        v["proof"] = json!({
+            "lower_bound": finite(p.lower_bound),
+            "gap": finite(p.gap()),
+            "tolerance": p.tolerance,
+            "boxes": p.boxes,
+            "evaluations": p.evaluations,
+            "time_ms": p.elapsed.as_secs_f64() * 1e3,
+            "candidates": p.candidate_upper.len(),
+            "none_stable": p.none_stable(),
+        });
+    }
+    v
 }

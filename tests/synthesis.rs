@@ -262,3 +262,156 @@ fn the_pipe_search_improves_on_the_candidates_and_reproduces() {
     assert_eq!(Some(worst), b.margin.worst());
     assert_eq!(r.stable, s.stable);
 }
+
+/// The lever with two samples: condition (i) along `+y` (margin `tau / a`) and along `-z` under
+/// a unit weight (margin `1 - mu tau / a`: the pyramid's top edge lifts `mu f_n`). The worst
+/// margin `min(tau / a, 1 - mu tau / a)` peaks at `tau* = a / (1 + mu)`, `M* = 1 / (1 + mu)`;
+/// a negative torque has no equilibrium.
+fn two_sided_lever() -> PreparedPipe {
+    let p = Point3::new(0.25, 0.0, 0.0);
+    let phi = Phi::new(&lever_state(
+        0.5,
+        FrictionModel::inscribed(0.2, 8).unwrap(),
+        Vector3::new(0.0, 0.0, -1.0),
+        p,
+    ))
+    .unwrap();
+    let sample = |dir: UnitVector3| PreparedSample {
+        p_g: p,
+        dir,
+        sense: Sense::Positive,
+        condition: Condition::I,
+        phis: Ok(vec![phi.clone()]),
+    };
+    let pipe = VirtualPipe {
+        base: Point3::origin(),
+        t: Vector3::y_axis(),
+        radius: 0.0,
+        z_range: (0.0, 0.0),
+        goal: Sense::Positive,
+    };
+    PreparedPipe::from_samples(pipe, vec![sample(Vector3::y_axis()), sample(-Vector3::z_axis())])
+}
+
+#[test]
+fn the_proof_finds_the_lever_optimum_in_closed_form_and_closes_the_gap() {
+    let (a, mu) = (0.25, 0.2);
+    let (tau_star, m_star) = (a / (1.0 + mu), 1.0 / (1.0 + mu));
+    let lever = [two_sided_lever()];
+    let bounds = TorqueBounds::per_finger(vec![vec![0.0]], vec![vec![1.0]]).unwrap();
+    let mut last_boxes = 0;
+    for tolerance in [1e-1, 1e-2, 1e-3, 1e-4, 1e-6] {
+        let opts = ProofOptions {
+            tolerance,
+            ..Default::default()
+        };
+        let p = prove_synthesis(&lever, &bounds, &opts, None).unwrap();
+        assert!(p.proven, "{tolerance}: {p:?}");
+        assert!(p.gap() <= tolerance, "{tolerance}: gap {}", p.gap());
+        // The bound is a bound: never below the optimum (less the LP's sign band, 1e-9 N here).
+        assert!(
+            p.upper_bound >= m_star - 1e-8,
+            "{tolerance}: {} < {m_star}",
+            p.upper_bound
+        );
+        assert!(p.lower_bound <= m_star && p.lower_bound >= m_star - tolerance - 1e-8);
+        assert!(
+            p.boxes >= last_boxes,
+            "a finer tolerance splits at least as many boxes"
+        );
+        last_boxes = p.boxes;
+        let best = p.best.unwrap();
+        assert_eq!(best.margin.worst(), Some(p.lower_bound));
+        if tolerance <= 1e-4 {
+            // Near the peak the margin falls with slope 1 / a or mu / a (the smaller): a command
+            // within the tolerance of the peak value is within tolerance * a / mu of tau*.
+            let t = best.torques.flat()[0];
+            assert!(
+                (t - tau_star).abs() <= tolerance * a / mu + 1e-9,
+                "{t} vs {tau_star}"
+            );
+        }
+    }
+    // A box without equilibrium anywhere (tau < 0): a Farkas certificate proves that nothing
+    // in it is stable, with no margin.
+    let negative = TorqueBounds::per_finger(vec![vec![-1.0]], vec![vec![-0.1]]).unwrap();
+    let p = prove_synthesis(&lever, &negative, &ProofOptions::default(), None).unwrap();
+    assert!(p.proven && p.none_stable() && p.best.is_none(), "{p:?}");
+    assert_eq!(p.upper_bound, f64::NEG_INFINITY);
+    assert_eq!((p.boxes, p.evaluations), (0, 2), "closed at the root");
+    // A box the equilibrium region's boundary crosses (tau = 0 at a third of it): the boxes
+    // around the boundary keep an infinite bound down to the finest level, so the result is
+    // not proven, though the optimum is found.
+    let across = TorqueBounds::per_finger(vec![vec![-0.5]], vec![vec![1.0]]).unwrap();
+    let p = prove_synthesis(&lever, &across, &ProofOptions::default(), None).unwrap();
+    assert!(!p.proven && p.upper_bound == f64::INFINITY, "{p:?}");
+    assert!((p.lower_bound - m_star).abs() < 1e-3);
+    // A budget too small to close: unproven, the gap reached reported.
+    let tight = ProofOptions {
+        tolerance: 1e-9,
+        max_boxes: 2,
+        ..Default::default()
+    };
+    let per_actuator = TorqueBounds::per_actuator(vec![0.0], vec![1.0]).unwrap();
+    let p = prove_synthesis(&lever, &per_actuator, &tight, None).unwrap();
+    assert!(
+        !p.proven && p.gap() > 1e-9 && p.gap().is_finite() && p.boxes == 2,
+        "{p:?}"
+    );
+    assert!(p.upper_bound >= m_star - 1e-8);
+    // Bad options are typed errors.
+    for bad in [f64::NAN, -1.0] {
+        let o = ProofOptions {
+            tolerance: bad,
+            ..Default::default()
+        };
+        assert!(prove_synthesis(&lever, &bounds, &o, None).is_err());
+    }
+}
+
+/// The proven bound against a dense grid of commands on fig. 12's scene: no grid command does
+/// better than the bound on any candidate, and the best found is within the tolerance of the
+/// grid's best.
+#[test]
+fn the_proven_bound_is_never_below_a_dense_grid() {
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], 3).unwrap();
+    let tolerance = 1e-2;
+    let opts = ProofOptions {
+        tolerance,
+        ..Default::default()
+    };
+    let p = prove_synthesis(&candidates, &bounds, &opts, None).unwrap();
+    assert!(p.proven, "{p:?}");
+    let mut ws = MarginWorkspace::default();
+    let n = 16;
+    let mut grid_best = f64::NEG_INFINITY;
+    for i in 0..=n {
+        for j in 0..=n {
+            let x = [0.05 + 1.45 * i as f64 / n as f64, 0.6 * j as f64 / n as f64];
+            for (c, cand) in candidates.iter().enumerate() {
+                let Some(m) = cand
+                    .margin(&bounds.torques(&x), Method::Auto, None, &mut ws)
+                    .unwrap()
+                    .worst()
+                else {
+                    continue;
+                };
+                assert!(
+                    m <= p.candidate_upper[c] + 1e-12,
+                    "{x:?} candidate {c}: {m} > {}",
+                    p.candidate_upper[c]
+                );
+                grid_best = grid_best.max(m);
+            }
+        }
+    }
+    assert!(grid_best <= p.upper_bound + 1e-12);
+    assert!(
+        p.lower_bound >= grid_best - tolerance,
+        "{} vs grid {grid_best}",
+        p.lower_bound
+    );
+    assert!(grid_best.is_finite(), "the grid has margins");
+}

@@ -756,7 +756,14 @@ fn torque_figures(
         &PipeSearchOptions::default(),
     )
     .map_err(|e| e.to_string())?;
-    let report = match &syn.best {
+    let proof = forceflow::synthesis::prove_synthesis(
+        &candidates,
+        &bounds,
+        &forceflow::synthesis::ProofOptions::default(),
+        syn.best.as_ref(),
+    )
+    .map_err(|e| e.to_string())?;
+    let report = match &proof.best {
         Some(b) => {
             let sc = forceflow::diagram::Scene {
                 torques: b.torques.clone(),
@@ -773,10 +780,16 @@ fn torque_figures(
     };
     write(
         &format!("synthesis_{key}.json"),
-        &serde_json::to_string_pretty(&report::synthesis_json(label, &bounds, &syn, report.as_ref()))
-            .unwrap_or_default(),
+        &serde_json::to_string_pretty(&report::synthesis_json(
+            label,
+            &bounds,
+            &syn,
+            Some(&proof),
+            report.as_ref(),
+        ))
+        .unwrap_or_default(),
     )?;
-    let best = syn.best.as_ref().map_or("none".to_string(), |b| {
+    let best = proof.best.as_ref().map_or("none".to_string(), |b| {
         let t = b.torques.flat();
         format!(
             "tau = ({:.3}, {:.3}) N m, pipe radius {:.3} m through ({:.3}, {:.3}), worst margin {:.4} N",
@@ -788,11 +801,34 @@ fn torque_figures(
             b.margin.worst().unwrap_or(f64::NAN)
         )
     });
+    let samples = candidates.iter().map(|c| c.samples().len()).max().unwrap_or(0);
+    let proven = if proof.none_stable() {
+        format!(
+            "proven: no command in the box makes any of the {} pipes stable at its samples (best worst margin <= {:.4} N)",
+            candidates.len(),
+            proof.upper_bound
+        )
+    } else if proof.proven {
+        format!(
+            "proven: no command in the box does better over the {} pipes than {:.4} N (upper bound, gap {:.1e} N)",
+            candidates.len(),
+            proof.upper_bound,
+            proof.gap()
+        )
+    } else {
+        format!(
+            "not proven: gap {:.3e} N after {} boxes",
+            proof.gap(),
+            proof.boxes
+        )
+    };
     Ok(format!(
-        "{label}: a stable (pipe, command) pair {} (the 84 candidate pipes and a local pipe search from the best; tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m); best: {best} (atlas {atlas_ms:.0} ms, synthesis {} evaluations in {:.0} ms)",
-        if syn.stable { "exists" } else { "does not exist" },
+        "{label}: a stable (pipe, command) pair {} (tau1 in [0.05, 1.5], tau2 in [0, 0.6] N m); best: {best}; {proven}, each pipe at its {samples} samples (atlas {atlas_ms:.0} ms, search {} evaluations in {:.0} ms, branch and bound {} boxes in {:.0} ms)",
+        if proof.best.as_ref().is_some_and(|b| b.margin.stable()) { "exists" } else { "does not exist" },
         syn.evaluations,
-        syn.elapsed.as_secs_f64() * 1e3
+        syn.elapsed.as_secs_f64() * 1e3,
+        proof.boxes,
+        proof.elapsed.as_secs_f64() * 1e3
     ))
 }
 

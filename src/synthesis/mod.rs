@@ -14,14 +14,21 @@
 //! that uses the LP duals as subgradients: the margin's active sample gives
 //! `d margin / d tau = -d h(d) / d tau` ([`crate::wrench::SupportDetail::torque_gradient`]),
 //! projected on the box, with a backtracking step. docs/method.md reports the measurement behind
-//! this choice.
+//! this choice. The search's answers hold at the commands it tried.
+//!
+//! Proof ([`prove_synthesis`]): branch and bound over boxes of commands with an upper bound that
+//! holds for every command of a box (a margin value is convex in the command, so its maximum
+//! over a box is at a corner), closing to a tolerance; "no command in the box makes a pipe
+//! stable" is claimed only from a negative proven bound.
 //!
 //! [`SlidingVerdict::margin`]: crate::sliding::SlidingVerdict::margin
 
 mod atlas;
+mod proof;
 mod search;
 
 pub use atlas::{torque_atlas, Atlas, AtlasBest};
+pub use proof::{prove_synthesis, ProofOptions, ProvenSynthesis};
 pub use search::{
     synthesize, synthesize_pipe, PipeSearchOptions, Synthesis, SynthesisBest, SynthesisOptions, TorqueBounds,
 };
@@ -238,6 +245,19 @@ impl PreparedPipe {
         floor: Option<Real>,
         ws: &mut MarginWorkspace,
     ) -> Result<PipeMargin> {
+        self.margin_and_values(command, method, floor, ws, None)
+    }
+
+    /// [`PreparedPipe::margin`], and with `values` every sample's per-orientation values
+    /// ([`sample_margin_and_values`]) pushed onto it, sample by sample, for the samples in U_G.
+    pub(crate) fn margin_and_values(
+        &self,
+        command: &Command,
+        method: Method,
+        floor: Option<Real>,
+        ws: &mut MarginWorkspace,
+        mut values: Option<&mut Vec<Real>>,
+    ) -> Result<PipeMargin> {
         let command = self.phi_command(command);
         let mut m = PipeMargin {
             condition_i: None,
@@ -257,7 +277,7 @@ impl PreparedPipe {
                 }
                 continue;
             };
-            let v = match sample_margin(s, phis, &command, method, ws)? {
+            let v = match sample_margin_and_values(s, phis, &command, method, ws, values.as_deref_mut())? {
                 SampleMargin::Value(v) => v,
                 other => {
                     match other {
@@ -391,7 +411,7 @@ pub struct MarginWorkspace {
     out: Vec<SupportOutcome>,
 }
 
-enum SampleMargin {
+pub(crate) enum SampleMargin {
     Value(Real),
     NoEquilibrium,
     Undetermined,
@@ -405,13 +425,50 @@ fn sample_margin(
     method: Method,
     ws: &mut MarginWorkspace,
 ) -> Result<SampleMargin> {
+    sample_margin_and_values(s, phis, command, method, ws, None)
+}
+
+/// [`sample_margin`], and with `values` the sample's value per orientation pushed onto it, an
+/// upper bound on the value the margin is taken from, before the sign band: `-h_k(d)` with
+/// `d = -sense e` plus its error bound (`SIGN_REL * scale + gap`); `+inf` where Phi is empty
+/// (`h = -inf`) and where no full-accuracy value exists (nothing is known there); `-inf` where
+/// Phi is unbounded along `d`. Each is a convex function of the command ([`proof`]).
+pub(crate) fn sample_margin_and_values(
+    s: &PreparedSample,
+    phis: &[Phi],
+    command: &Command,
+    method: Method,
+    ws: &mut MarginWorkspace,
+    mut values: Option<&mut Vec<Real>>,
+) -> Result<SampleMargin> {
     let e = s.dir.into_inner();
     ws.theorem.reset(std::iter::once(e));
     let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
     let dirs = [-d, d];
+    // The support behind the margin: h(-e) toward +e (min_min = -h(-e)), h(+e) toward -e.
+    let side = match s.sense {
+        Sense::Positive => 0,
+        Sense::Negative => 1,
+    };
     for phi in phis {
         phi.support_batch_under(command, &dirs, method, &mut ws.lp, &mut ws.out)?;
         ws.theorem.add_supports(&ws.out);
+        if let Some(v) = values.as_deref_mut() {
+            v.push(match &ws.out[side] {
+                SupportOutcome::Bounded {
+                    value,
+                    scale,
+                    gap,
+                    accuracy: crate::wrench::Accuracy::Full,
+                    ..
+                } => -value + crate::sliding::SIGN_REL * scale + gap,
+                SupportOutcome::Unbounded {
+                    accuracy: crate::wrench::Accuracy::Full,
+                    ..
+                } => Real::NEG_INFINITY,
+                _ => Real::INFINITY,
+            });
+        }
     }
     Ok(match ws.theorem.outcome(0) {
         crate::sliding::SlidingOutcome::Verdict(v) => SampleMargin::Value(v.margin(s.sense)),

@@ -1,5 +1,6 @@
 //! The reference path: the whole Phi problem as one LP (or SOCP, for exact Coulomb cones)
-//! solved by clarabel. This is the only module that talks to clarabel.
+//! solved by clarabel. This and `farkas.rs` (the small separation LPs of emptiness proofs) are
+//! the only modules that talk to clarabel.
 //!
 //! Variables `x`: every block's columns, concatenated. Constraints (`A x + s = b`, `s in K`):
 //! the torque equalities (zero cone), `lambda >= 0` (non-negative cone), and for each exact

@@ -32,6 +32,7 @@ mod assemble;
 pub(crate) mod conic;
 mod detail;
 mod exact;
+mod farkas;
 mod fast;
 mod outcome;
 pub(crate) mod simplex;

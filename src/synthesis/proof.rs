@@ -1,0 +1,412 @@
+//! Proven torque synthesis: branch and bound over boxes of commands, with an upper bound on the
+//! best worst margin that holds for every command in the box, not only the sampled ones.
+//!
+//! **The bound.** At one sample `s` of a pipe and one orientation `k`, the margin is taken from
+//! `v_sk(tau) = -h_k(d)` with `d = -sense e`, where `h_k(d) = d^T Mg + max { d^T W lambda :
+//! B lambda = tau, lambda >= 0 }` is the value of a linear program (or an SOCP under the exact
+//! cone) whose right-hand side is the command. The optimal value of a maximization is a concave
+//! function of its right-hand side (`-inf` where the program is infeasible), so `v_sk` is convex
+//! in `tau` (`+inf` where Phi is empty), and so is its composition with the linear map from the
+//! box's free variables to the command (a shared command, per-actuator torques). A convex
+//! function's maximum over a box is attained at a corner. The pipe's worst margin is
+//! `M(tau) = min_sk v_sk(tau) - tol(tau) <= min_sk v_sk(tau)` (`tol >= 0` is the sign band), so
+//! over a box `Q`
+//!
+//! ```text
+//! max_{tau in Q} M(tau) <= min_sk max_{corners c of Q} v_sk(c).
+//! ```
+//!
+//! Each corner value is taken with its own error bound added (`SIGN_REL * scale + gap`: the LP's
+//! rounding at its scale, the certificate's or clarabel's duality gap), and a value without full
+//! accuracy counts as `+inf`, so the bound holds for the computed numbers too. A pipe with a
+//! sample outside U_G (for every command) has `M = -inf` on every box.
+//!
+//! **The search.** Every candidate pipe starts with the whole box. The open box with the largest
+//! bound is split in two across its widest side; each corner is evaluated once (cached on a
+//! dyadic grid) and gives both the bound's values and a command whose worst margin is a lower
+//! bound on the optimum. The search stops when the largest open bound is within the tolerance of
+//! the best margin found ([`ProvenSynthesis::proven`]), or at the box budget, reporting the gap
+//! reached. "No command in the box makes any candidate stable" is proven exactly when
+//! [`ProvenSynthesis::upper_bound`] is below zero.
+//!
+//! **Empty Phi.** A (sample, orientation) whose Phi is empty at every corner of a box is tried
+//! for a Farkas certificate ([`Phi::hull_infeasible`]): when it holds, no command of the box has
+//! an equilibrium there and the box is closed. A box that the boundary of a sample's equilibrium
+//! region crosses (some corners with an empty Phi, some without) gets no finite bound from that
+//! sample; if every sample's bound stays infinite this way down to the finest boxes, the result
+//! says so: [`ProvenSynthesis::proven`] is false and the upper bound is `+inf`.
+//!
+//! [`Phi::hull_infeasible`]: crate::wrench::Phi::hull_infeasible
+
+use super::{MarginWorkspace, PipeMargin, PreparedPipe, SynthesisBest, TorqueBounds};
+use crate::error::{check_finite, Error, Result, Subject};
+use crate::math::Real;
+use crate::wrench::Method;
+use std::collections::{BinaryHeap, HashMap};
+
+/// How many (sample, orientation) pairs empty at every corner of a box are tried for a proof
+/// that the box holds no equilibrium for them.
+const FARKAS_TRIES: usize = 3;
+
+/// The finest subdivision: a box side is the box's range over `2^MAX_LEVEL` at the smallest.
+const MAX_LEVEL: u32 = 40;
+
+/// Options of [`prove_synthesis`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProofOptions {
+    /// The gap between the proven upper bound and the best margin found at which the search
+    /// stops (N; default `1e-3`).
+    pub tolerance: Real,
+    /// The largest number of boxes split before the search stops unproven (default 200 000).
+    pub max_boxes: usize,
+    /// The solver.
+    pub method: Method,
+}
+
+impl Default for ProofOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-3,
+            max_boxes: 200_000,
+            method: Method::Auto,
+        }
+    }
+}
+
+/// The result of [`prove_synthesis`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProvenSynthesis {
+    /// The best (pipe, command) pair found (the incumbent's, when none of the evaluated corners
+    /// beat it); `None` when no candidate had a margin at any command evaluated.
+    pub best: Option<SynthesisBest>,
+    /// The best worst margin found (`-inf` without one).
+    pub lower_bound: Real,
+    /// A proven upper bound on the best worst margin of any candidate at any command of the box
+    /// (`-inf` when every candidate has a sample outside U_G).
+    pub upper_bound: Real,
+    /// The gap closed: `upper_bound - lower_bound <= tolerance`, or both infinite below.
+    pub proven: bool,
+    /// The tolerance asked for ([`ProofOptions::tolerance`]).
+    pub tolerance: Real,
+    /// Per candidate, its proven upper bound over the box.
+    pub candidate_upper: Vec<Real>,
+    /// Boxes split.
+    pub boxes: usize,
+    /// Corner evaluations (one pipe margin each).
+    pub evaluations: usize,
+    /// Wall-clock time.
+    pub elapsed: std::time::Duration,
+}
+
+impl ProvenSynthesis {
+    /// True when it is proven that no command in the box makes any candidate pipe stable (at
+    /// its samples): the upper bound is below zero.
+    #[must_use]
+    pub fn none_stable(&self) -> bool {
+        self.upper_bound < 0.0
+    }
+
+    /// `upper_bound - lower_bound` (`0` when both are `-inf`).
+    #[must_use]
+    pub fn gap(&self) -> Real {
+        if self.upper_bound == Real::NEG_INFINITY {
+            0.0
+        } else {
+            self.upper_bound - self.lower_bound
+        }
+    }
+}
+
+/// One corner of a candidate's boxes: the upper values of every (sample, orientation) and the
+/// pipe's worst margin there.
+struct Corner {
+    values: Vec<Real>,
+    #[allow(dead_code)]
+    worst: Option<Real>,
+}
+
+/// An open box of one candidate: integer corners on the dyadic grid (`0 ..= 2^MAX_LEVEL` per
+/// free variable) and its bound.
+struct Node {
+    bound: Real,
+    candidate: usize,
+    lo: Vec<u64>,
+    hi: Vec<u64>,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, other: &Self) -> bool {
+        self.bound.total_cmp(&other.bound).is_eq()
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.bound.total_cmp(&other.bound)
+    }
+}
+
+/// The evaluation state of the search: per candidate its corner cache.
+struct Search<'a> {
+    candidates: &'a [PreparedPipe],
+    bounds: &'a TorqueBounds,
+    method: Method,
+    corners: Vec<HashMap<Vec<u64>, Corner>>,
+    /// Per candidate, the (sample, orientation) of each corner value.
+    pairs: Vec<Vec<(usize, usize)>>,
+    ws: MarginWorkspace,
+    evaluations: usize,
+    best: Option<(Real, usize, Vec<u64>)>,
+}
+
+impl Search<'_> {
+    /// The free variables at integer corner `at`.
+    fn point(&self, at: &[u64]) -> Vec<Real> {
+        let full = (1u64 << MAX_LEVEL) as Real;
+        at.iter()
+            .zip(self.bounds.lower().iter().zip(self.bounds.upper()))
+            .map(|(&i, (lo, hi))| {
+                if i == 1 << MAX_LEVEL {
+                    *hi
+                } else {
+                    lo + (hi - lo) * (i as Real / full)
+                }
+            })
+            .collect()
+    }
+
+    /// Evaluates candidate `c` at corner `at` once.
+    fn corner(&mut self, c: usize, at: &[u64]) -> Result<()> {
+        if self.corners[c].contains_key(at) {
+            return Ok(());
+        }
+        let command = self.bounds.torques(&self.point(at));
+        let mut values = Vec::new();
+        let m: PipeMargin = self.candidates[c].margin_and_values(
+            &command,
+            self.method,
+            None,
+            &mut self.ws,
+            Some(&mut values),
+        )?;
+        self.evaluations += 1;
+        let worst = m.worst();
+        if let Some(w) = worst {
+            if self.best.as_ref().is_none_or(|b| w > b.0) {
+                self.best = Some((w, c, at.to_vec()));
+            }
+        }
+        self.corners[c].insert(at.to_vec(), Corner { values, worst });
+        Ok(())
+    }
+
+    /// The bound of candidate `c` on the box `[lo, hi]`: the minimum over (sample, orientation)
+    /// of the maximum over the box's corners (module docs).
+    fn bound(&mut self, c: usize, lo: &[u64], hi: &[u64]) -> Result<Real> {
+        let n = lo.len();
+        let corners: Vec<Vec<u64>> = (0..1usize << n)
+            .map(|mask| {
+                (0..n)
+                    .map(|k| if mask >> k & 1 == 1 { hi[k] } else { lo[k] })
+                    .collect()
+            })
+            .collect();
+        for at in &corners {
+            self.corner(c, at)?;
+        }
+        let cache = &self.corners[c];
+        let first = &cache[&corners[0]].values;
+        let mut bound = Real::INFINITY;
+        let mut empty_everywhere = Vec::new();
+        for j in 0..first.len() {
+            let top = corners
+                .iter()
+                .map(|at| cache[at].values[j])
+                .fold(Real::NEG_INFINITY, Real::max);
+            bound = bound.min(top);
+            if corners.iter().all(|at| cache[at].values[j] == Real::INFINITY) {
+                empty_everywhere.push(j);
+            }
+        }
+        // A pair whose Phi is empty at every corner may be empty on the whole box: then no
+        // command there has an equilibrium at that sample, and the box holds no stable command.
+        if bound > Real::NEG_INFINITY {
+            let commands: Vec<_> = corners
+                .iter()
+                .map(|at| {
+                    self.candidates[c]
+                        .phi_command(&self.bounds.torques(&self.point(at)))
+                        .into_owned()
+                })
+                .collect();
+            for &j in empty_everywhere.iter().take(FARKAS_TRIES) {
+                let (s, k) = self.pairs[c][j];
+                let Ok(phis) = &self.candidates[c].samples[s].phis else {
+                    continue;
+                };
+                if phis[k].hull_infeasible(&commands)? {
+                    return Ok(Real::NEG_INFINITY);
+                }
+            }
+        }
+        Ok(bound)
+    }
+}
+
+/// Branch and bound over the box of `bounds` for the command and candidate pipe with the
+/// largest worst margin, with a proven upper bound (module docs). `incumbent` (for example the
+/// result of [`super::synthesize`]) seeds the best margin found, so boxes that cannot beat it
+/// are closed early; its margin must be the candidate's worst margin at its command.
+///
+/// # Errors
+/// A non-finite or negative tolerance, a zero box budget, or bounds whose command does not fit
+/// the candidates' hand.
+pub fn prove_synthesis(
+    candidates: &[PreparedPipe],
+    bounds: &TorqueBounds,
+    opts: &ProofOptions,
+    incumbent: Option<&SynthesisBest>,
+) -> Result<ProvenSynthesis> {
+    let t0 = std::time::Instant::now();
+    check_finite(Subject::Named("proof tolerance"), &[opts.tolerance])?;
+    if opts.tolerance < 0.0 || opts.max_boxes == 0 {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("proof options"),
+            value: if opts.tolerance < 0.0 { opts.tolerance } else { 0.0 },
+            range: "tolerance >= 0, max_boxes >= 1",
+        });
+    }
+    let n = bounds.dim();
+    let mut search = Search {
+        candidates,
+        bounds,
+        method: opts.method,
+        corners: (0..candidates.len()).map(|_| HashMap::new()).collect(),
+        pairs: candidates
+            .iter()
+            .map(|p| {
+                p.samples
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(s, x)| x.phis.as_ref().ok().map(|ph| (s, ph.len())))
+                    .flat_map(|(s, n)| (0..n).map(move |k| (s, k)))
+                    .collect()
+            })
+            .collect(),
+        ws: MarginWorkspace::default(),
+        evaluations: 0,
+        best: None,
+    };
+    let seed = incumbent
+        .and_then(|b| b.margin.worst())
+        .unwrap_or(Real::NEG_INFINITY);
+    let lower = |s: &Search<'_>| s.best.as_ref().map_or(seed, |b| b.0.max(seed));
+    let mut heap = BinaryHeap::new();
+    let mut candidate_upper = vec![Real::NEG_INFINITY; candidates.len()];
+    // The largest bound of a box closed because it could not beat the best margin by more than
+    // the tolerance: the final upper bound is at least it.
+    let mut closed = Real::NEG_INFINITY;
+    for (c, pipe) in candidates.iter().enumerate() {
+        if pipe.samples.iter().any(|s| s.phis.is_err()) {
+            continue; // M = -inf for every command.
+        }
+        let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
+        let bound = search.bound(c, &lo, &hi)?;
+        candidate_upper[c] = bound;
+        heap.push(Node {
+            bound,
+            candidate: c,
+            lo,
+            hi,
+        });
+    }
+    let mut boxes = 0;
+    let mut open_top = Real::NEG_INFINITY;
+    while let Some(node) = heap.pop() {
+        let lb = lower(&search);
+        if node.bound <= lb + opts.tolerance || boxes >= opts.max_boxes {
+            open_top = node.bound;
+            break;
+        }
+        let Some(k) = widest(&node, bounds) else {
+            // Finest boxes: kept open, its bound stands.
+            closed = closed.max(node.bound);
+            continue;
+        };
+        boxes += 1;
+        let mid = (node.lo[k] + node.hi[k]) / 2;
+        for (lo, hi) in [
+            (node.lo.clone(), with(&node.hi, k, mid)),
+            (with(&node.lo, k, mid), node.hi.clone()),
+        ] {
+            let bound = search.bound(node.candidate, &lo, &hi)?.min(node.bound);
+            if bound <= lower(&search) {
+                closed = closed.max(bound);
+                continue;
+            }
+            heap.push(Node {
+                bound,
+                candidate: node.candidate,
+                lo,
+                hi,
+            });
+        }
+    }
+    // Per-candidate bounds: the largest over its open and closed boxes is not tracked per box;
+    // the root bound (computed first) is each candidate's proven bound, tightened to the global
+    // one, which holds for every candidate.
+    let lb = lower(&search);
+    let upper = open_top.max(closed).max(lb);
+    for u in &mut candidate_upper {
+        *u = u.min(upper);
+    }
+    let proven = upper - lb <= opts.tolerance || upper == Real::NEG_INFINITY;
+    let best = match (&search.best, incumbent) {
+        (Some((w, c, at)), inc) if inc.and_then(|b| b.margin.worst()).is_none_or(|m| *w > m) => {
+            let torques = bounds.torques(&search.point(at));
+            let margin = candidates[*c].margin(&torques, opts.method, None, &mut search.ws)?;
+            Some(SynthesisBest {
+                torques,
+                candidate: *c,
+                margin,
+            })
+        }
+        (_, inc) => inc.cloned(),
+    };
+    Ok(ProvenSynthesis {
+        best,
+        lower_bound: lb,
+        upper_bound: upper,
+        proven,
+        tolerance: opts.tolerance,
+        candidate_upper,
+        boxes,
+        evaluations: search.evaluations,
+        elapsed: t0.elapsed(),
+    })
+}
+
+/// `v` with entry `k` set to `x`.
+fn with(v: &[u64], k: usize, x: u64) -> Vec<u64> {
+    let mut w = v.to_vec();
+    w[k] = x;
+    w
+}
+
+/// The side to split: the widest in torque units among those that can still be halved.
+fn widest(node: &Node, bounds: &TorqueBounds) -> Option<usize> {
+    let full = (1u64 << MAX_LEVEL) as Real;
+    (0..node.lo.len())
+        .filter(|&k| node.hi[k] - node.lo[k] >= 2)
+        .max_by(|&a, &b| {
+            let w = |k: usize| {
+                (bounds.upper()[k] - bounds.lower()[k]) * ((node.hi[k] - node.lo[k]) as Real / full)
+            };
+            w(a).total_cmp(&w(b))
+        })
+}

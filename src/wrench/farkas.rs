@@ -1,0 +1,140 @@
+//! Proofs that Phi is empty for every command of a convex set: a separating hyperplane per
+//! finger block (a Farkas certificate), found by one small LP and checked in floating point.
+//!
+//! A block's torque rows read `T lambda = tau` with `lambda >= 0` on polyhedral cones, so the
+//! commands it can hold form the cone spanned by the columns `T_j`. A `y` with `T_j^T y < 0`
+//! for every column and `tau_c^T y > 0` at every corner `tau_c` of a set separates the set's
+//! convex hull from that cone: no command in the hull has a non-negative solution, so Phi is
+//! empty there. The LP maximizes the normalized separation `t`
+//!
+//! ```text
+//! max t  s.t.  T_j^T y + t |T_j| <= 0,  -tau_c^T y + t |tau_c| <= 0,  -1 <= y <= 1,  t <= 1,
+//! ```
+//!
+//! and a solution counts only when, recomputed from `y`, every inequality holds with half of
+//! `t` to spare and `t` is above [`MIN_SEPARATION`]: rounding in the LP cannot make a false
+//! proof. Blocks with exact Coulomb cones are not separated here (their cone is not spanned by
+//! the columns): the answer is then "not proven".
+
+use super::{Phi, SolverTrouble};
+use crate::error::Result;
+use crate::grasp::Command;
+use crate::math::Real;
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// The smallest normalized separation accepted as a proof.
+const MIN_SEPARATION: Real = 1e-9;
+
+impl Phi {
+    /// True when it is proven that Phi is empty for every command in the convex hull of
+    /// `corners` (commands in the forms of [`Phi::support_batch_under`]): some finger block is
+    /// separated from every corner by a hyperplane through the origin (module docs). False
+    /// when no such proof was found, which proves nothing.
+    ///
+    /// # Errors
+    /// A corner of the wrong shape or with a non-finite torque.
+    pub fn hull_infeasible(&self, corners: &[Command]) -> Result<bool> {
+        let taus: Vec<Vec<Vec<Real>>> = corners
+            .iter()
+            .map(|c| self.block_command(c))
+            .collect::<Result<_>>()?;
+        for (b, block) in self.blocks.iter().enumerate() {
+            if block.tau.is_empty() || !block.soc.is_empty() {
+                continue;
+            }
+            let at: Vec<&[Real]> = taus.iter().map(|t| t[b].as_slice()).collect();
+            if separated(&block.torque_map, block.tau.len(), &at) == Ok(true) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+}
+
+/// Whether the cone of the columns of `map` (`m` rows, row-major) is strictly separated from
+/// every point of `at` (module docs).
+fn separated(map: &[Real], m: usize, at: &[&[Real]]) -> std::result::Result<bool, SolverTrouble> {
+    let cols = map.len().checked_div(m).unwrap_or(0);
+    let column = |j: usize| (0..m).map(move |i| map[i * cols + j]);
+    let norm = |v: &mut dyn Iterator<Item = Real>| v.map(|x| x * x).sum::<Real>().sqrt();
+    // Rows of `A x + s = b, s >= 0` over `x = (y, t)`.
+    let mut rows: Vec<(Vec<Real>, Real)> = Vec::new();
+    for j in 0..cols {
+        let mut r: Vec<Real> = column(j).collect();
+        r.push(norm(&mut column(j)));
+        rows.push((r, 0.0));
+    }
+    for p in at {
+        let mut r: Vec<Real> = p.iter().map(|v| -v).collect();
+        r.push(norm(&mut p.iter().copied()));
+        rows.push((r, 0.0));
+    }
+    for i in 0..m {
+        for s in [1.0, -1.0] {
+            let mut r = vec![0.0; m + 1];
+            r[i] = s;
+            rows.push((r, 1.0));
+        }
+    }
+    let mut r = vec![0.0; m + 1];
+    r[m] = 1.0;
+    rows.push((r, 1.0));
+    let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
+    for c in 0..=m {
+        for (k, (r, _)) in rows.iter().enumerate() {
+            if r[c] != 0.0 {
+                ri.push(k);
+                ci.push(c);
+                vi.push(r[c]);
+            }
+        }
+    }
+    let a = CscMatrix::new_from_triplets(rows.len(), m + 1, ri, ci, vi);
+    let b: Vec<Real> = rows.iter().map(|r| r.1).collect();
+    let mut q = vec![0.0; m + 1];
+    q[m] = -1.0;
+    let settings = DefaultSettings {
+        verbose: false,
+        max_iter: 100,
+        ..DefaultSettings::default()
+    };
+    let pm = CscMatrix::<Real>::zeros((m + 1, m + 1));
+    let cones = [SupportedConeT::NonnegativeConeT(rows.len())];
+    let mut s = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings)
+        .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
+    s.solve();
+    if s.solution.status != SolverStatus::Solved {
+        return Ok(false);
+    }
+    let x = &s.solution.x;
+    let (y, t) = (&x[..m], x[m]);
+    if t.is_nan() || t <= MIN_SEPARATION {
+        return Ok(false);
+    }
+    // The proof, checked from `y` alone.
+    let dot = |v: &mut dyn Iterator<Item = Real>| v.zip(y).map(|(a, b)| a * b).sum::<Real>();
+    let cone_ok = (0..cols).all(|j| dot(&mut column(j)) <= -0.5 * t * norm(&mut column(j)));
+    let points_ok = at
+        .iter()
+        .all(|p| dot(&mut p.iter().copied()) >= 0.5 * t * norm(&mut p.iter().copied()));
+    Ok(cone_ok && points_ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_wedge_is_separated_from_a_box_outside_it_and_not_from_one_across_it() {
+        // The cone of (1, 0) and (1, 1): 0 <= tau_2 <= tau_1.
+        let map = [1.0, 1.0, 0.0, 1.0];
+        let outside: [&[Real]; 4] = [&[0.1, 0.5], &[0.3, 0.5], &[0.1, 0.9], &[0.3, 0.9]];
+        assert_eq!(separated(&map, 2, &outside), Ok(true));
+        let across: [&[Real]; 4] = [&[0.4, 0.5], &[0.6, 0.5], &[0.4, 0.9], &[0.6, 0.9]];
+        assert_eq!(separated(&map, 2, &across), Ok(false));
+        // A box touching the cone's edge is not separated either (tau = (0.5, 0.5) holds).
+        let touching: [&[Real]; 4] = [&[0.3, 0.5], &[0.5, 0.5], &[0.3, 0.9], &[0.5, 0.9]];
+        assert_eq!(separated(&map, 2, &touching), Ok(false));
+    }
+}
