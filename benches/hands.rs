@@ -56,7 +56,7 @@ fn posture_and_extremes(
     let posture = posture_at(hand, obj, angles, &opts).expect("no penetration");
     let mut state =
         GraspState::from_posture(posture, torques, friction, obj.weight(), obj.center_of_gravity());
-    state.hold_in_position(hand);
+    state.hold_in_position(hand).expect("the hand's own posture");
     phi.rebuild(&state).expect("a valid state");
     matches!(phi.extremes(), forceflow::wrench::PhiOutcome::Bounded(_))
 }
@@ -173,7 +173,7 @@ fn stl_hand(c: &mut Criterion) {
                 sphere.weight(),
                 sphere.center_of_gravity(),
             );
-            state.hold_in_position(&hand);
+            state.hold_in_position(&hand).expect("the hand's own posture");
             phi.rebuild(&state).expect("a valid state");
             forceflow::sliding::sliding_test(
                 std::slice::from_ref(&phi),

@@ -50,7 +50,8 @@ fn almost_solved_supports_are_reduced_and_theorem1_refuses_them() {
     else {
         panic!("outside U_G")
     };
-    let state = GraspState::from_command(posture, &s.hand, &s.torques, s.friction, obj.weight(), p);
+    let state =
+        GraspState::from_command(posture, &s.hand, &s.torques, s.friction, obj.weight(), p).expect("state");
     let phi = Phi::new(&state).expect("phi");
     let out = with(Force::AlmostSolved, || phi.extremes_with(Method::Clarabel));
     let e = out.extremes().expect("non-empty");

@@ -98,7 +98,8 @@ fn clarabel_range(scene: &Scene, cert: &Certification, p: Point3, k: usize) -> O
             Envelopment::Outside(OutsideReason::ReachesPalm) => continue,
             Envelopment::Outside(_) => return None,
         };
-        let state = GraspState::from_command(posture, &scene.hand, &scene.torques, friction, obj.weight(), p);
+        let state = GraspState::from_command(posture, &scene.hand, &scene.torques, friction, obj.weight(), p)
+            .unwrap();
         let PhiOutcome::Bounded(e) = Phi::new(&state).unwrap().extremes_with(Method::Clarabel) else {
             return None;
         };

@@ -157,7 +157,7 @@ fn a_coupled_cell_is_the_coupled_grasp_state_built_by_hand() {
             obj.weight(),
             obj.center_of_gravity(),
         );
-        state.hold_in_position(&hand);
+        state.hold_in_position(&hand).unwrap();
         assert_eq!(state.actuators.len(), 3);
         let phi = Phi::new(&state).unwrap();
         let out = sliding_test(&[phi], &[Vector3::y_axis(), Vector3::z_axis()], Method::Clarabel);

@@ -833,7 +833,35 @@ fn a_transmission_matrix_equals_the_equivalent_mimic_hand() {
     // The spread held in position is the matrix without its row.
     let held = load("bh8_class.urdf").hand.with_held(0, 0.3).unwrap();
     let mut hold = mimic.clone();
-    hold.hold_in_position(&held);
+    hold.hold_in_position(&held).unwrap();
+    // A 2 x 3 matrix for 3 actuators and 2 joints is reported as rows x columns.
+    let wrong = forceflow::math::DMatrix::from_element(2, 3, 1.0);
+    let e = ActuatorCommand::from_matrix(&wrong, &[(0, 0), (0, 1)], &[0.1, 0.2, 0.3]).unwrap_err();
+    assert!(matches!(
+        e,
+        forceflow::Error::ShapeMismatch {
+            expected: (3, 2),
+            got: (2, 3),
+            ..
+        }
+    ));
+    assert!(e.to_string().contains("expected 3 x 2, got 2 x 3"), "{e}");
+    // A state of another hand is refused, and left as it was.
+    let mut other = mimic.clone();
+    other.fingers.pop();
+    let before = other.clone();
+    assert!(matches!(
+        other.hold_in_position(&held),
+        Err(forceflow::Error::DimensionMismatch {
+            expected: 3,
+            got: 2,
+            ..
+        })
+    ));
+    assert_eq!(other, before);
+    let mut short = mimic.clone();
+    short.fingers[1].joints.pop();
+    assert!(short.hold_in_position(&held).is_err());
     let rows = t.clone().remove_row(0);
     let mut matrix3 = mimic.clone();
     matrix3.actuators = ActuatorCommand::from_matrix(&rows, &joints, &[0.4, 0.4, 0.4]).unwrap();
@@ -855,7 +883,7 @@ fn a_transmission_matrix_equals_the_equivalent_mimic_hand() {
     ));
     assert!(matches!(
         ActuatorCommand::from_matrix(&t, &joints[..4], &[0.1; 4]),
-        Err(Error::DimensionMismatch { .. })
+        Err(Error::ShapeMismatch { .. })
     ));
 }
 

@@ -6,7 +6,7 @@ mod tools;
 use common::*;
 use forceflow::diagram::*;
 use forceflow::friction::*;
-use forceflow::grasp::Command;
+use forceflow::grasp::{Command, FingerState, GraspState};
 use forceflow::math::*;
 use forceflow::paper;
 use forceflow::pipe::*;
@@ -40,7 +40,42 @@ fn margin_of_a_lever_in_closed_form() {
         z_range: (0.0, 0.0),
         goal: Sense::Positive,
     };
-    let prepared = PreparedPipe::from_samples(pipe, vec![sample]);
+    let prepared = PreparedPipe::from_samples(pipe, vec![sample.clone()]).unwrap();
+    // The checked path: no samples, a bad pipe, or samples with different orientation counts
+    // or torque rows are refused.
+    assert!(PreparedPipe::from_samples(pipe, vec![]).is_err());
+    let bad_pipe = VirtualPipe { radius: -1.0, ..pipe };
+    assert!(PreparedPipe::from_samples(bad_pipe, vec![sample.clone()]).is_err());
+    let mut two = sample.clone();
+    if let Ok(phis) = &mut two.phis {
+        phis.push(phis[0].clone());
+    }
+    assert!(PreparedPipe::from_samples(pipe, vec![sample.clone(), two]).is_err());
+    let mut none = sample.clone();
+    none.phis = Ok(vec![]);
+    assert!(PreparedPipe::from_samples(pipe, vec![none]).is_err());
+    let two_joint = Phi::new(&GraspState {
+        fingers: vec![FingerState {
+            joints: vec![
+                joint([0.0; 3], [0.0, 0.0, 1.0]),
+                joint([0.25, 0.0, 0.0], [0.0, 0.0, 1.0]),
+            ],
+            torques: vec![0.5, 0.0],
+            contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
+        }],
+        ..lever_state(
+            0.5,
+            FrictionModel::inscribed(0.2, 8).unwrap(),
+            Vector3::zeros(),
+            Point3::new(0.25, 0.0, 0.0),
+        )
+    })
+    .unwrap();
+    let other = PreparedSample {
+        phis: Ok(vec![two_joint]),
+        ..sample.clone()
+    };
+    assert!(PreparedPipe::from_samples(pipe, vec![sample, other]).is_err());
     let mut ws = MarginWorkspace::default();
     for tau in [0.1, 0.5, 2.0] {
         let m = prepared
@@ -290,7 +325,7 @@ fn two_sided_lever() -> PreparedPipe {
         z_range: (0.0, 0.0),
         goal: Sense::Positive,
     };
-    PreparedPipe::from_samples(pipe, vec![sample(Vector3::y_axis()), sample(-Vector3::z_axis())])
+    PreparedPipe::from_samples(pipe, vec![sample(Vector3::y_axis()), sample(-Vector3::z_axis())]).unwrap()
 }
 
 #[test]

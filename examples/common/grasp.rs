@@ -213,7 +213,7 @@ pub fn state_of(
     torques: &[Real],
     friction: FrictionModel,
     obj: &Object,
-) -> GraspState {
+) -> Result<GraspState, String> {
     let mut state = if hand.is_coupled() {
         GraspState::from_posture_coupled(
             posture,
@@ -239,9 +239,9 @@ pub fn state_of(
         )
     };
     if hand.has_held() {
-        state.hold_in_position(hand);
+        state.hold_in_position(hand).map_err(|e| e.to_string())?;
     }
-    state
+    Ok(state)
 }
 
 fn grasp_inner(args: &[String]) -> Result<String, String> {
@@ -305,7 +305,7 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
             }
         }
     };
-    let state = state_of(&hand, posture, &torques, friction, &obj);
+    let state = state_of(&hand, posture, &torques, friction, &obj)?;
     state.validate().map_err(|e| e.to_string())?;
     Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
 }

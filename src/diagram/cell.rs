@@ -31,47 +31,50 @@ impl std::fmt::Debug for CellWorkspace {
 }
 
 /// Evaluates Theorem 1 at one `p_G` over the (validated) scene's orientations, for `axes`.
+///
+/// # Errors
+/// A posture the hand's held actuators cannot be applied to ([`GraspState::from_command`]).
 pub(crate) fn evaluate_in(
     scene: &Scene,
     p_g: &Point3,
     axes: &[FlowAxis],
     ws: &mut CellWorkspace,
-) -> CellState {
+) -> crate::Result<CellState> {
     ws.set_directions(axes);
     let mut crossing = None;
     for (o, rot) in scene.orientations.iter().enumerate() {
-        if let Err(reason) = ws.posture_at(scene, p_g, rot) {
+        if let Err(reason) = ws.posture_at(scene, p_g, rot)? {
             if scene.skip_palm_crossing && reason == OutsideReason::ReachesPalm {
                 crossing.get_or_insert(o);
                 continue;
             }
-            return CellState::Outside {
+            return Ok(CellState::Outside {
                 orientation: o,
                 reason,
-            };
+            });
         }
         let phi = match phi_of_state(ws.state.as_ref(), &mut ws.phi) {
             Ok(phi) => phi,
             Err(trouble) => {
-                return CellState::SolverTrouble {
+                return Ok(CellState::SolverTrouble {
                     orientation: o,
                     trouble,
-                }
+                })
             }
         };
         ws.theorem.add(phi, scene.method);
         // A failure at this orientation decides the cell: later orientations cannot undo it.
         if let Some(f) = ws.theorem.first_failure() {
-            return failure_state(f);
+            return Ok(failure_state(f));
         }
     }
-    match crossing {
+    Ok(match crossing {
         Some(o) if ws.theorem.orientations() == 0 => CellState::Outside {
             orientation: o,
             reason: OutsideReason::ReachesPalm,
         },
         _ => ws.flow_state(axes),
-    }
+    })
 }
 
 impl CellWorkspace {
@@ -93,16 +96,24 @@ impl CellWorkspace {
         self.theorem.reset(world.chain(self.extra.iter().copied()));
     }
 
-    /// Closes the hand on the object at `p_g` with `rot` and joins the command to the posture.
-    fn posture_at(&mut self, scene: &Scene, p_g: &Point3, rot: &Rotation3) -> Result<(), OutsideReason> {
+    /// Closes the hand on the object at `p_g` with `rot` and joins the command to the posture
+    /// (the inner error: outside U_G).
+    fn posture_at(
+        &mut self,
+        scene: &Scene,
+        p_g: &Point3,
+        rot: &Rotation3,
+    ) -> crate::Result<Result<(), OutsideReason>> {
         let obj = scene.object.placed(p_g, rot);
-        envelop_into(
+        if let Err(reason) = envelop_into(
             &scene.hand,
             &obj,
             &scene.envelop,
             &mut self.posture,
             &mut self.envelop,
-        )?;
+        ) {
+            return Ok(Err(reason));
+        }
         let state = self.state.get_or_insert_with(|| {
             GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)
         });
@@ -113,8 +124,8 @@ impl CellWorkspace {
             scene.friction,
             obj.weight(),
             obj.center_of_gravity(),
-        );
-        Ok(())
+        )?;
+        Ok(Ok(()))
     }
 
     fn flow_state(&self, axes: &[FlowAxis]) -> CellState {

@@ -405,7 +405,7 @@ impl ValidScene {
     /// A non-finite `p_G`.
     pub fn evaluate_in(&self, p_g: &Point3, axes: &[FlowAxis], ws: &mut CellWorkspace) -> Result<CellState> {
         check_finite(Subject::Named("p_G"), p_g.coords.as_slice())?;
-        Ok(cell::evaluate_in(&self.0, p_g, axes, ws))
+        cell::evaluate_in(&self.0, p_g, axes, ws)
     }
 }
 
@@ -434,15 +434,15 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
         crate::limits::MAX_GRID_CELLS as u64,
     )?;
     let n = grid.n;
-    let one = |ws: &mut CellWorkspace, k: usize| {
+    let one = |ws: &mut CellWorkspace, k: usize| -> Result<Cell> {
         let (i, j) = (k % n, k / n);
         let p_g = grid.point(i, j);
-        Cell {
+        Ok(Cell {
             i,
             j,
             p_g,
-            state: cell::evaluate_in(&scene.0, &p_g, axes, ws),
-        }
+            state: cell::evaluate_in(&scene.0, &p_g, axes, ws)?,
+        })
     };
     #[cfg(feature = "parallel")]
     let cells = {
@@ -450,12 +450,12 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
         (0..n * n)
             .into_par_iter()
             .map_init(CellWorkspace::default, one)
-            .collect()
+            .collect::<Result<Vec<_>>>()?
     };
     #[cfg(not(feature = "parallel"))]
     let cells = {
         let mut ws = CellWorkspace::default();
-        (0..n * n).map(|k| one(&mut ws, k)).collect()
+        (0..n * n).map(|k| one(&mut ws, k)).collect::<Result<Vec<_>>>()?
     };
     Ok(Diagram {
         grid: *grid,

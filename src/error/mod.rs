@@ -91,6 +91,16 @@ pub enum Error {
         /// The requested number of edges.
         edges: usize,
     },
+    /// A matrix whose shape (rows x columns) is not the one required.
+    #[error("{what}: expected {} x {}, got {} x {}", expected.0, expected.1, got.0, got.1)]
+    ShapeMismatch {
+        /// What was being sized.
+        what: Subject,
+        /// The shape required, `(rows, columns)`.
+        expected: (usize, usize),
+        /// The shape given.
+        got: (usize, usize),
+    },
     /// Two sizes that must agree do not.
     #[error("{what}: expected {expected}, got {got}")]
     DimensionMismatch {

@@ -37,7 +37,6 @@ pub use at_angles::{posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
 pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};
 pub use profile::{Profile, ProfileFn};
 pub use shape::Shape;
-pub use shape::{REVOLUTION_ALONG, REVOLUTION_AROUND};
 
 use crate::error::{check_finite, Result, Subject};
 use crate::grasp::{PalmContact, Posture};

@@ -26,9 +26,9 @@ pub struct Shape {
 /// Segments of the tessellation a solid of revolution gets for solid-link queries: around the
 /// axis, and along it. Its chordal error is `rho (1 - cos(pi / AROUND))`, about `7.5e-5 rho`;
 /// contact points and normals are then projected onto the true surface.
-pub const REVOLUTION_AROUND: usize = 256;
+pub(crate) const REVOLUTION_AROUND: usize = 256;
 /// See [`REVOLUTION_AROUND`].
-pub const REVOLUTION_ALONG: usize = 64;
+pub(crate) const REVOLUTION_ALONG: usize = 64;
 
 /// An object shape as parry sees it (for solid links).
 #[derive(Debug)]

@@ -123,7 +123,10 @@ impl GraspState {
     /// A posture of `hand` joined with a command in the hand's form ([`Command::for_hand`]),
     /// the friction model and the weight; the joints of held actuators are held in position
     /// ([`GraspState::hold_in_position`]).
-    #[must_use]
+    ///
+    /// # Errors
+    /// As [`GraspState::hold_in_position`], for a hand with held actuators whose fingers the
+    /// posture or the command does not match.
     pub fn from_command(
         posture: Posture,
         hand: &Hand,
@@ -131,7 +134,7 @@ impl GraspState {
         friction: FrictionModel,
         weight: Vector3,
         center_of_gravity: Point3,
-    ) -> Self {
+    ) -> Result<Self> {
         let mut s = match command {
             Command::Joints(t) => Self::from_posture(posture, t, friction, weight, center_of_gravity),
             Command::Actuators(t) => {
@@ -139,13 +142,16 @@ impl GraspState {
             }
         };
         if hand.has_held() {
-            s.hold_in_position(hand);
+            s.hold_in_position(hand)?;
         }
-        s
+        Ok(s)
     }
 
     /// [`GraspState::from_command`] into this state's storage (the diagram's hot loop: the
     /// posture's vectors are swapped in, see [`GraspState::swap_in_posture`]).
+    ///
+    /// # Errors
+    /// As [`GraspState::from_command`].
     pub(crate) fn swap_in_command(
         &mut self,
         posture: &mut Posture,
@@ -154,7 +160,7 @@ impl GraspState {
         friction: FrictionModel,
         weight: Vector3,
         center_of_gravity: Point3,
-    ) {
+    ) -> Result<()> {
         let joints = command.joints().unwrap_or(&[]);
         self.swap_in_posture(posture, joints, friction, weight, center_of_gravity);
         if let Command::Actuators(t) = command {
@@ -169,7 +175,8 @@ impl GraspState {
             );
         }
         if hand.has_held() {
-            self.hold_in_position(hand);
+            self.hold_in_position(hand)?;
         }
+        Ok(())
     }
 }

@@ -96,7 +96,8 @@ impl ActuatorCommand {
     /// no row is held in position, and a joint in several rows is tendon-coupled.
     ///
     /// # Errors
-    /// [`Error::DimensionMismatch`] when `joints` or `torques` do not match the matrix,
+    /// [`Error::ShapeMismatch`] (rows x columns) when `joints` or `torques` do not match the
+    /// matrix,
     /// [`Error::NonFinite`], or [`Error::Coupling`] for a row without a non-zero entry.
     pub fn from_matrix(
         t: &crate::math::DMatrix,
@@ -104,10 +105,10 @@ impl ActuatorCommand {
         torques: &[Real],
     ) -> Result<Vec<Self>> {
         if t.ncols() != joints.len() || t.nrows() != torques.len() {
-            return Err(Error::DimensionMismatch {
-                what: Subject::Named("transmission matrix"),
-                expected: joints.len() * torques.len(),
-                got: t.ncols() * t.nrows(),
+            return Err(Error::ShapeMismatch {
+                what: Subject::Named("transmission matrix (actuators x joints)"),
+                expected: (torques.len(), joints.len()),
+                got: (t.nrows(), t.ncols()),
             });
         }
         check_finite(Subject::Named("transmission matrix"), t.as_slice())?;
@@ -259,28 +260,41 @@ impl GraspState {
     /// position: their torque is free, so Phi gets no row for them. The state moves to the
     /// actuator form (one row per actuator that is not held); the command of the other joints
     /// is kept (from `fingers[i].torques`, or from the actuators already there) and the held
-    /// ones' entries are dropped. A state whose fingers do not match the hand is left as it is
-    /// (validation then reports the mismatch).
-    pub fn hold_in_position(&mut self, hand: &crate::kinematics::Hand) {
+    /// ones' entries are dropped.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when the state's fingers or joints do not match the hand's,
+    /// or a per-joint command lacks a leader's torque; the state is then unchanged.
+    pub fn hold_in_position(&mut self, hand: &crate::kinematics::Hand) -> Result<()> {
         let acts = hand.actuators();
-        let shape_ok = self.fingers.len() == hand.fingers().len()
-            && self
-                .fingers
-                .iter()
-                .zip(hand.fingers())
-                .all(|(s, f)| s.joints.len() == f.links());
-        if !shape_ok {
-            return;
+        if self.fingers.len() != hand.fingers().len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("grasp state fingers (for the hand's held actuators)"),
+                expected: hand.fingers().len(),
+                got: self.fingers.len(),
+            });
+        }
+        for (i, (s, f)) in self.fingers.iter().zip(hand.fingers()).enumerate() {
+            if s.joints.len() != f.links() {
+                return Err(Error::DimensionMismatch {
+                    what: Subject::Named("grasp state joints of a finger (for the hand's held actuators)"),
+                    expected: f.links(),
+                    got: s.joints.len(),
+                });
+            }
+            if self.actuators.is_empty() && s.torques.len() != f.links() {
+                return Err(Error::DimensionMismatch {
+                    what: Subject::Torques { finger: i },
+                    expected: f.links(),
+                    got: s.torques.len(),
+                });
+            }
         }
         let mut kept = Vec::with_capacity(acts.len());
         if self.actuators.is_empty() {
             for a in &acts {
                 let d = a.leader();
-                let torque = self.fingers[d.finger]
-                    .torques
-                    .get(d.joint)
-                    .copied()
-                    .unwrap_or(Real::NAN);
+                let torque = self.fingers[d.finger].torques[d.joint];
                 if !hand.is_held(a) {
                     kept.push(ActuatorCommand {
                         drives: a.drives().to_vec(),
@@ -303,6 +317,7 @@ impl GraspState {
             f.torques.clear();
         }
         self.actuators = kept;
+        Ok(())
     }
 
     /// The torque command, finger by finger.

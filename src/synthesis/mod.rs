@@ -144,14 +144,16 @@ impl PreparedPipe {
             .map(|(p, n)| (*p, *n, Sense::Positive, Condition::II));
         let samples = disk
             .chain(rim)
-            .map(|(p_g, dir, sense, condition)| PreparedSample {
-                p_g,
-                dir,
-                sense,
-                condition,
-                phis: phis_at(scene, &p_g),
+            .map(|(p_g, dir, sense, condition)| {
+                Ok(PreparedSample {
+                    p_g,
+                    dir,
+                    sense,
+                    condition,
+                    phis: phis_at(scene, &p_g)?,
+                })
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let hand = &scene.scene().hand;
         let held = if hand.has_held() {
             hand.actuators().iter().map(|a| hand.is_held(a)).collect()
@@ -209,14 +211,61 @@ impl PreparedPipe {
     }
 
     /// A prepared pipe from samples the caller built (for grasps not closed by a scene; no
-    /// actuator is held).
-    #[must_use]
-    pub fn from_samples(pipe: VirtualPipe, samples: Vec<PreparedSample>) -> Self {
-        Self {
+    /// actuator is held), checked as [`PreparedPipe::new`] builds them: a valid pipe, at least
+    /// one sample, finite sample points, the same number of orientations at every sample in
+    /// U_G (at least one), and one command form for every Phi (the same coupling, the same
+    /// torque count per finger, or per actuator), so that one command fits all samples.
+    ///
+    /// # Errors
+    /// [`crate::Error::OutOfRange`], [`crate::Error::NonFinite`] or
+    /// [`crate::Error::DimensionMismatch`] naming what breaks the invariant.
+    pub fn from_samples(pipe: VirtualPipe, samples: Vec<PreparedSample>) -> Result<Self> {
+        use crate::error::{check_finite, Error, Subject};
+        crate::pipe::check_pipe(&pipe)?;
+        if samples.is_empty() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("prepared pipe samples"),
+                expected: 1,
+                got: 0,
+            });
+        }
+        // (orientations, torque rows per finger, or one entry per actuator of a coupled Phi).
+        let mut form: Option<(usize, Vec<usize>)> = None;
+        for s in &samples {
+            check_finite(Subject::Named("prepared sample p_G"), s.p_g.coords.as_slice())?;
+            let Ok(phis) = &s.phis else { continue };
+            let (n, first) =
+                form.get_or_insert_with(|| (phis.len(), phis.first().map(command_shape).unwrap_or_default()));
+            if phis.len() != *n || phis.is_empty() {
+                return Err(Error::DimensionMismatch {
+                    what: Subject::Named(
+                        "orientations of a prepared sample (at least one, the same at every sample)",
+                    ),
+                    expected: (*n).max(1),
+                    got: phis.len(),
+                });
+            }
+            for phi in phis {
+                let shape = command_shape(phi);
+                if shape != *first {
+                    let k = (0..shape.len().max(first.len()))
+                        .find(|&k| shape.get(k) != first.get(k))
+                        .unwrap_or(0);
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named(
+                            "torque rows of a prepared sample's Phi (per finger, or per actuator)",
+                        ),
+                        expected: first.get(k).copied().unwrap_or(0),
+                        got: shape.get(k).copied().unwrap_or(0),
+                    });
+                }
+            }
+        }
+        Ok(Self {
             pipe,
             samples,
             held: Vec::new(),
-        }
+        })
     }
 
     /// The pipe.
@@ -377,30 +426,45 @@ impl PreparedPipe {
     }
 }
 
+/// The command form a Phi takes: torque rows per finger, or `[0, actuators]` when coupled (so
+/// that a coupled and an uncoupled Phi never agree).
+fn command_shape(phi: &Phi) -> Vec<usize> {
+    if phi.is_coupled() {
+        vec![0, phi.actuator_torques().len()]
+    } else {
+        phi.torques().iter().map(Vec::len).collect()
+    }
+}
+
 /// Phi of every orientation at `p_g`, or why there is none.
-fn phis_at(scene: &ValidScene, p_g: &Point3) -> std::result::Result<Vec<Phi>, Exclusion> {
+///
+/// # Errors
+/// A posture the scene's hand does not match when holding actuators (a validated scene's
+/// postures always match: this is never a silent exclusion).
+fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<Phi>, Exclusion>> {
     let sc = scene.scene();
-    sc.orientations
-        .iter()
-        .map(|rot| {
-            let obj = sc.object.placed(p_g, rot);
-            match envelop(&sc.hand, &obj, &sc.envelop) {
-                Envelopment::Posture(post) => {
-                    let state = GraspState::from_command(
-                        post,
-                        &sc.hand,
-                        &sc.torques,
-                        sc.friction,
-                        obj.weight(),
-                        obj.center_of_gravity(),
-                    );
-                    // A validated scene gives valid states; only an overflow remains.
-                    Phi::new(&state).map_err(|_| Exclusion::Overflow)
-                }
-                Envelopment::Outside(r) => Err(Exclusion::Outside(r)),
-            }
-        })
-        .collect()
+    let mut phis = Vec::with_capacity(sc.orientations.len());
+    for rot in &sc.orientations {
+        let obj = sc.object.placed(p_g, rot);
+        let post = match envelop(&sc.hand, &obj, &sc.envelop) {
+            Envelopment::Posture(post) => post,
+            Envelopment::Outside(r) => return Ok(Err(Exclusion::Outside(r))),
+        };
+        let state = GraspState::from_command(
+            post,
+            &sc.hand,
+            &sc.torques,
+            sc.friction,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )?;
+        // A validated scene gives valid states; only an overflow remains.
+        match Phi::new(&state) {
+            Ok(phi) => phis.push(phi),
+            Err(_) => return Ok(Err(Exclusion::Overflow)),
+        }
+    }
+    Ok(Ok(phis))
 }
 
 /// Storage of margin evaluations that a caller owns (one per thread).

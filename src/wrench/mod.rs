@@ -38,7 +38,6 @@ mod outcome;
 pub(crate) mod simplex;
 
 pub use detail::SupportDetail;
-pub use exact::MAX_ROUNDS as EXACT_MAX_ROUNDS;
 pub use fast::LpWorkspace;
 pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, SolverTrouble, SupportOutcome};
 

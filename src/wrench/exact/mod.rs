@@ -44,7 +44,7 @@ thread_local! {
 }
 
 /// Active-set corrections before a block and direction go to clarabel.
-pub const MAX_ROUNDS: usize = 8;
+pub(crate) const MAX_ROUNDS: usize = 8;
 /// Newton iterations per active set.
 const MAX_NEWTON: usize = 40;
 /// Newton stops when every residual is below `NEWTON_REL` times the magnitude of its terms.
