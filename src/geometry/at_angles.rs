@@ -1,7 +1,8 @@
 //! Postures a planner already has: the contacts of a hand at given joint angles and object
 //! pose, counting every link-object pair whose gap is within a distance tolerance.
 
-use super::closing::{palm_clearance, Ctx};
+use super::closing::palm_clearance;
+use super::ctx::Ctx;
 use super::{solid, Object};
 use crate::error::{Error, Result, Subject};
 use crate::grasp::{Contact, PalmContact, Posture};

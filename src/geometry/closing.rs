@@ -8,6 +8,7 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
+use super::ctx::{general_only, Ctx};
 use super::probe::{Prober, Start};
 use super::roots::illinois;
 use super::section::{section, Foot, Section};
@@ -17,22 +18,6 @@ use crate::grasp::Contact;
 use crate::kinematics::{Finger, LinkShape, LinkSolid, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::TAU;
-
-#[cfg(test)]
-thread_local! {
-    /// Tests: the general path for solids of revolution too (the reference of the fast one).
-    pub(crate) static GENERAL_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-#[cfg(test)]
-fn general_only() -> bool {
-    GENERAL_ONLY.with(std::cell::Cell::get)
-}
-
-#[cfg(not(test))]
-fn general_only() -> bool {
-    false
-}
 
 /// Angle tolerance of the numerical closing path (radians).
 pub(crate) const ANGLE_TOL: Real = 1e-12;
@@ -51,196 +36,6 @@ pub(crate) struct Closed {
     pub angles: Vec<Real>,
     pub joints: Vec<crate::kinematics::Joint>,
     pub contacts: Vec<Contact>,
-}
-
-pub(crate) struct Ctx<'a> {
-    pub obj: &'a Object,
-    pub rc: Real,
-    /// The last distance minimum `(t, s)` on a solid of revolution, tracked across the angles
-    /// of one link's closing.
-    warm: std::cell::Cell<Option<(Real, Real)>>,
-}
-
-impl<'a> Ctx<'a> {
-    pub(crate) fn new(obj: &'a Object, rc: Real) -> Self {
-        Self {
-            obj,
-            rc,
-            warm: std::cell::Cell::new(None),
-        }
-    }
-}
-
-impl Ctx<'_> {
-    pub(crate) fn to_local(&self, p: &Point3) -> Point3 {
-        self.obj.pose.inverse_transform_point(p)
-    }
-
-    /// Contact at the point `q` on the link's core (world): the nearest object point and the
-    /// inward normal (minus the object's outward normal).
-    pub(crate) fn contact_at(&self, link: usize, q: &Point3) -> Contact {
-        let n = self.obj.shape.nearest(&self.to_local(q));
-        self.world_contact(link, n.point, n.normal)
-    }
-
-    /// As [`Ctx::contact_at`], in closed form at a known foot point.
-    pub(crate) fn touch_at(&self, link: usize, q: &Point3, foot: Foot) -> Contact {
-        let (p, n) = self.obj.shape.touch(&self.to_local(q), foot);
-        self.world_contact(link, p, n)
-    }
-
-    /// A contact from a local surface point and its outward normal.
-    pub(crate) fn world_contact(&self, link: usize, p: Point3, n: UnitVector3) -> Contact {
-        Contact::new(
-            link,
-            self.obj.pose * p,
-            UnitVector3::new_unchecked(-(self.obj.pose.rotation * n.into_inner())),
-        )
-    }
-
-    /// Signed distance from the point on the segment at parameter `t` to the object's surface.
-    fn dist_at(&self, seg: &Segment, t: Real) -> Real {
-        let p = seg.a + (seg.b - seg.a) * t;
-        self.obj.shape.nearest(&self.to_local(&p)).distance
-    }
-
-    /// Local minima of the distance along the segment: `(t, distance)`, refined.
-    pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
-        if let (
-            false,
-            super::shape::Kind::Revolution {
-                profile,
-                half_length,
-                table,
-                ..
-            },
-        ) = (general_only(), &self.obj.shape.kind)
-        {
-            // The meridian search of `revolution` (grid and Newton), each minimum's signed
-            // distance then from the point query, as on the general path.
-            let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
-            let mut m = Vec::new();
-            super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
-            return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
-        }
-        if let Some(t) = (!general_only())
-            .then(|| {
-                self.obj
-                    .shape
-                    .convex_segment_foot(&self.to_local(&seg.a), &self.to_local(&seg.b))
-            })
-            .flatten()
-        {
-            // A convex polyhedron: one minimum, where parry's closest points put it.
-            return vec![(t, self.dist_at(seg, t))];
-        }
-        if let super::shape::Kind::Sphere { .. } = self.obj.shape.kind {
-            // One minimum, in closed form: the foot of the centre on the segment.
-            let c = Point3::from(self.obj.pose.translation.vector);
-            let ab = seg.b - seg.a;
-            let t = ((c - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-            return vec![(t, self.dist_at(seg, t))];
-        }
-        const K: usize = 32;
-        let ds: Vec<Real> = (0..=K)
-            .map(|k| self.dist_at(seg, k as Real / K as Real))
-            .collect();
-        let mut out = Vec::new();
-        for k in 0..=K {
-            let l = if k > 0 { ds[k - 1] } else { Real::INFINITY };
-            let r = if k < K { ds[k + 1] } else { Real::INFINITY };
-            if ds[k] <= l && ds[k] <= r {
-                let (a, b) = (
-                    (k.saturating_sub(1)) as Real / K as Real,
-                    ((k + 1).min(K)) as Real / K as Real,
-                );
-                let t = super::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
-                let t = self.polish(seg, t, a, b);
-                out.push((t, self.dist_at(seg, t)));
-            }
-        }
-        out
-    }
-
-    /// A minimum of the distance along the segment polished past golden section's precision
-    /// (about the square root of the rounding in `t`): secant steps on the derivative
-    /// `dD/dt = n . (b - a)` (`n` the outward normal at the nearest point), kept in `[lo, hi]`
-    /// and only where the distance does not grow beyond rounding.
-    fn polish(&self, seg: &Segment, t: Real, lo: Real, hi: Real) -> Real {
-        let ab = seg.b - seg.a;
-        let slope = |t: Real| {
-            let n = self.obj.shape.nearest(&self.to_local(&(seg.a + ab * t)));
-            (self.obj.pose.rotation * n.normal.into_inner()).dot(&ab)
-        };
-        let (mut t0, mut t1) = (t, (t + 1e-7).min(hi));
-        if t1 == t0 {
-            t1 = (t - 1e-7).max(lo);
-        }
-        let (mut g0, mut g1) = (slope(t0), slope(t1));
-        for _ in 0..8 {
-            if g1 == g0 {
-                break;
-            }
-            let t2 = (t1 - g1 * (t1 - t0) / (g1 - g0)).clamp(lo, hi);
-            (t0, g0) = (t1, g1);
-            t1 = t2;
-            g1 = slope(t1);
-            if (t1 - t0).abs() <= 1e-15 {
-                break;
-            }
-        }
-        // Flat at the minimum: equal distances to rounding count as no growth.
-        let (d1, d) = (self.dist_at(seg, t1), self.dist_at(seg, t));
-        if d1 <= d + 1e-14 * (d.abs() + ab.norm()) {
-            t1
-        } else {
-            t
-        }
-    }
-
-    fn clearance(&self, seg: &Segment) -> Real {
-        let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
-        if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
-            return d - self.rc;
-        }
-        if let (
-            false,
-            super::shape::Kind::Revolution {
-                profile,
-                half_length,
-                table,
-                slabs,
-            },
-        ) = (general_only(), &self.obj.shape.kind)
-        {
-            // Far away the spheres' lower bound (all conservative advancement needs); a sign
-            // change, and so the refined touch, only ever comes from the exact branch.
-            let lb = slabs.lower_bound(&a, &b) - self.rc;
-            if lb > 0.0 {
-                return lb;
-            }
-            if super::revolution::crosses(profile, *half_length, &a, &b) {
-                return -self.rc;
-            }
-            let h = *half_length;
-            if let Some(w) = self.warm.get() {
-                if let Some((t, s, e)) =
-                    super::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
-                {
-                    self.warm.set(Some((t, s)));
-                    return e.sqrt() - self.rc;
-                }
-            }
-            let best = super::revolution::nearest_minimum(profile, h, table, &a, &b);
-            self.warm.set(Some((best.0, best.1)));
-            return best.2.sqrt() - self.rc;
-        }
-        self.minima(seg)
-            .iter()
-            .map(|m| m.1)
-            .fold(Real::INFINITY, Real::min)
-            - self.rc
-    }
 }
 
 /// Link `k` of finger `index` while it closes: what every closing path needs to know.
@@ -1073,7 +868,7 @@ fn link_contacts(
 
 #[cfg(test)]
 mod revolution_tests {
-    use super::GENERAL_ONLY;
+    use super::super::ctx::GENERAL_ONLY;
     use crate::geometry::{envelop, EnvelopOptions, Envelopment, Object};
     use crate::math::{Point3, Rotation3, Vector3};
 

@@ -20,6 +20,7 @@ mod at_angles;
 mod closing;
 #[cfg(feature = "mesh-io")]
 mod collada;
+mod ctx;
 mod hull;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;

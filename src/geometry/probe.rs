@@ -12,7 +12,7 @@
 //! velocity. At the closing angle the probe's minimum is the contact, when it is certified to
 //! be the only one within [`MULTI_CONTACT_TOL`](super::MULTI_CONTACT_TOL).
 
-use super::closing::Ctx;
+use super::ctx::Ctx;
 use super::hull::{segment_closest, Climber};
 use super::profile::Profile;
 use super::revolution::{crosses, nearest_minimum, track, Slabs, SLABS};

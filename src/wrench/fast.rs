@@ -3,21 +3,10 @@
 
 use super::assemble::CoupledBlock;
 use super::outcome::{Accuracy, Membership, SolverTrouble, SupportOutcome};
-use super::simplex::{self, CapReached, FeasibleBasis, Scratch, Solved};
+use super::simplex::{self, CapReached, Solved};
+pub(crate) use super::workspace::LpWorkspace;
 use super::Global;
 use crate::math::{Real, Wrench};
-
-/// Storage of the simplex path that a caller owns and reuses across queries (no allocation once
-/// it has grown). One per thread: it is plain data, so a planner keeps one per worker.
-#[derive(Clone, Debug, Default)]
-pub struct LpWorkspace {
-    pub(crate) scratch: Scratch,
-    pub(crate) fb: FeasibleBasis,
-    pub(crate) c: Vec<Real>,
-    dense: Vec<Real>,
-    rhs: Vec<Real>,
-    pub(crate) exact: super::exact::ExactScratch,
-}
 
 fn cap_trouble(_: CapReached) -> Global {
     Global::Trouble(SolverTrouble::MaxIterations)

@@ -36,10 +36,11 @@ mod farkas;
 mod fast;
 mod outcome;
 pub(crate) mod simplex;
+mod workspace;
 
 pub use detail::SupportDetail;
-pub use fast::LpWorkspace;
 pub use outcome::{Accuracy, Axis, Bound, Extremes, Membership, PhiOutcome, SolverTrouble, SupportOutcome};
+pub use workspace::LpWorkspace;
 
 use crate::error::Result;
 use crate::grasp::{Command, GraspState};

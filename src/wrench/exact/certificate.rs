@@ -2,11 +2,12 @@
 //! dual-vertex and closed-form solves, and the checks that make a primal-dual pair a bound.
 
 use super::kkt::{lu_solve, newton};
-use super::{slide_dirs, ExactScratch, Part, Soc, SocData, MAX_NEWTON, MAX_ROUNDS, NEWTON_REL, VERIFY_REL};
+use super::scratch::{slide_dirs, ExactScratch, Soc, SocData};
+use super::{Part, MAX_NEWTON, MAX_ROUNDS, NEWTON_REL, VERIFY_REL};
 use crate::math::{Real, Vector3, Wrench};
 use crate::wrench::assemble::{ColumnKind, CoupledBlock};
-use crate::wrench::fast::LpWorkspace;
 use crate::wrench::outcome::Accuracy;
+use crate::wrench::workspace::LpWorkspace;
 
 /// The certificate for block `b` in direction `d` from the inner optimum in `ws.scratch`, or
 /// `None` when it cannot be completed (then clarabel decides).

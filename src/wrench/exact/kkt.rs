@@ -1,6 +1,7 @@
 //! Newton's method on the KKT system of an active set, and the small dense solves it uses.
 
-use super::{slide_dirs, ExactScratch, Soc, ACCEPT_REL, MAX_NEWTON, NEWTON_REL};
+use super::scratch::{slide_dirs, ExactScratch, Soc};
+use super::{ACCEPT_REL, MAX_NEWTON, NEWTON_REL};
 use crate::math::{Real, Vector3};
 
 /// Packs the active set into the Newton unknowns `z = [y | x_active | (beta, phi) | f]`.

@@ -28,14 +28,18 @@
 
 mod certificate;
 mod kkt;
+pub(crate) mod scratch;
 
 use super::assemble::{ColumnKind, CoupledBlock};
-use super::fast::{self, LpWorkspace};
+use super::fast;
 use super::outcome::{Accuracy, SolverTrouble, SupportOutcome};
 use super::simplex::{self, Solved};
+use super::workspace::LpWorkspace;
 use super::Global;
 use crate::friction::tangent_basis;
 use crate::math::{Real, Vector3, Wrench};
+pub(crate) use scratch::ExactScratch;
+use scratch::SocData;
 
 #[cfg(test)]
 thread_local! {
@@ -54,66 +58,6 @@ const ACCEPT_REL: Real = 1e-11;
 /// Sign checks of the certificate (primal and dual cone membership), relative to the magnitude
 /// of the terms behind each quantity.
 const VERIFY_REL: Real = 1e-10;
-
-/// One Coulomb contact's place in the active set.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Soc {
-    /// No force.
-    Off,
-    /// Force `beta (n + mu e(phi))` on the cone's surface; `cs = (cos phi, sin phi)`.
-    Slide { beta: Real, cs: (Real, Real) },
-    /// Force strictly inside the cone.
-    Stick(Vector3),
-}
-
-/// One Coulomb contact of a block: torque rows per unit force, wrench columns, cone frame.
-#[derive(Clone, Copy, Debug)]
-struct SocData {
-    first: usize,
-    n: Vector3,
-    t1: Vector3,
-    t2: Vector3,
-    mu: Real,
-}
-
-/// Reused storage of the exact path.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct ExactScratch {
-    soc: Vec<SocData>,
-    /// Per Coulomb contact and row `k`: `a_ck` with torque row `k` = `a_ck . f_c`.
-    a: Vec<Vector3>,
-    q: Vec<Vector3>,
-    c_lin: Vec<Real>,
-    state: Vec<Soc>,
-    lin: Vec<Option<Real>>,
-    y: Vec<Real>,
-    z: Vec<Real>,
-    z_start: Vec<Real>,
-    res: Vec<Real>,
-    res_scale: Vec<Real>,
-    jac: Vec<Real>,
-    dz: Vec<Real>,
-    outer: Vec<Real>,
-    piv: Vec<usize>,
-    forces: Vec<Vector3>,
-    edges_at: Vec<usize>,
-    /// Per Coulomb contact: `slide_dirs` at its azimuth (sliding contacts).
-    trig: Vec<(Vector3, Vector3, Vector3)>,
-    /// The block's rows with a non-zero entry (a joint beyond every contact has none: its
-    /// torque must be zero, which phase 1 checked), their torques and explicit columns.
-    rows: Vec<usize>,
-    tau: Vec<Real>,
-    lin_a: Vec<Real>,
-    y_start: Vec<Real>,
-    resid: Vec<Real>,
-}
-
-/// The force of a sliding contact per unit `beta`, and its derivative in `phi` over `mu`.
-fn slide_dirs(s: &SocData, (c, si): (Real, Real)) -> (Vector3, Vector3, Vector3) {
-    let e = s.t1 * c + s.t2 * si;
-    let e_perp = s.t2 * c - s.t1 * si;
-    (s.n + e * s.mu, e, e_perp)
-}
 
 /// The support function of an exact-cone Phi in `dirs`, into `out`: polyhedral blocks as on the
 /// simplex path, Coulomb blocks by the certificate above (`inner[i]` is block `i`'s inner
