@@ -26,8 +26,10 @@ use forceflow::wrench::Method;
 use std::time::Instant;
 
 /// Torque synthesis on the concave tsuzumi (fig12 scene): one pipe with the paper sampling (485
-/// samples) on one thread, from scratch and prepared, and the 41 x 41 atlas on all threads.
-fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64) {
+/// samples) on one thread, from scratch and prepared, the 41 x 41 atlas on all threads, and the
+/// proof over the box to 1e-3 N (branch and bound alone, no incumbent): `(pipe_ms, margin_ms,
+/// atlas_s, proof_s, proof_gap)`.
+fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64, f64, f64) {
     let scene = paper::figure("fig12").expect("preset").valid_scene();
     let template = VirtualPipe {
         base: Point3::origin(),
@@ -63,7 +65,12 @@ fn time_synthesis(one: &rayon::ThreadPool, reps: usize) -> (f64, f64, f64) {
     let (tau1, tau2) = common::paper_atlas_grid();
     let slice = |a: f64, b: f64| forceflow::grasp::Command::Joints(vec![vec![a, b]; 3]);
     torque_atlas(&candidates, &tau1, &tau2, &slice, Method::Auto).expect("valid atlas");
-    (scratch, margin, t.elapsed().as_secs_f64())
+    let atlas_s = t.elapsed().as_secs_f64();
+    let bounds = forceflow::synthesis::TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], 3).expect("box");
+    let t = Instant::now();
+    let proof = forceflow::synthesis::prove_synthesis(&candidates, &bounds, &Default::default(), None)
+        .expect("valid proof");
+    (scratch, margin, atlas_s, t.elapsed().as_secs_f64(), proof.gap())
 }
 
 fn time_diagram(scene: &ValidScene, fig: &paper::Figure, n: usize) -> (f64, usize) {
@@ -177,9 +184,9 @@ fn main() {
         "fig12 exact Coulomb cone (1 thread): {exact_ms:.2} ms ({:.2} x the inscribed pyramid); fig12_robust (certified over 9 tilts, 1 thread): {robust_ms:.2} ms",
         exact_ms / last.map_or(f64::NAN, |l| l.2)
     );
-    let (pipe_ms, margin_ms, atlas_s) = time_synthesis(&one, reps);
+    let (pipe_ms, margin_ms, atlas_s, proof_s, proof_gap) = time_synthesis(&one, reps);
     println!(
-        "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s"
+        "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s; proven synthesis to 1e-3 N (1 thread): {proof_s:.2} s, gap {proof_gap:.1e} N"
     );
     let (bh8_ms, fig12_24_ms) = time_coupled(&one, reps.max(5), "fig12");
     let (bh8_ms_b, fig8b_24_ms) = time_coupled(&one, reps.max(5), "fig8b");
@@ -193,7 +200,7 @@ fn main() {
             println!(
                 "{}",
                 serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
-                    "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s,
+                    "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s, "proof_s": proof_s, "proof_gap": proof_gap,
                     "exact_ms": exact_ms, "robust_ms": robust_ms, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
             );
         }

@@ -96,7 +96,7 @@ fn clarabel_range(scene: &Scene, cert: &Certification, p: Point3, k: usize) -> O
         let posture = match envelop(&scene.hand, &obj, &scene.envelop) {
             Envelopment::Posture(q) => q,
             Envelopment::Outside(OutsideReason::ReachesPalm) => continue,
-            Envelopment::Outside(_) => return None,
+            Envelopment::Outside(_) | Envelopment::Failed { .. } => return None,
         };
         let state = GraspState::from_command(posture, &scene.hand, &scene.torques, friction, obj.weight(), p)
             .unwrap();

@@ -17,6 +17,7 @@ fn posture(obj: &Object) -> Posture {
     match envelop(&paper::hand(), obj, &EnvelopOptions::default()) {
         Envelopment::Posture(p) => p,
         Envelopment::Outside(r) => panic!("outside: {r}"),
+        Envelopment::Failed { place } => panic!("failed: {place}"),
     }
 }
 
@@ -183,6 +184,7 @@ fn outside(hand: &Hand, obj: &Object) -> OutsideReason {
     match envelop(hand, obj, &EnvelopOptions::default()) {
         Envelopment::Outside(r) => r,
         Envelopment::Posture(p) => panic!("expected outside, got {:?}", p.angles),
+        Envelopment::Failed { place } => panic!("failed: {place}"),
     }
 }
 
@@ -238,6 +240,7 @@ fn palm_contact_is_added_when_touching() {
             assert!((p.palm[0].normal.into_inner() - (-Vector3::z())).norm() < 1e-12);
         }
         Envelopment::Outside(r) => panic!("{r}"),
+        Envelopment::Failed { place } => panic!("{place}"),
     }
 }
 

@@ -303,6 +303,7 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
             Envelopment::Outside(r) => {
                 return Ok(format!("{}\n", serde_json::json!({ "outside": r.to_string() })));
             }
+            Envelopment::Failed { place } => return Err(format!("numerical failure in {place}")),
         }
     };
     let state = state_of(&hand, posture, &torques, friction, &obj)?;

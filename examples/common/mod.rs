@@ -148,6 +148,7 @@ fn posture_inner(args: &[String]) -> Result<String, String> {
             format!("{}\n", Snapshot::from_state(&state).to_json())
         }
         Envelopment::Outside(r) => format!("{}\n", serde_json::json!({ "outside": r.to_string() })),
+        Envelopment::Failed { place } => return Err(format!("numerical failure in {place}")),
     })
 }
 

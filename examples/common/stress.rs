@@ -350,6 +350,7 @@ fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
                         Ok(obj) => match envelop(&forceflow::paper::hand(), &obj, &EnvelopOptions::default())
                         {
                             Envelopment::Outside(r) => kinds.push(format!("outside:{}", r.code())),
+                            Envelopment::Failed { .. } => kinds.push("error:numerical".into()),
                             Envelopment::Posture(post) => {
                                 let st = GraspState::from_posture(
                                     post,
@@ -621,6 +622,7 @@ fn urdf_input(g: &mut Gen, kinds: &mut Vec<String>) {
         };
         match envelop(&hand, &obj, &opts) {
             Envelopment::Outside(r) => kinds.push(format!("urdf:outside:{}", r.code())),
+            Envelopment::Failed { .. } => kinds.push("urdf:error:numerical".into()),
             Envelopment::Posture(p) => {
                 let state = GraspState::from_posture_coupled(
                     p,

@@ -112,7 +112,7 @@ impl CellWorkspace {
             &mut self.posture,
             &mut self.envelop,
         ) {
-            return Ok(Err(reason));
+            return Ok(Err(reason.outside()?));
         }
         let state = self.state.get_or_insert_with(|| {
             GraspState::from_posture(Posture::default(), &[], scene.friction, obj.weight(), *p_g)

@@ -91,6 +91,13 @@ pub enum Error {
         /// The requested number of edges.
         edges: usize,
     },
+    /// A computation came out NaN where a number was required (a closing's clearance, angle or
+    /// contact): `place` names where. Never an answer ("outside U_G") in disguise.
+    #[error("numerical failure in {place}")]
+    NumericalFailure {
+        /// Where, and what came out NaN.
+        place: String,
+    },
     /// A matrix whose shape (rows x columns) is not the one required.
     #[error("{what}: expected {} x {}, got {} x {}", expected.0, expected.1, got.0, got.1)]
     ShapeMismatch {

@@ -484,11 +484,7 @@ fn held_contacts(
     if c < -tol {
         return Err(link.penetrates());
     }
-    Ok(if c <= tol {
-        cs.unwrap_or_default()
-    } else {
-        Vec::new()
-    })
+    Ok(if c <= tol { cs? } else { Vec::new() })
 }
 
 /// The object's signed clearance above the palm plane and its point nearest the palm.
@@ -808,13 +804,25 @@ pub(crate) fn close_coupled(
         .flat_map(|(i, f)| (0..f.links()).map(move |k| (i, k)))
         .collect();
     let contacts = link_contacts(fingers, &angles, obj, &all, tip, &link_clear, &reach)?;
-    posture.joints = fingers
-        .iter()
-        .zip(&angles)
-        .map(|(f, q)| f.pose(q).map(|p| p.joints).unwrap_or_default())
-        .collect();
     posture.angles = angles;
     posture.contacts = contacts;
+    Ok(())
+}
+
+/// The joints of every finger at the posture's angles (the last step of a coupled closing).
+///
+/// # Errors
+/// A finger whose pose fails at its angles (never a posture with a finger's joints missing).
+pub(crate) fn poses_of(
+    hand: &crate::kinematics::Hand,
+    posture: &mut crate::grasp::Posture,
+) -> crate::Result<()> {
+    posture.joints = hand
+        .fingers()
+        .iter()
+        .zip(&posture.angles)
+        .map(|(f, q)| f.pose(q).map(|p| p.joints))
+        .collect::<crate::Result<_>>()?;
     Ok(())
 }
 
@@ -861,7 +869,7 @@ fn link_contacts(
             LinkShape::Solid(s) => solid_contacts(&lc, q, q[k], s, obj),
             LinkShape::None => continue,
         };
-        out[i].extend(cs.unwrap_or_default());
+        out[i].extend(cs?);
     }
     Ok(out)
 }

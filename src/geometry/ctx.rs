@@ -173,6 +173,10 @@ impl Ctx<'_> {
 
     /// The link's signed clearance: the segment's distance to the object less the link radius.
     pub(crate) fn clearance(&self, seg: &Segment) -> Real {
+        super::fault::note(self.clearance_unchecked(seg), "a capsule link's clearance is NaN")
+    }
+
+    fn clearance_unchecked(&self, seg: &Segment) -> Real {
         let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
         if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
             return d - self.rc;

@@ -21,6 +21,7 @@ mod closing;
 #[cfg(feature = "mesh-io")]
 mod collada;
 mod ctx;
+mod fault;
 mod hull;
 #[cfg(feature = "mesh-io")]
 pub(crate) mod mesh_io;
@@ -196,6 +197,46 @@ pub enum Envelopment {
     Posture(Posture),
     /// No enveloping posture: `p_G` is outside U_G.
     Outside(OutsideReason),
+    /// The closing failed numerically (a NaN clearance, angle or contact): an error naming
+    /// the finger and the computation, neither a posture nor "outside U_G"
+    /// ([`Envelopment::into_result`] makes it a [`crate::Error::NumericalFailure`]).
+    Failed {
+        /// Where, and what came out NaN.
+        place: String,
+    },
+}
+
+impl Envelopment {
+    /// The posture or the reason it is outside U_G, with a numerical failure as the error.
+    ///
+    /// # Errors
+    /// [`crate::Error::NumericalFailure`] for [`Envelopment::Failed`].
+    pub fn into_result(self) -> crate::Result<std::result::Result<Posture, OutsideReason>> {
+        match self {
+            Envelopment::Posture(p) => Ok(Ok(p)),
+            Envelopment::Outside(r) => Ok(Err(r)),
+            Envelopment::Failed { place } => Err(crate::Error::NumericalFailure { place }),
+        }
+    }
+}
+
+/// Why [`envelop_into`] gives no posture.
+#[derive(Debug)]
+pub(crate) enum Stop {
+    /// Outside U_G.
+    Outside(OutsideReason),
+    /// A numerical failure ([`Envelopment::Failed`]): where.
+    Failed(String),
+}
+
+impl Stop {
+    /// As an error when it is a numerical failure; the reason when outside.
+    pub(crate) fn outside(self) -> crate::Result<OutsideReason> {
+        match self {
+            Stop::Outside(r) => Ok(r),
+            Stop::Failed(place) => Err(crate::Error::NumericalFailure { place }),
+        }
+    }
 }
 
 /// Closes the hand onto the object (module docs: closing rule).
@@ -210,8 +251,31 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
         &mut EnvelopScratch::default(),
     ) {
         Ok(()) => Envelopment::Posture(posture),
-        Err(r) => Envelopment::Outside(r),
+        Err(Stop::Outside(r)) => Envelopment::Outside(r),
+        Err(Stop::Failed(place)) => Envelopment::Failed { place },
     }
+}
+
+/// The numerical failure of `place` when this thread recorded a fault ([`fault`]) or the
+/// closing's angles or contacts are not finite.
+fn numerical(
+    place: std::fmt::Arguments<'_>,
+    angles: &[Real],
+    contacts: &[crate::grasp::Contact],
+) -> Option<Stop> {
+    let what = fault::take().or_else(|| {
+        let bad_contact = contacts.iter().any(|c| {
+            !(c.point.coords.iter().all(|v| v.is_finite()) && c.normal.iter().all(|v| v.is_finite()))
+        });
+        if angles.iter().any(|a| !a.is_finite()) {
+            Some("a joint angle is not finite")
+        } else if bad_contact {
+            Some("a contact point or normal is not finite")
+        } else {
+            None
+        }
+    })?;
+    Some(Stop::Failed(format!("{place}: {what}")))
 }
 
 /// The palm rule: `Err` when the object crosses the palm, the palm contact when it touches and
@@ -248,12 +312,26 @@ pub(crate) fn envelop_into(
     options: &EnvelopOptions,
     posture: &mut Posture,
     scratch: &mut EnvelopScratch,
-) -> std::result::Result<(), OutsideReason> {
-    let palm = palm_check(hand, object, options)?;
+) -> std::result::Result<(), Stop> {
+    fault::clear();
+    let palm = palm_check(hand, object, options);
+    if let Some(f) = numerical(format_args!("palm check"), &[], &[]) {
+        return Err(f);
+    }
     posture.palm.clear();
-    posture.palm.extend(palm);
+    posture.palm.extend(palm.map_err(Stop::Outside)?);
     if hand.is_coupled() || options.tip_contacts {
-        return closing::close_coupled(hand, object, options.tip_contacts, posture);
+        let r = closing::close_coupled(hand, object, options.tip_contacts, posture);
+        let contacts: Vec<_> = posture.contacts.iter().flatten().cloned().collect();
+        if let Some(f) = numerical(
+            format_args!("coupled closing"),
+            &posture.angles.concat(),
+            &contacts,
+        ) {
+            return Err(f);
+        }
+        r.map_err(Stop::Outside)?;
+        return closing::poses_of(hand, posture).map_err(|e| Stop::Failed(format!("coupled closing: {e}")));
     }
     let n = hand.fingers().len();
     posture.angles.resize_with(n, Vec::new);
@@ -265,10 +343,13 @@ pub(crate) fn envelop_into(
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
         let r = closing::close_into(f, i, object, options.tip_contacts, c);
+        if let Some(f) = numerical(format_args!("closing finger {i}"), &c.angles, &c.contacts) {
+            return Err(f);
+        }
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
-        r?;
+        r.map_err(Stop::Outside)?;
     }
     Ok(())
 }

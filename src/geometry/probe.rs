@@ -188,8 +188,15 @@ impl<'a> Prober<'a> {
         }
     }
 
-    /// The clearance at joint angle `theta` and its derivative.
+    /// The clearance at joint angle `theta` and its derivative (a NaN clearance is recorded as
+    /// the closing's fault; a NaN derivative means "unknown").
     pub(crate) fn probe(&mut self, theta: Real) -> Probe {
+        let p = self.probe_unchecked(theta);
+        super::fault::note(p.c, "a capsule link's clearance (tilted probe) is NaN");
+        p
+    }
+
+    fn probe_unchecked(&mut self, theta: Real) -> Probe {
         let rc = self.ctx.rc;
         let seg = self.sweep.at(theta);
         let (a, b) = (seg.a, seg.b);

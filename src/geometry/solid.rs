@@ -59,12 +59,14 @@ pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, sca
 }
 
 /// The tessellation's clearance `c` of a solid of revolution made the true surface's near it.
+/// Every solid-link clearance passes here: a NaN is recorded as the closing's fault.
 fn on_true_surface(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real, c: Real) -> Real {
-    if matches!(obj.shape.kind, Kind::Revolution { .. }) {
+    let c = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
         super::refine::true_clearance(solid, motion, obj, scale, c)
     } else {
         c
-    }
+    };
+    super::fault::note(c, "a solid link's clearance is NaN")
 }
 
 /// [`clearance`] for root finding: the gap where the link is clear, and for an overlap only its

@@ -35,7 +35,7 @@ pub use search::{
 
 use crate::diagram::ValidScene;
 use crate::error::Result;
-use crate::geometry::{envelop, Envelopment, OutsideReason};
+use crate::geometry::{envelop, OutsideReason};
 use crate::grasp::{Command, GraspState};
 use crate::math::{Point3, Real, UnitVector3, Wrench};
 use crate::pipe::{PipeSampling, VirtualPipe, Witness};
@@ -446,9 +446,9 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<P
     let mut phis = Vec::with_capacity(sc.orientations.len());
     for rot in &sc.orientations {
         let obj = sc.object.placed(p_g, rot);
-        let post = match envelop(&sc.hand, &obj, &sc.envelop) {
-            Envelopment::Posture(post) => post,
-            Envelopment::Outside(r) => return Ok(Err(Exclusion::Outside(r))),
+        let post = match envelop(&sc.hand, &obj, &sc.envelop).into_result()? {
+            Ok(post) => post,
+            Err(r) => return Ok(Err(Exclusion::Outside(r))),
         };
         let state = GraspState::from_command(
             post,

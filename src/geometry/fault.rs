@@ -1,0 +1,133 @@
+//! Numerical faults of a closing: a clearance that comes out NaN is recorded here (on this
+//! thread) where it is computed, and the closing that saw it ends as an error naming it
+//! ([`super::Envelopment::Failed`]), never as "outside U_G" nor as a posture.
+
+use crate::math::Real;
+use std::cell::Cell;
+
+thread_local! {
+    static FAULT: Cell<Option<&'static str>> = const { Cell::new(None) };
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Tests: every clearance noted on this thread comes out NaN.
+    pub(crate) static INJECT: Cell<bool> = const { Cell::new(false) };
+}
+
+/// `v`, recording `what` as this thread's fault when `v` is NaN (the first fault stands).
+pub(crate) fn note(v: Real, what: &'static str) -> Real {
+    #[cfg(test)]
+    let v = if INJECT.with(Cell::get) { Real::NAN } else { v };
+    if v.is_nan() {
+        FAULT.with(|f| {
+            if f.get().is_none() {
+                f.set(Some(what));
+            }
+        });
+    }
+    v
+}
+
+/// Clears this thread's fault (the start of a closing).
+pub(crate) fn clear() {
+    FAULT.with(|f| f.set(None));
+}
+
+/// This thread's fault since [`clear`], if any, cleared.
+pub(crate) fn take() -> Option<&'static str> {
+    FAULT.with(Cell::take)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::INJECT;
+    use crate::diagram::CellState;
+    use crate::geometry::{envelop, EnvelopOptions, Envelopment};
+    use crate::math::Point3;
+
+    fn injected<R>(f: impl FnOnce() -> R) -> R {
+        INJECT.with(|i| i.set(true));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+        INJECT.with(|i| i.set(false));
+        r.unwrap_or_else(|e| std::panic::resume_unwind(e))
+    }
+
+    #[test]
+    fn a_nan_clearance_is_a_failure_naming_where_never_outside_or_a_posture() {
+        // A tilted tsuzumi: off the planar closed form, on the capsule clearance's path.
+        let p = Point3::new(0.0, 0.0, -0.22);
+        let tilt = crate::math::Rotation3::from_axis_angle(&crate::math::Vector3::x_axis(), 0.05);
+        let obj = crate::paper::tsuzumi(0.1, p).expect("tsuzumi").placed(&p, &tilt);
+        let opts = EnvelopOptions::default();
+        assert!(matches!(
+            envelop(&crate::paper::hand(), &obj, &opts),
+            Envelopment::Posture(_)
+        ));
+        let got = injected(|| envelop(&crate::paper::hand(), &obj, &opts));
+        let Envelopment::Failed { place } = got else {
+            panic!("a NaN clearance must fail: {got:?}")
+        };
+        assert!(
+            place.starts_with("closing finger 0: a capsule link's clearance"),
+            "{place}"
+        );
+        // The fault does not outlive its closing.
+        assert!(matches!(
+            envelop(&crate::paper::hand(), &obj, &opts),
+            Envelopment::Posture(_)
+        ));
+        // A diagram cell and a prepared pipe give the error, not an "outside" cell or sample.
+        let fig = crate::paper::figure("fig12").expect("fig12");
+        let scene = crate::diagram::Scene {
+            orientations: vec![tilt],
+            ..fig.scene()
+        }
+        .validate()
+        .expect("scene");
+        let axes = fig.axes();
+        assert!(matches!(scene.evaluate(&p, &axes), Ok(CellState::Flow { .. })));
+        let e = injected(|| scene.evaluate(&p, &axes)).unwrap_err();
+        assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
+        assert!(e.to_string().contains("closing finger 0"), "{e}");
+        let pipe = crate::pipe::VirtualPipe {
+            base: p,
+            t: crate::math::Vector3::z_axis(),
+            radius: 0.005,
+            z_range: (0.0, 0.001),
+            goal: crate::sliding::Sense::Positive,
+        };
+        let sampling = crate::pipe::PipeSampling {
+            sections: 1,
+            rings: 1,
+            angles: 3,
+        };
+        let e = injected(|| crate::synthesis::PreparedPipe::new(&scene, &pipe, &sampling)).unwrap_err();
+        assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
+        // Solid links in the coupled closing (the BH8-class hand, its box links) too.
+        let hand = crate::urdf::hand_from_urdf_file(
+            concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/bh8_class.urdf"),
+            &crate::urdf::UrdfOptions::default(),
+        )
+        .expect("the shipped hand")
+        .hand
+        .with_held(0, 0.0)
+        .expect("the spread held");
+        let ball = crate::geometry::Object::try_new(
+            crate::geometry::Shape::sphere(0.035).expect("ball"),
+            crate::math::Isometry3::translation(0.0, 0.0, 0.11),
+            -crate::math::Vector3::z(),
+        )
+        .expect("object");
+        let tip = EnvelopOptions {
+            palm_contact: false,
+            tip_contacts: true,
+        };
+        let plain = envelop(&hand, &ball, &tip);
+        assert!(matches!(plain, Envelopment::Posture(_)), "{plain:?}");
+        let Envelopment::Failed { place } = injected(|| envelop(&hand, &ball, &tip)) else {
+            panic!("a NaN clearance must fail")
+        };
+        assert_eq!(place, "coupled closing: a solid link's clearance is NaN");
+    }
+}
