@@ -57,13 +57,29 @@ pub(crate) fn parry_pose(iso: &Isometry3) -> parry3d_f64::math::Pose {
     )
 }
 
-/// Tests: a reproducible xorshift stream of uniform numbers in `[0, 1)` from `seed`.
-#[cfg(test)]
-pub(crate) fn uniform(mut seed: u64) -> impl FnMut() -> Real {
-    move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as Real / (1u64 << 53) as Real
+/// A reproducible xorshift stream of uniform numbers in `[0, 1)` (the synthesis's starts, the
+/// tests' random instances).
+#[derive(Clone, Debug)]
+pub(crate) struct Xorshift(u64);
+
+impl Xorshift {
+    /// The stream of `state` (non-zero: a zero state stays zero).
+    pub(crate) fn new(state: u64) -> Self {
+        Self(state)
     }
+
+    /// The next number in `[0, 1)`.
+    pub(crate) fn unit(&mut self) -> Real {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as Real / (1u64 << 53) as Real
+    }
+}
+
+/// Tests: [`Xorshift`] from `seed` as a closure.
+#[cfg(test)]
+pub(crate) fn uniform(seed: u64) -> impl FnMut() -> Real {
+    let mut x = Xorshift::new(seed);
+    move || x.unit()
 }

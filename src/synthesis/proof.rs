@@ -117,12 +117,9 @@ impl ProvenSynthesis {
     }
 }
 
-/// One corner of a candidate's boxes: the upper values of every (sample, orientation) and the
-/// pipe's worst margin there.
+/// One corner of a candidate's boxes: the upper values of every (sample, orientation).
 struct Corner {
     values: Vec<Real>,
-    #[allow(dead_code)]
-    worst: Option<Real>,
 }
 
 /// An open box of one candidate: integer corners on the dyadic grid (`0 ..= 2^MAX_LEVEL` per
@@ -164,6 +161,31 @@ struct Search<'a> {
     best: Option<(Real, usize, Vec<u64>)>,
 }
 
+impl<'a> Search<'a> {
+    fn new(candidates: &'a [PreparedPipe], bounds: &'a TorqueBounds, method: Method) -> Self {
+        Self {
+            candidates,
+            bounds,
+            method,
+            corners: (0..candidates.len()).map(|_| HashMap::new()).collect(),
+            pairs: candidates
+                .iter()
+                .map(|p| {
+                    p.samples
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(s, x)| x.phis.as_ref().ok().map(|ph| (s, ph.len())))
+                        .flat_map(|(s, n)| (0..n).map(move |k| (s, k)))
+                        .collect()
+                })
+                .collect(),
+            ws: MarginWorkspace::default(),
+            evaluations: 0,
+            best: None,
+        }
+    }
+}
+
 impl Search<'_> {
     /// The free variables at integer corner `at`.
     fn point(&self, at: &[u64]) -> Vec<Real> {
@@ -195,13 +217,12 @@ impl Search<'_> {
             Some(&mut values),
         )?;
         self.evaluations += 1;
-        let worst = m.worst();
-        if let Some(w) = worst {
+        if let Some(w) = m.worst() {
             if self.best.as_ref().is_none_or(|b| w > b.0) {
                 self.best = Some((w, c, at.to_vec()));
             }
         }
-        self.corners[c].insert(at.to_vec(), Corner { values, worst });
+        self.corners[c].insert(at.to_vec(), Corner { values });
         Ok(())
     }
 
@@ -258,6 +279,121 @@ impl Search<'_> {
     }
 }
 
+/// The open boxes, and what the closed ones leave of the upper bound.
+struct Frontier {
+    heap: BinaryHeap<Node>,
+    /// The largest bound of a box closed because it could not beat the best margin (or could
+    /// not be split further): the final upper bound is at least it.
+    closed: Real,
+    /// The largest open bound when the search stopped.
+    open_top: Real,
+    boxes: usize,
+}
+
+impl Search<'_> {
+    /// The best margin found so far, the incumbent's included.
+    fn lower(&self, seed: Real) -> Real {
+        self.best.as_ref().map_or(seed, |b| b.0.max(seed))
+    }
+
+    /// Every candidate's whole box, bounded (a candidate with a sample outside U_G has no box:
+    /// its margin is `-inf` at every command), and the candidates' root bounds.
+    fn roots(&mut self) -> Result<(Frontier, Vec<Real>)> {
+        let n = self.bounds.dim();
+        let mut frontier = Frontier {
+            heap: BinaryHeap::new(),
+            closed: Real::NEG_INFINITY,
+            open_top: Real::NEG_INFINITY,
+            boxes: 0,
+        };
+        let mut upper = vec![Real::NEG_INFINITY; self.candidates.len()];
+        let inside: Vec<bool> = self
+            .candidates
+            .iter()
+            .map(|p| p.samples.iter().all(|s| s.phis.is_ok()))
+            .collect();
+        for (c, u) in upper.iter_mut().enumerate() {
+            if !inside[c] {
+                continue;
+            }
+            let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
+            let bound = self.bound(c, &lo, &hi)?;
+            *u = bound;
+            frontier.heap.push(Node {
+                bound,
+                candidate: c,
+                lo,
+                hi,
+            });
+        }
+        Ok((frontier, upper))
+    }
+
+    /// Splits the open box with the largest bound until it is within the tolerance of the best
+    /// margin (then every open box is) or the budget is spent.
+    fn branch(&mut self, f: &mut Frontier, opts: &ProofOptions, seed: Real) -> Result<()> {
+        while let Some(node) = f.heap.pop() {
+            if node.bound <= self.lower(seed) + opts.tolerance || f.boxes >= opts.max_boxes {
+                f.open_top = node.bound;
+                return Ok(());
+            }
+            let Some(k) = widest(&node, self.bounds) else {
+                f.closed = f.closed.max(node.bound);
+                continue;
+            };
+            f.boxes += 1;
+            let mid = (node.lo[k] + node.hi[k]) / 2;
+            for (lo, hi) in [
+                (node.lo.clone(), with(&node.hi, k, mid)),
+                (with(&node.lo, k, mid), node.hi.clone()),
+            ] {
+                let bound = self.bound(node.candidate, &lo, &hi)?.min(node.bound);
+                if bound <= self.lower(seed) {
+                    f.closed = f.closed.max(bound);
+                    continue;
+                }
+                f.heap.push(Node {
+                    bound,
+                    candidate: node.candidate,
+                    lo,
+                    hi,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The better of the best corner and the incumbent, its margin recomputed at its command.
+    fn final_best(&mut self, incumbent: Option<&SynthesisBest>) -> Result<Option<SynthesisBest>> {
+        let beats = |w: Real| incumbent.and_then(|b| b.margin.worst()).is_none_or(|m| w > m);
+        match self.best.clone() {
+            Some((w, c, at)) if beats(w) => {
+                let torques = self.bounds.torques(&self.point(&at));
+                let margin = self.candidates[c].margin(&torques, self.method, None, &mut self.ws)?;
+                Ok(Some(SynthesisBest {
+                    torques,
+                    candidate: c,
+                    margin,
+                }))
+            }
+            _ => Ok(incumbent.cloned()),
+        }
+    }
+}
+
+/// Checks the options: a finite, non-negative tolerance and a budget of at least one box.
+fn check_options(opts: &ProofOptions) -> Result<()> {
+    check_finite(Subject::Named("proof tolerance"), &[opts.tolerance])?;
+    if opts.tolerance < 0.0 || opts.max_boxes == 0 {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("proof options"),
+            value: if opts.tolerance < 0.0 { opts.tolerance } else { 0.0 },
+            range: "tolerance >= 0, max_boxes >= 1",
+        });
+    }
+    Ok(())
+}
+
 /// Branch and bound over the box of `bounds` for the command and candidate pipe with the
 /// largest worst margin, with a proven upper bound (module docs). `incumbent` (for example the
 /// result of [`super::synthesize`]) seeds the best margin found, so boxes that cannot beat it
@@ -273,119 +409,26 @@ pub fn prove_synthesis(
     incumbent: Option<&SynthesisBest>,
 ) -> Result<ProvenSynthesis> {
     let t0 = std::time::Instant::now();
-    check_finite(Subject::Named("proof tolerance"), &[opts.tolerance])?;
-    if opts.tolerance < 0.0 || opts.max_boxes == 0 {
-        return Err(Error::OutOfRange {
-            what: Subject::Named("proof options"),
-            value: if opts.tolerance < 0.0 { opts.tolerance } else { 0.0 },
-            range: "tolerance >= 0, max_boxes >= 1",
-        });
-    }
-    let n = bounds.dim();
-    let mut search = Search {
-        candidates,
-        bounds,
-        method: opts.method,
-        corners: (0..candidates.len()).map(|_| HashMap::new()).collect(),
-        pairs: candidates
-            .iter()
-            .map(|p| {
-                p.samples
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(s, x)| x.phis.as_ref().ok().map(|ph| (s, ph.len())))
-                    .flat_map(|(s, n)| (0..n).map(move |k| (s, k)))
-                    .collect()
-            })
-            .collect(),
-        ws: MarginWorkspace::default(),
-        evaluations: 0,
-        best: None,
-    };
-    let seed = incumbent
-        .and_then(|b| b.margin.worst())
-        .unwrap_or(Real::NEG_INFINITY);
-    let lower = |s: &Search<'_>| s.best.as_ref().map_or(seed, |b| b.0.max(seed));
-    let mut heap = BinaryHeap::new();
-    let mut candidate_upper = vec![Real::NEG_INFINITY; candidates.len()];
-    // The largest bound of a box closed because it could not beat the best margin by more than
-    // the tolerance: the final upper bound is at least it.
-    let mut closed = Real::NEG_INFINITY;
-    for (c, pipe) in candidates.iter().enumerate() {
-        if pipe.samples.iter().any(|s| s.phis.is_err()) {
-            continue; // M = -inf for every command.
-        }
-        let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
-        let bound = search.bound(c, &lo, &hi)?;
-        candidate_upper[c] = bound;
-        heap.push(Node {
-            bound,
-            candidate: c,
-            lo,
-            hi,
-        });
-    }
-    let mut boxes = 0;
-    let mut open_top = Real::NEG_INFINITY;
-    while let Some(node) = heap.pop() {
-        let lb = lower(&search);
-        if node.bound <= lb + opts.tolerance || boxes >= opts.max_boxes {
-            open_top = node.bound;
-            break;
-        }
-        let Some(k) = widest(&node, bounds) else {
-            // Finest boxes: kept open, its bound stands.
-            closed = closed.max(node.bound);
-            continue;
-        };
-        boxes += 1;
-        let mid = (node.lo[k] + node.hi[k]) / 2;
-        for (lo, hi) in [
-            (node.lo.clone(), with(&node.hi, k, mid)),
-            (with(&node.lo, k, mid), node.hi.clone()),
-        ] {
-            let bound = search.bound(node.candidate, &lo, &hi)?.min(node.bound);
-            if bound <= lower(&search) {
-                closed = closed.max(bound);
-                continue;
-            }
-            heap.push(Node {
-                bound,
-                candidate: node.candidate,
-                lo,
-                hi,
-            });
-        }
-    }
-    // Per-candidate bounds: the largest over its open and closed boxes is not tracked per box;
-    // the root bound (computed first) is each candidate's proven bound, tightened to the global
-    // one, which holds for every candidate.
-    let lb = lower(&search);
-    let upper = open_top.max(closed).max(lb);
+    check_options(opts)?;
+    let mut search = Search::new(candidates, bounds, opts.method);
+    let seed = incumbent.and_then(|b| b.margin.worst()).unwrap_or(Real::NEG_INFINITY);
+    let (mut frontier, mut candidate_upper) = search.roots()?;
+    search.branch(&mut frontier, opts, seed)?;
+    let lb = search.lower(seed);
+    let upper = frontier.open_top.max(frontier.closed).max(lb);
+    // Each candidate's root bound, tightened to the global one (both hold for it).
     for u in &mut candidate_upper {
         *u = u.min(upper);
     }
-    let proven = upper - lb <= opts.tolerance || upper == Real::NEG_INFINITY;
-    let best = match (&search.best, incumbent) {
-        (Some((w, c, at)), inc) if inc.and_then(|b| b.margin.worst()).is_none_or(|m| *w > m) => {
-            let torques = bounds.torques(&search.point(at));
-            let margin = candidates[*c].margin(&torques, opts.method, None, &mut search.ws)?;
-            Some(SynthesisBest {
-                torques,
-                candidate: *c,
-                margin,
-            })
-        }
-        (_, inc) => inc.cloned(),
-    };
+    let best = search.final_best(incumbent)?;
     Ok(ProvenSynthesis {
         best,
         lower_bound: lb,
         upper_bound: upper,
-        proven,
+        proven: upper - lb <= opts.tolerance || upper == Real::NEG_INFINITY,
         tolerance: opts.tolerance,
         candidate_upper,
-        boxes,
+        boxes: frontier.boxes,
         evaluations: search.evaluations,
         elapsed: t0.elapsed(),
     })

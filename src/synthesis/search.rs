@@ -215,17 +215,6 @@ pub struct Synthesis {
     pub elapsed: std::time::Duration,
 }
 
-/// A seeded xorshift stream in `[0, 1)`.
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> Real {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as Real / (1u64 << 53) as Real
-    }
-}
 
 /// Searches the bounds' box and the candidate pipes for the command with the largest worst
 /// margin (module docs of [`crate::synthesis`]).
@@ -240,7 +229,7 @@ pub fn synthesize(
     let t0 = std::time::Instant::now();
     let mut ws = MarginWorkspace::default();
     let mut evaluations = 0;
-    let mut rng = Stream(opts.seed.max(1).wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut rng = crate::math::Xorshift::new(opts.seed.max(1).wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     let centre: Vec<Real> = bounds
         .lo
         .iter()
@@ -254,7 +243,7 @@ pub fn synthesize(
                 .lo
                 .iter()
                 .zip(&bounds.hi)
-                .map(|(a, b)| a + (b - a) * rng.next())
+                .map(|(a, b)| a + (b - a) * rng.unit())
                 .collect(),
         );
     }
