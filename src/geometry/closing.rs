@@ -39,29 +39,29 @@ pub(crate) struct Closed {
 }
 
 /// Link `k` of finger `index` while it closes: what every closing path needs to know.
-struct LinkCtx<'a> {
-    finger: &'a Finger,
-    index: usize,
-    k: usize,
+pub(crate) struct LinkCtx<'a> {
+    pub(crate) finger: &'a Finger,
+    pub(crate) index: usize,
+    pub(crate) k: usize,
     /// Joint `k`'s limits.
-    limits: (Real, Real),
+    pub(crate) limits: (Real, Real),
     /// The link's length.
-    len: Real,
+    pub(crate) len: Real,
     /// Length scale of the tolerances: the object's bounding radius plus the link length.
-    scale: Real,
+    pub(crate) scale: Real,
     /// Whether a touch at the link's end (its tip cap, a box's end face) counts.
-    tip: bool,
+    pub(crate) tip: bool,
 }
 
 impl LinkCtx<'_> {
-    fn cannot_reach(&self) -> OutsideReason {
+    pub(crate) fn cannot_reach(&self) -> OutsideReason {
         OutsideReason::CannotReach {
             finger: self.index,
             link: self.k,
         }
     }
 
-    fn penetrates(&self) -> OutsideReason {
+    pub(crate) fn penetrates(&self) -> OutsideReason {
         OutsideReason::Penetrates {
             finger: self.index,
             link: self.k,
@@ -323,7 +323,7 @@ fn swept_with(
 /// The closing angle from the open limit: the first touch by [`first_touch`], refined in its
 /// bracket (`clear(a) > 0 >= clear(b)`) to `ANGLE_TOL` on the touching side; outside U_G when a
 /// whole turn touches nothing or the touch lies past the upper limit.
-fn closing_angle(
+pub(crate) fn closing_angle(
     link: &LinkCtx<'_>,
     clear: &dyn Fn(Real) -> Real,
     floor: Real,
@@ -496,319 +496,6 @@ pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &Un
     (centre_height - reach, obj.pose * p_local)
 }
 
-/// What the coupled closing's clearance keeps between evaluations of one actuator: the angles,
-/// each finger's link motions (and whether they are this evaluation's), each moved link's last
-/// clearance with its angle, and the evaluation order.
-struct Scratch {
-    /// Against a ball: its centre in each link's own frame.
-    centre: Vec<Vec<Point3>>,
-    q: Vec<Vec<Real>>,
-    motions: Vec<Vec<crate::math::Isometry3>>,
-    fresh: Vec<bool>,
-    last: Vec<Option<(Real, Real)>>,
-    order: Vec<(Real, usize)>,
-}
-
-/// The closing rule of a coupled hand, and of any hand with the tip option: actuators close
-/// one at a time, each as one joint. An actuator may close once every joint before its joints
-/// (in their fingers) has closed; the first such actuator in the hand's order goes next. It
-/// turns from its leader's lower limit, its joints following (`q_j = ratio_j q + offset_j`),
-/// until a link it moves touches, and then stops (the coupling is rigid). Without the tip
-/// option the links it moves are those of its own joints (the paper's rule: links beyond are
-/// not considered) and one of them must touch; with it, every link distal to its joints counts
-/// (a real finger closes until any part of it, often the tip, touches), touches at link ends
-/// count, and a link that touches nothing stays free. A held actuator (its leader's limits
-/// coincide) is placed, not closed. Contacts are collected at the final posture, on every link
-/// within [`MULTI_CONTACT_TOL`] of touching.
-pub(crate) fn close_coupled(
-    hand: &crate::kinematics::Hand,
-    obj: &Object,
-    tip: bool,
-    posture: &mut crate::grasp::Posture,
-) -> Result<(), OutsideReason> {
-    use crate::kinematics::Drive;
-    let fingers = hand.fingers();
-    let acts = hand.actuators();
-    if !hand.is_rigid() {
-        return Err(OutsideReason::NoClosingRule);
-    }
-    let mut angles: Vec<Vec<Real>> = fingers
-        .iter()
-        .map(|f| f.limits().iter().map(|l| l.0).collect())
-        .collect();
-    let mut closed: Vec<Vec<bool>> = fingers.iter().map(|f| vec![false; f.links()]).collect();
-    let mut done = vec![false; acts.len()];
-    let r_obj = obj.shape.bounding_radius();
-    let link_scale = |i: usize, k: usize| r_obj + fingers[i].link_length(k);
-    // Each link's reach, once (a solid's comes from its parts' bounding spheres).
-    let reach: Vec<Vec<Real>> = fingers
-        .iter()
-        .map(|f| (0..f.links()).map(|k| f.link_reach(k)).collect())
-        .collect();
-    // Signed clearance of link `k` of finger `i` at the angles `q` (of a solid's overlap only
-    // its sign unless `depth`).
-    let clear_of = |q: &[Vec<Real>], i: usize, k: usize, depth: bool| -> Real {
-        let f = &fingers[i];
-        match f.link_shape(k) {
-            LinkShape::Capsule { radius } => {
-                Ctx::new(obj, *radius).clearance(&f.link_pose(&q[i], k, q[i][k]).1)
-            }
-            LinkShape::Solid(s) if depth => {
-                super::solid::clearance(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
-            }
-            LinkShape::Solid(s) => {
-                super::solid::clearance_sign(s, &f.link_motion(&q[i], k, q[i][k]), obj, link_scale(i, k))
-            }
-            LinkShape::None => Real::INFINITY,
-        }
-    };
-    let link_clear = |q: &[Vec<Real>], i: usize, k: usize| clear_of(q, i, k, true);
-    for _ in 0..acts.len() {
-        let ready = |a: &crate::kinematics::Actuator| {
-            a.drives().iter().all(|d| {
-                (0..d.joint).all(|j| {
-                    closed[d.finger][j] || a.drives().iter().any(|e| e.finger == d.finger && e.joint == j)
-                })
-            })
-        };
-        let Some(ai) = (0..acts.len()).find(|&a| !done[a] && ready(&acts[a])) else {
-            return Err(OutsideReason::NoClosingRule);
-        };
-        done[ai] = true;
-        let drives = acts[ai].drives();
-        let lead = acts[ai].leader();
-        let lf = &fingers[lead.finger];
-        let (lo, hi) = lf.limits()[lead.joint];
-        // The links this actuator moves that count: (finger, link).
-        let mut moved: Vec<(usize, usize)> = Vec::new();
-        for d in drives {
-            let end = if tip {
-                fingers[d.finger].links()
-            } else {
-                d.joint + 1
-            };
-            for k in d.joint..end {
-                if !moved.contains(&(d.finger, k)) {
-                    moved.push((d.finger, k));
-                }
-            }
-        }
-        // A bound on how fast any point of a moved link moves per unit actuator angle.
-        let speed: Real = drives
-            .iter()
-            .map(|d: &Drive| d.ratio.abs() * reach[d.finger][d.joint..].iter().sum::<Real>())
-            .sum::<Real>()
-            .max(Real::MIN_POSITIVE);
-        let moved_scale: Vec<Real> = moved.iter().map(|&(i, k)| link_scale(i, k)).collect();
-        let scale = moved_scale.iter().copied().fold(0.0, Real::max);
-        // Each moved link's own speed bound (the drives of its finger up to it), and the weight
-        // that turns its clearance into `speed` times its time to contact: the closing's
-        // clearance is the smallest weighted one, so that a conservative step of that over
-        // `speed` is each link's own, and its sign (the touch) is the links' smallest's.
-        let weight: Vec<Real> = moved
-            .iter()
-            .map(|&(i, k)| {
-                let own: Real = drives
-                    .iter()
-                    .filter(|d| d.finger == i && d.joint <= k)
-                    .map(|d| d.ratio.abs() * reach[i][d.joint..=k].iter().sum::<Real>())
-                    .sum();
-                speed / own.clamp(Real::MIN_POSITIVE, speed)
-            })
-            .collect();
-        let set = |q: &mut Vec<Vec<Real>>, th: Real| {
-            for d in drives {
-                q[d.finger][d.joint] = d.ratio * th + d.offset;
-            }
-        };
-        // The angles and every finger's link motions, reused by every evaluation: the joints
-        // before a finger's first driven one do not move while this actuator closes, so their
-        // product is kept and only the driven part of the chain is recomputed.
-        let first: Vec<usize> = (0..fingers.len())
-            .map(|i| {
-                drives
-                    .iter()
-                    .filter(|d| d.finger == i)
-                    .map(|d| d.joint)
-                    .min()
-                    .unwrap_or(0)
-            })
-            .collect();
-        let prefix: Vec<crate::math::Isometry3> = fingers
-            .iter()
-            .zip(&angles)
-            .zip(&first)
-            .map(|((f, q), &j0)| f.chain_prefix(q, j0))
-            .collect();
-        // (Against a ball the motions are needed only when a centre lies inside a mesh part:
-        // then they are built whole.)
-        let motions0: Vec<Vec<crate::math::Isometry3>> = fingers
-            .iter()
-            .zip(&angles)
-            .map(|(f, q)| {
-                let mut m = Vec::new();
-                if !matches!(obj.shape.collider(), super::shape::Collider::Ball(_)) {
-                    f.link_motions_into(q, &mut m);
-                }
-                m
-            })
-            .collect();
-        // Against a ball every link's clearance is its exact signed distance, which no link
-        // point's speed (at most `speed` per unit angle) can change faster: a link whose last
-        // clearance, less that speed times the angle since, still exceeds the smallest found
-        // cannot be the smallest, and is not evaluated (the minimum is the same, bit for bit).
-        let lipschitz = matches!(obj.shape.collider(), super::shape::Collider::Ball(_));
-        // A ball's radius, and its centre in each finger's frame before its first driven joint.
-        let ball = match obj.shape.collider() {
-            super::shape::Collider::Ball(b) => Some(b.radius),
-            _ => None,
-        };
-        let c_world = Point3::from(obj.pose.translation.vector);
-        let centre_base: Vec<Point3> = prefix
-            .iter()
-            .map(|t| t.inverse_transform_point(&c_world))
-            .collect();
-        let scratch = std::cell::RefCell::new(Scratch {
-            centre: fingers
-                .iter()
-                .map(|f| vec![Point3::origin(); f.links()])
-                .collect(),
-            q: angles.clone(),
-            motions: motions0,
-            fresh: vec![false; fingers.len()],
-            last: vec![None; moved.len()],
-            order: Vec::with_capacity(moved.len()),
-        });
-        // The smallest clearance (`weighted`: each times its link's weight), links skipped by
-        // their Lipschitz bound in the same units.
-        let clear_with = |th: Real, depth: bool, weighted: bool| {
-            let w = |m: usize| if weighted { weight[m] } else { 1.0 };
-            let mut guard = scratch.borrow_mut();
-            let sc = &mut *guard;
-            set(&mut sc.q, th);
-            sc.fresh.fill(false);
-            sc.order.clear();
-            for (m, last) in sc.last.iter().enumerate() {
-                let lb = match last {
-                    Some((t0, c0)) if lipschitz => (c0 - speed / weight[m] * (th - t0).abs()) * w(m),
-                    _ => Real::NEG_INFINITY,
-                };
-                sc.order.push((lb, m));
-            }
-            sc.order.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut best = Real::INFINITY;
-            for o in 0..sc.order.len() {
-                let (lb, m) = sc.order[o];
-                if lb > best {
-                    break;
-                }
-                let (i, k) = moved[m];
-                // Against a ball the same angle gives the same clearance in either mode.
-                let known = sc.last[m]
-                    .filter(|&(t0, _)| lipschitz && t0 == th)
-                    .map(|(_, c0)| c0);
-                let c = match (known, fingers[i].link_shape(k)) {
-                    (Some(c0), _) => c0,
-                    // Against a ball, the centre turned back into the link's frame, joint by
-                    // joint from the finger's first driven one (the ones before are fixed).
-                    (None, LinkShape::Solid(s)) if ball.is_some() => {
-                        if !sc.fresh[i] {
-                            let f = &fingers[i];
-                            let mut p = centre_base[i];
-                            for (j, (joint, &qj)) in
-                                f.joints().iter().zip(&sc.q[i]).enumerate().skip(first[i])
-                            {
-                                p = joint.turn_point(&p, -qj);
-                                sc.centre[i][j] = p;
-                            }
-                            sc.fresh[i] = true;
-                        }
-                        let radius = ball.unwrap_or(0.0);
-                        match super::solid::ball_clearance(s, &sc.centre[i][k], radius) {
-                            Some(c) => c,
-                            None => {
-                                fingers[i].link_motions_into(&sc.q[i], &mut sc.motions[i]);
-                                super::solid::clearance(s, &sc.motions[i][k], obj, moved_scale[m])
-                            }
-                        }
-                    }
-                    (None, LinkShape::Solid(s)) => {
-                        if !sc.fresh[i] {
-                            fingers[i].link_motions_from(&sc.q[i], first[i], prefix[i], &mut sc.motions[i]);
-                            sc.fresh[i] = true;
-                        }
-                        let motion = &sc.motions[i][k];
-                        if depth {
-                            super::solid::clearance(s, motion, obj, moved_scale[m])
-                        } else {
-                            super::solid::clearance_sign(s, motion, obj, moved_scale[m])
-                        }
-                    }
-                    (None, _) => clear_of(&sc.q, i, k, depth),
-                };
-                sc.last[m] = Some((th, c));
-                best = best.min(c * w(m));
-            }
-            best
-        };
-        let link = LinkCtx {
-            finger: lf,
-            index: lead.finger,
-            k: lead.joint,
-            limits: (lo, hi),
-            len: speed,
-            scale,
-            tip,
-        };
-        let tol = LENGTH_TOL * scale;
-        if clear_with(lo, true, false) < -tol {
-            return Err(link.penetrates());
-        }
-        let clear = |th: Real| clear_with(th, false, true);
-        let theta = if lo == hi {
-            lo
-        } else {
-            let floor = moved
-                .iter()
-                .map(|&(i, k)| match fingers[i].link_shape(k) {
-                    LinkShape::Capsule { radius } => *radius,
-                    LinkShape::Solid(_) | LinkShape::None => 1e-3 * reach[i][k],
-                })
-                .fold(Real::INFINITY, Real::min)
-                .max(tol);
-            closing_angle(&link, &clear, floor)?
-        };
-        set(&mut angles, theta);
-        for d in drives {
-            let (dlo, dhi) = fingers[d.finger].limits()[d.joint];
-            let q = angles[d.finger][d.joint];
-            if q < dlo - ANGLE_TOL || q > dhi + ANGLE_TOL {
-                return Err(OutsideReason::JointLimit {
-                    finger: d.finger,
-                    joint: d.joint,
-                });
-            }
-            closed[d.finger][d.joint] = true;
-        }
-        // The paper's rule: a link of the actuator's own joints touches, not at its end.
-        if !tip && lo != hi {
-            let touching = link_contacts(fingers, &angles, obj, &moved, false, &link_clear, &reach)?;
-            if touching.iter().all(Vec::is_empty) {
-                return Err(link.cannot_reach());
-            }
-        }
-    }
-    let all: Vec<(usize, usize)> = fingers
-        .iter()
-        .enumerate()
-        .flat_map(|(i, f)| (0..f.links()).map(move |k| (i, k)))
-        .collect();
-    let contacts = link_contacts(fingers, &angles, obj, &all, tip, &link_clear, &reach)?;
-    posture.angles = angles;
-    posture.contacts = contacts;
-    Ok(())
-}
-
 /// The joints of every finger at the posture's angles (the last step of a coupled closing).
 ///
 /// # Errors
@@ -827,12 +514,12 @@ pub(crate) fn poses_of(
 }
 
 /// Signed clearance of link `k` of finger `i` at the angles `q`: `(q, i, k)`.
-type LinkClear<'a> = dyn Fn(&[Vec<Real>], usize, usize) -> Real + 'a;
+pub(crate) type LinkClear<'a> = dyn Fn(&[Vec<Real>], usize, usize) -> Real + 'a;
 
 /// Contacts per finger of the links `which` at `angles`: every link within
 /// [`MULTI_CONTACT_TOL`] of touching, its contacts as the closing rule finds them (end touches
 /// only with `tip`); a link deeper in the object than [`LENGTH_TOL`] penetrates.
-fn link_contacts(
+pub(crate) fn link_contacts(
     fingers: &[Finger],
     angles: &[Vec<Real>],
     obj: &Object,

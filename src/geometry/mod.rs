@@ -20,6 +20,7 @@ mod at_angles;
 mod closing;
 #[cfg(feature = "mesh-io")]
 mod collada;
+mod coupled;
 mod ctx;
 mod fault;
 mod hull;
@@ -321,7 +322,7 @@ pub(crate) fn envelop_into(
     posture.palm.clear();
     posture.palm.extend(palm.map_err(Stop::Outside)?);
     if hand.is_coupled() || options.tip_contacts {
-        let r = closing::close_coupled(hand, object, options.tip_contacts, posture);
+        let r = coupled::close_coupled(hand, object, options.tip_contacts, posture);
         let contacts: Vec<_> = posture.contacts.iter().flatten().cloned().collect();
         if let Some(f) = numerical(
             format_args!("coupled closing"),

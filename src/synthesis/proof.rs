@@ -411,7 +411,9 @@ pub fn prove_synthesis(
     let t0 = std::time::Instant::now();
     check_options(opts)?;
     let mut search = Search::new(candidates, bounds, opts.method);
-    let seed = incumbent.and_then(|b| b.margin.worst()).unwrap_or(Real::NEG_INFINITY);
+    let seed = incumbent
+        .and_then(|b| b.margin.worst())
+        .unwrap_or(Real::NEG_INFINITY);
     let (mut frontier, mut candidate_upper) = search.roots()?;
     search.branch(&mut frontier, opts, seed)?;
     let lb = search.lower(seed);

@@ -215,7 +215,6 @@ pub struct Synthesis {
     pub elapsed: std::time::Duration,
 }
 
-
 /// Searches the bounds' box and the candidate pipes for the command with the largest worst
 /// margin (module docs of [`crate::synthesis`]).
 ///
