@@ -1,6 +1,6 @@
 //! Newton's method on the KKT system of an active set, and the small dense solves it uses.
 
-use super::scratch::{slide_dirs, ExactScratch, Soc};
+use super::scratch::{slide_dirs, ExactScratch, Soc, SocData};
 use super::{ACCEPT_REL, MAX_NEWTON, NEWTON_REL};
 use crate::math::{Real, Vector3};
 
@@ -42,6 +42,157 @@ pub(super) fn unpack(s: &mut ExactScratch, m: usize, z: &[Real]) {
     }
 }
 
+/// What the KKT rows read at the current active set (borrowed from the scratch).
+struct Rows<'s> {
+    /// Torque rows.
+    m: usize,
+    /// Unknowns (and rows).
+    n_z: usize,
+    lin: &'s [Option<Real>],
+    lin_a: &'s [Real],
+    c_lin: &'s [Real],
+    state: &'s [Soc],
+    soc: &'s [SocData],
+    trig: &'s [(Vector3, Vector3, Vector3)],
+    a: &'s [Vector3],
+    q: &'s [Vector3],
+    y: &'s [Real],
+}
+
+/// The residual rows being written, their magnitudes, and the Jacobian when asked.
+struct Out<'s> {
+    res: &'s mut Vec<Real>,
+    res_scale: &'s mut Vec<Real>,
+    jm: Option<&'s mut Vec<Real>>,
+}
+
+impl Out<'_> {
+    /// Sets Jacobian entry `(r, c)` when the Jacobian is asked for.
+    fn jac(&mut self, n_z: usize, r: usize, c: usize, v: Real) {
+        if let Some(j) = self.jm.as_deref_mut() {
+            j[r * n_z + c] = v;
+        }
+    }
+}
+
+impl Rows<'_> {
+    /// Primal rows: `sum_j A_kj x_j + sum_c a_ck . f_c - tau_k` (started at `-tau`).
+    fn primal(&self, out: &mut Out<'_>) {
+        let (m, n_z, n_lin) = (self.m, self.n_z, self.lin.len());
+        let mut col = m;
+        for (j, x) in self.lin.iter().enumerate() {
+            if let Some(x) = x {
+                for k in 0..m {
+                    let akj = self.lin_a[k * n_lin + j];
+                    out.res[k] += akj * x;
+                    out.res_scale[k] += (akj * x).abs();
+                    out.jac(n_z, k, col, akj);
+                }
+                col += 1;
+            }
+        }
+        for (j, st) in self.state.iter().enumerate() {
+            let sd = &self.soc[j];
+            match st {
+                Soc::Off => {}
+                Soc::Slide { beta, .. } => {
+                    let (fhat, _, e_perp) = self.trig[j];
+                    for k in 0..m {
+                        let ak = self.a[j * m + k];
+                        out.res[k] += ak.dot(&fhat) * beta;
+                        out.res_scale[k] += ak.norm() * fhat.norm() * beta.abs();
+                        out.jac(n_z, k, col, ak.dot(&fhat));
+                        out.jac(n_z, k, col + 1, ak.dot(&e_perp) * sd.mu * beta);
+                    }
+                    col += 2;
+                }
+                Soc::Stick(f) => {
+                    for k in 0..m {
+                        let ak = self.a[j * m + k];
+                        out.res[k] += ak.dot(f);
+                        out.res_scale[k] += ak.norm() * f.norm();
+                        for i in 0..3 {
+                            out.jac(n_z, k, col + i, ak[i]);
+                        }
+                    }
+                    col += 3;
+                }
+            }
+        }
+    }
+
+    /// Dual rows of the explicit columns: `c_j - sum_k A_kj y_k`.
+    fn dual_linear(&self, out: &mut Out<'_>) -> usize {
+        let (m, n_z, n_lin) = (self.m, self.n_z, self.lin.len());
+        let mut row = m;
+        for (j, x) in self.lin.iter().enumerate() {
+            if x.is_some() {
+                let mut r = self.c_lin[j];
+                let mut sc = self.c_lin[j].abs();
+                for k in 0..m {
+                    let akj = self.lin_a[k * n_lin + j];
+                    r -= akj * self.y[k];
+                    sc += (akj * self.y[k]).abs();
+                    out.jac(n_z, row, k, -akj);
+                }
+                out.res.push(r);
+                out.res_scale.push(sc);
+                row += 1;
+            }
+        }
+        row
+    }
+
+    /// Dual rows of the Coulomb contacts from `row`: the dual slack `sigma_c = q_c - A_c^T y`
+    /// along the sliding force and its normal (sliding), or whole (sticking).
+    fn dual_cones(&self, out: &mut Out<'_>, mut row: usize) {
+        let (m, n_z) = (self.m, self.n_z);
+        let mut col = m + self.lin.iter().flatten().count();
+        for (j, st) in self.state.iter().enumerate() {
+            let sd = &self.soc[j];
+            if *st == Soc::Off {
+                continue;
+            }
+            let mut sg = self.q[j];
+            let mut sc = self.q[j].norm();
+            for k in 0..m {
+                sg -= self.a[j * m + k] * self.y[k];
+                sc += self.a[j * m + k].norm() * self.y[k].abs();
+            }
+            match st {
+                Soc::Off => {}
+                Soc::Slide { .. } => {
+                    let (fhat, e, e_perp) = self.trig[j];
+                    out.res.push(sg.dot(&fhat));
+                    out.res.push(sg.dot(&e_perp));
+                    out.res_scale.push(sc * fhat.norm());
+                    out.res_scale.push(sc);
+                    for k in 0..m {
+                        let ak = self.a[j * m + k];
+                        out.jac(n_z, row, k, -ak.dot(&fhat));
+                        out.jac(n_z, row + 1, k, -ak.dot(&e_perp));
+                    }
+                    out.jac(n_z, row, col + 1, sd.mu * sg.dot(&e_perp));
+                    out.jac(n_z, row + 1, col + 1, -sg.dot(&e));
+                    row += 2;
+                    col += 2;
+                }
+                Soc::Stick(_) => {
+                    for i in 0..3 {
+                        out.res.push(sg[i]);
+                        out.res_scale.push(sc);
+                        for k in 0..m {
+                            out.jac(n_z, row + i, k, -self.a[j * m + k][i]);
+                        }
+                    }
+                    row += 3;
+                    col += 3;
+                }
+            }
+        }
+    }
+}
+
 /// The KKT residual at the current active set into `s.res` (with the magnitude of each row's
 /// terms in `s.res_scale`); with `jac`, the Jacobian too (row-major, `N x N`).
 pub(super) fn residual(s: &mut ExactScratch, m: usize, jac: bool) {
@@ -67,8 +218,6 @@ pub(super) fn residual(s: &mut ExactScratch, m: usize, jac: bool) {
         Soc::Slide { cs, .. } => slide_dirs(sd, *cs),
         _ => (Vector3::zeros(), Vector3::zeros(), Vector3::zeros()),
     }));
-    let s_lin_a = &lin_a[..];
-    let n_lin = lin.len();
     res.clear();
     res_scale.clear();
     res.extend(tau.iter().map(|t| -t));
@@ -77,119 +226,27 @@ pub(super) fn residual(s: &mut ExactScratch, m: usize, jac: bool) {
         jm.clear();
         jm.resize(n_z * n_z, 0.0);
     }
-    // Primal rows: sum_j A_kj x_j + sum_c a_ck . f_c - tau_k.
-    let mut col = m;
-    for (j, x) in lin.iter().enumerate() {
-        if let Some(x) = x {
-            for k in 0..m {
-                let akj = s_lin_a[k * n_lin + j];
-                res[k] += akj * x;
-                res_scale[k] += (akj * x).abs();
-                if jac {
-                    jm[k * n_z + col] = akj;
-                }
-            }
-            col += 1;
-        }
-    }
-    for (j, st) in state.iter().enumerate() {
-        let sd = &soc[j];
-        match st {
-            Soc::Off => {}
-            Soc::Slide { beta, .. } => {
-                let (fhat, _, e_perp) = trig[j];
-                for k in 0..m {
-                    let ak = a[j * m + k];
-                    res[k] += ak.dot(&fhat) * beta;
-                    res_scale[k] += ak.norm() * fhat.norm() * beta.abs();
-                    if jac {
-                        jm[k * n_z + col] = ak.dot(&fhat);
-                        jm[k * n_z + col + 1] = ak.dot(&e_perp) * sd.mu * beta;
-                    }
-                }
-                col += 2;
-            }
-            Soc::Stick(f) => {
-                for k in 0..m {
-                    let ak = a[j * m + k];
-                    res[k] += ak.dot(f);
-                    res_scale[k] += ak.norm() * f.norm();
-                    if jac {
-                        for i in 0..3 {
-                            jm[k * n_z + col + i] = ak[i];
-                        }
-                    }
-                }
-                col += 3;
-            }
-        }
-    }
-    // Dual rows.
-    let mut row = m;
-    for (j, x) in lin.iter().enumerate() {
-        if x.is_some() {
-            let mut r = c_lin[j];
-            let mut sc = c_lin[j].abs();
-            for k in 0..m {
-                let akj = s_lin_a[k * n_lin + j];
-                r -= akj * y[k];
-                sc += (akj * y[k]).abs();
-                if jac {
-                    jm[row * n_z + k] = -akj;
-                }
-            }
-            res.push(r);
-            res_scale.push(sc);
-            row += 1;
-        }
-    }
-    let mut col = m + lin.iter().flatten().count();
-    for (j, st) in state.iter().enumerate() {
-        let sd = &soc[j];
-        if *st == Soc::Off {
-            continue;
-        }
-        let mut sg = q[j];
-        let mut sc = q[j].norm();
-        for k in 0..m {
-            sg -= a[j * m + k] * y[k];
-            sc += a[j * m + k].norm() * y[k].abs();
-        }
-        match st {
-            Soc::Off => {}
-            Soc::Slide { .. } => {
-                let (fhat, e, e_perp) = trig[j];
-                res.push(sg.dot(&fhat));
-                res.push(sg.dot(&e_perp));
-                res_scale.push(sc * fhat.norm());
-                res_scale.push(sc);
-                if jac {
-                    for k in 0..m {
-                        let ak = a[j * m + k];
-                        jm[row * n_z + k] = -ak.dot(&fhat);
-                        jm[(row + 1) * n_z + k] = -ak.dot(&e_perp);
-                    }
-                    jm[row * n_z + col + 1] = sd.mu * sg.dot(&e_perp);
-                    jm[(row + 1) * n_z + col + 1] = -sg.dot(&e);
-                }
-                row += 2;
-                col += 2;
-            }
-            Soc::Stick(_) => {
-                for i in 0..3 {
-                    res.push(sg[i]);
-                    res_scale.push(sc);
-                    if jac {
-                        for k in 0..m {
-                            jm[(row + i) * n_z + k] = -a[j * m + k][i];
-                        }
-                    }
-                }
-                row += 3;
-                col += 3;
-            }
-        }
-    }
+    let rows = Rows {
+        m,
+        n_z,
+        lin,
+        lin_a,
+        c_lin,
+        state,
+        soc,
+        trig,
+        a,
+        q,
+        y,
+    };
+    let mut out = Out {
+        res,
+        res_scale,
+        jm: jac.then_some(jm),
+    };
+    rows.primal(&mut out);
+    let row = rows.dual_linear(&mut out);
+    rows.dual_cones(&mut out, row);
     debug_assert_eq!(res.len(), n_z);
 }
 
