@@ -306,6 +306,51 @@ pub(super) fn inner_duals(ib: &CoupledBlock, ws: &mut LpWorkspace) -> bool {
     true
 }
 
+/// A primal point's objective, the magnitude of its terms, its wrench and its torque residual
+/// `A x - tau`, accumulated term by term; with the duals, the bound it certifies.
+struct Primal {
+    primal: Real,
+    scale: Real,
+    point: Wrench,
+    resid: Vec<Real>,
+}
+
+impl Primal {
+    /// An empty point against `tau` (the residual starts at `-tau`), reusing `resid`.
+    fn new(tau: &[Real], mut resid: Vec<Real>) -> Self {
+        resid.clear();
+        resid.extend(tau.iter().map(|t| -t));
+        Self {
+            primal: 0.0,
+            scale: 0.0,
+            point: Wrench::zeros(),
+            resid,
+        }
+    }
+
+    /// Adds an objective term and the magnitude it counts for.
+    fn cost(&mut self, c: Real, magnitude: Real) {
+        self.primal += c;
+        self.scale += magnitude;
+    }
+
+    /// The bound with the duals `y`: the value `-primal`, and as its error the duality gap,
+    /// the residual priced by `|y|`, and `violation` (the duals' distance from their cones
+    /// times the force scale). The residual's storage is handed back.
+    fn part(self, tau: &[Real], y: &[Real], violation: Real) -> (Part, Vec<Real>) {
+        let dual: Real = tau.iter().zip(y).map(|(t, y)| t * y).sum();
+        let resid_term: Real = self.resid.iter().zip(y).map(|(r, y)| (r * y).abs()).sum();
+        let part = Part::Bounded {
+            value: -self.primal,
+            point: self.point,
+            scale: self.scale,
+            gap: (self.primal - dual).abs() + resid_term + violation,
+            accuracy: Accuracy::Full,
+        };
+        (part, self.resid)
+    }
+}
+
 /// The inner LP's optimum (basic columns `basic`) with the duals in `s.y` as a certificate of
 /// the SOCP, when those duals are feasible for every true cone.
 pub(super) fn inner_certificate(
@@ -317,12 +362,7 @@ pub(super) fn inner_certificate(
     let lin = s.lin.len();
     let mut viol: Real = 0.0;
     for j in 0..lin {
-        let mut r = s.c_lin[j];
-        let mut sc = s.c_lin[j].abs();
-        for k in 0..m {
-            r -= s.lin_a[k * lin + j] * s.y[k];
-            sc += (s.lin_a[k * lin + j] * s.y[k]).abs();
-        }
+        let (r, sc) = lin_reduced_cost(s, j, m);
         if r < -VERIFY_REL * sc {
             return None;
         }
@@ -338,9 +378,9 @@ pub(super) fn inner_certificate(
         }
         viol = viol.max(v);
     }
-    let (mut primal, mut scale, mut point, mut f_scale) = (0.0, 0.0, Wrench::zeros(), 0.0 as Real);
-    let mut resid = [0.0 as Real; 0].to_vec();
-    resid.extend(s.tau.iter().map(|t| -t));
+    let mut f_scale: Real = 0.0;
+    let mut p = Primal::new(&s.tau, Vec::with_capacity(s.tau.len()));
+    let (tm, n_inner) = (&ib.torque_map, ib.cols());
     for (col, x) in basic {
         let w = ib.wrench[col];
         let f3 = w.fixed_rows::<3>(0) * x;
@@ -349,24 +389,13 @@ pub(super) fn inner_certificate(
             ColumnKind::Linear(k) => s.c_lin[k] * x,
             ColumnKind::Edge(j) => s.q[j].dot(&f3),
         };
-        primal += cost;
-        scale += cost.abs();
-        point += w * x;
-        let tm = &ib.torque_map;
-        let n_inner = ib.cols();
+        p.cost(cost, cost.abs());
+        p.point += w * x;
         for (i, &k) in s.rows.iter().enumerate() {
-            resid[i] += tm[k * n_inner + col] * x;
+            p.resid[i] += tm[k * n_inner + col] * x;
         }
     }
-    let dual: Real = s.tau.iter().zip(&s.y).map(|(t, y)| t * y).sum();
-    let resid_term: Real = resid.iter().zip(&s.y).map(|(r, y)| (r * y).abs()).sum();
-    Some(Part::Bounded {
-        value: -primal,
-        point,
-        scale,
-        gap: (primal - dual).abs() + resid_term + viol.max(0.0) * f_scale,
-        accuracy: Accuracy::Full,
-    })
+    Some(p.part(&s.tau, &s.y, viol.max(0.0) * f_scale).0)
 }
 
 /// The azimuth of the cone surface direction that contact `j` prices best against the current
@@ -469,19 +498,28 @@ pub(super) enum Check {
 
 /// Checks the Newton point as a certificate; on failure corrects the active set.
 pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
-    let lin = s.lin.len();
-    // The forces, and the scale of forces for the sign tests.
+    // The scale of forces for the sign tests.
     let mut f_scale: Real = 0.0;
     for x in s.lin.iter().flatten() {
         f_scale = f_scale.max(x.abs());
     }
     for (j, st) in s.state.iter().enumerate() {
-        let f = force(&s.soc[j], st);
-        f_scale = f_scale.max(f.norm());
+        f_scale = f_scale.max(force(&s.soc[j], st).norm());
     }
     let f_tol = VERIFY_REL * f_scale;
+    // Both corrections always run (every change is made before the next Newton).
+    let lin_changed = correct_columns(s, m, f_tol);
+    if correct_contacts(s, m, f_tol) || lin_changed {
+        return Check::Changed;
+    }
+    Check::Certified(certified(b, s, m, f_scale))
+}
+
+/// Explicit columns: a negative one leaves the active set, an inactive one of negative reduced
+/// cost enters it; `true` when the set changed.
+fn correct_columns(s: &mut ExactScratch, m: usize, f_tol: Real) -> bool {
     let mut changed = false;
-    for j in 0..lin {
+    for j in 0..s.lin.len() {
         let (r, sc) = lin_reduced_cost(s, j, m);
         match s.lin[j] {
             Some(x) if x < -f_tol => {
@@ -495,6 +533,14 @@ pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
             _ => {}
         }
     }
+    changed
+}
+
+/// Coulomb contacts: an off contact its cone prices in starts sliding, a sliding one with a
+/// negative force stops or turns to the azimuth its dual prices best, a sticking one outside
+/// its cone slides; `true` when the set changed.
+fn correct_contacts(s: &mut ExactScratch, m: usize, f_tol: Real) -> bool {
+    let mut changed = false;
     for j in 0..s.soc.len() {
         let sd = s.soc[j];
         let sg = sigma(s, j, m, &s.y);
@@ -538,24 +584,21 @@ pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
             }
         }
     }
-    if changed {
-        return Check::Changed;
-    }
-    // Certified: clamp to the cones, then the primal and dual values with their residuals.
-    let mut primal = 0.0;
-    let mut scale = 0.0;
-    let mut point = Wrench::zeros();
+    changed
+}
+
+/// The certified bound of an unchanged active set: the forces clamped to the cones, then the
+/// primal and dual values with their residuals.
+fn certified(b: &CoupledBlock, s: &mut ExactScratch, m: usize, f_scale: Real) -> Part {
+    let lin = s.lin.len();
     let mut viol_dual = 0.0;
-    let mut resid = std::mem::take(&mut s.resid);
-    resid.clear();
-    resid.extend(s.tau.iter().map(|t| -t));
+    let mut p = Primal::new(&s.tau, std::mem::take(&mut s.resid));
     for j in 0..lin {
         if let Some(x) = s.lin[j] {
             let x = x.max(0.0);
-            primal += s.c_lin[j] * x;
-            scale += (s.c_lin[j] * x).abs();
-            point += b.wrench[j] * x;
-            for (k, r) in resid.iter_mut().enumerate() {
+            p.cost(s.c_lin[j] * x, (s.c_lin[j] * x).abs());
+            p.point += b.wrench[j] * x;
+            for (k, r) in p.resid.iter_mut().enumerate() {
                 *r += s.lin_a[k * lin + j] * x;
             }
         }
@@ -567,26 +610,20 @@ pub(super) fn check(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Check {
         let sn = sg.dot(&sd.n);
         let v = (sd.mu * (sg - sd.n * sn).norm() - sn).max(0.0);
         viol_dual += v * f_scale;
-        primal += s.q[j].dot(&f);
-        scale += (0..3).map(|i| (s.q[j][i] * f[i]).abs()).sum::<Real>();
+        p.cost(
+            s.q[j].dot(&f),
+            (0..3).map(|i| (s.q[j][i] * f[i]).abs()).sum::<Real>(),
+        );
         for i in 0..3 {
-            point += b.wrench[sd.first + i] * f[i];
+            p.point += b.wrench[sd.first + i] * f[i];
         }
-        for (k, r) in resid.iter_mut().enumerate() {
+        for (k, r) in p.resid.iter_mut().enumerate() {
             *r += s.a[j * m + k].dot(&f);
         }
     }
-    let dual: Real = s.tau.iter().zip(&s.y).map(|(t, y)| t * y).sum();
-    let resid_term: Real = resid.iter().zip(&s.y).map(|(r, y)| (r * y).abs()).sum();
+    let (part, resid) = p.part(&s.tau, &s.y, viol_dual);
     s.resid = resid;
-    let gap = (primal - dual).abs() + resid_term + viol_dual;
-    Check::Certified(Part::Bounded {
-        value: -primal,
-        point,
-        scale,
-        gap,
-        accuracy: Accuracy::Full,
-    })
+    part
 }
 
 /// The force of a Coulomb contact in the active set (sliding forces clamped to `beta >= 0`).
