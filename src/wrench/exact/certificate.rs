@@ -12,12 +12,41 @@ use crate::wrench::workspace::LpWorkspace;
 /// The certificate for block `b` in direction `d` from the inner optimum in `ws.scratch`, or
 /// `None` when it cannot be completed (then clarabel decides).
 pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut LpWorkspace) -> Option<Part> {
-    let cols = b.cols();
     let m = ws.exact.rows.len();
     let n_inner = ib.cols();
-    let lin = b.soc.first().map_or(cols, |s| s.0);
+    let lin = b.soc.first().map_or(b.cols(), |s| s.0);
+    objective_pieces(b, d, lin, &mut ws.exact);
+    if m == 0 {
+        // No live rows: with rows, every torque is zero (phase 1 held it), as for the palm.
+        return rowless(b, &ws.exact);
+    }
+    active_set_from_inner(ib, lin, ws.scratch.basic(n_inner), &mut ws.exact);
+    // Initial duals: the inner LP's.
+    if !inner_duals(ib, ws) {
+        let y_all = ws.fb.duals(&ib.torque_map, b.tau.len(), &ws.c, &ws.scratch);
+        let s = &mut ws.exact;
+        s.y.clear();
+        s.y.extend(s.rows.iter().map(|&k| y_all[k]));
+    }
     let s = &mut ws.exact;
-    // Objective pieces: q_c = -W_c^T d, c_j = -w_j . d.
+    initial_states(s, m);
+    s.y_start.clear();
+    s.y_start.extend_from_slice(&s.y);
+    // The inner optimum itself is a certificate when its duals are feasible for the true cones
+    // (forces at the apex, objectives blind to a contact's free direction): its forces lie in
+    // the cones already.
+    if let Some(part) = inner_certificate(ib, s, m, ws.scratch.basic(n_inner)) {
+        return Some(part);
+    }
+    if let Some(part) = dual_vertex(b, s, m).or_else(|| one_slide(b, s, m)) {
+        return Some(part);
+    }
+    corrected(b, s, m)
+}
+
+/// The objective pieces of direction `d`: `q_c = -W_c^T d` per Coulomb contact and
+/// `c_j = -w_j . d` per explicit column (the first `lin`).
+fn objective_pieces(b: &CoupledBlock, d: &Wrench, lin: usize, s: &mut ExactScratch) {
     s.q.clear();
     for sd in &s.soc {
         s.q.push(-Vector3::new(
@@ -28,11 +57,16 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     }
     s.c_lin.clear();
     s.c_lin.extend(b.wrench[..lin].iter().map(|w| -w.dot(d)));
-    if m == 0 {
-        // No live rows: with rows, every torque is zero (phase 1 held it), as for the palm.
-        return rowless(b, s);
-    }
-    // Active set from the inner optimum.
+}
+
+/// The active set of the inner optimum (its basic columns `basic`): explicit columns with their
+/// values, and per Coulomb contact the force its edges sum to and how many edges carry it.
+fn active_set_from_inner(
+    ib: &CoupledBlock,
+    lin: usize,
+    basic: impl Iterator<Item = (usize, Real)>,
+    s: &mut ExactScratch,
+) {
     s.state.clear();
     s.state.resize(s.soc.len(), Soc::Off);
     s.lin.clear();
@@ -41,7 +75,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     s.forces.resize(s.soc.len(), Vector3::zeros());
     s.edges_at.clear();
     s.edges_at.resize(s.soc.len(), 0);
-    for (col, x) in ws.scratch.basic(n_inner) {
+    for (col, x) in basic {
         match ib.column_kind[col] {
             ColumnKind::Linear(k) => s.lin[k] = Some(s.lin[k].unwrap_or(0.0) + x),
             ColumnKind::Edge(j) => {
@@ -50,15 +84,12 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
             }
         }
     }
-    // Initial duals: the inner LP's. A sliding contact starts at the azimuth these duals price
-    // best (the true cone's best direction against them), with the inner optimum's normal force.
-    if !inner_duals(ib, ws) {
-        let y_all = ws.fb.duals(&ib.torque_map, b.tau.len(), &ws.c, &ws.scratch);
-        let s = &mut ws.exact;
-        s.y.clear();
-        s.y.extend(s.rows.iter().map(|&k| y_all[k]));
-    }
-    let s = &mut ws.exact;
+}
+
+/// Each loaded contact's state: sticking on three edges or more, else sliding at the azimuth
+/// the duals price best (the true cone's best direction against them), with the inner
+/// optimum's normal force.
+fn initial_states(s: &mut ExactScratch, m: usize) {
     for j in 0..s.soc.len() {
         let f = s.forces[j];
         if s.edges_at[j] == 0 || f.norm() == 0.0 {
@@ -75,17 +106,10 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
             }
         };
     }
-    s.y_start.clear();
-    s.y_start.extend_from_slice(&s.y);
-    // The inner optimum itself is a certificate when its duals are feasible for the true cones
-    // (forces at the apex, objectives blind to a contact's free direction): its forces lie in
-    // the cones already.
-    if let Some(part) = inner_certificate(ib, s, m, ws.scratch.basic(n_inner)) {
-        return Some(part);
-    }
-    if let Some(part) = dual_vertex(b, s, m).or_else(|| one_slide(b, s, m)) {
-        return Some(part);
-    }
+}
+
+/// Newton on the KKT system and active-set corrections, [`MAX_ROUNDS`] times at most.
+fn corrected(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> Option<Part> {
     for round in 0..MAX_ROUNDS {
         if !newton(s, m) {
             // Start again from the inner duals, with every contact they price in.
@@ -117,6 +141,18 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
     if n_slide + n_lin != m || s.state.iter().any(|st| matches!(st, Soc::Stick(_))) {
         return None;
     }
+    if !dual_newton(s, m) || !vertex_forces(s, m) {
+        return None;
+    }
+    match check(b, s, m) {
+        Check::Certified(part) => Some(part),
+        Check::Changed => None,
+    }
+}
+
+/// Newton on the duals `y` of a square active set (as [`dual_vertex`] says); `false`
+/// when it fails or does not converge.
+fn dual_newton(s: &mut ExactScratch, m: usize) -> bool {
     let lin = s.lin.len();
     let mut converged = false;
     for _ in 0..MAX_NEWTON {
@@ -142,7 +178,7 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
             let st = sg - sd.n * sn;
             let stn = st.norm();
             if stn.is_nan() || stn <= 0.0 {
-                return None;
+                return false;
             }
             let fhat = sd.n - st * (sd.mu / stn);
             let g = sn - sd.mu * stn;
@@ -157,15 +193,19 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
             break;
         }
         if !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
-            return None;
+            return false;
         }
         for k in 0..m {
             s.y[k] += s.dz[k];
         }
     }
-    if !converged {
-        return None;
-    }
+    converged
+}
+
+/// The forces of a square active set at its converged duals: `A [f_hat | columns] x = tau`,
+/// each sliding contact at the azimuth its dual gives; `false` when the system is singular.
+fn vertex_forces(s: &mut ExactScratch, m: usize) -> bool {
+    let lin = s.lin.len();
     // Forces: A [f_hat | columns] x = tau, columns in the order of the rows above.
     s.jac.clear();
     s.jac.resize(m * m, 0.0);
@@ -197,7 +237,7 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
     s.dz.clear();
     s.dz.extend_from_slice(&s.tau);
     if !lu_solve(&mut s.jac, &mut s.dz, m, &mut s.piv) {
-        return None;
+        return false;
     }
     let mut col = 0;
     for j in 0..lin {
@@ -212,10 +252,7 @@ pub(super) fn dual_vertex(b: &CoupledBlock, s: &mut ExactScratch, m: usize) -> O
             col += 1;
         }
     }
-    match check(b, s, m) {
-        Check::Certified(part) => Some(part),
-        Check::Changed => None,
-    }
+    true
 }
 
 /// The commonest active set in closed form: two live rows and one sliding contact (a planar
