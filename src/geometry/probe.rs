@@ -69,29 +69,114 @@ pub(crate) struct Prober<'a> {
     touching: Option<Minimum>,
 }
 
+/// The probe of a solid of revolution: its profile and slabs, and what it tracks across the
+/// angles of one closing.
+struct RevolutionProbe<'a> {
+    profile: &'a Profile,
+    h: Real,
+    table: &'a [Real],
+    slabs: &'a Slabs,
+    /// The tracked minimum `(t, s)`, or the start's guess.
+    warm: Option<(Real, Real)>,
+    /// The angle of `warm` (NaN: the start's guess).
+    warm_at: Real,
+    /// The motion `d(t, s) / dtheta` between two earlier minima: the next guess is
+    /// extrapolated along it.
+    trend: Option<(Real, Real)>,
+    /// The last far-slab certificate: its angle, near slabs and gap.
+    cert: Option<(Real, (i64, i64), Real)>,
+    /// Whether an exact probe has run (before it: the spheres' lower bound, the full
+    /// inside test).
+    near: bool,
+}
+
 enum ProbeKind<'a> {
-    Revolution {
-        profile: &'a Profile,
-        h: Real,
-        table: &'a [Real],
-        slabs: &'a Slabs,
-        /// The tracked minimum `(t, s)`, or the start's guess.
-        warm: Option<(Real, Real)>,
-        /// The angle of `warm` (NaN: the start's guess).
-        warm_at: Real,
-        /// The motion `d(t, s) / dtheta` between two earlier minima: the next guess is
-        /// extrapolated along it.
-        trend: Option<(Real, Real)>,
-        /// The last far-slab certificate: its angle, near slabs and gap.
-        cert: Option<(Real, (i64, i64), Real)>,
-        /// Whether an exact probe has run (before it: the spheres' lower bound, the full
-        /// inside test).
-        near: bool,
-    },
-    Convex {
-        climber: Climber<'a>,
-        radius: Real,
-    },
+    Revolution(RevolutionProbe<'a>),
+    Convex { climber: Climber<'a>, radius: Real },
+}
+
+impl RevolutionProbe<'_> {
+    /// The link core's nearest point to the solid at `theta` (segment `a b`): `(t, q, p, s)`
+    /// with `q` on the core at parameter `t`, `p` on the surface at axial `s` (NaN on a cap),
+    /// or `Err(c)` with a clearance that needs no nearest point (a lower bound far away, `-rc`
+    /// when the core has entered the solid). `reach` bounds the segment's ends' speed.
+    fn nearest(
+        &mut self,
+        theta: Real,
+        a: &Point3,
+        b: &Point3,
+        rc: Real,
+        reach: Real,
+    ) -> Result<(Real, Point3, Point3, Real), Real> {
+        let (a, b) = (*a, *b);
+        let h = self.h;
+        if !self.near {
+            let lb = self.slabs.lower_bound(&a, &b) - rc;
+            if lb > 0.0 {
+                return Err(lb);
+            }
+            if crosses(self.profile, h, &a, &b) {
+                return Err(-rc);
+            }
+            self.near = true;
+        }
+        let step = theta - self.warm_at;
+        let guess = self.warm.map(|(t, s)| match self.trend {
+            Some((dt, ds)) if step.abs() <= TREND_SPAN => {
+                ((t + dt * step).clamp(0.0, 1.0), (s + ds * step).clamp(-h, h))
+            }
+            _ => (t, s),
+        });
+        // The tracked minimum, certified by the slabs beyond its neighbours; the last
+        // certificate stands while its gap exceeds the distance by the ends' motion since.
+        let tracked = guess
+            .map(|w| track(self.profile, h, self.table, &a, &b, w))
+            .filter(|&(t, s, e)| {
+                // A cap minimum is certified as one at the cap's end of the axis.
+                let s = if s.is_nan() {
+                    (a.y + (b.y - a.y) * t).signum() * h
+                } else {
+                    s
+                };
+                let (d, key) = (e.sqrt(), self.slabs.near(s));
+                if let Some((th, k, gap)) = self.cert {
+                    if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d {
+                        return true;
+                    }
+                }
+                let gap = self.slabs.far_gap(&a, &b, s, 2.0 * d + CERT_SLACK * h);
+                self.cert = Some((theta, key, gap));
+                gap > d
+            });
+        let (t, s, _) = tracked.unwrap_or_else(|| nearest_minimum(self.profile, h, self.table, &a, &b));
+        match self.warm {
+            // Minima this close in angle differ by little more than their rounding.
+            Some((t0, s0)) if !s0.is_nan() && !s.is_nan() && step.abs() >= 1e-7 => {
+                self.trend = (step.abs() <= TREND_SPAN).then(|| ((t - t0) / step, (s - s0) / step));
+            }
+            Some(_) if step.abs() >= 1e-7 => self.trend = None,
+            _ => {}
+        }
+        self.warm = Some((t, s));
+        self.warm_at = theta;
+        let q = a + (b - a) * t;
+        let rq = (q.x * q.x + q.z * q.z).sqrt();
+        // The core's nearest point inside the solid: the core has entered it.
+        if q.y.abs() <= h && rq < self.profile.eval(q.y).0 {
+            return Err(-rc);
+        }
+        let e_r = if rq > 0.0 {
+            Vector3::new(q.x / rq, 0.0, q.z / rq)
+        } else {
+            Vector3::x()
+        };
+        let lateral = (!s.is_nan()).then(|| Point3::from(e_r * self.profile.eval(s).0 + Vector3::y() * s));
+        let cap = cap_point(h, self.table[0], self.table[self.table.len() - 1], &q, &e_r, rq);
+        match lateral {
+            Some(p) if (q - p).norm_squared() <= (q - cap).norm_squared() => Ok((t, q, p, s)),
+            _ => Ok((t, q, cap, Real::NAN)),
+        }
+    }
 }
 
 impl<'a> Prober<'a> {
@@ -104,7 +189,7 @@ impl<'a> Prober<'a> {
                 half_length,
                 table,
                 slabs,
-            } => ProbeKind::Revolution {
+            } => ProbeKind::Revolution(RevolutionProbe {
                 profile,
                 h: *half_length,
                 table,
@@ -114,7 +199,7 @@ impl<'a> Prober<'a> {
                 trend: None,
                 cert: None,
                 near: false,
-            },
+            }),
             Kind::Convex(poly, graph) => ProbeKind::Convex {
                 climber: Climber::new(poly, graph),
                 radius: ctx.obj.shape.bounding_radius(),
@@ -139,9 +224,9 @@ impl<'a> Prober<'a> {
         };
         let rc = self.ctx.rc;
         let first = match &mut self.kind {
-            ProbeKind::Revolution {
+            ProbeKind::Revolution(RevolutionProbe {
                 slabs, warm, near, ..
-            } => {
+            }) => {
                 // The slabs' disks in the link's plane in the order they are touched, then their
                 // parts' disks: a slab touched no earlier than the best part so far holds no
                 // earlier part. (No allocation: this runs once per link of every posture.)
@@ -203,85 +288,10 @@ impl<'a> Prober<'a> {
         let unknown = |c: Real| Probe { c, dc: Real::NAN };
         let reach = self.sweep.reach();
         let m = match &mut self.kind {
-            ProbeKind::Revolution {
-                profile,
-                h,
-                table,
-                slabs,
-                warm,
-                warm_at,
-                trend,
-                cert,
-                near,
-            } => {
-                let h = *h;
-                if !*near {
-                    let lb = slabs.lower_bound(&a, &b) - rc;
-                    if lb > 0.0 {
-                        return unknown(lb);
-                    }
-                    if crosses(profile, h, &a, &b) {
-                        return unknown(-rc);
-                    }
-                    *near = true;
-                }
-                let step = theta - *warm_at;
-                let guess = warm.map(|(t, s)| match *trend {
-                    Some((dt, ds)) if step.abs() <= TREND_SPAN => {
-                        ((t + dt * step).clamp(0.0, 1.0), (s + ds * step).clamp(-h, h))
-                    }
-                    _ => (t, s),
-                });
-                // The tracked minimum, certified by the slabs beyond its neighbours; the last
-                // certificate stands while its gap exceeds the distance by the ends' motion since.
-                let tracked = guess
-                    .map(|w| track(profile, h, table, &a, &b, w))
-                    .filter(|&(t, s, e)| {
-                        // A cap minimum is certified as one at the cap's end of the axis.
-                        let s = if s.is_nan() {
-                            (a.y + (b.y - a.y) * t).signum() * h
-                        } else {
-                            s
-                        };
-                        let (d, key) = (e.sqrt(), slabs.near(s));
-                        if let Some((th, k, gap)) = *cert {
-                            if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d {
-                                return true;
-                            }
-                        }
-                        let gap = slabs.far_gap(&a, &b, s, 2.0 * d + CERT_SLACK * h);
-                        *cert = Some((theta, key, gap));
-                        gap > d
-                    });
-                let (t, s, _) = tracked.unwrap_or_else(|| nearest_minimum(profile, h, table, &a, &b));
-                match *warm {
-                    // Minima this close in angle differ by little more than their rounding.
-                    Some((t0, s0)) if !s0.is_nan() && !s.is_nan() && step.abs() >= 1e-7 => {
-                        *trend = (step.abs() <= TREND_SPAN).then(|| ((t - t0) / step, (s - s0) / step));
-                    }
-                    Some(_) if step.abs() >= 1e-7 => *trend = None,
-                    _ => {}
-                }
-                *warm = Some((t, s));
-                *warm_at = theta;
-                let q = a + (b - a) * t;
-                let rq = (q.x * q.x + q.z * q.z).sqrt();
-                // The core's nearest point inside the solid: the core has entered it.
-                if q.y.abs() <= h && rq < profile.eval(q.y).0 {
-                    return unknown(-rc);
-                }
-                let e_r = if rq > 0.0 {
-                    Vector3::new(q.x / rq, 0.0, q.z / rq)
-                } else {
-                    Vector3::x()
-                };
-                let lateral = (!s.is_nan()).then(|| Point3::from(e_r * profile.eval(s).0 + Vector3::y() * s));
-                let cap = cap_point(h, table[0], table[table.len() - 1], &q, &e_r, rq);
-                match lateral {
-                    Some(p) if (q - p).norm_squared() <= (q - cap).norm_squared() => (t, q, p, s),
-                    _ => (t, q, cap, Real::NAN),
-                }
-            }
+            ProbeKind::Revolution(r) => match r.nearest(theta, &a, &b, rc, reach) {
+                Ok(m) => m,
+                Err(c) => return unknown(c),
+            },
             ProbeKind::Convex { climber, .. } => {
                 let Some((q, p)) = segment_closest(climber, &a, &b) else {
                     return unknown(-rc);
@@ -332,7 +342,7 @@ impl<'a> Prober<'a> {
             return None;
         }
         let single = match &self.kind {
-            ProbeKind::Revolution { slabs, .. } => {
+            ProbeKind::Revolution(RevolutionProbe { slabs, .. }) => {
                 !m.s.is_nan() && slabs.others_farther(&m.a, &m.b, m.s, d + multi)
             }
             // The distance along a segment to a convex set has one minimum.
@@ -343,7 +353,7 @@ impl<'a> Prober<'a> {
         }
         let q = self.ctx.obj.pose * m.q;
         let contact = match &self.kind {
-            ProbeKind::Revolution { .. } => self.ctx.touch_at(link, &q, Foot::Lateral(m.s)),
+            ProbeKind::Revolution(_) => self.ctx.touch_at(link, &q, Foot::Lateral(m.s)),
             ProbeKind::Convex { .. } => {
                 self.ctx
                     .world_contact(link, m.p, UnitVector3::new_unchecked((m.q - m.p) / d))
