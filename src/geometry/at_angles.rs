@@ -63,51 +63,20 @@ pub fn posture_at(
         let pose = f.pose(q)?;
         let mut contacts = Vec::new();
         for k in 0..f.links() {
-            let scale = object.shape().bounding_radius() + f.link_reach(k);
-            let penetration = |depth: Real| Error::Penetration {
+            let at = Gauge {
                 finger: i,
                 link: k,
-                depth,
-                tolerance: tol,
+                tol,
+                scale: object.shape().bounding_radius() + f.link_reach(k),
             };
             match f.link_shape(k) {
                 LinkShape::Capsule { radius } => {
-                    let ctx = Ctx::new(object, *radius);
-                    let seg = pose.links[k];
-                    for (t, d) in ctx.minima(&seg) {
-                        let gap = d - radius;
-                        if gap < -tol {
-                            return Err(penetration(-gap));
-                        }
-                        if gap > tol {
-                            continue;
-                        }
-                        let c = ctx.contact_at(k, &(seg.a + (seg.b - seg.a) * t));
-                        if !contacts
-                            .iter()
-                            .any(|d: &Contact| d.link == k && (d.point - c.point).norm() <= 1e-9 * scale)
-                        {
-                            contacts.push(c);
-                        }
-                    }
+                    capsule_contacts(&Ctx::new(object, *radius), &pose.links[k], &at, &mut contacts)?;
                 }
                 LinkShape::None => {}
                 LinkShape::Solid(s) => {
                     let motion = f.link_motion(q, k, q[k]);
-                    let hits = solid::hits(s, &motion, object, tol, solid::MERGE * f.link_reach(k), scale);
-                    // No surface within the tolerance: clear, or wholly inside the object.
-                    if hits.is_empty() {
-                        let c = solid::clearance(s, &motion, object, scale);
-                        if c < -tol {
-                            return Err(penetration(-c));
-                        }
-                    }
-                    for h in hits {
-                        if h.gap < -tol {
-                            return Err(penetration(-h.gap));
-                        }
-                        contacts.push(Contact::new(k, h.point, h.normal));
-                    }
+                    solid_contacts(s, &motion, object, f.link_reach(k), &at, &mut contacts)?;
                 }
             }
         }
@@ -115,21 +84,111 @@ pub fn posture_at(
         posture.joints.push(pose.joints);
         posture.contacts.push(contacts);
     }
+    posture.palm.extend(palm_contact(hand, object, options, tol)?);
+    Ok(posture)
+}
+
+/// Where a link's gaps are measured and against what: finger and link, the tolerance, and
+/// the length scale of coincidence tests.
+struct Gauge {
+    finger: usize,
+    link: usize,
+    tol: Real,
+    scale: Real,
+}
+
+impl Gauge {
+    /// A gap's verdict: `Ok(true)` a contact, `Ok(false)` clear, an error for a penetration
+    /// deeper than the tolerance or a NaN gap (never a contact nor "clear").
+    fn touches(&self, gap: Real) -> Result<bool> {
+        if gap.is_nan() {
+            return Err(Error::NumericalFailure {
+                place: format!(
+                    "contacts at given angles, finger {} link {}: a gap is NaN",
+                    self.finger, self.link
+                ),
+            });
+        }
+        if gap < -self.tol {
+            return Err(Error::Penetration {
+                finger: self.finger,
+                link: self.link,
+                depth: -gap,
+                tolerance: self.tol,
+            });
+        }
+        Ok(gap <= self.tol)
+    }
+}
+
+/// A capsule link's contacts: one at each local minimum of its core's distance within the
+/// tolerance (distinct points only).
+fn capsule_contacts(
+    ctx: &Ctx<'_>,
+    seg: &crate::kinematics::Segment,
+    at: &Gauge,
+    contacts: &mut Vec<Contact>,
+) -> Result<()> {
+    for (t, d) in ctx.minima(seg) {
+        if !at.touches(d - ctx.rc)? {
+            continue;
+        }
+        let c = ctx.contact_at(at.link, &(seg.a + (seg.b - seg.a) * t));
+        if !contacts
+            .iter()
+            .any(|d: &Contact| d.link == at.link && (d.point - c.point).norm() <= 1e-9 * at.scale)
+        {
+            contacts.push(c);
+        }
+    }
+    Ok(())
+}
+
+/// A solid link's contacts: the surface points within the tolerance ([`solid::hits`]); with
+/// none, the link is clear or wholly inside the object (a penetration).
+fn solid_contacts(
+    s: &crate::kinematics::LinkSolid,
+    motion: &crate::math::Isometry3,
+    object: &Object,
+    reach: Real,
+    at: &Gauge,
+    contacts: &mut Vec<Contact>,
+) -> Result<()> {
+    let hits = solid::hits(s, motion, object, at.tol, solid::MERGE * reach, at.scale);
+    if hits.is_empty() {
+        // Only a NaN or a penetration matters here: no surface point is within the tolerance.
+        let c = solid::clearance(s, motion, object, at.scale);
+        if c.is_nan() || c < -at.tol {
+            at.touches(c)?;
+        }
+    }
+    for h in hits {
+        at.touches(h.gap)?;
+        contacts.push(Contact::new(at.link, h.point, h.normal));
+    }
+    Ok(())
+}
+
+/// The palm contact when asked for and the object is within the tolerance of the palm; an
+/// error when it crosses the palm deeper than that.
+fn palm_contact(
+    hand: &Hand,
+    object: &Object,
+    options: &ContactOptions,
+    tol: Real,
+) -> Result<Option<PalmContact>> {
     let (gap, lowest) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
-    if gap < -tol {
+    if gap.is_nan() || gap < -tol {
         return Err(Error::OutOfRange {
             what: Subject::Named("object clearance above the palm"),
             value: gap,
             range: ">= minus the contact tolerance",
         });
     }
-    if options.palm_contact && gap <= tol {
-        posture.palm.push(PalmContact {
-            point: lowest,
-            normal: hand.palm_normal(),
-            generators: None,
-            mu: None,
-        });
-    }
-    Ok(posture)
+    Ok((options.palm_contact && gap <= tol).then(|| PalmContact {
+        point: lowest,
+        normal: hand.palm_normal(),
+        generators: None,
+        mu: None,
+    }))
 }

@@ -276,8 +276,24 @@ pub(crate) fn newton_closing(
     if pa.c <= 0.0 {
         return Some(a);
     }
+    let (a, pa, b, pb) = approach(a, pa, len, min_step, tol, end, probe)?;
+    Some(tighten(a, pa, b, pb, tol, probe))
+}
+
+/// From a clear angle `a`, steps toward the first touch (module docs of [`newton_closing`]):
+/// the bracket `(a, pa, b, pb)` with `a` clear and `b` touching, or `None` when nothing is
+/// touched up to `end` (or the clearance cannot be followed).
+fn approach(
+    mut a: Real,
+    mut pa: Probe,
+    len: Real,
+    min_step: Real,
+    tol: Real,
+    end: Real,
+    probe: &mut dyn FnMut(Real) -> Probe,
+) -> Option<(Real, Probe, Real, Probe)> {
     let mut steps = 0;
-    let (mut b, mut pb) = loop {
+    let (b, pb) = loop {
         let bound = (pa.c / len).clamp(min_step, 0.25);
         // Newton's steps while they converge; past that, conservative advancement's alone
         // (which crosses a turn in a bounded number of steps).
@@ -305,6 +321,20 @@ pub(crate) fn newton_closing(
         }
         (a, pa) = (th, p);
     };
+    Some((a, pa, b, pb))
+}
+
+/// Narrows the bracket `[a, b]` (`a` clear, `b` touching) to `tol` on the touching side: Newton
+/// from the end nearer the root, a straddle of Newton's estimate when it is that close, else
+/// the secant, else bisection when two steps have not halved the bracket.
+fn tighten(
+    mut a: Real,
+    mut pa: Probe,
+    mut b: Real,
+    mut pb: Probe,
+    tol: Real,
+    probe: &mut dyn FnMut(Real) -> Probe,
+) -> Real {
     let mut widths = [Real::INFINITY; 2];
     let mut straddled = false;
     // Bisection every other step at worst halves the bracket: 400 steps reach any tolerance.
@@ -366,7 +396,7 @@ pub(crate) fn newton_closing(
             (a, pa) = (x, p);
         }
     }
-    Some(b)
+    b
 }
 
 #[cfg(test)]
