@@ -10,6 +10,7 @@ use crate::math::{from_pv, parry_pose, Isometry3, Point3, Real, UnitVector3, Vec
 use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::math::Pose;
 use parry3d_f64::query;
+use parry3d_f64::shape::SharedShape;
 
 /// Contacts of one link closer than `MERGE` times its reach are one contact (the smaller gap
 /// stays): a face touching a mesh across many triangles gives one contact, two separate touches
@@ -90,29 +91,27 @@ pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object
 pub(crate) fn ball_clearance(solid: &LinkSolid, centre: &Point3, radius: Real) -> Option<Real> {
     let mut best = Real::INFINITY;
     for (frame, _, s) in solid.shapes() {
-        let c = crate::math::pv(&frame.inverse_transform_point(centre));
-        let d = if s.as_trimesh().is_some() {
-            let proj = s.project_local_point(c, true);
-            if proj.is_inside {
-                return None;
-            }
-            (c - proj.point).length()
-        } else {
-            let proj = s.project_local_point(c, false);
-            let d = (c - proj.point).length();
-            if proj.is_inside {
-                -d
-            } else {
-                d
-            }
-        };
-        best = best.min(d - radius);
+        best = best.min(centre_distance(s, &frame.inverse_transform_point(centre))? - radius);
     }
     Some(best)
 }
 
+/// The signed distance of a point `c` (in the part's frame) to a part, from its projection:
+/// negative inside a solid part; `None` inside a mesh part (an open mesh has no inside to
+/// project from).
+fn centre_distance(s: &SharedShape, c: &Point3) -> Option<Real> {
+    let c = crate::math::pv(c);
+    if s.as_trimesh().is_some() {
+        let proj = s.project_local_point(c, true);
+        (!proj.is_inside).then(|| (c - proj.point).length())
+    } else {
+        let proj = s.project_local_point(c, false);
+        let d = (c - proj.point).length();
+        Some(if proj.is_inside { -d } else { d })
+    }
+}
+
 fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
-    let id = Pose::IDENTITY;
     let mut best = Real::INFINITY;
     // A ball's centre in the link's frame, once.
     let ball_centre = motion.inverse_transform_point(&Point3::from(obj.pose.translation.vector));
@@ -120,83 +119,69 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
         // Against a ball, the signed distance of its centre to the part less its radius, from
         // the centre's projection on the part (exact, overlaps included: the root finding gets
         // a depth, not only a sign). For a mesh part a centre inside it goes on to the queries
-        // below (an open mesh has no inside to project from).
+        // below.
         if let Collider::Ball(b) = obj.shape.collider() {
-            let centre = crate::math::pv(&frame.inverse_transform_point(&ball_centre));
-            let d = if s.as_trimesh().is_some() {
-                let proj = s.project_local_point(centre, true);
-                (!proj.is_inside).then(|| (centre - proj.point).length())
-            } else {
-                let proj = s.project_local_point(centre, false);
-                let d = (centre - proj.point).length();
-                Some(if proj.is_inside { -d } else { d })
-            };
-            if let Some(d) = d {
+            if let Some(d) = centre_distance(s, &frame.inverse_transform_point(&ball_centre)) {
                 best = best.min(d - b.radius);
                 continue;
             }
         }
-        let local = obj.pose.inverse() * motion * frame;
-        let pp = parry_pose(&local);
-        let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
-            Collider::Ball(b) => b,
-            Collider::Convex(c) => c.as_ref(),
-            Collider::Mesh(m, _) => m.as_ref(),
-        };
-        // Far from a mesh, a bounding-sphere lower bound: parry's best-first search over the
-        // mesh's BVH prunes poorly there (100 us against 1 us near the surface), and a lower
-        // bound with the right sign is all the conservative advancement needs.
-        if let Collider::Mesh(_, hull) = obj.shape.collider() {
-            let bs = s.compute_bounding_sphere(&pp);
-            let c = Vector3::new(bs.center.x, bs.center.y, bs.center.z);
-            let lb = c.norm() - bs.radius - obj.shape.bounding_radius();
-            if lb > 0.0 {
-                best = best.min(lb);
-                continue;
-            }
-            // Outside the mesh's convex hull, the (convex, fast) distance to the hull: a lower
-            // bound of the distance to the mesh, equal to it where the mesh is convex. Inside
-            // the hull (a concavity, or touching) the mesh query below decides.
-            if let Some(h) = hull {
-                if let Ok(d) = query::distance(&pp, s.as_ref(), &id, h) {
-                    if d.distance > 0.0 {
-                        best = best.min(d.distance);
-                        continue;
-                    }
-                }
-            }
-        }
-        // Separated: parry's distance (best-first over a mesh's BVH). Touching or overlapping:
-        // the penetration depth from a contact query without prediction margin. Against a
-        // mesh an intersection test goes first: it stops at the first triangle it finds, where
-        // the distance query, whose bounds are all zero when the shapes overlap, visits many.
-        let overlaps = matches!(obj.shape.collider(), Collider::Mesh(..))
-            && query::intersection_test(&pp, s.as_ref(), &id, g).is_ok_and(|i| i.intersecting);
-        let separated = if overlaps {
-            Ok(0.0)
-        } else {
-            query::distance(&pp, s.as_ref(), &id, g).map(|d| d.distance)
-        };
-        let d = match separated {
-            // Clear of a mesh's surface, the part may still lie wholly inside it: penetration.
-            Ok(d)
-                if d > 0.0
-                    && matches!(obj.shape.collider(), Collider::Mesh(..))
-                    && inside(&pp, s.as_ref(), obj) =>
-            {
-                -d
-            }
-            Ok(d) if d > 0.0 => d,
-            Ok(_) if !depth => -Real::MIN_POSITIVE,
-            Ok(_) => match query::contact(&pp, s.as_ref(), &id, g, 0.0) {
-                Ok(Some(c)) => c.dist.min(0.0),
-                _ => 0.0,
-            },
-            Err(_) => Real::INFINITY,
-        };
-        best = best.min(d);
+        let pp = parry_pose(&(obj.pose.inverse() * motion * frame));
+        best = best.min(mesh_lower_bound(&pp, s, obj).unwrap_or_else(|| part_clearance(&pp, s, obj, depth)));
     }
     best
+}
+
+/// Far from a mesh, a lower bound of a part's distance with the right sign (all conservative
+/// advancement needs): parry's best-first search over the mesh's BVH prunes poorly there
+/// (100 us against 1 us near the surface). The bounding spheres' gap, else outside the mesh's
+/// convex hull the (convex, fast) distance to the hull, equal to the mesh's where it is
+/// convex. `None` near the mesh (inside its hull: a concavity, or touching), and for other
+/// objects.
+fn mesh_lower_bound(pp: &Pose, s: &SharedShape, obj: &Object) -> Option<Real> {
+    let Collider::Mesh(_, hull) = obj.shape.collider() else {
+        return None;
+    };
+    let bs = s.compute_bounding_sphere(pp);
+    let c = Vector3::new(bs.center.x, bs.center.y, bs.center.z);
+    let lb = c.norm() - bs.radius - obj.shape.bounding_radius();
+    if lb > 0.0 {
+        return Some(lb);
+    }
+    let d = query::distance(pp, s.as_ref(), &Pose::IDENTITY, hull.as_ref()?).ok()?;
+    (d.distance > 0.0).then_some(d.distance)
+}
+
+/// A part's signed clearance by parry's queries. Separated: parry's distance (best-first over
+/// a mesh's BVH). Touching or overlapping: the penetration depth from a contact query without
+/// prediction margin (only the sign, `-MIN_POSITIVE`, unless `depth`). Against a mesh an
+/// intersection test goes first: it stops at the first triangle it finds, where the distance
+/// query, whose bounds are all zero when the shapes overlap, visits many.
+fn part_clearance(pp: &Pose, s: &SharedShape, obj: &Object, depth: bool) -> Real {
+    let id = Pose::IDENTITY;
+    let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
+        Collider::Ball(b) => b,
+        Collider::Convex(c) => c.as_ref(),
+        Collider::Mesh(m, _) => m.as_ref(),
+    };
+    let mesh = matches!(obj.shape.collider(), Collider::Mesh(..));
+    let overlaps = mesh && query::intersection_test(pp, s.as_ref(), &id, g).is_ok_and(|i| i.intersecting);
+    let separated = if overlaps {
+        Ok(0.0)
+    } else {
+        query::distance(pp, s.as_ref(), &id, g).map(|d| d.distance)
+    };
+    match separated {
+        // Clear of a mesh's surface, the part may still lie wholly inside it: penetration.
+        Ok(d) if d > 0.0 && mesh && inside(pp, s.as_ref(), obj) => -d,
+        Ok(d) if d > 0.0 => d,
+        Ok(_) if !depth => -Real::MIN_POSITIVE,
+        Ok(_) => match query::contact(pp, s.as_ref(), &id, g, 0.0) {
+            Ok(Some(c)) => c.dist.min(0.0),
+            _ => 0.0,
+        },
+        Err(_) => Real::INFINITY,
+    }
 }
 
 /// The contact of a mesh part (at `local` in the ball's frame) with a ball of `radius` at the
