@@ -418,14 +418,6 @@ fn refine(
     (t_lo, t_hi): (Real, Real),
     cap: &dyn Fn(Real, Real) -> Real,
 ) -> (Real, Real, Real) {
-    let lateral = |t: Real, s: Real| {
-        let (sq, rq, _, _) = m.at(t);
-        e_at(profile, s, sq, rq)
-    };
-    let both = |t: Real, s: Real| {
-        let (sq, rq, _, _) = m.at(t);
-        lateral(t, s).min(cap(sq, rq))
-    };
     if s0.is_nan() {
         // A cap: golden section in t on the cap distance (smooth, one basin per grid cell).
         let f = |t: Real| {
@@ -440,34 +432,27 @@ fn refine(
         let lateral = refine(profile, h, m, (t0, sq0.clamp(-h, h)), (t_lo, t_hi), cap);
         return if lateral.2 < at_cap.2 { lateral } else { at_cap };
     }
-    let (mut t, mut s) = (t0, s0);
-    let eps = 1e-7 * h.max(Real::MIN_POSITIVE);
+    let (t, s) = lateral_newton(profile, h, m, (t0, s0), (t_lo, t_hi));
+    let (sq, rq, _, _) = m.at(t);
+    (t, s, e_at(profile, s, sq, rq).min(cap(sq, rq)))
+}
+
+/// Projected, damped Newton on the lateral surface's `E(t, s)` from `(t, s)`: a step is taken
+/// only where `E` does not grow beyond rounding; it stops at the minimum (to rounding).
+fn lateral_newton(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (mut t, mut s): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+) -> (Real, Real) {
+    let lateral = |t: Real, s: Real| {
+        let (sq, rq, _, _) = m.at(t);
+        e_at(profile, s, sq, rq)
+    };
     for _ in 0..30 {
-        let (sq, rq, dsq, drq) = m.at(t);
-        let (rho, d1) = profile.eval(s);
-        let d2 = (profile.eval(s + eps).1 - profile.eval(s - eps).1) / (2.0 * eps);
-        let (u, v) = (s - sq, rho - rq);
-        // Gradient and Hessian of E / 2.
-        let gt = -u * dsq - v * drq;
-        let gs = u + v * d1;
-        let htt = dsq * dsq + drq * drq - v * m.ddr(rq, drq);
-        let hts = -dsq - d1 * drq;
-        let hss = 1.0 + d1 * d1 + v * d2;
-        let det = htt * hss - hts * hts;
-        // A variable on its bound with the gradient pushing out stays there (projected Newton);
-        // an indefinite Hessian falls back to a diagonal step.
-        let t_fixed = (t <= t_lo && gt > 0.0) || (t >= t_hi && gt < 0.0);
-        let s_fixed = (s <= -h && gs > 0.0) || (s >= h && gs < 0.0);
-        let ab2 = m.ab.norm_squared().max(Real::MIN_POSITIVE);
-        let diag = |g: Real, hd: Real, floor: Real| -g / hd.max(floor);
-        let (mut dt, mut dsv) = match (t_fixed, s_fixed) {
-            (true, true) => break,
-            (true, false) => (0.0, diag(gs, hss, 1e-6)),
-            (false, true) => (diag(gt, htt, 1e-6 * ab2), 0.0),
-            (false, false) if det > 0.0 && htt > 0.0 => {
-                (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
-            }
-            (false, false) => (diag(gt, htt, 1e-6 * ab2), diag(gs, hss, 1e-6)),
+        let Some((mut dt, mut dsv)) = newton_direction(profile, h, m, (t, s), (t_lo, t_hi)) else {
+            break;
         };
         // Damp: E must not grow beyond rounding; no acceptable step means the minimum (to
         // rounding). A full step this short leaves the next one at rounding (Newton's steps
@@ -493,7 +478,44 @@ fn refine(
             break;
         }
     }
-    (t, s, both(t, s))
+    (t, s)
+}
+
+/// The Newton step of `E / 2` at `(t, s)`, projected: a variable on its bound with the
+/// gradient pushing out stays there, an indefinite Hessian falls back to a diagonal step;
+/// `None` when both variables are held.
+fn newton_direction(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (t, s): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+) -> Option<(Real, Real)> {
+    let eps = 1e-7 * h.max(Real::MIN_POSITIVE);
+    let (sq, rq, dsq, drq) = m.at(t);
+    let (rho, d1) = profile.eval(s);
+    let d2 = (profile.eval(s + eps).1 - profile.eval(s - eps).1) / (2.0 * eps);
+    let (u, v) = (s - sq, rho - rq);
+    // Gradient and Hessian of E / 2.
+    let gt = -u * dsq - v * drq;
+    let gs = u + v * d1;
+    let htt = dsq * dsq + drq * drq - v * m.ddr(rq, drq);
+    let hts = -dsq - d1 * drq;
+    let hss = 1.0 + d1 * d1 + v * d2;
+    let det = htt * hss - hts * hts;
+    let t_fixed = (t <= t_lo && gt > 0.0) || (t >= t_hi && gt < 0.0);
+    let s_fixed = (s <= -h && gs > 0.0) || (s >= h && gs < 0.0);
+    let ab2 = m.ab.norm_squared().max(Real::MIN_POSITIVE);
+    let diag = |g: Real, hd: Real, floor: Real| -g / hd.max(floor);
+    Some(match (t_fixed, s_fixed) {
+        (true, true) => return None,
+        (true, false) => (0.0, diag(gs, hss, 1e-6)),
+        (false, true) => (diag(gt, htt, 1e-6 * ab2), 0.0),
+        (false, false) if det > 0.0 && htt > 0.0 => {
+            (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
+        }
+        (false, false) => (diag(gt, htt, 1e-6 * ab2), diag(gs, hss, 1e-6)),
+    })
 }
 
 /// The segment's distance minimum tracked from the last one (`warm = (t, s)`, `s` on the
