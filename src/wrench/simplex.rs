@@ -81,38 +81,11 @@ pub(crate) fn phase1_into(
 ) -> Result<bool, CapReached> {
     let m = b.len();
     debug_assert_eq!(a.len(), m * n);
-    // Tableau over n structural + m artificial columns, plus rhs. Each row is equilibrated to a
-    // largest entry of 1: the same system in units that no longer matter, so the tolerances
-    // below (relative to the largest entry) mean the same at every scale of lengths and forces
-    // (`B^-1 A` and `B^-1 b` do not change).
     let w = n + m + 1;
+    let Some((scale, bnorm)) = equilibrated_tableau(a, b, n, &mut s.t) else {
+        return Ok(false);
+    };
     let t = &mut s.t;
-    t.clear();
-    t.resize(m * w, 0.0);
-    let (mut scale, mut bnorm): (Real, Real) = (0.0, 0.0);
-    let b_max = b.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
-    for i in 0..m {
-        let row = &a[i * n..(i + 1) * n];
-        let r = row.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
-        if r == 0.0 {
-            // A row no column reaches (a joint beyond every contact): it holds only a zero
-            // right-hand side, which it compares with the others' (the only unit it has).
-            if b[i].abs() > FEAS_REL * b_max {
-                return Ok(false);
-            }
-            t[i * w + n + i] = 1.0;
-            continue;
-        }
-        let eq = if r > 0.0 && r.is_finite() { 1.0 / r } else { 1.0 };
-        let sg = if b[i] < 0.0 { -eq } else { eq };
-        for (j, v) in row.iter().enumerate() {
-            t[i * w + j] = sg * v;
-            scale = scale.max(t[i * w + j].abs());
-        }
-        t[i * w + n + i] = 1.0;
-        t[i * w + w - 1] = sg * b[i];
-        bnorm = bnorm.max(t[i * w + w - 1].abs());
-    }
     let scale = scale.max(Real::MIN_POSITIVE);
     let piv_tol = PIVOT_REL * scale;
     // The residual is in the units of the right-hand side (the rows are unit-free now), so
@@ -131,14 +104,13 @@ pub(crate) fn phase1_into(
         }
         cost[w - 1] -= t[i * w + w - 1];
     }
-    let cost_tol = COST_REL * scale;
     // Phase 1 is bounded below by 0; `Unbounded` can only mean that every positive entry of
     // the entering column is below the pivot tolerance, and then the residual below decides.
     let tab = Tableau {
         m,
         w,
         piv_tol,
-        cost_tol,
+        cost_tol: COST_REL * scale,
     };
     if tab.run(t, cost, basis, n + m) == Run::Cap {
         return Err(CapReached);
@@ -146,7 +118,59 @@ pub(crate) fn phase1_into(
     if -cost[w - 1] > feas_tol {
         return Ok(false);
     }
-    // Drive artificials out of the basis, dropping redundant rows.
+    feasible_basis_of(t, basis, n, m, piv_tol, fb);
+    Ok(true)
+}
+
+/// The phase-1 tableau of `A x = b` into `t` (n structural + m artificial columns, plus the
+/// right-hand side): each row equilibrated to a largest entry of 1 and signed so its
+/// right-hand side is non-negative, the same system in units that no longer matter, so the
+/// tolerances (relative to the largest entry) mean the same at every scale (`B^-1 A` and
+/// `B^-1 b` do not change). Returns the largest entry and the largest right-hand side, or
+/// `None` when a row no column reaches has a non-zero right-hand side (no solution).
+fn equilibrated_tableau(a: &[Real], b: &[Real], n: usize, t: &mut Vec<Real>) -> Option<(Real, Real)> {
+    let m = b.len();
+    let w = n + m + 1;
+    t.clear();
+    t.resize(m * w, 0.0);
+    let (mut scale, mut bnorm): (Real, Real) = (0.0, 0.0);
+    let b_max = b.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
+    for i in 0..m {
+        let row = &a[i * n..(i + 1) * n];
+        let r = row.iter().fold(0.0, |s: Real, v| s.max(v.abs()));
+        if r == 0.0 {
+            // A row no column reaches (a joint beyond every contact): it holds only a zero
+            // right-hand side, which it compares with the others' (the only unit it has).
+            if b[i].abs() > FEAS_REL * b_max {
+                return None;
+            }
+            t[i * w + n + i] = 1.0;
+            continue;
+        }
+        let eq = if r > 0.0 && r.is_finite() { 1.0 / r } else { 1.0 };
+        let sg = if b[i] < 0.0 { -eq } else { eq };
+        for (j, v) in row.iter().enumerate() {
+            t[i * w + j] = sg * v;
+            scale = scale.max(t[i * w + j].abs());
+        }
+        t[i * w + n + i] = 1.0;
+        t[i * w + w - 1] = sg * b[i];
+        bnorm = bnorm.max(t[i * w + w - 1].abs());
+    }
+    Some((scale, bnorm))
+}
+
+/// From the optimal phase-1 tableau: artificials driven out of the basis (redundant rows
+/// dropped), then the structural rows and their basis into `fb`.
+fn feasible_basis_of(
+    t: &mut [Real],
+    basis: &mut [usize],
+    n: usize,
+    m: usize,
+    piv_tol: Real,
+    fb: &mut FeasibleBasis,
+) {
+    let w = n + m + 1;
     fb.tab.clear();
     fb.basis.clear();
     for i in 0..m {
@@ -170,7 +194,6 @@ pub(crate) fn phase1_into(
     fb.rows = fb.basis.len();
     fb.n = n;
     fb.piv_tol = piv_tol;
-    Ok(true)
 }
 
 /// Reusable working storage for [`FeasibleBasis::solve`] (no allocation per objective).
