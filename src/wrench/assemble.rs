@@ -81,29 +81,7 @@ impl BlockBuilder<'_> {
         rows: usize,
         contacts: impl Iterator<Item = ContactRef<'c>> + Clone,
     ) {
-        let exact = self.model.kind() == ConeKind::Exact;
-        // A contact without explicit generators is a pyramid (or a Coulomb cone); with `mu = 0`
-        // under `ray_at_zero_mu` it is the single normal column (its exact cone is that ray).
-        let is_ray = |g: &Option<Vec<UnitVector3>>, mu: Option<Real>| {
-            g.is_none() && self.ray_at_zero_mu && mu.unwrap_or(self.model.mu()) == 0.0
-        };
-        let lin: usize = contacts
-            .clone()
-            .map(|(_, _, g, mu, _, _)| match g {
-                Some(g) => g.len(),
-                None if is_ray(g, mu) => 1,
-                None if exact => 0,
-                None => self.unit_circle.len(),
-            })
-            .sum();
-        let n_soc = if exact {
-            contacts
-                .clone()
-                .filter(|c| c.2.is_none() && !is_ray(c.2, c.3))
-                .count()
-        } else {
-            0
-        };
+        let (lin, n_soc) = self.column_counts(contacts.clone());
         let cols = lin + 3 * n_soc;
         b.tau.clear();
         b.tau.resize(rows, 0.0);
@@ -114,45 +92,89 @@ impl BlockBuilder<'_> {
         b.contact_of.clear();
         b.finger_of.clear();
         b.column_kind.clear();
-        // `jac` holds `rows` torque-map columns per contact: the row `k` entry of a force `f`
-        // is `jac[k] . f`.
-        let push = |b: &mut CoupledBlock,
-                    (fi, ci): (usize, usize),
-                    f: &Vector3,
-                    p: &Point3,
-                    jac: &[Vector3],
-                    kind: ColumnKind| {
-            let col = b.wrench.len();
-            for (k, jk) in jac.iter().enumerate() {
-                b.torque_map[k * cols + col] = jk.dot(f);
-            }
-            b.wrench.push(unit_wrench(f, p, &self.r_g));
-            b.contact_of.push(ci);
-            b.finger_of.push(fi);
-            b.column_kind.push(kind);
+        let n_pyr = self.polyhedral_columns(b, cols, contacts.clone());
+        if self.exact() {
+            self.coulomb_columns(b, cols, contacts, n_pyr);
+        }
+    }
+
+    fn exact(&self) -> bool {
+        self.model.kind() == ConeKind::Exact
+    }
+
+    /// A contact without explicit generators is a pyramid (or a Coulomb cone); with `mu = 0`
+    /// under `ray_at_zero_mu` it is the single normal column (its exact cone is that ray).
+    fn is_ray(&self, g: &Option<Vec<UnitVector3>>, mu: Option<Real>) -> bool {
+        g.is_none() && self.ray_at_zero_mu && mu.unwrap_or(self.model.mu()) == 0.0
+    }
+
+    /// The polyhedral columns and the Coulomb contacts of `contacts`.
+    fn column_counts<'c>(&self, contacts: impl Iterator<Item = ContactRef<'c>> + Clone) -> (usize, usize) {
+        let exact = self.exact();
+        let lin: usize = contacts
+            .clone()
+            .map(|(_, _, g, mu, _, _)| match g {
+                Some(g) => g.len(),
+                None if self.is_ray(g, mu) => 1,
+                None if exact => 0,
+                None => self.unit_circle.len(),
+            })
+            .sum();
+        let n_soc = if exact {
+            contacts
+                .filter(|c| c.2.is_none() && !self.is_ray(c.2, c.3))
+                .count()
+        } else {
+            0
         };
+        (lin, n_soc)
+    }
+
+    /// Appends the column of force `f` at contact `c` (`c`'s torque-map columns hold the row
+    /// `k` entry of a force `f` as `jac[k] . f`).
+    fn push(&self, b: &mut CoupledBlock, cols: usize, c: &ContactRef<'_>, f: &Vector3, kind: ColumnKind) {
+        let (p, _, _, _, jac, (fi, ci)) = *c;
+        let col = b.wrench.len();
+        for (k, jk) in jac.iter().enumerate() {
+            b.torque_map[k * cols + col] = jk.dot(f);
+        }
+        b.wrench.push(unit_wrench(f, p, &self.r_g));
+        b.contact_of.push(ci);
+        b.finger_of.push(fi);
+        b.column_kind.push(kind);
+    }
+
+    /// The explicit generators, frictionless rays and pyramid edges, in contact order; returns
+    /// the number of pyramid contacts.
+    fn polyhedral_columns<'c>(
+        &self,
+        b: &mut CoupledBlock,
+        cols: usize,
+        contacts: impl Iterator<Item = ContactRef<'c>>,
+    ) -> usize {
+        let exact = self.exact();
         let (mut n_lin, mut n_pyr) = (0, 0);
-        for (p, n, g, mu, jac, ci) in contacts.clone() {
+        for c in contacts {
+            let (_, n, g, mu, _, _) = c;
             match g {
                 Some(g) => g.iter().for_each(|v| {
-                    push(b, ci, v, p, jac, ColumnKind::Linear(n_lin));
+                    self.push(b, cols, &c, v, ColumnKind::Linear(n_lin));
                     n_lin += 1;
                 }),
-                None if is_ray(g, mu) => {
-                    push(b, ci, n, p, jac, ColumnKind::Linear(n_lin));
+                None if self.is_ray(g, mu) => {
+                    self.push(b, cols, &c, n, ColumnKind::Linear(n_lin));
                     n_lin += 1;
                 }
                 None if exact => {}
                 None => {
                     let mu = self.model.edge_mu_of(mu.unwrap_or(self.model.mu()));
                     let (t1, t2) = tangent_basis(n);
-                    for &(c, s) in self.unit_circle {
-                        push(
+                    for &(co, si) in self.unit_circle {
+                        self.push(
                             b,
-                            ci,
-                            &edge(n, &t1, &t2, mu, c, s),
-                            p,
-                            jac,
+                            cols,
+                            &c,
+                            &edge(n, &t1, &t2, mu, co, si),
                             ColumnKind::Edge(n_pyr),
                         );
                     }
@@ -160,15 +182,26 @@ impl BlockBuilder<'_> {
                 }
             }
         }
-        if exact {
-            for (p, n, g, mu, jac, ci) in contacts {
-                if g.is_none() && !is_ray(g, mu) {
-                    b.soc.push((b.wrench.len(), *n, mu.unwrap_or(self.model.mu())));
-                    for k in 0..3 {
-                        push(b, ci, &Vector3::ith(k, 1.0), p, jac, ColumnKind::Edge(n_pyr));
-                    }
-                    n_pyr += 1;
+        n_pyr
+    }
+
+    /// Three force columns per exact Coulomb contact, after the polyhedral ones (`n_pyr`
+    /// pyramid contacts before them).
+    fn coulomb_columns<'c>(
+        &self,
+        b: &mut CoupledBlock,
+        cols: usize,
+        contacts: impl Iterator<Item = ContactRef<'c>>,
+        mut n_pyr: usize,
+    ) {
+        for c in contacts {
+            let (_, n, g, mu, _, _) = c;
+            if g.is_none() && !self.is_ray(g, mu) {
+                b.soc.push((b.wrench.len(), *n, mu.unwrap_or(self.model.mu())));
+                for k in 0..3 {
+                    self.push(b, cols, &c, &Vector3::ith(k, 1.0), ColumnKind::Edge(n_pyr));
                 }
+                n_pyr += 1;
             }
         }
     }
