@@ -75,73 +75,126 @@ fn initial_directions(k: usize) -> Vec<DVector> {
     dirs
 }
 
+/// The outcome of an oracle's failure: after the first query an empty set means the solver
+/// contradicted itself (it was non-empty before).
+fn stopped(stop: Stop, first: bool) -> ProjectionOutcome {
+    match stop {
+        Stop::Infeasible if first => ProjectionOutcome::Infeasible,
+        Stop::Infeasible => ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
+        Stop::Trouble(t) => ProjectionOutcome::SolverTrouble(t),
+        Stop::Unbounded(rays) => ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+    }
+}
+
+/// The support points found so far, deduplicated to the tolerance, and the magnitude the
+/// tolerances are relative to.
+struct Points {
+    points: Vec<DVector>,
+    scale: Real,
+}
+
+impl Points {
+    fn push(&mut self, p: DVector, tol: Real) {
+        if !self.points.iter().any(|q| (q - &p).amax() <= tol) {
+            self.points.push(p);
+        }
+    }
+}
+
 /// Bretl and Lall's incremental projection with the support oracle.
 pub(super) fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions) -> ProjectionOutcome {
     let first = match oracle(&initial_directions(k)) {
         Ok(p) => p,
-        Err(Stop::Infeasible) => return ProjectionOutcome::Infeasible,
-        Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
-        Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        Err(stop) => return stopped(stop, true),
     };
-    let mut scale = first
+    let scale = first
         .iter()
         .map(|s| s.scale.max(s.point.amax()))
         .fold(Real::MIN_POSITIVE, Real::max);
-    let mut points: Vec<DVector> = Vec::new();
-    let push = |points: &mut Vec<DVector>, p: DVector, tol: Real| {
-        if !points.iter().any(|q| (q - &p).amax() <= tol) {
-            points.push(p);
-        }
+    let mut pts = Points {
+        points: Vec::new(),
+        scale,
     };
     for s in first {
-        push(&mut points, s.point, opts.rel_tol * scale);
+        pts.push(s.point, opts.rel_tol * scale);
     }
-    // Grow the affine span until it is k-dimensional: query both ways along a direction
-    // orthogonal to it; if neither leaves it, the set is flat.
+    let mut run = || -> Result<ProjectionOutcome, ProjectionOutcome> {
+        grow_span(k, oracle, opts, &mut pts)?;
+        let mut hull = initial_hull(&mut pts, opts)?;
+        expand(&mut hull, oracle, opts, &mut pts.scale)?;
+        Ok(ProjectionOutcome::Bounded(finish(
+            &hull,
+            opts.rel_tol * pts.scale,
+        )))
+    };
+    run().unwrap_or_else(|o| o)
+}
+
+/// Grows the points' affine span until it is `k`-dimensional: queries both ways along a
+/// direction orthogonal to it; when neither leaves it, the set is flat (`Err(Degenerate)`).
+fn grow_span(
+    k: usize,
+    oracle: &mut Oracle<'_>,
+    opts: &ProjectionOptions,
+    pts: &mut Points,
+) -> Result<(), ProjectionOutcome> {
     loop {
-        let (_, basis) = greedy_span(&points, 1e-9 * scale);
+        let (_, basis) = greedy_span(&pts.points, 1e-9 * pts.scale);
         if basis.len() == k {
-            break;
+            return Ok(());
         }
-        let Some(n) = orthogonal_to(&basis, k) else { break };
-        let found = match oracle(&[n.clone(), -&n]) {
-            Ok(p) => p,
-            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
-            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
-            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
+        let Some(n) = orthogonal_to(&basis, k) else {
+            return Ok(());
         };
-        let before = points.len();
+        let found = oracle(&[n.clone(), -&n]).map_err(|stop| stopped(stop, false))?;
+        let before = pts.points.len();
         for s in found {
-            scale = scale.max(s.scale).max(s.point.amax());
-            push(&mut points, s.point, opts.rel_tol * scale);
+            pts.scale = pts.scale.max(s.scale).max(s.point.amax());
+            pts.push(s.point, opts.rel_tol * pts.scale);
         }
-        let (_, grown) = greedy_span(&points, 1e-9 * scale);
-        if grown.len() == basis.len() || points.len() == before {
-            return ProjectionOutcome::Degenerate {
+        let (_, grown) = greedy_span(&pts.points, 1e-9 * pts.scale);
+        if grown.len() == basis.len() || pts.points.len() == before {
+            return Err(ProjectionOutcome::Degenerate {
                 dimension: grown.len(),
-                points,
-            };
+                points: std::mem::take(&mut pts.points),
+            });
         }
     }
-    let Some(simplex) = independent_simplex(&points, 1e-9 * scale) else {
-        let dimension = affine_dimension(&points, 1e-9 * scale);
-        return ProjectionOutcome::Degenerate { dimension, points };
+}
+
+/// The first hull: a simplex of independent points, then every point added.
+fn initial_hull(pts: &mut Points, opts: &ProjectionOptions) -> Result<Hull, ProjectionOutcome> {
+    let scale = pts.scale;
+    let degenerate = |points: Vec<DVector>| ProjectionOutcome::Degenerate {
+        dimension: affine_dimension(&points, 1e-9 * scale),
+        points,
+    };
+    let Some(simplex) = independent_simplex(&pts.points, 1e-9 * scale) else {
+        return Err(degenerate(std::mem::take(&mut pts.points)));
     };
     let Some(mut hull) = Hull::simplex(simplex) else {
-        return ProjectionOutcome::Degenerate {
-            dimension: affine_dimension(&points, 1e-9 * scale),
-            points,
-        };
+        return Err(degenerate(std::mem::take(&mut pts.points)));
     };
-    for p in points {
+    for p in pts.points.drain(..) {
         hull.add(p, opts.rel_tol * scale);
     }
+    Ok(hull)
+}
+
+/// Queries every open facet's normal until each is final (its support within the tolerance)
+/// or the budget is reached.
+fn expand(
+    hull: &mut Hull,
+    oracle: &mut Oracle<'_>,
+    opts: &ProjectionOptions,
+    scale: &mut Real,
+) -> Result<(), ProjectionOutcome> {
     loop {
         if hull.points.len() > opts.max_vertices || hull.facets.len() > opts.max_facets {
-            return ProjectionOutcome::TooLarge {
+            return Err(ProjectionOutcome::TooLarge {
                 vertices: hull.points.len(),
                 limit: opts.max_vertices,
-            };
+            });
         }
         let open: Vec<(usize, DVector, Real)> = hull
             .facets
@@ -150,19 +203,14 @@ pub(super) fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions
             .map(|f| (f.id, f.normal.clone(), f.offset))
             .collect();
         if open.is_empty() {
-            break;
+            return Ok(());
         }
         let normals: Vec<DVector> = open.iter().map(|o| o.1.clone()).collect();
-        let found = match oracle(&normals) {
-            Ok(p) => p,
-            Err(Stop::Infeasible) => return ProjectionOutcome::SolverTrouble(SolverTrouble::Inconsistent),
-            Err(Stop::Trouble(t)) => return ProjectionOutcome::SolverTrouble(t),
-            Err(Stop::Unbounded(rays)) => return ProjectionOutcome::Unbounded { rays: dedupe(rays) },
-        };
+        let found = oracle(&normals).map_err(|stop| stopped(stop, false))?;
         for s in &found {
-            scale = scale.max(s.scale).max(s.point.amax());
+            *scale = scale.max(s.scale).max(s.point.amax());
         }
-        let tol = opts.rel_tol * scale;
+        let tol = opts.rel_tol * *scale;
         for ((id, n, b), s) in open.into_iter().zip(found) {
             // A facet replaced earlier in this batch is gone; its successors are queried next.
             if !hull.facets.iter().any(|f| f.id == id) {
@@ -175,11 +223,10 @@ pub(super) fn refine(k: usize, oracle: &mut Oracle<'_>, opts: &ProjectionOptions
             } else if !hull.add(s.point, tol) {
                 // Beyond a facet yet not addable (a new facet would be degenerate): never
                 // report a partial projection as exact.
-                return ProjectionOutcome::SolverTrouble(SolverTrouble::NumericalError);
+                return Err(ProjectionOutcome::SolverTrouble(SolverTrouble::NumericalError));
             }
         }
     }
-    ProjectionOutcome::Bounded(finish(&hull, opts.rel_tol * scale))
 }
 
 /// A unit vector orthogonal to the orthonormal `basis` (fewer than `k` vectors).
