@@ -63,9 +63,34 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
         s,
         r##"<defs><clipPath id="plot"><rect x="{left}" y="{top}" width="{w}" height="{h}"/></clipPath></defs>"##
     );
-    // Cells: one rectangle per grid point, centred on it (clipped to the frame); grey where no
-    // candidate is evaluable.
     s.push_str("<g clip-path=\"url(#plot)\">\n");
+    cells(&mut s, a, scale, (cw, ch), &px, &py);
+    contour(&mut s, a, &px, &py);
+    s.push_str("</g>\n");
+    frame(&mut s, a, labels, (left, top, w, h), &px, &py);
+    best_marker(&mut s, a, (left, w), &px, &py);
+    colour_bar(&mut s, scale, (left + w + 30.0, top, h));
+    let _ = writeln!(
+        s,
+        r##"<rect x="{left}" y="{y:.1}" width="16" height="10" fill="#bdbdbd"/><text x="{tx:.1}" y="{ty:.1}" font-size="11">no candidate pipe evaluable (a sample outside U_G or without equilibrium)</text>"##,
+        y = top + h + 52.0,
+        tx = left + 22.0,
+        ty = top + h + 61.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// One rectangle per grid point, centred on it (clipped to the frame by the caller), `(cw, ch)`
+/// the cell pitch; grey where no candidate is evaluable.
+fn cells(
+    s: &mut String,
+    a: &Atlas,
+    scale: Scale,
+    (cw, ch): (Real, Real),
+    px: &dyn Fn(Real) -> Real,
+    py: &dyn Fn(Real) -> Real,
+) {
     for (j, row) in a.margin.iter().enumerate() {
         for (i, m) in row.iter().enumerate() {
             let fill = match m {
@@ -85,10 +110,17 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
             );
         }
     }
-    contour(&mut s, a, &px, &py);
-    s.push_str("</g>\n");
-    frame(&mut s, a, labels, (left, top, w, h), &px, &py);
-    // The slice coordinates: the first finger's command when shared, else the first two.
+}
+
+/// The best cell's marker and label. The slice coordinates: the first finger's command when
+/// shared, else the first two; `(left, w)` the plot's horizontal placement.
+fn best_marker(
+    s: &mut String,
+    a: &Atlas,
+    (left, w): (Real, Real),
+    px: &dyn Fn(Real) -> Real,
+    py: &dyn Fn(Real) -> Real,
+) {
     let best = a.best.as_ref().and_then(|b| {
         let t = b
             .torques
@@ -117,16 +149,6 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
             t1 = t[1]
         );
     }
-    colour_bar(&mut s, scale, (left + w + 30.0, top, h));
-    let _ = writeln!(
-        s,
-        r##"<rect x="{left}" y="{y:.1}" width="16" height="10" fill="#bdbdbd"/><text x="{tx:.1}" y="{ty:.1}" font-size="11">no candidate pipe evaluable (a sample outside U_G or without equilibrium)</text>"##,
-        y = top + h + 52.0,
-        tx = left + 22.0,
-        ty = top + h + 61.0
-    );
-    s.push_str("</svg>\n");
-    s
 }
 
 /// The margin-0 contour by marching squares over the grid (cells with a missing corner skipped).

@@ -166,7 +166,36 @@ pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> 
         r##"<polygon points="{}" fill="#9ecae1" fill-opacity="0.6" stroke="#1f4e9c" stroke-width="1.5"/>"##,
         poly.join(" ")
     );
-    // Axis extremes: dashed lines at the min and max of each coordinate.
+    extreme_lines(&mut s, p, &v, labels);
+    origin_and_weight(&mut s, &v, mg);
+    legend(
+        &mut s,
+        v.left,
+        v.top + v.size[1] + 60.0,
+        columns,
+        &[
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="#9ecae1" stroke="#1f4e9c"/>"##,
+                "projection of Phi",
+            ),
+            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
+            (
+                r##"<rect x="4" y="-6" width="8" height="8" fill="#e31a1c"/>"##,
+                "weight offset Mg",
+            ),
+            (
+                r##"<line x1="0" y1="-2" x2="16" y2="-2" stroke="#b15928" stroke-dasharray="4 3"/>"##,
+                "axis extremes f^min, f^max",
+            ),
+        ],
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The axis extremes of a 2-D projection: dashed lines at the min and max of each
+/// coordinate, labelled `f^min`, `f^max`.
+fn extreme_lines(s: &mut String, p: &Polytope, v: &View2, labels: &ProjectionLabels) {
     for k in 0..2 {
         let e = DVector::from_fn(2, |i, _| if i == k { 1.0 } else { 0.0 });
         let (min, max) = (-p.support(&-&e), p.support(&e));
@@ -194,7 +223,10 @@ pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> 
             }
         }
     }
-    // The origin and the weight offset.
+}
+
+/// The origin O and the weight offset `mg` of a 2-D projection.
+fn origin_and_weight(s: &mut String, v: &View2, mg: &DVector) {
     let (ox, oy) = (v.x(0.0), v.y(0.0));
     let _ = writeln!(
         s,
@@ -211,29 +243,6 @@ pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> 
         tx = gx + 7.0,
         ty = gy + 14.0
     );
-    legend(
-        &mut s,
-        v.left,
-        v.top + v.size[1] + 60.0,
-        columns,
-        &[
-            (
-                r##"<rect x="0" y="-7" width="16" height="10" fill="#9ecae1" stroke="#1f4e9c"/>"##,
-                "projection of Phi",
-            ),
-            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
-            (
-                r##"<rect x="4" y="-6" width="8" height="8" fill="#e31a1c"/>"##,
-                "weight offset Mg",
-            ),
-            (
-                r##"<line x1="0" y1="-2" x2="16" y2="-2" stroke="#b15928" stroke-dasharray="4 3"/>"##,
-                "axis extremes f^min, f^max",
-            ),
-        ],
-    );
-    s.push_str("</svg>\n");
-    s
 }
 
 fn legend(s: &mut String, x0: Real, y0: Real, columns: usize, items: &[(&str, &str)]) {
@@ -257,53 +266,102 @@ fn legend(s: &mut String, x0: Real, y0: Real, columns: usize, items: &[(&str, &s
 #[must_use]
 pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
     assert_eq!(p.dim(), 3, "a 3-D projection");
-    // View: azimuth 35 degrees about z, elevation 25 degrees.
-    let (az, el) = (35f64.to_radians(), 25f64.to_radians());
-    let right = Vector3::new(az.cos(), az.sin(), 0.0);
-    let up = Vector3::new(-az.sin() * el.sin(), az.cos() * el.sin(), el.cos());
-    let toward = right.cross(&up);
-    let v3 = |q: &DVector| Vector3::new(q[0], q[1], q[2]);
-    let screen = |q: &Vector3| [q.dot(&right), q.dot(&up)];
     let ext = p.negated();
-    let mut all: Vec<[Real; 2]> = p
-        .vertices()
-        .iter()
-        .chain(ext.vertices())
-        .map(|q| screen(&v3(q)))
-        .collect();
     let reach = p.vertices().iter().map(|q| q.norm()).fold(0.0, Real::max);
-    for k in 0..3 {
-        all.push(screen(&(Vector3::ith(k, 1.0) * reach)));
-    }
-    let (lo, hi) = bounds2(&all);
-    let v = View2::new(lo, hi, 440.0, 60.0, 70.0, true);
-    let (width, height) = (560.0, v.top + v.size[1] + 110.0);
+    let cam = Camera::new(p, &ext, reach);
+    let (width, height) = (560.0, cam.v.top + cam.v.size[1] + 110.0);
     let mut s = String::new();
     titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
-    let at = |q: &Vector3| {
-        let [a, b] = screen(q);
-        (v.x(a), v.y(b))
-    };
-    let poly = |f: &crate::polytope::Facet, verts: &[DVector]| {
-        f.vertices
-            .iter()
-            .map(|&i| {
-                let (x, y) = at(&v3(&verts[i]));
-                format!("{x:.2},{y:.2}")
-            })
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
     // Phi_ext in dashed outline, behind.
     for f in ext.facets() {
         let _ = writeln!(
             s,
             r##"<polygon points="{}" fill="none" stroke="#888" stroke-width="0.8" stroke-dasharray="3 2"/>"##,
-            poly(f, ext.vertices())
+            cam.polygon(f, ext.vertices())
         );
     }
-    // Phi's facets, back to front, shaded by the normal against a light from the viewer's side.
-    let light = (toward * 0.8 + up * 0.45 + right * 0.25).normalize();
+    shaded_facets(&mut s, p, &cam);
+    axes3(&mut s, &cam, reach, labels);
+    legend(
+        &mut s,
+        cam.v.left,
+        cam.v.top + cam.v.size[1] + 40.0,
+        1,
+        &[
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="rgb(160,200,230)" stroke="#1f4e9c"/>"##,
+                "force projection of Phi",
+            ),
+            (
+                r##"<rect x="0" y="-7" width="16" height="10" fill="none" stroke="#888" stroke-dasharray="3 2"/>"##,
+                "admissible external forces Phi_ext = -Phi",
+            ),
+            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
+        ],
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The orthographic view of the 3-D pictures: azimuth 35 degrees about z, elevation 25
+/// degrees, fitted to Phi, `Phi_ext` and the axes out to `reach`.
+struct Camera {
+    right: Vector3,
+    up: Vector3,
+    toward: Vector3,
+    v: View2,
+}
+
+fn v3(q: &DVector) -> Vector3 {
+    Vector3::new(q[0], q[1], q[2])
+}
+
+impl Camera {
+    fn new(p: &Polytope, ext: &Polytope, reach: Real) -> Self {
+        let (az, el) = (35f64.to_radians(), 25f64.to_radians());
+        let right = Vector3::new(az.cos(), az.sin(), 0.0);
+        let up = Vector3::new(-az.sin() * el.sin(), az.cos() * el.sin(), el.cos());
+        let toward = right.cross(&up);
+        let screen = |q: &Vector3| [q.dot(&right), q.dot(&up)];
+        let mut all: Vec<[Real; 2]> = p
+            .vertices()
+            .iter()
+            .chain(ext.vertices())
+            .map(|q| screen(&v3(q)))
+            .collect();
+        for k in 0..3 {
+            all.push(screen(&(Vector3::ith(k, 1.0) * reach)));
+        }
+        let (lo, hi) = bounds2(&all);
+        Self {
+            right,
+            up,
+            toward,
+            v: View2::new(lo, hi, 440.0, 60.0, 70.0, true),
+        }
+    }
+
+    /// The screen position of a point.
+    fn at(&self, q: &Vector3) -> (Real, Real) {
+        (self.v.x(q.dot(&self.right)), self.v.y(q.dot(&self.up)))
+    }
+
+    /// A facet's points attribute.
+    fn polygon(&self, f: &crate::polytope::Facet, verts: &[DVector]) -> String {
+        f.vertices
+            .iter()
+            .map(|&i| {
+                let (x, y) = self.at(&v3(&verts[i]));
+                format!("{x:.2},{y:.2}")
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+/// Phi's facets, back to front, shaded by the normal against a light from the viewer's side.
+fn shaded_facets(s: &mut String, p: &Polytope, cam: &Camera) {
+    let light = (cam.toward * 0.8 + cam.up * 0.45 + cam.right * 0.25).normalize();
     let mut order: Vec<(Real, usize)> = p
         .facets()
         .iter()
@@ -311,7 +369,7 @@ pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
         .map(|(i, f)| {
             let c =
                 f.vertices.iter().map(|&j| v3(&p.vertices()[j])).sum::<Vector3>() / f.vertices.len() as Real;
-            (c.dot(&toward), i)
+            (c.dot(&cam.toward), i)
         })
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -327,13 +385,16 @@ pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
         let _ = writeln!(
             s,
             r##"<polygon points="{}" fill="rgb({r},{g},{b})" stroke="#1f4e9c" stroke-width="0.5"/>"##,
-            poly(f, p.vertices())
+            cam.polygon(f, p.vertices())
         );
     }
-    // Axes from the origin, and the origin.
-    let (ox, oy) = at(&Vector3::zeros());
+}
+
+/// The axes from the origin out to `reach` with their names, and the origin.
+fn axes3(s: &mut String, cam: &Camera, reach: Real, labels: &ProjectionLabels) {
+    let (ox, oy) = cam.at(&Vector3::zeros());
     for k in 0..3 {
-        let (x, y) = at(&(Vector3::ith(k, 1.0) * reach));
+        let (x, y) = cam.at(&(Vector3::ith(k, 1.0) * reach));
         let name = esc(&format!(
             "{} [{}]",
             labels.axes.get(k).map_or("", String::as_str),
@@ -350,23 +411,4 @@ pub fn projection_svg_3d(p: &Polytope, labels: &ProjectionLabels) -> String {
         tx = ox + 6.0,
         ty = oy + 14.0
     );
-    legend(
-        &mut s,
-        v.left,
-        v.top + v.size[1] + 40.0,
-        1,
-        &[
-            (
-                r##"<rect x="0" y="-7" width="16" height="10" fill="rgb(160,200,230)" stroke="#1f4e9c"/>"##,
-                "force projection of Phi",
-            ),
-            (
-                r##"<rect x="0" y="-7" width="16" height="10" fill="none" stroke="#888" stroke-dasharray="3 2"/>"##,
-                "admissible external forces Phi_ext = -Phi",
-            ),
-            (r##"<circle cx="8" cy="-2" r="4" fill="black"/>"##, "origin O"),
-        ],
-    );
-    s.push_str("</svg>\n");
-    s
 }
