@@ -232,24 +232,44 @@ fn geometry<'a, 'i>(g: roxmltree::Node<'a, 'i>, r: &Reader<'_, 'a, 'i>) -> Resul
         if !matches!(kind, "triangles" | "polylist" | "polygons") {
             continue;
         }
+        let layout = Layout::of(prim, kind, r, &mut positions, &mut offset_of)?;
+        layout.triangulate(prim, &mut triangles)?;
+    }
+    Ok((positions, triangles))
+}
+
+/// How a primitive's `<p>` indexes the mesh's positions: the stride of its interleaved
+/// inputs, the VERTEX input's offset, and where its position source starts among the
+/// positions (and how many it has).
+struct Layout<'k> {
+    kind: &'k str,
+    stride: usize,
+    vertex_offset: usize,
+    base: usize,
+    count: usize,
+}
+
+impl<'k> Layout<'k> {
+    /// The layout of primitive `prim` (`kind`), its position source appended to `positions`
+    /// once per source.
+    fn of<'a, 'i>(
+        prim: roxmltree::Node<'a, 'i>,
+        kind: &'k str,
+        r: &Reader<'_, 'a, 'i>,
+        positions: &mut Vec<[Real; 3]>,
+        offset_of: &mut HashMap<roxmltree::NodeId, usize>,
+    ) -> Result<Self> {
         let inputs: Vec<_> = prim.children().filter(|c| c.has_tag_name("input")).collect();
-        let stride = inputs
-            .iter()
-            .map(|i| {
-                i.attribute("offset")
-                    .and_then(|o| o.parse::<usize>().ok())
-                    .unwrap_or(0)
-            })
-            .max()
-            .map_or(1, |m| m + 1);
+        let offset = |i: &roxmltree::Node<'_, '_>| {
+            i.attribute("offset")
+                .and_then(|o| o.parse::<usize>().ok())
+                .unwrap_or(0)
+        };
+        let stride = inputs.iter().map(offset).max().map_or(1, |m| m + 1);
         let vertex_input = inputs
             .iter()
             .find(|i| i.attribute("semantic") == Some("VERTEX"))
             .ok_or_else(|| bad(format!("<{kind}> without a VERTEX input")))?;
-        let vertex_offset = vertex_input
-            .attribute("offset")
-            .and_then(|o| o.parse::<usize>().ok())
-            .unwrap_or(0);
         let vertices = r.lookup(vertex_input.attribute("source"))?;
         let source = vertices
             .children()
@@ -265,53 +285,73 @@ fn geometry<'a, 'i>(g: roxmltree::Node<'a, 'i>, r: &Reader<'_, 'a, 'i>) -> Resul
                 b
             }
         };
-        let count = positions.len() - base;
-        let corner = |k: usize, p: &[usize]| -> Result<usize> {
-            let i = *p
-                .get(k * stride + vertex_offset)
-                .ok_or_else(|| bad(format!("<{kind}>: <p> is too short")))?;
-            if i >= count {
-                return Err(bad(format!("<{kind}>: vertex {i} of {count}")));
-            }
-            Ok(base + i)
-        };
-        // Polygon sizes: 3 for triangles, <vcount> for polylist, one <p> each for polygons.
-        let mut fan = |p: &[usize], sizes: &mut dyn Iterator<Item = usize>| -> Result<()> {
-            let mut at = 0;
-            for n in sizes {
-                if n >= 3 {
-                    let first = corner(at, p)?;
-                    for k in 1..n - 1 {
-                        triangles.push([first, corner(at + k, p)?, corner(at + k + 1, p)?]);
-                        if triangles.len() > MAX_TRIANGLES {
-                            return Err(bad("more than 2^24 triangles"));
-                        }
+        Ok(Self {
+            kind,
+            stride,
+            vertex_offset: offset(vertex_input),
+            base,
+            count: positions.len() - base,
+        })
+    }
+
+    /// The position index of polygon corner `k` of `<p>` list `p`.
+    fn corner(&self, k: usize, p: &[usize]) -> Result<usize> {
+        let kind = self.kind;
+        let i = *p
+            .get(k * self.stride + self.vertex_offset)
+            .ok_or_else(|| bad(format!("<{kind}>: <p> is too short")))?;
+        if i >= self.count {
+            return Err(bad(format!("<{kind}>: vertex {i} of {}", self.count)));
+        }
+        Ok(self.base + i)
+    }
+
+    /// Fans the polygons of `p` (their sizes in `sizes`) into `triangles`.
+    fn fan(
+        &self,
+        p: &[usize],
+        sizes: &mut dyn Iterator<Item = usize>,
+        triangles: &mut Vec<[usize; 3]>,
+    ) -> Result<()> {
+        let mut at = 0;
+        for n in sizes {
+            if n >= 3 {
+                let first = self.corner(at, p)?;
+                for k in 1..n - 1 {
+                    triangles.push([first, self.corner(at + k, p)?, self.corner(at + k + 1, p)?]);
+                    if triangles.len() > MAX_TRIANGLES {
+                        return Err(bad("more than 2^24 triangles"));
                     }
                 }
-                at += n;
             }
-            Ok(())
-        };
-        match kind {
+            at += n;
+        }
+        Ok(())
+    }
+
+    /// The primitive's triangles. Polygon sizes: 3 for triangles, `<vcount>` for polylist, one
+    /// `<p>` each for polygons.
+    fn triangulate(&self, prim: roxmltree::Node<'_, '_>, triangles: &mut Vec<[usize; 3]>) -> Result<()> {
+        match self.kind {
             "triangles" => {
                 let p: Vec<usize> = child(prim, "p").map_or(Ok(Vec::new()), numbers)?;
-                let n = p.len() / (3 * stride);
-                fan(&p, &mut std::iter::repeat_n(3, n))?;
+                let n = p.len() / (3 * self.stride);
+                self.fan(&p, &mut std::iter::repeat_n(3, n), triangles)
             }
             "polylist" => {
                 let p: Vec<usize> = child(prim, "p").map_or(Ok(Vec::new()), numbers)?;
                 let vcount: Vec<usize> = child(prim, "vcount").map_or(Ok(Vec::new()), numbers)?;
-                fan(&p, &mut vcount.into_iter())?;
+                self.fan(&p, &mut vcount.into_iter(), triangles)
             }
             _ => {
                 for ph in prim.children().filter(|c| c.has_tag_name("p")) {
                     let p: Vec<usize> = numbers(ph)?;
-                    fan(&p, &mut std::iter::once(p.len() / stride))?;
+                    self.fan(&p, &mut std::iter::once(p.len() / self.stride), triangles)?;
                 }
+                Ok(())
             }
         }
     }
-    Ok((positions, triangles))
 }
 
 /// The points of a `<source>`: its `<float_array>` read through its accessor's stride (the
