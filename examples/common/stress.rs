@@ -246,249 +246,267 @@ fn shape(g: &mut Gen) -> forceflow::Result<Shape> {
 fn one(g: &mut Gen, which: usize, kinds: &mut Vec<String>) -> &'static str {
     match which {
         0 => {
-            // Snapshot text: a structured snapshot, or a mutated one, through the tools.
-            let mut text = snapshot(g).to_json();
-            if g.below(3) == 0 {
-                let mut bytes = text.into_bytes();
-                for _ in 0..1 + g.below(4) {
-                    if bytes.is_empty() {
-                        break;
-                    }
-                    let at = g.below(bytes.len());
-                    match g.below(3) {
-                        0 => bytes[at] = b"[]{},:-0.e9NaInf\""[g.below(17)],
-                        1 => {
-                            bytes.remove(at);
-                        }
-                        _ => bytes.insert(at, b"0123456789,[]-"[g.below(14)]),
-                    }
-                }
-                text = String::from_utf8_lossy(&bytes).into_owned();
-            }
-            kinds.push(format!("phi_extremes:exit{}", phi_extremes(&text).code));
-            let axes = ["fx,fz", "fx,fy,fz", "mx,my,mz", "fy,mz"][g.below(4)];
-            let mut args = vec!["--axes".to_string(), axes.to_string()];
-            if g.below(4) == 0 {
-                args.push("--section".into());
-            }
-            kinds.push(format!(
-                "phi_projection:exit{}",
-                phi_projection(&args, &text).code
-            ));
+            snapshot_text(g, kinds);
             "snapshot_text"
         }
         1 => {
-            // Structured states through the analysis calls.
-            let s = state(g);
-            match Phi::new(&s) {
-                Err(e) => kinds.push(error_kind(&e)),
-                Ok(mut phi) => {
-                    kinds.push(phi_kind(&phi.extremes()).into());
-                    kinds.push(
-                        format!("membership:{:?}", phi.contains_origin())
-                            .chars()
-                            .take(30)
-                            .collect(),
-                    );
-                    let e = Vector3::new(g.unit(), g.unit(), g.unit());
-                    if let Ok(o) = forceflow::sliding::theorem1(std::slice::from_ref(&phi), &e) {
-                        kinds.push(format!(
-                            "theorem1:{}",
-                            format!("{o:?}").split([' ', '(', '{']).next().unwrap_or("?")
-                        ));
-                    }
-                    let d = Wrench::from_fn(|_, _| 2.0 * g.unit() - 1.0);
-                    let _ = phi.support_detail(&d, Method::Auto);
-                    let t: Vec<Vec<Real>> = s
-                        .fingers
-                        .iter()
-                        .map(|f| f.torques.iter().map(|x| 2.0 * x).collect())
-                        .collect();
-                    if phi.set_torques(&t).is_err() {
-                        kinds.push("error:set_torques".into());
-                    }
-                    let opts = ProjectionOptions {
-                        max_vertices: 300,
-                        max_facets: 3000,
-                        ..ProjectionOptions::default()
-                    };
-                    let axes = [Axis::Fx, Axis::Fz, Axis::My];
-                    let k = 2 + g.below(2);
-                    if let Ok(sub) = Subspace::axes(&axes[..k]) {
-                        kinds.push(projection_kind(&projection(&phi, &sub, &opts)).into());
-                    }
-                    if let Ok(o) = section(&phi, Section::ZeroMoment, &[Axis::Fx, Axis::Fy, Axis::Fz], &opts)
-                    {
-                        kinds.push(format!("section:{}", projection_kind(&o)));
-                    }
-                }
-            }
+            structured(g, kinds);
             "structured"
         }
         2 => {
-            // Shapes, the enveloping posture, Phi and Theorem 1.
-            match shape(g) {
-                Err(e) => kinds.push(error_kind(&e)),
-                Ok(sh) => {
-                    let p = Point3::new(
-                        0.1 * (2.0 * g.unit() - 1.0),
-                        0.1 * (2.0 * g.unit() - 1.0),
-                        -0.15 - 0.25 * g.unit(),
-                    );
-                    // Tilted poses (the general closing path) now and then.
-                    let rot = if g.below(25) == 0 {
-                        Rotation3::from_scaled_axis(g.vec3(0.3))
-                    } else {
-                        Rotation3::identity()
-                    };
-                    match Object::try_new(
-                        sh,
-                        Isometry3::from_parts(p.coords.into(), rot),
-                        Vector3::new(0.0, 0.0, -1.0),
-                    ) {
-                        Err(e) => kinds.push(error_kind(&e)),
-                        Ok(obj) => match envelop(&forceflow::paper::hand(), &obj, &EnvelopOptions::default())
-                        {
-                            Envelopment::Outside(r) => kinds.push(format!("outside:{}", r.code())),
-                            Envelopment::Failed { .. } => kinds.push("error:numerical".into()),
-                            Envelopment::Posture(post) => {
-                                let st = GraspState::from_posture(
-                                    post,
-                                    &forceflow::paper::torques(),
-                                    forceflow::paper::friction(),
-                                    obj.weight(),
-                                    obj.center_of_gravity(),
-                                );
-                                match Phi::new(&st) {
-                                    Ok(phi) => {
-                                        let out = forceflow::sliding::sliding_test(
-                                            std::slice::from_ref(&phi),
-                                            &[Vector3::z_axis()],
-                                            Method::Auto,
-                                        );
-                                        kinds.push(format!(
-                                            "posture:{}",
-                                            if out[0].verdict().is_some() {
-                                                "verdict"
-                                            } else {
-                                                "no_verdict"
-                                            }
-                                        ));
-                                    }
-                                    Err(e) => kinds.push(error_kind(&e)),
-                                }
-                            }
-                        },
-                    }
-                }
-            }
+            shapes(g, kinds);
             "shapes"
+        }
+        3 => {
+            mesh_bytes(g, kinds);
+            "mesh_bytes"
         }
         4 => {
             urdf_input(g, kinds);
             "urdf"
         }
         5 => {
-            // The grasp command line: random flags and values around a shipped hand.
-            let flags = [
-                "--object",
-                "--p-g",
-                "--rpy",
-                "--angles",
-                "--torques",
-                "--mu",
-                "--edges",
-                "--cone",
-                "--weight",
-                "--tolerance",
-                "--palm",
-                "--tip-contacts",
-                "--list",
-                "--bogus",
-            ];
-            let values = [
-                "sphere:0.05",
-                "sphere:-1",
-                "tsuzumi:0.1",
-                "cylinder:0.03,0.2",
-                "cube:1",
-                "0,0,0.1",
-                "0.07,0,0.05",
-                "nan,0,0",
-                "1,2",
-                "0.3,_,_,_",
-                "_",
-                "0,0.4,0.4,0.4",
-                "1e300",
-                "-0.5",
-                "exact",
-                "2",
-                "",
-                "palm",
-            ];
-            let hand = ["paper_hand.urdf", "allegro_class.urdf", "bh8_class.urdf"][g.below(3)];
-            let mut args = vec![
-                "--hand".to_string(),
-                hands_dir().join(hand).to_string_lossy().into_owned(),
-            ];
-            for _ in 0..g.below(8) {
-                let f = flags[g.below(flags.len())];
-                if g.below(3) == 0 {
-                    args.push(f.to_string());
-                } else {
-                    args.push(format!("{f}={}", values[g.below(values.len())]));
-                }
-            }
-            let out = super::grasp::grasp(&args);
-            kinds.push(format!("grasp:exit_{}", out.code));
-            if out.code == 2 && out.stderr.lines().count() != 1 {
-                panic!("grasp error not one line: {:?}", out.stderr);
-            }
+            grasp_cli(g, kinds);
             "grasp_cli"
-        }
-        3 => {
-            // STL, OBJ and COLLADA bytes into the mesh readers (through a temporary file).
-            let dir = std::env::temp_dir().join(format!("forceflow-stress-{}", std::process::id()));
-            let _ = std::fs::create_dir_all(&dir);
-            let format = g.below(3);
-            let stl = format == 0;
-            let bytes: Vec<u8> = if format == 2 {
-                collada_bytes(g)
-            } else if stl {
-                let tris = g.below(6) as u32;
-                let mut b = vec![0u8; 80];
-                b.extend((if g.below(4) == 0 { tris + 3 } else { tris }).to_le_bytes());
-                for _ in 0..tris {
-                    for _ in 0..12 {
-                        b.extend((g.wild(0.3) as f32).to_le_bytes());
-                    }
-                    b.extend([0u8, 0]);
-                }
-                b.truncate(b.len().saturating_sub(g.below(3) * 7));
-                b
-            } else {
-                let mut t = String::new();
-                for _ in 0..g.below(8) {
-                    let v = g.vec(0.3);
-                    t += &format!("v {} {} {}\n", v[0], v[1], v[2]);
-                }
-                for _ in 0..g.below(6) {
-                    t += &format!("f {} {} {}\n", g.below(9) as i64 - 1, g.below(9), g.below(9));
-                }
-                t.into_bytes()
-            };
-            let path = dir.join(["m.stl", "m.obj", "m.dae"][format]);
-            let r = std::fs::write(&path, &bytes)
-                .map_err(forceflow::Error::from)
-                .and_then(|()| Shape::from_mesh_file(&path));
-            kinds.push(match r {
-                Ok(_) => "mesh:ok".into(),
-                Err(e) => error_kind(&e),
-            });
-            "mesh_bytes"
         }
         _ => unreachable!("six generators"),
     }
+}
+
+/// Snapshot text: a structured snapshot, or a mutated one, through the tools.
+fn snapshot_text(g: &mut Gen, kinds: &mut Vec<String>) {
+    let mut text = snapshot(g).to_json();
+    if g.below(3) == 0 {
+        let mut bytes = text.into_bytes();
+        for _ in 0..1 + g.below(4) {
+            if bytes.is_empty() {
+                break;
+            }
+            let at = g.below(bytes.len());
+            match g.below(3) {
+                0 => bytes[at] = b"[]{},:-0.e9NaInf\""[g.below(17)],
+                1 => {
+                    bytes.remove(at);
+                }
+                _ => bytes.insert(at, b"0123456789,[]-"[g.below(14)]),
+            }
+        }
+        text = String::from_utf8_lossy(&bytes).into_owned();
+    }
+    kinds.push(format!("phi_extremes:exit{}", phi_extremes(&text).code));
+    let axes = ["fx,fz", "fx,fy,fz", "mx,my,mz", "fy,mz"][g.below(4)];
+    let mut args = vec!["--axes".to_string(), axes.to_string()];
+    if g.below(4) == 0 {
+        args.push("--section".into());
+    }
+    kinds.push(format!(
+        "phi_projection:exit{}",
+        phi_projection(&args, &text).code
+    ));
+}
+
+/// Structured states through the analysis calls.
+fn structured(g: &mut Gen, kinds: &mut Vec<String>) {
+    let s = state(g);
+    match Phi::new(&s) {
+        Err(e) => kinds.push(error_kind(&e)),
+        Ok(mut phi) => {
+            kinds.push(phi_kind(&phi.extremes()).into());
+            kinds.push(
+                format!("membership:{:?}", phi.contains_origin())
+                    .chars()
+                    .take(30)
+                    .collect(),
+            );
+            let e = Vector3::new(g.unit(), g.unit(), g.unit());
+            if let Ok(o) = forceflow::sliding::theorem1(std::slice::from_ref(&phi), &e) {
+                kinds.push(format!(
+                    "theorem1:{}",
+                    format!("{o:?}").split([' ', '(', '{']).next().unwrap_or("?")
+                ));
+            }
+            let d = Wrench::from_fn(|_, _| 2.0 * g.unit() - 1.0);
+            let _ = phi.support_detail(&d, Method::Auto);
+            let t: Vec<Vec<Real>> = s
+                .fingers
+                .iter()
+                .map(|f| f.torques.iter().map(|x| 2.0 * x).collect())
+                .collect();
+            if phi.set_torques(&t).is_err() {
+                kinds.push("error:set_torques".into());
+            }
+            let opts = ProjectionOptions {
+                max_vertices: 300,
+                max_facets: 3000,
+                ..ProjectionOptions::default()
+            };
+            let axes = [Axis::Fx, Axis::Fz, Axis::My];
+            let k = 2 + g.below(2);
+            if let Ok(sub) = Subspace::axes(&axes[..k]) {
+                kinds.push(projection_kind(&projection(&phi, &sub, &opts)).into());
+            }
+            if let Ok(o) = section(&phi, Section::ZeroMoment, &[Axis::Fx, Axis::Fy, Axis::Fz], &opts) {
+                kinds.push(format!("section:{}", projection_kind(&o)));
+            }
+        }
+    }
+}
+
+/// Shapes, the enveloping posture, Phi and Theorem 1.
+fn shapes(g: &mut Gen, kinds: &mut Vec<String>) {
+    match shape(g) {
+        Err(e) => kinds.push(error_kind(&e)),
+        Ok(sh) => {
+            let p = Point3::new(
+                0.1 * (2.0 * g.unit() - 1.0),
+                0.1 * (2.0 * g.unit() - 1.0),
+                -0.15 - 0.25 * g.unit(),
+            );
+            // Tilted poses (the general closing path) now and then.
+            let rot = if g.below(25) == 0 {
+                Rotation3::from_scaled_axis(g.vec3(0.3))
+            } else {
+                Rotation3::identity()
+            };
+            match Object::try_new(
+                sh,
+                Isometry3::from_parts(p.coords.into(), rot),
+                Vector3::new(0.0, 0.0, -1.0),
+            ) {
+                Err(e) => kinds.push(error_kind(&e)),
+                Ok(obj) => match envelop(&forceflow::paper::hand(), &obj, &EnvelopOptions::default()) {
+                    Envelopment::Outside(r) => kinds.push(format!("outside:{}", r.code())),
+                    Envelopment::Failed { .. } => kinds.push("error:numerical".into()),
+                    Envelopment::Posture(post) => {
+                        let st = GraspState::from_posture(
+                            post,
+                            &forceflow::paper::torques(),
+                            forceflow::paper::friction(),
+                            obj.weight(),
+                            obj.center_of_gravity(),
+                        );
+                        match Phi::new(&st) {
+                            Ok(phi) => {
+                                let out = forceflow::sliding::sliding_test(
+                                    std::slice::from_ref(&phi),
+                                    &[Vector3::z_axis()],
+                                    Method::Auto,
+                                );
+                                kinds.push(format!(
+                                    "posture:{}",
+                                    if out[0].verdict().is_some() {
+                                        "verdict"
+                                    } else {
+                                        "no_verdict"
+                                    }
+                                ));
+                            }
+                            Err(e) => kinds.push(error_kind(&e)),
+                        }
+                    }
+                },
+            }
+        }
+    }
+}
+
+/// The grasp command line: random flags and values around a shipped hand.
+fn grasp_cli(g: &mut Gen, kinds: &mut Vec<String>) {
+    let flags = [
+        "--object",
+        "--p-g",
+        "--rpy",
+        "--angles",
+        "--torques",
+        "--mu",
+        "--edges",
+        "--cone",
+        "--weight",
+        "--tolerance",
+        "--palm",
+        "--tip-contacts",
+        "--list",
+        "--bogus",
+    ];
+    let values = [
+        "sphere:0.05",
+        "sphere:-1",
+        "tsuzumi:0.1",
+        "cylinder:0.03,0.2",
+        "cube:1",
+        "0,0,0.1",
+        "0.07,0,0.05",
+        "nan,0,0",
+        "1,2",
+        "0.3,_,_,_",
+        "_",
+        "0,0.4,0.4,0.4",
+        "1e300",
+        "-0.5",
+        "exact",
+        "2",
+        "",
+        "palm",
+    ];
+    let hand = ["paper_hand.urdf", "allegro_class.urdf", "bh8_class.urdf"][g.below(3)];
+    let mut args = vec![
+        "--hand".to_string(),
+        hands_dir().join(hand).to_string_lossy().into_owned(),
+    ];
+    for _ in 0..g.below(8) {
+        let f = flags[g.below(flags.len())];
+        if g.below(3) == 0 {
+            args.push(f.to_string());
+        } else {
+            args.push(format!("{f}={}", values[g.below(values.len())]));
+        }
+    }
+    let out = super::grasp::grasp(&args);
+    kinds.push(format!("grasp:exit_{}", out.code));
+    if out.code == 2 && out.stderr.lines().count() != 1 {
+        panic!("grasp error not one line: {:?}", out.stderr);
+    }
+}
+
+/// STL, OBJ and COLLADA bytes into the mesh readers (through a temporary file).
+fn mesh_bytes(g: &mut Gen, kinds: &mut Vec<String>) {
+    let dir = std::env::temp_dir().join(format!("forceflow-stress-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let format = g.below(3);
+    let stl = format == 0;
+    let bytes: Vec<u8> = if format == 2 {
+        collada_bytes(g)
+    } else if stl {
+        let tris = g.below(6) as u32;
+        let mut b = vec![0u8; 80];
+        b.extend((if g.below(4) == 0 { tris + 3 } else { tris }).to_le_bytes());
+        for _ in 0..tris {
+            for _ in 0..12 {
+                b.extend((g.wild(0.3) as f32).to_le_bytes());
+            }
+            b.extend([0u8, 0]);
+        }
+        b.truncate(b.len().saturating_sub(g.below(3) * 7));
+        b
+    } else {
+        let mut t = String::new();
+        for _ in 0..g.below(8) {
+            let v = g.vec(0.3);
+            t += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+        for _ in 0..g.below(6) {
+            t += &format!("f {} {} {}\n", g.below(9) as i64 - 1, g.below(9), g.below(9));
+        }
+        t.into_bytes()
+    };
+    let path = dir.join(["m.stl", "m.obj", "m.dae"][format]);
+    let r = std::fs::write(&path, &bytes)
+        .map_err(forceflow::Error::from)
+        .and_then(|()| Shape::from_mesh_file(&path));
+    kinds.push(match r {
+        Ok(_) => "mesh:ok".into(),
+        Err(e) => error_kind(&e),
+    });
 }
 
 /// A small COLLADA document with random positions, indices (some out of range), unit and node
