@@ -66,15 +66,24 @@ impl Slabs {
                 let samples: Vec<(Real, Real)> = (0..=SLAB_SAMPLES)
                     .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real))
                     .collect();
-                // The profile between samples moves by at most |rho'| times the sample gap.
                 let slope = samples.iter().map(|x| x.1.abs()).fold(0.0, Real::max);
-                let bound = |part: &[(Real, Real)]| {
-                    let rmax = part.iter().map(|x| x.0).fold(0.0, Real::max);
-                    rmax + slope * ds / SLAB_SAMPLES as Real + SLAB_MARGIN * rmax
+                // The largest radius over `[a, b]`: in closed form where the profile has one
+                // (constant, tsuzumi, sampled); for a function profile its samples there plus
+                // the largest sampled slope times the sample gap, which assumes no lip between
+                // samples (docs/method.md).
+                let bound = |a: Real, b: Real, part: &[(Real, Real)]| {
+                    let rmax = profile.max_on(a, b).unwrap_or_else(|| {
+                        part.iter().map(|x| x.0).fold(0.0, Real::max) + slope * ds / SLAB_SAMPLES as Real
+                    });
+                    rmax + SLAB_MARGIN * rmax
                 };
                 let per = SLAB_SAMPLES / SUB;
-                sub_radii.extend((0..SUB).map(|j| bound(&samples[j * per..=(j + 1) * per])));
-                let rmax = bound(&samples);
+                let sub_ds = ds / SUB as Real;
+                sub_radii.extend((0..SUB).map(|j| {
+                    let a = lo + sub_ds * j as Real;
+                    bound(a, a + sub_ds, &samples[j * per..=(j + 1) * per])
+                }));
+                let rmax = bound(lo, lo + ds, &samples);
                 radii.push(rmax);
                 (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
             })
