@@ -450,3 +450,27 @@ fn the_proven_bound_is_never_below_a_dense_grid() {
     );
     assert!(grid_best.is_finite(), "the grid has margins");
 }
+
+/// The proof gives the same result on one thread and on two (corners are evaluated in parallel
+/// and recorded in order).
+#[test]
+fn the_proof_is_the_same_for_any_thread_count() {
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let bounds = TorqueBounds::shared(vec![0.05, 0.0], vec![1.5, 0.6], 3).unwrap();
+    let opts = ProofOptions {
+        tolerance: 1e-2,
+        ..Default::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| prove_synthesis(&candidates, &bounds, &opts, None).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.best, b.best);
+    assert_eq!(
+        (a.lower_bound, a.upper_bound, a.proven, a.boxes, a.evaluations),
+        (b.lower_bound, b.upper_bound, b.proven, b.boxes, b.evaluations)
+    );
+    assert_eq!(a.candidate_upper, b.candidate_upper);
+}

@@ -202,44 +202,66 @@ impl Search<'_> {
             .collect()
     }
 
-    /// Evaluates candidate `c` at corner `at` once.
-    fn corner(&mut self, c: usize, at: &[u64]) -> Result<()> {
-        if self.corners[c].contains_key(at) {
-            return Ok(());
-        }
+    /// Candidate `c` at corner `at`: its (sample, orientation) values and its worst margin.
+    fn evaluate(&self, c: usize, at: &[u64], ws: &mut MarginWorkspace) -> Result<(Vec<Real>, Option<Real>)> {
         let command = self.bounds.torques(&self.point(at));
         let mut values = Vec::new();
-        let m: PipeMargin = self.candidates[c].margin_and_values(
-            &command,
-            self.method,
-            None,
-            &mut self.ws,
-            Some(&mut values),
-        )?;
+        let m: PipeMargin =
+            self.candidates[c].margin_and_values(&command, self.method, None, ws, Some(&mut values))?;
+        Ok((values, m.worst()))
+    }
+
+    /// Records an evaluated corner (in the order given: the best margin's ties go to the
+    /// first, whatever the thread count).
+    fn record(&mut self, c: usize, at: Vec<u64>, (values, worst): (Vec<Real>, Option<Real>)) {
         self.evaluations += 1;
-        if let Some(w) = m.worst() {
+        if let Some(w) = worst {
             if self.best.as_ref().is_none_or(|b| w > b.0) {
-                self.best = Some((w, c, at.to_vec()));
+                self.best = Some((w, c, at.clone()));
             }
         }
-        self.corners[c].insert(at.to_vec(), Corner { values });
+        self.corners[c].insert(at, Corner { values });
+    }
+
+    /// Evaluates the corners `todo` (candidate, corner) not cached yet, in parallel with the
+    /// `parallel` feature, and records them in order.
+    fn prefetch(&mut self, todo: Vec<(usize, Vec<u64>)>) -> Result<()> {
+        let mut missing: Vec<(usize, Vec<u64>)> = Vec::with_capacity(todo.len());
+        for (c, at) in todo {
+            if !self.corners[c].contains_key(&at) && !missing.contains(&(c, at.clone())) {
+                missing.push((c, at));
+            }
+        }
+        #[cfg(feature = "parallel")]
+        let done: Vec<Result<(Vec<Real>, Option<Real>)>> = {
+            use rayon::prelude::*;
+            let this = &*self;
+            missing
+                .par_iter()
+                .map_init(MarginWorkspace::default, |ws, (c, at)| this.evaluate(*c, at, ws))
+                .collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let done: Vec<Result<(Vec<Real>, Option<Real>)>> = {
+            let mut ws = std::mem::take(&mut self.ws);
+            let d = missing
+                .iter()
+                .map(|(c, at)| self.evaluate(*c, at, &mut ws))
+                .collect();
+            self.ws = ws;
+            d
+        };
+        for ((c, at), r) in missing.into_iter().zip(done) {
+            self.record(c, at, r?);
+        }
         Ok(())
     }
 
     /// The bound of candidate `c` on the box `[lo, hi]`: the minimum over (sample, orientation)
     /// of the maximum over the box's corners (module docs).
     fn bound(&mut self, c: usize, lo: &[u64], hi: &[u64]) -> Result<Real> {
-        let n = lo.len();
-        let corners: Vec<Vec<u64>> = (0..1usize << n)
-            .map(|mask| {
-                (0..n)
-                    .map(|k| if mask >> k & 1 == 1 { hi[k] } else { lo[k] })
-                    .collect()
-            })
-            .collect();
-        for at in &corners {
-            self.corner(c, at)?;
-        }
+        let corners = corners_of(lo, hi);
+        self.prefetch(corners.iter().map(|at| (c, at.clone())).collect())?;
         let cache = &self.corners[c];
         let first = &cache[&corners[0]].values;
         let mut bound = Real::INFINITY;
@@ -312,6 +334,15 @@ impl Search<'_> {
             .iter()
             .map(|p| p.samples.iter().all(|s| s.phis.is_ok()))
             .collect();
+        // Every root corner at once (in parallel), then each candidate's bound from the cache.
+        let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
+        let roots = corners_of(&lo, &hi);
+        self.prefetch(
+            (0..self.candidates.len())
+                .filter(|&c| inside[c])
+                .flat_map(|c| roots.iter().map(move |at| (c, at.clone())))
+                .collect(),
+        )?;
         for (c, u) in upper.iter_mut().enumerate() {
             if !inside[c] {
                 continue;
@@ -434,6 +465,18 @@ pub fn prove_synthesis(
         evaluations: search.evaluations,
         elapsed: t0.elapsed(),
     })
+}
+
+/// The `2^n` corners of the box `[lo, hi]`, in mask order.
+fn corners_of(lo: &[u64], hi: &[u64]) -> Vec<Vec<u64>> {
+    let n = lo.len();
+    (0..1usize << n)
+        .map(|mask| {
+            (0..n)
+                .map(|k| if mask >> k & 1 == 1 { hi[k] } else { lo[k] })
+                .collect()
+        })
+        .collect()
 }
 
 /// `v` with entry `k` set to `x`.
