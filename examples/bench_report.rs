@@ -186,7 +186,7 @@ fn main() {
     );
     let (pipe_ms, margin_ms, atlas_s, proof_s, proof_gap) = time_synthesis(&one, reps);
     println!(
-        "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s; proven synthesis to 1e-3 N (1 thread): {proof_s:.2} s, gap {proof_gap:.1e} N"
+        "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s; proven synthesis to 1e-3 N ({threads} threads, no incumbent): {proof_s:.2} s, gap {proof_gap:.1e} N"
     );
     let (bh8_ms, fig12_24_ms) = time_coupled(&one, reps.max(5), "fig12");
     let (bh8_ms_b, fig8b_24_ms) = time_coupled(&one, reps.max(5), "fig8b");
