@@ -463,7 +463,10 @@ fn the_proof_is_the_same_for_any_thread_count() {
         ..Default::default()
     };
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| prove_synthesis(&candidates, &bounds, &opts, None).unwrap())
     };
     let (a, b) = (run(1), run(2));

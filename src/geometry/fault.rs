@@ -11,14 +11,18 @@ thread_local! {
 
 #[cfg(test)]
 thread_local! {
-    /// Tests: every clearance noted on this thread comes out NaN.
-    pub(crate) static INJECT: Cell<bool> = const { Cell::new(false) };
+    /// Tests: every value noted on this thread whose description holds this text comes out NaN.
+    pub(crate) static INJECT: Cell<Option<&'static str>> = const { Cell::new(None) };
 }
 
 /// `v`, recording `what` as this thread's fault when `v` is NaN (the first fault stands).
 pub(crate) fn note(v: Real, what: &'static str) -> Real {
     #[cfg(test)]
-    let v = if INJECT.with(Cell::get) { Real::NAN } else { v };
+    let v = if INJECT.with(Cell::get).is_some_and(|w| what.contains(w)) {
+        Real::NAN
+    } else {
+        v
+    };
     if v.is_nan() {
         FAULT.with(|f| {
             if f.get().is_none() {
@@ -46,10 +50,11 @@ mod tests {
     use crate::geometry::{envelop, EnvelopOptions, Envelopment};
     use crate::math::Point3;
 
-    fn injected<R>(f: impl FnOnce() -> R) -> R {
-        INJECT.with(|i| i.set(true));
+    /// Runs `f` with every noted value whose description holds `what` forced to NaN.
+    fn injected<R>(what: &'static str, f: impl FnOnce() -> R) -> R {
+        INJECT.with(|i| i.set(Some(what)));
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-        INJECT.with(|i| i.set(false));
+        INJECT.with(|i| i.set(None));
         r.unwrap_or_else(|e| std::panic::resume_unwind(e))
     }
 
@@ -64,7 +69,7 @@ mod tests {
             envelop(&crate::paper::hand(), &obj, &opts),
             Envelopment::Posture(_)
         ));
-        let got = injected(|| envelop(&crate::paper::hand(), &obj, &opts));
+        let got = injected("link's clearance", || envelop(&crate::paper::hand(), &obj, &opts));
         let Envelopment::Failed { place } = got else {
             panic!("a NaN clearance must fail: {got:?}")
         };
@@ -87,7 +92,7 @@ mod tests {
         .expect("scene");
         let axes = fig.axes();
         assert!(matches!(scene.evaluate(&p, &axes), Ok(CellState::Flow { .. })));
-        let e = injected(|| scene.evaluate(&p, &axes)).unwrap_err();
+        let e = injected("link's clearance", || scene.evaluate(&p, &axes)).unwrap_err();
         assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
         assert!(e.to_string().contains("closing finger 0"), "{e}");
         let pipe = crate::pipe::VirtualPipe {
@@ -102,7 +107,10 @@ mod tests {
             rings: 1,
             angles: 3,
         };
-        let e = injected(|| crate::synthesis::PreparedPipe::new(&scene, &pipe, &sampling)).unwrap_err();
+        let e = injected("link's clearance", || {
+            crate::synthesis::PreparedPipe::new(&scene, &pipe, &sampling)
+        })
+        .unwrap_err();
         assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
         // Solid links in the coupled closing (the BH8-class hand, its box links) too.
         let hand = crate::urdf::hand_from_urdf_file(
@@ -125,9 +133,15 @@ mod tests {
         };
         let plain = envelop(&hand, &ball, &tip);
         assert!(matches!(plain, Envelopment::Posture(_)), "{plain:?}");
-        let Envelopment::Failed { place } = injected(|| envelop(&hand, &ball, &tip)) else {
+        let Envelopment::Failed { place } = injected("link's clearance", || envelop(&hand, &ball, &tip))
+        else {
             panic!("a NaN clearance must fail")
         };
         assert_eq!(place, "coupled closing: a solid link's clearance is NaN");
+        // The palm check too.
+        let Envelopment::Failed { place } = injected("palm", || envelop(&hand, &ball, &tip)) else {
+            panic!("a NaN palm clearance must fail")
+        };
+        assert_eq!(place, "palm check: the object's clearance above the palm is NaN");
     }
 }

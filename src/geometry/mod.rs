@@ -287,6 +287,7 @@ fn palm_check(
     options: &EnvelopOptions,
 ) -> std::result::Result<Option<PalmContact>, OutsideReason> {
     let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
+    let gap = fault::note(gap, "the object's clearance above the palm is NaN");
     let tol = LENGTH_TOL * object.shape.bounding_radius();
     if gap < -tol {
         return Err(OutsideReason::ReachesPalm);
