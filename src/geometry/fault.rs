@@ -112,7 +112,11 @@ mod tests {
         })
         .unwrap_err();
         assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
-        // Solid links in the coupled closing (the BH8-class hand, its box links) too.
+    }
+
+    #[test]
+    fn a_nan_solid_link_or_palm_clearance_fails_the_coupled_closing() {
+        // Solid links in the coupled closing (the BH8-class hand, its box links).
         let hand = crate::urdf::hand_from_urdf_file(
             concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/hands/bh8_class.urdf"),
             &crate::urdf::UrdfOptions::default(),
