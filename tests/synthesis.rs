@@ -19,13 +19,7 @@ fn margin_of_a_lever_in_closed_form() {
     // The lever holds f_y = tau / a exactly (a = 0.25 m): condition (i) along +y has margin
     // tau / a less the sign tolerance SIGN_REL * tau / a (the LP's one term); a negative torque
     // has no equilibrium.
-    let phi = Phi::new(&lever_state(
-        0.5,
-        FrictionModel::inscribed(0.2, 8).unwrap(),
-        Vector3::zeros(),
-        Point3::new(0.25, 0.0, 0.0),
-    ))
-    .unwrap();
+    let phi = Phi::new(&lever(Vector3::zeros())).unwrap();
     let sample = PreparedSample {
         p_g: Point3::new(0.25, 0.0, 0.0),
         dir: Vector3::y_axis(),
@@ -63,12 +57,7 @@ fn margin_of_a_lever_in_closed_form() {
             torques: vec![0.5, 0.0],
             contacts: vec![contact(0, [0.25, 0.0, 0.0], [0.0, 1.0, 0.0])],
         }],
-        ..lever_state(
-            0.5,
-            FrictionModel::inscribed(0.2, 8).unwrap(),
-            Vector3::zeros(),
-            Point3::new(0.25, 0.0, 0.0),
-        )
+        ..lever(Vector3::zeros())
     })
     .unwrap();
     let other = PreparedSample {
@@ -110,6 +99,17 @@ fn margin_of_a_lever_in_closed_form() {
         "{:?}",
         best.torques
     );
+}
+
+/// The lever of `tests/common` at torque 0.5 N m, mu = 0.2 on 8 edges, centre of gravity at
+/// its contact, under `weight`.
+fn lever(weight: Vector3) -> GraspState {
+    lever_state(
+        0.5,
+        FrictionModel::inscribed(0.2, 8).unwrap(),
+        weight,
+        Point3::new(0.25, 0.0, 0.0),
+    )
 }
 
 fn small_candidates(scene: &ValidScene, z: (f64, f64)) -> Vec<PreparedPipe> {
@@ -304,13 +304,7 @@ fn the_pipe_search_improves_on_the_candidates_and_reproduces() {
 /// a negative torque has no equilibrium.
 fn two_sided_lever() -> PreparedPipe {
     let p = Point3::new(0.25, 0.0, 0.0);
-    let phi = Phi::new(&lever_state(
-        0.5,
-        FrictionModel::inscribed(0.2, 8).unwrap(),
-        Vector3::new(0.0, 0.0, -1.0),
-        p,
-    ))
-    .unwrap();
+    let phi = Phi::new(&lever(Vector3::new(0.0, 0.0, -1.0))).unwrap();
     let sample = |dir: UnitVector3| PreparedSample {
         p_g: p,
         dir,

@@ -77,23 +77,31 @@ impl Ctx<'_> {
         self.obj.shape.nearest(&self.to_local(&p)).distance
     }
 
+    /// A solid of revolution's profile, half-length, radius table and slabs, when its meridian
+    /// fast path applies (not in the tests' general-only mode).
+    fn revolution(&self) -> Option<(&super::profile::Profile, Real, &[Real], &super::revolution::Slabs)> {
+        match (general_only(), &self.obj.shape.kind) {
+            (
+                false,
+                super::shape::Kind::Revolution {
+                    profile,
+                    half_length,
+                    table,
+                    slabs,
+                },
+            ) => Some((profile, *half_length, table, slabs)),
+            _ => None,
+        }
+    }
+
     /// Local minima of the distance along the segment: `(t, distance)`, refined.
     pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
-        if let (
-            false,
-            super::shape::Kind::Revolution {
-                profile,
-                half_length,
-                table,
-                ..
-            },
-        ) = (general_only(), &self.obj.shape.kind)
-        {
+        if let Some((profile, h, table, _)) = self.revolution() {
             // The meridian search of `revolution` (grid and Newton), each minimum's signed
             // distance then from the point query, as on the general path.
             let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
             let mut m = Vec::new();
-            super::revolution::segment_minima(profile, *half_length, table, &a, &b, &mut m);
+            super::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
             return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
         }
         if let Some(t) = (!general_only())
@@ -181,26 +189,16 @@ impl Ctx<'_> {
         if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
             return d - self.rc;
         }
-        if let (
-            false,
-            super::shape::Kind::Revolution {
-                profile,
-                half_length,
-                table,
-                slabs,
-            },
-        ) = (general_only(), &self.obj.shape.kind)
-        {
+        if let Some((profile, h, table, slabs)) = self.revolution() {
             // Far away the spheres' lower bound (all conservative advancement needs); a sign
             // change, and so the refined touch, only ever comes from the exact branch.
             let lb = slabs.lower_bound(&a, &b) - self.rc;
             if lb > 0.0 {
                 return lb;
             }
-            if super::revolution::crosses(profile, *half_length, &a, &b) {
+            if super::revolution::crosses(profile, h, &a, &b) {
                 return -self.rc;
             }
-            let h = *half_length;
             if let Some(w) = self.warm.get() {
                 if let Some((t, s, e)) =
                     super::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)

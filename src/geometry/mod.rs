@@ -261,14 +261,14 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
 /// closing's angles or contacts are not finite.
 fn numerical(
     place: std::fmt::Arguments<'_>,
-    angles: &[Real],
-    contacts: &[crate::grasp::Contact],
+    angles: &[Vec<Real>],
+    contacts: &[Vec<crate::grasp::Contact>],
 ) -> Option<Stop> {
     let what = fault::take().or_else(|| {
-        let bad_contact = contacts.iter().any(|c| {
+        let bad_contact = contacts.iter().flatten().any(|c| {
             !(c.point.coords.iter().all(|v| v.is_finite()) && c.normal.iter().all(|v| v.is_finite()))
         });
-        if angles.iter().any(|a| !a.is_finite()) {
+        if angles.iter().flatten().any(|a| !a.is_finite()) {
             Some("a joint angle is not finite")
         } else if bad_contact {
             Some("a contact point or normal is not finite")
@@ -324,11 +324,10 @@ pub(crate) fn envelop_into(
     posture.palm.extend(palm.map_err(Stop::Outside)?);
     if hand.is_coupled() || options.tip_contacts {
         let r = coupled::close_coupled(hand, object, options.tip_contacts, posture);
-        let contacts: Vec<_> = posture.contacts.iter().flatten().cloned().collect();
         if let Some(f) = numerical(
             format_args!("coupled closing"),
-            &posture.angles.concat(),
-            &contacts,
+            &posture.angles,
+            &posture.contacts,
         ) {
             return Err(f);
         }
@@ -345,7 +344,11 @@ pub(crate) fn envelop_into(
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
         let r = closing::close_into(f, i, object, options.tip_contacts, c);
-        if let Some(f) = numerical(format_args!("closing finger {i}"), &c.angles, &c.contacts) {
+        if let Some(f) = numerical(
+            format_args!("closing finger {i}"),
+            std::slice::from_ref(&c.angles),
+            std::slice::from_ref(&c.contacts),
+        ) {
             return Err(f);
         }
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
