@@ -205,45 +205,6 @@ pub fn hand_listing(h: &UrdfHand) -> serde_json::Value {
     })
 }
 
-/// The grasp state of a posture under one torque per actuator (held actuators: their joints
-/// are held in position, and their entries of `torques` are not used).
-pub fn state_of(
-    hand: &Hand,
-    posture: forceflow::grasp::Posture,
-    torques: &[Real],
-    friction: FrictionModel,
-    obj: &Object,
-) -> Result<GraspState, String> {
-    let mut state = if hand.is_coupled() {
-        GraspState::from_posture_coupled(
-            posture,
-            &hand.actuators(),
-            torques,
-            friction,
-            obj.weight(),
-            obj.center_of_gravity(),
-        )
-    } else {
-        let mut it = torques.iter().copied();
-        let per_finger: Vec<Vec<Real>> = hand
-            .fingers()
-            .iter()
-            .map(|f| it.by_ref().take(f.links()).collect())
-            .collect();
-        GraspState::from_posture(
-            posture,
-            &per_finger,
-            friction,
-            obj.weight(),
-            obj.center_of_gravity(),
-        )
-    };
-    if hand.has_held() {
-        state.hold_in_position(hand).map_err(|e| e.to_string())?;
-    }
-    Ok(state)
-}
-
 fn grasp_inner(args: &[String]) -> Result<String, String> {
     check_flags_of(args, &VALUED, &SWITCHES)?;
     let h = load_hand(args)?;
@@ -306,8 +267,15 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
             Envelopment::Failed { place } => return Err(format!("numerical failure in {place}")),
         }
     };
-    let state = state_of(&hand, posture, &torques, friction, &obj)?;
-    state.validate().map_err(|e| e.to_string())?;
+    let state = GraspState::for_hand(
+        &hand,
+        posture,
+        &torques,
+        friction,
+        obj.weight(),
+        obj.center_of_gravity(),
+    )
+    .map_err(|e| e.to_string())?;
     Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
 }
 

@@ -204,6 +204,15 @@ pub enum Error {
         /// The contact tolerance (m).
         tolerance: Real,
     },
+    /// At given joint angles the object reaches through the palm plane deeper than the contact
+    /// tolerance: that object position is outside U_G (the palm stops the object first).
+    #[error("the object crosses the palm by {depth} m (tolerance {tolerance} m)")]
+    CrossesPalm {
+        /// How far the object reaches past the palm plane (m).
+        depth: Real,
+        /// The contact tolerance (m).
+        tolerance: Real,
+    },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
     InvalidShape {

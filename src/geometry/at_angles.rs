@@ -31,8 +31,9 @@ pub struct ContactOptions {
 /// # Errors
 /// [`Error::DimensionMismatch`] or [`Error::NonFinite`] for bad angles, a non-positive
 /// tolerance ([`Error::OutOfRange`]), and [`Error::Penetration`] naming the finger and link
-/// when a link is inside the object deeper than the tolerance (or the object crosses the palm,
-/// reported as [`Error::OutOfRange`] on the palm).
+/// when a link is inside the object deeper than the tolerance, [`Error::CrossesPalm`] when the
+/// object reaches through the palm plane deeper than it, [`Error::NumericalFailure`] for a NaN
+/// gap.
 pub fn posture_at(
     hand: &Hand,
     object: &Object,
@@ -178,11 +179,15 @@ fn palm_contact(
     tol: Real,
 ) -> Result<Option<PalmContact>> {
     let (gap, lowest) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
-    if gap.is_nan() || gap < -tol {
-        return Err(Error::OutOfRange {
-            what: Subject::Named("object clearance above the palm"),
-            value: gap,
-            range: ">= minus the contact tolerance",
+    if gap.is_nan() {
+        return Err(Error::NumericalFailure {
+            place: "contacts at given angles: the object's clearance above the palm is NaN".into(),
+        });
+    }
+    if gap < -tol {
+        return Err(Error::CrossesPalm {
+            depth: -gap,
+            tolerance: tol,
         });
     }
     Ok((options.palm_contact && gap <= tol).then(|| PalmContact {

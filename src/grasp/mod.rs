@@ -221,6 +221,63 @@ impl GraspState {
         s
     }
 
+    /// A posture of `hand` joined with one torque per actuator (`torques[a]` for
+    /// `hand.actuators()[a]`, the command order a planner holds), the friction model and the
+    /// weight at the centre of gravity: the per-joint form for a hand with one actuator per
+    /// joint, the actuator form for a coupled one; the joints of held actuators are then held in
+    /// position ([`GraspState::hold_in_position`]) and their entries of `torques` unused.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `torques` has not one entry per actuator, or the
+    /// posture's fingers and joints do not match the hand's; [`Error::NonFinite`] and the other
+    /// errors of [`GraspState::validate`].
+    pub fn for_hand(
+        hand: &crate::kinematics::Hand,
+        posture: Posture,
+        torques: &[Real],
+        friction: FrictionModel,
+        weight: Vector3,
+        center_of_gravity: Point3,
+    ) -> Result<Self> {
+        let acts = hand.actuators();
+        if torques.len() != acts.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("torques (one per actuator)"),
+                expected: acts.len(),
+                got: torques.len(),
+            });
+        }
+        let fingers = hand.fingers();
+        if posture.joints.len() != fingers.len()
+            || posture
+                .joints
+                .iter()
+                .zip(fingers)
+                .any(|(j, f)| j.len() != f.links())
+        {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("posture fingers and joints (for the hand)"),
+                expected: fingers.len(),
+                got: posture.joints.len(),
+            });
+        }
+        let mut state = if hand.is_coupled() {
+            Self::from_posture_coupled(posture, &acts, torques, friction, weight, center_of_gravity)
+        } else {
+            let mut it = torques.iter().copied();
+            let per_finger: Vec<Vec<Real>> = fingers
+                .iter()
+                .map(|f| it.by_ref().take(f.links()).collect())
+                .collect();
+            Self::from_posture(posture, &per_finger, friction, weight, center_of_gravity)
+        };
+        if hand.has_held() {
+            state.hold_in_position(hand)?;
+        }
+        state.validate()?;
+        Ok(state)
+    }
+
     /// [`GraspState::from_posture`] into this state's storage, without copies: the posture's
     /// joints, contacts and palm contacts are swapped in (the posture keeps this state's old
     /// vectors, to be refilled by the next closing). The diagram's hot loop.

@@ -626,6 +626,39 @@ impl Hand {
         Ok(q)
     }
 
+    /// One angle per actuator (the command order) from a posture's joint angles, finger by
+    /// finger: each actuator's angle from its leader joint (`(q - offset) / ratio`), the
+    /// inverse of [`Hand::joint_angles`] on the joints it reads.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] when `joint_angles` does not have the hand's fingers and
+    /// joints, [`Error::NonFinite`].
+    pub fn actuator_angles(&self, joint_angles: &[Vec<Real>]) -> Result<Vec<Real>> {
+        if joint_angles.len() != self.fingers.len()
+            || joint_angles
+                .iter()
+                .zip(&self.fingers)
+                .any(|(q, f)| q.len() != f.links())
+        {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("joint angles (fingers and joints of the hand)"),
+                expected: self.fingers.len(),
+                got: joint_angles.len(),
+            });
+        }
+        for q in joint_angles {
+            check_finite(Subject::Named("joint angles"), q)?;
+        }
+        Ok(self
+            .actuators()
+            .iter()
+            .map(|a| {
+                let d = a.leader();
+                (joint_angles[d.finger][d.joint] - d.offset) / d.ratio
+            })
+            .collect())
+    }
+
     /// The fingers, in a fixed order.
     #[must_use]
     pub fn fingers(&self) -> &[Finger] {

@@ -1,0 +1,452 @@
+//! Postures (`envelop`, `posture_at`), snapshots, Phi and Theorem 1.
+
+use crate::errors::{guard, invalid, to_py};
+use crate::model::{PyHand, PyObject_};
+use forceflow::friction::{ConeKind, FrictionModel};
+use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
+use forceflow::grasp::{GraspState, Posture};
+use forceflow::kinematics::Hand;
+use forceflow::math::{Real, UnitVector3, Vector3, Wrench};
+use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
+use forceflow::snapshot::Snapshot;
+use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
+use numpy::{PyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::sync::Arc;
+
+/// The status codes of [`crate::score`] and of `sliding_test`, per grasp or axis.
+pub mod code {
+    /// A verdict: Phi non-empty and bounded along the axis.
+    pub const OK: i8 = 0;
+    /// The object position is outside U_G (at given angles: it crosses the palm).
+    pub const OUTSIDE: i8 = 1;
+    /// A link is inside the object deeper than the contact tolerance.
+    pub const PENETRATION: i8 = 2;
+    /// Phi is empty: no equilibrium holds the torque command.
+    pub const INFEASIBLE: i8 = 3;
+    /// Phi is unbounded along the axis.
+    pub const UNBOUNDED: i8 = 4;
+    /// No verdict at full accuracy (a reduced-accuracy solve, or solver trouble).
+    pub const UNDETERMINED: i8 = 5;
+    /// Input the row cannot use (a NaN, a bad index) or a numerical failure.
+    pub const ERROR: i8 = 6;
+}
+
+/// The friction model of `mu` (default `tan 10 deg`, the paper's), `edges` and `cone`.
+pub fn friction(mu: Option<Real>, edges: usize, cone: &str) -> PyResult<FrictionModel> {
+    let kind = match cone {
+        "inscribed" => ConeKind::Inscribed,
+        "circumscribed" => ConeKind::Circumscribed,
+        "exact" => ConeKind::Exact,
+        c => return Err(invalid(format!("cone {c:?}: inscribed, circumscribed or exact"))),
+    };
+    let mu = mu.unwrap_or((std::f64::consts::PI / 18.0).tan());
+    FrictionModel::try_new(mu, edges, kind).map_err(to_py)
+}
+
+/// World force directions of an `axes` string such as `"xyz"` or `"xz"`.
+pub fn directions(axes: &str) -> PyResult<Vec<UnitVector3>> {
+    let mut out = Vec::new();
+    for c in axes.chars() {
+        let e = match c {
+            'x' => Vector3::x_axis(),
+            'y' => Vector3::y_axis(),
+            'z' => Vector3::z_axis(),
+            _ => return Err(invalid(format!("axes {axes:?}: letters x, y and z"))),
+        };
+        if out.contains(&e) {
+            return Err(invalid(format!("axes {axes:?}: an axis given twice")));
+        }
+        out.push(e);
+    }
+    if out.is_empty() {
+        return Err(invalid("axes: at least one of x, y, z"));
+    }
+    Ok(out)
+}
+
+/// One axis of Theorem 1 as `(code, slides, min_min, max_max)` (`NaN` values without a verdict).
+#[must_use]
+pub fn axis_result(o: &SlidingOutcome) -> (i8, i8, Real, Real) {
+    match o {
+        SlidingOutcome::Verdict(v) => {
+            let s = match v.slides {
+                Some(Sense::Positive) => 1,
+                Some(Sense::Negative) => -1,
+                None => 0,
+            };
+            (code::OK, s, v.min_min, v.max_max)
+        }
+        SlidingOutcome::Infeasible { .. } => (code::INFEASIBLE, 0, Real::NAN, Real::NAN),
+        SlidingOutcome::Unbounded { .. } => (code::UNBOUNDED, 0, Real::NAN, Real::NAN),
+        SlidingOutcome::Undetermined { .. } | SlidingOutcome::SolverTrouble { .. } => {
+            (code::UNDETERMINED, 0, Real::NAN, Real::NAN)
+        }
+        SlidingOutcome::NoOrientations => (code::ERROR, 0, Real::NAN, Real::NAN),
+    }
+}
+
+/// A posture of a hand around an object.
+#[pyclass(name = "Posture", module = "forceflow", frozen)]
+pub struct PyPosture {
+    /// The hand.
+    pub hand: Arc<Hand>,
+    /// The object.
+    pub object: PyObject_,
+    /// The posture.
+    pub posture: Posture,
+}
+
+/// No enveloping posture: the object position is outside U_G.
+#[pyclass(name = "Outside", module = "forceflow", frozen)]
+pub struct PyOutside {
+    /// `cannot_reach: finger 0 link 1` and the like.
+    #[pyo3(get)]
+    reason: String,
+    /// The reason's code: `cannot_reach`, `joint_limit`, `penetrates`, `reaches_palm`,
+    /// `no_closing_rule`.
+    #[pyo3(get)]
+    code: String,
+}
+
+#[pymethods]
+impl PyOutside {
+    fn __repr__(&self) -> String {
+        format!("Outside({:?})", self.reason)
+    }
+
+    fn __bool__(&self) -> bool {
+        false
+    }
+}
+
+impl PyPosture {
+    /// The grasp state under one torque per actuator.
+    pub fn state(&self, torques: &[Real], friction: FrictionModel) -> PyResult<GraspState> {
+        let o = &self.object.object;
+        GraspState::for_hand(
+            &self.hand,
+            self.posture.clone(),
+            torques,
+            friction,
+            o.weight(),
+            o.center_of_gravity(),
+        )
+        .map_err(to_py)
+    }
+}
+
+#[pymethods]
+impl PyPosture {
+    /// The posture's angles, one per actuator (command order), radians.
+    #[getter]
+    fn angles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<Real>>> {
+        let q = self.hand.actuator_angles(&self.posture.angles).map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, q))
+    }
+
+    /// Per finger, its joint angles (radians), proximal first.
+    #[getter]
+    fn joint_angles(&self) -> Vec<Vec<Real>> {
+        self.posture.angles.clone()
+    }
+
+    /// The contacts as a numpy structured array with fields `finger` (int64; -1 for the palm),
+    /// `link` (int64; -1 for the palm), `point` (3 float64, world) and `normal` (3 float64:
+    /// the inward normal, the direction the link pushes the object).
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut rows: Vec<(i64, i64, [Real; 3], [Real; 3])> = Vec::new();
+        for (i, cs) in self.posture.contacts.iter().enumerate() {
+            for c in cs {
+                let (p, n) = (c.point, c.normal);
+                rows.push((i as i64, c.link as i64, [p.x, p.y, p.z], [n.x, n.y, n.z]));
+            }
+        }
+        for c in &self.posture.palm {
+            let (p, n) = (c.point, c.normal);
+            rows.push((-1, -1, [p.x, p.y, p.z], [n.x, n.y, n.z]));
+        }
+        let np = py.import("numpy")?;
+        let dtype = np.call_method1(
+            "dtype",
+            (PyList::new(
+                py,
+                [
+                    ("finger", "i8", 1usize),
+                    ("link", "i8", 1),
+                    ("point", "f8", 3),
+                    ("normal", "f8", 3),
+                ]
+                .iter()
+                .map(|&(n, t, k)| {
+                    if k == 1 {
+                        (n, t).into_pyobject(py).map(Bound::into_any)
+                    } else {
+                        (n, t, k).into_pyobject(py).map(Bound::into_any)
+                    }
+                })
+                .collect::<PyResult<Vec<_>>>()?,
+            )?,),
+        )?;
+        let list = PyList::new(py, rows)?;
+        np.call_method("array", (list,), Some(&[("dtype", dtype)].into_py_dict(py)?))
+    }
+
+    /// The number of contacts (finger links and palm).
+    #[getter]
+    fn contact_count(&self) -> usize {
+        self.posture.contacts.iter().map(Vec::len).sum::<usize>() + self.posture.palm.len()
+    }
+
+    /// The posture with `torques` (one per actuator, N m) and the friction model as a
+    /// snapshot: JSON text in the format of `docs/formats.md`, the input of the Rust tools.
+    #[pyo3(signature = (torques, mu=None, edges=8, cone="inscribed"))]
+    fn snapshot(&self, torques: Vec<Real>, mu: Option<Real>, edges: usize, cone: &str) -> PyResult<String> {
+        guard(|| {
+            let state = self.state(&torques, friction(mu, edges, cone)?)?;
+            Ok(Snapshot::from_state(&state).to_json())
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Posture({} contacts, object {})",
+            self.contact_count(),
+            self.object.spec
+        )
+    }
+
+    fn __bool__(&self) -> bool {
+        true
+    }
+}
+
+/// Closes the hand onto the object by the paper's closing rule (each joint turns until its
+/// link touches): a `Posture`, or an `Outside` with the reason.
+#[pyfunction]
+#[pyo3(signature = (hand, obj, tip_contacts=false))]
+pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bool) -> PyResult<Py<PyAny>> {
+    guard(|| {
+        let opts = EnvelopOptions {
+            palm_contact: false,
+            tip_contacts,
+        };
+        let h = hand.hand.clone();
+        let o = obj.object.clone();
+        let out = py.detach(move || envelop(&h, &o, &opts));
+        match out {
+            Envelopment::Posture(posture) => Ok(Py::new(
+                py,
+                PyPosture {
+                    hand: hand.hand.clone(),
+                    object: obj.clone(),
+                    posture,
+                },
+            )?
+            .into_any()),
+            Envelopment::Outside(r) => Ok(Py::new(
+                py,
+                PyOutside {
+                    reason: r.to_string(),
+                    code: r.code().into(),
+                },
+            )?
+            .into_any()),
+            Envelopment::Failed { place } => Err(to_py(forceflow::Error::NumericalFailure { place })),
+        }
+    })
+}
+
+/// Actuator angles from an array (command order) or a `{joint name: angle}` dict.
+pub fn actuator_angles(hand: &PyHand, angles: &Bound<'_, PyAny>) -> PyResult<Vec<Real>> {
+    if let Ok(d) = angles.cast::<PyDict>() {
+        let map: std::collections::BTreeMap<String, Real> = d
+            .extract()
+            .map_err(|_| invalid("angles: a dict maps joint names (str) to angles (float)"))?;
+        return hand.angles_from_names(&map);
+    }
+    angles
+        .extract::<Vec<Real>>()
+        .map_err(|_| invalid("angles: an array of one angle per actuator, or a {joint name: angle} dict"))
+}
+
+/// The posture at given angles (one per actuator, or a `{joint name: angle}` dict): every link
+/// within `tolerance` (m; default 1e-3 of the object's bounding radius) of the object touches
+/// it. Raises `PenetrationError` when a link, or the object through the palm, goes deeper.
+#[pyfunction]
+#[pyo3(signature = (hand, obj, angles, tolerance=None))]
+pub fn posture_at_(
+    py: Python<'_>,
+    hand: &PyHand,
+    obj: &PyObject_,
+    angles: &Bound<'_, PyAny>,
+    tolerance: Option<Real>,
+) -> PyResult<PyPosture> {
+    guard(|| {
+        let q = actuator_angles(hand, angles)?;
+        let joints = hand.hand.joint_angles(&q).map_err(to_py)?;
+        let opts = ContactOptions {
+            tolerance,
+            palm_contact: false,
+        };
+        let (h, o) = (hand.hand.clone(), obj.object.clone());
+        let posture = py
+            .detach(move || posture_at(&h, &o, &joints, &opts))
+            .map_err(to_py)?;
+        Ok(PyPosture {
+            hand: hand.hand.clone(),
+            object: obj.clone(),
+            posture,
+        })
+    })
+}
+
+/// Phi, the set of external wrenches the hand holds in a posture under a torque command.
+#[pyclass(name = "Phi", module = "forceflow", frozen)]
+pub struct PyPhi {
+    /// Phi.
+    pub phi: Phi,
+}
+
+#[pymethods]
+impl PyPhi {
+    /// Phi of `posture` under `torques` (one per actuator, N m) with the friction model.
+    #[new]
+    #[pyo3(signature = (posture, torques, mu=None, edges=8, cone="inscribed"))]
+    fn new(
+        posture: &PyPosture,
+        torques: Vec<Real>,
+        mu: Option<Real>,
+        edges: usize,
+        cone: &str,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let state = posture.state(&torques, friction(mu, edges, cone)?)?;
+            Ok(Self {
+                phi: Phi::new(&state).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// Phi of a snapshot (JSON text, `docs/formats.md`).
+    #[staticmethod]
+    fn from_snapshot(snapshot_json: &str) -> PyResult<Self> {
+        guard(|| {
+            let state = Snapshot::from_json(snapshot_json)
+                .and_then(|s| s.to_state())
+                .map_err(to_py)?;
+            Ok(Self {
+                phi: Phi::new(&state).map_err(to_py)?,
+            })
+        })
+    }
+
+    /// Phi's twelve axis extremes as JSON text (the `phi_extremes` tool's output).
+    fn extremes_json(&self, py: Python<'_>) -> PyResult<String> {
+        guard(|| Ok(py.detach(|| forceflow::snapshot::extremes_report(&self.phi.extremes()).to_string())))
+    }
+
+    /// The support function `max d . u` over Phi for each row of `directions` (`(k, 6)`:
+    /// force then moment): `(k,)` values, `NaN` where Phi is unbounded along `d`, empty, or
+    /// the solver gave no full-accuracy answer (see `support_status`).
+    fn support<'py>(
+        &self,
+        py: Python<'py>,
+        directions: PyReadonlyArray2<'py, Real>,
+    ) -> PyResult<Bound<'py, PyArray1<Real>>> {
+        let (v, _) = self.supports(py, directions)?;
+        Ok(PyArray1::from_vec(py, v))
+    }
+
+    /// The outcome behind each value of `support`: `(k,)` int8 codes (0 bounded, 3 Phi empty,
+    /// 4 unbounded, 5 no full-accuracy answer).
+    fn support_status<'py>(
+        &self,
+        py: Python<'py>,
+        directions: PyReadonlyArray2<'py, Real>,
+    ) -> PyResult<Bound<'py, PyArray1<i8>>> {
+        let (_, c) = self.supports(py, directions)?;
+        Ok(PyArray1::from_vec(py, c))
+    }
+}
+
+impl PyPhi {
+    fn supports(
+        &self,
+        py: Python<'_>,
+        directions: PyReadonlyArray2<'_, Real>,
+    ) -> PyResult<(Vec<Real>, Vec<i8>)> {
+        guard(|| {
+            if directions.shape()[1] != 6 {
+                return Err(invalid(format!(
+                    "directions: shape {:?}, expected (k, 6)",
+                    directions.shape()
+                )));
+            }
+            let dirs: Vec<Wrench> = directions
+                .as_array()
+                .rows()
+                .into_iter()
+                .map(|r| Wrench::from_iterator(r.iter().copied()))
+                .collect();
+            if dirs.iter().any(|d| !d.iter().all(|x| x.is_finite())) {
+                return Err(invalid("directions must be finite"));
+            }
+            Ok(py.detach(|| {
+                let mut ws = LpWorkspace::default();
+                let mut out = Vec::new();
+                self.phi.support_batch(&dirs, Method::Auto, &mut ws, &mut out);
+                out.iter()
+                    .map(|o| match o {
+                        SupportOutcome::Bounded { value, .. } if o.is_full_accuracy() => (*value, code::OK),
+                        SupportOutcome::Unbounded { .. } if o.is_full_accuracy() => {
+                            (Real::NAN, code::UNBOUNDED)
+                        }
+                        SupportOutcome::Infeasible => (Real::NAN, code::INFEASIBLE),
+                        _ => (Real::NAN, code::UNDETERMINED),
+                    })
+                    .unzip()
+            }))
+        })
+    }
+}
+
+/// Phi's extremes of a snapshot (JSON text) as the `phi_extremes` tool's JSON text.
+#[pyfunction]
+pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String> {
+    guard(|| {
+        let state = Snapshot::from_json(snapshot_json)
+            .and_then(|s| s.to_state())
+            .map_err(to_py)?;
+        py.detach(|| {
+            Phi::new(&state).map(|phi| forceflow::snapshot::extremes_report(&phi.extremes()).to_string())
+        })
+        .map_err(to_py)
+    })
+}
+
+/// Theorem 1 over the orientations' Phis along the world force `axes`: per axis `(code,
+/// slides, min_min, max_max)`.
+#[pyfunction]
+#[pyo3(signature = (phis, axes="xyz"))]
+pub fn sliding_test_raw(
+    py: Python<'_>,
+    phis: Vec<Py<PyPhi>>,
+    axes: &str,
+) -> PyResult<Vec<(i8, i8, Real, Real)>> {
+    guard(|| {
+        let dirs = directions(axes)?;
+        let phis: Vec<&Phi> = phis.iter().map(|p| &p.get().phi).collect();
+        Ok(py.detach(|| {
+            let mut t = Theorem1::new(&dirs);
+            for phi in phis {
+                t.add(phi, Method::Auto);
+            }
+            t.outcomes().iter().map(axis_result).collect()
+        }))
+    })
+}
+
+use pyo3::types::IntoPyDict;

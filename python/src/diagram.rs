@@ -1,0 +1,168 @@
+//! Force-flow diagrams: a hand around an object over a grid of object positions.
+
+use crate::analysis::friction;
+use crate::errors::{guard, invalid, to_py};
+use crate::model::{PyHand, PyObject_};
+use forceflow::diagram::{force_flow, Diagram, FlowAxis, Grid, Plane, Scene};
+use forceflow::geometry::EnvelopOptions;
+use forceflow::grasp::Command;
+use forceflow::math::Real;
+use forceflow::wrench::Method;
+use forceflow::{render, report};
+use pyo3::prelude::*;
+
+/// A force-flow diagram: per cell of the grid, where the object is guaranteed to slide.
+#[pyclass(name = "Diagram", module = "forceflow", frozen)]
+pub struct PyDiagram {
+    diagram: Diagram,
+    figure: String,
+    object: String,
+    labels: render::Labels,
+}
+
+#[pymethods]
+impl PyDiagram {
+    /// The diagram as JSON text (`docs/formats.md`: cells with `p_g`, `state`, `flow`, ...).
+    fn to_json(&self) -> String {
+        report::diagram_json(&self.diagram, &self.figure, &self.object).to_string()
+    }
+
+    /// The diagram as an SVG document (the Rust crate's rendering).
+    fn svg(&self) -> String {
+        render::diagram_svg(&self.diagram, &self.labels)
+    }
+
+    /// Notebooks show the SVG.
+    fn _repr_svg_(&self) -> String {
+        self.svg()
+    }
+
+    /// Cells per state (`flow`, `outside`, `no_equilibrium`, ...).
+    fn counts(&self) -> std::collections::BTreeMap<String, usize> {
+        self.diagram
+            .state_counts()
+            .into_iter()
+            .map(|(k, n)| (k.to_string(), n))
+            .collect()
+    }
+
+    /// Points per grid axis.
+    #[getter]
+    fn n(&self) -> usize {
+        self.diagram.grid.n
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Diagram({}, {}, n={})",
+            self.figure, self.object, self.diagram.grid.n
+        )
+    }
+}
+
+/// The force-flow diagram of `hand` around `obj` (its orientation and weight; its position is
+/// each cell's) on the plane `plane` (`"xy"`, `"xz"` or `"yz"`) at offset `at` along its
+/// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
+/// actuator, N m).
+#[pyfunction]
+#[pyo3(signature = (hand, obj, plane="xy", at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn force_flow_(
+    py: Python<'_>,
+    hand: &PyHand,
+    obj: &PyObject_,
+    plane: &str,
+    at: Real,
+    range: (Real, Real, Real, Real),
+    n: usize,
+    torques: Option<Vec<Real>>,
+    mu: Option<Real>,
+    edges: usize,
+    cone: &str,
+    tip_contacts: bool,
+) -> PyResult<PyDiagram> {
+    guard(|| {
+        let (pl, names) = match plane {
+            "xy" => (Plane::xy(at), ["x", "y", "z"]),
+            "xz" => (Plane::xz(at), ["x", "z", "y"]),
+            "yz" => (Plane::yz(at), ["y", "z", "x"]),
+            p => return Err(invalid(format!("plane {p:?}: xy, xz or yz"))),
+        };
+        let torques =
+            torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
+        let fr = friction(mu, edges, cone)?;
+        let scene = Scene {
+            hand: (*hand.hand).clone(),
+            torques: Command::Actuators(torques.clone()),
+            object: obj.object.clone(),
+            friction: fr,
+            orientations: vec![obj.object.pose().rotation],
+            envelop: EnvelopOptions {
+                palm_contact: false,
+                tip_contacts,
+            },
+            method: Method::Auto,
+            skip_palm_crossing: false,
+        }
+        .validate()
+        .map_err(to_py)?;
+        let grid = Grid {
+            plane: pl,
+            u_range: (range.0, range.1),
+            v_range: (range.2, range.3),
+            n,
+        };
+        let axes: Vec<FlowAxis> = names[..2].iter().filter_map(|a| FlowAxis::world(a)).collect();
+        let diagram = py.detach(|| force_flow(&scene, &grid, &axes)).map_err(to_py)?;
+        let labels = render::Labels {
+            title: format!("Force-flow diagram: {}, {}", hand.name, obj.spec),
+            subtitle: format!(
+                "{} = {at}, N = {n}, tau = ({}) N m, mu = {:.3}",
+                names[2],
+                torques
+                    .iter()
+                    .map(|t| format!("{t}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                fr.mu()
+            ),
+            u_name: names[0].into(),
+            v_name: names[1].into(),
+        };
+        Ok(PyDiagram {
+            diagram,
+            figure: hand.name.clone(),
+            object: obj.spec.clone(),
+            labels,
+        })
+    })
+}
+
+/// One of the paper's figures (`fig8a`, `fig8b`, `fig10`, `fig11`, `fig12`) with `n` points
+/// per axis: the diagram `paper_figures` writes to `docs/`.
+#[pyfunction]
+#[pyo3(signature = (name, n=40))]
+pub fn paper_figure(py: Python<'_>, name: &str, n: usize) -> PyResult<PyDiagram> {
+    guard(|| {
+        let fig = forceflow::paper::figure(name).ok_or_else(|| {
+            invalid(format!(
+                "paper figure {name:?}: fig8a, fig8b, fig10, fig11 or fig12"
+            ))
+        })?;
+        let scene = fig.scene().validate().map_err(to_py)?;
+        let (grid, axes) = (fig.grid(n), fig.axes());
+        let diagram = py.detach(|| force_flow(&scene, &grid, &axes)).map_err(to_py)?;
+        let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
+        Ok(PyDiagram {
+            diagram,
+            figure: fig.name.into(),
+            object: fig.object_name(),
+            labels: render::Labels {
+                title: format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
+                subtitle: format!("{} = {:.2} m, N = {n}", ["x", "y", "z"][fig.fixed.0], fig.fixed.1),
+                u_name: names[0].clone(),
+                v_name: names[1].clone(),
+            },
+        })
+    })
+}

@@ -1,0 +1,370 @@
+//! `Hand` and `Object`: the crate's hand (with the names behind its indices) and an object
+//! with its pose and weight.
+
+use crate::errors::{guard, invalid, to_py};
+use forceflow::geometry::{Object, Shape};
+use forceflow::kinematics::Hand;
+use forceflow::math::{Isometry3, Point3, Real, Rotation3, Vector3};
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The names of a hand's actuators (command order) and of each finger's joints.
+#[derive(Clone, Debug)]
+pub struct Names {
+    /// Per actuator: the joints it drives, leader first.
+    pub actuators: Vec<Vec<String>>,
+    /// Per finger: its joints, proximal first.
+    pub fingers: Vec<Vec<String>>,
+}
+
+/// A hand: fingers, palm, actuators, and their names.
+#[pyclass(name = "Hand", module = "forceflow", frozen)]
+pub struct PyHand {
+    /// The hand.
+    pub hand: Arc<Hand>,
+    /// Its names.
+    pub names: Names,
+    /// Where it came from (`"paper"` or the URDF path), for reports.
+    pub name: String,
+}
+
+impl PyHand {
+    /// Actuator angles from a `{joint name: angle}` map (an actuator's leader, or any joint it
+    /// drives, which must then agree with the leader).
+    pub fn angles_from_names(&self, map: &std::collections::BTreeMap<String, Real>) -> PyResult<Vec<Real>> {
+        for k in map.keys() {
+            if !self.names.actuators.iter().flatten().any(|n| n == k) {
+                return Err(invalid(format!(
+                    "angles: {k:?} is no joint of an actuator of this hand (see Hand.actuator_names)"
+                )));
+            }
+        }
+        let acts = self.hand.actuators();
+        let mut q = Vec::with_capacity(acts.len());
+        for (a, names) in acts.iter().zip(&self.names.actuators) {
+            let lead = names
+                .iter()
+                .zip(a.drives())
+                .find_map(|(n, d)| map.get(n).map(|&v| (v - d.offset) / d.ratio))
+                .ok_or_else(|| invalid(format!("angles: no angle for actuator {:?}", names[0])))?;
+            for (n, d) in names.iter().zip(a.drives()) {
+                if let Some(&v) = map.get(n) {
+                    let expected = d.ratio * lead + d.offset;
+                    if (v - expected).abs() > 1e-9 * (1.0 + expected.abs()) {
+                        return Err(invalid(format!(
+                            "angles: {n:?} = {v} disagrees with its actuator {:?} (expected {expected})",
+                            names[0]
+                        )));
+                    }
+                }
+            }
+            q.push(lead);
+        }
+        Ok(q)
+    }
+}
+
+#[pymethods]
+impl PyHand {
+    /// A hand from a URDF file: every chain from the palm to a leaf link is a finger, mimic
+    /// joints couple into actuators. `palm` names the palm link (default: `palm`, else the
+    /// root), `palm_normal` is the palm's normal in that link's frame (default `+z`), and
+    /// `mesh_dir` the directory mesh paths resolve against (default: the file's).
+    #[staticmethod]
+    #[pyo3(signature = (path, palm=None, palm_normal=None, mesh_dir=None))]
+    fn from_urdf(
+        path: PathBuf,
+        palm: Option<String>,
+        palm_normal: Option<[Real; 3]>,
+        mesh_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let options = forceflow::urdf::UrdfOptions {
+                palm,
+                palm_normal: palm_normal.map(Vector3::from),
+                mesh_dir,
+                ..Default::default()
+            };
+            let h = forceflow::urdf::hand_from_urdf_file(&path, &options).map_err(to_py)?;
+            Ok(Self {
+                names: Names {
+                    actuators: h.actuators,
+                    fingers: h.fingers.into_iter().map(|f| f.joints).collect(),
+                },
+                hand: Arc::new(h.hand),
+                name: path
+                    .file_stem()
+                    .and_then(|s| s.to_str())
+                    .unwrap_or("hand")
+                    .to_string(),
+            })
+        })
+    }
+
+    /// The paper's hand: three fingers of two joints each (links 0.40 and 0.30 m, radius
+    /// 0.025 m), palm at the origin facing `-z`. Joint `k` of finger `i` is named
+    /// `f{i}_j{k}`; every joint is its own actuator.
+    #[staticmethod]
+    fn paper() -> Self {
+        let hand = forceflow::paper::hand();
+        let fingers: Vec<Vec<String>> = hand
+            .fingers()
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (0..f.links()).map(|k| format!("f{i}_j{k}")).collect())
+            .collect();
+        Self {
+            names: Names {
+                actuators: fingers.iter().flatten().map(|n| vec![n.clone()]).collect(),
+                fingers,
+            },
+            hand: Arc::new(hand),
+            name: "paper".into(),
+        }
+    }
+
+    /// The actuators' names in command order (each actuator by its leader joint).
+    #[getter]
+    fn actuator_names(&self) -> Vec<String> {
+        self.names.actuators.iter().map(|n| n[0].clone()).collect()
+    }
+
+    /// Per actuator, every joint it drives (leader first): a mimic group of a coupled hand.
+    #[getter]
+    fn actuator_joint_names(&self) -> Vec<Vec<String>> {
+        self.names.actuators.clone()
+    }
+
+    /// Per finger, its joints' names, proximal first.
+    #[getter]
+    fn finger_joint_names(&self) -> Vec<Vec<String>> {
+        self.names.fingers.clone()
+    }
+
+    /// Whether some actuator drives several joints (mimic joints).
+    #[getter]
+    fn coupled(&self) -> bool {
+        self.hand.is_coupled()
+    }
+
+    /// The palm plane's point and its normal (toward the object), world frame.
+    #[getter]
+    fn palm(&self) -> ([Real; 3], [Real; 3]) {
+        let (p, n) = (self.hand.palm_point(), self.hand.palm_normal());
+        ([p.x, p.y, p.z], [n.x, n.y, n.z])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Hand({:?}: {} fingers, {} actuators{})",
+            self.name,
+            self.names.fingers.len(),
+            self.names.actuators.len(),
+            if self.hand.is_coupled() { ", coupled" } else { "" }
+        )
+    }
+}
+
+/// An object: a solid with its pose in the hand frame and its weight force.
+#[pyclass(name = "Object", module = "forceflow", frozen)]
+#[derive(Clone)]
+pub struct PyObject_ {
+    /// The object.
+    pub object: Object,
+    /// A short description (`sphere:0.2`), for reports.
+    pub spec: String,
+}
+
+/// The pose of `position` and roll-pitch-yaw `rpy` (URDF's convention: `R = Rz(y) Ry(p) Rx(r)`).
+pub fn pose_of(position: [Real; 3], rpy: [Real; 3]) -> Isometry3 {
+    Isometry3::from_parts(
+        Point3::from(position).coords.into(),
+        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).into(),
+    )
+}
+
+fn placed(
+    shape: forceflow::Result<Shape>,
+    spec: String,
+    position: [Real; 3],
+    rpy: [Real; 3],
+    weight: [Real; 3],
+) -> PyResult<PyObject_> {
+    guard(|| {
+        let object = Object::try_new(
+            shape.map_err(to_py)?,
+            pose_of(position, rpy),
+            Vector3::from(weight),
+        )
+        .map_err(to_py)?;
+        Ok(PyObject_ { object, spec })
+    })
+}
+
+#[pymethods]
+impl PyObject_ {
+    /// A sphere of `radius` (m) centred at `position`.
+    #[staticmethod]
+    #[pyo3(signature = (radius, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    fn sphere(radius: Real, position: [Real; 3], rpy: [Real; 3], weight: [Real; 3]) -> PyResult<Self> {
+        placed(
+            Shape::sphere(radius),
+            format!("sphere:{radius}"),
+            position,
+            rpy,
+            weight,
+        )
+    }
+
+    /// The paper's tsuzumi (a drum: radius `r` at its middle, `R` at its ends, half-length
+    /// `h`), its axis along the object's `y`.
+    #[staticmethod]
+    #[pyo3(signature = (r, R=0.2, h=0.3, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    #[allow(non_snake_case)]
+    fn tsuzumi(
+        r: Real,
+        R: Real,
+        h: Real,
+        position: [Real; 3],
+        rpy: [Real; 3],
+        weight: [Real; 3],
+    ) -> PyResult<Self> {
+        placed(
+            Shape::tsuzumi(r, R, h),
+            format!("tsuzumi:{r}"),
+            position,
+            rpy,
+            weight,
+        )
+    }
+
+    /// A cylinder of `radius` and full `height` (m), its axis along the object's `y`.
+    #[staticmethod]
+    #[pyo3(signature = (radius, height, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    fn cylinder(
+        radius: Real,
+        height: Real,
+        position: [Real; 3],
+        rpy: [Real; 3],
+        weight: [Real; 3],
+    ) -> PyResult<Self> {
+        placed(
+            Shape::cylinder(radius, 0.5 * height),
+            format!("cylinder:{radius},{height}"),
+            position,
+            rpy,
+            weight,
+        )
+    }
+
+    /// A mesh: a file (STL, OBJ or COLLADA `.dae`) or a `(V, 3)` vertex array with a `(T, 3)`
+    /// triangle index array. Closed meshes are solids; the object frame is the mesh's.
+    #[staticmethod]
+    #[pyo3(signature = (path_or_vertices, triangles=None, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    fn mesh(
+        path_or_vertices: &Bound<'_, PyAny>,
+        triangles: Option<&Bound<'_, PyAny>>,
+        position: [Real; 3],
+        rpy: [Real; 3],
+        weight: [Real; 3],
+    ) -> PyResult<Self> {
+        if let Ok(path) = path_or_vertices.extract::<PathBuf>() {
+            if triangles.is_some() {
+                return Err(invalid(
+                    "Object.mesh: triangles go with a vertex array, not a file",
+                ));
+            }
+            let spec = format!("mesh:{}", path.display());
+            return placed(
+                guard(|| Ok(Shape::from_mesh_file(&path)))?,
+                spec,
+                position,
+                rpy,
+                weight,
+            );
+        }
+        let vertices: PyReadonlyArray2<'_, Real> = path_or_vertices
+            .extract()
+            .map_err(|_| invalid("Object.mesh: a file path, or a (V, 3) float64 vertex array"))?;
+        let tris = triangles.ok_or_else(|| invalid("Object.mesh: a vertex array needs triangles (T, 3)"))?;
+        let tris: PyReadonlyArray2<'_, i64> = tris
+            .extract()
+            .map_err(|_| invalid("Object.mesh: triangles must be a (T, 3) integer array"))?;
+        if vertices.shape()[1] != 3 || tris.shape()[1] != 3 {
+            return Err(invalid(format!(
+                "Object.mesh: vertices {:?} and triangles {:?} must both have 3 columns",
+                vertices.shape(),
+                tris.shape()
+            )));
+        }
+        let v = vertices.as_array();
+        let points: Vec<Point3> = v
+            .rows()
+            .into_iter()
+            .map(|r| Point3::new(r[0], r[1], r[2]))
+            .collect();
+        let n = points.len() as i64;
+        let mut t = Vec::with_capacity(tris.shape()[0]);
+        for r in tris.as_array().rows() {
+            if r.iter().any(|&i| i < 0 || i >= n) {
+                return Err(invalid(format!(
+                    "Object.mesh: triangle {:?} indexes past the {n} vertices",
+                    r.to_vec()
+                )));
+            }
+            t.push([r[0] as u32, r[1] as u32, r[2] as u32]);
+        }
+        let spec = format!("mesh:{} vertices", points.len());
+        placed(
+            guard(|| Ok(Shape::mesh(&points, &t)))?,
+            spec,
+            position,
+            rpy,
+            weight,
+        )
+    }
+
+    /// The same object at another pose.
+    #[pyo3(signature = (position, rpy=[0.0, 0.0, 0.0]))]
+    fn at(&self, position: [Real; 3], rpy: [Real; 3]) -> PyResult<Self> {
+        guard(|| {
+            let p = pose_of(position, rpy);
+            if !(position.iter().chain(&rpy).all(|x| x.is_finite())) {
+                return Err(invalid("Object.at: position and rpy must be finite"));
+            }
+            Ok(Self {
+                object: self
+                    .object
+                    .placed(&Point3::from(p.translation.vector), &p.rotation),
+                spec: self.spec.clone(),
+            })
+        })
+    }
+
+    /// The centre of gravity (the object frame's origin), world frame.
+    #[getter]
+    fn position(&self) -> [Real; 3] {
+        let t = self.object.pose().translation.vector;
+        [t.x, t.y, t.z]
+    }
+
+    /// The weight force `Mg` (N).
+    #[getter]
+    fn weight(&self) -> [Real; 3] {
+        let w = self.object.weight();
+        [w.x, w.y, w.z]
+    }
+
+    /// The object's bounding radius about its origin (m).
+    #[getter]
+    fn bounding_radius(&self) -> Real {
+        self.object.shape().bounding_radius()
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.position();
+        format!("Object({}, position=({}, {}, {}))", self.spec, p[0], p[1], p[2])
+    }
+}

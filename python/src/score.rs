@@ -1,0 +1,257 @@
+//! `score_grasps`: Theorem 1 for a dataset of grasps given as object poses, actuator angles and
+//! torque commands, on rayon with the GIL released; one bad row is a code in its row.
+
+use crate::analysis::{axis_result, code, directions, friction};
+use crate::errors::{guard, invalid, panic_text};
+use crate::model::{pose_of, PyHand, PyObject_};
+use forceflow::friction::FrictionModel;
+use forceflow::geometry::{posture_at, ContactOptions, Object};
+use forceflow::grasp::GraspState;
+use forceflow::kinematics::Hand;
+use forceflow::math::{Point3, Real, UnitVector3};
+use forceflow::sliding::Theorem1;
+use forceflow::wrench::{Method, Phi};
+use forceflow::Error;
+use numpy::ndarray::{Array1, Array2, ArrayView1, ArrayView2};
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+/// One scored grasp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// The grasp's status code ([`code`]).
+    pub status: i8,
+    /// Per axis: `+1`, `-1`, `0`.
+    pub slides: Vec<i8>,
+    /// Per axis: `{f^min}^min` (NaN without a verdict).
+    pub min_min: Vec<Real>,
+    /// Per axis: `{f^max}^max` (NaN without a verdict).
+    pub max_max: Vec<Real>,
+    /// Contacts of the posture (0 when there is none).
+    pub contacts: u32,
+}
+
+impl Row {
+    fn failed(status: i8, axes: usize) -> Self {
+        Self {
+            status,
+            slides: vec![0; axes],
+            min_min: vec![Real::NAN; axes],
+            max_max: vec![Real::NAN; axes],
+            contacts: 0,
+        }
+    }
+}
+
+/// The status of a row that stops at an error.
+fn error_code(e: &Error) -> i8 {
+    match e {
+        Error::Penetration { .. } => code::PENETRATION,
+        Error::CrossesPalm { .. } => code::OUTSIDE,
+        _ => code::ERROR,
+    }
+}
+
+/// What every row shares.
+pub struct Batch<'a> {
+    /// The hand.
+    pub hand: &'a Hand,
+    /// The objects rows index.
+    pub objects: Vec<Object>,
+    /// The friction model.
+    pub friction: FrictionModel,
+    /// Theorem 1's directions.
+    pub dirs: Vec<UnitVector3>,
+    /// Contact tolerance.
+    pub tolerance: Option<Real>,
+}
+
+impl Batch<'_> {
+    /// One grasp: object `index` at `pose` (x, y, z, roll, pitch, yaw), the hand at `angles`
+    /// under `torques`.
+    pub fn score(
+        &self,
+        index: i64,
+        pose: ArrayView1<'_, Real>,
+        angles: ArrayView1<'_, Real>,
+        torques: ArrayView1<'_, Real>,
+    ) -> Row {
+        let axes = self.dirs.len();
+        let Some(obj) = usize::try_from(index).ok().and_then(|i| self.objects.get(i)) else {
+            return Row::failed(code::ERROR, axes);
+        };
+        if !pose.iter().all(|x| x.is_finite()) {
+            return Row::failed(code::ERROR, axes);
+        }
+        let p = pose_of([pose[0], pose[1], pose[2]], [pose[3], pose[4], pose[5]]);
+        let obj = obj.placed(&Point3::from(p.translation.vector), &p.rotation);
+        let angles: Vec<Real> = angles.to_vec();
+        let torques: Vec<Real> = torques.to_vec();
+        let posture = self.hand.joint_angles(&angles).and_then(|q| {
+            posture_at(
+                self.hand,
+                &obj,
+                &q,
+                &ContactOptions {
+                    tolerance: self.tolerance,
+                    palm_contact: false,
+                },
+            )
+        });
+        let posture = match posture {
+            Ok(p) => p,
+            Err(e) => return Row::failed(error_code(&e), axes),
+        };
+        let contacts = posture.contacts.iter().map(Vec::len).sum::<usize>() + posture.palm.len();
+        let phi = GraspState::for_hand(
+            self.hand,
+            posture,
+            &torques,
+            self.friction,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+        .and_then(|s| Phi::new(&s));
+        let phi = match phi {
+            Ok(phi) => phi,
+            Err(e) => return Row::failed(error_code(&e), axes),
+        };
+        let mut t = Theorem1::new(&self.dirs);
+        t.add(&phi, Method::Auto);
+        let per_axis: Vec<(i8, i8, Real, Real)> = t.outcomes().iter().map(axis_result).collect();
+        // The row's status: its worst axis (infeasible, then undetermined, then unbounded).
+        let rank = |c: i8| match c {
+            code::INFEASIBLE => 3,
+            code::UNDETERMINED => 2,
+            code::UNBOUNDED => 1,
+            code::OK => 0,
+            _ => 4,
+        };
+        let status = per_axis
+            .iter()
+            .map(|a| a.0)
+            .max_by_key(|&c| rank(c))
+            .unwrap_or(code::OK);
+        Row {
+            status,
+            slides: per_axis.iter().map(|a| a.1).collect(),
+            min_min: per_axis.iter().map(|a| a.2).collect(),
+            max_max: per_axis.iter().map(|a| a.3).collect(),
+            contacts: contacts as u32,
+        }
+    }
+
+    /// Every row, in order, on the current rayon pool (each row independent: the same result
+    /// for any thread count); a panic in a row is that row's error code.
+    pub fn score_all(
+        &self,
+        index: ArrayView1<'_, i64>,
+        poses: ArrayView2<'_, Real>,
+        angles: ArrayView2<'_, Real>,
+        torques: ArrayView2<'_, Real>,
+    ) -> Vec<Row> {
+        let axes = self.dirs.len();
+        (0..index.len())
+            .into_par_iter()
+            .with_min_len(64)
+            .map(|i| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    self.score(index[i], poses.row(i), angles.row(i), torques.row(i))
+                }))
+                .unwrap_or_else(|p| {
+                    let _ = panic_text(&*p);
+                    Row::failed(code::ERROR, axes)
+                })
+            })
+            .collect()
+    }
+}
+
+/// Scores `N` grasps: `object_index` `(N,)` into `objects`, `poses` `(N, 6)` (x, y, z, roll,
+/// pitch, yaw of the object in the hand frame), `angles` and `torques` `(N, actuators)`.
+/// Returns a dict of arrays: `status` `(N,)` int8, `slides` `(N, k)` int8, `min_min` and
+/// `max_max` `(N, k)` float64 (`k` axes), `contacts` `(N,)` int32.
+#[pyfunction]
+#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn score_grasps<'py>(
+    py: Python<'py>,
+    hand: &PyHand,
+    objects: Vec<PyRef<'py, PyObject_>>,
+    object_index: PyReadonlyArray1<'py, i64>,
+    poses: PyReadonlyArray2<'py, Real>,
+    angles: PyReadonlyArray2<'py, Real>,
+    torques: PyReadonlyArray2<'py, Real>,
+    mu: Option<Real>,
+    edges: usize,
+    cone: &str,
+    axes: &str,
+    tolerance: Option<Real>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let n = object_index.len();
+        let acts = hand.hand.actuators().len();
+        let check = |what: &str, shape: &[usize], cols: usize| {
+            if shape != [n, cols] {
+                Err(invalid(format!(
+                    "{what}: shape {shape:?}, expected ({n}, {cols})"
+                )))
+            } else {
+                Ok(())
+            }
+        };
+        check("poses", poses.shape(), 6)?;
+        check("angles", angles.shape(), acts)?;
+        check("torques", torques.shape(), acts)?;
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(invalid(format!("tolerance {t}: positive and finite")));
+            }
+        }
+        if threads == Some(0) {
+            return Err(invalid("threads: at least 1"));
+        }
+        let batch = Batch {
+            hand: &hand.hand,
+            objects: objects.iter().map(|o| o.object.clone()).collect(),
+            friction: friction(mu, edges, cone)?,
+            dirs: directions(axes)?,
+            tolerance,
+        };
+        let (index, poses, angles, torques) = (
+            object_index.as_array(),
+            poses.as_array(),
+            angles.as_array(),
+            torques.as_array(),
+        );
+        let rows = py.detach(|| match threads {
+            None => Ok(batch.score_all(index, poses, angles, torques)),
+            Some(t) => rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map(|pool| pool.install(|| batch.score_all(index, poses, angles, torques))),
+        });
+        let rows = rows.map_err(|e| invalid(format!("threads: {e}")))?;
+        let k = batch.dirs.len();
+        let grid = |f: &dyn Fn(&Row) -> &[Real]| Array2::from_shape_fn((n, k), |(i, j)| f(&rows[i])[j]);
+        let out = PyDict::new(py);
+        out.set_item(
+            "status",
+            Array1::from_iter(rows.iter().map(|r| r.status)).into_pyarray(py),
+        )?;
+        out.set_item(
+            "slides",
+            Array2::from_shape_fn((n, k), |(i, j)| rows[i].slides[j]).into_pyarray(py),
+        )?;
+        out.set_item("min_min", grid(&|r| &r.min_min).into_pyarray(py))?;
+        out.set_item("max_max", grid(&|r| &r.max_max).into_pyarray(py))?;
+        out.set_item(
+            "contacts",
+            Array1::from_iter(rows.iter().map(|r| r.contacts as i32)).into_pyarray(py),
+        )?;
+        Ok(out)
+    })
+}
