@@ -3,6 +3,9 @@
 //!
 //! `cargo run --release --example bench_report [-- --json] [--n N] [--reps R]`
 //!
+//! With `--chain` it prints only `{"chain_us": T}`: one grasp of the paper hand at given angles
+//! (posture, Phi, Theorem 1 along x, y, z), the reference of the Python package's speed rows.
+//!
 //! For fig8b and fig12 at N = 40 it prints cells, the total time on the fast path (best of R
 //! runs, one thread), on the clarabel path (one run, one thread), their ratio, the time per cell,
 //! and the fast path on all threads. It then times torque synthesis on the concave tsuzumi: one
@@ -96,8 +99,57 @@ fn time_coupled(one: &rayon::ThreadPool, reps: usize, figure: &str) -> (f64, f64
     (bh8, paper_ms)
 }
 
+/// One grasp of the paper hand at given angles, as `score_grasps` and the Python package's
+/// single calls do it: `posture_at`, the grasp state of one torque per actuator, Phi and
+/// Theorem 1 along x, y, z. Best of `reps` runs of `iters` grasps, one thread: us per grasp.
+fn time_chain(iters: usize, reps: usize) -> f64 {
+    use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
+    use forceflow::grasp::GraspState;
+    use forceflow::sliding::Theorem1;
+    use forceflow::wrench::Phi;
+    let hand = paper::hand();
+    let obj = paper::sphere(Point3::new(0.02, 0.04, -0.25));
+    let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+        panic!("the paper sphere is enveloped")
+    };
+    let torques: Vec<f64> = paper::torques().concat();
+    let dirs = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+    let one = || {
+        let posture = posture_at(&hand, &obj, &p.angles, &ContactOptions::default()).expect("the posture");
+        let state = GraspState::for_hand(
+            &hand,
+            posture,
+            &torques,
+            paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+        .expect("a valid state");
+        let phi = Phi::new(&state).expect("a valid Phi");
+        let mut t = Theorem1::new(&dirs);
+        t.add(&phi, Method::Auto);
+        t.outcome(2).verdict().map_or(0.0, |v| v.min_min)
+    };
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            let mut sink = 0.0;
+            for _ in 0..iters {
+                sink += one();
+            }
+            std::hint::black_box(sink);
+            t.elapsed().as_secs_f64() * 1e6 / iters as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--chain") {
+        // The Python package's speed reference (python/bench_python.py): JSON on one line.
+        println!("{{\"chain_us\": {:.3}}}", time_chain(20_000, 5));
+        return;
+    }
     let json = args.iter().any(|a| a == "--json");
     let get = |name: &str, default: usize| {
         args.iter()

@@ -199,8 +199,9 @@ impl Theorem1 {
         t
     }
 
-    /// Starts over with `directions` (unit vectors), keeping the storage.
-    pub(crate) fn reset(&mut self, directions: impl Iterator<Item = Vector3>) {
+    /// Starts over with `directions` (unit vectors), keeping the storage: an accumulator
+    /// reused across many grasps allocates nothing once its buffers have grown.
+    pub fn reset(&mut self, directions: impl Iterator<Item = Vector3>) {
         self.dirs.clear();
         for e in directions {
             let d = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);

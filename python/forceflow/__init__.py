@@ -10,7 +10,7 @@ sliding test, force-flow diagrams, and ``score_grasps`` for grasp datasets. See
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -26,7 +26,19 @@ from ._errors import (
     TooLargeError,
     UrdfError,
 )
-from ._forceflow import Diagram, Hand, Object, Outside, Phi, Posture, paper_figure
+from ._forceflow import (
+    Diagram,
+    Hand,
+    Object,
+    Outside,
+    Phi,
+    Posture,
+    envelop,
+    force_flow,
+    paper_figure,
+    posture_at,
+    sliding_test,
+)
 
 __all__ = [
     "STATUS",
@@ -65,28 +77,6 @@ STATUS: Dict[str, int] = {
     "undetermined": 5,
     "error": 6,
 }
-_STATUS_NAMES = {v: k for k, v in STATUS.items()}
-
-
-def envelop(hand: Hand, obj: Object, tip_contacts: bool = False) -> Union[Posture, Outside]:
-    """Closes ``hand`` onto ``obj`` by the paper's closing rule: a :class:`Posture`, or an
-    :class:`Outside` (falsy) whose ``reason`` says why the position is outside U_G."""
-    return _forceflow.envelop_(hand, obj, tip_contacts)
-
-
-def posture_at(
-    hand: Hand,
-    obj: Object,
-    angles: Union[npt.ArrayLike, Mapping[str, float]],
-    tolerance: Optional[float] = None,
-) -> Posture:
-    """The posture of ``hand`` at ``angles`` (one per actuator in ``hand.actuator_names``
-    order, or a ``{joint name: angle}`` dict) around ``obj``. Every link within ``tolerance``
-    (m; default 1e-3 of the object's bounding radius) touches. Raises
-    :class:`PenetrationError` when a link, or the object through the palm, goes deeper."""
-    if isinstance(angles, Mapping):
-        return _forceflow.posture_at_(hand, obj, dict(angles), tolerance)
-    return _forceflow.posture_at_(hand, obj, _vector(angles, "angles"), tolerance)
 
 
 def phi_extremes(snapshot_json: str) -> Dict[str, Any]:
@@ -95,52 +85,6 @@ def phi_extremes(snapshot_json: str) -> Dict[str, Any]:
     ``None`` for an infinite side)."""
     result: Dict[str, Any] = json.loads(_forceflow.phi_extremes_json(snapshot_json))
     return result
-
-
-def sliding_test(phis: Union[Phi, Iterable[Phi]], axes: str = "xyz") -> Dict[str, Any]:
-    """Theorem 1 over the Phis of an orientation set along the world force ``axes``.
-
-    Returns per axis (arrays of ``len(axes)``): ``slides`` (int8: +1, -1, or 0 when no
-    sliding is guaranteed), ``min_min`` and ``max_max`` ({f^min}^min and {f^max}^max, N;
-    NaN without a verdict), ``status`` (int8 codes of :data:`STATUS`) and ``status_names``.
-    """
-    items = [phis] if isinstance(phis, Phi) else list(phis)
-    rows = _forceflow.sliding_test_raw(items, axes)
-    status = np.array([r[0] for r in rows], dtype=np.int8)
-    return {
-        "axes": axes,
-        "slides": np.array([r[1] for r in rows], dtype=np.int8),
-        "min_min": np.array([r[2] for r in rows], dtype=np.float64),
-        "max_max": np.array([r[3] for r in rows], dtype=np.float64),
-        "status": status,
-        "status_names": [_STATUS_NAMES[int(c)] for c in status],
-    }
-
-
-def force_flow(
-    hand: Hand,
-    obj: Object,
-    plane: str = "xy",
-    at: float = -0.22,
-    range: Sequence[float] = (-0.1, 0.1, -0.15, 0.15),
-    n: int = 40,
-    torques: Optional[npt.ArrayLike] = None,
-    mu: Optional[float] = None,
-    edges: int = 8,
-    cone: str = "inscribed",
-    tip_contacts: bool = False,
-) -> Diagram:
-    """The force-flow diagram of ``hand`` around ``obj`` on ``plane`` (``"xy"``, ``"xz"``,
-    ``"yz"``) at offset ``at`` over ``range = (u0, u1, v0, v1)``, ``n`` points per axis,
-    under ``torques`` (one per actuator, N m)."""
-    if torques is None:
-        raise InvalidInputError("force_flow: torques (one per actuator) are required")
-    r = tuple(float(x) for x in range)
-    if len(r) != 4:
-        raise InvalidInputError(f"range: four numbers (u0, u1, v0, v1), got {len(r)}")
-    return _forceflow.force_flow_(
-        hand, obj, plane, float(at), r, int(n), _vector(torques, "torques"), mu, edges, cone, tip_contacts
-    )
 
 
 def project(snapshot_json: str, axes: str = "fx,fz") -> Dict[str, Any]:
@@ -195,16 +139,6 @@ def score_grasps(
         tolerance,
         threads,
     )
-
-
-def _vector(x: npt.ArrayLike, what: str) -> List[float]:
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise InvalidInputError(f"{what}: not an array of numbers ({e})") from None
-    if a.ndim != 1:
-        raise InvalidInputError(f"{what}: shape {a.shape}, expected one dimension")
-    return [float(v) for v in a]
 
 
 def _matrix(x: npt.ArrayLike, what: str) -> npt.NDArray[np.float64]:

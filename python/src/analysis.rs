@@ -10,7 +10,7 @@ use forceflow::math::{Real, UnitVector3, Vector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
-use numpy::{PyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;
@@ -31,6 +31,46 @@ pub mod code {
     pub const UNDETERMINED: i8 = 5;
     /// Input the row cannot use (a NaN, a bad index) or a numerical failure.
     pub const ERROR: i8 = 6;
+
+    /// The names of the codes, in order (`forceflow.STATUS`).
+    pub const NAMES: [&str; 7] = [
+        "ok",
+        "outside",
+        "penetration",
+        "infeasible",
+        "unbounded",
+        "undetermined",
+        "error",
+    ];
+
+    /// The name of a code.
+    #[must_use]
+    pub fn name(c: i8) -> &'static str {
+        usize::try_from(c)
+            .ok()
+            .and_then(|i| NAMES.get(i))
+            .copied()
+            .unwrap_or("error")
+    }
+}
+
+/// A float vector from a 1-D float64 numpy array (no copy through Python objects) or any
+/// sequence of numbers.
+pub fn vec_of(x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
+    if let Ok(a) = x.extract::<PyReadonlyArray1<'_, Real>>() {
+        return a
+            .as_slice()
+            .map(<[Real]>::to_vec)
+            .or_else(|_| Ok(a.as_array().to_vec()));
+    }
+    if let Ok(a) = x.extract::<numpy::PyReadonlyArrayDyn<'_, Real>>() {
+        return Err(invalid(format!(
+            "{what}: shape {:?}, expected one dimension",
+            a.shape()
+        )));
+    }
+    x.extract::<Vec<Real>>()
+        .map_err(|_| invalid(format!("{what}: a sequence of numbers")))
 }
 
 /// The friction model of `mu` (default `tan 10 deg`, the paper's), `edges` and `cone`.
@@ -203,8 +243,15 @@ impl PyPosture {
     /// The posture with `torques` (one per actuator, N m) and the friction model as a
     /// snapshot: JSON text in the format of `docs/formats.md`, the input of the Rust tools.
     #[pyo3(signature = (torques, mu=None, edges=8, cone="inscribed"))]
-    fn snapshot(&self, torques: Vec<Real>, mu: Option<Real>, edges: usize, cone: &str) -> PyResult<String> {
+    fn snapshot(
+        &self,
+        torques: &Bound<'_, PyAny>,
+        mu: Option<Real>,
+        edges: usize,
+        cone: &str,
+    ) -> PyResult<String> {
         guard(|| {
+            let torques = vec_of(torques, "torques")?;
             let state = self.state(&torques, friction(mu, edges, cone)?)?;
             Ok(Snapshot::from_state(&state).to_json())
         })
@@ -225,7 +272,7 @@ impl PyPosture {
 
 /// Closes the hand onto the object by the paper's closing rule (each joint turns until its
 /// link touches): a `Posture`, or an `Outside` with the reason.
-#[pyfunction]
+#[pyfunction(name = "envelop")]
 #[pyo3(signature = (hand, obj, tip_contacts=false))]
 pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bool) -> PyResult<Py<PyAny>> {
     guard(|| {
@@ -267,15 +314,13 @@ pub fn actuator_angles(hand: &PyHand, angles: &Bound<'_, PyAny>) -> PyResult<Vec
             .map_err(|_| invalid("angles: a dict maps joint names (str) to angles (float)"))?;
         return hand.angles_from_names(&map);
     }
-    angles
-        .extract::<Vec<Real>>()
-        .map_err(|_| invalid("angles: an array of one angle per actuator, or a {joint name: angle} dict"))
+    vec_of(angles, "angles (one per actuator, or a {joint name: angle} dict)")
 }
 
 /// The posture at given angles (one per actuator, or a `{joint name: angle}` dict): every link
 /// within `tolerance` (m; default 1e-3 of the object's bounding radius) of the object touches
 /// it. Raises `PenetrationError` when a link, or the object through the palm, goes deeper.
-#[pyfunction]
+#[pyfunction(name = "posture_at")]
 #[pyo3(signature = (hand, obj, angles, tolerance=None))]
 pub fn posture_at_(
     py: Python<'_>,
@@ -427,25 +472,47 @@ pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String
     })
 }
 
-/// Theorem 1 over the orientations' Phis along the world force `axes`: per axis `(code,
-/// slides, min_min, max_max)`.
+/// Theorem 1 over the Phis of an orientation set (one `Phi` or a list) along the world
+/// force `axes`: a dict of per-axis arrays `slides` (int8 +1, -1, 0), `min_min`, `max_max`
+/// (N; NaN without a verdict), `status` (int8 codes) and `status_names`.
 #[pyfunction]
 #[pyo3(signature = (phis, axes="xyz"))]
-pub fn sliding_test_raw(
-    py: Python<'_>,
-    phis: Vec<Py<PyPhi>>,
+pub fn sliding_test<'py>(
+    py: Python<'py>,
+    phis: &Bound<'py, PyAny>,
     axes: &str,
-) -> PyResult<Vec<(i8, i8, Real, Real)>> {
+) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let dirs = directions(axes)?;
-        let phis: Vec<&Phi> = phis.iter().map(|p| &p.get().phi).collect();
-        Ok(py.detach(|| {
+        let list: Vec<Py<PyPhi>> = if let Ok(one) = phis.extract::<Py<PyPhi>>() {
+            vec![one]
+        } else {
+            phis.try_iter()
+                .and_then(|it| {
+                    it.map(|p| p.and_then(|p| p.extract::<Py<PyPhi>>().map_err(Into::into)))
+                        .collect()
+                })
+                .map_err(|_| invalid("sliding_test: a Phi or an iterable of Phi"))?
+        };
+        let refs: Vec<&Phi> = list.iter().map(|p| &p.get().phi).collect();
+        let rows: Vec<(i8, i8, Real, Real)> = py.detach(|| {
             let mut t = Theorem1::new(&dirs);
-            for phi in phis {
+            for phi in refs {
                 t.add(phi, Method::Auto);
             }
             t.outcomes().iter().map(axis_result).collect()
-        }))
+        });
+        let out = PyDict::new(py);
+        out.set_item("axes", axes)?;
+        out.set_item("slides", PyArray1::from_iter(py, rows.iter().map(|r| r.1)))?;
+        out.set_item("min_min", PyArray1::from_iter(py, rows.iter().map(|r| r.2)))?;
+        out.set_item("max_max", PyArray1::from_iter(py, rows.iter().map(|r| r.3)))?;
+        out.set_item("status", PyArray1::from_iter(py, rows.iter().map(|r| r.0)))?;
+        out.set_item(
+            "status_names",
+            rows.iter().map(|r| code::name(r.0)).collect::<Vec<_>>(),
+        )?;
+        Ok(out)
     })
 }
 

@@ -64,7 +64,7 @@ impl PyDiagram {
 /// each cell's) on the plane `plane` (`"xy"`, `"xz"` or `"yz"`) at offset `at` along its
 /// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
 /// actuator, N m).
-#[pyfunction]
+#[pyfunction(name = "force_flow")]
 #[pyo3(signature = (hand, obj, plane="xy", at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn force_flow_(
@@ -75,7 +75,7 @@ pub fn force_flow_(
     at: Real,
     range: (Real, Real, Real, Real),
     n: usize,
-    torques: Option<Vec<Real>>,
+    torques: Option<&Bound<'_, PyAny>>,
     mu: Option<Real>,
     edges: usize,
     cone: &str,
@@ -90,6 +90,7 @@ pub fn force_flow_(
         };
         let torques =
             torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
+        let torques = crate::analysis::vec_of(torques, "torques")?;
         let fr = friction(mu, edges, cone)?;
         let scene = Scene {
             hand: (*hand.hand).clone(),
@@ -159,7 +160,12 @@ pub fn paper_figure(py: Python<'_>, name: &str, n: usize) -> PyResult<PyDiagram>
             object: fig.object_name(),
             labels: render::Labels {
                 title: format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
-                subtitle: format!("{} = {:.2} m, N = {n}", ["x", "y", "z"][fig.fixed.0], fig.fixed.1),
+                // As `paper_figures` labels them, so that the SVG is the one in docs/.
+                subtitle: format!(
+                    "{} = {:.2} m, N = {n}, tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
+                    ["x", "y", "z"][fig.fixed.0],
+                    fig.fixed.1
+                ),
                 u_name: names[0].clone(),
                 v_name: names[1].clone(),
             },

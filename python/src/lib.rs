@@ -24,7 +24,7 @@ fn _forceflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::envelop_, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::posture_at_, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::phi_extremes_json, m)?)?;
-    m.add_function(wrap_pyfunction!(analysis::sliding_test_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::sliding_test, m)?)?;
     m.add_function(wrap_pyfunction!(score::score_grasps, m)?)?;
     m.add_function(wrap_pyfunction!(diagram::force_flow_, m)?)?;
     m.add_function(wrap_pyfunction!(diagram::paper_figure, m)?)?;

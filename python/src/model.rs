@@ -125,6 +125,33 @@ impl PyHand {
         }
     }
 
+    /// This hand with the actuators named in `held` (`{actuator name: angle}`) held at those
+    /// angles: closings (`envelop`, `force_flow`) leave them there, and Phi holds their joints
+    /// in position (their torques are free; their entries of a command are unused).
+    fn with_held(&self, held: std::collections::BTreeMap<String, Real>) -> PyResult<Self> {
+        guard(|| {
+            let mut hand = (*self.hand).clone();
+            for (name, q) in &held {
+                let a = self
+                    .names
+                    .actuators
+                    .iter()
+                    .position(|n| &n[0] == name)
+                    .ok_or_else(|| {
+                        invalid(format!(
+                            "with_held: {name:?} is no actuator (see Hand.actuator_names)"
+                        ))
+                    })?;
+                hand = hand.with_held(a, *q).map_err(to_py)?;
+            }
+            Ok(Self {
+                hand: Arc::new(hand),
+                names: self.names.clone(),
+                name: self.name.clone(),
+            })
+        })
+    }
+
     /// The actuators' names in command order (each actuator by its leader joint).
     #[getter]
     fn actuator_names(&self) -> Vec<String> {

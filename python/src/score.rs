@@ -54,6 +54,14 @@ fn error_code(e: &Error) -> i8 {
     }
 }
 
+/// Storage a thread reuses from row to row (no allocation once grown): Phi and Theorem 1's
+/// accumulator. Reuse does not change a result.
+#[derive(Default)]
+pub struct Scratch {
+    phi: Option<Phi>,
+    theorem1: Theorem1,
+}
+
 /// What every row shares.
 pub struct Batch<'a> {
     /// The hand.
@@ -73,6 +81,7 @@ impl Batch<'_> {
     /// under `torques`.
     pub fn score(
         &self,
+        scratch: &mut Scratch,
         index: i64,
         pose: ArrayView1<'_, Real>,
         angles: ArrayView1<'_, Real>,
@@ -105,21 +114,31 @@ impl Batch<'_> {
             Err(e) => return Row::failed(error_code(&e), axes),
         };
         let contacts = posture.contacts.iter().map(Vec::len).sum::<usize>() + posture.palm.len();
-        let phi = GraspState::for_hand(
+        let state = match GraspState::for_hand(
             self.hand,
             posture,
             &torques,
             self.friction,
             obj.weight(),
             obj.center_of_gravity(),
-        )
-        .and_then(|s| Phi::new(&s));
-        let phi = match phi {
-            Ok(phi) => phi,
+        ) {
+            Ok(s) => s,
             Err(e) => return Row::failed(error_code(&e), axes),
         };
-        let mut t = Theorem1::new(&self.dirs);
-        t.add(&phi, Method::Auto);
+        let phi = match &mut scratch.phi {
+            Some(phi) => phi.rebuild(&state).map(|()| &*phi),
+            None => Phi::new(&state).map(|phi| &*scratch.phi.insert(phi)),
+        };
+        let phi = match phi {
+            Ok(phi) => phi,
+            Err(e) => {
+                scratch.phi = None;
+                return Row::failed(error_code(&e), axes);
+            }
+        };
+        let t = &mut scratch.theorem1;
+        t.reset(self.dirs.iter().map(|e| e.into_inner()));
+        t.add(phi, Method::Auto);
         let per_axis: Vec<(i8, i8, Real, Real)> = t.outcomes().iter().map(axis_result).collect();
         // The row's status: its worst axis (infeasible, then undetermined, then unbounded).
         let rank = |c: i8| match c {
@@ -156,12 +175,14 @@ impl Batch<'_> {
         (0..index.len())
             .into_par_iter()
             .with_min_len(64)
-            .map(|i| {
+            .map_init(Scratch::default, |scratch, i| {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    self.score(index[i], poses.row(i), angles.row(i), torques.row(i))
+                    self.score(scratch, index[i], poses.row(i), angles.row(i), torques.row(i))
                 }))
                 .unwrap_or_else(|p| {
                     let _ = panic_text(&*p);
+                    // The scratch may be half-written: start the next row afresh.
+                    *scratch = Scratch::default();
                     Row::failed(code::ERROR, axes)
                 })
             })

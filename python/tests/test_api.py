@@ -1,0 +1,190 @@
+"""Every function of the package against the Rust crate's own output for the same case: the
+command-line tools' JSON, the paper figures in docs/, and the shipped snapshots."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import forceflow as ff
+from conftest import DATA, HANDS, REPO, tool, tool_json
+
+BH8 = str(HANDS / "bh8_class.urdf")
+PAPER_URDF = str(HANDS / "paper_hand.urdf")
+
+
+def test_hand_names_match_the_grasp_listing() -> None:
+    for path in (BH8, str(HANDS / "allegro_class.urdf"), PAPER_URDF):
+        listing = tool_json("grasp", "--hand", path, "--list")
+        hand = ff.Hand.from_urdf(path)
+        assert hand.actuator_names == [a["names"][0] for a in listing["actuators"]]
+        assert hand.actuator_joint_names == [a["names"] for a in listing["actuators"]]
+        assert hand.finger_joint_names == [f["joints"] for f in listing["fingers"]]
+        assert hand.coupled == listing["coupled"]
+
+
+def test_paper_hand() -> None:
+    hand = ff.Hand.paper()
+    assert hand.actuator_names == ["f0_j0", "f0_j1", "f1_j0", "f1_j1", "f2_j0", "f2_j1"]
+    assert hand.finger_joint_names == [["f0_j0", "f0_j1"], ["f1_j0", "f1_j1"], ["f2_j0", "f2_j1"]]
+    np.testing.assert_array_equal(ff.paper_torques(), [0.5, 0.1] * 3)
+    point, normal = hand.palm
+    assert point == [0.0, 0.0, 0.0] and normal == [0.0, 0.0, -1.0]
+
+
+@pytest.mark.parametrize(
+    "spec,obj",
+    [
+        ("sphere:0.035", lambda p: ff.Object.sphere(0.035, position=p)),
+        ("cylinder:0.03,0.12", lambda p: ff.Object.cylinder(0.03, 0.12, position=p)),
+    ],
+)
+def test_envelop_snapshot_equals_the_grasp_tool(spec: str, obj: object) -> None:
+    p_g = (0.0, 0.005, 0.11)
+    args = ["--hand", BH8, "--object", spec, "--p-g=0,0.005,0.11", "--torques=0,0.3,0.3,0.3"]
+    args += ["--angles=0,_,_,_", "--tip-contacts"]
+    rust = tool_json("grasp", *args)
+    hand = ff.Hand.from_urdf(BH8).with_held({ff.Hand.from_urdf(BH8).actuator_names[0]: 0.0})
+    post = ff.envelop(hand, obj(p_g), tip_contacts=True)  # type: ignore[operator]
+    if "outside" in rust:
+        assert isinstance(post, ff.Outside) and post.reason == rust["outside"]
+        return
+    assert isinstance(post, ff.Posture)
+    assert json.loads(post.snapshot([0, 0.3, 0.3, 0.3])) == rust
+
+
+def test_posture_at_equals_the_grasp_tool() -> None:
+    hand = ff.Hand.paper()
+    obj = ff.Object.tsuzumi(0.1, position=(0.02, 0.04, -0.22))
+    post = ff.envelop(hand, obj)
+    assert isinstance(post, ff.Posture)
+    q = post.angles
+    angles = ",".join(repr(float(x)) for x in q)
+    rust = tool_json(
+        "grasp", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--p-g=0.02,0.04,-0.22",
+        f"--angles={angles}", "--torques=0.5,0.1,0.5,0.1,0.5,0.1",
+    )
+    urdf_hand = ff.Hand.from_urdf(PAPER_URDF)
+    at = ff.posture_at(urdf_hand, obj, q)
+    assert json.loads(at.snapshot(ff.paper_torques())) == rust
+    # The same posture from a {joint name: angle} dict.
+    named = ff.posture_at(urdf_hand, obj, dict(zip(urdf_hand.actuator_names, q.tolist())))
+    assert named.snapshot(ff.paper_torques()) == at.snapshot(ff.paper_torques())
+    np.testing.assert_allclose(at.angles, q, rtol=0, atol=1e-15)
+    c = at.contacts
+    assert c.dtype.names == ("finger", "link", "point", "normal")
+    assert len(c) == at.contact_count == sum(len(f["contacts"]) for f in rust["fingers"])
+    for f, finger in enumerate(rust["fingers"]):
+        mine = c[c["finger"] == f]
+        for row, contact in zip(mine, finger["contacts"]):
+            assert row["link"] == contact["link"]
+            np.testing.assert_allclose(row["point"], contact["point"], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(row["normal"], contact["normal"], rtol=0, atol=1e-12)
+
+
+SNAPSHOTS = sorted(p.name for p in DATA.glob("*.json"))
+
+
+@pytest.mark.parametrize("name", SNAPSHOTS)
+def test_phi_extremes_equal_the_tool_on_the_shipped_snapshots(name: str) -> None:
+    text = (DATA / name).read_text()
+    out = tool("phi_extremes", stdin=text)
+    if out.returncode == 2:
+        with pytest.raises(ff.InvalidInputError):
+            ff.phi_extremes(text)
+        return
+    rust = json.loads(out.stdout)
+    assert ff.phi_extremes(text) == rust
+    assert json.loads(ff.Phi.from_snapshot(text).extremes_json()) == rust
+
+
+@pytest.mark.parametrize("name", ["paper_sphere.json", "paper_tsuzumi.json", "palm_unbounded.json", "infeasible.json"])
+def test_support_agrees_with_the_extremes(name: str) -> None:
+    text = (DATA / name).read_text()
+    ext = ff.phi_extremes(text)
+    phi = ff.Phi.from_snapshot(text)
+    dirs = np.vstack([np.eye(6), -np.eye(6)])
+    values, status = phi.support(dirs), phi.support_status(dirs)
+    if ext["status"] == "infeasible":
+        assert np.isnan(values).all() and (status == ff.STATUS["infeasible"]).all()
+        return
+    highs = ext["force_max"] + ext["moment_max"]
+    lows = ext["force_min"] + ext["moment_min"]
+    for k in range(6):
+        for v, s, ref, sign in ((values[k], status[k], highs[k], 1.0), (values[6 + k], status[6 + k], lows[k], -1.0)):
+            if ref is None:
+                assert math.isnan(v) and s == ff.STATUS["unbounded"]
+            else:
+                assert s == 0 and v == pytest.approx(sign * ref, rel=1e-9, abs=1e-12)
+
+
+def test_projection_equals_the_tool() -> None:
+    text = (DATA / "paper_sphere.json").read_text()
+    for axes in ("fx,fz", "fx,fy,fz"):
+        assert ff.project(text, axes) == tool_json("phi_projection", "--axes", axes, stdin=text)
+
+
+FIG12 = ff.paper_figure("fig12")
+
+
+def _fig12() -> dict:  # type: ignore[type-arg]
+    return json.loads(FIG12.to_json())  # type: ignore[no-any-return]
+
+
+def test_paper_figures_equal_docs() -> None:
+    # docs/ holds the figures the README's main command writes; the package draws the same.
+    assert FIG12.svg() == (REPO / "docs" / "fig12.svg").read_text()
+    assert ff.paper_figure("fig8b").svg() == (REPO / "docs" / "fig8b.svg").read_text()
+    counts = _fig12()["counts"]
+    assert sum(counts.values()) == 1600 and FIG12.n == 40
+
+
+def test_force_flow_reproduces_fig12_cell_for_cell() -> None:
+    d = ff.force_flow(
+        ff.Hand.paper(), ff.Object.tsuzumi(0.1), plane="xy", at=-0.22,
+        range=(-0.10, 0.10, -0.15, 0.15), n=40, torques=ff.paper_torques(),
+    )
+    mine, ref = json.loads(d.to_json()), _fig12()
+    assert mine["cells"] == ref["cells"] and mine["counts"] == ref["counts"]
+    assert d.counts() == ref["counts"]
+    assert "<svg" in d.svg() and d._repr_svg_() == d.svg()
+
+
+def test_sliding_test_equals_the_figure_cells() -> None:
+    hand, t = ff.Hand.paper(), ff.paper_torques()
+    cells = _fig12()["cells"][::37]
+    checked = 0
+    for cell in cells:
+        post = ff.envelop(hand, ff.Object.tsuzumi(0.1, position=cell["p_g"]))
+        if cell["state"] == "outside":
+            assert isinstance(post, ff.Outside) and post.reason == cell["reason"]
+            continue
+        assert isinstance(post, ff.Posture)
+        r = ff.sliding_test(ff.Phi(post, t), axes="xyz")
+        if cell["state"] == "no_equilibrium":
+            assert list(r["status_names"]) == ["infeasible"] * 3
+            continue
+        assert cell["state"] == "flow"
+        np.testing.assert_allclose(r["min_min"], cell["force_min"], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(r["max_max"], cell["force_max"], rtol=1e-12, atol=1e-15)
+        sym = {1: "+", -1: "-", 0: "o"}
+        assert {"x": sym[int(r["slides"][0])], "y": sym[int(r["slides"][1])]} == cell["flow"]
+        checked += 1
+    assert checked >= 10
+
+
+def test_diagram_equals_the_diagram_tool(tmp_path: object) -> None:
+    svg = str(tmp_path) + "/d.svg"  # type: ignore[operator]
+    rust = tool_json(
+        "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
+        "--range=-0.1,0.1,-0.15,0.15", "--n=12", "--torques=0.5,0.1,0.5,0.1,0.5,0.1", f"--svg={svg}",
+    )
+    d = ff.force_flow(
+        ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), plane="xy", at=-0.22,
+        range=(-0.1, 0.1, -0.15, 0.15), n=12, torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1],
+    )
+    assert json.loads(d.to_json()) == rust
+    assert d.svg() == open(svg).read()
