@@ -1,0 +1,37 @@
+"""The README's Python tour runs as written, and mypy --strict accepts it and the examples."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+from conftest import REPO
+
+
+def readme_tour() -> str:
+    text = (REPO / "README.md").read_text()
+    section = text.split("## Python", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    assert blocks, "the README's Python section has a python block"
+    return "\n".join(blocks)
+
+
+def test_readme_tour_runs(tmp_path: Path) -> None:
+    tour = tmp_path / "tour.py"
+    tour.write_text(readme_tour())
+    run = subprocess.run([sys.executable, str(tour)], cwd=REPO, capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stderr
+    assert "<svg" in (REPO / "target" / "tour_diagram.svg").read_text()
+
+
+def test_mypy_strict_on_the_examples(tmp_path: Path) -> None:
+    tour = tmp_path / "readme_tour.py"
+    tour.write_text(readme_tour())
+    files = sorted(str(p) for p in (REPO / "examples" / "python").glob("*.py")) + [str(tour)]
+    run = subprocess.run(
+        [sys.executable, "-m", "mypy", "--config-file", str(REPO / "python" / "mypy.ini"), *files],
+        cwd=REPO, capture_output=True, text=True, check=False,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
