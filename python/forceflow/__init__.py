@@ -10,7 +10,7 @@ sliding test, force-flow diagrams, and ``score_grasps`` for grasp datasets. See
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -65,6 +65,8 @@ __all__ = [
     "project",
     "score_grasps",
     "sliding_test",
+    "synthesize",
+    "transition_report",
 ]
 
 #: The status codes of ``score_grasps`` (per grasp) and ``sliding_test`` (per axis).
@@ -91,6 +93,68 @@ def project(snapshot_json: str, axes: str = "fx,fz") -> Dict[str, Any]:
     """Phi's exact projection onto two or three of fx, fy, fz, mx, my, mz (``"fx,fz"``): the
     ``phi_projection`` tool's JSON as a dict (vertices, facets, measure, ...)."""
     result: Dict[str, Any] = json.loads(_forceflow.project_json(snapshot_json, axes))
+    return result
+
+
+def transition_report(
+    hand: Hand,
+    obj: Object,
+    pipe: Mapping[str, Any],
+    torques: npt.ArrayLike,
+    mu: Optional[float] = None,
+    edges: int = 8,
+    cone: str = "inscribed",
+    sections: int = 9,
+    rings: int = 3,
+    angles: int = 16,
+    tip_contacts: bool = False,
+) -> Dict[str, Any]:
+    """Transition stability (Definition 2) of one virtual pipe under ``torques`` (one per
+    actuator, N m). ``pipe`` is ``{"base": (x, y, z), "radius": r, "z_range": (a, b)}`` with
+    optional ``"axis"`` (default ``(0, 0, 1)``) and ``"goal"`` (+1 or -1 along the axis).
+    Returns the report of docs/formats.md as a dict: ``stable``, ``condition_i`` and
+    ``condition_ii`` (``pass``, ``samples``, ``worst_margin``, ``worst_at``), ``excluded``."""
+    result: Dict[str, Any] = json.loads(
+        _forceflow.transition_report_json(
+            hand, obj, dict(pipe), torques, mu, edges, cone, sections, rings, angles, tip_contacts
+        )
+    )
+    return result
+
+
+def synthesize(
+    hand: Hand,
+    obj: Object,
+    pipes: Sequence[Mapping[str, Any]],
+    lower: npt.ArrayLike,
+    upper: npt.ArrayLike,
+    shared: bool = False,
+    mu: Optional[float] = None,
+    edges: int = 8,
+    cone: str = "inscribed",
+    sections: int = 9,
+    rings: int = 3,
+    angles: int = 16,
+    tip_contacts: bool = False,
+    prove: bool = True,
+    tolerance: float = 1e-3,
+    max_boxes: int = 200_000,
+    seed: int = 1,
+) -> Dict[str, Any]:
+    """The torque command in the box ``[lower, upper]`` (one bound per actuator; with
+    ``shared``, one per joint of a finger, every finger commanded alike) whose worst margin
+    over the candidate ``pipes`` is largest. A multistart search, then with ``prove`` a
+    branch and bound whose ``upper_bound`` is proven over the box, the candidates and their
+    samples (``proven`` when the gap closed below ``tolerance`` N). Returns the
+    ``synthesis_*.json`` report as a dict, with ``pipe`` the index of the best candidate."""
+    lo = [float(x) for x in np.asarray(lower, dtype=np.float64).ravel()]
+    hi = [float(x) for x in np.asarray(upper, dtype=np.float64).ravel()]
+    result: Dict[str, Any] = json.loads(
+        _forceflow.synthesize_json(
+            hand, obj, [dict(p) for p in pipes], lo, hi, shared, mu, edges, cone, sections, rings,
+            angles, tip_contacts, prove, tolerance, max_boxes, seed,
+        )
+    )
     return result
 
 

@@ -7,6 +7,7 @@ mod analysis;
 mod diagram;
 mod errors;
 mod model;
+mod pipes;
 mod score;
 mod tools;
 
@@ -29,6 +30,8 @@ fn _forceflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(diagram::force_flow_, m)?)?;
     m.add_function(wrap_pyfunction!(diagram::paper_figure, m)?)?;
     m.add_function(wrap_pyfunction!(tools::project_json, m)?)?;
+    m.add_function(wrap_pyfunction!(pipes::transition_report_json, m)?)?;
+    m.add_function(wrap_pyfunction!(pipes::synthesize_json, m)?)?;
     m.add_function(wrap_pyfunction!(tools::paper_torques, m)?)?;
     Ok(())
 }
