@@ -56,6 +56,7 @@ __all__ = [
     "Posture",
     "TooLargeError",
     "UrdfError",
+    "dataset",
     "envelop",
     "force_flow",
     "paper_figure",
@@ -213,3 +214,6 @@ def _matrix(x: npt.ArrayLike, what: str) -> npt.NDArray[np.float64]:
     if a.ndim != 2:
         raise InvalidInputError(f"{what}: shape {a.shape}, expected two dimensions")
     return a
+
+
+from . import dataset  # noqa: E402  (grasp datasets, Ray Data; uses the names above)

@@ -3,11 +3,9 @@ score_grasps row for row."""
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -19,20 +17,11 @@ SCRIPT = REPO / "examples" / "python" / "ray_scoring.py"
 HAND = str(HANDS / "paper_hand.urdf")
 
 
-def script() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("ray_scoring", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
-
-
 def test_ray_scoring_equals_in_process(tmp_path: Path) -> None:
-    rs = script()
     hand = ff.Hand.from_urdf(HAND)
     specs = ["sphere:0.2", "tsuzumi:0.1", "cylinder:0.15,0.5"]
-    objects = [rs.parse_object(s) for s in specs]
-    data = rs.make_dataset(hand, objects, 3000, seed=5)
+    objects = [ff.dataset.parse_object(s) for s in specs]
+    data = ff.dataset.make_dataset(hand, objects, 3000, seed=5, torques=ff.paper_torques(), tilt=0.01)
     data["angles"][7, 0] = np.nan  # a bad row stays a code in its row
     np.savez(tmp_path / "grasps.npz", **data)
     out = tmp_path / "results.parquet"
@@ -44,7 +33,7 @@ def test_ray_scoring_equals_in_process(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr[-3000:]
     table = pq.read_table(out).to_pydict()
     ref = ff.score_grasps(hand, objects, data["object_index"], data["poses"], data["angles"], data["torques"])
-    cols = rs.columns(ref)
+    cols = ff.dataset.columns(ref)
     expected = ["status"] + [f"{k}_{a}" for k in ("slides", "min_min", "max_max") for a in "xyz"] + ["contacts"]
     assert list(table) == expected
     for k in expected:
