@@ -1074,3 +1074,119 @@ fn grasp_tool_resolves_meshes_against_mesh_dir() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     assert!(out.stdout.contains("\"j0\""));
 }
+
+/// The per-actuator entry points a planner (and the Python package) calls:
+/// `Hand::actuator_angles` inverts `Hand::joint_angles` (mimic ratios included), and
+/// `GraspState::for_hand` builds the state the explicit constructors build, holding the held
+/// actuators; wrong counts are errors.
+#[test]
+fn per_actuator_angles_and_states_match_the_explicit_forms() {
+    let h = load("bh8_class.urdf");
+    let q = [0.1, 0.7, -0.2, 1.1];
+    let joints = h.hand.joint_angles(&q).unwrap();
+    // The mimic followers: 0.84 / 2.44 of their leaders.
+    assert!((joints[0][2] - 0.84 / 2.44 * 0.7).abs() < 1e-15);
+    let back = h.hand.actuator_angles(&joints).unwrap();
+    for (a, b) in back.iter().zip(q) {
+        assert!((a - b).abs() < 1e-15, "{back:?}");
+    }
+    assert!(matches!(
+        h.hand.actuator_angles(&joints[..2]),
+        Err(Error::DimensionMismatch { .. })
+    ));
+    let paper_q: Vec<Real> = (0..6).map(|k| 0.1 * k as Real).collect();
+    let paper_joints = paper::hand().joint_angles(&paper_q).unwrap();
+    assert_eq!(paper_joints[1], vec![0.2, 0.30000000000000004]);
+    assert_eq!(paper::hand().actuator_angles(&paper_joints).unwrap(), paper_q);
+
+    let cone = FrictionModel::inscribed(0.3, 8).unwrap();
+    let p_g = Point3::new(0.0, 0.005, 0.115);
+    let torques = [0.0, 0.3, 0.25, 0.35];
+    let held = h.hand.with_held(0, 0.3).unwrap();
+    let obj = Object::try_new(
+        Shape::sphere(0.04).unwrap(),
+        Isometry3::translation(p_g.x, p_g.y, p_g.z),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let opts = EnvelopOptions {
+        tip_contacts: true,
+        ..Default::default()
+    };
+    let Envelopment::Posture(p) = envelop(&held, &obj, &opts) else {
+        panic!("the BH8-class hand envelops the sphere")
+    };
+    let mut explicit = bh8_state(p_g, &torques, cone);
+    explicit.hold_in_position(&held).unwrap();
+    let mine = GraspState::for_hand(
+        &held,
+        p.clone(),
+        &torques,
+        cone,
+        obj.weight(),
+        obj.center_of_gravity(),
+    )
+    .unwrap();
+    assert_eq!(mine, explicit);
+    // The held spread has no torque row: 3 actuators remain.
+    assert_eq!(mine.actuators.len(), 3);
+    assert!(matches!(
+        GraspState::for_hand(
+            &held,
+            p,
+            &torques[..3],
+            cone,
+            obj.weight(),
+            obj.center_of_gravity()
+        ),
+        Err(Error::DimensionMismatch {
+            expected: 4,
+            got: 3,
+            ..
+        })
+    ));
+    // The paper hand: the per-joint form, finger by finger.
+    let sphere = paper::sphere(Point3::new(0.02, 0.04, -0.25));
+    let Envelopment::Posture(pp) = envelop(&paper::hand(), &sphere, &EnvelopOptions::default()) else {
+        panic!("the paper sphere is enveloped")
+    };
+    let flat: Vec<Real> = paper::torques().concat();
+    let a = GraspState::for_hand(
+        &paper::hand(),
+        pp.clone(),
+        &flat,
+        paper::friction(),
+        sphere.weight(),
+        sphere.center_of_gravity(),
+    )
+    .unwrap();
+    let b = GraspState::from_posture(
+        pp,
+        &paper::torques(),
+        paper::friction(),
+        sphere.weight(),
+        sphere.center_of_gravity(),
+    );
+    assert_eq!(a, b);
+}
+
+/// At given angles an object through the palm plane is `Error::CrossesPalm` with its depth
+/// (the palm at z = 0 facing -z: a 5 cm sphere centred 2 cm below reaches 3 cm past it).
+#[test]
+fn an_object_through_the_palm_at_given_angles_is_crosses_palm() {
+    let hand = paper::hand();
+    let obj = Object::try_new(
+        Shape::sphere(0.05).unwrap(),
+        Isometry3::translation(0.0, 0.0, -0.02),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let q = hand.joint_angles(&[0.0; 6]).unwrap();
+    match posture_at(&hand, &obj, &q, &ContactOptions::default()) {
+        Err(Error::CrossesPalm { depth, tolerance }) => {
+            assert!((depth - 0.03).abs() < 1e-12, "{depth}");
+            assert!((tolerance - 5e-5).abs() < 1e-15, "{tolerance}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -308,3 +308,38 @@ fn solver_trouble_is_reported_not_a_verdict() {
         SlidingOutcome::NoOrientations
     );
 }
+
+/// A reused accumulator (`Theorem1::reset`) gives what a fresh one gives, grasp after grasp
+/// with other directions in between.
+#[test]
+fn a_reset_accumulator_equals_a_fresh_one() {
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+    use forceflow::sliding::Theorem1;
+    use forceflow::wrench::{Method, Phi};
+    let dirs = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+    let mut reused = Theorem1::new(&[Vector3::z_axis()]);
+    let mut seen = 0;
+    for (x, y) in [(0.0, 0.0), (0.03, -0.02), (-0.05, 0.06), (0.08, 0.1)] {
+        let obj = forceflow::paper::sphere(forceflow::math::Point3::new(x, y, -0.25));
+        let Envelopment::Posture(p) = envelop(&forceflow::paper::hand(), &obj, &EnvelopOptions::default())
+        else {
+            continue;
+        };
+        let state = forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        );
+        let phi = Phi::new(&state).unwrap();
+        let mut fresh = Theorem1::new(&dirs);
+        fresh.add(&phi, Method::Auto);
+        reused.reset(dirs.iter().map(|e| e.into_inner()));
+        reused.add(&phi, Method::Auto);
+        assert_eq!(reused.outcomes(), fresh.outcomes());
+        assert_eq!(reused.orientations(), 1);
+        seen += 1;
+    }
+    assert!(seen >= 2, "{seen} postures");
+}

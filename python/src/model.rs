@@ -208,7 +208,7 @@ pub struct PyObject_ {
 pub fn pose_of(position: [Real; 3], rpy: [Real; 3]) -> Isometry3 {
     Isometry3::from_parts(
         Point3::from(position).coords.into(),
-        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).into(),
+        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
     )
 }
 
