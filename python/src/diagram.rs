@@ -23,17 +23,17 @@ pub struct PyDiagram {
 #[pymethods]
 impl PyDiagram {
     /// The diagram as JSON text (`docs/formats.md`: cells with `p_g`, `state`, `flow`, ...).
-    fn to_json(&self) -> String {
-        report::diagram_json(&self.diagram, &self.figure, &self.object).to_string()
+    fn to_json(&self) -> PyResult<String> {
+        guard(|| Ok(report::diagram_json(&self.diagram, &self.figure, &self.object).to_string()))
     }
 
     /// The diagram as an SVG document (the Rust crate's rendering).
-    fn svg(&self) -> String {
-        render::diagram_svg(&self.diagram, &self.labels)
+    fn svg(&self) -> PyResult<String> {
+        guard(|| Ok(render::diagram_svg(&self.diagram, &self.labels)))
     }
 
     /// Notebooks show the SVG.
-    fn _repr_svg_(&self) -> String {
+    fn _repr_svg_(&self) -> PyResult<String> {
         self.svg()
     }
 

@@ -40,6 +40,9 @@ def test_paper_hand() -> None:
     [
         ("sphere:0.035", lambda p: ff.Object.sphere(0.035, position=p)),
         ("cylinder:0.03,0.12", lambda p: ff.Object.cylinder(0.03, 0.12, position=p)),
+        ("mesh:tests/data/meshes/box_m.stl", lambda p: ff.Object.mesh(str(REPO / "tests/data/meshes/box_m.stl"), position=p)),
+        ("mesh:tests/data/meshes/box_mm_y_up.dae",
+         lambda p: ff.Object.mesh(str(REPO / "tests/data/meshes/box_mm_y_up.dae"), position=p)),
     ],
 )
 def test_envelop_snapshot_equals_the_grasp_tool(spec: str, obj: object) -> None:
