@@ -388,6 +388,14 @@ impl PyPhi {
         })
     }
 
+    /// Phi's twelve axis extremes as a dict, equal to the `phi_extremes` tool's JSON:
+    /// `status` (`bounded`, `unbounded`, `infeasible`, `undetermined`, `solver_trouble`),
+    /// `force_min`, `force_max`, `moment_min`, `moment_max` (`None` for an infinite side).
+    fn extremes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = self.extremes_json(py)?;
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
     /// Phi's twelve axis extremes as JSON text (the `phi_extremes` tool's output).
     fn extremes_json(&self, py: Python<'_>) -> PyResult<String> {
         guard(|| Ok(py.detach(|| forceflow::snapshot::extremes_report(&self.phi.extremes()).to_string())))

@@ -65,7 +65,7 @@ impl PyDiagram {
 /// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
 /// actuator, N m).
 #[pyfunction(name = "force_flow")]
-#[pyo3(signature = (hand, obj, plane="xy", at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false))]
+#[pyo3(signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn force_flow_(
     py: Python<'_>,
@@ -73,7 +73,7 @@ pub fn force_flow_(
     obj: &PyObject_,
     plane: &str,
     at: Real,
-    range: (Real, Real, Real, Real),
+    range: Vec<Real>,
     n: usize,
     torques: Option<&Bound<'_, PyAny>>,
     mu: Option<Real>,
@@ -107,10 +107,16 @@ pub fn force_flow_(
         }
         .validate()
         .map_err(to_py)?;
+        let [u0, u1, v0, v1] = range[..] else {
+            return Err(invalid(format!(
+                "range: four numbers (u0, u1, v0, v1), got {}",
+                range.len()
+            )));
+        };
         let grid = Grid {
             plane: pl,
-            u_range: (range.0, range.1),
-            v_range: (range.2, range.3),
+            u_range: (u0, u1),
+            v_range: (v0, v1),
             n,
         };
         let axes: Vec<FlowAxis> = names[..2].iter().filter_map(|a| FlowAxis::world(a)).collect();

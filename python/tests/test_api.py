@@ -102,6 +102,7 @@ def test_phi_extremes_equal_the_tool_on_the_shipped_snapshots(name: str) -> None
     rust = json.loads(out.stdout)
     assert ff.phi_extremes(text) == rust
     assert json.loads(ff.Phi.from_snapshot(text).extremes_json()) == rust
+    assert ff.Phi.from_snapshot(text).extremes() == rust
 
 
 @pytest.mark.parametrize("name", ["paper_sphere.json", "paper_tsuzumi.json", "palm_unbounded.json", "infeasible.json"])
@@ -187,7 +188,7 @@ def test_diagram_equals_the_diagram_tool(tmp_path: object) -> None:
     )
     d = ff.force_flow(
         ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), plane="xy", at=-0.22,
-        range=(-0.1, 0.1, -0.15, 0.15), n=12, torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1],
+        range=[-0.1, 0.1, -0.15, 0.15], n=12, torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1],
     )
     assert json.loads(d.to_json()) == rust
     assert d.svg() == open(svg).read()

@@ -105,6 +105,8 @@ def test_snapshot_and_tool_errors() -> None:
         ff.force_flow(ff.Hand.paper(), ff.Object.sphere(0.2), plane="xw", torques=ff.paper_torques())
     with pytest.raises(ff.InvalidInputError, match="torques"):
         ff.force_flow(ff.Hand.paper(), ff.Object.sphere(0.2))
+    with pytest.raises(ff.InvalidInputError, match="four numbers"):
+        ff.force_flow(ff.Hand.paper(), ff.Object.sphere(0.2), range=(0.0, 1.0), torques=ff.paper_torques())
     with pytest.raises(ff.ForceflowError, match="grid"):
         ff.force_flow(ff.Hand.paper(), ff.Object.sphere(0.2), n=100000, torques=ff.paper_torques())
     with pytest.raises(ff.InvalidInputError, match="fig12"):
