@@ -662,6 +662,58 @@ mod revolution_tests {
         worst.assert_within(1e-9, 5e-11);
     }
 
+    /// A function profile's slab radii are estimates, so its solid takes the general path
+    /// (neither the meridian clearance nor the probe); tilted, it closes to the postures of the
+    /// closed-form tsuzumi it equals, which take the fast path.
+    #[test]
+    fn a_function_profile_takes_the_general_path() {
+        use crate::geometry::profile::Profile;
+        use crate::geometry::shape::Kind;
+        use crate::geometry::Shape;
+        let (r, big, h) = (0.1, crate::paper::R, crate::paper::TSUZUMI_HALF_LENGTH);
+        let k = (big - r) / (h * h);
+        let function = Shape::revolution(
+            Profile::function(std::sync::Arc::new(move |s: f64| (r + k * s * s, 2.0 * k * s))),
+            h,
+        )
+        .unwrap();
+        let closed = Shape::tsuzumi(r, big, h).unwrap();
+        for (shape, proven) in [(&function, false), (&closed, true)] {
+            let Kind::Revolution { slabs, .. } = &shape.kind else {
+                panic!("a solid of revolution")
+            };
+            assert_eq!(slabs.proven(), proven);
+        }
+        let mut compared = 0;
+        for (a, b) in [(3.0f64, -4.0f64), (10.0, 5.0), (-20.0, 15.0)] {
+            for (x, y, z) in [(0.03, 0.05, -0.3), (-0.02, 0.1, -0.24), (0.0, 0.0, -0.26)] {
+                let pose = crate::math::Isometry3::from_parts(Vector3::new(x, y, z).into(), tilt(a, b));
+                let hand = crate::paper::hand();
+                let close = |s: &Shape| {
+                    let obj = Object::try_new(s.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
+                    envelop(&hand, &obj, &EnvelopOptions::default())
+                };
+                match (close(&function), close(&closed)) {
+                    (Envelopment::Posture(p), Envelopment::Posture(q)) => {
+                        compared += 1;
+                        for (cf, cg) in p.contacts.iter().flatten().zip(q.contacts.iter().flatten()) {
+                            assert!(
+                                (cf.point - cg.point).norm() < 1e-9,
+                                "tilt ({a}, {b}) at ({x}, {y}, {z})"
+                            );
+                        }
+                        assert_eq!(
+                            p.contacts.iter().map(Vec::len).collect::<Vec<_>>(),
+                            q.contacts.iter().map(Vec::len).collect::<Vec<_>>()
+                        );
+                    }
+                    (f, g) => assert_eq!(f, g),
+                }
+            }
+        }
+        assert!(compared >= 4, "{compared} postures");
+    }
+
     /// A convex polyhedron (an ellipsoid hull of about 2k triangles) in three orientations: the
     /// Newton closing on the climbing hull against the general path's sampled minima.
     #[test]

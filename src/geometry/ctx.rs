@@ -78,7 +78,8 @@ impl Ctx<'_> {
     }
 
     /// A solid of revolution's profile, half-length, radius table and slabs, when its meridian
-    /// fast path applies (not in the tests' general-only mode).
+    /// fast path applies: its slabs' bounds are proven ([`super::revolution::Slabs::proven`];
+    /// not for a function profile), and not in the tests' general-only mode.
     fn revolution(&self) -> Option<(&super::profile::Profile, Real, &[Real], &super::revolution::Slabs)> {
         match (general_only(), &self.obj.shape.kind) {
             (
@@ -89,7 +90,7 @@ impl Ctx<'_> {
                     table,
                     slabs,
                 },
-            ) => Some((profile, *half_length, table, slabs)),
+            ) if slabs.proven() => Some((profile, *half_length, table, slabs)),
             _ => None,
         }
     }

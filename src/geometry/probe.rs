@@ -189,7 +189,7 @@ impl<'a> Prober<'a> {
                 half_length,
                 table,
                 slabs,
-            } => ProbeKind::Revolution(RevolutionProbe {
+            } if slabs.proven() => ProbeKind::Revolution(RevolutionProbe {
                 profile,
                 h: *half_length,
                 table,
@@ -204,7 +204,8 @@ impl<'a> Prober<'a> {
                 climber: Climber::new(poly, graph),
                 radius: ctx.obj.shape.bounding_radius(),
             },
-            Kind::Sphere { .. } | Kind::Mesh(_) => return None,
+            // A function profile's slab bounds are estimates: the general path.
+            Kind::Sphere { .. } | Kind::Mesh(_) | Kind::Revolution { .. } => return None,
         };
         Some(Self {
             ctx,

@@ -43,6 +43,10 @@ pub(crate) struct Slabs {
     sub_radii: Vec<Real>,
     /// The largest of `radii`.
     r_max: Real,
+    /// Every radius is a proven bound (the profile's closed-form largest radius,
+    /// [`Profile::max_on`]). A function profile's radii are sampled estimates: its solid then
+    /// takes the general path ([`Slabs::proven`]).
+    proven: bool,
     /// The half-length.
     h: Real,
 }
@@ -68,9 +72,10 @@ impl Slabs {
                     .collect();
                 let slope = samples.iter().map(|x| x.1.abs()).fold(0.0, Real::max);
                 // The largest radius over `[a, b]`: in closed form where the profile has one
-                // (constant, tsuzumi, sampled); for a function profile its samples there plus
-                // the largest sampled slope times the sample gap, which assumes no lip between
-                // samples (docs/method.md).
+                // (constant, tsuzumi, sampled); for a function profile an estimate from its
+                // samples there plus the largest sampled slope times the sample gap, which
+                // nothing proves (a lip between samples): such slabs are not `proven`, and
+                // the fast path does not use them (docs/method.md).
                 let bound = |a: Real, b: Real, part: &[(Real, Real)]| {
                     let rmax = profile.max_on(a, b).unwrap_or_else(|| {
                         part.iter().map(|x| x.0).fold(0.0, Real::max) + slope * ds / SLAB_SAMPLES as Real
@@ -95,7 +100,15 @@ impl Slabs {
             sub_radii,
             r_max,
             h,
+            proven: profile.max_on(-h, h).is_some(),
         }
+    }
+
+    /// Whether the bounds are proven for the profile: the fast path's lower bounds (the
+    /// spheres, the far-slab gap, the plane disks) rest on them, so the closing and the
+    /// clearance use that path only then, and the general one otherwise.
+    pub(crate) fn proven(&self) -> bool {
+        self.proven
     }
 
     /// A slab's width along the axis.
