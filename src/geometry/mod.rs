@@ -16,25 +16,29 @@
 //! length tolerances [`LENGTH_TOL`] and [`MULTI_CONTACT_TOL`] relative to the object's
 //! bounding radius plus the link length.
 
+// # Layout
+//
+// - `shapes/`: shapes and profiles, their planar sections and bounds, the mesh formats;
+// - `queries/`: pairwise queries of a link (capsule core or solid) against a shape;
+// - `closing/`: the closing rules that drive those queries (one joint at a time, coupled
+//   actuators, Newton on the joint angle with its probes);
+// - `at_angles.rs`: postures at given joint angles; `fault.rs`: the NaN recorder of a
+//   closing; `roots.rs`: the one-dimensional root finders and maximizers they share.
 mod at_angles;
 mod closing;
-#[cfg(feature = "mesh-io")]
-mod collada;
-mod coupled;
-mod ctx;
 mod fault;
-mod hull;
-#[cfg(feature = "mesh-io")]
-pub(crate) mod mesh_io;
-mod probe;
-mod profile;
-mod refine;
-mod revolution;
+mod queries;
 mod roots;
-mod section;
-mod shape;
-mod solid;
-mod sweep;
+mod shapes;
+
+// The files of the three rooms by their own names, as every file of `geometry` calls them.
+use closing::{coupled, probe, sweep};
+use queries::{ctx, refine, revolution, solid};
+#[cfg(feature = "mesh-io")]
+use shapes::collada;
+#[cfg(feature = "mesh-io")]
+pub(crate) use shapes::mesh_io;
+use shapes::{hull, profile, section, shape, slabs};
 
 pub use at_angles::{posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
 pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};

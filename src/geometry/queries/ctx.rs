@@ -2,8 +2,8 @@
 //! the distance's minima along a segment, and the link's clearance. The closing rules
 //! (`closing.rs`) and the tilted fast path's probes (`probe.rs`) both query it.
 
-use super::section::Foot;
-use super::Object;
+use crate::geometry::section::Foot;
+use crate::geometry::Object;
 use crate::grasp::Contact;
 use crate::kinematics::Segment;
 use crate::math::{Point3, Real, UnitVector3};
@@ -78,13 +78,20 @@ impl Ctx<'_> {
     }
 
     /// A solid of revolution's profile, half-length, radius table and slabs, when its meridian
-    /// fast path applies: its slabs' bounds are proven ([`super::revolution::Slabs::proven`];
+    /// fast path applies: its slabs' bounds are proven ([`crate::geometry::slabs::Slabs::proven`];
     /// not for a function profile), and not in the tests' general-only mode.
-    fn revolution(&self) -> Option<(&super::profile::Profile, Real, &[Real], &super::revolution::Slabs)> {
+    fn revolution(
+        &self,
+    ) -> Option<(
+        &crate::geometry::profile::Profile,
+        Real,
+        &[Real],
+        &crate::geometry::slabs::Slabs,
+    )> {
         match (general_only(), &self.obj.shape.kind) {
             (
                 false,
-                super::shape::Kind::Revolution {
+                crate::geometry::shape::Kind::Revolution {
                     profile,
                     half_length,
                     table,
@@ -102,7 +109,7 @@ impl Ctx<'_> {
             // distance then from the point query, as on the general path.
             let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
             let mut m = Vec::new();
-            super::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
+            crate::geometry::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
             return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
         }
         if let Some(t) = (!general_only())
@@ -116,7 +123,7 @@ impl Ctx<'_> {
             // A convex polyhedron: one minimum, where parry's closest points put it.
             return vec![(t, self.dist_at(seg, t))];
         }
-        if let super::shape::Kind::Sphere { .. } = self.obj.shape.kind {
+        if let crate::geometry::shape::Kind::Sphere { .. } = self.obj.shape.kind {
             // One minimum, in closed form: the foot of the centre on the segment.
             let c = Point3::from(self.obj.pose.translation.vector);
             let ab = seg.b - seg.a;
@@ -136,7 +143,7 @@ impl Ctx<'_> {
                     (k.saturating_sub(1)) as Real / K as Real,
                     ((k + 1).min(K)) as Real / K as Real,
                 );
-                let t = super::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
+                let t = crate::geometry::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
                 let t = self.polish(seg, t, a, b);
                 out.push((t, self.dist_at(seg, t)));
             }
@@ -182,7 +189,7 @@ impl Ctx<'_> {
 
     /// The link's signed clearance: the segment's distance to the object less the link radius.
     pub(crate) fn clearance(&self, seg: &Segment) -> Real {
-        super::fault::note(self.clearance_unchecked(seg), "a capsule link's clearance is NaN")
+        crate::geometry::fault::note(self.clearance_unchecked(seg), "a capsule link's clearance is NaN")
     }
 
     fn clearance_unchecked(&self, seg: &Segment) -> Real {
@@ -197,18 +204,18 @@ impl Ctx<'_> {
             if lb > 0.0 {
                 return lb;
             }
-            if super::revolution::crosses(profile, h, &a, &b) {
+            if crate::geometry::revolution::crosses(profile, h, &a, &b) {
                 return -self.rc;
             }
             if let Some(w) = self.warm.get() {
                 if let Some((t, s, e)) =
-                    super::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
+                    crate::geometry::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
                 {
                     self.warm.set(Some((t, s)));
                     return e.sqrt() - self.rc;
                 }
             }
-            let best = super::revolution::nearest_minimum(profile, h, table, &a, &b);
+            let best = crate::geometry::revolution::nearest_minimum(profile, h, table, &a, &b);
             self.warm.set(Some((best.0, best.1)));
             return best.2.sqrt() - self.rc;
         }

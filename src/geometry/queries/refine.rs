@@ -11,8 +11,8 @@
 //! in the part's normal cone there (a face, edge or vertex of the part touches), which is the
 //! contact condition itself.
 
-use super::shape::{Collider, Shape};
-use super::Object;
+use crate::geometry::shape::{Collider, Shape};
+use crate::geometry::Object;
 use crate::kinematics::LinkSolid;
 use crate::math::{from_pv, parry_pose, pv, Isometry3, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
@@ -155,7 +155,7 @@ fn core_minimum(shape: &Shape, a: &Point3, b: &Point3, scale: Real) -> Option<Po
         let t = i as Real / n as Real;
         let st = slope(t);
         if prev.1 < 0.0 && st >= 0.0 {
-            let root = super::roots::illinois(&slope, prev.0, t, prev.1, st, 0.0).root();
+            let root = crate::geometry::roots::illinois(&slope, prev.0, t, prev.1, st, 0.0).root();
             let v = sd(root);
             if v < best_sd {
                 (best, best_sd) = (root, v);

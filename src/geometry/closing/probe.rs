@@ -1,4 +1,4 @@
-//! Clearance probes for the derivative-driven closing ([`super::sweep::newton_closing`]) of a
+//! Clearance probes for the derivative-driven closing ([`crate::geometry::sweep::newton_closing`]) of a
 //! capsule link on the objects of an orientation set:
 //!
 //! - a solid of revolution in any orientation: the meridian distance minimum tracked from the
@@ -10,15 +10,16 @@
 //! Each probe gives the clearance and its angle derivative: the envelope theorem makes it the
 //! unit vector from the object's nearest point to the link's, dotted with that link point's
 //! velocity. At the closing angle the probe's minimum is the contact, when it is certified to
-//! be the only one within [`MULTI_CONTACT_TOL`](super::MULTI_CONTACT_TOL).
+//! be the only one within [`MULTI_CONTACT_TOL`](crate::geometry::MULTI_CONTACT_TOL).
 
-use super::ctx::Ctx;
-use super::hull::{segment_closest, Climber};
-use super::profile::Profile;
-use super::revolution::{crosses, nearest_minimum, track, Slabs, SLABS};
-use super::section::Foot;
-use super::shape::Kind;
-use super::sweep::{Probe, Sweep, Turn};
+use crate::geometry::ctx::Ctx;
+use crate::geometry::hull::{segment_closest, Climber};
+use crate::geometry::profile::Profile;
+use crate::geometry::revolution::{crosses, nearest_minimum, track};
+use crate::geometry::section::Foot;
+use crate::geometry::shape::Kind;
+use crate::geometry::slabs::{Slabs, SLABS};
+use crate::geometry::sweep::{Probe, Sweep, Turn};
 use crate::grasp::Contact;
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::SQRT_2;
@@ -217,7 +218,7 @@ impl<'a> Prober<'a> {
 
     /// Where the closing may start: the first angle from `lo` at which the link meets bounds
     /// of the object (planar links): the disks of a solid of revolution's slabs in the link's
-    /// plane ([`super::revolution::PlaneCut`]), a polyhedron's bounding sphere. Every angle
+    /// plane ([`crate::geometry::slabs::PlaneCut`]), a polyhedron's bounding sphere. Every angle
     /// before it is clear.
     pub(crate) fn start(&mut self, lo: Real) -> Start {
         let Some(frame) = self.sweep.planar_at(lo) else {
@@ -278,7 +279,7 @@ impl<'a> Prober<'a> {
     /// the closing's fault; a NaN derivative means "unknown").
     pub(crate) fn probe(&mut self, theta: Real) -> Probe {
         let p = self.probe_unchecked(theta);
-        super::fault::note(p.c, "a capsule link's clearance (tilted probe) is NaN");
+        crate::geometry::fault::note(p.c, "a capsule link's clearance (tilted probe) is NaN");
         p
     }
 

@@ -4,9 +4,9 @@
 //! Local frames: a shape's local origin is the object's centre of gravity; solids of revolution
 //! (cylinders, tsuzumi, profiles) have their axis along local `y`, `s` measured along it.
 
-use super::profile::Profile;
-use super::roots::{golden_max, illinois};
 use crate::error::{Error, Result};
+use crate::geometry::profile::Profile;
+use crate::geometry::roots::{golden_max, illinois};
 use crate::math::{from_pv, pv, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::query::PointQuery;
@@ -54,10 +54,10 @@ pub(crate) enum Kind {
         half_length: Real,
         table: Arc<[Real]>,
         /// Bounding spheres per slab of the axis (the far-field lower bound of the closing).
-        slabs: Arc<super::revolution::Slabs>,
+        slabs: Arc<crate::geometry::slabs::Slabs>,
     },
     /// A convex polyhedron and its vertex graph (the climbing support map).
-    Convex(Arc<ConvexPolyhedron>, Arc<super::hull::Graph>),
+    Convex(Arc<ConvexPolyhedron>, Arc<crate::geometry::hull::Graph>),
     Mesh(Arc<TriMesh>),
 }
 
@@ -118,7 +118,7 @@ impl Shape {
                     .0
             })
             .collect();
-        let slabs = Arc::new(super::revolution::Slabs::new(&profile, half_length));
+        let slabs = Arc::new(crate::geometry::slabs::Slabs::new(&profile, half_length));
         Ok(Self::from_kind(Kind::Revolution {
             profile: Arc::new(profile),
             half_length,
@@ -161,7 +161,7 @@ impl Shape {
         }
         let pts: Vec<PVec> = points.iter().map(pv).collect();
         let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
-        let graph = Arc::new(super::hull::Graph::new(&hull));
+        let graph = Arc::new(crate::geometry::hull::Graph::new(&hull));
         Ok(Self::from_kind(Kind::Convex(Arc::new(hull), graph)))
     }
 

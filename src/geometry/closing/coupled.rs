@@ -1,10 +1,10 @@
 //! The closing rule of a coupled hand, and of any hand with the tip option: actuators close
 //! one at a time, each as one joint ([`close_coupled`]).
 
-use super::closing::{closing_angle, link_contacts, LinkCtx, ANGLE_TOL, LENGTH_TOL};
-use super::ctx::Ctx;
-use super::shape::Collider;
-use super::{Object, OutsideReason};
+use crate::geometry::closing::{closing_angle, link_contacts, LinkCtx, ANGLE_TOL, LENGTH_TOL};
+use crate::geometry::ctx::Ctx;
+use crate::geometry::shape::Collider;
+use crate::geometry::{Object, OutsideReason};
 use crate::kinematics::{Actuator, Drive, Finger, Hand, LinkShape};
 use crate::math::{Isometry3, Point3, Real};
 
@@ -44,13 +44,13 @@ impl Hold<'_> {
             LinkShape::Capsule { radius } => {
                 Ctx::new(self.obj, *radius).clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
-            LinkShape::Solid(s) if depth => super::solid::clearance(
+            LinkShape::Solid(s) if depth => crate::geometry::solid::clearance(
                 s,
                 &f.link_motion(&q[i], k, q[i][k]),
                 self.obj,
                 self.link_scale(i, k),
             ),
-            LinkShape::Solid(s) => super::solid::clearance_sign(
+            LinkShape::Solid(s) => crate::geometry::solid::clearance_sign(
                 s,
                 &f.link_motion(&q[i], k, q[i][k]),
                 self.obj,
@@ -255,11 +255,16 @@ impl<'a> Actuation<'a> {
             LinkShape::Solid(s) if self.ball.is_some() => {
                 self.ball_centres(sc, i);
                 let radius = self.ball.unwrap_or(0.0);
-                match super::solid::ball_clearance(s, &sc.centre[i][k], radius) {
+                match crate::geometry::solid::ball_clearance(s, &sc.centre[i][k], radius) {
                     Some(c) => c,
                     None => {
                         fingers[i].link_motions_into(&sc.q[i], &mut sc.motions[i]);
-                        super::solid::clearance(s, &sc.motions[i][k], self.hold.obj, self.moved_scale[m])
+                        crate::geometry::solid::clearance(
+                            s,
+                            &sc.motions[i][k],
+                            self.hold.obj,
+                            self.moved_scale[m],
+                        )
                     }
                 }
             }
@@ -270,9 +275,9 @@ impl<'a> Actuation<'a> {
                 }
                 let motion = &sc.motions[i][k];
                 if depth {
-                    super::solid::clearance(s, motion, self.hold.obj, self.moved_scale[m])
+                    crate::geometry::solid::clearance(s, motion, self.hold.obj, self.moved_scale[m])
                 } else {
-                    super::solid::clearance_sign(s, motion, self.hold.obj, self.moved_scale[m])
+                    crate::geometry::solid::clearance_sign(s, motion, self.hold.obj, self.moved_scale[m])
                 }
             }
             _ => self.hold.clear_of(&sc.q, i, k, depth),
@@ -383,8 +388,8 @@ fn check_limits(fingers: &[Finger], drives: &[Drive], angles: &[Vec<Real>]) -> R
 /// (a real finger closes until any part of it, often the tip, touches), touches at link ends
 /// count, and a link that touches nothing stays free. A held actuator (its leader's limits
 /// coincide) is placed, not closed. Contacts are collected at the final posture, on every link
-/// within [`super::closing::MULTI_CONTACT_TOL`] of touching; the joints are set afterwards
-/// ([`super::closing::poses_of`]).
+/// within [`crate::geometry::closing::MULTI_CONTACT_TOL`] of touching; the joints are set afterwards
+/// ([`crate::geometry::closing::poses_of`]).
 pub(crate) fn close_coupled(
     hand: &Hand,
     obj: &Object,

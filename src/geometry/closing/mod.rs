@@ -8,6 +8,10 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
+pub(crate) mod coupled;
+pub(crate) mod probe;
+pub(crate) mod sweep;
+
 use super::ctx::{general_only, Ctx};
 use super::probe::{Prober, Start};
 use super::roots::illinois;
@@ -266,7 +270,7 @@ fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec
 }
 
 /// The derivative-driven closing of a capsule link ([`newton_closing`] on a
-/// [`Prober`](super::probe::Prober)); `None` for the shapes without a probe (and for the
+/// [`Prober`]); `None` for the shapes without a probe (and for the
 /// general path's tests).
 fn swept(
     link: &LinkCtx<'_>,

@@ -3,8 +3,8 @@
 //! tessellated solids of revolution) give one per touching triangle, merged where they
 //! coincide, so a link across a concave region touches at several places.
 
-use super::shape::{Collider, Kind};
-use super::Object;
+use crate::geometry::shape::{Collider, Kind};
+use crate::geometry::Object;
 use crate::kinematics::LinkSolid;
 use crate::math::{from_pv, parry_pose, Isometry3, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
@@ -46,8 +46,8 @@ fn local_frames<'s>(
 /// where it is (so every sign, and every touch the closing rule finds, is the same; on a convex
 /// mesh outside it the value is the distance itself).
 ///
-/// Against a solid of revolution the gap within [`super::refine::SEED_WINDOW`] times `scale`
-/// of touching is the true surface's ([`super::refine::true_clearance`]), not the
+/// Against a solid of revolution the gap within [`crate::geometry::refine::SEED_WINDOW`] times `scale`
+/// of touching is the true surface's ([`crate::geometry::refine::true_clearance`]), not the
 /// tessellation's.
 pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Real {
     on_true_surface(
@@ -63,11 +63,11 @@ pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, sca
 /// Every solid-link clearance passes here: a NaN is recorded as the closing's fault.
 fn on_true_surface(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real, c: Real) -> Real {
     let c = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
-        super::refine::true_clearance(solid, motion, obj, scale, c)
+        crate::geometry::refine::true_clearance(solid, motion, obj, scale, c)
     } else {
         c
     };
-    super::fault::note(c, "a solid link's clearance is NaN")
+    crate::geometry::fault::note(c, "a solid link's clearance is NaN")
 }
 
 /// [`clearance`] for root finding: the gap where the link is clear, and for an overlap only its
@@ -234,7 +234,7 @@ fn inside(pp: &Pose, part: &dyn parry3d_f64::shape::Shape, obj: &Object) -> bool
 
 /// Every contact of the link with a gap at most `within`, in the world frame, as local minima:
 /// two contacts closer than `merge` on the object count as one (the smaller gap stays). Against
-/// a solid of revolution the contacts are the true surface's ([`super::refine::true_hits`],
+/// a solid of revolution the contacts are the true surface's ([`crate::geometry::refine::true_hits`],
 /// seeded by its tessellation at length `scale`).
 pub(crate) fn hits(
     solid: &LinkSolid,
@@ -247,7 +247,7 @@ pub(crate) fn hits(
     if !matches!(obj.shape.kind, Kind::Revolution { .. }) {
         return parry_hits(solid, motion, obj, within, merge);
     }
-    super::refine::true_hits(solid, motion, obj, scale, merge)
+    crate::geometry::refine::true_hits(solid, motion, obj, scale, merge)
         .into_iter()
         .filter(|h| h.gap <= within)
         .map(|h| Hit {

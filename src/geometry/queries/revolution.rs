@@ -1,0 +1,380 @@
+//! Fast distances between a link's core segment and a solid of revolution in any orientation
+//! (the tilted objects of an orientation set), for the numerical closing path.
+//!
+//! In the object's meridian half-plane a segment point `q(t)` is `(s(t), r(t))`: `s` along the
+//! axis (linear in `t`), `r` its distance from the axis (the square root of a quadratic). Its
+//! distance to the solid is the planar distance from `(s(t), r(t))` to the region under the
+//! profile, so the segment's distance is a minimum over `(t, s')` of
+//! `E = (s' - s(t))^2 + (rho(s') - r(t))^2` (and the end caps).
+//!
+//! - **Far away** a lower bound suffices (conservative advancement only needs one): the solid
+//!   lies in [`SLABS`](crate::geometry::slabs::SLABS) spheres on its axis, one per slab of
+//!   `s`, each holding its slab's largest radius (proven for the profile, `shapes/slabs.rs`),
+//!   so the distance to the nearest sphere bounds the distance to the solid from below at the
+//!   cost of a point-segment distance per sphere.
+//! - **Near**, the distance is found on a grid of [`T_SAMPLES`] segment points, each searched
+//!   over the profile table outward from its own `s` until the axial gap alone exceeds the best
+//!   distance so far, and every local minimum along the segment is refined by Newton's method on
+//!   `E` in `(t, s')`, to rounding.
+//! - **In a link's plane** the slabs' disks
+//!   ([`PlaneCut`](crate::geometry::slabs::PlaneCut)) bound the part of the solid that can come
+//!   within a link radius of the plane, for the closing's start.
+
+use crate::geometry::profile::Profile;
+use crate::geometry::slabs::Slabs;
+use crate::math::{Point3, Real};
+
+/// Segment points of the near-field grid.
+pub const T_SAMPLES: usize = 16;
+
+/// The meridian coordinates `(s, r)` of the segment point at `t`, and their `t` derivatives.
+struct Meridian {
+    a: Point3,
+    ab: nalgebra::Vector3<Real>,
+}
+
+impl Meridian {
+    fn at(&self, t: Real) -> (Real, Real, Real, Real) {
+        let q = self.a + self.ab * t;
+        let r = (q.x * q.x + q.z * q.z).sqrt();
+        let ds = self.ab.y;
+        let dr = if r > 0.0 {
+            (q.x * self.ab.x + q.z * self.ab.z) / r
+        } else {
+            0.0
+        };
+        (q.y, r, ds, dr)
+    }
+
+    /// `r''(t) = (|ab_xz|^2 - r'^2) / r`.
+    fn ddr(&self, r: Real, dr: Real) -> Real {
+        if r > 0.0 {
+            (self.ab.x * self.ab.x + self.ab.z * self.ab.z - dr * dr) / r
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The squared distance from the meridian point `(s0, r0)` to the lateral surface at `s`.
+fn e_at(profile: &Profile, s: Real, s0: Real, r0: Real) -> Real {
+    let rho = profile.eval(s).0;
+    (s - s0).powi(2) + (rho - r0).powi(2)
+}
+
+/// Local minima of the unsigned distance from the segment `[a, b]` (local frame) to the
+/// lateral surface and the end caps of the solid `(profile, h, table)`: `(t, squared
+/// distance)` with the surface's `s` (NaN at a cap), refined to rounding, at most one per
+/// grid basin.
+pub(crate) fn segment_minima(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    out: &mut Vec<(Real, Real, Real)>,
+) {
+    out.clear();
+    let m = Meridian { a: *a, ab: b - a };
+    let n = table.len() - 1;
+    let step = 2.0 * h / n as Real;
+    let (r_end_lo, r_end_hi) = (table[0], table[n]);
+    let cap = caps(h, r_end_lo, r_end_hi);
+    // The grid: per segment point, the smallest squared distance over the table window and the
+    // caps, with the best table `s`.
+    let mut grid = [(0.0, 0.0); T_SAMPLES + 1];
+    for (i, g) in grid.iter_mut().enumerate() {
+        let t = i as Real / T_SAMPLES as Real;
+        let (s0, r0, _, _) = m.at(t);
+        // Outward from the entry nearest `s0`: an entry farther along the axis than the best
+        // distance so far cannot be nearer.
+        let mut best = (cap(s0, r0), Real::NAN);
+        let k_mid = (((s0.clamp(-h, h) + h) / step).round() as usize).min(n);
+        let consider = |k: usize, best: &mut (Real, Real)| {
+            let s = -h + step * k as Real;
+            let ds2 = (s - s0).powi(2);
+            if ds2 > best.0 {
+                return false;
+            }
+            let e = ds2 + (table[k] - r0).powi(2);
+            if e < best.0 {
+                *best = (e, s);
+            }
+            true
+        };
+        consider(k_mid, &mut best);
+        for k in (k_mid + 1)..=n {
+            if !consider(k, &mut best) {
+                break;
+            }
+        }
+        for k in (0..k_mid).rev() {
+            if !consider(k, &mut best) {
+                break;
+            }
+        }
+        *g = best;
+    }
+    for i in 0..=T_SAMPLES {
+        let l = if i > 0 { grid[i - 1].0 } else { Real::INFINITY };
+        let r = if i < T_SAMPLES {
+            grid[i + 1].0
+        } else {
+            Real::INFINITY
+        };
+        if grid[i].0 <= l && grid[i].0 <= r {
+            let t = i as Real / T_SAMPLES as Real;
+            let cell = (
+                (i.saturating_sub(1)) as Real / T_SAMPLES as Real,
+                ((i + 1).min(T_SAMPLES)) as Real / T_SAMPLES as Real,
+            );
+            out.push(refine(profile, h, &m, (t, grid[i].1), cell, &cap));
+        }
+    }
+}
+
+/// The nearest of [`segment_minima`]: `(t, s, squared distance)` (`s` NaN at a cap).
+pub(crate) fn nearest_minimum(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+) -> (Real, Real, Real) {
+    let mut m = Vec::new();
+    segment_minima(profile, h, table, a, b, &mut m);
+    m.into_iter().fold(
+        (0.0, Real::NAN, Real::INFINITY),
+        |b, x| if x.2 < b.2 { x } else { b },
+    )
+}
+
+/// Newton's method on `E(t, s)` from `(t0, s0)` (`s0` NaN: a cap was nearest, whose distance
+/// is minimized in `t` alone), clamped to `t in [t_lo, t_hi]`, `s in [-h, h]`: `(t, s,
+/// squared distance)`.
+fn refine(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (t0, s0): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+    cap: &dyn Fn(Real, Real) -> Real,
+) -> (Real, Real, Real) {
+    if s0.is_nan() {
+        // A cap: golden section in t on the cap distance (smooth, one basin per grid cell).
+        let f = |t: Real| {
+            let (sq, rq, _, _) = m.at(t);
+            -cap(sq, rq)
+        };
+        let t = crate::geometry::roots::golden_max(&f, t_lo, t_hi);
+        let (sq, rq, _, _) = m.at(t);
+        let at_cap = (t, Real::NAN, cap(sq, rq));
+        // The rim's neighbourhood on the lateral surface may come closer within the cell.
+        let (sq0, _, _, _) = m.at(t0);
+        let lateral = refine(profile, h, m, (t0, sq0.clamp(-h, h)), (t_lo, t_hi), cap);
+        return if lateral.2 < at_cap.2 { lateral } else { at_cap };
+    }
+    let (t, s) = lateral_newton(profile, h, m, (t0, s0), (t_lo, t_hi));
+    let (sq, rq, _, _) = m.at(t);
+    (t, s, e_at(profile, s, sq, rq).min(cap(sq, rq)))
+}
+
+/// Projected, damped Newton on the lateral surface's `E(t, s)` from `(t, s)`: a step is taken
+/// only where `E` does not grow beyond rounding; it stops at the minimum (to rounding).
+fn lateral_newton(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (mut t, mut s): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+) -> (Real, Real) {
+    let lateral = |t: Real, s: Real| {
+        let (sq, rq, _, _) = m.at(t);
+        e_at(profile, s, sq, rq)
+    };
+    for _ in 0..30 {
+        let Some((mut dt, mut dsv)) = newton_direction(profile, h, m, (t, s), (t_lo, t_hi)) else {
+            break;
+        };
+        // Damp: E must not grow beyond rounding; no acceptable step means the minimum (to
+        // rounding). A full step this short leaves the next one at rounding (Newton's steps
+        // shrink quadratically): take it and stop.
+        let e0 = lateral(t, s);
+        let noise = 4.0 * Real::EPSILON * e0 + (Real::EPSILON * h).powi(2);
+        let short = dt.abs() <= 1e-7 && dsv.abs() <= 1e-7 * h;
+        let mut moved = false;
+        let mut full = true;
+        for _ in 0..40 {
+            let (tn, sn) = ((t + dt).clamp(t_lo, t_hi), (s + dsv).clamp(-h, h));
+            if lateral(tn, sn) <= e0 + noise {
+                moved = (tn - t).abs() > 1e-16 || (sn - s).abs() > 1e-16 * h;
+                t = tn;
+                s = sn;
+                break;
+            }
+            full = false;
+            dt *= 0.5;
+            dsv *= 0.5;
+        }
+        if !moved || (full && short) {
+            break;
+        }
+    }
+    (t, s)
+}
+
+/// The Newton step of `E / 2` at `(t, s)`, projected: a variable on its bound with the
+/// gradient pushing out stays there, an indefinite Hessian falls back to a diagonal step;
+/// `None` when both variables are held.
+fn newton_direction(
+    profile: &Profile,
+    h: Real,
+    m: &Meridian,
+    (t, s): (Real, Real),
+    (t_lo, t_hi): (Real, Real),
+) -> Option<(Real, Real)> {
+    let eps = 1e-7 * h.max(Real::MIN_POSITIVE);
+    let (sq, rq, dsq, drq) = m.at(t);
+    let (rho, d1) = profile.eval(s);
+    let d2 = (profile.eval(s + eps).1 - profile.eval(s - eps).1) / (2.0 * eps);
+    let (u, v) = (s - sq, rho - rq);
+    // Gradient and Hessian of E / 2.
+    let gt = -u * dsq - v * drq;
+    let gs = u + v * d1;
+    let htt = dsq * dsq + drq * drq - v * m.ddr(rq, drq);
+    let hts = -dsq - d1 * drq;
+    let hss = 1.0 + d1 * d1 + v * d2;
+    let det = htt * hss - hts * hts;
+    let t_fixed = (t <= t_lo && gt > 0.0) || (t >= t_hi && gt < 0.0);
+    let s_fixed = (s <= -h && gs > 0.0) || (s >= h && gs < 0.0);
+    let ab2 = m.ab.norm_squared().max(Real::MIN_POSITIVE);
+    let diag = |g: Real, hd: Real, floor: Real| -g / hd.max(floor);
+    Some(match (t_fixed, s_fixed) {
+        (true, true) => return None,
+        (true, false) => (0.0, diag(gs, hss, 1e-6)),
+        (false, true) => (diag(gt, htt, 1e-6 * ab2), 0.0),
+        (false, false) if det > 0.0 && htt > 0.0 => {
+            (-(hss * gt - hts * gs) / det, -(htt * gs - hts * gt) / det)
+        }
+        (false, false) => (diag(gt, htt, 1e-6 * ab2), diag(gs, hss, 1e-6)),
+    })
+}
+
+/// The segment's distance minimum tracked from the last one (`warm = (t, s)`, `s` on the
+/// lateral surface): Newton over the whole segment from it, accepted only when no slab beyond
+/// its neighbours can hold a nearer point ([`Slabs::others_farther`]). `None`: search the grid.
+pub(crate) fn tracked_minimum(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    slabs: &Slabs,
+    a: &Point3,
+    b: &Point3,
+    warm: (Real, Real),
+) -> Option<(Real, Real, Real)> {
+    if warm.1.is_nan() {
+        return None;
+    }
+    Some(track(profile, h, table, a, b, warm))
+        .filter(|&(_, s, e)| !s.is_nan() && slabs.others_farther(a, b, s, e.sqrt()))
+}
+
+/// Newton over the whole segment from `warm = (t, s)` (`s` on the lateral surface; NaN: the end
+/// cap nearer the segment point at `t`): the local minimum `(t, s, squared distance)` it
+/// reaches (`s` NaN at a cap), uncertified.
+pub(crate) fn track(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    warm: (Real, Real),
+) -> (Real, Real, Real) {
+    let m = Meridian { a: *a, ab: b - a };
+    let cap = caps(h, table[0], table[table.len() - 1]);
+    if warm.1.is_nan() {
+        // An end cap was nearest: its distance along the segment (convex in t: a point's
+        // distance to a disk, along a line), against the lateral surface from its rim.
+        let (sq, _, _, _) = m.at(warm.0);
+        let (side, rim) = if sq < 0.0 {
+            (-h, table[0])
+        } else {
+            (h, table[table.len() - 1])
+        };
+        let disk = |t: Real| {
+            let (sq, rq, _, _) = m.at(t);
+            -((sq - side).powi(2) + (rq - rim).max(0.0).powi(2))
+        };
+        let t = crate::geometry::roots::golden_max(&disk, 0.0, 1.0);
+        let at_cap = (t, Real::NAN, -disk(t));
+        let lateral = refine(profile, h, &m, (t, side), (0.0, 1.0), &cap);
+        return if lateral.2 <= at_cap.2 { lateral } else { at_cap };
+    }
+    refine(profile, h, &m, warm, (0.0, 1.0), &cap)
+}
+
+/// Whether a point of the segment's grid lies inside the solid (the link's core has entered
+/// it: its clearance is negative whatever the distance to the surface).
+pub(crate) fn crosses(profile: &Profile, h: Real, a: &Point3, b: &Point3) -> bool {
+    (0..=T_SAMPLES).any(|i| {
+        let q = a + (b - a) * (i as Real / T_SAMPLES as Real);
+        q.y.abs() <= h && (q.x * q.x + q.z * q.z).sqrt() < profile.eval(q.y).0
+    })
+}
+
+/// The squared distance from a meridian point to the nearer end cap (disks of radii `lo`, `hi`
+/// at `s = -h`, `s = h`).
+fn caps(h: Real, lo: Real, hi: Real) -> impl Fn(Real, Real) -> Real {
+    move |s0: Real, r0: Real| {
+        let a = (s0 + h).powi(2) + (r0 - lo).max(0.0).powi(2);
+        let b = (s0 - h).powi(2) + (r0 - hi).max(0.0).powi(2);
+        a.min(b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Shape;
+
+    /// Segments around the three tsuzumi: the sphere bound never exceeds the distance, and the
+    /// grid-and-Newton minimum is the smallest of 2001 samples (or smaller, to rounding).
+    #[test]
+    fn bounds_hold_and_minima_beat_dense_sampling() {
+        let mut next = crate::math::uniform(0x9e37_79b9_7f4a_7c15);
+        for r in [0.1, 0.2, 0.3] {
+            let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
+            let crate::geometry::shape::Kind::Revolution {
+                profile,
+                half_length,
+                table,
+                slabs,
+            } = &shape.kind
+            else {
+                panic!("a solid of revolution")
+            };
+            let mut m = Vec::new();
+            for _ in 0..300 {
+                let mut p = || Point3::new(0.8 * next() - 0.4, 0.9 * next() - 0.45, 0.8 * next() - 0.4);
+                let (a, b) = (p(), p());
+                let dense = (0..=2000)
+                    .map(|k| shape.nearest(&(a + (b - a) * (k as Real / 2000.0))).distance)
+                    .fold(Real::INFINITY, Real::min);
+                if dense <= 0.0 {
+                    continue;
+                }
+                assert!(
+                    slabs.lower_bound(&a, &b) <= dense + 1e-12,
+                    "bound above the distance"
+                );
+                segment_minima(profile, *half_length, table, &a, &b, &mut m);
+                let best = m.iter().map(|x| x.2).fold(Real::INFINITY, Real::min).sqrt();
+                assert!(
+                    best <= dense + 1e-12,
+                    "r {r}: {best} vs dense {dense} a {a:?} b {b:?} minima {m:?}"
+                );
+                assert!(best >= dense - 1e-3, "r {r}: {best} far below dense {dense}");
+            }
+        }
+    }
+}
