@@ -19,11 +19,16 @@ def readme_tour() -> str:
 
 
 def test_readme_tour_runs(tmp_path: Path) -> None:
+    # In a directory of its own that has the repository's examples/ (the tour's hand file),
+    # as a user's checkout would.
     tour = tmp_path / "tour.py"
     tour.write_text(readme_tour())
-    run = subprocess.run([sys.executable, str(tour)], cwd=REPO, capture_output=True, text=True, check=False)
+    (tmp_path / "examples").symlink_to(REPO / "examples")
+    run = subprocess.run([sys.executable, str(tour)], cwd=tmp_path, capture_output=True, text=True, check=False)
     assert run.returncode == 0, run.stderr
-    assert "<svg" in (REPO / "target" / "tour_diagram.svg").read_text()
+    assert "<svg" in (tmp_path / "diagram.svg").read_text()
+    lines = run.stdout.splitlines()
+    assert lines[0] == "['f0_j0', 'f0_j1', 'f1_j0', 'f1_j1', 'f2_j0', 'f2_j1']"
 
 
 def test_mypy_strict_on_the_examples(tmp_path: Path) -> None:
