@@ -171,43 +171,53 @@ pub fn synthesize_json(
             max_boxes,
             method: Method::Auto,
         };
-        let label = obj.spec.clone();
-        let out = py.detach(|| -> forceflow::Result<String> {
-            let candidates = pipes
-                .iter()
-                .map(|p| PreparedPipe::new(&sc, p, &s))
-                .collect::<forceflow::Result<Vec<_>>>()?;
-            let syn = search(
-                &candidates,
-                &bounds,
-                &SynthesisOptions {
-                    seed,
-                    ..Default::default()
-                },
-            )?;
-            let proof = if prove {
-                Some(prove_synthesis(&candidates, &bounds, &opts, syn.best.as_ref())?)
-            } else {
-                None
-            };
-            let best = proof.as_ref().map_or(syn.best.as_ref(), |p| p.best.as_ref());
-            let report = match best {
-                Some(b) => Some(transition_stability(
-                    &Scene {
-                        torques: b.torques.clone(),
-                        ..sc.scene().clone()
-                    }
-                    .validate()?,
-                    candidates[b.candidate].pipe(),
-                    &s,
-                )?),
-                None => None,
-            };
-            let mut v =
-                forceflow::report::synthesis_json(&label, &bounds, &syn, proof.as_ref(), report.as_ref());
-            v["pipe"] = best.map_or(serde_json::Value::Null, |b| serde_json::json!(b.candidate));
-            Ok(v.to_string())
-        });
+        let (label, prove) = (obj.spec.clone(), prove.then_some(opts));
+        let out = py.detach(|| run_synthesis(&label, &sc, &s, &pipes, &bounds, seed, prove));
         out.map_err(to_py)
     })
+}
+
+/// The search, the proof (when `prove` has its options) and the best pair's report from
+/// scratch, as the synthesis JSON with `pipe`, the best candidate's index.
+fn run_synthesis(
+    label: &str,
+    sc: &ValidScene,
+    s: &PipeSampling,
+    pipes: &[VirtualPipe],
+    bounds: &TorqueBounds,
+    seed: u64,
+    prove: Option<ProofOptions>,
+) -> forceflow::Result<String> {
+    let candidates = pipes
+        .iter()
+        .map(|p| PreparedPipe::new(sc, p, s))
+        .collect::<forceflow::Result<Vec<_>>>()?;
+    let syn = search(
+        &candidates,
+        bounds,
+        &SynthesisOptions {
+            seed,
+            ..Default::default()
+        },
+    )?;
+    let proof = match prove {
+        Some(opts) => Some(prove_synthesis(&candidates, bounds, &opts, syn.best.as_ref())?),
+        None => None,
+    };
+    let best = proof.as_ref().map_or(syn.best.as_ref(), |p| p.best.as_ref());
+    let report = match best {
+        Some(b) => Some(transition_stability(
+            &Scene {
+                torques: b.torques.clone(),
+                ..sc.scene().clone()
+            }
+            .validate()?,
+            candidates[b.candidate].pipe(),
+            s,
+        )?),
+        None => None,
+    };
+    let mut v = forceflow::report::synthesis_json(label, bounds, &syn, proof.as_ref(), report.as_ref());
+    v["pipe"] = best.map_or(serde_json::Value::Null, |b| serde_json::json!(b.candidate));
+    Ok(v.to_string())
 }

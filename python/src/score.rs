@@ -45,6 +45,18 @@ impl Row {
     }
 }
 
+/// A grasp's status from its axes': the worst (infeasible, then undetermined, then unbounded).
+fn worst_status(codes: impl Iterator<Item = i8>) -> i8 {
+    let rank = |c: i8| match c {
+        code::INFEASIBLE => 3,
+        code::UNDETERMINED => 2,
+        code::UNBOUNDED => 1,
+        code::OK => 0,
+        _ => 4,
+    };
+    codes.max_by_key(|&c| rank(c)).unwrap_or(code::OK)
+}
+
 /// The status of a row that stops at an error.
 fn error_code(e: &Error) -> i8 {
     match e {
@@ -140,19 +152,7 @@ impl Batch<'_> {
         t.reset(self.dirs.iter().map(|e| e.into_inner()));
         t.add(phi, Method::Auto);
         let per_axis: Vec<(i8, i8, Real, Real)> = t.outcomes().iter().map(axis_result).collect();
-        // The row's status: its worst axis (infeasible, then undetermined, then unbounded).
-        let rank = |c: i8| match c {
-            code::INFEASIBLE => 3,
-            code::UNDETERMINED => 2,
-            code::UNBOUNDED => 1,
-            code::OK => 0,
-            _ => 4,
-        };
-        let status = per_axis
-            .iter()
-            .map(|a| a.0)
-            .max_by_key(|&c| rank(c))
-            .unwrap_or(code::OK);
+        let status = worst_status(per_axis.iter().map(|a| a.0));
         Row {
             status,
             slides: per_axis.iter().map(|a| a.1).collect(),
