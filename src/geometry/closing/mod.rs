@@ -666,6 +666,115 @@ mod revolution_tests {
         worst.assert_within(1e-9, 5e-11);
     }
 
+    /// A sampled profile `base(s) + bumps` over `[-h, h]` (raised-cosine bumps `(at, half
+    /// width, height)`) with knots every `step` m.
+    fn bumpy(base: impl Fn(f64) -> f64, bumps: &[(f64, f64, f64)], step: f64) -> crate::geometry::Shape {
+        let h = crate::paper::TSUZUMI_HALF_LENGTH;
+        let n = (2.0 * h / step).round() as usize;
+        let s: Vec<f64> = (0..=n).map(|i| -h + 2.0 * h * i as f64 / n as f64).collect();
+        let bump = |x: f64| -> f64 {
+            bumps
+                .iter()
+                .map(|&(at, half, height)| {
+                    let u = (x - at) / half;
+                    if u.abs() < 1.0 {
+                        0.5 * height * (1.0 + (std::f64::consts::PI * u).cos())
+                    } else {
+                        0.0
+                    }
+                })
+                .sum()
+        };
+        let rho = s.iter().map(|&x| base(x) + bump(x)).collect();
+        crate::geometry::Shape::revolution(
+            crate::geometry::profile::Profile::from_samples(s, rho).unwrap(),
+            h,
+        )
+        .unwrap()
+    }
+
+    /// Brute force: the smallest distance from a world segment to the solid, over 1500 points
+    /// of the segment and 6001 of the profile (each point's meridian distance).
+    fn brute_gap(
+        shape: &crate::geometry::Shape,
+        pose: &crate::math::Isometry3,
+        seg: &crate::kinematics::Segment,
+    ) -> f64 {
+        let crate::geometry::shape::Kind::Revolution {
+            profile,
+            half_length: h,
+            ..
+        } = &shape.kind
+        else {
+            panic!("a solid of revolution")
+        };
+        let prof: Vec<(f64, f64)> = (0..=6000)
+            .map(|k| {
+                let s = -h + 2.0 * h * k as f64 / 6000.0;
+                (s, profile.eval(s).0)
+            })
+            .collect();
+        let inv = pose.inverse();
+        let (a, b) = (inv * seg.a, inv * seg.b);
+        let mut best = f64::INFINITY;
+        for i in 0..=1500 {
+            let q = a + (b - a) * (i as f64 / 1500.0);
+            let r = (q.x * q.x + q.z * q.z).sqrt();
+            for &(s, rho) in &prof {
+                best = best.min((s - q.y).powi(2) + (rho - r).powi(2));
+            }
+        }
+        best.sqrt()
+    }
+
+    /// Sampled profiles built to defeat sampling: a lip 4 mm wide (narrower than the default
+    /// 9.4 mm radius table), and two bulges 3 cm apart (within four slabs, 7.5 cm), in six
+    /// orientations: the fast path against the general one (contacts to 1e-9 m, the same
+    /// counts), and no link of the fast posture inside the solid by brute force (beyond the
+    /// brute force's own 1e-6 m resolution).
+    #[test]
+    fn lips_and_close_minima_equal_the_general_path() {
+        let lip = bumpy(|x| 0.12 + 0.9 * x * x, &[(0.06, 0.002, 0.006)], 0.0005);
+        let twin = bumpy(|_| 0.13, &[(-0.015, 0.012, 0.012), (0.015, 0.012, 0.012)], 0.001);
+        let hand = crate::paper::hand();
+        let mut worst = Worst::default();
+        let mut deepest: f64 = 0.0;
+        for (name, shape) in [("lip", &lip), ("twin", &twin)] {
+            for (a, b) in [
+                (0.0f64, 0.0f64),
+                (3.0, -4.0),
+                (10.0, 5.0),
+                (-20.0, 15.0),
+                (45.0, 0.0),
+                (90.0, 10.0),
+            ] {
+                // (0, 0.004, -0.26): off the twin's mirror plane, where the middle finger would
+                // touch both bulges at one core point (each path reports one of the two).
+                for (x, y, z) in [
+                    (0.03, 0.05, -0.3),
+                    (-0.02, 0.06, -0.26),
+                    (0.0, 0.004, -0.26),
+                    (0.05, -0.04, -0.28),
+                ] {
+                    let pose = crate::math::Isometry3::from_parts(Vector3::new(x, y, z).into(), tilt(a, b));
+                    let obj = Object::try_new(shape.clone(), pose, Vector3::new(0.0, 0.0, -1.0)).unwrap();
+                    worst.compare(&obj, &format!("{name} tilt ({a}, {b}) at ({x}, {y}, {z})"));
+                    if let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) {
+                        for (f, q) in hand.fingers().iter().zip(&p.angles) {
+                            for seg in &f.pose(q).unwrap().links {
+                                deepest =
+                                    deepest.max(crate::paper::LINK_RADIUS - brute_gap(shape, &pose, seg));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(worst.compared >= 12, "{} postures", worst.compared);
+        assert!(deepest < 1e-6, "a link {deepest:e} m inside the solid");
+        worst.assert_within(1e-9, 5e-11);
+    }
+
     /// A function profile's slab radii are estimates, so its solid takes the general path
     /// (neither the meridian clearance nor the probe); tilted, it closes to the postures of the
     /// closed-form tsuzumi it equals, which take the fast path.

@@ -142,6 +142,19 @@ impl Profile {
         Ok(Self(Repr::Samples { s, rho, slope }))
     }
 
+    /// The smallest spacing of a sampled profile's knots within `[-h, h]` (`None` for the
+    /// other profiles): the scale of the features its interpolant can have.
+    pub(crate) fn knot_spacing(&self, h: Real) -> Option<Real> {
+        match &self.0 {
+            Repr::Samples { s, .. } => s
+                .windows(2)
+                .filter(|w| w[1] >= -h && w[0] <= h)
+                .map(|w| w[1] - w[0])
+                .reduce(Real::min),
+            _ => None,
+        }
+    }
+
     /// The largest radius over `[lo, hi]` (`lo <= hi`), in closed form: exact for constant,
     /// tsuzumi and sampled profiles (the Hermite cubic's critical points per piece), up to
     /// rounding; `None` for a function profile, whose values between samples nothing bounds.

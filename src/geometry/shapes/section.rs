@@ -109,7 +109,8 @@ impl Shape {
     }
 }
 
-/// Up to six `(radius, foot)` candidates of [`offset_radius`].
+/// The six largest `(radius, foot)` candidates of [`offset_radius`] (only the largest, and
+/// those tied with it, decide).
 #[derive(Default)]
 struct Candidates {
     items: [(Real, Option<Foot>); 6],
@@ -121,6 +122,11 @@ impl Candidates {
         if self.len < self.items.len() {
             self.items[self.len] = (r, Some(f));
             self.len += 1;
+        } else if let Some(low) = (0..self.len).min_by(|&i, &j| self.items[i].0.total_cmp(&self.items[j].0)) {
+            // Full (a finely sampled profile folds often): the smallest gives way.
+            if r > self.items[low].0 {
+                self.items[low] = (r, Some(f));
+            }
         }
     }
 
@@ -163,18 +169,21 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
         }
         _ => {
             // Several roots where the grown surface folds: sample for sign changes, then
-            // solve each.
-            const M: usize = 4;
+            // solve each; a sampled profile at least twice per knot interval (a lip between
+            // four windows would hide two roots in one).
+            let m = profile
+                .knot_spacing(h)
+                .map_or(4, |d| ((2.0 * (hi - lo) / d).ceil() as usize).clamp(4, 1 << 16));
             let mut fa = f(lo);
-            for k in 0..M {
+            for k in 0..m {
                 let (a, b) = (
-                    lo + (hi - lo) * k as Real / M as Real,
-                    lo + (hi - lo) * (k + 1) as Real / M as Real,
+                    lo + (hi - lo) * k as Real / m as Real,
+                    lo + (hi - lo) * (k + 1) as Real / m as Real,
                 );
                 let fb = f(b);
                 // Windows are half-open: a root exactly at `b` belongs to the next window (or to
                 // this one, for the last).
-                if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < M) {
+                if fa * fb <= 0.0 && !(fb == 0.0 && k + 1 < m) {
                     lateral(illinois(&f, a, b, fa, fb, 0.0).root(), &mut cands);
                 }
                 fa = fb;

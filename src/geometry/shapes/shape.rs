@@ -40,9 +40,22 @@ pub(crate) enum Collider {
     Mesh(Arc<TriMesh>, Option<ConvexPolyhedron>),
 }
 
-/// Samples of a revolution profile used for coarse searches: `rho` at `TABLE + 1` evenly
-/// spaced `s` over `[-h, h]`.
+/// Samples of a revolution profile used for coarse searches: `rho` at (at least) `TABLE + 1`
+/// evenly spaced `s` over `[-h, h]`; a sampled profile's table has at least two entries per
+/// knot interval ([`table_size`]), so no feature of its interpolant falls between entries.
 const TABLE: usize = 64;
+
+/// The most table intervals a sampled profile gets (a profile sampled finer is still read at
+/// this resolution: 2.4 um on the paper's 0.6 m tsuzumi).
+const TABLE_MAX: usize = 1 << 18;
+
+/// Table intervals for `profile` over `[-h, h]`: [`TABLE`], or twice the knots' density.
+fn table_size(profile: &Profile, h: Real) -> usize {
+    match profile.knot_spacing(h) {
+        Some(d) if d > 0.0 => ((4.0 * h / d).ceil() as usize).clamp(TABLE, TABLE_MAX),
+        _ => TABLE,
+    }
+}
 
 #[derive(Clone, Debug)]
 pub(crate) enum Kind {
@@ -111,10 +124,11 @@ impl Shape {
                 )));
             }
         }
-        let table: Arc<[Real]> = (0..=TABLE)
+        let n = table_size(&profile, half_length);
+        let table: Arc<[Real]> = (0..=n)
             .map(|k| {
                 profile
-                    .eval(-half_length + 2.0 * half_length * k as Real / TABLE as Real)
+                    .eval(-half_length + 2.0 * half_length * k as Real / n as Real)
                     .0
             })
             .collect();
@@ -257,9 +271,10 @@ impl Shape {
                 let at = |s: Real| Point3::from(Vector3::y() * s + e * profile.eval(s).0);
                 let f = |s: Real| v.dot(&at(s).coords);
                 let (lo, hi) = (-half_length, *half_length);
-                let step = (hi - lo) / TABLE as Real;
+                let n = table.len() - 1;
+                let step = (hi - lo) / n as Real;
                 let pn = perp.norm();
-                let k0 = (0..=TABLE)
+                let k0 = (0..=n)
                     .map(|k| (k, (lo + step * k as Real) * v.y + table[k] * pn))
                     .fold((0, Real::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b })
                     .0;
@@ -422,14 +437,23 @@ fn nearest_revolution(profile: &Profile, h: Real, table: &[Real], q: &Point3) ->
                 (r - dist_r) * dr + (s - s0)
             };
             let (da, db) = (dg(a), dg(b));
-            let s = if da <= 0.0 && db >= 0.0 {
-                illinois(&dg, a, b, da, db, 0.0).root()
-            } else {
-                golden_max(&g, a, b)
+            let mut at = |s: Real| {
+                let (r, dr) = profile.eval(s);
+                let nrm = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
+                consider(-g(s), to3(r, s), nrm);
             };
-            let (r, dr) = profile.eval(s);
-            let nrm = UnitVector3::new_normalize(e_r - Vector3::y() * dr);
-            consider(-g(s), to3(r, s), nrm);
+            if da <= 0.0 && db >= 0.0 {
+                let root = illinois(&dg, a, b, da, db, 0.0).root();
+                at(root);
+                // The root is a stationary point of the distance; at an end of the bracket it
+                // may be a maximum (a valley's floor between two bulges) with the minimum
+                // inside: golden section on the distance finds that one.
+                if root == a || root == b {
+                    at(golden_max(&g, a, b));
+                }
+            } else {
+                at(golden_max(&g, a, b));
+            }
         }
     }
     // End caps: the disks at s = +-h.

@@ -25,6 +25,9 @@ pub(crate) struct Slabs {
     sub_radii: Vec<Real>,
     /// The largest of `radii`.
     r_max: Real,
+    /// Slabs either side of a tracked minimum's own that it covers itself: [`NEAR`] or
+    /// [`NEAR_SAMPLED`].
+    near: Real,
     /// Every radius is a proven bound (the profile's closed-form largest radius,
     /// [`Profile::max_on`]). A function profile's radii are sampled estimates: its solid then
     /// takes the general path ([`Slabs::proven`]).
@@ -34,8 +37,13 @@ pub(crate) struct Slabs {
 }
 
 /// Slabs on either side of a tracked minimum's own that it covers itself (the far-slab
-/// certificate bounds the rest).
+/// certificate bounds the rest), for the closed-form profiles (constant and tsuzumi: one
+/// smooth quadratic piece).
 const NEAR: Real = 4.0;
+
+/// [`NEAR`] for a sampled profile, whose interpolant may hold a second minimum a few slabs
+/// away (two bulges 3 cm apart): one slab either side.
+const NEAR_SAMPLED: Real = 1.0;
 
 /// Parts per slab of [`PlaneCut::parts`] (each over a quarter of the slab's samples).
 const SUB: usize = 4;
@@ -83,6 +91,11 @@ impl Slabs {
             r_max,
             h,
             proven: profile.max_on(-h, h).is_some(),
+            near: if profile.knot_spacing(h).is_some() {
+                NEAR_SAMPLED
+            } else {
+                NEAR
+            },
         }
     }
 
@@ -98,14 +111,14 @@ impl Slabs {
         2.0 * self.h / SLABS as Real
     }
 
-    /// The slabs within [`NEAR`] slab widths of `s` along the axis (their mid-planes): an index
+    /// The slabs within [`NEAR`] (or [`NEAR_SAMPLED`]) slab widths of `s` along the axis (their mid-planes): an index
     /// range, empty for a NaN `s`. A tracked minimum at `s` covers these itself.
     pub(crate) fn near(&self, s: Real) -> (i64, i64) {
         if s.is_nan() {
             return (1, 0);
         }
         let x = (s + self.h) / self.width() - 0.5;
-        ((x - NEAR).ceil() as i64, (x + NEAR).floor() as i64)
+        ((x - self.near).ceil() as i64, (x + self.near).floor() as i64)
     }
 
     /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
@@ -126,19 +139,13 @@ impl Slabs {
             (qa * t * t + 2.0 * qb * t + qc).max(0.0).sqrt()
         };
         let (ya, dy) = (a.y, b.y - a.y);
-        let (k0, k1) = self.near(s);
-        let mut best = Real::INFINITY;
-        for (k, (&(mid, _), &rmax)) in self.spheres.iter().zip(&self.radii).enumerate() {
-            if (k0..=k1).contains(&(k as i64)) {
-                continue;
-            }
-            let (k_lo, k_hi) = (mid - 0.5 * ds, mid + 0.5 * ds);
+        // The bound for the axial range `[k_lo, k_hi]` of largest radius `rmax`.
+        let piece = |k_lo: Real, k_hi: Real, rmax: Real| {
             let gs = (k_lo - s_hi).max(s_lo - k_hi).max(0.0);
             if gs >= up_to {
-                best = best.min(gs);
-                continue;
+                return gs;
             }
-            // The segment's parameters axially within `up_to` of the slab.
+            // The segment's parameters axially within `up_to` of the range.
             let (w_lo, w_hi) = (k_lo - up_to, k_hi + up_to);
             let (t0, t1) = if dy.abs() > 0.0 {
                 let (u, v) = ((w_lo - ya) / dy, (w_hi - ya) / dy);
@@ -146,13 +153,31 @@ impl Slabs {
             } else {
                 (0.0, 1.0)
             };
-            let lb = if t0 > t1 {
+            if t0 > t1 {
                 up_to
             } else {
                 let gr = (r_min(t0, t1) - rmax).max(0.0);
                 (gs * gs + gr * gr).sqrt().min(up_to)
-            };
-            best = best.min(lb);
+            }
+        };
+        let (k0, k1) = self.near(s);
+        let part = ds / SUB as Real;
+        let mut best = Real::INFINITY;
+        for (k, (&(mid, _), &rmax)) in self.spheres.iter().zip(&self.radii).enumerate() {
+            let k_lo = mid - 0.5 * ds;
+            if !(k0..=k1).contains(&(k as i64)) {
+                best = best.min(piece(k_lo, k_lo + ds, rmax));
+            } else if self.near == NEAR_SAMPLED {
+                // A sampled profile's near slabs part by part: the tracked minimum covers only
+                // the parts within one part of its own `s` (a lip a centimetre away is
+                // another minimum it must not hide).
+                for j in 0..SUB {
+                    let lo = k_lo + part * j as Real;
+                    if (s - (lo + 0.5 * part)).abs() > 1.5 * part {
+                        best = best.min(piece(lo, lo + part, self.sub_radii[k * SUB + j]));
+                    }
+                }
+            }
         }
         best
     }
