@@ -24,6 +24,26 @@ pub enum ConeKind {
     Exact,
 }
 
+impl ConeKind {
+    /// The cone of a name as the tools and the snapshot format write it: `inscribed`,
+    /// `circumscribed` or `exact`.
+    ///
+    /// ```
+    /// use forceflow::friction::ConeKind;
+    /// assert_eq!(ConeKind::from_name("exact"), Some(ConeKind::Exact));
+    /// assert_eq!(ConeKind::from_name("Inscribed"), None);
+    /// ```
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "inscribed" => Some(ConeKind::Inscribed),
+            "circumscribed" => Some(ConeKind::Circumscribed),
+            "exact" => Some(ConeKind::Exact),
+            _ => None,
+        }
+    }
+}
+
 /// A friction model: coefficient, cone kind and, for pyramids, the number of edges `L`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrictionModel {

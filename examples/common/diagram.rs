@@ -53,12 +53,8 @@ fn plane_of(args: &[String]) -> Result<(Plane, [&'static str; 3]), String> {
         [c] => c,
         _ => return Err(format!("bad --at {at:?}: one number")),
     };
-    match flag(args, "--plane").ok_or("missing --plane=xy|xz|yz")? {
-        "xy" => Ok((Plane::xy(c), ["x", "y", "z"])),
-        "xz" => Ok((Plane::xz(c), ["x", "z", "y"])),
-        "yz" => Ok((Plane::yz(c), ["y", "z", "x"])),
-        p => Err(format!("bad --plane {p:?}: xy, xz or yz")),
-    }
+    let p = flag(args, "--plane").ok_or("missing --plane=xy|xz|yz")?;
+    Plane::named(p, c).ok_or_else(|| format!("bad --plane {p:?}: xy, xz or yz"))
 }
 
 fn grid_of(args: &[String], plane: Plane) -> Result<Grid, String> {

@@ -101,12 +101,9 @@ pub fn parse_friction(args: &[String]) -> Result<FrictionModel, String> {
     let edges = flag(args, "--edges").map_or(Ok(8), |s| {
         s.parse::<usize>().map_err(|e| format!("bad --edges {s:?}: {e}"))
     })?;
-    let cone = match flag(args, "--cone").unwrap_or("inscribed") {
-        "inscribed" => ConeKind::Inscribed,
-        "circumscribed" => ConeKind::Circumscribed,
-        "exact" => ConeKind::Exact,
-        c => return Err(format!("bad --cone {c:?}: inscribed, circumscribed or exact")),
-    };
+    let c = flag(args, "--cone").unwrap_or("inscribed");
+    let cone = ConeKind::from_name(c)
+        .ok_or_else(|| format!("bad --cone {c:?}: inscribed, circumscribed or exact"))?;
     FrictionModel::try_new(mu, edges, cone).map_err(|e| e.to_string())
 }
 

@@ -447,14 +447,9 @@ pub fn search_summary(label: &str, z: (Real, Real), s: &PipeSearch) -> String {
 pub fn parse_axes(s: &str) -> Result<Vec<Axis>, String> {
     let axes = s
         .split(',')
-        .map(|a| match a.trim() {
-            "fx" => Ok(Axis::Fx),
-            "fy" => Ok(Axis::Fy),
-            "fz" => Ok(Axis::Fz),
-            "mx" => Ok(Axis::Mx),
-            "my" => Ok(Axis::My),
-            "mz" => Ok(Axis::Mz),
-            other => Err(format!("unknown axis {other:?}: use fx fy fz mx my mz")),
+        .map(|a| {
+            let a = a.trim();
+            Axis::from_name(a).ok_or_else(|| format!("unknown axis {a:?}: use fx fy fz mx my mz"))
         })
         .collect::<Result<Vec<_>, _>>()?;
     if !(2..=3).contains(&axes.len()) {

@@ -2,11 +2,12 @@
 
 use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
+use forceflow::diagram::FlowAxis;
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
 use forceflow::grasp::{GraspState, Posture};
 use forceflow::kinematics::Hand;
-use forceflow::math::{Real, UnitVector3, Vector3, Wrench};
+use forceflow::math::{Real, UnitVector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
@@ -75,12 +76,8 @@ pub fn vec_of(x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Real>> {
 
 /// The friction model of `mu` (default `tan 10 deg`, the paper's), `edges` and `cone`.
 pub fn friction(mu: Option<Real>, edges: usize, cone: &str) -> PyResult<FrictionModel> {
-    let kind = match cone {
-        "inscribed" => ConeKind::Inscribed,
-        "circumscribed" => ConeKind::Circumscribed,
-        "exact" => ConeKind::Exact,
-        c => return Err(invalid(format!("cone {c:?}: inscribed, circumscribed or exact"))),
-    };
+    let kind = ConeKind::from_name(cone)
+        .ok_or_else(|| invalid(format!("cone {cone:?}: inscribed, circumscribed or exact")))?;
     let mu = mu.unwrap_or((std::f64::consts::PI / 18.0).tan());
     FrictionModel::try_new(mu, edges, kind).map_err(to_py)
 }
@@ -89,12 +86,9 @@ pub fn friction(mu: Option<Real>, edges: usize, cone: &str) -> PyResult<Friction
 pub fn directions(axes: &str) -> PyResult<Vec<UnitVector3>> {
     let mut out = Vec::new();
     for c in axes.chars() {
-        let e = match c {
-            'x' => Vector3::x_axis(),
-            'y' => Vector3::y_axis(),
-            'z' => Vector3::z_axis(),
-            _ => return Err(invalid(format!("axes {axes:?}: letters x, y and z"))),
-        };
+        let e = FlowAxis::world(c.encode_utf8(&mut [0; 4]))
+            .ok_or_else(|| invalid(format!("axes {axes:?}: letters x, y and z")))?
+            .dir;
         if out.contains(&e) {
             return Err(invalid(format!("axes {axes:?}: an axis given twice")));
         }

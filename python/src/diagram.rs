@@ -82,12 +82,8 @@ pub fn force_flow_(
     tip_contacts: bool,
 ) -> PyResult<PyDiagram> {
     guard(|| {
-        let (pl, names) = match plane {
-            "xy" => (Plane::xy(at), ["x", "y", "z"]),
-            "xz" => (Plane::xz(at), ["x", "z", "y"]),
-            "yz" => (Plane::yz(at), ["y", "z", "x"]),
-            p => return Err(invalid(format!("plane {p:?}: xy, xz or yz"))),
-        };
+        let (pl, names) =
+            Plane::named(plane, at).ok_or_else(|| invalid(format!("plane {plane:?}: xy, xz or yz")))?;
         let torques =
             torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
         let torques = crate::analysis::vec_of(torques, "torques")?;

@@ -10,16 +10,10 @@ use pyo3::prelude::*;
 /// The axes of `"fx,fz"`.
 fn parse_axes(s: &str) -> PyResult<Vec<Axis>> {
     s.split(',')
-        .map(|a| match a.trim() {
-            "fx" => Ok(Axis::Fx),
-            "fy" => Ok(Axis::Fy),
-            "fz" => Ok(Axis::Fz),
-            "mx" => Ok(Axis::Mx),
-            "my" => Ok(Axis::My),
-            "mz" => Ok(Axis::Mz),
-            other => Err(invalid(format!(
-                "axes: {other:?} is not one of fx, fy, fz, mx, my, mz"
-            ))),
+        .map(|a| {
+            let a = a.trim();
+            Axis::from_name(a)
+                .ok_or_else(|| invalid(format!("axes: {a:?} is not one of fx, fy, fz, mx, my, mz")))
         })
         .collect()
 }

@@ -106,6 +106,27 @@ impl Plane {
         }
     }
 
+    /// The world plane named `xy`, `xz` or `yz` at `offset` along its normal, with its axes'
+    /// names: the two in-plane ones (u, v), then the normal's.
+    ///
+    /// ```
+    /// use forceflow::diagram::Plane;
+    /// use forceflow::math::Point3;
+    /// let (plane, names) = Plane::named("xz", 0.1).unwrap();
+    /// assert_eq!(names, ["x", "z", "y"]);
+    /// assert_eq!(plane.at(0.2, -0.3), Point3::new(0.2, 0.1, -0.3));
+    /// assert!(Plane::named("zx", 0.0).is_none());
+    /// ```
+    #[must_use]
+    pub fn named(name: &str, offset: Real) -> Option<(Self, [&'static str; 3])> {
+        match name {
+            "xy" => Some((Self::xy(offset), ["x", "y", "z"])),
+            "xz" => Some((Self::xz(offset), ["x", "z", "y"])),
+            "yz" => Some((Self::yz(offset), ["y", "z", "x"])),
+            _ => None,
+        }
+    }
+
     /// The world point at in-plane coordinates `(a, b)`.
     #[must_use]
     pub fn at(&self, a: Real, b: Real) -> Point3 {

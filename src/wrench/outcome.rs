@@ -118,6 +118,22 @@ pub enum Axis {
 impl Axis {
     /// All six, in wrench order.
     pub const ALL: [Axis; 6] = [Axis::Fx, Axis::Fy, Axis::Fz, Axis::Mx, Axis::My, Axis::Mz];
+
+    /// The axis of a name as the tools write it: `fx fy fz mx my mz`.
+    ///
+    /// ```
+    /// use forceflow::wrench::Axis;
+    /// assert_eq!(Axis::from_name("mz"), Some(Axis::Mz));
+    /// assert_eq!(Axis::from_name("fy").map(|a| a as usize), Some(1));
+    /// assert_eq!(Axis::from_name("f_x"), None);
+    /// ```
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        let k = ["fx", "fy", "fz", "mx", "my", "mz"]
+            .iter()
+            .position(|n| *n == name)?;
+        Some(Self::ALL[k])
+    }
 }
 
 /// One side of an axis range.
