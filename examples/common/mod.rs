@@ -215,12 +215,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let t0 = std::time::Instant::now();
         let d = forceflow::diagram::force_flow(&scene, &fig.grid(n), &axes).map_err(|e| e.to_string())?;
         let dt = t0.elapsed();
-        let labels = figure_labels(
-            &fig,
-            n,
-            format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
-            ", tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
-        );
+        let labels = render::Labels::of_paper_figure(&fig, n);
         write_diagram(&write, fig.name, &d, &labels, &fig.object_name())?;
         let _ = writeln!(
             summary,
@@ -239,7 +234,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let d = forceflow::certify::certified_diagram(&fig.valid_scene(), &cert, &fig.grid(n), &axes)
             .map_err(|e| e.to_string())?;
         let dt = t0.elapsed();
-        let labels = figure_labels(
+        let labels = render::Labels::of_figure(
             &fig,
             n,
             format!("Force-flow diagram {} certified: {}", fig.name, fig.object_name()),
@@ -344,22 +339,6 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let _ = writeln!(summary, "{}", torque_figures(&write, &scene, &template, label)?);
     }
     Ok(summary)
-}
-
-/// The labels of a paper figure's diagram: `title`, and as subtitle the fixed plane and `N`
-/// followed by `detail` (with its own separator).
-fn figure_labels(fig: &paper::Figure, n: usize, title: String, detail: &str) -> render::Labels {
-    let names: Vec<String> = fig.axes().iter().map(|a| a.name.clone()).collect();
-    render::Labels {
-        title,
-        subtitle: format!(
-            "{} = {:.2} m, N = {n}{detail}",
-            ["x", "y", "z"][fig.fixed.0],
-            fig.fixed.1
-        ),
-        u_name: names[0].clone(),
-        v_name: names[1].clone(),
-    }
 }
 
 /// Writes a diagram as `<file>.svg` and `<file>.json`.

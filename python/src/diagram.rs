@@ -155,22 +155,11 @@ pub fn paper_figure(py: Python<'_>, name: &str, n: usize) -> PyResult<PyDiagram>
         let scene = fig.scene().validate().map_err(to_py)?;
         let (grid, axes) = (fig.grid(n), fig.axes());
         let diagram = py.detach(|| force_flow(&scene, &grid, &axes)).map_err(to_py)?;
-        let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
         Ok(PyDiagram {
             diagram,
             figure: fig.name.into(),
             object: fig.object_name(),
-            labels: render::Labels {
-                title: format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
-                // As `paper_figures` labels them, so that the SVG is the one in docs/.
-                subtitle: format!(
-                    "{} = {:.2} m, N = {n}, tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
-                    ["x", "y", "z"][fig.fixed.0],
-                    fig.fixed.1
-                ),
-                u_name: names[0].clone(),
-                v_name: names[1].clone(),
-            },
+            labels: render::Labels::of_paper_figure(&fig, n),
         })
     })
 }

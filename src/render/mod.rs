@@ -32,6 +32,37 @@ pub struct Labels {
     pub v_name: String,
 }
 
+impl Labels {
+    /// The labels of one of the paper's figures with `n` points per axis: `title`, and as
+    /// subtitle the fixed plane and `N` followed by `detail` (with its own separator).
+    #[must_use]
+    pub fn of_figure(fig: &crate::paper::Figure, n: usize, title: String, detail: &str) -> Self {
+        let names: Vec<String> = fig.axes().iter().map(|a| a.name.clone()).collect();
+        Self {
+            title,
+            subtitle: format!(
+                "{} = {:.2} m, N = {n}{detail}",
+                ["x", "y", "z"][fig.fixed.0],
+                fig.fixed.1
+            ),
+            u_name: names[0].clone(),
+            v_name: names[1].clone(),
+        }
+    }
+
+    /// The labels of a paper figure as the paper's model draws it (the figures in `docs/`):
+    /// its name and object, the plane, `N`, and the paper's torques, friction and weight.
+    #[must_use]
+    pub fn of_paper_figure(fig: &crate::paper::Figure, n: usize) -> Self {
+        Self::of_figure(
+            fig,
+            n,
+            format!("Force-flow diagram {}: {}", fig.name, fig.object_name()),
+            ", tau = (0.5, 0.1) N m, mu = tan(pi/18), L = 8 inscribed, Mg = (0, 0, -1) N",
+        )
+    }
+}
+
 pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
