@@ -2,10 +2,10 @@
 
 use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
-use forceflow::diagram::FlowAxis;
+use forceflow::diagram::{FlowAxis, Scene, ValidScene};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
-use forceflow::grasp::{GraspState, Posture};
+use forceflow::grasp::{Command, GraspState, Posture};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Real, UnitVector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
@@ -13,7 +13,7 @@ use forceflow::snapshot::Snapshot;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{IntoPyDict, PyDict, PyList};
 use std::sync::Arc;
 
 /// The status codes of [`crate::score`] and of `sliding_test`, per grasp or axis.
@@ -80,6 +80,32 @@ pub fn friction(mu: Option<Real>, edges: usize, cone: &str) -> PyResult<Friction
         .ok_or_else(|| invalid(format!("cone {cone:?}: inscribed, circumscribed or exact")))?;
     let mu = mu.unwrap_or((std::f64::consts::PI / 18.0).tan());
     FrictionModel::try_new(mu, edges, kind).map_err(to_py)
+}
+
+/// The scene of `hand` around `obj` (its orientation the only one) under `torques` (one per
+/// actuator) with the friction model, closed by the paper's rule or the tip rule.
+pub fn scene(
+    hand: &PyHand,
+    obj: &PyObject_,
+    torques: Vec<Real>,
+    friction: FrictionModel,
+    tip_contacts: bool,
+) -> PyResult<ValidScene> {
+    Scene {
+        hand: (*hand.hand).clone(),
+        torques: Command::Actuators(torques),
+        object: obj.object.clone(),
+        friction,
+        orientations: vec![obj.object.pose().rotation],
+        envelop: EnvelopOptions {
+            palm_contact: false,
+            tip_contacts,
+        },
+        method: Method::Auto,
+        skip_palm_crossing: false,
+    }
+    .validate()
+    .map_err(to_py)
 }
 
 /// World force directions of an `axes` string such as `"xyz"` or `"xz"`.
@@ -517,5 +543,3 @@ pub fn sliding_test<'py>(
         Ok(out)
     })
 }
-
-use pyo3::types::IntoPyDict;

@@ -1,13 +1,10 @@
 //! Force-flow diagrams: a hand around an object over a grid of object positions.
 
-use crate::analysis::friction;
+use crate::analysis::{friction, scene};
 use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
-use forceflow::diagram::{force_flow, Diagram, FlowAxis, Grid, Plane, Scene};
-use forceflow::geometry::EnvelopOptions;
-use forceflow::grasp::Command;
+use forceflow::diagram::{force_flow, Diagram, FlowAxis, Grid, Plane};
 use forceflow::math::Real;
-use forceflow::wrench::Method;
 use forceflow::{render, report};
 use pyo3::prelude::*;
 
@@ -88,21 +85,7 @@ pub fn force_flow_(
             torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
         let torques = crate::analysis::vec_of(torques, "torques")?;
         let fr = friction(mu, edges, cone)?;
-        let scene = Scene {
-            hand: (*hand.hand).clone(),
-            torques: Command::Actuators(torques.clone()),
-            object: obj.object.clone(),
-            friction: fr,
-            orientations: vec![obj.object.pose().rotation],
-            envelop: EnvelopOptions {
-                palm_contact: false,
-                tip_contacts,
-            },
-            method: Method::Auto,
-            skip_palm_crossing: false,
-        }
-        .validate()
-        .map_err(to_py)?;
+        let scene = scene(hand, obj, torques.clone(), fr, tip_contacts)?;
         let [u0, u1, v0, v1] = range[..] else {
             return Err(invalid(format!(
                 "range: four numbers (u0, u1, v0, v1), got {}",

@@ -1,12 +1,10 @@
 //! Virtual pipes (Definition 2): transition-stability reports and torque synthesis with its
 //! proof.
 
-use crate::analysis::friction;
+use crate::analysis::{friction, scene};
 use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
 use forceflow::diagram::{Scene, ValidScene};
-use forceflow::geometry::EnvelopOptions;
-use forceflow::grasp::Command;
 use forceflow::math::{Point3, Real, Vector3};
 use forceflow::pipe::{transition_stability, PipeSampling, VirtualPipe};
 use forceflow::sliding::Sense;
@@ -56,34 +54,6 @@ fn pipe_of(d: &Bound<'_, PyAny>) -> PyResult<VirtualPipe> {
     })
 }
 
-/// The scene of a hand, object and command.
-#[allow(clippy::too_many_arguments)]
-fn scene(
-    hand: &PyHand,
-    obj: &PyObject_,
-    torques: Vec<Real>,
-    mu: Option<Real>,
-    edges: usize,
-    cone: &str,
-    tip_contacts: bool,
-) -> PyResult<ValidScene> {
-    Scene {
-        hand: (*hand.hand).clone(),
-        torques: Command::Actuators(torques),
-        object: obj.object.clone(),
-        friction: friction(mu, edges, cone)?,
-        orientations: vec![obj.object.pose().rotation],
-        envelop: EnvelopOptions {
-            palm_contact: false,
-            tip_contacts,
-        },
-        method: Method::Auto,
-        skip_palm_crossing: false,
-    }
-    .validate()
-    .map_err(to_py)
-}
-
 fn sampling(sections: usize, rings: usize, angles: usize) -> PyResult<PipeSampling> {
     let s = PipeSampling {
         sections,
@@ -116,7 +86,7 @@ pub fn transition_report_json(
 ) -> PyResult<String> {
     guard(|| {
         let torques = crate::analysis::vec_of(torques, "torques")?;
-        let sc = scene(hand, obj, torques, mu, edges, cone, tip_contacts)?;
+        let sc = scene(hand, obj, torques, friction(mu, edges, cone)?, tip_contacts)?;
         let (p, s) = (pipe_of(pipe)?, sampling(sections, rings, angles)?);
         let r = py.detach(|| transition_stability(&sc, &p, &s)).map_err(to_py)?;
         Ok(forceflow::report::transition_json(&r).to_string())
@@ -163,7 +133,13 @@ pub fn synthesize_json(
         .map_err(to_py)?;
         let mid: Vec<Real> = lower.iter().zip(&upper).map(|(a, b)| 0.5 * (a + b)).collect();
         let command = bounds.torques(&mid).for_hand(&hand.hand).map_err(to_py)?;
-        let sc = scene(hand, obj, command.flat(), mu, edges, cone, tip_contacts)?;
+        let sc = scene(
+            hand,
+            obj,
+            command.flat(),
+            friction(mu, edges, cone)?,
+            tip_contacts,
+        )?;
         let s = sampling(sections, rings, angles)?;
         let pipes: Vec<VirtualPipe> = pipes.iter().map(pipe_of).collect::<PyResult<_>>()?;
         let opts = ProofOptions {
