@@ -6,10 +6,10 @@ use forceflow::diagram::{FlowAxis, Scene, ValidScene};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
 use forceflow::grasp::{Command, GraspState, Posture};
-use forceflow::kinematics::Hand;
 use forceflow::math::{Real, UnitVector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
+use forceflow::urdf::UrdfHand;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -92,7 +92,7 @@ pub fn scene(
     tip_contacts: bool,
 ) -> PyResult<ValidScene> {
     Scene {
-        hand: (*hand.hand).clone(),
+        hand: hand.hand().clone(),
         torques: Command::Actuators(torques),
         object: obj.object.clone(),
         friction,
@@ -150,8 +150,8 @@ pub fn axis_result(o: &SlidingOutcome) -> (i8, i8, Real, Real) {
 /// A posture of a hand around an object.
 #[pyclass(name = "Posture", module = "forceflow", frozen)]
 pub struct PyPosture {
-    /// The hand.
-    pub hand: Arc<Hand>,
+    /// The hand, with its names.
+    pub hand: Arc<UrdfHand>,
     /// The object.
     pub object: PyObject_,
     /// The posture.
@@ -186,7 +186,7 @@ impl PyPosture {
     pub fn state(&self, torques: &[Real], friction: FrictionModel) -> PyResult<GraspState> {
         let o = &self.object.object;
         GraspState::for_hand(
-            &self.hand,
+            &self.hand.hand,
             self.posture.clone(),
             torques,
             friction,
@@ -202,7 +202,11 @@ impl PyPosture {
     /// The posture's angles, one per actuator (command order), radians.
     #[getter]
     fn angles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<Real>>> {
-        let q = self.hand.actuator_angles(&self.posture.angles).map_err(to_py)?;
+        let q = self
+            .hand
+            .hand
+            .actuator_angles(&self.posture.angles)
+            .map_err(to_py)?;
         Ok(PyArray1::from_vec(py, q))
     }
 
@@ -300,14 +304,14 @@ pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bo
             palm_contact: false,
             tip_contacts,
         };
-        let h = hand.hand.clone();
+        let h = hand.urdf.clone();
         let o = obj.object.clone();
-        let out = py.detach(move || envelop(&h, &o, &opts));
+        let out = py.detach(move || envelop(&h.hand, &o, &opts));
         match out {
             Envelopment::Posture(posture) => Ok(Py::new(
                 py,
                 PyPosture {
-                    hand: hand.hand.clone(),
+                    hand: hand.urdf.clone(),
                     object: obj.clone(),
                     posture,
                 },
@@ -351,17 +355,17 @@ pub fn posture_at_(
 ) -> PyResult<PyPosture> {
     guard(|| {
         let q = actuator_angles(hand, angles)?;
-        let joints = hand.hand.joint_angles(&q).map_err(to_py)?;
+        let joints = hand.hand().joint_angles(&q).map_err(to_py)?;
         let opts = ContactOptions {
             tolerance,
             palm_contact: false,
         };
-        let (h, o) = (hand.hand.clone(), obj.object.clone());
+        let (h, o) = (hand.urdf.clone(), obj.object.clone());
         let posture = py
-            .detach(move || posture_at(&h, &o, &joints, &opts))
+            .detach(move || posture_at(&h.hand, &o, &joints, &opts))
             .map_err(to_py)?;
         Ok(PyPosture {
-            hand: hand.hand.clone(),
+            hand: hand.urdf.clone(),
             object: obj.clone(),
             posture,
         })

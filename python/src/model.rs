@@ -5,64 +5,32 @@ use crate::errors::{guard, invalid, to_py};
 use forceflow::geometry::{Object, Shape};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3, Vector3};
+use forceflow::urdf::{UrdfFinger, UrdfHand};
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// The names of a hand's actuators (command order) and of each finger's joints.
-#[derive(Clone, Debug)]
-pub struct Names {
-    /// Per actuator: the joints it drives, leader first.
-    pub actuators: Vec<Vec<String>>,
-    /// Per finger: its joints, proximal first.
-    pub fingers: Vec<Vec<String>>,
-}
-
-/// A hand: fingers, palm, actuators, and their names.
+/// A hand: fingers, palm, actuators, and the names behind their indices (the library's
+/// [`UrdfHand`], for the paper's hand too).
 #[pyclass(name = "Hand", module = "forceflow", frozen)]
 pub struct PyHand {
-    /// The hand.
-    pub hand: Arc<Hand>,
-    /// Its names.
-    pub names: Names,
-    /// Where it came from (`"paper"` or the URDF path), for reports.
+    /// The hand with its names.
+    pub urdf: Arc<UrdfHand>,
+    /// Where it came from (`"paper"` or the URDF file's stem), for reports.
     pub name: String,
 }
 
 impl PyHand {
-    /// Actuator angles from a `{joint name: angle}` map (an actuator's leader, or any joint it
-    /// drives, which must then agree with the leader).
+    /// The hand.
+    pub fn hand(&self) -> &Hand {
+        &self.urdf.hand
+    }
+
+    /// Actuator angles from a `{joint name: angle}` map: [`UrdfHand::actuator_angles`] (every
+    /// leader given; a mimic follower, if given, agreeing with its leader).
     pub fn angles_from_names(&self, map: &std::collections::BTreeMap<String, Real>) -> PyResult<Vec<Real>> {
-        for k in map.keys() {
-            if !self.names.actuators.iter().flatten().any(|n| n == k) {
-                return Err(invalid(format!(
-                    "angles: {k:?} is no joint of an actuator of this hand (see Hand.actuator_names)"
-                )));
-            }
-        }
-        let acts = self.hand.actuators();
-        let mut q = Vec::with_capacity(acts.len());
-        for (a, names) in acts.iter().zip(&self.names.actuators) {
-            let lead = names
-                .iter()
-                .zip(a.drives())
-                .find_map(|(n, d)| map.get(n).map(|&v| (v - d.offset) / d.ratio))
-                .ok_or_else(|| invalid(format!("angles: no angle for actuator {:?}", names[0])))?;
-            for (n, d) in names.iter().zip(a.drives()) {
-                if let Some(&v) = map.get(n) {
-                    let expected = d.ratio * lead + d.offset;
-                    if (v - expected).abs() > 1e-9 * (1.0 + expected.abs()) {
-                        return Err(invalid(format!(
-                            "angles: {n:?} = {v} disagrees with its actuator {:?} (expected {expected})",
-                            names[0]
-                        )));
-                    }
-                }
-            }
-            q.push(lead);
-        }
-        Ok(q)
+        self.urdf.actuator_angles(map).map_err(to_py)
     }
 }
 
@@ -89,11 +57,7 @@ impl PyHand {
             };
             let h = forceflow::urdf::hand_from_urdf_file(&path, &options).map_err(to_py)?;
             Ok(Self {
-                names: Names {
-                    actuators: h.actuators,
-                    fingers: h.fingers.into_iter().map(|f| f.joints).collect(),
-                },
-                hand: Arc::new(h.hand),
+                urdf: Arc::new(h),
                 name: path
                     .file_stem()
                     .and_then(|s| s.to_str())
@@ -109,18 +73,24 @@ impl PyHand {
     #[staticmethod]
     fn paper() -> Self {
         let hand = forceflow::paper::hand();
-        let fingers: Vec<Vec<String>> = hand
+        let fingers: Vec<UrdfFinger> = hand
             .fingers()
             .iter()
             .enumerate()
-            .map(|(i, f)| (0..f.links()).map(|k| format!("f{i}_j{k}")).collect())
+            .map(|(i, f)| UrdfFinger {
+                leaf: format!("f{i}_tip"),
+                joints: (0..f.links()).map(|k| format!("f{i}_j{k}")).collect(),
+            })
             .collect();
         Self {
-            names: Names {
-                actuators: fingers.iter().flatten().map(|n| vec![n.clone()]).collect(),
+            urdf: Arc::new(UrdfHand {
+                actuators: fingers
+                    .iter()
+                    .flat_map(|f| f.joints.iter().map(|n| vec![n.clone()]))
+                    .collect(),
                 fingers,
-            },
-            hand: Arc::new(hand),
+                hand,
+            }),
             name: "paper".into(),
         }
     }
@@ -130,23 +100,17 @@ impl PyHand {
     /// in position (their torques are free; their entries of a command are unused).
     fn with_held(&self, held: std::collections::BTreeMap<String, Real>) -> PyResult<Self> {
         guard(|| {
-            let mut hand = (*self.hand).clone();
+            let mut urdf = (*self.urdf).clone();
             for (name, q) in &held {
-                let a = self
-                    .names
-                    .actuators
-                    .iter()
-                    .position(|n| &n[0] == name)
-                    .ok_or_else(|| {
-                        invalid(format!(
-                            "with_held: {name:?} is no actuator (see Hand.actuator_names)"
-                        ))
-                    })?;
-                hand = hand.with_held(a, *q).map_err(to_py)?;
+                let a = urdf.actuators.iter().position(|n| &n[0] == name).ok_or_else(|| {
+                    invalid(format!(
+                        "with_held: {name:?} is no actuator (see Hand.actuator_names)"
+                    ))
+                })?;
+                urdf.hand = urdf.hand.with_held(a, *q).map_err(to_py)?;
             }
             Ok(Self {
-                hand: Arc::new(hand),
-                names: self.names.clone(),
+                urdf: Arc::new(urdf),
                 name: self.name.clone(),
             })
         })
@@ -155,31 +119,31 @@ impl PyHand {
     /// The actuators' names in command order (each actuator by its leader joint).
     #[getter]
     fn actuator_names(&self) -> Vec<String> {
-        self.names.actuators.iter().map(|n| n[0].clone()).collect()
+        self.urdf.actuators.iter().map(|n| n[0].clone()).collect()
     }
 
     /// Per actuator, every joint it drives (leader first): a mimic group of a coupled hand.
     #[getter]
     fn actuator_joint_names(&self) -> Vec<Vec<String>> {
-        self.names.actuators.clone()
+        self.urdf.actuators.clone()
     }
 
     /// Per finger, its joints' names, proximal first.
     #[getter]
     fn finger_joint_names(&self) -> Vec<Vec<String>> {
-        self.names.fingers.clone()
+        self.urdf.fingers.iter().map(|f| f.joints.clone()).collect()
     }
 
     /// Whether some actuator drives several joints (mimic joints).
     #[getter]
     fn coupled(&self) -> bool {
-        self.hand.is_coupled()
+        self.hand().is_coupled()
     }
 
     /// The palm plane's point and its normal (toward the object), world frame.
     #[getter]
     fn palm(&self) -> ([Real; 3], [Real; 3]) {
-        let (p, n) = (self.hand.palm_point(), self.hand.palm_normal());
+        let (p, n) = (self.hand().palm_point(), self.hand().palm_normal());
         ([p.x, p.y, p.z], [n.x, n.y, n.z])
     }
 
@@ -187,9 +151,9 @@ impl PyHand {
         format!(
             "Hand({:?}: {} fingers, {} actuators{})",
             self.name,
-            self.names.fingers.len(),
-            self.names.actuators.len(),
-            if self.hand.is_coupled() { ", coupled" } else { "" }
+            self.urdf.fingers.len(),
+            self.urdf.actuators.len(),
+            if self.hand().is_coupled() { ", coupled" } else { "" }
         )
     }
 }

@@ -124,7 +124,7 @@ pub fn synthesize_json(
         if pipes.is_empty() {
             return Err(invalid("synthesize: at least one candidate pipe"));
         }
-        let fingers = hand.hand.fingers().len();
+        let fingers = hand.hand().fingers().len();
         let bounds = if shared {
             TorqueBounds::shared(lower.clone(), upper.clone(), fingers)
         } else {
@@ -132,7 +132,7 @@ pub fn synthesize_json(
         }
         .map_err(to_py)?;
         let mid: Vec<Real> = lower.iter().zip(&upper).map(|(a, b)| 0.5 * (a + b)).collect();
-        let command = bounds.torques(&mid).for_hand(&hand.hand).map_err(to_py)?;
+        let command = bounds.torques(&mid).for_hand(hand.hand()).map_err(to_py)?;
         let sc = scene(
             hand,
             obj,

@@ -214,7 +214,7 @@ pub fn score_grasps<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let n = object_index.len();
-        let acts = hand.hand.actuators().len();
+        let acts = hand.hand().actuators().len();
         let check = |what: &str, shape: &[usize], cols: usize| {
             if shape != [n, cols] {
                 Err(invalid(format!(
@@ -236,7 +236,7 @@ pub fn score_grasps<'py>(
             return Err(invalid("threads: at least 1"));
         }
         let batch = Batch {
-            hand: &hand.hand,
+            hand: hand.hand(),
             objects: objects.iter().map(|o| o.object.clone()).collect(),
             friction: friction(mu, edges, cone)?,
             dirs: directions(axes)?,
