@@ -222,7 +222,9 @@ fn a_transmission_matches_the_equivalent_uncoupled_command() {
 }
 
 /// The BH8-class hand, spread held at 0.3 rad, closed by the tip rule around a sphere.
-fn bh8_state(p_g: Point3, torques: &[Real], cone: FrictionModel) -> GraspState {
+/// The BH8-class hand, its spread held at 0.3 rad, closed by the tip rule onto a 4 cm sphere at
+/// `p_g`: the hand, the object and the posture.
+fn bh8_posture(p_g: Point3) -> (Hand, Object, forceflow::grasp::Posture) {
     let h = load("bh8_class.urdf");
     let hand = h.hand.with_held(0, 0.3).unwrap();
     let obj = Object::try_new(
@@ -241,6 +243,11 @@ fn bh8_state(p_g: Point3, torques: &[Real], cone: FrictionModel) -> GraspState {
     // The distal joints follow their proximal ones at the published ratio.
     assert!((p.angles[0][2] - 0.84 / 2.44 * p.angles[0][1]).abs() < 1e-12);
     assert!((p.angles[0][0] - 0.3).abs() < 1e-15 && (p.angles[1][0] - 0.3).abs() < 1e-15);
+    (hand, obj, p)
+}
+
+fn bh8_state(p_g: Point3, torques: &[Real], cone: FrictionModel) -> GraspState {
+    let (hand, obj, p) = bh8_posture(p_g);
     GraspState::from_posture_coupled(
         p,
         &hand.actuators(),
@@ -1102,20 +1109,7 @@ fn per_actuator_angles_and_states_match_the_explicit_forms() {
     let cone = FrictionModel::inscribed(0.3, 8).unwrap();
     let p_g = Point3::new(0.0, 0.005, 0.115);
     let torques = [0.0, 0.3, 0.25, 0.35];
-    let held = h.hand.with_held(0, 0.3).unwrap();
-    let obj = Object::try_new(
-        Shape::sphere(0.04).unwrap(),
-        Isometry3::translation(p_g.x, p_g.y, p_g.z),
-        Vector3::new(0.0, 0.0, -1.0),
-    )
-    .unwrap();
-    let opts = EnvelopOptions {
-        tip_contacts: true,
-        ..Default::default()
-    };
-    let Envelopment::Posture(p) = envelop(&held, &obj, &opts) else {
-        panic!("the BH8-class hand envelops the sphere")
-    };
+    let (held, obj, p) = bh8_posture(p_g);
     let mut explicit = bh8_state(p_g, &torques, cone);
     explicit.hold_in_position(&held).unwrap();
     let mine = GraspState::for_hand(
