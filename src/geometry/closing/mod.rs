@@ -795,7 +795,7 @@ mod revolution_tests {
             let Kind::Revolution { slabs, .. } = &shape.kind else {
                 panic!("a solid of revolution")
             };
-            assert_eq!(slabs.proven(), proven);
+            assert_eq!(slabs.is_some(), proven);
         }
         let mut compared = 0;
         for (a, b) in [(3.0f64, -4.0f64), (10.0, 5.0), (-20.0, 15.0)] {

@@ -189,8 +189,8 @@ impl<'a> Prober<'a> {
                 profile,
                 half_length,
                 table,
-                slabs,
-            } if slabs.proven() => ProbeKind::Revolution(RevolutionProbe {
+                slabs: Some(slabs),
+            } => ProbeKind::Revolution(RevolutionProbe {
                 profile,
                 h: *half_length,
                 table,

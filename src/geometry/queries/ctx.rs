@@ -78,7 +78,7 @@ impl Ctx<'_> {
     }
 
     /// A solid of revolution's profile, half-length, radius table and slabs, when its meridian
-    /// fast path applies: its slabs' bounds are proven ([`crate::geometry::slabs::Slabs::proven`];
+    /// fast path applies: its slabs' bounds are proven ([`crate::geometry::slabs::Slabs::new`];
     /// not for a function profile), and not in the tests' general-only mode.
     fn revolution(
         &self,
@@ -95,9 +95,9 @@ impl Ctx<'_> {
                     profile,
                     half_length,
                     table,
-                    slabs,
+                    slabs: Some(slabs),
                 },
-            ) if slabs.proven() => Some((profile, *half_length, table, slabs)),
+            ) => Some((profile, *half_length, table, slabs)),
             _ => None,
         }
     }

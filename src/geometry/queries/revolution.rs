@@ -348,10 +348,10 @@ mod tests {
                 profile,
                 half_length,
                 table,
-                slabs,
+                slabs: Some(slabs),
             } = &shape.kind
             else {
-                panic!("a solid of revolution")
+                panic!("a solid of revolution with slabs")
             };
             let mut m = Vec::new();
             for _ in 0..300 {

@@ -46,6 +46,8 @@ pub(crate) enum Repr {
         rho: Vec<Real>,
         /// Hermite slopes at `s` (computed at construction).
         slope: Vec<Real>,
+        /// The smallest knot spacing (computed at construction).
+        min_step: Real,
     },
 }
 
@@ -139,18 +141,20 @@ impl Profile {
             slope[0] = end(s[1] - s[0], s[2] - s[1], d[0], d[1]);
             slope[n - 1] = end(s[n - 1] - s[n - 2], s[n - 2] - s[n - 3], d[n - 2], d[n - 3]);
         }
-        Ok(Self(Repr::Samples { s, rho, slope }))
+        let min_step = s.windows(2).map(|w| w[1] - w[0]).fold(Real::INFINITY, Real::min);
+        Ok(Self(Repr::Samples {
+            s,
+            rho,
+            slope,
+            min_step,
+        }))
     }
 
-    /// The smallest spacing of a sampled profile's knots within `[-h, h]` (`None` for the
-    /// other profiles): the scale of the features its interpolant can have.
-    pub(crate) fn knot_spacing(&self, h: Real) -> Option<Real> {
+    /// The smallest spacing of a sampled profile's knots (`None` for the other profiles): the
+    /// scale of the features its interpolant can have.
+    pub(crate) fn knot_spacing(&self) -> Option<Real> {
         match &self.0 {
-            Repr::Samples { s, .. } => s
-                .windows(2)
-                .filter(|w| w[1] >= -h && w[0] <= h)
-                .map(|w| w[1] - w[0])
-                .reduce(Real::min),
+            Repr::Samples { min_step, .. } => Some(*min_step),
             _ => None,
         }
     }
@@ -181,7 +185,10 @@ impl Profile {
     /// The largest value of Hermite piece `k` over `[a, b]` inside it: its ends and the roots of
     /// its derivative (a quadratic in the piece's parameter) between them.
     fn hermite_max(&self, k: usize, a: Real, b: Real) -> Real {
-        let Repr::Samples { s: xs, rho, slope } = &self.0 else {
+        let Repr::Samples {
+            s: xs, rho, slope, ..
+        } = &self.0
+        else {
             return Real::NAN;
         };
         let hk = xs[k + 1] - xs[k];
@@ -219,7 +226,9 @@ impl Profile {
             Repr::Constant { r } => (*r, 0.0),
             Repr::Tsuzumi { r, k, .. } => (r + k * s * s, 2.0 * k * s),
             Repr::Function(f) => f(s),
-            Repr::Samples { s: xs, rho, slope } => {
+            Repr::Samples {
+                s: xs, rho, slope, ..
+            } => {
                 let n = xs.len();
                 let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
                     Ok(i) => i.min(n - 2),

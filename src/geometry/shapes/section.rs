@@ -172,7 +172,7 @@ fn offset_radius(profile: &Profile, h: Real, s0: Real, rc: Real) -> Option<Optio
             // solve each; a sampled profile at least twice per knot interval (a lip between
             // four windows would hide two roots in one).
             let m = profile
-                .knot_spacing(h)
+                .knot_spacing()
                 .map_or(4, |d| ((2.0 * (hi - lo) / d).ceil() as usize).clamp(4, 1 << 16));
             let mut fa = f(lo);
             for k in 0..m {

@@ -51,7 +51,7 @@ const TABLE_MAX: usize = 1 << 18;
 
 /// Table intervals for `profile` over `[-h, h]`: [`TABLE`], or twice the knots' density.
 fn table_size(profile: &Profile, h: Real) -> usize {
-    match profile.knot_spacing(h) {
+    match profile.knot_spacing() {
         Some(d) if d > 0.0 => ((4.0 * h / d).ceil() as usize).clamp(TABLE, TABLE_MAX),
         _ => TABLE,
     }
@@ -67,7 +67,7 @@ pub(crate) enum Kind {
         half_length: Real,
         table: Arc<[Real]>,
         /// Bounding spheres per slab of the axis (the far-field lower bound of the closing).
-        slabs: Arc<crate::geometry::slabs::Slabs>,
+        slabs: Option<Arc<crate::geometry::slabs::Slabs>>,
     },
     /// A convex polyhedron and its vertex graph (the climbing support map).
     Convex(Arc<ConvexPolyhedron>, Arc<crate::geometry::hull::Graph>),
@@ -132,7 +132,7 @@ impl Shape {
                     .0
             })
             .collect();
-        let slabs = Arc::new(crate::geometry::slabs::Slabs::new(&profile, half_length));
+        let slabs = crate::geometry::slabs::Slabs::new(&profile, half_length).map(Arc::new);
         Ok(Self::from_kind(Kind::Revolution {
             profile: Arc::new(profile),
             half_length,

@@ -1,15 +1,14 @@
 //! Bounds of a solid of revolution for the fast paths ([`Slabs`]): per slab of its axis a
 //! bounding sphere and the largest radius (each quarter of a slab too), proven for the profile
-//! at hand ([`Slabs::proven`]), and their disks in a link's plane ([`PlaneCut`]). The queries of
-//! `queries/revolution.rs` and the closing's probes rest on them as lower bounds.
+//! at hand ([`Slabs::new`]; none for a function profile), and their disks in a link's plane
+//! ([`PlaneCut`]). The queries of `queries/revolution.rs` and the closing's probes rest on
+//! them as lower bounds.
 
 use super::profile::Profile;
 use crate::math::{Point3, Real, Vector3};
 
 /// Slabs (and bounding spheres) per solid of revolution.
 pub const SLABS: usize = 32;
-/// Samples of the profile per slab for its largest radius.
-const SLAB_SAMPLES: usize = 16;
 /// Relative margin on a slab's sampled largest radius (the profile between samples).
 const SLAB_MARGIN: Real = 1e-3;
 
@@ -21,17 +20,13 @@ pub(crate) struct Slabs {
     /// Per slab: its largest radius (with the same margin).
     radii: Vec<Real>,
     /// Per part of each slab ([`SUB`] per slab, in order): its largest radius, bounded the
-    /// same way over its own samples.
+    /// same way.
     sub_radii: Vec<Real>,
     /// The largest of `radii`.
     r_max: Real,
-    /// Slabs either side of a tracked minimum's own that it covers itself: [`NEAR`] or
-    /// [`NEAR_SAMPLED`].
-    near: Real,
-    /// Every radius is a proven bound (the profile's closed-form largest radius,
-    /// [`Profile::max_on`]). A function profile's radii are sampled estimates: its solid then
-    /// takes the general path ([`Slabs::proven`]).
-    proven: bool,
+    /// A sampled profile's slabs: the tracked minimum covers [`NEAR_SAMPLED`] slabs, and the
+    /// rest of [`NEAR`] quarter by quarter.
+    sampled: bool,
     /// The half-length.
     h: Real,
 }
@@ -45,65 +40,41 @@ const NEAR: Real = 4.0;
 /// away (two bulges 3 cm apart): one slab either side.
 const NEAR_SAMPLED: Real = 1.0;
 
-/// Parts per slab of [`PlaneCut::parts`] (each over a quarter of the slab's samples).
+/// Parts per slab of [`PlaneCut::parts`] (each a quarter of the slab).
 const SUB: usize = 4;
 
 impl Slabs {
-    /// The spheres of `profile` over `[-h, h]`.
-    pub(crate) fn new(profile: &Profile, h: Real) -> Self {
+    /// The spheres of `profile` over `[-h, h]`, each slab's (and quarter slab's) largest
+    /// radius in closed form ([`Profile::max_on`]: constant, tsuzumi and sampled profiles).
+    /// `None` for a function profile, whose values between samples nothing bounds: its solid
+    /// takes the general path.
+    pub(crate) fn new(profile: &Profile, h: Real) -> Option<Self> {
         let ds = 2.0 * h / SLABS as Real;
+        let sub_ds = ds / SUB as Real;
+        // The largest radius over `[a, b]`, with the margin.
+        let bound = |a: Real, b: Real| profile.max_on(a, b).map(|r| r + SLAB_MARGIN * r);
         let mut radii = Vec::with_capacity(SLABS);
         let mut sub_radii = Vec::with_capacity(SLABS * SUB);
-        let spheres = (0..SLABS)
-            .map(|k| {
-                let lo = -h + ds * k as Real;
-                let samples: Vec<(Real, Real)> = (0..=SLAB_SAMPLES)
-                    .map(|i| profile.eval(lo + ds * i as Real / SLAB_SAMPLES as Real))
-                    .collect();
-                let slope = samples.iter().map(|x| x.1.abs()).fold(0.0, Real::max);
-                // The largest radius over `[a, b]`: in closed form where the profile has one
-                // (constant, tsuzumi, sampled); for a function profile an estimate from its
-                // samples there plus the largest sampled slope times the sample gap, which
-                // nothing proves (a lip between samples): such slabs are not `proven`, and
-                // the fast path does not use them (docs/method.md).
-                let bound = |a: Real, b: Real, part: &[(Real, Real)]| {
-                    let rmax = profile.max_on(a, b).unwrap_or_else(|| {
-                        part.iter().map(|x| x.0).fold(0.0, Real::max) + slope * ds / SLAB_SAMPLES as Real
-                    });
-                    rmax + SLAB_MARGIN * rmax
-                };
-                let per = SLAB_SAMPLES / SUB;
-                let sub_ds = ds / SUB as Real;
-                sub_radii.extend((0..SUB).map(|j| {
-                    let a = lo + sub_ds * j as Real;
-                    bound(a, a + sub_ds, &samples[j * per..=(j + 1) * per])
-                }));
-                let rmax = bound(lo, lo + ds, &samples);
-                radii.push(rmax);
-                (lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt())
-            })
-            .collect::<Vec<(Real, Real)>>();
+        let mut spheres = Vec::with_capacity(SLABS);
+        for k in 0..SLABS {
+            let lo = -h + ds * k as Real;
+            for j in 0..SUB {
+                let a = lo + sub_ds * j as Real;
+                sub_radii.push(bound(a, a + sub_ds)?);
+            }
+            let rmax = bound(lo, lo + ds)?;
+            radii.push(rmax);
+            spheres.push((lo + 0.5 * ds, (rmax * rmax + 0.25 * ds * ds).sqrt()));
+        }
         let r_max = radii.iter().copied().fold(0.0, Real::max);
-        Self {
+        Some(Self {
             spheres,
             radii,
             sub_radii,
             r_max,
             h,
-            proven: profile.max_on(-h, h).is_some(),
-            near: if profile.knot_spacing(h).is_some() {
-                NEAR_SAMPLED
-            } else {
-                NEAR
-            },
-        }
-    }
-
-    /// Whether the bounds are proven for the profile: the fast path's lower bounds (the
-    /// spheres, the far-slab gap, the plane disks) rest on them, so the closing and the
-    /// clearance use that path only then, and the general one otherwise.
-    pub(crate) fn proven(&self) -> bool {
-        self.proven
+            sampled: profile.knot_spacing().is_some(),
+        })
     }
 
     /// A slab's width along the axis.
@@ -118,7 +89,8 @@ impl Slabs {
             return (1, 0);
         }
         let x = (s + self.h) / self.width() - 0.5;
-        ((x - self.near).ceil() as i64, (x + self.near).floor() as i64)
+        let near = if self.sampled { NEAR_SAMPLED } else { NEAR };
+        ((x - near).ceil() as i64, (x + near).floor() as i64)
     }
 
     /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
@@ -167,7 +139,7 @@ impl Slabs {
             let k_lo = mid - 0.5 * ds;
             if !(k0..=k1).contains(&(k as i64)) {
                 best = best.min(piece(k_lo, k_lo + ds, rmax));
-            } else if self.near == NEAR_SAMPLED {
+            } else if self.sampled {
                 // A sampled profile's near slabs part by part: the tracked minimum covers only
                 // the parts within one part of its own `s` (a lip a centimetre away is
                 // another minimum it must not hide).
@@ -333,7 +305,7 @@ mod tests {
             let crate::geometry::shape::Kind::Revolution {
                 profile,
                 half_length: h,
-                slabs,
+                slabs: Some(slabs),
                 ..
             } = &shape.kind
             else {
