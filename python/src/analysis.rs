@@ -233,27 +233,10 @@ impl PyPosture {
             rows.push((-1, -1, [p.x, p.y, p.z], [n.x, n.y, n.z]));
         }
         let np = py.import("numpy")?;
-        let dtype = np.call_method1(
-            "dtype",
-            (PyList::new(
-                py,
-                [
-                    ("finger", "i8", 1usize),
-                    ("link", "i8", 1),
-                    ("point", "f8", 3),
-                    ("normal", "f8", 3),
-                ]
-                .iter()
-                .map(|&(n, t, k)| {
-                    if k == 1 {
-                        (n, t).into_pyobject(py).map(Bound::into_any)
-                    } else {
-                        (n, t, k).into_pyobject(py).map(Bound::into_any)
-                    }
-                })
-                .collect::<PyResult<Vec<_>>>()?,
-            )?,),
-        )?;
+        let fields = PyDict::new(py);
+        fields.set_item("names", ["finger", "link", "point", "normal"])?;
+        fields.set_item("formats", ["i8", "i8", "(3,)f8", "(3,)f8"])?;
+        let dtype = np.call_method1("dtype", (fields,))?;
         let list = PyList::new(py, rows)?;
         np.call_method("array", (list,), Some(&[("dtype", dtype)].into_py_dict(py)?))
     }
