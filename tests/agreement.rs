@@ -113,6 +113,13 @@ proptest! {
         let s = if kinds[kind] as usize == 0 { random_state(&mut rng, fingers, joints, contacts, ConeKind::Inscribed) } else { degenerate(&mut rng, kinds[kind]) };
         let phi = Phi::new(&s).unwrap();
         let (a, b) = (phi.extremes_with(Method::Simplex), phi.extremes_with(Method::Clarabel));
+        if let (Some(_), PhiOutcome::SolverTrouble(_)) = (a.extremes(), &b) {
+            // At the edge of feasibility clarabel may give no verdict (insufficient progress):
+            // the simplex's feasible point is checked independently instead (forces in the
+            // pyramids holding the command).
+            prop_assert!(holds_command(&s).is_ok(), "{:?}: {}", kinds[kind], holds_command(&s).unwrap_err());
+            return Ok(());
+        }
         prop_assert!(agree(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree(&a, &b).unwrap_err());
     }
 }

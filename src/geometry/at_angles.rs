@@ -130,7 +130,7 @@ fn capsule_contacts(
     at: &Gauge,
     contacts: &mut Vec<Contact>,
 ) -> Result<()> {
-    for (t, d) in ctx.minima(seg) {
+    for (t, d) in ctx.minima(seg, (0.0, ctx.rc + at.tol)) {
         if !at.touches(d - ctx.rc)? {
             continue;
         }

@@ -33,7 +33,7 @@ mod shapes;
 
 // The files of the three rooms by their own names, as every file of `geometry` calls them.
 use closing::{coupled, probe, sweep};
-use queries::{ctx, refine, revolution, solid};
+use queries::{cover, ctx, refine, revolution, solid};
 #[cfg(feature = "mesh-io")]
 use shapes::collada;
 #[cfg(feature = "mesh-io")]

@@ -387,7 +387,7 @@ fn touching_contacts(
     seg: &Segment,
     ctx: &Ctx<'_>,
 ) -> Result<Vec<Contact>, OutsideReason> {
-    let minima = ctx.minima(seg);
+    let minima = ctx.minima(seg, (MULTI_CONTACT_TOL * link.scale, 0.0));
     let dmin = minima.iter().map(|m| m.1).fold(Real::INFINITY, Real::min);
     let touching: Vec<Real> = minima
         .iter()

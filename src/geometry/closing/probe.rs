@@ -15,7 +15,7 @@
 use crate::geometry::ctx::Ctx;
 use crate::geometry::hull::{segment_closest, Climber};
 use crate::geometry::profile::Profile;
-use crate::geometry::revolution::{crosses, nearest_minimum, track};
+use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, Claim, PROVEN_TOL, UNPROVEN};
 use crate::geometry::section::Foot;
 use crate::geometry::shape::Kind;
 use crate::geometry::slabs::{Slabs, SLABS};
@@ -86,6 +86,8 @@ struct RevolutionProbe<'a> {
     trend: Option<(Real, Real)>,
     /// The last far-slab certificate: its angle, near slabs and gap.
     cert: Option<(Real, (i64, i64), Real)>,
+    /// The last near-region proof: its angle, near slabs and distance.
+    near_proof: Option<(Real, (i64, i64), Real)>,
     /// Whether an exact probe has run (before it: the spheres' lower bound, the full
     /// inside test).
     near: bool,
@@ -97,6 +99,72 @@ enum ProbeKind<'a> {
 }
 
 impl RevolutionProbe<'_> {
+    /// Whether the tracked minimum `m = (t, s, e)` (`s` NaN at a cap) of the segment `[a, b]`
+    /// at `theta` is proven the segment's nearest point, up to the proofs' tolerance: the far
+    /// slabs by [`Slabs::far_gap`], the near ones by a [`NearProof`] (else [`proven_in`]).
+    /// Both last proofs stand while their bounds exceed the distance by the segment's motion
+    /// since (`reach` bounds its ends' speed), the near one with its zone checked again.
+    fn certified(
+        &mut self,
+        theta: Real,
+        a: &Point3,
+        b: &Point3,
+        m: (Real, Real, Real),
+        reach: Real,
+        rc: Real,
+    ) -> bool {
+        let (t, s_own, e) = m;
+        let h = self.h;
+        // A cap minimum is certified as one at the cap's end of the axis.
+        let s = if s_own.is_nan() {
+            (a.y + (b.y - a.y) * t).signum() * h
+        } else {
+            s_own
+        };
+        let (d, key) = (e.sqrt(), self.slabs.near(s));
+        if d <= rc {
+            // Touching: a point of the link's core this near the surface is an answer
+            // without a proof (the clearance is at most this, and no more is claimed).
+            return true;
+        }
+        let far = match self.cert {
+            Some((th, k, gap)) if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d => true,
+            _ => {
+                let gap = self.slabs.far_gap(a, b, s, 2.0 * d + CERT_SLACK * h);
+                self.cert = Some((theta, key, gap));
+                gap > d
+            }
+        };
+        if !far {
+            return false;
+        }
+        // The last near proof stands while this distance is within its slack of the proven
+        // one (no point nearer than `d0 - tol / 2` then, none nearer than `d0 - tol / 2 -
+        // moved` now: the points move at most that far).
+        let scale = self.slabs.scale();
+        let tol = PROVEN_TOL * scale;
+        if let Some((th, k, d0)) = self.near_proof {
+            let moved = SQRT_2 * reach * (theta - th).abs();
+            if k == key && d - d0 + moved <= 0.5 * tol {
+                return true;
+            }
+        }
+        let region = self.slabs.near_span(s);
+        let proven = proven_in(
+            self.profile,
+            h,
+            self.table,
+            a,
+            b,
+            region,
+            m,
+            Claim::Nearest,
+            scale,
+        );
+        self.near_proof = proven.then_some((theta, key, d));
+        proven
+    }
+
     /// The link core's nearest point to the solid at `theta` (segment `a b`): `(t, q, p, s)`
     /// with `q` on the core at parameter `t`, `p` on the surface at axial `s` (NaN on a cap),
     /// or `Err(c)` with a clearance that needs no nearest point (a lower bound far away, `-rc`
@@ -128,28 +196,18 @@ impl RevolutionProbe<'_> {
             }
             _ => (t, s),
         });
-        // The tracked minimum, certified by the slabs beyond its neighbours; the last
-        // certificate stands while its gap exceeds the distance by the ends' motion since.
+        // The tracked minimum, proven the nearest (far slabs and near region).
         let tracked = guess
             .map(|w| track(self.profile, h, self.table, &a, &b, w))
-            .filter(|&(t, s, e)| {
-                // A cap minimum is certified as one at the cap's end of the axis.
-                let s = if s.is_nan() {
-                    (a.y + (b.y - a.y) * t).signum() * h
-                } else {
-                    s
-                };
-                let (d, key) = (e.sqrt(), self.slabs.near(s));
-                if let Some((th, k, gap)) = self.cert {
-                    if k == key && gap - SQRT_2 * reach * (theta - th).abs() > d {
-                        return true;
-                    }
-                }
-                let gap = self.slabs.far_gap(&a, &b, s, 2.0 * d + CERT_SLACK * h);
-                self.cert = Some((theta, key, gap));
-                gap > d
-            });
-        let (t, s, _) = tracked.unwrap_or_else(|| nearest_minimum(self.profile, h, self.table, &a, &b));
+            .filter(|&m| self.certified(theta, &a, &b, m, reach, rc));
+        let (t, s, _) = match tracked {
+            Some(m) => m,
+            None => match proven_nearest(self.profile, h, self.table, &a, &b, self.slabs.scale()) {
+                Some(m) => m,
+                // No proof: the closing ends as a fault naming it, never as an answer.
+                None => return Err(crate::geometry::fault::note(Real::NAN, UNPROVEN)),
+            },
+        };
         match self.warm {
             // Minima this close in angle differ by little more than their rounding.
             Some((t0, s0)) if !s0.is_nan() && !s.is_nan() && step.abs() >= 1e-7 => {
@@ -199,6 +257,7 @@ impl<'a> Prober<'a> {
                 warm_at: Real::NAN,
                 trend: None,
                 cert: None,
+                near_proof: None,
                 near: false,
             }),
             Kind::Convex(poly, graph) => ProbeKind::Convex {
@@ -344,8 +403,26 @@ impl<'a> Prober<'a> {
             return None;
         }
         let single = match &self.kind {
-            ProbeKind::Revolution(RevolutionProbe { slabs, .. }) => {
-                !m.s.is_nan() && slabs.others_farther(&m.a, &m.b, m.s, d + multi)
+            ProbeKind::Revolution(RevolutionProbe {
+                profile,
+                h,
+                table,
+                slabs,
+                ..
+            }) => {
+                !m.s.is_nan()
+                    && slabs.others_farther(&m.a, &m.b, m.s, d + multi)
+                    && proven_in(
+                        profile,
+                        *h,
+                        table,
+                        &m.a,
+                        &m.b,
+                        slabs.near_span(m.s),
+                        (m.t, m.s, d * d),
+                        Claim::Only(multi),
+                        slabs.scale(),
+                    )
             }
             // The distance along a segment to a convex set has one minimum.
             ProbeKind::Convex { .. } => true,

@@ -102,14 +102,29 @@ impl Ctx<'_> {
         }
     }
 
-    /// Local minima of the distance along the segment: `(t, distance)`, refined.
-    pub(crate) fn minima(&self, seg: &Segment) -> Vec<(Real, Real)> {
-        if let Some((profile, h, table, _)) = self.revolution() {
-            // The meridian search of `revolution` (grid and Newton), each minimum's signed
-            // distance then from the point query, as on the general path.
+    /// Local minima of the distance along the segment: `(t, distance)`, refined. On a solid
+    /// of revolution's fast path, every minimum no farther than `upto` or than the least plus
+    /// `above` (m) is proven to be among them.
+    pub(crate) fn minima(&self, seg: &Segment, (above, upto): (Real, Real)) -> Vec<(Real, Real)> {
+        if let Some((profile, h, table, slabs)) = self.revolution() {
+            // The meridian search of `revolution` (grid and Newton, every minimum within the
+            // contact tolerance proven found), each minimum's signed distance then from the
+            // point query, as on the general path.
             let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
-            let mut m = Vec::new();
-            crate::geometry::revolution::segment_minima(profile, h, table, &a, &b, &mut m);
+            let m = crate::geometry::revolution::proven_minima(
+                profile,
+                h,
+                table,
+                &a,
+                &b,
+                (above, upto),
+                slabs.scale(),
+            )
+            .unwrap_or_else(|| {
+                // No proof: the closing ends as a fault naming it, never as an answer.
+                crate::geometry::fault::note(Real::NAN, crate::geometry::revolution::UNPROVEN);
+                Vec::new()
+            });
             return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
         }
         if let Some(t) = (!general_only())
@@ -215,11 +230,16 @@ impl Ctx<'_> {
                     return e.sqrt() - self.rc;
                 }
             }
-            let best = crate::geometry::revolution::nearest_minimum(profile, h, table, &a, &b);
+            let Some(best) =
+                crate::geometry::revolution::proven_nearest(profile, h, table, &a, &b, slabs.scale())
+            else {
+                // No proof: the closing ends as a fault naming it, never as an answer.
+                return crate::geometry::fault::note(Real::NAN, crate::geometry::revolution::UNPROVEN);
+            };
             self.warm.set(Some((best.0, best.1)));
             return best.2.sqrt() - self.rc;
         }
-        self.minima(seg)
+        self.minima(seg, (0.0, 0.0))
             .iter()
             .map(|m| m.1)
             .fold(Real::INFINITY, Real::min)

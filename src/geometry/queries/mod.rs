@@ -4,6 +4,7 @@
 //! (`solid`, with `refine` bringing a tessellation's answer onto the true surface). The closing
 //! rules (`closing/`) and the postures at given angles (`at_angles.rs`) drive them.
 
+pub(crate) mod cover;
 pub(crate) mod ctx;
 pub(crate) mod refine;
 pub(crate) mod revolution;

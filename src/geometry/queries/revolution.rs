@@ -20,6 +20,7 @@
 //!   ([`PlaneCut`](crate::geometry::slabs::PlaneCut)) bound the part of the solid that can come
 //!   within a link radius of the plane, for the closing's start.
 
+use crate::geometry::cover;
 use crate::geometry::profile::Profile;
 use crate::geometry::slabs::Slabs;
 use crate::math::{Point3, Real};
@@ -131,22 +132,6 @@ pub(crate) fn segment_minima(
             out.push(refine(profile, h, &m, (t, grid[i].1), cell, &cap));
         }
     }
-}
-
-/// The nearest of [`segment_minima`]: `(t, s, squared distance)` (`s` NaN at a cap).
-pub(crate) fn nearest_minimum(
-    profile: &Profile,
-    h: Real,
-    table: &[Real],
-    a: &Point3,
-    b: &Point3,
-) -> (Real, Real, Real) {
-    let mut m = Vec::new();
-    segment_minima(profile, h, table, a, b, &mut m);
-    m.into_iter().fold(
-        (0.0, Real::NAN, Real::INFINITY),
-        |b, x| if x.2 < b.2 { x } else { b },
-    )
 }
 
 /// Newton's method on `E(t, s)` from `(t0, s0)` (`s0` NaN: a cap was nearest, whose distance
@@ -261,8 +246,10 @@ fn newton_direction(
 }
 
 /// The segment's distance minimum tracked from the last one (`warm = (t, s)`, `s` on the
-/// lateral surface): Newton over the whole segment from it, accepted only when no slab beyond
-/// its neighbours can hold a nearer point ([`Slabs::others_farther`]). `None`: search the grid.
+/// lateral surface): Newton over the whole segment from it, accepted only when it is proven
+/// the nearest: no slab beyond its neighbours holds a nearer point ([`Slabs::others_farther`])
+/// and its neighbours hold none nearer by more than the proofs' tolerance ([`proven_in`]).
+/// `None`: the caller searches ([`proven_nearest`]).
 pub(crate) fn tracked_minimum(
     profile: &Profile,
     h: Real,
@@ -275,8 +262,21 @@ pub(crate) fn tracked_minimum(
     if warm.1.is_nan() {
         return None;
     }
-    Some(track(profile, h, table, a, b, warm))
-        .filter(|&(_, s, e)| !s.is_nan() && slabs.others_farther(a, b, s, e.sqrt()))
+    Some(track(profile, h, table, a, b, warm)).filter(|&m| {
+        !m.1.is_nan()
+            && slabs.others_farther(a, b, m.1, m.2.sqrt())
+            && proven_in(
+                profile,
+                h,
+                table,
+                a,
+                b,
+                slabs.near_span(m.1),
+                m,
+                Claim::Nearest,
+                slabs.scale(),
+            )
+    })
 }
 
 /// Newton over the whole segment from `warm = (t, s)` (`s` on the lateral surface; NaN: the end
@@ -311,6 +311,258 @@ pub(crate) fn track(
         return if lateral.2 <= at_cap.2 { lateral } else { at_cap };
     }
     refine(profile, h, &m, warm, (0.0, 1.0), &cap)
+}
+
+/// Proven slack on a distance (relative to the object's length scale): a minimum is accepted
+/// when no point of the solid is nearer by more than this. The proofs themselves hold to half
+/// of it; the other half lets a proof stand while the segment moves less.
+pub(crate) const PROVEN_TOL: Real = 1e-9;
+
+/// The fault of a closing whose nearest point no proof settles ([`proven_nearest`] found
+/// none: a degenerate minimum, the budget spent).
+pub(crate) const UNPROVEN: &str =
+    "a capsule link's nearest point on a solid of revolution could not be proven";
+
+/// How [`proven_in`] reads its threshold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Claim {
+    /// The candidate's distance is the least in the region, up to [`PROVEN_TOL`].
+    Nearest,
+    /// Besides, it is the only local minimum within this much (m) of it, and on the lateral
+    /// surface: the link's only contact there.
+    Only(Real),
+}
+
+/// The lateral surface's squared meridian distance at `(t, s)`.
+fn lateral_e(profile: &Profile, m: &Meridian, t: Real, s: Real) -> Real {
+    let (sq, rq, _, _) = m.at(t);
+    e_at(profile, s, sq, rq)
+}
+
+/// A proof's outcome.
+enum Proof {
+    Holds,
+    /// A local minimum of the lateral surface the known ones miss, below the threshold.
+    Missed(cover::Known),
+    Fails,
+}
+
+/// The solid of revolution and one segment, for the proofs.
+struct Prover<'p> {
+    profile: &'p Profile,
+    h: Real,
+    /// The caps' radii.
+    rims: (Real, Real),
+    m: Meridian,
+    seg: cover::Segment,
+    scale: Real,
+}
+
+impl Prover<'_> {
+    fn new<'p>(
+        profile: &'p Profile,
+        h: Real,
+        table: &[Real],
+        a: &Point3,
+        b: &Point3,
+        scale: Real,
+    ) -> Prover<'p> {
+        Prover {
+            profile,
+            h,
+            rims: (table[0], table[table.len() - 1]),
+            m: Meridian { a: *a, ab: b - a },
+            seg: cover::Segment::new(a, b),
+            scale,
+        }
+    }
+
+    /// The lateral minimum Newton reaches from `(t, s)`.
+    fn newton(&self, t: Real, s: Real) -> cover::Known {
+        let (t, s) = lateral_newton(self.profile, self.h, &self.m, (t, s), (0.0, 1.0));
+        (t, s, lateral_e(self.profile, &self.m, t, s))
+    }
+
+    /// A candidate as a known lateral minimum: itself, or (a cap's) the lateral one Newton
+    /// reaches from its rim.
+    fn known(&self, (t, s): (Real, Real)) -> cover::Known {
+        if s.is_nan() {
+            let (sq, _, _, _) = self.m.at(t);
+            self.newton(t, if sq < 0.0 { -self.h } else { self.h })
+        } else {
+            (t, s, lateral_e(self.profile, &self.m, t, s))
+        }
+    }
+
+    /// The lower bound of the squared distance to each end cap in `region` (infinite for one
+    /// outside it).
+    fn caps(&self, region: (Real, Real)) -> [Real; 2] {
+        let h = self.h;
+        let one = |side: Real, rim: Real| {
+            if region.0 <= side && side <= region.1 {
+                cover::cap(&self.seg, side, rim, self.scale)
+            } else {
+                Real::INFINITY
+            }
+        };
+        [one(-h, self.rims.0), one(h, self.rims.1)]
+    }
+
+    /// The lateral surface in `region` holds no point with squared distance below `floor`,
+    /// and no local minimum below `tau2` but the `known` ones.
+    fn lateral(&self, region: (Real, Real), known: &[cover::Known], tau2: Real, floor: Real) -> Proof {
+        let newton = |t: Real, s: Real| self.newton(t, s);
+        match cover::lateral(
+            self.profile,
+            self.h,
+            &self.seg,
+            region,
+            known,
+            (tau2, floor),
+            self.scale,
+            &newton,
+        ) {
+            cover::Cover::Proven(lb) if lb >= floor => Proof::Holds,
+            cover::Cover::Missed(m) => Proof::Missed(m),
+            _ => Proof::Fails,
+        }
+    }
+}
+
+/// Whether `claim` holds for the candidate minimum `(t, s, e)` of the segment `[a, b]` (`s`
+/// NaN at a cap; `e` its squared distance) over the part of the solid of axial range `region`:
+/// its lateral surface by [`cover::lateral`], its end caps in the range by [`cover::cap`].
+/// `scale` is the object's length scale. Sound up to rounding; `false` when the proof fails
+/// (a missed minimum, a degenerate one, the budget).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn proven_in(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    region: (Real, Real),
+    (t, s, e): (Real, Real, Real),
+    claim: Claim,
+    scale: Real,
+) -> bool {
+    let p = Prover::new(profile, h, table, a, b, scale);
+    let d = e.max(0.0).sqrt();
+    let floor = (d - 0.5 * PROVEN_TOL * scale).max(0.0).powi(2);
+    let tau2 = match claim {
+        Claim::Nearest => e,
+        Claim::Only(above) if !s.is_nan() => (d + above).powi(2),
+        Claim::Only(_) => return false,
+    };
+    if !matches!(p.lateral(region, &[p.known((t, s))], tau2, floor), Proof::Holds) {
+        return false;
+    }
+    let caps = p.caps(region);
+    match claim {
+        Claim::Nearest => caps.iter().all(|&c| c >= floor),
+        Claim::Only(_) => caps.iter().all(|&c| c > tau2),
+    }
+}
+
+/// The segment's nearest point on the solid, proven over the whole solid ([`Claim::Nearest`]):
+/// the nearest of [`segment_minima`], and when the proof finds a minimum they missed, that one
+/// and the proof again. `None` when no proof comes.
+pub(crate) fn proven_nearest(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    scale: Real,
+) -> Option<(Real, Real, Real)> {
+    let p = Prover::new(profile, h, table, a, b, scale);
+    let mut found = Vec::new();
+    segment_minima(profile, h, table, a, b, &mut found);
+    let mut known: Vec<cover::Known> = found.iter().map(|&(t, s, _)| p.known((t, s))).collect();
+    let cap = caps(h, p.rims.0, p.rims.1);
+    let with_cap = |(t, s, e): cover::Known| {
+        let (sq, rq, _, _) = p.m.at(t);
+        (t, s, e.min(cap(sq, rq)))
+    };
+    let mut best =
+        found.iter().copied().fold(
+            (0.0, Real::NAN, Real::INFINITY),
+            |b, x| if x.2 < b.2 { x } else { b },
+        );
+    for _ in 0..8 {
+        let floor = (best.2.max(0.0).sqrt() - PROVEN_TOL * scale).max(0.0).powi(2);
+        match p.lateral((-h, h), &known, best.2, floor) {
+            Proof::Holds => return p.caps((-h, h)).iter().all(|&c| c >= floor).then_some(best),
+            Proof::Missed(m) => {
+                known.push(m);
+                let m = with_cap(m);
+                if m.2 < best.2 {
+                    best = m;
+                }
+            }
+            Proof::Fails => return None,
+        }
+    }
+    None
+}
+
+/// Every local minimum of the segment's distance to the solid no farther than `upto` (m), or
+/// than the least plus `above` (m), proven ([`cover::lateral`] over the whole solid, the end
+/// caps convex): those of [`segment_minima`], and any the proof finds they missed. `(t, s,
+/// squared distance)`, `s` NaN at a cap; `None` when no proof comes.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn proven_minima(
+    profile: &Profile,
+    h: Real,
+    table: &[Real],
+    a: &Point3,
+    b: &Point3,
+    (above, upto): (Real, Real),
+    scale: Real,
+) -> Option<Vec<(Real, Real, Real)>> {
+    let p = Prover::new(profile, h, table, a, b, scale);
+    let mut found = Vec::new();
+    segment_minima(profile, h, table, a, b, &mut found);
+    let mut known: Vec<cover::Known> = found.iter().map(|&(t, s, _)| p.known((t, s))).collect();
+    let cap = caps(h, p.rims.0, p.rims.1);
+    let len = (b - a).norm();
+    for _ in 0..8 {
+        let d = found
+            .iter()
+            .map(|m| m.2)
+            .fold(Real::INFINITY, Real::min)
+            .max(0.0)
+            .sqrt();
+        let tau2 = (d + above).max(upto).powi(2);
+        let floor = (d - 0.5 * PROVEN_TOL * scale).max(0.0).powi(2);
+        match p.lateral((-h, h), &known, tau2, floor) {
+            Proof::Holds => {
+                // A cap within reach: its one minimum along the segment (a convex distance)
+                // must be among those found.
+                let caps = p.caps((-h, h));
+                let listed = |side: Real| {
+                    found.iter().any(|m| {
+                        let (sq, _, _, _) = p.m.at(m.0);
+                        m.1.is_nan() && (sq - side).abs() <= (sq + side).abs()
+                    })
+                };
+                let ok = [(-h, caps[0]), (h, caps[1])]
+                    .iter()
+                    .all(|&(side, lb)| lb > tau2 || listed(side));
+                return ok.then_some(found);
+            }
+            Proof::Missed(m) => {
+                known.push(m);
+                // A new point of the segment (not one found at a cap's rim).
+                if found.iter().all(|f| (f.0 - m.0).abs() * len > 1e-6 * scale) {
+                    let (sq, rq, _, _) = p.m.at(m.0);
+                    found.push((m.0, m.1, m.2.min(cap(sq, rq))));
+                }
+            }
+            Proof::Fails => return None,
+        }
+    }
+    None
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered

@@ -219,6 +219,105 @@ impl Profile {
         best
     }
 
+    /// Ranges of `rho`, `rho'` and `rho''` over `[lo, hi]` (`lo <= hi`), each `(least,
+    /// largest)`, in closed form: constant and tsuzumi exactly, a sampled profile per Hermite
+    /// piece (its cubic's ends and critical points, its derivative's ends and vertex, its
+    /// linear second derivative's ends; at a knot, where `rho''` jumps, both pieces' values);
+    /// `None` for a function profile. Up to rounding: the proofs of `queries/cover.rs` widen
+    /// them.
+    pub(crate) fn ranges_on(&self, lo: Real, hi: Real) -> Option<[(Real, Real); 3]> {
+        let join = |a: (Real, Real), b: (Real, Real)| (a.0.min(b.0), a.1.max(b.1));
+        match &self.0 {
+            Repr::Constant { r } => Some([(*r, *r), (0.0, 0.0), (0.0, 0.0)]),
+            Repr::Tsuzumi { k, .. } => {
+                let (a, b) = (self.eval(lo).0, self.eval(hi).0);
+                let mut rho = (a.min(b), a.max(b));
+                if lo < 0.0 && hi > 0.0 {
+                    rho = join(rho, (self.eval(0.0).0, self.eval(0.0).0));
+                }
+                let (d0, d1) = (2.0 * k * lo, 2.0 * k * hi);
+                Some([rho, (d0.min(d1), d0.max(d1)), (2.0 * k, 2.0 * k)])
+            }
+            Repr::Function(_) => None,
+            Repr::Samples { s: xs, .. } => {
+                let n = xs.len();
+                let first = match xs.binary_search_by(|x| x.total_cmp(&lo)) {
+                    Ok(i) => i.min(n - 2),
+                    Err(i) => i.clamp(1, n - 1) - 1,
+                };
+                let mut out: Option<[(Real, Real); 3]> = None;
+                for k in first..n - 1 {
+                    // The piece's own stretch of [lo, hi] (the first and last pieces reach
+                    // past the knots, where `eval` holds the end values).
+                    let a = if k == 0 { lo } else { xs[k].max(lo) };
+                    let b = if k == n - 2 { hi } else { xs[k + 1].min(hi) };
+                    if a > b {
+                        break;
+                    }
+                    let piece = self.hermite_ranges(k, a, b);
+                    out = Some(match out {
+                        None => piece,
+                        Some(o) => [join(o[0], piece[0]), join(o[1], piece[1]), join(o[2], piece[2])],
+                    });
+                    if xs[k + 1] >= hi {
+                        break;
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// [`Profile::ranges_on`] for Hermite piece `k` over `[a, b]`, the piece's parameter
+    /// clamped to it (`eval` holds the end values beyond the outer knots).
+    fn hermite_ranges(&self, k: usize, a: Real, b: Real) -> [(Real, Real); 3] {
+        let Repr::Samples {
+            s: xs, rho, slope, ..
+        } = &self.0
+        else {
+            return [(Real::NAN, Real::NAN); 3];
+        };
+        let hk = xs[k + 1] - xs[k];
+        let (r0, r1, m0, m1) = (rho[k], rho[k + 1], hk * slope[k], hk * slope[k + 1]);
+        // v(t) = r0 h00 + m0 h10 + r1 h01 + m1 h11; dv/dt = A t^2 + B t + C.
+        let qa = 6.0 * r0 + 3.0 * m0 - 6.0 * r1 + 3.0 * m1;
+        let qb = -6.0 * r0 - 4.0 * m0 + 6.0 * r1 - 2.0 * m1;
+        let qc = m0;
+        let ta = ((a - xs[k]) / hk).clamp(0.0, 1.0);
+        let tb = ((b - xs[k]) / hk).clamp(0.0, 1.0);
+        let v = |t: Real| self.eval(xs[k] + t * hk).0;
+        let dv = |t: Real| (qa * t * t + qb * t + qc) / hk;
+        let ddv = |t: Real| (2.0 * qa * t + qb) / (hk * hk);
+        let span = |x: Real, y: Real| (x.min(y), x.max(y));
+        let (mut rho_r, mut d1) = (span(v(ta), v(tb)), span(dv(ta), dv(tb)));
+        let d2 = span(ddv(ta), ddv(tb));
+        let inside = |t: Real| t > ta && t < tb;
+        let add = |t: Real, r: &mut (Real, Real)| {
+            if inside(t) {
+                let x = v(t);
+                *r = (r.0.min(x), r.1.max(x));
+            }
+        };
+        if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()) {
+            if qb != 0.0 {
+                add(-qc / qb, &mut rho_r);
+            }
+        } else {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                let sq = disc.sqrt();
+                add((-qb + sq) / (2.0 * qa), &mut rho_r);
+                add((-qb - sq) / (2.0 * qa), &mut rho_r);
+            }
+            let vertex = -qb / (2.0 * qa);
+            if inside(vertex) {
+                let x = dv(vertex);
+                d1 = (d1.0.min(x), d1.1.max(x));
+            }
+        }
+        [rho_r, d1, d2]
+    }
+
     /// `(rho(s), rho'(s))`.
     #[must_use]
     pub fn eval(&self, s: Real) -> (Real, Real) {

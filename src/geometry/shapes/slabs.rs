@@ -93,6 +93,20 @@ impl Slabs {
         ((x - near).ceil() as i64, (x + near).floor() as i64)
     }
 
+    /// The axial range of the slabs [`Slabs::near`] `s` (within `[-h, h]`): the part of the
+    /// solid the far-slab bounds leave to the tracked minimum's own proof.
+    pub(crate) fn near_span(&self, s: Real) -> (Real, Real) {
+        let (k0, k1) = self.near(s);
+        let w = self.width();
+        let h = self.h;
+        ((-h + w * k0 as Real).max(-h), (-h + w * (k1 + 1) as Real).min(h))
+    }
+
+    /// The solid's length scale: the larger of its half-length and largest radius.
+    pub(crate) fn scale(&self) -> Real {
+        self.h.max(self.r_max)
+    }
+
     /// A lower bound of the distance from the segment `[a, b]` to the part of the solid in the
     /// slabs not [`Slabs::near`] `s`, capped at `up_to` (the bound is only needed up to it):
     /// per slab the meridian distance to its rectangle `[s_k, s_k+1] x [0, rho_max]`. Points of
