@@ -148,4 +148,29 @@ mod tests {
         };
         assert_eq!(place, "palm check: the object's clearance above the palm is NaN");
     }
+
+    /// A proof that does not come (its budget spent) fails the closing, naming it: the
+    /// search's unproven answer is never returned.
+    #[test]
+    fn an_unproven_nearest_point_is_a_failure_never_an_answer() {
+        let p = Point3::new(0.0, 0.0, -0.22);
+        let tilt = crate::math::Rotation3::from_axis_angle(&crate::math::Vector3::x_axis(), 0.05);
+        let obj = crate::paper::tsuzumi(0.1, p).expect("tsuzumi").placed(&p, &tilt);
+        let opts = EnvelopOptions::default();
+        assert!(matches!(
+            envelop(&crate::paper::hand(), &obj, &opts),
+            Envelopment::Posture(_)
+        ));
+        let cap = &crate::geometry::cover::BUDGET_CAP;
+        cap.with(|c| c.set(Some(0)));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            envelop(&crate::paper::hand(), &obj, &opts)
+        }));
+        cap.with(|c| c.set(None));
+        let got = r.unwrap_or_else(|e| std::panic::resume_unwind(e));
+        let Envelopment::Failed { place } = got else {
+            panic!("an unproven nearest point must fail: {got:?}")
+        };
+        assert!(place.contains("could not be proven"), "{place}");
+    }
 }

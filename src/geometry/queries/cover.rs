@@ -35,6 +35,21 @@ const ROUND: Real = 1e-12;
 /// Boxes a proof may examine before it gives up.
 const BUDGET: usize = 1500;
 
+#[cfg(test)]
+thread_local! {
+    /// Tests: a smaller budget on this thread (0: every proof that must branch fails).
+    pub(crate) static BUDGET_CAP: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
+/// [`BUDGET`] (in tests, as capped on this thread).
+fn budget() -> usize {
+    #[cfg(test)]
+    if let Some(b) = BUDGET_CAP.with(std::cell::Cell::get) {
+        return b;
+    }
+    BUDGET
+}
+
 /// Depth from which an unsettled box is searched for a missed minimum.
 const SEARCH_DEPTH: u32 = 5;
 
@@ -345,7 +360,7 @@ impl Ctx<'_> {
         let mut seen = 0;
         while let Some((t, s, depth)) = stack.pop() {
             seen += 1;
-            if seen > BUDGET || depth > MAX_DEPTH {
+            if seen > budget() || depth > MAX_DEPTH {
                 return Cover::Unsettled;
             }
             let outcome = self.settle(known, t, s, zones);

@@ -629,4 +629,160 @@ mod tests {
             }
         }
     }
+
+    /// The solids of the proof tests: the three tsuzumi, and a sampled profile with a lip
+    /// narrower than its knot spacing's table and two bulges 3 cm apart.
+    fn proof_solids() -> Vec<Shape> {
+        let mut out: Vec<Shape> = [0.1, 0.2, 0.3]
+            .iter()
+            .map(|&r| Shape::tsuzumi(r, 0.2, 0.3).unwrap())
+            .collect();
+        let n = 241;
+        let s: Vec<Real> = (0..n).map(|i| -0.3 + 0.6 * i as Real / (n - 1) as Real).collect();
+        let bump = |x: Real, at: Real, half: Real, height: Real| {
+            let u = (x - at) / half;
+            if u.abs() < 1.0 {
+                0.5 * height * (1.0 + (std::f64::consts::PI * u).cos())
+            } else {
+                0.0
+            }
+        };
+        let rho = s
+            .iter()
+            .map(|&x| {
+                0.12 + bump(x, 0.1, 0.004, 0.01) + bump(x, -0.1, 0.03, 0.02) + bump(x, -0.07, 0.03, 0.02)
+            })
+            .collect();
+        out.push(Shape::revolution(Profile::from_samples(s, rho).unwrap(), 0.3).unwrap());
+        out
+    }
+
+    /// The least meridian distance over a `nt x ns` grid of `(t, s')` (the lateral surface)
+    /// and the caps at the same `t`: an upper bound of the true least, and within the grid's
+    /// resolution of it.
+    fn grid_least(
+        profile: &Profile,
+        h: Real,
+        table: &[Real],
+        a: &Point3,
+        b: &Point3,
+        nt: usize,
+        ns: usize,
+    ) -> Real {
+        let m = Meridian { a: *a, ab: b - a };
+        let cap = caps(h, table[0], table[table.len() - 1]);
+        let rho: Vec<(Real, Real)> = (0..=ns)
+            .map(|j| {
+                let s = -h + 2.0 * h * j as Real / ns as Real;
+                (s, profile.eval(s).0)
+            })
+            .collect();
+        let mut best = Real::INFINITY;
+        for i in 0..=nt {
+            let (sq, rq, _, _) = m.at(i as Real / nt as Real);
+            best = best.min(cap(sq, rq));
+            for &(s, r) in &rho {
+                best = best.min((s - sq).powi(2) + (r - rq).powi(2));
+            }
+        }
+        best.sqrt()
+    }
+
+    /// Segments around the four solids: the proven nearest point is never farther than any
+    /// point of a dense grid of the surface, less the proofs' tolerance (a missed nearer
+    /// minimum would show), and no proof holds what is false: a local minimum of the search
+    /// farther than the nearest is never proven the nearest, and one with another minimum
+    /// within the contact tolerance is never proven the only contact.
+    #[test]
+    fn proofs_hold_against_a_dense_grid_and_refuse_false_claims() {
+        let mut next = crate::math::uniform(0x2545_f491_4f6c_dd1d);
+        let (mut proven, mut cases, mut refused, mut single) = (0, 0, 0, 0);
+        for shape in proof_solids() {
+            let crate::geometry::shape::Kind::Revolution {
+                profile,
+                half_length: h,
+                table,
+                slabs: Some(slabs),
+            } = &shape.kind
+            else {
+                panic!("a solid of revolution with slabs")
+            };
+            let (h, scale) = (*h, slabs.scale());
+            let tol = PROVEN_TOL * scale;
+            for _ in 0..150 {
+                let mut p = || Point3::new(0.8 * next() - 0.4, 0.9 * next() - 0.45, 0.8 * next() - 0.4);
+                let (a, b) = (p(), p());
+                let inside = (0..=200).any(|k| {
+                    let q = a + (b - a) * (k as Real / 200.0);
+                    q.y.abs() <= h && (q.x * q.x + q.z * q.z).sqrt() <= profile.eval(q.y).0
+                });
+                if inside {
+                    continue;
+                }
+                cases += 1;
+                let grid = grid_least(profile, h, table, &a, &b, 400, 1200);
+                let Some(best) = proven_nearest(profile, h, table, &a, &b, scale) else {
+                    continue;
+                };
+                proven += 1;
+                let d = best.2.sqrt();
+                assert!(
+                    d <= grid + 1e-12,
+                    "proven {d} above the grid's {grid}: a {a:?} b {b:?}"
+                );
+                assert!(d >= grid - 2e-3, "proven {d} far below the grid's {grid}");
+                let mut ms = Vec::new();
+                segment_minima(profile, h, table, &a, &b, &mut ms);
+                for &x in &ms {
+                    let dx = x.2.sqrt();
+                    let nearest = proven_in(profile, h, table, &a, &b, (-h, h), x, Claim::Nearest, scale);
+                    if dx > d + 2.0 * tol {
+                        assert!(!nearest, "a minimum {dx} farther than {d} proven the nearest");
+                        refused += 1;
+                    }
+                    let multi = 1e-7 * scale;
+                    if proven_in(profile, h, table, &a, &b, (-h, h), x, Claim::Only(multi), scale) {
+                        single += 1;
+                        assert!(dx <= d + tol, "an only contact {dx} farther than the nearest {d}");
+                        let others = ms
+                            .iter()
+                            .filter(|y| y.2.sqrt() <= dx + multi && (y.0 - x.0).abs() * (b - a).norm() > 1e-6)
+                            .count();
+                        assert_eq!(others, 0, "proven the only contact beside {others} others");
+                    }
+                }
+            }
+        }
+        // The proofs come: every case but a handful (a degenerate minimum) is proven, and the
+        // claims refused and held above are many.
+        assert!(proven * 100 >= 97 * cases, "{proven} of {cases} proven");
+        assert!(
+            refused >= 20 && single >= 150,
+            "refused {refused}, single {single}"
+        );
+    }
+
+    /// Every local minimum the proof of [`proven_minima`] lists is one the grid confirms, and
+    /// with two minima within the contact tolerance (a link across the concave waist touching
+    /// both rims, built symmetric) both are listed.
+    #[test]
+    fn proven_minima_list_both_rims_of_a_waist() {
+        let shape = Shape::tsuzumi(0.1, 0.2, 0.3).unwrap();
+        let crate::geometry::shape::Kind::Revolution {
+            profile,
+            half_length: h,
+            table,
+            slabs: Some(slabs),
+        } = &shape.kind
+        else {
+            panic!("a solid of revolution with slabs")
+        };
+        // Along the axis, 1 cm outside both rims.
+        let (a, b) = (Point3::new(0.21, -0.4, 0.0), Point3::new(0.21, 0.4, 0.0));
+        let m = proven_minima(profile, *h, table, &a, &b, (1e-7, 0.0), slabs.scale()).expect("proven");
+        let near: Vec<_> = m.iter().filter(|x| (x.2.sqrt() - 0.01).abs() < 1e-9).collect();
+        assert_eq!(near.len(), 2, "{m:?}");
+        let ts: Vec<Real> = near.iter().map(|x| x.0).collect();
+        assert!((ts[0] + ts[1] - 1.0).abs() < 1e-6, "{ts:?}");
+    }
 }
