@@ -480,3 +480,36 @@ fn tilt_grids_compose_rotations() {
     assert!(grid.iter().any(|r| r.angle_to(&expected) < 1e-12));
     assert_eq!(tilt_grid(&[], &angles).len(), 1);
 }
+
+#[test]
+fn a_link_landing_flat_on_a_lying_cylinder_touches_along_a_line() {
+    // The link pivots down onto a cylinder lying along x (a tilted solid of revolution: the
+    // meridian path): it lands flat on the cylinder's top line. No branch and bound closes on
+    // a line of minima; the solid is convex, so every local minimum is a global one and the
+    // posture stands, its contacts on that line.
+    let j = Joint::try_new(Point3::new(-0.6, 0.0, -0.1 + RC), Vector3::y()).unwrap();
+    let f = Finger::try_new(vec![j], Point3::new(-0.6, 0.0, 1.1 + RC), RC, vec![(0.0, 3.0)]).unwrap();
+    let hand = Hand::try_new(vec![f], Point3::new(0.0, 0.0, 5.0), -Vector3::z()).unwrap();
+    let pose = Isometry3::from_parts(
+        Vector3::new(0.0, 0.0, -0.2).into(),
+        Rotation3::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_2),
+    );
+    let obj = Object::try_new(Shape::cylinder(0.1, 0.3).unwrap(), pose, paper::weight()).unwrap();
+    let got = envelop(&hand, &obj, &EnvelopOptions::default());
+    let Envelopment::Posture(p) = got else {
+        panic!("{got:?}")
+    };
+    assert!(
+        (p.angles[0][0] - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+        "{}",
+        p.angles[0][0]
+    );
+    assert!(p.contacts[0].len() >= 2, "{:?}", p.contacts[0]);
+    for c in &p.contacts[0] {
+        assert!(
+            (c.point.z + 0.1).abs() < 1e-9 && c.point.x.abs() <= 0.3 + 1e-9,
+            "{c:?}"
+        );
+        assert!((c.normal.into_inner() + Vector3::z()).norm() < 1e-9, "{c:?}");
+    }
+}

@@ -23,7 +23,7 @@
 use crate::geometry::cover;
 use crate::geometry::profile::Profile;
 use crate::geometry::slabs::Slabs;
-use crate::math::{Point3, Real};
+use crate::math::{Point3, Real, Vector3};
 
 /// Segment points of the near-field grid.
 pub const T_SAMPLES: usize = 16;
@@ -408,6 +408,87 @@ impl Prover<'_> {
         [one(-h, self.rims.0), one(h, self.rims.1)]
     }
 
+    /// On a convex solid (a concave profile), a lower bound of the segment's distance to the
+    /// whole solid from the candidate `(t, s)` (`s` NaN at a cap): the solid lies behind every
+    /// plane through the candidate's surface point normal to a vector of the normal cone there
+    /// (the surface's normal; at a rim, the cone between the lateral and the cap's normals),
+    /// so the segment's least distance to such a plane, at one of its ends, bounds it; the
+    /// best plane of the cone is taken in closed form. `None` off a convex solid, or for a
+    /// segment point that is not outside the solid.
+    fn convex_bound(&self, (t, s): (Real, Real)) -> Option<Real> {
+        if !self.profile.concave() {
+            return None;
+        }
+        let h = self.h;
+        let q = self.m.a + self.m.ab * t;
+        let rq = (q.x * q.x + q.z * q.z).sqrt();
+        let e_r = if rq > 0.0 {
+            Vector3::new(q.x / rq, 0.0, q.z / rq)
+        } else {
+            Vector3::x()
+        };
+        let lateral = |s: Real| {
+            let (rho, d1) = self.profile.eval(s);
+            (rho, (e_r - Vector3::y() * d1) / (1.0 + d1 * d1).sqrt())
+        };
+        // The surface point, its normal, and at a rim the cap's normal too.
+        let (p, n1, n2) = if s.is_nan() {
+            let (side, rim) = if q.y < 0.0 {
+                (-h, self.rims.0)
+            } else {
+                (h, self.rims.1)
+            };
+            let cap_n = Vector3::y() * side.signum();
+            if rq < rim {
+                if q.y.abs() <= h {
+                    return None;
+                }
+                (Point3::from(e_r * rq + Vector3::y() * side), cap_n, None)
+            } else {
+                let (rho, n) = lateral(side);
+                (Point3::from(e_r * rho + Vector3::y() * side), n, Some(cap_n))
+            }
+        } else {
+            let (rho, n) = lateral(s);
+            let rim = (s.abs() >= h).then(|| Vector3::y() * s.signum());
+            (Point3::from(e_r * rho + Vector3::y() * s), n, rim)
+        };
+        let (w0, w1) = (self.m.a - p, self.m.a + self.m.ab - p);
+        let (a0, a1) = (w0.dot(&n1), w1.dot(&n1));
+        let Some(n2) = n2 else {
+            return Some(a0.min(a1));
+        };
+        // The cone's unit vectors: cos(phi) n1 + sin(phi) m, phi in [0, phi_max].
+        let c = n1.dot(&n2).clamp(-1.0, 1.0);
+        let sin = (1.0 - c * c).sqrt();
+        if sin <= 1e-12 {
+            return Some(a0.min(a1));
+        }
+        let m = (n2 - n1 * c) / sin;
+        let phi_max = c.acos();
+        let (b0, b1) = (w0.dot(&m), w1.dot(&m));
+        let f = |phi: Real| (a0 * phi.cos() + b0 * phi.sin()).min(a1 * phi.cos() + b1 * phi.sin());
+        // The least of the two ends' sinusoids is largest at an end of the range, at one's
+        // own peak, or where they cross.
+        let cross = (-(a0 - a1)).atan2(b0 - b1);
+        let candidates = [
+            0.0,
+            phi_max,
+            b0.atan2(a0),
+            b1.atan2(a1),
+            cross,
+            cross + std::f64::consts::PI,
+            cross - std::f64::consts::PI,
+        ];
+        Some(
+            candidates
+                .into_iter()
+                .filter(|x| (0.0..=phi_max).contains(x))
+                .map(f)
+                .fold(Real::NEG_INFINITY, Real::max),
+        )
+    }
+
     /// The lateral surface in `region` holds no point with squared distance below `floor`,
     /// and no local minimum below `tau2` but the `known` ones.
     fn lateral(&self, region: (Real, Real), known: &[cover::Known], tau2: Real, floor: Real) -> Proof {
@@ -448,7 +529,12 @@ pub(crate) fn proven_in(
 ) -> bool {
     let p = Prover::new(profile, h, table, a, b, scale);
     let d = e.max(0.0).sqrt();
-    let floor = (d - 0.5 * PROVEN_TOL * scale).max(0.0).powi(2);
+    let tol = 0.5 * PROVEN_TOL * scale;
+    if claim == Claim::Nearest && p.convex_bound((t, s)).is_some_and(|lb| lb >= d - tol) {
+        // A convex solid: the candidate's tangent plane proves it over the whole solid.
+        return true;
+    }
+    let floor = (d - tol).max(0.0).powi(2);
     let tau2 = match claim {
         Claim::Nearest => e,
         Claim::Only(above) if !s.is_nan() => (d + above).powi(2),
@@ -489,8 +575,15 @@ pub(crate) fn proven_nearest(
             (0.0, Real::NAN, Real::INFINITY),
             |b, x| if x.2 < b.2 { x } else { b },
         );
+    let tol = 0.5 * PROVEN_TOL * scale;
+    if p.convex_bound((best.0, best.1))
+        .is_some_and(|lb| lb >= best.2.max(0.0).sqrt() - tol)
+    {
+        // A convex solid: the nearest minimum's tangent plane proves it.
+        return Some(best);
+    }
     for _ in 0..8 {
-        let floor = (best.2.max(0.0).sqrt() - PROVEN_TOL * scale).max(0.0).powi(2);
+        let floor = (best.2.max(0.0).sqrt() - tol).max(0.0).powi(2);
         match p.lateral((-h, h), &known, best.2, floor) {
             Proof::Holds => return p.caps((-h, h)).iter().all(|&c| c >= floor).then_some(best),
             Proof::Missed(m) => {
@@ -508,8 +601,10 @@ pub(crate) fn proven_nearest(
 
 /// Every local minimum of the segment's distance to the solid no farther than `upto` (m), or
 /// than the least plus `above` (m), proven ([`cover::lateral`] over the whole solid, the end
-/// caps convex): those of [`segment_minima`], and any the proof finds they missed. `(t, s,
-/// squared distance)`, `s` NaN at a cap; `None` when no proof comes.
+/// caps convex): those of [`segment_minima`], and any the proof finds they missed. On a
+/// convex solid (a concave profile) every local minimum is a global one, so the search's
+/// stand when no branch and bound closes (a line contact). `(t, s, squared distance)`, `s`
+/// NaN at a cap; `None` when no proof comes.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn proven_minima(
     profile: &Profile,
@@ -559,10 +654,13 @@ pub(crate) fn proven_minima(
                     found.push((m.0, m.1, m.2.min(cap(sq, rq))));
                 }
             }
-            Proof::Fails => return None,
+            Proof::Fails => break,
         }
     }
-    None
+    // On a convex solid the distance along a segment is convex: every local minimum is a
+    // global one, and a flat valley (a line contact, where no branch and bound closes) is
+    // listed at the search's points along it.
+    profile.concave().then_some(found)
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered
@@ -630,8 +728,9 @@ mod tests {
         }
     }
 
-    /// The solids of the proof tests: the three tsuzumi, and a sampled profile with a lip
-    /// narrower than its knot spacing's table and two bulges 3 cm apart.
+    /// The solids of the proof tests: the three tsuzumi (one a convex barrel), a sampled
+    /// profile with a lip narrower than its knot spacing's table and two bulges 3 cm apart, and
+    /// a cylinder (convex).
     fn proof_solids() -> Vec<Shape> {
         let mut out: Vec<Shape> = [0.1, 0.2, 0.3]
             .iter()
@@ -654,6 +753,7 @@ mod tests {
             })
             .collect();
         out.push(Shape::revolution(Profile::from_samples(s, rho).unwrap(), 0.3).unwrap());
+        out.push(Shape::cylinder(0.15, 0.3).unwrap());
         out
     }
 

@@ -48,6 +48,8 @@ pub(crate) enum Repr {
         slope: Vec<Real>,
         /// The smallest knot spacing (computed at construction).
         min_step: Real,
+        /// Whether the interpolant is concave everywhere (computed at construction).
+        concave: bool,
     },
 }
 
@@ -142,12 +144,32 @@ impl Profile {
             slope[n - 1] = end(s[n - 1] - s[n - 2], s[n - 2] - s[n - 3], d[n - 2], d[n - 3]);
         }
         let min_step = s.windows(2).map(|w| w[1] - w[0]).fold(Real::INFINITY, Real::min);
-        Ok(Self(Repr::Samples {
+        let mut out = Self(Repr::Samples {
             s,
             rho,
             slope,
             min_step,
-        }))
+            concave: false,
+        });
+        let concave = out
+            .ranges_on(-Real::MAX, Real::MAX)
+            .is_some_and(|r| r[2].1 <= 0.0);
+        if let Repr::Samples { concave: c, .. } = &mut out.0 {
+            *c = concave;
+        }
+        Ok(out)
+    }
+
+    /// Whether `rho` is concave over the whole axis (`rho'' <= 0`: constant, a tsuzumi whose
+    /// ends are no wider than its middle, a sampled profile whose every Hermite piece is): its
+    /// solid of revolution is then convex. `false` for a function profile.
+    pub(crate) fn concave(&self) -> bool {
+        match &self.0 {
+            Repr::Constant { .. } => true,
+            Repr::Tsuzumi { k, .. } => *k <= 0.0,
+            Repr::Function(_) => false,
+            Repr::Samples { concave, .. } => *concave,
+        }
     }
 
     /// The smallest spacing of a sampled profile's knots (`None` for the other profiles): the
