@@ -504,7 +504,8 @@ impl Ctx<'_> {
         if !(k.0 >= t.0 && k.0 <= t.1 && k.1 >= s.0 && k.1 <= s.1) {
             return None;
         }
-        // From a quarter of the region either side (a larger zone seldom holds), halving.
+        // From a quarter of the region either side (a larger zone seldom holds, a smaller one
+        // leaves more to branch on: measured), halving.
         let (mut wt, mut ws) = (0.25 * (t.1 - t.0), 0.25 * (s.1 - s.0));
         for _ in 0..ZONE_HALVINGS {
             let zt = ((k.0 - wt).max(t.0), (k.0 + wt).min(t.1));
@@ -628,8 +629,8 @@ impl Ctx<'_> {
 }
 
 /// A lower bound of the squared distance from the segment to the end cap at `s = side` (a disk
-/// of radius `rim`): convex along the segment, bounded below by its tangents at two points
-/// bracketing its minimum.
+/// of radius `rim`): convex along the segment, bounded below by its tangents at the ends of a
+/// bracket of its minimum (the derivative's sign bisected 24 times).
 pub(crate) fn cap(seg: &Segment, side: Real, rim: Real, scale: Real) -> Real {
     let f = |t: Real| {
         let (sq, rq, dsq, drq) = seg.at(t);
@@ -647,19 +648,16 @@ pub(crate) fn cap(seg: &Segment, side: Real, rim: Real, scale: Real) -> Real {
     if g1 <= 0.0 {
         return f1 - ROUND * (f1 + scale * scale);
     }
-    let tc = crate::geometry::roots::golden_max(&|t| -f(t).0, 0.0, 1.0);
-    // Tangents at a bracket of the minimum (widened until the derivative changes sign).
-    let mut w = 1e-6;
+    // Bisection on the derivative's sign narrows the bracket of the minimum.
     let (mut a, mut b) = ((0.0, f0, g0), (1.0, f1, g1));
-    for _ in 0..20 {
-        let (ta, tb) = ((tc - w).max(0.0), (tc + w).min(1.0));
-        let (fa, ga) = f(ta);
-        let (fb, gb) = f(tb);
-        if ga <= 0.0 && gb >= 0.0 {
-            (a, b) = ((ta, fa, ga), (tb, fb, gb));
-            break;
+    for _ in 0..24 {
+        let tm = 0.5 * (a.0 + b.0);
+        let (fm, gm) = f(tm);
+        if gm <= 0.0 {
+            a = (tm, fm, gm);
+        } else {
+            b = (tm, fm, gm);
         }
-        w *= 8.0;
     }
     // Where the tangents meet (the lower one beyond the bracket is the function itself).
     let (ta, fa, ga) = a;
