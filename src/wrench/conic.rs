@@ -42,7 +42,7 @@ impl Problem {
     }
 
     /// Equalities first (torques, then `sum_j W_kj x_j = -offset_k` for every coordinate `k`
-    /// that `pin` holds at zero), then cones.
+    /// that `pin` holds at zero), equilibrated, then cones.
     fn build(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -> Self {
         let n: usize = blocks.iter().map(CoupledBlock::cols).sum();
         let mut p = Problem {
@@ -56,82 +56,12 @@ impl Problem {
             x_scale: 1.0,
             a: CscMatrix::zeros((0, 0)),
         };
-        let mut off = 0;
-        for bl in blocks {
-            let m = bl.cols();
-            for (i, t) in bl.tau.iter().enumerate() {
-                let r = p.b.len();
-                for j in 0..m {
-                    p.push(r, off + j, bl.torque_map[i * m + j]);
-                }
-                p.b.push(*t);
-            }
-            off += m;
-        }
-        if let Some((offset, pinned)) = pin {
-            for k in (0..6).filter(|&k| pinned[k]) {
-                let r = p.b.len();
-                for j in 0..n {
-                    let v = p.wrench[j][k];
-                    p.push(r, j, v);
-                }
-                p.b.push(-offset[k]);
-            }
-        }
-        // Equilibration: each equality row scaled to a largest entry of 1, then the variables
-        // to a largest right-hand side of 1, so that clarabel's tolerances are unit-free (the
-        // same problem in metres and in micrometres). The cone rows are homogeneous.
-        let eq = p.b.len();
-        let mut row_max = vec![0.0 as Real; eq];
-        for (&r, &v) in p.rows.iter().zip(&p.vals) {
-            row_max[r] = row_max[r].max(v.abs());
-        }
-        for (&r, v) in p.rows.iter().zip(p.vals.iter_mut()) {
-            *v /= row_max[r];
-        }
-        for (b, m) in p.b.iter_mut().zip(&row_max) {
-            if *m > 0.0 && m.is_finite() {
-                *b /= m;
-            }
-        }
-        let bmax = p.b.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
-        if bmax > 0.0 && bmax.is_finite() {
-            p.x_scale = bmax;
-            p.b.iter_mut().for_each(|b| *b /= bmax);
-        }
+        p.equalities(blocks, pin);
+        p.equilibrate();
         if !p.b.is_empty() {
             p.cones.push(SupportedConeT::ZeroConeT(p.b.len()));
         }
-        let mut nonneg = 0;
-        let mut off = 0;
-        for bl in blocks {
-            let lin = bl.soc.first().map_or(bl.cols(), |s| s.0);
-            for j in 0..lin {
-                let r = p.b.len();
-                p.push(r, off + j, -1.0);
-                p.b.push(0.0);
-                nonneg += 1;
-            }
-            off += bl.cols();
-        }
-        if nonneg > 0 {
-            p.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
-        }
-        let mut off = 0;
-        for bl in blocks {
-            for (first, normal, mu) in &bl.soc {
-                let (t1, t2) = tangent_basis(normal);
-                for v in [normal.into_inner() * *mu, t1.into_inner(), t2.into_inner()] {
-                    let r = p.b.len();
-                    for k in 0..3 {
-                        p.push(r, off + first + k, -v[k]);
-                    }
-                    p.b.push(0.0);
-                }
-                p.cones.push(SupportedConeT::SecondOrderConeT(3));
-            }
-            off += bl.cols();
-        }
+        p.cone_rows(blocks);
         let (rows, cols, vals) = (
             std::mem::take(&mut p.rows),
             std::mem::take(&mut p.cols),
@@ -139,6 +69,91 @@ impl Problem {
         );
         p.a = CscMatrix::new_from_triplets(p.b.len(), n, rows, cols, vals);
         p
+    }
+
+    /// The equality rows: each block's torques, then the pinned wrench coordinates.
+    fn equalities(&mut self, blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) {
+        let mut off = 0;
+        for bl in blocks {
+            let m = bl.cols();
+            for (i, t) in bl.tau.iter().enumerate() {
+                let r = self.b.len();
+                for j in 0..m {
+                    self.push(r, off + j, bl.torque_map[i * m + j]);
+                }
+                self.b.push(*t);
+            }
+            off += m;
+        }
+        if let Some((offset, pinned)) = pin {
+            for k in (0..6).filter(|&k| pinned[k]) {
+                let r = self.b.len();
+                for j in 0..self.n {
+                    let v = self.wrench[j][k];
+                    self.push(r, j, v);
+                }
+                self.b.push(-offset[k]);
+            }
+        }
+    }
+
+    /// Equilibration: each equality row scaled to a largest entry of 1, then the variables to a
+    /// largest right-hand side of 1, so that clarabel's tolerances are unit-free (the same
+    /// problem in metres and in micrometres). The cone rows (after these) are homogeneous.
+    fn equilibrate(&mut self) {
+        let eq = self.b.len();
+        let mut row_max = vec![0.0 as Real; eq];
+        for (&r, &v) in self.rows.iter().zip(&self.vals) {
+            row_max[r] = row_max[r].max(v.abs());
+        }
+        for (&r, v) in self.rows.iter().zip(self.vals.iter_mut()) {
+            *v /= row_max[r];
+        }
+        for (b, m) in self.b.iter_mut().zip(&row_max) {
+            if *m > 0.0 && m.is_finite() {
+                *b /= m;
+            }
+        }
+        let bmax = self.b.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
+        if bmax > 0.0 && bmax.is_finite() {
+            self.x_scale = bmax;
+            self.b.iter_mut().for_each(|b| *b /= bmax);
+        }
+    }
+
+    /// The cone rows: the nonnegative multipliers of every block's linear part, then one
+    /// second-order cone per exact Coulomb cone.
+    fn cone_rows(&mut self, blocks: &[CoupledBlock]) {
+        let mut nonneg = 0;
+        let mut off = 0;
+        for bl in blocks {
+            let lin = bl.soc.first().map_or(bl.cols(), |s| s.0);
+            for j in 0..lin {
+                let r = self.b.len();
+                self.push(r, off + j, -1.0);
+                self.b.push(0.0);
+                nonneg += 1;
+            }
+            off += bl.cols();
+        }
+        if nonneg > 0 {
+            self.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+        }
+        let mut off = 0;
+        for bl in blocks {
+            for (first, normal, mu) in &bl.soc {
+                let (t1, t2) = tangent_basis(normal);
+                for v in [normal.into_inner() * *mu, t1.into_inner(), t2.into_inner()] {
+                    let r = self.b.len();
+                    for k in 0..3 {
+                        self.push(r, off + first + k, -v[k]);
+                    }
+                    self.b.push(0.0);
+                }
+                self.cones.push(SupportedConeT::SecondOrderConeT(3));
+            }
+            off += bl.cols();
+        }
     }
 
     /// Minimizes `q^T x`; returns the status, `x`, the objective and the gap between the

@@ -101,9 +101,9 @@ enum ProbeKind<'a> {
 impl RevolutionProbe<'_> {
     /// Whether the tracked minimum `m = (t, s, e)` (`s` NaN at a cap) of the segment `[a, b]`
     /// at `theta` is proven the segment's nearest point, up to the proofs' tolerance: the far
-    /// slabs by [`Slabs::far_gap`], the near ones by a [`NearProof`] (else [`proven_in`]).
-    /// Both last proofs stand while their bounds exceed the distance by the segment's motion
-    /// since (`reach` bounds its ends' speed), the near one with its zone checked again.
+    /// slabs by [`Slabs::far_gap`], the near ones by [`proven_in`]. Both last proofs stand
+    /// while their slack exceeds the segment's motion since (`reach` bounds its ends' speed).
+    /// A touching minimum (within the link radius `rc`) needs none: such a point exists.
     fn certified(
         &mut self,
         theta: Real,

@@ -5,23 +5,28 @@
 //! lateral surface at `s'` is `E(t, s') = u^2 + v^2`, `u = s' - s(t)`, `v = rho(s') - r(t)`
 //! (`queries/revolution.rs`). Over a box `T x S` of `(t, s')`, interval ranges of `s, r, r',
 //! r''` ([`Segment`]: `s` is linear, `r` the square root of a convex quadratic, `r'` increasing,
-//! `r'' = c / r^3`) and of `rho, rho', rho''` ([`Profile::ranges_on`], closed form) give:
+//! `r'' = c / r^3`) and of `rho, rho', rho''` ([`Profile::ranges_on`], closed form) settle the
+//! box in one of these ways:
 //!
-//! - a lower bound `gap(u)^2 + gap(v)^2` of `E` (`gap` the distance of the range from 0): the
-//!   box is **discharged** when it exceeds the threshold;
-//! - the gradient of `E / 2`, `(-u s' - v r', u + v rho')`: a box on which one component keeps
-//!   its sign holds no local minimum unless it touches the domain's true boundary on the side
-//!   `E` falls towards (`t = 0, 1`; `s' = -h, h`), so it is **monotone** and dropped: a point of
-//!   it below the threshold would fall, along that coordinate, into a box that holds one;
-//! - the Hessian of `E / 2`, `[[s'^2 + r'^2 - v r'', -s' - rho' r'], [., 1 + rho'^2 + v
-//!   rho'']]` (`s'` here the segment's axial rate): when its ranges make it positive definite
-//!   on a box holding a known minimum `x*`, `E` is convex there, `x*` is the box's only local
-//!   minimum and `E >= E(x*) + grad E(x*) . (x - x*)` bounds the box from below.
+//! - **discharged**: the lower bound `gap(u)^2 + gap(v)^2` of `E` (`gap` the distance of the
+//!   range from 0), or the mean-value form `E(c) + grad E(box) . (x - c)` about the centre
+//!   (tight along a valley of `E`), exceeds the threshold;
+//! - **monotone**: a component of the gradient of `E / 2`, `(-u s' - v r', u + v rho')` (`s'`
+//!   here the segment's axial rate), keeps its sign. Towards a face inside the domain the box
+//!   holds no local minimum (a point of it below the threshold would fall, along that
+//!   coordinate, into a box that holds one); towards one of the domain's true faces (`t = 0,
+//!   1`; `s' = -h, h`) its least lies on that face, which replaces it (a box of zero width);
+//! - **in a zone** ([`Zone`]): about each known minimum `k`, the largest box (halved from a
+//!   quarter of the region) on which `E` lies above a paraboloid through `k` with `k`'s
+//!   gradient: the ranges of the Hessian of `E / 2`, `[[s'^2 + r'^2 - v r'', -s' - rho' r'],
+//!   [., 1 + rho'^2 + v rho'']]`, positive definite (its least eigenvalue bounded below), or,
+//!   for a `k` on a true face that `E` falls towards all over the box, convex along that face.
+//!   `k` is the zone's only local minimum and the paraboloid bounds `E` on it.
 //!
 //! A box none of these settles is split in its wider side; from one that stays unsettled a
 //! few levels down, Newton's method looks for a minimum the search missed, which the caller
-//! adds before proving again. The end caps are disks: their squared distance along a line is
-//! convex, so tangents at two points bracketing its minimum bound it from below.
+//! adds before proving again. The end caps are disks: their squared distance along a segment is
+//! convex, so tangents at the ends of a bracket of its minimum bound it from below ([`cap`]).
 //!
 //! The ranges are computed in floating point and widened by [`ROUND`] relative to their
 //! magnitudes; the proofs hold up to that rounding.
@@ -550,29 +555,9 @@ impl Ctx<'_> {
         if b.u.gap().powi(2) + b.v.gap().powi(2) > self.tau2 {
             return Settled::Yes(self.tau2);
         }
-        // Gradient of E / 2: monotone in t or in s' towards a face inside the domain; towards
-        // one of its true faces, the box's least is on that face.
         let (gt, gs) = self.gradient(&b);
-        let h = self.h;
-        for (g, lo, hi, dom, is_t) in [(gt, t.0, t.1, (0.0, 1.0), true), (gs, s.0, s.1, (-h, h), false)] {
-            let face = if g.lo > 0.0 {
-                lo
-            } else if g.hi < 0.0 {
-                hi
-            } else {
-                continue;
-            };
-            // Towards a face inside the domain the box holds no local minimum.
-            if face != dom.0 && face != dom.1 {
-                return Settled::Yes(self.tau2);
-            }
-            if lo < hi {
-                return if is_t {
-                    Settled::Face((face, face), s)
-                } else {
-                    Settled::Face(t, (face, face))
-                };
-            }
+        if let Some(fate) = self.monotone((gt, gs), t, s) {
+            return fate;
         }
         // The mean-value form about the centre: E(c) + grad E(box) . (x - c) (tight along a
         // valley of E, where the ranges of u and v are not).
@@ -586,26 +571,57 @@ impl Ctx<'_> {
         if centred > self.tau2 {
             return Settled::Yes(self.tau2);
         }
-        // A face of the domain (a box of zero width in one coordinate) holding a known
-        // minimum, on which E is convex in the other: the paraboloid there.
         if t.0 == t.1 || s.0 == s.1 {
-            let (htt, _, hss) = self.hessian(&b);
-            let curv = if t.0 == t.1 { hss.lo } else { htt.lo };
-            let on = |k: &&Known| k.0 >= t.0 && k.0 <= t.1 && k.1 >= s.0 && k.1 <= s.1;
-            if curv > 0.0 {
-                if let Some(bound) = known
-                    .iter()
-                    .filter(on)
-                    .map(|k| self.paraboloid(k, (Some(2.0 * curv), Some(2.0 * curv)), t, s))
-                    .reduce(Real::max)
-                {
-                    if bound >= self.floor.min(self.tau2) {
-                        return Settled::Yes(bound);
-                    }
-                }
+            if let Some(bound) = self.on_face(known, &b, t, s) {
+                return Settled::Yes(bound);
             }
         }
         Settled::No
+    }
+
+    /// The fate of a box whose gradient `(gt, gs)` keeps a sign in one coordinate: no local
+    /// minimum towards a face inside the domain; towards one of its true faces, the box's
+    /// least is on that face. `None` when neither component keeps its sign.
+    fn monotone(&self, (gt, gs): (Iv, Iv), t: (Real, Real), s: (Real, Real)) -> Option<Settled> {
+        let h = self.h;
+        for (g, lo, hi, dom, is_t) in [(gt, t.0, t.1, (0.0, 1.0), true), (gs, s.0, s.1, (-h, h), false)] {
+            let face = if g.lo > 0.0 {
+                lo
+            } else if g.hi < 0.0 {
+                hi
+            } else {
+                continue;
+            };
+            if face != dom.0 && face != dom.1 {
+                return Some(Settled::Yes(self.tau2));
+            }
+            if lo < hi {
+                return Some(if is_t {
+                    Settled::Face((face, face), s)
+                } else {
+                    Settled::Face(t, (face, face))
+                });
+            }
+        }
+        None
+    }
+
+    /// On a face of the domain (a box of zero width in one coordinate) holding a known
+    /// minimum, on which `E` is convex in the other coordinate: the paraboloid's bound there,
+    /// when it clears the floor.
+    fn on_face(&self, known: &[Known], b: &BoxRanges, t: (Real, Real), s: (Real, Real)) -> Option<Real> {
+        let (htt, _, hss) = self.hessian(b);
+        let curv = if t.0 == t.1 { hss.lo } else { htt.lo };
+        if curv.is_nan() || curv <= 0.0 {
+            return None;
+        }
+        let on = |k: &&Known| k.0 >= t.0 && k.0 <= t.1 && k.1 >= s.0 && k.1 <= s.1;
+        known
+            .iter()
+            .filter(on)
+            .map(|k| self.paraboloid(k, (Some(2.0 * curv), Some(2.0 * curv)), t, s))
+            .reduce(Real::max)
+            .filter(|&bound| bound >= self.floor.min(self.tau2))
     }
 
     /// The least over the box of the paraboloid through the known minimum `k` with its

@@ -15,7 +15,10 @@
 //! - **Near**, the distance is found on a grid of [`T_SAMPLES`] segment points, each searched
 //!   over the profile table outward from its own `s` until the axial gap alone exceeds the best
 //!   distance so far, and every local minimum along the segment is refined by Newton's method on
-//!   `E` in `(t, s')`, to rounding.
+//!   `E` in `(t, s')`, to rounding. That search only seeds: a minimum is the nearest, the only
+//!   contact, or the contacts are all listed when a proof says so ([`proven_in`],
+//!   [`proven_nearest`], [`proven_minima`]: branch and bound of `queries/cover.rs`, or a
+//!   supporting plane on a convex solid).
 //! - **In a link's plane** the slabs' disks
 //!   ([`PlaneCut`](crate::geometry::slabs::PlaneCut)) bound the part of the solid that can come
 //!   within a link radius of the plane, for the closing's start.

@@ -24,16 +24,16 @@ pub(crate) struct Slabs {
     sub_radii: Vec<Real>,
     /// The largest of `radii`.
     r_max: Real,
-    /// A sampled profile's slabs: the tracked minimum covers [`NEAR_SAMPLED`] slabs, and the
-    /// rest of [`NEAR`] quarter by quarter.
+    /// A sampled profile's slabs: the near proof takes [`NEAR_SAMPLED`] slabs, and the far
+    /// certificate the rest of [`NEAR`] quarter by quarter.
     sampled: bool,
     /// The half-length.
     h: Real,
 }
 
-/// Slabs on either side of a tracked minimum's own that it covers itself (the far-slab
-/// certificate bounds the rest), for the closed-form profiles (constant and tsuzumi: one
-/// smooth quadratic piece).
+/// Slabs on either side of a tracked minimum's own that the far-slab certificate leaves to
+/// the near proof (`queries/revolution.rs`, branch and bound), for the closed-form profiles
+/// (constant and tsuzumi: one smooth quadratic piece).
 const NEAR: Real = 4.0;
 
 /// [`NEAR`] for a sampled profile, whose interpolant may hold a second minimum a few slabs
@@ -83,7 +83,7 @@ impl Slabs {
     }
 
     /// The slabs within [`NEAR`] (or [`NEAR_SAMPLED`]) slab widths of `s` along the axis (their mid-planes): an index
-    /// range, empty for a NaN `s`. A tracked minimum at `s` covers these itself.
+    /// range, empty for a NaN `s`. The near proof of a tracked minimum at `s` covers these.
     pub(crate) fn near(&self, s: Real) -> (i64, i64) {
         if s.is_nan() {
             return (1, 0);
@@ -154,7 +154,7 @@ impl Slabs {
             if !(k0..=k1).contains(&(k as i64)) {
                 best = best.min(piece(k_lo, k_lo + ds, rmax));
             } else if self.sampled {
-                // A sampled profile's near slabs part by part: the tracked minimum covers only
+                // A sampled profile's near slabs part by part: the near proof is left only
                 // the parts within one part of its own `s` (a lip a centimetre away is
                 // another minimum it must not hide).
                 for j in 0..SUB {
