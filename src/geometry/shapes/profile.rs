@@ -185,60 +185,7 @@ impl Profile {
     /// tsuzumi and sampled profiles (the Hermite cubic's critical points per piece), up to
     /// rounding; `None` for a function profile, whose values between samples nothing bounds.
     pub(crate) fn max_on(&self, lo: Real, hi: Real) -> Option<Real> {
-        match &self.0 {
-            Repr::Constant { r } => Some(*r),
-            // `r + k s^2`: convex for k >= 0 (an end), concave otherwise (the point nearest 0).
-            Repr::Tsuzumi { k, .. } if *k >= 0.0 => Some(self.eval(lo).0.max(self.eval(hi).0)),
-            Repr::Tsuzumi { .. } => Some(self.eval(0.0f64.clamp(lo, hi)).0),
-            Repr::Function(_) => None,
-            Repr::Samples { s: xs, .. } => {
-                let mut best = self.eval(lo).0.max(self.eval(hi).0);
-                for k in 0..xs.len() - 1 {
-                    let (a, b) = (xs[k].max(lo), xs[k + 1].min(hi));
-                    if a < b {
-                        best = best.max(self.hermite_max(k, a, b));
-                    }
-                }
-                Some(best)
-            }
-        }
-    }
-
-    /// The largest value of Hermite piece `k` over `[a, b]` inside it: its ends and the roots of
-    /// its derivative (a quadratic in the piece's parameter) between them.
-    fn hermite_max(&self, k: usize, a: Real, b: Real) -> Real {
-        let Repr::Samples {
-            s: xs, rho, slope, ..
-        } = &self.0
-        else {
-            return Real::NAN;
-        };
-        let hk = xs[k + 1] - xs[k];
-        let (r0, r1, m0, m1) = (rho[k], rho[k + 1], hk * slope[k], hk * slope[k + 1]);
-        // dv/dt = A t^2 + B t + C.
-        let qa = 6.0 * r0 + 3.0 * m0 - 6.0 * r1 + 3.0 * m1;
-        let qb = -6.0 * r0 - 4.0 * m0 + 6.0 * r1 - 2.0 * m1;
-        let qc = m0;
-        let (ta, tb) = ((a - xs[k]) / hk, (b - xs[k]) / hk);
-        let mut best = self.eval(a).0.max(self.eval(b).0);
-        let mut root = |t: Real| {
-            if t > ta && t < tb {
-                best = best.max(self.eval(xs[k] + t * hk).0);
-            }
-        };
-        if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()) {
-            if qb != 0.0 {
-                root(-qc / qb);
-            }
-        } else {
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc >= 0.0 {
-                let sq = disc.sqrt();
-                root((-qb + sq) / (2.0 * qa));
-                root((-qb - sq) / (2.0 * qa));
-            }
-        }
-        best
+        self.ranges_on(lo, hi).map(|r| r[0].1)
     }
 
     /// Ranges of `rho`, `rho'` and `rho''` over `[lo, hi]` (`lo <= hi`), each `(least,
