@@ -58,17 +58,23 @@ mod tests {
         r.unwrap_or_else(|e| std::panic::resume_unwind(e))
     }
 
-    #[test]
-    fn a_nan_clearance_is_a_failure_naming_where_never_outside_or_a_posture() {
-        // A tilted tsuzumi: off the planar closed form, on the capsule clearance's path.
+    /// A tilted tsuzumi (off the planar closed form, on the capsule clearance's path) that the
+    /// paper hand envelops: its centre, tilt and object.
+    fn tilted_tsuzumi() -> (Point3, crate::math::Rotation3, crate::geometry::Object) {
         let p = Point3::new(0.0, 0.0, -0.22);
         let tilt = crate::math::Rotation3::from_axis_angle(&crate::math::Vector3::x_axis(), 0.05);
         let obj = crate::paper::tsuzumi(0.1, p).expect("tsuzumi").placed(&p, &tilt);
-        let opts = EnvelopOptions::default();
         assert!(matches!(
-            envelop(&crate::paper::hand(), &obj, &opts),
+            envelop(&crate::paper::hand(), &obj, &EnvelopOptions::default()),
             Envelopment::Posture(_)
         ));
+        (p, tilt, obj)
+    }
+
+    #[test]
+    fn a_nan_clearance_is_a_failure_naming_where_never_outside_or_a_posture() {
+        let (p, tilt, obj) = tilted_tsuzumi();
+        let opts = EnvelopOptions::default();
         let got = injected("link's clearance", || envelop(&crate::paper::hand(), &obj, &opts));
         let Envelopment::Failed { place } = got else {
             panic!("a NaN clearance must fail: {got:?}")
@@ -153,14 +159,8 @@ mod tests {
     /// search's unproven answer is never returned.
     #[test]
     fn an_unproven_nearest_point_is_a_failure_never_an_answer() {
-        let p = Point3::new(0.0, 0.0, -0.22);
-        let tilt = crate::math::Rotation3::from_axis_angle(&crate::math::Vector3::x_axis(), 0.05);
-        let obj = crate::paper::tsuzumi(0.1, p).expect("tsuzumi").placed(&p, &tilt);
+        let (_, _, obj) = tilted_tsuzumi();
         let opts = EnvelopOptions::default();
-        assert!(matches!(
-            envelop(&crate::paper::hand(), &obj, &opts),
-            Envelopment::Posture(_)
-        ));
         let cap = &crate::geometry::cover::BUDGET_CAP;
         cap.with(|c| c.set(Some(0)));
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {

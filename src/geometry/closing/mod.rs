@@ -666,33 +666,6 @@ mod revolution_tests {
         worst.assert_within(1e-9, 5e-11);
     }
 
-    /// A sampled profile `base(s) + bumps` over `[-h, h]` (raised-cosine bumps `(at, half
-    /// width, height)`) with knots every `step` m.
-    fn bumpy(base: impl Fn(f64) -> f64, bumps: &[(f64, f64, f64)], step: f64) -> crate::geometry::Shape {
-        let h = crate::paper::TSUZUMI_HALF_LENGTH;
-        let n = (2.0 * h / step).round() as usize;
-        let s: Vec<f64> = (0..=n).map(|i| -h + 2.0 * h * i as f64 / n as f64).collect();
-        let bump = |x: f64| -> f64 {
-            bumps
-                .iter()
-                .map(|&(at, half, height)| {
-                    let u = (x - at) / half;
-                    if u.abs() < 1.0 {
-                        0.5 * height * (1.0 + (std::f64::consts::PI * u).cos())
-                    } else {
-                        0.0
-                    }
-                })
-                .sum()
-        };
-        let rho = s.iter().map(|&x| base(x) + bump(x)).collect();
-        crate::geometry::Shape::revolution(
-            crate::geometry::profile::Profile::from_samples(s, rho).unwrap(),
-            h,
-        )
-        .unwrap()
-    }
-
     /// Brute force: the smallest distance from a world segment to the solid, over 1500 points
     /// of the segment and 6001 of the profile (each point's meridian distance).
     fn brute_gap(
@@ -700,14 +673,7 @@ mod revolution_tests {
         pose: &crate::math::Isometry3,
         seg: &crate::kinematics::Segment,
     ) -> f64 {
-        let crate::geometry::shape::Kind::Revolution {
-            profile,
-            half_length: h,
-            ..
-        } = &shape.kind
-        else {
-            panic!("a solid of revolution")
-        };
+        let (profile, h, _, _) = shape.revolution_parts();
         let prof: Vec<(f64, f64)> = (0..=6000)
             .map(|k| {
                 let s = -h + 2.0 * h * k as f64 / 6000.0;
@@ -734,8 +700,18 @@ mod revolution_tests {
     /// brute force's own 1e-6 m resolution).
     #[test]
     fn lips_and_close_minima_equal_the_general_path() {
-        let lip = bumpy(|x| 0.12 + 0.9 * x * x, &[(0.06, 0.002, 0.006)], 0.0005);
-        let twin = bumpy(|_| 0.13, &[(-0.015, 0.012, 0.012), (0.015, 0.012, 0.012)], 0.001);
+        let lip = crate::geometry::Shape::bumpy(
+            crate::paper::TSUZUMI_HALF_LENGTH,
+            |x| 0.12 + 0.9 * x * x,
+            &[(0.06, 0.002, 0.006)],
+            0.0005,
+        );
+        let twin = crate::geometry::Shape::bumpy(
+            crate::paper::TSUZUMI_HALF_LENGTH,
+            |_| 0.13,
+            &[(-0.015, 0.012, 0.012), (0.015, 0.012, 0.012)],
+            0.001,
+        );
         let hand = crate::paper::hand();
         let mut worst = Worst::default();
         let mut deepest: f64 = 0.0;

@@ -15,7 +15,7 @@
 use crate::geometry::ctx::Ctx;
 use crate::geometry::hull::{segment_closest, Climber};
 use crate::geometry::profile::Profile;
-use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, Claim, PROVEN_TOL, UNPROVEN};
+use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, unproven, Claim, PROVEN_TOL};
 use crate::geometry::section::Foot;
 use crate::geometry::shape::Kind;
 use crate::geometry::slabs::{Slabs, SLABS};
@@ -205,7 +205,7 @@ impl RevolutionProbe<'_> {
             None => match proven_nearest(self.profile, h, self.table, &a, &b, self.slabs.scale()) {
                 Some(m) => m,
                 // No proof: the closing ends as a fault naming it, never as an answer.
-                None => return Err(crate::geometry::fault::note(Real::NAN, UNPROVEN)),
+                None => return Err(unproven()),
             },
         };
         match self.warm {

@@ -122,7 +122,7 @@ impl Ctx<'_> {
             )
             .unwrap_or_else(|| {
                 // No proof: the closing ends as a fault naming it, never as an answer.
-                crate::geometry::fault::note(Real::NAN, crate::geometry::revolution::UNPROVEN);
+                crate::geometry::revolution::unproven();
                 Vec::new()
             });
             return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
@@ -234,7 +234,7 @@ impl Ctx<'_> {
                 crate::geometry::revolution::proven_nearest(profile, h, table, &a, &b, slabs.scale())
             else {
                 // No proof: the closing ends as a fault naming it, never as an answer.
-                return crate::geometry::fault::note(Real::NAN, crate::geometry::revolution::UNPROVEN);
+                return crate::geometry::revolution::unproven();
             };
             self.warm.set(Some((best.0, best.1)));
             return best.2.sqrt() - self.rc;

@@ -326,6 +326,12 @@ pub(crate) const PROVEN_TOL: Real = 1e-9;
 pub(crate) const UNPROVEN: &str =
     "a capsule link's nearest point on a solid of revolution could not be proven";
 
+/// A clearance with no proof: NaN, recorded as the closing's [`UNPROVEN`] fault (the closing
+/// then ends as an error naming it, never as an answer).
+pub(crate) fn unproven() -> Real {
+    crate::geometry::fault::note(Real::NAN, UNPROVEN)
+}
+
 /// How [`proven_in`] reads its threshold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Claim {
@@ -354,6 +360,7 @@ enum Proof {
 struct Prover<'p> {
     profile: &'p Profile,
     h: Real,
+    table: &'p [Real],
     /// The caps' radii.
     rims: (Real, Real),
     m: Meridian,
@@ -365,7 +372,7 @@ impl Prover<'_> {
     fn new<'p>(
         profile: &'p Profile,
         h: Real,
-        table: &[Real],
+        table: &'p [Real],
         a: &Point3,
         b: &Point3,
         scale: Real,
@@ -373,11 +380,40 @@ impl Prover<'_> {
         Prover {
             profile,
             h,
+            table,
             rims: (table[0], table[table.len() - 1]),
             m: Meridian { a: *a, ab: b - a },
             seg: cover::Segment::new(a, b),
             scale,
         }
+    }
+
+    /// The slack a proof claims (m): half of [`PROVEN_TOL`] of the solid's size.
+    fn slack(&self) -> Real {
+        0.5 * PROVEN_TOL * self.scale
+    }
+
+    /// The least squared distance a proof claims for a minimum at distance `d`: no point is
+    /// nearer by more than [`Prover::slack`].
+    fn floor(&self, d: Real) -> Real {
+        (d - self.slack()).max(0.0).powi(2)
+    }
+
+    /// The search's minima on the segment `[a, b]` (the prover's own; [`segment_minima`]: `(t,
+    /// s, squared distance)`, `s` NaN at a cap) and each as a known lateral minimum
+    /// ([`Prover::known`]).
+    fn seeds(&self, a: &Point3, b: &Point3) -> (Vec<(Real, Real, Real)>, Vec<cover::Known>) {
+        let mut found = Vec::new();
+        segment_minima(self.profile, self.h, self.table, a, b, &mut found);
+        let known = found.iter().map(|&(t, s, _)| self.known((t, s))).collect();
+        (found, known)
+    }
+
+    /// A lateral minimum as a minimum of the solid: its squared distance the lesser of its own
+    /// and the nearer cap's at the same segment point.
+    fn with_cap(&self, (t, s, e): cover::Known) -> (Real, Real, Real) {
+        let (sq, rq, _, _) = self.m.at(t);
+        (t, s, e.min(caps(self.h, self.rims.0, self.rims.1)(sq, rq)))
     }
 
     /// The lateral minimum Newton reaches from `(t, s)`.
@@ -532,12 +568,11 @@ pub(crate) fn proven_in(
 ) -> bool {
     let p = Prover::new(profile, h, table, a, b, scale);
     let d = e.max(0.0).sqrt();
-    let tol = 0.5 * PROVEN_TOL * scale;
-    if claim == Claim::Nearest && p.convex_bound((t, s)).is_some_and(|lb| lb >= d - tol) {
+    let floor = p.floor(d);
+    if claim == Claim::Nearest && p.convex_bound((t, s)).is_some_and(|lb| lb >= d - p.slack()) {
         // A convex solid: the candidate's tangent plane proves it over the whole solid.
         return true;
     }
-    let floor = (d - tol).max(0.0).powi(2);
     let tau2 = match claim {
         Claim::Nearest => e,
         Claim::Only(above) if !s.is_nan() => (d + above).powi(2),
@@ -565,33 +600,25 @@ pub(crate) fn proven_nearest(
     scale: Real,
 ) -> Option<(Real, Real, Real)> {
     let p = Prover::new(profile, h, table, a, b, scale);
-    let mut found = Vec::new();
-    segment_minima(profile, h, table, a, b, &mut found);
-    let mut known: Vec<cover::Known> = found.iter().map(|&(t, s, _)| p.known((t, s))).collect();
-    let cap = caps(h, p.rims.0, p.rims.1);
-    let with_cap = |(t, s, e): cover::Known| {
-        let (sq, rq, _, _) = p.m.at(t);
-        (t, s, e.min(cap(sq, rq)))
-    };
+    let (found, mut known) = p.seeds(a, b);
     let mut best =
         found.iter().copied().fold(
             (0.0, Real::NAN, Real::INFINITY),
             |b, x| if x.2 < b.2 { x } else { b },
         );
-    let tol = 0.5 * PROVEN_TOL * scale;
     if p.convex_bound((best.0, best.1))
-        .is_some_and(|lb| lb >= best.2.max(0.0).sqrt() - tol)
+        .is_some_and(|lb| lb >= best.2.max(0.0).sqrt() - p.slack())
     {
         // A convex solid: the nearest minimum's tangent plane proves it.
         return Some(best);
     }
     for _ in 0..8 {
-        let floor = (best.2.max(0.0).sqrt() - tol).max(0.0).powi(2);
+        let floor = p.floor(best.2.max(0.0).sqrt());
         match p.lateral((-h, h), &known, best.2, floor) {
             Proof::Holds => return p.caps((-h, h)).iter().all(|&c| c >= floor).then_some(best),
             Proof::Missed(m) => {
                 known.push(m);
-                let m = with_cap(m);
+                let m = p.with_cap(m);
                 if m.2 < best.2 {
                     best = m;
                 }
@@ -619,10 +646,7 @@ pub(crate) fn proven_minima(
     scale: Real,
 ) -> Option<Vec<(Real, Real, Real)>> {
     let p = Prover::new(profile, h, table, a, b, scale);
-    let mut found = Vec::new();
-    segment_minima(profile, h, table, a, b, &mut found);
-    let mut known: Vec<cover::Known> = found.iter().map(|&(t, s, _)| p.known((t, s))).collect();
-    let cap = caps(h, p.rims.0, p.rims.1);
+    let (mut found, mut known) = p.seeds(a, b);
     let len = (b - a).norm();
     for _ in 0..8 {
         let d = found
@@ -632,7 +656,7 @@ pub(crate) fn proven_minima(
             .max(0.0)
             .sqrt();
         let tau2 = (d + above).max(upto).powi(2);
-        let floor = (d - 0.5 * PROVEN_TOL * scale).max(0.0).powi(2);
+        let floor = p.floor(d);
         match p.lateral((-h, h), &known, tau2, floor) {
             Proof::Holds => {
                 // A cap within reach: its one minimum along the segment (a convex distance)
@@ -653,8 +677,7 @@ pub(crate) fn proven_minima(
                 known.push(m);
                 // A new point of the segment (not one found at a cap's rim).
                 if found.iter().all(|f| (f.0 - m.0).abs() * len > 1e-6 * scale) {
-                    let (sq, rq, _, _) = p.m.at(m.0);
-                    found.push((m.0, m.1, m.2.min(cap(sq, rq))));
+                    found.push(p.with_cap(m));
                 }
             }
             Proof::Fails => break,
@@ -697,15 +720,8 @@ mod tests {
         let mut next = crate::math::uniform(0x9e37_79b9_7f4a_7c15);
         for r in [0.1, 0.2, 0.3] {
             let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
-            let crate::geometry::shape::Kind::Revolution {
-                profile,
-                half_length,
-                table,
-                slabs: Some(slabs),
-            } = &shape.kind
-            else {
-                panic!("a solid of revolution with slabs")
-            };
+            let (profile, h, table, slabs) = shape.revolution_parts();
+            let slabs = slabs.expect("a solid of revolution with slabs");
             let mut m = Vec::new();
             for _ in 0..300 {
                 let mut p = || Point3::new(0.8 * next() - 0.4, 0.9 * next() - 0.45, 0.8 * next() - 0.4);
@@ -720,7 +736,7 @@ mod tests {
                     slabs.lower_bound(&a, &b) <= dense + 1e-12,
                     "bound above the distance"
                 );
-                segment_minima(profile, *half_length, table, &a, &b, &mut m);
+                segment_minima(profile, h, table, &a, &b, &mut m);
                 let best = m.iter().map(|x| x.2).fold(Real::INFINITY, Real::min).sqrt();
                 assert!(
                     best <= dense + 1e-12,
@@ -739,23 +755,12 @@ mod tests {
             .iter()
             .map(|&r| Shape::tsuzumi(r, 0.2, 0.3).unwrap())
             .collect();
-        let n = 241;
-        let s: Vec<Real> = (0..n).map(|i| -0.3 + 0.6 * i as Real / (n - 1) as Real).collect();
-        let bump = |x: Real, at: Real, half: Real, height: Real| {
-            let u = (x - at) / half;
-            if u.abs() < 1.0 {
-                0.5 * height * (1.0 + (std::f64::consts::PI * u).cos())
-            } else {
-                0.0
-            }
-        };
-        let rho = s
-            .iter()
-            .map(|&x| {
-                0.12 + bump(x, 0.1, 0.004, 0.01) + bump(x, -0.1, 0.03, 0.02) + bump(x, -0.07, 0.03, 0.02)
-            })
-            .collect();
-        out.push(Shape::revolution(Profile::from_samples(s, rho).unwrap(), 0.3).unwrap());
+        out.push(Shape::bumpy(
+            0.3,
+            |_| 0.12,
+            &[(0.1, 0.004, 0.01), (-0.1, 0.03, 0.02), (-0.07, 0.03, 0.02)],
+            0.0025,
+        ));
         out.push(Shape::cylinder(0.15, 0.3).unwrap());
         out
     }
@@ -801,16 +806,9 @@ mod tests {
         let mut next = crate::math::uniform(0x2545_f491_4f6c_dd1d);
         let (mut proven, mut cases, mut refused, mut single) = (0, 0, 0, 0);
         for shape in proof_solids() {
-            let crate::geometry::shape::Kind::Revolution {
-                profile,
-                half_length: h,
-                table,
-                slabs: Some(slabs),
-            } = &shape.kind
-            else {
-                panic!("a solid of revolution with slabs")
-            };
-            let (h, scale) = (*h, slabs.scale());
+            let (profile, h, table, slabs) = shape.revolution_parts();
+            let slabs = slabs.expect("a solid of revolution with slabs");
+            let scale = slabs.scale();
             let tol = PROVEN_TOL * scale;
             for _ in 0..150 {
                 let mut p = || Point3::new(0.8 * next() - 0.4, 0.9 * next() - 0.45, 0.8 * next() - 0.4);
@@ -871,18 +869,11 @@ mod tests {
     #[test]
     fn proven_minima_list_both_rims_of_a_waist() {
         let shape = Shape::tsuzumi(0.1, 0.2, 0.3).unwrap();
-        let crate::geometry::shape::Kind::Revolution {
-            profile,
-            half_length: h,
-            table,
-            slabs: Some(slabs),
-        } = &shape.kind
-        else {
-            panic!("a solid of revolution with slabs")
-        };
+        let (profile, h, table, slabs) = shape.revolution_parts();
+        let slabs = slabs.expect("a solid of revolution with slabs");
         // Along the axis, 1 cm outside both rims.
         let (a, b) = (Point3::new(0.21, -0.4, 0.0), Point3::new(0.21, 0.4, 0.0));
-        let m = proven_minima(profile, *h, table, &a, &b, (1e-7, 0.0), slabs.scale()).expect("proven");
+        let m = proven_minima(profile, h, table, &a, &b, (1e-7, 0.0), slabs.scale()).expect("proven");
         let near: Vec<_> = m.iter().filter(|x| (x.2.sqrt() - 0.01).abs() < 1e-9).collect();
         assert_eq!(near.len(), 2, "{m:?}");
         let ts: Vec<Real> = near.iter().map(|x| x.0).collect();

@@ -478,3 +478,50 @@ fn nearest_revolution(profile: &Profile, h: Real, table: &[Real], q: &Point3) ->
         distance: if inside { -d2.sqrt() } else { d2.sqrt() },
     }
 }
+
+#[cfg(test)]
+impl Shape {
+    /// Tests: a solid of revolution's profile, half-length, radius table and slabs (none for a
+    /// function profile); panics for any other shape.
+    pub(crate) fn revolution_parts(
+        &self,
+    ) -> (&Profile, Real, &[Real], Option<&crate::geometry::slabs::Slabs>) {
+        let Kind::Revolution {
+            profile,
+            half_length,
+            table,
+            slabs,
+        } = &self.kind
+        else {
+            panic!("a solid of revolution")
+        };
+        (profile, *half_length, table, slabs.as_deref())
+    }
+
+    /// Tests: a solid of revolution of half-length `h` whose profile is `base` plus raised
+    /// cosine `bumps` (`(centre, half-width, height)`), sampled every `step`.
+    pub(crate) fn bumpy(
+        h: Real,
+        base: impl Fn(Real) -> Real,
+        bumps: &[(Real, Real, Real)],
+        step: Real,
+    ) -> Self {
+        let n = (2.0 * h / step).round() as usize;
+        let s: Vec<Real> = (0..=n).map(|i| -h + 2.0 * h * i as Real / n as Real).collect();
+        let bump = |x: Real| -> Real {
+            bumps
+                .iter()
+                .map(|&(at, half, height)| {
+                    let u = (x - at) / half;
+                    if u.abs() < 1.0 {
+                        0.5 * height * (1.0 + (std::f64::consts::PI * u).cos())
+                    } else {
+                        0.0
+                    }
+                })
+                .sum()
+        };
+        let rho = s.iter().map(|&x| base(x) + bump(x)).collect();
+        Shape::revolution(Profile::from_samples(s, rho).unwrap(), h).unwrap()
+    }
+}

@@ -316,15 +316,8 @@ mod tests {
         let mut held = 0;
         for r in [0.1, 0.2, 0.3] {
             let shape = Shape::tsuzumi(r, 0.2, 0.3).unwrap();
-            let crate::geometry::shape::Kind::Revolution {
-                profile,
-                half_length: h,
-                slabs: Some(slabs),
-                ..
-            } = &shape.kind
-            else {
-                panic!("a solid of revolution")
-            };
+            let (profile, h, _, slabs) = shape.revolution_parts();
+            let slabs = slabs.expect("a solid of revolution with slabs");
             for i in 0..60 {
                 let tilt = match i % 4 {
                     0 => 0.1 * next(),
