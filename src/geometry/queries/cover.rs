@@ -279,13 +279,41 @@ fn around(z: &Zone, t: (Real, Real), s: (Real, Real)) -> Vec<Cell> {
     out
 }
 
+/// The face `t x s` of the domain (zero width in one coordinate) onto the stack at `depth`,
+/// cut at the zones' edges: the part of the face in a zone is then settled by the zone.
+fn push_face(stack: &mut Vec<Cell>, zones: &[Zone], t: (Real, Real), s: (Real, Real), depth: u32) {
+    let on_t = t.0 == t.1;
+    let (free, face) = if on_t { (s, t.0) } else { (t, s.0) };
+    let mut cuts: Vec<Real> = Vec::new();
+    for z in zones {
+        let ((fixed, other), (lo, hi)) = if on_t {
+            ((z.t, z.s), free)
+        } else {
+            ((z.s, z.t), free)
+        };
+        if face >= fixed.0 && face <= fixed.1 {
+            cuts.extend([other.0, other.1].into_iter().filter(|&c| c > lo && c < hi));
+        }
+    }
+    cuts.sort_by(Real::total_cmp);
+    cuts.dedup();
+    let mut lo = free.0;
+    for hi in cuts.into_iter().chain([free.1]) {
+        let piece = (lo, hi);
+        stack.push(if on_t {
+            (t, piece, depth)
+        } else {
+            (piece, s, depth)
+        });
+        lo = hi;
+    }
+}
+
 /// A box's fate.
 enum Settled {
-    /// Discharged, monotone or convex about a known minimum: `E` on it is at least this (the
-    /// threshold for the first two).
+    /// Discharged, monotone, in a zone or on a face's paraboloid: `E` on it is at least this
+    /// (the threshold for the first two).
     Yes(Real),
-    /// In a zone: `E` on it is at least this.
-    Zoned(Real),
     /// Its least lies on this face of the domain (a box of zero width in one coordinate).
     Face((Real, Real), (Real, Real)),
     No,
@@ -368,40 +396,13 @@ impl Ctx<'_> {
             if seen > budget() || depth > MAX_DEPTH {
                 return Cover::Unsettled;
             }
-            let outcome = self.settle(known, t, s, zones);
-            match outcome {
+            match self.settle(known, t, s, zones) {
                 Settled::Yes(bound) => {
                     least = least.min(bound);
                     continue;
                 }
-                Settled::Zoned(bound) => {
-                    least = least.min(bound);
-                    continue;
-                }
                 Settled::Face(t, s) => {
-                    // Cut at the zones' edges: the part of the face in a zone is the zone's.
-                    let mut cuts: Vec<Real> = Vec::new();
-                    for z in zones {
-                        if t.0 == t.1 && t.0 >= z.t.0 && t.0 <= z.t.1 {
-                            cuts.extend([z.s.0, z.s.1].into_iter().filter(|&c| c > s.0 && c < s.1));
-                        } else if s.0 == s.1 && s.0 >= z.s.0 && s.0 <= z.s.1 {
-                            cuts.extend([z.t.0, z.t.1].into_iter().filter(|&c| c > t.0 && c < t.1));
-                        }
-                    }
-                    cuts.sort_by(Real::total_cmp);
-                    let free = if t.0 == t.1 { s } else { t };
-                    let mut lo = free.0;
-                    for c in cuts.into_iter().chain([free.1]) {
-                        if c > lo || c == free.1 {
-                            let piece = (lo, c);
-                            stack.push(if t.0 == t.1 {
-                                (t, piece, depth + 1)
-                            } else {
-                                (piece, s, depth + 1)
-                            });
-                            lo = c;
-                        }
-                    }
+                    push_face(&mut stack, zones, t, s, depth + 1);
                     continue;
                 }
                 Settled::No => {}
@@ -546,7 +547,7 @@ impl Ctx<'_> {
         if let Some(z) = zones.iter().find(within) {
             let bound = self.paraboloid(&z.k, z.lam, t, s);
             if bound >= self.floor.min(self.tau2) {
-                return Settled::Zoned(bound);
+                return Settled::Yes(bound);
             }
         }
         let Some(b) = self.ranges(t, s) else {
