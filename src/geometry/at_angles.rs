@@ -3,6 +3,7 @@
 
 use super::closing::palm_clearance;
 use super::ctx::Ctx;
+use super::fault::Fault;
 use super::{solid, Object};
 use crate::error::{Error, Result, Subject};
 use crate::grasp::{Contact, PalmContact, Posture};
@@ -33,7 +34,8 @@ pub struct ContactOptions {
 /// tolerance ([`Error::OutOfRange`]), and [`Error::Penetration`] naming the finger and link
 /// when a link is inside the object deeper than the tolerance, [`Error::CrossesPalm`] when the
 /// object reaches through the palm plane deeper than it, [`Error::NumericalFailure`] for a NaN
-/// gap.
+/// gap or a nearest-point proof that did not close, naming the finger, the link and the
+/// computation (a link is never reported clear because its proof failed).
 pub fn posture_at(
     hand: &Hand,
     object: &Object,
@@ -120,6 +122,17 @@ impl Gauge {
         }
         Ok(gap <= self.tol)
     }
+
+    /// A failed proof or query on this link as the typed error naming finger, link and
+    /// computation (never an empty contact list).
+    fn failed(&self, what: &str, fault: Fault) -> Error {
+        Error::NumericalFailure {
+            place: format!(
+                "contacts at given angles, finger {} link {}, {what}: {fault}",
+                self.finger, self.link
+            ),
+        }
+    }
 }
 
 /// A capsule link's contacts: one at each local minimum of its core's distance within the
@@ -130,7 +143,10 @@ fn capsule_contacts(
     at: &Gauge,
     contacts: &mut Vec<Contact>,
 ) -> Result<()> {
-    for (t, d) in ctx.minima(seg, (0.0, ctx.rc + at.tol)) {
+    let minima = ctx
+        .minima(seg, (0.0, ctx.rc + at.tol))
+        .map_err(|e| at.failed("the capsule's gap minima", e))?;
+    for (t, d) in minima {
         if !at.touches(d - ctx.rc)? {
             continue;
         }
@@ -155,11 +171,13 @@ fn solid_contacts(
     at: &Gauge,
     contacts: &mut Vec<Contact>,
 ) -> Result<()> {
-    let hits = solid::hits(s, motion, object, at.tol, solid::MERGE * reach, at.scale);
+    let hits = solid::hits(s, motion, object, at.tol, solid::MERGE * reach, at.scale)
+        .map_err(|e| at.failed("the solid's surface points within the tolerance", e))?;
     if hits.is_empty() {
-        // Only a NaN or a penetration matters here: no surface point is within the tolerance.
-        let c = solid::clearance(s, motion, object, at.scale);
-        if c.is_nan() || c < -at.tol {
+        // Only a penetration matters here: no surface point is within the tolerance.
+        let c = solid::clearance(s, motion, object, at.scale)
+            .map_err(|e| at.failed("the solid's clearance", e))?;
+        if c < -at.tol {
             at.touches(c)?;
         }
     }
@@ -178,12 +196,11 @@ fn palm_contact(
     options: &ContactOptions,
     tol: Real,
 ) -> Result<Option<PalmContact>> {
-    let (gap, lowest) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
-    if gap.is_nan() {
-        return Err(Error::NumericalFailure {
-            place: "contacts at given angles: the object's clearance above the palm is NaN".into(),
-        });
-    }
+    let (gap, lowest) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal()).map_err(|e| {
+        Error::NumericalFailure {
+            place: format!("contacts at given angles, the object's clearance above the palm: {e}"),
+        }
+    })?;
     if gap < -tol {
         return Err(Error::CrossesPalm {
             depth: -gap,

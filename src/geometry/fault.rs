@@ -1,46 +1,51 @@
-//! Numerical faults of a closing: a clearance that comes out NaN is recorded here (on this
-//! thread) where it is computed, and the closing that saw it ends as an error naming it
-//! ([`super::Envelopment::Failed`]), never as "outside U_G" nor as a posture.
+//! The geometry's failure channel: a query or proof that cannot give a trustworthy value
+//! (a NaN clearance, a parry query that refuses its shapes, a nearest point no proof settles)
+//! returns [`Fault`], and every caller passes it on as a `Result`. A closing then ends as
+//! [`super::Envelopment::Failed`], a posture at given angles as
+//! [`crate::Error::NumericalFailure`], naming the finger, the link and the computation: never
+//! as "outside U_G", "clear", an empty contact list nor a posture.
 
 use crate::math::Real;
-use std::cell::Cell;
 
-thread_local! {
-    static FAULT: Cell<Option<&'static str>> = const { Cell::new(None) };
+/// A geometric computation that did not give a value that can be trusted: what failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Fault(pub &'static str);
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
 }
+
+/// A geometric result: the value, or the [`Fault`] that stands in its place.
+pub(crate) type Checked<T> = std::result::Result<T, Fault>;
 
 #[cfg(test)]
 thread_local! {
-    /// Tests: every value noted on this thread whose description holds this text comes out NaN.
-    pub(crate) static INJECT: Cell<Option<&'static str>> = const { Cell::new(None) };
+    /// Tests: every value checked on this thread whose description holds this text comes out
+    /// NaN (the fault is then the check's own).
+    pub(crate) static INJECT: std::cell::Cell<Option<&'static str>> = const { std::cell::Cell::new(None) };
 }
 
-/// `v`, recording `what` as this thread's fault when `v` is NaN (the first fault stands).
-pub(crate) fn note(v: Real, what: &'static str) -> Real {
+/// `v`, or the fault `what` when `v` is NaN.
+///
+/// # Errors
+/// `Fault(what)` for a NaN `v`.
+pub(crate) fn check(v: Real, what: &'static str) -> Checked<Real> {
     #[cfg(test)]
-    let v = if INJECT.with(Cell::get).is_some_and(|w| what.contains(w)) {
+    let v = if INJECT
+        .with(std::cell::Cell::get)
+        .is_some_and(|w| what.contains(w))
+    {
         Real::NAN
     } else {
         v
     };
     if v.is_nan() {
-        FAULT.with(|f| {
-            if f.get().is_none() {
-                f.set(Some(what));
-            }
-        });
+        Err(Fault(what))
+    } else {
+        Ok(v)
     }
-    v
-}
-
-/// Clears this thread's fault (the start of a closing).
-pub(crate) fn clear() {
-    FAULT.with(|f| f.set(None));
-}
-
-/// This thread's fault since [`clear`], if any, cleared.
-pub(crate) fn take() -> Option<&'static str> {
-    FAULT.with(Cell::take)
 }
 
 #[cfg(test)]
@@ -172,5 +177,38 @@ mod tests {
             panic!("an unproven nearest point must fail: {got:?}")
         };
         assert!(place.contains("could not be proven"), "{place}");
+    }
+    /// At given angles a NaN gap minimum or an unproven nearest point is the typed error
+    /// naming the finger and link, never a link left out of the contact list.
+    #[test]
+    fn a_failed_gap_at_given_angles_is_an_error_never_a_dropped_contact() {
+        use crate::geometry::{posture_at, ContactOptions};
+        let (_, _, obj) = tilted_tsuzumi();
+        let hand = crate::paper::hand();
+        let Envelopment::Posture(closed) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+            panic!("the tilted tsuzumi is enveloped")
+        };
+        let opts = ContactOptions::default();
+        let plain = posture_at(&hand, &obj, &closed.angles, &opts).expect("contacts");
+        assert!(plain.contacts.iter().any(|c| !c.is_empty()));
+        let e = injected("distance minimum", || {
+            posture_at(&hand, &obj, &closed.angles, &opts)
+        })
+        .unwrap_err();
+        assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("finger 0 link 0") && msg.contains("gap minima"),
+            "{msg}"
+        );
+        let cap = &crate::geometry::cover::BUDGET_CAP;
+        cap.with(|c| c.set(Some(0)));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            posture_at(&hand, &obj, &closed.angles, &opts)
+        }));
+        cap.with(|c| c.set(None));
+        let e = r.unwrap_or_else(|e| std::panic::resume_unwind(e)).unwrap_err();
+        assert!(matches!(e, crate::Error::NumericalFailure { .. }), "{e}");
+        assert!(e.to_string().contains("could not be proven"), "{e}");
     }
 }

@@ -22,8 +22,8 @@
 // - `queries/`: pairwise queries of a link (capsule core or solid) against a shape;
 // - `closing/`: the closing rules that drive those queries (one joint at a time, coupled
 //   actuators, Newton on the joint angle with its probes);
-// - `at_angles.rs`: postures at given joint angles; `fault.rs`: the NaN recorder of a
-//   closing; `roots.rs`: the one-dimensional root finders and maximizers they share.
+// - `at_angles.rs`: postures at given joint angles; `fault.rs`: the failure channel of the
+//   queries (`Fault`, `check`); `roots.rs`: the one-dimensional root finders and maximizers they share.
 mod at_angles;
 mod closing;
 mod fault;
@@ -234,6 +234,28 @@ pub(crate) enum Stop {
     Failed(String),
 }
 
+impl From<OutsideReason> for Stop {
+    fn from(r: OutsideReason) -> Self {
+        Stop::Outside(r)
+    }
+}
+
+impl From<fault::Fault> for Stop {
+    fn from(f: fault::Fault) -> Self {
+        Stop::Failed(f.0.to_string())
+    }
+}
+
+impl Stop {
+    /// The same stop with a failure's place prefixed by `place` (the finger, the step).
+    fn at(self, place: std::fmt::Arguments<'_>) -> Self {
+        match self {
+            Stop::Failed(what) => Stop::Failed(format!("{place}: {what}")),
+            outside => outside,
+        }
+    }
+}
+
 impl Stop {
     /// As an error when it is a numerical failure; the reason when outside.
     pub(crate) fn outside(self) -> crate::Result<OutsideReason> {
@@ -261,40 +283,39 @@ pub fn envelop(hand: &Hand, object: &Object, options: &EnvelopOptions) -> Envelo
     }
 }
 
-/// The numerical failure of `place` when this thread recorded a fault ([`fault`]) or the
-/// closing's angles or contacts are not finite.
+/// The numerical failure of `place` when the closing's angles or contacts are not finite (a
+/// closing that ended `Ok` is checked here before it counts as a posture).
 fn numerical(
     place: std::fmt::Arguments<'_>,
     angles: &[Vec<Real>],
     contacts: &[Vec<crate::grasp::Contact>],
 ) -> Option<Stop> {
-    let what = fault::take().or_else(|| {
-        let bad_contact = contacts.iter().flatten().any(|c| {
-            !(c.point.coords.iter().all(|v| v.is_finite()) && c.normal.iter().all(|v| v.is_finite()))
-        });
-        if angles.iter().flatten().any(|a| !a.is_finite()) {
-            Some("a joint angle is not finite")
-        } else if bad_contact {
-            Some("a contact point or normal is not finite")
-        } else {
-            None
-        }
-    })?;
+    let bad_contact = contacts
+        .iter()
+        .flatten()
+        .any(|c| !(c.point.coords.iter().all(|v| v.is_finite()) && c.normal.iter().all(|v| v.is_finite())));
+    let what = if angles.iter().flatten().any(|a| !a.is_finite()) {
+        "a joint angle is not finite"
+    } else if bad_contact {
+        "a contact point or normal is not finite"
+    } else {
+        return None;
+    };
     Some(Stop::Failed(format!("{place}: {what}")))
 }
 
-/// The palm rule: `Err` when the object crosses the palm, the palm contact when it touches and
-/// the options ask for one.
+/// The palm rule: `Err` when the object crosses the palm (or its clearance fails), the palm
+/// contact when it touches and the options ask for one.
 fn palm_check(
     hand: &Hand,
     object: &Object,
     options: &EnvelopOptions,
-) -> std::result::Result<Option<PalmContact>, OutsideReason> {
-    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point(), &hand.palm_normal());
-    let gap = fault::note(gap, "the object's clearance above the palm is NaN");
+) -> std::result::Result<Option<PalmContact>, Stop> {
+    let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point(), &hand.palm_normal())
+        .map_err(|f| Stop::from(f).at(format_args!("palm check")))?;
     let tol = LENGTH_TOL * object.shape.bounding_radius();
     if gap < -tol {
-        return Err(OutsideReason::ReachesPalm);
+        return Err(Stop::Outside(OutsideReason::ReachesPalm));
     }
     Ok((options.palm_contact && gap <= tol).then_some(PalmContact {
         point: lowest,
@@ -319,15 +340,12 @@ pub(crate) fn envelop_into(
     posture: &mut Posture,
     scratch: &mut EnvelopScratch,
 ) -> std::result::Result<(), Stop> {
-    fault::clear();
-    let palm = palm_check(hand, object, options);
-    if let Some(f) = numerical(format_args!("palm check"), &[], &[]) {
-        return Err(f);
-    }
+    let palm = palm_check(hand, object, options)?;
     posture.palm.clear();
-    posture.palm.extend(palm.map_err(Stop::Outside)?);
+    posture.palm.extend(palm);
     if hand.is_coupled() || options.tip_contacts {
-        let r = coupled::close_coupled(hand, object, options.tip_contacts, posture);
+        coupled::close_coupled(hand, object, options.tip_contacts, posture)
+            .map_err(|s| s.at(format_args!("coupled closing")))?;
         if let Some(f) = numerical(
             format_args!("coupled closing"),
             &posture.angles,
@@ -335,7 +353,6 @@ pub(crate) fn envelop_into(
         ) {
             return Err(f);
         }
-        r.map_err(Stop::Outside)?;
         return closing::poses_of(hand, posture).map_err(|e| Stop::Failed(format!("coupled closing: {e}")));
     }
     let n = hand.fingers().len();
@@ -347,18 +364,21 @@ pub(crate) fn envelop_into(
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
-        let r = closing::close_into(f, i, object, options.tip_contacts, c);
-        if let Some(f) = numerical(
-            format_args!("closing finger {i}"),
-            std::slice::from_ref(&c.angles),
-            std::slice::from_ref(&c.contacts),
-        ) {
-            return Err(f);
+        let r = closing::close_into(f, i, object, options.tip_contacts, c)
+            .map_err(|s| s.at(format_args!("closing finger {i}")));
+        if r.is_ok() {
+            if let Some(f) = numerical(
+                format_args!("closing finger {i}"),
+                std::slice::from_ref(&c.angles),
+                std::slice::from_ref(&c.contacts),
+            ) {
+                return Err(f);
+            }
         }
         std::mem::swap(&mut c.angles, &mut posture.angles[i]);
         std::mem::swap(&mut c.joints, &mut posture.joints[i]);
         std::mem::swap(&mut c.contacts, &mut posture.contacts[i]);
-        r.map_err(Stop::Outside)?;
+        r?;
     }
     Ok(())
 }

@@ -55,23 +55,35 @@ impl Bracket {
 /// the bracket is narrower than `tol` (or than rounding), or after 200 steps; returns the
 /// bracket.
 #[inline]
-pub(crate) fn illinois(
-    f: &dyn Fn(Real) -> Real,
+pub(crate) fn illinois(f: &dyn Fn(Real) -> Real, a: Real, b: Real, fa: Real, fb: Real, tol: Real) -> Bracket {
+    match try_illinois(&|x| Ok::<Real, std::convert::Infallible>(f(x)), a, b, fa, fb, tol) {
+        Ok(br) => br,
+        Err(e) => match e {},
+    }
+}
+
+/// [`illinois`] on a fallible `f`: the first error of `f` ends the search as that error.
+///
+/// # Errors
+/// The first error `f` returns.
+#[inline]
+pub(crate) fn try_illinois<E>(
+    f: &dyn Fn(Real) -> Result<Real, E>,
     mut a: Real,
     mut b: Real,
     mut fa: Real,
     mut fb: Real,
     tol: Real,
-) -> Bracket {
+) -> Result<Bracket, E> {
     // > 0: `a` kept that many times in a row; < 0: `b`.
     let mut kept: i32 = 0;
     let mut widths = [Real::INFINITY; 2];
     for _ in 0..200 {
         if fa == 0.0 {
-            return Bracket { a, fa, b: a, fb: fa };
+            return Ok(Bracket { a, fa, b: a, fb: fa });
         }
         if fb == 0.0 {
-            return Bracket { a: b, fa: fb, b, fb };
+            return Ok(Bracket { a: b, fa: fb, b, fb });
         }
         let width = (b - a).abs();
         if width <= tol || width <= 4.0 * Real::EPSILON * (1.0 + a.abs().max(b.abs())) {
@@ -88,7 +100,7 @@ pub(crate) fn illinois(
         if stalled {
             widths = [Real::INFINITY; 2];
         }
-        let fm = f(m);
+        let fm = f(m)?;
         if fm == 0.0 || (fm > 0.0) == (fb > 0.0) {
             b = m;
             fb = fm;
@@ -105,7 +117,7 @@ pub(crate) fn illinois(
             }
         }
     }
-    Bracket { a, fa, b, fb }
+    Ok(Bracket { a, fa, b, fb })
 }
 
 #[cfg(test)]

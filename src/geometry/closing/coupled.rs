@@ -3,8 +3,9 @@
 
 use crate::geometry::closing::{closing_angle, link_contacts, LinkCtx, ANGLE_TOL, LENGTH_TOL};
 use crate::geometry::ctx::Ctx;
+use crate::geometry::fault::Checked;
 use crate::geometry::shape::Collider;
-use crate::geometry::{Object, OutsideReason};
+use crate::geometry::{Object, OutsideReason, Stop};
 use crate::kinematics::{Actuator, Drive, Finger, Hand, LinkShape};
 use crate::math::{Isometry3, Point3, Real};
 
@@ -38,7 +39,7 @@ impl Hold<'_> {
 
     /// Signed clearance of link `k` of finger `i` at the angles `q` (of a solid's overlap only
     /// its sign unless `depth`).
-    fn clear_of(&self, q: &[Vec<Real>], i: usize, k: usize, depth: bool) -> Real {
+    fn clear_of(&self, q: &[Vec<Real>], i: usize, k: usize, depth: bool) -> Checked<Real> {
         let f = &self.fingers[i];
         match f.link_shape(k) {
             LinkShape::Capsule { radius } => {
@@ -56,7 +57,7 @@ impl Hold<'_> {
                 self.obj,
                 self.link_scale(i, k),
             ),
-            LinkShape::None => Real::INFINITY,
+            LinkShape::None => Ok(Real::INFINITY),
         }
     }
 }
@@ -212,7 +213,7 @@ impl<'a> Actuation<'a> {
     /// unit angle, so a link whose last clearance, less that speed times the angle since,
     /// still exceeds the smallest found cannot be the smallest, and is not evaluated (the
     /// minimum is the same, bit for bit).
-    fn clearance(&self, sc: &mut Scratch, th: Real, depth: bool, weighted: bool) -> Real {
+    fn clearance(&self, sc: &mut Scratch, th: Real, depth: bool, weighted: bool) -> Checked<Real> {
         let w = |m: usize| if weighted { self.weight[m] } else { 1.0 };
         self.set(&mut sc.q, th);
         sc.fresh.fill(false);
@@ -239,16 +240,16 @@ impl<'a> Actuation<'a> {
                 .map(|(_, c0)| c0);
             let c = match known {
                 Some(c0) => c0,
-                None => self.link_clearance(sc, m, depth),
+                None => self.link_clearance(sc, m, depth)?,
             };
             sc.last[m] = Some((th, c));
             best = best.min(c * w(m));
         }
-        best
+        Ok(best)
     }
 
     /// Moved link `m`'s clearance at the scratch's angles.
-    fn link_clearance(&self, sc: &mut Scratch, m: usize, depth: bool) -> Real {
+    fn link_clearance(&self, sc: &mut Scratch, m: usize, depth: bool) -> Checked<Real> {
         let fingers = self.hold.fingers;
         let (i, k) = self.moved[m];
         match fingers[i].link_shape(k) {
@@ -256,7 +257,7 @@ impl<'a> Actuation<'a> {
                 self.ball_centres(sc, i);
                 let radius = self.ball.unwrap_or(0.0);
                 match crate::geometry::solid::ball_clearance(s, &sc.centre[i][k], radius) {
-                    Some(c) => c,
+                    Some(c) => crate::geometry::fault::check(c, "a solid link's clearance is NaN"),
                     None => {
                         fingers[i].link_motions_into(&sc.q[i], &mut sc.motions[i]);
                         crate::geometry::solid::clearance(
@@ -333,7 +334,7 @@ fn close_actuator<'h>(
     a: &'h Actuator,
     angles: &mut [Vec<Real>],
     tip: bool,
-) -> Result<(LinkCtx<'h>, Vec<(usize, usize)>), OutsideReason> {
+) -> Result<(LinkCtx<'h>, Vec<(usize, usize)>), Stop> {
     let lead = a.leader();
     let lf = &hold.fingers[lead.finger];
     let (lo, hi) = lf.limits()[lead.joint];
@@ -350,7 +351,7 @@ fn close_actuator<'h>(
         tip,
     };
     let tol = LENGTH_TOL * scale;
-    if act.clearance(&mut scratch.borrow_mut(), lo, true, false) < -tol {
+    if act.clearance(&mut scratch.borrow_mut(), lo, true, false)? < -tol {
         return Err(link.penetrates());
     }
     let clear = |th: Real| act.clearance(&mut scratch.borrow_mut(), th, false, true);
@@ -395,11 +396,11 @@ pub(crate) fn close_coupled(
     obj: &Object,
     tip: bool,
     posture: &mut crate::grasp::Posture,
-) -> Result<(), OutsideReason> {
+) -> Result<(), Stop> {
     let fingers = hand.fingers();
     let acts = hand.actuators();
     if !hand.is_rigid() {
-        return Err(OutsideReason::NoClosingRule);
+        return Err(Stop::Outside(OutsideReason::NoClosingRule));
     }
     let hold = Hold {
         fingers,

@@ -13,11 +13,12 @@ pub(crate) mod probe;
 pub(crate) mod sweep;
 
 use super::ctx::{general_only, Ctx};
+use super::fault::Checked;
 use super::probe::{Prober, Start};
-use super::roots::illinois;
+use super::roots::try_illinois;
 use super::section::{section, Foot, Section};
 use super::sweep::{newton_closing, Sweep};
-use super::{Object, OutsideReason};
+use super::{Object, OutsideReason, Stop};
 use crate::grasp::Contact;
 use crate::kinematics::{Finger, LinkShape, LinkSolid, Segment};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
@@ -58,25 +59,25 @@ pub(crate) struct LinkCtx<'a> {
 }
 
 impl LinkCtx<'_> {
-    pub(crate) fn cannot_reach(&self) -> OutsideReason {
-        OutsideReason::CannotReach {
+    pub(crate) fn cannot_reach(&self) -> Stop {
+        Stop::Outside(OutsideReason::CannotReach {
             finger: self.index,
             link: self.k,
-        }
+        })
     }
 
-    pub(crate) fn penetrates(&self) -> OutsideReason {
-        OutsideReason::Penetrates {
+    pub(crate) fn penetrates(&self) -> Stop {
+        Stop::Outside(OutsideReason::Penetrates {
             finger: self.index,
             link: self.k,
-        }
+        })
     }
 
-    fn joint_limit(&self) -> OutsideReason {
-        OutsideReason::JointLimit {
+    fn joint_limit(&self) -> Stop {
+        Stop::Outside(OutsideReason::JointLimit {
             finger: self.index,
             joint: self.k,
-        }
+        })
     }
 
     /// The link's segment with joint `k` at `theta` (earlier joints at `angles`).
@@ -97,7 +98,7 @@ pub(crate) fn close_into(
     obj: &Object,
     tip: bool,
     out: &mut Closed,
-) -> Result<(), OutsideReason> {
+) -> Result<(), Stop> {
     let Closed {
         angles,
         joints,
@@ -203,7 +204,7 @@ fn tangency(
     plane: &FingerPlane,
     circle: &Circle,
     ctx: &Ctx<'_>,
-) -> Result<(Real, Contact), OutsideReason> {
+) -> Result<(Real, Contact), Stop> {
     let (center, rho) = (&circle.center, circle.radius);
     let (o, a) = (&plane.o, &plane.a);
     let (lo, hi) = link.limits;
@@ -258,11 +259,11 @@ fn tangency(
 
 /// Numerical closing: advance conservatively to the first touch, refine it, then collect every
 /// touching local minimum.
-fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec<Contact>), OutsideReason> {
+fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec<Contact>), Stop> {
     let tol = LENGTH_TOL * link.scale;
     let lo = link.limits.0;
     let clear = |th: Real| ctx.clearance(&link.segment(angles, th));
-    if clear(lo) < -tol {
+    if clear(lo)? < -tol {
         return Err(link.penetrates());
     }
     let theta = closing_angle(link, &clear, ctx.rc.max(tol))?;
@@ -272,11 +273,7 @@ fn scan(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Result<(Real, Vec
 /// The derivative-driven closing of a capsule link ([`newton_closing`] on a
 /// [`Prober`]); `None` for the shapes without a probe (and for the
 /// general path's tests).
-fn swept(
-    link: &LinkCtx<'_>,
-    angles: &[Real],
-    ctx: &Ctx<'_>,
-) -> Option<Result<(Real, Vec<Contact>), OutsideReason>> {
+fn swept(link: &LinkCtx<'_>, angles: &[Real], ctx: &Ctx<'_>) -> Option<Result<(Real, Vec<Contact>), Stop>> {
     if general_only() {
         return None;
     }
@@ -297,14 +294,14 @@ fn swept_with(
     angles: &[Real],
     prober: &mut Prober<'_>,
     ctx: &Ctx<'_>,
-) -> Result<(Real, Vec<Contact>), OutsideReason> {
+) -> Result<(Real, Vec<Contact>), Stop> {
     let tol = LENGTH_TOL * link.scale;
     let (lo, hi) = link.limits;
     let start = match prober.start(lo) {
         Start::Never => return Err(link.cannot_reach()),
         Start::At(th) => th,
         Start::Unknown => {
-            if prober.probe(lo).c < -tol {
+            if prober.probe(lo)?.c < -tol {
                 return Err(link.penetrates());
             }
             lo
@@ -312,12 +309,12 @@ fn swept_with(
     };
     let theta = newton_closing(lo, start, link.len, ctx.rc.max(tol), ANGLE_TOL, &mut |th| {
         prober.probe(th)
-    })
+    })?
     .ok_or_else(|| link.cannot_reach())?;
     if theta > hi {
         return Err(link.joint_limit());
     }
-    match prober.contact(link.k, theta, MULTI_CONTACT_TOL * link.scale) {
+    match prober.contact(link.k, theta, MULTI_CONTACT_TOL * link.scale)? {
         Some((t, _)) if link.at_end(t) => Err(link.cannot_reach()),
         Some((_, c)) => Ok((theta, vec![c])),
         None => touching_contacts(link, &link.segment(angles, theta), ctx).map(|cs| (theta, cs)),
@@ -329,13 +326,13 @@ fn swept_with(
 /// whole turn touches nothing or the touch lies past the upper limit.
 pub(crate) fn closing_angle(
     link: &LinkCtx<'_>,
-    clear: &dyn Fn(Real) -> Real,
+    clear: &dyn Fn(Real) -> Checked<Real>,
     floor: Real,
-) -> Result<Real, OutsideReason> {
+) -> Result<Real, Stop> {
     let (lo, hi) = link.limits;
-    let (a, b, ca, cb) = first_touch(link, clear, floor).ok_or_else(|| link.cannot_reach())?;
+    let (a, b, ca, cb) = first_touch(link, clear, floor)?.ok_or_else(|| link.cannot_reach())?;
     let theta = if b > lo {
-        illinois(clear, a, b, ca, cb, ANGLE_TOL).b
+        try_illinois(clear, a, b, ca, cb, ANGLE_TOL)?.b
     } else {
         b
     };
@@ -353,9 +350,9 @@ pub(crate) fn closing_angle(
 /// contact, which the refinement then undoes.
 fn first_touch(
     link: &LinkCtx<'_>,
-    clear: &dyn Fn(Real) -> Real,
+    clear: &dyn Fn(Real) -> Checked<Real>,
     floor: Real,
-) -> Option<(Real, Real, Real, Real)> {
+) -> Checked<Option<(Real, Real, Real, Real)>> {
     let lo = link.limits.0;
     let min_step = (0.5 * floor / link.len).min(0.05);
     let end = lo + TAU;
@@ -363,10 +360,10 @@ fn first_touch(
     // The clearance at `prev` (at the start, the one at `lo` itself: a touch there is `b = lo`).
     let mut c_prev = Real::NAN;
     while th < end {
-        let c = clear(th);
+        let c = clear(th)?;
         if c <= 0.0 {
             let c_prev = if prev == th { c } else { c_prev };
-            return Some((prev, th, c_prev, c));
+            return Ok(Some((prev, th, c_prev, c)));
         }
         c_prev = c;
         prev = th;
@@ -376,18 +373,14 @@ fn first_touch(
             break;
         }
     }
-    None
+    Ok(None)
 }
 
 /// Every local minimum of the link-object distance within [`MULTI_CONTACT_TOL`] of the
 /// smallest, as contacts; the tip (or the joint end) touching first means the link's side cannot
 /// reach.
-fn touching_contacts(
-    link: &LinkCtx<'_>,
-    seg: &Segment,
-    ctx: &Ctx<'_>,
-) -> Result<Vec<Contact>, OutsideReason> {
-    let minima = ctx.minima(seg, (MULTI_CONTACT_TOL * link.scale, 0.0));
+fn touching_contacts(link: &LinkCtx<'_>, seg: &Segment, ctx: &Ctx<'_>) -> Result<Vec<Contact>, Stop> {
+    let minima = ctx.minima(seg, (MULTI_CONTACT_TOL * link.scale, 0.0))?;
     let dmin = minima.iter().map(|m| m.1).fold(Real::INFINITY, Real::min);
     let touching: Vec<Real> = minima
         .iter()
@@ -411,11 +404,11 @@ fn scan_solid(
     angles: &[Real],
     solid: &LinkSolid,
     obj: &Object,
-) -> Result<(Real, Vec<Contact>), OutsideReason> {
+) -> Result<(Real, Vec<Contact>), Stop> {
     let tol = LENGTH_TOL * link.scale;
     let lo = link.limits.0;
     let motion = |th: Real| link.finger.link_motion(angles, link.k, th);
-    if super::solid::clearance(solid, &motion(lo), obj, link.scale) < -tol {
+    if super::solid::clearance(solid, &motion(lo), obj, link.scale)? < -tol {
         return Err(link.penetrates());
     }
     // Root finding needs the gap, and of an overlap only its sign.
@@ -432,7 +425,7 @@ fn solid_contacts(
     theta: Real,
     solid: &LinkSolid,
     obj: &Object,
-) -> Result<Vec<Contact>, OutsideReason> {
+) -> Result<Vec<Contact>, Stop> {
     let tol = LENGTH_TOL * link.scale;
     let motion = link.finger.link_motion(angles, link.k, theta);
     let seg = link.segment(angles, theta);
@@ -443,7 +436,7 @@ fn solid_contacts(
         MULTI_CONTACT_TOL * link.scale + tol,
         1e-6 * link.scale,
         link.scale,
-    );
+    )?;
     let dmin = hits.iter().map(|h| h.gap).fold(Real::INFINITY, Real::min);
     let touching: Vec<_> = hits
         .into_iter()
@@ -463,24 +456,19 @@ fn solid_contacts(
 /// The contacts of a held link (a joint whose limits coincide) at its angle: none when it is
 /// clear of the object, its touching contacts when within the tolerance; deeper is
 /// penetration.
-fn held_contacts(
-    link: &LinkCtx<'_>,
-    angles: &[Real],
-    th: Real,
-    obj: &Object,
-) -> Result<Vec<Contact>, OutsideReason> {
+fn held_contacts(link: &LinkCtx<'_>, angles: &[Real], th: Real, obj: &Object) -> Result<Vec<Contact>, Stop> {
     let tol = LENGTH_TOL * link.scale;
     let (c, cs) = match link.finger.link_shape(link.k) {
         LinkShape::None => return Ok(Vec::new()),
         LinkShape::Capsule { radius } => {
             let ctx = Ctx::new(obj, *radius);
             let seg = link.segment(angles, th);
-            (ctx.clearance(&seg), touching_contacts(link, &seg, &ctx))
+            (ctx.clearance(&seg)?, touching_contacts(link, &seg, &ctx))
         }
         LinkShape::Solid(s) => {
             let motion = link.finger.link_motion(angles, link.k, th);
             (
-                super::solid::clearance(s, &motion, obj, link.scale),
+                super::solid::clearance(s, &motion, obj, link.scale)?,
                 solid_contacts(link, angles, th, s, obj),
             )
         }
@@ -492,12 +480,23 @@ fn held_contacts(
 }
 
 /// The object's signed clearance above the palm plane and its point nearest the palm.
-pub(crate) fn palm_clearance(obj: &Object, palm_point: &Point3, palm_normal: &UnitVector3) -> (Real, Point3) {
+///
+/// # Errors
+/// A NaN clearance.
+pub(crate) fn palm_clearance(
+    obj: &Object,
+    palm_point: &Point3,
+    palm_normal: &UnitVector3,
+) -> Checked<(Real, Point3)> {
     // Nearest the palm = farthest along -normal.
     let v_local = obj.pose.rotation.inverse() * (-palm_normal.into_inner());
     let (reach, p_local) = obj.shape.support(&v_local);
     let centre_height = (obj.pose.translation.vector - palm_point.coords).dot(palm_normal);
-    (centre_height - reach, obj.pose * p_local)
+    let gap = super::fault::check(
+        centre_height - reach,
+        "the object's clearance above the palm is NaN",
+    )?;
+    Ok((gap, obj.pose * p_local))
 }
 
 /// The joints of every finger at the posture's angles (the last step of a coupled closing).
@@ -518,7 +517,7 @@ pub(crate) fn poses_of(
 }
 
 /// Signed clearance of link `k` of finger `i` at the angles `q`: `(q, i, k)`.
-pub(crate) type LinkClear<'a> = dyn Fn(&[Vec<Real>], usize, usize) -> Real + 'a;
+pub(crate) type LinkClear<'a> = dyn Fn(&[Vec<Real>], usize, usize) -> Checked<Real> + 'a;
 
 /// Contacts per finger of the links `which` at `angles`: every link within
 /// [`MULTI_CONTACT_TOL`] of touching, its contacts as the closing rule finds them (end touches
@@ -531,12 +530,12 @@ pub(crate) fn link_contacts(
     tip: bool,
     link_clear: &LinkClear<'_>,
     reach: &[Vec<Real>],
-) -> Result<Vec<Vec<Contact>>, OutsideReason> {
+) -> Result<Vec<Vec<Contact>>, Stop> {
     let mut out: Vec<Vec<Contact>> = vec![Vec::new(); fingers.len()];
     for &(i, k) in which {
         let f = &fingers[i];
         let scale = obj.shape.bounding_radius() + f.link_length(k);
-        let c = link_clear(angles, i, k);
+        let c = link_clear(angles, i, k)?;
         let lc = LinkCtx {
             finger: f,
             index: i,

@@ -13,9 +13,10 @@
 //! be the only one within [`MULTI_CONTACT_TOL`](crate::geometry::MULTI_CONTACT_TOL).
 
 use crate::geometry::ctx::Ctx;
+use crate::geometry::fault::{check, Checked, Fault};
 use crate::geometry::hull::{segment_closest, Climber};
 use crate::geometry::profile::Profile;
-use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, unproven, Claim, PROVEN_TOL};
+use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, Claim, PROVEN_TOL, UNPROVEN};
 use crate::geometry::section::Foot;
 use crate::geometry::shape::Kind;
 use crate::geometry::slabs::{Slabs, SLABS};
@@ -167,25 +168,22 @@ impl RevolutionProbe<'_> {
 
     /// The link core's nearest point to the solid at `theta` (segment `a b`): `(t, q, p, s)`
     /// with `q` on the core at parameter `t`, `p` on the surface at axial `s` (NaN on a cap),
-    /// or `Err(c)` with a clearance that needs no nearest point (a lower bound far away, `-rc`
-    /// when the core has entered the solid). `reach` bounds the segment's ends' speed.
-    fn nearest(
-        &mut self,
-        theta: Real,
-        a: &Point3,
-        b: &Point3,
-        rc: Real,
-        reach: Real,
-    ) -> Result<(Real, Point3, Point3, Real), Real> {
+    /// or [`Near::Known`] with a clearance that needs no nearest point (a lower bound far
+    /// away, `-rc` when the core has entered the solid). `reach` bounds the segment's ends'
+    /// speed.
+    ///
+    /// # Errors
+    /// [`UNPROVEN`]: neither the tracked minimum nor a search is proven the nearest.
+    fn nearest(&mut self, theta: Real, a: &Point3, b: &Point3, rc: Real, reach: Real) -> Checked<Near> {
         let (a, b) = (*a, *b);
         let h = self.h;
         if !self.near {
             let lb = self.slabs.lower_bound(&a, &b) - rc;
             if lb > 0.0 {
-                return Err(lb);
+                return Ok(Near::Known(lb));
             }
             if crosses(self.profile, h, &a, &b) {
-                return Err(-rc);
+                return Ok(Near::Known(-rc));
             }
             self.near = true;
         }
@@ -202,11 +200,9 @@ impl RevolutionProbe<'_> {
             .filter(|&m| self.certified(theta, &a, &b, m, reach, rc));
         let (t, s, _) = match tracked {
             Some(m) => m,
-            None => match proven_nearest(self.profile, h, self.table, &a, &b, self.slabs.scale()) {
-                Some(m) => m,
-                // No proof: the closing ends as a fault naming it, never as an answer.
-                None => return Err(unproven()),
-            },
+            // No proof: the closing ends as a fault naming it, never as an answer.
+            None => proven_nearest(self.profile, h, self.table, &a, &b, self.slabs.scale())
+                .ok_or(Fault(UNPROVEN))?,
         };
         match self.warm {
             // Minima this close in angle differ by little more than their rounding.
@@ -222,7 +218,7 @@ impl RevolutionProbe<'_> {
         let rq = (q.x * q.x + q.z * q.z).sqrt();
         // The core's nearest point inside the solid: the core has entered it.
         if q.y.abs() <= h && rq < self.profile.eval(q.y).0 {
-            return Err(-rc);
+            return Ok(Near::Known(-rc));
         }
         let e_r = if rq > 0.0 {
             Vector3::new(q.x / rq, 0.0, q.z / rq)
@@ -232,10 +228,19 @@ impl RevolutionProbe<'_> {
         let lateral = (!s.is_nan()).then(|| Point3::from(e_r * self.profile.eval(s).0 + Vector3::y() * s));
         let cap = cap_point(h, self.table[0], self.table[self.table.len() - 1], &q, &e_r, rq);
         match lateral {
-            Some(p) if (q - p).norm_squared() <= (q - cap).norm_squared() => Ok((t, q, p, s)),
-            _ => Ok((t, q, cap, Real::NAN)),
+            Some(p) if (q - p).norm_squared() <= (q - cap).norm_squared() => Ok(Near::At(t, q, p, s)),
+            _ => Ok(Near::At(t, q, cap, Real::NAN)),
         }
     }
+}
+
+/// What [`RevolutionProbe::nearest`] found.
+enum Near {
+    /// `(t, q, p, s)`: the core's point `q` at parameter `t`, the surface's `p` at axial `s`
+    /// (NaN on a cap).
+    At(Real, Point3, Point3, Real),
+    /// A clearance that needs no nearest point.
+    Known(Real),
 }
 
 impl<'a> Prober<'a> {
@@ -334,28 +339,31 @@ impl<'a> Prober<'a> {
         }
     }
 
-    /// The clearance at joint angle `theta` and its derivative (a NaN clearance is recorded as
-    /// the closing's fault; a NaN derivative means "unknown").
-    pub(crate) fn probe(&mut self, theta: Real) -> Probe {
-        let p = self.probe_unchecked(theta);
-        crate::geometry::fault::note(p.c, "a capsule link's clearance (tilted probe) is NaN");
-        p
+    /// The clearance at joint angle `theta` and its derivative (a NaN derivative means
+    /// "unknown").
+    ///
+    /// # Errors
+    /// A NaN clearance, or a nearest point that no proof settles.
+    pub(crate) fn probe(&mut self, theta: Real) -> Checked<Probe> {
+        let p = self.probe_unchecked(theta)?;
+        check(p.c, "a capsule link's clearance (tilted probe) is NaN")?;
+        Ok(p)
     }
 
-    fn probe_unchecked(&mut self, theta: Real) -> Probe {
+    fn probe_unchecked(&mut self, theta: Real) -> Checked<Probe> {
         let rc = self.ctx.rc;
         let seg = self.sweep.at(theta);
         let (a, b) = (seg.a, seg.b);
         let unknown = |c: Real| Probe { c, dc: Real::NAN };
         let reach = self.sweep.reach();
         let m = match &mut self.kind {
-            ProbeKind::Revolution(r) => match r.nearest(theta, &a, &b, rc, reach) {
-                Ok(m) => m,
-                Err(c) => return unknown(c),
+            ProbeKind::Revolution(r) => match r.nearest(theta, &a, &b, rc, reach)? {
+                Near::At(t, q, p, s) => (t, q, p, s),
+                Near::Known(c) => return Ok(unknown(c)),
             },
             ProbeKind::Convex { climber, .. } => {
                 let Some((q, p)) = segment_closest(climber, &a, &b) else {
-                    return unknown(-rc);
+                    return Ok(unknown(-rc));
                 };
                 let ab = b - a;
                 let l2 = ab.norm_squared();
@@ -387,20 +395,30 @@ impl<'a> Prober<'a> {
                 b,
             });
         }
-        Probe { c, dc }
+        Ok(Probe { c, dc })
     }
 
     /// The contact at the closing angle `theta` (on the touching side) and its segment
     /// parameter, when it is certified to be the link's only one within `multi` (m) of its
     /// distance: `None` asks for the full search.
-    pub(crate) fn contact(&mut self, link: usize, theta: Real, multi: Real) -> Option<(Real, Contact)> {
+    ///
+    /// # Errors
+    /// The probe's fault at `theta`.
+    pub(crate) fn contact(
+        &mut self,
+        link: usize,
+        theta: Real,
+        multi: Real,
+    ) -> Checked<Option<(Real, Contact)>> {
         if self.touching.is_none_or(|m| m.theta != theta) {
-            self.probe(theta);
+            self.probe(theta)?;
         }
-        let m = self.touching.filter(|m| m.theta == theta)?;
+        let Some(m) = self.touching.filter(|m| m.theta == theta) else {
+            return Ok(None);
+        };
         let d = (m.q - m.p).norm();
         if d.is_nan() || d <= 0.0 {
-            return None;
+            return Ok(None);
         }
         let single = match &self.kind {
             ProbeKind::Revolution(RevolutionProbe {
@@ -428,7 +446,7 @@ impl<'a> Prober<'a> {
             ProbeKind::Convex { .. } => true,
         };
         if !single {
-            return None;
+            return Ok(None);
         }
         let q = self.ctx.obj.pose * m.q;
         let contact = match &self.kind {
@@ -438,7 +456,7 @@ impl<'a> Prober<'a> {
                     .world_contact(link, m.p, UnitVector3::new_unchecked((m.q - m.p) / d))
             }
         };
-        Some((m.t, contact))
+        Ok(Some((m.t, contact)))
     }
 }
 

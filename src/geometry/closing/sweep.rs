@@ -9,6 +9,7 @@
 //! distance's gradient at its minimizing pair of points, dotted with the link point's velocity)
 //! drives Newton's method on the closing angle.
 
+use crate::geometry::fault::Checked;
 use crate::kinematics::{Joint, Segment};
 use crate::math::{Point3, Real, Vector3};
 use std::f64::consts::TAU;
@@ -264,21 +265,26 @@ pub(crate) fn newton_closing(
     len: Real,
     floor: Real,
     tol: Real,
-    probe: &mut dyn FnMut(Real) -> Probe,
-) -> Option<Real> {
+    probe: &mut ProbeFn<'_>,
+) -> Checked<Option<Real>> {
     let min_step = (0.5 * floor / len).min(0.05);
     let end = lo + TAU;
-    let (mut a, mut pa) = (start, probe(start));
+    let (mut a, mut pa) = (start, probe(start)?);
     if pa.c <= 0.0 && start > lo {
         // The bound did not hold (rounding at a grazing bound): approach from the open limit.
-        (a, pa) = (lo, probe(lo));
+        (a, pa) = (lo, probe(lo)?);
     }
     if pa.c <= 0.0 {
-        return Some(a);
+        return Ok(Some(a));
     }
-    let (a, pa, b, pb) = approach(a, pa, len, min_step, tol, end, probe)?;
-    Some(tighten(a, pa, b, pb, tol, probe))
+    let Some((a, pa, b, pb)) = approach(a, pa, len, min_step, tol, end, probe)? else {
+        return Ok(None);
+    };
+    tighten(a, pa, b, pb, tol, probe).map(Some)
 }
+
+/// A probe of the clearance at a joint angle, or the fault that stops the closing.
+pub(crate) type ProbeFn<'a> = dyn FnMut(Real) -> Checked<Probe> + 'a;
 
 /// From a clear angle `a`, steps toward the first touch (module docs of [`newton_closing`]):
 /// the bracket `(a, pa, b, pb)` with `a` clear and `b` touching, or `None` when nothing is
@@ -290,8 +296,8 @@ fn approach(
     min_step: Real,
     tol: Real,
     end: Real,
-    probe: &mut dyn FnMut(Real) -> Probe,
-) -> Option<(Real, Probe, Real, Probe)> {
+    probe: &mut ProbeFn<'_>,
+) -> Checked<Option<(Real, Probe, Real, Probe)>> {
     let mut steps = 0;
     let (b, pb) = loop {
         let bound = (pa.c / len).clamp(min_step, 0.25);
@@ -306,22 +312,19 @@ fn approach(
         let th = (a + newton.min(bound).max(0.5 * tol)).min(end);
         // No progress (an angle so large that the step rounds away): stop rather than spin.
         if th <= a {
-            return None;
+            return Ok(None);
         }
-        let p = probe(th);
-        if p.c.is_nan() {
-            // No clearance to follow (as conservative advancement, which stops on one).
-            return None;
-        }
+        // A probe's clearance is never NaN: it is checked, a fault otherwise.
+        let p = probe(th)?;
         if p.c <= 0.0 {
             break (th, p);
         }
         if th >= end {
-            return None;
+            return Ok(None);
         }
         (a, pa) = (th, p);
     };
-    Some((a, pa, b, pb))
+    Ok(Some((a, pa, b, pb)))
 }
 
 /// Narrows the bracket `[a, b]` (`a` clear, `b` touching) to `tol` on the touching side: Newton
@@ -333,8 +336,8 @@ fn tighten(
     mut b: Real,
     mut pb: Probe,
     tol: Real,
-    probe: &mut dyn FnMut(Real) -> Probe,
-) -> Real {
+    probe: &mut ProbeFn<'_>,
+) -> Checked<Real> {
     let mut widths = [Real::INFINITY; 2];
     let mut straddled = false;
     // Bisection every other step at worst halves the bracket: 400 steps reach any tolerance.
@@ -372,7 +375,7 @@ fn tighten(
                     break;
                 }
                 let y = y.clamp(a + 0.25 * tol, b - 0.25 * tol);
-                let p = probe(y);
+                let p = probe(y)?;
                 if p.c <= 0.0 {
                     (b, pb) = (y, p);
                 } else {
@@ -389,14 +392,14 @@ fn tighten(
             _ if !stalled && inside(secant) => secant,
             _ => 0.5 * (a + b),
         };
-        let p = probe(x);
+        let p = probe(x)?;
         if p.c <= 0.0 {
             (b, pb) = (x, p);
         } else {
             (a, pa) = (x, p);
         }
     }
-    b
+    Ok(b)
 }
 
 #[cfg(test)]
@@ -452,8 +455,9 @@ mod tests {
         let mut calls = 0;
         let got = newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |th| {
             calls += 1;
-            piecewise(th)
+            Ok(piecewise(th))
         })
+        .unwrap()
         .unwrap();
         let root = 1.5 - 0.01 / 0.3;
         assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
@@ -463,19 +467,37 @@ mod tests {
             c: 0.05 - 0.1 * th.sin(),
             dc: -0.1 * th.cos(),
         };
-        let got = newton_closing(-0.5, -0.5, 0.4, 0.01, 1e-12, &mut |th| smooth(th)).unwrap();
+        let got = newton_closing(-0.5, -0.5, 0.4, 0.01, 1e-12, &mut |th| Ok(smooth(th)))
+            .unwrap()
+            .unwrap();
         let root = 0.5f64.asin();
         assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
         // From a start past the open limit, without derivatives (the secant and bisection).
-        let got = newton_closing(-0.5, 0.2, 0.4, 0.01, 1e-12, &mut |th| Probe {
-            c: smooth(th).c,
-            dc: Real::NAN,
+        let got = newton_closing(-0.5, 0.2, 0.4, 0.01, 1e-12, &mut |th| {
+            Ok(Probe {
+                c: smooth(th).c,
+                dc: Real::NAN,
+            })
         })
+        .unwrap()
         .unwrap();
         assert!(got >= root && got - root <= 1e-12, "{got} vs {root}");
         assert_eq!(
-            newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |_| Probe { c: 0.01, dc: 0.0 }),
-            None
+            newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |_| Ok(Probe {
+                c: 0.01,
+                dc: 0.0
+            })),
+            Ok(None)
+        );
+        // A probe's fault ends the closing as that fault, not as "nothing touched".
+        let fault = crate::geometry::fault::Fault("probe");
+        assert_eq!(
+            newton_closing(0.0, 0.0, 0.4, 0.01, 1e-12, &mut |th| if th > 0.1 {
+                Err(fault)
+            } else {
+                Ok(Probe { c: 0.3, dc: -0.1 })
+            }),
+            Err(fault)
         );
     }
 

@@ -2,6 +2,7 @@
 //! the distance's minima along a segment, and the link's clearance. The closing rules
 //! (`closing.rs`) and the tilted fast path's probes (`probe.rs`) both query it.
 
+use crate::geometry::fault::{check, Checked, Fault};
 use crate::geometry::section::Foot;
 use crate::geometry::Object;
 use crate::grasp::Contact;
@@ -105,7 +106,20 @@ impl Ctx<'_> {
     /// Local minima of the distance along the segment: `(t, distance)`, refined. On a solid
     /// of revolution's fast path, every minimum no farther than `upto` or than the least plus
     /// `above` (m) is proven to be among them.
-    pub(crate) fn minima(&self, seg: &Segment, (above, upto): (Real, Real)) -> Vec<(Real, Real)> {
+    ///
+    /// # Errors
+    /// [`UNPROVEN_MINIMA`] when no proof settles the minima of a solid of revolution, and a
+    /// NaN distance: never a list that may miss a minimum.
+    pub(crate) fn minima(&self, seg: &Segment, (above, upto): (Real, Real)) -> Checked<Vec<(Real, Real)>> {
+        let m = self.minima_unchecked(seg, (above, upto))?;
+        for &(t, d) in &m {
+            check(t, "a capsule link's distance minimum is NaN")?;
+            check(d, "a capsule link's distance minimum is NaN")?;
+        }
+        Ok(m)
+    }
+
+    fn minima_unchecked(&self, seg: &Segment, (above, upto): (Real, Real)) -> Checked<Vec<(Real, Real)>> {
         if let Some((profile, h, table, slabs)) = self.revolution() {
             // The meridian search of `revolution` (grid and Newton, every minimum within the
             // contact tolerance proven found), each minimum's signed distance then from the
@@ -120,12 +134,9 @@ impl Ctx<'_> {
                 (above, upto),
                 slabs.scale(),
             )
-            .unwrap_or_else(|| {
-                // No proof: the closing ends as a fault naming it, never as an answer.
-                crate::geometry::revolution::unproven();
-                Vec::new()
-            });
-            return m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect();
+            // No proof: a fault naming it, never a list that may miss a contact.
+            .ok_or(Fault(UNPROVEN_MINIMA))?;
+            return Ok(m.into_iter().map(|(t, _, _)| (t, self.dist_at(seg, t))).collect());
         }
         if let Some(t) = (!general_only())
             .then(|| {
@@ -136,14 +147,14 @@ impl Ctx<'_> {
             .flatten()
         {
             // A convex polyhedron: one minimum, where parry's closest points put it.
-            return vec![(t, self.dist_at(seg, t))];
+            return Ok(vec![(t, self.dist_at(seg, t))]);
         }
         if let crate::geometry::shape::Kind::Sphere { .. } = self.obj.shape.kind {
             // One minimum, in closed form: the foot of the centre on the segment.
             let c = Point3::from(self.obj.pose.translation.vector);
             let ab = seg.b - seg.a;
             let t = ((c - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-            return vec![(t, self.dist_at(seg, t))];
+            return Ok(vec![(t, self.dist_at(seg, t))]);
         }
         const K: usize = 32;
         let ds: Vec<Real> = (0..=K)
@@ -163,7 +174,7 @@ impl Ctx<'_> {
                 out.push((t, self.dist_at(seg, t)));
             }
         }
-        out
+        Ok(out)
     }
 
     /// A minimum of the distance along the segment polished past golden section's precision
@@ -203,46 +214,52 @@ impl Ctx<'_> {
     }
 
     /// The link's signed clearance: the segment's distance to the object less the link radius.
-    pub(crate) fn clearance(&self, seg: &Segment) -> Real {
-        crate::geometry::fault::note(self.clearance_unchecked(seg), "a capsule link's clearance is NaN")
+    ///
+    /// # Errors
+    /// A NaN clearance, or a nearest point on a solid of revolution that no proof settles.
+    pub(crate) fn clearance(&self, seg: &Segment) -> Checked<Real> {
+        check(
+            self.clearance_unchecked(seg)?,
+            "a capsule link's clearance is NaN",
+        )
     }
 
-    fn clearance_unchecked(&self, seg: &Segment) -> Real {
+    fn clearance_unchecked(&self, seg: &Segment) -> Checked<Real> {
         let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
         if let Some(d) = self.obj.shape.segment_distance(&a, &b) {
-            return d - self.rc;
+            return Ok(d - self.rc);
         }
         if let Some((profile, h, table, slabs)) = self.revolution() {
             // Far away the spheres' lower bound (all conservative advancement needs); a sign
             // change, and so the refined touch, only ever comes from the exact branch.
             let lb = slabs.lower_bound(&a, &b) - self.rc;
             if lb > 0.0 {
-                return lb;
+                return Ok(lb);
             }
             if crate::geometry::revolution::crosses(profile, h, &a, &b) {
-                return -self.rc;
+                return Ok(-self.rc);
             }
             if let Some(w) = self.warm.get() {
                 if let Some((t, s, e)) =
                     crate::geometry::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
                 {
                     self.warm.set(Some((t, s)));
-                    return e.sqrt() - self.rc;
+                    return Ok(e.sqrt() - self.rc);
                 }
             }
-            let Some(best) =
-                crate::geometry::revolution::proven_nearest(profile, h, table, &a, &b, slabs.scale())
-            else {
-                // No proof: the closing ends as a fault naming it, never as an answer.
-                return crate::geometry::revolution::unproven();
-            };
+            // No proof: a fault naming it, never an answer.
+            let best = crate::geometry::revolution::proven_nearest(profile, h, table, &a, &b, slabs.scale())
+                .ok_or(Fault(crate::geometry::revolution::UNPROVEN))?;
             self.warm.set(Some((best.0, best.1)));
-            return best.2.sqrt() - self.rc;
+            return Ok(best.2.sqrt() - self.rc);
         }
-        self.minima(seg, (0.0, 0.0))
-            .iter()
-            .map(|m| m.1)
-            .fold(Real::INFINITY, Real::min)
-            - self.rc
+        let m = self.minima(seg, (0.0, 0.0))?;
+        let least = m.iter().map(|m| m.1).reduce(Real::min);
+        // A segment always has a nearest point: no minimum found is a fault, never "clear".
+        Ok(least.ok_or(Fault("a capsule link's distance has no minimum"))? - self.rc)
     }
 }
+
+/// The fault of a segment whose distance minima on a solid of revolution no proof settles.
+pub(crate) const UNPROVEN_MINIMA: &str =
+    "a capsule link's distance minima on a solid of revolution could not be proven complete";

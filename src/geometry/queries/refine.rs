@@ -11,6 +11,8 @@
 //! in the part's normal cone there (a face, edge or vertex of the part touches), which is the
 //! contact condition itself.
 
+use super::solid::UNSUPPORTED;
+use crate::geometry::fault::Checked;
 use crate::geometry::shape::{Collider, Shape};
 use crate::geometry::Object;
 use crate::kinematics::LinkSolid;
@@ -175,9 +177,9 @@ fn seeds(
     obj: &Object,
     window: Real,
     merge: Real,
-) -> Vec<(usize, Isometry3, Point3)> {
+) -> Checked<Vec<(usize, Isometry3, Point3)>> {
     let Collider::Mesh(mesh, _) = obj.shape.collider() else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
     let inv = obj.pose.inverse();
     let id = Pose::IDENTITY;
@@ -186,13 +188,15 @@ fn seeds(
         let local = inv * motion * frame;
         let pp = parry_pose(&local);
         // The closest pair first (one seed even when no triangle is within the window).
-        if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, mesh.as_ref(), window) {
+        if let Some(c) =
+            query::contact(&pp, s.as_ref(), &id, mesh.as_ref(), window).map_err(|_| UNSUPPORTED)?
+        {
             found.push((c.dist, k, local, from_pv(c.point1)));
         }
         let aabb = s.compute_aabb(&pp).loosened(window.max(0.0));
         for tri in mesh.bvh().intersect_aabb(&aabb) {
             let tri = mesh.triangle(tri);
-            if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, &tri, window) {
+            if let Some(c) = query::contact(&pp, s.as_ref(), &id, &tri, window).map_err(|_| UNSUPPORTED)? {
                 found.push((c.dist, k, local, from_pv(c.point1)));
             }
         }
@@ -204,7 +208,7 @@ fn seeds(
             kept.push((k, local, p));
         }
     }
-    kept
+    Ok(kept)
 }
 
 /// The true contacts of a link with a solid of revolution (`obj`'s shape) at `motion`, in the
@@ -217,11 +221,11 @@ pub(crate) fn true_hits(
     obj: &Object,
     scale: Real,
     merge: Real,
-) -> Vec<TrueHit> {
+) -> Checked<Vec<TrueHit>> {
     let window = SEED_WINDOW * scale;
     let coarse = 0.05 * scale;
     let parts: Vec<_> = solid.shapes().map(|(_, _, s)| s.clone()).collect();
-    let mut hits: Vec<TrueHit> = seeds(solid, motion, obj, window, coarse)
+    let mut hits: Vec<TrueHit> = seeds(solid, motion, obj, window, coarse)?
         .into_iter()
         .filter_map(|(k, local, p)| descend(parts[k].as_ref(), &local, &obj.shape, &p, scale))
         .collect();
@@ -232,7 +236,7 @@ pub(crate) fn true_hits(
             kept.push(h);
         }
     }
-    kept
+    Ok(kept)
 }
 
 /// The link's true gap to a solid of revolution where the tessellation puts it within the
@@ -244,13 +248,13 @@ pub(crate) fn true_clearance(
     obj: &Object,
     scale: Real,
     far: Real,
-) -> Real {
+) -> Checked<Real> {
     if far > SEED_WINDOW * scale {
-        return far;
+        return Ok(far);
     }
-    true_hits(solid, motion, obj, scale, Real::INFINITY)
+    Ok(true_hits(solid, motion, obj, scale, Real::INFINITY)?
         .first()
-        .map_or(far, |h| h.gap)
+        .map_or(far, |h| h.gap))
 }
 
 #[cfg(test)]

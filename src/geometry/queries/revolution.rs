@@ -326,12 +326,6 @@ pub(crate) const PROVEN_TOL: Real = 1e-9;
 pub(crate) const UNPROVEN: &str =
     "a capsule link's nearest point on a solid of revolution could not be proven";
 
-/// A clearance with no proof: NaN, recorded as the closing's [`UNPROVEN`] fault (the closing
-/// then ends as an error naming it, never as an answer).
-pub(crate) fn unproven() -> Real {
-    crate::geometry::fault::note(Real::NAN, UNPROVEN)
-}
-
 /// How [`proven_in`] reads its threshold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Claim {

@@ -3,6 +3,7 @@
 //! tessellated solids of revolution) give one per touching triangle, merged where they
 //! coincide, so a link across a concave region touches at several places.
 
+use crate::geometry::fault::{check, Checked, Fault};
 use crate::geometry::shape::{Collider, Kind};
 use crate::geometry::Object;
 use crate::kinematics::LinkSolid;
@@ -49,39 +50,50 @@ fn local_frames<'s>(
 /// Against a solid of revolution the gap within [`crate::geometry::refine::SEED_WINDOW`] times `scale`
 /// of touching is the true surface's ([`crate::geometry::refine::true_clearance`]), not the
 /// tessellation's.
-pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Real {
-    on_true_surface(
-        solid,
-        motion,
-        obj,
-        scale,
-        clearance_with(solid, motion, obj, true),
-    )
+///
+/// # Errors
+/// A NaN clearance, or a parry query that refuses the pair of shapes (never "clear").
+pub(crate) fn clearance(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Checked<Real> {
+    let c = clearance_with(solid, motion, obj, true)?;
+    on_true_surface(solid, motion, obj, scale, c)
 }
 
 /// The tessellation's clearance `c` of a solid of revolution made the true surface's near it.
-/// Every solid-link clearance passes here: a NaN is recorded as the closing's fault.
-fn on_true_surface(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real, c: Real) -> Real {
+/// Every solid-link clearance passes here, and a NaN is a fault.
+fn on_true_surface(
+    solid: &LinkSolid,
+    motion: &Isometry3,
+    obj: &Object,
+    scale: Real,
+    c: Real,
+) -> Checked<Real> {
     let c = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
-        crate::geometry::refine::true_clearance(solid, motion, obj, scale, c)
+        crate::geometry::refine::true_clearance(solid, motion, obj, scale, c)?
     } else {
         c
     };
-    crate::geometry::fault::note(c, "a solid link's clearance is NaN")
+    check(c, "a solid link's clearance is NaN")
 }
 
 /// [`clearance`] for root finding: the gap where the link is clear, and for an overlap only its
 /// sign (`-MIN_POSITIVE`), which spares the penetration-depth query (tens of microseconds on a
 /// mesh against the distance query's one).
-pub(crate) fn clearance_sign(solid: &LinkSolid, motion: &Isometry3, obj: &Object, scale: Real) -> Real {
-    on_true_surface(
-        solid,
-        motion,
-        obj,
-        scale,
-        clearance_with(solid, motion, obj, false),
-    )
+///
+/// # Errors
+/// As [`clearance`].
+pub(crate) fn clearance_sign(
+    solid: &LinkSolid,
+    motion: &Isometry3,
+    obj: &Object,
+    scale: Real,
+) -> Checked<Real> {
+    let c = clearance_with(solid, motion, obj, false)?;
+    on_true_surface(solid, motion, obj, scale, c)
 }
+
+/// The fault of a parry query that refuses a pair of shapes.
+pub(crate) const UNSUPPORTED: Fault =
+    Fault("a solid link's parry query does not support this pair of shapes");
 
 /// The link's signed clearance to a ball of `radius` whose centre is `centre` in the link's
 /// own (zero-angle) frame: the centre's signed distance to each part less the radius (the
@@ -111,7 +123,7 @@ fn centre_distance(s: &SharedShape, c: &Point3) -> Option<Real> {
     }
 }
 
-fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Real {
+fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bool) -> Checked<Real> {
     let mut best = Real::INFINITY;
     // A ball's centre in the link's frame, once.
     let ball_centre = motion.inverse_transform_point(&Point3::from(obj.pose.translation.vector));
@@ -127,9 +139,13 @@ fn clearance_with(solid: &LinkSolid, motion: &Isometry3, obj: &Object, depth: bo
             }
         }
         let pp = parry_pose(&(obj.pose.inverse() * motion * frame));
-        best = best.min(mesh_lower_bound(&pp, s, obj).unwrap_or_else(|| part_clearance(&pp, s, obj, depth)));
+        let c = match mesh_lower_bound(&pp, s, obj) {
+            Some(lb) => lb,
+            None => part_clearance(&pp, s, obj, depth)?,
+        };
+        best = best.min(check(c, "a solid link's clearance is NaN")?);
     }
-    best
+    Ok(best)
 }
 
 /// Far from a mesh, a lower bound of a part's distance with the right sign (all conservative
@@ -157,7 +173,7 @@ fn mesh_lower_bound(pp: &Pose, s: &SharedShape, obj: &Object) -> Option<Real> {
 /// prediction margin (only the sign, `-MIN_POSITIVE`, unless `depth`). Against a mesh an
 /// intersection test goes first: it stops at the first triangle it finds, where the distance
 /// query, whose bounds are all zero when the shapes overlap, visits many.
-fn part_clearance(pp: &Pose, s: &SharedShape, obj: &Object, depth: bool) -> Real {
+fn part_clearance(pp: &Pose, s: &SharedShape, obj: &Object, depth: bool) -> Checked<Real> {
     let id = Pose::IDENTITY;
     let g: &dyn parry3d_f64::shape::Shape = match obj.shape.collider() {
         Collider::Ball(b) => b,
@@ -165,23 +181,29 @@ fn part_clearance(pp: &Pose, s: &SharedShape, obj: &Object, depth: bool) -> Real
         Collider::Mesh(m, _) => m.as_ref(),
     };
     let mesh = matches!(obj.shape.collider(), Collider::Mesh(..));
-    let overlaps = mesh && query::intersection_test(pp, s.as_ref(), &id, g).is_ok_and(|i| i.intersecting);
-    let separated = if overlaps {
-        Ok(0.0)
+    let overlaps = mesh
+        && query::intersection_test(pp, s.as_ref(), &id, g)
+            .map_err(|_| UNSUPPORTED)?
+            .intersecting;
+    let d = if overlaps {
+        0.0
     } else {
-        query::distance(pp, s.as_ref(), &id, g).map(|d| d.distance)
+        query::distance(pp, s.as_ref(), &id, g)
+            .map_err(|_| UNSUPPORTED)?
+            .distance
     };
-    match separated {
+    Ok(match d {
         // Clear of a mesh's surface, the part may still lie wholly inside it: penetration.
-        Ok(d) if d > 0.0 && mesh && inside(pp, s.as_ref(), obj) => -d,
-        Ok(d) if d > 0.0 => d,
-        Ok(_) if !depth => -Real::MIN_POSITIVE,
-        Ok(_) => match query::contact(pp, s.as_ref(), &id, g, 0.0) {
-            Ok(Some(c)) => c.dist.min(0.0),
-            _ => 0.0,
+        d if d > 0.0 && mesh && inside(pp, s.as_ref(), obj) => -d,
+        d if d > 0.0 => d,
+        _ if !depth => -Real::MIN_POSITIVE,
+        // Touching or overlapping: the depth of the contact, which exists (no contact at all
+        // would contradict the distance just computed: the touch itself, gap zero).
+        _ => match query::contact(pp, s.as_ref(), &id, g, 0.0).map_err(|_| UNSUPPORTED)? {
+            Some(c) => c.dist.min(0.0),
+            None => 0.0,
         },
-        Err(_) => Real::INFINITY,
-    }
+    })
 }
 
 /// The contact of a mesh part (at `local` in the ball's frame) with a ball of `radius` at the
@@ -243,24 +265,35 @@ pub(crate) fn hits(
     within: Real,
     merge: Real,
     scale: Real,
-) -> Vec<Hit> {
-    if !matches!(obj.shape.kind, Kind::Revolution { .. }) {
-        return parry_hits(solid, motion, obj, within, merge);
+) -> Checked<Vec<Hit>> {
+    let hits = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
+        crate::geometry::refine::true_hits(solid, motion, obj, scale, merge)?
+            .into_iter()
+            .filter(|h| h.gap <= within)
+            .map(|h| Hit {
+                point: obj.pose * h.point,
+                link_point: obj.pose * h.link_point,
+                normal: obj.pose.rotation * -h.normal,
+                gap: h.gap,
+            })
+            .collect()
+    } else {
+        parry_hits(solid, motion, obj, within, merge)?
+    };
+    for h in &hits {
+        check(h.gap, "a solid link's contact gap is NaN")?;
     }
-    crate::geometry::refine::true_hits(solid, motion, obj, scale, merge)
-        .into_iter()
-        .filter(|h| h.gap <= within)
-        .map(|h| Hit {
-            point: obj.pose * h.point,
-            link_point: obj.pose * h.link_point,
-            normal: obj.pose.rotation * -h.normal,
-            gap: h.gap,
-        })
-        .collect()
+    Ok(hits)
 }
 
 /// [`hits`] through parry's contact queries (on a solid of revolution, its tessellation).
-fn parry_hits(solid: &LinkSolid, motion: &Isometry3, obj: &Object, within: Real, merge: Real) -> Vec<Hit> {
+fn parry_hits(
+    solid: &LinkSolid,
+    motion: &Isometry3,
+    obj: &Object,
+    within: Real,
+    merge: Real,
+) -> Checked<Vec<Hit>> {
     let id = Pose::IDENTITY;
     let mut out: Vec<Hit> = Vec::new();
     let push = |out: &mut Vec<Hit>, c: query::Contact| {
@@ -299,12 +332,14 @@ fn parry_hits(solid: &LinkSolid, motion: &Isometry3, obj: &Object, within: Real,
                 }
             }
             Collider::Ball(b) => {
-                if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, b, within) {
+                if let Some(c) = query::contact(&pp, s.as_ref(), &id, b, within).map_err(|_| UNSUPPORTED)? {
                     push(&mut out, c);
                 }
             }
             Collider::Convex(cv) => {
-                if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, cv.as_ref(), within) {
+                if let Some(c) =
+                    query::contact(&pp, s.as_ref(), &id, cv.as_ref(), within).map_err(|_| UNSUPPORTED)?
+                {
                     push(&mut out, c);
                 }
             }
@@ -312,7 +347,9 @@ fn parry_hits(solid: &LinkSolid, motion: &Isometry3, obj: &Object, within: Real,
                 let aabb = s.compute_aabb(&pp).loosened(within.max(0.0));
                 for t in m.bvh().intersect_aabb(&aabb) {
                     let tri = m.triangle(t);
-                    if let Ok(Some(c)) = query::contact(&pp, s.as_ref(), &id, &tri, within) {
+                    if let Some(c) =
+                        query::contact(&pp, s.as_ref(), &id, &tri, within).map_err(|_| UNSUPPORTED)?
+                    {
                         push(&mut out, c);
                     }
                 }
@@ -328,7 +365,7 @@ fn parry_hits(solid: &LinkSolid, motion: &Isometry3, obj: &Object, within: Real,
             kept.push(h);
         }
     }
-    kept
+    Ok(kept)
 }
 
 /// The parameter of `p` along the segment `a -> b` (0 at `a`, 1 at `b`).
