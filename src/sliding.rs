@@ -262,6 +262,13 @@ impl Theorem1 {
                     _ if !s.is_full_accuracy() && !matches!(s, SupportOutcome::SolverTrouble(_)) => {
                         SlidingOutcome::Undetermined { orientation: k }
                     }
+                    // A non-finite value, scale or gap is no support value: min/max would
+                    // drop a NaN and a verdict would rest on the other orientations alone.
+                    SupportOutcome::Bounded {
+                        value, scale, gap, ..
+                    } if !(value.is_finite() && scale.is_finite() && gap.is_finite() && *gap >= 0.0) => {
+                        SlidingOutcome::Undetermined { orientation: k }
+                    }
                     SupportOutcome::Bounded {
                         value, scale, gap, ..
                     } => {

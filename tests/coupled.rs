@@ -280,6 +280,30 @@ fn synthesis_per_actuator_on_a_coupled_hand() {
     assert!(w >= at_centre, "{w} < {at_centre}");
 }
 
+/// A held actuator is no box dimension: the proof over a box whose held spread spans [-1, 1]
+/// is the proof over the box with the spread flat, split for split and corner for corner
+/// (`2^3` root corners, not `2^4`).
+#[test]
+fn a_held_actuator_is_no_dimension_of_the_proof() {
+    use forceflow::synthesis::{prove_synthesis, ProofOptions};
+    let sc = scene(Method::Auto);
+    let candidates = [PreparedPipe::new(&sc, &pipe(), &SAMPLING).unwrap()];
+    let opts = ProofOptions {
+        max_boxes: 3,
+        ..Default::default()
+    };
+    let flat = TorqueBounds::per_actuator(vec![0.0, 0.05, 0.05, 0.05], vec![0.0, 0.6, 0.6, 0.6]).unwrap();
+    let wide = TorqueBounds::per_actuator(vec![-1.0, 0.05, 0.05, 0.05], vec![1.0, 0.6, 0.6, 0.6]).unwrap();
+    let a = prove_synthesis(&candidates, &flat, &opts, None).unwrap();
+    let b = prove_synthesis(&candidates, &wide, &opts, None).unwrap();
+    assert_eq!(a.evaluations, b.evaluations);
+    assert!(a.evaluations >= 8 && a.evaluations <= 8 + 4 * a.boxes, "{a:?}");
+    assert_eq!(
+        (a.upper_bound, a.lower_bound, a.boxes),
+        (b.upper_bound, b.lower_bound, b.boxes)
+    );
+}
+
 #[test]
 fn certification_takes_a_coupled_hand() {
     let sc = scene(Method::Auto);

@@ -228,6 +228,34 @@ fn lp_noise_is_not_an_arrow_and_the_band_scales() {
     );
 }
 
+/// A NaN (or infinite) support value, scale or gap is no verdict: `min`/`max` would drop it and
+/// leave the verdict to the other orientation (here it would say "slides along +e").
+#[test]
+fn a_non_finite_support_value_is_undetermined_never_dropped() {
+    for bad in [
+        bounded(f64::NAN, 1.0),
+        bounded(f64::INFINITY, 1.0),
+        bounded(1.0, f64::NAN),
+        SupportOutcome::Bounded {
+            value: 1.0,
+            point: Wrench::zeros(),
+            scale: 1.0,
+            gap: f64::NAN,
+            accuracy: Accuracy::Full,
+        },
+    ] {
+        let mut t = Theorem1::new(&[axis(0)]);
+        t.add_supports(&[bounded(-1.0, 1.0), bounded(2.0, 1.0)]);
+        assert_eq!(t.outcome(0).verdict().unwrap().slides, Some(Sense::Positive));
+        t.add_supports(&[bounded(-1.0, 1.0), bad.clone()]);
+        assert_eq!(
+            t.outcome(0),
+            SlidingOutcome::Undetermined { orientation: 1 },
+            "{bad:?}"
+        );
+    }
+}
+
 #[test]
 fn the_first_failing_orientation_decides_each_direction() {
     // Orientation 0 is unbounded along -z only; orientation 1 is infeasible.

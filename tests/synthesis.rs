@@ -398,6 +398,66 @@ fn the_proof_finds_the_lever_optimum_in_closed_form_and_closes_the_gap() {
     }
 }
 
+/// The incumbent is checked and re-evaluated: a fabricated one (margin 42, candidate 7 of one)
+/// is refused, a command outside the box is refused, and a real command with a fabricated
+/// margin gets its own margin back, the bound still above the closed-form optimum.
+#[test]
+fn a_fabricated_incumbent_is_refused_or_re_evaluated() {
+    let m_star = 1.0 / 1.2;
+    let lever = [two_sided_lever()];
+    let bounds = TorqueBounds::per_finger(vec![vec![0.0]], vec![vec![1.0]]).unwrap();
+    let opts = ProofOptions::default();
+    let fake = |candidate: usize, tau: f64| SynthesisBest {
+        torques: Command::Joints(vec![vec![tau]]),
+        candidate,
+        margin: PipeMargin {
+            condition_i: Some(Witness {
+                p_g: Point3::origin(),
+                margin: 42.0,
+            }),
+            condition_ii: None,
+            no_equilibrium: 0,
+            outside: 0,
+            undetermined: 0,
+            other: 0,
+            pruned: false,
+        },
+    };
+    let e = prove_synthesis(&lever, &bounds, &opts, Some(&fake(7, 0.5))).unwrap_err();
+    assert!(matches!(e, forceflow::Error::OutOfRange { .. }), "{e}");
+    let e = prove_synthesis(&lever, &bounds, &opts, Some(&fake(0, 1.5))).unwrap_err();
+    assert!(matches!(e, forceflow::Error::OutOfRange { .. }), "{e}");
+    let e = prove_synthesis(&lever, &bounds, &opts, Some(&fake(0, f64::NAN))).unwrap_err();
+    assert!(matches!(e, forceflow::Error::NonFinite { .. }), "{e}");
+    let wrong_form = SynthesisBest {
+        torques: Command::Joints(vec![vec![0.5, 0.5]]),
+        ..fake(0, 0.5)
+    };
+    let e = prove_synthesis(&lever, &bounds, &opts, Some(&wrong_form)).unwrap_err();
+    assert!(matches!(e, forceflow::Error::DimensionMismatch { .. }), "{e}");
+    // A real command (tau = 0.5: margin min(0.5 / 0.25, 1 - 0.2 * 0.5 / 0.25) = 0.6).
+    let p = prove_synthesis(&lever, &bounds, &opts, Some(&fake(0, 0.5))).unwrap();
+    assert!(p.proven && p.boxes > 0, "{p:?}");
+    assert!(p.lower_bound <= m_star && p.upper_bound >= m_star - 1e-8, "{p:?}");
+    let best = p.best.unwrap();
+    assert!(best.margin.worst().unwrap() <= m_star, "{best:?}");
+    assert!((best.margin.worst().unwrap() - m_star).abs() <= 2e-3, "{best:?}");
+}
+
+/// A box has `2^n` corners: past `MAX_PROOF_DIM` active variables the proof is refused before
+/// evaluating anything.
+#[test]
+fn a_proof_past_its_dimension_limit_is_too_large() {
+    let lever = [two_sided_lever()];
+    let n = forceflow::limits::MAX_PROOF_DIM + 1;
+    let bounds = TorqueBounds::per_actuator(vec![0.0; n], vec![1.0; n]).unwrap();
+    let e = prove_synthesis(&lever, &bounds, &ProofOptions::default(), None).unwrap_err();
+    assert!(
+        matches!(e, forceflow::Error::TooLarge { size, limit, .. } if size == n as u64 && limit == n as u64 - 1),
+        "{e}"
+    );
+}
+
 /// The proven bound against a dense grid of commands on fig. 12's scene: no grid command does
 /// better than the bound on any candidate, and the best found is within the tolerance of the
 /// grid's best.

@@ -275,4 +275,6 @@ pub mod limits {
     pub const MAX_URDF_LINKS: usize = 4096;
     /// Element nesting of URDF text (a URDF is about five levels deep).
     pub const MAX_URDF_DEPTH: usize = 64;
+    /// Active torque variables of a synthesis proof (a box has `2^n` corners).
+    pub const MAX_PROOF_DIM: usize = 16;
 }

@@ -72,8 +72,6 @@ pub struct PreparedSample {
 pub enum Exclusion {
     /// No enveloping posture: the sample lies outside U_G.
     Outside(OutsideReason),
-    /// The posture's LP data overflow (coordinates near `f64::MAX`).
-    Overflow,
 }
 
 /// A pipe whose samples are closed once, ready for margins under any command.
@@ -95,7 +93,7 @@ pub struct PipeMargin {
     pub condition_ii: Option<Witness>,
     /// Samples whose Phi is empty under this command (no equilibrium).
     pub no_equilibrium: usize,
-    /// Samples outside U_G, or whose posture overflows (for every command).
+    /// Samples outside U_G (for every command).
     pub outside: usize,
     /// Samples where a solver answered only at reduced accuracy (no verdict rests on them).
     pub undetermined: usize,
@@ -440,7 +438,8 @@ fn command_shape(phi: &Phi) -> Vec<usize> {
 ///
 /// # Errors
 /// A posture the scene's hand does not match when holding actuators (a validated scene's
-/// postures always match: this is never a silent exclusion).
+/// postures always match: this is never a silent exclusion), a closing that failed, or LP
+/// data that overflow ([`crate::Error::NonFinite`]).
 fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<Phi>, Exclusion>> {
     let sc = scene.scene();
     let mut phis = Vec::with_capacity(sc.orientations.len());
@@ -458,11 +457,9 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<P
             obj.weight(),
             obj.center_of_gravity(),
         )?;
-        // A validated scene gives valid states; only an overflow remains.
-        match Phi::new(&state) {
-            Ok(phi) => phis.push(phi),
-            Err(_) => return Ok(Err(Exclusion::Overflow)),
-        }
+        // A validated scene gives valid states; LP data that overflow (coordinates near
+        // `f64::MAX`) are an error, never an exclusion the proofs would read as "unstable".
+        phis.push(Phi::new(&state)?);
     }
     Ok(Ok(phis))
 }
@@ -525,7 +522,15 @@ pub(crate) fn sample_margin_and_values(
                     gap,
                     accuracy: crate::wrench::Accuracy::Full,
                     ..
-                } => -value + crate::sliding::SIGN_REL * scale + gap,
+                } => {
+                    // A NaN upper value is unknown: `+inf`, as where no value exists.
+                    let upper = -value + crate::sliding::SIGN_REL * scale + gap;
+                    if upper.is_nan() {
+                        Real::INFINITY
+                    } else {
+                        upper
+                    }
+                }
                 SupportOutcome::Unbounded {
                     accuracy: crate::wrench::Accuracy::Full,
                     ..

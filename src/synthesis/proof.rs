@@ -39,7 +39,7 @@
 //! [`Phi::hull_infeasible`]: crate::wrench::Phi::hull_infeasible
 
 use super::{MarginWorkspace, PipeMargin, PreparedPipe, SynthesisBest, TorqueBounds};
-use crate::error::{check_finite, Error, Result, Subject};
+use crate::error::{check_finite, check_size, Error, Result, Subject};
 use crate::math::Real;
 use crate::wrench::Method;
 use std::collections::{BinaryHeap, HashMap};
@@ -159,6 +159,9 @@ struct Search<'a> {
     ws: MarginWorkspace,
     evaluations: usize,
     best: Option<(Real, usize, Vec<u64>)>,
+    /// Per free variable, whether any candidate's Phi reads it (a held actuator's is not read:
+    /// it is no dimension of the boxes).
+    active: Vec<bool>,
 }
 
 impl<'a> Search<'a> {
@@ -182,8 +185,31 @@ impl<'a> Search<'a> {
             ws: MarginWorkspace::default(),
             evaluations: 0,
             best: None,
+            active: active_variables(candidates, bounds),
         }
     }
+}
+
+/// Per free variable of `bounds`, whether some candidate's Phi command changes with it: the
+/// command's entries are a selection of the variables, so one change from the lower to the
+/// upper bound (or to `lower + 1` on a flat side) tells.
+fn active_variables(candidates: &[PreparedPipe], bounds: &TorqueBounds) -> Vec<bool> {
+    let lo = bounds.lower();
+    let base = bounds.torques(lo);
+    (0..bounds.dim())
+        .map(|k| {
+            let mut x = lo.to_vec();
+            x[k] = if bounds.upper()[k] > lo[k] {
+                bounds.upper()[k]
+            } else {
+                lo[k] + 1.0
+            };
+            let moved = bounds.torques(&x);
+            candidates
+                .iter()
+                .any(|c| c.phi_command(&base) != c.phi_command(&moved))
+        })
+        .collect()
 }
 
 impl Search<'_> {
@@ -267,10 +293,17 @@ impl Search<'_> {
         let mut bound = Real::INFINITY;
         let mut empty_everywhere = Vec::new();
         for j in 0..first.len() {
+            // A NaN value is unknown: it makes the maximum `+inf` (never dropped by `max`).
             let top = corners
                 .iter()
                 .map(|at| cache[at].values[j])
-                .fold(Real::NEG_INFINITY, Real::max);
+                .fold(Real::NEG_INFINITY, |m, v| {
+                    if v.is_nan() {
+                        Real::INFINITY
+                    } else {
+                        m.max(v)
+                    }
+                });
             bound = bound.min(top);
             if corners.iter().all(|at| cache[at].values[j] == Real::INFINITY) {
                 empty_everywhere.push(j);
@@ -313,6 +346,15 @@ struct Frontier {
 }
 
 impl Search<'_> {
+    /// The upper integer corner of the root box: the full grid on active variables, the lower
+    /// bound (a flat side) on the others.
+    fn root_hi(&self) -> Vec<u64> {
+        self.active
+            .iter()
+            .map(|&a| if a { 1u64 << MAX_LEVEL } else { 0 })
+            .collect()
+    }
+
     /// The best margin found so far, the incumbent's included.
     fn lower(&self, seed: Real) -> Real {
         self.best.as_ref().map_or(seed, |b| b.0.max(seed))
@@ -335,7 +377,7 @@ impl Search<'_> {
             .map(|p| p.samples.iter().all(|s| s.phis.is_ok()))
             .collect();
         // Every root corner at once (in parallel), then each candidate's bound from the cache.
-        let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
+        let (lo, hi) = (vec![0; n], self.root_hi());
         let roots = corners_of(&lo, &hi);
         self.prefetch(
             (0..self.candidates.len())
@@ -347,7 +389,7 @@ impl Search<'_> {
             if !inside[c] {
                 continue;
             }
-            let (lo, hi) = (vec![0; n], vec![1u64 << MAX_LEVEL; n]);
+            let (lo, hi) = (vec![0; n], self.root_hi());
             let bound = self.bound(c, &lo, &hi)?;
             *u = bound;
             frontier.heap.push(Node {
@@ -394,7 +436,8 @@ impl Search<'_> {
         Ok(())
     }
 
-    /// The better of the best corner and the incumbent, its margin recomputed at its command.
+    /// The better of the best corner and the (re-evaluated) incumbent, its margin recomputed at
+    /// its command.
     fn final_best(&mut self, incumbent: Option<&SynthesisBest>) -> Result<Option<SynthesisBest>> {
         let beats = |w: Real| incumbent.and_then(|b| b.margin.worst()).is_none_or(|m| w > m);
         match self.best.clone() {
@@ -410,6 +453,51 @@ impl Search<'_> {
             _ => Ok(incumbent.cloned()),
         }
     }
+}
+
+/// The incumbent re-evaluated: its candidate index in range, its command of the bounds' form
+/// and inside their box, and its margin recomputed at that command (the given margin is not
+/// used: a lower bound rests only on what this search computed).
+///
+/// # Errors
+/// [`Error::OutOfRange`] for an index past the candidates or a command outside the box,
+/// [`Error::DimensionMismatch`] for a command not of the bounds' form, and the margin's errors.
+fn checked_incumbent(search: &mut Search<'_>, incumbent: &SynthesisBest) -> Result<SynthesisBest> {
+    if incumbent.candidate >= search.candidates.len() {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("incumbent candidate index"),
+            value: incumbent.candidate as Real,
+            range: "< the number of candidate pipes",
+        });
+    }
+    let x = search
+        .bounds
+        .checked_free_of(&incumbent.torques)
+        .ok_or(Error::DimensionMismatch {
+            what: Subject::Named("incumbent command (the torque bounds' form)"),
+            expected: search.bounds.dim(),
+            got: incumbent.torques.flat().len(),
+        })?;
+    check_finite(Subject::Named("incumbent command"), &x)?;
+    let (lo, hi) = (search.bounds.lower(), search.bounds.upper());
+    if let Some(k) = (0..x.len()).find(|&k| search.active[k] && !(lo[k] <= x[k] && x[k] <= hi[k])) {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("incumbent command (outside the torque bounds)"),
+            value: x[k],
+            range: "within the torque bounds",
+        });
+    }
+    let margin = search.candidates[incumbent.candidate].margin(
+        &incumbent.torques,
+        search.method,
+        None,
+        &mut search.ws,
+    )?;
+    Ok(SynthesisBest {
+        torques: incumbent.torques.clone(),
+        candidate: incumbent.candidate,
+        margin,
+    })
 }
 
 /// Checks the options: a finite, non-negative tolerance and a budget of at least one box.
@@ -428,11 +516,17 @@ fn check_options(opts: &ProofOptions) -> Result<()> {
 /// Branch and bound over the box of `bounds` for the command and candidate pipe with the
 /// largest worst margin, with a proven upper bound (module docs). `incumbent` (for example the
 /// result of [`super::synthesize`]) seeds the best margin found, so boxes that cannot beat it
-/// are closed early; its margin must be the candidate's worst margin at its command.
+/// are closed early; it is checked and its margin recomputed at its command (the margin it
+/// carries is not trusted).
+///
+/// The boxes' dimensions are the free variables that some candidate reads (a held
+/// actuator's is none), at most [`crate::error::limits::MAX_PROOF_DIM`] of them: a box has
+/// `2^n` corners.
 ///
 /// # Errors
-/// A non-finite or negative tolerance, a zero box budget, or bounds whose command does not fit
-/// the candidates' hand.
+/// A non-finite or negative tolerance, a zero box budget, bounds whose command does not fit
+/// the candidates' hand, more than `MAX_PROOF_DIM` active variables ([`Error::TooLarge`]), an
+/// incumbent whose index is past the candidates or whose command is not in the box.
 pub fn prove_synthesis(
     candidates: &[PreparedPipe],
     bounds: &TorqueBounds,
@@ -442,6 +536,14 @@ pub fn prove_synthesis(
     let t0 = std::time::Instant::now();
     check_options(opts)?;
     let mut search = Search::new(candidates, bounds, opts.method);
+    let active = search.active.iter().filter(|&&a| a).count();
+    check_size(
+        Subject::Named("active torque variables of a synthesis proof"),
+        active as u64,
+        crate::error::limits::MAX_PROOF_DIM as u64,
+    )?;
+    let incumbent = incumbent.map(|b| checked_incumbent(&mut search, b)).transpose()?;
+    let incumbent = incumbent.as_ref();
     let seed = incumbent
         .and_then(|b| b.margin.worst())
         .unwrap_or(Real::NEG_INFINITY);
@@ -467,14 +569,20 @@ pub fn prove_synthesis(
     })
 }
 
-/// The `2^n` corners of the box `[lo, hi]`, in mask order.
+/// The `2^m` corners of the box `[lo, hi]` with `m` sides of positive width (at most
+/// `MAX_PROOF_DIM`, checked before the search), in mask order over those sides.
 fn corners_of(lo: &[u64], hi: &[u64]) -> Vec<Vec<u64>> {
-    let n = lo.len();
-    (0..1usize << n)
+    let wide: Vec<usize> = (0..lo.len()).filter(|&k| hi[k] > lo[k]).collect();
+    debug_assert!(wide.len() <= crate::error::limits::MAX_PROOF_DIM);
+    (0..1usize << wide.len())
         .map(|mask| {
-            (0..n)
-                .map(|k| if mask >> k & 1 == 1 { hi[k] } else { lo[k] })
-                .collect()
+            let mut at = lo.to_vec();
+            for (bit, &k) in wide.iter().enumerate() {
+                if mask >> bit & 1 == 1 {
+                    at[k] = hi[k];
+                }
+            }
+            at
         })
         .collect()
 }

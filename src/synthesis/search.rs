@@ -135,6 +135,24 @@ impl TorqueBounds {
         }
     }
 
+    /// The free variables of `command` (the inverse of [`TorqueBounds::torques`]), or `None`
+    /// when it is not of this form (another shape, or a shared command that differs between
+    /// fingers).
+    pub(crate) fn checked_free_of(&self, command: &Command) -> Option<Vec<Real>> {
+        match (&self.form, command) {
+            (Form::Shared { fingers }, Command::Joints(t)) => {
+                let first = t.first()?;
+                (t.len() == *fingers && first.len() == self.dim() && t.iter().all(|f| f == first))
+                    .then(|| first.clone())
+            }
+            (Form::PerFinger(joints), Command::Joints(t)) => (t.len() == joints.len()
+                && t.iter().zip(joints).all(|(f, &n)| f.len() == n))
+            .then(|| t.concat()),
+            (Form::PerActuator, Command::Actuators(x)) => (x.len() == self.dim()).then(|| x.clone()),
+            _ => None,
+        }
+    }
+
     /// A gradient in actuator order (per joint finger by finger without coupling) folded onto
     /// the free variables (summed over fingers when shared).
     fn fold(&self, g: &[Real]) -> Vec<Real> {
