@@ -1184,3 +1184,48 @@ fn an_object_through_the_palm_at_given_angles_is_crosses_palm() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A link across a tsuzumi's rim at given angles (a tilted pose a planner gave): the rim
+/// contact (s = -h, rho = R, where the lateral surface meets the end cap) is listed, not
+/// dropped because the cap's minimum was not found on the cap's side. Finger 2's link 0
+/// overlaps the rim by about 2 um, within the default tolerance (0.36 mm).
+#[test]
+fn a_link_on_a_tilted_tsuzumi_rim_keeps_its_contact() {
+    let h = load("paper_hand.urdf");
+    let pose = Isometry3::from_parts(
+        Vector3::new(0.06208931067718054, 0.11354405539987614, -0.29091537865636635).into(),
+        Rotation3::from_euler_angles(0.5742797060183138, 1.005547625327995, -0.224394839123207),
+    );
+    let shape = Shape::tsuzumi(0.05, paper::R, paper::TSUZUMI_HALF_LENGTH).unwrap();
+    let obj = Object::try_new(shape, pose, -Vector3::z()).unwrap();
+    let q = [
+        0.34513277716146323,
+        0.19765630396165787,
+        0.44232226615190456,
+        0.9033590648563398,
+        -0.14495280847784706,
+        0.9963899170600522,
+    ];
+    let angles = h.hand.joint_angles(&q).unwrap();
+    let post = posture_at(&h.hand, &obj, &angles, &ContactOptions::default()).unwrap();
+    let rim: Vec<_> = post.contacts[2]
+        .iter()
+        .map(|c| {
+            let local = pose.inverse_transform_point(&c.point);
+            (c.link, local.y, local.x.hypot(local.z))
+        })
+        .collect();
+    assert!(
+        rim.iter().any(|&(link, s, rho)| link == 0
+            && (s + paper::TSUZUMI_HALF_LENGTH).abs() < 1e-9
+            && (rho - paper::R).abs() < 1e-9),
+        "{rim:?}"
+    );
+    // Every contact of the finger lies on the solid's surface (the rim circle here).
+    for &(_, s, rho) in &rim {
+        assert!(
+            (s + paper::TSUZUMI_HALF_LENGTH).abs() < 1e-9 && (rho - paper::R).abs() < 1e-9,
+            "{rim:?}"
+        );
+    }
+}

@@ -264,6 +264,7 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
             Envelopment::Failed { place } => return Err(format!("numerical failure in {place}")),
         }
     };
+    let joint_angles = posture.angles.clone();
     let state = GraspState::for_hand(
         &hand,
         posture,
@@ -273,7 +274,31 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         obj.center_of_gravity(),
     )
     .map_err(|e| e.to_string())?;
-    Ok(format!("{}\n", Snapshot::from_state(&state).to_json()))
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&Snapshot::from_state(&state).to_json()).map_err(|e| e.to_string())?;
+    doc["posture"] = posture_json(&h, &joint_angles)?;
+    Ok(format!(
+        "{}\n",
+        serde_json::to_string_pretty(&doc).unwrap_or_default()
+    ))
+}
+
+/// The posture's joint angles, so that a planner or a simulator can rebuild it: per actuator
+/// in command order (with the actuators' names), and every movable joint by its URDF name.
+fn posture_json(h: &UrdfHand, angles: &[Vec<Real>]) -> Result<serde_json::Value, String> {
+    let by_actuator = h.hand.actuator_angles(angles).map_err(|e| e.to_string())?;
+    let mut by_name = serde_json::Map::new();
+    for (a, names) in h.hand.actuators().iter().zip(&h.actuators) {
+        for (d, name) in a.drives().iter().zip(names) {
+            by_name.insert(name.clone(), serde_json::json!(angles[d.finger][d.joint]));
+        }
+    }
+    Ok(serde_json::json!({
+        "actuator_names": h.actuator_names(),
+        "actuator_angles": by_actuator,
+        "joint_angles": angles,
+        "by_name": by_name,
+    }))
 }
 
 /// The actuator angles of a joint-state file (`{"name": angle}`).

@@ -56,6 +56,12 @@ def test_envelop_snapshot_equals_the_grasp_tool(spec: str, obj: object) -> None:
         assert isinstance(post, ff.Outside) and post.reason == rust["outside"]
         return
     assert isinstance(post, ff.Posture)
+    # The tool's posture block: every movable joint by name, one angle per actuator.
+    posture = rust.pop("posture")
+    bh8 = ff.Hand.from_urdf(BH8)
+    assert posture["actuator_names"] == bh8.actuator_names
+    assert sorted(posture["by_name"]) == sorted(n for a in bh8.actuator_joint_names for n in a)
+    np.testing.assert_allclose(posture["actuator_angles"], post.angles, rtol=0, atol=1e-15)
     assert json.loads(post.snapshot([0, 0.3, 0.3, 0.3])) == rust
 
 
@@ -72,6 +78,12 @@ def test_posture_at_equals_the_grasp_tool() -> None:
     )
     urdf_hand = ff.Hand.from_urdf(PAPER_URDF)
     at = ff.posture_at(urdf_hand, obj, q)
+    # The posture block rebuilds the posture: the given angles, in actuator order and by name.
+    posture = rust.pop("posture")
+    assert posture["actuator_names"] == urdf_hand.actuator_names
+    assert posture["actuator_angles"] == [float(x) for x in q]
+    assert posture["by_name"] == dict(zip(urdf_hand.actuator_names, (float(x) for x in q)))
+    assert posture["joint_angles"] == [[float(x) for x in q[2 * i : 2 * i + 2]] for i in range(3)]
     assert json.loads(at.snapshot(ff.paper_torques())) == rust
     # The same posture from a {joint name: angle} dict.
     named = ff.posture_at(urdf_hand, obj, dict(zip(urdf_hand.actuator_names, q.tolist())))

@@ -403,6 +403,39 @@ impl Prover<'_> {
         (found, known)
     }
 
+    /// The squared distance from the segment's point `t` to the end cap at `side` (`-h` or
+    /// `h`): a disk, so a convex function of `t`.
+    fn cap_sq(&self, side: Real, t: Real) -> Real {
+        let rim = if side < 0.0 { self.rims.0 } else { self.rims.1 };
+        let (sq, rq, _, _) = self.m.at(t);
+        (sq - side).powi(2) + (rq - rim).max(0.0).powi(2)
+    }
+
+    /// The least of [`Prover::cap_sq`] over the segment (golden-section search of a convex
+    /// function, to rounding): an upper value of the minimum, never below it.
+    fn cap_least(&self, side: Real) -> Real {
+        const G: Real = 0.618_033_988_749_894_9;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
+        let (mut f1, mut f2) = (self.cap_sq(side, x1), self.cap_sq(side, x2));
+        for _ in 0..80 {
+            if f1 <= f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - G * (hi - lo);
+                f1 = self.cap_sq(side, x1);
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + G * (hi - lo);
+                f2 = self.cap_sq(side, x2);
+            }
+        }
+        [f1, f2, self.cap_sq(side, 0.0), self.cap_sq(side, 1.0)]
+            .into_iter()
+            .fold(Real::INFINITY, Real::min)
+    }
+
     /// A lateral minimum as a minimum of the solid: its squared distance the lesser of its own
     /// and the nearer cap's at the same segment point.
     fn with_cap(&self, (t, s, e): cover::Known) -> (Real, Real, Real) {
@@ -654,12 +687,16 @@ pub(crate) fn proven_minima(
         match p.lateral((-h, h), &known, tau2, floor) {
             Proof::Holds => {
                 // A cap within reach: its one minimum along the segment (a convex distance)
-                // must be among those found.
+                // must be among those found: a cap minimum on its side, or a lateral minimum
+                // on its rim that minimizes the cap's distance too (the rim belongs to both).
                 let caps = p.caps((-h, h));
                 let listed = |side: Real| {
+                    let least = p.cap_least(side);
                     found.iter().any(|m| {
                         let (sq, _, _, _) = p.m.at(m.0);
-                        m.1.is_nan() && (sq - side).abs() <= (sq + side).abs()
+                        let near_side = (sq - side).abs() <= (sq + side).abs();
+                        (m.1.is_nan() && near_side)
+                            || (m.1 == side && p.cap_sq(side, m.0).sqrt() <= least.sqrt() + p.slack())
                     })
                 };
                 let ok = [(-h, caps[0]), (h, caps[1])]
@@ -674,13 +711,17 @@ pub(crate) fn proven_minima(
                     found.push(p.with_cap(m));
                 }
             }
-            Proof::Fails => break,
+            Proof::Fails => {
+                // On a convex solid the distance along a segment is convex: every local
+                // minimum is a global one, and a flat valley (a line contact, where no branch
+                // and bound closes) is listed at the search's points along it. Only a branch
+                // and bound that could not close falls back so; a proof that kept finding
+                // minima the search missed (the loop's end) is no proof.
+                return (profile.concave() && !found.is_empty()).then_some(found);
+            }
         }
     }
-    // On a convex solid the distance along a segment is convex: every local minimum is a
-    // global one, and a flat valley (a line contact, where no branch and bound closes) is
-    // listed at the search's points along it.
-    profile.concave().then_some(found)
+    None
 }
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered
