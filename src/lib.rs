@@ -41,6 +41,8 @@ pub mod synthesis;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 pub mod wrench;
+#[cfg(any(feature = "mesh-io", feature = "urdf"))]
+mod xml_depth;
 
 #[cfg(test)]
 mod reduced_accuracy;

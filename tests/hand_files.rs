@@ -57,6 +57,23 @@ fn a_xacro_output_with_commented_macros_is_the_paper_hand() {
             line
         }
     );
+    // The wiki URI (a common declaration) is xacro too: the macro call is refused, never
+    // read as a hand with a finger missing.
+    let ns = text
+        .lines()
+        .find_map(|l| l.split("xmlns:xacro=\"").nth(1))
+        .and_then(|r| r.split('"').next())
+        .unwrap()
+        .to_string();
+    let wiki = call.replacen(&ns, "http://wiki.ros.org/xacro", 1);
+    assert!(wiki.contains("xmlns:xacro=\"http://wiki.ros.org/xacro\""));
+    assert_eq!(
+        urdf_reason(hand_from_urdf(&wiki, &UrdfOptions::default())),
+        UrdfReason::Xacro {
+            element: "xacro:finger".into(),
+            line
+        }
+    );
     let sub = text.replacen("length=\"0.4\"", "length=\"${proximal_length}\"", 1);
     assert!(matches!(
         urdf_reason(hand_from_urdf(&sub, &UrdfOptions::default())),
@@ -200,6 +217,24 @@ fn mesh_vertices(h: &UrdfHand) -> Vec<Point3> {
         },
         s => panic!("{s:?}"),
     }
+}
+
+/// A mesh directory that is the empty path (what `Path::parent` gives for a bare file name
+/// such as `hand.urdf`) is the current directory: integration tests run at the crate's root.
+#[test]
+fn an_empty_mesh_directory_is_the_current_one() {
+    let text = std::fs::read_to_string(test_data("collada_hand.urdf")).unwrap();
+    let here = text.replace("package://test_hands/meshes/", "tests/data/meshes/");
+    assert_ne!(here, text);
+    let opts = UrdfOptions {
+        mesh_dir: Some(std::path::PathBuf::new()),
+        ..Default::default()
+    };
+    let h = hand_from_urdf(&here, &opts).unwrap();
+    assert_eq!(
+        h.hand,
+        load_with("collada_hand.urdf", &UrdfOptions::default()).hand
+    );
 }
 
 #[test]

@@ -163,6 +163,12 @@ impl<'a> MeshCache<'a> {
             .mesh_dir
             .as_deref()
             .ok_or_else(|| err("no mesh directory was given"))?;
+        // An empty directory (the parent of a bare file name) is the current one.
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
         let rel = if let Some(rest) = filename.strip_prefix("package://") {
             rest.split_once('/').map_or("", |(_, r)| r)
         } else {

@@ -126,6 +126,7 @@ pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Res
     if opts.mesh_dir.is_none() {
         opts.mesh_dir = Some(
             path.parent()
+                .filter(|p| !p.as_os_str().is_empty())
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
         );
     }

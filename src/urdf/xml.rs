@@ -1,68 +1,21 @@
 //! The URDF text before `urdf-rs` reads it: nesting depth, and what xacro would still have to
 //! expand.
 
-use crate::error::{Error, Result, Subject, UrdfReason};
+use crate::error::{Result, UrdfReason};
 
-/// The xacro namespaces in use (ROS 1 wrote both).
-const XACRO_NAMESPACES: [&str; 2] = ["http://www.ros.org/wiki/xacro", "http://ros.org/wiki/xacro"];
-
-/// Refuses XML nested deeper than [`crate::limits::MAX_URDF_DEPTH`] before a parser sees it
-/// (the XML deserializer recurses per level, and a URDF is a few levels deep). A light scan:
-/// comments, processing instructions, declarations and quoted attribute values are skipped.
-pub(super) fn check_depth(text: &str) -> Result<()> {
-    let b = text.as_bytes();
-    let (mut i, mut depth) = (0usize, 0usize);
-    let find = |from: usize, pat: &[u8]| {
-        b[from.min(b.len())..]
-            .windows(pat.len())
-            .position(|w| w == pat)
-            .map(|p| from + p + pat.len())
-    };
-    while i < b.len() {
-        if b[i] != b'<' {
-            i += 1;
-            continue;
-        }
-        match b.get(i + 1) {
-            Some(b'!') if b[i..].starts_with(b"<!--") => i = find(i + 4, b"-->").unwrap_or(b.len()),
-            Some(b'!') if b[i..].starts_with(b"<![CDATA[") => i = find(i + 9, b"]]>").unwrap_or(b.len()),
-            Some(b'!') | Some(b'?') => i = find(i + 2, b">").unwrap_or(b.len()),
-            Some(b'/') => {
-                depth = depth.saturating_sub(1);
-                i = find(i + 2, b">").unwrap_or(b.len());
-            }
-            _ => {
-                let j = tag_end(b, i + 1);
-                if j > 0 && b.get(j - 1) != Some(&b'/') {
-                    depth += 1;
-                    if depth > crate::limits::MAX_URDF_DEPTH {
-                        return Err(Error::TooLarge {
-                            what: Subject::Named("URDF element nesting"),
-                            size: depth as u64,
-                            limit: crate::limits::MAX_URDF_DEPTH as u64,
-                        });
-                    }
-                }
-                i = j + 1;
-            }
-        }
-    }
-    Ok(())
+/// Whether an element is xacro's: its namespace URI names xacro (`http://www.ros.org/wiki/xacro`,
+/// `http://ros.org/wiki/xacro`, `http://wiki.ros.org/xacro`, any other spelling with the word),
+/// or its prefix is `xacro` whatever the URI.
+fn is_xacro(node: &roxmltree::Node<'_, '_>) -> bool {
+    node.tag_name().namespace().is_some_and(|ns| {
+        ns.to_ascii_lowercase().contains("xacro") || node.lookup_prefix(ns) == Some("xacro")
+    })
 }
 
-/// The index of an opening tag's `>` outside quotes (or the text's end).
-fn tag_end(b: &[u8], mut j: usize) -> usize {
-    let mut quote = None;
-    while j < b.len() {
-        match (quote, b[j]) {
-            (None, b'"' | b'\'') => quote = Some(b[j]),
-            (Some(q), c) if c == q => quote = None,
-            (None, b'>') => break,
-            _ => {}
-        }
-        j += 1;
-    }
-    j
+/// Refuses XML nested deeper than [`crate::limits::MAX_URDF_DEPTH`] before a parser sees it
+/// (the XML deserializer recurses per level, and a URDF is a few levels deep).
+pub(super) fn check_depth(text: &str) -> Result<()> {
+    crate::xml_depth::check(text, crate::limits::MAX_URDF_DEPTH, "URDF element nesting")
 }
 
 /// Refuses what xacro would still have to expand: an element in the xacro namespace
@@ -97,7 +50,7 @@ pub(super) fn check_expanded(text: &str) -> Result<()> {
     for node in doc.descendants().filter(roxmltree::Node::is_element) {
         let line = doc.text_pos_at(node.range().start).row;
         let tag = node.tag_name();
-        if tag.namespace().is_some_and(|ns| XACRO_NAMESPACES.contains(&ns)) {
+        if is_xacro(&node) {
             return Err(UrdfReason::Xacro {
                 element: format!("xacro:{}", tag.name()),
                 line,
@@ -135,6 +88,7 @@ fn name_at(text: &str, pos: roxmltree::TextPos) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Error;
 
     fn reason(text: &str) -> Option<UrdfReason> {
         match check_expanded(text) {
@@ -142,6 +96,33 @@ mod tests {
             Err(Error::Urdf { reason }) => Some(reason),
             Err(e) => panic!("{e}"),
         }
+    }
+
+    /// Any namespace URI that names xacro, or the `xacro` prefix on any URI, is xacro.
+    #[test]
+    fn every_xacro_namespace_and_the_prefix_are_recognised() {
+        for ns in [
+            "http://wiki.ros.org/xacro",
+            "https://github.com/ros/xacro",
+            "http://www.ros.org/wiki/Xacro",
+            "urn:example:macros",
+        ] {
+            let text = format!(
+                "<robot xmlns:xacro=\"{ns}\" name=\"r\">\n<link name=\"a\"/>\n<xacro:include filename=\"f.xacro\"/>\n</robot>"
+            );
+            assert_eq!(
+                reason(&text),
+                Some(UrdfReason::Xacro {
+                    element: "xacro:include".into(),
+                    line: 3
+                }),
+                "{ns}"
+            );
+        }
+        // Another prefix on another URI is not xacro.
+        let other =
+            "<robot xmlns:g=\"http://example.com/gazebo\" name=\"r\"><link name=\"a\"><g:x/></link></robot>";
+        assert_eq!(reason(other), None);
     }
 
     #[test]

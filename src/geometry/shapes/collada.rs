@@ -17,8 +17,15 @@ use std::collections::HashMap;
 
 /// How deep `<node>` and `<instance_node>` may nest.
 const MAX_NODE_DEPTH: usize = 64;
-/// Triangles one document may produce (instancing included).
-const MAX_TRIANGLES: usize = 1 << 24;
+/// Triangles one document may produce (instancing included), checked per instance before it
+/// is copied: with at most three vertices per triangle copied (an instance copies only the
+/// positions its triangles use), a document's triangles and vertices stay under about 100 MB.
+pub(crate) const MAX_TRIANGLES: usize = 1 << 20;
+/// Element nesting of COLLADA text, checked before the XML parser (which recurses per level)
+/// sees it: the node depth bound plus the document's own levels, with room to spare.
+const MAX_XML_DEPTH: usize = 256;
+/// The largest `offset` of a primitive's `<input>` (real files use a handful of inputs).
+const MAX_INPUT_OFFSET: usize = 1024;
 /// Nodes one document may visit (instancing included): a tree of empty instances cannot spin.
 const MAX_NODE_VISITS: usize = 1 << 20;
 
@@ -35,6 +42,7 @@ fn bad(reason: impl std::fmt::Display) -> Error {
 /// of range, or a document past the node depth or triangle bounds.
 pub(crate) fn read(bytes: &[u8]) -> Result<(Vec<Point3>, Vec<[u32; 3]>)> {
     let text = std::str::from_utf8(bytes).map_err(|e| bad(format!("not UTF-8: {e}")))?;
+    crate::xml_depth::check(text, MAX_XML_DEPTH, "COLLADA element nesting")?;
     let options = roxmltree::ParsingOptions {
         allow_dtd: false,
         nodes_limit: u32::MAX,
@@ -171,14 +179,18 @@ impl<'a, 'i> Reader<'_, 'a, 'i> {
             }
         };
         if self.triangles.len() + mesh.1.len() > MAX_TRIANGLES {
-            return Err(bad("more than 2^24 triangles"));
+            return Err(bad("more than 2^20 triangles"));
         }
         let base = self.vertices.len();
-        if base + mesh.0.len() > u32::MAX as usize {
-            return Err(bad("more than 2^32 vertices"));
+        if base + mesh.0.len() > 3 * MAX_TRIANGLES {
+            return Err(bad("more than 3 * 2^20 vertices"));
         }
         for p in &mesh.0 {
             let w = m * Vector4::new(p[0], p[1], p[2], 1.0);
+            if !V3::new(w.x, w.y, w.z).norm().is_finite() {
+                // A finite position can overflow under its nodes' transforms and <unit>.
+                return Err(bad("a vertex is not finite after its node transforms and <unit>"));
+            }
             self.vertices.push(Point3::new(w.x, w.y, w.z));
         }
         for t in &mesh.1 {
@@ -235,7 +247,20 @@ fn geometry<'a, 'i>(g: roxmltree::Node<'a, 'i>, r: &Reader<'_, 'a, 'i>) -> Resul
         let layout = Layout::of(prim, kind, r, &mut positions, &mut offset_of)?;
         layout.triangulate(prim, &mut triangles)?;
     }
-    Ok((positions, triangles))
+    // Only the positions the triangles use: an instance copies these, not a source's unused
+    // ones.
+    let mut map = vec![usize::MAX; positions.len()];
+    let mut used = Vec::new();
+    for t in &mut triangles {
+        for i in t.iter_mut() {
+            if map[*i] == usize::MAX {
+                map[*i] = used.len();
+                used.push(positions[*i]);
+            }
+            *i = map[*i];
+        }
+    }
+    Ok((used, triangles))
 }
 
 /// How a primitive's `<p>` indexes the mesh's positions: the stride of its interleaved
@@ -260,12 +285,25 @@ impl<'k> Layout<'k> {
         offset_of: &mut HashMap<roxmltree::NodeId, usize>,
     ) -> Result<Self> {
         let inputs: Vec<_> = prim.children().filter(|c| c.has_tag_name("input")).collect();
-        let offset = |i: &roxmltree::Node<'_, '_>| {
-            i.attribute("offset")
-                .and_then(|o| o.parse::<usize>().ok())
-                .unwrap_or(0)
+        let offset = |i: &roxmltree::Node<'_, '_>| -> Result<usize> {
+            match i.attribute("offset") {
+                None => Ok(0),
+                Some(o) => o
+                    .trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&o| o <= MAX_INPUT_OFFSET)
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "<{kind}>: input offset {o:?} is not in 0..={MAX_INPUT_OFFSET}"
+                        ))
+                    }),
+            }
         };
-        let stride = inputs.iter().map(offset).max().map_or(1, |m| m + 1);
+        let mut stride = 1;
+        for i in &inputs {
+            stride = stride.max(offset(i)? + 1);
+        }
         let vertex_input = inputs
             .iter()
             .find(|i| i.attribute("semantic") == Some("VERTEX"))
@@ -288,7 +326,7 @@ impl<'k> Layout<'k> {
         Ok(Self {
             kind,
             stride,
-            vertex_offset: offset(vertex_input),
+            vertex_offset: offset(vertex_input)?,
             base,
             count: positions.len() - base,
         })
@@ -297,8 +335,10 @@ impl<'k> Layout<'k> {
     /// The position index of polygon corner `k` of `<p>` list `p`.
     fn corner(&self, k: usize, p: &[usize]) -> Result<usize> {
         let kind = self.kind;
-        let i = *p
-            .get(k * self.stride + self.vertex_offset)
+        let i = *k
+            .checked_mul(self.stride)
+            .and_then(|j| j.checked_add(self.vertex_offset))
+            .and_then(|j| p.get(j))
             .ok_or_else(|| bad(format!("<{kind}>: <p> is too short")))?;
         if i >= self.count {
             return Err(bad(format!("<{kind}>: vertex {i} of {}", self.count)));
@@ -320,11 +360,13 @@ impl<'k> Layout<'k> {
                 for k in 1..n - 1 {
                     triangles.push([first, self.corner(at + k, p)?, self.corner(at + k + 1, p)?]);
                     if triangles.len() > MAX_TRIANGLES {
-                        return Err(bad("more than 2^24 triangles"));
+                        return Err(bad("more than 2^20 triangles"));
                     }
                 }
             }
-            at += n;
+            at = at
+                .checked_add(n)
+                .ok_or_else(|| bad(format!("<{}>: polygon sizes overflow", self.kind)))?;
         }
         Ok(())
     }
@@ -447,5 +489,76 @@ mod tests {
         ] {
             assert!(matches!(read(text.as_bytes()), Err(Error::InvalidShape { .. })), "{text}");
         }
+    }
+
+    /// `n` position triples (a fan around the origin) and one primitive `prim` over them.
+    fn mesh_doc(unit: &str, n: usize, prim: &str, nodes: &str) -> String {
+        let floats: String = (0..n).map(|k| format!("{} {} 0.5 ", k % 7, k % 5)).collect();
+        format!(
+            r##"<COLLADA><asset><unit meter="{unit}"/></asset>
+<library_geometries><geometry id="g"><mesh>
+<source id="p"><float_array id="pa" count="{c}">{floats}</float_array></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>{prim}
+</mesh></geometry></library_geometries>{nodes}</COLLADA>"##,
+            c = 3 * n
+        )
+    }
+
+    /// The fuzzer's cases: each a typed error (or a mesh) before memory or time is spent.
+    #[test]
+    fn hostile_documents_are_refused_before_they_cost() {
+        let invalid = |text: &str| matches!(read(text.as_bytes()), Err(Error::InvalidShape { .. }));
+        // An offset of u64::MAX made `max + 1` wrap to a zero stride (a division by zero).
+        let huge = r#"offset="18446744073709551615""#;
+        let tri = format!(
+            r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><input semantic="NORMAL" source="#n" {huge}/><p>0 1 2</p></triangles>"##
+        );
+        let poly = format!(
+            r##"<polygons count="1"><input semantic="VERTEX" source="#v" {huge}/><p>0 1 2</p></polygons>"##
+        );
+        assert!(invalid(&mesh_doc("1", 3, &tri, "")));
+        assert!(invalid(&mesh_doc("1", 3, &poly, "")));
+        assert!(invalid(&mesh_doc(
+            "1",
+            3,
+            &tri.replace(huge, r#"offset="x""#),
+            ""
+        )));
+        // Polygon sizes that overflow when summed.
+        let sizes = r##"<polylist count="2"><input semantic="VERTEX" source="#v" offset="0"/><vcount>1 18446744073709551615 3</vcount><p>0 1 2</p></polylist>"##;
+        assert!(invalid(&mesh_doc("1", 3, sizes, "")));
+        // 13 000 nested elements (about 90 KB) overflowed the parser's stack: refused unparsed.
+        let deep = format!(
+            "<COLLADA>{}{}</COLLADA>",
+            "<a>".repeat(13_000),
+            "</a>".repeat(13_000)
+        );
+        assert!(matches!(
+            read(deep.as_bytes()),
+            Err(Error::TooLarge {
+                size: 257,
+                limit: 256,
+                ..
+            })
+        ));
+        // A unit that overflows the positions.
+        let one = r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>"##;
+        assert!(read(mesh_doc("1", 3, one, "").as_bytes()).is_ok());
+        assert!(invalid(&mesh_doc("1.797e308", 3, one, "")));
+        // 20 000 positions, one triangle, 2^12 instances: each instance copies the three
+        // positions its triangle uses, not the 20 000.
+        let doubling = |levels: usize| {
+            format!(
+                r##"<library_nodes>{}<node id="l{levels}"><instance_geometry url="#g"/></node></library_nodes><library_visual_scenes><visual_scene id="s"><node><instance_node url="#l0"/></node></visual_scene></library_visual_scenes><scene><instance_visual_scene url="#s"/></scene>"##,
+                (0..levels).map(|k| format!(r##"<node id="l{k}"><instance_node url="#l{n}"/><instance_node url="#l{n}"/></node>"##, n = k + 1)).collect::<String>()
+            )
+        };
+        let (v, t) = read(mesh_doc("1", 20_000, one, &doubling(12)).as_bytes()).unwrap();
+        assert_eq!((v.len(), t.len()), (3 << 12, 1 << 12));
+        // 2^21 triangles from 16 KB (2^10 triangles, 2^11 instances): refused at the budget,
+        // instance by instance, before the copies past it are made.
+        let many = one.replace("<p>0 1 2</p>", &format!("<p>{}</p>", "0 1 2 ".repeat(1 << 10)));
+        let e = read(mesh_doc("1", 3, &many, &doubling(11)).as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("more than 2^20 triangles"), "{e}");
     }
 }

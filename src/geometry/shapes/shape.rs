@@ -170,8 +170,10 @@ impl Shape {
     /// # Errors
     /// Non-finite points, or points whose hull has no volume.
     pub fn convex_hull(points: &[Point3]) -> Result<Self> {
-        if points.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
-            return Err(bad("convex hull points must be finite"));
+        if points.iter().any(|p| !p.coords.norm().is_finite()) {
+            return Err(bad(
+                "convex hull points must be finite, with a finite distance to the origin",
+            ));
         }
         let pts: Vec<PVec> = points.iter().map(pv).collect();
         let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
@@ -182,10 +184,15 @@ impl Shape {
     /// A closed, consistently oriented triangle mesh (possibly non-convex).
     ///
     /// # Errors
-    /// Non-finite vertices, out-of-range indices, or a mesh parry refuses.
+    /// Non-finite vertices (or a vertex whose distance to the origin overflows), out-of-range
+    /// indices, or a mesh parry refuses.
     pub fn mesh(vertices: &[Point3], triangles: &[[u32; 3]]) -> Result<Self> {
-        if vertices.iter().any(|p| !p.coords.iter().all(|v| v.is_finite())) {
-            return Err(bad("mesh vertices must be finite"));
+        // A finite vertex whose length overflows (coordinates past 1e154) would give an
+        // infinite bounding radius.
+        if vertices.iter().any(|p| !p.coords.norm().is_finite()) {
+            return Err(bad(
+                "mesh vertices must be finite, with a finite distance to the origin",
+            ));
         }
         if triangles.iter().flatten().any(|&i| i as usize >= vertices.len()) {
             return Err(bad("mesh triangle index out of range"));
