@@ -397,6 +397,23 @@ fn meshes_load_from_obj_and_stl() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A sampled profile must span its solid: past its last knot it would hold its radius but
+/// not its slope (normals tilted, ranges of another function).
+#[test]
+fn a_sampled_profile_shorter_than_its_solid_is_refused() {
+    let s = vec![-0.3, -0.1, 0.1, 0.2];
+    let rho = vec![0.2, 0.1, 0.1, 0.15];
+    let p = Profile::from_samples(s.clone(), rho.clone()).unwrap();
+    assert!(matches!(
+        Shape::revolution(p.clone(), 0.3),
+        Err(forceflow::Error::InvalidShape { .. })
+    ));
+    assert!(Shape::revolution(p.clone(), 0.2).is_ok());
+    let mut wide = s;
+    wide[3] = 0.3 + 1e-15;
+    assert!(Shape::revolution(Profile::from_samples(wide, rho).unwrap(), 0.3).is_ok());
+}
+
 #[test]
 fn function_and_sampled_profiles_match_the_closed_form_tsuzumi() {
     let (r, big, h) = (0.1, paper::R, paper::TSUZUMI_HALF_LENGTH);

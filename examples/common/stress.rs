@@ -225,7 +225,11 @@ fn shape(g: &mut Gen) -> forceflow::Result<Shape> {
         14..=15 => Shape::cylinder(g.wild(0.3), g.wild(0.4)),
         16 => Shape::revolution(
             forceflow::geometry::Profile::from_samples(
-                (0..2 + g.below(6)).map(|k| -0.3 + 0.1 * k as Real).collect(),
+                {
+                    // Knots spanning the solid (a shorter profile is refused).
+                    let n = 2 + g.below(6);
+                    (0..n).map(|k| -0.3 + 0.6 * k as Real / (n - 1) as Real).collect()
+                },
                 (0..2 + g.below(6)).map(|_| g.wild(0.3)).collect(),
             )?,
             0.3,

@@ -172,6 +172,14 @@ impl Profile {
         }
     }
 
+    /// The first and last knots of a sampled profile (`None` for the other profiles).
+    pub(crate) fn knot_span(&self) -> Option<(Real, Real)> {
+        match &self.0 {
+            Repr::Samples { s, .. } => Some((s[0], s[s.len() - 1])),
+            _ => None,
+        }
+    }
+
     /// The smallest spacing of a sampled profile's knots (`None` for the other profiles): the
     /// scale of the features its interpolant can have.
     pub(crate) fn knot_spacing(&self) -> Option<Real> {

@@ -107,13 +107,23 @@ impl Shape {
     /// closed by flat end caps.
     ///
     /// # Errors
-    /// A half-length that is not positive and finite, or a profile that is negative or
-    /// non-finite somewhere on 257 evenly spaced samples.
+    /// A half-length that is not positive and finite, a profile that is negative or
+    /// non-finite somewhere on 257 evenly spaced samples, or a sampled profile whose knots do
+    /// not span `[-half_length, half_length]` (to `1e-12` of it: past its last knot a sampled
+    /// profile holds its radius but not its slope, so it would describe another surface).
     pub fn revolution(profile: Profile, half_length: Real) -> Result<Self> {
         if !(half_length.is_finite() && half_length > 0.0) {
             return Err(bad(format!(
                 "half-length {half_length} must be positive and finite"
             )));
+        }
+        if let Some((first, last)) = profile.knot_span() {
+            let slack = 1e-12 * half_length;
+            if first > -half_length + slack || last < half_length - slack {
+                return Err(bad(format!(
+                    "the profile's samples span [{first}, {last}], not the solid's [-{half_length}, {half_length}]"
+                )));
+            }
         }
         for k in 0..=256 {
             let s = -half_length + 2.0 * half_length * k as Real / 256.0;
