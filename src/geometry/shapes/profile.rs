@@ -151,8 +151,9 @@ impl Profile {
             min_step,
             concave: false,
         });
+        // The interpolant's own second derivative, unwidened: a flat piece is exactly flat.
         let concave = out
-            .ranges_on(-Real::MAX, Real::MAX)
+            .ranges(-Real::MAX, Real::MAX, false)
             .is_some_and(|r| r[2].1 <= 0.0);
         if let Repr::Samples { concave: c, .. } = &mut out.0 {
             *c = concave;
@@ -200,9 +201,15 @@ impl Profile {
     /// largest)`, in closed form: constant and tsuzumi exactly, a sampled profile per Hermite
     /// piece (its cubic's ends and critical points, its derivative's ends and vertex, its
     /// linear second derivative's ends; at a knot, where `rho''` jumps, both pieces' values);
-    /// `None` for a function profile. Up to rounding: the proofs of `queries/cover.rs` widen
-    /// them.
+    /// `None` for a function profile. A sampled profile's ranges are widened by a bound on the
+    /// rounding of [`Profile::eval`] at each piece's scale (the critical points found in the
+    /// stable form and polished); the proofs of `queries/cover.rs` widen them further.
     pub(crate) fn ranges_on(&self, lo: Real, hi: Real) -> Option<[(Real, Real); 3]> {
+        self.ranges(lo, hi, true)
+    }
+
+    /// [`Profile::ranges_on`], a sampled profile's pieces widened for rounding or not.
+    fn ranges(&self, lo: Real, hi: Real, widen: bool) -> Option<[(Real, Real); 3]> {
         let join = |a: (Real, Real), b: (Real, Real)| (a.0.min(b.0), a.1.max(b.1));
         match &self.0 {
             Repr::Constant { r } => Some([(*r, *r), (0.0, 0.0), (0.0, 0.0)]),
@@ -231,7 +238,7 @@ impl Profile {
                     if a > b {
                         break;
                     }
-                    let piece = self.hermite_ranges(k, a, b);
+                    let piece = self.hermite_ranges(k, a, b, widen);
                     out = Some(match out {
                         None => piece,
                         Some(o) => [join(o[0], piece[0]), join(o[1], piece[1]), join(o[2], piece[2])],
@@ -246,8 +253,9 @@ impl Profile {
     }
 
     /// [`Profile::ranges_on`] for Hermite piece `k` over `[a, b]`, the piece's parameter
-    /// clamped to it (`eval` holds the end values beyond the outer knots).
-    fn hermite_ranges(&self, k: usize, a: Real, b: Real) -> [(Real, Real); 3] {
+    /// clamped to it (`eval` holds the end values beyond the outer knots), widened for
+    /// rounding when `widen`.
+    fn hermite_ranges(&self, k: usize, a: Real, b: Real, widen: bool) -> [(Real, Real); 3] {
         let Repr::Samples {
             s: xs, rho, slope, ..
         } = &self.0
@@ -275,24 +283,44 @@ impl Profile {
                 *r = (r.0.min(x), r.1.max(x));
             }
         };
-        if qa.abs() <= 1e-14 * (qb.abs() + qc.abs()) {
-            if qb != 0.0 {
-                add(-qc / qb, &mut rho_r);
+        // The critical points in the stable form (no cancellation between `-qb` and the root
+        // of the discriminant: a nearly quadratic piece, `qa` near 0, keeps its root
+        // `qc / q`), each polished by one Newton step of `dv`; with `qa = 0` the form gives
+        // the linear root. Near a maximum `v` is flat, so what error remains in `t` is
+        // squared in the value.
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+            if q != 0.0 {
+                for t in [qc / q, q / qa] {
+                    let (d, dd) = (qa * t * t + qb * t + qc, 2.0 * qa * t + qb);
+                    let t = if dd != 0.0 && (d / dd).is_finite() {
+                        t - d / dd
+                    } else {
+                        t
+                    };
+                    add(t, &mut rho_r);
+                }
             }
-        } else {
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc >= 0.0 {
-                let sq = disc.sqrt();
-                add((-qb + sq) / (2.0 * qa), &mut rho_r);
-                add((-qb - sq) / (2.0 * qa), &mut rho_r);
-            }
+        }
+        if qa != 0.0 {
             let vertex = -qb / (2.0 * qa);
             if inside(vertex) {
                 let x = dv(vertex);
                 d1 = (d1.0.min(x), d1.1.max(x));
             }
         }
-        [rho_r, d1, d2]
+        // Rounding: `eval` sums four terms bounded by `|r0| + |r1| + |m0| + |m1|` (the Hermite
+        // basis is bounded by 1) in about twenty operations; the derivatives likewise at their
+        // scales. Each range is widened by 32 units of rounding at its scale.
+        let w = if widen { 32.0 * Real::EPSILON } else { 0.0 };
+        let scale = r0.abs() + r1.abs() + m0.abs() + m1.abs();
+        let widen = |r: (Real, Real), by: Real| (r.0 - by, r.1 + by);
+        [
+            widen(rho_r, w * scale),
+            widen(d1, w * 6.0 * scale / hk),
+            widen(d2, w * 12.0 * scale / (hk * hk)),
+        ]
     }
 
     /// `(rho(s), rho'(s))`.
@@ -355,6 +383,81 @@ mod tests {
         assert!(Profile::from_samples(vec![0.0], vec![1.0]).is_err());
         assert!(Profile::constant(-1.0).is_err());
         assert!(Profile::tsuzumi(0.1, 0.2, 0.0).is_err());
+    }
+
+    /// A nearly quadratic piece (CAD data at 12 to 14 digits): the textbook quadratic formula
+    /// lost the critical point to cancellation and claimed 0.04622651031063160 m, 1.1e-7 m
+    /// below the true maximum.
+    #[test]
+    fn a_nearly_quadratic_piece_has_its_maximum_enclosed() {
+        let p = Profile::from_samples(
+            vec![-0.03, -0.01, 0.01, 0.03],
+            vec![
+                0.029712698323548718,
+                0.044391741860701946,
+                0.044391741860701946,
+                0.029712698323548885,
+            ],
+        )
+        .unwrap();
+        let truth = 0.04622662230284609;
+        let [rho, _, _] = p.ranges_on(-0.01, 0.01).unwrap();
+        assert!(rho.1 >= truth, "{} < {truth}", rho.1);
+        assert!(rho.1 <= truth + 1e-15, "{} >> {truth}", rho.1);
+    }
+
+    /// Every value, slope and curvature `eval` gives at 4001 points of a random interval lies
+    /// in the interval's ranges, on adversarial sampled profiles: nearly quadratic pieces
+    /// (12-digit data around a parabola), nearly flat ones, spikes, and radii near the axis.
+    #[test]
+    fn ranges_enclose_dense_evaluation_on_adversarial_profiles() {
+        use proptest::prelude::*;
+        let mut runner = proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+            cases: 256,
+            ..Default::default()
+        });
+        let strategy = (3usize..9, 0usize..4, any::<u64>(), 0.0f64..1.0, 0.0f64..1.0);
+        runner
+            .run(&strategy, |(n, kind, seed, u, v)| {
+                let mut next = crate::math::uniform(seed | 1);
+                let s: Vec<Real> = (0..n)
+                    .map(|k| -0.03 + 0.06 * k as Real / (n - 1) as Real)
+                    .collect();
+                let rho: Vec<Real> = s
+                    .iter()
+                    .map(|&x| {
+                        let noise = next() - 0.5;
+                        match kind {
+                            // A parabola rounded to 12 digits.
+                            0 => ((0.045 - 17.0 * x * x) * 1e12).round() / 1e12,
+                            // Nearly flat, 1e-13 ripples.
+                            1 => 0.04 + 1e-13 * noise,
+                            // Random radii.
+                            2 => 0.05 * next(),
+                            // Near the axis.
+                            _ => 1e-9 * next() + 1e-12 * noise.abs(),
+                        }
+                    })
+                    .collect();
+                let p = Profile::from_samples(s, rho).unwrap();
+                let (lo, hi) = {
+                    let (a, b) = (-0.035 + 0.07 * u, -0.035 + 0.07 * v);
+                    (a.min(b), a.max(b))
+                };
+                let r = p.ranges_on(lo, hi).unwrap();
+                for i in 0..=4000 {
+                    let x = lo + (hi - lo) * i as Real / 4000.0;
+                    let (v, dv) = p.eval(x);
+                    prop_assert!(r[0].0 <= v && v <= r[0].1, "rho({x}) = {v} outside {:?}", r[0]);
+                    prop_assert!(
+                        r[1].0 <= dv && dv <= r[1].1,
+                        "rho'({x}) = {dv} outside {:?}",
+                        r[1]
+                    );
+                }
+                Ok(())
+            })
+            .unwrap();
     }
 
     /// The closed-form largest radius against a dense scan (never below it, and within
