@@ -317,21 +317,31 @@ impl SnapshotFinger {
 /// The JSON report of Phi's twelve extremes printed by the `phi_extremes` example:
 /// `{"status": "bounded" | "unbounded" | "infeasible" | "undetermined" | "solver_trouble",
 /// "force_min": [..],
-/// "force_max": [..], "moment_min": [..], "moment_max": [..]}` with `null` for an infinite side;
-/// the arrays are absent when infeasible, and `"detail"` names the trouble.
+/// "force_max": [..], "moment_min": [..], "moment_max": [..], "accuracy": "full" | "reduced",
+/// "gap": g}` with `null` for an infinite side; `gap` is [`crate::wrench::Extremes::gap`]. The
+/// arrays are absent when infeasible, and `"detail"` names the trouble. Extremes reached only
+/// at reduced accuracy are no verdict: their status is `"undetermined"` (the values are
+/// given, with `"accuracy": "reduced"` and a `"detail"`).
 #[must_use]
 pub fn extremes_report(outcome: &crate::wrench::PhiOutcome) -> serde_json::Value {
-    use crate::wrench::PhiOutcome;
+    use crate::wrench::{Accuracy, PhiOutcome};
     use serde_json::json;
     let arrays = |e: &crate::wrench::Extremes, status: &str| {
         let side = |b: &[crate::wrench::Bound]| b.iter().map(|x| x.finite()).collect::<Vec<_>>();
-        json!({
-            "status": status,
+        let full = e.accuracy == Accuracy::Full;
+        let mut v = json!({
+            "status": if full { status } else { "undetermined" },
             "force_min": side(&e.min[..3]),
             "force_max": side(&e.max[..3]),
             "moment_min": side(&e.min[3..]),
             "moment_max": side(&e.max[3..]),
-        })
+            "accuracy": if full { "full" } else { "reduced" },
+            "gap": e.gap,
+        });
+        if !full {
+            v["detail"] = json!(format!("{status} at reduced accuracy"));
+        }
+        v
     };
     match outcome {
         PhiOutcome::Bounded(e) => arrays(e, "bounded"),

@@ -235,3 +235,26 @@ fn shipped_snapshots_evaluate_as_documented() {
         assert_eq!(reference["status"], status, "{file}");
     }
 }
+
+/// The extremes report carries the accuracy and the gap, and extremes reached only at reduced
+/// accuracy are undetermined, their values given.
+#[test]
+fn the_extremes_report_carries_accuracy_and_gap() {
+    use forceflow::wrench::{Accuracy, Bound, Extremes, PhiOutcome};
+    let e = |accuracy| Extremes {
+        min: [Bound::Finite(-1.0); 6],
+        max: [Bound::Finite(2.0); 6],
+        accuracy,
+        gap: 1e-9,
+    };
+    let full = extremes_report(&PhiOutcome::Bounded(e(Accuracy::Full)));
+    assert_eq!(full["status"], "bounded");
+    assert_eq!(full["accuracy"], "full");
+    assert_eq!(full["gap"], 1e-9);
+    assert!(full.get("detail").is_none());
+    let reduced = extremes_report(&PhiOutcome::Unbounded(e(Accuracy::Reduced)));
+    assert_eq!(reduced["status"], "undetermined");
+    assert_eq!(reduced["accuracy"], "reduced");
+    assert_eq!(reduced["detail"], "unbounded at reduced accuracy");
+    assert_eq!(reduced["force_max"], serde_json::json!([2.0, 2.0, 2.0]));
+}

@@ -397,7 +397,9 @@ impl PyPhi {
 
     /// Phi's twelve axis extremes as a dict, equal to the `phi_extremes` tool's JSON:
     /// `status` (`bounded`, `unbounded`, `infeasible`, `undetermined`, `solver_trouble`),
-    /// `force_min`, `force_max`, `moment_min`, `moment_max` (`None` for an infinite side).
+    /// `force_min`, `force_max`, `moment_min`, `moment_max` (`None` for an infinite side),
+    /// `accuracy` (`full`, `reduced`: then the status is `undetermined`) and `gap` (the largest
+    /// solver gap among the finite extremes).
     fn extremes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = self.extremes_json(py)?;
         py.import("json")?.call_method1("loads", (text,))
