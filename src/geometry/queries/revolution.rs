@@ -351,6 +351,16 @@ enum Proof {
 }
 
 /// The solid of revolution and one segment, for the proofs.
+/// An end cap within reach of a segment, against the minima found.
+enum CapState {
+    /// Its minimum along the segment is listed (or it is proven beyond reach).
+    Listed,
+    /// Its minimum `(t, NaN, squared distance)` is within reach and not listed.
+    Missing((Real, Real, Real)),
+    /// Neither: its least value found is beyond reach, its lower bound not.
+    Unknown,
+}
+
 struct Prover<'p> {
     profile: &'p Profile,
     h: Real,
@@ -411,9 +421,11 @@ impl Prover<'_> {
         (sq - side).powi(2) + (rq - rim).max(0.0).powi(2)
     }
 
-    /// The least of [`Prover::cap_sq`] over the segment (golden-section search of a convex
-    /// function, to rounding): an upper value of the minimum, never below it.
-    fn cap_least(&self, side: Real) -> Real {
+    /// The least of [`Prover::cap_sq`] over the segment, where, and a lower bound of it: a
+    /// golden-section search of the convex function gives the least value found (an upper
+    /// value of the minimum) at `t0`, and its tangent there (`g(t) >= g(t0) + g'(t0) (t - t0)`)
+    /// the lower bound over `[0, 1]`, both to rounding.
+    fn cap_least(&self, side: Real) -> (Real, Real, Real) {
         const G: Real = 0.618_033_988_749_894_9;
         let (mut lo, mut hi) = (0.0, 1.0);
         let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
@@ -431,9 +443,42 @@ impl Prover<'_> {
                 f2 = self.cap_sq(side, x2);
             }
         }
-        [f1, f2, self.cap_sq(side, 0.0), self.cap_sq(side, 1.0)]
-            .into_iter()
-            .fold(Real::INFINITY, Real::min)
+        let (t0, least) = [
+            (x1, f1),
+            (x2, f2),
+            (0.0, self.cap_sq(side, 0.0)),
+            (1.0, self.cap_sq(side, 1.0)),
+        ]
+        .into_iter()
+        .fold((0.0, Real::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+        let rim = if side < 0.0 { self.rims.0 } else { self.rims.1 };
+        let (sq, rq, ds, dr) = self.m.at(t0);
+        let slope = 2.0 * (sq - side) * ds + 2.0 * (rq - rim).max(0.0) * dr;
+        let lower = least + (slope * (0.0 - t0)).min(slope * (1.0 - t0));
+        (t0, least, lower)
+    }
+
+    /// Whether the end cap at `side` has its minimum along the segment among `found` within
+    /// reach `tau2` ([`CapState`]).
+    fn cap_state(&self, side: Real, found: &[(Real, Real, Real)], tau2: Real) -> CapState {
+        let (t0, least, lower) = self.cap_least(side);
+        if (lower.max(0.0).sqrt() - self.slack()).max(0.0).powi(2) > tau2 {
+            // The cap's distance, a convex function, stays beyond reach.
+            return CapState::Listed;
+        }
+        let listed = found.iter().any(|m| {
+            let (sq, _, _, _) = self.m.at(m.0);
+            let near_side = (sq - side).abs() <= (sq + side).abs();
+            (m.1.is_nan() && near_side)
+                || (m.1 == side && self.cap_sq(side, m.0).sqrt() <= least.sqrt() + self.slack())
+        });
+        if listed {
+            CapState::Listed
+        } else if least <= tau2 {
+            CapState::Missing((t0, Real::NAN, least))
+        } else {
+            CapState::Unknown
+        }
     }
 
     /// A lateral minimum as a minimum of the solid: its squared distance the lesser of its own
@@ -689,20 +734,26 @@ pub(crate) fn proven_minima(
                 // A cap within reach: its one minimum along the segment (a convex distance)
                 // must be among those found: a cap minimum on its side, or a lateral minimum
                 // on its rim that minimizes the cap's distance too (the rim belongs to both).
+                // One that is not is added, and the proof runs again around it.
                 let caps = p.caps((-h, h));
-                let listed = |side: Real| {
-                    let least = p.cap_least(side);
-                    found.iter().any(|m| {
-                        let (sq, _, _, _) = p.m.at(m.0);
-                        let near_side = (sq - side).abs() <= (sq + side).abs();
-                        (m.1.is_nan() && near_side)
-                            || (m.1 == side && p.cap_sq(side, m.0).sqrt() <= least.sqrt() + p.slack())
-                    })
-                };
-                let ok = [(-h, caps[0]), (h, caps[1])]
-                    .iter()
-                    .all(|&(side, lb)| lb > tau2 || listed(side));
-                return ok.then_some(found);
+                let mut added = false;
+                for (side, lb) in [(-h, caps[0]), (h, caps[1])] {
+                    if lb > tau2 {
+                        continue;
+                    }
+                    match p.cap_state(side, &found, tau2) {
+                        CapState::Listed => {}
+                        CapState::Missing(m) => {
+                            known.push(p.known((m.0, m.1)));
+                            found.push(m);
+                            added = true;
+                        }
+                        CapState::Unknown => return None,
+                    }
+                }
+                if !added {
+                    return Some(found);
+                }
             }
             Proof::Missed(m) => {
                 known.push(m);
