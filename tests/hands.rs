@@ -708,7 +708,44 @@ fn grasp_tool_on_the_three_shipped_hands() {
         "--p-g=0.02,0.04,-0.22".into(),
     ]);
     assert_eq!(a.code, 0, "{}", a.stderr);
-    assert_eq!(a.stdout, b.stdout);
+    let mut a_json: serde_json::Value = serde_json::from_str(&a.stdout).unwrap();
+    let posture = a_json
+        .as_object_mut()
+        .unwrap()
+        .remove("posture")
+        .expect("the posture block");
+    assert_eq!(
+        a_json,
+        serde_json::from_str::<serde_json::Value>(&b.stdout).unwrap()
+    );
+    // The posture block is the closing's: its angles rebuild the same snapshot at given angles.
+    let angles: Vec<String> = posture["actuator_angles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| format!("{:?}", v.as_f64().unwrap()))
+        .collect();
+    assert_eq!(posture["actuator_names"][0], "f0_j0");
+    assert_eq!(posture["by_name"]["f2_j1"], posture["actuator_angles"][5]);
+    let again = grasp(&format!(
+        "--hand $H/paper_hand.urdf --object tsuzumi:0.1 --p-g=0.02,0.04,-0.22 --torques=0.5,0.1,0.5,0.1,0.5,0.1 --angles={}",
+        angles.join(",")
+    ));
+    assert_eq!(again.code, 0, "{}", again.stderr);
+    let again: serde_json::Value = serde_json::from_str(&again.stdout).unwrap();
+    assert_eq!(again["posture"], posture);
+    assert_eq!(again["fingers"].as_array().unwrap().len(), 3);
+    for (f, g) in again["fingers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(a_json["fingers"].as_array().unwrap())
+    {
+        assert_eq!(
+            f["contacts"].as_array().unwrap().len(),
+            g["contacts"].as_array().unwrap().len()
+        );
+    }
     // Outside U_G is a verdict, not an error.
     let out = grasp(
         "--hand $H/paper_hand.urdf --object sphere:0.2 --p-g=0,0,-0.1 --torques=0.5,0.1,0.5,0.1,0.5,0.1",

@@ -17,10 +17,13 @@ import numpy.typing as npt
 
 from . import _forceflow
 from ._errors import (
+    FileError,
     ForceflowError,
     InternalError,
     InvalidInputError,
     MeshError,
+    MeshFileNotFoundError,
+    MissingFileError,
     NumericalError,
     PenetrationError,
     TooLargeError,
@@ -43,11 +46,14 @@ from ._forceflow import (
 __all__ = [
     "STATUS",
     "Diagram",
+    "FileError",
     "ForceflowError",
     "Hand",
     "InternalError",
     "InvalidInputError",
     "MeshError",
+    "MeshFileNotFoundError",
+    "MissingFileError",
     "NumericalError",
     "Object",
     "Outside",
@@ -71,15 +77,8 @@ __all__ = [
 ]
 
 #: The status codes of ``score_grasps`` (per grasp) and ``sliding_test`` (per axis).
-STATUS: Dict[str, int] = {
-    "ok": 0,
-    "outside": 1,
-    "penetration": 2,
-    "infeasible": 3,
-    "unbounded": 4,
-    "undetermined": 5,
-    "error": 6,
-}
+#: Written once, in Rust (``STATUS_NAMES`` of the native module).
+STATUS: Dict[str, int] = {name: code for code, name in enumerate(_forceflow.STATUS_NAMES)}
 
 
 def phi_extremes(snapshot_json: str) -> Dict[str, Any]:
@@ -177,15 +176,19 @@ def score_grasps(
     axes: str = "xyz",
     tolerance: Optional[float] = None,
     threads: Optional[int] = None,
-) -> Dict[str, npt.NDArray[Any]]:
+    errors: bool = False,
+) -> Dict[str, Any]:
     """Theorem 1 for ``N`` grasps at once, on all cores with the GIL released.
 
     ``object_index`` ``(N,)`` indexes ``objects``; ``poses`` ``(N, 6)`` is x, y, z, roll,
     pitch, yaw of the object in the hand frame; ``angles`` and ``torques`` are ``(N,
     actuators)``. Returns ``status`` ``(N,)`` int8 (:data:`STATUS`), ``slides`` ``(N, k)``
     int8, ``min_min`` and ``max_max`` ``(N, k)`` float64 (NaN without a verdict) and
-    ``contacts`` ``(N,)`` int32, ``k = len(axes)``. A bad row is a code in its row; the
-    result is the same for any ``threads``.
+    ``contacts`` ``(N,)`` int32, ``k = len(axes)``. A bad row is a code in its row (a
+    nearest-point proof that failed is ``undetermined``, never a posture without the
+    contact); with ``errors=True`` the list ``errors`` holds each row's reason (empty for
+    ``ok``). The inputs are copied before the GIL is released; the result is the same for any
+    ``threads``.
     """
     index = np.ascontiguousarray(object_index, dtype=np.int64)
     if index.ndim != 1:
@@ -203,6 +206,7 @@ def score_grasps(
         axes,
         tolerance,
         threads,
+        errors,
     )
 
 

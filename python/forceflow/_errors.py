@@ -30,6 +30,18 @@ class TooLargeError(InvalidInputError):
     """An input past a documented size limit, refused before memory is spent on it."""
 
 
+class FileError(ForceflowError, OSError):
+    """An input file that cannot be read: an I/O error (the message names the file)."""
+
+
+class MissingFileError(FileError, FileNotFoundError):
+    """An input file (a URDF, a mesh, a joint state) that does not exist."""
+
+
+class MeshFileNotFoundError(MeshError, FileNotFoundError):
+    """A mesh file (given, or named by a URDF) that does not exist."""
+
+
 class NumericalError(ForceflowError, ArithmeticError):
     """A computation came out NaN where a number was required; the message names where."""
 

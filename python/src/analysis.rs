@@ -384,14 +384,17 @@ impl PyPhi {
 
     /// Phi of a snapshot (JSON text, `docs/formats.md`).
     #[staticmethod]
-    fn from_snapshot(snapshot_json: &str) -> PyResult<Self> {
+    fn from_snapshot(py: Python<'_>, snapshot_json: &str) -> PyResult<Self> {
         guard(|| {
-            let state = Snapshot::from_json(snapshot_json)
-                .and_then(|s| s.to_state())
+            // Parsing (up to 64 MB of text) and assembly without the GIL.
+            let phi = py
+                .detach(|| {
+                    Snapshot::from_json(snapshot_json)
+                        .and_then(|s| s.to_state())
+                        .and_then(|state| Phi::new(&state))
+                })
                 .map_err(to_py)?;
-            Ok(Self {
-                phi: Phi::new(&state).map_err(to_py)?,
-            })
+            Ok(Self { phi })
         })
     }
 
@@ -479,11 +482,11 @@ impl PyPhi {
 #[pyfunction]
 pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String> {
     guard(|| {
-        let state = Snapshot::from_json(snapshot_json)
-            .and_then(|s| s.to_state())
-            .map_err(to_py)?;
         py.detach(|| {
-            Phi::new(&state).map(|phi| forceflow::snapshot::extremes_report(&phi.extremes()).to_string())
+            Snapshot::from_json(snapshot_json)
+                .and_then(|s| s.to_state())
+                .and_then(|state| Phi::new(&state))
+                .map(|phi| forceflow::snapshot::extremes_report(&phi.extremes()).to_string())
         })
         .map_err(to_py)
     })

@@ -27,7 +27,10 @@ pub fn raise(name: &str, message: impl Into<String>) -> PyErr {
 pub fn class_of(e: &Error) -> &'static str {
     match e {
         Error::Urdf { .. } | Error::UnsupportedJoint { .. } => "UrdfError",
+        Error::Mesh { reason, .. } if *reason == "file not found" => "MeshFileNotFoundError",
         Error::Mesh { .. } => "MeshError",
+        Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => "MissingFileError",
+        Error::Io(_) => "FileError",
         Error::Penetration { .. } | Error::CrossesPalm { .. } => "PenetrationError",
         Error::TooLarge { .. } => "TooLargeError",
         Error::NumericalFailure { .. } => "NumericalError",

@@ -33,5 +33,6 @@ fn _forceflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pipes::transition_report_json, m)?)?;
     m.add_function(wrap_pyfunction!(pipes::synthesize_json, m)?)?;
     m.add_function(wrap_pyfunction!(tools::paper_torques, m)?)?;
+    m.add("STATUS_NAMES", analysis::code::NAMES.to_vec())?;
     Ok(())
 }

@@ -43,6 +43,7 @@ impl PyHand {
     #[staticmethod]
     #[pyo3(signature = (path, palm=None, palm_normal=None, mesh_dir=None))]
     fn from_urdf(
+        py: Python<'_>,
         path: PathBuf,
         palm: Option<String>,
         palm_normal: Option<[Real; 3]>,
@@ -55,7 +56,10 @@ impl PyHand {
                 mesh_dir,
                 ..Default::default()
             };
-            let h = forceflow::urdf::hand_from_urdf_file(&path, &options).map_err(to_py)?;
+            // Reading and parsing (the URDF and its meshes) without the GIL.
+            let h = py
+                .detach(|| forceflow::urdf::hand_from_urdf_file(&path, &options))
+                .map_err(to_py)?;
             Ok(Self {
                 urdf: Arc::new(h),
                 name: path
@@ -255,6 +259,7 @@ impl PyObject_ {
     #[staticmethod]
     #[pyo3(signature = (path_or_vertices, triangles=None, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
     fn mesh(
+        py: Python<'_>,
         path_or_vertices: &Bound<'_, PyAny>,
         triangles: Option<&Bound<'_, PyAny>>,
         position: [Real; 3],
@@ -269,7 +274,7 @@ impl PyObject_ {
             }
             let spec = format!("mesh:{}", path.display());
             return placed(
-                guard(|| Ok(Shape::from_mesh_file(&path)))?,
+                guard(|| Ok(py.detach(|| Shape::from_mesh_file(&path))))?,
                 spec,
                 position,
                 rpy,

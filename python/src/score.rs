@@ -31,17 +31,25 @@ pub struct Row {
     pub max_max: Vec<Real>,
     /// Contacts of the posture (0 when there is none).
     pub contacts: u32,
+    /// Why the row has no verdict (an error's or a panic's text), empty otherwise.
+    pub error: String,
 }
 
 impl Row {
-    fn failed(status: i8, axes: usize) -> Self {
+    fn failed(status: i8, axes: usize, error: impl Into<String>) -> Self {
         Self {
             status,
             slides: vec![0; axes],
             min_min: vec![Real::NAN; axes],
             max_max: vec![Real::NAN; axes],
             contacts: 0,
+            error: error.into(),
         }
+    }
+
+    /// A row stopped by `e`.
+    fn stopped(e: &Error, axes: usize) -> Self {
+        Self::failed(error_code(e), axes, e.to_string())
     }
 }
 
@@ -57,11 +65,13 @@ fn worst_status(codes: impl Iterator<Item = i8>) -> i8 {
     codes.max_by_key(|&c| rank(c)).unwrap_or(code::OK)
 }
 
-/// The status of a row that stops at an error.
+/// The status of a row that stops at an error: a proof or query that failed (no verdict
+/// either way) is undetermined, bad input an error.
 fn error_code(e: &Error) -> i8 {
     match e {
         Error::Penetration { .. } => code::PENETRATION,
         Error::CrossesPalm { .. } => code::OUTSIDE,
+        Error::NumericalFailure { .. } => code::UNDETERMINED,
         _ => code::ERROR,
     }
 }
@@ -101,10 +111,10 @@ impl Batch<'_> {
     ) -> Row {
         let axes = self.dirs.len();
         let Some(obj) = usize::try_from(index).ok().and_then(|i| self.objects.get(i)) else {
-            return Row::failed(code::ERROR, axes);
+            return Row::failed(code::ERROR, axes, format!("object index {index} of {}", self.objects.len()));
         };
         if !pose.iter().all(|x| x.is_finite()) {
-            return Row::failed(code::ERROR, axes);
+            return Row::failed(code::ERROR, axes, "the pose is not finite");
         }
         let p = pose_of([pose[0], pose[1], pose[2]], [pose[3], pose[4], pose[5]]);
         let obj = obj.placed(&Point3::from(p.translation.vector), &p.rotation);
@@ -123,7 +133,7 @@ impl Batch<'_> {
         });
         let posture = match posture {
             Ok(p) => p,
-            Err(e) => return Row::failed(error_code(&e), axes),
+            Err(e) => return Row::stopped(&e, axes),
         };
         let contacts = posture.contacts.iter().map(Vec::len).sum::<usize>() + posture.palm.len();
         let state = match GraspState::for_hand(
@@ -135,7 +145,7 @@ impl Batch<'_> {
             obj.center_of_gravity(),
         ) {
             Ok(s) => s,
-            Err(e) => return Row::failed(error_code(&e), axes),
+            Err(e) => return Row::stopped(&e, axes),
         };
         let phi = match &mut scratch.phi {
             Some(phi) => phi.rebuild(&state).map(|()| &*phi),
@@ -145,7 +155,7 @@ impl Batch<'_> {
             Ok(phi) => phi,
             Err(e) => {
                 scratch.phi = None;
-                return Row::failed(error_code(&e), axes);
+                return Row::stopped(&e, axes);
             }
         };
         let t = &mut scratch.theorem1;
@@ -153,7 +163,13 @@ impl Batch<'_> {
         t.add(phi, Method::Auto);
         let per_axis: Vec<(i8, i8, Real, Real)> = t.outcomes().iter().map(axis_result).collect();
         let status = worst_status(per_axis.iter().map(|a| a.0));
+        let error = if status == code::OK {
+            String::new()
+        } else {
+            code::name(status).to_string()
+        };
         Row {
+            error,
             status,
             slides: per_axis.iter().map(|a| a.1).collect(),
             min_min: per_axis.iter().map(|a| a.2).collect(),
@@ -180,10 +196,9 @@ impl Batch<'_> {
                     self.score(scratch, index[i], poses.row(i), angles.row(i), torques.row(i))
                 }))
                 .unwrap_or_else(|p| {
-                    let _ = panic_text(&*p);
                     // The scratch may be half-written: start the next row afresh.
                     *scratch = Scratch::default();
-                    Row::failed(code::ERROR, axes)
+                    Row::failed(code::ERROR, axes, format!("internal error (please report): {}", panic_text(&*p)))
                 })
             })
             .collect()
@@ -193,9 +208,10 @@ impl Batch<'_> {
 /// Scores `N` grasps: `object_index` `(N,)` into `objects`, `poses` `(N, 6)` (x, y, z, roll,
 /// pitch, yaw of the object in the hand frame), `angles` and `torques` `(N, actuators)`.
 /// Returns a dict of arrays: `status` `(N,)` int8, `slides` `(N, k)` int8, `min_min` and
-/// `max_max` `(N, k)` float64 (`k` axes), `contacts` `(N,)` int32.
+/// `max_max` `(N, k)` float64 (`k` axes), `contacts` `(N,)` int32, and with `errors` a list
+/// `errors` of `N` strings (why each row has no verdict; empty for `ok`).
 #[pyfunction]
-#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None))]
+#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None, errors=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn score_grasps<'py>(
     py: Python<'py>,
@@ -211,6 +227,7 @@ pub fn score_grasps<'py>(
     axes: &str,
     tolerance: Option<Real>,
     threads: Option<usize>,
+    errors: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let n = object_index.len();
@@ -242,12 +259,14 @@ pub fn score_grasps<'py>(
             dirs: directions(axes)?,
             tolerance,
         };
+        // Owned copies: another Python thread may write the arrays once the GIL is released.
         let (index, poses, angles, torques) = (
-            object_index.as_array(),
-            poses.as_array(),
-            angles.as_array(),
-            torques.as_array(),
+            object_index.as_array().to_owned(),
+            poses.as_array().to_owned(),
+            angles.as_array().to_owned(),
+            torques.as_array().to_owned(),
         );
+        let (index, poses, angles, torques) = (index.view(), poses.view(), angles.view(), torques.view());
         let rows = py.detach(|| match threads {
             None => Ok(batch.score_all(index, poses, angles, torques)),
             Some(t) => rayon::ThreadPoolBuilder::new()
@@ -273,6 +292,9 @@ pub fn score_grasps<'py>(
             "contacts",
             Array1::from_iter(rows.iter().map(|r| r.contacts as i32)).into_pyarray(py),
         )?;
+        if errors {
+            out.set_item("errors", rows.iter().map(|r| r.error.as_str()).collect::<Vec<_>>())?;
+        }
         Ok(out)
     })
 }

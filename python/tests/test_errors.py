@@ -28,8 +28,14 @@ def test_urdf_errors(tmp_path: Path) -> None:
     xacro.write_text("<robot name='x' xmlns:xacro='http://ros.org/wiki/xacro'><xacro:macro name='m'/></robot>")
     with pytest.raises(ff.UrdfError, match="xacro"):
         ff.Hand.from_urdf(str(xacro))
-    with pytest.raises(ff.InvalidInputError, match="I/O"):
+    # I/O errors are OSError subclasses: a missing file is a FileNotFoundError.
+    with pytest.raises(FileNotFoundError, match="I/O"):
         ff.Hand.from_urdf(str(tmp_path / "missing.urdf"))
+    with pytest.raises(ff.MissingFileError):
+        ff.Hand.from_urdf(str(tmp_path / "missing.urdf"))
+    assert issubclass(ff.FileError, OSError) and issubclass(ff.MissingFileError, ff.ForceflowError)
+    with pytest.raises(ff.FileError):
+        ff.Hand.from_urdf(str(tmp_path))
     with pytest.raises(ff.UrdfError, match="palm"):
         ff.Hand.from_urdf(str(HANDS / "bh8_class.urdf"), palm="no_such_link")
     with pytest.raises(ff.InvalidInputError):
@@ -38,6 +44,8 @@ def test_urdf_errors(tmp_path: Path) -> None:
 
 def test_mesh_errors(tmp_path: Path) -> None:
     with pytest.raises(ff.MeshError):
+        ff.Object.mesh(str(tmp_path / "missing.stl"))
+    with pytest.raises(FileNotFoundError):
         ff.Object.mesh(str(tmp_path / "missing.stl"))
     junk = tmp_path / "junk.stl"
     junk.write_bytes(b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n")
