@@ -12,6 +12,12 @@ import forceflow as ff
 from conftest import DATA, HANDS
 
 
+def test_status_codes_are_the_documented_ones() -> None:
+    # docs/python.md's table, written once in Rust.
+    assert ff.STATUS == {"ok": 0, "outside": 1, "penetration": 2, "infeasible": 3, "unbounded": 4,
+                         "undetermined": 5, "error": 6}
+
+
 def test_hierarchy() -> None:
     for e in (ff.InvalidInputError, ff.UrdfError, ff.MeshError, ff.PenetrationError, ff.TooLargeError,
               ff.NumericalError, ff.InternalError):

@@ -46,6 +46,8 @@ def single(hand: ff.Hand, obj: ff.Object, pose: np.ndarray, q: np.ndarray, t: np
     except ff.PenetrationError as e:
         code = S["outside"] if "palm" in str(e) else S["penetration"]
         return code, [0, 0, 0], [np.nan] * 3, [np.nan] * 3, 0
+    except ff.NumericalError:
+        return S["undetermined"], [0, 0, 0], [np.nan] * 3, [np.nan] * 3, 0
     except ff.ForceflowError:
         return S["error"], [0, 0, 0], [np.nan] * 3, [np.nan] * 3, 0
     try:
@@ -80,6 +82,16 @@ def test_score_grasps_equals_single_calls() -> None:
         assert out["contacts"][i] == ref[4], i
     for k in (3, 5, bad_torque):
         assert out["status"][k] == S["error"]
+    # With errors=True, each row's reason: empty exactly for the verdicts, the cause otherwise.
+    why = ff.score_grasps(hand, objects, idx, poses, angles, torques, errors=True)
+    assert set(why) == set(out) | {"errors"}
+    np.testing.assert_array_equal(why["status"], out["status"])
+    assert len(why["errors"]) == 400
+    for i, e in enumerate(why["errors"]):
+        assert (e == "") == (out["status"][i] == S["ok"]), (i, e)
+    assert "object index 9" in why["errors"][5]
+    assert "finite" in why["errors"][3].lower() or "nan" in why["errors"][3].lower(), why["errors"][3]
+    assert all(why["errors"][i] for i in np.flatnonzero(out["status"] == S["penetration"]))
     seen = set(int(c) for c in out["status"])
     # Verdicts, penetrations and no-equilibrium rows all occur in this dataset.
     assert {S["ok"], S["penetration"], S["infeasible"], S["error"]} <= seen, seen
