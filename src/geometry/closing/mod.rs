@@ -8,6 +8,8 @@
 //! other case advances the joint angle conservatively (by the clearance over the link length, at
 //! least half a link radius at the tip), then refines the first touch to `ANGLE_TOL`.
 
+#[cfg(test)]
+mod campaign;
 pub(crate) mod coupled;
 pub(crate) mod probe;
 pub(crate) mod sweep;

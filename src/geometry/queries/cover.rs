@@ -37,8 +37,9 @@ use crate::math::{Point3, Real, Vector3};
 /// Relative widening of every computed range (rounding).
 const ROUND: Real = 1e-12;
 
-/// Boxes a proof may examine before it gives up.
-const BUDGET: usize = 1500;
+/// Boxes a proof may examine before it gives up (a caller may retry one that did with a
+/// larger budget: [`lateral`]'s `boxes`).
+pub(crate) const BUDGET: usize = 1500;
 
 #[cfg(test)]
 thread_local! {
@@ -46,13 +47,13 @@ thread_local! {
     pub(crate) static BUDGET_CAP: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
 }
 
-/// [`BUDGET`] (in tests, as capped on this thread).
-fn budget() -> usize {
+/// The budget `boxes` (in tests, as capped on this thread).
+fn budget(boxes: usize) -> usize {
     #[cfg(test)]
     if let Some(b) = BUDGET_CAP.with(std::cell::Cell::get) {
-        return b;
+        return b.min(boxes);
     }
-    BUDGET
+    boxes
 }
 
 /// Depth from which an unsettled box is searched for a missed minimum.
@@ -227,7 +228,7 @@ pub(crate) enum Cover {
 /// h]`), the `known` minima, the threshold `tau2` and the `floor` (squared distances: no
 /// point below the floor, no local minimum below the threshold but the known ones). `newton`
 /// finds a local minimum from a point (the caller's refinement). `scale` is the object's
-/// length scale (for the rounding widening).
+/// length scale (for the rounding widening); `boxes` the budget ([`BUDGET`] by default).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lateral(
     profile: &Profile,
@@ -236,7 +237,7 @@ pub(crate) fn lateral(
     region: (Real, Real),
     known: &[Known],
     (tau2, floor): (Real, Real),
-    scale: Real,
+    (scale, boxes): (Real, usize),
     newton: &dyn Fn(Real, Real) -> Known,
 ) -> Cover {
     let ctx = Ctx {
@@ -246,6 +247,7 @@ pub(crate) fn lateral(
         scale,
         tau2,
         floor,
+        boxes,
     };
     let Some((t, s)) = ctx.domain(region) else {
         return Cover::Proven(tau2);
@@ -347,6 +349,7 @@ struct Ctx<'p> {
     scale: Real,
     tau2: Real,
     floor: Real,
+    boxes: usize,
 }
 
 /// The ranges over one box of `u = s' - s(t)`, `v = rho(s') - r(t)` and the derivatives.
@@ -393,7 +396,7 @@ impl Ctx<'_> {
         let mut seen = 0;
         while let Some((t, s, depth)) = stack.pop() {
             seen += 1;
-            if seen > budget() || depth > MAX_DEPTH {
+            if seen > budget(self.boxes) || depth > MAX_DEPTH {
                 return Cover::Unsettled;
             }
             match self.settle(known, t, s, zones) {

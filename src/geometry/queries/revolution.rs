@@ -472,7 +472,17 @@ impl Prover<'_> {
             (m.1.is_nan() && near_side)
                 || (m.1 == side && self.cap_sq(side, m.0).sqrt() <= least.sqrt() + self.slack())
         });
-        if listed {
+        // A lateral point nearer than the cap at the cap's minimum (a witness: some found
+        // minimum's meridian position) makes the cap's minimum no minimum of the solid's
+        // distance: there the lateral surface is the nearer.
+        let inward = -side.signum();
+        let dominated = found
+            .iter()
+            .map(|f| f.1)
+            .filter(|s| !s.is_nan())
+            .chain([1e-6, 1e-4, 1e-3, 1e-2].map(|e| side + inward * e * self.scale))
+            .any(|s| lateral_e(self.profile, &self.m, t0, s) < least);
+        if listed || dominated {
             CapState::Listed
         } else if least <= tau2 {
             CapState::Missing((t0, Real::NAN, least))
@@ -486,6 +496,58 @@ impl Prover<'_> {
     fn with_cap(&self, (t, s, e): cover::Known) -> (Real, Real, Real) {
         let (sq, rq, _, _) = self.m.at(t);
         (t, s, e.min(caps(self.h, self.rims.0, self.rims.1)(sq, rq)))
+    }
+
+    /// The minima of `found` that are minima of the segment's distance to the solid, not only
+    /// of `E(t, s')`: one whose segment point is nearer to another listed minimum's meridian
+    /// position or to a cap (a witness, by more than rounding) is dropped. Such a point is a
+    /// local minimum over the surface (a lip beside the body, say) but at its `t` the solid is
+    /// nearer elsewhere; a minimum of the distance there would be a minimum of `E` too, and
+    /// so listed.
+    ///
+    /// On a convex solid (a concave profile) the distance along a segment is convex: every
+    /// local minimum is a least one, so a listed point farther than the least (by more than
+    /// [`Prover::slack`]) is no minimum and is dropped too.
+    fn undominated(&self, found: Vec<(Real, Real, Real)>) -> Vec<(Real, Real, Real)> {
+        let noise = 1e-14 * self.scale * self.scale;
+        let least = found
+            .iter()
+            .map(|f| f.2)
+            .fold(Real::INFINITY, Real::min)
+            .max(0.0)
+            .sqrt();
+        let convex = self.profile.concave();
+        let witnesses: Vec<Real> = found.iter().map(|f| f.1).filter(|s| !s.is_nan()).collect();
+        found
+            .iter()
+            .copied()
+            .filter(|&(t, s, e)| {
+                let lateral = witnesses
+                    .iter()
+                    .filter(|&&w| w != s)
+                    .any(|&w| lateral_e(self.profile, &self.m, t, w) < e - noise);
+                let cap = !s.is_nan()
+                    && [-self.h, self.h]
+                        .iter()
+                        .any(|&side| self.cap_sq(side, t) < e - noise);
+                let above = convex && e.max(0.0).sqrt() > least + self.slack();
+                !(lateral || cap || above)
+            })
+            .collect()
+    }
+
+    /// Whether the lateral point `(t, s, e)` is a local minimum of `E` to rounding: no point a
+    /// step of `1e-6` (of the segment's parameter, of the solid's size in `s`) away inside
+    /// `[0, 1] x [-h, h]` is lower by more than `1e-14` of the solid's size squared.
+    fn is_local_minimum(&self, (t, s, e): cover::Known) -> bool {
+        let (dt, ds) = (1e-6, 1e-6 * self.scale);
+        let noise = 1e-14 * self.scale * self.scale;
+        [(dt, 0.0), (-dt, 0.0), (0.0, ds), (0.0, -ds)]
+            .iter()
+            .all(|&(a, b)| {
+                let (tt, ss) = ((t + a).clamp(0.0, 1.0), (s + b).clamp(-self.h, self.h));
+                lateral_e(self.profile, &self.m, tt, ss) >= e - noise
+            })
     }
 
     /// The lateral minimum Newton reaches from `(t, s)`.
@@ -603,7 +665,29 @@ impl Prover<'_> {
     /// The lateral surface in `region` holds no point with squared distance below `floor`,
     /// and no local minimum below `tau2` but the `known` ones.
     fn lateral(&self, region: (Real, Real), known: &[cover::Known], tau2: Real, floor: Real) -> Proof {
-        let newton = |t: Real, s: Real| self.newton(t, s);
+        self.lateral_within(region, known, (tau2, floor), cover::BUDGET)
+    }
+
+    /// [`Prover::lateral`] with a budget of `boxes`.
+    fn lateral_within(
+        &self,
+        region: (Real, Real),
+        known: &[cover::Known],
+        (tau2, floor): (Real, Real),
+        boxes: usize,
+    ) -> Proof {
+        // Newton's end point counts as a missed minimum only where it is one: no neighbour
+        // (steps of 1e-6 of the segment and of the solid's size, inside the domain) lower by
+        // more than rounding. Elsewhere (a step that stalled on a flat, grazing valley) it is
+        // no minimum, and the proof goes on splitting.
+        let newton = |t: Real, s: Real| {
+            let m = self.newton(t, s);
+            if self.is_local_minimum(m) {
+                m
+            } else {
+                (m.0, m.1, Real::INFINITY)
+            }
+        };
         match cover::lateral(
             self.profile,
             self.h,
@@ -611,7 +695,7 @@ impl Prover<'_> {
             region,
             known,
             (tau2, floor),
-            self.scale,
+            (self.scale, boxes),
             &newton,
         ) {
             cover::Cover::Proven(lb) if lb >= floor => Proof::Holds,
@@ -720,6 +804,7 @@ pub(crate) fn proven_minima(
     let p = Prover::new(profile, h, table, a, b, scale);
     let (mut found, mut known) = p.seeds(a, b);
     let len = (b - a).norm();
+    let mut boxes = cover::BUDGET;
     for _ in 0..8 {
         let d = found
             .iter()
@@ -729,7 +814,7 @@ pub(crate) fn proven_minima(
             .sqrt();
         let tau2 = (d + above).max(upto).powi(2);
         let floor = p.floor(d);
-        match p.lateral((-h, h), &known, tau2, floor) {
+        match p.lateral_within((-h, h), &known, (tau2, floor), boxes) {
             Proof::Holds => {
                 // A cap within reach: its one minimum along the segment (a convex distance)
                 // must be among those found: a cap minimum on its side, or a lateral minimum
@@ -744,6 +829,10 @@ pub(crate) fn proven_minima(
                     match p.cap_state(side, &found, tau2) {
                         CapState::Listed => {}
                         CapState::Missing(m) => {
+                            // A lateral minimum on this rim whose cap distance is above the
+                            // cap's least is no minimum of the solid's distance: there the cap
+                            // is as near as the rim, and it keeps falling towards its least.
+                            found.retain(|f| f.1 != side);
                             known.push(p.known((m.0, m.1)));
                             found.push(m);
                             added = true;
@@ -752,7 +841,7 @@ pub(crate) fn proven_minima(
                     }
                 }
                 if !added {
-                    return Some(found);
+                    return Some(p.undominated(found));
                 }
             }
             Proof::Missed(m) => {
@@ -762,18 +851,27 @@ pub(crate) fn proven_minima(
                     found.push(p.with_cap(m));
                 }
             }
+            Proof::Fails if boxes < MINIMA_BOXES => {
+                // A grazing valley (a link nearly tangent to the surface along a curve) can
+                // take more boxes than a nearest-point proof: once more with four times them.
+                boxes *= 4;
+            }
             Proof::Fails => {
                 // On a convex solid the distance along a segment is convex: every local
                 // minimum is a global one, and a flat valley (a line contact, where no branch
                 // and bound closes) is listed at the search's points along it. Only a branch
                 // and bound that could not close falls back so; a proof that kept finding
                 // minima the search missed (the loop's end) is no proof.
-                return (profile.concave() && !found.is_empty()).then_some(found);
+                return (profile.concave() && !found.is_empty()).then(|| p.undominated(found));
             }
         }
     }
     None
 }
+
+/// The largest budget of a contact-listing proof ([`proven_minima`] retries a failed one with
+/// four times the boxes, up to this).
+const MINIMA_BOXES: usize = 4 * cover::BUDGET;
 
 /// Whether a point of the segment's grid lies inside the solid (the link's core has entered
 /// it: its clearance is negative whatever the distance to the surface).
