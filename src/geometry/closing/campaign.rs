@@ -22,8 +22,8 @@ struct Tally {
     postures: usize,
     postures_unproven: usize,
     compared: usize,
-    /// Links where the general path listed a different number of contacts and the brute force
-    /// sided with the fast path.
+    /// Links where the general path listed other contacts and the brute force sided with the
+    /// fast path.
     general_missed: usize,
     worst_contact: Real,
     /// Contacts on flat minima farther apart than 1e-9 m, both minimizing the gap to 1e-12 m.
@@ -38,34 +38,38 @@ fn general<R>(f: impl FnOnce() -> R) -> R {
     r.unwrap_or_else(|e| std::panic::resume_unwind(e))
 }
 
-/// Both postures have the same contact counts per finger and their contacts agree: to 1e-9 m,
-/// or, on a flat minimum (a near-line contact, where the minimizer is only as sharp as the
-/// square root of the rounding), both points are on the surface and give the link the same gap
-/// to 1e-12 m (both minimize it). Returns the largest difference and counts the flat ones.
+/// Both postures agree link by link: the same number of contacts, each of the fast path's
+/// within 1e-9 m of one of the general path's, or, on a flat minimum (a near-line contact,
+/// where the minimizer is only as sharp as the square root of the rounding), both points on
+/// the surface and giving the link the same gap to 1e-12 m (both minimize it). A link where
+/// they differ otherwise is decided by the brute force ([`brute_minima`]): the fast path's
+/// count must be its count.
+#[allow(clippy::too_many_arguments)]
 fn agree(
     hand: &crate::kinematics::Hand,
     angles: &[Vec<Real>],
     obj: &Object,
     fast: &Posture,
     slow: &Posture,
+    tol: Real,
     what: &str,
     t: &mut Tally,
 ) {
-    let counts = |p: &Posture| p.contacts.iter().map(Vec::len).collect::<Vec<_>>();
-    assert_eq!(counts(fast), counts(slow), "{what}");
-    for (i, (fs, gs)) in fast.contacts.iter().zip(&slow.contacts).enumerate() {
-        let finger = &hand.fingers()[i];
+    for (i, finger) in hand.fingers().iter().enumerate() {
         let pose = finger.pose(&angles[i]).unwrap();
-        for (f, g) in fs.iter().zip(gs) {
-            let d = (f.point - g.point).norm();
-            if d <= 1e-9 {
-                t.worst_contact = t.worst_contact.max(d);
-                continue;
-            }
-            let seg = &pose.links[f.link];
-            let crate::kinematics::LinkShape::Capsule { radius } = finger.link_shape(f.link) else {
+        for k in 0..finger.links() {
+            let of = |p: &Posture| {
+                p.contacts[i]
+                    .iter()
+                    .filter(|c| c.link == k)
+                    .map(|c| c.point)
+                    .collect::<Vec<_>>()
+            };
+            let (fs, gs) = (of(fast), of(slow));
+            let crate::kinematics::LinkShape::Capsule { radius } = finger.link_shape(k) else {
                 panic!("{what}: capsule links")
             };
+            let seg = &pose.links[k];
             let gap = |p: &Point3| {
                 let ab = seg.b - seg.a;
                 let u = ((p - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
@@ -77,17 +81,36 @@ fn agree(
                     .distance
                     .abs()
             };
-            assert!(
-                f.link == g.link
-                    && (gap(&f.point) - gap(&g.point)).abs() <= 1e-12
-                    && on(&f.point) <= 1e-12
-                    && on(&g.point) <= 1e-12,
-                "{what}: finger {i}: contacts {d:e} m apart, gaps {:e} and {:e}",
-                gap(&f.point),
-                gap(&g.point)
-            );
-            t.flat += 1;
-            t.worst_flat = t.worst_flat.max(d);
+            let matched = fs.len() == gs.len()
+                && fs.iter().all(|f| {
+                    gs.iter().any(|g| {
+                        let d = (f - g).norm();
+                        d <= 1e-9
+                            || ((gap(f) - gap(g)).abs() <= 1e-12
+                                && on(f) <= 1e-12
+                                && on(g) <= 1e-12
+                                && d <= 1e-3)
+                    })
+                });
+            if !matched {
+                let brute = brute_minima(obj, seg, *radius, tol);
+                assert_eq!(
+                    fs.len(),
+                    brute,
+                    "{what}: finger {i} link {k}: fast {fs:?} general {gs:?} brute {brute}"
+                );
+                t.general_missed += 1;
+                continue;
+            }
+            for f in &fs {
+                let d = gs.iter().map(|g| (f - g).norm()).fold(Real::INFINITY, Real::min);
+                if d <= 1e-9 {
+                    t.worst_contact = t.worst_contact.max(d);
+                } else {
+                    t.flat += 1;
+                    t.worst_flat = t.worst_flat.max(d);
+                }
+            }
         }
     }
 }
@@ -119,7 +142,8 @@ fn brute_minima(obj: &Object, seg: &crate::kinematics::Segment, rc: Real, tol: R
             lateral.min(cap(-h, lo)).min(cap(h, hi)).sqrt()
         })
         .collect();
-    let mut n = 0;
+    // The sampled local minima within the tolerance, a run of equal samples counted once.
+    let mut minima: Vec<usize> = Vec::new();
     let mut i = 0;
     while i < d.len() {
         let mut j = i;
@@ -129,79 +153,26 @@ fn brute_minima(obj: &Object, seg: &crate::kinematics::Segment, rc: Real, tol: R
         let left = i == 0 || d[i - 1] > d[i];
         let right = j + 1 == d.len() || d[j + 1] > d[i];
         if left && right && d[i] - rc <= tol {
-            n += 1;
+            minima.push(i);
         }
         i = j + 1;
     }
-    n
-}
-
-/// Where the fast and the general posture differ in a link's contact count, the brute force
-/// decides: the fast path's count must be the brute force's (the general path, which samples,
-/// may miss a second minimum close to the first). Returns how many links it decided.
-fn adjudicate(
-    hand: &crate::kinematics::Hand,
-    obj: &Object,
-    angles: &[Vec<Real>],
-    fast: &Posture,
-    slow: &Posture,
-    tol: Real,
-    what: &str,
-) -> usize {
-    let mut decided = 0;
-    for (i, f) in hand.fingers().iter().enumerate() {
-        let pose = f.pose(&angles[i]).unwrap();
-        for k in 0..f.links() {
-            let count = |p: &Posture| p.contacts[i].iter().filter(|c| c.link == k).count();
-            if count(fast) == count(slow) {
+    // Two of them separated by a rise of less than 1e-7 m (sampling noise along a flat
+    // valley) are one.
+    let mut merged: Vec<usize> = Vec::new();
+    for m in minima {
+        if let Some(&last) = merged.last() {
+            let rise = d[last..=m].iter().copied().fold(Real::NEG_INFINITY, Real::max) - d[last].max(d[m]);
+            if rise < 1e-7 {
+                if d[m] < d[last] {
+                    *merged.last_mut().unwrap() = m;
+                }
                 continue;
             }
-            let crate::kinematics::LinkShape::Capsule { radius } = f.link_shape(k) else {
-                panic!("{what}: the paper hand's links are capsules")
-            };
-            let brute = brute_minima(obj, &pose.links[k], *radius, tol);
-            if count(fast) != brute {
-                let seg = &pose.links[k];
-                for c in fast.contacts[i].iter().filter(|c| c.link == k) {
-                    let ab = seg.b - seg.a;
-                    let t = ((c.point - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-                    let foot = seg.a + ab * t;
-                    let local = obj.pose().inverse_transform_point(&c.point);
-                    eprintln!(
-                        "contact t {t} gap {} local s {} rho {} nearest-dist {}",
-                        (c.point - foot).norm() - radius,
-                        local.y,
-                        local.x.hypot(local.z),
-                        obj.shape().nearest(&local).distance
-                    );
-                }
-                let (profile, h, _, _) = obj.shape().revolution_parts();
-                let inv = obj.pose().inverse();
-                for j in 0..=40 {
-                    let tt = 0.0 + j as Real / 40.0;
-                    let q = inv * (seg.a + (seg.b - seg.a) * tt);
-                    let r = q.x.hypot(q.z);
-                    let lat = (0..=6000)
-                        .map(|m| {
-                            let sv = -h + 2.0 * h * m as Real / 6000.0;
-                            (sv - q.y).powi(2) + (profile.eval(sv).0 - r).powi(2)
-                        })
-                        .fold(Real::INFINITY, Real::min)
-                        .sqrt();
-                    eprintln!("t {tt:.3} q {q:?} lat {}", lat - radius);
-                }
-            }
-            assert_eq!(
-                count(fast),
-                brute,
-                "{what}: finger {i} link {k}: fast {} general {} brute {brute}",
-                count(fast),
-                count(slow)
-            );
-            decided += 1;
         }
+        merged.push(m);
     }
-    decided
+    merged.len()
 }
 
 fn solid(next: &mut impl FnMut() -> Real) -> (Shape, String) {
@@ -250,6 +221,7 @@ fn campaign(cases: usize, seed: u64) -> Tally {
         )
         .unwrap();
         let what = format!("case {case}: {name} at {p:?} tilt {:?}", rot.scaled_axis());
+        let tol = crate::geometry::DEFAULT_CONTACT_TOL * obj.shape().bounding_radius();
         let fast = envelop(&hand, &obj, &EnvelopOptions::default());
         let slow = general(|| envelop(&hand, &obj, &EnvelopOptions::default()));
         t.closings += 1;
@@ -260,7 +232,7 @@ fn campaign(cases: usize, seed: u64) -> Tally {
                 continue;
             }
             (Envelopment::Posture(f), Envelopment::Posture(s)) => {
-                agree(&hand, &f.angles, &obj, &f, &s, &what, &mut t);
+                agree(&hand, &f.angles, &obj, &f, &s, 1e-6, &what, &mut t);
                 t.compared += 1;
                 f
             }
@@ -289,21 +261,16 @@ fn campaign(cases: usize, seed: u64) -> Tally {
                     t.postures_unproven += 1;
                 }
                 (Ok(f), Ok(s)) => {
-                    let counts = |p: &Posture| p.contacts.iter().map(Vec::len).collect::<Vec<_>>();
-                    if counts(&f) == counts(&s) {
-                        agree(
-                            &hand,
-                            &angles,
-                            &obj,
-                            &f,
-                            &s,
-                            &format!("{what} (moved {moved})"),
-                            &mut t,
-                        );
-                    } else {
-                        let tol = crate::geometry::DEFAULT_CONTACT_TOL * obj.shape().bounding_radius();
-                        t.general_missed += adjudicate(&hand, &obj, &angles, &f, &s, tol, &what);
-                    }
+                    agree(
+                        &hand,
+                        &angles,
+                        &obj,
+                        &f,
+                        &s,
+                        tol,
+                        &format!("{what} (moved {moved})"),
+                        &mut t,
+                    );
                     t.compared += 1;
                 }
                 (f, s) => assert_eq!(f.is_ok(), s.is_ok(), "{what} (moved {moved}): {f:?} vs {s:?}"),
@@ -330,4 +297,56 @@ fn tilted_solids_close_with_proofs_and_agree_with_the_general_path() {
         t.closings + t.postures
     );
     assert!(t.worst_contact <= 1e-9, "{t:?}");
+}
+
+/// Case 5258 of the 10^4 record: a link's end grazes a narrow lip. The general path's grid
+/// once bracketed the end with a rise between (golden section then kept the bracket's far
+/// side) and stepped the closing past the touch; both paths now stop there, and the brute
+/// force puts the end within the link radius.
+#[test]
+fn a_link_end_on_a_narrow_lip_is_found_on_both_paths() {
+    let (at, base) = (-0.14710012942650078, 0.12069814278924246);
+    let shape = Shape::bumpy(
+        crate::paper::TSUZUMI_HALF_LENGTH,
+        move |x| base + 0.9 * x * x,
+        &[(at, 0.004, 0.006)],
+        0.001,
+    );
+    let p = Point3::new(0.016843316263068592, 0.08334926140584031, -0.3146722783302171);
+    let rot = Rotation3::new(Vector3::new(
+        0.3692600329961765,
+        0.3479537662542396,
+        0.18292268508229476,
+    ));
+    let obj = Object::try_new(
+        shape,
+        crate::math::Isometry3::from_parts(p.coords.into(), rot),
+        -Vector3::z(),
+    )
+    .unwrap();
+    let hand = crate::paper::hand();
+    let fast = envelop(&hand, &obj, &EnvelopOptions::default());
+    let slow = general(|| envelop(&hand, &obj, &EnvelopOptions::default()));
+    let reach = Envelopment::Outside(crate::geometry::OutsideReason::CannotReach { finger: 0, link: 0 });
+    assert_eq!(fast, reach);
+    assert_eq!(slow, reach);
+    // At 0.03595 rad the end is 7.3e-6 m inside the link radius (0.025 m): by brute force
+    // over the meridian, and on the general path's minima.
+    let finger = &hand.fingers()[0];
+    let angles: Vec<Real> = finger.limits().iter().map(|l| l.0).collect();
+    let seg = finger.link_pose(&angles, 0, 0.03595).1;
+    let (profile, h, _, _) = obj.shape().revolution_parts();
+    let q = obj.pose().inverse() * seg.b;
+    let r = (q.x * q.x + q.z * q.z).sqrt();
+    let brute = (0..=200_000)
+        .map(|k| {
+            let s = -h + 2.0 * h * k as Real / 200_000.0;
+            ((s - q.y).powi(2) + (profile.eval(s).0 - r).powi(2)).sqrt()
+        })
+        .fold(Real::INFINITY, Real::min);
+    assert!(brute < 0.025 - 7e-6, "{brute}");
+    let ctx = super::super::ctx::Ctx::new(&obj, 0.025);
+    let m = general(|| ctx.minima(&seg, (1e-7, 0.0)).unwrap());
+    let end = m.iter().find(|m| m.0 == 1.0).expect("the end is a minimum");
+    assert!((end.1 - brute).abs() < 1e-8, "{m:?} vs {brute}");
 }

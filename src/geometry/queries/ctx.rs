@@ -171,7 +171,12 @@ impl Ctx<'_> {
                 );
                 let t = crate::geometry::roots::golden_max(&|t| -self.dist_at(seg, t), a, b);
                 let t = self.polish(seg, t, a, b);
-                out.push((t, self.dist_at(seg, t)));
+                let d = self.dist_at(seg, t);
+                // Golden section assumes one minimum in the bracket; where it ends above the
+                // grid point itself (a narrow feature at the segment's end), the grid point
+                // is the nearer one.
+                let grid = k as Real / K as Real;
+                out.push(if ds[k] < d { (grid, ds[k]) } else { (t, d) });
             }
         }
         Ok(out)

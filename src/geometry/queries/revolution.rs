@@ -531,9 +531,41 @@ impl Prover<'_> {
                         .iter()
                         .any(|&side| self.cap_sq(side, t) < e - noise);
                 let above = convex && e.max(0.0).sqrt() > least + self.slack();
-                !(lateral || cap || above)
+                // A cap's distance along the segment is convex: a cap point above the cap's
+                // least is no minimum of it.
+                let off_cap = s.is_nan() && {
+                    let (sq, _, _, _) = self.m.at(t);
+                    let side = if sq < 0.0 { -self.h } else { self.h };
+                    e.max(0.0).sqrt() > self.cap_least(side).1.max(0.0).sqrt() + self.slack()
+                };
+                // A lateral point on a rim: the cap (which holds the rim) is as near there, so
+                // it is a minimum only where the cap's distance is least.
+                let off_rim = s.abs() == self.h
+                    && self.cap_sq(s, t).max(0.0).sqrt() > self.cap_least(s).1.max(0.0).sqrt() + self.slack();
+                !(lateral || cap || above || off_cap || off_rim)
             })
-            .collect()
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold(Vec::new(), |mut kept: Vec<(Real, Real, Real)>, m| {
+                // Two lateral points of one flat valley (no rise between them above the higher
+                // by more than rounding, on 16 points of the straight path) are one minimum:
+                // the lower stands.
+                let same = |k: &(Real, Real, Real)| {
+                    !k.1.is_nan()
+                        && !m.1.is_nan()
+                        && (1..16).all(|j| {
+                            let u = j as Real / 16.0;
+                            let (t, s) = (k.0 + (m.0 - k.0) * u, k.1 + (m.1 - k.1) * u);
+                            lateral_e(self.profile, &self.m, t, s) <= k.2.max(m.2) + noise
+                        })
+                };
+                match kept.iter().position(same) {
+                    Some(i) if m.2 < kept[i].2 => kept[i] = m,
+                    Some(_) => {}
+                    None => kept.push(m),
+                }
+                kept
+            })
     }
 
     /// Whether the lateral point `(t, s, e)` is a local minimum of `E` to rounding: no point a
