@@ -43,7 +43,7 @@ fn general<R>(f: impl FnOnce() -> R) -> R {
 /// where the minimizer is only as sharp as the square root of the rounding), both points on
 /// the surface and giving the link the same gap to 1e-12 m (both minimize it). A link where
 /// they differ otherwise is decided by the brute force ([`brute_minima`]): the fast path's
-/// count must be its count.
+/// points must cover its minima, valley for valley.
 #[allow(clippy::too_many_arguments)]
 fn agree(
     hand: &crate::kinematics::Hand,
@@ -93,11 +93,22 @@ fn agree(
                     })
                 });
             if !matched {
-                let brute = brute_minima(obj, seg, *radius, tol);
-                assert_eq!(
-                    fs.len(),
-                    brute,
-                    "{what}: finger {i} link {k}: fast {fs:?} general {gs:?} brute {brute}"
+                // The brute force decides: each of its minima holds one of the fast path's
+                // points in its valley (none missed), and each of the fast path's points lies
+                // in the valley of one of them (none invented). A flat valley may hold several
+                // (a line contact's ends: a larger contact set, the safe side).
+                let (d, brute) = brute_minima(obj, seg, *radius, tol);
+                let at = |p: &Point3| {
+                    let ab = seg.b - seg.a;
+                    let u = ((p - seg.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                    (u * 4000.0).round() as usize
+                };
+                let ft: Vec<usize> = fs.iter().map(at).collect();
+                let none_missed = brute.iter().all(|&m| ft.iter().any(|&f| same_valley(&d, f, m)));
+                let none_invented = ft.iter().all(|&f| brute.iter().any(|&m| same_valley(&d, f, m)));
+                assert!(
+                    none_missed && none_invented,
+                    "{what}: finger {i} link {k}: fast {fs:?} at {ft:?} general {gs:?} brute {brute:?}"
                 );
                 t.general_missed += 1;
                 continue;
@@ -116,10 +127,16 @@ fn agree(
 }
 
 /// The local minima of a link's gap to a solid of revolution within `tol`, by brute force:
-/// the squared distance at 4001 points of the link's core segment to 6001 points of the
-/// meridian and to both caps, its local minima (a run of equal samples counts once) whose gap
-/// (less the link radius) is at most `tol`.
-fn brute_minima(obj: &Object, seg: &crate::kinematics::Segment, rc: Real, tol: Real) -> usize {
+/// the distance at 4001 points of the link's core segment to 6001 points of the meridian and
+/// to both caps, and the samples of its local minima (a run of equal samples counts once, and
+/// two in one valley, [`same_valley`], are one) whose gap (less the link radius) is at most
+/// `tol`.
+fn brute_minima(
+    obj: &Object,
+    seg: &crate::kinematics::Segment,
+    rc: Real,
+    tol: Real,
+) -> (Vec<Real>, Vec<usize>) {
     let (profile, h, _, _) = obj.shape().revolution_parts();
     let (lo, hi) = (profile.eval(-h).0, profile.eval(h).0);
     let prof: Vec<(Real, Real)> = (0..=6000)
@@ -162,8 +179,7 @@ fn brute_minima(obj: &Object, seg: &crate::kinematics::Segment, rc: Real, tol: R
     let mut merged: Vec<usize> = Vec::new();
     for m in minima {
         if let Some(&last) = merged.last() {
-            let rise = d[last..=m].iter().copied().fold(Real::NEG_INFINITY, Real::max) - d[last].max(d[m]);
-            if rise < 1e-7 {
+            if same_valley(&d, last, m) {
                 if d[m] < d[last] {
                     *merged.last_mut().unwrap() = m;
                 }
@@ -172,7 +188,14 @@ fn brute_minima(obj: &Object, seg: &crate::kinematics::Segment, rc: Real, tol: R
         }
         merged.push(m);
     }
-    merged.len()
+    (d, merged)
+}
+
+/// Whether samples `a` and `b` of the brute force's distances lie in one valley: nothing
+/// between them rises above the higher by 1e-7 m or more.
+fn same_valley(d: &[Real], a: usize, b: usize) -> bool {
+    let (lo, hi) = (a.min(b), a.max(b));
+    d[lo..=hi].iter().copied().fold(Real::NEG_INFINITY, Real::max) - d[a].max(d[b]) < 1e-7
 }
 
 fn solid(next: &mut impl FnMut() -> Real) -> (Shape, String) {

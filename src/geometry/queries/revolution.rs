@@ -544,28 +544,7 @@ impl Prover<'_> {
                     && self.cap_sq(s, t).max(0.0).sqrt() > self.cap_least(s).1.max(0.0).sqrt() + self.slack();
                 !(lateral || cap || above || off_cap || off_rim)
             })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .fold(Vec::new(), |mut kept: Vec<(Real, Real, Real)>, m| {
-                // Two lateral points of one flat valley (no rise between them above the higher
-                // by more than rounding, on 16 points of the straight path) are one minimum:
-                // the lower stands.
-                let same = |k: &(Real, Real, Real)| {
-                    !k.1.is_nan()
-                        && !m.1.is_nan()
-                        && (1..16).all(|j| {
-                            let u = j as Real / 16.0;
-                            let (t, s) = (k.0 + (m.0 - k.0) * u, k.1 + (m.1 - k.1) * u);
-                            lateral_e(self.profile, &self.m, t, s) <= k.2.max(m.2) + noise
-                        })
-                };
-                match kept.iter().position(same) {
-                    Some(i) if m.2 < kept[i].2 => kept[i] = m,
-                    Some(_) => {}
-                    None => kept.push(m),
-                }
-                kept
-            })
+            .collect()
     }
 
     /// Whether the lateral point `(t, s, e)` is a local minimum of `E` to rounding: no point a
