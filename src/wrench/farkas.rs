@@ -2,18 +2,20 @@
 //! finger block (a Farkas certificate), found by one small LP and checked in floating point.
 //!
 //! A block's torque rows read `T lambda = tau` with `lambda >= 0` on polyhedral cones, so the
-//! commands it can hold form the cone spanned by the columns `T_j`. A `y` with `T_j^T y < 0`
+//! commands it can hold form the cone spanned by the columns `T_j`. A `y` with `T_j^T y <= 0`
 //! for every column and `tau_c^T y > 0` at every corner `tau_c` of a set separates the set's
-//! convex hull from that cone: no command in the hull has a non-negative solution, so Phi is
-//! empty there. The LP maximizes the normalized separation `t`
+//! convex hull from that cone (Farkas' lemma): no command in the hull has a non-negative
+//! solution, so Phi is empty there. The LP maximizes the normalized separation `t`
 //!
 //! ```text
-//! max t  s.t.  T_j^T y + t |T_j| <= 0,  -tau_c^T y + t |tau_c| <= 0,  -1 <= y <= 1,  t <= 1,
+//! max t  s.t.  T_j^T y <= 0,  -tau_c^T y + t |tau_c| <= 0,  -1 <= y <= 1,  t <= 1,
 //! ```
 //!
-//! and a solution counts only when, recomputed from `y`, every inequality holds with half of
-//! `t` to spare and `t` is above [`MIN_SEPARATION`]: rounding in the LP cannot make a false
-//! proof. Blocks with exact Coulomb cones are not separated here (their cone is not spanned by
+//! and a solution counts only when, recomputed from `y` (its entries below `1e-9`, then `1e-7`,
+//! `1e-5`, `1e-3` of the largest snapped to zero, each try checked on its own), every column's product is proven non-positive in floating point
+//! (its value plus twice the dot product's error bound at most zero) and every corner's is at
+//! least half of `t |tau_c|` after its error bound, with `t` above [`MIN_SEPARATION`]: rounding
+//! in the LP cannot make a false proof. Blocks with exact Coulomb cones are not separated here (their cone is not spanned by
 //! the columns): the answer is then "not proven".
 
 use super::{Phi, SolverTrouble};
@@ -52,9 +54,38 @@ impl Phi {
     }
 }
 
-/// Whether the cone of the columns of `map` (`m` rows, row-major) is strictly separated from
-/// every point of `at` (module docs).
+/// Whether `T lambda = tau, lambda >= 0` (`map` row-major with `tau.len()` rows) is proven to
+/// have no solution: a separating hyperplane found and checked in floating point (module
+/// docs). A phase 1 that says "infeasible" is a verdict only with it.
+pub(crate) fn certified_infeasible(map: &[Real], tau: &[Real]) -> bool {
+    separated(map, tau.len(), &[tau]) == Ok(true)
+}
+
+/// Whether the cone of the columns of `map` (`m` rows, row-major) is separated from every
+/// point of `at` (module docs): a `y` with `T_j^T y <= 0` for every column, proven in floating
+/// point, and `p^T y >= t |p|` with `t > MIN_SEPARATION` at every point `p`.
+///
+/// The columns need not be strictly separated: a block's cone often holds a line (a contact on
+/// the first link whose generators turn its joint both ways), and such a column's product is
+/// zero. The LP's `y` is snapped (entries below `SNAPS` of its largest become exact zeros, so a
+/// column in the rows of zeros has an exact zero product), and each product then counts only
+/// where its floating-point value plus twice the standard dot-product error bound
+/// (`gamma_m sum |T_ij y_i|`, `gamma_m = m u / (1 - m u)`) is at most zero: the exact product
+/// is then non-positive.
 fn separated(map: &[Real], m: usize, at: &[&[Real]]) -> std::result::Result<bool, SolverTrouble> {
+    Ok(separated_by(map, m, at, true)? || separated_by(map, m, at, false)?)
+}
+
+/// One try of [`separated`]: with `strict`, the LP also asks every column for the separation
+/// `T_j^T y + t |T_j| <= 0` (an interior `y`, robust on pointed cones); without, only
+/// `T_j^T y <= 0` (the cone may hold a line).
+fn separated_by(
+    map: &[Real],
+    m: usize,
+    at: &[&[Real]],
+    strict: bool,
+) -> std::result::Result<bool, SolverTrouble> {
+    const SNAPS: [Real; 4] = [1e-9, 1e-7, 1e-5, 1e-3];
     let cols = map.len().checked_div(m).unwrap_or(0);
     let column = |j: usize| (0..m).map(move |i| map[i * cols + j]);
     let norm = |v: &mut dyn Iterator<Item = Real>| v.map(|x| x * x).sum::<Real>().sqrt();
@@ -62,7 +93,7 @@ fn separated(map: &[Real], m: usize, at: &[&[Real]]) -> std::result::Result<bool
     let mut rows: Vec<(Vec<Real>, Real)> = Vec::new();
     for j in 0..cols {
         let mut r: Vec<Real> = column(j).collect();
-        r.push(norm(&mut column(j)));
+        r.push(if strict { norm(&mut column(j)) } else { 0.0 });
         rows.push((r, 0.0));
     }
     for p in at {
@@ -104,21 +135,47 @@ fn separated(map: &[Real], m: usize, at: &[&[Real]]) -> std::result::Result<bool
     let mut s = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings)
         .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
     s.solve();
-    if s.solution.status != SolverStatus::Solved {
+    if !matches!(
+        s.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
         return Ok(false);
     }
     let x = &s.solution.x;
-    let (y, t) = (&x[..m], x[m]);
+    let t = x[m];
     if t.is_nan() || t <= MIN_SEPARATION {
         return Ok(false);
     }
-    // The proof, checked from `y` alone.
-    let dot = |v: &mut dyn Iterator<Item = Real>| v.zip(y).map(|(a, b)| a * b).sum::<Real>();
-    let cone_ok = (0..cols).all(|j| dot(&mut column(j)) <= -0.5 * t * norm(&mut column(j)));
-    let points_ok = at
-        .iter()
-        .all(|p| dot(&mut p.iter().copied()) >= 0.5 * t * norm(&mut p.iter().copied()));
-    Ok(cone_ok && points_ok)
+    // The proof, checked from the snapped `y` alone.
+    let big = x[..m].iter().fold(0.0, |a: Real, v| a.max(v.abs()));
+    if !(big.is_finite() && big > 0.0) {
+        return Ok(false);
+    }
+    let u = Real::EPSILON / 2.0;
+    let gamma = (m as Real * u) / (1.0 - m as Real * u);
+    // Snapped at growing thresholds (the interior point's `y` is off a line's orthogonal
+    // complement by its own tolerance); each try is checked on its own.
+    Ok(SNAPS.iter().any(|&snap| {
+        let y: Vec<Real> = x[..m]
+            .iter()
+            .map(|&v| if v.abs() <= snap * big { 0.0 } else { v })
+            .collect();
+        // (floating-point product, its error bound)
+        let dot = |v: &mut dyn Iterator<Item = Real>| {
+            v.zip(&y).fold((0.0, 0.0), |(d, e): (Real, Real), (a, b)| {
+                (d + a * b, e + (a * b).abs())
+            })
+        };
+        let cone_ok = (0..cols).all(|j| {
+            let (d, e) = dot(&mut column(j));
+            d + 2.0 * gamma * e <= 0.0
+        });
+        cone_ok
+            && at.iter().all(|p| {
+                let (d, e) = dot(&mut p.iter().copied());
+                d - 2.0 * gamma * e >= 0.5 * t * norm(&mut p.iter().copied())
+            })
+    }))
 }
 
 #[cfg(test)]
@@ -136,5 +193,21 @@ mod tests {
         // A box touching the cone's edge is not separated either (tau = (0.5, 0.5) holds).
         let touching: [&[Real]; 4] = [&[0.3, 0.5], &[0.5, 0.5], &[0.3, 0.9], &[0.5, 0.9]];
         assert_eq!(separated(&map, 2, &touching), Ok(false));
+    }
+
+    #[test]
+    fn a_command_is_certified_outside_a_wedge_only_beyond_rounding() {
+        // The same wedge, 0 <= tau_2 <= tau_1: (0.2, 0.5) lies outside it by 0.21 m along the
+        // edge's normal, (0.5, 0.5) on its edge, (0.5, 0.5 + 1e-13) outside only by rounding.
+        let map = [1.0, 1.0, 0.0, 1.0];
+        assert!(certified_infeasible(
+            &[1.0, -1.0, 0.0, 0.0, 0.0, 1.0],
+            &[0.0, -1.0]
+        ));
+        assert!(certified_infeasible(&map, &[0.2, 0.5]));
+        assert!(certified_infeasible(&map, &[-1.0, 0.0]));
+        assert!(!certified_infeasible(&map, &[0.7, 0.5]));
+        assert!(!certified_infeasible(&map, &[0.5, 0.5]));
+        assert!(!certified_infeasible(&map, &[0.5, 0.5 + 1e-13]));
     }
 }

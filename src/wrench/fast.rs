@@ -23,13 +23,21 @@ pub(crate) fn feasible_basis(b: &CoupledBlock, ws: &mut LpWorkspace) -> Result<(
     feasible_basis_for(b, &b.tau, ws)
 }
 
-/// Phase 1 of block `b` under the command `tau` (one torque per row of the block).
+/// Phase 1 of block `b` under the command `tau` (one torque per row of the block). "No
+/// solution" is [`Global::Infeasible`] only with a Farkas certificate checked in floating
+/// point; a phase 1 whose residual alone says so is [`Global::AlmostInfeasible`] (no verdict).
 pub(crate) fn feasible_basis_for(b: &CoupledBlock, tau: &[Real], ws: &mut LpWorkspace) -> Result<(), Global> {
-    match simplex::phase1_into(&b.torque_map, tau, b.cols(), &mut ws.fb, &mut ws.scratch) {
-        Ok(true) => Ok(()),
-        Ok(false) => Err(Global::Infeasible),
-        Err(cap) => Err(cap_trouble(cap)),
+    match phase1_raw(b, tau, ws)? {
+        true => Ok(()),
+        false if super::farkas::certified_infeasible(&b.torque_map, tau) => Err(Global::Infeasible),
+        false => Err(Global::AlmostInfeasible),
     }
+}
+
+/// Phase 1 of block `b` under `tau`, uncertified: `Ok(false)` when its residual says the
+/// block has no solution.
+pub(crate) fn phase1_raw(b: &CoupledBlock, tau: &[Real], ws: &mut LpWorkspace) -> Result<bool, Global> {
+    simplex::phase1_into(&b.torque_map, tau, b.cols(), &mut ws.fb, &mut ws.scratch).map_err(cap_trouble)
 }
 
 /// The support function in `dirs`, into `out`: per block one phase 1, then one phase 2 per

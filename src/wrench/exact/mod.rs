@@ -95,15 +95,13 @@ fn add_exact_block(
     out: &mut [SupportOutcome],
 ) -> Result<bool, Global> {
     load_block(b, &mut ws.exact);
-    match fast::feasible_basis_for(ib, &b.tau, ws) {
-        Ok(()) => {}
-        Err(Global::Infeasible) => {
-            if outer_infeasible(b, ib, ws)? {
-                return Err(Global::Infeasible);
-            }
-            return Ok(false);
+    // The inner pyramid's phase 1 uncertified: its "infeasible" only sends the block to the
+    // outer pyramid, whose own is certified.
+    if !fast::phase1_raw(ib, &b.tau, ws)? {
+        if outer_infeasible(b, ib, ws)? {
+            return Err(Global::Infeasible);
         }
-        Err(g) => return Err(g),
+        return Ok(false);
     }
     let n_inner = ws.fb.cols();
     for (d, o) in dirs.iter().zip(out.iter_mut()) {
@@ -262,11 +260,15 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     }
     let outer = std::mem::take(&mut s.outer);
     let r = simplex::phase1_into(&outer, &b.tau, n, &mut ws.fb, &mut ws.scratch);
-    ws.exact.outer = outer;
-    match r {
-        Ok(feasible) => Ok(!feasible),
+    // The outer pyramid holds the Coulomb cone: its certified emptiness proves the block's.
+    let r = match r {
+        Ok(true) => Ok(false),
+        Ok(false) if super::farkas::certified_infeasible(&outer, &b.tau) => Ok(true),
+        Ok(false) => Err(Global::AlmostInfeasible),
         Err(_) => Err(Global::Trouble(SolverTrouble::MaxIterations)),
-    }
+    };
+    ws.exact.outer = outer;
+    r
 }
 
 /// Block `b`'s share in direction `d` from clarabel, the reference.
