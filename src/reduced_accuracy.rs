@@ -7,7 +7,7 @@ use crate::diagram::{AxisFlow, CellState, CellWorkspace, Certainty, FlowAxis};
 use crate::grasp::GraspState;
 use crate::math::{Point3, Rotation3, Vector3};
 use crate::pipe::{PipeSampling, VirtualPipe};
-use crate::sliding::{Sense, SlidingOutcome, Theorem1};
+use crate::sliding::{Sense, SlidingOutcome, Theorem1, UndeterminedReason};
 use crate::synthesis::{MarginWorkspace, PreparedPipe};
 use crate::wrench::conic::reduced::{with, Force};
 use crate::wrench::{Accuracy, Membership, Method, Phi, PhiOutcome};
@@ -37,7 +37,13 @@ fn almost_solved_gives_an_undetermined_cell_where_full_accuracy_gives_an_arrow()
     let full = scene.evaluate(&p, &axes).expect("cell");
     assert!(arrows(&full) > 0, "the reference cell has an arrow: {full:?}");
     let reduced = with(Force::AlmostSolved, || scene.evaluate(&p, &axes).expect("cell"));
-    assert_eq!(reduced, CellState::Undetermined { orientation: 0 });
+    assert_eq!(
+        reduced,
+        CellState::Undetermined {
+            orientation: 0,
+            reason: UndeterminedReason::ReducedAccuracy
+        }
+    );
     assert_eq!(reduced.code(), "undetermined");
 }
 
@@ -59,7 +65,13 @@ fn almost_solved_supports_are_reduced_and_theorem1_refuses_them() {
     let mut t = Theorem1::new(&[Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()]);
     with(Force::AlmostSolved, || t.add(&phi, Method::Clarabel));
     for j in 0..3 {
-        assert_eq!(t.outcome(j), SlidingOutcome::Undetermined { orientation: 0 });
+        assert_eq!(
+            t.outcome(j),
+            SlidingOutcome::Undetermined {
+                orientation: 0,
+                reason: UndeterminedReason::ReducedAccuracy
+            }
+        );
     }
     // The same Phi at full accuracy has an arrow along z (the reference cell's verdict).
     let mut t = Theorem1::new(&[Vector3::z_axis()]);
@@ -109,7 +121,13 @@ fn almost_infeasible_is_never_no_equilibrium() {
     );
     let mut t = Theorem1::new(&[Vector3::z_axis()]);
     with(Force::AlmostInfeasible, || t.add(&phi, Method::Clarabel));
-    assert_eq!(t.outcome(0), SlidingOutcome::Undetermined { orientation: 0 });
+    assert_eq!(
+        t.outcome(0),
+        SlidingOutcome::Undetermined {
+            orientation: 0,
+            reason: UndeterminedReason::UncertifiedInfeasible
+        }
+    );
     let mut t = Theorem1::new(&[Vector3::z_axis()]);
     t.add(&phi, Method::Clarabel);
     assert_eq!(t.outcome(0), SlidingOutcome::Infeasible { orientation: 0 });
@@ -208,4 +226,6 @@ fn undetermined_cells_are_drawn_and_counted_apart() {
     let j = crate::report::diagram_json(&d, "t", "sphere");
     assert_eq!(j["counts"]["undetermined"], 1);
     assert_eq!(j["cells"][0]["state"], "undetermined");
+    assert_eq!(j["cells"][0]["reason"], "reduced_accuracy");
+    assert!(j["cells"][1].get("reason").is_none());
 }

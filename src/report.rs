@@ -50,9 +50,8 @@ pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
                 }
                 CellState::Outside { reason, .. } => o["reason"] = json!(reason.to_string()),
                 CellState::SolverTrouble { trouble, .. } => o["detail"] = json!(trouble.to_string()),
-                CellState::NoEquilibrium { .. }
-                | CellState::Unbounded { .. }
-                | CellState::Undetermined { .. } => {}
+                CellState::Undetermined { reason, .. } => o["reason"] = json!(reason.code()),
+                CellState::NoEquilibrium { .. } | CellState::Unbounded { .. } => {}
             }
             o
         })

@@ -117,10 +117,13 @@ pub enum SlidingOutcome {
         /// `Positive` when `f_e` is unbounded above, `Negative` when unbounded below.
         side: Sense,
     },
-    /// A solver answered for this orientation only at reduced accuracy: no verdict rests on it.
+    /// No verdict rests on this orientation's values: a solver answered only at reduced
+    /// accuracy, called Phi empty without a proof, or gave a non-finite value.
     Undetermined {
         /// Index in the orientation set.
         orientation: usize,
+        /// Why.
+        reason: UndeterminedReason,
     },
     /// A solver gave no verdict for this orientation.
     SolverTrouble {
@@ -129,6 +132,38 @@ pub enum SlidingOutcome {
         /// What went wrong.
         trouble: SolverTrouble,
     },
+}
+
+/// Why a direction (a cell, a sample) has no verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum UndeterminedReason {
+    /// A support value came back at reduced accuracy (clarabel's `AlmostSolved` or
+    /// `AlmostDualInfeasible`, or an exact-cone certificate that did not close).
+    ReducedAccuracy,
+    /// Phi was found empty without a proof: a phase 1 whose residual says so with no Farkas
+    /// certificate, or clarabel's `AlmostPrimalInfeasible`.
+    UncertifiedInfeasible,
+    /// A support value, its scale or its error bound came out non-finite.
+    NonFinite,
+}
+
+impl UndeterminedReason {
+    /// `"reduced_accuracy"`, `"uncertified_infeasible"` or `"non_finite"` (the JSON's
+    /// `reason` of an undetermined cell).
+    #[must_use]
+    pub fn code(self) -> &'static str {
+        match self {
+            UndeterminedReason::ReducedAccuracy => "reduced_accuracy",
+            UndeterminedReason::UncertifiedInfeasible => "uncertified_infeasible",
+            UndeterminedReason::NonFinite => "non_finite",
+        }
+    }
+}
+
+impl std::fmt::Display for UndeterminedReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.code())
+    }
 }
 
 impl SlidingOutcome {
@@ -146,7 +181,7 @@ impl SlidingOutcome {
     pub fn orientation(&self) -> Option<usize> {
         match self {
             SlidingOutcome::Infeasible { orientation }
-            | SlidingOutcome::Undetermined { orientation }
+            | SlidingOutcome::Undetermined { orientation, .. }
             | SlidingOutcome::Unbounded { orientation, .. }
             | SlidingOutcome::SolverTrouble { orientation, .. } => Some(*orientation),
             SlidingOutcome::Verdict(_) | SlidingOutcome::NoOrientations => None,
@@ -259,15 +294,25 @@ impl Theorem1 {
         for (j, pair) in supports.chunks_exact(2).enumerate() {
             for (side, s) in pair.iter().enumerate() {
                 let fail = match s {
+                    SupportOutcome::AlmostInfeasible => SlidingOutcome::Undetermined {
+                        orientation: k,
+                        reason: UndeterminedReason::UncertifiedInfeasible,
+                    },
                     _ if !s.is_full_accuracy() && !matches!(s, SupportOutcome::SolverTrouble(_)) => {
-                        SlidingOutcome::Undetermined { orientation: k }
+                        SlidingOutcome::Undetermined {
+                            orientation: k,
+                            reason: UndeterminedReason::ReducedAccuracy,
+                        }
                     }
                     // A non-finite value, scale or gap is no support value: min/max would
                     // drop a NaN and a verdict would rest on the other orientations alone.
                     SupportOutcome::Bounded {
                         value, scale, gap, ..
                     } if !(value.is_finite() && scale.is_finite() && gap.is_finite() && *gap >= 0.0) => {
-                        SlidingOutcome::Undetermined { orientation: k }
+                        SlidingOutcome::Undetermined {
+                            orientation: k,
+                            reason: UndeterminedReason::NonFinite,
+                        }
                     }
                     SupportOutcome::Bounded {
                         value, scale, gap, ..
@@ -290,7 +335,6 @@ impl Theorem1 {
                         },
                     },
                     SupportOutcome::Infeasible => SlidingOutcome::Infeasible { orientation: k },
-                    SupportOutcome::AlmostInfeasible => SlidingOutcome::Undetermined { orientation: k },
                     SupportOutcome::SolverTrouble(t) => SlidingOutcome::SolverTrouble {
                         orientation: k,
                         trouble: t.clone(),

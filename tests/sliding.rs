@@ -250,7 +250,10 @@ fn a_non_finite_support_value_is_undetermined_never_dropped() {
         t.add_supports(&[bounded(-1.0, 1.0), bad.clone()]);
         assert_eq!(
             t.outcome(0),
-            SlidingOutcome::Undetermined { orientation: 1 },
+            SlidingOutcome::Undetermined {
+                orientation: 1,
+                reason: UndeterminedReason::NonFinite
+            },
             "{bad:?}"
         );
     }

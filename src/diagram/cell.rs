@@ -171,8 +171,9 @@ fn failure_state(f: &SlidingOutcome) -> CellState {
         SlidingOutcome::Unbounded { orientation, .. } => CellState::Unbounded {
             orientation: *orientation,
         },
-        SlidingOutcome::Undetermined { orientation } => CellState::Undetermined {
+        SlidingOutcome::Undetermined { orientation, reason } => CellState::Undetermined {
             orientation: *orientation,
+            reason: *reason,
         },
         SlidingOutcome::SolverTrouble { orientation, trouble } => CellState::SolverTrouble {
             orientation: *orientation,

@@ -292,6 +292,8 @@ pub enum CellState {
     Undetermined {
         /// Orientation index.
         orientation: usize,
+        /// Why.
+        reason: crate::sliding::UndeterminedReason,
     },
     /// A solver gave no verdict.
     SolverTrouble {
