@@ -795,6 +795,98 @@ fn grasp_tool_on_the_three_shipped_hands() {
 }
 
 #[test]
+fn grasp_resolves_packages_through_its_package_map() {
+    // A one-finger hand whose second link is a mesh of package `left`, the URDF in a third
+    // directory: without a map `package://left/` is stripped and the mesh is looked for beside
+    // the URDF (missing there); with `--package left=DIR` it is read from DIR.
+    let (urdf_dir, left) = (tempdir(), tempdir());
+    write_cube_stl(&left.join("cube.stl"));
+    let text = r#"<robot name="r"><link name="palm"/><link name="a"/>
+        <link name="b"><collision><origin xyz="0 0 -0.05"/><geometry><mesh filename="package://left/cube.stl" scale="0.02 0.02 0.02"/></geometry></collision></link>
+        <joint name="j0" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 -0.1"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+        </robot>"#;
+    let file = urdf_dir.join("hand.urdf");
+    std::fs::write(&file, text).unwrap();
+    let list = |extra: &[String]| {
+        let mut args = vec![format!("--hand={}", file.display()), "--list".to_string()];
+        args.extend_from_slice(extra);
+        tools::grasp::grasp(&args)
+    };
+    let without = list(&[]);
+    assert_eq!(without.code, 2);
+    assert!(without.stderr.contains("cube.stl"), "{}", without.stderr);
+    let with = list(&["--package".into(), format!("left={}", left.display())]);
+    assert_eq!(with.code, 0, "{}", with.stderr);
+    let l: serde_json::Value = serde_json::from_str(&with.stdout).unwrap();
+    assert_eq!(l["fingers"][0]["joints"], serde_json::json!(["j0", "j1"]));
+    // Two packages, once each; an unknown package; a malformed or repeated entry.
+    let other = tempdir();
+    let two = list(&[format!("--package=left={}", left.display()), format!("--package=right={}", other.display())]);
+    assert_eq!(two.code, 0, "{}", two.stderr);
+    let unknown = list(&[format!("--package=right={}", other.display())]);
+    assert!(unknown.code == 2 && unknown.stderr.contains("package map"), "{}", unknown.stderr);
+    for bad in [vec!["--package=left".to_string()], vec![format!("--package=left={}", left.display()), format!("--package=left={}", other.display())]] {
+        let out = list(&bad);
+        assert!(out.code == 2 && out.stderr.contains("--package"), "{bad:?}: {}", out.stderr);
+    }
+}
+
+#[test]
+fn held_actuators_at_given_angles_give_the_closings_verdict() {
+    // The Allegro-class hand closed with its abduction and thumb base held (exact cone,
+    // mu = 0.8, tip rule), then placed at the closing's own angles: without --hold the held
+    // joints' zero torques are hard rows and Phi is empty; holding the same five actuators (by
+    // index and by name) gives back the closing's snapshot and its Phi, extreme for extreme.
+    let t = "--torques=0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0,0.6,0.05";
+    let base = format!(
+        "--hand $H/allegro_class.urdf --object sphere:0.05 --p-g=0.0758,0,-0.007 --mu=0.8 --cone=exact {t}"
+    );
+    let closed = grasp(&format!(
+        "{base} --angles=0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_ --tip-contacts"
+    ));
+    assert_eq!(closed.code, 0, "{}", closed.stderr);
+    let snap: serde_json::Value = serde_json::from_str(&closed.stdout).unwrap();
+    let angles: Vec<String> = snap["posture"]["actuator_angles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| format!("{:?}", v.as_f64().unwrap()))
+        .collect();
+    let given = format!("{base} --angles={}", angles.join(","));
+    let free = grasp(&given);
+    assert_eq!(free.code, 0, "{}", free.stderr);
+    assert_eq!(
+        tools::phi_extremes(&free.stdout).stdout.trim(),
+        r#"{"status":"infeasible"}"#
+    );
+    for hold in ["0,4,8,12,13", "joint_0,joint_4,joint_8,joint_12,joint_13"] {
+        let held = grasp(&format!("{given} --hold={hold}"));
+        assert_eq!(held.code, 0, "{}", held.stderr);
+        let h: serde_json::Value = serde_json::from_str(&held.stdout).unwrap();
+        assert_eq!(h["actuators"], snap["actuators"], "--hold={hold}");
+        assert_eq!(h["fingers"], snap["fingers"], "--hold={hold}");
+        let (a, b) = (
+            tools::phi_extremes(&held.stdout),
+            tools::phi_extremes(&closed.stdout),
+        );
+        assert!(a.stdout.contains("\"bounded\""), "{}", a.stdout);
+        assert_eq!(a.stdout, b.stdout);
+    }
+    // --hold without given angles, an unknown name, an index past the actuators, a repeat.
+    for bad in [
+        format!("{base} --hold=0"),
+        format!("{given} --hold=nope"),
+        format!("{given} --hold=16"),
+        format!("{given} --hold=0,0"),
+    ] {
+        let out = grasp(&bad);
+        assert_eq!(out.code, 2, "{bad}: {}", out.stdout);
+        assert!(out.stderr.contains("--hold"), "{}", out.stderr);
+    }
+}
+
+#[test]
 fn grasp_tool_refuses_bad_input_with_one_line_and_exit_2() {
     let t6 = "--torques=0.5,0.1,0.5,0.1,0.5,0.1";
     for bad in [

@@ -9,8 +9,9 @@ use forceflow::math::{Isometry3, Point3, Rotation3};
 use forceflow::wrench::Method;
 use forceflow::{render, report};
 
-const VALUED: [&str; 16] = [
+const VALUED: [&str; 17] = [
     "--hand",
+    "--package",
     "--palm",
     "--palm-normal",
     "--mesh-dir",
@@ -29,7 +30,7 @@ const VALUED: [&str; 16] = [
 ];
 const SWITCHES: [&str; 1] = ["--tip-contacts"];
 
-/// `diagram --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
+/// `diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
 /// sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE --plane=xy|xz|yz --at=C
 /// --range=U0,U1,V0,V1 --n=N --torques=T1,... [--angles=...with _ entries] [--tip-contacts]
 /// [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE]`:

@@ -11,8 +11,10 @@ use forceflow::snapshot::Snapshot;
 use forceflow::urdf::{hand_from_urdf_file, UrdfHand, UrdfOptions};
 
 /// The flags `grasp` takes: with a value, and switches.
-const VALUED: [&str; 15] = [
+const VALUED: [&str; 17] = [
     "--hand",
+    "--package",
+    "--hold",
     "--palm",
     "--palm-normal",
     "--joint-state",
@@ -30,11 +32,14 @@ const VALUED: [&str; 15] = [
 ];
 const SWITCHES: [&str; 2] = ["--tip-contacts", "--list"];
 
-/// `grasp --hand FILE.urdf [--palm LINK] [--palm-normal=X,Y,Z] --object sphere:R | tsuzumi:r |
+/// `grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] --object sphere:R | tsuzumi:r |
 /// cylinder:R,H | mesh:FILE --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... |
-/// --joint-state=FILE.json] --torques=T1,... [--mu=M] [--edges=L]
+/// --joint-state=FILE.json [--hold=NAME|INDEX,...]] --torques=T1,... [--mu=M] [--edges=L]
 /// [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D]
 /// [--list] [--mesh-dir=DIR]`.
+///
+/// `--hold` names actuators (by name, a joint they drive, or index) that are position-held at
+/// their given angles: their torque is free, as in a closing with `_` entries.
 #[must_use]
 pub fn grasp(args: &[String]) -> ToolOutput {
     match grasp_inner(args) {
@@ -54,7 +59,8 @@ pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Re
     while i < args.len() {
         let a = &args[i];
         let name = a.split_once('=').map_or(a.as_str(), |(n, _)| n);
-        if seen.contains(&name) {
+        // `--package NAME=DIR` is given once per package.
+        if seen.contains(&name) && name != "--package" {
             return Err(format!("{name} is given twice"));
         }
         seen.push(name);
@@ -77,16 +83,30 @@ pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Re
     Ok(())
 }
 
-/// Loads `--hand` with `--palm`, `--palm-normal` and `--mesh-dir`.
+/// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s.
 pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
     let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
     let palm_normal = flag(args, "--palm-normal")
         .map(|s| parse_point(s).map(|p| p.coords))
         .transpose()?;
+    let mut packages = std::collections::BTreeMap::new();
+    for p in super::flags(args, "--package") {
+        let (name, dir) = p
+            .split_once('=')
+            .filter(|(n, d)| !n.is_empty() && !d.is_empty())
+            .ok_or_else(|| format!("bad --package {p:?}: NAME=DIR"))?;
+        if packages
+            .insert(name.to_string(), std::path::PathBuf::from(dir))
+            .is_some()
+        {
+            return Err(format!("--package {name:?} is given twice"));
+        }
+    }
     let options = UrdfOptions {
         palm: flag(args, "--palm").map(str::to_string),
         palm_normal,
         mesh_dir: flag(args, "--mesh-dir").map(std::path::PathBuf::from),
+        packages,
         ..Default::default()
     };
     hand_from_urdf_file(file, &options).map_err(|e| e.to_string())
@@ -244,13 +264,25 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         (None, Some(file)) => Some(joint_state(&h, file)?),
         (None, None) => None,
     };
+    let hold = flag(args, "--hold");
+    if hold.is_some() && given.is_none() {
+        return Err(
+            "--hold holds actuators at given angles (--angles of numbers or --joint-state); \
+                    in a closing, give the held actuators' angles in --angles and _ for the others"
+                .into(),
+        );
+    }
+    let hand = match (hold, &given) {
+        (Some(names), Some(q)) => hold_at(&h, names, q)?,
+        _ => hand,
+    };
     let posture = if let Some(q) = given {
         let joints = h.hand.joint_angles(&q).map_err(|e| format!("--angles: {e}"))?;
         let opts = ContactOptions {
             tolerance,
             palm_contact: false,
         };
-        posture_at(&h.hand, &obj, &joints, &opts).map_err(|e| e.to_string())?
+        posture_at(&hand, &obj, &joints, &opts).map_err(|e| e.to_string())?
     } else {
         let opts = EnvelopOptions {
             palm_contact: false,
@@ -281,6 +313,38 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         "{}\n",
         serde_json::to_string_pretty(&doc).unwrap_or_default()
     ))
+}
+
+/// The hand with the actuators of `--hold` (names, joint names or indices) held at their
+/// given angles `q` (one per actuator).
+pub fn hold_at(h: &UrdfHand, names: &str, q: &[Real]) -> Result<Hand, String> {
+    let mut hand = h.hand.clone();
+    let mut seen = Vec::new();
+    for name in names.split(',').map(str::trim) {
+        let i = match name.parse::<usize>() {
+            Ok(i) if i < h.actuators.len() => i,
+            Ok(i) => {
+                return Err(format!(
+                    "--hold {i}: the hand has {} actuators (see --list)",
+                    h.actuators.len()
+                ))
+            }
+            Err(_) => h
+                .actuators
+                .iter()
+                .position(|joints| joints.iter().any(|j| j == name))
+                .ok_or_else(|| format!("--hold {name:?}: no actuator or joint of that name (see --list)"))?,
+        };
+        if seen.contains(&i) {
+            return Err(format!("--hold names actuator {i} twice"));
+        }
+        seen.push(i);
+        let angle = *q.get(i).ok_or("--hold: fewer given angles than actuators")?;
+        hand = hand
+            .with_held(i, angle)
+            .map_err(|e| format!("--hold {name:?}: {e}"))?;
+    }
+    Ok(hand)
 }
 
 /// The posture's joint angles, so that a planner or a simulator can rebuild it: per actuator

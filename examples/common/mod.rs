@@ -95,6 +95,23 @@ pub fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     })
 }
 
+/// Every value of a flag that may be given more than once (`--name=V` or `--name V`).
+pub fn flags<'a>(args: &'a [String], name: &str) -> Vec<&'a str> {
+    let eq = format!("{name}=");
+    args.iter()
+        .enumerate()
+        .filter_map(|(i, a)| {
+            if let Some(v) = a.strip_prefix(&eq) {
+                Some(v)
+            } else if a == name {
+                args.get(i + 1).map(String::as_str)
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
 /// Parses a comma-separated list of finite numbers.
 pub fn parse_list(s: &str, what: &str) -> Result<Vec<Real>, String> {
     let v: Vec<Real> = s

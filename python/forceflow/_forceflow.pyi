@@ -14,6 +14,7 @@ class Hand:
         palm: Optional[str] = None,
         palm_normal: Optional[Vec3] = None,
         mesh_dir: Optional[str] = None,
+        packages: Optional[Mapping[str, str]] = None,
     ) -> Hand: ...
     @staticmethod
     def paper() -> Hand: ...

@@ -39,21 +39,25 @@ impl PyHand {
     /// A hand from a URDF file: every chain from the palm to a leaf link is a finger, mimic
     /// joints couple into actuators. `palm` names the palm link (default: `palm`, else the
     /// root), `palm_normal` is the palm's normal in that link's frame (default `+z`), and
-    /// `mesh_dir` the directory mesh paths resolve against (default: the file's).
+    /// `mesh_dir` the directory mesh paths resolve against (default: the file's), and
+    /// `packages` maps ROS package names to directories (`package://NAME/PATH` is `PATH` under
+    /// `packages[NAME]`; without a map `package://NAME/` is stripped).
     #[staticmethod]
-    #[pyo3(signature = (path, palm=None, palm_normal=None, mesh_dir=None))]
+    #[pyo3(signature = (path, palm=None, palm_normal=None, mesh_dir=None, packages=None))]
     fn from_urdf(
         py: Python<'_>,
         path: PathBuf,
         palm: Option<String>,
         palm_normal: Option<[Real; 3]>,
         mesh_dir: Option<PathBuf>,
+        packages: Option<std::collections::BTreeMap<String, PathBuf>>,
     ) -> PyResult<Self> {
         guard(|| {
             let options = forceflow::urdf::UrdfOptions {
                 palm,
                 palm_normal: palm_normal.map(Vector3::from),
                 mesh_dir,
+                packages: packages.unwrap_or_default(),
                 ..Default::default()
             };
             // Reading and parsing (the URDF and its meshes) without the GIL.

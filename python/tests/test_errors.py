@@ -48,6 +48,32 @@ def test_urdf_errors(tmp_path: Path) -> None:
         ff.Hand.from_urdf(str(HANDS / "bh8_class.urdf"), palm_normal=(0.0, 0.0, 0.0))
 
 
+def test_packages_resolve_through_the_map(tmp_path: Path) -> None:
+    # A mesh of package "left": not beside the URDF (no map: package:// is stripped), found
+    # with packages={"left": dir}; a package missing from the map is a MeshError.
+    left = tmp_path / "left"
+    left.mkdir()
+    (left / "tri.stl").write_text(
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.01 0 0\nvertex 0 0.01 0\n"
+        "endloop\nendfacet\nendsolid t\n")
+    urdf = tmp_path / "hand" / "hand.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text(
+        "<robot name='r'><link name='palm'/><link name='a'/>"
+        "<link name='b'><collision><origin xyz='0 0 -0.05'/><geometry>"
+        "<mesh filename='package://left/tri.stl'/></geometry></collision></link>"
+        "<joint name='j0' type='revolute'><parent link='palm'/><child link='a'/><axis xyz='0 1 0'/>"
+        "<limit lower='0' upper='1' effort='1' velocity='1'/></joint>"
+        "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><origin xyz='0 0 -0.1'/>"
+        "<axis xyz='0 1 0'/><limit lower='0' upper='1' effort='1' velocity='1'/></joint></robot>")
+    with pytest.raises(FileNotFoundError):
+        ff.Hand.from_urdf(str(urdf))
+    hand = ff.Hand.from_urdf(str(urdf), packages={"left": str(left)})
+    assert hand.actuator_names == ["j0", "j1"]
+    with pytest.raises(ff.MeshError, match="package map"):
+        ff.Hand.from_urdf(str(urdf), packages={"right": str(left)})
+
+
 def test_mesh_errors(tmp_path: Path) -> None:
     with pytest.raises(ff.MeshError):
         ff.Object.mesh(str(tmp_path / "missing.stl"))

@@ -150,29 +150,44 @@ impl<'a> MeshCache<'a> {
         Ok((resolved, mesh))
     }
 
-    /// The directory and the relative path a mesh filename names (`package://NAME/` and
-    /// `file://` stripped), refused when it leaves the directory unless allowed.
+    /// The directory and the relative path a mesh filename names (`package://NAME/` resolved
+    /// through the package map, or stripped without one; `file://` stripped), refused when it
+    /// leaves the directory unless allowed.
     #[cfg(feature = "mesh-io")]
     fn resolve<'f>(&self, filename: &'f str) -> Result<(&'a Path, &'f Path)> {
         let err = |reason| Error::Mesh {
             path: filename.to_string(),
             reason,
         };
-        let dir = self
-            .options
-            .mesh_dir
-            .as_deref()
-            .ok_or_else(|| err("no mesh directory was given"))?;
+        let package = filename
+            .strip_prefix("package://")
+            .map(|rest| rest.split_once('/').unwrap_or((rest, "")));
+        let (dir, rel) = match package {
+            // A package map: the package's own directory.
+            Some((name, rest)) if !self.options.packages.is_empty() => (
+                self.options
+                    .packages
+                    .get(name)
+                    .map(PathBuf::as_path)
+                    .ok_or_else(|| err("the package is not in the package map"))?,
+                rest,
+            ),
+            _ => (
+                self.options
+                    .mesh_dir
+                    .as_deref()
+                    .ok_or_else(|| err("no mesh directory was given"))?,
+                match package {
+                    Some((_, rest)) => rest,
+                    None => filename.strip_prefix("file://").unwrap_or(filename),
+                },
+            ),
+        };
         // An empty directory (the parent of a bare file name) is the current one.
         let dir = if dir.as_os_str().is_empty() {
             Path::new(".")
         } else {
             dir
-        };
-        let rel = if let Some(rest) = filename.strip_prefix("package://") {
-            rest.split_once('/').map_or("", |(_, r)| r)
-        } else {
-            filename.strip_prefix("file://").unwrap_or(filename)
         };
         let rel = Path::new(rel);
         let escapes = rel.is_absolute()
@@ -221,5 +236,83 @@ mod tests {
         assert_eq!(cache.bytes, stl.len() as u64);
         assert_eq!(cache.triangles, 5);
         assert_eq!(cache.built.len(), 2);
+    }
+
+    #[test]
+    fn a_package_map_keeps_two_packages_meshes_apart() {
+        let root = std::env::temp_dir().join(format!("forceflow-packages-{}", std::process::id()));
+        let tri = |x: Real| {
+            format!("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {x} 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n")
+        };
+        for (pkg, x) in [("left", 1.0), ("right", 3.0)] {
+            std::fs::create_dir_all(root.join(pkg).join("meshes")).unwrap();
+            std::fs::write(root.join(pkg).join("meshes/link.stl"), tri(x)).unwrap();
+        }
+        let mesh = |filename: &str| urdf_rs::Geometry::Mesh {
+            filename: filename.into(),
+            scale: None,
+        };
+        let second_vertex = |p: Primitive| match p {
+            Primitive::TriMesh { vertices, .. } => vertices[1].x,
+            _ => panic!("a mesh"),
+        };
+        let options = UrdfOptions {
+            mesh_dir: Some(root.join("left")),
+            packages: [("left", "left"), ("right", "right")]
+                .into_iter()
+                .map(|(n, d)| (n.to_string(), root.join(d)))
+                .collect(),
+            ..Default::default()
+        };
+        let mut cache = MeshCache::new(&options);
+        let l = second_vertex(
+            cache
+                .primitive(&mesh("package://left/meshes/link.stl"))
+                .unwrap()
+                .0,
+        );
+        let r = second_vertex(
+            cache
+                .primitive(&mesh("package://right/meshes/link.stl"))
+                .unwrap()
+                .0,
+        );
+        assert_eq!((l, r), (1.0, 3.0));
+        assert_eq!(cache.read.len(), 2);
+        // A plain path still resolves against mesh_dir; an unknown package and a path out of
+        // its package are refused.
+        assert_eq!(
+            second_vertex(cache.primitive(&mesh("meshes/link.stl")).unwrap().0),
+            1.0
+        );
+        for bad in [
+            "package://other/meshes/link.stl",
+            "package://left/../right/meshes/link.stl",
+        ] {
+            assert!(
+                matches!(cache.primitive(&mesh(bad)), Err(Error::Mesh { .. })),
+                "{bad}"
+            );
+        }
+        // Without a map both names are the mesh directory's one file.
+        let plain = UrdfOptions {
+            mesh_dir: Some(root.join("right")),
+            ..Default::default()
+        };
+        let mut cache = MeshCache::new(&plain);
+        let l = second_vertex(
+            cache
+                .primitive(&mesh("package://left/meshes/link.stl"))
+                .unwrap()
+                .0,
+        );
+        let r = second_vertex(
+            cache
+                .primitive(&mesh("package://right/meshes/link.stl"))
+                .unwrap()
+                .0,
+        );
+        assert_eq!((l, r), (3.0, 3.0));
+        std::fs::remove_dir_all(&root).unwrap();
     }
 }

@@ -46,7 +46,7 @@
 //! URDF's and its meshes') is opened once, without blocking, and checked as opened: only a
 //! regular file is read (a FIFO or a device is refused), and its size limit holds while it is
 //! read. A mesh path is resolved against the caller's directory (`package://NAME/` is
-//! stripped first); a path with `..`, an absolute path, or a file that lies outside the
+//! stripped first, or resolved through [`UrdfOptions::packages`] when a map is given); a path with `..`, an absolute path, or a file that lies outside the
 //! directory through a symbolic link (as opened) is [`Error::Mesh`] unless
 //! [`UrdfOptions::allow_outside_paths`] is set.
 //!
@@ -84,6 +84,13 @@ pub struct UrdfOptions {
     pub mesh_dir: Option<PathBuf>,
     /// Allow mesh paths outside `mesh_dir` (absolute, `..`, symbolic links).
     pub allow_outside_paths: bool,
+    /// ROS package directories by package name. When not empty, `package://NAME/PATH`
+    /// resolves to `PATH` under `packages[NAME]` (and must stay inside it, as a mesh path must
+    /// stay inside `mesh_dir`), and a package not in the map is [`Error::Mesh`]; paths without
+    /// `package://` still resolve against `mesh_dir`. When empty (the default), `package://NAME/`
+    /// is stripped and the rest resolves against `mesh_dir`, so two packages' meshes with the
+    /// same relative path are one file.
+    pub packages: std::collections::BTreeMap<String, PathBuf>,
 }
 
 /// A hand read from URDF, with the names behind its indices.
