@@ -41,10 +41,12 @@ pub(crate) fn open(path: &Path, what: Subject, limit: u64) -> Result<OpenedFile>
         use std::os::unix::fs::OpenOptionsExt;
         options.custom_flags(libc::O_NONBLOCK);
     }
-    let file = options.open(path)?;
-    let meta = file.metadata()?;
+    // The path in the message (the kind kept: callers and Python map on it).
+    let named = |e: std::io::Error| std::io::Error::new(e.kind(), format!("{}: {e}", path.display()));
+    let file = options.open(path).map_err(named)?;
+    let meta = file.metadata().map_err(named)?;
     if !meta.is_file() {
-        return Err(not_regular().into());
+        return Err(named(not_regular()).into());
     }
     check_size(what, meta.len(), limit)?;
     let resolved = match resolved_path(&file) {
@@ -140,6 +142,9 @@ mod tests {
             kind(open(&dir().join("absent"), Subject::Named("t"), 10)),
             std::io::ErrorKind::NotFound
         );
+        // The message names the file.
+        let e = open(&dir().join("absent"), Subject::Named("t"), 10).err().unwrap();
+        assert!(e.to_string().contains(&format!("{}", dir().join("absent").display())), "{e}");
         #[cfg(unix)]
         {
             let fifo = dir().join("fifo");

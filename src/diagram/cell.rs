@@ -2,7 +2,8 @@
 //! [`Theorem1`] accumulation fed one posture's Phi at a time.
 
 use super::{AxisFlow, CellState, FlowAxis, Scene};
-use crate::geometry::{envelop_into, EnvelopScratch, OutsideReason};
+use crate::geometry::envelop::{envelop_into, EnvelopScratch};
+use crate::geometry::OutsideReason;
 use crate::grasp::{GraspState, Posture};
 use crate::math::{Point3, Rotation3, Vector3};
 use crate::sliding::{SlidingOutcome, Theorem1};

@@ -2,9 +2,10 @@
 //! pose, counting every link-object pair whose gap is within a distance tolerance.
 
 use super::closing::palm_clearance;
-use super::ctx::Ctx;
 use super::fault::Fault;
-use super::{solid, Object};
+use super::object::Object;
+use super::queries::ctx::Ctx;
+use super::queries::solid;
 use crate::error::{Error, Result, Subject};
 use crate::grasp::{Contact, PalmContact, Posture};
 use crate::kinematics::{Hand, LinkShape};

@@ -18,7 +18,7 @@ use std::sync::Arc;
 pub(super) struct MeshCache<'a> {
     options: &'a UrdfOptions,
     #[cfg(feature = "mesh-io")]
-    read: HashMap<PathBuf, Arc<crate::geometry::mesh_io::RawMesh>>,
+    read: HashMap<PathBuf, Arc<crate::geometry::shapes::mesh_io::RawMesh>>,
     /// Each mesh at each scale, with its parry shape built once.
     #[cfg(feature = "mesh-io")]
     built: HashMap<(PathBuf, [u64; 3]), (Primitive, SharedShape)>,
@@ -114,8 +114,8 @@ impl<'a> MeshCache<'a> {
     /// The mesh a filename names: resolved and checked, from the cache when this load has read
     /// it already.
     #[cfg(feature = "mesh-io")]
-    fn load(&mut self, filename: &str) -> Result<(PathBuf, Arc<crate::geometry::mesh_io::RawMesh>)> {
-        use crate::geometry::mesh_io::{self, MeshFormat};
+    fn load(&mut self, filename: &str) -> Result<(PathBuf, Arc<crate::geometry::shapes::mesh_io::RawMesh>)> {
+        use crate::geometry::shapes::mesh_io::{self, MeshFormat};
         let err = |reason| Error::Mesh {
             path: filename.to_string(),
             reason,

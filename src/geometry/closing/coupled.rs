@@ -2,10 +2,12 @@
 //! one at a time, each as one joint ([`close_coupled`]).
 
 use crate::geometry::closing::{closing_angle, link_contacts, LinkCtx, ANGLE_TOL, LENGTH_TOL};
-use crate::geometry::ctx::Ctx;
 use crate::geometry::fault::Checked;
-use crate::geometry::shape::Collider;
-use crate::geometry::{Object, OutsideReason, Stop};
+use crate::geometry::object::Object;
+use crate::geometry::queries::ctx::Ctx;
+use crate::geometry::shapes::shape::Collider;
+use crate::geometry::stop::OutsideReason;
+use crate::geometry::stop::Stop;
 use crate::kinematics::{Actuator, Drive, Finger, Hand, LinkShape};
 use crate::math::{Isometry3, Point3, Real};
 
@@ -45,13 +47,13 @@ impl Hold<'_> {
             LinkShape::Capsule { radius } => {
                 Ctx::new(self.obj, *radius).clearance(&f.link_pose(&q[i], k, q[i][k]).1)
             }
-            LinkShape::Solid(s) if depth => crate::geometry::solid::clearance(
+            LinkShape::Solid(s) if depth => crate::geometry::queries::solid::clearance(
                 s,
                 &f.link_motion(&q[i], k, q[i][k]),
                 self.obj,
                 self.link_scale(i, k),
             ),
-            LinkShape::Solid(s) => crate::geometry::solid::clearance_sign(
+            LinkShape::Solid(s) => crate::geometry::queries::solid::clearance_sign(
                 s,
                 &f.link_motion(&q[i], k, q[i][k]),
                 self.obj,
@@ -256,11 +258,11 @@ impl<'a> Actuation<'a> {
             LinkShape::Solid(s) if self.ball.is_some() => {
                 self.ball_centres(sc, i);
                 let radius = self.ball.unwrap_or(0.0);
-                match crate::geometry::solid::ball_clearance(s, &sc.centre[i][k], radius) {
+                match crate::geometry::queries::solid::ball_clearance(s, &sc.centre[i][k], radius) {
                     Some(c) => crate::geometry::fault::check(c, "a solid link's clearance is NaN"),
                     None => {
                         fingers[i].link_motions_into(&sc.q[i], &mut sc.motions[i]);
-                        crate::geometry::solid::clearance(
+                        crate::geometry::queries::solid::clearance(
                             s,
                             &sc.motions[i][k],
                             self.hold.obj,
@@ -276,9 +278,14 @@ impl<'a> Actuation<'a> {
                 }
                 let motion = &sc.motions[i][k];
                 if depth {
-                    crate::geometry::solid::clearance(s, motion, self.hold.obj, self.moved_scale[m])
+                    crate::geometry::queries::solid::clearance(s, motion, self.hold.obj, self.moved_scale[m])
                 } else {
-                    crate::geometry::solid::clearance_sign(s, motion, self.hold.obj, self.moved_scale[m])
+                    crate::geometry::queries::solid::clearance_sign(
+                        s,
+                        motion,
+                        self.hold.obj,
+                        self.moved_scale[m],
+                    )
                 }
             }
             _ => self.hold.clear_of(&sc.q, i, k, depth),

@@ -1,4 +1,4 @@
-//! Clearance probes for the derivative-driven closing ([`crate::geometry::sweep::newton_closing`]) of a
+//! Clearance probes for the derivative-driven closing ([`crate::geometry::closing::sweep::newton_closing`]) of a
 //! capsule link on the objects of an orientation set:
 //!
 //! - a solid of revolution in any orientation: the meridian distance minimum tracked from the
@@ -12,15 +12,17 @@
 //! velocity. At the closing angle the probe's minimum is the contact, when it is certified to
 //! be the only one within [`MULTI_CONTACT_TOL`](crate::geometry::MULTI_CONTACT_TOL).
 
-use crate::geometry::ctx::Ctx;
+use crate::geometry::closing::sweep::{Probe, Sweep, Turn};
 use crate::geometry::fault::{check, Checked, Fault};
-use crate::geometry::hull::{segment_closest, Climber};
-use crate::geometry::profile::Profile;
-use crate::geometry::revolution::{crosses, proven_in, proven_nearest, track, Claim, PROVEN_TOL, UNPROVEN};
-use crate::geometry::section::Foot;
-use crate::geometry::shape::Kind;
-use crate::geometry::slabs::{Slabs, SLABS};
-use crate::geometry::sweep::{Probe, Sweep, Turn};
+use crate::geometry::queries::ctx::Ctx;
+use crate::geometry::queries::revolution::{
+    crosses, proven_in, proven_nearest, track, Claim, PROVEN_TOL, UNPROVEN,
+};
+use crate::geometry::shapes::hull::{segment_closest, Climber};
+use crate::geometry::shapes::profile::Profile;
+use crate::geometry::shapes::section::Foot;
+use crate::geometry::shapes::shape::Kind;
+use crate::geometry::shapes::slabs::{Slabs, SLABS};
 use crate::grasp::Contact;
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 use std::f64::consts::SQRT_2;
@@ -282,7 +284,7 @@ impl<'a> Prober<'a> {
 
     /// Where the closing may start: the first angle from `lo` at which the link meets bounds
     /// of the object (planar links): the disks of a solid of revolution's slabs in the link's
-    /// plane ([`crate::geometry::slabs::PlaneCut`]), a polyhedron's bounding sphere. Every angle
+    /// plane ([`crate::geometry::shapes::slabs::PlaneCut`]), a polyhedron's bounding sphere. Every angle
     /// before it is clear.
     pub(crate) fn start(&mut self, lo: Real) -> Start {
         let Some(frame) = self.sweep.planar_at(lo) else {

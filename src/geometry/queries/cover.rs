@@ -31,7 +31,7 @@
 //! The ranges are computed in floating point and widened by [`ROUND`] relative to their
 //! magnitudes; the proofs hold up to that rounding.
 
-use crate::geometry::profile::Profile;
+use crate::geometry::shapes::profile::Profile;
 use crate::math::{Point3, Real, Vector3};
 
 /// Relative widening of every computed range (rounding).

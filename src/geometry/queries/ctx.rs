@@ -3,8 +3,8 @@
 //! (`closing.rs`) and the tilted fast path's probes (`probe.rs`) both query it.
 
 use crate::geometry::fault::{check, Checked, Fault};
-use crate::geometry::section::Foot;
-use crate::geometry::Object;
+use crate::geometry::object::Object;
+use crate::geometry::shapes::section::Foot;
 use crate::grasp::Contact;
 use crate::kinematics::Segment;
 use crate::math::{Point3, Real, UnitVector3};
@@ -79,20 +79,20 @@ impl Ctx<'_> {
     }
 
     /// A solid of revolution's profile, half-length, radius table and slabs, when its meridian
-    /// fast path applies: its slabs' bounds are proven ([`crate::geometry::slabs::Slabs::new`];
+    /// fast path applies: its slabs' bounds are proven ([`crate::geometry::shapes::slabs::Slabs::new`];
     /// not for a function profile), and not in the tests' general-only mode.
     fn revolution(
         &self,
     ) -> Option<(
-        &crate::geometry::profile::Profile,
+        &crate::geometry::shapes::profile::Profile,
         Real,
         &[Real],
-        &crate::geometry::slabs::Slabs,
+        &crate::geometry::shapes::slabs::Slabs,
     )> {
         match (general_only(), &self.obj.shape.kind) {
             (
                 false,
-                crate::geometry::shape::Kind::Revolution {
+                crate::geometry::shapes::shape::Kind::Revolution {
                     profile,
                     half_length,
                     table,
@@ -125,7 +125,7 @@ impl Ctx<'_> {
             // contact tolerance proven found), each minimum's signed distance then from the
             // point query, as on the general path.
             let (a, b) = (self.to_local(&seg.a), self.to_local(&seg.b));
-            let m = crate::geometry::revolution::proven_minima(
+            let m = crate::geometry::queries::revolution::proven_minima(
                 profile,
                 h,
                 table,
@@ -149,7 +149,7 @@ impl Ctx<'_> {
             // A convex polyhedron: one minimum, where parry's closest points put it.
             return Ok(vec![(t, self.dist_at(seg, t))]);
         }
-        if let crate::geometry::shape::Kind::Sphere { .. } = self.obj.shape.kind {
+        if let crate::geometry::shapes::shape::Kind::Sphere { .. } = self.obj.shape.kind {
             // One minimum, in closed form: the foot of the centre on the segment.
             let c = Point3::from(self.obj.pose.translation.vector);
             let ab = seg.b - seg.a;
@@ -241,20 +241,27 @@ impl Ctx<'_> {
             if lb > 0.0 {
                 return Ok(lb);
             }
-            if crate::geometry::revolution::crosses(profile, h, &a, &b) {
+            if crate::geometry::queries::revolution::crosses(profile, h, &a, &b) {
                 return Ok(-self.rc);
             }
             if let Some(w) = self.warm.get() {
                 if let Some((t, s, e)) =
-                    crate::geometry::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
+                    crate::geometry::queries::revolution::tracked_minimum(profile, h, table, slabs, &a, &b, w)
                 {
                     self.warm.set(Some((t, s)));
                     return Ok(e.sqrt() - self.rc);
                 }
             }
             // No proof: a fault naming it, never an answer.
-            let best = crate::geometry::revolution::proven_nearest(profile, h, table, &a, &b, slabs.scale())
-                .ok_or(Fault(crate::geometry::revolution::UNPROVEN))?;
+            let best = crate::geometry::queries::revolution::proven_nearest(
+                profile,
+                h,
+                table,
+                &a,
+                &b,
+                slabs.scale(),
+            )
+            .ok_or(Fault(crate::geometry::queries::revolution::UNPROVEN))?;
             self.warm.set(Some((best.0, best.1)));
             return Ok(best.2.sqrt() - self.rc);
         }

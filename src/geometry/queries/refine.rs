@@ -11,10 +11,10 @@
 //! in the part's normal cone there (a face, edge or vertex of the part touches), which is the
 //! contact condition itself.
 
-use super::solid::UNSUPPORTED;
 use crate::geometry::fault::Checked;
-use crate::geometry::shape::{Collider, Shape};
-use crate::geometry::Object;
+use crate::geometry::fault::UNSUPPORTED;
+use crate::geometry::object::Object;
+use crate::geometry::shapes::shape::{Collider, Shape};
 use crate::kinematics::LinkSolid;
 use crate::math::{from_pv, parry_pose, pv, Isometry3, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
@@ -260,7 +260,7 @@ pub(crate) fn true_clearance(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Shape;
+    use crate::geometry::shapes::shape::Shape;
 
     #[test]
     fn a_box_face_on_a_sphere_descends_to_the_closed_form() {

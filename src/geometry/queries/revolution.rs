@@ -8,7 +8,7 @@
 //! `E = (s' - s(t))^2 + (rho(s') - r(t))^2` (and the end caps).
 //!
 //! - **Far away** a lower bound suffices (conservative advancement only needs one): the solid
-//!   lies in [`SLABS`](crate::geometry::slabs::SLABS) spheres on its axis, one per slab of
+//!   lies in [`SLABS`](crate::geometry::shapes::slabs::SLABS) spheres on its axis, one per slab of
 //!   `s`, each holding its slab's largest radius (proven for the profile, `shapes/slabs.rs`),
 //!   so the distance to the nearest sphere bounds the distance to the solid from below at the
 //!   cost of a point-segment distance per sphere.
@@ -20,12 +20,12 @@
 //!   [`proven_nearest`], [`proven_minima`]: branch and bound of `queries/cover.rs`, or a
 //!   supporting plane on a convex solid).
 //! - **In a link's plane** the slabs' disks
-//!   ([`PlaneCut`](crate::geometry::slabs::PlaneCut)) bound the part of the solid that can come
+//!   ([`PlaneCut`](crate::geometry::shapes::slabs::PlaneCut)) bound the part of the solid that can come
 //!   within a link radius of the plane, for the closing's start.
 
-use crate::geometry::cover;
-use crate::geometry::profile::Profile;
-use crate::geometry::slabs::Slabs;
+use crate::geometry::queries::cover;
+use crate::geometry::shapes::profile::Profile;
+use crate::geometry::shapes::slabs::Slabs;
 use crate::math::{Point3, Real, Vector3};
 
 /// Segment points of the near-field grid.
@@ -906,7 +906,7 @@ fn caps(h: Real, lo: Real, hi: Real) -> impl Fn(Real, Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Shape;
+    use crate::geometry::shapes::shape::Shape;
 
     /// Segments around the three tsuzumi: the sphere bound never exceeds the distance, and the
     /// grid-and-Newton minimum is the smallest of 2001 samples (or smaller, to rounding).

@@ -3,9 +3,9 @@
 //! tessellated solids of revolution) give one per touching triangle, merged where they
 //! coincide, so a link across a concave region touches at several places.
 
-use crate::geometry::fault::{check, Checked, Fault};
-use crate::geometry::shape::{Collider, Kind};
-use crate::geometry::Object;
+use crate::geometry::fault::{check, Checked, UNSUPPORTED};
+use crate::geometry::object::Object;
+use crate::geometry::shapes::shape::{Collider, Kind};
 use crate::kinematics::LinkSolid;
 use crate::math::{from_pv, parry_pose, Isometry3, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
@@ -47,8 +47,8 @@ fn local_frames<'s>(
 /// where it is (so every sign, and every touch the closing rule finds, is the same; on a convex
 /// mesh outside it the value is the distance itself).
 ///
-/// Against a solid of revolution the gap within [`crate::geometry::refine::SEED_WINDOW`] times `scale`
-/// of touching is the true surface's ([`crate::geometry::refine::true_clearance`]), not the
+/// Against a solid of revolution the gap within [`crate::geometry::queries::refine::SEED_WINDOW`] times `scale`
+/// of touching is the true surface's ([`crate::geometry::queries::refine::true_clearance`]), not the
 /// tessellation's.
 ///
 /// # Errors
@@ -68,7 +68,7 @@ fn on_true_surface(
     c: Real,
 ) -> Checked<Real> {
     let c = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
-        crate::geometry::refine::true_clearance(solid, motion, obj, scale, c)?
+        crate::geometry::queries::refine::true_clearance(solid, motion, obj, scale, c)?
     } else {
         c
     };
@@ -90,10 +90,6 @@ pub(crate) fn clearance_sign(
     let c = clearance_with(solid, motion, obj, false)?;
     on_true_surface(solid, motion, obj, scale, c)
 }
-
-/// The fault of a parry query that refuses a pair of shapes.
-pub(crate) const UNSUPPORTED: Fault =
-    Fault("a solid link's parry query does not support this pair of shapes");
 
 /// The link's signed clearance to a ball of `radius` whose centre is `centre` in the link's
 /// own (zero-angle) frame: the centre's signed distance to each part less the radius (the
@@ -256,7 +252,7 @@ fn inside(pp: &Pose, part: &dyn parry3d_f64::shape::Shape, obj: &Object) -> bool
 
 /// Every contact of the link with a gap at most `within`, in the world frame, as local minima:
 /// two contacts closer than `merge` on the object count as one (the smaller gap stays). Against
-/// a solid of revolution the contacts are the true surface's ([`crate::geometry::refine::true_hits`],
+/// a solid of revolution the contacts are the true surface's ([`crate::geometry::queries::refine::true_hits`],
 /// seeded by its tessellation at length `scale`).
 pub(crate) fn hits(
     solid: &LinkSolid,
@@ -267,7 +263,7 @@ pub(crate) fn hits(
     scale: Real,
 ) -> Checked<Vec<Hit>> {
     let hits = if matches!(obj.shape.kind, Kind::Revolution { .. }) {
-        crate::geometry::refine::true_hits(solid, motion, obj, scale, merge)?
+        crate::geometry::queries::refine::true_hits(solid, motion, obj, scale, merge)?
             .into_iter()
             .filter(|h| h.gap <= within)
             .map(|h| Hit {

@@ -129,6 +129,25 @@ pub(crate) fn segment_closest(climber: &Climber<'_>, a: &Point3, b: &Point3) -> 
     }
 }
 
+/// Tests: `n - 1` rings of `2 n` points on the ellipsoid of semi-axes `radii` (its poles left
+/// out), a convex hull of about `4 n^2` triangles.
+#[cfg(test)]
+pub(crate) fn ellipsoid_points(n: usize, radii: [Real; 3]) -> Vec<crate::math::Point3> {
+    let mut pts = Vec::new();
+    for i in 1..n {
+        let th = std::f64::consts::PI * i as crate::math::Real / n as crate::math::Real;
+        for j in 0..2 * n {
+            let ph = std::f64::consts::PI * j as crate::math::Real / n as crate::math::Real;
+            pts.push(crate::math::Point3::new(
+                radii[0] * th.sin() * ph.cos(),
+                radii[1] * th.cos(),
+                radii[2] * th.sin() * ph.sin(),
+            ));
+        }
+    }
+    pts
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,10 +156,7 @@ mod tests {
     /// points against parry's own query on the polyhedron.
     #[test]
     fn climb_and_closest_points_match_parry() {
-        let pts: Vec<PVec> = crate::geometry::ellipsoid_points(20, [0.2, 0.26, 0.15])
-            .iter()
-            .map(pv)
-            .collect();
+        let pts: Vec<PVec> = ellipsoid_points(20, [0.2, 0.26, 0.15]).iter().map(pv).collect();
         let poly = ConvexPolyhedron::from_convex_hull(&pts).unwrap();
         let graph = Graph::new(&poly);
         let climber = Climber::new(&poly, &graph);

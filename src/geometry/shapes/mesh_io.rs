@@ -1,5 +1,5 @@
 //! Reading triangle meshes from STL and Wavefront OBJ files (through `mesh-loader`) and COLLADA
-//! files ([`crate::geometry::collada`]).
+//! files ([`crate::geometry::shapes::collada`]).
 //!
 //! A mesh file is untrusted input, opened as [`crate::files`] says (once, without blocking,
 //! checked as opened, read within [`crate::limits::MAX_MESH_BYTES`]). Vertices that are equal bit for bit are welded into one, in the order they
@@ -8,7 +8,7 @@
 
 use crate::error::{Error, Result, Subject};
 use crate::files::{self, OpenedFile};
-use crate::geometry::shape::Shape;
+use crate::geometry::shapes::shape::Shape;
 use crate::math::Point3;
 use std::collections::HashMap;
 use std::path::Path;
@@ -72,14 +72,14 @@ pub(crate) fn open(path: &Path) -> Result<OpenedFile> {
 }
 
 /// Parses mesh bytes of a format: all the file's meshes as one (COLLADA: placed by its nodes'
-/// transforms and scaled by its `<unit>`, [`crate::geometry::collada`]), vertices welded.
+/// transforms and scaled by its `<unit>`, [`crate::geometry::shapes::collada`]), vertices welded.
 ///
 /// # Errors
 /// [`Error::InvalidShape`] for a file the format's reader refuses.
 pub(crate) fn parse(bytes: &[u8], format: MeshFormat) -> Result<RawMesh> {
     let mut mesh = RawMesh::default();
     if format == MeshFormat::Collada {
-        let (v, t) = crate::geometry::collada::read(bytes)?;
+        let (v, t) = crate::geometry::shapes::collada::read(bytes)?;
         weld_into(&mut mesh, &v, &t)?;
         return Ok(mesh);
     }

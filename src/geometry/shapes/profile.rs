@@ -99,7 +99,7 @@ impl Profile {
     }
 
     /// Any smooth profile, as a function returning `(rho, rho')`. Its values are checked where
-    /// a shape samples it ([`crate::geometry::Shape::revolution`]).
+    /// a shape samples it ([`crate::geometry::shapes::shape::Shape::revolution`]).
     #[must_use]
     pub fn function(f: ProfileFn) -> Self {
         Self(Repr::Function(f))

@@ -2,9 +2,9 @@
 //! radius in a circle (spheres; solids of revolution whose axis is normal to the plane), the
 //! circle, and where a tangency touches the object, in closed form.
 
-use crate::geometry::profile::{Profile, Repr};
 use crate::geometry::roots::illinois;
-use crate::geometry::shape::{Kind, Shape};
+use crate::geometry::shapes::profile::{Profile, Repr};
+use crate::geometry::shapes::shape::{Kind, Shape};
 use crate::math::{Point3, Real, UnitVector3, Vector3};
 
 /// Where the object is touched when a capsule touches its grown cross-section circle.

@@ -5,8 +5,8 @@
 //! (cylinders, tsuzumi, profiles) have their axis along local `y`, `s` measured along it.
 
 use crate::error::{Error, Result};
-use crate::geometry::profile::Profile;
 use crate::geometry::roots::{golden_max, illinois};
+use crate::geometry::shapes::profile::Profile;
 use crate::math::{from_pv, pv, Point3, Real, UnitVector3, Vector3};
 use parry3d_f64::math::Vector as PVec;
 use parry3d_f64::query::PointQuery;
@@ -67,10 +67,10 @@ pub(crate) enum Kind {
         half_length: Real,
         table: Arc<[Real]>,
         /// Bounding spheres per slab of the axis (the far-field lower bound of the closing).
-        slabs: Option<Arc<crate::geometry::slabs::Slabs>>,
+        slabs: Option<Arc<crate::geometry::shapes::slabs::Slabs>>,
     },
     /// A convex polyhedron and its vertex graph (the climbing support map).
-    Convex(Arc<ConvexPolyhedron>, Arc<crate::geometry::hull::Graph>),
+    Convex(Arc<ConvexPolyhedron>, Arc<crate::geometry::shapes::hull::Graph>),
     Mesh(Arc<TriMesh>),
 }
 
@@ -142,7 +142,7 @@ impl Shape {
                     .0
             })
             .collect();
-        let slabs = crate::geometry::slabs::Slabs::new(&profile, half_length).map(Arc::new);
+        let slabs = crate::geometry::shapes::slabs::Slabs::new(&profile, half_length).map(Arc::new);
         Ok(Self::from_kind(Kind::Revolution {
             profile: Arc::new(profile),
             half_length,
@@ -187,7 +187,7 @@ impl Shape {
         }
         let pts: Vec<PVec> = points.iter().map(pv).collect();
         let hull = ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| bad("degenerate convex hull"))?;
-        let graph = Arc::new(crate::geometry::hull::Graph::new(&hull));
+        let graph = Arc::new(crate::geometry::shapes::hull::Graph::new(&hull));
         Ok(Self::from_kind(Kind::Convex(Arc::new(hull), graph)))
     }
 
@@ -502,7 +502,12 @@ impl Shape {
     /// function profile); panics for any other shape.
     pub(crate) fn revolution_parts(
         &self,
-    ) -> (&Profile, Real, &[Real], Option<&crate::geometry::slabs::Slabs>) {
+    ) -> (
+        &Profile,
+        Real,
+        &[Real],
+        Option<&crate::geometry::shapes::slabs::Slabs>,
+    ) {
         let Kind::Revolution {
             profile,
             half_length,

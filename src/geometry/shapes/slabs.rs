@@ -303,7 +303,7 @@ impl PlaneCut<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Shape;
+    use crate::geometry::shapes::shape::Shape;
 
     /// The plane cut holds every in-plane core point within `rc` of the solid: random planes
     /// (normal, oblique and along the axis), capsule radii and points of the solid (its surface

@@ -8,8 +8,11 @@
 //! `cargo test --release --lib campaign` runs 400 cases; `FORCEFLOW_CAMPAIGN=N` runs `N`
 //! (the 10^4 record of docs/testing.md).
 
-use super::super::ctx::GENERAL_ONLY;
-use crate::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
+use super::super::queries::ctx::GENERAL_ONLY;
+use crate::geometry::at_angles::{posture_at, ContactOptions};
+use crate::geometry::envelop::{envelop, EnvelopOptions, Envelopment};
+use crate::geometry::object::Object;
+use crate::geometry::shapes::shape::Shape;
 use crate::grasp::Posture;
 use crate::math::{Point3, Real, Rotation3, Vector3};
 
@@ -244,7 +247,7 @@ fn campaign(cases: usize, seed: u64) -> Tally {
         )
         .unwrap();
         let what = format!("case {case}: {name} at {p:?} tilt {:?}", rot.scaled_axis());
-        let tol = crate::geometry::DEFAULT_CONTACT_TOL * obj.shape().bounding_radius();
+        let tol = crate::geometry::at_angles::DEFAULT_CONTACT_TOL * obj.shape().bounding_radius();
         let fast = envelop(&hand, &obj, &EnvelopOptions::default());
         let slow = general(|| envelop(&hand, &obj, &EnvelopOptions::default()));
         t.closings += 1;
@@ -350,7 +353,8 @@ fn a_link_end_on_a_narrow_lip_is_found_on_both_paths() {
     let hand = crate::paper::hand();
     let fast = envelop(&hand, &obj, &EnvelopOptions::default());
     let slow = general(|| envelop(&hand, &obj, &EnvelopOptions::default()));
-    let reach = Envelopment::Outside(crate::geometry::OutsideReason::CannotReach { finger: 0, link: 0 });
+    let reach =
+        Envelopment::Outside(crate::geometry::stop::OutsideReason::CannotReach { finger: 0, link: 0 });
     assert_eq!(fast, reach);
     assert_eq!(slow, reach);
     // At 0.03595 rad the end is 7.3e-6 m inside the link radius (0.025 m): by brute force
@@ -368,7 +372,7 @@ fn a_link_end_on_a_narrow_lip_is_found_on_both_paths() {
         })
         .fold(Real::INFINITY, Real::min);
     assert!(brute < 0.025 - 7e-6, "{brute}");
-    let ctx = super::super::ctx::Ctx::new(&obj, 0.025);
+    let ctx = super::super::queries::ctx::Ctx::new(&obj, 0.025);
     let m = general(|| ctx.minima(&seg, (1e-7, 0.0)).unwrap());
     let end = m.iter().find(|m| m.0 == 1.0).expect("the end is a minimum");
     assert!((end.1 - brute).abs() < 1e-8, "{m:?} vs {brute}");
