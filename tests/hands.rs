@@ -822,13 +822,30 @@ fn grasp_resolves_packages_through_its_package_map() {
     assert_eq!(l["fingers"][0]["joints"], serde_json::json!(["j0", "j1"]));
     // Two packages, once each; an unknown package; a malformed or repeated entry.
     let other = tempdir();
-    let two = list(&[format!("--package=left={}", left.display()), format!("--package=right={}", other.display())]);
+    let two = list(&[
+        format!("--package=left={}", left.display()),
+        format!("--package=right={}", other.display()),
+    ]);
     assert_eq!(two.code, 0, "{}", two.stderr);
     let unknown = list(&[format!("--package=right={}", other.display())]);
-    assert!(unknown.code == 2 && unknown.stderr.contains("package map"), "{}", unknown.stderr);
-    for bad in [vec!["--package=left".to_string()], vec![format!("--package=left={}", left.display()), format!("--package=left={}", other.display())]] {
+    assert!(
+        unknown.code == 2 && unknown.stderr.contains("package map"),
+        "{}",
+        unknown.stderr
+    );
+    for bad in [
+        vec!["--package=left".to_string()],
+        vec![
+            format!("--package=left={}", left.display()),
+            format!("--package=left={}", other.display()),
+        ],
+    ] {
         let out = list(&bad);
-        assert!(out.code == 2 && out.stderr.contains("--package"), "{bad:?}: {}", out.stderr);
+        assert!(
+            out.code == 2 && out.stderr.contains("--package"),
+            "{bad:?}: {}",
+            out.stderr
+        );
     }
 }
 

@@ -37,7 +37,7 @@ def test_urdf_errors(tmp_path: Path) -> None:
     # I/O errors are OSError subclasses: a missing file is a FileNotFoundError.
     with pytest.raises(FileNotFoundError, match="I/O"):
         ff.Hand.from_urdf(str(tmp_path / "missing.urdf"))
-    with pytest.raises(ff.MissingFileError):
+    with pytest.raises(ff.MissingFileError, match="missing.urdf"):
         ff.Hand.from_urdf(str(tmp_path / "missing.urdf"))
     assert issubclass(ff.FileError, OSError) and issubclass(ff.MissingFileError, ff.ForceflowError)
     with pytest.raises(ff.FileError):
