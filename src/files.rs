@@ -143,8 +143,14 @@ mod tests {
             std::io::ErrorKind::NotFound
         );
         // The message names the file.
-        let e = open(&dir().join("absent"), Subject::Named("t"), 10).err().unwrap();
-        assert!(e.to_string().contains(&format!("{}", dir().join("absent").display())), "{e}");
+        let e = open(&dir().join("absent"), Subject::Named("t"), 10)
+            .err()
+            .unwrap();
+        assert!(
+            e.to_string()
+                .contains(&format!("{}", dir().join("absent").display())),
+            "{e}"
+        );
         #[cfg(unix)]
         {
             let fifo = dir().join("fifo");

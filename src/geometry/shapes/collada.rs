@@ -17,10 +17,15 @@ use std::collections::HashMap;
 
 /// How deep `<node>` and `<instance_node>` may nest.
 const MAX_NODE_DEPTH: usize = 64;
-/// Triangles one document may produce (instancing included), checked per instance before it
-/// is copied: with at most three vertices per triangle copied (an instance copies only the
-/// positions its triangles use), a document's triangles and vertices stay under about 100 MB.
+/// Triangles one geometry may write (a `<p>` fanned), checked as they are produced.
 pub(crate) const MAX_TRIANGLES: usize = 1 << 20;
+/// Triangles one document may produce by instancing, at least: a document produces at most
+/// this many or twice the triangles its geometries write, whichever is more, checked per
+/// instance before it is copied. Instancing then multiplies a small file by at most `2^18`
+/// triangles (a shape of about 440 bytes per triangle once built: about 115 MB), and a file
+/// of at most 1 MB (at most about 175,000 written triangles) stays under about 160 MB and 0.4 s
+/// to load (docs/testing.md).
+pub(crate) const MIN_INSTANCED_BUDGET: usize = 1 << 18;
 /// Element nesting of COLLADA text, checked before the XML parser (which recurses per level)
 /// sees it: the node depth bound plus the document's own levels, with room to spare.
 const MAX_XML_DEPTH: usize = 256;
@@ -77,6 +82,7 @@ pub(crate) fn read(bytes: &[u8]) -> Result<(Vec<Point3>, Vec<[u32; 3]>)> {
         geometry: HashMap::new(),
         vertices: Vec::new(),
         triangles: Vec::new(),
+        written: 0,
         visits: 0,
     };
     let top = Matrix4::new_scaling(unit);
@@ -122,6 +128,8 @@ struct Reader<'d, 'a, 'i> {
     geometry: HashMap<roxmltree::NodeId, std::rc::Rc<Mesh>>,
     vertices: Vec<Point3>,
     triangles: Vec<[u32; 3]>,
+    /// Triangles the document's geometries write (each geometry once).
+    written: usize,
     visits: usize,
 }
 
@@ -174,16 +182,23 @@ impl<'a, 'i> Reader<'_, 'a, 'i> {
             Some(mesh) => std::rc::Rc::clone(mesh),
             None => {
                 let mesh = std::rc::Rc::new(geometry(g, self)?);
+                self.written = self.written.saturating_add(mesh.1.len());
                 self.geometry.insert(g.id(), std::rc::Rc::clone(&mesh));
                 mesh
             }
         };
-        if self.triangles.len() + mesh.1.len() > MAX_TRIANGLES {
-            return Err(bad("more than 2^20 triangles"));
+        let budget = MIN_INSTANCED_BUDGET.max(self.written.saturating_mul(2));
+        if self.triangles.len() + mesh.1.len() > budget {
+            return Err(bad(format!(
+                "instancing produces more than {budget} triangles (2^18, or twice the {} the document writes)",
+                self.written
+            )));
         }
         let base = self.vertices.len();
-        if base + mesh.0.len() > 3 * MAX_TRIANGLES {
-            return Err(bad("more than 3 * 2^20 vertices"));
+        if base + mesh.0.len() > 3 * budget {
+            return Err(bad(format!(
+                "instancing produces more than 3 * {budget} vertices"
+            )));
         }
         for p in &mesh.0 {
             let w = m * Vector4::new(p[0], p[1], p[2], 1.0);
@@ -360,7 +375,7 @@ impl<'k> Layout<'k> {
                 for k in 1..n - 1 {
                     triangles.push([first, self.corner(at + k, p)?, self.corner(at + k + 1, p)?]);
                     if triangles.len() > MAX_TRIANGLES {
-                        return Err(bad("more than 2^20 triangles"));
+                        return Err(bad("a geometry writes more than 2^20 triangles"));
                     }
                 }
             }
@@ -555,10 +570,20 @@ mod tests {
         };
         let (v, t) = read(mesh_doc("1", 20_000, one, &doubling(12)).as_bytes()).unwrap();
         assert_eq!((v.len(), t.len()), (3 << 12, 1 << 12));
-        // 2^21 triangles from 16 KB (2^10 triangles, 2^11 instances): refused at the budget,
-        // instance by instance, before the copies past it are made.
+        // 2^21 triangles from 16 KB (2^10 triangles, 2^11 instances), and 2^20 from 2^10
+        // instances: refused at the budget (2^18 here), instance by instance, before the copies
+        // past it are made; 2^8 instances (2^18 triangles) load.
         let many = one.replace("<p>0 1 2</p>", &format!("<p>{}</p>", "0 1 2 ".repeat(1 << 10)));
-        let e = read(mesh_doc("1", 3, &many, &doubling(11)).as_bytes()).unwrap_err();
-        assert!(e.to_string().contains("more than 2^20 triangles"), "{e}");
+        for levels in [11, 10, 9] {
+            let e = read(mesh_doc("1", 3, &many, &doubling(levels)).as_bytes()).unwrap_err();
+            assert!(e.to_string().contains("more than 262144 triangles"), "{e}");
+        }
+        let (_, t) = read(mesh_doc("1", 3, &many, &doubling(8)).as_bytes()).unwrap();
+        assert_eq!(t.len(), 1 << 18);
+        // A document that writes many triangles may instance them twice over.
+        let big = one.replace("<p>0 1 2</p>", &format!("<p>{}</p>", "0 1 2 ".repeat(1 << 18)));
+        let (_, t) = read(mesh_doc("1", 3, &big, &doubling(1)).as_bytes()).unwrap();
+        assert_eq!(t.len(), 1 << 19);
+        assert!(read(mesh_doc("1", 3, &big, &doubling(2)).as_bytes()).is_err());
     }
 }
