@@ -145,6 +145,10 @@ fn time_chain(iters: usize, reps: usize) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(h) = common::help(&args, common::usage::BENCH_REPORT) {
+        let _ = h.emit();
+        return;
+    }
     if args.iter().any(|a| a == "--chain") {
         // The Python package's speed reference (python/bench_python.py): JSON on one line.
         println!("{{\"chain_us\": {:.3}}}", time_chain(20_000, 5));

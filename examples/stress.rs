@@ -12,6 +12,9 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(h) = common::help(&args, common::usage::STRESS) {
+        return h.emit();
+    }
     let get = |name: &str, default: u64| -> Result<u64, String> {
         common::flag(&args, name).map_or(Ok(default), |v| v.parse().map_err(|e| format!("bad {name}: {e}")))
     };

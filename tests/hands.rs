@@ -1375,3 +1375,92 @@ fn a_link_on_a_tilted_tsuzumi_rim_keeps_its_contact() {
         );
     }
 }
+
+/// The example of a tool's `--help`, as arguments (the tool's name dropped, lines joined).
+fn help_example(usage: &str) -> Vec<String> {
+    let ex = usage.split("example:").nth(1).expect("an example");
+    ex.replace("\\\n", " ")
+        .split_whitespace()
+        .skip(1)
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn every_tool_answers_help_and_its_example_runs() {
+    let help = ["--help".to_string()];
+    let outs = [
+        tools::grasp::grasp(&help),
+        tools::diagram::diagram(&help),
+        tools::posture(&help),
+        tools::paper_figures(&help),
+        tools::phi_extremes_tool(&help),
+        tools::phi_projection_tool(&help),
+    ];
+    for (o, u) in outs.iter().zip([
+        tools::usage::GRASP,
+        tools::usage::DIAGRAM,
+        tools::usage::POSTURE,
+        tools::usage::PAPER_FIGURES,
+        tools::usage::PHI_EXTREMES,
+        tools::usage::PHI_PROJECTION,
+    ]) {
+        assert_eq!(
+            (o.code, o.stdout.trim_end(), o.stderr.as_str()),
+            (0, u.trim_end(), "")
+        );
+        assert!(u.contains("usage:") && u.contains("example:"), "{u}");
+    }
+    for u in [tools::usage::STRESS, tools::usage::BENCH_REPORT] {
+        assert!(u.contains("usage:") && u.contains("example:"), "{u}");
+    }
+    // Each example does what it says: a posture, a diagram with flow cells, Phi's extremes.
+    let g = tools::grasp::grasp(&help_example(tools::usage::GRASP));
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    assert!(g.stdout.contains("\"fingers\""));
+    let p = tools::posture(&help_example(tools::usage::POSTURE));
+    assert_eq!(p.code, 0, "{}", p.stderr);
+    let mut d_args = help_example(tools::usage::DIAGRAM);
+    d_args.retain(|a| !a.starts_with("--svg"));
+    let d = tools::diagram::diagram(&d_args);
+    assert_eq!((d.code, d.stderr.as_str()), (0, ""));
+    let dj: serde_json::Value = serde_json::from_str(&d.stdout).unwrap();
+    assert!(dj["counts"]["flow"].as_u64().unwrap() > 0, "{}", dj["counts"]);
+    // A snapshot file as the argument is the same as on standard input.
+    let file = "examples/data/paper_sphere.json";
+    let text = std::fs::read_to_string(file).unwrap();
+    let e = tools::phi_extremes_tool(&help_example(tools::usage::PHI_EXTREMES));
+    assert_eq!((e.code, &e.stdout), (0, &tools::phi_extremes(&text).stdout));
+    let axes = ["--axes".to_string(), "fx,fz".to_string()];
+    let pr = tools::phi_projection_tool(&help_example(tools::usage::PHI_PROJECTION));
+    assert_eq!(
+        (pr.code, &pr.stdout),
+        (0, &tools::phi_projection(&axes, &text).stdout)
+    );
+    let missing = tools::phi_extremes_tool(&["no/such.json".to_string()]);
+    assert!(
+        missing.code == 2 && missing.stderr.contains("no/such.json"),
+        "{}",
+        missing.stderr
+    );
+    let two = tools::phi_extremes_tool(&[file.to_string(), file.to_string()]);
+    assert_eq!(two.code, 2);
+    // A reversed --range is refused; a grid wholly outside U_G says so on stderr.
+    let mut reversed = d_args.clone();
+    for a in &mut reversed {
+        if a.starts_with("--range=") {
+            *a = "--range=0.12,-0.12,-0.12,0.12".into();
+        }
+    }
+    let r = tools::diagram::diagram(&reversed);
+    assert!(r.code == 2 && r.stderr.contains("U0 < U1"), "{}", r.stderr);
+    let mut flipped = d_args.clone();
+    flipped.push("--palm-normal=0,0,-1".into());
+    let f = tools::diagram::diagram(&flipped);
+    assert_eq!(f.code, 0, "{}", f.stderr);
+    assert!(
+        f.stderr.contains("every cell is outside U_G (reaches_palm)") && f.stderr.contains("--palm-normal"),
+        "{}",
+        f.stderr
+    );
+}

@@ -37,14 +37,44 @@ const SWITCHES: [&str; 1] = ["--tip-contacts"];
 /// prints the diagram JSON and writes the SVG when asked.
 #[must_use]
 pub fn diagram(args: &[String]) -> ToolOutput {
+    if let Some(h) = super::help(args, super::usage::DIAGRAM) {
+        return h;
+    }
     match diagram_inner(args) {
-        Ok(s) => ToolOutput {
+        Ok((s, warning)) => ToolOutput {
             stdout: s,
-            stderr: String::new(),
+            stderr: warning
+                .map(|w| format!("diagram: warning: {w}\n"))
+                .unwrap_or_default(),
             code: 0,
         },
         Err(e) => ToolOutput::error("diagram", e),
     }
+}
+
+/// The warning of a diagram whose every cell is outside U_G: most often the grid misses the
+/// hand's workspace, or the palm is on the other side.
+fn all_outside(d: &forceflow::diagram::Diagram) -> Option<String> {
+    use forceflow::diagram::CellState;
+    let mut codes: Vec<&'static str> = Vec::new();
+    for c in &d.cells {
+        let CellState::Outside { reason, .. } = &c.state else {
+            return None;
+        };
+        if !codes.contains(&reason.code()) {
+            codes.push(reason.code());
+        }
+    }
+    let palm = codes.contains(&"reaches_palm");
+    Some(format!(
+        "every cell is outside U_G ({}): check --plane, --at and --range against the hand's workspace{}",
+        codes.join(", "),
+        if palm {
+            ", and the palm side (--palm-normal)"
+        } else {
+            ""
+        }
+    ))
 }
 
 /// The plane of `--plane` at `--at`, and its axes' names.
@@ -63,6 +93,11 @@ fn grid_of(args: &[String], plane: Plane) -> Result<Grid, String> {
     let [u0, u1, v0, v1] = parse_list(range, "--range")?[..] else {
         return Err(format!("bad --range {range:?}: four numbers U0,U1,V0,V1"));
     };
+    if !(u0 < u1 && v0 < v1) {
+        return Err(format!(
+            "bad --range {range:?}: U0 < U1 and V0 < V1 (the grid runs from the first to the second of each)"
+        ));
+    }
     let n = flag(args, "--n").ok_or("missing --n=N")?;
     let n = n.parse::<usize>().map_err(|e| format!("bad --n {n:?}: {e}"))?;
     if n < 2 {
@@ -82,7 +117,7 @@ fn grid_of(args: &[String], plane: Plane) -> Result<Grid, String> {
     })
 }
 
-fn diagram_inner(args: &[String]) -> Result<String, String> {
+fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
     check_flags_of(args, &VALUED, &SWITCHES)?;
     let h = load_hand(args)?;
     let n_act = h.hand.actuators().len();
@@ -145,7 +180,10 @@ fn diagram_inner(args: &[String]) -> Result<String, String> {
         };
         std::fs::write(svg, render::diagram_svg(&d, &labels)).map_err(|e| format!("--svg {svg:?}: {e}"))?;
     }
-    Ok(format!("{}\n", report::diagram_json(&d, &hand_name, spec)))
+    Ok((
+        format!("{}\n", report::diagram_json(&d, &hand_name, spec)),
+        all_outside(&d),
+    ))
 }
 
 /// The diagram's cells as the summary `paper_figures` prints: counts per state.

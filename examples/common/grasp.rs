@@ -42,6 +42,9 @@ const SWITCHES: [&str; 2] = ["--tip-contacts", "--list"];
 /// their given angles: their torque is free, as in a closing with `_` entries.
 #[must_use]
 pub fn grasp(args: &[String]) -> ToolOutput {
+    if let Some(h) = super::help(args, super::usage::GRASP) {
+        return h;
+    }
     match grasp_inner(args) {
         Ok(s) => ToolOutput {
             stdout: s,

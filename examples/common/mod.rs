@@ -71,6 +71,9 @@ pub fn phi_extremes(input: &str) -> ToolOutput {
 /// or `{"outside": "<reason>"}` when there is none.
 #[must_use]
 pub fn posture(args: &[String]) -> ToolOutput {
+    if let Some(h) = help(args, usage::POSTURE) {
+        return h;
+    }
     match posture_inner(args) {
         Ok(s) => ToolOutput {
             stdout: s,
@@ -79,6 +82,130 @@ pub fn posture(args: &[String]) -> ToolOutput {
         },
         Err(e) => ToolOutput::error("posture", e),
     }
+}
+
+/// `--help` (or `-h`) among `args`: the tool's usage and an example on stdout, exit code 0.
+pub fn help(args: &[String], usage: &str) -> Option<ToolOutput> {
+    args.iter()
+        .any(|a| a == "--help" || a == "-h")
+        .then(|| ToolOutput {
+            stdout: format!("{}\n", usage.trim_end()),
+            stderr: String::new(),
+            code: 0,
+        })
+}
+
+/// The usage of each tool (what `--help` prints).
+pub mod usage {
+    /// `grasp`.
+    pub const GRASP: &str = "\
+grasp: a URDF hand around an object, closed by the closing rule or placed at given actuator
+angles; prints the posture snapshot JSON, or {\"outside\": \"<reason>\"}.
+
+usage: grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
+    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
+    --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... | --joint-state=FILE.json [--hold=A,...]]
+    --torques=T1,... [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact]
+    [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--list]
+
+--list prints the actuators in command order (the order of --angles and --torques); an
+--angles entry written _ closes that actuator, a number holds it there. docs/hands.md has more.
+
+example:
+  grasp --hand examples/data/hands/paper_hand.urdf --object tsuzumi:0.1 \\
+      --p-g=0.02,0.04,-0.22 --torques=0.5,0.1,0.5,0.1,0.5,0.1";
+    /// `diagram`.
+    pub const DIAGRAM: &str = "\
+diagram: a force-flow diagram of any URDF hand around an object; prints the diagram JSON
+(docs/formats.md) and writes the SVG with --svg.
+
+usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
+    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
+    --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
+    [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
+    [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE]
+
+--range gives the grid's two axes in the plane's order (U0 < U1, V0 < V1), --at the third
+coordinate; --torques has one entry per actuator (grasp --list prints the order).
+
+example:
+  diagram --hand examples/data/hands/paper_hand.urdf --object tsuzumi:0.1 --plane=xy \\
+      --at=-0.22 --range=-0.12,0.12,-0.12,0.12 --n=20 --torques=0.5,0.1,0.5,0.1,0.5,0.1 \\
+      --svg=/tmp/diagram.svg";
+    /// `posture`.
+    pub const POSTURE: &str = "\
+posture: the paper hand's enveloping posture around a sphere or a tsuzumi; prints the
+snapshot JSON, or {\"outside\": ...}.
+
+usage: posture --object sphere | tsuzumi:R --p-g=X,Y,Z
+
+example:
+  posture --object tsuzumi:0.1 --p-g=0.02,0.04,-0.22";
+    /// `phi_extremes`.
+    pub const PHI_EXTREMES: &str = "\
+phi_extremes: Phi's twelve axis extremes of a posture snapshot, as one JSON object. Exit
+codes: 0 for a verdict (bounded, unbounded, infeasible), 2 for bad input, 3 for solver trouble.
+
+usage: phi_extremes [SNAPSHOT.json]   (standard input without a file)
+
+example:
+  phi_extremes examples/data/paper_sphere.json";
+    /// `phi_projection`.
+    pub const PHI_PROJECTION: &str = "\
+phi_projection: the exact projection of a posture snapshot's Phi onto two or three wrench
+coordinates, as one JSON object (docs/formats.md). Exit codes: 0, 2 for bad input, 3 for
+solver trouble or a projection past its vertex budget.
+
+usage: phi_projection --axes A,B[,C] [--section] [--svg FILE] [SNAPSHOT.json]
+    axis names fx fy fz mx my mz; standard input without a file
+
+example:
+  phi_projection --axes fx,fz examples/data/paper_sphere.json";
+    /// `paper_figures`.
+    pub const PAPER_FIGURES: &str = "\
+paper_figures: the paper's figures and the crate's own (SVG and JSON) into OUT_DIR, with the
+transition-stability searches and the torque syntheses.
+
+usage: paper_figures OUT_DIR [--n N]   (N = 40 cells per side by default)
+
+example:
+  paper_figures /tmp/figures";
+    /// `stress`.
+    pub const STRESS: &str = "\
+stress: structured random inputs through every public entry point, counted per outcome;
+exit 1 with the generator and iteration on a panic or a call over its time bound.
+
+usage: stress [--iterations N] [--seed S]   (10000 and 1 by default)
+
+example:
+  stress --iterations 20000 --seed 1";
+    /// `bench_report`.
+    pub const BENCH_REPORT: &str = "\
+bench_report: timings of force-flow diagrams (fast path against clarabel), torque synthesis
+and the exact cone, measured in one run.
+
+usage: bench_report [--json] [--n N] [--reps R] | --chain
+
+example:
+  bench_report --n 20 --reps 3";
+}
+
+/// The snapshot text of a tool that reads one: the file named by the one positional argument
+/// (`positional`), else standard input; at most [`forceflow::limits::MAX_SNAPSHOT_BYTES`].
+pub fn snapshot_text(positional: Option<&str>) -> Result<String, String> {
+    use std::io::Read;
+    let limit = forceflow::limits::MAX_SNAPSHOT_BYTES as u64 + 1;
+    let mut text = String::new();
+    match positional {
+        Some(file) => std::fs::File::open(file)
+            .and_then(|f| f.take(limit).read_to_string(&mut text))
+            .map_err(|e| format!("cannot read {file}: {e}"))?,
+        None => std::io::stdin()
+            .take(limit)
+            .read_to_string(&mut text)
+            .map_err(|e| format!("cannot read stdin: {e}"))?,
+    };
+    Ok(text)
 }
 
 /// The value of `--name=V` or `--name V`.
@@ -201,6 +328,9 @@ pub const PAPER_PIPE_Z: [(&str, Real, Real); 2] = [("sphere", -0.30, -0.26), ("t
 /// way (`transition_sphere.json`, `transition_tsuzumi.json`); prints a summary.
 #[must_use]
 pub fn paper_figures(args: &[String]) -> ToolOutput {
+    if let Some(h) = help(args, usage::PAPER_FIGURES) {
+        return h;
+    }
     match paper_figures_inner(args) {
         Ok(s) => ToolOutput {
             stdout: s,
@@ -462,6 +592,56 @@ pub fn axis_label(a: Axis) -> &'static str {
 /// `phi_projection --axes A,B[,C] [--section] [--svg FILE]`: a snapshot (JSON text) in, the
 /// exact projection (or section) of its Phi out as one JSON object ([`report::projection_json`]).
 #[must_use]
+/// The `phi_extremes` command line: `--help`, or one snapshot file (standard input without).
+pub fn phi_extremes_tool(args: &[String]) -> ToolOutput {
+    if let Some(h) = help(args, usage::PHI_EXTREMES) {
+        return h;
+    }
+    let file = match args {
+        [] => None,
+        [f] if !f.starts_with('-') => Some(f.as_str()),
+        _ => {
+            return ToolOutput::error(
+                "phi_extremes",
+                format!("unexpected arguments {args:?}: usage phi_extremes [SNAPSHOT.json]"),
+            )
+        }
+    };
+    match snapshot_text(file) {
+        Ok(text) => phi_extremes(&text),
+        Err(e) => ToolOutput::error("phi_extremes", e),
+    }
+}
+
+/// The `phi_projection` command line: `--help`, the flags of [`phi_projection`], and one
+/// snapshot file (standard input without).
+pub fn phi_projection_tool(args: &[String]) -> ToolOutput {
+    if let Some(h) = help(args, usage::PHI_PROJECTION) {
+        return h;
+    }
+    // The positional arguments: neither a flag nor the value after `--axes` or `--svg`.
+    let positional: Vec<usize> = (0..args.len())
+        .filter(|&i| {
+            let value_of_flag = i > 0 && ["--axes", "--svg"].contains(&args[i - 1].as_str());
+            !(args[i].starts_with('-') || value_of_flag)
+        })
+        .collect();
+    let file = match positional[..] {
+        [] => None,
+        [i] => Some(args[i].as_str()),
+        _ => return ToolOutput::error("phi_projection", "more than one snapshot file given"),
+    };
+    let flags: Vec<String> = (0..args.len())
+        .filter(|i| !positional.contains(i))
+        .map(|i| args[i].clone())
+        .collect();
+    match snapshot_text(file) {
+        Ok(text) => phi_projection(&flags, &text),
+        Err(e) => ToolOutput::error("phi_projection", e),
+    }
+}
+
+/// `phi_projection` on snapshot text `input` with its flags `args`.
 pub fn phi_projection(args: &[String], input: &str) -> ToolOutput {
     match phi_projection_inner(args, input) {
         Ok((json, code)) => ToolOutput {
