@@ -58,10 +58,12 @@ pub enum SupportOutcome {
         /// LP's columns of `|lambda_c d^T w_c|`. Rounding in `value` is relative to it, so
         /// sign decisions on `value` use tolerances relative to it.
         scale: Real,
-        /// A bound on `|value - h(d)|`: `0` on the simplex path (an LP optimum, exact up to
-        /// rounding at `scale`); on the exact-cone fast path the duality gap of the certificate
-        /// (a primal point and a dual point of the SOCP, with their residuals); on clarabel the
-        /// gap between its primal and dual objectives.
+        /// An estimate of `|value - h(d)|`, not a proven bound: `0` on the simplex path (an
+        /// optimal basis, accepted at a relative feasibility residual of `1e-9`: its rounding is
+        /// left to the sign band `SIGN_REL * scale`); on the exact-cone fast path the duality
+        /// gap of the certificate (a primal point and a dual point of the SOCP, first order in
+        /// their residuals); on clarabel the gap between its primal and dual objectives (its
+        /// residuals not included).
         gap: Real,
         /// Solver accuracy.
         accuracy: Accuracy,
@@ -168,8 +170,8 @@ pub struct Extremes {
     pub max: [Bound; 6],
     /// The lowest accuracy among the twelve solves.
     pub accuracy: Accuracy,
-    /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: each finite
-    /// extreme is within it of the true one.
+    /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: an estimate of
+    /// each finite extreme's error, not a proven bound.
     pub gap: Real,
 }
 
