@@ -1426,6 +1426,14 @@ fn every_tool_answers_help_and_its_example_runs() {
     assert_eq!((d.code, d.stderr.as_str()), (0, ""));
     let dj: serde_json::Value = serde_json::from_str(&d.stdout).unwrap();
     assert!(dj["counts"]["flow"].as_u64().unwrap() > 0, "{}", dj["counts"]);
+    // One object grammar: posture takes sphere:R and tsuzumi:r,R,h like grasp and diagram (a
+    // bare sphere is the paper's, R = 0.2 m; tsuzumi:r has the paper's R and h).
+    let at = "--p-g=0.02,0.04,-0.22".to_string();
+    let post = |o: &str| tools::posture(&["--object".to_string(), o.to_string(), at.clone()]);
+    assert_eq!(post("sphere").stdout, post("sphere:0.2").stdout);
+    assert_eq!(post("tsuzumi:0.1").stdout, post("tsuzumi:0.1,0.2,0.3").stdout);
+    assert_ne!(post("tsuzumi:0.1").stdout, post("tsuzumi:0.1,0.2,0.25").stdout);
+    assert_eq!(post("cylinder:0.1").code, 2);
     // A snapshot file as the argument is the same as on standard input.
     let file = "examples/data/paper_sphere.json";
     let text = std::fs::read_to_string(file).unwrap();

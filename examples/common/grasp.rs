@@ -169,12 +169,13 @@ pub fn held_hand(args: &[String], hand: &Hand) -> Result<Option<Hand>, String> {
     Ok(Some(hand))
 }
 
-/// Parses an object spec: `sphere:R`, `tsuzumi:r`, `cylinder:R,H` or `mesh:FILE` (STL, OBJ or
-/// COLLADA).
+/// Parses an object spec: `sphere:R`, `tsuzumi:r` (the paper's end radius 0.2 m and half
+/// length 0.3 m) or `tsuzumi:r,R,h` (middle radius, end radius, half length), `cylinder:R,H` or
+/// `mesh:FILE` (STL, OBJ or COLLADA).
 pub fn parse_shape(s: &str) -> Result<Shape, String> {
-    let (kind, arg) = s
-        .split_once(':')
-        .ok_or_else(|| format!("bad object {s:?}: use sphere:R, tsuzumi:r, cylinder:R,H or mesh:FILE"))?;
+    let (kind, arg) = s.split_once(':').ok_or_else(|| {
+        format!("bad object {s:?}: use sphere:R, tsuzumi:r[,R,h], cylinder:R,H or mesh:FILE")
+    })?;
     let shape = match kind {
         "sphere" => Shape::sphere(
             parse_list(arg, "sphere radius")?
@@ -186,7 +187,8 @@ pub fn parse_shape(s: &str) -> Result<Shape, String> {
             let r = parse_list(arg, "tsuzumi radius")?;
             match r[..] {
                 [r] => Shape::tsuzumi(r, forceflow::paper::R, forceflow::paper::TSUZUMI_HALF_LENGTH),
-                _ => return Err(format!("bad object {s:?}: tsuzumi:r takes one number")),
+                [r, end, h] => Shape::tsuzumi(r, end, h),
+                _ => return Err(format!("bad object {s:?}: tsuzumi:r or tsuzumi:r,R,h")),
             }
         }
         "cylinder" => match parse_list(arg, "cylinder size")?[..] {

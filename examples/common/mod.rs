@@ -103,7 +103,7 @@ grasp: a URDF hand around an object, closed by the closing rule or placed at giv
 angles; prints the posture snapshot JSON, or {\"outside\": \"<reason>\"}.
 
 usage: grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
-    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
+    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... | --joint-state=FILE.json [--hold=A,...]]
     --torques=T1,... [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact]
     [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--list]
@@ -120,7 +120,7 @@ diagram: a force-flow diagram of any URDF hand around an object; prints the diag
 (docs/formats.md) and writes the SVG with --svg.
 
 usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
-    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE
+    [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
     [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE]
@@ -137,7 +137,8 @@ example:
 posture: the paper hand's enveloping posture around a sphere or a tsuzumi; prints the
 snapshot JSON, or {\"outside\": ...}.
 
-usage: posture --object sphere | tsuzumi:R --p-g=X,Y,Z
+usage: posture --object sphere | sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE --p-g=X,Y,Z
+    (a bare sphere is the paper's, R = 0.2 m; tsuzumi:r has the paper's R = 0.2 m, h = 0.3 m)
 
 example:
   posture --object tsuzumi:0.1 --p-g=0.02,0.04,-0.22";
@@ -266,18 +267,21 @@ pub fn parse_object(s: &str, p_g: Point3) -> Result<Object, String> {
     if s == "sphere" {
         return Ok(paper::sphere(p_g));
     }
-    let r = s
-        .strip_prefix("tsuzumi:")
-        .ok_or_else(|| format!("unknown object {s:?}: use sphere or tsuzumi:R"))?
-        .parse::<Real>()
-        .map_err(|e| format!("bad tsuzumi radius in {s:?}: {e}"))?;
-    paper::tsuzumi(r, p_g).map_err(|e| e.to_string())
+    // The other tools' grammar: sphere:R, tsuzumi:r[,R,h], cylinder:R,H, mesh:FILE.
+    let shape = grasp::parse_shape(s)?;
+    Object::try_new(
+        shape,
+        forceflow::math::Isometry3::translation(p_g.x, p_g.y, p_g.z),
+        paper::weight(),
+    )
+    .map_err(|e| e.to_string())
 }
 
 fn posture_inner(args: &[String]) -> Result<String, String> {
     let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
     let obj = parse_object(
-        flag(args, "--object").ok_or("missing --object sphere|tsuzumi:R")?,
+        flag(args, "--object")
+            .ok_or("missing --object sphere | sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE")?,
         p_g,
     )?;
     Ok(match envelop(&paper::hand(), &obj, &EnvelopOptions::default()) {
