@@ -277,8 +277,18 @@ impl PyPosture {
     }
 }
 
-/// Closes the hand onto the object by the paper's closing rule (each joint turns until its
-/// link touches): a `Posture`, or an `Outside` with the reason.
+/// Closes the hand onto the object by the closing rule: a `Posture`, or an `Outside` (falsy)
+/// whose `code` says why the object's centre lies outside U_G: `cannot_reach` (a link's touch
+/// would lie beyond its ends), `joint_limit` (a joint would pass its limit to touch),
+/// `penetrates` (a link is inside the object at its open limit), `reaches_palm` (the object
+/// crosses the palm) or `no_closing_rule` (a coupling the rule cannot close: give the angles to
+/// `posture_at`); `reason` names the finger and link or joint.
+///
+/// `tip_contacts=False` is the paper's rule: each joint turns from its lower limit until its
+/// link touches the object at a tangent point, and a touch at a link's end means outside U_G.
+/// `tip_contacts=True` is the rule for real fingers: a touch at a link's end (a fingertip) is a
+/// contact, a joint stops when any link beyond it touches, and links that touch nothing stay
+/// free.
 #[pyfunction(name = "envelop")]
 #[pyo3(signature = (hand, obj, tip_contacts=false))]
 pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bool) -> PyResult<Py<PyAny>> {

@@ -62,7 +62,10 @@ impl PyDiagram {
 /// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
 /// actuator, N m).
 #[pyfunction(name = "force_flow")]
-#[pyo3(signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false))]
+#[pyo3(
+    signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false),
+    text_signature = "(hand, obj, plane='xy', at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone='inscribed', tip_contacts=False)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn force_flow_(
     py: Python<'_>,
@@ -92,6 +95,11 @@ pub fn force_flow_(
                 range.len()
             )));
         };
+        if !(u0 < u1 && v0 < v1) {
+            return Err(invalid(format!(
+                "range ({u0}, {u1}, {v0}, {v1}): u0 < u1 and v0 < v1 (the grid runs from the first to the second of each)"
+            )));
+        }
         let grid = Grid {
             plane: pl,
             u_range: (u0, u1),

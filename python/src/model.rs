@@ -206,7 +206,10 @@ fn placed(
 impl PyObject_ {
     /// A sphere of `radius` (m) centred at `position`.
     #[staticmethod]
-    #[pyo3(signature = (radius, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    #[pyo3(
+        signature = (radius, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]),
+        text_signature = "(radius, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), weight=(0.0, 0.0, -1.0))"
+    )]
     fn sphere(radius: Real, position: [Real; 3], rpy: [Real; 3], weight: [Real; 3]) -> PyResult<Self> {
         placed(
             Shape::sphere(radius),
@@ -220,7 +223,10 @@ impl PyObject_ {
     /// The paper's tsuzumi (a drum: radius `r` at its middle, `R` at its ends, half-length
     /// `h`), its axis along the object's `y`.
     #[staticmethod]
-    #[pyo3(signature = (r, R=0.2, h=0.3, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    #[pyo3(
+        signature = (r, R=0.2, h=0.3, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]),
+        text_signature = "(r, R=0.2, h=0.3, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), weight=(0.0, 0.0, -1.0))"
+    )]
     #[allow(non_snake_case)]
     fn tsuzumi(
         r: Real,
@@ -241,7 +247,10 @@ impl PyObject_ {
 
     /// A cylinder of `radius` and full `height` (m), its axis along the object's `y`.
     #[staticmethod]
-    #[pyo3(signature = (radius, height, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    #[pyo3(
+        signature = (radius, height, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]),
+        text_signature = "(radius, height, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), weight=(0.0, 0.0, -1.0))"
+    )]
     fn cylinder(
         radius: Real,
         height: Real,
@@ -261,7 +270,10 @@ impl PyObject_ {
     /// A mesh: a file (STL, OBJ or COLLADA `.dae`) or a `(V, 3)` vertex array with a `(T, 3)`
     /// triangle index array. Closed meshes are solids; the object frame is the mesh's.
     #[staticmethod]
-    #[pyo3(signature = (path_or_vertices, triangles=None, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]))]
+    #[pyo3(
+        signature = (path_or_vertices, triangles=None, position=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0], weight=[0.0, 0.0, -1.0]),
+        text_signature = "(path_or_vertices, triangles=None, position=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0), weight=(0.0, 0.0, -1.0))"
+    )]
     fn mesh(
         py: Python<'_>,
         path_or_vertices: &Bound<'_, PyAny>,
@@ -327,7 +339,7 @@ impl PyObject_ {
     }
 
     /// The same object at another pose.
-    #[pyo3(signature = (position, rpy=[0.0, 0.0, 0.0]))]
+    #[pyo3(signature = (position, rpy=[0.0, 0.0, 0.0]), text_signature = "($self, position, rpy=(0.0, 0.0, 0.0))")]
     fn at(&self, position: [Real; 3], rpy: [Real; 3]) -> PyResult<Self> {
         guard(|| {
             let p = pose_of(position, rpy);

@@ -111,7 +111,11 @@ impl Batch<'_> {
     ) -> Row {
         let axes = self.dirs.len();
         let Some(obj) = usize::try_from(index).ok().and_then(|i| self.objects.get(i)) else {
-            return Row::failed(code::ERROR, axes, format!("object index {index} of {}", self.objects.len()));
+            return Row::failed(
+                code::ERROR,
+                axes,
+                format!("object index {index} of {}", self.objects.len()),
+            );
         };
         if !pose.iter().all(|x| x.is_finite()) {
             return Row::failed(code::ERROR, axes, "the pose is not finite");
@@ -198,7 +202,11 @@ impl Batch<'_> {
                 .unwrap_or_else(|p| {
                     // The scratch may be half-written: start the next row afresh.
                     *scratch = Scratch::default();
-                    Row::failed(code::ERROR, axes, format!("internal error (please report): {}", panic_text(&*p)))
+                    Row::failed(
+                        code::ERROR,
+                        axes,
+                        format!("internal error (please report): {}", panic_text(&*p)),
+                    )
                 })
             })
             .collect()
@@ -293,7 +301,10 @@ pub fn score_grasps<'py>(
             Array1::from_iter(rows.iter().map(|r| r.contacts as i32)).into_pyarray(py),
         )?;
         if errors {
-            out.set_item("errors", rows.iter().map(|r| r.error.as_str()).collect::<Vec<_>>())?;
+            out.set_item(
+                "errors",
+                rows.iter().map(|r| r.error.as_str()).collect::<Vec<_>>(),
+            )?;
         }
         Ok(out)
     })

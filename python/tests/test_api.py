@@ -204,3 +204,41 @@ def test_diagram_equals_the_diagram_tool(tmp_path: object) -> None:
     )
     assert json.loads(d.to_json()) == rust
     assert d.svg() == open(svg).read()
+
+
+def test_every_signature_shows_its_real_defaults() -> None:
+    # help() and inspect show each default as it is (no Ellipsis standing in for a list or a
+    # negative number), for every public function and method of the package.
+    import inspect
+
+    seen = 0
+    for name in dir(ff):
+        obj = getattr(ff, name)
+        if name.startswith("_") or not callable(obj):
+            continue
+        targets = [(name, obj)]
+        if inspect.isclass(obj):
+            targets += [(f"{name}.{m}", getattr(obj, m)) for m in dir(obj)
+                        if not m.startswith("_") and callable(getattr(obj, m))]
+        for label, f in targets:
+            try:
+                sig = inspect.signature(f)
+            except (TypeError, ValueError):
+                continue
+            seen += 1
+            for p in sig.parameters.values():
+                assert p.default is not Ellipsis, f"{label}({p.name})"
+    assert seen > 20
+    sig = inspect.signature(ff.force_flow)
+    assert sig.parameters["at"].default == -0.22
+    assert sig.parameters["range"].default == (-0.1, 0.1, -0.15, 0.15)
+    assert inspect.signature(ff.Object.sphere).parameters["weight"].default == (0.0, 0.0, -1.0)
+    # The defaults shown are the ones used.
+    a = ff.Object.sphere(0.05)
+    assert list(a.position) == [0.0, 0.0, 0.0] and list(a.weight) == [0.0, 0.0, -1.0]
+
+
+def test_force_flow_refuses_a_reversed_range() -> None:
+    with pytest.raises(ff.InvalidInputError, match="u0 < u1"):
+        ff.force_flow(ff.Hand.paper(), ff.Object.tsuzumi(0.1), range=(0.1, -0.1, -0.15, 0.15), n=2,
+                      torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1])
