@@ -175,7 +175,9 @@ pub(crate) fn section_dirs(
     } = ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
         Ok(true) => {}
-        Ok(false) => return Err(Global::Infeasible),
+        // An empty section only with a Farkas certificate, as for a block.
+        Ok(false) if super::farkas::certified_infeasible(dense, rhs) => return Err(Global::Infeasible),
+        Ok(false) => return Err(Global::AlmostInfeasible),
         Err(cap) => return Err(cap_trouble(cap)),
     }
     let wrench: Vec<&Wrench> = blocks.iter().flat_map(|b| &b.wrench).collect();
@@ -216,7 +218,7 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         match feasible_basis(b, &mut ws) {
             Ok(()) => {}
             Err(Global::Infeasible) => return Membership::Infeasible,
-            // The simplex path decides at full accuracy; kept exhaustive for the type.
+            // A block found empty without a Farkas certificate: no verdict.
             Err(Global::AlmostInfeasible) => return Membership::Undetermined,
             Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
         }
@@ -231,7 +233,9 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
     } = &mut ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
         Ok(true) => Membership::Inside,
-        Ok(false) => Membership::Outside,
+        // Outside only with a Farkas certificate (the origin's rows separated from the cone).
+        Ok(false) if super::farkas::certified_infeasible(dense, rhs) => Membership::Outside,
+        Ok(false) => Membership::Undetermined,
         Err(CapReached) => Membership::SolverTrouble(SolverTrouble::MaxIterations),
     }
 }

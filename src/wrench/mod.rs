@@ -411,7 +411,9 @@ impl Phi {
 
     /// Whether Phi contains the origin: the torque command can hold the object at rest in this
     /// posture (Fig. 4(a)). On the simplex path (polyhedral cones) one dense LP over all fingers
-    /// with the six rows `u_o = 0`; clarabel otherwise.
+    /// with the six rows `u_o = 0`, [`Membership::Outside`] (and an empty Phi) only with a
+    /// Farkas certificate checked in floating point, else [`Membership::Undetermined`];
+    /// clarabel otherwise.
     #[must_use]
     pub fn contains_origin(&self) -> Membership {
         self.contains_origin_with(Method::Auto)
@@ -431,7 +433,9 @@ impl Phi {
     /// coordinates are zero) in many directions, into `out`, like [`Phi::support_batch`]. The
     /// section couples the fingers, so the simplex path solves one dense LP over all of them
     /// (the torque rows plus three rows `sum w lambda = -[Mg; 0]` on the pinned coordinates).
-    /// When the section is empty every outcome is [`SupportOutcome::Infeasible`].
+    /// When the section is empty every outcome is [`SupportOutcome::Infeasible`] (on the simplex
+    /// path only with a Farkas certificate checked in floating point; a phase 1 that finds it
+    /// empty without one gives [`SupportOutcome::AlmostInfeasible`]).
     pub fn section_batch(
         &self,
         section: Section,
