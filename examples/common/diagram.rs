@@ -161,7 +161,7 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
         let labels = render::Labels {
             title: format!("Force-flow diagram: {hand_name}, {spec}"),
             subtitle: format!(
-                "{} = {}, N = {}, tau = ({}) N m, mu = {:.3}",
+                "{} = {} m, N = {}, tau = ({}) N m, mu = {}",
                 names[2],
                 flag(args, "--at").unwrap_or(""),
                 grid.n,
@@ -173,7 +173,8 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
                     .map(|t| format!("{t}"))
                     .collect::<Vec<_>>()
                     .join(", "),
-                scene.scene().friction.mu()
+                // mu as given, or as the default is stated.
+                flag(args, "--mu").unwrap_or("tan(pi/18)")
             ),
             u_name: names[0].into(),
             v_name: names[1].into(),

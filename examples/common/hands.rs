@@ -79,7 +79,7 @@ pub fn allegro_figure(n: usize) -> Result<(Diagram, render::Labels), String> {
     let labels = render::Labels {
         title: format!("Force-flow diagram: Allegro-class hand, sphere R = {ALLEGRO_SPHERE} m"),
         subtitle: format!(
-            "y = 0, N = {n}, tip rule, tau = (0.2, 0.1, 0.05), thumb (0.6, 0.05) N m, mu = {ALLEGRO_MU}"
+            "y = 0 m, N = {n}, tip rule, tau = (0.2, 0.1, 0.05), thumb (0.6, 0.05) N m, mu = {ALLEGRO_MU}"
         ),
         u_name: "x".into(),
         v_name: "z".into(),
