@@ -111,14 +111,15 @@ pub fn force_flow_(
         let labels = render::Labels {
             title: format!("Force-flow diagram: {}, {}", hand.name, obj.spec),
             subtitle: format!(
-                "{} = {at}, N = {n}, tau = ({}) N m, mu = {:.3}",
+                "{} = {at} m, N = {n}, tau = ({}) N m, mu = {}",
                 names[2],
                 torques
                     .iter()
                     .map(|t| format!("{t}"))
                     .collect::<Vec<_>>()
                     .join(", "),
-                fr.mu()
+                // mu as given, or as the default is stated (the diagram tool's subtitle).
+                mu.map_or_else(|| "tan(pi/18)".to_string(), |m| format!("{m}"))
             ),
             u_name: names[0].into(),
             v_name: names[1].into(),
