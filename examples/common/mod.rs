@@ -209,35 +209,29 @@ pub fn snapshot_text(positional: Option<&str>) -> Result<String, String> {
     Ok(text)
 }
 
-/// The value of `--name=V` or `--name V`.
+/// The value of `--name=V` or `--name V` (the first, when given more than once).
 pub fn flag<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
+    flag_values(args, name).next()
+}
+
+/// Every value of a flag that may be given more than once (`--name=V` or `--name V`).
+pub fn flags<'a>(args: &'a [String], name: &str) -> Vec<&'a str> {
+    flag_values(args, name).collect()
+}
+
+/// The values of `--name=V` and `--name V` in `args`, in order.
+fn flag_values<'a>(args: &'a [String], name: &str) -> impl Iterator<Item = &'a str> {
     let eq = format!("{name}=");
-    args.iter().enumerate().find_map(|(i, a)| {
+    let name = name.to_string();
+    args.iter().enumerate().filter_map(move |(i, a)| {
         if let Some(v) = a.strip_prefix(&eq) {
             Some(v)
-        } else if a == name {
+        } else if *a == name {
             args.get(i + 1).map(String::as_str)
         } else {
             None
         }
     })
-}
-
-/// Every value of a flag that may be given more than once (`--name=V` or `--name V`).
-pub fn flags<'a>(args: &'a [String], name: &str) -> Vec<&'a str> {
-    let eq = format!("{name}=");
-    args.iter()
-        .enumerate()
-        .filter_map(|(i, a)| {
-            if let Some(v) = a.strip_prefix(&eq) {
-                Some(v)
-            } else if a == name {
-                args.get(i + 1).map(String::as_str)
-            } else {
-                None
-            }
-        })
-        .collect()
 }
 
 /// Parses a comma-separated list of finite numbers.

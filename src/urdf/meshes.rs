@@ -264,27 +264,16 @@ mod tests {
                 .collect(),
             ..Default::default()
         };
+        // The second vertex's x of the mesh a filename names (1 in left's, 3 in right's).
+        let x_of = |cache: &mut MeshCache, name: &str| second_vertex(cache.primitive(&mesh(name)).unwrap().0);
         let mut cache = MeshCache::new(&options);
-        let l = second_vertex(
-            cache
-                .primitive(&mesh("package://left/meshes/link.stl"))
-                .unwrap()
-                .0,
-        );
-        let r = second_vertex(
-            cache
-                .primitive(&mesh("package://right/meshes/link.stl"))
-                .unwrap()
-                .0,
-        );
+        let l = x_of(&mut cache, "package://left/meshes/link.stl");
+        let r = x_of(&mut cache, "package://right/meshes/link.stl");
         assert_eq!((l, r), (1.0, 3.0));
         assert_eq!(cache.read.len(), 2);
         // A plain path still resolves against mesh_dir; an unknown package and a path out of
         // its package are refused.
-        assert_eq!(
-            second_vertex(cache.primitive(&mesh("meshes/link.stl")).unwrap().0),
-            1.0
-        );
+        assert_eq!(x_of(&mut cache, "meshes/link.stl"), 1.0);
         for bad in [
             "package://other/meshes/link.stl",
             "package://left/../right/meshes/link.stl",
@@ -300,18 +289,8 @@ mod tests {
             ..Default::default()
         };
         let mut cache = MeshCache::new(&plain);
-        let l = second_vertex(
-            cache
-                .primitive(&mesh("package://left/meshes/link.stl"))
-                .unwrap()
-                .0,
-        );
-        let r = second_vertex(
-            cache
-                .primitive(&mesh("package://right/meshes/link.stl"))
-                .unwrap()
-                .0,
-        );
+        let l = x_of(&mut cache, "package://left/meshes/link.stl");
+        let r = x_of(&mut cache, "package://right/meshes/link.stl");
         assert_eq!((l, r), (3.0, 3.0));
         std::fs::remove_dir_all(&root).unwrap();
     }
