@@ -149,6 +149,10 @@ fn main() {
         let _ = h.emit();
         return;
     }
+    if let Err(e) = common::grasp::check_flags_of(&args, &["--n", "--reps"], &["--json", "--chain"]) {
+        eprintln!("bench_report: {e} (see --help)");
+        std::process::exit(2);
+    }
     if args.iter().any(|a| a == "--chain") {
         // The Python package's speed reference (python/bench_python.py): JSON on one line.
         println!("{{\"chain_us\": {:.3}}}", time_chain(20_000, 5));

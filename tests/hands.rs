@@ -1434,6 +1434,12 @@ fn every_tool_answers_help_and_its_example_runs() {
     assert_eq!(post("tsuzumi:0.1").stdout, post("tsuzumi:0.1,0.2,0.3").stdout);
     assert_ne!(post("tsuzumi:0.1").stdout, post("tsuzumi:0.1,0.2,0.25").stdout);
     assert_eq!(post("cylinder:0.1").code, 2);
+    let bogus = tools::posture(&["--bogus".to_string()]);
+    assert!(
+        bogus.code == 2 && bogus.stderr.contains("unknown argument"),
+        "{}",
+        bogus.stderr
+    );
     // A snapshot file as the argument is the same as on standard input.
     let file = "examples/data/paper_sphere.json";
     let text = std::fs::read_to_string(file).unwrap();

@@ -272,6 +272,7 @@ pub fn parse_object(s: &str, p_g: Point3) -> Result<Object, String> {
 }
 
 fn posture_inner(args: &[String]) -> Result<String, String> {
+    grasp::check_flags_of(args, &["--object", "--p-g"], &[])?;
     let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
     let obj = parse_object(
         flag(args, "--object")
