@@ -103,6 +103,7 @@ fn empty_lever() -> GraspState {
         friction: FrictionModel::inscribed(0.2, 8).expect("friction"),
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::new(0.25, -0.1, 0.0),
+        at_limit: Vec::new(),
     }
 }
 

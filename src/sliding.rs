@@ -204,6 +204,7 @@ impl SlidingOutcome {
 /// // No contacts: Phi = {Mg}, so the object falls along -z.
 /// let state = GraspState {
 ///     actuators: vec![],
+///     at_limit: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
 /// };
@@ -395,6 +396,7 @@ impl Theorem1 {
 /// // No contacts: Phi = {Mg}, so the object falls along -z.
 /// let state = GraspState {
 ///     actuators: vec![],
+///     at_limit: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
 /// };

@@ -3,7 +3,7 @@
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::{ConeKind, FrictionModel};
-use crate::grasp::{ActuatorCommand, Contact, FingerState, GraspState, PalmContact};
+use crate::grasp::{ActuatorCommand, Contact, FingerState, GraspState, PalmContact, RestingJoint};
 use crate::kinematics::{Drive, Joint};
 use crate::math::{try_unit, Point3, Real, UnitVector3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -82,6 +82,11 @@ pub struct Snapshot {
     /// actuator per joint (older snapshots).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub actuators: Vec<SnapshotActuator>,
+    /// Joints resting on a limit of their range, `{"finger", "joint", "limit": "lower" |
+    /// "upper"}`: each takes a one-sided reaction from its stop ([`RestingJoint`]); absent when
+    /// none (the paper's model).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub at_limit: Vec<RestingJoint>,
 }
 
 /// An actuator in a snapshot: the joints it drives as `[finger, joint]` pairs, their
@@ -208,6 +213,7 @@ impl Snapshot {
             weight: Vector3::from(self.gravity),
             center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
             actuators,
+            at_limit: self.at_limit.clone(),
         };
         state.validate()?;
         Ok(state)
@@ -269,6 +275,7 @@ impl Snapshot {
                     torque: a.torque,
                 })
                 .collect(),
+            at_limit: s.at_limit.clone(),
         }
     }
 }

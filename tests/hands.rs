@@ -124,6 +124,7 @@ fn lever(ratio: Real) -> (GraspState, Point3, UnitVector3) {
             ],
             torque: 0.4,
         }],
+        at_limit: Vec::new(),
     };
     (state, p, n)
 }

@@ -65,6 +65,7 @@ fn two_finger_pinch_slides_toward_the_stronger_finger() {
         friction: FrictionModel::inscribed(0.1, 8).unwrap(),
         weight: Vector3::zeros(),
         center_of_gravity: Point3::origin(),
+        at_limit: Vec::new(),
     };
     let phi = Phi::new(&s).unwrap();
     let out = theorem1(&[phi], &Vector3::x()).unwrap();
@@ -162,6 +163,7 @@ fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
         friction: s.friction,
         weight: iso.rotation * s.weight,
         center_of_gravity: iso * s.center_of_gravity,
+        at_limit: Vec::new(),
     }
 }
 

@@ -175,6 +175,7 @@ fn snapshot() -> impl Strategy<Value = Snapshot> {
         .prop_map(
             |(gravity, center_of_gravity, mu, edges, model, fingers, palm_contacts)| Snapshot {
                 actuators: vec![],
+                at_limit: vec![],
                 gravity,
                 center_of_gravity,
                 friction: SnapshotFriction { mu, edges, model },

@@ -28,7 +28,7 @@ const VALUED: [&str; 17] = [
     "--weight",
     "--svg",
 ];
-const SWITCHES: [&str; 1] = ["--tip-contacts"];
+const SWITCHES: [&str; 2] = ["--tip-contacts", "--no-limit-reactions"];
 
 /// `diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
 /// sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE --plane=xy|xz|yz --at=C

@@ -30,7 +30,7 @@ const VALUED: [&str; 17] = [
     "--tolerance",
     "--mesh-dir",
 ];
-const SWITCHES: [&str; 2] = ["--tip-contacts", "--list"];
+const SWITCHES: [&str; 3] = ["--tip-contacts", "--list", "--no-limit-reactions"];
 
 /// `grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] --object sphere:R | tsuzumi:r |
 /// cylinder:R,H | mesh:FILE --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... |
@@ -86,7 +86,8 @@ pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Re
     Ok(())
 }
 
-/// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s.
+/// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s, its joint-limit
+/// reactions off under `--no-limit-reactions`.
 pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
     let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
     let palm_normal = flag(args, "--palm-normal")
@@ -112,7 +113,11 @@ pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
         packages,
         ..Default::default()
     };
-    hand_from_urdf_file(file, &options).map_err(|e| e.to_string())
+    let mut h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
+    if args.iter().any(|a| a == "--no-limit-reactions") {
+        h.hand = h.hand.with_limit_reactions(false);
+    }
+    Ok(h)
 }
 
 /// The friction model of `--mu` (default `tan 10 deg`), `--edges` (8) and `--cone`

@@ -7,7 +7,7 @@ use super::hands::hands_dir;
 use super::{phi_extremes, phi_projection};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
-use forceflow::grasp::{Contact, FingerState, GraspState, PalmContact};
+use forceflow::grasp::{Contact, FingerState, GraspState, Limit, PalmContact, RestingJoint};
 use forceflow::kinematics::Joint;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3, UnitVector3, Vector3, Wrench};
 use forceflow::polytope::{projection, section, ProjectionOptions, ProjectionOutcome, Subspace};
@@ -147,6 +147,7 @@ fn snapshot(g: &mut Gen) -> Snapshot {
         .collect();
     Snapshot {
         actuators: vec![],
+        at_limit: vec![],
         gravity: g.vec(1.0),
         center_of_gravity: g.vec(0.3),
         friction: SnapshotFriction {
@@ -161,7 +162,7 @@ fn snapshot(g: &mut Gen) -> Snapshot {
 
 /// A random valid grasp state of 1 to 3 fingers (mostly feasible), for the analysis calls.
 fn state(g: &mut Gen) -> GraspState {
-    let fingers = (0..1 + g.below(3))
+    let fingers: Vec<FingerState> = (0..1 + g.below(3))
         .map(|_| {
             let n = 1 + g.below(3);
             let mut o = Point3::from(g.vec3(0.3));
@@ -197,8 +198,25 @@ fn state(g: &mut Gen) -> GraspState {
     } else {
         ConeKind::Inscribed
     };
+    // Sometimes a joint or two resting on a limit (one per joint, as validation asks).
+    let mut at_limit: Vec<RestingJoint> = Vec::new();
+    if g.below(4) == 0 {
+        for _ in 0..1 + g.below(2) {
+            let finger = g.below(fingers.len());
+            let joint = g.below(fingers[finger].joints.len());
+            let limit = if g.below(2) == 0 {
+                Limit::Lower
+            } else {
+                Limit::Upper
+            };
+            if !at_limit.iter().any(|r| (r.finger, r.joint) == (finger, joint)) {
+                at_limit.push(RestingJoint { finger, joint, limit });
+            }
+        }
+    }
     GraspState {
         actuators: vec![],
+        at_limit,
         fingers,
         palm: if g.below(10) == 0 {
             vec![PalmContact {

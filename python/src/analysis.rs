@@ -210,6 +210,15 @@ impl PyPosture {
         Ok(PyArray1::from_vec(py, q))
     }
 
+    /// The joints resting on a limit of their range, as `(finger, joint, "lower" | "upper")`:
+    /// each takes a one-sided reaction from its stop in every analysis of this posture (none
+    /// when the hand's limit reactions are off).
+    #[getter]
+    fn at_limit(&self) -> PyResult<Vec<(usize, usize, &'static str)>> {
+        let r = forceflow::grasp::resting_joints(&self.hand.hand, &self.posture.angles).map_err(to_py)?;
+        Ok(r.iter().map(|r| (r.finger, r.joint, r.limit.name())).collect())
+    }
+
     /// Per finger, its joint angles (radians), proximal first.
     #[getter]
     fn joint_angles(&self) -> Vec<Vec<Real>> {

@@ -124,6 +124,25 @@ impl PyHand {
         })
     }
 
+    /// This hand with joint-limit reactions on (the default: a joint resting on a limit of its
+    /// range takes a one-sided reaction from its stop) or off (`False`: the paper's model,
+    /// every joint exactly torque-controlled).
+    #[pyo3(signature = (on))]
+    fn with_limit_reactions(&self, on: bool) -> Self {
+        let mut urdf = (*self.urdf).clone();
+        urdf.hand = urdf.hand.with_limit_reactions(on);
+        Self {
+            urdf: Arc::new(urdf),
+            name: self.name.clone(),
+        }
+    }
+
+    /// Whether joints resting on a limit take reactions from their stops.
+    #[getter]
+    fn limit_reactions(&self) -> bool {
+        self.urdf.hand.limit_reactions()
+    }
+
     /// The actuators' names in command order (each actuator by its leader joint).
     #[getter]
     fn actuator_names(&self) -> Vec<String> {

@@ -242,3 +242,41 @@ def test_force_flow_refuses_a_reversed_range() -> None:
     with pytest.raises(ff.InvalidInputError, match="u0 < u1"):
         ff.force_flow(ff.Hand.paper(), ff.Object.tsuzumi(0.1), range=(0.1, -0.1, -0.15, 0.15), n=2,
                       torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1])
+
+
+ALLEGRO = str(HANDS / "allegro_class.urdf")
+ALLEGRO_TORQUES = [0, 0.2, 0.1, 0.05] * 3 + [0, 0, 0.6, 0.05]
+
+
+def _allegro_held() -> ff.Hand:
+    hand = ff.Hand.from_urdf(ALLEGRO)
+    names = hand.actuator_names
+    return hand.with_held({names[0]: 0.0, names[4]: 0.0, names[8]: 0.0, names[12]: 1.3, names[13]: 0.4})
+
+
+def test_joints_on_their_limits_match_the_grasp_tool_and_turn_off() -> None:
+    args = ["--hand", ALLEGRO, "--object", "sphere:0.05", "--p-g=0.0804,0,-0.02", "--tip-contacts",
+            "--angles=0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_",
+            "--torques=" + ",".join(str(t) for t in ALLEGRO_TORQUES), "--mu=0.5"]
+    rust = tool_json("grasp", *args)
+    hand = _allegro_held()
+    assert hand.limit_reactions and not hand.with_limit_reactions(False).limit_reactions
+    obj = ff.Object.sphere(0.05, position=(0.0804, 0.0, -0.02))
+    post = ff.envelop(hand, obj, tip_contacts=True)
+    assert isinstance(post, ff.Posture)
+    # The tip rule leaves the middle joints of the three fingers on their lower limits.
+    assert post.at_limit == [(0, 2, "lower"), (1, 2, "lower"), (2, 2, "lower")]
+    assert [(r["finger"], r["joint"], r["limit"]) for r in rust["at_limit"]] == post.at_limit
+    rust.pop("posture")
+    assert json.loads(post.snapshot(ALLEGRO_TORQUES, mu=0.5)) == rust
+    # Off: the paper's model, in the tool and in Python alike.
+    off = ff.envelop(hand.with_limit_reactions(False), obj, tip_contacts=True)
+    assert isinstance(off, ff.Posture) and off.at_limit == []
+    rust_off = tool_json("grasp", *args, "--no-limit-reactions")
+    assert "at_limit" not in rust_off
+    rust_off.pop("posture")
+    assert json.loads(off.snapshot(ALLEGRO_TORQUES, mu=0.5)) == rust_off
+    # The stops enlarge Phi: the extremes with them contain those without.
+    on_ext = ff.phi_extremes(post.snapshot(ALLEGRO_TORQUES, mu=0.5))
+    off_ext = ff.phi_extremes(off.snapshot(ALLEGRO_TORQUES, mu=0.5))
+    assert on_ext != off_ext

@@ -135,6 +135,7 @@ impl GraspState {
         weight: Vector3,
         center_of_gravity: Point3,
     ) -> Result<Self> {
+        let angles = posture.angles.clone();
         let mut s = match command {
             Command::Joints(t) => Self::from_posture(posture, t, friction, weight, center_of_gravity),
             Command::Actuators(t) => {
@@ -144,6 +145,7 @@ impl GraspState {
         if hand.has_held() {
             s.hold_in_position(hand)?;
         }
+        s.rest_on_limits(hand, &angles)?;
         Ok(s)
     }
 
@@ -177,6 +179,6 @@ impl GraspState {
         if hand.has_held() {
             self.hold_in_position(hand)?;
         }
-        Ok(())
+        self.rest_on_limits(hand, &posture.angles)
     }
 }

@@ -140,6 +140,55 @@ impl ActuatorCommand {
     }
 }
 
+/// Which end of its range a joint rests on ([`RestingJoint`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde-serialize",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "lowercase")
+)]
+pub enum Limit {
+    /// The lower limit: the stop pushes the joint toward larger angles (a reaction `r >= 0`).
+    Lower,
+    /// The upper limit: the stop pushes toward smaller angles (`r <= 0`).
+    Upper,
+}
+
+impl Limit {
+    /// The sign of the torque the stop can apply about the joint's axis.
+    #[must_use]
+    pub fn sign(self) -> Real {
+        match self {
+            Limit::Lower => 1.0,
+            Limit::Upper => -1.0,
+        }
+    }
+
+    /// `"lower"` or `"upper"`, as the JSON outputs write it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Lower => "lower",
+            Limit::Upper => "upper",
+        }
+    }
+}
+
+/// A joint resting on a limit of its range: besides its commanded torque it takes a one-sided
+/// reaction `r` from its stop, so its torque balance is `tau_j + r = (J^T f)_j` with
+/// `r` of [`Limit::sign`] (for a coupled hand the reaction enters every actuator row that drives
+/// the joint at that row's ratio, by virtual work).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde-serialize", derive(serde::Serialize, serde::Deserialize))]
+pub struct RestingJoint {
+    /// Finger index.
+    pub finger: usize,
+    /// Joint index within the finger.
+    pub joint: usize,
+    /// Which limit it rests on.
+    pub limit: Limit,
+}
+
 /// A posture with a torque command: everything Phi depends on.
 ///
 /// Valid ([`GraspState::validate`]) when every value is finite, every finger has joints,
@@ -163,12 +212,19 @@ pub struct GraspState {
     /// is free). Empty for a hand with one actuator per joint (the command is then
     /// `fingers[i].torques`).
     pub actuators: Vec<ActuatorCommand>,
+    /// Joints resting on a limit of their range, each taking a one-sided reaction from its
+    /// stop ([`RestingJoint`]; [`GraspState::rest_on_limits`] finds them). Empty in the paper's
+    /// model: every joint exactly torque-controlled. A joint listed here that no actuator row
+    /// drives (held in position) needs no reaction and gets none.
+    pub at_limit: Vec<RestingJoint>,
 }
 
 impl GraspState {
     /// A posture joined with its torque command (`torques[i]` for finger `i`; a missing finger
     /// gets an empty command, which [`GraspState::validate`] refuses), the friction model and
     /// the object's weight `Mg` at its centre of gravity.
+    /// No joint rests on a limit (this takes no hand):
+    /// [`GraspState::rest_on_limits`] finds them, as [`GraspState::for_hand`] does.
     #[must_use]
     pub fn from_posture(
         posture: Posture,
@@ -195,6 +251,7 @@ impl GraspState {
             weight,
             center_of_gravity,
             actuators: Vec::new(),
+            at_limit: Vec::new(),
         }
     }
 
@@ -248,6 +305,7 @@ impl GraspState {
             });
         }
         let fingers = hand.fingers();
+        let angles = posture.angles.clone();
         if posture.joints.len() != fingers.len()
             || posture
                 .joints
@@ -274,6 +332,7 @@ impl GraspState {
         if hand.has_held() {
             state.hold_in_position(hand)?;
         }
+        state.rest_on_limits(hand, &angles)?;
         state.validate()?;
         Ok(state)
     }
@@ -308,6 +367,7 @@ impl GraspState {
         }
         std::mem::swap(&mut self.palm, &mut posture.palm);
         self.actuators.clear();
+        self.at_limit.clear();
         self.friction = friction;
         self.weight = weight;
         self.center_of_gravity = center_of_gravity;
@@ -377,6 +437,17 @@ impl GraspState {
         Ok(())
     }
 
+    /// Finds the joints of `hand` that rest on a limit of their range at `angles`
+    /// ([`resting_joints`]); they replace [`GraspState::at_limit`].
+    ///
+    /// # Errors
+    /// As [`resting_joints`]; the state is then unchanged.
+    pub fn rest_on_limits(&mut self, hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Result<()> {
+        check_angles(hand, angles)?;
+        fill_resting(hand, angles, &mut self.at_limit);
+        Ok(())
+    }
+
     /// The torque command, finger by finger.
     #[must_use]
     pub fn torques(&self) -> Vec<Vec<Real>> {
@@ -408,12 +479,100 @@ impl GraspState {
             let joints: Vec<usize> = self.fingers.iter().map(|f| f.joints.len()).collect();
             crate::kinematics::check_actuators(&acts, &joints, false)?;
         }
+        for (k, r) in self.at_limit.iter().enumerate() {
+            let n = self.fingers.get(r.finger).map(|f| f.joints.len());
+            if n.is_none_or(|n| r.joint >= n) {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("joint at a limit (finger, joint)"),
+                    value: r.joint as Real,
+                    range: "a joint of the grasp state's fingers",
+                });
+            }
+            if self.at_limit[..k]
+                .iter()
+                .any(|o| (o.finger, o.joint) == (r.finger, r.joint))
+            {
+                return Err(Error::OutOfRange {
+                    what: Subject::Joint {
+                        finger: r.finger,
+                        joint: r.joint,
+                    },
+                    value: r.joint as Real,
+                    range: "one limit per joint in at_limit",
+                });
+            }
+        }
         for (k, c) in self.palm.iter().enumerate() {
             let what = Subject::PalmContact { contact: k };
             check_finite(what, c.point.coords.as_slice())?;
             check_cone(what, &c.normal, &c.generators, c.mu)?;
         }
         Ok(())
+    }
+}
+
+/// The joints of `hand` that rest on a limit of their range at `angles` (one list per finger,
+/// radians): within [`crate::kinematics::LIMIT_TOLERANCE`] of a limit, or beyond it. None when
+/// the hand's reactions are off
+/// ([`Hand::with_limit_reactions`](crate::kinematics::Hand::with_limit_reactions)); a held joint
+/// (limits that coincide) is held in position and is not listed.
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] when `angles` does not match the hand's fingers and joints,
+/// [`Error::NonFinite`] for a non-finite angle.
+pub fn resting_joints(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Result<Vec<RestingJoint>> {
+    check_angles(hand, angles)?;
+    let mut out = Vec::new();
+    fill_resting(hand, angles, &mut out);
+    Ok(out)
+}
+
+fn check_angles(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Result<()> {
+    let fingers = hand.fingers();
+    if angles.len() != fingers.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("joint angles (fingers)"),
+            expected: fingers.len(),
+            got: angles.len(),
+        });
+    }
+    for (i, (q, f)) in angles.iter().zip(fingers).enumerate() {
+        if q.len() != f.links() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("joint angles of a finger"),
+                expected: f.links(),
+                got: q.len(),
+            });
+        }
+        for (joint, q) in q.iter().enumerate() {
+            check_finite(Subject::Joint { finger: i, joint }, &[*q])?;
+        }
+    }
+    Ok(())
+}
+
+/// [`resting_joints`] into `out` (cleared first) for checked `angles`.
+fn fill_resting(hand: &crate::kinematics::Hand, angles: &[Vec<Real>], out: &mut Vec<RestingJoint>) {
+    out.clear();
+    if !hand.limit_reactions() {
+        return;
+    }
+    let tol = crate::kinematics::LIMIT_TOLERANCE;
+    for (finger, (q, f)) in angles.iter().zip(hand.fingers()).enumerate() {
+        for (joint, (&q, &(lo, hi))) in q.iter().zip(f.limits()).enumerate() {
+            let limit = if lo == hi {
+                None
+            } else if q <= lo + tol {
+                Some(Limit::Lower)
+            } else if q >= hi - tol {
+                Some(Limit::Upper)
+            } else {
+                None
+            };
+            if let Some(limit) = limit {
+                out.push(RestingJoint { finger, joint, limit });
+            }
+        }
     }
 }
 

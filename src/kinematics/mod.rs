@@ -442,6 +442,12 @@ pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> 
 /// `ratio * angle + offset`): within it the joint is placed on its limit.
 pub const HELD_TOLERANCE: Real = 1e-9;
 
+/// How close to a limit of its range a joint rests on it (rad): within it (or beyond the limit)
+/// its stop can push back ([`crate::grasp::RestingJoint`]). A closing leaves an unclosed joint
+/// exactly on its limit; 1e-6 rad also takes in a joint state read back from a simulator or an
+/// encoder at the stop, and moves a 0.1 m link by 1e-7 m, well inside the contact tolerance.
+pub const LIMIT_TOLERANCE: Real = 1e-6;
+
 /// A hand: fingers fixed to a palm. The palm is the plane through `palm_point` with unit normal
 /// `palm_normal` pointing into the workspace (toward the fingers and the object).
 ///
@@ -454,6 +460,7 @@ pub struct Hand {
     palm_point: Point3,
     palm_normal: UnitVector3,
     actuators: Option<Vec<Actuator>>,
+    limit_reactions: bool,
 }
 
 impl Hand {
@@ -472,6 +479,7 @@ impl Hand {
             palm_point,
             palm_normal,
             actuators: None,
+            limit_reactions: true,
         })
     }
 
@@ -546,6 +554,22 @@ impl Hand {
             self.fingers[d.finger].limits[d.joint] = (q, q);
         }
         Ok(self)
+    }
+
+    /// The same hand with joint-limit reactions on (the default: a joint resting on a limit of
+    /// its range takes a one-sided reaction from its stop, [`crate::grasp::RestingJoint`]) or
+    /// off (`false`: the paper's model, every joint exactly torque-controlled wherever it is).
+    #[must_use]
+    pub fn with_limit_reactions(mut self, on: bool) -> Self {
+        self.limit_reactions = on;
+        self
+    }
+
+    /// Whether joints resting on a limit take reactions from their stops
+    /// ([`Hand::with_limit_reactions`]).
+    #[must_use]
+    pub fn limit_reactions(&self) -> bool {
+        self.limit_reactions
     }
 
     /// Whether actuator `a` is held (its leader joint's limits coincide): the closing rule places
@@ -685,6 +709,7 @@ impl Hand {
             palm_point: iso * self.palm_point,
             palm_normal: iso.rotation * self.palm_normal,
             actuators: self.actuators.clone(),
+            limit_reactions: self.limit_reactions,
         }
     }
 }

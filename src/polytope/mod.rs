@@ -28,6 +28,7 @@
 //! // f_y = 2 N exactly and (f_x, f_z) range over the pyramid's 8-gon of radius mu f_y.
 //! let state = GraspState {
 //!     actuators: vec![],
+//!     at_limit: vec![],
 //!     fingers: vec![FingerState {
 //!         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 //!         torques: vec![0.5],
@@ -338,6 +339,7 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
 /// // zero moment, so the zero-moment section is all of Phi's forces: the same octagon.
 /// let state = GraspState {
 ///     actuators: vec![],
+///     at_limit: vec![],
 ///     fingers: vec![FingerState {
 ///         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 ///         torques: vec![0.5],

@@ -37,6 +37,57 @@ pub(crate) enum ColumnKind {
     Linear(usize),
     /// An edge of the pyramid of pyramid contact `k` (in contact order).
     Edge(usize),
+    /// A joint's one-sided limit reaction (linear column `k`): torque-map entries only, no
+    /// object wrench ([`crate::grasp::RestingJoint`]).
+    Reaction(usize),
+}
+
+impl ColumnKind {
+    /// The linear-column index of an explicit column or a reaction.
+    pub(crate) fn linear(self) -> Option<usize> {
+        match self {
+            ColumnKind::Linear(k) | ColumnKind::Reaction(k) => Some(k),
+            ColumnKind::Edge(_) => None,
+        }
+    }
+}
+
+/// The limit-reaction columns of one block: column `c` has the torque-map entries
+/// `entries[starts[c]..starts[c + 1]]` as `(row, value)` and belongs to joint `joints[c]`
+/// (finger, joint).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Reactions {
+    entries: Vec<(usize, Real)>,
+    starts: Vec<usize>,
+    joints: Vec<(usize, usize)>,
+}
+
+impl Reactions {
+    fn clear(&mut self) {
+        self.entries.clear();
+        self.starts.clear();
+        self.starts.push(0);
+        self.joints.clear();
+    }
+
+    fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn empty() -> Self {
+        let mut r = Self::default();
+        r.clear();
+        r
+    }
+
+    /// Closes a column of the entries pushed since the last one (dropped when it has none: a
+    /// joint no row drives is held in position and needs no reaction).
+    fn close(&mut self, finger: usize, joint: usize) {
+        if self.entries.len() > *self.starts.last().unwrap_or(&0) {
+            self.starts.push(self.entries.len());
+            self.joints.push((finger, joint));
+        }
+    }
 }
 
 impl CoupledBlock {
@@ -80,9 +131,10 @@ impl BlockBuilder<'_> {
         b: &mut CoupledBlock,
         rows: usize,
         contacts: impl Iterator<Item = ContactRef<'c>> + Clone,
+        reactions: &Reactions,
     ) {
         let (lin, n_soc) = self.column_counts(contacts.clone());
-        let cols = lin + 3 * n_soc;
+        let cols = lin + reactions.len() + 3 * n_soc;
         b.tau.clear();
         b.tau.resize(rows, 0.0);
         b.torque_map.clear();
@@ -93,6 +145,7 @@ impl BlockBuilder<'_> {
         b.finger_of.clear();
         b.column_kind.clear();
         let n_pyr = self.polyhedral_columns(b, cols, contacts.clone());
+        self.reaction_columns(b, cols, reactions);
         if self.exact() {
             self.coulomb_columns(b, cols, contacts, n_pyr);
         }
@@ -185,6 +238,22 @@ impl BlockBuilder<'_> {
         n_pyr
     }
 
+    /// The limit-reaction columns, after the polyhedral ones (so that an exact block and its
+    /// inner pyramid give them the same linear indices).
+    fn reaction_columns(&self, b: &mut CoupledBlock, cols: usize, r: &Reactions) {
+        let first = b.column_kind.iter().filter(|c| c.linear().is_some()).count();
+        for (c, &(finger, joint)) in r.joints.iter().enumerate() {
+            let col = b.wrench.len();
+            for &(row, v) in &r.entries[r.starts[c]..r.starts[c + 1]] {
+                b.torque_map[row * cols + col] = v;
+            }
+            b.wrench.push(Wrench::zeros());
+            b.contact_of.push(joint);
+            b.finger_of.push(finger);
+            b.column_kind.push(ColumnKind::Reaction(first + c));
+        }
+    }
+
     /// Three force columns per exact Coulomb contact, after the polyhedral ones (`n_pyr`
     /// pyramid contacts before them).
     fn coulomb_columns<'c>(
@@ -214,6 +283,7 @@ pub(crate) struct AssembleScratch {
     unit_circle: Vec<(Real, Real)>,
     /// For a coupled state: the (block, row) of each actuator.
     pub actuator_rows: Vec<(usize, usize)>,
+    reactions: Reactions,
 }
 
 /// Builds the torque-independent template of a validated `state`: one block per finger, plus
@@ -250,6 +320,7 @@ pub(crate) fn assemble_model_into(
         jac,
         unit_circle,
         actuator_rows,
+        reactions,
     } = scratch;
     actuator_rows.clear();
     unit_circle.clear();
@@ -261,7 +332,7 @@ pub(crate) fn assemble_model_into(
         ray_at_zero_mu,
     };
     if !state.actuators.is_empty() {
-        return assemble_coupled(state, &builder, blocks, jac, actuator_rows);
+        return assemble_coupled(state, &builder, blocks, jac, actuator_rows, reactions);
     }
     let n_blocks = state.fingers.len() + usize::from(!state.palm.is_empty());
     blocks.resize_with(n_blocks, CoupledBlock::default);
@@ -284,7 +355,13 @@ pub(crate) fn assemble_model_into(
             .zip(jac.chunks_exact(n))
             .enumerate()
             .map(|(ci, (c, jac))| (&c.point, &c.normal, &c.generators, c.mu, jac, (fi, ci)));
-        builder.build_into(block, n, contacts);
+        // tau_j + r_j = (J^T f)_j: the column of r_j's magnitude holds -sign in row j.
+        reactions.clear();
+        for r in state.at_limit.iter().filter(|r| r.finger == fi && r.joint < n) {
+            reactions.entries.push((r.joint, -r.limit.sign()));
+            reactions.close(fi, r.joint);
+        }
+        builder.build_into(block, n, contacts, reactions);
     }
     finish(state, &builder, blocks)
 }
@@ -299,6 +376,7 @@ fn assemble_coupled(
     blocks: &mut Vec<CoupledBlock>,
     jac: &mut Vec<Vector3>,
     actuator_rows: &mut Vec<(usize, usize)>,
+    reactions: &mut Reactions,
 ) -> Result<Wrench> {
     let nf = state.fingers.len();
     actuator_rows.resize(state.actuators.len(), (0, 0));
@@ -361,7 +439,21 @@ fn assemble_coupled(
         let contacts = refs
             .zip(jac.chunks_exact(rows.max(1)))
             .map(|((fi, ci, c), j)| (&c.point, &c.normal, &c.generators, c.mu, &j[..rows], (fi, ci)));
-        builder.build_into(block, rows, contacts);
+        // By virtual work a joint's reaction enters every row that drives it, at its ratio.
+        reactions.clear();
+        for rj in state.at_limit.iter().filter(|rj| comp.get(rj.finger) == Some(&r)) {
+            for (row, a) in acts.iter().enumerate() {
+                for d in a
+                    .drives
+                    .iter()
+                    .filter(|d| (d.finger, d.joint) == (rj.finger, rj.joint))
+                {
+                    reactions.entries.push((row, -rj.limit.sign() * d.ratio));
+                }
+            }
+            reactions.close(rj.finger, rj.joint);
+        }
+        builder.build_into(block, rows, contacts, reactions);
         for (t, a) in block.tau.iter_mut().zip(&acts) {
             *t = a.torque;
         }
@@ -379,7 +471,7 @@ fn finish(state: &GraspState, builder: &BlockBuilder<'_>, blocks: &mut [CoupledB
             .iter()
             .enumerate()
             .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
-        builder.build_into(palm, 0, contacts);
+        builder.build_into(palm, 0, contacts, &Reactions::empty());
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     let finite = blocks.iter().all(|b| {

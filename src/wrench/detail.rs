@@ -94,7 +94,11 @@ impl Phi {
     fn forces(&self, columns: &[&[Real]]) -> (Vec<Vec<Vector3>>, Vec<Vector3>) {
         let mut per_finger: Vec<Vec<Vector3>> = vec![Vec::new(); self.fingers + 1];
         for (b, x) in self.blocks.iter().zip(columns) {
-            for (((w, &ci), &fi), &xj) in b.wrench.iter().zip(&b.contact_of).zip(&b.finger_of).zip(x.iter()) {
+            let columns = b.wrench.iter().zip(&b.contact_of).zip(&b.finger_of).zip(x.iter());
+            for ((((w, &ci), &fi), &xj), kind) in columns.zip(&b.column_kind) {
+                if matches!(kind, super::assemble::ColumnKind::Reaction(_)) {
+                    continue;
+                }
                 let f = &mut per_finger[fi.min(self.fingers)];
                 if f.len() <= ci {
                     f.resize(ci + 1, Vector3::zeros());

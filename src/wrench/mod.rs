@@ -539,6 +539,7 @@ mod tests {
             friction,
             weight: Vector3::new(0.0, 0.0, -1.0),
             center_of_gravity: Point3::origin(),
+            at_limit: Vec::new(),
         }
     }
 

@@ -45,6 +45,7 @@ pub fn lever_state(
         friction,
         weight,
         center_of_gravity,
+        at_limit: Vec::new(),
     }
 }
 
@@ -158,6 +159,7 @@ pub fn random_state(
         friction,
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::from(rng.vec(0.2)),
+        at_limit: Vec::new(),
     }
 }
 

@@ -77,7 +77,7 @@ fn active_set_from_inner(
     s.edges_at.resize(s.soc.len(), 0);
     for (col, x) in basic {
         match ib.column_kind[col] {
-            ColumnKind::Linear(k) => s.lin[k] = Some(s.lin[k].unwrap_or(0.0) + x),
+            ColumnKind::Linear(k) | ColumnKind::Reaction(k) => s.lin[k] = Some(s.lin[k].unwrap_or(0.0) + x),
             ColumnKind::Edge(j) => {
                 s.forces[j] += ib.wrench[col].fixed_rows::<3>(0) * x;
                 s.edges_at[j] += 1;
@@ -423,7 +423,7 @@ pub(super) fn inner_certificate(
         let f3 = w.fixed_rows::<3>(0) * x;
         f_scale = f_scale.max(f3.norm());
         let cost = match ib.column_kind[col] {
-            ColumnKind::Linear(k) => s.c_lin[k] * x,
+            ColumnKind::Linear(k) | ColumnKind::Reaction(k) => s.c_lin[k] * x,
             ColumnKind::Edge(j) => s.q[j].dot(&f3),
         };
         p.cost(cost, cost.abs());
