@@ -217,6 +217,7 @@ impl Figure {
             envelop: crate::geometry::EnvelopOptions::default(),
             method: crate::wrench::Method::Auto,
             skip_palm_crossing: false,
+            torque_tolerance: None,
         }
     }
 

@@ -87,6 +87,11 @@ pub struct Snapshot {
     /// none (the paper's model).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub at_limit: Vec<RestingJoint>,
+    /// A tolerance per torque row (N m): per joint finger by finger, or per entry of
+    /// `actuators`; the command is every torque within it ([`GraspState::torque_tolerance`]).
+    /// Absent for an exact command.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub torque_tolerance: Vec<Real>,
 }
 
 /// An actuator in a snapshot: the joints it drives as `[finger, joint]` pairs, their
@@ -214,6 +219,7 @@ impl Snapshot {
             center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
             actuators,
             at_limit: self.at_limit.clone(),
+            torque_tolerance: self.torque_tolerance.clone(),
         };
         state.validate()?;
         Ok(state)
@@ -276,6 +282,7 @@ impl Snapshot {
                 })
                 .collect(),
             at_limit: s.at_limit.clone(),
+            torque_tolerance: s.torque_tolerance.clone(),
         }
     }
 }

@@ -47,6 +47,7 @@ fn scene(method: Method) -> ValidScene {
         },
         method,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     }
     .validate()
     .unwrap()
@@ -339,6 +340,7 @@ fn a_coupled_gripper_file_gets_a_diagram_that_clarabel_confirms() {
             },
             method,
             skip_palm_crossing: false,
+            torque_tolerance: None,
         }
         .validate()
         .unwrap()

@@ -274,6 +274,7 @@ fn fingerless() -> ValidScene {
         envelop: EnvelopOptions::default(),
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     }
     .validate()
     .unwrap()

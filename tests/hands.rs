@@ -125,6 +125,7 @@ fn lever(ratio: Real) -> (GraspState, Point3, UnitVector3) {
             torque: 0.4,
         }],
         at_limit: Vec::new(),
+        torque_tolerance: Vec::new(),
     };
     (state, p, n)
 }
@@ -683,6 +684,7 @@ fn coupled_hands_are_refused_by_diagrams_with_a_typed_error() {
         envelop: EnvelopOptions::default(),
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     };
     assert!(matches!(scene.validate(), Err(Error::Coupling { .. })));
     let _ = FlowAxis::world("x");

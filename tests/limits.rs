@@ -470,3 +470,25 @@ fn a_snapshot_carries_the_joints_on_a_limit() {
         Err(forceflow::Error::OutOfRange { .. })
     ));
 }
+
+#[test]
+fn the_projection_of_a_lever_on_its_upper_stop_is_the_closed_form_triangle() {
+    use forceflow::polytope::{projection, ProjectionOptions, ProjectionOutcome, Subspace};
+    // f_y in [0, tau / A] = [0, 2] and |f_x| <= mu f_y (the four-edge pyramid's x edges):
+    // the triangle (0, 0), (-0.6, 2), (0.6, 2) in (f_x, f_y), of area 1.2.
+    let s = lever_at(0.5, FrictionModel::inscribed(0.3, 4).unwrap(), Some(Limit::Upper));
+    let phi = Phi::new(&s).unwrap();
+    let sub = Subspace::axes(&[Axis::Fx, Axis::Fy]).unwrap();
+    let ProjectionOutcome::Bounded(p) = projection(&phi, &sub, &ProjectionOptions::default()) else {
+        panic!()
+    };
+    assert_eq!(p.vertices().len(), 3);
+    approx::assert_relative_eq!(p.measure(), 1.2, max_relative = 1e-9);
+    // Without the stop: the segment f_y = 2, |f_x| <= 0.6 (one dimension).
+    let plain = Phi::new(&lever_at(0.5, FrictionModel::inscribed(0.3, 4).unwrap(), None)).unwrap();
+    let out = projection(&plain, &sub, &ProjectionOptions::default());
+    let ProjectionOutcome::Degenerate { dimension: 1, points } = out else {
+        panic!("{out:?}")
+    };
+    assert!(points.iter().all(|p| (p[1] - 2.0).abs() < 1e-9), "{points:?}");
+}

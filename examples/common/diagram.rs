@@ -1,6 +1,8 @@
 //! The `diagram` tool: a force-flow diagram of any URDF hand around an object.
 
-use super::grasp::{check_flags_of, held_hand, load_hand, parse_friction, parse_shape, parse_torques};
+use super::grasp::{
+    check_flags_of, held_hand, load_hand, parse_friction, parse_shape, parse_torque_tolerance, parse_torques,
+};
 use super::{flag, parse_list, parse_point, ToolOutput};
 use forceflow::diagram::{force_flow, FlowAxis, Grid, Plane, Scene};
 use forceflow::geometry::{EnvelopOptions, Object};
@@ -9,8 +11,9 @@ use forceflow::math::{Isometry3, Point3, Rotation3};
 use forceflow::wrench::Method;
 use forceflow::{render, report};
 
-const VALUED: [&str; 17] = [
+const VALUED: [&str; 18] = [
     "--hand",
+    "--torque-tolerance",
     "--package",
     "--palm",
     "--palm-normal",
@@ -147,6 +150,7 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
         },
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: parse_torque_tolerance(args, n_act)?,
     }
     .validate()
     .map_err(|e| e.to_string())?;

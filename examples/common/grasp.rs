@@ -4,17 +4,18 @@
 use super::{flag, parse_list, parse_point, ToolOutput};
 use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
-use forceflow::grasp::GraspState;
+use forceflow::grasp::{GraspState, TorqueTolerance};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3};
 use forceflow::snapshot::Snapshot;
 use forceflow::urdf::{hand_from_urdf_file, UrdfHand, UrdfOptions};
 
 /// The flags `grasp` takes: with a value, and switches.
-const VALUED: [&str; 17] = [
+const VALUED: [&str; 18] = [
     "--hand",
     "--package",
     "--hold",
+    "--torque-tolerance",
     "--palm",
     "--palm-normal",
     "--joint-state",
@@ -307,7 +308,8 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         }
     };
     let joint_angles = posture.angles.clone();
-    let state = GraspState::for_hand(
+    let tolerance = parse_torque_tolerance(args, torques.len())?;
+    let mut state = GraspState::for_hand(
         &hand,
         posture,
         &torques,
@@ -316,6 +318,9 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         obj.center_of_gravity(),
     )
     .map_err(|e| e.to_string())?;
+    if let Some(t) = &tolerance {
+        state.set_torque_tolerance(&hand, t).map_err(|e| e.to_string())?;
+    }
     let mut doc: serde_json::Value =
         serde_json::from_str(&Snapshot::from_state(&state).to_json()).map_err(|e| e.to_string())?;
     doc["posture"] = posture_json(&h, &joint_angles)?;
@@ -323,6 +328,35 @@ fn grasp_inner(args: &[String]) -> Result<String, String> {
         "{}\n",
         serde_json::to_string_pretty(&doc).unwrap_or_default()
     ))
+}
+
+/// `--torque-tolerance=P%` (relative, percent of each torque) or `=D1,...` (N m, one per of the
+/// `n` actuators); `None` without the flag.
+pub fn parse_torque_tolerance(args: &[String], n: usize) -> Result<Option<TorqueTolerance>, String> {
+    let Some(v) = flag(args, "--torque-tolerance") else {
+        return Ok(None);
+    };
+    let bad = || {
+        format!("bad --torque-tolerance {v:?}: P% (percent of each torque) or D1,... (N m, one per actuator)")
+    };
+    if let Some(p) = v.strip_suffix('%') {
+        let p: Real = p.trim().parse().map_err(|_| bad())?;
+        if !p.is_finite() || p < 0.0 {
+            return Err(bad());
+        }
+        return Ok(Some(TorqueTolerance::Relative(p / 100.0)));
+    }
+    let d = parse_list(v, "--torque-tolerance").map_err(|_| bad())?;
+    if d.len() != n {
+        return Err(format!(
+            "--torque-tolerance has {} entries; the hand has {n} actuators",
+            d.len()
+        ));
+    }
+    if d.iter().any(|x| !x.is_finite() || *x < 0.0) {
+        return Err(bad());
+    }
+    Ok(Some(TorqueTolerance::Absolute(d)))
 }
 
 /// The hand with the actuators of `--hold` (names, joint names or indices) held at their

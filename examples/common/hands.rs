@@ -65,6 +65,7 @@ pub fn allegro_figure(n: usize) -> Result<(Diagram, render::Labels), String> {
         },
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     }
     .validate()
     .map_err(|e| e.to_string())?;
@@ -137,6 +138,7 @@ pub fn bh8_scene(n: usize) -> Result<(forceflow::diagram::ValidScene, Grid, Vec<
         },
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     }
     .validate()
     .map_err(|e| e.to_string())?;

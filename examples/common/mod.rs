@@ -106,12 +106,15 @@ usage: grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-nor
     [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... | --joint-state=FILE.json [--hold=A,...]]
     --torques=T1,... [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact]
-    [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--no-limit-reactions] [--list]
+    [--weight=X,Y,Z] [--tip-contacts] [--tolerance=D] [--no-limit-reactions]
+    [--torque-tolerance=P% | --torque-tolerance=D1,...] [--list]
 
 --list prints the actuators in command order (the order of --angles and --torques); an
 --angles entry written _ closes that actuator, a number holds it there. A joint resting on a
 limit takes a one-sided reaction from its stop (\"at_limit\" in the JSON);
---no-limit-reactions is the paper's model. docs/hands.md has more.
+--no-limit-reactions is the paper's model. --torque-tolerance makes the command a box (percent of
+each torque, or N m per actuator): the snapshot's Phi holds every command in it. docs/hands.md
+has more.
 
 example:
   grasp --hand examples/data/hands/paper_hand.urdf --object tsuzumi:0.1 \\
@@ -125,10 +128,13 @@ usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-n
     [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
-    [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--no-limit-reactions] [--svg=FILE]
+    [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--no-limit-reactions]
+    [--torque-tolerance=P% | --torque-tolerance=D1,...] [--svg=FILE]
 
 --range gives the grid's two axes in the plane's order (U0 < U1, V0 < V1), --at the third
 coordinate; --torques has one entry per actuator (grasp --list prints the order).
+--torque-tolerance makes every verdict hold for every command within P% of each torque (or
+D N m per actuator).
 
 example:
   diagram --hand examples/data/hands/paper_hand.urdf --object tsuzumi:0.1 --plane=xy \\

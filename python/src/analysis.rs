@@ -103,6 +103,7 @@ pub fn scene(
         },
         method: Method::Auto,
         skip_palm_crossing: false,
+        torque_tolerance: None,
     }
     .validate()
     .map_err(to_py)

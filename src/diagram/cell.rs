@@ -126,6 +126,9 @@ impl CellWorkspace {
             obj.weight(),
             obj.center_of_gravity(),
         )?;
+        if let Some(tol) = &scene.torque_tolerance {
+            state.set_torque_tolerance(&scene.hand, tol)?;
+        }
         Ok(Ok(()))
     }
 

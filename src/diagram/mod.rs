@@ -15,7 +15,7 @@
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::friction::FrictionModel;
 use crate::geometry::{EnvelopOptions, Object, OutsideReason};
-use crate::grasp::Command;
+use crate::grasp::{Command, TorqueTolerance};
 use crate::kinematics::Hand;
 use crate::math::{Point3, Real, Rotation3, UnitVector3, Vector3};
 use crate::sliding::{Sense, SlidingVerdict};
@@ -221,6 +221,10 @@ pub struct Scene {
     /// paper's figures), one crossing orientation puts the cell outside U_G. Every other
     /// failure (cannot reach, joint limit, penetration, no equilibrium) decides either way.
     pub skip_palm_crossing: bool,
+    /// How far the applied torques may stray from the command: with it every verdict holds
+    /// for every command in the box `tau +- delta` (Phi over the box is one polytope, the
+    /// torques bounded variables of the same LP); `None` for the exact command.
+    pub torque_tolerance: Option<TorqueTolerance>,
 }
 
 /// One axis of a flow cell.
@@ -402,6 +406,37 @@ impl Scene {
             check_finite(Subject::Orientation { index }, r.coords.as_slice())?;
         }
         self.torques = self.torques.for_hand(&self.hand)?;
+        match &self.torque_tolerance {
+            Some(TorqueTolerance::Relative(r)) => {
+                check_finite(Subject::Named("relative torque tolerance"), &[*r])?;
+                if *r < 0.0 {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("relative torque tolerance"),
+                        value: *r,
+                        range: "a fraction >= 0",
+                    });
+                }
+            }
+            Some(TorqueTolerance::Absolute(d)) => {
+                let n = self.hand.actuators().len();
+                if d.len() != n {
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named("torque tolerance (one per actuator)"),
+                        expected: n,
+                        got: d.len(),
+                    });
+                }
+                check_finite(Subject::Named("torque tolerance"), d)?;
+                if let Some(&v) = d.iter().find(|v| **v < 0.0) {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("torque tolerance"),
+                        value: v,
+                        range: "a tolerance >= 0 (N m)",
+                    });
+                }
+            }
+            None => {}
+        }
         Ok(ValidScene(self))
     }
 }

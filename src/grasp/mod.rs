@@ -217,6 +217,22 @@ pub struct GraspState {
     /// model: every joint exactly torque-controlled. A joint listed here that no actuator row
     /// drives (held in position) needs no reaction and gets none.
     pub at_limit: Vec<RestingJoint>,
+    /// A tolerance per torque row (N m, `>= 0`): the command is then every torque in
+    /// `tau +- delta`, and Phi is the set of wrenches some command of that box produces (one
+    /// polytope: the torques are bounded variables of the same LP). One entry per joint finger
+    /// by finger (the per-joint form), or one per entry of `actuators`; empty for an exact
+    /// command. [`GraspState::set_torque_tolerance`] fills it from a hand-level
+    /// [`TorqueTolerance`].
+    pub torque_tolerance: Vec<Real>,
+}
+
+/// How far the applied torques may stray from the command ([`GraspState::torque_tolerance`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TorqueTolerance {
+    /// `delta = fraction * |tau|` for every actuator (`0.05`: five percent).
+    Relative(Real),
+    /// `delta` per actuator of the hand, in command order (N m).
+    Absolute(Vec<Real>),
 }
 
 impl GraspState {
@@ -252,6 +268,7 @@ impl GraspState {
             center_of_gravity,
             actuators: Vec::new(),
             at_limit: Vec::new(),
+            torque_tolerance: Vec::new(),
         }
     }
 
@@ -368,6 +385,7 @@ impl GraspState {
         std::mem::swap(&mut self.palm, &mut posture.palm);
         self.actuators.clear();
         self.at_limit.clear();
+        self.torque_tolerance.clear();
         self.friction = friction;
         self.weight = weight;
         self.center_of_gravity = center_of_gravity;
@@ -448,6 +466,88 @@ impl GraspState {
         Ok(())
     }
 
+    /// Sets [`GraspState::torque_tolerance`] from a hand-level tolerance: relative to each
+    /// row's commanded torque, or one absolute `delta` per actuator of `hand` (command order;
+    /// a held actuator's entry is unused, its torque being free already).
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] for an absolute list that has not one entry per actuator
+    /// (or a state whose rows do not match the hand's actuators), [`Error::NonFinite`] or
+    /// [`Error::OutOfRange`] for a negative tolerance; the state is then unchanged.
+    pub fn set_torque_tolerance(
+        &mut self,
+        hand: &crate::kinematics::Hand,
+        tol: &TorqueTolerance,
+    ) -> Result<()> {
+        let out = match tol {
+            TorqueTolerance::Relative(r) => {
+                check_finite(Subject::Named("relative torque tolerance"), &[*r])?;
+                if *r < 0.0 {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("relative torque tolerance"),
+                        value: *r,
+                        range: "a fraction >= 0",
+                    });
+                }
+                if self.actuators.is_empty() {
+                    self.fingers
+                        .iter()
+                        .flat_map(|f| &f.torques)
+                        .map(|t| r * t.abs())
+                        .collect()
+                } else {
+                    self.actuators.iter().map(|a| r * a.torque.abs()).collect()
+                }
+            }
+            TorqueTolerance::Absolute(d) => {
+                let acts = hand.actuators();
+                if d.len() != acts.len() {
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named("torque tolerance (one per actuator)"),
+                        expected: acts.len(),
+                        got: d.len(),
+                    });
+                }
+                check_finite(Subject::Named("torque tolerance"), d)?;
+                if let Some(&v) = d.iter().find(|v| **v < 0.0) {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("torque tolerance"),
+                        value: v,
+                        range: "a tolerance >= 0 (N m)",
+                    });
+                }
+                if self.actuators.is_empty() {
+                    // The per-joint form: the hand's actuators are its joints, finger by finger.
+                    let rows: usize = self.fingers.iter().map(|f| f.joints.len()).sum();
+                    if rows != d.len() {
+                        return Err(Error::DimensionMismatch {
+                            what: Subject::Named("torque tolerance (one per joint)"),
+                            expected: rows,
+                            got: d.len(),
+                        });
+                    }
+                    d.clone()
+                } else {
+                    self.actuators
+                        .iter()
+                        .map(|c| {
+                            acts.iter()
+                                .position(|a| a.drives() == c.drives.as_slice())
+                                .map(|k| d[k])
+                                .ok_or(Error::DimensionMismatch {
+                                    what: Subject::Named("grasp state actuators (for the hand)"),
+                                    expected: acts.len(),
+                                    got: self.actuators.len(),
+                                })
+                        })
+                        .collect::<Result<Vec<_>>>()?
+                }
+            }
+        };
+        self.torque_tolerance = out;
+        Ok(())
+    }
+
     /// The torque command, finger by finger.
     #[must_use]
     pub fn torques(&self) -> Vec<Vec<Real>> {
@@ -478,6 +578,28 @@ impl GraspState {
                 .collect::<Result<Vec<_>>>()?;
             let joints: Vec<usize> = self.fingers.iter().map(|f| f.joints.len()).collect();
             crate::kinematics::check_actuators(&acts, &joints, false)?;
+        }
+        if !self.torque_tolerance.is_empty() {
+            let rows = if coupled {
+                self.actuators.len()
+            } else {
+                self.fingers.iter().map(|f| f.joints.len()).sum()
+            };
+            if self.torque_tolerance.len() != rows {
+                return Err(Error::DimensionMismatch {
+                    what: Subject::Named("torque tolerance (one per torque row)"),
+                    expected: rows,
+                    got: self.torque_tolerance.len(),
+                });
+            }
+            check_finite(Subject::Named("torque tolerance"), &self.torque_tolerance)?;
+            if let Some(&d) = self.torque_tolerance.iter().find(|d| **d < 0.0) {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("torque tolerance"),
+                    value: d,
+                    range: "a tolerance >= 0 (N m)",
+                });
+            }
         }
         for (k, r) in self.at_limit.iter().enumerate() {
             let n = self.fingers.get(r.finger).map(|f| f.joints.len());

@@ -29,6 +29,7 @@
 //! let state = GraspState {
 //!     actuators: vec![],
 //!     at_limit: vec![],
+//!     torque_tolerance: vec![],
 //!     fingers: vec![FingerState {
 //!         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 //!         torques: vec![0.5],
@@ -340,6 +341,7 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
 /// let state = GraspState {
 ///     actuators: vec![],
 ///     at_limit: vec![],
+///     torque_tolerance: vec![],
 ///     fingers: vec![FingerState {
 ///         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
 ///         torques: vec![0.5],

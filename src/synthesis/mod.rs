@@ -442,6 +442,14 @@ fn command_shape(phi: &Phi) -> Vec<usize> {
 /// data that overflow ([`crate::Error::NonFinite`]).
 fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<Phi>, Exclusion>> {
     let sc = scene.scene();
+    if let Some(crate::grasp::TorqueTolerance::Relative(r)) = sc.torque_tolerance {
+        // Each candidate command would have its own box: the Phis here keep one.
+        return Err(crate::Error::OutOfRange {
+            what: crate::Subject::Named("relative torque tolerance in a torque synthesis"),
+            value: r,
+            range: "an absolute tolerance (TorqueTolerance::Absolute) for a synthesis",
+        });
+    }
     let mut phis = Vec::with_capacity(sc.orientations.len());
     for rot in &sc.orientations {
         let obj = sc.object.placed(p_g, rot);
@@ -449,7 +457,7 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<P
             Ok(post) => post,
             Err(r) => return Ok(Err(Exclusion::Outside(r))),
         };
-        let state = GraspState::from_command(
+        let mut state = GraspState::from_command(
             post,
             &sc.hand,
             &sc.torques,
@@ -457,6 +465,9 @@ fn phis_at(scene: &ValidScene, p_g: &Point3) -> Result<std::result::Result<Vec<P
             obj.weight(),
             obj.center_of_gravity(),
         )?;
+        if let Some(tol) = &sc.torque_tolerance {
+            state.set_torque_tolerance(&sc.hand, tol)?;
+        }
         // A validated scene gives valid states; LP data that overflow (coordinates near
         // `f64::MAX`) are an error, never an exclusion the proofs would read as "unstable".
         phis.push(Phi::new(&state)?);

@@ -12,8 +12,16 @@ use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
 /// block with no actuator rows.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct CoupledBlock {
-    /// Commanded actuator torques (the equality right-hand side), set after the template.
+    /// The equality right-hand side: the commanded actuator torques (the first
+    /// `command_rows`, set after the template), then one torque-box row per actuator with a
+    /// tolerance (its `delta`).
     pub tau: Vec<Real>,
+    /// How many rows of `tau` are actuator rows (the rest are torque-box rows).
+    pub command_rows: usize,
+    /// The torque boxes: `(row, delta)` per actuator row with a tolerance, in box-row order.
+    pub boxes: Vec<(usize, Real)>,
+    /// The first of the boxes' `3 * boxes.len()` columns.
+    pub box_first: usize,
     /// `J^T V`, row-major `tau.len() x cols`.
     pub torque_map: Vec<Real>,
     /// The object wrench of a unit of each column.
@@ -37,8 +45,9 @@ pub(crate) enum ColumnKind {
     Linear(usize),
     /// An edge of the pyramid of pyramid contact `k` (in contact order).
     Edge(usize),
-    /// A joint's one-sided limit reaction (linear column `k`): torque-map entries only, no
-    /// object wrench ([`crate::grasp::RestingJoint`]).
+    /// A column of the torque balance alone (linear column `k`), with no object wrench: a
+    /// joint's one-sided limit reaction ([`crate::grasp::RestingJoint`]) or a torque-box
+    /// column ([`crate::grasp::GraspState::torque_tolerance`]).
     Reaction(usize),
 }
 
@@ -55,11 +64,16 @@ impl ColumnKind {
 /// The limit-reaction columns of one block: column `c` has the torque-map entries
 /// `entries[starts[c]..starts[c + 1]]` as `(row, value)` and belongs to joint `joints[c]`
 /// (finger, joint).
+///
+/// `boxes` lists the block's torque boxes: `(row, delta)` lets row `row`'s torque be anywhere in
+/// `tau +- delta`, by `B lambda - nu_plus + nu_minus = tau` and `nu_plus + nu_minus + s =
+/// delta` (one more row, three more columns, all `>= 0`).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Reactions {
     entries: Vec<(usize, Real)>,
     starts: Vec<usize>,
     joints: Vec<(usize, usize)>,
+    boxes: Vec<(usize, Real)>,
 }
 
 impl Reactions {
@@ -68,6 +82,7 @@ impl Reactions {
         self.starts.clear();
         self.starts.push(0);
         self.joints.clear();
+        self.boxes.clear();
     }
 
     fn len(&self) -> usize {
@@ -94,7 +109,52 @@ impl CoupledBlock {
     pub(crate) fn cols(&self) -> usize {
         self.wrench.len()
     }
+
+    /// This block without its torque boxes (their rows and columns): the block of one command,
+    /// whose right-hand side `tau` the caller sets (`command_rows` entries).
+    pub(crate) fn without_boxes(&self) -> CoupledBlock {
+        let n = self.cols();
+        let m = self.command_rows;
+        let dropped = 3 * self.boxes.len();
+        let keep = |c: usize| c < self.box_first || c >= self.box_first + dropped;
+        let kept: Vec<usize> = (0..n).filter(|&c| keep(c)).collect();
+        let mut torque_map = Vec::with_capacity(m * kept.len());
+        for r in 0..m {
+            torque_map.extend(kept.iter().map(|&c| self.torque_map[r * n + c]));
+        }
+        let pick = |v: &[usize]| kept.iter().map(|&c| v[c]).collect::<Vec<_>>();
+        CoupledBlock {
+            tau: self.tau[..m].to_vec(),
+            command_rows: m,
+            boxes: Vec::new(),
+            box_first: 0,
+            torque_map,
+            wrench: kept.iter().map(|&c| self.wrench[c]).collect(),
+            soc: self
+                .soc
+                .iter()
+                .map(|&(first, n, mu)| {
+                    (
+                        if first >= self.box_first {
+                            first - dropped
+                        } else {
+                            first
+                        },
+                        n,
+                        mu,
+                    )
+                })
+                .collect(),
+            contact_of: pick(&self.contact_of),
+            finger_of: pick(&self.finger_of),
+            column_kind: kept.iter().map(|&c| self.column_kind[c]).collect(),
+        }
+    }
 }
+
+/// The most toleranced torque rows one block may have: a box's every command has an
+/// equilibrium when each of its `2^k` corners has one, and each corner is one feasibility solve.
+pub const MAX_BOX_ROWS: usize = 12;
 
 fn unit_wrench(f: &Vector3, p: &Point3, r_g: &Point3) -> Wrench {
     let m = (p - r_g).cross(f);
@@ -134,11 +194,15 @@ impl BlockBuilder<'_> {
         reactions: &Reactions,
     ) {
         let (lin, n_soc) = self.column_counts(contacts.clone());
-        let cols = lin + reactions.len() + 3 * n_soc;
+        let n_box = reactions.boxes.len();
+        let cols = lin + reactions.len() + 3 * n_box + 3 * n_soc;
         b.tau.clear();
-        b.tau.resize(rows, 0.0);
+        b.tau.resize(rows + n_box, 0.0);
+        b.command_rows = rows;
+        b.boxes.clear();
+        b.boxes.extend_from_slice(&reactions.boxes);
         b.torque_map.clear();
-        b.torque_map.resize(rows * cols, 0.0);
+        b.torque_map.resize((rows + n_box) * cols, 0.0);
         b.wrench.clear();
         b.soc.clear();
         b.contact_of.clear();
@@ -252,6 +316,26 @@ impl BlockBuilder<'_> {
             b.finger_of.push(finger);
             b.column_kind.push(ColumnKind::Reaction(first + c));
         }
+        // Torque boxes: per box, nu_plus (-1 in its row), nu_minus (+1) and the slack s, each
+        // +1 in the box row, whose right-hand side is delta.
+        let mut k = first + r.joints.len();
+        let rows = b.command_rows;
+        b.box_first = b.wrench.len();
+        for (i, &(row, delta)) in r.boxes.iter().enumerate() {
+            for v in [-1.0, 1.0, 0.0] {
+                let col = b.wrench.len();
+                if v != 0.0 {
+                    b.torque_map[row * cols + col] = v;
+                }
+                b.torque_map[(rows + i) * cols + col] = 1.0;
+                b.wrench.push(Wrench::zeros());
+                b.contact_of.push(row);
+                b.finger_of.push(usize::MAX);
+                b.column_kind.push(ColumnKind::Reaction(k));
+                k += 1;
+            }
+            b.tau[rows + i] = delta;
+        }
     }
 
     /// Three force columns per exact Coulomb contact, after the polyhedral ones (`n_pyr`
@@ -336,6 +420,7 @@ pub(crate) fn assemble_model_into(
     }
     let n_blocks = state.fingers.len() + usize::from(!state.palm.is_empty());
     blocks.resize_with(n_blocks, CoupledBlock::default);
+    let mut row0 = 0;
     for (fi, (f, block)) in state.fingers.iter().zip(blocks.iter_mut()).enumerate() {
         let n = f.joints.len();
         // Jacobian columns a_k x (p - o_k), k <= link (Eq. 1), zero beyond: one buffer per finger.
@@ -361,6 +446,15 @@ pub(crate) fn assemble_model_into(
             reactions.entries.push((r.joint, -r.limit.sign()));
             reactions.close(fi, r.joint);
         }
+        if let Some(tol) = state.torque_tolerance.get(row0..row0 + n) {
+            reactions.boxes.extend(
+                tol.iter()
+                    .enumerate()
+                    .filter(|(_, d)| **d > 0.0)
+                    .map(|(j, &d)| (j, d)),
+            );
+        }
+        row0 += n;
         builder.build_into(block, n, contacts, reactions);
     }
     finish(state, &builder, blocks)
@@ -412,6 +506,7 @@ fn assemble_coupled(
         for (row, (ai, _)) in acts.iter().enumerate() {
             actuator_rows[*ai] = (bi, row);
         }
+        let block_acts = acts.clone();
         let acts: Vec<_> = acts.into_iter().map(|(_, a)| a).collect();
         let rows = acts.len();
         let members: Vec<usize> = (0..nf).filter(|&i| comp[i] == r).collect();
@@ -453,6 +548,11 @@ fn assemble_coupled(
             }
             reactions.close(rj.finger, rj.joint);
         }
+        for (row, (ai, _)) in block_acts.iter().enumerate() {
+            if let Some(&d) = state.torque_tolerance.get(*ai).filter(|d| **d > 0.0) {
+                reactions.boxes.push((row, d));
+            }
+        }
         builder.build_into(block, rows, contacts, reactions);
         for (t, a) in block.tau.iter_mut().zip(&acts) {
             *t = a.torque;
@@ -472,6 +572,13 @@ fn finish(state: &GraspState, builder: &BlockBuilder<'_>, blocks: &mut [CoupledB
             .enumerate()
             .map(|(ci, c)| (&c.point, &c.normal, &c.generators, c.mu, &[][..], (nf, ci)));
         builder.build_into(palm, 0, contacts, &Reactions::empty());
+    }
+    if let Some(b) = blocks.iter().find(|b| b.boxes.len() > MAX_BOX_ROWS) {
+        return Err(Error::TooLarge {
+            what: Subject::Named("toleranced torque rows of one coupled block"),
+            size: b.boxes.len() as u64,
+            limit: MAX_BOX_ROWS as u64,
+        });
     }
     // Finite inputs can still overflow (coordinates near f64::MAX): refuse such LP data.
     let finite = blocks.iter().all(|b| {
@@ -503,10 +610,10 @@ pub(crate) fn check_command<'t>(
         });
     }
     for (i, (b, t)) in blocks.iter().zip(torques).enumerate() {
-        if t.len() != b.tau.len() {
+        if t.len() != b.command_rows {
             return Err(Error::DimensionMismatch {
                 what: Subject::Torques { finger: i },
-                expected: b.tau.len(),
+                expected: b.command_rows,
                 got: t.len(),
             });
         }
@@ -527,7 +634,7 @@ pub(crate) fn set_command<'t>(
 ) -> Result<()> {
     check_command(blocks, fingers, torques.clone())?;
     for (b, t) in blocks.iter_mut().zip(torques) {
-        b.tau.copy_from_slice(t);
+        b.tau[..b.command_rows].copy_from_slice(t);
     }
     Ok(())
 }

@@ -72,7 +72,8 @@ impl Phi {
             values.push(x);
             // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
             let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
-            gradient.push(y.into_iter().map(|v| -v).collect::<Vec<_>>());
+            // The command rows' duals (torque-box rows, after them, are not the command).
+            gradient.push(y.into_iter().take(b.command_rows).map(|v| -v).collect::<Vec<_>>());
         }
         if self.is_coupled() {
             let per_actuator = self.actuator_rows.iter().map(|&(b, r)| gradient[b][r]).collect();

@@ -250,7 +250,7 @@ impl Phi {
         }
         self.blocks[..self.fingers]
             .iter()
-            .map(|b| b.tau.clone())
+            .map(|b| b.tau[..b.command_rows].to_vec())
             .collect()
     }
 
@@ -258,6 +258,13 @@ impl Phi {
     #[must_use]
     pub fn offset(&self) -> Wrench {
         self.offset
+    }
+
+    /// Whether some torque row has a tolerance ([`GraspState::torque_tolerance`]): Phi is then
+    /// the wrench set of every command in the box around the command.
+    #[must_use]
+    pub fn has_torque_box(&self) -> bool {
+        self.blocks.iter().any(|b| b.tau.len() > b.command_rows)
     }
 
     /// True when every contact has a polyhedral cone (the simplex path applies).
@@ -324,18 +331,23 @@ impl Phi {
         // synthesis hot loop); any other is built per block.
         let built;
         let taus: &[Vec<Real>] = match command {
-            Command::Joints(t) => {
+            // Torque-box rows follow the command rows: only without them is the command the
+            // blocks' whole right-hand side.
+            Command::Joints(t) if !self.has_torque_box() => {
                 self.uncoupled()?;
                 assemble::check_command(&self.blocks, self.fingers, t.iter().map(Vec::as_slice))?;
                 t
             }
-            Command::Actuators(_) => {
+            Command::Joints(_) | Command::Actuators(_) => {
                 built = self.block_command(command)?;
                 &built
             }
         };
         if self.uses_simplex(method) {
-            if let Err(g) = fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(taus), ws, out) {
+            let solved = self
+                .box_holds(Some(taus), method, ws)
+                .and_then(|()| fast::solve_dirs_for(&self.blocks, &self.offset, dirs, Some(taus), ws, out));
+            if let Err(g) = solved {
                 fill_failure(g, dirs.len(), out);
             }
         } else {
@@ -369,7 +381,7 @@ impl Phi {
                 self.uncoupled()?;
                 assemble::check_command(&self.blocks, self.fingers, t.iter().map(Vec::as_slice))?;
                 for (slot, t) in taus.iter_mut().zip(t) {
-                    slot.clone_from(t);
+                    slot[..t.len()].copy_from_slice(t);
                 }
             }
             Command::Actuators(t) if self.is_coupled() => {
@@ -379,11 +391,12 @@ impl Phi {
                 }
             }
             Command::Actuators(t) => {
-                check_actuators(t, self.blocks[..self.fingers].iter().map(|b| b.tau.len()).sum())?;
+                let rows = self.blocks[..self.fingers].iter().map(|b| b.command_rows);
+                check_actuators(t, rows.sum())?;
                 let mut at = 0;
-                for slot in &mut taus[..self.fingers] {
-                    let k = slot.len();
-                    slot.copy_from_slice(&t[at..at + k]);
+                for (slot, b) in taus[..self.fingers].iter_mut().zip(&self.blocks) {
+                    let k = b.command_rows;
+                    slot[..k].copy_from_slice(&t[at..at + k]);
                     at += k;
                 }
             }
@@ -470,6 +483,7 @@ impl Phi {
         ws: &mut LpWorkspace,
         out: &mut Vec<SupportOutcome>,
     ) -> std::result::Result<(), Global> {
+        self.box_holds(None, method, ws)?;
         if self.uses_simplex(method) {
             fast::solve_dirs(&self.blocks, &self.offset, dirs, ws, out)
         } else if method != Method::Clarabel && self.inner.len() == self.blocks.len() {
@@ -478,6 +492,57 @@ impl Phi {
             *out = conic::solve_dirs(&self.blocks, &self.offset, dirs)?;
             Ok(())
         }
+    }
+
+    /// With torque boxes: whether every command in every block's box has an equilibrium, by
+    /// checking the box's corners (the commands a block can hold form a convex cone, so the
+    /// corners suffice). A corner without one makes the whole Phi [`Global::Infeasible`] (a
+    /// verdict over the box must hold at every command in it); a corner the solvers cannot
+    /// decide is its failure. `taus` replaces the blocks' command rows (as
+    /// [`Phi::support_batch_under`] gives them).
+    fn box_holds(
+        &self,
+        taus: Option<&[Vec<Real>]>,
+        method: Method,
+        ws: &mut LpWorkspace,
+    ) -> std::result::Result<(), Global> {
+        for (bi, b) in self
+            .blocks
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.boxes.is_empty())
+        {
+            let m = b.command_rows;
+            let tau = taus.and_then(|t| t.get(bi)).map_or(&b.tau[..m], |t| &t[..m]);
+            // The block of one command (no box rows or columns), so that "no equilibrium" at
+            // a corner rests on the same certified phase 1 as without a box.
+            let mut one = b.without_boxes();
+            let mut inner = self
+                .inner
+                .get(bi)
+                .filter(|_| self.inner.len() == self.blocks.len())
+                .map(CoupledBlock::without_boxes);
+            for corner in 0u32..1 << b.boxes.len() {
+                one.tau.copy_from_slice(tau);
+                for (k, &(row, delta)) in b.boxes.iter().enumerate() {
+                    one.tau[row] += if corner >> k & 1 == 1 { delta } else { -delta };
+                }
+                if self.uses_simplex(method) {
+                    fast::feasible_basis(&one, ws)?;
+                    continue;
+                }
+                if method != Method::Clarabel {
+                    if let Some(ib) = inner.as_mut() {
+                        // The inscribed pyramids hold the corner: so do the true cones.
+                        if fast::phase1_raw(ib, &one.tau, ws)? {
+                            continue;
+                        }
+                    }
+                }
+                conic::solve_dirs(std::slice::from_ref(&one), &Wrench::zeros(), &[Wrench::zeros()])?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -540,6 +605,7 @@ mod tests {
             weight: Vector3::new(0.0, 0.0, -1.0),
             center_of_gravity: Point3::origin(),
             at_limit: Vec::new(),
+            torque_tolerance: Vec::new(),
         }
     }
 
