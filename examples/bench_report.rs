@@ -15,7 +15,8 @@
 //! best of R). With `--json` the last line is one JSON object for fig12 on one thread with those
 //! timings too (`pipe_ms`, `pipe_prepared_ms`, `atlas_s`, `exact_ms`, `robust_ms`), and the
 //! coupled BH8-class figure against fig12, both at 24 x 24 on one thread, timed alternately
-//! (`coupled_bh8_ms`, `fig12_n24_ms`), and against fig8b the same way (`fig8b_n24_ms`).
+//! (`coupled_bh8_ms`, `fig12_n24_ms`), and against fig8b the same way (`fig8b_n24_ms`), and
+//! fig12 under a 5 % torque box (`box_ms`, target within 1.5 x of `fast_ms`).
 
 mod common;
 
@@ -229,6 +230,20 @@ fn main() {
     let exact_ms = (0..reps)
         .map(|_| one.install(|| time_diagram(&exact, &fig, n).0))
         .fold(f64::INFINITY, f64::min);
+    // Fig. 12 under a 5 % torque box (every command within 5 % of each torque), one thread.
+    let boxed = Scene {
+        torque_tolerance: Some(forceflow::grasp::TorqueTolerance::Relative(0.05)),
+        ..fig.scene()
+    }
+    .validate()
+    .expect("valid preset");
+    let box_ms = (0..reps)
+        .map(|_| one.install(|| time_diagram(&boxed, &fig, n).0))
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "fig12 under a 5 % torque box (1 thread): {box_ms:.2} ms ({:.2} x the exact command; target 1.5 x)",
+        box_ms / last.map_or(f64::NAN, |l| l.2)
+    );
     let cert = forceflow::certify::Certification::paper_tilts();
     let robust_ms = (0..reps)
         .map(|_| {
@@ -261,7 +276,7 @@ fn main() {
                 "{}",
                 serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
                     "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s, "proof_s": proof_s, "proof_gap": proof_gap,
-                    "exact_ms": exact_ms, "robust_ms": robust_ms, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
+                    "exact_ms": exact_ms, "robust_ms": robust_ms, "box_ms": box_ms, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
             );
         }
     }

@@ -10,7 +10,7 @@ sliding test, force-flow diagrams, and ``score_grasps`` for grasp datasets. See
 from __future__ import annotations
 
 import json
-from typing import Any, Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -177,6 +177,7 @@ def score_grasps(
     tolerance: Optional[float] = None,
     threads: Optional[int] = None,
     errors: bool = False,
+    torque_tolerance: Optional[Union[float, Sequence[float]]] = None,
 ) -> Dict[str, Any]:
     """Theorem 1 for ``N`` grasps at once, on all cores with the GIL released.
 
@@ -188,7 +189,9 @@ def score_grasps(
     nearest-point proof that failed is ``undetermined``, never a posture without the
     contact); with ``errors=True`` the list ``errors`` holds each row's reason (empty for
     ``ok``). The inputs are copied before the GIL is released; the result is the same for any
-    ``threads``.
+    ``threads``. ``torque_tolerance`` (a fraction of each torque such as ``0.05``, or one N m
+    value per actuator) makes each row's verdict hold for every command in the box around its
+    torques; a row whose box holds a command without equilibrium is ``no_equilibrium``.
     """
     index = np.ascontiguousarray(object_index, dtype=np.int64)
     if index.ndim != 1:
@@ -207,6 +210,7 @@ def score_grasps(
         tolerance,
         threads,
         errors,
+        torque_tolerance,
     )
 
 

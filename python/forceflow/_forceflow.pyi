@@ -138,6 +138,7 @@ def force_flow(
     edges: int = 8,
     cone: str = "inscribed",
     tip_contacts: bool = False,
+    torque_tolerance: Optional[Union[float, Sequence[float]]] = None,
 ) -> Diagram: ...
 def paper_figure(name: str, n: int = 40) -> Diagram: ...
 def phi_extremes_json(snapshot_json: str) -> str: ...
@@ -158,6 +159,7 @@ def score_grasps(
     tolerance: Optional[float] = None,
     threads: Optional[int] = None,
     errors: bool = False,
+    torque_tolerance: Optional[Union[float, Sequence[float]]] = None,
 ) -> Dict[str, Any]: ...
 def transition_report_json(
     hand: Hand,

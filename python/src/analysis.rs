@@ -82,6 +82,35 @@ pub fn friction(mu: Option<Real>, edges: usize, cone: &str) -> PyResult<Friction
     FrictionModel::try_new(mu, edges, kind).map_err(to_py)
 }
 
+/// A Python torque tolerance: a float is a fraction of each torque (`0.05`), a sequence one
+/// tolerance per actuator (N m); `None` is the exact command.
+pub fn torque_tolerance_of(
+    t: Option<&Bound<'_, PyAny>>,
+    actuators: usize,
+) -> PyResult<Option<forceflow::grasp::TorqueTolerance>> {
+    use forceflow::grasp::TorqueTolerance;
+    let Some(t) = t.filter(|t| !t.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(f) = t.extract::<Real>() {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(invalid(format!("torque_tolerance {f}: a fraction >= 0")));
+        }
+        return Ok(Some(TorqueTolerance::Relative(f)));
+    }
+    let d = vec_of(t, "torque_tolerance")?;
+    if d.len() != actuators {
+        return Err(invalid(format!(
+            "torque_tolerance: {} entries, the hand has {actuators} actuators",
+            d.len()
+        )));
+    }
+    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+        return Err(invalid("torque_tolerance: every entry finite and >= 0 (N m)"));
+    }
+    Ok(Some(TorqueTolerance::Absolute(d)))
+}
+
 /// The scene of `hand` around `obj` (its orientation the only one) under `torques` (one per
 /// actuator) with the friction model, closed by the paper's rule or the tip rule.
 pub fn scene(
@@ -90,6 +119,18 @@ pub fn scene(
     torques: Vec<Real>,
     friction: FrictionModel,
     tip_contacts: bool,
+) -> PyResult<ValidScene> {
+    scene_with(hand, obj, torques, friction, tip_contacts, None)
+}
+
+/// [`scene`] with a torque box around the command.
+pub fn scene_with(
+    hand: &PyHand,
+    obj: &PyObject_,
+    torques: Vec<Real>,
+    friction: FrictionModel,
+    tip_contacts: bool,
+    torque_tolerance: Option<forceflow::grasp::TorqueTolerance>,
 ) -> PyResult<ValidScene> {
     Scene {
         hand: hand.hand().clone(),
@@ -103,7 +144,7 @@ pub fn scene(
         },
         method: Method::Auto,
         skip_palm_crossing: false,
-        torque_tolerance: None,
+        torque_tolerance,
     }
     .validate()
     .map_err(to_py)

@@ -1,6 +1,6 @@
 //! Force-flow diagrams: a hand around an object over a grid of object positions.
 
-use crate::analysis::{friction, scene};
+use crate::analysis::friction;
 use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
 use forceflow::diagram::{force_flow, Diagram, FlowAxis, Grid, Plane};
@@ -60,11 +60,12 @@ impl PyDiagram {
 /// The force-flow diagram of `hand` around `obj` (its orientation and weight; its position is
 /// each cell's) on the plane `plane` (`"xy"`, `"xz"` or `"yz"`) at offset `at` along its
 /// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
-/// actuator, N m).
+/// actuator, N m). `torque_tolerance` (a fraction of each torque, or one N m value per
+/// actuator) makes every verdict hold for every command in the box around `torques`.
 #[pyfunction(name = "force_flow")]
 #[pyo3(
-    signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false),
-    text_signature = "(hand, obj, plane='xy', at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone='inscribed', tip_contacts=False)"
+    signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false, torque_tolerance=None),
+    text_signature = "(hand, obj, plane='xy', at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone='inscribed', tip_contacts=False, torque_tolerance=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn force_flow_(
@@ -80,15 +81,18 @@ pub fn force_flow_(
     edges: usize,
     cone: &str,
     tip_contacts: bool,
+    torque_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyDiagram> {
     guard(|| {
+        let tolerance =
+            crate::analysis::torque_tolerance_of(torque_tolerance, hand.hand().actuators().len())?;
         let (pl, names) =
             Plane::named(plane, at).ok_or_else(|| invalid(format!("plane {plane:?}: xy, xz or yz")))?;
         let torques =
             torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
         let torques = crate::analysis::vec_of(torques, "torques")?;
         let fr = friction(mu, edges, cone)?;
-        let scene = scene(hand, obj, torques.clone(), fr, tip_contacts)?;
+        let scene = crate::analysis::scene_with(hand, obj, torques.clone(), fr, tip_contacts, tolerance)?;
         let [u0, u1, v0, v1] = range[..] else {
             return Err(invalid(format!(
                 "range: four numbers (u0, u1, v0, v1), got {}",

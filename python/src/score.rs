@@ -96,6 +96,8 @@ pub struct Batch<'a> {
     pub dirs: Vec<UnitVector3>,
     /// Contact tolerance.
     pub tolerance: Option<Real>,
+    /// The torque box around each row's command, if any.
+    pub torque_tolerance: Option<forceflow::grasp::TorqueTolerance>,
 }
 
 impl Batch<'_> {
@@ -140,14 +142,21 @@ impl Batch<'_> {
             Err(e) => return Row::stopped(&e, axes),
         };
         let contacts = posture.contacts.iter().map(Vec::len).sum::<usize>() + posture.palm.len();
-        let state = match GraspState::for_hand(
+        let state = GraspState::for_hand(
             self.hand,
             posture,
             &torques,
             self.friction,
             obj.weight(),
             obj.center_of_gravity(),
-        ) {
+        )
+        .and_then(|mut s| {
+            if let Some(t) = &self.torque_tolerance {
+                s.set_torque_tolerance(self.hand, t)?;
+            }
+            Ok(s)
+        });
+        let state = match state {
             Ok(s) => s,
             Err(e) => return Row::stopped(&e, axes),
         };
@@ -217,9 +226,11 @@ impl Batch<'_> {
 /// pitch, yaw of the object in the hand frame), `angles` and `torques` `(N, actuators)`.
 /// Returns a dict of arrays: `status` `(N,)` int8, `slides` `(N, k)` int8, `min_min` and
 /// `max_max` `(N, k)` float64 (`k` axes), `contacts` `(N,)` int32, and with `errors` a list
-/// `errors` of `N` strings (why each row has no verdict; empty for `ok`).
+/// `errors` of `N` strings (why each row has no verdict; empty for `ok`). `torque_tolerance`
+/// (a fraction of each torque, or one N m value per actuator) makes each row's verdict hold for
+/// every command in the box around its torques.
 #[pyfunction]
-#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None, errors=false))]
+#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None, errors=false, torque_tolerance=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn score_grasps<'py>(
     py: Python<'py>,
@@ -236,8 +247,11 @@ pub fn score_grasps<'py>(
     tolerance: Option<Real>,
     threads: Option<usize>,
     errors: bool,
+    torque_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
+        let torque_tolerance =
+            crate::analysis::torque_tolerance_of(torque_tolerance, hand.hand().actuators().len())?;
         let n = object_index.len();
         let acts = hand.hand().actuators().len();
         let check = |what: &str, shape: &[usize], cols: usize| {
@@ -266,6 +280,7 @@ pub fn score_grasps<'py>(
             friction: friction(mu, edges, cone)?,
             dirs: directions(axes)?,
             tolerance,
+            torque_tolerance,
         };
         // Owned copies: another Python thread may write the arrays once the GIL is released.
         let (index, poses, angles, torques) = (

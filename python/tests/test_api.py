@@ -280,3 +280,46 @@ def test_joints_on_their_limits_match_the_grasp_tool_and_turn_off() -> None:
     on_ext = ff.phi_extremes(post.snapshot(ALLEGRO_TORQUES, mu=0.5))
     off_ext = ff.phi_extremes(off.snapshot(ALLEGRO_TORQUES, mu=0.5))
     assert on_ext != off_ext
+
+
+def test_a_torque_box_diagram_equals_the_diagram_tool() -> None:
+    rust = tool_json(
+        "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
+        "--range=-0.1,0.1,-0.15,0.15", "--n=10", "--torques=0.5,0.1,0.5,0.1,0.5,0.1",
+        "--torque-tolerance=5%",
+    )
+    args = dict(plane="xy", at=-0.22, range=[-0.1, 0.1, -0.15, 0.15], n=10,
+                torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1])
+    d = ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), torque_tolerance=0.05, **args)
+    assert json.loads(d.to_json()) == rust
+    # Per actuator in N m: 5 % of each torque is the same box.
+    per = ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1),
+                        torque_tolerance=[0.025, 0.005] * 3, **args)
+    for mine, theirs in zip(json.loads(per.to_json())["cells"], rust["cells"]):
+        assert mine.get("flow") == theirs.get("flow") and mine["state"] == theirs["state"]
+        for key in ("force_min", "force_max"):
+            if key in theirs:
+                np.testing.assert_allclose(mine[key], theirs[key], rtol=1e-12, atol=1e-12)
+    with pytest.raises(ff.InvalidInputError):
+        ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), torque_tolerance=[0.1], **args)
+
+
+def test_score_grasps_under_a_torque_box_widens_every_extreme() -> None:
+    hand = ff.Hand.paper()
+    obj = ff.Object.tsuzumi(0.1)
+    rows = [(0.02, 0.04), (0.0, 0.0), (-0.03, 0.08), (0.05, -0.06)]
+    poses, angles = [], []
+    for x, y in rows:
+        post = ff.envelop(hand, ff.Object.tsuzumi(0.1, position=(x, y, -0.22)))
+        assert isinstance(post, ff.Posture)
+        poses.append([x, y, -0.22, 0, 0, 0])
+        angles.append(post.angles)
+    torques = np.tile(ff.paper_torques(), (len(rows), 1))
+    base = ff.score_grasps(hand, [obj], np.zeros(len(rows), dtype=np.int64), poses, angles, torques)
+    boxed = ff.score_grasps(hand, [obj], np.zeros(len(rows), dtype=np.int64), poses, angles, torques,
+                            torque_tolerance=0.05)
+    ok = (base["status"] == 0) & (boxed["status"] == 0)
+    assert ok.sum() >= 3
+    assert np.all(boxed["min_min"][ok] <= base["min_min"][ok] + 1e-12)
+    assert np.all(boxed["max_max"][ok] >= base["max_max"][ok] - 1e-12)
+    assert np.any(boxed["min_min"][ok] < base["min_min"][ok] - 1e-6)
