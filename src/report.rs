@@ -21,14 +21,20 @@ fn v3(v: &Vector3) -> Value {
 /// `certified` (axis name to `true` when that axis's arrow holds for the exact Coulomb cone at
 /// every orientation of the set, `false` otherwise, an `"o"` axis included). `counts` holds
 /// the number of cells per state ([`Diagram::state_counts`]); a certified diagram also has
-/// `certified_orientations`.
+/// `certified_orientations`. With [`Diagram::robustness`] computed, flow cells also have
+/// `torque_robustness`: the relative torque error their verdict survives
+/// ([`crate::diagram::torque_robustness`]).
 #[must_use]
 pub fn diagram_json(d: &Diagram, figure: &str, object: &str) -> Value {
     let cells: Vec<Value> = d
         .cells
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(k, c)| {
             let mut o = json!({ "p_g": p3(&c.p_g), "state": c.state.code() });
+            if let Some(Some(r)) = d.robustness.get(k) {
+                o["torque_robustness"] = json!(r);
+            }
             match &c.state {
                 CellState::Flow {
                     axes,

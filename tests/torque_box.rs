@@ -321,3 +321,104 @@ fn optima_inside_the_box_are_met_as_the_grid_is_refined() {
     assert!(held >= 20 && dropped >= 20, "{held} boxes held, {dropped} not");
     assert!(fine <= 0.2 * coarse, "{fine} against {coarse}");
 }
+
+/// Theorem 1's guaranteed senses along `axes` at one posture under one command (`None` per
+/// axis for "o"), or `None` without equilibrium.
+fn senses_at(
+    state: &GraspState,
+    torques: &[f64],
+    axes: &[forceflow::diagram::FlowAxis],
+) -> Option<Vec<Option<forceflow::sliding::Sense>>> {
+    let mut s = state.clone();
+    for (i, f) in s.fingers.iter_mut().enumerate() {
+        f.torques = torques[2 * i..2 * i + 2].to_vec();
+    }
+    let phi = Phi::new(&s).unwrap();
+    let mut t = forceflow::sliding::Theorem1::default();
+    t.reset(axes.iter().map(|a| a.dir.into_inner()));
+    t.add(&phi, Method::Auto);
+    t.outcomes()
+        .iter()
+        .map(|o| o.verdict().map(|v| v.slides))
+        .collect()
+}
+
+#[test]
+fn a_cell_s_robustness_brackets_where_a_corner_command_undoes_its_verdict() {
+    use forceflow::diagram::{force_flow, torque_robustness, CellState, RobustnessOptions};
+    // Fig. 12's scene on a coarse grid; on the paper hand the box extremes sit at corners of
+    // the box (the grid test above), so each corner command is an independent check.
+    let fig = paper::figure("fig12").unwrap();
+    let scene = fig.valid_scene();
+    let axes = fig.axes();
+    let mut d = force_flow(&scene, &fig.grid(7), &axes).unwrap();
+    let opts = RobustnessOptions { max: 1.0, steps: 10 };
+    d.robustness = torque_robustness(&scene, &d, &opts).unwrap();
+    let h = opts.max / 1024.0;
+    let hand = paper::hand();
+    let mut checked = 0;
+    for (c, r) in d.cells.iter().zip(&d.robustness) {
+        let CellState::Flow { axes: flow, .. } = &c.state else {
+            assert!(r.is_none());
+            continue;
+        };
+        let r = r.expect("a flow cell has a robustness");
+        assert!((0.0..=1.0).contains(&r));
+        let nominal: Vec<_> = flow.iter().map(|a| a.verdict.slides).collect();
+        let obj = paper::tsuzumi(0.1, c.p_g).unwrap();
+        let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+            panic!()
+        };
+        let state = GraspState::from_command(
+            p,
+            &hand,
+            &Command::Joints(paper::torques()),
+            paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+        .unwrap();
+        let tau0: Vec<f64> = paper::torques().concat();
+        let corners = |r: f64| {
+            let tau0 = tau0.clone();
+            (0..64u32).map(move |k| {
+                tau0.iter()
+                    .enumerate()
+                    .map(|(j, t)| {
+                        t + if k >> j & 1 == 1 {
+                            r * t.abs()
+                        } else {
+                            -r * t.abs()
+                        }
+                    })
+                    .collect::<Vec<f64>>()
+            })
+        };
+        // A corner keeps the verdict when it has an equilibrium and every guaranteed sense of
+        // the cell (an "o" axis claims nothing).
+        let keeps = |t: &[f64]| {
+            senses_at(&state, t, &axes)
+                .is_some_and(|s| nominal.iter().zip(&s).all(|(n, s)| n.is_none() || n == s))
+        };
+        // Every corner of the box at r keeps it ...
+        for t in corners(r) {
+            assert!(
+                keeps(&t),
+                "cell {:?} at r = {r}: {:?}",
+                c.p_g,
+                senses_at(&state, &t, &axes)
+            );
+        }
+        // ... and just above it some corner loses it.
+        if r + h < opts.max {
+            assert!(
+                corners(r + h).any(|t| !keeps(&t)),
+                "cell {:?}: no corner undoes the verdict at {}",
+                c.p_g,
+                r + h
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 10, "{checked}");
+}

@@ -4,7 +4,7 @@ use super::grasp::{
     check_flags_of, held_hand, load_hand, parse_friction, parse_shape, parse_torque_tolerance, parse_torques,
 };
 use super::{flag, parse_list, parse_point, ToolOutput};
-use forceflow::diagram::{force_flow, FlowAxis, Grid, Plane, Scene};
+use forceflow::diagram::{force_flow, torque_robustness, FlowAxis, Grid, Plane, RobustnessOptions, Scene};
 use forceflow::geometry::{EnvelopOptions, Object};
 use forceflow::grasp::Command;
 use forceflow::math::{Isometry3, Point3, Rotation3};
@@ -31,7 +31,7 @@ const VALUED: [&str; 18] = [
     "--weight",
     "--svg",
 ];
-const SWITCHES: [&str; 2] = ["--tip-contacts", "--no-limit-reactions"];
+const SWITCHES: [&str; 3] = ["--tip-contacts", "--no-limit-reactions", "--robustness"];
 
 /// `diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
 /// sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE --plane=xy|xz|yz --at=C
@@ -155,7 +155,16 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
     .validate()
     .map_err(|e| e.to_string())?;
     let axes: Vec<FlowAxis> = names[..2].iter().filter_map(|a| FlowAxis::world(a)).collect();
-    let d = force_flow(&scene, &grid, &axes).map_err(|e| e.to_string())?;
+    let mut d = force_flow(&scene, &grid, &axes).map_err(|e| e.to_string())?;
+    if args.iter().any(|a| a == "--robustness") {
+        if scene.scene().torque_tolerance.is_some() {
+            return Err(
+                "--robustness is measured from the exact command: give it without --torque-tolerance".into(),
+            );
+        }
+        d.robustness =
+            torque_robustness(&scene, &d, &RobustnessOptions::default()).map_err(|e| e.to_string())?;
+    }
     let hand_name = std::path::Path::new(flag(args, "--hand").unwrap_or("hand"))
         .file_stem()
         .and_then(|s| s.to_str())
@@ -179,7 +188,8 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
                     .join(", "),
                 // mu as given, or as the default is stated.
                 flag(args, "--mu").unwrap_or("tan(pi/18)")
-            ),
+            ) + &flag(args, "--torque-tolerance")
+                .map_or(String::new(), |t| format!(", torques +- {t}")),
             u_name: names[0].into(),
             v_name: names[1].into(),
         };

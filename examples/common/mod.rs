@@ -129,12 +129,13 @@ usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-n
     --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
     [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--no-limit-reactions]
-    [--torque-tolerance=P% | --torque-tolerance=D1,...] [--svg=FILE]
+    [--torque-tolerance=P% | --torque-tolerance=D1,... | --robustness] [--svg=FILE]
 
 --range gives the grid's two axes in the plane's order (U0 < U1, V0 < V1), --at the third
 coordinate; --torques has one entry per actuator (grasp --list prints the order).
 --torque-tolerance makes every verdict hold for every command within P% of each torque (or
-D N m per actuator).
+D N m per actuator); --robustness adds to every flow cell the relative torque error its verdict
+survives (\"torque_robustness\", to 0.1 %; drawn as the arrows' weight).
 
 example:
   diagram --hand examples/data/hands/paper_hand.urdf --object tsuzumi:0.1 --plane=xy \\

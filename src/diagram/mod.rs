@@ -22,7 +22,9 @@ use crate::sliding::{Sense, SlidingVerdict};
 use crate::wrench::{Method, SolverTrouble};
 
 mod cell;
+mod robustness;
 pub use cell::CellWorkspace;
+pub use robustness::{torque_robustness, RobustnessOptions};
 
 /// A plane: a point and two orthonormal in-plane axes. Fields are private: every plane comes
 /// from [`Plane::try_new`] or a preset ([`Plane::xy`], [`Plane::xz`], [`Plane::yz`]), so its
@@ -368,6 +370,10 @@ pub struct Diagram {
     /// In a certified diagram ([`crate::certify::certified_diagram`]), the number of
     /// orientations its arrows were checked at under the exact Coulomb cone; `None` otherwise.
     pub certified_orientations: Option<usize>,
+    /// Per cell, the relative torque error its verdict survives ([`torque_robustness`]);
+    /// empty until computed. The JSON writes it as `torque_robustness`, the SVG as the
+    /// arrows' weight.
+    pub robustness: Vec<Option<Real>>,
 }
 
 impl Diagram {
@@ -520,5 +526,6 @@ pub fn force_flow(scene: &ValidScene, grid: &Grid, axes: &[FlowAxis]) -> Result<
         axes: axes.to_vec(),
         cells,
         certified_orientations: None,
+        robustness: Vec::new(),
     })
 }

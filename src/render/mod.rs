@@ -153,6 +153,8 @@ enum Mark {
         dy: Real,
         len: Real,
         hollow: bool,
+        /// Stroke width (1.2 plain; thinner or heavier by torque robustness).
+        weight: Real,
     },
     /// An open circle of radius `r`.
     Circle { r: Real },
@@ -167,18 +169,25 @@ enum Mark {
 /// Writes `mark` centred at `(x, y)`.
 fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
     let _ = match m {
-        Mark::Arrow { dx, dy, len, hollow } => {
+        Mark::Arrow {
+            dx,
+            dy,
+            len,
+            hollow,
+            weight,
+        } => {
             let (ex, ey) = (x + dx * len, y + dy * len);
             let (bx, by) = (x - dx * len * 0.5, y - dy * len * 0.5);
             if hollow {
                 writeln!(
                     s,
-                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#d9631e" stroke-width="1.1" marker-end="url(#hollow)"/>"##
+                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#d9631e" stroke-width="{w:.1}" marker-end="url(#hollow)"/>"##,
+                    w = weight - 0.1
                 )
             } else {
                 writeln!(
                     s,
-                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="1.2" marker-end="url(#head)"/>"##
+                    r##"<line x1="{bx:.1}" y1="{by:.1}" x2="{ex:.1}" y2="{ey:.1}" stroke="#1f4e9c" stroke-width="{weight:.1}" marker-end="url(#head)"/>"##
                 )
             }
         }
@@ -280,9 +289,15 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
         plot_h = f.plot_h,
     );
     axes(&mut s, &f, &d.grid, labels);
-    for c in &d.cells {
+    for (k, c) in d.cells.iter().enumerate() {
         let (u, v) = d.grid.coords(c.i, c.j);
-        mark(&mut s, cell_mark(d, &c.state, f.cell), f.px(u), f.py(v));
+        let weight = d
+            .robustness
+            .get(k)
+            .copied()
+            .flatten()
+            .map_or(PLAIN_WEIGHT, robust_weight);
+        mark(&mut s, cell_mark(d, &c.state, f.cell, weight), f.px(u), f.py(v));
     }
     legend(&mut s, &f, &items);
     s.push_str("</svg>\n");
@@ -314,7 +329,25 @@ fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
 
 /// The mark of one cell: an arrow along the sum of the determined axes' senses, a circle when
 /// none is determined, a cross without equilibrium, a dot outside U_G.
-fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
+/// The stroke width of an arrow without a robustness.
+const PLAIN_WEIGHT: Real = 1.2;
+
+/// The robustness classes drawn (upper bounds of the relative torque error), thin to heavy.
+const ROBUST_CLASSES: [(Real, Real, &str); 3] = [
+    (0.02, 0.6, "verdict lost within 2 % torque error"),
+    (0.10, 1.4, "verdict holds to 2 %, lost within 10 %"),
+    (Real::INFINITY, 2.6, "verdict holds to 10 % torque error or more"),
+];
+
+/// The stroke width of an arrow whose verdict survives a relative torque error `r`.
+fn robust_weight(r: Real) -> Real {
+    ROBUST_CLASSES
+        .iter()
+        .find(|c| r < c.0)
+        .map_or(PLAIN_WEIGHT, |c| c.1)
+}
+
+fn cell_mark(d: &Diagram, state: &CellState, cell: Real, weight: Real) -> Mark {
     let (u_axis, v_axis) = (d.grid.plane.u().into_inner(), d.grid.plane.v().into_inner());
     match state {
         CellState::Flow { axes, .. } => {
@@ -337,6 +370,7 @@ fn cell_mark(d: &Diagram, state: &CellState, cell: Real) -> Mark {
                     dy: -sv / len,
                     len: 0.45 * cell,
                     hollow,
+                    weight,
                 }
             } else {
                 Mark::Circle { r: 0.22 * cell }
@@ -368,8 +402,21 @@ fn legend_items(d: &Diagram) -> Vec<(Mark, String)> {
         dy: 0.0,
         len: 10.0,
         hollow,
+        weight: PLAIN_WEIGHT,
     };
     let mut items = vec![(arrow(false), "guaranteed sliding, Theorem 1 (i)".to_string())];
+    if d.robustness.iter().any(Option::is_some) {
+        for &(_, weight, text) in &ROBUST_CLASSES {
+            let m = Mark::Arrow {
+                dx: 1.0,
+                dy: 0.0,
+                len: 10.0,
+                hollow: false,
+                weight,
+            };
+            items.push((m, text.to_string()));
+        }
+    }
     if is_certified(d) {
         items[0].1 = match d.certified_orientations {
             Some(n) => format!("certified: exact Coulomb cone at these {n} orientations"),
