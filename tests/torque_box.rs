@@ -422,3 +422,83 @@ fn a_cell_s_robustness_brackets_where_a_corner_command_undoes_its_verdict() {
     }
     assert!(checked >= 10, "{checked}");
 }
+
+#[path = "../examples/common/mod.rs"]
+#[allow(dead_code)]
+mod tools;
+
+#[test]
+fn the_diagram_tool_takes_a_torque_box_and_robustness_on_the_three_shipped_hands() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands");
+    let cases = [
+        (
+            "paper_hand",
+            "--object=tsuzumi:0.1 --plane=xy --at=-0.22 --range=-0.12,0.12,-0.12,0.12 --n=8 --torques=0.5,0.1,0.5,0.1,0.5,0.1",
+        ),
+        (
+            "allegro_class",
+            "--object=sphere:0.05 --plane=xz --at=0 --range=0.0612,0.1,-0.04,0.02 --n=8 --tip-contacts --angles=0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_ --torques=0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0.2,0.1,0.05,0,0,0.6,0.05 --mu=0.5",
+        ),
+        (
+            "bh8_class",
+            "--object=sphere:0.035 --plane=yz --at=0 --range=-0.05,0.05,0.06,0.16 --n=8 --tip-contacts --angles=0,_,_,_ --torques=0,0.3,0.3,0.3",
+        ),
+    ];
+    for (hand, rest) in cases {
+        let run = |extra: &str| {
+            let mut args = vec![format!("--hand={}", dir.join(format!("{hand}.urdf")).display())];
+            args.extend(rest.split_whitespace().map(str::to_string));
+            args.extend(extra.split_whitespace().map(str::to_string));
+            let out = tools::diagram::diagram(&args);
+            assert_eq!(out.code, 0, "{hand} {extra}: {}", out.stderr);
+            serde_json::from_str::<serde_json::Value>(&out.stdout).unwrap()
+        };
+        let exact = run("");
+        let boxed = run("--torque-tolerance=5%");
+        let robust = run("--robustness");
+        let (e, b, r) = (
+            exact["cells"].as_array().unwrap(),
+            boxed["cells"].as_array().unwrap(),
+            robust["cells"].as_array().unwrap(),
+        );
+        let mut flow = 0;
+        for ((e, b), r) in e.iter().zip(b).zip(r) {
+            assert_eq!(e["state"], r["state"], "{hand}");
+            if e["state"] == "flow" {
+                flow += 1;
+                let rob = r["torque_robustness"].as_f64().unwrap();
+                // A verdict that survives more than 5 % survives the 5 % box, as it stands.
+                if rob > 0.05 {
+                    assert_eq!(b["state"], "flow", "{hand}: {e} vs {b}");
+                    assert_eq!(b["flow"], e["flow"], "{hand}");
+                }
+            } else {
+                assert!(r.get("torque_robustness").is_none());
+            }
+            // A box never makes a verdict stronger: a guaranteed sense under the box is the
+            // exact command's too.
+            if let (Some(bf), Some(ef)) = (b["flow"].as_object(), e["flow"].as_object()) {
+                for (axis, s) in bf {
+                    if s != "o" {
+                        assert_eq!(&ef[axis], s, "{hand} axis {axis}");
+                    }
+                }
+            }
+        }
+        assert!(flow > 0, "{hand}");
+    }
+    // The two are exclusive, and a bad tolerance is one line with exit 2.
+    let args: Vec<String> = ["--torque-tolerance=5%", "--robustness"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut all = vec![format!("--hand={}", dir.join("paper_hand.urdf").display())];
+    all.extend(cases[0].1.split_whitespace().map(str::to_string));
+    all.extend(args);
+    assert_eq!(tools::diagram::diagram(&all).code, 2);
+    all.truncate(all.len() - 2);
+    all.push("--torque-tolerance=-5%".into());
+    let out = tools::diagram::diagram(&all);
+    assert_eq!(out.code, 2, "{}", out.stderr);
+    assert!(out.stderr.contains("--torque-tolerance"), "{}", out.stderr);
+}
