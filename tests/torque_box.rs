@@ -424,7 +424,6 @@ fn a_cell_s_robustness_brackets_where_a_corner_command_undoes_its_verdict() {
 }
 
 #[path = "../examples/common/mod.rs"]
-#[allow(dead_code)]
 mod tools;
 
 #[test]

@@ -206,7 +206,7 @@ pub struct PyOutside {
     /// `cannot_reach: finger 0 link 1` and the like.
     #[pyo3(get)]
     reason: String,
-    /// The reason's code: `cannot_reach`, `joint_limit`, `penetrates`, `reaches_palm`,
+    /// The reason's code: `cannot_reach`, `joint_limit`, `penetrates`, `reaches_palm`, `penetrates_palm`,
     /// `no_closing_rule`.
     #[pyo3(get)]
     code: String,

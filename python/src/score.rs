@@ -70,7 +70,7 @@ fn worst_status(codes: impl Iterator<Item = i8>) -> i8 {
 fn error_code(e: &Error) -> i8 {
     match e {
         Error::Penetration { .. } => code::PENETRATION,
-        Error::CrossesPalm { .. } => code::OUTSIDE,
+        Error::CrossesPalm { .. } | Error::PenetratesPalm { .. } => code::OUTSIDE,
         Error::NumericalFailure { .. } => code::UNDETERMINED,
         _ => code::ERROR,
     }

@@ -323,3 +323,21 @@ def test_score_grasps_under_a_torque_box_widens_every_extreme() -> None:
     assert np.all(boxed["min_min"][ok] <= base["min_min"][ok] + 1e-12)
     assert np.all(boxed["max_max"][ok] >= base["max_max"][ok] - 1e-12)
     assert np.any(boxed["min_min"][ok] < base["min_min"][ok] - 1e-6)
+
+
+def test_the_palm_box_refuses_a_sphere_inside_it() -> None:
+    hand = _allegro_held()
+    inside = ff.Object.sphere(0.05, position=(0.06, 0.0, -0.005))
+    out = ff.envelop(hand, inside, tip_contacts=True)
+    assert isinstance(out, ff.Outside) and out.code == "penetrates_palm"
+    rust = tool_json("grasp", "--hand", ALLEGRO, "--object", "sphere:0.05", "--p-g=0.06,0,-0.005",
+                     "--tip-contacts", "--angles=0,_,_,_,0,_,_,_,0,_,_,_,1.3,0.4,_,_",
+                     "--torques=" + ",".join(str(t) for t in ALLEGRO_TORQUES))
+    assert rust == {"outside": out.reason}
+    # At given angles, in a batch: outside, and the reason names the palm.
+    q = np.zeros((1, len(hand.actuator_names)))
+    q[0, 12], q[0, 13] = 1.3, 0.4
+    res = ff.score_grasps(hand, [ff.Object.sphere(0.05)], np.zeros(1, dtype=np.int64),
+                          [[0.06, 0.0, -0.005, 0, 0, 0]], q, np.array([ALLEGRO_TORQUES]), errors=True)
+    assert int(res["status"][0]) == ff.STATUS["outside"]
+    assert "penetrates the palm" in res["errors"][0]

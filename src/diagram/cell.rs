@@ -45,8 +45,10 @@ pub(crate) fn evaluate_in(
     let mut crossing = None;
     for (o, rot) in scene.orientations.iter().enumerate() {
         if let Err(reason) = ws.posture_at(scene, p_g, rot)? {
-            if scene.skip_palm_crossing && reason == OutsideReason::ReachesPalm {
-                crossing.get_or_insert(o);
+            if scene.skip_palm_crossing
+                && matches!(reason, OutsideReason::ReachesPalm | OutsideReason::PenetratesPalm)
+            {
+                crossing.get_or_insert((o, reason));
                 continue;
             }
             return Ok(CellState::Outside {
@@ -70,9 +72,9 @@ pub(crate) fn evaluate_in(
         }
     }
     Ok(match crossing {
-        Some(o) if ws.theorem.orientations() == 0 => CellState::Outside {
+        Some((o, reason)) if ws.theorem.orientations() == 0 => CellState::Outside {
             orientation: o,
-            reason: OutsideReason::ReachesPalm,
+            reason,
         },
         _ => ws.flow_state(axes),
     })

@@ -217,8 +217,9 @@ pub struct Scene {
     pub envelop: EnvelopOptions,
     /// The solver.
     pub method: Method,
-    /// Orientations in which the object would cross the palm at a `p_G` are impossible there
-    /// (the palm stops the object before it turns that far): with this set they are skipped,
+    /// Orientations in which the object would cross the palm (its plane, or its geometry:
+    /// `reaches_palm`, `penetrates_palm`) at a `p_G` are impossible there (the palm stops the
+    /// object before it turns that far): with this set they are skipped,
     /// and a cell is outside U_G for that reason only when every orientation crosses. Off (the
     /// paper's figures), one crossing orientation puts the cell outside U_G. Every other
     /// failure (cannot reach, joint limit, penetration, no equilibrium) decides either way.

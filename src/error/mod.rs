@@ -213,6 +213,15 @@ pub enum Error {
         /// The contact tolerance (m).
         tolerance: Real,
     },
+    /// At given joint angles the object overlaps the palm's collision geometry deeper than the
+    /// contact tolerance ([`crate::kinematics::Hand::with_palm_solid`]): outside U_G.
+    #[error("the object penetrates the palm by {depth} m (tolerance {tolerance} m)")]
+    PenetratesPalm {
+        /// Penetration depth (m).
+        depth: Real,
+        /// The contact tolerance (m).
+        tolerance: Real,
+    },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
     InvalidShape {

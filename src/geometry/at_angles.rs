@@ -189,14 +189,45 @@ fn solid_contacts(
     Ok(())
 }
 
-/// The palm contact when asked for and the object is within the tolerance of the palm; an
-/// error when it crosses the palm deeper than that.
+/// The palm contacts when asked for and the object is within the tolerance of the palm; an
+/// error when it crosses the palm plane, or penetrates the palm's collision geometry, deeper
+/// than that.
 fn palm_contact(
     hand: &Hand,
     object: &Object,
     options: &ContactOptions,
     tol: Real,
-) -> Result<Option<PalmContact>> {
+) -> Result<Vec<PalmContact>> {
+    if let Some(solid) = hand.palm_solid() {
+        let scale = object.shape.bounding_radius();
+        let failed = |e| Error::NumericalFailure {
+            place: format!("contacts at given angles, the object against the palm's geometry: {e}"),
+        };
+        return match crate::geometry::envelop::palm_solid_contacts(
+            solid,
+            object,
+            tol,
+            scale,
+            options.palm_contact,
+        )
+        .map_err(failed)?
+        {
+            Some(c) => Ok(c),
+            None => {
+                let depth = -crate::geometry::queries::solid::clearance(
+                    solid,
+                    &crate::math::Isometry3::identity(),
+                    object,
+                    scale,
+                )
+                .map_err(failed)?;
+                Err(Error::PenetratesPalm {
+                    depth,
+                    tolerance: tol,
+                })
+            }
+        };
+    }
     let (gap, lowest) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal()).map_err(|e| {
         Error::NumericalFailure {
             place: format!("contacts at given angles, the object's clearance above the palm: {e}"),
@@ -208,10 +239,14 @@ fn palm_contact(
             tolerance: tol,
         });
     }
-    Ok((options.palm_contact && gap <= tol).then(|| PalmContact {
-        point: lowest,
-        normal: hand.palm_normal(),
-        generators: None,
-        mu: None,
-    }))
+    Ok(if options.palm_contact && gap <= tol {
+        vec![PalmContact {
+            point: lowest,
+            normal: hand.palm_normal(),
+            generators: None,
+            mu: None,
+        }]
+    } else {
+        Vec::new()
+    })
 }

@@ -91,25 +91,75 @@ fn numerical(
     Some(Stop::Failed(format!("{place}: {what}")))
 }
 
-/// The palm rule: `Err` when the object crosses the palm (or its clearance fails), the palm
-/// contact when it touches and the options ask for one.
+/// The palm rule: `Err` when the object crosses the palm plane or penetrates the palm's
+/// collision geometry (or its clearance fails), the palm contacts when it touches and the
+/// options ask for them.
 fn palm_check(
     hand: &Hand,
     object: &Object,
     options: &EnvelopOptions,
-) -> std::result::Result<Option<PalmContact>, Stop> {
+) -> std::result::Result<Vec<PalmContact>, Stop> {
+    let tol = LENGTH_TOL * object.shape.bounding_radius();
+    if let Some(solid) = hand.palm_solid() {
+        let scale = object.shape.bounding_radius();
+        return palm_solid_contacts(solid, object, tol, scale, options.palm_contact)
+            .map_err(|f| Stop::from(f).at(format_args!("palm check")))?
+            .ok_or(Stop::Outside(OutsideReason::PenetratesPalm));
+    }
     let (gap, lowest) = closing::palm_clearance(object, &hand.palm_point(), &hand.palm_normal())
         .map_err(|f| Stop::from(f).at(format_args!("palm check")))?;
-    let tol = LENGTH_TOL * object.shape.bounding_radius();
     if gap < -tol {
         return Err(Stop::Outside(OutsideReason::ReachesPalm));
     }
-    Ok((options.palm_contact && gap <= tol).then_some(PalmContact {
-        point: lowest,
-        normal: hand.palm_normal(),
-        generators: None,
-        mu: None,
-    }))
+    Ok(if options.palm_contact && gap <= tol {
+        vec![PalmContact {
+            point: lowest,
+            normal: hand.palm_normal(),
+            generators: None,
+            mu: None,
+        }]
+    } else {
+        Vec::new()
+    })
+}
+
+/// The object against the palm's collision geometry: `None` when it overlaps it deeper than
+/// `tol`, else its palm contacts within `tol` when `contacts` asks for them (the surface points
+/// of [`crate::geometry::queries::solid::hits`], as a solid link's).
+///
+/// # Errors
+/// A query or proof that failed (never "clear").
+pub(crate) fn palm_solid_contacts(
+    solid: &crate::kinematics::LinkSolid,
+    object: &Object,
+    tol: Real,
+    scale: Real,
+    contacts: bool,
+) -> crate::geometry::fault::Checked<Option<Vec<PalmContact>>> {
+    use crate::geometry::queries::solid;
+    let at = crate::math::Isometry3::identity();
+    let c = solid::clearance(solid, &at, object, scale)?;
+    if c < -tol {
+        return Ok(None);
+    }
+    if !contacts || c > tol {
+        return Ok(Some(Vec::new()));
+    }
+    let reach = scale + solid.reach_from(&crate::math::Point3::origin());
+    let hits = solid::hits(solid, &at, object, tol, solid::MERGE * reach, scale)?;
+    if hits.iter().any(|h| h.gap < -tol) {
+        return Ok(None);
+    }
+    Ok(Some(
+        hits.into_iter()
+            .map(|h| PalmContact {
+                point: h.point,
+                normal: h.normal,
+                generators: None,
+                mu: None,
+            })
+            .collect(),
+    ))
 }
 
 /// Working storage of [`envelop_into`].

@@ -27,8 +27,11 @@ pub enum OutsideReason {
         /// Link index.
         link: usize,
     },
-    /// The object reaches (crosses) the palm.
+    /// The object reaches (crosses) the palm plane.
     ReachesPalm,
+    /// The object overlaps the palm's collision geometry deeper than the contact tolerance
+    /// ([`crate::kinematics::Hand::with_palm_solid`]).
+    PenetratesPalm,
     /// The hand's coupling is not rigid (a joint driven by several actuators, a cycle), so the
     /// closing rule does not apply: give the posture's joint angles ([`posture_at`](crate::geometry::posture_at)).
     NoClosingRule,
@@ -36,7 +39,7 @@ pub enum OutsideReason {
 
 impl OutsideReason {
     /// A short machine-readable name: `cannot_reach`, `joint_limit`, `penetrates`,
-    /// `reaches_palm`, `no_closing_rule`.
+    /// `reaches_palm`, `penetrates_palm`, `no_closing_rule`.
     #[must_use]
     pub fn code(&self) -> &'static str {
         match self {
@@ -44,6 +47,7 @@ impl OutsideReason {
             OutsideReason::JointLimit { .. } => "joint_limit",
             OutsideReason::Penetrates { .. } => "penetrates",
             OutsideReason::ReachesPalm => "reaches_palm",
+            OutsideReason::PenetratesPalm => "penetrates_palm",
             OutsideReason::NoClosingRule => "no_closing_rule",
         }
     }
@@ -62,6 +66,7 @@ impl std::fmt::Display for OutsideReason {
                 write!(f, "penetrates: finger {finger} link {link}")
             }
             OutsideReason::ReachesPalm => write!(f, "reaches_palm"),
+            OutsideReason::PenetratesPalm => write!(f, "penetrates_palm"),
             OutsideReason::NoClosingRule => write!(f, "no_closing_rule"),
         }
     }

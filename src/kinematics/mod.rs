@@ -461,6 +461,7 @@ pub struct Hand {
     palm_normal: UnitVector3,
     actuators: Option<Vec<Actuator>>,
     limit_reactions: bool,
+    palm_solid: Option<LinkSolid>,
 }
 
 impl Hand {
@@ -480,6 +481,7 @@ impl Hand {
             palm_normal,
             actuators: None,
             limit_reactions: true,
+            palm_solid: None,
         })
     }
 
@@ -554,6 +556,23 @@ impl Hand {
             self.fingers[d.finger].limits[d.joint] = (q, q);
         }
         Ok(self)
+    }
+
+    /// The same hand with the palm as built: `solid` (hand frame) is the palm's collision
+    /// geometry, and the object meets it as a link meets it (an overlap deeper than the contact
+    /// tolerance is outside U_G, [`crate::geometry::OutsideReason::PenetratesPalm`]; a touch
+    /// within it a palm contact when palm contacts are on). The palm plane then plays no part.
+    #[must_use]
+    pub fn with_palm_solid(mut self, solid: LinkSolid) -> Self {
+        self.palm_solid = Some(solid);
+        self
+    }
+
+    /// The palm's collision geometry ([`Hand::with_palm_solid`]); `None` for a hand whose palm
+    /// is the plane through [`Hand::palm_point`] (the paper hand).
+    #[must_use]
+    pub fn palm_solid(&self) -> Option<&LinkSolid> {
+        self.palm_solid.as_ref()
     }
 
     /// The same hand with joint-limit reactions on (the default: a joint resting on a limit of
@@ -710,6 +729,7 @@ impl Hand {
             palm_normal: iso.rotation * self.palm_normal,
             actuators: self.actuators.clone(),
             limit_reactions: self.limit_reactions,
+            palm_solid: self.palm_solid.as_ref().map(|s| s.transformed(iso)),
         }
     }
 }

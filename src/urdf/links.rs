@@ -201,6 +201,15 @@ fn capsule_ends(at: &Isometry3, half_length: Real) -> (Point3, Point3) {
     (c - z, c + z)
 }
 
+/// The palm's geometry from the palm body's collisions (a cylinder with balls on its caps read
+/// as the capsule it describes, as on a link); `None` without any.
+pub(super) fn palm_solid(parts: &[Part]) -> Result<Option<LinkSolid>> {
+    if parts.is_empty() {
+        return Ok(None);
+    }
+    solid_parts(&capsules_of(parts)).map(Some)
+}
+
 fn solid_parts(parts: &[Part]) -> Result<LinkSolid> {
     let built: Vec<_> = parts.iter().map(|p| p.built.clone()).collect();
     LinkSolid::with_built(

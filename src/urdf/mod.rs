@@ -17,8 +17,13 @@
 //!   in its leader's actuator (chains of mimics compose). Actuators are listed leader by
 //!   leader, in finger and joint order; the hand is coupled when some actuator drives more than
 //!   one joint.
-//! - **Palm plane.** Through the palm link's origin, normal along the palm link's `+z` (the
-//!   side the fingers close toward); [`UrdfOptions::palm_normal`] overrides the axis.
+//! - **Palm.** The palm body's collisions (the palm link's and those of the links fixed to it,
+//!   a fixed knuckle included) are the palm's geometry ([`Hand::with_palm_solid`]): an object
+//!   overlapping them is outside U_G (`penetrates_palm`), one touching them a palm contact when
+//!   palm contacts are on. A palm body without collisions keeps the palm plane: through the
+//!   palm link's origin, normal along the palm link's `+z` (the side the fingers close toward);
+//!   [`UrdfOptions::palm_normal`] overrides the axis (it also says which side the fingers are
+//!   on for the tools' checks).
 //! - **Geometry.** Every `<collision>` of a link (and of links fixed to it), each with its own
 //!   origin: `box`, `cylinder`, `sphere`, `capsule` (the common extension: along `z`,
 //!   `length` between the cap centres) and `mesh` (STL, OBJ or COLLADA `.dae`, with `scale`;
@@ -194,6 +199,10 @@ fn build(tree: &tree::Tree<'_>) -> Result<UrdfHand> {
         palm_frame * Point3::origin(),
         frames::rotate(&palm_frame.rotation, &normal),
     )?;
+    let hand = match links::palm_solid(&found.palm)? {
+        Some(solid) => hand.with_palm_solid(solid),
+        None => hand,
+    };
     let (actuators, act_names) = tree.actuators(&place_of)?;
     let hand = hand.with_actuators(actuators)?;
     Ok(UrdfHand {

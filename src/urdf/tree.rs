@@ -49,10 +49,11 @@ pub(super) struct LinkParts {
 }
 
 /// The fingers found by [`Tree::fingers`]: chains in file order, and what each movable
-/// joint's link carries.
+/// joint's link carries, and the palm body's collisions (hand frame).
 pub(super) struct Fingers {
     pub(super) chains: Vec<Chain>,
     pub(super) links: HashMap<usize, LinkParts>,
+    pub(super) palm: Vec<Part>,
 }
 
 fn err(reason: UrdfReason) -> Error {
@@ -159,6 +160,7 @@ impl<'a> Tree<'a> {
     /// [`UrdfReason::Branching`].
     pub(super) fn fingers(&self, palm: usize, frame: Isometry3, meshes: &mut MeshCache) -> Result<Fingers> {
         let mut links: HashMap<usize, LinkParts> = HashMap::new();
+        let mut palm_parts: Vec<Part> = Vec::new();
         let mut leaves: Vec<Chain> = Vec::new();
         let start = Chain {
             joints: vec![],
@@ -183,6 +185,14 @@ impl<'a> Tree<'a> {
                     let name = self.robot.links[link].name.clone();
                     entry.leaves.push((name, frame * Point3::origin()));
                 }
+            } else {
+                // No movable joint above: the palm body (the palm link and the links fixed to
+                // it), whose collisions are the palm's geometry.
+                for c in &self.robot.links[link].collision {
+                    let at = compose(&frame, &pose(&c.origin)?);
+                    let (primitive, built) = meshes.primitive(&c.geometry)?;
+                    palm_parts.push(Part { at, primitive, built });
+                }
             }
             if self.children[link].is_empty() {
                 leaves.push(Chain { leaf: link, ..chain });
@@ -205,7 +215,11 @@ impl<'a> Tree<'a> {
             }
         }
         let chains = self.serial_chains(leaves)?;
-        Ok(Fingers { chains, links })
+        Ok(Fingers {
+            chains,
+            links,
+            palm: palm_parts,
+        })
     }
 
     /// The leaf chains that end fingers: those with a movable joint that are not a prefix of
