@@ -568,6 +568,14 @@ impl Hand {
         self
     }
 
+    /// The same hand with its palm the plane through [`Hand::palm_point`] (its palm geometry, if
+    /// any, dropped): the paper's palm.
+    #[must_use]
+    pub fn with_palm_plane(mut self) -> Self {
+        self.palm_solid = None;
+        self
+    }
+
     /// The palm's collision geometry ([`Hand::with_palm_solid`]); `None` for a hand whose palm
     /// is the plane through [`Hand::palm_point`] (the paper hand).
     #[must_use]

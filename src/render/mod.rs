@@ -71,7 +71,12 @@ pub(crate) fn esc(s: &str) -> String {
 }
 
 pub(crate) fn tick_step(span: Real) -> Real {
-    let raw = span / 5.0;
+    tick_step_for(span, 5.0)
+}
+
+/// The 1-2-5 step that puts at least about `ticks` ticks over `span`.
+pub(crate) fn tick_step_for(span: Real, ticks: Real) -> Real {
+    let raw = span / ticks;
     let p = 10f64.powf(raw.log10().floor());
     [1.0, 2.0, 5.0, 10.0]
         .iter()
@@ -108,14 +113,27 @@ pub(crate) enum Edge {
 /// within rounding of 0 shown as 0), text of `font` px.
 pub(crate) fn ticks(
     s: &mut String,
-    (lo, hi): (Real, Real),
+    range: (Real, Real),
     edge: Edge,
     pos: &dyn Fn(Real) -> Real,
     label: &dyn Fn(Real) -> String,
     font: Real,
 ) {
-    let step = tick_step(hi - lo);
-    let mut t = (lo / step).ceil() * step;
+    ticks_every(s, range, tick_step(range.1 - range.0), edge, pos, label, font);
+}
+
+/// [`ticks`] at a given step.
+fn ticks_every(
+    s: &mut String,
+    (lo, hi): (Real, Real),
+    step: Real,
+    edge: Edge,
+    pos: &dyn Fn(Real) -> Real,
+    label: &dyn Fn(Real) -> String,
+    font: Real,
+) {
+    // A tick on the range's first end survives the division's rounding.
+    let mut t = (lo / step - 1e-9).ceil() * step;
     while t <= hi + 1e-9 * step {
         let lab = esc(&label(if t.abs() < 1e-9 * step { 0.0 } else { t }));
         let _ = match edge {
@@ -230,20 +248,24 @@ struct Frame {
 }
 
 impl Frame {
+    /// The plot of grid `g`: its range and half a cell more on every side, so that the edge
+    /// rows' and columns' glyphs sit inside the frame.
     fn new(g: &Grid) -> Self {
         let (u0, u1) = g.u_range;
         let (v0, v1) = g.v_range;
+        let steps = (g.n.max(2) - 1) as Real;
+        let (mu, mv) = (0.5 * (u1 - u0).abs() / steps, 0.5 * (v1 - v0).abs() / steps);
         let plot_w = 520.0;
-        let scale = plot_w / (u1 - u0).abs().max(1e-12);
+        let scale = plot_w / ((u1 - u0).abs() + 2.0 * mu).max(1e-12);
         Self {
             left: 80.0,
             top: 70.0,
             plot_w,
-            plot_h: (v1 - v0).abs() * scale,
+            plot_h: ((v1 - v0).abs() + 2.0 * mv) * scale,
             scale,
-            u0,
-            v1,
-            cell: scale * (u1 - u0).abs() / (g.n.max(2) - 1) as Real,
+            u0: u0 - mu,
+            v1: v1 + mv,
+            cell: scale * (u1 - u0).abs() / steps,
         }
     }
 
@@ -307,10 +329,21 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
 /// Ticks, tick labels and axis names.
 fn axes(s: &mut String, f: &Frame, g: &Grid, labels: &Labels) {
     let (top, left, plot_h) = (f.top, f.left, f.plot_h);
-    let label = |t: Real| format!("{t:.2}");
     let bottom = top + plot_h;
-    ticks(s, g.u_range, Edge::Bottom(bottom), &|u| f.px(u), &label, 11.0);
-    ticks(s, g.v_range, Edge::Left(left), &|v| f.py(v), &label, 11.0);
+    // Ticks over the whole range (about eight per axis), labelled to the step's digits.
+    for (range, edge, pos) in [
+        (
+            g.u_range,
+            Edge::Bottom(bottom),
+            &(|u| f.px(u)) as &dyn Fn(Real) -> Real,
+        ),
+        (g.v_range, Edge::Left(left), &|v| f.py(v)),
+    ] {
+        let step = tick_step_for((range.1 - range.0).abs(), 8.0);
+        let digits = (-step.log10().floor()).max(0.0) as usize;
+        let label = |t: Real| format!("{t:.digits$}");
+        ticks_every(s, range, step, edge, pos, &label, 11.0);
+    }
     let _ = writeln!(
         s,
         r##"<text x="{x:.1}" y="{y:.1}" font-size="13" text-anchor="middle">{u} [m]</text>"##,

@@ -99,11 +99,17 @@ fn a_nan_solid_link_or_palm_clearance_fails_the_coupled_closing() {
     };
     let plain = envelop(&hand, &ball, &tip);
     assert!(matches!(plain, Envelopment::Posture(_)), "{plain:?}");
+    // The palm's geometry (the file's base and fixed knuckle) is queried first, as a solid.
+    let Envelopment::Failed { place } = injected("link's clearance", || envelop(&hand, &ball, &tip)) else {
+        panic!("a NaN palm clearance must fail")
+    };
+    assert_eq!(place, "palm check: a solid link's clearance is NaN");
+    // With the palm plane instead: the coupled closing's solid links, and the plane's check.
+    let hand = hand.with_palm_plane();
     let Envelopment::Failed { place } = injected("link's clearance", || envelop(&hand, &ball, &tip)) else {
         panic!("a NaN clearance must fail")
     };
     assert_eq!(place, "coupled closing: a solid link's clearance is NaN");
-    // The palm check too.
     let Envelopment::Failed { place } = injected("palm", || envelop(&hand, &ball, &tip)) else {
         panic!("a NaN palm clearance must fail")
     };
