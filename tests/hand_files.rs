@@ -551,8 +551,11 @@ fn stl_links_touch_where_their_boxes_do() {
 #[path = "../examples/common/mod.rs"]
 mod tools;
 
+/// The diagram tool's arguments, asking for the JSON document on standard output.
 fn args(list: &[String]) -> Vec<String> {
-    list.to_vec()
+    let mut a = list.to_vec();
+    a.push("--json".into());
+    a
 }
 
 #[test]
@@ -611,6 +614,7 @@ fn the_diagram_tool_draws_the_shipped_hands_as_the_figures() {
     let svg = tempdir("diagram-tool").join("bh8.svg");
     let mut a = tools::hands::bh8_args(8);
     a.push(format!("--svg={}", svg.display()));
+    a.push("--json".into());
     let out = tools::diagram::diagram(&a);
     assert_eq!(out.code, 0, "{}", out.stderr);
     let json: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();

@@ -1425,10 +1425,26 @@ fn every_tool_answers_help_and_its_example_runs() {
     assert_eq!(p.code, 0, "{}", p.stderr);
     let mut d_args = help_example(tools::usage::DIAGRAM);
     d_args.retain(|a| !a.starts_with("--svg"));
-    let d = tools::diagram::diagram(&d_args);
+    // One line by default; the document with --json, or in --out's file.
+    let line = tools::diagram::diagram(&d_args);
+    assert_eq!((line.code, line.stderr.as_str()), (0, ""));
+    assert_eq!(line.stdout.lines().count(), 1, "{}", line.stdout);
+    let d = tools::diagram::diagram(&[d_args.clone(), vec!["--json".into()]].concat());
     assert_eq!((d.code, d.stderr.as_str()), (0, ""));
     let dj: serde_json::Value = serde_json::from_str(&d.stdout).unwrap();
     assert!(dj["counts"]["flow"].as_u64().unwrap() > 0, "{}", dj["counts"]);
+    let flow = dj["counts"]["flow"].as_u64().unwrap();
+    assert!(
+        line.stdout.starts_with("diagram: 400 cells: ") && line.stdout.contains(&format!("flow {flow}")),
+        "{}",
+        line.stdout
+    );
+    let file = std::env::temp_dir().join(format!("forceflow-out-{}.json", std::process::id()));
+    let o = tools::diagram::diagram(&[d_args.clone(), vec![format!("--out={}", file.display())]].concat());
+    assert_eq!((o.code, &o.stdout), (0, &line.stdout));
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(written, dj);
     // One object grammar: posture takes sphere:R and tsuzumi:r,R,h like grasp and diagram (a
     // bare sphere is the paper's, R = 0.2 m; tsuzumi:r has the paper's R and h).
     let at = "--p-g=0.02,0.04,-0.22".to_string();

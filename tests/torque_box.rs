@@ -448,6 +448,7 @@ fn the_diagram_tool_takes_a_torque_box_and_robustness_on_the_three_shipped_hands
             let mut args = vec![format!("--hand={}", dir.join(format!("{hand}.urdf")).display())];
             args.extend(rest.split_whitespace().map(str::to_string));
             args.extend(extra.split_whitespace().map(str::to_string));
+            args.push("--json".into());
             let out = tools::diagram::diagram(&args);
             assert_eq!(out.code, 0, "{hand} {extra}: {}", out.stderr);
             serde_json::from_str::<serde_json::Value>(&out.stdout).unwrap()

@@ -11,8 +11,9 @@ use forceflow::math::{Isometry3, Point3, Rotation3};
 use forceflow::wrench::Method;
 use forceflow::{render, report};
 
-const VALUED: [&str; 18] = [
+const VALUED: [&str; 19] = [
     "--hand",
+    "--out",
     "--torque-tolerance",
     "--package",
     "--palm",
@@ -31,19 +32,29 @@ const VALUED: [&str; 18] = [
     "--weight",
     "--svg",
 ];
-const SWITCHES: [&str; 3] = ["--tip-contacts", "--no-limit-reactions", "--robustness"];
+const SWITCHES: [&str; 4] = ["--tip-contacts", "--no-limit-reactions", "--robustness", "--json"];
 
 /// `diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z] [--mesh-dir=DIR] --object
 /// sphere:R | tsuzumi:r | cylinder:R,H | mesh:FILE --plane=xy|xz|yz --at=C
 /// --range=U0,U1,V0,V1 --n=N --torques=T1,... [--angles=...with _ entries] [--tip-contacts]
 /// [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--svg=FILE]`:
-/// prints the diagram JSON and writes the SVG when asked.
+/// prints a one-line summary (the diagram JSON with `--json`, or into `--out FILE`) and writes
+/// the SVG when asked.
 #[must_use]
 pub fn diagram(args: &[String]) -> ToolOutput {
     if let Some(h) = super::help(args, super::usage::DIAGRAM) {
         return h;
     }
-    match diagram_inner(args) {
+    let out = diagram_inner(args).and_then(|(json, warning)| {
+        if args.iter().any(|a| a == "--json") {
+            return Ok((json, warning));
+        }
+        if let Some(file) = flag(args, "--out") {
+            std::fs::write(file, &json).map_err(|e| format!("--out {file:?}: {e}"))?;
+        }
+        Ok((summary(&json), warning))
+    });
+    match out {
         Ok((s, warning)) => ToolOutput {
             stdout: s,
             stderr: warning
@@ -53,6 +64,23 @@ pub fn diagram(args: &[String]) -> ToolOutput {
         },
         Err(e) => ToolOutput::error("diagram", e),
     }
+}
+
+/// The one line `diagram` prints without `--json`: the cells per state.
+fn summary(json: &str) -> String {
+    let v: serde_json::Value = serde_json::from_str(json).unwrap_or_default();
+    let counts: Vec<String> = v["counts"]
+        .as_object()
+        .into_iter()
+        .flatten()
+        .filter(|(_, n)| n.as_u64().is_some_and(|n| n > 0))
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect();
+    let cells = v["cells"].as_array().map_or(0, Vec::len);
+    format!(
+        "diagram: {cells} cells: {} (--json or --out FILE for the document)\n",
+        counts.join(", ")
+    )
 }
 
 /// The warning of a diagram whose every cell is outside U_G: most often the grid misses the

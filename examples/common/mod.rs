@@ -121,8 +121,8 @@ example:
       --p-g=0.02,0.04,-0.22 --torques=0.5,0.1,0.5,0.1,0.5,0.1";
     /// `diagram`.
     pub const DIAGRAM: &str = "\
-diagram: a force-flow diagram of any URDF hand around an object; prints the diagram JSON
-(docs/formats.md) and writes the SVG with --svg.
+diagram: a force-flow diagram of any URDF hand around an object; prints a one-line summary,
+the diagram JSON (docs/formats.md) with --json or into --out FILE, and writes the SVG with --svg.
 
 usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
     [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
@@ -130,6 +130,7 @@ usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-n
     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
     [--cone=inscribed|circumscribed|exact] [--weight=X,Y,Z] [--no-limit-reactions]
     [--torque-tolerance=P% | --torque-tolerance=D1,... | --robustness] [--svg=FILE]
+    [--json | --out=FILE]
 
 --range gives the grid's two axes in the plane's order (U0 < U1, V0 < V1), --at the third
 coordinate; --torques has one entry per actuator (grasp --list prints the order).
@@ -426,6 +427,7 @@ fn paper_figures_inner(args: &[String]) -> Result<String, String> {
         let svg = std::env::temp_dir().join(format!("forceflow-bh8-{}.svg", std::process::id()));
         let mut args = hands::bh8_args(24);
         args.push(format!("--svg={}", svg.display()));
+        args.push("--json".into());
         let out = diagram::diagram(&args);
         if out.code != 0 {
             return Err(out.stderr);

@@ -197,6 +197,7 @@ def test_diagram_equals_the_diagram_tool(tmp_path: object) -> None:
     rust = tool_json(
         "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
         "--range=-0.1,0.1,-0.15,0.15", "--n=12", "--torques=0.5,0.1,0.5,0.1,0.5,0.1", f"--svg={svg}",
+        "--json",
     )
     d = ff.force_flow(
         ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), plane="xy", at=-0.22,
@@ -286,7 +287,7 @@ def test_a_torque_box_diagram_equals_the_diagram_tool() -> None:
     rust = tool_json(
         "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
         "--range=-0.1,0.1,-0.15,0.15", "--n=10", "--torques=0.5,0.1,0.5,0.1,0.5,0.1",
-        "--torque-tolerance=5%",
+        "--torque-tolerance=5%", "--json",
     )
     args = dict(plane="xy", at=-0.22, range=[-0.1, 0.1, -0.15, 0.15], n=10,
                 torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1])
