@@ -34,6 +34,7 @@ pub mod polytope;
 pub mod render;
 #[cfg(feature = "serde-serialize")]
 pub mod report;
+pub mod sensitivity;
 pub mod sliding;
 #[cfg(feature = "serde-serialize")]
 pub mod snapshot;

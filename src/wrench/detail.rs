@@ -21,6 +21,10 @@ pub struct SupportDetail {
     /// (the LP duals of the torque rows; a subgradient where the optimal basis is degenerate);
     /// for a coupled Phi one list, one value per actuator. `None` on the clarabel path.
     pub torque_gradient: Option<Vec<Vec<Real>>>,
+    /// Whether some block's optimal basis is degenerate (a basic value at zero, or a torque row
+    /// its phase 1 dropped: one no column reaches, or a dependent one): its duals, and
+    /// so `torque_gradient`, may not be unique (one element of the generalized gradient).
+    pub degenerate: bool,
 }
 
 impl Phi {
@@ -33,6 +37,7 @@ impl Phi {
             contact_forces: vec![],
             palm_forces: vec![],
             torque_gradient: None,
+            degenerate: false,
         };
         if !self.uses_simplex(method) {
             return match super::conic::solve_with_x(&self.blocks, &self.offset, d) {
@@ -44,6 +49,7 @@ impl Phi {
                         contact_forces,
                         palm_forces,
                         torque_gradient: None,
+                        degenerate: false,
                     }
                 }
                 Err(g) => empty(g.outcome()),
@@ -57,6 +63,7 @@ impl Phi {
         let mut ws = LpWorkspace::default();
         let mut values: Vec<Vec<Real>> = Vec::with_capacity(self.blocks.len());
         let mut gradient = Vec::with_capacity(self.fingers);
+        let mut degenerate = false;
         for b in &self.blocks {
             if fast::feasible_basis(b, &mut ws).is_err() {
                 return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
@@ -66,9 +73,18 @@ impl Phi {
                 return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
             }
             let mut x = vec![0.0; b.cols()];
+            let mut top: Real = 0.0;
             for (j, v) in ws.scratch.basic(b.cols()) {
                 x[j] = v;
+                top = top.max(v.abs());
             }
+            // A basic value at zero, or a row the phase 1 dropped (one no column reaches, or a
+            // dependent one): the duals need not be unique.
+            degenerate |= ws
+                .scratch
+                .basic(b.cols())
+                .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
+                || ws.scratch.basic(b.cols()).count() < b.tau.len();
             values.push(x);
             // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
             let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
@@ -88,6 +104,7 @@ impl Phi {
             contact_forces,
             palm_forces,
             torque_gradient: Some(gradient),
+            degenerate,
         }
     }
 

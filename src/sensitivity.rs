@@ -1,0 +1,146 @@
+//! Derivatives of Theorem 1's numbers with respect to the torque command, so that an
+//! optimization-based planner can use the sliding guarantee as an objective.
+//!
+//! `{f_e^min}^min = min_k min_{Phi_k} e^T f` and `{f_e^max}^max` are optimal values of LPs whose
+//! right-hand side is the command. At a nondegenerate optimum the envelope theorem gives their
+//! derivatives from the optimal duals of the torque rows (`d h / d tau = -y`,
+//! [`Phi::support_detail`]), at the orientation that attains the min (or max). Where that is not
+//! a derivative it is flagged, never passed off as one: a tie between orientations within
+//! Theorem 1's sign band ([`crate::sliding::SIGN_REL`] of the values' scale), or a degenerate
+//! optimal basis (its duals need not be unique), give `differentiable: false` with one element
+//! of the generalized gradient (the chosen orientation's, from its optimal basis), which a
+//! subgradient method can still use.
+//!
+//! Today: the torque command on the simplex path (polyhedral cones), limit reactions and
+//! torque boxes included. Derivatives with respect to pose, angles and friction are not here
+//! yet.
+
+use crate::error::{Error, Result, Subject};
+use crate::math::{Real, UnitVector3, Wrench};
+use crate::sliding::SIGN_REL;
+use crate::wrench::{Method, Phi, SupportOutcome};
+
+/// One of Theorem 1's values with its derivative with respect to the torque command.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorqueGradient {
+    /// The value (N): `{f_e^min}^min` or `{f_e^max}^max`.
+    pub value: Real,
+    /// `d value / d tau`, one entry per torque row in the Phis' command form: per joint,
+    /// finger by finger, or per actuator of a coupled Phi (a held actuator has no row).
+    pub torques: Vec<Real>,
+    /// Whether `torques` is the derivative: `false` at a tie between orientations or a
+    /// degenerate optimum, where it is one element of the generalized gradient.
+    pub differentiable: bool,
+}
+
+/// Theorem 1's two values along one direction, with their torque derivatives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlidingGradients {
+    /// `{f_e^min}^min` and its derivative.
+    pub min_min: TorqueGradient,
+    /// `{f_e^max}^max` and its derivative.
+    pub max_max: TorqueGradient,
+}
+
+/// Why a direction has no values to differentiate.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoGradient {
+    /// Some orientation's support along `+e` or `-e` is not a full-accuracy bounded value
+    /// (Phi empty or unbounded there, or no verdict): its outcome.
+    Support {
+        /// The orientation.
+        orientation: usize,
+        /// Its outcome.
+        outcome: SupportOutcome,
+    },
+}
+
+/// `{f_e^min}^min` and `{f_e^max}^max` over the orientations `phis` along the force direction
+/// `e`, with their derivatives with respect to the torque command (the module docs).
+///
+/// # Errors
+/// No Phis, Phis with different command forms, or a Phi with exact Coulomb cones (its
+/// certificate's duals are not read yet).
+pub fn torque_gradients(
+    phis: &[Phi],
+    e: &UnitVector3,
+) -> Result<std::result::Result<SlidingGradients, NoGradient>> {
+    if phis.is_empty() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("orientation set"),
+            expected: 1,
+            got: 0,
+        });
+    }
+    if let Some(k) = phis.iter().position(|p| !p.is_polyhedral()) {
+        return Err(Error::OutOfRange {
+            what: Subject::Orientation { index: k },
+            value: k as Real,
+            range: "polyhedral cones (torque gradients come from the simplex path's duals)",
+        });
+    }
+    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+    // Per orientation: (value, scale, gradient, degenerate) of f^min and of f^max.
+    let mut lows = Vec::with_capacity(phis.len());
+    let mut highs = Vec::with_capacity(phis.len());
+    for (k, phi) in phis.iter().enumerate() {
+        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
+            let d = phi.support_detail(&(e6 * sign), Method::Simplex);
+            let SupportOutcome::Bounded { value, scale, .. } = d.outcome else {
+                return Ok(Err(NoGradient::Support {
+                    orientation: k,
+                    outcome: d.outcome,
+                }));
+            };
+            let Some(g) = d.torque_gradient else {
+                return Ok(Err(NoGradient::Support {
+                    orientation: k,
+                    outcome: d.outcome,
+                }));
+            };
+            // f^min = -h(-e), f^max = h(e): the value and its gradient carry the same sign.
+            let grad: Vec<Real> = g.concat().into_iter().map(|v| sign * v).collect();
+            out.push((sign * value, scale, grad, d.degenerate));
+        }
+    }
+    let n = lows[0].2.len();
+    if lows.iter().chain(&highs).any(|l| l.2.len() != n) {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("torque rows across the orientation set"),
+            expected: n,
+            got: lows
+                .iter()
+                .chain(&highs)
+                .map(|l| l.2.len())
+                .find(|&m| m != n)
+                .unwrap_or(n),
+        });
+    }
+    Ok(Ok(SlidingGradients {
+        min_min: pick(&lows, |a, b| a < b),
+        max_max: pick(&highs, |a, b| a > b),
+    }))
+}
+
+/// The orientation that attains the extreme (`better(a, b)`: `a` beats `b`), flagged where
+/// another comes within the sign band of it or its optimum is degenerate.
+fn pick(values: &[(Real, Real, Vec<Real>, bool)], better: impl Fn(Real, Real) -> bool) -> TorqueGradient {
+    let mut best = 0;
+    for (k, v) in values.iter().enumerate() {
+        if better(v.0, values[best].0) {
+            best = k;
+        }
+    }
+    let scale = values.iter().map(|v| v.1).fold(0.0, Real::max);
+    let band = SIGN_REL * scale.max(Real::MIN_POSITIVE);
+    let tie = values
+        .iter()
+        .enumerate()
+        .any(|(k, v)| k != best && (v.0 - values[best].0).abs() <= band);
+    let (value, _, torques, degenerate) = values[best].clone();
+    TorqueGradient {
+        value,
+        torques,
+        differentiable: !tie && !degenerate,
+    }
+}
