@@ -11,7 +11,7 @@ use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
 use forceflow::urdf::UrdfHand;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyList};
 use std::sync::Arc;
@@ -421,6 +421,10 @@ pub fn posture_at_(
 pub struct PyPhi {
     /// Phi.
     pub phi: Phi,
+    /// Per actuator of its hand (command order), the torque row of Phi that carries it; `None`
+    /// for a held actuator (its torque is free). Empty for a Phi from a snapshot (no hand: its
+    /// rows as they are).
+    pub rows: Vec<Option<usize>>,
 }
 
 #[pymethods]
@@ -437,8 +441,21 @@ impl PyPhi {
     ) -> PyResult<Self> {
         guard(|| {
             let state = posture.state(&torques, friction(mu, edges, cone)?)?;
+            let hand = &posture.hand.hand;
+            let mut next = 0;
+            let rows = hand
+                .actuators()
+                .iter()
+                .map(|a| {
+                    (!hand.is_held(a)).then(|| {
+                        next += 1;
+                        next - 1
+                    })
+                })
+                .collect();
             Ok(Self {
                 phi: Phi::new(&state).map_err(to_py)?,
+                rows,
             })
         })
     }
@@ -455,7 +472,10 @@ impl PyPhi {
                         .and_then(|state| Phi::new(&state))
                 })
                 .map_err(to_py)?;
-            Ok(Self { phi })
+            Ok(Self {
+                phi,
+                rows: Vec::new(),
+            })
         })
     }
 
@@ -555,13 +575,18 @@ pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String
 
 /// Theorem 1 over the Phis of an orientation set (one `Phi` or a list) along the world
 /// force `axes`: a dict of per-axis arrays `slides` (int8 +1, -1, 0), `min_min`, `max_max`
-/// (N; NaN without a verdict), `status` (int8 codes) and `status_names`.
+/// (N; NaN without a verdict), `status` (int8 codes) and `status_names`. With `gradients`, also
+/// `d_min_min` and `d_max_max`, dicts whose `"torques"` is a `(k, actuators)` array of the
+/// values' derivatives with respect to the command (a held actuator's column zero; NaN rows
+/// without a value), and `differentiable` `(k,)` bool (`False` at a tie between orientations
+/// or a degenerate optimum, where the row is one element of the generalized gradient).
 #[pyfunction]
-#[pyo3(signature = (phis, axes="xyz"))]
+#[pyo3(signature = (phis, axes="xyz", gradients=false))]
 pub fn sliding_test<'py>(
     py: Python<'py>,
     phis: &Bound<'py, PyAny>,
     axes: &str,
+    gradients: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let dirs = directions(axes)?;
@@ -593,6 +618,65 @@ pub fn sliding_test<'py>(
             "status_names",
             rows.iter().map(|r| code::name(r.0)).collect::<Vec<_>>(),
         )?;
+        if gradients {
+            let phis: Vec<Phi> = list.iter().map(|p| p.get().phi.clone()).collect();
+            let map = list[0].get().rows.clone();
+            if list.iter().any(|p| p.get().rows != map) {
+                return Err(invalid(
+                    "sliding_test: gradients need Phis of one hand and one held set",
+                ));
+            }
+            let per_axis = py
+                .detach(|| {
+                    dirs.iter()
+                        .map(|e| forceflow::sensitivity::torque_gradients(&phis, e))
+                        .collect::<forceflow::Result<Vec<_>>>()
+                })
+                .map_err(to_py)?;
+            // In the hand's actuator order (held columns zero), or the rows as they are.
+            let width = if map.is_empty() {
+                per_axis
+                    .iter()
+                    .find_map(|g| g.as_ref().ok().map(|g| g.min_min.torques.len()))
+                    .unwrap_or(0)
+            } else {
+                map.len()
+            };
+            let spread = |t: &[Real]| -> Vec<Real> {
+                if map.is_empty() {
+                    t.to_vec()
+                } else {
+                    map.iter()
+                        .map(|r| r.map_or(0.0, |r| t.get(r).copied().unwrap_or(Real::NAN)))
+                        .collect()
+                }
+            };
+            let (mut dmin, mut dmax, mut diff) = (Vec::new(), Vec::new(), Vec::new());
+            for g in &per_axis {
+                match g {
+                    Ok(g) => {
+                        dmin.extend(spread(&g.min_min.torques));
+                        dmax.extend(spread(&g.max_max.torques));
+                        diff.push(g.min_min.differentiable && g.max_max.differentiable);
+                    }
+                    Err(_) => {
+                        dmin.extend(std::iter::repeat_n(Real::NAN, width));
+                        dmax.extend(std::iter::repeat_n(Real::NAN, width));
+                        diff.push(false);
+                    }
+                }
+            }
+            let k = per_axis.len();
+            let shaped = |v: Vec<Real>| -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                let a = PyArray1::from_vec(py, v).reshape([k, width])?;
+                d.set_item("torques", a)?;
+                Ok(d)
+            };
+            out.set_item("d_min_min", shaped(dmin)?)?;
+            out.set_item("d_max_max", shaped(dmax)?)?;
+            out.set_item("differentiable", PyArray1::from_vec(py, diff))?;
+        }
         Ok(out)
     })
 }

@@ -31,7 +31,9 @@ pub fn class_of(e: &Error) -> &'static str {
         Error::Mesh { .. } => "MeshError",
         Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => "MissingFileError",
         Error::Io(_) => "FileError",
-        Error::Penetration { .. } | Error::CrossesPalm { .. } | Error::PenetratesPalm { .. } => "PenetrationError",
+        Error::Penetration { .. } | Error::CrossesPalm { .. } | Error::PenetratesPalm { .. } => {
+            "PenetrationError"
+        }
         Error::TooLarge { .. } => "TooLargeError",
         Error::NumericalFailure { .. } => "NumericalError",
         _ => "InvalidInputError",

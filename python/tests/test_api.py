@@ -342,3 +342,38 @@ def test_the_palm_box_refuses_a_sphere_inside_it() -> None:
                           [[0.06, 0.0, -0.005, 0, 0, 0]], q, np.array([ALLEGRO_TORQUES]), errors=True)
     assert int(res["status"][0]) == ff.STATUS["outside"]
     assert "penetrates the palm" in res["errors"][0]
+
+
+def test_sliding_test_gradients_match_central_differences() -> None:
+    # The paper hand on the concave tsuzumi: d min_min / d tau and d max_max / d tau against
+    # central differences of the same values, where they are differentiable.
+    hand = ff.Hand.paper()
+    post = ff.envelop(hand, ff.Object.tsuzumi(0.1, position=(0.02, 0.04, -0.22)))
+    assert isinstance(post, ff.Posture)
+    tau = ff.paper_torques()
+    out = ff.sliding_test(ff.Phi(post, tau), "xyz", gradients=True)
+    assert out["d_min_min"]["torques"].shape == (3, 6) and out["differentiable"].shape == (3,)
+    checked = 0
+    for k in range(3):
+        if not out["differentiable"][k] or out["status"][k] != 0:
+            continue
+        for j in range(6):
+            h = 1e-6
+            up, down = tau.copy(), tau.copy()
+            up[j] += h
+            down[j] -= h
+            a = ff.sliding_test(ff.Phi(post, up), "xyz")
+            b = ff.sliding_test(ff.Phi(post, down), "xyz")
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - out["d_" + key]["torques"][k, j]) <= 1e-5 * (1 + abs(fd)), (key, k, j)
+        checked += 1
+    assert checked >= 2
+    # A held actuator's column is zero.
+    bh8 = ff.Hand.from_urdf(BH8).with_held({ff.Hand.from_urdf(BH8).actuator_names[0]: 0.0})
+    p = ff.envelop(bh8, ff.Object.sphere(0.035, position=(0.0, 0.005, 0.11)), tip_contacts=True)
+    assert isinstance(p, ff.Posture)
+    g = ff.sliding_test(ff.Phi(p, [0.0, 0.3, 0.3, 0.3]), "yz", gradients=True)
+    t = g["d_min_min"]["torques"]
+    assert t.shape == (2, 4)
+    assert np.all(t[:, 0] == 0.0)
