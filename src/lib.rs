@@ -28,6 +28,8 @@ pub mod geometry;
 pub mod grasp;
 pub mod kinematics;
 pub mod math;
+#[cfg(feature = "mjcf")]
+pub mod mjcf;
 pub mod paper;
 pub mod pipe;
 pub mod polytope;

@@ -8,7 +8,7 @@ use forceflow::grasp::{GraspState, TorqueTolerance};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3};
 use forceflow::snapshot::Snapshot;
-use forceflow::urdf::{hand_from_urdf_file, UrdfHand, UrdfOptions};
+use forceflow::urdf::{UrdfHand, UrdfOptions};
 
 /// The flags `grasp` takes: with a value, and switches.
 const VALUED: [&str; 18] = [
@@ -114,7 +114,7 @@ pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
         packages,
         ..Default::default()
     };
-    let mut h = hand_from_urdf_file(file, &options).map_err(|e| e.to_string())?;
+    let mut h = forceflow::mjcf::hand_from_file(file, &options).map_err(|e| e.to_string())?;
     if args.iter().any(|a| a == "--no-limit-reactions") {
         h.hand = h.hand.with_limit_reactions(false);
     }

@@ -26,7 +26,7 @@ pub fn raise(name: &str, message: impl Into<String>) -> PyErr {
 #[must_use]
 pub fn class_of(e: &Error) -> &'static str {
     match e {
-        Error::Urdf { .. } | Error::UnsupportedJoint { .. } => "UrdfError",
+        Error::Urdf { .. } | Error::UnsupportedJoint { .. } | Error::Mjcf { .. } => "UrdfError",
         Error::Mesh { reason, .. } if *reason == "file not found" => "MeshFileNotFoundError",
         Error::Mesh { .. } => "MeshError",
         Error::Io(io) if io.kind() == std::io::ErrorKind::NotFound => "MissingFileError",

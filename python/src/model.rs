@@ -75,6 +75,38 @@ impl PyHand {
         })
     }
 
+    /// A hand from MJCF (MuJoCo's format; docs/hands.md says what is read and what is
+    /// refused). `palm` names the palm body (default: the body whose name is or ends with
+    /// `palm`, else the first body), `palm_normal` is the palm's normal in its frame (default
+    /// `+z`).
+    #[staticmethod]
+    #[pyo3(signature = (path, palm=None, palm_normal=None))]
+    fn from_mjcf(
+        py: Python<'_>,
+        path: PathBuf,
+        palm: Option<String>,
+        palm_normal: Option<[Real; 3]>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let options = forceflow::urdf::UrdfOptions {
+                palm,
+                palm_normal: palm_normal.map(Vector3::from),
+                ..Default::default()
+            };
+            let h = py
+                .detach(|| forceflow::mjcf::hand_from_mjcf_file(&path, &options))
+                .map_err(to_py)?;
+            Ok(Self {
+                urdf: Arc::new(h),
+                name: path
+                    .file_stem()
+                    .and_then(|s| s.to_str())
+                    .unwrap_or("hand")
+                    .to_string(),
+            })
+        })
+    }
+
     /// The paper's hand: three fingers of two joints each (links 0.40 and 0.30 m, radius
     /// 0.025 m), palm at the origin facing `-z`. Joint `k` of finger `i` is named
     /// `f{i}_j{k}`; every joint is its own actuator.

@@ -222,6 +222,13 @@ pub enum Error {
         /// The contact tolerance (m).
         tolerance: Real,
     },
+    /// An MJCF document that cannot be read as a hand (malformed XML, an element or attribute
+    /// this reader does not take, a missing body), naming the element.
+    #[error("MJCF: {message}")]
+    Mjcf {
+        /// What and where.
+        message: String,
+    },
     /// A shape description that does not describe a solid.
     #[error("invalid shape: {reason}")]
     InvalidShape {

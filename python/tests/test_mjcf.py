@@ -1,0 +1,57 @@
+"""MJCF hands against MuJoCo itself: the joints forceflow reads from each test file, placed at
+random angles, are MuJoCo's own (mj_kinematics' joint anchors and axes) to 1e-9."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import forceflow as ff
+from conftest import REPO
+
+mujoco = pytest.importorskip("mujoco")
+
+FILES = {
+    "paper_hand.xml": [f"f{i}_j{k}" for i in range(3) for k in range(2)],
+    "orientations.xml": ["ja", "jb", "jc", "jd", "je"],
+}
+
+
+@pytest.mark.parametrize("name", sorted(FILES))
+def test_joints_match_mujoco_kinematics(name: str) -> None:
+    path = str(REPO / "tests/data/mjcf" / name)
+    hand = ff.Hand.from_mjcf(path)
+    model = mujoco.MjModel.from_xml_path(path)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(1)
+    far = ff.Object.sphere(0.01, position=(50.0, 50.0, 50.0))
+    names = [n for f in hand.finger_joint_names for n in f]
+    assert names == FILES[name]
+    for _ in range(5):
+        q = {n: float(rng.uniform(-0.7, 1.4)) for n in names}
+        data.qpos[:] = model.qpos0
+        for n, v in q.items():
+            data.qpos[model.joint(n).qposadr[0]] = v
+        mujoco.mj_kinematics(model, data)
+        post = ff.posture_at(hand, far, q)
+        snap = json.loads(post.snapshot(np.zeros(len(hand.actuator_names))))
+        mine = [j for f in snap["fingers"] for j in f["joints"]]
+        for n, j in zip(names, mine):
+            jid = model.joint(n).id
+            np.testing.assert_allclose(j["origin"], data.xanchor[jid], rtol=0, atol=1e-9)
+            axis = np.array(j["axis"]) / np.linalg.norm(j["axis"])
+            np.testing.assert_allclose(axis, data.xaxis[jid], rtol=0, atol=1e-9)
+
+
+def test_from_mjcf_reads_the_paper_hand_as_its_urdf() -> None:
+    m = ff.Hand.from_mjcf(str(REPO / "tests/data/mjcf/paper_hand.xml"), palm_normal=(0, 0, -1))
+    u = ff.Hand.from_urdf(str(REPO / "examples/data/hands/paper_hand.urdf"))
+    assert m.actuator_names == u.actuator_names and m.finger_joint_names == u.finger_joint_names
+    obj = ff.Object.tsuzumi(0.1, position=(0.02, 0.04, -0.22))
+    pm, pu = ff.envelop(m, obj), ff.envelop(u, obj)
+    assert isinstance(pm, ff.Posture) and isinstance(pu, ff.Posture)
+    np.testing.assert_allclose(pm.angles, pu.angles, rtol=0, atol=1e-12)
+    with pytest.raises(ff.UrdfError):
+        ff.Hand.from_mjcf(str(REPO / "examples/data/hands/paper_hand.urdf"))
