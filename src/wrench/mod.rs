@@ -76,6 +76,10 @@ pub struct Phi {
     /// For exact cones: each block with its Coulomb cones replaced by inscribed pyramids (the
     /// start of the exact fast path); empty when every cone is polyhedral.
     inner: Vec<CoupledBlock>,
+    /// With torque boxes: each block without its box rows and columns (the block of one
+    /// command, whose corners [`Phi::box_holds`] checks), and its inner pyramid; empty blocks
+    /// where a block has no box, and no entries without boxes.
+    unboxed: Vec<(CoupledBlock, Option<CoupledBlock>)>,
 }
 
 /// Checks a per-actuator command: `n` finite torques.
@@ -125,6 +129,7 @@ impl Phi {
             polyhedral: true,
             scratch: Default::default(),
             inner: Vec::new(),
+            unboxed: Vec::new(),
         };
         phi.rebuild(state)?;
         Ok(phi)
@@ -173,6 +178,19 @@ impl Phi {
                 self.fingers = state.fingers.len();
                 self.actuator_rows.clone_from(&self.scratch.actuator_rows);
                 self.polyhedral = self.blocks.iter().all(|b| b.soc.is_empty());
+                self.unboxed.clear();
+                if self.blocks.iter().any(|b| !b.boxes.is_empty()) {
+                    let inner = self.inner.len() == self.blocks.len();
+                    for (k, b) in self.blocks.iter().enumerate() {
+                        let plain = if b.boxes.is_empty() {
+                            CoupledBlock::default()
+                        } else {
+                            b.without_boxes()
+                        };
+                        let ib = (inner && !b.boxes.is_empty()).then(|| self.inner[k].without_boxes());
+                        self.unboxed.push((plain, ib));
+                    }
+                }
                 Ok(())
             }
             Err(e) => {
@@ -180,6 +198,7 @@ impl Phi {
                 self.fingers = 0;
                 self.actuator_rows.clear();
                 self.inner.clear();
+                self.unboxed.clear();
                 self.offset = Wrench::zeros();
                 Err(e)
             }
@@ -516,29 +535,29 @@ impl Phi {
             let tau = taus.and_then(|t| t.get(bi)).map_or(&b.tau[..m], |t| &t[..m]);
             // The block of one command (no box rows or columns), so that "no equilibrium" at
             // a corner rests on the same certified phase 1 as without a box.
-            let mut one = b.without_boxes();
-            let mut inner = self
-                .inner
-                .get(bi)
-                .filter(|_| self.inner.len() == self.blocks.len())
-                .map(CoupledBlock::without_boxes);
+            let Some((plain, inner)) = self.unboxed.get(bi) else {
+                return Err(Global::Trouble(SolverTrouble::Inconsistent));
+            };
+            let mut rhs = tau.to_vec();
             for corner in 0u32..1 << b.boxes.len() {
-                one.tau.copy_from_slice(tau);
+                rhs.copy_from_slice(tau);
                 for (k, &(row, delta)) in b.boxes.iter().enumerate() {
-                    one.tau[row] += if corner >> k & 1 == 1 { delta } else { -delta };
+                    rhs[row] += if corner >> k & 1 == 1 { delta } else { -delta };
                 }
                 if self.uses_simplex(method) {
-                    fast::feasible_basis(&one, ws)?;
+                    fast::feasible_basis_for(plain, &rhs, ws)?;
                     continue;
                 }
                 if method != Method::Clarabel {
-                    if let Some(ib) = inner.as_mut() {
+                    if let Some(ib) = inner {
                         // The inscribed pyramids hold the corner: so do the true cones.
-                        if fast::phase1_raw(ib, &one.tau, ws)? {
+                        if fast::phase1_raw(ib, &rhs, ws)? {
                             continue;
                         }
                     }
                 }
+                let mut one = plain.clone();
+                one.tau.copy_from_slice(&rhs);
                 conic::solve_dirs(std::slice::from_ref(&one), &Wrench::zeros(), &[Wrench::zeros()])?;
             }
         }
