@@ -61,11 +61,13 @@ impl PyDiagram {
 /// each cell's) on the plane `plane` (`"xy"`, `"xz"` or `"yz"`) at offset `at` along its
 /// normal, over `range = (u0, u1, v0, v1)` with `n` points per axis, under `torques` (one per
 /// actuator, N m). `torque_tolerance` (a fraction of each torque, or one N m value per
-/// actuator) makes every verdict hold for every command in the box around `torques`.
+/// actuator) makes every verdict hold for every command in the box around `torques`;
+/// `robustness` adds each flow cell's `torque_robustness` (the relative torque error its verdict
+/// survives) to the JSON and draws it as the arrows' weight.
 #[pyfunction(name = "force_flow")]
 #[pyo3(
-    signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false, torque_tolerance=None),
-    text_signature = "(hand, obj, plane='xy', at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone='inscribed', tip_contacts=False, torque_tolerance=None)"
+    signature = (hand, obj, plane="xy", at=-0.22, range=vec![-0.1, 0.1, -0.15, 0.15], n=40, torques=None, mu=None, edges=8, cone="inscribed", tip_contacts=false, torque_tolerance=None, robustness=false),
+    text_signature = "(hand, obj, plane='xy', at=-0.22, range=(-0.1, 0.1, -0.15, 0.15), n=40, torques=None, mu=None, edges=8, cone='inscribed', tip_contacts=False, torque_tolerance=None, robustness=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn force_flow_(
@@ -82,6 +84,7 @@ pub fn force_flow_(
     cone: &str,
     tip_contacts: bool,
     torque_tolerance: Option<&Bound<'_, PyAny>>,
+    robustness: bool,
 ) -> PyResult<PyDiagram> {
     guard(|| {
         let tolerance =
@@ -92,6 +95,7 @@ pub fn force_flow_(
             torques.ok_or_else(|| invalid("force_flow: torques (one per actuator) are required"))?;
         let torques = crate::analysis::vec_of(torques, "torques")?;
         let fr = friction(mu, edges, cone)?;
+        let boxed = tolerance.is_some();
         let scene = crate::analysis::scene_with(hand, obj, torques.clone(), fr, tip_contacts, tolerance)?;
         let [u0, u1, v0, v1] = range[..] else {
             return Err(invalid(format!(
@@ -111,7 +115,24 @@ pub fn force_flow_(
             n,
         };
         let axes: Vec<FlowAxis> = names[..2].iter().filter_map(|a| FlowAxis::world(a)).collect();
-        let diagram = py.detach(|| force_flow(&scene, &grid, &axes)).map_err(to_py)?;
+        if robustness && boxed {
+            return Err(invalid(
+                "force_flow: robustness is measured from the exact command: give it without torque_tolerance",
+            ));
+        }
+        let diagram = py
+            .detach(|| {
+                let mut d = force_flow(&scene, &grid, &axes)?;
+                if robustness {
+                    d.robustness = forceflow::diagram::torque_robustness(
+                        &scene,
+                        &d,
+                        &forceflow::diagram::RobustnessOptions::default(),
+                    )?;
+                }
+                Ok::<_, forceflow::Error>(d)
+            })
+            .map_err(to_py)?;
         let labels = render::Labels {
             title: format!("Force-flow diagram: {}, {}", hand.name, obj.spec),
             subtitle: format!(

@@ -377,3 +377,21 @@ def test_sliding_test_gradients_match_central_differences() -> None:
     t = g["d_min_min"]["torques"]
     assert t.shape == (2, 4)
     assert np.all(t[:, 0] == 0.0)
+
+
+def test_robustness_equals_the_diagram_tool() -> None:
+    rust = tool_json(
+        "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
+        "--range=-0.1,0.1,-0.15,0.15", "--n=6", "--torques=0.5,0.1,0.5,0.1,0.5,0.1",
+        "--robustness", "--json",
+    )
+    d = ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), plane="xy", at=-0.22,
+                      range=[-0.1, 0.1, -0.15, 0.15], n=6, torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1],
+                      robustness=True)
+    mine = json.loads(d.to_json())
+    assert mine == rust
+    flows = [c for c in mine["cells"] if c["state"] == "flow"]
+    assert flows and all(0.0 <= c["torque_robustness"] <= 1.0 for c in flows)
+    with pytest.raises(ff.InvalidInputError):
+        ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), n=4,
+                      torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1], robustness=True, torque_tolerance=0.05)
