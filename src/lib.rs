@@ -7,7 +7,8 @@
 //! the root. Data flows one way: [`kinematics`] and [`grasp`] -> [`geometry`] -> [`wrench`] ->
 //! [`sliding`] / [`pipe`] -> [`diagram`] -> [`render`]; [`polytope`] (the shape of Phi) uses
 //! [`wrench`]; [`synthesis`] (torque commands) uses [`pipe`]; [`certify`] (verdicts under the
-//! exact cone and an orientation set) uses [`diagram`] and [`pipe`].
+//! exact cone and an orientation set) uses [`diagram`] and [`pipe`]; [`sensitivity`] (torque
+//! derivatives of Theorem 1's values) uses [`wrench`] and [`sliding`].
 //!
 //! # Features
 //!
@@ -15,6 +16,7 @@
 //! - `serde-serialize` (default): the JSON formats ([`snapshot`], [`report`]).
 //! - `mesh-io` (default): STL, OBJ and COLLADA files ([`geometry::Shape::from_mesh_file`]).
 //! - `urdf` (default): hands from URDF ([`urdf`]).
+//! - `mjcf` (default, with `urdf`): hands from MJCF, MuJoCo's format ([`mjcf`]).
 //!
 //! The core (everything else) builds with `--no-default-features`.
 

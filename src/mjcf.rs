@@ -611,8 +611,12 @@ fn offset(b: &Body) -> Vector3 {
     b.joint.as_ref().map_or_else(Vector3::zeros, |j| j.pos)
 }
 
+/// `s` as XML attribute text.
 fn esc(s: &str) -> String {
-    crate::render::esc(s)
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// A URDF `<origin>` of a pose (roll, pitch, yaw with `R = Rz Ry Rx`).

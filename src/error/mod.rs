@@ -214,7 +214,7 @@ pub enum Error {
         tolerance: Real,
     },
     /// At given joint angles the object overlaps the palm's collision geometry deeper than the
-    /// contact tolerance ([`crate::kinematics::Hand::with_palm_solid`]): outside U_G.
+    /// contact tolerance (`kinematics::Hand::with_palm_solid`): outside U_G.
     #[error("the object penetrates the palm by {depth} m (tolerance {tolerance} m)")]
     PenetratesPalm {
         /// Penetration depth (m).

@@ -443,7 +443,7 @@ pub fn joint_torques(joints: &[Joint], link: usize, p: &Point3, f: &Vector3) -> 
 pub const HELD_TOLERANCE: Real = 1e-9;
 
 /// How close to a limit of its range a joint rests on it (rad): within it (or beyond the limit)
-/// its stop can push back ([`crate::grasp::RestingJoint`]). A closing leaves an unclosed joint
+/// its stop can push back (`grasp::RestingJoint`). A closing leaves an unclosed joint
 /// exactly on its limit; 1e-6 rad also takes in a joint state read back from a simulator or an
 /// encoder at the stop, and moves a 0.1 m link by 1e-7 m, well inside the contact tolerance.
 pub const LIMIT_TOLERANCE: Real = 1e-6;
@@ -560,7 +560,7 @@ impl Hand {
 
     /// The same hand with the palm as built: `solid` (hand frame) is the palm's collision
     /// geometry, and the object meets it as a link meets it (an overlap deeper than the contact
-    /// tolerance is outside U_G, [`crate::geometry::OutsideReason::PenetratesPalm`]; a touch
+    /// tolerance is outside U_G, `geometry::OutsideReason::PenetratesPalm`; a touch
     /// within it a palm contact when palm contacts are on). The palm plane then plays no part.
     #[must_use]
     pub fn with_palm_solid(mut self, solid: LinkSolid) -> Self {
@@ -584,7 +584,7 @@ impl Hand {
     }
 
     /// The same hand with joint-limit reactions on (the default: a joint resting on a limit of
-    /// its range takes a one-sided reaction from its stop, [`crate::grasp::RestingJoint`]) or
+    /// its range takes a one-sided reaction from its stop, `grasp::RestingJoint`) or
     /// off (`false`: the paper's model, every joint exactly torque-controlled wherever it is).
     #[must_use]
     pub fn with_limit_reactions(mut self, on: bool) -> Self {
