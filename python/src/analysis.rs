@@ -92,23 +92,12 @@ pub fn torque_tolerance_of(
     let Some(t) = t.filter(|t| !t.is_none()) else {
         return Ok(None);
     };
-    if let Ok(f) = t.extract::<Real>() {
-        if !(f.is_finite() && f >= 0.0) {
-            return Err(invalid(format!("torque_tolerance {f}: a fraction >= 0")));
-        }
-        return Ok(Some(TorqueTolerance::Relative(f)));
-    }
-    let d = vec_of(t, "torque_tolerance")?;
-    if d.len() != actuators {
-        return Err(invalid(format!(
-            "torque_tolerance: {} entries, the hand has {actuators} actuators",
-            d.len()
-        )));
-    }
-    if d.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-        return Err(invalid("torque_tolerance: every entry finite and >= 0 (N m)"));
-    }
-    Ok(Some(TorqueTolerance::Absolute(d)))
+    let tol = match t.extract::<Real>() {
+        Ok(f) => TorqueTolerance::Relative(f),
+        Err(_) => TorqueTolerance::Absolute(vec_of(t, "torque_tolerance")?),
+    };
+    tol.check(actuators).map_err(to_py)?;
+    Ok(Some(tol))
 }
 
 /// The scene of `hand` around `obj` (its orientation the only one) under `torques` (one per

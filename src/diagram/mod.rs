@@ -413,36 +413,8 @@ impl Scene {
             check_finite(Subject::Orientation { index }, r.coords.as_slice())?;
         }
         self.torques = self.torques.for_hand(&self.hand)?;
-        match &self.torque_tolerance {
-            Some(TorqueTolerance::Relative(r)) => {
-                check_finite(Subject::Named("relative torque tolerance"), &[*r])?;
-                if *r < 0.0 {
-                    return Err(Error::OutOfRange {
-                        what: Subject::Named("relative torque tolerance"),
-                        value: *r,
-                        range: "a fraction >= 0",
-                    });
-                }
-            }
-            Some(TorqueTolerance::Absolute(d)) => {
-                let n = self.hand.actuators().len();
-                if d.len() != n {
-                    return Err(Error::DimensionMismatch {
-                        what: Subject::Named("torque tolerance (one per actuator)"),
-                        expected: n,
-                        got: d.len(),
-                    });
-                }
-                check_finite(Subject::Named("torque tolerance"), d)?;
-                if let Some(&v) = d.iter().find(|v| **v < 0.0) {
-                    return Err(Error::OutOfRange {
-                        what: Subject::Named("torque tolerance"),
-                        value: v,
-                        range: "a tolerance >= 0 (N m)",
-                    });
-                }
-            }
-            None => {}
+        if let Some(t) = &self.torque_tolerance {
+            t.check(self.hand.actuators().len())?;
         }
         Ok(ValidScene(self))
     }

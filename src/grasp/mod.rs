@@ -235,6 +235,47 @@ pub enum TorqueTolerance {
     Absolute(Vec<Real>),
 }
 
+impl TorqueTolerance {
+    /// Checks the tolerance for a hand of `actuators` actuators: a finite fraction `>= 0`, or
+    /// one finite tolerance `>= 0` per actuator.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`], [`Error::OutOfRange`] for a negative value, or
+    /// [`Error::DimensionMismatch`] for an absolute list of the wrong length.
+    pub fn check(&self, actuators: usize) -> Result<()> {
+        match self {
+            TorqueTolerance::Relative(r) => {
+                check_finite(Subject::Named("relative torque tolerance"), &[*r])?;
+                if *r < 0.0 {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("relative torque tolerance"),
+                        value: *r,
+                        range: "a fraction >= 0",
+                    });
+                }
+            }
+            TorqueTolerance::Absolute(d) => {
+                if d.len() != actuators {
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named("torque tolerance (one per actuator)"),
+                        expected: actuators,
+                        got: d.len(),
+                    });
+                }
+                check_finite(Subject::Named("torque tolerance"), d)?;
+                if let Some(&v) = d.iter().find(|v| **v < 0.0) {
+                    return Err(Error::OutOfRange {
+                        what: Subject::Named("torque tolerance"),
+                        value: v,
+                        range: "a tolerance >= 0 (N m)",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 impl GraspState {
     /// A posture joined with its torque command (`torques[i]` for finger `i`; a missing finger
     /// gets an empty command, which [`GraspState::validate`] refuses), the friction model and
@@ -479,16 +520,10 @@ impl GraspState {
         hand: &crate::kinematics::Hand,
         tol: &TorqueTolerance,
     ) -> Result<()> {
+        let acts = hand.actuators();
+        tol.check(acts.len())?;
         let out = match tol {
             TorqueTolerance::Relative(r) => {
-                check_finite(Subject::Named("relative torque tolerance"), &[*r])?;
-                if *r < 0.0 {
-                    return Err(Error::OutOfRange {
-                        what: Subject::Named("relative torque tolerance"),
-                        value: *r,
-                        range: "a fraction >= 0",
-                    });
-                }
                 if self.actuators.is_empty() {
                     self.fingers
                         .iter()
@@ -500,22 +535,6 @@ impl GraspState {
                 }
             }
             TorqueTolerance::Absolute(d) => {
-                let acts = hand.actuators();
-                if d.len() != acts.len() {
-                    return Err(Error::DimensionMismatch {
-                        what: Subject::Named("torque tolerance (one per actuator)"),
-                        expected: acts.len(),
-                        got: d.len(),
-                    });
-                }
-                check_finite(Subject::Named("torque tolerance"), d)?;
-                if let Some(&v) = d.iter().find(|v| **v < 0.0) {
-                    return Err(Error::OutOfRange {
-                        what: Subject::Named("torque tolerance"),
-                        value: v,
-                        range: "a tolerance >= 0 (N m)",
-                    });
-                }
                 if self.actuators.is_empty() {
                     // The per-joint form: the hand's actuators are its joints, finger by finger.
                     let rows: usize = self.fingers.iter().map(|f| f.joints.len()).sum();
