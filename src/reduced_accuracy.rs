@@ -104,6 +104,7 @@ fn empty_lever() -> GraspState {
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::new(0.25, -0.1, 0.0),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     }
 }

@@ -87,6 +87,11 @@ pub struct Snapshot {
     /// none (the paper's model).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub at_limit: Vec<RestingJoint>,
+    /// Fixed tendons at a limit of their range, `{"name", "finger", "terms": [[joint, coef],
+    /// ...], "limit"}`: each takes a one-sided reaction along its coefficients
+    /// ([`crate::grasp::TautTendon`]); absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub taut_tendons: Vec<crate::grasp::TautTendon>,
     /// A tolerance per torque row (N m): per joint finger by finger, or per entry of
     /// `actuators`; the command is every torque within it ([`GraspState::torque_tolerance`]).
     /// Absent for an exact command.
@@ -219,6 +224,7 @@ impl Snapshot {
             center_of_gravity: point(Subject::CenterOfGravity, self.center_of_gravity)?,
             actuators,
             at_limit: self.at_limit.clone(),
+            taut_tendons: self.taut_tendons.clone(),
             torque_tolerance: self.torque_tolerance.clone(),
         };
         state.validate()?;
@@ -282,6 +288,7 @@ impl Snapshot {
                 })
                 .collect(),
             at_limit: s.at_limit.clone(),
+            taut_tendons: s.taut_tendons.clone(),
             torque_tolerance: s.torque_tolerance.clone(),
         }
     }

@@ -125,6 +125,7 @@ fn lever(ratio: Real) -> (GraspState, Point3, UnitVector3) {
             torque: 0.4,
         }],
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     };
     (state, p, n)

@@ -97,6 +97,33 @@ fn planar_two_link_forward_kinematics() {
     );
 }
 
+/// Two joints at one point (a universal joint, the Shadow hand's knuckle): a zero-length link
+/// between them, and the finger's pose and Jacobian in closed form.
+#[test]
+fn universal_joints_are_an_ordinary_finger() {
+    let l = 0.05;
+    let j0 = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
+    let j1 = Joint::try_new(Point3::origin(), Vector3::x()).unwrap();
+    let f = Finger::try_new(vec![j0, j1], Point3::new(0.0, 0.0, l), 0.01, vec![(-1.0, 1.0); 2]).unwrap();
+    assert_eq!(f.link_length(0), 0.0);
+    let (a, b) = (0.3_f64, -0.7_f64);
+    let pose = f.pose(&[a, b]).unwrap();
+    // tip = R_y(a) R_x(b) (0, 0, l).
+    let expect = Point3::new(l * a.sin() * b.cos(), -l * b.sin(), l * a.cos() * b.cos());
+    assert_relative_eq!(pose.links[1].b, expect, epsilon = 1e-15);
+    assert_relative_eq!(pose.links[0].a, pose.links[0].b, epsilon = 1e-15);
+    // The Jacobian at the tip against central differences of the closed form.
+    let jac = forceflow::kinematics::contact_jacobian(&pose.joints, 1, &pose.links[1].b);
+    let tip = |a: f64, b: f64| Vector3::new(l * a.sin() * b.cos(), -l * b.sin(), l * a.cos() * b.cos());
+    let h = 1e-6;
+    let da = (tip(a + h, b) - tip(a - h, b)) / (2.0 * h);
+    let db = (tip(a, b + h) - tip(a, b - h)) / (2.0 * h);
+    for r in 0..3 {
+        assert_relative_eq!(jac[(r, 0)], da[r], epsilon = 1e-9);
+        assert_relative_eq!(jac[(r, 1)], db[r], epsilon = 1e-9);
+    }
+}
+
 #[test]
 fn bad_fingers_are_errors() {
     let j = Joint::try_new(Point3::origin(), Vector3::y()).unwrap();
@@ -108,10 +135,6 @@ fn bad_fingers_are_errors() {
         Finger::try_new(vec![], Point3::origin(), 0.1, vec![]),
         Err(Error::NoJoints { .. })
     ));
-    assert!(
-        Finger::try_new(vec![j], Point3::origin(), 0.1, vec![(0.0, 1.0)]).is_err(),
-        "zero-length link"
-    );
     assert!(Finger::try_new(vec![j], Point3::new(0.0, 0.0, -1.0), -0.1, vec![(0.0, 1.0)]).is_err());
     let f = Finger::try_new(vec![j], Point3::new(0.0, 0.0, -1.0), 0.1, vec![(0.0, 1.0)]).unwrap();
     assert!(matches!(

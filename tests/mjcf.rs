@@ -134,8 +134,10 @@ fn actuators_come_in_the_file_s_order_and_couplings_as_mimics() {
 #[test]
 fn what_is_not_read_is_refused_by_name() {
     let base = std::fs::read_to_string(data("paper_hand.xml")).unwrap();
-    let cases: [(&str, &str, &str); 6] = [
-        ("<compiler angle=\"radian\"/>", "<compiler angle=\"radian\"/><include file=\"x.xml\"/>", "<include>"),
+    let cases: [(&str, &str, &str); 8] = [
+        ("<compiler angle=\"radian\"/>", "<compiler angle=\"radian\"/><include file=\"x.xml\"/>", "x.xml"),
+        ("<actuator>", "<tendon><spatial name=\"sp\" range=\"0 1\"/></tendon><actuator>", "sp"),
+        ("<actuator>", "<tendon><fixed name=\"tight\" range=\"0.5 0.6\"><joint joint=\"f0_j0\" coef=\"0.1\"/></fixed></tendon><actuator>", "tight"),
         ("<joint name=\"f0_j0\" axis=\"0 1 0\"/>", "<joint name=\"f0_j0\" type=\"slide\" axis=\"0 1 0\"/>", "f0_j0"),
         ("<geom fromto=\"0 0 0 0 0 -0.4\"/>\n        <geom class=\"visual\"/>", "<geom type=\"mesh\" mesh=\"m\"/>", "mesh"),
         ("<motor joint=\"f0_j0\"/>", "<motor joint=\"f0_j0\" gear=\"2\"/>", "gear"),

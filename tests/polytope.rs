@@ -398,6 +398,7 @@ fn six_d_volume_of_two_tetrahedra_is_their_determinant() {
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::new(0.05, 0.0, 0.0),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     };
     let length = 0.2;

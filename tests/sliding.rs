@@ -66,6 +66,7 @@ fn two_finger_pinch_slides_toward_the_stronger_finger() {
         weight: Vector3::zeros(),
         center_of_gravity: Point3::origin(),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     };
     let phi = Phi::new(&s).unwrap();
@@ -165,6 +166,7 @@ fn moved(s: &GraspState, iso: &Isometry3) -> GraspState {
         weight: iso.rotation * s.weight,
         center_of_gravity: iso * s.center_of_gravity,
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     }
 }

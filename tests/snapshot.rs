@@ -176,6 +176,7 @@ fn snapshot() -> impl Strategy<Value = Snapshot> {
             |(gravity, center_of_gravity, mu, edges, model, fingers, palm_contacts)| Snapshot {
                 actuators: vec![],
                 at_limit: vec![],
+                taut_tendons: vec![],
                 torque_tolerance: vec![],
                 gravity,
                 center_of_gravity,

@@ -98,6 +98,7 @@ fn two_link(tau: [f64; 2]) -> (GraspState, Option<[f64; 2]>) {
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::new(-0.2, 0.0, -0.3),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     };
     (state, (l0 >= 0.0 && l1 >= 0.0).then_some([l0, l1]))
@@ -171,6 +172,7 @@ fn opposing_contacts_squeeze_without_moving_phi() {
         weight: Vector3::zeros(),
         center_of_gravity: Point3::origin(),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     };
     let phi = Phi::new(&s).unwrap();

@@ -148,6 +148,7 @@ fn snapshot(g: &mut Gen) -> Snapshot {
     Snapshot {
         actuators: vec![],
         at_limit: vec![],
+        taut_tendons: vec![],
         torque_tolerance: vec![],
         gravity: g.vec(1.0),
         center_of_gravity: g.vec(0.3),
@@ -218,6 +219,7 @@ fn state(g: &mut Gen) -> GraspState {
     GraspState {
         actuators: vec![],
         at_limit,
+        taut_tendons: vec![],
         torque_tolerance: vec![],
         fingers,
         palm: if g.below(10) == 0 {

@@ -189,6 +189,24 @@ pub struct RestingJoint {
     pub limit: Limit,
 }
 
+/// A fixed tendon at a limit of its range ([`crate::kinematics::Tendon`]): its reaction
+/// `lambda * coef_j` enters the torque balance of each of its joints, `lambda` of
+/// [`Limit::sign`] (`>= 0` at the lower limit), so joint `j`'s balance is
+/// `tau_j + r_j + lambda coef_j = (J^T f)_j` (through every actuator row that drives `j`, at
+/// that row's ratio, for a coupled hand).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde-serialize", derive(serde::Serialize, serde::Deserialize))]
+pub struct TautTendon {
+    /// The tendon's name.
+    pub name: String,
+    /// Finger index (a tendon's joints are of one finger).
+    pub finger: usize,
+    /// `(joint, coef)` per joint of the tendon.
+    pub terms: Vec<(usize, Real)>,
+    /// Which limit it is at.
+    pub limit: Limit,
+}
+
 /// A posture with a torque command: everything Phi depends on.
 ///
 /// Valid ([`GraspState::validate`]) when every value is finite, every finger has joints,
@@ -217,6 +235,10 @@ pub struct GraspState {
     /// model: every joint exactly torque-controlled. A joint listed here that no actuator row
     /// drives (held in position) needs no reaction and gets none.
     pub at_limit: Vec<RestingJoint>,
+    /// Fixed tendons at a limit of their range, each taking a one-sided reaction along its
+    /// coefficients ([`TautTendon`]; [`GraspState::rest_on_limits`] finds them). Empty for a
+    /// hand without tendons.
+    pub taut_tendons: Vec<TautTendon>,
     /// A tolerance per torque row (N m, `>= 0`): the command is then every torque in
     /// `tau +- delta`, and Phi is the set of wrenches some command of that box produces (one
     /// polytope: the torques are bounded variables of the same LP). One entry per joint finger
@@ -309,6 +331,7 @@ impl GraspState {
             center_of_gravity,
             actuators: Vec::new(),
             at_limit: Vec::new(),
+            taut_tendons: Vec::new(),
             torque_tolerance: Vec::new(),
         }
     }
@@ -426,6 +449,7 @@ impl GraspState {
         std::mem::swap(&mut self.palm, &mut posture.palm);
         self.actuators.clear();
         self.at_limit.clear();
+        self.taut_tendons.clear();
         self.torque_tolerance.clear();
         self.friction = friction;
         self.weight = weight;
@@ -504,6 +528,7 @@ impl GraspState {
     pub fn rest_on_limits(&mut self, hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Result<()> {
         check_angles(hand, angles)?;
         fill_resting(hand, angles, &mut self.at_limit);
+        self.taut_tendons = taut_tendons(hand, angles);
         Ok(())
     }
 
@@ -643,6 +668,17 @@ impl GraspState {
                 });
             }
         }
+        for t in &self.taut_tendons {
+            let n = self.fingers.get(t.finger).map(|f| f.joints.len());
+            let bad_term = |&(j, c): &(usize, Real)| n.is_none_or(|n| j >= n) || !c.is_finite();
+            if t.terms.is_empty() || t.terms.iter().any(bad_term) {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("taut tendon (finger, joint, coef)"),
+                    value: t.finger as Real,
+                    range: "joints of the grasp state's fingers with finite coefficients",
+                });
+            }
+        }
         for (k, c) in self.palm.iter().enumerate() {
             let what = Subject::PalmContact { contact: k };
             check_finite(what, c.point.coords.as_slice())?;
@@ -666,6 +702,41 @@ pub fn resting_joints(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> R
     let mut out = Vec::new();
     fill_resting(hand, angles, &mut out);
     Ok(out)
+}
+
+/// The tendons of `hand` at a limit of their range at checked `angles`: within
+/// [`crate::kinematics::LIMIT_TOLERANCE`] times the largest coefficient of a limit, or beyond
+/// it (none when the hand's limit reactions are off).
+fn taut_tendons(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Vec<TautTendon> {
+    if !hand.limit_reactions() {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for t in hand.tendons() {
+        let q = &angles[t.finger()];
+        let len = t.length(q);
+        let scale = t.terms().iter().map(|u| u.coef.abs()).fold(0.0, Real::max);
+        let tol = crate::kinematics::LIMIT_TOLERANCE * scale;
+        let (lo, hi) = t.range();
+        let limit = if lo == hi {
+            None
+        } else if len <= lo + tol {
+            Some(Limit::Lower)
+        } else if len >= hi - tol {
+            Some(Limit::Upper)
+        } else {
+            None
+        };
+        if let Some(limit) = limit {
+            out.push(TautTendon {
+                name: t.name().to_string(),
+                finger: t.finger(),
+                terms: t.terms().iter().map(|u| (u.joint, u.coef)).collect(),
+                limit,
+            });
+        }
+    }
+    out
 }
 
 fn check_angles(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Result<()> {

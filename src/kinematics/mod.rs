@@ -3,10 +3,12 @@
 
 mod actuator;
 mod link;
+mod tendon;
 
 pub(crate) use actuator::check_actuators;
 pub use actuator::{Actuator, Drive, MAX_RATIO};
 pub use link::{LinkPart, LinkShape, LinkSolid, Primitive};
+pub use tendon::{Tendon, TendonTerm};
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::{try_unit, DMatrix, DVector, Isometry3, Point3, Real, UnitVector3, Vector3};
@@ -129,7 +131,8 @@ impl Finger {
     ///
     /// # Errors
     /// No joints, limits of the wrong count, with `lo > hi` or past [`MAX_JOINT_ANGLE`], a
-    /// negative radius, a non-finite value, or a zero-length link.
+    /// negative radius or a non-finite value. A zero-length link (two joints at one point, a
+    /// universal joint such as the Shadow hand's knuckles) is an ordinary link.
     pub fn try_new(
         joints: Vec<Joint>,
         tip: Point3,
@@ -202,14 +205,6 @@ impl Finger {
             shapes,
             limits,
         };
-        for k in 0..f.links() {
-            let s = f.link_at_zero(k);
-            if (s.b - s.a).norm() <= Real::EPSILON * (1.0 + s.a.coords.norm()) {
-                return Err(Error::ZeroVector {
-                    what: Subject::Named("link (zero length)"),
-                });
-            }
-        }
         Ok(f)
     }
 
@@ -462,6 +457,7 @@ pub struct Hand {
     actuators: Option<Vec<Actuator>>,
     limit_reactions: bool,
     palm_solid: Option<LinkSolid>,
+    tendons: Vec<Tendon>,
 }
 
 impl Hand {
@@ -482,6 +478,7 @@ impl Hand {
             actuators: None,
             limit_reactions: true,
             palm_solid: None,
+            tendons: Vec::new(),
         })
     }
 
@@ -590,6 +587,56 @@ impl Hand {
     pub fn with_limit_reactions(mut self, on: bool) -> Self {
         self.limit_reactions = on;
         self
+    }
+
+    /// The same hand with fixed tendons ([`Tendon`]: one-sided reactions at their limits in
+    /// the statics; a tendon's follower moves with its other joint in closings).
+    ///
+    /// # Errors
+    /// [`Error::Coupling`] for a finger or joint out of range, or a follower whose joint is
+    /// not the one joint, at ratio 1, of an actuator of its own, or whose other joint is
+    /// itself a tendon's follower.
+    pub fn with_tendons(mut self, tendons: Vec<Tendon>) -> Result<Self> {
+        let acts = self.actuators();
+        for t in &tendons {
+            let err = |why: &str| Error::Coupling {
+                reason: format!("tendon {:?}: {why}", t.name()),
+            };
+            let f = self
+                .fingers
+                .get(t.finger())
+                .ok_or_else(|| err("no such finger"))?;
+            if t.terms().iter().any(|u| u.joint >= f.links()) {
+                return Err(err("no such joint"));
+            }
+            if let Some((fj, _, _, _)) = t.taut_follower() {
+                let own = acts.iter().any(|a| a.drives() == [Drive::direct(t.finger(), fj)]);
+                if !own {
+                    return Err(err("its follower is not a joint with an actuator of its own"));
+                }
+            }
+        }
+        for t in &tendons {
+            if let Some((_, lj, _, _)) = t.taut_follower() {
+                let chained = tendons
+                    .iter()
+                    .filter_map(|u| u.taut_follower().map(|x| (u.finger(), x.0)))
+                    .any(|x| x == (t.finger(), lj));
+                if chained {
+                    return Err(Error::Coupling {
+                        reason: format!("tendon {:?}: its leader follows another tendon", t.name()),
+                    });
+                }
+            }
+        }
+        self.tendons = tendons;
+        Ok(self)
+    }
+
+    /// The hand's fixed tendons ([`Hand::with_tendons`]).
+    #[must_use]
+    pub fn tendons(&self) -> &[Tendon] {
+        &self.tendons
     }
 
     /// Whether joints resting on a limit take reactions from their stops
@@ -738,6 +785,7 @@ impl Hand {
             actuators: self.actuators.clone(),
             limit_reactions: self.limit_reactions,
             palm_solid: self.palm_solid.as_ref().map(|s| s.transformed(iso)),
+            tendons: self.tendons.clone(),
         }
     }
 }

@@ -309,7 +309,7 @@ impl BlockBuilder<'_> {
         for (c, &(finger, joint)) in r.joints.iter().enumerate() {
             let col = b.wrench.len();
             for &(row, v) in &r.entries[r.starts[c]..r.starts[c + 1]] {
-                b.torque_map[row * cols + col] = v;
+                b.torque_map[row * cols + col] += v;
             }
             b.wrench.push(Wrench::zeros());
             b.contact_of.push(joint);
@@ -446,6 +446,13 @@ pub(crate) fn assemble_model_into(
             reactions.entries.push((r.joint, -r.limit.sign()));
             reactions.close(fi, r.joint);
         }
+        // A taut tendon: lambda coef_j in each of its joints' rows.
+        for t in state.taut_tendons.iter().filter(|t| t.finger == fi) {
+            for &(joint, coef) in t.terms.iter().filter(|(j, _)| *j < n) {
+                reactions.entries.push((joint, -t.limit.sign() * coef));
+            }
+            reactions.close(fi, t.terms[0].0);
+        }
         if let Some(tol) = state.torque_tolerance.get(row0..row0 + n) {
             reactions.boxes.extend(
                 tol.iter()
@@ -547,6 +554,25 @@ fn assemble_coupled(
                 }
             }
             reactions.close(rj.finger, rj.joint);
+        }
+        // A taut tendon's reaction lambda coef_j on each of its joints, likewise.
+        for t in state
+            .taut_tendons
+            .iter()
+            .filter(|t| comp.get(t.finger) == Some(&r))
+        {
+            for &(joint, coef) in &t.terms {
+                for (row, a) in acts.iter().enumerate() {
+                    for d in a
+                        .drives
+                        .iter()
+                        .filter(|d| (d.finger, d.joint) == (t.finger, joint))
+                    {
+                        reactions.entries.push((row, -t.limit.sign() * coef * d.ratio));
+                    }
+                }
+            }
+            reactions.close(t.finger, t.terms[0].0);
         }
         for (row, (ai, _)) in block_acts.iter().enumerate() {
             if let Some(&d) = state.torque_tolerance.get(*ai).filter(|d| **d > 0.0) {

@@ -624,6 +624,7 @@ mod tests {
             weight: Vector3::new(0.0, 0.0, -1.0),
             center_of_gravity: Point3::origin(),
             at_limit: Vec::new(),
+            taut_tendons: vec![],
             torque_tolerance: Vec::new(),
         }
     }

@@ -46,6 +46,7 @@ pub fn lever_state(
         weight,
         center_of_gravity,
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     }
 }
@@ -161,6 +162,7 @@ pub fn random_state(
         weight: Vector3::new(0.0, 0.0, -1.0),
         center_of_gravity: Point3::from(rng.vec(0.2)),
         at_limit: Vec::new(),
+        taut_tendons: vec![],
         torque_tolerance: Vec::new(),
     }
 }

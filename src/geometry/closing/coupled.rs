@@ -31,6 +31,9 @@ struct Hold<'a> {
     /// Each link's reach, once (a solid's comes from its parts' bounding spheres).
     reach: Vec<Vec<Real>>,
     r_obj: Real,
+    /// Joints a tendon ties to another (finger, joint, limits): set on their tie's line, within
+    /// their limits (the tendon slack beyond them).
+    clamped: Vec<(usize, usize, (Real, Real))>,
 }
 
 impl Hold<'_> {
@@ -206,7 +209,16 @@ impl<'a> Actuation<'a> {
     /// Sets the driven joints of `q` for actuator angle `th`.
     fn set(&self, q: &mut [Vec<Real>], th: Real) {
         for d in self.drives {
-            q[d.finger][d.joint] = d.ratio * th + d.offset;
+            let v = d.ratio * th + d.offset;
+            q[d.finger][d.joint] = match self
+                .hold
+                .clamped
+                .iter()
+                .find(|c| (c.0, c.1) == (d.finger, d.joint))
+            {
+                Some(&(_, _, (lo, hi))) => v.clamp(lo, hi),
+                None => v,
+            };
         }
     }
 
@@ -386,6 +398,49 @@ fn check_limits(fingers: &[Finger], drives: &[Drive], angles: &[Vec<Real>]) -> R
     Ok(())
 }
 
+/// The actuators a closing turns: the hand's, with each tendon follower's own (passive)
+/// actuator folded into the actuator of the joint its tendon ties it to, on the tie's line
+/// ([`crate::kinematics::Tendon::taut_follower`]); and the tied joints with their limits.
+fn closing_actuators(hand: &Hand) -> (Vec<Actuator>, Vec<(usize, usize, (Real, Real))>) {
+    let mut acts = hand.actuators();
+    let mut clamped = Vec::new();
+    for t in hand.tendons() {
+        let Some((fj, lj, ratio, offset)) = t.taut_follower() else {
+            continue;
+        };
+        let f = t.finger();
+        let Some(own) = acts.iter().position(|a| a.drives() == [Drive::direct(f, fj)]) else {
+            continue;
+        };
+        let Some(lead) = acts
+            .iter()
+            .position(|a| a.drives().iter().any(|d| (d.finger, d.joint) == (f, lj)))
+        else {
+            continue;
+        };
+        let dl = *acts[lead]
+            .drives()
+            .iter()
+            .find(|d| (d.finger, d.joint) == (f, lj))
+            .expect("found above");
+        let mut drives = acts[lead].drives().to_vec();
+        drives.push(Drive {
+            finger: f,
+            joint: fj,
+            ratio: ratio * dl.ratio,
+            offset: ratio * dl.offset + offset,
+        });
+        // Ratios and offsets within MAX_RATIO (a tie past it stays the passive actuator).
+        let Ok(a) = Actuator::try_new(drives) else {
+            continue;
+        };
+        acts[lead] = a;
+        acts.remove(own);
+        clamped.push((f, fj, hand.fingers()[f].limits()[fj]));
+    }
+    (acts, clamped)
+}
+
 /// The closing rule of a coupled hand, and of any hand with the tip option: actuators close
 /// one at a time, each as one joint. An actuator may close once every joint before its joints
 /// (in their fingers) has closed; the first such actuator in the hand's order goes next. It
@@ -405,10 +460,10 @@ pub(crate) fn close_coupled(
     posture: &mut crate::grasp::Posture,
 ) -> Result<(), Stop> {
     let fingers = hand.fingers();
-    let acts = hand.actuators();
     if !hand.is_rigid() {
         return Err(Stop::Outside(OutsideReason::NoClosingRule));
     }
+    let (acts, clamped) = closing_actuators(hand);
     let hold = Hold {
         fingers,
         obj,
@@ -417,6 +472,7 @@ pub(crate) fn close_coupled(
             .map(|f| (0..f.links()).map(|k| f.link_reach(k)).collect())
             .collect(),
         r_obj: obj.shape.bounding_radius(),
+        clamped,
     };
     let link_clear = |q: &[Vec<Real>], i: usize, k: usize| hold.clear_of(q, i, k, true);
     let mut angles: Vec<Vec<Real>> = fingers

@@ -32,6 +32,9 @@
 //! polycoefs, two joints in one body. The rest of the hand's path (link shapes, capsule
 //! links, fingertips, the palm's geometry) is the URDF reader's, on the same tree.
 
+mod include;
+mod tendon;
+
 use crate::error::{check_size, Error, Result, Subject};
 use crate::math::{Isometry3, Point3, Real, Vector3};
 use crate::urdf::{hand_from_urdf, UrdfHand, UrdfOptions};
@@ -54,7 +57,15 @@ pub fn hand_from_mjcf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Res
     .read()?;
     let text = String::from_utf8(bytes)
         .map_err(|e| Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-    hand_from_mjcf(&text, options)
+    read(&text, options, Some(&file_dir(path)))
+}
+
+/// The directory of a file path (`.` for a bare name).
+fn file_dir(path: &Path) -> std::path::PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    }
 }
 
 /// Reads a hand file of either format: MJCF when its root element is `<mujoco>`, else URDF
@@ -84,7 +95,7 @@ pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<U
             && rest[6..].starts_with(|c: char| c.is_whitespace() || c == '>' || c == '/');
     };
     if mjcf {
-        hand_from_mjcf(&text, options)
+        read(&text, options, Some(&file_dir(path)))
     } else {
         crate::urdf::hand_from_urdf_file(path, options)
     }
@@ -96,33 +107,48 @@ pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<U
 /// [`Error::Urdf`] for malformed XML or a model this reader does not take (naming the element),
 /// [`Error::UnsupportedJoint`], [`Error::TooLarge`], and the URDF reader's checks of the tree.
 pub fn hand_from_mjcf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
+    read(text, options, None)
+}
+
+/// [`hand_from_mjcf`] of text read from a file in `dir` (its includes resolve there).
+fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<UrdfHand> {
     check_size(
         Subject::Named("MJCF text (bytes)"),
         text.len() as u64,
         crate::limits::MAX_URDF_BYTES,
     )?;
     crate::xml_depth::check(text, crate::limits::MAX_URDF_DEPTH, "MJCF nesting depth")?;
-    let doc = roxmltree::Document::parse(text).map_err(|e| bad(format!("malformed XML: {e}")))?;
-    let root = doc.root_element();
-    if root.tag_name().name() != "mujoco" {
-        return Err(bad(format!(
-            "the root element is <{}>, not <mujoco>",
-            root.tag_name().name()
-        )));
+    {
+        let doc = roxmltree::Document::parse(text).map_err(|e| bad(format!("malformed XML: {e}")))?;
+        let tag = doc.root_element().tag_name().name();
+        if tag != "mujoco" {
+            return Err(bad(format!("the root element is <{tag}>, not <mujoco>")));
+        }
     }
+    let files = include::Files {
+        root: options.mesh_dir.clone().or_else(|| dir.map(Path::to_path_buf)),
+        allow_outside: options.allow_outside_paths,
+    };
+    let base = dir.or(options.mesh_dir.as_deref()).unwrap_or(Path::new("."));
+    let text = include::Expansion::new(&files, text.len()).expand(text, base)?;
+    crate::xml_depth::check(&text, crate::limits::MAX_URDF_DEPTH, "MJCF nesting depth")?;
+    let doc = roxmltree::Document::parse(&text).map_err(|e| bad(format!("malformed XML: {e}")))?;
+    let root = doc.root_element();
     for n in root.descendants().filter(|n| n.is_element()) {
         let name = n.tag_name().name();
-        if matches!(name, "include" | "frame" | "tendon" | "replicate" | "attach") {
+        if matches!(name, "frame" | "replicate" | "attach") {
             return Err(bad(format!("<{name}> is not read yet")));
         }
     }
-    let m = Model::read(root)?;
+    let mut m = Model::read(root)?;
     let mut opts = options.clone();
     let palm = m.palm(options.palm.as_deref())?;
     opts.palm = Some(palm.clone());
+    let bands = m.apply_tendons(&palm)?;
     let urdf = m.urdf(&palm)?;
     let mut h = hand_from_urdf(&urdf, &opts)?;
     m.order_actuators(&mut h)?;
+    tendon::attach(&m, bands, &mut h)?;
     Ok(h)
 }
 
@@ -252,6 +278,10 @@ struct Model {
     roots: Vec<usize>,
     mimic: HashMap<String, (String, Real, Real)>,
     actuators: Vec<String>,
+    /// Every joint's name in the file (of any type, in or out of the hand).
+    all_joints: Vec<String>,
+    /// Limited fixed tendons.
+    tendons: Vec<tendon::Fixed>,
 }
 
 impl Model {
@@ -260,8 +290,10 @@ impl Model {
         for d in root.children().filter(|c| c.has_tag_name("default")) {
             Defaults::read(d, None, &mut defaults)?;
         }
-        let comp = root.children().find(|c| c.has_tag_name("compiler"));
-        let attr = |n: &str| comp.and_then(|c| c.attribute(n));
+        // Every <compiler> counts, a later attribute over an earlier one (includes splice them
+        // anywhere, before or after <worldbody>).
+        let comps: Vec<_> = root.children().filter(|c| c.has_tag_name("compiler")).collect();
+        let attr = |n: &str| comps.iter().rev().find_map(|c| c.attribute(n));
         let compiler = Compiler {
             degrees: attr("angle").is_none_or(|a| a == "degree"),
             eulerseq: attr("eulerseq").unwrap_or("xyz").chars().collect(),
@@ -278,6 +310,8 @@ impl Model {
             roots: Vec::new(),
             mimic: HashMap::new(),
             actuators: Vec::new(),
+            all_joints: Vec::new(),
+            tendons: Vec::new(),
         };
         for wb in root.children().filter(|c| c.has_tag_name("worldbody")) {
             for b in wb.children().filter(|c| c.has_tag_name("body")) {
@@ -318,7 +352,10 @@ impl Model {
                     defaults: &defaults,
                 };
                 let Some(joint) = el.get("joint") else {
-                    return Err(bad(format!("{}: only actuators on a joint are read", el.what())));
+                    return Err(bad(format!(
+                        "{}: only actuators on a joint are read (a tendon actuator is not read yet)",
+                        el.what()
+                    )));
                 };
                 let gear = el.numbers("gear")?.unwrap_or_else(|| vec![1.0]);
                 if gear.first().copied().unwrap_or(1.0) != 1.0 {
@@ -326,6 +363,9 @@ impl Model {
                 }
                 m.actuators.push(joint);
             }
+        }
+        for t in root.children().filter(|c| c.has_tag_name("tendon")) {
+            tendon::read(t, &defaults, &mut m.tendons)?;
         }
         Ok(m)
     }
@@ -387,6 +427,7 @@ impl Model {
                     let jname = ch
                         .attribute("name")
                         .map_or_else(|| format!("{name}_joint"), str::to_string);
+                    self.all_joints.push(jname.clone());
                     if kind != "hinge" {
                         let kind: &'static str = match kind.as_str() {
                             "slide" => "slide",
@@ -427,11 +468,15 @@ impl Model {
                         },
                     });
                 }
-                "geom" => {
-                    if let Some(g) = geom(&el, c)? {
-                        geoms.push(g);
+                "geom" => match geom(&el, c) {
+                    Ok(Some(g)) => geoms.push(g),
+                    Ok(None) => {}
+                    // Refused only if the body is the hand's (a forearm's mesh is not).
+                    Err(Error::Mjcf { message }) => {
+                        refused.get_or_insert(Err(message));
                     }
-                }
+                    Err(e) => return Err(e),
+                },
                 "site" => {
                     if let Some(n) = ch.attribute("name").filter(|n| n.contains("tip")) {
                         tips.push((n.to_string(), placement(&el, c)?));
@@ -459,6 +504,12 @@ impl Model {
         let acts = h.hand.actuators();
         let mut order: Vec<usize> = Vec::with_capacity(acts.len());
         for j in &self.actuators {
+            // An actuator on a joint of the file outside the hand (a wrist, an arm, the palm's
+            // own joint) is not the hand's.
+            let in_hand = h.fingers.iter().any(|f| f.joints.contains(j));
+            if !in_hand && self.all_joints.contains(j) && !h.actuators.iter().any(|n| n.contains(j)) {
+                continue;
+            }
             let k = h
                 .actuators
                 .iter()
