@@ -208,3 +208,140 @@ fn the_tools_take_an_mjcf_hand_file() {
         }
     }
 }
+
+#[test]
+fn included_files_read_as_the_file_they_were_split_from() {
+    let whole = hand_from_mjcf_file(data("paper_hand.xml"), &UrdfOptions::default()).unwrap();
+    let split = hand_from_mjcf_file(data("included.xml"), &UrdfOptions::default()).unwrap();
+    assert_eq!(split.hand, whole.hand);
+    assert_eq!(split.fingers, whole.fingers);
+    assert_eq!(split.actuators, whole.actuators);
+    // From text, includes need a directory: the mesh directory, else a typed refusal.
+    let text = std::fs::read_to_string(data("included.xml")).unwrap();
+    let e = hand_from_mjcf(&text, &UrdfOptions::default()).unwrap_err();
+    assert!(
+        matches!(e, Error::Mjcf { .. }) && e.to_string().contains("parts/defaults.xml"),
+        "{e}"
+    );
+    let in_dir = UrdfOptions {
+        mesh_dir: Some(data("")),
+        ..Default::default()
+    };
+    assert_eq!(hand_from_mjcf(&text, &in_dir).unwrap().hand, whole.hand);
+}
+
+#[test]
+fn includes_stay_inside_their_directory_and_end() {
+    let dir = std::env::temp_dir().join(format!("forceflow-mjcf-include-{}", std::process::id()));
+    let sub = dir.join("hand");
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(dir.join("secret.xml"), "<mujoco/>").unwrap();
+    std::fs::write(
+        sub.join("loop.xml"),
+        "<mujoco><include file=\"loop.xml\"/></mujoco>",
+    )
+    .unwrap();
+    std::fs::write(sub.join("a.xml"), "<mujoco><include file=\"b.xml\"/></mujoco>").unwrap();
+    std::fs::write(sub.join("b.xml"), "<mujoco><include file=\"a.xml\"/></mujoco>").unwrap();
+    let main = |inc: &str| {
+        let p = sub.join("main.xml");
+        std::fs::write(
+            &p,
+            format!("<mujoco><include file=\"{inc}\"/><worldbody><body name=\"palm\"/></worldbody></mujoco>"),
+        )
+        .unwrap();
+        hand_from_mjcf_file(&p, &UrdfOptions::default()).unwrap_err()
+    };
+    for (inc, why) in [
+        ("../secret.xml", "leaves the directory"),
+        ("/etc/hostname", "leaves the directory"),
+        ("loop.xml", "includes itself"),
+        ("a.xml", "includes itself"),
+        ("missing.xml", "missing.xml"),
+    ] {
+        let e = main(inc);
+        assert!(e.to_string().contains(why), "{inc}: {e}");
+    }
+    // Allowed when the caller allows the parent: the include then reads (and the hand is
+    // empty of fingers, a typed error of its own).
+    let p = sub.join("main.xml");
+    std::fs::write(
+        &p,
+        "<mujoco><include file=\"../secret.xml\"/><worldbody><body name=\"palm\"/></worldbody></mujoco>",
+    )
+    .unwrap();
+    let wide = UrdfOptions {
+        mesh_dir: Some(dir.clone()),
+        ..Default::default()
+    };
+    let e = hand_from_mjcf_file(&p, &wide).unwrap_err();
+    assert!(!e.to_string().contains("leaves the directory"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn fixed_tendons_read_as_ranges_ties_and_bands() {
+    let minus_z = UrdfOptions {
+        palm_normal: Some(forceflow::math::Vector3::new(0.0, 0.0, -1.0)),
+        ..Default::default()
+    };
+    let h = hand_from_mjcf_file(data("tendons.xml"), &minus_z).unwrap();
+    // The wrist (above the palm) and its tendon and actuator are not the hand's; the passive
+    // a_j1 is an actuator of its own, after the file's.
+    let names: Vec<&str> = h.actuators.iter().map(|a| a[0].as_str()).collect();
+    assert_eq!(names, ["a_j0", "b_j0", "b_j1", "a_j1"]);
+    let f = &h.hand.fingers()[0];
+    // "stop": 0.02 q in [-0.01, 0.03].
+    assert_eq!(f.limits()[0], (-0.5, 1.5));
+    assert_eq!(
+        f.limits()[1],
+        (-std::f64::consts::FRAC_PI_4, std::f64::consts::PI)
+    );
+    let t: Vec<&str> = h.hand.tendons().iter().map(|t| t.name()).collect();
+    assert_eq!(t, ["tie", "band"], "\"wide\" never binds, \"stop\" is a range");
+    let tie = &h.hand.tendons()[0];
+    let (fj, lj, ratio, offset) = tie.taut_follower().unwrap();
+    // 0.01 q1 - 0.012 q0 = -0.001 (the closing turns q0 up, the tendon goes taut below).
+    assert_eq!((fj, lj), (1, 0));
+    assert!(
+        (ratio - 1.2).abs() < 1e-15 && (offset + 0.1).abs() < 1e-15,
+        "{ratio} {offset}"
+    );
+    assert!(h.hand.tendons()[1].taut_follower().is_none());
+
+    // A closing: a_j1 follows a_j0 on the tie (within its limits), b_j1 stays in its band.
+    let obj = forceflow::geometry::Object::try_new(
+        forceflow::geometry::Shape::sphere(0.12).unwrap(),
+        forceflow::math::Isometry3::translation(0.0, 0.0, -0.45),
+        -forceflow::math::Vector3::z(),
+    )
+    .unwrap();
+    let options = EnvelopOptions {
+        tip_contacts: true,
+        ..Default::default()
+    };
+    let Envelopment::Posture(p) = envelop(&h.hand, &obj, &options) else {
+        panic!("{:?}", envelop(&h.hand, &obj, &options))
+    };
+    let (qa, qb) = (&p.angles[0], &p.angles[1]);
+    let tied = (1.2 * qa[0] - 0.1).clamp(f.limits()[1].0, f.limits()[1].1);
+    assert!((qa[1] - tied).abs() < 1e-12, "{qa:?}");
+    assert!(qa[1] > f.limits()[1].0, "the tie is taut here: {qa:?}");
+    let band = 0.01 * qb[1] - 0.01 * qb[0];
+    assert!(band.abs() <= 0.003 + 1e-12, "{qb:?}");
+    // The state lists the tie taut at its lower limit, with the file's coefficients.
+    let torques = [0.3, 0.3, 0.1, 0.0];
+    let s = GraspState::for_hand(
+        &h.hand,
+        p,
+        &torques,
+        forceflow::friction::FrictionModel::inscribed(0.5, 8).unwrap(),
+        obj.weight(),
+        obj.center_of_gravity(),
+    )
+    .unwrap();
+    let taut = &s.taut_tendons;
+    assert!(taut.iter().any(|t| t.name == "tie"
+        && t.limit == forceflow::grasp::Limit::Lower
+        && t.terms == [(1, 0.01), (0, -0.012)]));
+}

@@ -180,7 +180,7 @@ pub(crate) fn envelop_into(
     let palm = palm_check(hand, object, options)?;
     posture.palm.clear();
     posture.palm.extend(palm);
-    if hand.is_coupled() || options.tip_contacts || hand.tendons().iter().any(|t| t.follower().is_some()) {
+    if hand.is_coupled() || options.tip_contacts || !hand.tendons().is_empty() {
         coupled::close_coupled(hand, object, options.tip_contacts, posture)
             .map_err(|s| s.at(format_args!("coupled closing")))?;
         if let Some(f) = numerical(

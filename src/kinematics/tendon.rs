@@ -130,7 +130,16 @@ impl Tendon {
     /// lower one).
     #[must_use]
     pub fn taut_follower(&self) -> Option<(usize, usize, Real, Real)> {
-        let f = self.follower?;
+        self.tie(self.follower?)
+    }
+
+    /// For a tendon of two joints: [`Tendon::taut_follower`]'s line with term `f` the one that
+    /// lags (`None` for another count of joints or `f` out of range).
+    #[must_use]
+    pub fn tie(&self, f: usize) -> Option<(usize, usize, Real, Real)> {
+        if self.terms.len() != 2 || f > 1 {
+            return None;
+        }
         let (tf, tl) = (self.terms[f], self.terms[1 - f]);
         let taut = if tl.coef > 0.0 { self.range.1 } else { self.range.0 };
         Some((tf.joint, tl.joint, -tl.coef / tf.coef, taut / tf.coef))

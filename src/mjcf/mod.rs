@@ -88,7 +88,19 @@ pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<U
     let mjcf = loop {
         let Some(i) = rest.find('<') else { break false };
         rest = &rest[i + 1..];
-        if rest.starts_with('?') || rest.starts_with('!') {
+        // A comment, an instruction or a declaration: skipped whole (a comment may hold tags).
+        let end = if rest.starts_with("!--") {
+            Some("-->")
+        } else if rest.starts_with('?') {
+            Some("?>")
+        } else if rest.starts_with('!') {
+            Some(">")
+        } else {
+            None
+        };
+        if let Some(end) = end {
+            let Some(j) = rest.find(end) else { break false };
+            rest = &rest[j + end.len()..];
             continue;
         }
         break rest.starts_with("mujoco")

@@ -33,8 +33,11 @@ struct Hold<'a> {
     r_obj: Real,
     /// Joints a tendon ties to another (finger, joint, limits): set on their tie's line, within
     /// their limits (the tendon slack beyond them).
-    clamped: Vec<(usize, usize, (Real, Real))>,
+    clamped: Vec<Tied>,
 }
+
+/// A joint a tendon ties to another in closings: (finger, joint, its limits).
+type Tied = (usize, usize, (Real, Real));
 
 impl Hold<'_> {
     /// The length scale of link `k` of finger `i`'s tolerances.
@@ -353,10 +356,11 @@ fn close_actuator<'h>(
     a: &'h Actuator,
     angles: &mut [Vec<Real>],
     tip: bool,
+    range: (Real, Real),
 ) -> Result<(LinkCtx<'h>, Vec<(usize, usize)>), Stop> {
     let lead = a.leader();
     let lf = &hold.fingers[lead.finger];
-    let (lo, hi) = lf.limits()[lead.joint];
+    let (lo, hi) = range;
     let act = Actuation::new(hold, a.drives(), angles, tip);
     let scratch = std::cell::RefCell::new(act.scratch(angles));
     let scale = act.moved_scale.iter().copied().fold(0.0, Real::max);
@@ -398,10 +402,49 @@ fn check_limits(fingers: &[Finger], drives: &[Drive], angles: &[Vec<Real>]) -> R
     Ok(())
 }
 
+/// The range actuator `a` closes over: its leader's limits, narrowed, for an actuator driving
+/// one joint directly, by every tendon over that joint whose other joints have closed (the
+/// joint's angles that keep the tendon within its range, given theirs). A closing of a
+/// follower-free tendon's later joint thus starts where the tendon allows and stops, at the
+/// latest, where it goes taut.
+fn band_range(
+    hand: &Hand,
+    a: &Actuator,
+    angles: &[Vec<Real>],
+    closed: &[Vec<bool>],
+) -> Result<(Real, Real), Stop> {
+    let lead = a.leader();
+    let (mut lo, mut hi) = hand.fingers()[lead.finger].limits()[lead.joint];
+    if a.drives() != [Drive::direct(lead.finger, lead.joint)] || lo == hi {
+        return Ok((lo, hi));
+    }
+    for t in hand.tendons().iter().filter(|t| t.finger() == lead.finger) {
+        let Some(me) = t.terms().iter().find(|u| u.joint == lead.joint) else {
+            continue;
+        };
+        let others = t.terms().iter().filter(|u| u.joint != lead.joint);
+        if !others.clone().all(|u| closed[lead.finger][u.joint]) {
+            continue;
+        }
+        let rest: Real = others.map(|u| u.coef * angles[lead.finger][u.joint]).sum();
+        let (tlo, thi) = t.range();
+        let (x, y) = ((tlo - rest) / me.coef, (thi - rest) / me.coef);
+        lo = lo.max(x.min(y));
+        hi = hi.min(x.max(y));
+    }
+    if lo > hi {
+        return Err(Stop::Outside(OutsideReason::JointLimit {
+            finger: lead.finger,
+            joint: lead.joint,
+        }));
+    }
+    Ok((lo, hi))
+}
+
 /// The actuators a closing turns: the hand's, with each tendon follower's own (passive)
 /// actuator folded into the actuator of the joint its tendon ties it to, on the tie's line
 /// ([`crate::kinematics::Tendon::taut_follower`]); and the tied joints with their limits.
-fn closing_actuators(hand: &Hand) -> (Vec<Actuator>, Vec<(usize, usize, (Real, Real))>) {
+fn closing_actuators(hand: &Hand) -> (Vec<Actuator>, Vec<Tied>) {
     let mut acts = hand.actuators();
     let mut clamped = Vec::new();
     for t in hand.tendons() {
@@ -437,6 +480,41 @@ fn closing_actuators(hand: &Hand) -> (Vec<Actuator>, Vec<(usize, usize, (Real, R
         acts[lead] = a;
         acts.remove(own);
         clamped.push((f, fj, hand.fingers()[f].limits()[fj]));
+    }
+    // A tendon between two driven neighbours: the later joint rides on the tendon's line
+    // while the earlier one closes (clamped to its limits: the tendon slack there), then
+    // closes on its own within the band ([`band_range`]).
+    for t in hand
+        .tendons()
+        .iter()
+        .filter(|t| t.follower().is_none() && t.terms().len() == 2)
+    {
+        let f = t.finger();
+        let late = usize::from(t.terms()[1].joint > t.terms()[0].joint);
+        let (lj, ej) = (t.terms()[late].joint, t.terms()[1 - late].joint);
+        if lj != ej + 1 || clamped.iter().any(|c| (c.0, c.1) == (f, lj)) {
+            continue;
+        }
+        let Some((_, _, ratio, offset)) = t.tie(late) else {
+            continue;
+        };
+        let direct = |j: usize| acts.iter().position(|a| a.drives() == [Drive::direct(f, j)]);
+        let (Some(early), Some(_)) = (direct(ej), direct(lj)) else {
+            continue;
+        };
+        let Ok(a) = Actuator::try_new(vec![
+            Drive::direct(f, ej),
+            Drive {
+                finger: f,
+                joint: lj,
+                ratio,
+                offset,
+            },
+        ]) else {
+            continue;
+        };
+        acts[early] = a;
+        clamped.push((f, lj, hand.fingers()[f].limits()[lj]));
     }
     (acts, clamped)
 }
@@ -485,7 +563,8 @@ pub(crate) fn close_coupled(
         let ai = next_actuator(&acts, &done, &closed).ok_or(OutsideReason::NoClosingRule)?;
         done[ai] = true;
         let a = &acts[ai];
-        let (link, moved) = close_actuator(&hold, a, &mut angles, tip)?;
+        let range = band_range(hand, a, &angles, &closed)?;
+        let (link, moved) = close_actuator(&hold, a, &mut angles, tip, range)?;
         check_limits(fingers, a.drives(), &angles)?;
         for d in a.drives() {
             closed[d.finger][d.joint] = true;
