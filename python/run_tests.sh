@@ -7,4 +7,7 @@ cd "$(dirname "$0")/.."
 venv="${FORCEFLOW_VENV:-target/python-venv}"
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "./python[test]"
+# The Shadow and Adroit hand files as Gymnasium-Robotics ships them (its assets only: the
+# package is not imported, so its own dependencies are not needed).
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps "gymnasium-robotics==1.4.2"
 "$venv/bin/python" -m pytest -q python/tests

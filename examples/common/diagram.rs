@@ -206,14 +206,7 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
                 names[2],
                 flag(args, "--at").unwrap_or(""),
                 grid.n,
-                scene
-                    .scene()
-                    .torques
-                    .flat()
-                    .iter()
-                    .map(|t| format!("{t}"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                short_list(&scene.scene().torques.flat()),
                 // mu as given, or as the default is stated.
                 flag(args, "--mu").unwrap_or("tan(pi/18)")
             ) + &flag(args, "--torque-tolerance")
@@ -227,6 +220,17 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
         format!("{}\n", report::diagram_json(&d, &hand_name, spec)),
         all_outside(&d),
     ))
+}
+
+/// A torque list for a subtitle: every entry up to eight, else the first eight and the count
+/// (the JSON has them all).
+fn short_list(t: &[f64]) -> String {
+    let shown: Vec<String> = t.iter().take(8).map(|t| format!("{t}")).collect();
+    if t.len() <= 8 {
+        shown.join(", ")
+    } else {
+        format!("{}, ... {} actuators", shown.join(", "), t.len())
+    }
 }
 
 /// The diagram's cells as the summary `paper_figures` prints: counts per state.

@@ -107,6 +107,55 @@ impl PyHand {
         })
     }
 
+    /// A hand from MJCF text (as [`Hand.from_mjcf`]; its `<include>`s resolve against
+    /// `directory`, and without one an include is refused). `Hand.from_mujoco` writes the text
+    /// of a compiled model and reads it here.
+    #[staticmethod]
+    #[pyo3(signature = (text, directory=None, palm=None, palm_normal=None, name="hand".to_string()))]
+    fn from_mjcf_text(
+        py: Python<'_>,
+        text: String,
+        directory: Option<PathBuf>,
+        palm: Option<String>,
+        palm_normal: Option<[Real; 3]>,
+        name: String,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let options = forceflow::urdf::UrdfOptions {
+                palm,
+                palm_normal: palm_normal.map(Vector3::from),
+                mesh_dir: directory,
+                ..Default::default()
+            };
+            let h = py
+                .detach(|| forceflow::mjcf::hand_from_mjcf(&text, &options))
+                .map_err(to_py)?;
+            Ok(Self {
+                urdf: Arc::new(h),
+                name,
+            })
+        })
+    }
+
+    /// A hand from a compiled MuJoCo model (`mujoco.MjModel`): its body, joint, geom, site,
+    /// equality, tendon and actuator arrays, read as the MJCF reader reads a file (so any file
+    /// MuJoCo compiles, edited with `MjSpec` or not, is a hand; `mujoco` itself is needed only
+    /// by the caller). `palm` and `palm_normal` as for [`Hand.from_mjcf`].
+    #[staticmethod]
+    #[pyo3(signature = (model, palm=None, palm_normal=None))]
+    fn from_mujoco(
+        py: Python<'_>,
+        model: &Bound<'_, PyAny>,
+        palm: Option<String>,
+        palm_normal: Option<[Real; 3]>,
+    ) -> PyResult<Self> {
+        let text: String = py
+            .import("forceflow._mujoco")?
+            .call_method1("to_mjcf", (model,))?
+            .extract()?;
+        Self::from_mjcf_text(py, text, None, palm, palm_normal, "mujoco".into())
+    }
+
     /// The paper's hand: three fingers of two joints each (links 0.40 and 0.30 m, radius
     /// 0.025 m), palm at the origin facing `-z`. Joint `k` of finger `i` is named
     /// `f{i}_j{k}`; every joint is its own actuator.
@@ -191,6 +240,19 @@ impl PyHand {
     #[getter]
     fn finger_joint_names(&self) -> Vec<Vec<String>> {
         self.urdf.fingers.iter().map(|f| f.joints.clone()).collect()
+    }
+
+    /// Per finger, each joint's limits `(lower, upper)` (rad) as read (a one-joint MJCF tendon
+    /// narrows them; a held actuator's joints have equal limits).
+    #[getter]
+    fn joint_limits(&self) -> Vec<Vec<(Real, Real)>> {
+        self.hand().fingers().iter().map(|f| f.limits().to_vec()).collect()
+    }
+
+    /// The names of the hand's fixed tendons (MJCF tendons that can bind; docs/hands.md).
+    #[getter]
+    fn tendon_names(&self) -> Vec<String> {
+        self.hand().tendons().iter().map(|t| t.name().to_string()).collect()
     }
 
     /// Whether some actuator drives several joints (mimic joints).

@@ -16,6 +16,9 @@ mujoco = pytest.importorskip("mujoco")
 FILES = {
     "paper_hand.xml": [f"f{i}_j{k}" for i in range(3) for k in range(2)],
     "orientations.xml": ["ja", "jb", "jc", "jd", "je"],
+    "included.xml": [f"f{i}_j{k}" for i in range(3) for k in range(2)],
+    "tendons.xml": ["a_j0", "a_j1", "b_j0", "b_j1"],
+    "universal.xml": ["u_j3", "u_j2", "u_j1"],
 }
 
 
@@ -29,8 +32,10 @@ def test_joints_match_mujoco_kinematics(name: str) -> None:
     far = ff.Object.sphere(0.01, position=(50.0, 50.0, 50.0))
     names = [n for f in hand.finger_joint_names for n in f]
     assert names == FILES[name]
+    # Angles within each joint's range as forceflow reads it (a one-joint tendon narrows it).
+    limits = {n: lim for f, fl in zip(hand.finger_joint_names, hand.joint_limits) for n, lim in zip(f, fl)}
     for _ in range(5):
-        q = {n: float(rng.uniform(-0.7, 1.4)) for n in names}
+        q = {n: float(rng.uniform(max(-0.7, limits[n][0]), min(1.4, limits[n][1]))) for n in names}
         data.qpos[:] = model.qpos0
         for n, v in q.items():
             data.qpos[model.joint(n).qposadr[0]] = v
