@@ -26,7 +26,7 @@ class Hand:
         directory: Optional[str] = None,
         palm: Optional[str] = None,
         palm_normal: Optional[Sequence[float]] = None,
-        name: str = "hand",
+        name: Optional[str] = None,
     ) -> Hand: ...
     @staticmethod
     def from_mujoco(model: Any, palm: Optional[str] = None, palm_normal: Optional[Sequence[float]] = None) -> Hand: ...

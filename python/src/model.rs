@@ -111,14 +111,14 @@ impl PyHand {
     /// `directory`, and without one an include is refused). `Hand.from_mujoco` writes the text
     /// of a compiled model and reads it here.
     #[staticmethod]
-    #[pyo3(signature = (text, directory=None, palm=None, palm_normal=None, name="hand".to_string()))]
+    #[pyo3(signature = (text, directory=None, palm=None, palm_normal=None, name=None))]
     fn from_mjcf_text(
         py: Python<'_>,
         text: String,
         directory: Option<PathBuf>,
         palm: Option<String>,
         palm_normal: Option<[Real; 3]>,
-        name: String,
+        name: Option<String>,
     ) -> PyResult<Self> {
         guard(|| {
             let options = forceflow::urdf::UrdfOptions {
@@ -132,7 +132,7 @@ impl PyHand {
                 .map_err(to_py)?;
             Ok(Self {
                 urdf: Arc::new(h),
-                name,
+                name: name.unwrap_or_else(|| "hand".into()),
             })
         })
     }
@@ -153,7 +153,7 @@ impl PyHand {
             .import("forceflow._mujoco")?
             .call_method1("to_mjcf", (model,))?
             .extract()?;
-        Self::from_mjcf_text(py, text, None, palm, palm_normal, "mujoco".into())
+        Self::from_mjcf_text(py, text, None, palm, palm_normal, Some("mujoco".into()))
     }
 
     /// The paper's hand: three fingers of two joints each (links 0.40 and 0.30 m, radius

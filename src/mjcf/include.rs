@@ -13,7 +13,7 @@ use crate::error::{check_size, Result, Subject};
 use std::path::{Component, Path, PathBuf};
 
 /// The deepest chain of includes read.
-pub(crate) const MAX_DEPTH: usize = 8;
+pub const MAX_DEPTH: usize = 8;
 
 /// Where included files may come from.
 pub(super) struct Files {

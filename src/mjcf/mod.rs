@@ -1,9 +1,11 @@
 //! Hands from MJCF, MuJoCo's format (feature `mjcf`, on roxmltree): the same hand and name
 //! table as a URDF ([`crate::urdf::UrdfHand`]).
 //!
-//! # The model read (this release: the core of MJCF)
-//! - **Compiler**: `<compiler angle eulerseq autolimits>` (MJCF's default angle unit is
-//!   degrees; `eulerseq` lower case turns with the frame, upper case about fixed axes;
+//! # The model read
+//! - **Includes**: `<include file>` spliced before anything else is read ([`include`]: paths
+//!   from the including file's directory, within the directory the caller allows).
+//! - **Compiler**: every `<compiler angle eulerseq autolimits>`, anywhere (MJCF's default angle
+//!   unit is degrees; `eulerseq` lower case turns with the frame, upper case about fixed axes;
 //!   `autolimits` defaults to true: a joint with a `range` is limited).
 //! - **Defaults**: nested `<default class>` (the root class may be named `main`), an element's
 //!   `class`, and a body's `childclass` for every element below it; an attribute comes from the
@@ -12,28 +14,31 @@
 //!   for bodies, geoms and sites.
 //! - **Joints**: `hinge` (MJCF's default type) with `axis` (normalised), `pos`, `range` and
 //!   `limited`; an unlimited hinge reads as `[-pi, pi]`, as a URDF `continuous`. A body holds
-//!   at most one joint here; `slide`, `ball` and `free` joints inside the hand are
+//!   at most one joint here (two hinges at one point in two bodies, a universal joint, are an
+//!   ordinary finger); `slide`, `ball` and `free` joints inside the hand are
 //!   [`Error::UnsupportedJoint`] naming the joint.
 //! - **Geoms**: `sphere`, `capsule`, `cylinder` (by `size` or by `fromto`) and `box`; a geom is
 //!   a collision surface when MuJoCo would collide it with an object of `contype =
 //!   conaffinity = 1` (its `contype` or `conaffinity` has bit 0), so visual geoms drop out.
 //! - **Coupling**: `<equality><joint joint1 joint2 polycoef>` with a linear polynomial makes
-//!   `joint1` follow `joint2` (`q1 = c0 + c1 q2`), as a URDF mimic.
+//!   `joint1` follow `joint2` (`q1 = c0 + c1 q2`), as a URDF mimic; limited fixed tendons
+//!   ([`tendon`]) become joint ranges, are dropped when they cannot bind, or are
+//!   [`crate::kinematics::Tendon`]s of the hand.
 //! - **Actuators** (`motor`, `position`, `velocity`, `general`, ... with `joint`, gear 1) are
-//!   the hand's actuators in the file's order; a joint no actuator drives is its own actuator
-//!   after them (a passive joint: command it 0).
+//!   the hand's actuators in the file's order (one on a joint outside the hand is dropped); a
+//!   joint no actuator drives is its own actuator after them (a passive joint: command it 0).
 //! - **Palm**: the body [`UrdfOptions::palm`] names, else the body whose name is or ends with
 //!   `palm`, else the first body of `<worldbody>`. Its frame is the hand frame; bodies outside
 //!   its subtree (a table, an object, the arm above it) and its own joints are not the hand.
 //!   Fingertips come from sites whose name holds `tip`.
 //!
-//! Refused with a typed error naming the element, not read past: `<include>`, `<frame>`, mesh
-//! and other geom types, tendons, actuators on tendons or with a gear other than 1, nonlinear
-//! polycoefs, two joints in one body. The rest of the hand's path (link shapes, capsule
-//! links, fingertips, the palm's geometry) is the URDF reader's, on the same tree.
+//! Refused with a typed error naming the element, when it is part of the hand: `<frame>`, mesh
+//! and other geom types, spatial tendons, actuators on tendons or with a gear other than 1,
+//! nonlinear polycoefs, two joints in one body. The rest of the hand's path (link shapes,
+//! capsule links, fingertips, the palm's geometry) is the URDF reader's, on the same tree.
 
-mod include;
-mod tendon;
+pub mod include;
+pub mod tendon;
 
 use crate::error::{check_size, Error, Result, Subject};
 use crate::math::{Isometry3, Point3, Real, Vector3};
