@@ -1,13 +1,4 @@
-//! Fixed tendons (MJCF `<tendon><fixed>`): a length `L = sum_j coef_j q_j` over joints of one
-//! finger, held within a range by one-sided reactions at its limits and free inside it.
-//!
-//! In the statics a tendon at a limit (within [`super::LIMIT_TOLERANCE`] times its largest
-//! coefficient) supplies a reaction `lambda * coef` on its joints, `lambda >= 0` at the lower
-//! limit and `<= 0` at the upper one, the same machinery as a joint on its stop
-//! (`grasp::TautTendon`). In a closing a tendon with a `follower` (a joint no actuator drives)
-//! moves that joint with the other one, the tendon at the limit the closing pulls taut
-//! ([`Tendon::taut_follower`]); a follower whose tie would take it past its own limits rests on
-//! them (the tendon slack).
+//! Fixed tendons ([`Tendon`]).
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::Real;
@@ -23,7 +14,16 @@ pub struct TendonTerm {
     pub coef: Real,
 }
 
-/// A fixed tendon ([module docs](self)).
+/// A fixed tendon (MJCF `<tendon><fixed>`): a length `L = sum_j coef_j q_j` over joints of one
+/// finger, held within a range by one-sided reactions at its limits and free inside it.
+///
+/// In the statics a tendon at a limit (within [`crate::kinematics::LIMIT_TOLERANCE`] times its largest
+/// coefficient) supplies a reaction `lambda * coef` on its joints, `lambda >= 0` at the lower
+/// limit and `<= 0` at the upper one, the same machinery as a joint on its stop
+/// ([`crate::grasp::TautTendon`]). In a closing a tendon with a `follower` (a joint no actuator drives)
+/// moves that joint with the other one, the tendon at the limit the closing pulls taut
+/// ([`Tendon::taut_follower`]); a follower whose tie would take it past its own limits rests on
+/// them (the tendon slack).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tendon {
     name: String,

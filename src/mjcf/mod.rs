@@ -2,7 +2,7 @@
 //! table as a URDF ([`crate::urdf::UrdfHand`]).
 //!
 //! # The model read
-//! - **Includes**: `<include file>` spliced before anything else is read ([`include`]: paths
+//! - **Includes**: `<include file>` spliced before anything else is read ([`mod@include`]: paths
 //!   from the including file's directory, within the directory the caller allows).
 //! - **Compiler**: every `<compiler angle eulerseq autolimits>`, anywhere (MJCF's default angle
 //!   unit is degrees; `eulerseq` lower case turns with the frame, upper case about fixed axes;
