@@ -345,3 +345,61 @@ fn fixed_tendons_read_as_ranges_ties_and_bands() {
         && t.limit == forceflow::grasp::Limit::Lower
         && t.terms == [(1, 0.01), (0, -0.012)]));
 }
+
+#[test]
+fn a_mesh_geom_sits_where_the_file_places_it() {
+    use forceflow::kinematics::{LinkShape, Primitive};
+    use forceflow::math::{Isometry3, Point3, Vector3};
+    use nalgebra::{Translation3, UnitQuaternion};
+    let h = hand_from_mjcf_file(data("mesh_hand.xml"), &UrdfOptions::default()).unwrap();
+    let f = &h.hand.fingers()[0];
+    let LinkShape::Solid(s) = f.link_shape(0) else {
+        panic!("{:?}", f.link_shape(0))
+    };
+    // One part: the visual mesh dropped out.
+    assert_eq!(s.parts().len(), 1);
+    let part = &s.parts()[0];
+    let verts: Vec<Point3> = match &part.primitive {
+        Primitive::TriMesh { vertices, .. } => vertices.clone(),
+        Primitive::ConvexHull { points } => points.clone(),
+        p => panic!("{p:?}"),
+    };
+    // The file's vertices, scaled (1.5, 1, 0.8), by the geom's pos and euler (xyz, moving
+    // axes) in the body (pos, euler 0.1 about x) in the palm.
+    let euler = |a: f64, b: f64, c: f64| {
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), a)
+            * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), b)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), c)
+    };
+    let body = Isometry3::from_parts(Translation3::new(0.01, 0.0, 0.04), euler(0.1, 0.0, 0.0));
+    let geom = Isometry3::from_parts(Translation3::new(0.002, 0.001, 0.003), euler(0.0, 0.2, 0.3));
+    let file = [
+        [0.0, -0.01, 0.0],
+        [0.015, -0.01, 0.0],
+        [0.0, -0.01, 0.045],
+        [0.0, 0.01, 0.0],
+        [0.015, 0.01, 0.0],
+        [0.0, 0.01, 0.045],
+    ];
+    for v in file {
+        let expect = body * geom * Point3::new(1.5 * v[0], v[1], 0.8 * v[2]);
+        let nearest = verts
+            .iter()
+            .map(|p| (part.pose * p - expect).norm())
+            .fold(f64::INFINITY, f64::min);
+        // Mesh files hold single precision: a 5 cm part to 3e-9 m.
+        assert!(nearest < 4.0 * f64::from(f32::EPSILON) * 0.05, "{v:?}: {nearest}");
+    }
+    // From text, meshes need a directory.
+    let text = std::fs::read_to_string(data("mesh_hand.xml")).unwrap();
+    let e = hand_from_mjcf(&text, &UrdfOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("without a directory"), "{e}");
+    // A meshdir that climbs out of the file's directory is refused.
+    let climbing = text.replace("meshdir=\"meshes\"", "meshdir=\"../meshes\"");
+    let in_dir = UrdfOptions {
+        mesh_dir: Some(data("")),
+        ..Default::default()
+    };
+    let e = hand_from_mjcf(&climbing, &in_dir).unwrap_err();
+    assert!(e.to_string().contains("leaves the directory"), "{e}");
+}

@@ -19,7 +19,12 @@ class Hand:
     @staticmethod
     def paper() -> Hand: ...
     @staticmethod
-    def from_mjcf(path: str, palm: Optional[str] = None, palm_normal: Optional[Sequence[float]] = None) -> Hand: ...
+    def from_mjcf(
+        path: str,
+        palm: Optional[str] = None,
+        palm_normal: Optional[Sequence[float]] = None,
+        mesh_dir: Optional[str] = None,
+    ) -> Hand: ...
     @staticmethod
     def from_mjcf_text(
         text: str,
@@ -40,6 +45,9 @@ class Hand:
     def actuator_joint_names(self) -> List[List[str]]: ...
     @property
     def finger_joint_names(self) -> List[List[str]]: ...
+    def collision_parts(
+        self,
+    ) -> List[Tuple[Optional[int], Optional[int], str, List[List[float]], List[float], List[List[float]]]]: ...
     @property
     def joint_limits(self) -> List[List[Tuple[float, float]]]: ...
     @property

@@ -78,19 +78,23 @@ impl PyHand {
     /// A hand from MJCF (MuJoCo's format; docs/hands.md says what is read and what is
     /// refused). `palm` names the palm body (default: the body whose name is or ends with
     /// `palm`, else the first body), `palm_normal` is the palm's normal in its frame (default
-    /// `+z`).
+    /// `+z`), `mesh_dir` the directory included files and meshes must stay inside (default: the
+    /// file's own; give a parent for a `meshdir` that climbs, such as the Shadow's
+    /// `../stls/hand`).
     #[staticmethod]
-    #[pyo3(signature = (path, palm=None, palm_normal=None))]
+    #[pyo3(signature = (path, palm=None, palm_normal=None, mesh_dir=None))]
     fn from_mjcf(
         py: Python<'_>,
         path: PathBuf,
         palm: Option<String>,
         palm_normal: Option<[Real; 3]>,
+        mesh_dir: Option<PathBuf>,
     ) -> PyResult<Self> {
         guard(|| {
             let options = forceflow::urdf::UrdfOptions {
                 palm,
                 palm_normal: palm_normal.map(Vector3::from),
+                mesh_dir,
                 ..Default::default()
             };
             let h = py
@@ -253,6 +257,63 @@ impl PyHand {
     #[getter]
     fn tendon_names(&self) -> Vec<String> {
         self.hand().tendons().iter().map(|t| t.name().to_string()).collect()
+    }
+
+    /// The hand's collision geometry at zero joint angles, in the hand frame: one tuple
+    /// `(finger, link, kind, pose, size, vertices)` per part, `finger` and `link` `None` for the
+    /// palm's parts; `kind` is `"box"` (size: half extents), `"cylinder"` or `"capsule"`
+    /// (radius, half length, along the pose's z), `"sphere"` (radius), `"hull"` or `"mesh"`
+    /// (vertices in the part's frame), or `"capsule_link"` (a link's capsule: radius, and the
+    /// segment's two ends as `vertices`); `pose` is the part's 4x4 transform.
+    #[allow(clippy::type_complexity)]
+    fn collision_parts(&self) -> Vec<(Option<usize>, Option<usize>, String, [[Real; 4]; 4], Vec<Real>, Vec<[Real; 3]>)> {
+        use forceflow::kinematics::{LinkShape, Primitive};
+        let matrix = |iso: &Isometry3| {
+            let m = iso.to_homogeneous();
+            std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+        };
+        let pt = |p: &Point3| [p.x, p.y, p.z];
+        let part = |finger: Option<usize>, link: Option<usize>, p: &forceflow::kinematics::LinkPart| {
+            let (kind, size, vertices): (&str, Vec<Real>, Vec<[Real; 3]>) = match &p.primitive {
+                Primitive::Cuboid { half_extents: h } => ("box", vec![h.x, h.y, h.z], vec![]),
+                Primitive::Cylinder { radius, half_length } => ("cylinder", vec![*radius, *half_length], vec![]),
+                Primitive::Capsule { radius, half_length } => ("capsule", vec![*radius, *half_length], vec![]),
+                Primitive::Ball { radius } => ("sphere", vec![*radius], vec![]),
+                Primitive::ConvexHull { points } => ("hull", vec![], points.iter().map(pt).collect()),
+                Primitive::TriMesh { vertices, .. } => ("mesh", vec![], vertices.iter().map(pt).collect()),
+                _ => ("unknown", vec![], vec![]),
+            };
+            (finger, link, kind.to_string(), matrix(&p.pose), size, vertices)
+        };
+        let h = self.hand();
+        let mut out = Vec::new();
+        for (i, f) in h.fingers().iter().enumerate() {
+            let zero = vec![0.0; f.links()];
+            let pose = f.pose(&zero).ok();
+            for k in 0..f.links() {
+                match f.link_shape(k) {
+                    LinkShape::Solid(s) => out.extend(s.parts().iter().map(|p| part(Some(i), Some(k), p))),
+                    LinkShape::Capsule { radius } => {
+                        if let Some(pose) = &pose {
+                            let seg = pose.links[k];
+                            out.push((
+                                Some(i),
+                                Some(k),
+                                "capsule_link".into(),
+                                matrix(&Isometry3::identity()),
+                                vec![*radius],
+                                vec![pt(&seg.a), pt(&seg.b)],
+                            ));
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let Some(s) = h.palm_solid() {
+            out.extend(s.parts().iter().map(|p| part(None, None, p)));
+        }
+        out
     }
 
     /// Whether some actuator drives several joints (mimic joints).

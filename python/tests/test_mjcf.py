@@ -4,12 +4,13 @@ random angles, are MuJoCo's own (mj_kinematics' joint anchors and axes) to 1e-9.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import forceflow as ff
-from conftest import REPO
+from conftest import REPO, mujoco_collision_check
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -19,6 +20,7 @@ FILES = {
     "included.xml": [f"f{i}_j{k}" for i in range(3) for k in range(2)],
     "tendons.xml": ["a_j0", "a_j1", "b_j0", "b_j1"],
     "universal.xml": ["u_j3", "u_j2", "u_j1"],
+    "mesh_hand.xml": ["m_j0", "m_j1"],
 }
 
 
@@ -60,3 +62,27 @@ def test_from_mjcf_reads_the_paper_hand_as_its_urdf() -> None:
     np.testing.assert_allclose(pm.angles, pu.angles, rtol=0, atol=1e-12)
     with pytest.raises(ff.UrdfError):
         ff.Hand.from_mjcf(str(REPO / "examples/data/hands/paper_hand.urdf"))
+
+
+@pytest.mark.parametrize("name", sorted(FILES))
+def test_collision_geometry_matches_mujoco(name: str) -> None:
+    """Every collision geom of the hand where MuJoCo places it (mesh vertices included, after
+    MuJoCo's own recentring of meshes), in the palm's frame, to 1e-9."""
+    path = str(REPO / "tests/data/mjcf" / name)
+    hand = ff.Hand.from_mjcf(path)
+    n = mujoco_collision_check(hand, mujoco.MjModel.from_xml_path(path), "palm")
+    assert n >= 2
+
+
+def test_a_mesh_directory_that_climbs_needs_the_caller_s_leave(tmp_path: Path) -> None:
+    # The mesh hand with its meshes one level up: refused by default, read when the caller
+    # allows the parent directory (the Shadow's meshdir="../stls/hand" case).
+    text = (REPO / "tests/data/mjcf/mesh_hand.xml").read_text().replace('meshdir="meshes"', 'meshdir="../meshes"')
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes/wedge.obj").write_text((REPO / "tests/data/mjcf/meshes/wedge.obj").read_text())
+    (tmp_path / "hand").mkdir()
+    (tmp_path / "hand/mesh_hand.xml").write_text(text)
+    with pytest.raises(ff.UrdfError, match="leaves the directory"):
+        ff.Hand.from_mjcf(str(tmp_path / "hand/mesh_hand.xml"))
+    hand = ff.Hand.from_mjcf(str(tmp_path / "hand/mesh_hand.xml"), mesh_dir=str(tmp_path))
+    assert len(hand.finger_joint_names) == 1

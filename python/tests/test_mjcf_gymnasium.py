@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import forceflow as ff
-from conftest import REPO, tool
+from conftest import REPO, mujoco_collision_check, tool
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -72,6 +72,14 @@ def test_joints_match_mujoco_kinematics(rel: str) -> None:
             np.testing.assert_allclose(rot @ np.array(j["origin"]) + x0, data.xanchor[jid], rtol=0, atol=1e-9)
             axis = np.array(j["axis"]) / np.linalg.norm(j["axis"])
             np.testing.assert_allclose(rot @ axis, data.xaxis[jid], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("rel", [SHADOW, ADROIT])
+def test_collision_geometry_matches_mujoco(rel: str) -> None:
+    path = str(assets() / rel)
+    hand = ff.Hand.from_mjcf(path, palm_normal=NORMAL)
+    # Palm boxes, the link capsules and the thumb's tiny boxes: every collision geom of the hand.
+    assert mujoco_collision_check(hand, mujoco.MjModel.from_xml_path(path), PALM[rel]) >= 18
 
 
 def test_the_shadow_hand_s_actuators_and_tendons() -> None:

@@ -141,7 +141,7 @@ fn inner<'t>(text: &'t str, file: &str) -> Result<&'t str> {
 }
 
 /// `p` with `.` and `..` resolved lexically (a `..` at the top is kept).
-fn normalize(p: &Path) -> PathBuf {
+pub(super) fn normalize(p: &Path) -> PathBuf {
     let mut out = PathBuf::new();
     for c in p.components() {
         match c {

@@ -157,8 +157,14 @@ fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<UrdfHan
             return Err(bad(format!("<{name}> is not read yet")));
         }
     }
-    let mut m = Model::read(root)?;
+    let paths = MeshPaths {
+        main_dir: dir.or(options.mesh_dir.as_deref()).map(Path::to_path_buf),
+        root: files.root.clone(),
+        allow_outside: options.allow_outside_paths,
+    };
+    let mut m = Model::read(root, &paths)?;
     let mut opts = options.clone();
+    opts.mesh_dir = files.root.clone();
     let palm = m.palm(options.palm.as_deref())?;
     opts.palm = Some(palm.clone());
     let bands = m.apply_tendons(&palm)?;
@@ -269,6 +275,42 @@ struct Compiler {
     degrees: bool,
     eulerseq: Vec<char>,
     autolimits: bool,
+    /// Mesh assets by name: the URDF `<mesh>` geometry of each (its file under the directory
+    /// meshes may come from, and its scale), or why it is not read.
+    meshes: HashMap<String, std::result::Result<String, String>>,
+}
+
+/// Where mesh files resolve: the main file's directory (MuJoCo's `meshdir` is relative to it)
+/// and the directory they must stay inside.
+struct MeshPaths {
+    main_dir: Option<std::path::PathBuf>,
+    root: Option<std::path::PathBuf>,
+    allow_outside: bool,
+}
+
+impl MeshPaths {
+    /// `file` (relative to the main file's directory, through `meshdir`) as a path under the
+    /// root, or absolute when outside paths are allowed.
+    fn resolve(&self, file: &str) -> std::result::Result<String, String> {
+        let (Some(main), Some(root)) = (&self.main_dir, &self.root) else {
+            return Err(
+                "MJCF text without a directory cannot read mesh files (read the file, or give a mesh_dir)"
+                    .into(),
+            );
+        };
+        let abs = |p: &Path| {
+            std::path::absolute(p)
+                .map(|p| include::normalize(&p))
+                .map_err(|e| e.to_string())
+        };
+        let full = abs(&main.join(file))?;
+        let root = abs(root)?;
+        match full.strip_prefix(&root) {
+            Ok(rel) if !Path::new(file).is_absolute() => Ok(rel.to_string_lossy().into_owned()),
+            _ if self.allow_outside => Ok(full.to_string_lossy().into_owned()),
+            _ => Err("the path leaves the directory files may come from".into()),
+        }
+    }
 }
 
 struct Body {
@@ -302,7 +344,7 @@ struct Model {
 }
 
 impl Model {
-    fn read(root: roxmltree::Node<'_, '_>) -> Result<Model> {
+    fn read(root: roxmltree::Node<'_, '_>, paths: &MeshPaths) -> Result<Model> {
         let mut defaults = Defaults::default();
         for d in root.children().filter(|c| c.has_tag_name("default")) {
             Defaults::read(d, None, &mut defaults)?;
@@ -311,11 +353,56 @@ impl Model {
         // anywhere, before or after <worldbody>).
         let comps: Vec<_> = root.children().filter(|c| c.has_tag_name("compiler")).collect();
         let attr = |n: &str| comps.iter().rev().find_map(|c| c.attribute(n));
-        let compiler = Compiler {
+        let mut compiler = Compiler {
             degrees: attr("angle").is_none_or(|a| a == "degree"),
             eulerseq: attr("eulerseq").unwrap_or("xyz").chars().collect(),
             autolimits: attr("autolimits").is_none_or(|a| a == "true"),
+            meshes: HashMap::new(),
         };
+        let meshdir = attr("meshdir").or_else(|| attr("assetdir"));
+        for m in root
+            .children()
+            .filter(|c| c.has_tag_name("asset"))
+            .flat_map(|a| a.children())
+            .filter(|c| c.has_tag_name("mesh"))
+        {
+            let el = El {
+                node: m,
+                class: m.attribute("class").unwrap_or("main").into(),
+                defaults: &defaults,
+            };
+            let file = el.get("file");
+            let Some(name) = m.attribute("name").map(str::to_string).or_else(|| {
+                file.as_deref()
+                    .and_then(|f| Path::new(f).file_stem())
+                    .map(|s| s.to_string_lossy().into_owned())
+            }) else {
+                continue;
+            };
+            let geometry = match file {
+                None => Err(format!("mesh {name:?}: inline vertex data is not read")),
+                Some(f) => {
+                    let joined = match meshdir {
+                        Some(d) if !Path::new(&f).is_absolute() => Path::new(d).join(&f),
+                        _ => std::path::PathBuf::from(&f),
+                    };
+                    let scale = el.fixed::<3>("scale")?.unwrap_or([1.0; 3]);
+                    paths
+                        .resolve(&joined.to_string_lossy())
+                        .map(|rel| {
+                            format!(
+                                "<mesh filename=\"{}\" scale=\"{:e} {:e} {:e}\"/>",
+                                esc(&rel),
+                                scale[0],
+                                scale[1],
+                                scale[2]
+                            )
+                        })
+                        .map_err(|why| format!("mesh {name:?} ({f}): {why}"))
+                }
+            };
+            compiler.meshes.insert(name, geometry);
+        }
         if compiler.eulerseq.len() != 3 || !compiler.eulerseq.iter().all(|c| "xyzXYZ".contains(*c)) {
             return Err(bad(format!(
                 "<compiler eulerseq> {:?}: three of x, y, z, X, Y, Z",
@@ -825,6 +912,19 @@ fn geom(el: &El<'_, '_>, c: &Compiler) -> Result<Option<(Isometry3, String)>> {
                 placement(el, c)?,
                 format!("<box size=\"{:e} {:e} {:e}\"/>", 2.0 * x, 2.0 * y, 2.0 * z),
             )))
+        }
+        ("mesh", _) => {
+            let Some(mesh) = el.get("mesh") else {
+                return Err(bad(format!("{}: a mesh geom names no mesh", el.what())));
+            };
+            match c.meshes.get(&mesh) {
+                Some(Ok(geometry)) => Ok(Some((placement(el, c)?, geometry.clone()))),
+                Some(Err(why)) => Err(bad(format!("{}: {why}", el.what()))),
+                None => Err(bad(format!(
+                    "{}: no <mesh name=\"{mesh}\"> in <asset>",
+                    el.what()
+                ))),
+            }
         }
         (other, _) => Err(bad(format!("{}: geom type {other:?} is not read yet", el.what()))),
     }
