@@ -64,7 +64,7 @@ def test_from_mjcf_reads_the_paper_hand_as_its_urdf() -> None:
         ff.Hand.from_mjcf(str(REPO / "examples/data/hands/paper_hand.urdf"))
 
 
-@pytest.mark.parametrize("name", sorted(FILES))
+@pytest.mark.parametrize("name", sorted(FILES) + ["bh8_class.xml"])
 def test_collision_geometry_matches_mujoco(name: str) -> None:
     """Every collision geom of the hand where MuJoCo places it (mesh vertices included, after
     MuJoCo's own recentring of meshes), in the palm's frame, to 1e-9."""

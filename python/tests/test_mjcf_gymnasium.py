@@ -113,7 +113,9 @@ def test_from_mujoco_reads_the_compiled_model_as_the_file(rel: str) -> None:
             np.testing.assert_allclose(ja["axis"], jb["axis"], rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["paper_hand.xml", "included.xml", "tendons.xml", "universal.xml"])
+@pytest.mark.parametrize(
+    "name", ["paper_hand.xml", "included.xml", "tendons.xml", "universal.xml", "mesh_hand.xml", "bh8_class.xml"]
+)
 def test_from_mujoco_equals_from_mjcf_on_the_test_files(name: str) -> None:
     path = str(REPO / "tests/data/mjcf" / name)
     a = ff.Hand.from_mjcf(path, palm_normal=(0, 0, -1))
