@@ -1,7 +1,8 @@
 //! Real hands: a posture from joint angles plus Phi's twelve extremes. The Allegro-class hand
 //! (16 joints, box links, sphere fingertips) on a 4k-triangle mesh and on an analytic sphere,
 //! and the paper hand's capsule links on its sphere; the same hand with 30k-triangle STL links:
-//! its load, and a posture + Phi + Theorem 1 on three axes.
+//! its load, and a posture + Phi + Theorem 1 on three axes; a 24-joint capsule hand written in
+//! MJCF and in URDF: each load, and the same posture + Phi on both.
 //!
 //! `cargo bench --bench hands`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -186,5 +187,93 @@ fn stl_hand(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-criterion_group!(benches, bench, stl_hand);
+/// A hand of six fingers of four hinges about +y (links 0.04 m, `fromto` capsules of 0.008 m)
+/// around the palm, in MJCF (classes) and as its URDF twin.
+fn capsule_hand_24() -> (String, String) {
+    let mut mjcf = String::from(
+        "<mujoco><compiler angle=\"radian\"/><default><joint axis=\"0 1 0\" range=\"-0.5 1.6\"/>\
+         <geom type=\"capsule\" size=\"0.008\"/></default><worldbody><body name=\"palm\">\n",
+    );
+    let mut urdf = String::from("<robot name=\"h24\"><link name=\"palm\"/>\n");
+    let mut actuators = String::from("<actuator>");
+    for i in 0..6 {
+        let a = i as Real * std::f64::consts::PI / 3.0;
+        let (x, y) = (0.05 * a.cos(), 0.05 * a.sin());
+        let mut parent = "palm".to_string();
+        for k in 0..4 {
+            let name = format!("f{i}_l{k}");
+            let (pos, yaw) = if k == 0 {
+                (format!("{x} {y} 0"), a)
+            } else {
+                ("0 0 0.04".to_string(), 0.0)
+            };
+            mjcf.push_str(&format!(
+                "<body name=\"{name}\" pos=\"{pos}\" euler=\"0 0 {yaw}\"><joint name=\"f{i}_j{k}\"/><geom fromto=\"0 0 0 0 0 0.04\"/>"
+            ));
+            urdf.push_str(&format!(
+                "<link name=\"{name}\"><collision><origin xyz=\"0 0 0.02\"/><geometry><capsule radius=\"0.008\" length=\"0.04\"/></geometry></collision></link>\
+                 <joint name=\"f{i}_j{k}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{name}\"/>\
+                 <origin xyz=\"{pos}\" rpy=\"0 0 {yaw}\"/><axis xyz=\"0 1 0\"/><limit lower=\"-0.5\" upper=\"1.6\" effort=\"1\" velocity=\"1\"/></joint>\n"
+            ));
+            actuators.push_str(&format!("<motor joint=\"f{i}_j{k}\"/>"));
+            parent = name;
+        }
+        mjcf.push_str(&format!("<site name=\"f{i}_tip\" pos=\"0 0 0.04\"/>"));
+        mjcf.push_str(&"</body>".repeat(4));
+        urdf.push_str(&format!(
+            "<link name=\"f{i}_tip\"/><joint name=\"f{i}_tipj\" type=\"fixed\"><parent link=\"{parent}\"/><child link=\"f{i}_tip\"/><origin xyz=\"0 0 0.04\"/></joint>\n"
+        ));
+    }
+    mjcf.push_str("</body></worldbody>");
+    mjcf.push_str(&actuators);
+    mjcf.push_str("</actuator></mujoco>\n");
+    urdf.push_str("</robot>\n");
+    (mjcf, urdf)
+}
+
+/// The 24-joint capsule hand: loading it from MJCF and from URDF, and one posture + Phi of
+/// each (the same hand: the same time).
+fn mjcf_hand(c: &mut Criterion) {
+    let (mjcf, urdf) = capsule_hand_24();
+    let options = UrdfOptions::default();
+    let mut g = c.benchmark_group("capsule_hand_24");
+    g.bench_function("load_mjcf", |b| {
+        b.iter(|| forceflow::mjcf::hand_from_mjcf(black_box(&mjcf), &options).expect("generated hand"))
+    });
+    g.bench_function("load_urdf", |b| {
+        b.iter(|| forceflow::urdf::hand_from_urdf(black_box(&urdf), &options).expect("generated hand"))
+    });
+    let hm = forceflow::mjcf::hand_from_mjcf(&mjcf, &options)
+        .expect("generated hand")
+        .hand;
+    let hu = forceflow::urdf::hand_from_urdf(&urdf, &options)
+        .expect("generated hand")
+        .hand;
+    assert_eq!(hm.fingers().len(), 6);
+    let angles: Vec<Vec<Real>> = vec![vec![-0.45, -0.45, -0.45, -0.45]; 6];
+    let torques: Vec<Vec<Real>> = vec![vec![0.2, 0.1, 0.05, 0.02]; 6];
+    let friction = FrictionModel::inscribed(0.5, 8).expect("valid");
+    let sphere = Object::try_new(
+        Shape::sphere(0.03).expect("valid"),
+        Isometry3::translation(0.0, 0.0, 0.06),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .expect("valid");
+    let mut phi = Phi::new(&GraspState::from_posture(
+        posture_at(&hm, &sphere, &angles, &ContactOptions::default()).expect("a posture"),
+        &torques,
+        friction,
+        sphere.weight(),
+        sphere.center_of_gravity(),
+    ))
+    .expect("valid");
+    for (name, hand) in [("posture_phi_mjcf", &hm), ("posture_phi_urdf", &hu)] {
+        g.bench_function(name, |b| {
+            b.iter(|| posture_and_extremes(&mut phi, black_box(hand), &sphere, &angles, &torques, friction))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, stl_hand, mjcf_hand);
 criterion_main!(benches);

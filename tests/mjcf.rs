@@ -409,20 +409,27 @@ fn the_bh8_class_hand_in_mjcf_is_its_urdf_twin() {
     use forceflow::kinematics::LinkShape;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let m = hand_from_mjcf_file(data("bh8_class.xml"), &UrdfOptions::default()).unwrap();
-    let u = hand_from_urdf_file(root.join("examples/data/hands/bh8_class.urdf"), &UrdfOptions::default()).unwrap();
+    let u = hand_from_urdf_file(
+        root.join("examples/data/hands/bh8_class.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
     assert_eq!(m.fingers, u.fingers);
     assert_eq!(m.actuators, u.actuators);
     assert_eq!(m.hand.actuators(), u.hand.actuators());
     // The URDF reader's hand frame is the root link's (the base), the MJCF reader's the palm
     // body's, 0.0252 m above it: the twin is the URDF hand moved down by that.
     let mut u = u;
-    u.hand = u.hand.transformed(&forceflow::math::Isometry3::translation(0.0, 0.0, -0.0252));
+    u.hand = u
+        .hand
+        .transformed(&forceflow::math::Isometry3::translation(0.0, 0.0, -0.0252));
     assert!((m.hand.palm_point() - u.hand.palm_point()).norm() < 1e-15);
     assert_eq!(m.hand.palm_normal(), u.hand.palm_normal());
     // Frames agree to rounding (the rpy and the euler angles compose through different paths).
     let near = |a: &forceflow::math::Isometry3, b: &forceflow::math::Isometry3| {
         (a.translation.vector - b.translation.vector).norm() < 1e-15
-            && (a.rotation.to_rotation_matrix().matrix() - b.rotation.to_rotation_matrix().matrix()).norm() < 1e-15
+            && (a.rotation.to_rotation_matrix().matrix() - b.rotation.to_rotation_matrix().matrix()).norm()
+                < 1e-15
     };
     let parts = |s: &LinkShape| match s {
         LinkShape::Solid(s) => s.parts().to_vec(),
@@ -431,7 +438,12 @@ fn the_bh8_class_hand_in_mjcf_is_its_urdf_twin() {
     for (a, b) in m.hand.fingers().iter().zip(u.hand.fingers()) {
         assert_eq!(a.limits(), b.limits());
         for (ja, jb) in a.joints().iter().zip(b.joints()) {
-            assert!((ja.origin() - jb.origin()).norm() < 1e-15, "{:?} vs {:?}", ja.origin(), jb.origin());
+            assert!(
+                (ja.origin() - jb.origin()).norm() < 1e-15,
+                "{:?} vs {:?}",
+                ja.origin(),
+                jb.origin()
+            );
             assert!((ja.axis().into_inner() - jb.axis().into_inner()).norm() < 1e-15);
         }
         assert!((a.tip() - b.tip()).norm() < 1e-15);
@@ -445,7 +457,10 @@ fn the_bh8_class_hand_in_mjcf_is_its_urdf_twin() {
         }
     }
     // The palm: the base cylinder and the third finger's fixed knuckle, in both.
-    let (pa, pb) = (m.hand.palm_solid().unwrap().parts(), u.hand.palm_solid().unwrap().parts());
+    let (pa, pb) = (
+        m.hand.palm_solid().unwrap().parts(),
+        u.hand.palm_solid().unwrap().parts(),
+    );
     assert_eq!(pa.len(), 2);
     assert_eq!(pa.len(), pb.len());
     for (x, y) in pa.iter().zip(pb) {
@@ -489,11 +504,18 @@ fn the_bh8_class_hand_in_mjcf_is_its_urdf_twin() {
         Phi::new(&state(&hm, pm)).unwrap().extremes(),
         Phi::new(&state(&hu, pu)).unwrap().extremes(),
     );
-    assert_eq!(std::mem::discriminant(&a), std::mem::discriminant(&b), "{a:?} vs {b:?}");
+    assert_eq!(
+        std::mem::discriminant(&a),
+        std::mem::discriminant(&b),
+        "{a:?} vs {b:?}"
+    );
     assert!(matches!(a, forceflow::wrench::PhiOutcome::Bounded(_)), "{a:?}");
     if let (forceflow::wrench::PhiOutcome::Bounded(a), forceflow::wrench::PhiOutcome::Bounded(b)) = (&a, &b) {
         for k in 0..6 {
-            for (x, y) in [(a.min[k].finite(), b.min[k].finite()), (a.max[k].finite(), b.max[k].finite())] {
+            for (x, y) in [
+                (a.min[k].finite(), b.min[k].finite()),
+                (a.max[k].finite(), b.max[k].finite()),
+            ] {
                 let (x, y) = (x.unwrap(), y.unwrap());
                 assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "axis {k}: {x} vs {y}");
             }

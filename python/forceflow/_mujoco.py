@@ -3,13 +3,16 @@ reader: bodies, hinge and other joints, geoms, sites, joint equalities, fixed te
 actuators, from the model's arrays (so any file MuJoCo compiles, edited with `MjSpec` or not).
 
 Everything is written in radians, with explicit `limited` flags, in the compiled frames
-(`body_pos`/`body_quat` relative to the parent, joints and geoms in their body). Mesh geoms are
-written as `type="mesh"` (the reader refuses them as it does for a file); visual geoms keep
+(`body_pos`/`body_quat` relative to the parent, joints and geoms in their body). A mesh geom's
+compiled vertices (MuJoCo's, recentred and scaled) are written to an OBJ file in a temporary
+directory, at the geom's compiled pose, so the mesh sits where MuJoCo has it; visual geoms keep
 their `contype`/`conaffinity`, so the reader drops them as it does for a file."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, List
+import os
+import tempfile
+from typing import Any, Dict, List, Optional, Sequence
 from xml.sax.saxutils import quoteattr
 
 # mjtJoint, mjtGeom, mjtEq, mjtWrap, mjtTrn (MuJoCo's enums, stable since 2.x).
@@ -29,9 +32,34 @@ def _name(model: Any, kind: str, i: int, fallback: str) -> str:
     return n if n else fallback
 
 
-def to_mjcf(model: Any) -> str:
-    """MJCF text of `model` (a compiled `mujoco.MjModel`)."""
+def from_mujoco(model: Any, palm: Optional[str], palm_normal: Optional[Sequence[float]]) -> Any:
+    """`Hand.from_mujoco`: the model as MJCF text, its meshes as OBJ files beside it."""
+    from ._forceflow import Hand
+
+    with tempfile.TemporaryDirectory(prefix="forceflow-mujoco-") as d:
+        text = to_mjcf(model, d)
+        return Hand.from_mjcf_text(text, directory=d, palm=palm, palm_normal=palm_normal, name="mujoco")
+
+
+def _write_mesh(model: Any, m: int, path: str) -> None:
+    va, vn = int(model.mesh_vertadr[m]), int(model.mesh_vertnum[m])
+    fa, fn = int(model.mesh_faceadr[m]), int(model.mesh_facenum[m])
+    with open(path, "w") as f:
+        for v in model.mesh_vert[va : va + vn]:
+            f.write(f"v {float(v[0])!r} {float(v[1])!r} {float(v[2])!r}\n")
+        for t in model.mesh_face[fa : fa + fn]:
+            f.write(f"f {int(t[0]) + 1} {int(t[1]) + 1} {int(t[2]) + 1}\n")
+
+
+def to_mjcf(model: Any, mesh_dir: str) -> str:
+    """MJCF text of `model` (a compiled `mujoco.MjModel`), its meshes written to `mesh_dir`."""
     out: List[str] = ['<mujoco model="compiled">', '  <compiler angle="radian" autolimits="false"/>']
+    if model.nmesh:
+        out.append("  <asset>")
+        for m in range(model.nmesh):
+            _write_mesh(model, m, os.path.join(mesh_dir, f"mesh{m}.obj"))
+            out.append(f'    <mesh name="mesh{m}" file="mesh{m}.obj"/>')
+        out.append("  </asset>")
     children: Dict[int, List[int]] = {}
     for b in range(1, model.nbody):
         children.setdefault(int(model.body_parentid[b]), []).append(b)
@@ -61,7 +89,7 @@ def to_mjcf(model: Any) -> str:
             n = {"sphere": 1, "capsule": 2, "cylinder": 2}.get(kind, 3)
             extra = ""
             if kind == "mesh":
-                extra = f" mesh={quoteattr(_name(model, 'mesh', int(model.geom_dataid[g]), 'mesh'))}"
+                extra = f' mesh="mesh{int(model.geom_dataid[g])}"'
             out.append(
                 f"{pad}  <geom name={quoteattr(_name(model, 'geom', g, f'geom{g}'))} type=\"{kind}\" "
                 f"size=\"{_v(size[:n])}\" pos=\"{_v(model.geom_pos[g])}\" "

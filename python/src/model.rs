@@ -153,11 +153,14 @@ impl PyHand {
         palm: Option<String>,
         palm_normal: Option<[Real; 3]>,
     ) -> PyResult<Self> {
-        let text: String = py
+        let h = py
             .import("forceflow._mujoco")?
-            .call_method1("to_mjcf", (model,))?
-            .extract()?;
-        Self::from_mjcf_text(py, text, None, palm, palm_normal, Some("mujoco".into()))
+            .call_method1("from_mujoco", (model, palm, palm_normal))?;
+        let h = h.cast::<Self>()?.get();
+        Ok(Self {
+            urdf: Arc::clone(&h.urdf),
+            name: h.name.clone(),
+        })
     }
 
     /// The paper's hand: three fingers of two joints each (links 0.40 and 0.30 m, radius
