@@ -250,11 +250,12 @@ fn mjcf_hand(c: &mut Criterion) {
         .expect("generated hand")
         .hand;
     assert_eq!(hm.fingers().len(), 6);
-    let angles: Vec<Vec<Real>> = vec![vec![-0.45, -0.45, -0.45, -0.45]; 6];
+    // Each finger curled by 0.2 rad per joint: its links come within 0.0226 m of the sphere's centre.
+    let angles: Vec<Vec<Real>> = vec![vec![-0.2; 4]; 6];
     let torques: Vec<Vec<Real>> = vec![vec![0.2, 0.1, 0.05, 0.02]; 6];
     let friction = FrictionModel::inscribed(0.5, 8).expect("valid");
     let sphere = Object::try_new(
-        Shape::sphere(0.03).expect("valid"),
+        Shape::sphere(0.022_634_7).expect("valid"),
         Isometry3::translation(0.0, 0.0, 0.06),
         Vector3::new(0.0, 0.0, -1.0),
     )
