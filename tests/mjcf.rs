@@ -522,3 +522,32 @@ fn the_bh8_class_hand_in_mjcf_is_its_urdf_twin() {
         }
     }
 }
+
+#[test]
+fn frames_place_what_they_hold() {
+    let whole = hand_from_mjcf_file(data("paper_hand.xml"), &UrdfOptions::default()).unwrap();
+    let framed = hand_from_mjcf_file(data("frames.xml"), &UrdfOptions::default()).unwrap();
+    assert_eq!(framed.fingers, whole.fingers);
+    assert_eq!(framed.actuators, whole.actuators);
+    for (a, b) in framed.hand.fingers().iter().zip(whole.hand.fingers()) {
+        assert_eq!(a.limits(), b.limits());
+        for (ja, jb) in a.joints().iter().zip(b.joints()) {
+            // Two half turns about z: the identity to rounding.
+            assert!(
+                (ja.origin() - jb.origin()).norm() < 1e-15,
+                "{:?} {:?}",
+                ja.origin(),
+                jb.origin()
+            );
+            assert!((ja.axis().into_inner() - jb.axis().into_inner()).norm() < 1e-15);
+        }
+        assert!((a.tip() - b.tip()).norm() < 1e-15);
+    }
+    // A joint inside a frame is refused, as MuJoCo refuses it.
+    let text = std::fs::read_to_string(data("frames.xml")).unwrap().replace(
+        "<joint name=\"f0_j0\" axis=\"0 1 0\"/>",
+        "<frame><joint name=\"f0_j0\" axis=\"0 1 0\"/></frame>",
+    );
+    let e = hand_from_mjcf(&text, &UrdfOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("inside a <frame>"), "{e}");
+}

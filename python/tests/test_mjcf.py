@@ -21,6 +21,8 @@ FILES = {
     "tendons.xml": ["a_j0", "a_j1", "b_j0", "b_j1"],
     "universal.xml": ["u_j3", "u_j2", "u_j1"],
     "mesh_hand.xml": ["m_j0", "m_j1"],
+    "frames.xml": [f"f{i}_j{k}" for i in range(3) for k in range(2)],
+    "bh8_class.xml": ["j11", "j12", "j13", "j21", "j22", "j23", "j32", "j33"],
 }
 
 
@@ -36,10 +38,19 @@ def test_joints_match_mujoco_kinematics(name: str) -> None:
     assert names == FILES[name]
     # Angles within each joint's range as forceflow reads it (a one-joint tendon narrows it).
     limits = {n: lim for f, fl in zip(hand.finger_joint_names, hand.joint_limits) for n, lim in zip(f, fl)}
+    # Joint couplings (<equality><joint>): the follower at c0 + c1 q_leader, in MuJoCo too.
+    follows = {
+        model.joint(int(model.eq_obj1id[e])).name: (model.joint(int(model.eq_obj2id[e])).name, *model.eq_data[e][:2])
+        for e in range(model.neq)
+        if int(model.eq_type[e]) == 2
+    }
     for _ in range(5):
-        q = {n: float(rng.uniform(max(-0.7, limits[n][0]), min(1.4, limits[n][1]))) for n in names}
+        q = {n: float(rng.uniform(max(-0.7, limits[n][0]), min(1.4, limits[n][1]))) for n in names if n not in follows}
+        full = dict(q)
+        for n, (lead, c0, c1) in follows.items():
+            full[n] = float(c0 + c1 * q[lead])
         data.qpos[:] = model.qpos0
-        for n, v in q.items():
+        for n, v in full.items():
             data.qpos[model.joint(n).qposadr[0]] = v
         mujoco.mj_kinematics(model, data)
         post = ff.posture_at(hand, far, q)
@@ -64,7 +75,7 @@ def test_from_mjcf_reads_the_paper_hand_as_its_urdf() -> None:
         ff.Hand.from_mjcf(str(REPO / "examples/data/hands/paper_hand.urdf"))
 
 
-@pytest.mark.parametrize("name", sorted(FILES) + ["bh8_class.xml"])
+@pytest.mark.parametrize("name", sorted(FILES))
 def test_collision_geometry_matches_mujoco(name: str) -> None:
     """Every collision geom of the hand where MuJoCo places it (mesh vertices included, after
     MuJoCo's own recentring of meshes), in the palm's frame, to 1e-9."""

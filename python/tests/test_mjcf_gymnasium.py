@@ -114,7 +114,7 @@ def test_from_mujoco_reads_the_compiled_model_as_the_file(rel: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["paper_hand.xml", "included.xml", "tendons.xml", "universal.xml", "mesh_hand.xml", "bh8_class.xml"]
+    "name", ["paper_hand.xml", "included.xml", "tendons.xml", "universal.xml", "mesh_hand.xml", "bh8_class.xml", "frames.xml"]
 )
 def test_from_mujoco_equals_from_mjcf_on_the_test_files(name: str) -> None:
     path = str(REPO / "tests/data/mjcf" / name)

@@ -153,7 +153,7 @@ fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<UrdfHan
     let root = doc.root_element();
     for n in root.descendants().filter(|n| n.is_element()) {
         let name = n.tag_name().name();
-        if matches!(name, "frame" | "replicate" | "attach") {
+        if matches!(name, "replicate" | "attach") {
             return Err(bad(format!("<{name}> is not read yet")));
         }
     }
@@ -499,7 +499,6 @@ impl Model {
             .map_or_else(|| format!("body{}", self.bodies.len()), str::to_string);
         let pose = placement(&el, c)?;
         let child_class = node.attribute("childclass").unwrap_or(inherited).to_string();
-        let class_of = |n: roxmltree::Node<'_, '_>| n.attribute("class").unwrap_or(&child_class).to_string();
         let mut joint = None;
         let mut refused = None;
         let mut geoms = Vec::new();
@@ -515,12 +514,22 @@ impl Model {
             children: Vec::new(),
         });
         let mut children = Vec::new();
-        for ch in node.children().filter(|n| n.is_element()) {
+        // The body's elements in document order, those inside <frame>s too, each with the
+        // frames' placement and the class scope the innermost frame's childclass sets.
+        let mut items = Vec::new();
+        framed_items(node, Isometry3::identity(), &child_class, 0, d, c, &mut items)?;
+        for (ch, at, class, framed) in items {
             let el = El {
                 node: ch,
-                class: class_of(ch),
+                class,
                 defaults: d,
             };
+            if framed && matches!(ch.tag_name().name(), "joint" | "freejoint") {
+                return Err(bad(format!(
+                    "{}: a joint inside a <frame> (MuJoCo refuses it too)",
+                    el.what()
+                )));
+            }
             match ch.tag_name().name() {
                 "joint" | "freejoint" => {
                     let kind = if ch.has_tag_name("freejoint") {
@@ -573,7 +582,7 @@ impl Model {
                     });
                 }
                 "geom" => match geom(&el, c) {
-                    Ok(Some(g)) => geoms.push(g),
+                    Ok(Some((pose, g))) => geoms.push((at * pose, g)),
                     Ok(None) => {}
                     // Refused only if the body is the hand's (a forearm's mesh is not).
                     Err(Error::Mjcf { message }) => {
@@ -583,15 +592,16 @@ impl Model {
                 },
                 "site" => {
                     if let Some(n) = ch.attribute("name").filter(|n| n.contains("tip")) {
-                        tips.push((n.to_string(), placement(&el, c)?));
+                        tips.push((n.to_string(), at * placement(&el, c)?));
                     }
                 }
-                "body" => children.push(ch),
+                "body" => children.push((ch, at, el.class.clone())),
                 _ => {}
             }
         }
-        for ch in children {
-            let j = self.body(ch, &child_class, d, c)?;
+        for (ch, at, scope) in children {
+            let j = self.body(ch, &scope, d, c)?;
+            self.bodies[j].pose = at * self.bodies[j].pose;
             self.bodies[k].children.push(j);
         }
         let b = &mut self.bodies[k];
@@ -759,6 +769,41 @@ impl Model {
         s.push_str("</robot>\n");
         Ok(s)
     }
+}
+
+/// One element of a body: the node, the placement of the frames around it, its class, and
+/// whether it sits inside a frame.
+type Item<'a, 'i> = (roxmltree::Node<'a, 'i>, Isometry3, String, bool);
+
+/// The elements of `n` (a body or a frame inside one) into `out`, in document order, frames
+/// opened: their placement composed into `at`, their `childclass` the scope inside.
+fn framed_items<'a, 'i>(
+    n: roxmltree::Node<'a, 'i>,
+    at: Isometry3,
+    scope: &str,
+    depth: usize,
+    d: &Defaults,
+    c: &Compiler,
+    out: &mut Vec<Item<'a, 'i>>,
+) -> Result<()> {
+    for ch in n.children().filter(|n| n.is_element()) {
+        if ch.has_tag_name("frame") {
+            if depth >= crate::limits::MAX_URDF_DEPTH {
+                return Err(bad("<frame>s nested too deep".into()));
+            }
+            let el = El {
+                node: ch,
+                class: scope.to_string(),
+                defaults: d,
+            };
+            let inner = ch.attribute("childclass").unwrap_or(scope);
+            framed_items(ch, at * placement(&el, c)?, inner, depth + 1, d, c, out)?;
+        } else {
+            let class = ch.attribute("class").unwrap_or(scope).to_string();
+            out.push((ch, at, class, depth > 0));
+        }
+    }
+    Ok(())
 }
 
 /// A body's joint position (zero without a joint).
