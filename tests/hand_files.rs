@@ -6,7 +6,7 @@ use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Shape};
 use forceflow::grasp::GraspState;
 use forceflow::kinematics::{LinkShape, Primitive};
 use forceflow::math::{Point3, Real, Vector3};
-use forceflow::urdf::{hand_from_urdf, hand_from_urdf_file, UrdfHand, UrdfOptions};
+use forceflow::urdf::{hand_from_urdf, hand_from_urdf_file, NamedHand, UrdfOptions};
 use forceflow::wrench::{Phi, PhiOutcome};
 use forceflow::{paper, Error, UrdfReason};
 
@@ -16,7 +16,7 @@ fn test_data(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-fn load_with(name: &str, options: &UrdfOptions) -> UrdfHand {
+fn load_with(name: &str, options: &UrdfOptions) -> NamedHand {
     hand_from_urdf_file(test_data(name), options).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
@@ -27,7 +27,7 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
     d
 }
 
-fn urdf_reason(r: forceflow::Result<UrdfHand>) -> UrdfReason {
+fn urdf_reason(r: forceflow::Result<NamedHand>) -> UrdfReason {
     match r {
         Err(Error::Urdf { reason }) => reason,
         r => panic!("{r:?}"),
@@ -209,7 +209,7 @@ fn capsules_written_as_cylinder_and_spheres_are_the_capsule_preset() {
 }
 
 /// The vertices of the single mesh link of a one-finger hand, in the hand frame.
-fn mesh_vertices(h: &UrdfHand) -> Vec<Point3> {
+fn mesh_vertices(h: &NamedHand) -> Vec<Point3> {
     match h.hand.fingers()[0].link_shape(0) {
         LinkShape::Solid(s) => match &s.parts()[0].primitive {
             Primitive::TriMesh { vertices, .. } => vertices.iter().map(|v| s.parts()[0].pose * v).collect(),

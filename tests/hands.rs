@@ -18,7 +18,7 @@ fn data(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-fn load(name: &str) -> forceflow::urdf::UrdfHand {
+fn load(name: &str) -> forceflow::urdf::NamedHand {
     hand_from_urdf_file(data(name), &UrdfOptions::default()).unwrap()
 }
 
@@ -537,7 +537,7 @@ fn bad_urdf_gives_typed_errors() {
         mesh_dir: Some(dir.clone()),
         ..Default::default()
     };
-    let reason = |r: forceflow::Result<forceflow::urdf::UrdfHand>| match r {
+    let reason = |r: forceflow::Result<forceflow::urdf::NamedHand>| match r {
         Err(Error::Mesh { reason, .. }) => reason,
         r => panic!("{r:?}"),
     };

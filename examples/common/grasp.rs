@@ -8,7 +8,7 @@ use forceflow::grasp::{GraspState, TorqueTolerance};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3};
 use forceflow::snapshot::Snapshot;
-use forceflow::urdf::{UrdfHand, UrdfOptions};
+use forceflow::urdf::{NamedHand, UrdfOptions};
 
 /// The flags `grasp` takes: with a value, and switches.
 const VALUED: [&str; 18] = [
@@ -89,7 +89,7 @@ pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Re
 
 /// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s, its joint-limit
 /// reactions off under `--no-limit-reactions`.
-pub fn load_hand(args: &[String]) -> Result<UrdfHand, String> {
+pub fn load_hand(args: &[String]) -> Result<NamedHand, String> {
     let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
     let palm_normal = flag(args, "--palm-normal")
         .map(|s| parse_point(s).map(|p| p.coords))
@@ -219,7 +219,7 @@ pub fn parse_shape(s: &str) -> Result<Shape, String> {
 }
 
 /// The hand's structure as JSON: fingers with their joints, actuators in command order.
-pub fn hand_listing(h: &UrdfHand) -> serde_json::Value {
+pub fn hand_listing(h: &NamedHand) -> serde_json::Value {
     let acts = h.hand.actuators();
     serde_json::json!({
         "fingers": h.fingers.iter().map(|f| serde_json::json!({"leaf": f.leaf, "joints": f.joints})).collect::<Vec<_>>(),
@@ -361,7 +361,7 @@ pub fn parse_torque_tolerance(args: &[String], n: usize) -> Result<Option<Torque
 
 /// The hand with the actuators of `--hold` (names, joint names or indices) held at their
 /// given angles `q` (one per actuator).
-pub fn hold_at(h: &UrdfHand, names: &str, q: &[Real]) -> Result<Hand, String> {
+pub fn hold_at(h: &NamedHand, names: &str, q: &[Real]) -> Result<Hand, String> {
     let mut hand = h.hand.clone();
     let mut seen = Vec::new();
     for name in names.split(',').map(str::trim) {
@@ -393,7 +393,7 @@ pub fn hold_at(h: &UrdfHand, names: &str, q: &[Real]) -> Result<Hand, String> {
 
 /// The posture's joint angles, so that a planner or a simulator can rebuild it: per actuator
 /// in command order (with the actuators' names), and every movable joint by its URDF name.
-fn posture_json(h: &UrdfHand, angles: &[Vec<Real>]) -> Result<serde_json::Value, String> {
+fn posture_json(h: &NamedHand, angles: &[Vec<Real>]) -> Result<serde_json::Value, String> {
     let by_actuator = h.hand.actuator_angles(angles).map_err(|e| e.to_string())?;
     let mut by_name = serde_json::Map::new();
     for (a, names) in h.hand.actuators().iter().zip(&h.actuators) {
@@ -410,7 +410,7 @@ fn posture_json(h: &UrdfHand, angles: &[Vec<Real>]) -> Result<serde_json::Value,
 }
 
 /// The actuator angles of a joint-state file (`{"name": angle}`).
-fn joint_state(h: &UrdfHand, file: &str) -> Result<Vec<Real>, String> {
+fn joint_state(h: &NamedHand, file: &str) -> Result<Vec<Real>, String> {
     let size = std::fs::metadata(file)
         .map_err(|e| format!("--joint-state {file:?}: {e}"))?
         .len();

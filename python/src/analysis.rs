@@ -9,7 +9,7 @@ use forceflow::grasp::{Command, GraspState, Posture};
 use forceflow::math::{Real, UnitVector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
-use forceflow::urdf::UrdfHand;
+use forceflow::urdf::NamedHand;
 use forceflow::wrench::{LpWorkspace, Method, Phi, SupportOutcome};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -182,7 +182,7 @@ pub fn axis_result(o: &SlidingOutcome) -> (i8, i8, Real, Real) {
 #[pyclass(name = "Posture", module = "forceflow", frozen)]
 pub struct PyPosture {
     /// The hand, with its names.
-    pub hand: Arc<UrdfHand>,
+    pub hand: Arc<NamedHand>,
     /// The object.
     pub object: PyObject_,
     /// The posture.

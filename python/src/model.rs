@@ -5,18 +5,18 @@ use crate::errors::{guard, invalid, to_py};
 use forceflow::geometry::{Object, Shape};
 use forceflow::kinematics::Hand;
 use forceflow::math::{Isometry3, Point3, Real, Rotation3, Vector3};
-use forceflow::urdf::{UrdfFinger, UrdfHand};
+use forceflow::urdf::{NamedFinger, NamedHand};
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::sync::Arc;
 
 /// A hand: fingers, palm, actuators, and the names behind their indices (the library's
-/// [`UrdfHand`], for the paper's hand too).
+/// [`NamedHand`], for the paper's hand too).
 #[pyclass(name = "Hand", module = "forceflow", frozen)]
 pub struct PyHand {
     /// The hand with its names.
-    pub urdf: Arc<UrdfHand>,
+    pub urdf: Arc<NamedHand>,
     /// Where it came from (`"paper"` or the URDF file's stem), for reports.
     pub name: String,
 }
@@ -27,7 +27,7 @@ impl PyHand {
         &self.urdf.hand
     }
 
-    /// Actuator angles from a `{joint name: angle}` map: [`UrdfHand::actuator_angles`] (every
+    /// Actuator angles from a `{joint name: angle}` map: [`NamedHand::actuator_angles`] (every
     /// leader given; a mimic follower, if given, agreeing with its leader).
     pub fn angles_from_names(&self, map: &std::collections::BTreeMap<String, Real>) -> PyResult<Vec<Real>> {
         self.urdf.actuator_angles(map).map_err(to_py)
@@ -169,17 +169,17 @@ impl PyHand {
     #[staticmethod]
     fn paper() -> Self {
         let hand = forceflow::paper::hand();
-        let fingers: Vec<UrdfFinger> = hand
+        let fingers: Vec<NamedFinger> = hand
             .fingers()
             .iter()
             .enumerate()
-            .map(|(i, f)| UrdfFinger {
+            .map(|(i, f)| NamedFinger {
                 leaf: format!("f{i}_tip"),
                 joints: (0..f.links()).map(|k| format!("f{i}_j{k}")).collect(),
             })
             .collect();
         Self {
-            urdf: Arc::new(UrdfHand {
+            urdf: Arc::new(NamedHand {
                 actuators: fingers
                     .iter()
                     .flat_map(|f| f.joints.iter().map(|n| vec![n.clone()]))

@@ -111,7 +111,7 @@ def test_posture_and_phi_errors() -> None:
         ff.posture_at(hand, obj, [0.1, 0.2])
     with pytest.raises(ff.InvalidInputError, match="not finite"):
         ff.posture_at(hand, obj, [np.nan] * 6)
-    # Joint names are the library's (UrdfHand::actuator_angles): a UrdfError naming the joint.
+    # Joint names are the library's (NamedHand::actuator_angles): a UrdfError naming the joint.
     with pytest.raises(ff.UrdfError, match='"nope" is not a movable joint'):
         ff.posture_at(hand, obj, {"nope": 0.0})
     with pytest.raises(ff.UrdfError, match='joint "f0_j1" is missing'):

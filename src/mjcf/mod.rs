@@ -1,5 +1,5 @@
 //! Hands from MJCF, MuJoCo's format (feature `mjcf`, on roxmltree): the same hand and name
-//! table as a URDF ([`crate::urdf::UrdfHand`]).
+//! table as a URDF ([`crate::urdf::NamedHand`]).
 //!
 //! # The model read
 //! - **Includes**: `<include file>` spliced before anything else is read ([`mod@include`]: paths
@@ -42,7 +42,7 @@ pub mod tendon;
 
 use crate::error::{check_size, Error, Result, Subject};
 use crate::math::{Isometry3, Point3, Real, Vector3};
-use crate::urdf::{hand_from_urdf, UrdfHand, UrdfOptions};
+use crate::urdf::{hand_from_urdf, NamedHand, UrdfOptions};
 use nalgebra::{Translation3, UnitQuaternion};
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -52,7 +52,7 @@ use std::path::Path;
 ///
 /// # Errors
 /// As [`hand_from_mjcf`], and I/O errors naming the path.
-pub fn hand_from_mjcf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfHand> {
+pub fn hand_from_mjcf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
     let bytes = crate::files::open(
         path,
@@ -78,7 +78,7 @@ fn file_dir(path: &Path) -> std::path::PathBuf {
 ///
 /// # Errors
 /// As the reader of its format.
-pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfHand> {
+pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
     let bytes = crate::files::open(
         path,
@@ -123,12 +123,12 @@ pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<U
 /// # Errors
 /// [`Error::Urdf`] for malformed XML or a model this reader does not take (naming the element),
 /// [`Error::UnsupportedJoint`], [`Error::TooLarge`], and the URDF reader's checks of the tree.
-pub fn hand_from_mjcf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
+pub fn hand_from_mjcf(text: &str, options: &UrdfOptions) -> Result<NamedHand> {
     read(text, options, None)
 }
 
 /// [`hand_from_mjcf`] of text read from a file in `dir` (its includes resolve there).
-fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<UrdfHand> {
+fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<NamedHand> {
     check_size(
         Subject::Named("MJCF text (bytes)"),
         text.len() as u64,
@@ -614,7 +614,7 @@ impl Model {
 
     /// The hand's actuators in the file's `<actuator>` order, the joints no actuator drives
     /// after them (passive: their command is theirs to set, 0 for a free joint).
-    fn order_actuators(&self, h: &mut UrdfHand) -> Result<()> {
+    fn order_actuators(&self, h: &mut NamedHand) -> Result<()> {
         let acts = h.hand.actuators();
         let mut order: Vec<usize> = Vec::with_capacity(acts.len());
         for j in &self.actuators {

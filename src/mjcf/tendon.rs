@@ -18,7 +18,7 @@ use super::{bad, El, Model};
 use crate::error::Result;
 use crate::kinematics::{Tendon, TendonTerm};
 use crate::math::Real;
-use crate::urdf::UrdfHand;
+use crate::urdf::NamedHand;
 
 /// A limited fixed tendon as the file gives it.
 pub(super) struct Fixed {
@@ -188,7 +188,7 @@ impl Model {
 
 /// Attaches the kept tendons to the hand read: joint names to (finger, joint), and a follower
 /// where exactly one of two joints has no actuator in the file.
-pub(super) fn attach(m: &Model, bands: Vec<Band>, h: &mut UrdfHand) -> Result<()> {
+pub(super) fn attach(m: &Model, bands: Vec<Band>, h: &mut NamedHand) -> Result<()> {
     if bands.is_empty() {
         return Ok(());
     }

@@ -98,25 +98,34 @@ pub struct UrdfOptions {
     pub packages: std::collections::BTreeMap<String, PathBuf>,
 }
 
-/// A hand read from URDF, with the names behind its indices.
+/// A hand read from a hand file (URDF or MJCF: one type serves both readers), with the names
+/// behind its indices.
 #[derive(Clone, Debug)]
-pub struct UrdfHand {
-    /// The hand (coupled when the file has mimic joints).
+pub struct NamedHand {
+    /// The hand (coupled when the file has mimic joints or joint couplings).
     pub hand: Hand,
     /// Per finger: its leaf link and its joints' names, proximal first.
-    pub fingers: Vec<UrdfFinger>,
+    pub fingers: Vec<NamedFinger>,
     /// Per actuator (the command order): the names of the joints it drives, leader first.
     pub actuators: Vec<Vec<String>>,
 }
 
-/// Names of one finger read from URDF.
+/// Names of one finger read from a hand file.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct UrdfFinger {
-    /// The leaf link that ends the finger.
+pub struct NamedFinger {
+    /// The leaf link (URDF) or tip site or body (MJCF) that ends the finger.
     pub leaf: String,
     /// Its movable joints, proximal first.
     pub joints: Vec<String>,
 }
+
+/// The former name of [`NamedHand`] (before MJCF hands shared it).
+#[deprecated(note = "renamed NamedHand: the MJCF reader returns it too")]
+pub type UrdfHand = NamedHand;
+
+/// The former name of [`NamedFinger`].
+#[deprecated(note = "renamed NamedFinger: the MJCF reader returns it too")]
+pub type UrdfFinger = NamedFinger;
 
 /// Reads a URDF file; meshes resolve against its directory unless `options.mesh_dir` says
 /// otherwise.
@@ -124,7 +133,7 @@ pub struct UrdfFinger {
 /// # Errors
 /// As [`hand_from_urdf`], and I/O errors; the file is opened as the module docs say (a
 /// regular file, [`crate::limits::MAX_URDF_BYTES`] enforced while it is read).
-pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<UrdfHand> {
+pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
     let bytes = crate::files::open(
         path,
@@ -152,7 +161,7 @@ pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Res
 /// roots, a cycle, a branching finger, a bad limit or mimic: [`UrdfReason`]),
 /// [`Error::UnsupportedJoint`], [`Error::Mesh`], [`Error::TooLarge`],
 /// [`Error::InvalidShape`] and the checks of [`crate::kinematics::Finger::with_shapes`].
-pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
+pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<NamedHand> {
     check_size(
         Subject::Named("URDF text (bytes)"),
         text.len() as u64,
@@ -168,7 +177,7 @@ pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<UrdfHand> {
 }
 
 /// The hand of a checked tree: fingers, palm plane, actuators.
-fn build(tree: &tree::Tree<'_>) -> Result<UrdfHand> {
+fn build(tree: &tree::Tree<'_>) -> Result<NamedHand> {
     let (palm_link, palm_frame) = tree.palm()?;
     let (palm, body_frame) = tree.palm_body(palm_link, palm_frame)?;
     let mut meshes = meshes::MeshCache::new(tree.options);
@@ -180,7 +189,7 @@ fn build(tree: &tree::Tree<'_>) -> Result<UrdfHand> {
         for (k, &j) in chain.joints.iter().enumerate() {
             place_of.insert(j, (i, k));
         }
-        names.push(UrdfFinger {
+        names.push(NamedFinger {
             leaf: tree.robot.links[chain.leaf].name.clone(),
             joints: chain
                 .joints
@@ -205,7 +214,7 @@ fn build(tree: &tree::Tree<'_>) -> Result<UrdfHand> {
     };
     let (actuators, act_names) = tree.actuators(&place_of)?;
     let hand = hand.with_actuators(actuators)?;
-    Ok(UrdfHand {
+    Ok(NamedHand {
         hand,
         fingers: names,
         actuators: act_names,

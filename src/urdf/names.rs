@@ -1,7 +1,7 @@
 //! Joint angles and torques by name: a planner's joint state (a ROS `JointState`) into the
 //! hand's angles and into an actuator command.
 
-use super::UrdfHand;
+use super::NamedHand;
 use crate::error::{check_finite, Result, Subject, UrdfReason};
 use crate::math::Real;
 use std::borrow::Borrow;
@@ -10,7 +10,7 @@ use std::collections::HashMap;
 /// How far a mimic follower's given angle may be from the one its leader implies (rad).
 pub const FOLLOWER_TOLERANCE: Real = 1e-9;
 
-impl UrdfHand {
+impl NamedHand {
     /// The actuators' names, in command order: each actuator is named by its leader joint.
     #[must_use]
     pub fn actuator_names(&self) -> Vec<&str> {
@@ -95,11 +95,11 @@ impl UrdfHand {
         Ok(q)
     }
 
-    /// Joint angles, finger by finger, from a joint state: [`UrdfHand::actuator_angles`], then
+    /// Joint angles, finger by finger, from a joint state: [`NamedHand::actuator_angles`], then
     /// each joint at `ratio * q_actuator + offset`.
     ///
     /// # Errors
-    /// As [`UrdfHand::actuator_angles`].
+    /// As [`NamedHand::actuator_angles`].
     pub fn joint_angles<K, V>(&self, joint_state: impl IntoIterator<Item = (K, V)>) -> Result<Vec<Vec<Real>>>
     where
         K: AsRef<str>,
