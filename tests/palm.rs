@@ -169,3 +169,39 @@ fn the_tools_say_penetrates_palm() {
     let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
     assert_eq!(v["outside"], "penetrates_palm");
 }
+
+/// The palm drawn in a diagram: a box's cross-section with the plane, to a sample's size.
+#[test]
+fn a_palm_box_crosses_the_plane_where_it_is() {
+    use forceflow::diagram::{Grid, Plane};
+    use forceflow::kinematics::{LinkPart, LinkSolid, Primitive};
+    // A box of half extents (0.03, 0.01, 0.05) centred at (0, 0, 0.04), the plane
+    // y = 0 (u = x, v = z) over [-0.1, 0.1] x [-0.05, 0.15] at 21 points per axis.
+    let solid = LinkSolid::try_new(vec![LinkPart {
+        pose: forceflow::math::Isometry3::translation(0.0, 0.0, 0.04),
+        primitive: Primitive::Cuboid {
+            half_extents: forceflow::math::Vector3::new(0.03, 0.01, 0.05),
+        },
+    }])
+    .unwrap();
+    let grid = Grid {
+        plane: Plane::xz(0.0),
+        u_range: (-0.1, 0.1),
+        v_range: (-0.05, 0.15),
+        n: 21,
+    };
+    let rects = grid.section(&solid, 8);
+    assert_eq!(rects.len(), 1, "one box, one rectangle: {rects:?}");
+    // Samples are 0.01 / 8 apart: every edge within one sample of the box's.
+    let h = 0.01 / 8.0;
+    let r = rects[0];
+    for (got, want) in [(r[0], -0.03), (r[1], 0.03), (r[2], -0.01), (r[3], 0.09)] {
+        assert!((got - want).abs() <= h, "{r:?}");
+    }
+    // A plane that misses the box: nothing to draw.
+    let away = Grid {
+        plane: Plane::xz(0.02),
+        ..grid
+    };
+    assert!(away.section(&solid, 8).is_empty());
+}

@@ -214,7 +214,14 @@ fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
             u_name: names[0].into(),
             v_name: names[1].into(),
         };
-        std::fs::write(svg, render::diagram_svg(&d, &labels)).map_err(|e| format!("--svg {svg:?}: {e}"))?;
+        // The palm drawn where its collision geometry crosses the plane (a hand with one).
+        let palm = scene
+            .scene()
+            .hand
+            .palm_solid()
+            .map_or_else(Vec::new, |s| grid.section(s, 8));
+        std::fs::write(svg, render::diagram_svg_with_palm(&d, &labels, &palm))
+            .map_err(|e| format!("--svg {svg:?}: {e}"))?;
     }
     Ok((
         format!("{}\n", report::diagram_json(&d, &hand_name, spec)),

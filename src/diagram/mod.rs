@@ -170,6 +170,51 @@ impl Grid {
         let (u, v) = self.coords(i, j);
         self.plane.at(u, v)
     }
+
+    /// Where `solid` (a palm's collision geometry: [`crate::kinematics::Hand::palm_solid`])
+    /// crosses the plane, for a picture ([`crate::render::diagram_svg_with_palm`]): rectangles
+    /// `[u0, u1, v0, v1]` over the grid's range widened by half a cell on each side (the plotted
+    /// frame), from `per_cell` samples per cell pitch along each axis, each sample inside when
+    /// its centre is ([`crate::kinematics::LinkSolid::contains`]). A drawing, accurate to a
+    /// sample's size, not a bound.
+    #[must_use]
+    pub fn section(&self, solid: &crate::kinematics::LinkSolid, per_cell: usize) -> Vec<[Real; 4]> {
+        let (n, per) = (self.n.max(2), per_cell.clamp(1, 64));
+        let widen = |r: (Real, Real)| {
+            let half = 0.5 * (r.1 - r.0) / (n - 1) as Real;
+            (r.0 - half, r.1 + half)
+        };
+        let (u, v) = (widen(self.u_range), widen(self.v_range));
+        let m = n * per;
+        let (hu, hv) = ((u.1 - u.0) / m as Real, (v.1 - v.0) / m as Real);
+        let mut out = Vec::new();
+        for j in 0..m {
+            let vc = v.0 + (j as Real + 0.5) * hv;
+            let mut start = None;
+            for i in 0..=m {
+                let inside = i < m && solid.contains(&self.plane.at(u.0 + (i as Real + 0.5) * hu, vc));
+                match (inside, start) {
+                    (true, None) => start = Some(i),
+                    (false, Some(a)) => {
+                        let (u0, u1) = (u.0 + a as Real * hu, u.0 + i as Real * hu);
+                        let (v0, v1) = (vc - 0.5 * hv, vc + 0.5 * hv);
+                        // A run under the same run of the row below grows it.
+                        match out
+                            .iter_mut()
+                            .rev()
+                            .find(|r: &&mut [Real; 4]| r[0] == u0 && r[1] == u1)
+                        {
+                            Some(r) if (r[3] - v0).abs() <= 1e-9 * hv => r[3] = v1,
+                            _ => out.push([u0, u1, v0, v1]),
+                        }
+                        start = None;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A named direction in which Theorem 1 is tested.

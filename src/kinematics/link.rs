@@ -198,6 +198,14 @@ impl LinkSolid {
         &self.parts
     }
 
+    /// Whether `p` (hand frame, zero angles) lies inside the solid: inside one of its parts, a
+    /// mesh part as parry's point query decides it (meaningful for a closed mesh).
+    #[must_use]
+    pub fn contains(&self, p: &Point3) -> bool {
+        self.shapes()
+            .any(|(frame, _, s)| s.contains_point(&parry_pose(&frame), pv(p)))
+    }
+
     /// Each part's parry shape with its frame at zero angles (cylinders turned to parry's axis).
     pub(crate) fn shapes(&self) -> impl Iterator<Item = (Isometry3, &LinkPart, &SharedShape)> {
         self.parts

@@ -182,6 +182,8 @@ enum Mark {
     Dot { r: Real },
     /// An open square of half-width `k`.
     Square { k: Real },
+    /// A filled grey square of half-width `k` (the palm's region, in the legend).
+    Fill { k: Real },
 }
 
 /// Writes `mark` centred at `(x, y)`.
@@ -232,8 +234,18 @@ fn mark(s: &mut String, m: Mark, x: Real, y: Real) {
             b = y - k,
             w = 2.0 * k
         ),
+        Mark::Fill { k } => writeln!(
+            s,
+            r##"<rect x="{a:.1}" y="{b:.1}" width="{w:.1}" height="{w:.1}" fill="{PALM_FILL}"/>"##,
+            a = x - k,
+            b = y - k,
+            w = 2.0 * k
+        ),
     };
 }
+
+/// The fill of the palm's region in a diagram.
+const PALM_FILL: &str = "#dcdcdc";
 
 /// Screen geometry of a diagram: the plot's placement and the cell pitch.
 struct Frame {
@@ -281,8 +293,23 @@ impl Frame {
 /// Renders `d` as a standalone SVG document.
 #[must_use]
 pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
+    diagram_svg_with_palm(d, labels, &[])
+}
+
+/// [`diagram_svg`] with the palm drawn where it crosses the diagram's plane: `palm` lists
+/// rectangles `[u0, u1, v0, v1]` of the plane (metres, the grid's axes) filled in grey under
+/// the cells, with a legend entry (none when `palm` is empty: then this is [`diagram_svg`]).
+/// Rectangles reaching past the plotted range are clipped to it.
+#[must_use]
+pub fn diagram_svg_with_palm(d: &Diagram, labels: &Labels, palm: &[[Real; 4]]) -> String {
     let f = Frame::new(&d.grid);
-    let items = legend_items(d);
+    let mut items = legend_items(d);
+    if !palm.is_empty() {
+        items.push((
+            Mark::Fill { k: 5.0 },
+            "the palm's collision geometry in this plane".to_string(),
+        ));
+    }
     let certified = is_certified(d);
     let legend_h = 70.0 + 22.0 * legend_rows(&items).saturating_sub(2) as Real;
     let (width, height) = (f.left + f.plot_w + 30.0, f.top + f.plot_h + 60.0 + legend_h);
@@ -310,6 +337,21 @@ pub fn diagram_svg(d: &Diagram, labels: &Labels) -> String {
         plot_w = f.plot_w,
         plot_h = f.plot_h,
     );
+    // The palm's region, clipped to the frame, under everything else.
+    let (x0, x1) = (f.left, f.left + f.plot_w);
+    let (y0, y1) = (f.top, f.top + f.plot_h);
+    for r in palm {
+        let (ax, bx) = (f.px(r[0]).max(x0), f.px(r[1]).min(x1));
+        let (ay, by) = (f.py(r[3]).max(y0), f.py(r[2]).min(y1));
+        if bx > ax && by > ay {
+            let _ = writeln!(
+                s,
+                r##"<rect x="{ax:.1}" y="{ay:.1}" width="{w:.1}" height="{h:.1}" fill="{PALM_FILL}" shape-rendering="crispEdges"/>"##,
+                w = bx - ax,
+                h = by - ay
+            );
+        }
+    }
     axes(&mut s, &f, &d.grid, labels);
     for (k, c) in d.cells.iter().enumerate() {
         let (u, v) = d.grid.coords(c.i, c.j);
