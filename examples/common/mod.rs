@@ -920,10 +920,6 @@ fn torque_figures(
         axes: ["tau_1".into(), "tau_2".into()],
     };
     write(
-        &format!("torque_atlas_{key}.svg"),
-        &render::atlas_svg(&atlas, &labels),
-    )?;
-    write(
         &format!("torque_atlas_{key}.json"),
         &report::atlas_json(label, &atlas, &candidates).to_string(),
     )?;
@@ -945,6 +941,23 @@ fn torque_figures(
         syn.best.as_ref(),
     )
     .map_err(|e| e.to_string())?;
+    // The atlas with the synthesis' command marked beside the best sampled one.
+    let optimum = proof.best.as_ref().and_then(|b| {
+        let t = b.torques.flat();
+        Some(render::AtlasOptimum {
+            at: [*t.first()?, *t.get(1)?],
+            margin: b.margin.worst()?,
+            note: if proof.proven {
+                format!("proven optimum over the box within {:.1e} N", proof.gap())
+            } else {
+                "best found (not proven)".into()
+            },
+        })
+    });
+    write(
+        &format!("torque_atlas_{key}.svg"),
+        &render::atlas_svg_with_optimum(&atlas, &labels, optimum.as_ref()),
+    )?;
     let report = match &proof.best {
         Some(b) => {
             let sc = forceflow::diagram::Scene {

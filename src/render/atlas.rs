@@ -1,5 +1,7 @@
-//! The torque atlas as a heat map: a diverging colour map centred at 0 N with a colour bar, the
-//! margin-0 contour (the stable region's edge), the best command marked, axes in N m.
+//! The torque atlas as a heat map: a diverging colour map centred at 0 N with a colour bar
+//! (ticks on both of its scales), the margin-0 contour (the stable region's edge), the best
+//! sampled command and (when given) the synthesis' best command marked, their values in a
+//! legend below the plot, axes in N m.
 
 use super::{esc, ticks, titled_header, Edge};
 use crate::math::Real;
@@ -41,9 +43,28 @@ fn colour(m: Real, sc: Scale) -> (u8, u8, u8) {
     }
 }
 
+/// The synthesis' best command, to mark on an atlas beside the best sampled one
+/// ([`atlas_svg_with_optimum`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AtlasOptimum {
+    /// Its two slice coordinates (N m).
+    pub at: [Real; 2],
+    /// Its worst margin (N).
+    pub margin: Real,
+    /// What it is, for the legend (`"proven optimum within 9.2e-4 N"`).
+    pub note: String,
+}
+
 /// Renders `a` as a standalone SVG document.
 #[must_use]
 pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
+    atlas_svg_with_optimum(a, labels, None)
+}
+
+/// [`atlas_svg`] with the synthesis' best command marked too (a diamond; the best sampled
+/// command is the triangle), both in the legend below the plot.
+#[must_use]
+pub fn atlas_svg_with_optimum(a: &Atlas, labels: &AtlasLabels, optimum: Option<&AtlasOptimum>) -> String {
     let (nx, ny) = (a.tau1.len().max(1), a.tau2.len().max(1));
     let (left, top, w, h) = (80.0, 70.0, 440.0, 360.0);
     let (x0, x1) = (a.tau1[0], a.tau1[nx - 1]);
@@ -56,7 +77,7 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
         neg: values().fold(0.0, |s: Real, m| s.max(-m)).max(1e-9),
         pos: values().fold(0.0, |s: Real, m| s.max(*m)).max(1e-9),
     };
-    let (width, height) = (left + w + 130.0, top + h + 90.0);
+    let (width, height) = (left + w + 130.0, top + h + 130.0);
     let mut s = String::new();
     titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
     let _ = writeln!(
@@ -68,14 +89,47 @@ pub fn atlas_svg(a: &Atlas, labels: &AtlasLabels) -> String {
     contour(&mut s, a, &px, &py);
     s.push_str("</g>\n");
     frame(&mut s, a, labels, (left, top, w, h), &px, &py);
-    best_marker(&mut s, a, (left, w), &px, &py);
+    let best = best_marker(&mut s, a, &px, &py);
+    let optimum = optimum.map(|o| {
+        let (x, y) = (px(o.at[0]), py(o.at[1]));
+        diamond(&mut s, x, y);
+        format!(
+            "synthesis: {:.3} N at ({:.2}, {:.3}) N m, {}",
+            o.margin,
+            o.at[0],
+            o.at[1],
+            esc(&o.note)
+        )
+    });
     colour_bar(&mut s, scale, (left + w + 30.0, top, h));
-    let _ = writeln!(
-        s,
-        r##"<rect x="{left}" y="{y:.1}" width="16" height="10" fill="#bdbdbd"/><text x="{tx:.1}" y="{ty:.1}" font-size="11">no candidate pipe evaluable (a sample outside U_G or without equilibrium)</text>"##,
-        y = top + h + 52.0,
-        tx = left + 22.0,
-        ty = top + h + 61.0
+    let mut row = top + h + 52.0;
+    let mut legend_row = |s: &mut String, mark: &dyn Fn(&mut String, Real, Real), text: &str| {
+        mark(s, left + 8.0, row + 5.0);
+        let _ = writeln!(
+            s,
+            r##"<text x="{tx:.1}" y="{ty:.1}" font-size="11">{text}</text>"##,
+            tx = left + 22.0,
+            ty = row + 9.0
+        );
+        row += 18.0;
+    };
+    if let Some(b) = best {
+        legend_row(&mut s, &|s, x, y| triangle(s, x, y), &b);
+    }
+    if let Some(o) = optimum {
+        legend_row(&mut s, &|s, x, y| diamond(s, x, y), &o);
+    }
+    legend_row(
+        &mut s,
+        &|s, x, y| {
+            let _ = writeln!(
+                s,
+                r##"<rect x="{a:.1}" y="{b:.1}" width="16" height="10" fill="#bdbdbd"/>"##,
+                a = x - 8.0,
+                b = y - 5.0
+            );
+        },
+        "no candidate pipe evaluable (a sample outside U_G or without equilibrium)",
     );
     s.push_str("</svg>\n");
     s
@@ -112,43 +166,51 @@ fn cells(
     }
 }
 
-/// The best cell's marker and label. The slice coordinates: the first finger's command when
-/// shared, else the first two; `(left, w)` the plot's horizontal placement.
+/// The best sampled cell's marker; its legend text. The slice coordinates: the first finger's
+/// command when shared, else the first two.
 fn best_marker(
     s: &mut String,
     a: &Atlas,
-    (left, w): (Real, Real),
     px: &dyn Fn(Real) -> Real,
     py: &dyn Fn(Real) -> Real,
-) {
-    let best = a.best.as_ref().and_then(|b| {
-        let t = b
-            .torques
-            .joints()
-            .map_or_else(|| b.torques.flat(), |t| t[0].clone());
-        (t.len() >= 2).then_some((b, t))
-    });
-    if let Some((b, t)) = best {
-        let (x, y) = (px(t[0]), py(t[1]));
-        let (anchor, dx) = if x > left + 0.7 * w {
-            ("end", -9.0)
-        } else {
-            ("start", 9.0)
-        };
-        let _ = writeln!(
-            s,
-            r##"<path d="M{x:.1},{a:.1} L{b:.1},{y2:.1} L{c:.1},{y2:.1} z" fill="black" stroke="white" stroke-width="1"/><text x="{tx:.1}" y="{ty:.1}" font-size="11" text-anchor="{anchor}" stroke="white" stroke-width="3" paint-order="stroke">best: {m:.3} N at ({t0:.2}, {t1:.2}) N m</text>"##,
-            a = y - 7.0,
-            b = x - 6.0,
-            c = x + 6.0,
-            y2 = y + 5.0,
-            tx = x + dx,
-            ty = y - 8.0,
-            m = b.margin,
-            t0 = t[0],
-            t1 = t[1]
-        );
+) -> Option<String> {
+    let b = a.best.as_ref()?;
+    let t = b
+        .torques
+        .joints()
+        .map_or_else(|| b.torques.flat(), |t| t[0].clone());
+    if t.len() < 2 {
+        return None;
     }
+    triangle(s, px(t[0]), py(t[1]));
+    Some(format!(
+        "best sampled command: {:.3} N at ({:.2}, {:.2}) N m",
+        b.margin, t[0], t[1]
+    ))
+}
+
+/// A black triangle (the best sampled command) centred at `(x, y)`.
+fn triangle(s: &mut String, x: Real, y: Real) {
+    let _ = writeln!(
+        s,
+        r##"<path d="M{x:.1},{a:.1} L{b:.1},{c:.1} L{d:.1},{c:.1} z" fill="black" stroke="white" stroke-width="1"/>"##,
+        a = y - 7.0,
+        b = x - 6.0,
+        c = y + 5.0,
+        d = x + 6.0
+    );
+}
+
+/// A white diamond outlined in black (the synthesis' command) centred at `(x, y)`.
+fn diamond(s: &mut String, x: Real, y: Real) {
+    let _ = writeln!(
+        s,
+        r##"<path d="M{x:.1},{a:.1} L{b:.1},{y:.1} L{x:.1},{c:.1} L{d:.1},{y:.1} z" fill="white" stroke="black" stroke-width="1.6"/>"##,
+        a = y - 7.0,
+        b = x + 7.0,
+        c = y + 7.0,
+        d = x - 7.0
+    );
 }
 
 /// The margin-0 contour by marching squares over the grid (cells with a missing corner skipped).
@@ -253,6 +315,34 @@ fn colour_bar(s: &mut String, sc: Scale, (x, top, h): (Real, Real, Real)) {
         s,
         r##"<rect x="{x:.1}" y="{top}" width="16" height="{h}" fill="none" stroke="#555"/>"##
     );
+    // Ticks on each half's own scale (nice steps, about four per half), then the two ends.
+    for (span, sign) in [(sc.pos, 1.0), (sc.neg, -1.0)] {
+        if span <= 1e-9 {
+            continue;
+        }
+        let step = super::tick_step_for(span, 4.0);
+        let mut k = 1;
+        while (k as Real) * step < span * 0.85 {
+            let v = k as Real * step;
+            // Upper half: +pos at the top (0) to 0 at the middle; lower: 0 to -neg at the bottom.
+            let frac = if sign > 0.0 {
+                0.5 - 0.5 * v / span
+            } else {
+                0.5 + 0.5 * v / span
+            };
+            let y = top + h * frac;
+            let _ = writeln!(
+                s,
+                r##"<line x1="{a:.1}" y1="{y:.1}" x2="{b:.1}" y2="{y:.1}" stroke="#555"/><text x="{tx:.1}" y="{ty:.1}" font-size="9" fill="#444">{v:+.2}</text>"##,
+                a = x + 16.0,
+                b = x + 19.0,
+                tx = x + 20.0,
+                ty = y + 3.0,
+                v = sign * v
+            );
+            k += 1;
+        }
+    }
     for (frac, v) in [(0.0, sc.pos), (0.5, 0.0), (1.0, -sc.neg)] {
         let y = top + h * frac;
         // A half without values says so instead of showing its placeholder range.

@@ -16,7 +16,7 @@ use std::fmt::Write;
 
 mod atlas;
 mod polytope;
-pub use atlas::{atlas_svg, AtlasLabels};
+pub use atlas::{atlas_svg, atlas_svg_with_optimum, AtlasLabels, AtlasOptimum};
 pub use polytope::{projection_svg, projection_svg_3d, ProjectionLabels};
 
 /// Labels of a rendered diagram.
