@@ -205,6 +205,7 @@ impl SlidingOutcome {
 /// let state = GraspState {
 ///     actuators: vec![],
 ///     at_limit: vec![],
+///     taut_tendons: vec![],
 ///     torque_tolerance: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),
@@ -398,6 +399,7 @@ impl Theorem1 {
 /// let state = GraspState {
 ///     actuators: vec![],
 ///     at_limit: vec![],
+///     taut_tendons: vec![],
 ///     torque_tolerance: vec![],
 ///     fingers: vec![], palm: vec![], friction: FrictionModel::inscribed(0.2, 8).unwrap(),
 ///     weight: Vector3::new(0.0, 0.0, -1.0), center_of_gravity: Point3::origin(),

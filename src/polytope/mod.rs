@@ -29,6 +29,7 @@
 //! let state = GraspState {
 //!     actuators: vec![],
 //!     at_limit: vec![],
+//!     taut_tendons: vec![],
 //!     torque_tolerance: vec![],
 //!     fingers: vec![FingerState {
 //!         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
@@ -341,6 +342,7 @@ fn projection_signed(phi: &Phi, sub: &Subspace, opts: &ProjectionOptions, sign: 
 /// let state = GraspState {
 ///     actuators: vec![],
 ///     at_limit: vec![],
+///     taut_tendons: vec![],
 ///     torque_tolerance: vec![],
 ///     fingers: vec![FingerState {
 ///         joints: vec![Joint::new(Point3::origin(), Vector3::z_axis())],
