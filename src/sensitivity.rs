@@ -11,12 +11,21 @@
 //! of the generalized gradient (the chosen orientation's, from its optimal basis), which a
 //! subgradient method can still use.
 //!
-//! Today: the torque command on the simplex path (polyhedral cones), limit reactions and
-//! torque boxes included. Derivatives with respect to pose, angles and friction are not here
-//! yet.
+//! The friction coefficient ([`friction_gradients`]): the edges of a pyramid contact that follows
+//! the model's `mu` are `e_k = (n + mu' t_k) / sqrt(1 + mu'^2)`, so the envelope theorem gives
+//! `d h / d mu = sum_c [d . W(df_c) - (d h / d tau) . J_c^T df_c]` with, for the contact's
+//! optimal force `f_c = f_n n + f_t`, `df_c = (d mu'/d mu) (f_t / mu' - mu' f_n n) / (1 + mu'^2)`
+//! (the rate at which its edges turn, weighted by its optimal edge forces), `W` the contact's
+//! wrench map and `J_c^T` its torque map. Contacts with their own coefficient or generators do
+//! not depend on the model's `mu`.
+//!
+//! Today: the torque command and the friction coefficient on the simplex path (polyhedral
+//! cones), limit reactions and torque boxes included. Derivatives with respect to pose and
+//! angles are not here yet.
 
 use crate::error::{Error, Result, Subject};
-use crate::math::{Real, UnitVector3, Wrench};
+use crate::grasp::GraspState;
+use crate::math::{Real, UnitVector3, Vector3, Wrench};
 use crate::sliding::SIGN_REL;
 use crate::wrench::{Method, Phi, SupportOutcome};
 
@@ -143,4 +152,126 @@ fn pick(values: &[(Real, Real, Vec<Real>, bool)], better: impl Fn(Real, Real) ->
         torques,
         differentiable: !tie && !degenerate,
     }
+}
+
+/// One of Theorem 1's values with its derivative with respect to the friction coefficient.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionGradient {
+    /// The value (N): `{f_e^min}^min` or `{f_e^max}^max`.
+    pub value: Real,
+    /// `d value / d mu` (N per unit of `mu`).
+    pub mu: Real,
+    /// Whether `mu` is the derivative (`false` at a tie between orientations or a degenerate
+    /// optimum: one element of the generalized gradient).
+    pub differentiable: bool,
+}
+
+/// `{f_e^min}^min` and `{f_e^max}^max` over the orientations (`states[k]` and its Phi
+/// `phis[k]`) along `e`, with their derivatives with respect to the friction model's `mu`
+/// (module docs).
+///
+/// # Errors
+/// No Phis, `states` and `phis` of different lengths, an exact-cone model or Phi, or `mu = 0`
+/// (the pyramid's edges meet at the normal there: no derivative from the edges).
+pub fn friction_gradients(
+    states: &[GraspState],
+    phis: &[Phi],
+    e: &UnitVector3,
+) -> Result<std::result::Result<(FrictionGradient, FrictionGradient), NoGradient>> {
+    if phis.is_empty() || states.len() != phis.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("grasp states, one per Phi"),
+            expected: phis.len().max(1),
+            got: states.len(),
+        });
+    }
+    if let Some(k) = phis.iter().position(|p| !p.is_polyhedral()) {
+        return Err(Error::OutOfRange {
+            what: Subject::Orientation { index: k },
+            value: k as Real,
+            range: "polyhedral cones (friction gradients come from the simplex path's duals)",
+        });
+    }
+    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+    let mut lows = Vec::with_capacity(phis.len());
+    let mut highs = Vec::with_capacity(phis.len());
+    for (k, (state, phi)) in states.iter().zip(phis).enumerate() {
+        let model = &state.friction;
+        let m = model.edge_mu();
+        if !(m > 0.0) {
+            return Err(Error::OutOfRange {
+                what: Subject::Named("friction coefficient"),
+                value: model.mu(),
+                range: "> 0 for a friction derivative",
+            });
+        }
+        let dm = m / model.mu();
+        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
+            let d6 = e6 * sign;
+            let d = phi.support_detail(&d6, Method::Simplex);
+            let SupportOutcome::Bounded { value, scale, .. } = d.outcome else {
+                return Ok(Err(NoGradient::Support {
+                    orientation: k,
+                    outcome: d.outcome,
+                }));
+            };
+            let Some(g) = d.torque_gradient.as_ref() else {
+                return Ok(Err(NoGradient::Support {
+                    orientation: k,
+                    outcome: d.outcome,
+                }));
+            };
+            // The rate of a contact's optimal force as its edges turn.
+            let turn = |f: &Vector3, n: &Vector3| {
+                let fn_ = f.dot(n);
+                let ft = f - n * fn_;
+                (ft / m - n * (m * fn_)) * (dm / (1.0 + m * m))
+            };
+            let wrench_rate = |p: &crate::math::Point3, df: &Vector3| {
+                let r = p - state.center_of_gravity;
+                d6.fixed_rows::<3>(0).dot(df) + d6.fixed_rows::<3>(3).dot(&r.cross(df))
+            };
+            let mut dh = 0.0;
+            for (fi, (f, forces)) in state.fingers.iter().zip(&d.contact_forces).enumerate() {
+                for (c, force) in f.contacts.iter().zip(forces) {
+                    if c.mu.is_some() || c.generators.is_some() {
+                        continue;
+                    }
+                    let df = turn(force, &c.normal.into_inner());
+                    dh += wrench_rate(&c.point, &df);
+                    // The torque rows: (J^T df)_j = (a_j x (p - o_j)) . df for j <= link.
+                    let arm = |j: usize| {
+                        let jt = &f.joints[j];
+                        jt.axis().cross(&(c.point - jt.origin())).dot(&df)
+                    };
+                    if state.actuators.is_empty() {
+                        for j in 0..=c.link.min(f.joints.len().saturating_sub(1)) {
+                            dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * arm(j);
+                        }
+                    } else {
+                        for (a, ga) in state.actuators.iter().zip(&g[0]) {
+                            for dr in a.drives.iter().filter(|dr| dr.finger == fi && dr.joint <= c.link) {
+                                dh -= ga * dr.ratio * arm(dr.joint);
+                            }
+                        }
+                    }
+                }
+            }
+            for (c, force) in state.palm.iter().zip(&d.palm_forces) {
+                if c.mu.is_none() && c.generators.is_none() {
+                    dh += wrench_rate(&c.point, &turn(force, &c.normal.into_inner()));
+                }
+            }
+            out.push((sign * value, scale, vec![sign * dh], d.degenerate));
+        }
+    }
+    let as_mu = |t: TorqueGradient| FrictionGradient {
+        value: t.value,
+        mu: t.torques[0],
+        differentiable: t.differentiable,
+    };
+    Ok(Ok((
+        as_mu(pick(&lows, |a, b| a < b)),
+        as_mu(pick(&highs, |a, b| a > b)),
+    )))
 }

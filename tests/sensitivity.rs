@@ -123,3 +123,100 @@ fn a_degenerate_optimum_is_flagged() {
         "{g:?}"
     );
 }
+
+#[test]
+fn friction_gradients_match_central_differences_where_they_are_differentiable() {
+    use forceflow::friction::FrictionModel;
+    use forceflow::sensitivity::friction_gradients;
+    let mut rng = Rng(0x3f1c_0a77);
+    let (mut checked, mut flagged) = (0, 0);
+    for round in 0..400 {
+        let kind = if round % 2 == 0 {
+            ConeKind::Inscribed
+        } else {
+            ConeKind::Circumscribed
+        };
+        let fingers = 1 + (rng.next() * 2.0) as usize;
+        let s = random_state(&mut rng, fingers, 2, 2, kind);
+        let e = UnitVector3::new_normalize(rng.vec(1.0));
+        let phi = Phi::new(&s).unwrap();
+        let Ok(Ok((lo, hi))) = friction_gradients(std::slice::from_ref(&s), std::slice::from_ref(&phi), &e)
+        else {
+            continue;
+        };
+        if !(lo.differentiable && hi.differentiable) {
+            flagged += 1;
+            continue;
+        }
+        let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+        let mu = s.friction.mu();
+        let h = 1e-7 * (1.0 + mu);
+        let at = |dm: f64| {
+            let mut t = s.clone();
+            t.friction = FrictionModel::try_new(mu + dm, s.friction.edges(), kind).unwrap();
+            let p = Phi::new(&t).unwrap();
+            (value(&p, &(-e6)).map(|v| -v), value(&p, &e6))
+        };
+        let ((Some(a), Some(c)), (Some(b), Some(d))) = (at(h), at(-h)) else {
+            continue;
+        };
+        let (fd_min, fd_max) = ((a - b) / (2.0 * h), (c - d) / (2.0 * h));
+        let tol = |g: f64| 1e-5 * (1.0 + g.abs());
+        assert!(
+            (fd_min - lo.mu).abs() <= tol(fd_min),
+            "{kind:?} min: {fd_min} vs {}",
+            lo.mu
+        );
+        assert!(
+            (fd_max - hi.mu).abs() <= tol(fd_max),
+            "{kind:?} max: {fd_max} vs {}",
+            hi.mu
+        );
+        assert!((lo.value - a).abs() <= 1e-3 * (1.0 + a.abs()));
+        checked += 1;
+    }
+    eprintln!("{checked} checked, {flagged} flagged");
+    assert!(checked >= 50, "{checked} checked, {flagged} flagged");
+}
+
+#[test]
+fn a_lever_s_friction_derivative_in_closed_form() {
+    // The lever presses along +y with f_y = tau / 0.25; its tangential force spans +-mu f_y
+    // along x (four edges: the full mu), so f_x^max = mu tau / 0.25: d/dmu = tau / 0.25.
+    use forceflow::friction::FrictionModel;
+    use forceflow::sensitivity::friction_gradients;
+    let s = lever_state(
+        0.5,
+        FrictionModel::inscribed(0.3, 4).unwrap(),
+        Vector3::zeros(),
+        Point3::new(0.0, -0.1, 0.0),
+    );
+    let phi = Phi::new(&s).unwrap();
+    let (lo, hi) = friction_gradients(
+        std::slice::from_ref(&s),
+        std::slice::from_ref(&phi),
+        &Vector3::x_axis(),
+    )
+    .unwrap()
+    .unwrap();
+    assert!(
+        (hi.value - 0.3 * 2.0).abs() < 1e-9 && (hi.mu - 2.0).abs() < 1e-9,
+        "{hi:?}"
+    );
+    assert!(
+        (lo.value + 0.3 * 2.0).abs() < 1e-9 && (lo.mu + 2.0).abs() < 1e-9,
+        "{lo:?}"
+    );
+    // mu = 0 and exact cones are refused.
+    let exact = forceflow::grasp::GraspState {
+        friction: s.friction.with_kind(ConeKind::Exact),
+        ..s.clone()
+    };
+    let pe = Phi::new(&exact).unwrap();
+    assert!(friction_gradients(
+        std::slice::from_ref(&exact),
+        std::slice::from_ref(&pe),
+        &Vector3::x_axis()
+    )
+    .is_err());
+}

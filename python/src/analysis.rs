@@ -414,6 +414,8 @@ pub struct PyPhi {
     /// for a held actuator (its torque is free). Empty for a Phi from a snapshot (no hand: its
     /// rows as they are).
     pub rows: Vec<Option<usize>>,
+    /// The grasp state it was built from (its contacts, for the friction derivative).
+    pub state: GraspState,
 }
 
 #[pymethods]
@@ -445,6 +447,7 @@ impl PyPhi {
             Ok(Self {
                 phi: Phi::new(&state).map_err(to_py)?,
                 rows,
+                state,
             })
         })
     }
@@ -454,16 +457,17 @@ impl PyPhi {
     fn from_snapshot(py: Python<'_>, snapshot_json: &str) -> PyResult<Self> {
         guard(|| {
             // Parsing (up to 64 MB of text) and assembly without the GIL.
-            let phi = py
+            let (phi, state) = py
                 .detach(|| {
                     Snapshot::from_json(snapshot_json)
                         .and_then(|s| s.to_state())
-                        .and_then(|state| Phi::new(&state))
+                        .and_then(|state| Phi::new(&state).map(|phi| (phi, state)))
                 })
                 .map_err(to_py)?;
             Ok(Self {
                 phi,
                 rows: Vec::new(),
+                state,
             })
         })
     }
@@ -567,8 +571,10 @@ pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String
 /// (N; NaN without a verdict), `status` (int8 codes) and `status_names`. With `gradients`, also
 /// `d_min_min` and `d_max_max`, dicts whose `"torques"` is a `(k, actuators)` array of the
 /// values' derivatives with respect to the command (a held actuator's column zero; NaN rows
-/// without a value), and `differentiable` `(k,)` bool (`False` at a tie between orientations
-/// or a degenerate optimum, where the row is one element of the generalized gradient).
+/// without a value) and `"mu"` a `(k,)` array of their derivatives with respect to the
+/// friction coefficient (NaN for an exact cone or mu = 0), and `differentiable` `(k,)` bool
+/// (`False` at a tie between orientations or a degenerate optimum, where the row is one element
+/// of the generalized gradient).
 #[pyfunction]
 #[pyo3(signature = (phis, axes="xyz", gradients=false))]
 pub fn sliding_test<'py>(
@@ -615,11 +621,23 @@ pub fn sliding_test<'py>(
                     "sliding_test: gradients need Phis of one hand and one held set",
                 ));
             }
-            let per_axis = py
+            let states: Vec<GraspState> = list.iter().map(|p| p.get().state.clone()).collect();
+            let (per_axis, per_axis_mu) = py
                 .detach(|| {
-                    dirs.iter()
+                    let t = dirs
+                        .iter()
                         .map(|e| forceflow::sensitivity::torque_gradients(&phis, e))
-                        .collect::<forceflow::Result<Vec<_>>>()
+                        .collect::<forceflow::Result<Vec<_>>>()?;
+                    // mu = 0 or an exact cone: no friction derivative (NaN), not an error.
+                    let m: Vec<Option<_>> = dirs
+                        .iter()
+                        .map(|e| {
+                            forceflow::sensitivity::friction_gradients(&states, &phis, e)
+                                .ok()
+                                .and_then(Result::ok)
+                        })
+                        .collect();
+                    Ok::<_, forceflow::Error>((t, m))
                 })
                 .map_err(to_py)?;
             // In the hand's actuator order (held columns zero), or the rows as they are.
@@ -656,14 +674,30 @@ pub fn sliding_test<'py>(
                 }
             }
             let k = per_axis.len();
-            let shaped = |v: Vec<Real>| -> PyResult<Bound<'py, PyDict>> {
+            let (mut mmin, mut mmax) = (Vec::with_capacity(k), Vec::with_capacity(k));
+            for (g, d) in per_axis_mu.iter().zip(diff.iter_mut()) {
+                match g {
+                    Some((lo, hi)) => {
+                        mmin.push(lo.mu);
+                        mmax.push(hi.mu);
+                        *d &= lo.differentiable && hi.differentiable;
+                    }
+                    None => {
+                        mmin.push(Real::NAN);
+                        mmax.push(Real::NAN);
+                        *d = false;
+                    }
+                }
+            }
+            let shaped = |v: Vec<Real>, mu: Vec<Real>| -> PyResult<Bound<'py, PyDict>> {
                 let d = PyDict::new(py);
                 let a = PyArray1::from_vec(py, v).reshape([k, width])?;
                 d.set_item("torques", a)?;
+                d.set_item("mu", PyArray1::from_vec(py, mu))?;
                 Ok(d)
             };
-            out.set_item("d_min_min", shaped(dmin)?)?;
-            out.set_item("d_max_max", shaped(dmax)?)?;
+            out.set_item("d_min_min", shaped(dmin, mmin)?)?;
+            out.set_item("d_max_max", shaped(dmax, mmax)?)?;
             out.set_item("differentiable", PyArray1::from_vec(py, diff))?;
         }
         Ok(out)

@@ -369,6 +369,22 @@ def test_sliding_test_gradients_match_central_differences() -> None:
                 assert abs(fd - out["d_" + key]["torques"][k, j]) <= 1e-5 * (1 + abs(fd)), (key, k, j)
         checked += 1
     assert checked >= 2
+    # The friction derivative against central differences in mu (the default mu of Phi).
+    mu = 0.5
+    m = ff.sliding_test(ff.Phi(post, tau, mu=mu), "xyz", gradients=True)
+    assert m["d_min_min"]["mu"].shape == (3,)
+    checked = 0
+    for k in range(3):
+        if not m["differentiable"][k] or m["status"][k] != 0:
+            continue
+        h = 1e-6
+        a = ff.sliding_test(ff.Phi(post, tau, mu=mu + h), "xyz")
+        b = ff.sliding_test(ff.Phi(post, tau, mu=mu - h), "xyz")
+        for key in ("min_min", "max_max"):
+            fd = (a[key][k] - b[key][k]) / (2 * h)
+            assert abs(fd - m["d_" + key]["mu"][k]) <= 1e-5 * (1 + abs(fd)), (key, k)
+        checked += 1
+    assert checked >= 2
     # A held actuator's column is zero.
     bh8 = ff.Hand.from_urdf(BH8).with_held({ff.Hand.from_urdf(BH8).actuator_names[0]: 0.0})
     p = ff.envelop(bh8, ff.Object.sphere(0.035, position=(0.0, 0.005, 0.11)), tip_contacts=True)
