@@ -134,7 +134,12 @@ fn actuators_come_in_the_file_s_order_and_couplings_as_mimics() {
 #[test]
 fn what_is_not_read_is_refused_by_name() {
     let base = std::fs::read_to_string(data("paper_hand.xml")).unwrap();
-    let cases: [(&str, &str, &str); 8] = [
+    let cases: [(&str, &str, &str); 9] = [
+        (
+            "<motor joint=\"f0_j0\"/>",
+            "<motor tendon=\"t\"/>",
+            "tendon actuator",
+        ),
         ("<compiler angle=\"radian\"/>", "<compiler angle=\"radian\"/><include file=\"x.xml\"/>", "x.xml"),
         ("<actuator>", "<tendon><spatial name=\"sp\" range=\"0 1\"/></tendon><actuator>", "sp"),
         ("<actuator>", "<tendon><fixed name=\"tight\" range=\"0.5 0.6\"><joint joint=\"f0_j0\" coef=\"0.1\"/></fixed></tendon><actuator>", "tight"),
