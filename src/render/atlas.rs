@@ -3,7 +3,7 @@
 //! sampled command and (when given) the synthesis' best command marked, their values in a
 //! legend below the plot, axes in N m.
 
-use super::{esc, ticks, titled_header, Edge};
+use super::{esc, rich, ticks, titled_header, Edge};
 use crate::math::Real;
 use crate::synthesis::Atlas;
 use std::fmt::Write;
@@ -282,14 +282,14 @@ fn frame(
         r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle">{n} [N m]</text>"##,
         x = left + w / 2.0,
         y = top + h + 36.0,
-        n = esc(&labels.axes[0])
+        n = rich(&labels.axes[0])
     );
     let _ = writeln!(
         s,
         r##"<text x="{x:.1}" y="{y:.1}" font-size="12" text-anchor="middle" transform="rotate(-90 {x:.1} {y:.1})">{n} [N m]</text>"##,
         x = left - 48.0,
         y = top + h / 2.0,
-        n = esc(&labels.axes[1])
+        n = rich(&labels.axes[1])
     );
 }
 

@@ -70,6 +70,44 @@ pub(crate) fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// `s` as SVG text with `_sub` and `^sup` written as sub- and superscripts (`f_x^min`: `f`,
+/// subscript `x`, superscript `min`); a script is the run of letters and digits after the mark.
+pub(crate) fn rich(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 16);
+    let mut chars = s.chars().peekable();
+    let mut prev_word = false;
+    while let Some(c) = chars.next() {
+        let shift = match c {
+            '_' if prev_word => Some("sub"),
+            '^' if prev_word => Some("super"),
+            _ => None,
+        };
+        match shift {
+            Some(shift) if chars.peek().is_some_and(|n| n.is_alphanumeric()) => {
+                let mut script = String::new();
+                while let Some(&n) = chars.peek() {
+                    if !n.is_alphanumeric() {
+                        break;
+                    }
+                    script.push(n);
+                    chars.next();
+                }
+                let _ = write!(
+                    out,
+                    r#"<tspan baseline-shift="{shift}" font-size="75%">{}</tspan>"#,
+                    esc(&script)
+                );
+                prev_word = true;
+            }
+            _ => {
+                out.push_str(&esc(&c.to_string()));
+                prev_word = c.is_alphanumeric() || c == ')';
+            }
+        }
+    }
+    out
+}
+
 pub(crate) fn tick_step(span: Real) -> Real {
     tick_step_for(span, 5.0)
 }
@@ -86,7 +124,8 @@ pub(crate) fn tick_step_for(span: Real, ticks: Real) -> Real {
 }
 
 /// The opening of a standalone SVG picture: the root element, a white background, the title and
-/// the subtitle (the projection and atlas pictures share it).
+/// the subtitle, with `_` and `^` as sub- and superscripts (the projection and atlas pictures
+/// share it).
 pub(crate) fn titled_header(s: &mut String, width: Real, height: Real, title: &str, subtitle: &str) {
     let _ = write!(
         s,
@@ -97,8 +136,8 @@ pub(crate) fn titled_header(s: &mut String, width: Real, height: Real, title: &s
 <text x="{cx:.1}" y="46" font-size="11" text-anchor="middle" fill="#444">{sub}</text>
 "##,
         cx = width / 2.0,
-        title = esc(title),
-        sub = esc(subtitle),
+        title = rich(title),
+        sub = rich(subtitle),
     );
 }
 
@@ -558,6 +597,26 @@ fn legend(s: &mut String, f: &Frame, items: &[(Mark, String)]) {
             tx = x + 24.0,
             ty = y + 4.0,
             t = esc(text)
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rich;
+
+    #[test]
+    fn scripts_are_tspans_and_the_rest_is_escaped() {
+        let sub = |t: &str| format!(r#"<tspan baseline-shift="sub" font-size="75%">{t}</tspan>"#);
+        let sup = |t: &str| format!(r#"<tspan baseline-shift="super" font-size="75%">{t}</tspan>"#);
+        assert_eq!(rich("f_x^min"), format!("f{}{}", sub("x"), sup("min")));
+        assert_eq!(rich("Phi_ext = -Phi"), format!("Phi{} = -Phi", sub("ext")));
+        assert_eq!(rich("N^3 <"), format!("N{} &lt;", sup("3")));
+        // A mark with nothing to raise, or after no word, stays as it is.
+        assert_eq!(rich("a_ b ^c _"), "a_ b ^c _");
+        assert_eq!(
+            rich("(tau_1, tau_2)"),
+            format!("(tau{}, tau{})", sub("1"), sub("2"))
         );
     }
 }

@@ -2,7 +2,7 @@
 //! offset `Mg`, the axis extremes) and an orthographic 3-D view of a force projection (shaded
 //! facets, the origin, and the admissible external force set `Phi_ext = -Phi` in outline).
 
-use super::{esc, tick_step, ticks, titled_header, Edge};
+use super::{rich, tick_step, ticks, titled_header, Edge};
 use crate::math::{DVector, Real, Vector3};
 use crate::polytope::Polytope;
 use std::fmt::Write;
@@ -93,7 +93,7 @@ fn axes2(s: &mut String, v: &View2, lo: [Real; 2], hi: [Real; 2], labels: &Proje
         10.0,
     );
     let name = |k: usize| {
-        esc(&format!(
+        rich(&format!(
             "{} [{}]",
             labels.axes.get(k).map_or("", String::as_str),
             labels.unit
@@ -152,10 +152,28 @@ pub fn projection_svg(p: &Polytope, mg: &DVector, labels: &ProjectionLabels) -> 
     let v = View2::new(lo, hi, 400.0, 80.0, 70.0, false);
     let width = v.left + v.size[0] + 90.0;
     let columns = 2;
-    let height = v.top + v.size[1] + 70.0 + 20.0 * (4 / columns) as Real;
+    // Unequal scales (the two spans differ) are stated under the legend.
+    let ratio = v.scale[1] / v.scale[0];
+    let unequal = (ratio - 1.0).abs() > 0.01;
+    let height = v.top + v.size[1] + 70.0 + 20.0 * (4 / columns) as Real + if unequal { 20.0 } else { 0.0 };
     let mut s = String::new();
     titled_header(&mut s, width, height, &labels.title, &labels.subtitle);
     axes2(&mut s, &v, lo, hi, labels);
+    if unequal {
+        let name = |k: usize| labels.axes.get(k).map_or("", String::as_str).to_string();
+        let _ = writeln!(
+            s,
+            r##"<text x="{x:.1}" y="{y:.1}" font-size="11" fill="#444">{t}</text>"##,
+            x = v.left,
+            y = v.top + v.size[1] + 60.0 + 20.0 * (4 / columns) as Real + 4.0,
+            t = rich(&format!(
+                "axes not to scale: 1 {u} of {b} is drawn {ratio:.2} times as long as 1 {u} of {a}",
+                u = labels.unit,
+                a = name(0),
+                b = name(1),
+            ))
+        );
+    }
     let poly: Vec<String> = p
         .vertices()
         .iter()
@@ -200,12 +218,13 @@ fn extreme_lines(s: &mut String, p: &Polytope, v: &View2, labels: &ProjectionLab
         let e = DVector::from_fn(2, |i, _| if i == k { 1.0 } else { 0.0 });
         let (min, max) = (-p.support(&-&e), p.support(&e));
         for (val, tag) in [(min, "min"), (max, "max")] {
-            let name = esc(labels.axes.get(k).map_or("", String::as_str));
+            let name = labels.axes.get(k).map_or("", String::as_str);
+            let name = rich(&format!("{name}^{tag}"));
             if k == 0 {
                 let x = v.x(val);
                 let _ = writeln!(
                     s,
-                    r##"<line x1="{x:.1}" y1="{t:.1}" x2="{x:.1}" y2="{b:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{x:.1}" y="{ty:.1}" font-size="10" fill="#b15928" text-anchor="middle">{name}^{tag}</text>"##,
+                    r##"<line x1="{x:.1}" y1="{t:.1}" x2="{x:.1}" y2="{b:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{x:.1}" y="{ty:.1}" font-size="10" fill="#b15928" text-anchor="middle">{name}</text>"##,
                     t = v.top,
                     b = v.top + v.size[1],
                     ty = v.top - 4.0
@@ -214,7 +233,7 @@ fn extreme_lines(s: &mut String, p: &Polytope, v: &View2, labels: &ProjectionLab
                 let y = v.y(val);
                 let _ = writeln!(
                     s,
-                    r##"<line x1="{l:.1}" y1="{y:.1}" x2="{r:.1}" y2="{y:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" fill="#b15928">{name}^{tag}</text>"##,
+                    r##"<line x1="{l:.1}" y1="{y:.1}" x2="{r:.1}" y2="{y:.1}" stroke="#b15928" stroke-dasharray="4 3"/><text x="{tx:.1}" y="{ty:.1}" font-size="10" fill="#b15928">{name}</text>"##,
                     l = v.left,
                     r = v.left + v.size[0],
                     tx = v.left + v.size[0] + 3.0,
@@ -252,7 +271,7 @@ fn legend(s: &mut String, x0: Real, y0: Real, columns: usize, items: &[(&str, &s
         let _ = writeln!(
             s,
             r##"<g transform="translate({x:.1},{y:.1})">{mark}<text x="24" y="2" font-size="11">{t}</text></g>"##,
-            t = esc(text)
+            t = rich(text)
         );
     }
 }
@@ -395,7 +414,7 @@ fn axes3(s: &mut String, cam: &Camera, reach: Real, labels: &ProjectionLabels) {
     let (ox, oy) = cam.at(&Vector3::zeros());
     for k in 0..3 {
         let (x, y) = cam.at(&(Vector3::ith(k, 1.0) * reach));
-        let name = esc(&format!(
+        let name = rich(&format!(
             "{} [{}]",
             labels.axes.get(k).map_or("", String::as_str),
             labels.unit
