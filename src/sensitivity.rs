@@ -198,7 +198,7 @@ pub fn friction_gradients(
     for (k, (state, phi)) in states.iter().zip(phis).enumerate() {
         let model = &state.friction;
         let m = model.edge_mu();
-        if !(m > 0.0) {
+        if m.is_nan() || m <= 0.0 {
             return Err(Error::OutOfRange {
                 what: Subject::Named("friction coefficient"),
                 value: model.mu(),
