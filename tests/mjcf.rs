@@ -295,6 +295,8 @@ fn fixed_tendons_read_as_ranges_ties_and_bands() {
     // a_j1 is an actuator of its own, after the file's.
     let names: Vec<&str> = h.actuators.iter().map(|a| a[0].as_str()).collect();
     assert_eq!(names, ["a_j0", "b_j0", "b_j1", "a_j1"]);
+    // Torque ranges: a_j0's forcerange; b_j0's is not force-limited; none for the rest.
+    assert_eq!(h.torque_ranges, [Some((-0.5, 0.6)), None, None, None]);
     let f = &h.hand.fingers()[0];
     // "stop": 0.02 q in [-0.01, 0.03].
     assert_eq!(f.limits()[0], (-0.5, 1.5));

@@ -126,8 +126,8 @@ def synthesize(
     hand: Hand,
     obj: Object,
     pipes: Sequence[Mapping[str, Any]],
-    lower: npt.ArrayLike,
-    upper: npt.ArrayLike,
+    lower: Optional[npt.ArrayLike] = None,
+    upper: Optional[npt.ArrayLike] = None,
     shared: bool = False,
     mu: Optional[float] = None,
     edges: int = 8,
@@ -145,8 +145,19 @@ def synthesize(
     ``shared``, one per joint of a finger, every finger commanded alike) whose worst margin
     over the candidate ``pipes`` is largest. A multistart search, then with ``prove`` a
     branch and bound whose ``upper_bound`` is proven over the box, the candidates and their
-    samples (``proven`` when the gap closed below ``tolerance`` N). Returns the
-    ``synthesis_*.json`` report as a dict, with ``pipe`` the index of the best candidate."""
+    samples (``proven`` when the gap closed below ``tolerance`` N). Without ``lower`` and
+    ``upper`` the box is the hand file's own (``hand.torque_ranges``: an MJCF actuator's
+    ``forcerange``), which every actuator must then state. Returns the ``synthesis_*.json``
+    report as a dict, with ``pipe`` the index of the best candidate."""
+    if lower is None or upper is None:
+        ranges = hand.torque_ranges
+        if lower is not None or upper is not None or shared or not ranges or any(r is None for r in ranges):
+            raise InvalidInputError(
+                "synthesize: give lower and upper, or neither with a hand whose file states every "
+                "actuator's torque range (hand.torque_ranges; not with shared)"
+            )
+        lower = [r[0] for r in ranges if r is not None]
+        upper = [r[1] for r in ranges if r is not None]
     lo = [float(x) for x in np.asarray(lower, dtype=np.float64).ravel()]
     hi = [float(x) for x in np.asarray(upper, dtype=np.float64).ravel()]
     result: Dict[str, Any] = json.loads(

@@ -186,6 +186,7 @@ impl PyHand {
                     .collect(),
                 fingers,
                 hand,
+                torque_ranges: Vec::new(),
             }),
             name: "paper".into(),
         }
@@ -254,6 +255,14 @@ impl PyHand {
     #[getter]
     fn joint_limits(&self) -> Vec<Vec<(Real, Real)>> {
         self.hand().fingers().iter().map(|f| f.limits().to_vec()).collect()
+    }
+
+    /// Per actuator, the torque range `(lower, upper)` (N m) its file states (an MJCF
+    /// actuator's `forcerange` when force-limited), or `None`; empty when the file states none
+    /// (URDF hands). `synthesize` without bounds searches this box.
+    #[getter]
+    fn torque_ranges(&self) -> Vec<Option<(Real, Real)>> {
+        self.urdf.torque_ranges.clone()
     }
 
     /// The names of the hand's fixed tendons (MJCF tendons that can bind; docs/hands.md).

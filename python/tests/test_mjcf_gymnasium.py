@@ -90,6 +90,13 @@ def test_the_shadow_hand_s_actuators_and_tendons() -> None:
     assert len(acts) == 22
     assert acts[:3] == ["robot0:FFJ3", "robot0:FFJ2", "robot0:FFJ1"]
     assert acts[-4:] == ["robot0:FFJ0", "robot0:MFJ0", "robot0:RFJ0", "robot0:LFJ0"]
+    # The position servos' forceranges are the actuators' torque ranges; the passive joints
+    # have none, so a synthesis needs its box given.
+    ranges = hand.torque_ranges
+    assert ranges[:3] == [(-0.9, 0.9), (-0.9, 0.9), (-0.7245, 0.7245)]
+    assert ranges[-4:] == [None] * 4
+    with pytest.raises(ff.InvalidInputError, match="torque range"):
+        ff.synthesize(hand, ff.Object.sphere(0.05), [])
     # Only the coupling tendons can bind within the joints' ranges.
     assert hand.tendon_names == [f"robot0:T_{f}J1c" for f in ("FF", "MF", "RF", "LF")]
 

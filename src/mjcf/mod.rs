@@ -339,6 +339,8 @@ struct Model {
     actuators: Vec<String>,
     /// Every joint's name in the file (of any type, in or out of the hand).
     all_joints: Vec<String>,
+    /// Per file actuator (beside `actuators`): its torque range, when force-limited.
+    torque_ranges: Vec<Option<(Real, Real)>>,
     /// Limited fixed tendons.
     tendons: Vec<tendon::Fixed>,
 }
@@ -415,6 +417,7 @@ impl Model {
             mimic: HashMap::new(),
             actuators: Vec::new(),
             all_joints: Vec::new(),
+            torque_ranges: Vec::new(),
             tendons: Vec::new(),
         };
         for wb in root.children().filter(|c| c.has_tag_name("worldbody")) {
@@ -465,6 +468,16 @@ impl Model {
                 if gear.first().copied().unwrap_or(1.0) != 1.0 {
                     return Err(bad(format!("{}: a gear other than 1 is not read yet", el.what())));
                 }
+                // The torque range: `forcerange` when force-limited (MuJoCo's "auto": when a
+                // range is given and autolimits holds).
+                let range = el.fixed::<2>("forcerange")?;
+                let limited = match el.get("forcelimited").as_deref() {
+                    Some("true") => true,
+                    Some("false") => false,
+                    _ => compiler.autolimits && range.is_some(),
+                };
+                m.torque_ranges
+                    .push(range.filter(|r| limited && r[0] <= r[1]).map(|r| (r[0], r[1])));
                 m.actuators.push(joint);
             }
         }
@@ -617,7 +630,8 @@ impl Model {
     fn order_actuators(&self, h: &mut NamedHand) -> Result<()> {
         let acts = h.hand.actuators();
         let mut order: Vec<usize> = Vec::with_capacity(acts.len());
-        for j in &self.actuators {
+        let mut ranges = Vec::with_capacity(acts.len());
+        for (j, range) in self.actuators.iter().zip(&self.torque_ranges) {
             // An actuator on a joint of the file outside the hand (a wrist, an arm, the palm's
             // own joint) is not the hand's.
             let in_hand = h.fingers.iter().any(|f| f.joints.contains(j));
@@ -640,9 +654,16 @@ impl Model {
                 return Err(bad(format!("two actuators on joint {j:?}")));
             }
             order.push(k);
+            ranges.push(*range);
         }
         let passive: Vec<usize> = (0..acts.len()).filter(|k| !order.contains(k)).collect();
         order.extend(passive);
+        ranges.resize(acts.len(), None);
+        h.torque_ranges = if ranges.iter().any(Option::is_some) {
+            ranges
+        } else {
+            Vec::new()
+        };
         if order.iter().copied().eq(0..acts.len()) {
             return Ok(());
         }

@@ -73,7 +73,7 @@ use crate::error::{check_size, Error, Result, Subject, UrdfReason};
 use crate::kinematics::Hand;
 #[cfg(doc)]
 use crate::kinematics::LinkSolid;
-use crate::math::{Point3, Vector3};
+use crate::math::{Point3, Real, Vector3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -108,6 +108,11 @@ pub struct NamedHand {
     pub fingers: Vec<NamedFinger>,
     /// Per actuator (the command order): the names of the joints it drives, leader first.
     pub actuators: Vec<Vec<String>>,
+    /// Per actuator: the torque range the file states for it (N m), if any: an MJCF
+    /// actuator's `forcerange` when it is force-limited (`forcelimited`, or `autolimits` with a
+    /// range). Empty for a URDF hand (its `effort` limits are not read). A planner's default
+    /// box for torque synthesis (Python `synthesize` without bounds).
+    pub torque_ranges: Vec<Option<(Real, Real)>>,
 }
 
 /// Names of one finger read from a hand file.
@@ -218,5 +223,6 @@ fn build(tree: &tree::Tree<'_>) -> Result<NamedHand> {
         hand,
         fingers: names,
         actuators: act_names,
+        torque_ranges: Vec::new(),
     })
 }

@@ -6,7 +6,9 @@
        a_j0 alone (0.02 q within [-0.01, 0.03]) narrows its range to [-0.5, 1.5];
      - finger b: both joints driven, "band" (0.01 q_b_j1 - 0.01 q_b_j0 within +-0.003) binds
        and stays a tendon of the hand;
-     - a wrist joint above the palm with its own tendon and actuator: not the hand's. -->
+     - a wrist joint above the palm with its own tendon and actuator: not the hand's;
+     - a_j0's actuator force-limited to [-0.5, 0.6] N m (a torque range), b_j0's range not
+       limited. -->
 <mujoco model="tendons">
   <compiler angle="radian"/>
   <default>
@@ -62,8 +64,8 @@
   </tendon>
   <actuator>
     <motor joint="wrist"/>
-    <motor joint="a_j0"/>
-    <motor joint="b_j0"/>
+    <motor joint="a_j0" forcerange="-0.5 0.6"/>
+    <motor joint="b_j0" forcelimited="false" forcerange="-1 1"/>
     <motor joint="b_j1"/>
   </actuator>
 </mujoco>
