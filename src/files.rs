@@ -91,6 +91,26 @@ impl OpenedFile {
     }
 }
 
+/// The UTF-8 text of a hand file at `path`, opened and read as [`open`] and
+/// [`OpenedFile::read`] do (`what` names it in [`crate::Error::TooLarge`]).
+///
+/// # Errors
+/// As [`open`] and [`OpenedFile::read`]; [`crate::Error::Io`] (`InvalidData`) for text that is
+/// not UTF-8.
+pub(crate) fn read_text(path: &Path, what: Subject, limit: u64) -> Result<String> {
+    let bytes = open(path, what, limit)?.read()?;
+    String::from_utf8(bytes)
+        .map_err(|e| crate::Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+}
+
+/// The directory of a file path, `.` for a bare name (whose parent is the empty path).
+pub(crate) fn dir_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

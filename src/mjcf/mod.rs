@@ -54,23 +54,12 @@ use std::path::Path;
 /// As [`hand_from_mjcf`], and I/O errors naming the path.
 pub fn hand_from_mjcf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
-    let bytes = crate::files::open(
+    let text = crate::files::read_text(
         path,
         Subject::Named("MJCF file (bytes)"),
         crate::limits::MAX_URDF_BYTES,
-    )?
-    .read()?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-    read(&text, options, Some(&file_dir(path)))
-}
-
-/// The directory of a file path (`.` for a bare name).
-fn file_dir(path: &Path) -> std::path::PathBuf {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    }
+    )?;
+    read(&text, options, Some(&crate::files::dir_of(path)))
 }
 
 /// Reads a hand file of either format: MJCF when its root element is `<mujoco>`, else URDF
@@ -80,14 +69,11 @@ fn file_dir(path: &Path) -> std::path::PathBuf {
 /// As the reader of its format.
 pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
-    let bytes = crate::files::open(
+    let text = crate::files::read_text(
         path,
         Subject::Named("hand file (bytes)"),
         crate::limits::MAX_URDF_BYTES,
-    )?
-    .read()?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    )?;
     // The root element: the first tag that is not a declaration, comment or instruction.
     let mut rest = text.as_str();
     let mjcf = loop {
@@ -112,9 +98,10 @@ pub fn hand_from_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<N
             && rest[6..].starts_with(|c: char| c.is_whitespace() || c == '>' || c == '/');
     };
     if mjcf {
-        read(&text, options, Some(&file_dir(path)))
+        read(&text, options, Some(&crate::files::dir_of(path)))
     } else {
-        crate::urdf::hand_from_urdf_file(path, options)
+        // The text already read: the file is opened once.
+        crate::urdf::hand_from_urdf_text_of(&text, path, options)
     }
 }
 

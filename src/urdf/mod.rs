@@ -12,7 +12,7 @@
 //! - **Joints.** `revolute` (its `<limit>`; limits absent or infinite read as `[-pi, pi]`) and
 //!   `continuous` (`[-pi, pi]`). `fixed` joints are folded into their parent: the child's
 //!   collisions join the parent link's. `prismatic`, `planar`, `floating` and `spherical` are
-//!   [`Error::UnsupportedJoint`], naming the joint.
+//!   [`Error::UnsupportedJoint`](crate::Error::UnsupportedJoint), naming the joint.
 //! - **Coupling.** `<mimic joint multiplier offset>` (URDF's defaults 1 and 0) puts the joint
 //!   in its leader's actuator (chains of mimics compose). Actuators are listed leader by
 //!   leader, in finger and joint order; the hand is coupled when some actuator drives more than
@@ -46,13 +46,13 @@
 //! [`crate::limits::MAX_URDF_LINKS`] links or joints, a mesh file past
 //! [`crate::limits::MAX_MESH_BYTES`], and one URDF's meshes past
 //! [`crate::limits::MAX_URDF_MESH_BYTES`] (each distinct file once) or
-//! [`crate::limits::MAX_URDF_MESH_TRIANGLES`] (every use) are [`Error::TooLarge`]. Each mesh
+//! [`crate::limits::MAX_URDF_MESH_TRIANGLES`] (every use) are [`Error::TooLarge`](crate::Error::TooLarge). Each mesh
 //! file is read once per load (a cache by the path of the file opened), and every file (the
 //! URDF's and its meshes') is opened once, without blocking, and checked as opened: only a
 //! regular file is read (a FIFO or a device is refused), and its size limit holds while it is
 //! read. A mesh path is resolved against the caller's directory (`package://NAME/` is
 //! stripped first, or resolved through [`UrdfOptions::packages`] when a map is given); a path with `..`, an absolute path, or a file that lies outside the
-//! directory through a symbolic link (as opened) is [`Error::Mesh`] unless
+//! directory through a symbolic link (as opened) is [`Error::Mesh`](crate::Error::Mesh) unless
 //! [`UrdfOptions::allow_outside_paths`] is set.
 //!
 //! xacro is not expanded. What xacro would still have to expand is refused with the element
@@ -69,7 +69,7 @@ pub use names::FOLLOWER_TOLERANCE;
 mod tree;
 mod xml;
 
-use crate::error::{check_size, Error, Result, Subject, UrdfReason};
+use crate::error::{check_size, Result, Subject, UrdfReason};
 use crate::kinematics::Hand;
 #[cfg(doc)]
 use crate::kinematics::LinkSolid;
@@ -91,7 +91,7 @@ pub struct UrdfOptions {
     pub allow_outside_paths: bool,
     /// ROS package directories by package name. When not empty, `package://NAME/PATH`
     /// resolves to `PATH` under `packages[NAME]` (and must stay inside it, as a mesh path must
-    /// stay inside `mesh_dir`), and a package not in the map is [`Error::Mesh`]; paths without
+    /// stay inside `mesh_dir`), and a package not in the map is [`Error::Mesh`](crate::Error::Mesh); paths without
     /// `package://` still resolve against `mesh_dir`. When empty (the default), `package://NAME/`
     /// is stripped and the rest resolves against `mesh_dir`, so two packages' meshes with the
     /// same relative path are one file.
@@ -140,32 +140,31 @@ pub type UrdfFinger = NamedFinger;
 /// regular file, [`crate::limits::MAX_URDF_BYTES`] enforced while it is read).
 pub fn hand_from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<NamedHand> {
     let path = path.as_ref();
-    let bytes = crate::files::open(
+    let text = crate::files::read_text(
         path,
         Subject::Named("URDF file (bytes)"),
         crate::limits::MAX_URDF_BYTES,
-    )?
-    .read()?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| Error::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    )?;
+    hand_from_urdf_text_of(&text, path, options)
+}
+
+/// [`hand_from_urdf`] of the text read from the file at `path`: meshes resolve against the
+/// file's directory unless `options.mesh_dir` says otherwise.
+pub(crate) fn hand_from_urdf_text_of(text: &str, path: &Path, options: &UrdfOptions) -> Result<NamedHand> {
     let mut opts = options.clone();
     if opts.mesh_dir.is_none() {
-        opts.mesh_dir = Some(
-            path.parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
-        );
+        opts.mesh_dir = Some(crate::files::dir_of(path));
     }
-    hand_from_urdf(&text, &opts)
+    hand_from_urdf(text, &opts)
 }
 
 /// Reads a hand from URDF text (module docs: the model read).
 ///
 /// # Errors
-/// [`Error::Urdf`] (malformed XML, xacro still to expand, a missing or repeated link, several
+/// [`Error::Urdf`](crate::Error::Urdf) (malformed XML, xacro still to expand, a missing or repeated link, several
 /// roots, a cycle, a branching finger, a bad limit or mimic: [`UrdfReason`]),
-/// [`Error::UnsupportedJoint`], [`Error::Mesh`], [`Error::TooLarge`],
-/// [`Error::InvalidShape`] and the checks of [`crate::kinematics::Finger::with_shapes`].
+/// [`Error::UnsupportedJoint`](crate::Error::UnsupportedJoint), [`Error::Mesh`](crate::Error::Mesh), [`Error::TooLarge`](crate::Error::TooLarge),
+/// [`Error::InvalidShape`](crate::Error::InvalidShape) and the checks of [`crate::kinematics::Finger::with_shapes`].
 pub fn hand_from_urdf(text: &str, options: &UrdfOptions) -> Result<NamedHand> {
     check_size(
         Subject::Named("URDF text (bytes)"),
