@@ -81,31 +81,19 @@ pub fn torque_gradients(
             got: 0,
         });
     }
-    if let Some(k) = phis.iter().position(|p| !p.is_polyhedral()) {
-        return Err(Error::OutOfRange {
-            what: Subject::Orientation { index: k },
-            value: k as Real,
-            range: "polyhedral cones (torque gradients come from the simplex path's duals)",
-        });
-    }
+    polyhedral(
+        phis,
+        "polyhedral cones (torque gradients come from the simplex path's duals)",
+    )?;
     let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
     // Per orientation: (value, scale, gradient, degenerate) of f^min and of f^max.
     let mut lows = Vec::with_capacity(phis.len());
     let mut highs = Vec::with_capacity(phis.len());
     for (k, phi) in phis.iter().enumerate() {
         for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
-            let d = phi.support_detail(&(e6 * sign), Method::Simplex);
-            let SupportOutcome::Bounded { value, scale, .. } = d.outcome else {
-                return Ok(Err(NoGradient::Support {
-                    orientation: k,
-                    outcome: d.outcome,
-                }));
-            };
-            let Some(g) = d.torque_gradient else {
-                return Ok(Err(NoGradient::Support {
-                    orientation: k,
-                    outcome: d.outcome,
-                }));
+            let (value, scale, d, g) = match bounded(phi, &(e6 * sign), k) {
+                Ok(b) => b,
+                Err(why) => return Ok(Err(why)),
             };
             // f^min = -h(-e), f^max = h(e): the value and its gradient carry the same sign.
             let grad: Vec<Real> = g.concat().into_iter().map(|v| sign * v).collect();
@@ -129,6 +117,39 @@ pub fn torque_gradients(
         min_min: pick(&lows, |a, b| a < b),
         max_max: pick(&highs, |a, b| a > b),
     }))
+}
+
+/// Refuses Phis with exact cones (`range` says why).
+fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
+    match phis.iter().position(|p| !p.is_polyhedral()) {
+        Some(k) => Err(Error::OutOfRange {
+            what: Subject::Orientation { index: k },
+            value: k as Real,
+            range,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A bounded support on the simplex path: its value and scale, the detail and its torque
+/// gradient (taken out of the detail).
+type Bounded = (Real, Real, crate::wrench::SupportDetail, Vec<Vec<Real>>);
+
+/// Orientation `k`'s support along `d` on the simplex path ([`Bounded`]), or why there is none
+/// to differentiate.
+fn bounded(phi: &Phi, d: &Wrench, k: usize) -> std::result::Result<Bounded, NoGradient> {
+    let mut detail = phi.support_detail(d, Method::Simplex);
+    let why = |outcome| NoGradient::Support {
+        orientation: k,
+        outcome,
+    };
+    let SupportOutcome::Bounded { value, scale, .. } = detail.outcome else {
+        return Err(why(detail.outcome));
+    };
+    match detail.torque_gradient.take() {
+        Some(g) => Ok((value, scale, detail, g)),
+        None => Err(why(detail.outcome)),
+    }
 }
 
 /// The orientation that attains the extreme (`better(a, b)`: `a` beats `b`), flagged where
@@ -185,13 +206,10 @@ pub fn friction_gradients(
             got: states.len(),
         });
     }
-    if let Some(k) = phis.iter().position(|p| !p.is_polyhedral()) {
-        return Err(Error::OutOfRange {
-            what: Subject::Orientation { index: k },
-            value: k as Real,
-            range: "polyhedral cones (friction gradients come from the simplex path's duals)",
-        });
-    }
+    polyhedral(
+        phis,
+        "polyhedral cones (friction gradients come from the simplex path's duals)",
+    )?;
     let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
     let mut lows = Vec::with_capacity(phis.len());
     let mut highs = Vec::with_capacity(phis.len());
@@ -208,18 +226,9 @@ pub fn friction_gradients(
         let dm = m / model.mu();
         for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
             let d6 = e6 * sign;
-            let d = phi.support_detail(&d6, Method::Simplex);
-            let SupportOutcome::Bounded { value, scale, .. } = d.outcome else {
-                return Ok(Err(NoGradient::Support {
-                    orientation: k,
-                    outcome: d.outcome,
-                }));
-            };
-            let Some(g) = d.torque_gradient.as_ref() else {
-                return Ok(Err(NoGradient::Support {
-                    orientation: k,
-                    outcome: d.outcome,
-                }));
+            let (value, scale, d, g) = match bounded(phi, &d6, k) {
+                Ok(b) => b,
+                Err(why) => return Ok(Err(why)),
             };
             // The rate of a contact's optimal force as its edges turn.
             let turn = |f: &Vector3, n: &Vector3| {

@@ -22,6 +22,18 @@ pub struct PyHand {
 }
 
 impl PyHand {
+    /// A hand read from the file at `path`, named by the file's stem.
+    fn of_file(h: NamedHand, path: &std::path::Path) -> Self {
+        Self {
+            urdf: Arc::new(h),
+            name: path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("hand")
+                .to_string(),
+        }
+    }
+
     /// The hand.
     pub fn hand(&self) -> &Hand {
         &self.urdf.hand
@@ -64,14 +76,7 @@ impl PyHand {
             let h = py
                 .detach(|| forceflow::urdf::hand_from_urdf_file(&path, &options))
                 .map_err(to_py)?;
-            Ok(Self {
-                urdf: Arc::new(h),
-                name: path
-                    .file_stem()
-                    .and_then(|s| s.to_str())
-                    .unwrap_or("hand")
-                    .to_string(),
-            })
+            Ok(Self::of_file(h, &path))
         })
     }
 
@@ -100,14 +105,7 @@ impl PyHand {
             let h = py
                 .detach(|| forceflow::mjcf::hand_from_mjcf_file(&path, &options))
                 .map_err(to_py)?;
-            Ok(Self {
-                urdf: Arc::new(h),
-                name: path
-                    .file_stem()
-                    .and_then(|s| s.to_str())
-                    .unwrap_or("hand")
-                    .to_string(),
-            })
+            Ok(Self::of_file(h, &path))
         })
     }
 
