@@ -155,6 +155,21 @@ pub enum Limit {
 }
 
 impl Limit {
+    /// The limit of the range `(lo, hi)` that `x` rests on, within `tol` of it or beyond it;
+    /// none inside the range or for a range of one value (held in position).
+    #[must_use]
+    pub fn at(x: Real, (lo, hi): (Real, Real), tol: Real) -> Option<Self> {
+        if lo == hi {
+            None
+        } else if x <= lo + tol {
+            Some(Limit::Lower)
+        } else if x >= hi - tol {
+            Some(Limit::Upper)
+        } else {
+            None
+        }
+    }
+
     /// The sign of the torque the stop can apply about the joint's axis.
     #[must_use]
     pub fn sign(self) -> Real {
@@ -718,15 +733,7 @@ fn taut_tendons(hand: &crate::kinematics::Hand, angles: &[Vec<Real>]) -> Vec<Tau
         let scale = t.terms().iter().map(|u| u.coef.abs()).fold(0.0, Real::max);
         let tol = crate::kinematics::LIMIT_TOLERANCE * scale;
         let (lo, hi) = t.range();
-        let limit = if lo == hi {
-            None
-        } else if len <= lo + tol {
-            Some(Limit::Lower)
-        } else if len >= hi - tol {
-            Some(Limit::Upper)
-        } else {
-            None
-        };
+        let limit = Limit::at(len, (lo, hi), tol);
         if let Some(limit) = limit {
             out.push(TautTendon {
                 name: t.name().to_string(),
@@ -772,15 +779,7 @@ fn fill_resting(hand: &crate::kinematics::Hand, angles: &[Vec<Real>], out: &mut 
     let tol = crate::kinematics::LIMIT_TOLERANCE;
     for (finger, (q, f)) in angles.iter().zip(hand.fingers()).enumerate() {
         for (joint, (&q, &(lo, hi))) in q.iter().zip(f.limits()).enumerate() {
-            let limit = if lo == hi {
-                None
-            } else if q <= lo + tol {
-                Some(Limit::Lower)
-            } else if q >= hi - tol {
-                Some(Limit::Upper)
-            } else {
-                None
-            };
+            let limit = Limit::at(q, (lo, hi), tol);
             if let Some(limit) = limit {
                 out.push(RestingJoint { finger, joint, limit });
             }
