@@ -1,4 +1,4 @@
-//! A force-flow diagram of any URDF hand around an object: prints the diagram JSON of
+//! A force-flow diagram of any URDF or MJCF hand around an object: prints the diagram JSON of
 //! docs/formats.md (the fields of `paper_figures`' diagrams) and writes the SVG when asked.
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! The `diagram` tool: a force-flow diagram of any URDF hand around an object.
+//! The `diagram` tool: a force-flow diagram of any URDF or MJCF hand around an object.
 
 use super::grasp::{
     check_flags_of, held_hand, load_hand, parse_friction, parse_shape, parse_torque_tolerance, parse_torques,

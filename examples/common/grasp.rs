@@ -1,4 +1,4 @@
-//! The `grasp` tool: a URDF hand around an object, closed by the closing rule or placed at
+//! The `grasp` tool: a URDF or MJCF hand around an object, closed by the closing rule or placed at
 //! given actuator angles, printed as a posture snapshot.
 
 use super::{flag, parse_list, parse_point, ToolOutput};
@@ -90,7 +90,7 @@ pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Re
 /// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s, its joint-limit
 /// reactions off under `--no-limit-reactions`.
 pub fn load_hand(args: &[String]) -> Result<NamedHand, String> {
-    let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf")?;
+    let file = flag(args, "--hand").ok_or("missing --hand FILE.urdf (or an MJCF FILE.xml)")?;
     let palm_normal = flag(args, "--palm-normal")
         .map(|s| parse_point(s).map(|p| p.coords))
         .transpose()?;

@@ -99,10 +99,10 @@ pub fn help(args: &[String], usage: &str) -> Option<ToolOutput> {
 pub mod usage {
     /// `grasp`.
     pub const GRASP: &str = "\
-grasp: a URDF hand around an object, closed by the closing rule or placed at given actuator
+grasp: a URDF or MJCF hand around an object, closed by the closing rule or placed at given
 angles; prints the posture snapshot JSON, or {\"outside\": \"<reason>\"}.
 
-usage: grasp --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
+usage: grasp --hand FILE.urdf|FILE.xml [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
     [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --p-g=X,Y,Z [--rpy=R,P,Y] [--angles=Q1,... | --joint-state=FILE.json [--hold=A,...]]
     --torques=T1,... [--mu=M] [--edges=L] [--cone=inscribed|circumscribed|exact]
@@ -121,10 +121,10 @@ example:
       --p-g=0.02,0.04,-0.22 --torques=0.5,0.1,0.5,0.1,0.5,0.1";
     /// `diagram`.
     pub const DIAGRAM: &str = "\
-diagram: a force-flow diagram of any URDF hand around an object; prints a one-line summary,
+diagram: a force-flow diagram of any URDF or MJCF hand around an object; prints a summary,
 the diagram JSON (docs/formats.md) with --json or into --out FILE, and writes the SVG with --svg.
 
-usage: diagram --hand FILE.urdf [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
+usage: diagram --hand FILE.urdf|FILE.xml [--package NAME=DIR ...] [--palm LINK] [--palm-normal=X,Y,Z]
     [--mesh-dir=DIR] --object sphere:R | tsuzumi:r[,R,h] | cylinder:R,H | mesh:FILE
     --plane=xy|xz|yz --at=C --range=U0,U1,V0,V1 --n=N --torques=T1,...
     [--angles=...with _ entries] [--tip-contacts] [--mu=M] [--edges=L]
