@@ -138,14 +138,14 @@ fn what_is_not_read_is_refused_by_name() {
         (
             "<motor joint=\"f0_j0\"/>",
             "<motor tendon=\"t\"/>",
-            "tendon actuator",
+            "no fixed tendon named \"t\"",
         ),
         ("<compiler angle=\"radian\"/>", "<compiler angle=\"radian\"/><include file=\"x.xml\"/>", "x.xml"),
         ("<actuator>", "<tendon><spatial name=\"sp\" range=\"0 1\"/></tendon><actuator>", "sp"),
         ("<actuator>", "<tendon><fixed name=\"tight\" range=\"0.5 0.6\"><joint joint=\"f0_j0\" coef=\"0.1\"/></fixed></tendon><actuator>", "tight"),
         ("<joint name=\"f0_j0\" axis=\"0 1 0\"/>", "<joint name=\"f0_j0\" type=\"slide\" axis=\"0 1 0\"/>", "f0_j0"),
         ("<geom fromto=\"0 0 0 0 0 -0.4\"/>\n        <geom class=\"visual\"/>", "<geom type=\"mesh\" mesh=\"m\"/>", "mesh"),
-        ("<motor joint=\"f0_j0\"/>", "<motor joint=\"f0_j0\" gear=\"2\"/>", "gear"),
+        ("<motor joint=\"f0_j0\"/>", "<motor joint=\"f0_j0\" gear=\"0\"/>", "gear 0"),
         ("<motor joint=\"f0_j0\"/>", "<motor joint=\"nope\"/>", "nope"),
         ("<actuator>", "<equality><joint joint1=\"f2_j1\" joint2=\"f2_j0\" polycoef=\"0 1 0.3 0 0\"/></equality><actuator>", "not linear"),
     ];
@@ -557,4 +557,64 @@ fn frames_place_what_they_hold() {
     );
     let e = hand_from_mjcf(&text, &UrdfOptions::default()).unwrap_err();
     assert!(e.to_string().contains("inside a <frame>"), "{e}");
+}
+
+/// The file's actuators as MuJoCo transmits them (tests/data/mjcf/actuators.xml): a command is
+/// the torque about its group's leader joint, `gain * u` for a MuJoCo force `u`, with the
+/// moment arms of the file (gear on a joint, gear times coefficients on a tendon) summed over
+/// the group by virtual work.
+#[test]
+fn actuators_on_gears_followers_and_tendons() {
+    let h = hand_from_mjcf_file(data("actuators.xml"), &UrdfOptions::default()).unwrap();
+    let leaders: Vec<&str> = h.actuators.iter().map(|a| a[0].as_str()).collect();
+    // The motor on the follower a_j2 makes it its group's leader.
+    assert_eq!(leaders, ["a_j0", "a_j2", "b_j1", "b_j0"]);
+    assert_eq!(h.actuators[1], ["a_j2", "a_j1"]);
+    // Moment arms from the file: m_a0 2 on a_j0; m_a2 1 on a_j2; m_b 3 * 0.5 on b_j1 and
+    // 3 * 0.25 on b_j2 (b_j2 = b_j1: both at ratio 1); p_b0 -2 on b_j0.
+    assert_eq!(h.actuator_gains, [2.0, 1.0, 2.25, -2.0]);
+    // forcerange times the gain.
+    assert_eq!(h.torque_ranges, [Some((-2.0, 2.0)), None, Some((-2.25, 4.5)), None]);
+    // The inverted coupling: a_j2 = 0.1 + 0.5 a_j1, so a_j1 = 2 a_j2 - 0.2.
+    let acts = h.hand.actuators();
+    let d = acts[1].drives();
+    assert_eq!((d[0].joint, d[0].ratio, d[0].offset), (2, 1.0, 0.0));
+    assert_eq!((d[1].joint, d[1].ratio, d[1].offset), (1, 2.0, -0.2));
+    let q = h.hand.joint_angles(&[0.3, 0.5, 0.2, -0.1]).unwrap();
+    assert!((q[0][1] - 0.8).abs() < 1e-15 && q[0][2] == 0.5);
+    assert_eq!(q[1], [-0.1, 0.2, 0.2]);
+    // The leader's limits are the actuator's; the old leader keeps its own range.
+    assert_eq!(h.hand.fingers()[0].limits()[2], (-0.4, 1.2));
+}
+
+#[test]
+fn actuators_mujoco_transmits_otherwise_are_refused_by_name() {
+    let text = std::fs::read_to_string(data("actuators.xml")).unwrap();
+    let start = text.find("<actuator>").unwrap();
+    let end = text.find("</actuator>").unwrap() + "</actuator>".len();
+    let with = |acts: &str| format!("{}<actuator>{acts}</actuator>{}", &text[..start], &text[end..]);
+    let cases = [
+        (
+            r#"<motor name="bad" tendon="t_x"/>"#,
+            "no fixed tendon",
+        ),
+        (r#"<motor name="bad" joint="a_j1"/><motor name="m2" joint="a_j2"/>"#, "both drive"),
+        (r#"<motor name="bad" joint="a_j0" gear="0"/>"#, "gear 0"),
+        (r#"<motor name="bad" site="a_tip"/>"#, "one joint or one fixed tendon"),
+    ];
+    for (acts, said) in cases {
+        let e = hand_from_mjcf(&with(acts), &UrdfOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::Mjcf { .. }), "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains(said) && msg.contains("bad"), "{acts}: {msg}");
+    }
+    // A tendon over two independent joints: refused, naming actuator and tendon.
+    let across = text.replace(
+        r#"<fixed name="t_b0">"#,
+        r#"<fixed name="t_ab"><joint joint="a_j0" coef="1"/><joint joint="b_j0" coef="1"/></fixed><fixed name="t_b0">"#,
+    );
+    let across = across.replace(r#"tendon="t_b0""#, r#"tendon="t_ab""#);
+    let e = hand_from_mjcf(&across, &UrdfOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("p_b0") && msg.contains("t_ab") && msg.contains("independently"), "{msg}");
 }

@@ -185,6 +185,7 @@ impl PyHand {
                 fingers,
                 hand,
                 torque_ranges: Vec::new(),
+                actuator_gains: Vec::new(),
             }),
             name: "paper".into(),
         }

@@ -24,8 +24,10 @@
 //!   `joint1` follow `joint2` (`q1 = c0 + c1 q2`), as a URDF mimic; limited fixed tendons
 //!   ([`tendon`]) become joint ranges, are dropped when they cannot bind, or are
 //!   [`crate::kinematics::Tendon`]s of the hand.
-//! - **Actuators** (`motor`, `position`, `velocity`, `general`, ... with `joint`, gear 1) are
-//!   the hand's actuators in the file's order (one on a joint outside the hand is dropped); a
+//! - **Actuators** (`motor`, `position`, `velocity`, `general`, ... on a `joint` or a fixed
+//!   `tendon`, any `gear`; [`mod@actuator`]) are the hand's actuators in the file's order, each
+//!   commanding the torque about its group's leader joint (`gain * u` for a MuJoCo force `u`,
+//!   [`crate::urdf::NamedHand::actuator_gains`]) (one on a joint outside the hand is dropped); a
 //!   joint no actuator drives is its own actuator after them (a passive joint: command it 0).
 //! - **Palm**: the body [`UrdfOptions::palm`] names, else the body whose name is or ends with
 //!   `palm`, else the first body of `<worldbody>`. Its frame is the hand frame; bodies outside
@@ -33,10 +35,12 @@
 //!   Fingertips come from sites whose name holds `tip`.
 //!
 //! Refused with a typed error naming the element, when it is part of the hand: `<frame>`, mesh
-//! and other geom types, spatial tendons, actuators on tendons or with a gear other than 1,
+//! and other geom types, spatial tendons, an actuator over independent joints or on a
+//! site or body, two actuators on one coupled group,
 //! nonlinear polycoefs, two joints in one body. The rest of the hand's path (link shapes,
 //! capsule links, fingertips, the palm's geometry) is the URDF reader's, on the same tree.
 
+pub mod actuator;
 pub mod include;
 pub mod tendon;
 
@@ -155,6 +159,7 @@ fn read(text: &str, options: &UrdfOptions, dir: Option<&Path>) -> Result<NamedHa
     let palm = m.palm(options.palm.as_deref())?;
     opts.palm = Some(palm.clone());
     let bands = m.apply_tendons(&palm)?;
+    m.resolve_actuators(&palm)?;
     let urdf = m.urdf(&palm)?;
     let mut h = hand_from_urdf(&urdf, &opts)?;
     m.order_actuators(&mut h)?;
@@ -323,13 +328,20 @@ struct Model {
     bodies: Vec<Body>,
     roots: Vec<usize>,
     mimic: HashMap<String, (String, Real, Real)>,
+    /// The file's actuators as written ([`actuator::FileActuator`]), until resolved.
+    file_actuators: Vec<actuator::FileActuator>,
+    /// Per resolved actuator: the leader joint of the group it drives.
     actuators: Vec<String>,
+    /// Per resolved actuator (beside `actuators`): its torque per unit of its force.
+    gains: Vec<Real>,
     /// Every joint's name in the file (of any type, in or out of the hand).
     all_joints: Vec<String>,
-    /// Per file actuator (beside `actuators`): its torque range, when force-limited.
+    /// Per resolved actuator (beside `actuators`): its torque range, when force-limited.
     torque_ranges: Vec<Option<(Real, Real)>>,
     /// Limited fixed tendons.
     tendons: Vec<tendon::Fixed>,
+    /// Every fixed tendon's joints and coefficients, by name.
+    tendon_terms: HashMap<String, Vec<(String, Real)>>,
 }
 
 impl Model {
@@ -406,6 +418,9 @@ impl Model {
             all_joints: Vec::new(),
             torque_ranges: Vec::new(),
             tendons: Vec::new(),
+            tendon_terms: HashMap::new(),
+            file_actuators: Vec::new(),
+            gains: Vec::new(),
         };
         for wb in root.children().filter(|c| c.has_tag_name("worldbody")) {
             for b in wb.children().filter(|c| c.has_tag_name("body")) {
@@ -445,31 +460,11 @@ impl Model {
                     class: a.attribute("class").unwrap_or("main").into(),
                     defaults: &defaults,
                 };
-                let Some(joint) = el.get("joint") else {
-                    return Err(bad(format!(
-                        "{}: only actuators on a joint are read (a tendon actuator is not read yet)",
-                        el.what()
-                    )));
-                };
-                let gear = el.numbers("gear")?.unwrap_or_else(|| vec![1.0]);
-                if gear.first().copied().unwrap_or(1.0) != 1.0 {
-                    return Err(bad(format!("{}: a gear other than 1 is not read yet", el.what())));
-                }
-                // The torque range: `forcerange` when force-limited (MuJoCo's "auto": when a
-                // range is given and autolimits holds).
-                let range = el.fixed::<2>("forcerange")?;
-                let limited = match el.get("forcelimited").as_deref() {
-                    Some("true") => true,
-                    Some("false") => false,
-                    _ => compiler.autolimits && range.is_some(),
-                };
-                m.torque_ranges
-                    .push(range.filter(|r| limited && r[0] <= r[1]).map(|r| (r[0], r[1])));
-                m.actuators.push(joint);
+                m.file_actuators.push(actuator::read(&el, compiler.autolimits)?);
             }
         }
         for t in root.children().filter(|c| c.has_tag_name("tendon")) {
-            tendon::read(t, &defaults, &mut m.tendons)?;
+            tendon::read(t, &defaults, &mut m.tendons, &mut m.tendon_terms)?;
         }
         Ok(m)
     }
@@ -618,7 +613,8 @@ impl Model {
         let acts = h.hand.actuators();
         let mut order: Vec<usize> = Vec::with_capacity(acts.len());
         let mut ranges = Vec::with_capacity(acts.len());
-        for (j, range) in self.actuators.iter().zip(&self.torque_ranges) {
+        let mut gains = Vec::with_capacity(acts.len());
+        for ((j, range), gain) in self.actuators.iter().zip(&self.torque_ranges).zip(&self.gains) {
             // An actuator on a joint of the file outside the hand (a wrist, an arm, the palm's
             // own joint) is not the hand's.
             let in_hand = h.fingers.iter().any(|f| f.joints.contains(j));
@@ -631,7 +627,7 @@ impl Model {
                 .position(|names| &names[0] == j)
                 .ok_or_else(|| {
                     let what = if h.actuators.iter().any(|n| n.contains(j)) {
-                        "drives a coupled follower (not read yet)"
+                        "drives a coupled follower"
                     } else {
                         "names no joint of the hand"
                     };
@@ -642,10 +638,17 @@ impl Model {
             }
             order.push(k);
             ranges.push(*range);
+            gains.push(*gain);
         }
         let passive: Vec<usize> = (0..acts.len()).filter(|k| !order.contains(k)).collect();
         order.extend(passive);
         ranges.resize(acts.len(), None);
+        gains.resize(acts.len(), 1.0);
+        h.actuator_gains = if gains.iter().any(|&g| g != 1.0) {
+            gains
+        } else {
+            Vec::new()
+        };
         h.torque_ranges = if ranges.iter().any(Option::is_some) {
             ranges
         } else {

@@ -27,11 +27,13 @@ pub(super) struct Fixed {
     range: (Real, Real),
 }
 
-/// Reads the tendons of one `<tendon>` section (unlimited ones dropped).
+/// Reads the tendons of one `<tendon>` section: the limited ones into `out`, every fixed
+/// tendon's joints and coefficients into `all` by name (what an actuator on it drives).
 pub(super) fn read(
     section: roxmltree::Node<'_, '_>,
     d: &super::Defaults,
     out: &mut Vec<Fixed>,
+    all: &mut std::collections::HashMap<String, Vec<(String, Real)>>,
 ) -> Result<()> {
     for t in section.children().filter(|c| c.is_element()) {
         let tag = t.tag_name().name();
@@ -84,6 +86,7 @@ pub(super) fn read(
                 terms.push((joint.to_string(), coef));
             }
         }
+        all.insert(name.clone(), terms.clone());
         let Some([lo, hi]) = range.filter(|_| limited) else {
             continue;
         };
@@ -111,7 +114,7 @@ pub(super) struct Band {
 
 impl Model {
     /// The hand's joints (the palm's subtree below the palm) by name, with their body index.
-    fn hand_joints(&self, palm: usize) -> Vec<(String, usize)> {
+    pub(super) fn hand_joints(&self, palm: usize) -> Vec<(String, usize)> {
         let mut out = Vec::new();
         let mut stack: Vec<usize> = self.bodies[palm].children.clone();
         while let Some(k) = stack.pop() {

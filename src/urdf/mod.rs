@@ -113,6 +113,12 @@ pub struct NamedHand {
     /// range). Empty for a URDF hand (its `effort` limits are not read). A planner's default
     /// box for torque synthesis (Python `synthesize` without bounds).
     pub torque_ranges: Vec<Option<(Real, Real)>>,
+    /// Per actuator: the torque it applies about its leader joint per unit of the file's
+    /// actuator force (MJCF: the `gear`, times the tendon's coefficients and the coupling
+    /// ratios for an actuator on a fixed tendon; [`crate::mjcf::actuator`]). A command is that
+    /// torque (N m): a MuJoCo force `u` is the command `gain * u`, and `torque_ranges` are
+    /// already scaled. Empty when every gain is 1 (every URDF hand).
+    pub actuator_gains: Vec<Real>,
 }
 
 /// Names of one finger read from a hand file.
@@ -219,6 +225,7 @@ fn build(tree: &tree::Tree<'_>) -> Result<NamedHand> {
     let (actuators, act_names) = tree.actuators(&place_of)?;
     let hand = hand.with_actuators(actuators)?;
     Ok(NamedHand {
+        actuator_gains: Vec::new(),
         hand,
         fingers: names,
         actuators: act_names,
