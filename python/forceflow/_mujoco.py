@@ -144,11 +144,15 @@ def to_mjcf(model: Any, mesh_dir: str) -> str:
             name = quoteattr(_name(model, "actuator", a, f"actuator{a}"))
             trn, target = int(model.actuator_trntype[a]), int(model.actuator_trnid[a][0])
             gear = float(model.actuator_gear[a][0])
+            force = ""
+            if bool(model.actuator_forcelimited[a]):
+                lo, hi = (float(v) for v in model.actuator_forcerange[a])
+                force = f" forcelimited=\"true\" forcerange=\"{lo!r} {hi!r}\""
             if trn == _TRN_JOINT:
-                out.append(f"    <general name={name} joint={quoteattr(joint_names[target])} gear=\"{gear!r}\"/>")
+                out.append(f"    <general name={name} joint={quoteattr(joint_names[target])} gear=\"{gear!r}\"{force}/>")
             elif trn == _TRN_TENDON:
                 tname = quoteattr(_name(model, "tendon", target, f"tendon{target}"))
-                out.append(f"    <general name={name} tendon={tname} gear=\"{gear!r}\"/>")
+                out.append(f"    <general name={name} tendon={tname} gear=\"{gear!r}\"{force}/>")
             else:
                 out.append(f"    <general name={name} site=\"unsupported\"/>")
         out.append("  </actuator>")

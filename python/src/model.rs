@@ -243,6 +243,27 @@ impl PyHand {
         self.urdf.actuators.clone()
     }
 
+    /// Per actuator, `d q_joint / d q_actuator` of every joint it drives, in
+    /// `actuator_joint_names` order (1 for the leader; a coupling's multiplier for a follower).
+    #[getter]
+    fn actuator_ratios(&self) -> Vec<Vec<Real>> {
+        self.hand()
+            .actuators()
+            .iter()
+            .map(|a| a.drives().iter().map(|d| d.ratio).collect())
+            .collect()
+    }
+
+    /// Per actuator, the torque it applies about its leader joint per unit of the file's
+    /// actuator force: an MJCF actuator's `gear`, times its tendon's coefficients and the
+    /// coupling ratios on a tendon (docs/hands.md). A command is that torque (N m): a MuJoCo
+    /// force `u` is the command `gain * u` (`torque_ranges` are already scaled). Empty when
+    /// every gain is 1 (every URDF hand).
+    #[getter]
+    fn actuator_gains(&self) -> Vec<Real> {
+        self.urdf.actuator_gains.clone()
+    }
+
     /// Per finger, its joints' names, proximal first.
     #[getter]
     fn finger_joint_names(&self) -> Vec<Vec<String>> {

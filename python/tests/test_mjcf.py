@@ -97,3 +97,41 @@ def test_a_mesh_directory_that_climbs_needs_the_caller_s_leave(tmp_path: Path) -
         ff.Hand.from_mjcf(str(tmp_path / "hand/mesh_hand.xml"))
     hand = ff.Hand.from_mjcf(str(tmp_path / "hand/mesh_hand.xml"), mesh_dir=str(tmp_path))
     assert len(hand.finger_joint_names) == 1
+
+
+@pytest.mark.parametrize("name", ["actuators.xml", "tendons.xml", "bh8_class.xml", "paper_hand.xml"])
+def test_actuator_gains_are_mujoco_s_moment_arms_by_virtual_work(name: str) -> None:
+    """Each file actuator's moment arms, from MuJoCo's actuator lengths (linear in q for joint
+    and fixed-tendon transmissions, so a unit difference is exact), summed over each of the
+    hand's actuators by its ratios, give its gain on its own group and 0 on every other."""
+    path = str(REPO / "tests/data/mjcf" / name)
+    hand = ff.Hand.from_mjcf(path, palm_normal=(0, 0, -1))
+    model = mujoco.MjModel.from_xml_path(path)
+    data = mujoco.MjData(model)
+
+    def lengths(q: np.ndarray) -> np.ndarray:
+        data.qpos[:] = q
+        mujoco.mj_forward(model, data)
+        return data.actuator_length.copy()
+
+    base = lengths(model.qpos0)
+    moment = np.zeros((model.nu, model.nv))
+    for j in range(model.njnt):
+        q = model.qpos0.copy()
+        q[model.jnt_qposadr[j]] += 1.0
+        moment[:, model.jnt_dofadr[j]] = lengths(q) - base
+    gains = hand.actuator_gains or [1.0] * len(hand.actuator_names)
+    # The file's actuators that are the hand's, in the file's order, lead the command order.
+    joint_of = {model.joint(j).name: int(model.jnt_dofadr[j]) for j in range(model.njnt)}
+    in_hand = {n for f in hand.finger_joint_names for n in f}
+    file_rows = [
+        a
+        for a in range(model.nu)
+        if any(moment[a, joint_of[n]] != 0 for n in in_hand)
+    ]
+    assert len(file_rows) <= len(hand.actuator_names)
+    for k, a in enumerate(file_rows):
+        for b, (names, ratios) in enumerate(zip(hand.actuator_joint_names, hand.actuator_ratios)):
+            generalized = sum(r * moment[a, joint_of[n]] for n, r in zip(names, ratios))
+            want = gains[k] if b == k else 0.0
+            assert generalized == pytest.approx(want, abs=1e-12), (model.actuator(a).name, names)

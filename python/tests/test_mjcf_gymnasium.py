@@ -121,7 +121,17 @@ def test_from_mujoco_reads_the_compiled_model_as_the_file(rel: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["paper_hand.xml", "included.xml", "tendons.xml", "universal.xml", "mesh_hand.xml", "bh8_class.xml", "frames.xml"]
+    "name",
+    [
+        "paper_hand.xml",
+        "included.xml",
+        "tendons.xml",
+        "universal.xml",
+        "mesh_hand.xml",
+        "bh8_class.xml",
+        "frames.xml",
+        "actuators.xml",
+    ],
 )
 def test_from_mujoco_equals_from_mjcf_on_the_test_files(name: str) -> None:
     path = str(REPO / "tests/data/mjcf" / name)
@@ -133,6 +143,9 @@ def test_from_mujoco_equals_from_mjcf_on_the_test_files(name: str) -> None:
         b.tendon_names,
     )
     np.testing.assert_allclose(np.concatenate(a.joint_limits), np.concatenate(b.joint_limits), rtol=0, atol=1e-12)
+    assert a.actuator_joint_names == b.actuator_joint_names
+    np.testing.assert_allclose(a.actuator_gains, b.actuator_gains, rtol=1e-15, atol=0)
+    assert a.torque_ranges == pytest.approx(b.torque_ranges, rel=1e-15)
 
 
 def test_the_readme_s_shadow_diagram_is_the_tool_s(tmp_path: Path) -> None:
