@@ -150,10 +150,13 @@ fn main() {
         let _ = h.emit();
         return;
     }
-    if let Err(e) = common::grasp::check_flags_of(&args, &["--n", "--reps"], &["--json", "--chain"]) {
-        eprintln!("bench_report: {e} (see --help)");
-        std::process::exit(2);
-    }
+    let args = match common::cli::check_flags_of(&args, &["--n", "--reps"], &["--json", "--chain"]) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("bench_report: {e} (see --help)");
+            std::process::exit(2);
+        }
+    };
     if args.iter().any(|a| a == "--chain") {
         // The Python package's speed reference (python/bench_python.py): JSON on one line.
         println!("{{\"chain_us\": {:.3}}}", time_chain(20_000, 5));
@@ -161,9 +164,7 @@ fn main() {
     }
     let json = args.iter().any(|a| a == "--json");
     let get = |name: &str, default: usize| {
-        args.iter()
-            .position(|a| a == name)
-            .and_then(|i| args.get(i + 1))
+        common::flag(&args, name)
             .and_then(|v| v.parse().ok())
             .unwrap_or(default)
     };

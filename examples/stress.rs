@@ -15,10 +15,13 @@ fn main() -> ExitCode {
     if let Some(h) = common::help(&args, common::usage::STRESS) {
         return h.emit();
     }
-    if let Err(e) = common::grasp::check_flags_of(&args, &["--iterations", "--seed"], &[]) {
-        eprintln!("stress: {e} (see --help)");
-        return ExitCode::from(2);
-    }
+    let args = match common::cli::check_flags_of(&args, &["--iterations", "--seed"], &[]) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("stress: {e} (see --help)");
+            return ExitCode::from(2);
+        }
+    };
     let get = |name: &str, default: u64| -> Result<u64, String> {
         common::flag(&args, name).map_or(Ok(default), |v| v.parse().map_err(|e| format!("bad {name}: {e}")))
     };

@@ -1498,3 +1498,50 @@ fn every_tool_answers_help_and_its_example_runs() {
         f.stderr
     );
 }
+
+/// The tools' command lines (lexopt, examples/common/cli.rs): both value forms, a value that
+/// starts with `-`, `--` before a positional argument, and the shared refusals, each one line.
+#[test]
+fn the_tools_parse_their_command_lines_one_way() {
+    use tools::cli::{parse, Spec};
+    let spec = Spec {
+        valued: &["--p-g", "--package"],
+        switches: &["--list"],
+        repeatable: &["--package"],
+        positional: 1,
+    };
+    let s = |v: &[&str]| v.iter().map(|a| a.to_string()).collect::<Vec<_>>();
+    let a = parse(
+        &s(&[
+            "--p-g",
+            "-0.1,0,0",
+            "--list",
+            "--package=a=/x",
+            "--package",
+            "b=/y",
+            "snap.json",
+        ]),
+        &spec,
+    )
+    .unwrap();
+    assert_eq!(
+        a.args,
+        ["--p-g=-0.1,0,0", "--list", "--package=a=/x", "--package=b=/y"]
+    );
+    assert_eq!(a.positional, ["snap.json"]);
+    let b = parse(&s(&["--p-g=-0.1,0,0", "--", "--list"]), &spec).unwrap();
+    assert_eq!((b.args, b.positional), (s(&["--p-g=-0.1,0,0"]), s(&["--list"])));
+    for (args, said) in [
+        (&["--p-g=1", "--p-g=2"][..], "--p-g is given twice"),
+        (&["--list=yes"][..], "--list takes no value"),
+        (&["--p-g"][..], "--p-g needs a value"),
+        (&["--bogus=1"][..], "unknown argument \"--bogus=1\""),
+        (&["-x"][..], "unknown argument \"-x\""),
+        (&["a", "b"][..], "unknown argument \"b\""),
+    ] {
+        assert_eq!(parse(&s(args), &spec).err().as_deref(), Some(said), "{args:?}");
+    }
+    // Through a tool: grasp refuses a switch with a value before it reads any file.
+    let g = tools::grasp::grasp(&s(&["--list=1", "--hand", "/nonexistent.urdf"]));
+    assert_eq!((g.code, g.stderr.trim_end()), (2, "grasp: --list takes no value"));
+}

@@ -574,7 +574,10 @@ fn actuators_on_gears_followers_and_tendons() {
     // 3 * 0.25 on b_j2 (b_j2 = b_j1: both at ratio 1); p_b0 -2 on b_j0.
     assert_eq!(h.actuator_gains, [2.0, 1.0, 2.25, -2.0]);
     // forcerange times the gain.
-    assert_eq!(h.torque_ranges, [Some((-2.0, 2.0)), None, Some((-2.25, 4.5)), None]);
+    assert_eq!(
+        h.torque_ranges,
+        [Some((-2.0, 2.0)), None, Some((-2.25, 4.5)), None]
+    );
     // The inverted coupling: a_j2 = 0.1 + 0.5 a_j1, so a_j1 = 2 a_j2 - 0.2.
     let acts = h.hand.actuators();
     let d = acts[1].drives();
@@ -594,13 +597,16 @@ fn actuators_mujoco_transmits_otherwise_are_refused_by_name() {
     let end = text.find("</actuator>").unwrap() + "</actuator>".len();
     let with = |acts: &str| format!("{}<actuator>{acts}</actuator>{}", &text[..start], &text[end..]);
     let cases = [
+        (r#"<motor name="bad" tendon="t_x"/>"#, "no fixed tendon"),
         (
-            r#"<motor name="bad" tendon="t_x"/>"#,
-            "no fixed tendon",
+            r#"<motor name="bad" joint="a_j1"/><motor name="m2" joint="a_j2"/>"#,
+            "both drive",
         ),
-        (r#"<motor name="bad" joint="a_j1"/><motor name="m2" joint="a_j2"/>"#, "both drive"),
         (r#"<motor name="bad" joint="a_j0" gear="0"/>"#, "gear 0"),
-        (r#"<motor name="bad" site="a_tip"/>"#, "one joint or one fixed tendon"),
+        (
+            r#"<motor name="bad" site="a_tip"/>"#,
+            "one joint or one fixed tendon",
+        ),
     ];
     for (acts, said) in cases {
         let e = hand_from_mjcf(&with(acts), &UrdfOptions::default()).unwrap_err();
@@ -616,5 +622,8 @@ fn actuators_mujoco_transmits_otherwise_are_refused_by_name() {
     let across = across.replace(r#"tendon="t_b0""#, r#"tendon="t_ab""#);
     let e = hand_from_mjcf(&across, &UrdfOptions::default()).unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("p_b0") && msg.contains("t_ab") && msg.contains("independently"), "{msg}");
+    assert!(
+        msg.contains("p_b0") && msg.contains("t_ab") && msg.contains("independently"),
+        "{msg}"
+    );
 }

@@ -149,7 +149,7 @@ fn grid_of(args: &[String], plane: Plane) -> Result<Grid, String> {
 }
 
 fn diagram_inner(args: &[String]) -> Result<(String, Option<String>), String> {
-    check_flags_of(args, &VALUED, &SWITCHES)?;
+    let args = &check_flags_of(args, &VALUED, &SWITCHES)?;
     let h = load_hand(args)?;
     let n_act = h.hand.actuators().len();
     let spec = flag(args, "--object").ok_or("missing --object")?;

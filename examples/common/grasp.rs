@@ -56,36 +56,7 @@ pub fn grasp(args: &[String]) -> ToolOutput {
     }
 }
 
-/// Checks that every argument is one of `valued` (with a value) or `switches`.
-pub fn check_flags_of(args: &[String], valued: &[&str], switches: &[&str]) -> Result<(), String> {
-    let mut i = 0;
-    let mut seen: Vec<&str> = Vec::new();
-    while i < args.len() {
-        let a = &args[i];
-        let name = a.split_once('=').map_or(a.as_str(), |(n, _)| n);
-        // `--package NAME=DIR` is given once per package.
-        if seen.contains(&name) && name != "--package" {
-            return Err(format!("{name} is given twice"));
-        }
-        seen.push(name);
-        if switches.contains(&name) {
-            if a.contains('=') {
-                return Err(format!("{name} takes no value"));
-            }
-        } else if valued.contains(&name) {
-            if !a.contains('=') {
-                i += 1;
-                if i >= args.len() {
-                    return Err(format!("{name} needs a value"));
-                }
-            }
-        } else {
-            return Err(format!("unknown argument {a:?}"));
-        }
-        i += 1;
-    }
-    Ok(())
-}
+pub use super::cli::check_flags_of;
 
 /// Loads `--hand` with `--palm`, `--palm-normal`, `--mesh-dir` and `--package`s, its joint-limit
 /// reactions off under `--no-limit-reactions`.
@@ -234,7 +205,7 @@ pub fn hand_listing(h: &NamedHand) -> serde_json::Value {
 }
 
 fn grasp_inner(args: &[String]) -> Result<String, String> {
-    check_flags_of(args, &VALUED, &SWITCHES)?;
+    let args = &check_flags_of(args, &VALUED, &SWITCHES)?;
     let h = load_hand(args)?;
     let n_act = h.hand.actuators().len();
     if args.iter().any(|a| a == "--list") {

@@ -282,7 +282,7 @@ pub fn parse_object(s: &str, p_g: Point3) -> Result<Object, String> {
 }
 
 fn posture_inner(args: &[String]) -> Result<String, String> {
-    grasp::check_flags_of(args, &["--object", "--p-g"], &[])?;
+    let args = &cli::check_flags_of(args, &["--object", "--p-g"], &[])?;
     let p_g = parse_point(flag(args, "--p-g").ok_or("missing --p-g=X,Y,Z")?)?;
     let obj = parse_object(
         flag(args, "--object")
@@ -352,9 +352,19 @@ pub fn paper_figures(args: &[String]) -> ToolOutput {
 
 fn paper_figures_inner(args: &[String]) -> Result<String, String> {
     use std::fmt::Write;
-    let out = args
-        .iter()
-        .find(|a| !a.starts_with("--") && Some(a.as_str()) != flag(args, "--n"))
+    let parsed = cli::parse(
+        args,
+        &cli::Spec {
+            valued: &["--n"],
+            switches: &[],
+            repeatable: &[],
+            positional: 1,
+        },
+    )?;
+    let args = &parsed.args;
+    let out = parsed
+        .positional
+        .first()
         .ok_or("usage: paper_figures OUT_DIR [--n N]")?;
     let n: usize = flag(args, "--n")
         .map_or(Ok(40), str::parse)
@@ -607,17 +617,19 @@ pub fn phi_extremes_tool(args: &[String]) -> ToolOutput {
     if let Some(h) = help(args, usage::PHI_EXTREMES) {
         return h;
     }
-    let file = match args {
-        [] => None,
-        [f] if !f.starts_with('-') => Some(f.as_str()),
-        _ => {
-            return ToolOutput::error(
-                "phi_extremes",
-                format!("unexpected arguments {args:?}: usage phi_extremes [SNAPSHOT.json]"),
-            )
+    let spec = cli::Spec {
+        valued: &[],
+        switches: &[],
+        repeatable: &[],
+        positional: 1,
+    };
+    let file = match cli::parse(args, &spec) {
+        Ok(p) => p.positional.into_iter().next(),
+        Err(e) => {
+            return ToolOutput::error("phi_extremes", format!("{e}: usage phi_extremes [SNAPSHOT.json]"))
         }
     };
-    match snapshot_text(file) {
+    match snapshot_text(file.as_deref()) {
         Ok(text) => phi_extremes(&text),
         Err(e) => ToolOutput::error("phi_extremes", e),
     }
@@ -629,24 +641,12 @@ pub fn phi_projection_tool(args: &[String]) -> ToolOutput {
     if let Some(h) = help(args, usage::PHI_PROJECTION) {
         return h;
     }
-    // The positional arguments: neither a flag nor the value after `--axes` or `--svg`.
-    let positional: Vec<usize> = (0..args.len())
-        .filter(|&i| {
-            let value_of_flag = i > 0 && ["--axes", "--svg"].contains(&args[i - 1].as_str());
-            !(args[i].starts_with('-') || value_of_flag)
-        })
-        .collect();
-    let file = match positional[..] {
-        [] => None,
-        [i] => Some(args[i].as_str()),
-        _ => return ToolOutput::error("phi_projection", "more than one snapshot file given"),
+    let parsed = match cli::parse(args, &projection_spec(1)) {
+        Ok(p) => p,
+        Err(e) => return ToolOutput::error("phi_projection", format!("{e}: {PROJECTION_USAGE}")),
     };
-    let flags: Vec<String> = (0..args.len())
-        .filter(|i| !positional.contains(i))
-        .map(|i| args[i].clone())
-        .collect();
-    match snapshot_text(file) {
-        Ok(text) => phi_projection(&flags, &text),
+    match snapshot_text(parsed.positional.first().map(String::as_str)) {
+        Ok(text) => phi_projection(&parsed.args, &text),
         Err(e) => ToolOutput::error("phi_projection", e),
     }
 }
@@ -663,24 +663,22 @@ pub fn phi_projection(args: &[String], input: &str) -> ToolOutput {
     }
 }
 
-fn phi_projection_inner(args: &[String], input: &str) -> Result<(String, u8), String> {
-    let known = ["--axes", "--section", "--svg"];
-    if let Some(a) = args
-        .iter()
-        .enumerate()
-        .find(|(i, a)| {
-            let value_of_flag = *i > 0 && ["--axes", "--svg"].contains(&args[i - 1].as_str());
-            !value_of_flag
-                && !known
-                    .iter()
-                    .any(|k| a.as_str() == *k || a.starts_with(&format!("{k}=")))
-        })
-        .map(|(_, a)| a)
-    {
-        return Err(format!(
-            "unknown argument {a:?}: usage --axes fx,fz [--section] [--svg FILE]"
-        ));
+/// `phi_projection`'s flags, with `positional` snapshot files.
+fn projection_spec(positional: usize) -> cli::Spec<'static> {
+    cli::Spec {
+        valued: &["--axes", "--svg"],
+        switches: &["--section"],
+        repeatable: &[],
+        positional,
     }
+}
+
+const PROJECTION_USAGE: &str = "usage --axes fx,fz [--section] [--svg FILE] [SNAPSHOT.json]";
+
+fn phi_projection_inner(args: &[String], input: &str) -> Result<(String, u8), String> {
+    let args = &cli::parse(args, &projection_spec(0))
+        .map_err(|e| format!("{e}: {PROJECTION_USAGE}"))?
+        .args;
     let axes = parse_axes(flag(args, "--axes").ok_or("missing --axes (e.g. --axes fx,fz)")?)?;
     let state = Snapshot::from_json(input)
         .and_then(|s| s.to_state())
@@ -1027,6 +1025,7 @@ fn torque_figures(
     ))
 }
 
+pub mod cli;
 #[cfg(feature = "urdf")]
 pub mod diagram;
 #[cfg(feature = "urdf")]

@@ -37,7 +37,10 @@ pub(super) struct FileActuator {
 
 /// Reads one actuator element.
 pub(super) fn read(el: &El<'_, '_>, autolimits: bool) -> Result<FileActuator> {
-    let target = match (el.get("joint").or_else(|| el.get("jointinparent")), el.get("tendon")) {
+    let target = match (
+        el.get("joint").or_else(|| el.get("jointinparent")),
+        el.get("tendon"),
+    ) {
         (Some(j), None) => Target::Joint(j),
         (None, Some(t)) => Target::Tendon(t),
         _ => {
@@ -47,9 +50,15 @@ pub(super) fn read(el: &El<'_, '_>, autolimits: bool) -> Result<FileActuator> {
             )))
         }
     };
-    let gear = el.numbers("gear")?.and_then(|g| g.first().copied()).unwrap_or(1.0);
+    let gear = el
+        .numbers("gear")?
+        .and_then(|g| g.first().copied())
+        .unwrap_or(1.0);
     if !gear.is_finite() || gear == 0.0 {
-        return Err(bad(format!("{}: gear {gear} (a finite, non-zero gear is read)", el.what())));
+        return Err(bad(format!(
+            "{}: gear {gear} (a finite, non-zero gear is read)",
+            el.what()
+        )));
     }
     // The force range: `forcerange` when force-limited (MuJoCo's "auto": when a range is
     // given and autolimits holds).
@@ -83,7 +92,9 @@ impl Model {
                 }
             }
         }
-        Err(bad(format!("joint {joint:?}: its <equality> couplings form a cycle")))
+        Err(bad(format!(
+            "joint {joint:?}: its <equality> couplings form a cycle"
+        )))
     }
 
     /// Resolves the file's actuators on the palm `palm`'s hand ([module docs](self)): each one
@@ -124,9 +135,10 @@ impl Model {
                     (leader, j.clone(), a.gear)
                 }
                 Target::Tendon(t) => {
-                    let terms = self.tendon_terms.get(t).ok_or_else(|| {
-                        bad(format!("{}: no fixed tendon named {t:?}", a.what))
-                    })?;
+                    let terms = self
+                        .tendon_terms
+                        .get(t)
+                        .ok_or_else(|| bad(format!("{}: no fixed tendon named {t:?}", a.what)))?;
                     let inside = terms.iter().filter(|(j, _)| hand.contains(j)).count();
                     if inside == 0 {
                         continue;
