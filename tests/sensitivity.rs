@@ -220,3 +220,195 @@ fn a_lever_s_friction_derivative_in_closed_form() {
     )
     .is_err());
 }
+
+/// The paper hand around its sphere at given angles: pose and joint-angle derivatives of
+/// Theorem 1's values against central differences of `posture_at` + Phi (the contacts recomputed
+/// at each displaced pose and angle), where they are flagged differentiable.
+#[test]
+fn geometry_gradients_match_central_differences_on_the_paper_sphere() {
+    let hand = forceflow::paper::hand();
+    let checked = check_geometry(&hand, &|p, obj| {
+        forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    });
+    assert!(checked >= 12, "checked {checked}");
+}
+
+/// The same on a coupled paper hand: finger 0's joints driven by one actuator (ratio 0.8),
+/// the torque rows per actuator.
+#[test]
+fn geometry_gradients_match_central_differences_on_a_coupled_hand() {
+    use forceflow::kinematics::{Actuator, Drive};
+    let mut acts = vec![Actuator::try_new(vec![
+        Drive::direct(0, 0),
+        Drive {
+            ratio: 0.8,
+            ..Drive::direct(0, 1)
+        },
+    ])
+    .unwrap()];
+    for f in 1..3 {
+        for j in 0..2 {
+            acts.push(Actuator::try_new(vec![Drive::direct(f, j)]).unwrap());
+        }
+    }
+    let hand = forceflow::paper::hand().with_actuators(acts.clone()).unwrap();
+    let t = forceflow::paper::torques();
+    let command = [t[0][0] + 0.8 * t[0][1], t[1][0], t[1][1], t[2][0], t[2][1]];
+    let checked = check_geometry(&hand, &|p, obj| {
+        forceflow::grasp::GraspState::from_posture_coupled(
+            p,
+            &acts,
+            &command,
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    });
+    assert!(checked >= 6, "checked {checked}");
+}
+
+/// Checks the pose and angle derivatives against central differences on spheres placed about
+/// the paper's workspace; returns how many (posture, axis) pairs were checked.
+fn check_geometry(
+    hand: &forceflow::kinematics::Hand,
+    state_of: &dyn Fn(
+        forceflow::grasp::Posture,
+        &forceflow::geometry::Object,
+    ) -> forceflow::grasp::GraspState,
+) -> usize {
+    use forceflow::geometry::{
+        envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape,
+    };
+    use forceflow::sensitivity::geometry_gradients;
+    let sphere = Object::try_new(
+        Shape::sphere(forceflow::paper::R).unwrap(),
+        Isometry3::identity(),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let opts = ContactOptions {
+        tolerance: None,
+        palm_contact: true,
+    };
+    let state_at = |obj: &Object, q: &[Vec<f64>]| state_of(posture_at(hand, obj, q, &opts).unwrap(), obj);
+    let values = |obj: &Object, q: &[Vec<f64>], e6: &Wrench| {
+        let phi = Phi::new(&state_at(obj, q)).unwrap();
+        (value(&phi, &(-*e6)).map(|v| -v), value(&phi, e6))
+    };
+    let mut checked = 0;
+    for p_g in [
+        [0.02, 0.04, -0.22],
+        [0.0, 0.0, -0.25],
+        [0.05, -0.03, -0.28],
+        [-0.04, 0.02, -0.3],
+        [0.03, 0.05, -0.26],
+        [-0.02, -0.05, -0.24],
+    ] {
+        let obj = sphere.placed(&Point3::from(p_g), &Rotation3::identity());
+        let Envelopment::Posture(post) = envelop(hand, &obj, &EnvelopOptions::default()) else {
+            continue;
+        };
+        let q = post.angles.clone();
+        let state = state_at(&obj, &q);
+        let phi = Phi::new(&state).unwrap();
+        for e in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let e = UnitVector3::new_normalize(e);
+            let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+            let Ok(Ok((lo, hi))) = geometry_gradients(
+                hand,
+                &obj,
+                &q,
+                std::slice::from_ref(&state),
+                std::slice::from_ref(&phi),
+                &e,
+            ) else {
+                continue;
+            };
+            if !(lo.differentiable && hi.differentiable) {
+                continue;
+            }
+            let h = 1e-6;
+            let tol = |a: f64, b: f64| (a - b).abs() <= 2e-4 * (1.0 + a.abs().max(b.abs()));
+            // Position and rotation (about the object's origin, hand-frame axes).
+            for m in 0..6 {
+                let moved = |s: f64| {
+                    let mut v = Vector3::zeros();
+                    v[m % 3] = s;
+                    if m < 3 {
+                        obj.placed(&Point3::from(Vector3::from(p_g) + v), &Rotation3::identity())
+                    } else {
+                        obj.placed(&Point3::from(p_g), &Rotation3::new(v))
+                    }
+                };
+                let (a, b) = (values(&moved(h), &q, &e6), values(&moved(-h), &q, &e6));
+                let fd_lo = (a.0.unwrap() - b.0.unwrap()) / (2.0 * h);
+                let fd_hi = (a.1.unwrap() - b.1.unwrap()) / (2.0 * h);
+                assert!(
+                    tol(fd_lo, lo.pose[m]),
+                    "{p_g:?} e {e:?} pose {m}: min {fd_lo} vs {}",
+                    lo.pose[m]
+                );
+                assert!(
+                    tol(fd_hi, hi.pose[m]),
+                    "{p_g:?} e {e:?} pose {m}: max {fd_hi} vs {}",
+                    hi.pose[m]
+                );
+            }
+            // Each joint angle.
+            for i in 0..q.len() {
+                for j in 0..q[i].len() {
+                    let turned = |s: f64| {
+                        let mut r = q.clone();
+                        r[i][j] += s;
+                        r
+                    };
+                    let (a, b) = (values(&obj, &turned(h), &e6), values(&obj, &turned(-h), &e6));
+                    let fd_lo = (a.0.unwrap() - b.0.unwrap()) / (2.0 * h);
+                    let fd_hi = (a.1.unwrap() - b.1.unwrap()) / (2.0 * h);
+                    assert!(
+                        tol(fd_lo, lo.angles[i][j]),
+                        "{p_g:?} e {e:?} q{i}{j}: min {fd_lo} vs {}",
+                        lo.angles[i][j]
+                    );
+                    assert!(
+                        tol(fd_hi, hi.angles[i][j]),
+                        "{p_g:?} e {e:?} q{i}{j}: max {fd_hi} vs {}",
+                        hi.angles[i][j]
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    checked
+}
+
+/// What the closed form does not cover is refused by name, not differentiated wrongly.
+#[test]
+fn geometry_gradients_refuse_other_shapes() {
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+    use forceflow::sensitivity::geometry_gradients;
+    let hand = forceflow::paper::hand();
+    let obj = forceflow::paper::tsuzumi(0.1, Point3::new(0.0, 0.0, -0.3)).unwrap();
+    let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+        panic!("the tsuzumi is enveloped");
+    };
+    let q = p.angles.clone();
+    let state = forceflow::grasp::GraspState::from_posture(
+        p,
+        &forceflow::paper::torques(),
+        forceflow::paper::friction(),
+        obj.weight(),
+        obj.center_of_gravity(),
+    );
+    let phi = Phi::new(&state).unwrap();
+    let e = UnitVector3::new_normalize(Vector3::z());
+    let err = geometry_gradients(&hand, &obj, &q, &[state], &[phi], &e).unwrap_err();
+    assert!(err.to_string().contains("object shape"), "{err}");
+}

@@ -214,6 +214,15 @@ impl Shape {
         Ok(Self::from_kind(Kind::Mesh(Arc::new(mesh))))
     }
 
+    /// The radius of a sphere (centred on the shape's origin), `None` for every other shape.
+    #[must_use]
+    pub fn sphere_radius(&self) -> Option<Real> {
+        match self.kind {
+            Kind::Sphere { radius } => Some(radius),
+            _ => None,
+        }
+    }
+
     /// True for shapes with an analytic path (sphere, solids of revolution).
     #[must_use]
     pub fn is_analytic(&self) -> bool {

@@ -19,9 +19,17 @@
 //! wrench map and `J_c^T` its torque map. Contacts with their own coefficient or generators do
 //! not depend on the model's `mu`.
 //!
+//! The object pose and the joint angles at given angles ([`geometry_gradients`], module
+//! [`geometry`]): the same optimum, with the contacts sliding on both surfaces.
+//!
 //! Today: the torque command and the friction coefficient on the simplex path (polyhedral
-//! cones), limit reactions and torque boxes included. Derivatives with respect to pose and
-//! angles are not here yet.
+//! cones), limit reactions and torque boxes included; pose and angles for sphere objects
+//! against capsule links and the palm plane. Not yet: other shapes and solid links, the
+//! closing's derivative (`envelop`), exact cones, pipe margins.
+
+pub mod geometry;
+
+pub use geometry::{geometry_gradients, GeometryGradient};
 
 use crate::error::{Error, Result, Subject};
 use crate::grasp::GraspState;

@@ -1,0 +1,419 @@
+//! Derivatives of Theorem 1's values with respect to the object pose and the joint angles at
+//! given angles ([`crate::geometry::posture_at`]): the links stay (or turn about one joint),
+//! the contacts slide on both surfaces.
+//!
+//! The envelope theorem at the optimum of `h(d) = max d . u` over Phi: with each contact's
+//! optimal force `f_c` and the torque rows' gradient `g = d h / d tau`, a first-order change
+//! of the contact geometry changes `h` by
+//!
+//! `dh = sum_c [ d_f . df_c + d_m . ((p_c - p_G) x df_c + (dp_c - dp_G) x f_c) - sum_j g_j dT_cj ]`
+//!
+//! where `T_cj = a_j . ((p_c - o_j) x f_c)` is the torque row's entry (joints `j` up to the
+//! contact's link; for a coupled hand, summed over each actuator's drives by their ratios) and
+//! `df_c` is the turn of the contact's cone: the pyramid's edges are built on the normal and the
+//! tangent basis `t1 = e x n / |e x n|`, `t2 = n x t1` ([`crate::friction`]), so at fixed edge
+//! weights `df_c = (f_c . n) dn + (f_c . t1) dt1 + (f_c . t2) dt2`.
+//!
+//! The contact geometry, in closed form: a sphere (centre `c`, radius `R`) against a capsule
+//! link (axis `u` through its segment): the segment's point nearest the centre, `q`, the
+//! normal `n = (c - q) / |c - q|` and the point `p = c - R n`. Under a rigid motion of the link
+//! (velocity field `v`) and a motion `dc` of the centre, `dq = v(q) + ((dc - v(c)) . u) u` when
+//! `q` is inside the segment and `dq = v(q)` at an end; `dn = (I - n n^T)(dc - dq) / |c - q|`,
+//! `dp = dc - R dn`. On the palm plane `dn = 0`, `dp = dc`.
+//!
+//! Flagged (`differentiable: false`, one element of the generalized gradient): the flags of
+//! [`super::torque_gradients`] (a tie between orientations, a degenerate optimum), a nearest
+//! point within `1e-9` of a segment's end (the contact leaves the side for the cap), and a
+//! normal where the tangent basis switches its reference axis (two of `|n|`'s components
+//! within `1e-9`).
+//!
+//! Today: sphere objects against capsule links and the palm plane (the paper's hand and every
+//! capsule hand), both cone pyramids, coupled hands, limit reactions and torque boxes (their
+//! columns do not move). Other shapes, solid links and palm geometry are refused
+//! ([`Error::OutOfRange`] naming what), as are exact cones.
+
+use super::{bounded, pick, polyhedral, NoGradient, TorqueGradient};
+use crate::error::{Error, Result, Subject};
+use crate::geometry::Object;
+use crate::grasp::GraspState;
+use crate::kinematics::{Hand, LinkShape};
+use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
+use crate::wrench::Phi;
+
+/// One of Theorem 1's values with its derivatives with respect to the object pose and the
+/// joint angles (module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryGradient {
+    /// The value (N): `{f_e^min}^min` or `{f_e^max}^max`.
+    pub value: Real,
+    /// `d value / d (x, y, z)` (N/m) of the object's position, then `d value / d delta` (N/rad)
+    /// of a rotation vector `delta` at the current pose, `R = exp([delta]_x) R0`: a turn about
+    /// the hand-frame axes through the object's origin.
+    pub pose: [Real; 6],
+    /// `d value / d q_ij` (N/rad), per finger per joint, every other angle held. For a coupled
+    /// hand, an actuator's angle derivative is `sum_j ratio_j` of its joints'.
+    pub angles: Vec<Vec<Real>>,
+    /// Whether these are derivatives (module docs: where they are not, one element of the
+    /// generalized gradient).
+    pub differentiable: bool,
+}
+
+/// How far from a segment's end, or from a tie of the normal's components, a point or normal
+/// must be to be differentiable.
+const EDGE_EPS: Real = 1e-9;
+
+/// How close (relative to the sphere's radius; and for the unit normal) a state's contact must
+/// be to the closed form's to be taken as the sphere's contact at these angles.
+const MATCH_REL: Real = 1e-6;
+
+/// A first-order motion: of the sphere's centre, of the object's reference point `p_G`, and a
+/// rigid velocity field of some links (`omega`, `origin`: `v(x) = omega x (x - origin)`) from
+/// joint `first` of finger `finger` on.
+struct Motion {
+    dc: Vector3,
+    dp_g: Vector3,
+    links: Option<(usize, usize, Vector3, Point3)>,
+}
+
+impl Motion {
+    /// The velocity of point `x` on link `link` of finger `finger` (zero off the moving links).
+    fn v(&self, finger: usize, link: usize, x: &Point3) -> Vector3 {
+        match self.links {
+            Some((f, first, w, o)) if f == finger && link >= first => w.cross(&(x - o)),
+            _ => Vector3::zeros(),
+        }
+    }
+}
+
+/// One contact's geometry, recomputed in closed form.
+struct Touch {
+    /// Nearest point of the link's segment to the centre.
+    q: Point3,
+    /// Unit axis of the segment (when `inside`).
+    u: Vector3,
+    inside: bool,
+    rho: Real,
+}
+
+/// `{f_e^min}^min` and `{f_e^max}^max` over the orientations (`states[k]`, `phis[k]`) of the
+/// object `object` held by `hand` at `angles`, with their derivatives with respect to the
+/// object pose and the joint angles (module docs).
+///
+/// # Errors
+/// No Phis, `states` and `phis` of different lengths, an exact-cone Phi,
+/// [`Error::OutOfRange`] for what is not differentiated yet (an object other than a sphere, a
+/// contact on a link that is not a capsule, a palm-geometry hand, explicit generators), and
+/// [`Error::DimensionMismatch`] when a state's contacts are not the sphere's at these angles
+/// (a contact more than `1e-6` of the sphere's radius, or its normal more than `1e-6`, from
+/// where the closed form puts it).
+pub fn geometry_gradients(
+    hand: &Hand,
+    object: &Object,
+    angles: &[Vec<Real>],
+    states: &[GraspState],
+    phis: &[Phi],
+    e: &UnitVector3,
+) -> Result<std::result::Result<(GeometryGradient, GeometryGradient), NoGradient>> {
+    if phis.is_empty() || states.len() != phis.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("grasp states, one per Phi"),
+            expected: phis.len().max(1),
+            got: states.len(),
+        });
+    }
+    polyhedral(
+        phis,
+        "polyhedral cones (geometry gradients come from the simplex path's duals)",
+    )?;
+    let refuse = |what: &'static str| Error::OutOfRange {
+        what: Subject::Named(what),
+        value: 0.0,
+        range: "sphere objects against capsule links and the palm plane (sensitivity::geometry)",
+    };
+    let radius = object
+        .shape()
+        .sphere_radius()
+        .ok_or_else(|| refuse("object shape for geometry gradients"))?;
+    if hand.palm_solid().is_some() {
+        return Err(refuse("palm geometry for geometry gradients"));
+    }
+    let fingers = hand.fingers();
+    if angles.len() != fingers.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("joint angles (fingers)"),
+            expected: fingers.len(),
+            got: angles.len(),
+        });
+    }
+    let poses = fingers
+        .iter()
+        .zip(angles)
+        .map(|(f, q)| f.pose(q))
+        .collect::<Result<Vec<_>>>()?;
+    let origin = Point3::from(object.pose().translation.vector);
+    let c = object.pose() * Point3::origin();
+    // The parameters: the six of the pose, then every joint, finger by finger.
+    let mut motions: Vec<Motion> = Vec::new();
+    for m in 0..6 {
+        // p_G moves with the object too (per state, below).
+        let (t, w) = unit_pose(m);
+        motions.push(Motion {
+            dc: t + w.cross(&(c - origin)),
+            dp_g: Vector3::zeros(),
+            links: None,
+        });
+    }
+    for (i, p) in poses.iter().enumerate() {
+        for (j, jt) in p.joints.iter().enumerate() {
+            motions.push(Motion {
+                dc: Vector3::zeros(),
+                dp_g: Vector3::zeros(),
+                links: Some((i, j, jt.axis().into_inner(), jt.origin())),
+            });
+        }
+    }
+    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+    let mut lows = Vec::with_capacity(phis.len());
+    let mut highs = Vec::with_capacity(phis.len());
+    for (k, (state, phi)) in states.iter().zip(phis).enumerate() {
+        // Each contact's closed form, checked against the state's.
+        let mut touches: Vec<Vec<Touch>> = Vec::with_capacity(state.fingers.len());
+        let mut smooth = true;
+        if state.fingers.len() != fingers.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("grasp state fingers"),
+                expected: fingers.len(),
+                got: state.fingers.len(),
+            });
+        }
+        for (i, fs) in state.fingers.iter().enumerate() {
+            let mut row = Vec::with_capacity(fs.contacts.len());
+            for ct in &fs.contacts {
+                if ct.generators.is_some() {
+                    return Err(refuse("contacts with explicit generators"));
+                }
+                if !matches!(fingers[i].link_shape(ct.link), LinkShape::Capsule { .. }) {
+                    return Err(refuse("contacts on links other than capsules"));
+                }
+                let seg = poses[i].links.get(ct.link).ok_or(Error::DimensionMismatch {
+                    what: Subject::Named("contact link"),
+                    expected: poses[i].links.len(),
+                    got: ct.link + 1,
+                })?;
+                let ab = seg.b - seg.a;
+                let len2 = ab.norm_squared();
+                let t = if len2 > 0.0 {
+                    ((c - seg.a).dot(&ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = seg.a + ab * t;
+                let rho = (c - q).norm();
+                let n = (c - q) / rho;
+                let p = c - n * radius;
+                if rho.is_nan() || rho <= 0.0
+                    || (p - ct.point).norm() > MATCH_REL * radius
+                    || (n - ct.normal.into_inner()).norm() > MATCH_REL
+                {
+                    return Err(Error::DimensionMismatch {
+                        what: Subject::Named(
+                            "contacts of the grasp state against the sphere at these angles",
+                        ),
+                        expected: 0,
+                        got: 1,
+                    });
+                }
+                let inside = len2 > 0.0 && t > 0.0 && t < 1.0;
+                let near_end = len2 > 0.0 && {
+                    let s = (c - seg.a).dot(&ab) / len2;
+                    (s.abs() <= EDGE_EPS) || ((s - 1.0).abs() <= EDGE_EPS)
+                };
+                smooth &= !near_end && !basis_tie(&ct.normal);
+                row.push(Touch {
+                    q,
+                    u: if len2 > 0.0 {
+                        ab / len2.sqrt()
+                    } else {
+                        Vector3::zeros()
+                    },
+                    inside,
+                    rho,
+                });
+            }
+            touches.push(row);
+        }
+        for pc in &state.palm {
+            if pc.generators.is_some() {
+                return Err(refuse("palm contacts with explicit generators"));
+            }
+            smooth &= !basis_tie(&pc.normal);
+        }
+        let p_g = state.center_of_gravity;
+        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
+            let d6 = e6 * sign;
+            let (value, scale, d, g) = match bounded(phi, &d6, k) {
+                Ok(b) => b,
+                Err(why) => return Ok(Err(why)),
+            };
+            let grad: Vec<Real> = motions
+                .iter()
+                .enumerate()
+                .map(|(m, motion)| {
+                    // The pose's p_G moves with the object; a joint's motion leaves it.
+                    let dp_g = if m < 6 {
+                        let (t, w) = unit_pose(m);
+                        t + w.cross(&(p_g - origin))
+                    } else {
+                        motion.dp_g
+                    };
+                    sign * rate(state, &d, &g, &d6, &touches, motion, dp_g, radius)
+                })
+                .collect();
+            out.push((sign * value, scale, grad, d.degenerate || !smooth));
+        }
+    }
+    let shaped = |t: TorqueGradient| {
+        let mut pose = [0.0; 6];
+        pose.copy_from_slice(&t.torques[..6]);
+        let mut at = 6;
+        let angles = poses
+            .iter()
+            .map(|p| {
+                let row = t.torques[at..at + p.joints.len()].to_vec();
+                at += p.joints.len();
+                row
+            })
+            .collect();
+        GeometryGradient {
+            value: t.value,
+            pose,
+            angles,
+            differentiable: t.differentiable,
+        }
+    };
+    Ok(Ok((
+        shaped(pick(&lows, |a, b| a < b)),
+        shaped(pick(&highs, |a, b| a > b)),
+    )))
+}
+
+/// The unit translation and rotation of pose parameter `m` (`0..3` position, `3..6` rotation).
+fn unit_pose(m: usize) -> (Vector3, Vector3) {
+    let mut t = Vector3::zeros();
+    let mut w = Vector3::zeros();
+    if m < 3 {
+        t[m] = 1.0;
+    } else {
+        w[m - 3] = 1.0;
+    }
+    (t, w)
+}
+
+/// Whether the tangent basis' reference axis is about to switch at `n` (two of its components'
+/// magnitudes tie for the least).
+fn basis_tie(n: &UnitVector3) -> bool {
+    let mut a = [n.x.abs(), n.y.abs(), n.z.abs()];
+    a.sort_by(Real::total_cmp);
+    a[1] - a[0] <= EDGE_EPS
+}
+
+/// The tangent basis of [`crate::friction`] at `n` and its rate under `dn`.
+fn basis_rate(n: &Vector3, dn: &Vector3) -> (Vector3, Vector3, Vector3, Vector3) {
+    let a = n.abs();
+    let idx = if a.x <= a.y && a.x <= a.z {
+        0
+    } else if a.y <= a.z {
+        1
+    } else {
+        2
+    };
+    let ex = Vector3::ith(idx, 1.0);
+    let raw = ex.cross(n);
+    let len = raw.norm();
+    let t1 = raw / len;
+    let draw = ex.cross(dn);
+    let dt1 = (draw - t1 * t1.dot(&draw)) / len;
+    let t2 = n.cross(&t1);
+    let dt2 = dn.cross(&t1) + n.cross(&dt1);
+    (t1, dt1, t2, dt2)
+}
+
+/// `dh` under one motion (module docs).
+#[allow(clippy::too_many_arguments)]
+fn rate(
+    state: &GraspState,
+    d: &crate::wrench::SupportDetail,
+    g: &[Vec<Real>],
+    d6: &Wrench,
+    touches: &[Vec<Touch>],
+    motion: &Motion,
+    dp_g: Vector3,
+    radius: Real,
+) -> Real {
+    let df_dir = d6.fixed_rows::<3>(0).into_owned();
+    let dm_dir = d6.fixed_rows::<3>(3).into_owned();
+    let c = motion.dc;
+    let p_g = state.center_of_gravity;
+    // The cone's turn at fixed edge weights.
+    let turn = |f: &Vector3, n: &Vector3, dn: &Vector3| {
+        let (t1, dt1, t2, dt2) = basis_rate(n, dn);
+        dn * f.dot(n) + dt1 * f.dot(&t1) + dt2 * f.dot(&t2)
+    };
+    let mut dh = 0.0;
+    for (fi, ((fs, forces), row)) in state
+        .fingers
+        .iter()
+        .zip(&d.contact_forces)
+        .zip(touches)
+        .enumerate()
+    {
+        for ((ct, f), tc) in fs.contacts.iter().zip(forces).zip(row) {
+            let n = ct.normal.into_inner();
+            let centre = ct.point + n * radius;
+            let vq = motion.v(fi, ct.link, &tc.q);
+            let dq = if tc.inside {
+                vq + tc.u * (c - motion.v(fi, ct.link, &centre)).dot(&tc.u)
+            } else {
+                vq
+            };
+            let dn = (c - dq - n * n.dot(&(c - dq))) / tc.rho;
+            let dp = c - dn * radius;
+            let df = turn(f, &n, &dn);
+            let r = ct.point - p_g;
+            dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
+            // The torque rows: T_j = a_j . ((p - o_j) x f) for the joints up to the link.
+            let row_rate = |j: usize| {
+                let jt = &fs.joints[j];
+                let (o, a) = (jt.origin(), jt.axis().into_inner());
+                let (do_, da) = match motion.links {
+                    Some((mf, first, w, wo)) if mf == fi && j > first => (w.cross(&(o - wo)), w.cross(&a)),
+                    _ => (Vector3::zeros(), Vector3::zeros()),
+                };
+                da.dot(&(ct.point - o).cross(f))
+                    + a.dot(&(dp - do_).cross(f))
+                    + a.dot(&(ct.point - o).cross(&df))
+            };
+            if state.actuators.is_empty() {
+                for j in 0..=ct.link.min(fs.joints.len().saturating_sub(1)) {
+                    dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * row_rate(j);
+                }
+            } else {
+                for (a, ga) in state.actuators.iter().zip(&g[0]) {
+                    for dr in a
+                        .drives
+                        .iter()
+                        .filter(|dr| dr.finger == fi && dr.joint <= ct.link)
+                    {
+                        dh -= ga * dr.ratio * row_rate(dr.joint);
+                    }
+                }
+            }
+        }
+    }
+    for (pc, f) in state.palm.iter().zip(&d.palm_forces) {
+        // The palm plane stays: dn = 0, dp = dc.
+        let _ = pc;
+        dh += dm_dir.dot(&(c - dp_g).cross(f));
+    }
+    dh
+}
