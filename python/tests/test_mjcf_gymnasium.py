@@ -145,7 +145,11 @@ def test_from_mujoco_equals_from_mjcf_on_the_test_files(name: str) -> None:
     np.testing.assert_allclose(np.concatenate(a.joint_limits), np.concatenate(b.joint_limits), rtol=0, atol=1e-12)
     assert a.actuator_joint_names == b.actuator_joint_names
     np.testing.assert_allclose(a.actuator_gains, b.actuator_gains, rtol=1e-15, atol=0)
-    assert a.torque_ranges == pytest.approx(b.torque_ranges, rel=1e-15)
+    assert len(a.torque_ranges) == len(b.torque_ranges)
+    for ra, rb in zip(a.torque_ranges, b.torque_ranges):
+        assert (ra is None) == (rb is None)
+        if ra is not None:
+            np.testing.assert_allclose(ra, rb, rtol=1e-15, atol=0)
 
 
 def test_the_readme_s_shadow_diagram_is_the_tool_s(tmp_path: Path) -> None:
