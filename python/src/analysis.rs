@@ -4,7 +4,7 @@ use crate::errors::{guard, invalid, to_py};
 use crate::model::{PyHand, PyObject_};
 use forceflow::diagram::{FlowAxis, Scene, ValidScene};
 use forceflow::friction::{ConeKind, FrictionModel};
-use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
+use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object};
 use forceflow::grasp::{Command, GraspState, Posture};
 use forceflow::math::{Real, UnitVector3, Wrench};
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
@@ -416,6 +416,9 @@ pub struct PyPhi {
     pub rows: Vec<Option<usize>>,
     /// The grasp state it was built from (its contacts, for the friction derivative).
     pub state: GraspState,
+    /// The hand, object and joint angles of its posture (for the pose and angle derivatives);
+    /// `None` for a Phi from a snapshot.
+    pub geometry: Option<(Arc<NamedHand>, Object, Vec<Vec<Real>>)>,
 }
 
 #[pymethods]
@@ -448,6 +451,11 @@ impl PyPhi {
                 phi: Phi::new(&state).map_err(to_py)?,
                 rows,
                 state,
+                geometry: Some((
+                    posture.hand.clone(),
+                    posture.object.object.clone(),
+                    posture.posture.angles.clone(),
+                )),
             })
         })
     }
@@ -468,6 +476,7 @@ impl PyPhi {
                 phi,
                 rows: Vec::new(),
                 state,
+                geometry: None,
             })
         })
     }
@@ -622,6 +631,28 @@ pub fn sliding_test<'py>(
                 ));
             }
             let states: Vec<GraspState> = list.iter().map(|p| p.get().state.clone()).collect();
+            // One hand, object and set of angles behind every Phi, or no pose and angle rows.
+            let geometry = list[0].get().geometry.clone().filter(|(h, o, q)| {
+                list.iter().all(|p| {
+                    p.get().geometry.as_ref().is_some_and(|(h2, o2, q2)| {
+                        // The same placement of one shape (orientations may differ).
+                        Arc::ptr_eq(h, h2)
+                            && o.pose().translation == o2.pose().translation
+                            && o.shape().bounding_radius() == o2.shape().bounding_radius()
+                            && q == q2
+                    })
+                })
+            });
+            let per_axis_geometry: Vec<Option<_>> = py.detach(|| {
+                dirs.iter()
+                    .map(|e| {
+                        let (h, o, q) = geometry.as_ref()?;
+                        forceflow::sensitivity::geometry_gradients(&h.hand, o, q, &states, &phis, e)
+                            .ok()
+                            .and_then(Result::ok)
+                    })
+                    .collect()
+            });
             let (per_axis, per_axis_mu) = py
                 .detach(|| {
                     let t = dirs
@@ -689,15 +720,57 @@ pub fn sliding_test<'py>(
                     }
                 }
             }
-            let shaped = |v: Vec<Real>, mu: Vec<Real>| -> PyResult<Bound<'py, PyDict>> {
+            // Pose (k, 6) and actuator angles (k, actuators): d/dq_a = sum_j ratio_j d/dq_j.
+            let acts: Vec<forceflow::kinematics::Actuator> = geometry
+                .as_ref()
+                .map(|(h, _, _)| h.hand.actuators())
+                .unwrap_or_default();
+            let n_act = acts.len();
+            let per_actuator = |g: &forceflow::sensitivity::GeometryGradient| -> Vec<Real> {
+                acts.iter()
+                    .map(|a| {
+                        a.drives()
+                            .iter()
+                            .map(|d| d.ratio * g.angles[d.finger][d.joint])
+                            .sum()
+                    })
+                    .collect()
+            };
+            let (mut pmin, mut pmax, mut qmin, mut qmax) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for (g, d) in per_axis_geometry.iter().zip(diff.iter_mut()) {
+                match g {
+                    Some((lo, hi)) => {
+                        pmin.extend(lo.pose);
+                        pmax.extend(hi.pose);
+                        qmin.extend(per_actuator(lo));
+                        qmax.extend(per_actuator(hi));
+                        *d &= lo.differentiable && hi.differentiable;
+                    }
+                    None => {
+                        for v in [&mut pmin, &mut pmax] {
+                            v.extend([Real::NAN; 6]);
+                        }
+                        for v in [&mut qmin, &mut qmax] {
+                            v.extend(std::iter::repeat_n(Real::NAN, n_act));
+                        }
+                    }
+                }
+            }
+            let shaped = |v: Vec<Real>,
+                          mu: Vec<Real>,
+                          pose: Vec<Real>,
+                          q: Vec<Real>|
+             -> PyResult<Bound<'py, PyDict>> {
                 let d = PyDict::new(py);
                 let a = PyArray1::from_vec(py, v).reshape([k, width])?;
                 d.set_item("torques", a)?;
                 d.set_item("mu", PyArray1::from_vec(py, mu))?;
+                d.set_item("pose", PyArray1::from_vec(py, pose).reshape([k, 6])?)?;
+                d.set_item("angles", PyArray1::from_vec(py, q).reshape([k, n_act])?)?;
                 Ok(d)
             };
-            out.set_item("d_min_min", shaped(dmin, mmin)?)?;
-            out.set_item("d_max_max", shaped(dmax, mmax)?)?;
+            out.set_item("d_min_min", shaped(dmin, mmin, pmin, qmin)?)?;
+            out.set_item("d_max_max", shaped(dmax, mmax, pmax, qmax)?)?;
             out.set_item("differentiable", PyArray1::from_vec(py, diff))?;
         }
         Ok(out)

@@ -274,7 +274,11 @@ impl PyHand {
     /// narrows them; a held actuator's joints have equal limits).
     #[getter]
     fn joint_limits(&self) -> Vec<Vec<(Real, Real)>> {
-        self.hand().fingers().iter().map(|f| f.limits().to_vec()).collect()
+        self.hand()
+            .fingers()
+            .iter()
+            .map(|f| f.limits().to_vec())
+            .collect()
     }
 
     /// Per actuator, the torque range `(lower, upper)` (N m) its file states (an MJCF
@@ -288,7 +292,11 @@ impl PyHand {
     /// The names of the hand's fixed tendons (MJCF tendons that can bind; docs/hands.md).
     #[getter]
     fn tendon_names(&self) -> Vec<String> {
-        self.hand().tendons().iter().map(|t| t.name().to_string()).collect()
+        self.hand()
+            .tendons()
+            .iter()
+            .map(|t| t.name().to_string())
+            .collect()
     }
 
     /// The hand's collision geometry at zero joint angles, in the hand frame: one tuple
@@ -298,7 +306,16 @@ impl PyHand {
     /// (vertices in the part's frame), or `"capsule_link"` (a link's capsule: radius, and the
     /// segment's two ends as `vertices`); `pose` is the part's 4x4 transform.
     #[allow(clippy::type_complexity)]
-    fn collision_parts(&self) -> Vec<(Option<usize>, Option<usize>, String, [[Real; 4]; 4], Vec<Real>, Vec<[Real; 3]>)> {
+    fn collision_parts(
+        &self,
+    ) -> Vec<(
+        Option<usize>,
+        Option<usize>,
+        String,
+        [[Real; 4]; 4],
+        Vec<Real>,
+        Vec<[Real; 3]>,
+    )> {
         use forceflow::kinematics::{LinkShape, Primitive};
         let matrix = |iso: &Isometry3| {
             let m = iso.to_homogeneous();
@@ -308,8 +325,12 @@ impl PyHand {
         let part = |finger: Option<usize>, link: Option<usize>, p: &forceflow::kinematics::LinkPart| {
             let (kind, size, vertices): (&str, Vec<Real>, Vec<[Real; 3]>) = match &p.primitive {
                 Primitive::Cuboid { half_extents: h } => ("box", vec![h.x, h.y, h.z], vec![]),
-                Primitive::Cylinder { radius, half_length } => ("cylinder", vec![*radius, *half_length], vec![]),
-                Primitive::Capsule { radius, half_length } => ("capsule", vec![*radius, *half_length], vec![]),
+                Primitive::Cylinder { radius, half_length } => {
+                    ("cylinder", vec![*radius, *half_length], vec![])
+                }
+                Primitive::Capsule { radius, half_length } => {
+                    ("capsule", vec![*radius, *half_length], vec![])
+                }
                 Primitive::Ball { radius } => ("sphere", vec![*radius], vec![]),
                 Primitive::ConvexHull { points } => ("hull", vec![], points.iter().map(pt).collect()),
                 Primitive::TriMesh { vertices, .. } => ("mesh", vec![], vertices.iter().map(pt).collect()),

@@ -393,6 +393,46 @@ def test_sliding_test_gradients_match_central_differences() -> None:
     t = g["d_min_min"]["torques"]
     assert t.shape == (2, 4)
     assert np.all(t[:, 0] == 0.0)
+    # Pose and angle derivatives at given angles (a sphere on the paper hand's capsule links),
+    # against central differences of posture_at; NaN where the closed form does not reach (the
+    # tsuzumi above).
+    assert np.all(np.isnan(out["d_min_min"]["pose"]))
+    hand = ff.Hand.paper()
+    at = (0.02, 0.04, -0.22)
+    closed = ff.envelop(hand, ff.Object.sphere(0.2, position=at))
+    assert isinstance(closed, ff.Posture)
+    q = np.array(closed.angles)
+    post = ff.posture_at(hand, ff.Object.sphere(0.2, position=at), q)
+    g = ff.sliding_test(ff.Phi(post, tau), "xyz", gradients=True)
+    assert g["d_min_min"]["pose"].shape == (3, 6) and g["d_max_max"]["angles"].shape == (3, 6)
+    h = 1e-6
+
+    def values(position: tuple, angles: np.ndarray) -> dict:
+        p = ff.posture_at(hand, ff.Object.sphere(0.2, position=position), angles)
+        return ff.sliding_test(ff.Phi(p, tau), "xyz")
+
+    checked = 0
+    for k in range(3):
+        if not g["differentiable"][k] or g["status"][k] != 0:
+            continue
+        for m in range(3):
+            up, down = np.array(at), np.array(at)
+            up[m] += h
+            down[m] -= h
+            a, b = values(tuple(up), q), values(tuple(down), q)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 2e-4 * (1 + abs(fd)), (key, k, m)
+        for j in range(6):
+            up, down = q.copy(), q.copy()
+            up[j] += h
+            down[j] -= h
+            a, b = values(at, up), values(at, down)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 2e-4 * (1 + abs(fd)), (key, k, j)
+        checked += 1
+    assert checked >= 2
 
 
 def test_robustness_equals_the_diagram_tool() -> None:

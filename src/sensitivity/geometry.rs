@@ -211,7 +211,8 @@ pub fn geometry_gradients(
                 let rho = (c - q).norm();
                 let n = (c - q) / rho;
                 let p = c - n * radius;
-                if rho.is_nan() || rho <= 0.0
+                if rho.is_nan()
+                    || rho <= 0.0
                     || (p - ct.point).norm() > MATCH_REL * radius
                     || (n - ct.normal.into_inner()).norm() > MATCH_REL
                 {
