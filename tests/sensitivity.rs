@@ -334,7 +334,7 @@ fn check_geometry(
                 continue;
             }
             let h = 1e-6;
-            let tol = |a: f64, b: f64| (a - b).abs() <= 2e-4 * (1.0 + a.abs().max(b.abs()));
+            let tol = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs()) + 1e-9;
             // Position and rotation (about the object's origin, hand-frame axes).
             for m in 0..6 {
                 let moved = |s: f64| {

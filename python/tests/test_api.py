@@ -422,7 +422,7 @@ def test_sliding_test_gradients_match_central_differences() -> None:
             a, b = values(tuple(up), q), values(tuple(down), q)
             for key in ("min_min", "max_max"):
                 fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 2e-4 * (1 + abs(fd)), (key, k, m)
+                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 1e-6 * abs(fd) + 1e-9, (key, k, m)
         for j in range(6):
             up, down = q.copy(), q.copy()
             up[j] += h
@@ -430,7 +430,7 @@ def test_sliding_test_gradients_match_central_differences() -> None:
             a, b = values(at, up), values(at, down)
             for key in ("min_min", "max_max"):
                 fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 2e-4 * (1 + abs(fd)), (key, k, j)
+                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 1e-6 * abs(fd) + 1e-9, (key, k, j)
         checked += 1
     assert checked >= 2
 
