@@ -412,3 +412,101 @@ fn geometry_gradients_refuse_other_shapes() {
     let err = geometry_gradients(&hand, &obj, &q, &[state], &[phi], &e).unwrap_err();
     assert!(err.to_string().contains("object shape"), "{err}");
 }
+
+/// Through the closing: the object's pose derivative with the angles following it by the
+/// paper's rule, against central differences of `envelop` + Phi.
+#[test]
+fn closing_gradients_match_central_differences_through_envelop() {
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
+    use forceflow::grasp::GraspState;
+    use forceflow::paper;
+    use forceflow::sensitivity::closing_gradients;
+    let hand = paper::hand();
+    let sphere = Object::try_new(
+        Shape::sphere(paper::R).unwrap(),
+        Isometry3::identity(),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let closed = |obj: &Object| match envelop(&hand, obj, &EnvelopOptions::default()) {
+        Envelopment::Posture(p) => {
+            let q = p.angles.clone();
+            let s = GraspState::from_posture(
+                p,
+                &paper::torques(),
+                paper::friction(),
+                obj.weight(),
+                obj.center_of_gravity(),
+            );
+            Some((q, s))
+        }
+        _ => None,
+    };
+    let (mut checked, mut share) = (0, 0.0_f64);
+    for p_g in [
+        [0.02, 0.04, -0.22],
+        [0.0, 0.0, -0.25],
+        [0.05, -0.03, -0.28],
+        [-0.04, 0.02, -0.3],
+        [0.03, 0.05, -0.26],
+        [-0.02, -0.05, -0.24],
+    ] {
+        let obj = sphere.placed(&Point3::from(p_g), &Rotation3::identity());
+        let Some((q, state)) = closed(&obj) else { continue };
+        let phi = Phi::new(&state).unwrap();
+        for e in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let e = UnitVector3::new_normalize(e);
+            let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+            let Ok((lo, hi)) =
+                closing_gradients(&hand, &obj, &q, &[state.clone()], &[phi.clone()], &e).unwrap()
+            else {
+                continue;
+            };
+            if !(lo.differentiable && hi.differentiable) {
+                continue;
+            }
+            // The angles' share: the closing derivative is not the one at given angles.
+            let (glo, _) = forceflow::sensitivity::geometry_gradients(
+                &hand,
+                &obj,
+                &q,
+                &[state.clone()],
+                &[phi.clone()],
+                &e,
+            )
+            .unwrap()
+            .unwrap();
+            share = share.max(
+                (0..3)
+                    .map(|m| (glo.pose[m] - lo.pose[m]).abs())
+                    .fold(0.0, f64::max),
+            );
+            let h = 1e-6;
+            for m in 0..3 {
+                let at = |s: f64| {
+                    let mut v = Vector3::from(p_g);
+                    v[m] += s;
+                    let (_, st) = closed(&sphere.placed(&Point3::from(v), &Rotation3::identity())).unwrap();
+                    let phi = Phi::new(&st).unwrap();
+                    (-value(&phi, &(-e6)).unwrap(), value(&phi, &e6).unwrap())
+                };
+                let (a, b) = (at(h), at(-h));
+                let (fd_lo, fd_hi) = ((a.0 - b.0) / (2.0 * h), (a.1 - b.1) / (2.0 * h));
+                let tol = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()) + 1e-9;
+                assert!(
+                    tol(fd_lo, lo.pose[m]),
+                    "{p_g:?} {e:?} {m}: min {fd_lo} vs {}",
+                    lo.pose[m]
+                );
+                assert!(
+                    tol(fd_hi, hi.pose[m]),
+                    "{p_g:?} {e:?} {m}: max {fd_hi} vs {}",
+                    hi.pose[m]
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 12, "checked {checked}");
+    assert!(share > 0.1, "the angles' share is {share} N/m");
+}

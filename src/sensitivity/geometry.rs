@@ -418,3 +418,116 @@ fn rate(
     }
     dh
 }
+
+/// One of Theorem 1's values with its derivative with respect to the object pose through the
+/// closing: the joint angles follow the object by the closing rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClosingGradient {
+    /// The value (N): `{f_e^min}^min` or `{f_e^max}^max`.
+    pub value: Real,
+    /// `d value / d (x, y, z)` (N/m) of the object's position, then `d value / d delta` (N/rad)
+    /// of a rotation vector at the current pose (as [`GeometryGradient::pose`]), the angles
+    /// closing onto the moved object.
+    pub pose: [Real; 6],
+    /// Whether these are derivatives ([`geometry_gradients`]' flags, and a closing whose
+    /// touching conditions are singular or whose angles sit on a limit).
+    pub differentiable: bool,
+}
+
+/// `{f_e^min}^min` and `{f_e^max}^max` with their derivatives with respect to the object pose
+/// through the paper's closing rule ([`crate::geometry::envelop`] without tip contacts): each
+/// link `k` touches the sphere, `D_k(q, c) = |c - q_k| - (R + r_k) = 0` with `q_k` the nearest
+/// point of its segment, so by implicit differentiation `A dq = N dc` finger by finger, with
+/// `A_km = n_k . (a_m x (q_k - o_m))` (lower triangular: link `k` moves with joints `0..=k`)
+/// and `N`'s rows the normals `n_k`. The total derivative is the partial at given angles plus
+/// the angles' share, `d h / d q . dq / dc`. `angles` are the closing's (its posture's).
+///
+/// # Errors
+/// As [`geometry_gradients`], and [`Error::OutOfRange`] for a coupled hand or held
+/// actuators (their closing is not differentiated yet) and for a finger whose links do not
+/// each touch once (not a posture of the paper's rule).
+pub fn closing_gradients(
+    hand: &Hand,
+    object: &Object,
+    angles: &[Vec<Real>],
+    states: &[GraspState],
+    phis: &[Phi],
+    e: &UnitVector3,
+) -> Result<std::result::Result<(ClosingGradient, ClosingGradient), NoGradient>> {
+    let refuse = |what: &'static str| Error::OutOfRange {
+        what: Subject::Named(what),
+        value: 0.0,
+        range: "an uncoupled hand closed by the paper's rule, each link touching once",
+    };
+    if hand.is_coupled() || hand.actuators().iter().any(|a| hand.is_held(a)) {
+        return Err(refuse("coupled or held actuators in a closing derivative"));
+    }
+    let partial = match geometry_gradients(hand, object, angles, states, phis, e)? {
+        Ok(p) => p,
+        Err(why) => return Ok(Err(why)),
+    };
+    let c = object.pose() * Point3::origin();
+    let origin = Point3::from(object.pose().translation.vector);
+    // dq/dc per finger, joint by joint (3 columns), from the first state's contacts.
+    let mut dq_dc: Vec<Vec<Vector3>> = Vec::with_capacity(hand.fingers().len());
+    let mut smooth = true;
+    for (i, (f, q)) in hand.fingers().iter().zip(angles).enumerate() {
+        let pose = f.pose(q)?;
+        let n = f.links();
+        let contacts = &states[0].fingers[i].contacts;
+        if contacts.len() != n || (0..n).any(|k| contacts.iter().filter(|ct| ct.link == k).count() != 1) {
+            return Err(refuse("fingers whose links do not each touch once"));
+        }
+        for (k, &qk) in q.iter().enumerate() {
+            let (lo, hi) = f.limits()[k];
+            smooth &= (qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS;
+        }
+        // Rows k: A_km and n_k.
+        let mut a = vec![vec![0.0; n]; n];
+        let mut normals = Vec::with_capacity(n);
+        for k in 0..n {
+            let seg = &pose.links[k];
+            let ab = seg.b - seg.a;
+            let t = ((c - seg.a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
+            let qk = seg.a + ab * t;
+            let nk = (c - qk).normalize();
+            for (m, row) in a[k].iter_mut().enumerate().take(k + 1) {
+                let jt = &pose.joints[m];
+                *row = nk.dot(&jt.axis().cross(&(qk - jt.origin())));
+            }
+            normals.push(nk);
+        }
+        // Forward substitution, column by column of N dc.
+        let mut rows: Vec<Vector3> = Vec::with_capacity(n);
+        for k in 0..n {
+            let scale = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
+            if a[k][k].abs() <= 1e-9 * scale.max(Real::MIN_POSITIVE) {
+                smooth = false;
+            }
+            let mut r = normals[k];
+            for (m, done) in rows.iter().enumerate() {
+                r -= done * a[k][m];
+            }
+            rows.push(r / a[k][k]);
+        }
+        dq_dc.push(rows);
+    }
+    let total = |g: &GeometryGradient| {
+        let mut pose = g.pose;
+        for (m, out) in pose.iter_mut().enumerate() {
+            let (t, w) = unit_pose(m);
+            let dc = t + w.cross(&(c - origin));
+            for (gi, rows) in g.angles.iter().zip(&dq_dc) {
+                for (gq, r) in gi.iter().zip(rows) {
+                    *out += gq * r.dot(&dc);
+                }
+            }
+        }
+        ClosingGradient {
+            value: g.value,
+            pose,
+            differentiable: g.differentiable && smooth && pose.iter().all(|v| v.is_finite()),
+        }
+    };
+    Ok(Ok((total(&partial.0), total(&partial.1))))
+}

@@ -29,7 +29,7 @@
 
 pub mod geometry;
 
-pub use geometry::{geometry_gradients, GeometryGradient};
+pub use geometry::{closing_gradients, geometry_gradients, ClosingGradient, GeometryGradient};
 
 use crate::error::{Error, Result, Subject};
 use crate::grasp::GraspState;
