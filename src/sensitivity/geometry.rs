@@ -485,13 +485,12 @@ pub fn closing_gradients(
         // Rows k: A_km and n_k.
         let mut a = vec![vec![0.0; n]; n];
         let mut normals = Vec::with_capacity(n);
-        for k in 0..n {
-            let seg = &pose.links[k];
+        for (k, (seg, ak)) in pose.links.iter().zip(a.iter_mut()).enumerate() {
             let ab = seg.b - seg.a;
             let t = ((c - seg.a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
             let qk = seg.a + ab * t;
             let nk = (c - qk).normalize();
-            for (m, row) in a[k].iter_mut().enumerate().take(k + 1) {
+            for (m, row) in ak.iter_mut().enumerate().take(k + 1) {
                 let jt = &pose.joints[m];
                 *row = nk.dot(&jt.axis().cross(&(qk - jt.origin())));
             }
