@@ -457,9 +457,15 @@ fn closing_gradients_match_central_differences_through_envelop() {
         for e in [Vector3::x(), Vector3::y(), Vector3::z()] {
             let e = UnitVector3::new_normalize(e);
             let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-            let Ok((lo, hi)) =
-                closing_gradients(&hand, &obj, &q, &[state.clone()], &[phi.clone()], &e).unwrap()
-            else {
+            let Ok((lo, hi)) = closing_gradients(
+                &hand,
+                &obj,
+                &q,
+                std::slice::from_ref(&state),
+                std::slice::from_ref(&phi),
+                &e,
+            )
+            .unwrap() else {
                 continue;
             };
             if !(lo.differentiable && hi.differentiable) {
@@ -470,8 +476,8 @@ fn closing_gradients_match_central_differences_through_envelop() {
                 &hand,
                 &obj,
                 &q,
-                &[state.clone()],
-                &[phi.clone()],
+                std::slice::from_ref(&state),
+                std::slice::from_ref(&phi),
                 &e,
             )
             .unwrap()
