@@ -187,6 +187,8 @@ pub struct PyPosture {
     pub object: PyObject_,
     /// The posture.
     pub posture: Posture,
+    /// How its angles came: `Some(tip_contacts)` from a closing (`envelop`), `None` given.
+    pub closing: Option<bool>,
 }
 
 /// No enveloping posture: the object position is outside U_G.
@@ -347,6 +349,7 @@ pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bo
                     hand: hand.urdf.clone(),
                     object: obj.clone(),
                     posture,
+                    closing: Some(tip_contacts),
                 },
             )?
             .into_any()),
@@ -401,6 +404,7 @@ pub fn posture_at_(
             hand: hand.urdf.clone(),
             object: obj.clone(),
             posture,
+            closing: None,
         })
     })
 }
@@ -418,7 +422,8 @@ pub struct PyPhi {
     pub state: GraspState,
     /// The hand, object and joint angles of its posture (for the pose and angle derivatives);
     /// `None` for a Phi from a snapshot.
-    pub geometry: Option<(Arc<NamedHand>, Object, Vec<Vec<Real>>)>,
+    /// With how its angles came (`PyPosture::closing`).
+    pub geometry: Option<(Arc<NamedHand>, Object, Vec<Vec<Real>>, Option<bool>)>,
 }
 
 #[pymethods]
@@ -455,6 +460,7 @@ impl PyPhi {
                     posture.hand.clone(),
                     posture.object.object.clone(),
                     posture.posture.angles.clone(),
+                    posture.closing,
                 )),
             })
         })
@@ -632,24 +638,44 @@ pub fn sliding_test<'py>(
             }
             let states: Vec<GraspState> = list.iter().map(|p| p.get().state.clone()).collect();
             // One hand, object and set of angles behind every Phi, or no pose and angle rows.
-            let geometry = list[0].get().geometry.clone().filter(|(h, o, q)| {
+            let geometry = list[0].get().geometry.clone().filter(|(h, o, q, how)| {
                 list.iter().all(|p| {
-                    p.get().geometry.as_ref().is_some_and(|(h2, o2, q2)| {
+                    p.get().geometry.as_ref().is_some_and(|(h2, o2, q2, how2)| {
                         // The same placement of one shape (orientations may differ).
                         Arc::ptr_eq(h, h2)
                             && o.pose().translation == o2.pose().translation
                             && o.shape().bounding_radius() == o2.shape().bounding_radius()
                             && q == q2
+                            && how == how2
                     })
                 })
             });
-            let per_axis_geometry: Vec<Option<_>> = py.detach(|| {
+            // Pose: at given angles, or through the paper's closing (the angles following the
+            // object; no angle derivative then); NaN where neither is differentiated.
+            let per_axis_geometry: Vec<Option<([Real; 6], [Real; 6], Option<_>, bool)>> = py.detach(|| {
                 dirs.iter()
                     .map(|e| {
-                        let (h, o, q) = geometry.as_ref()?;
-                        forceflow::sensitivity::geometry_gradients(&h.hand, o, q, &states, &phis, e)
-                            .ok()
-                            .and_then(Result::ok)
+                        let (h, o, q, how) = geometry.as_ref()?;
+                        match how {
+                            None => {
+                                forceflow::sensitivity::geometry_gradients(&h.hand, o, q, &states, &phis, e)
+                                    .ok()
+                                    .and_then(Result::ok)
+                                    .map(|(lo, hi)| {
+                                        let d = lo.differentiable && hi.differentiable;
+                                        (lo.pose, hi.pose, Some((lo, hi)), d)
+                                    })
+                            }
+                            Some(false) => {
+                                forceflow::sensitivity::closing_gradients(&h.hand, o, q, &states, &phis, e)
+                                    .ok()
+                                    .and_then(Result::ok)
+                                    .map(|(lo, hi)| {
+                                        (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
+                                    })
+                            }
+                            Some(true) => None,
+                        }
                     })
                     .collect()
             });
@@ -723,7 +749,7 @@ pub fn sliding_test<'py>(
             // Pose (k, 6) and actuator angles (k, actuators): d/dq_a = sum_j ratio_j d/dq_j.
             let acts: Vec<forceflow::kinematics::Actuator> = geometry
                 .as_ref()
-                .map(|(h, _, _)| h.hand.actuators())
+                .map(|(h, _, _, _)| h.hand.actuators())
                 .unwrap_or_default();
             let n_act = acts.len();
             let per_actuator = |g: &forceflow::sensitivity::GeometryGradient| -> Vec<Real> {
@@ -739,12 +765,21 @@ pub fn sliding_test<'py>(
             let (mut pmin, mut pmax, mut qmin, mut qmax) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for (g, d) in per_axis_geometry.iter().zip(diff.iter_mut()) {
                 match g {
-                    Some((lo, hi)) => {
-                        pmin.extend(lo.pose);
-                        pmax.extend(hi.pose);
-                        qmin.extend(per_actuator(lo));
-                        qmax.extend(per_actuator(hi));
-                        *d &= lo.differentiable && hi.differentiable;
+                    Some((lo, hi, angles, smooth)) => {
+                        pmin.extend(lo);
+                        pmax.extend(hi);
+                        match angles {
+                            Some((a, b)) => {
+                                qmin.extend(per_actuator(a));
+                                qmax.extend(per_actuator(b));
+                            }
+                            None => {
+                                for v in [&mut qmin, &mut qmax] {
+                                    v.extend(std::iter::repeat_n(Real::NAN, n_act));
+                                }
+                            }
+                        }
+                        *d &= smooth;
                     }
                     None => {
                         for v in [&mut pmin, &mut pmax] {

@@ -433,6 +433,30 @@ def test_sliding_test_gradients_match_central_differences() -> None:
                 assert abs(fd - g["d_" + key]["angles"][k, j]) <= 1e-6 * abs(fd) + 1e-9, (key, k, j)
         checked += 1
     assert checked >= 2
+    # From envelop, "pose" is the closing's derivative (the angles following the object) and there
+    # is no angle derivative.
+    c = ff.sliding_test(ff.Phi(closed, tau), "xyz", gradients=True)
+    assert np.all(np.isnan(c["d_min_min"]["angles"]))
+
+    def closed_values(position: tuple) -> dict:
+        p = ff.envelop(hand, ff.Object.sphere(0.2, position=position))
+        assert isinstance(p, ff.Posture)
+        return ff.sliding_test(ff.Phi(p, tau), "xyz")
+
+    checked = 0
+    for k in range(3):
+        if not c["differentiable"][k] or c["status"][k] != 0:
+            continue
+        for m in range(3):
+            up, down = np.array(at), np.array(at)
+            up[m] += h
+            down[m] -= h
+            a, b = closed_values(tuple(up)), closed_values(tuple(down))
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - c["d_" + key]["pose"][k, m]) <= 1e-6 * abs(fd) + 1e-9, (key, k, m)
+        checked += 1
+    assert checked >= 2
 
 
 def test_robustness_equals_the_diagram_tool() -> None:
