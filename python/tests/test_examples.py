@@ -40,3 +40,17 @@ def test_mypy_strict_on_the_examples(tmp_path: Path) -> None:
         cwd=REPO, capture_output=True, text=True, check=False,
     )
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_optimize_grasp_meets_its_comparison() -> None:
+    # examples/python/optimize_grasp.py exits non-zero unless gradient ascent's best margin is
+    # within 1 % of the dense grid's with at least 10x fewer evaluations.
+    run = subprocess.run(
+        [sys.executable, str(REPO / "examples" / "python" / "optimize_grasp.py")],
+        capture_output=True, text=True, check=False,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    rows = {line.split()[0]: line.split() for line in run.stdout.splitlines()[1:3]}
+    grid_calls, grid_best = int(rows["dense"][2]), float(rows["dense"][3])
+    ascent_calls, ascent_best = int(rows["gradient"][2]), float(rows["gradient"][3])
+    assert grid_calls >= 10 * ascent_calls and ascent_best >= 0.99 * grid_best
