@@ -32,7 +32,7 @@
 //! columns do not move). Other shapes, solid links and palm geometry are refused
 //! ([`Error::OutOfRange`] naming what), as are exact cones.
 
-use super::{bounded, pick, polyhedral, NoGradient, TorqueGradient};
+use super::{optima, pick, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};
 use crate::geometry::Object;
 use crate::grasp::GraspState;
@@ -121,181 +121,201 @@ pub fn geometry_gradients(
             got: states.len(),
         });
     }
-    polyhedral(
-        phis,
-        "polyhedral cones (geometry gradients come from the simplex path's duals)",
-    )?;
-    let refuse = |what: &'static str| Error::OutOfRange {
-        what: Subject::Named(what),
-        value: 0.0,
-        range: "sphere objects against capsule links and the palm plane (sensitivity::geometry)",
-    };
-    let radius = object
-        .shape()
-        .sphere_radius()
-        .ok_or_else(|| refuse("object shape for geometry gradients"))?;
-    if hand.palm_solid().is_some() {
-        return Err(refuse("palm geometry for geometry gradients"));
+    match optima(phis, e)? {
+        Ok(o) => o.geometry(hand, object, angles, states).map(Ok),
+        Err(why) => Ok(Err(why)),
     }
-    let fingers = hand.fingers();
-    if angles.len() != fingers.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("joint angles (fingers)"),
-            expected: fingers.len(),
-            got: angles.len(),
-        });
-    }
-    let poses = fingers
-        .iter()
-        .zip(angles)
-        .map(|(f, q)| f.pose(q))
-        .collect::<Result<Vec<_>>>()?;
-    let origin = Point3::from(object.pose().translation.vector);
-    let c = object.pose() * Point3::origin();
-    // The parameters: the six of the pose, then every joint, finger by finger.
-    let mut motions: Vec<Motion> = Vec::new();
-    for m in 0..6 {
-        // p_G moves with the object too (per state, below).
-        let (t, w) = unit_pose(m);
-        motions.push(Motion {
-            dc: t + w.cross(&(c - origin)),
-            dp_g: Vector3::zeros(),
-            links: None,
-        });
-    }
-    for (i, p) in poses.iter().enumerate() {
-        for (j, jt) in p.joints.iter().enumerate() {
-            motions.push(Motion {
-                dc: Vector3::zeros(),
-                dp_g: Vector3::zeros(),
-                links: Some((i, j, jt.axis().into_inner(), jt.origin())),
-            });
-        }
-    }
-    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-    let mut lows = Vec::with_capacity(phis.len());
-    let mut highs = Vec::with_capacity(phis.len());
-    for (k, (state, phi)) in states.iter().zip(phis).enumerate() {
-        // Each contact's closed form, checked against the state's.
-        let mut touches: Vec<Vec<Touch>> = Vec::with_capacity(state.fingers.len());
-        let mut smooth = true;
-        if state.fingers.len() != fingers.len() {
+}
+
+impl Optima {
+    /// The two values with their pose and angle derivatives at given angles
+    /// ([`geometry_gradients`]), `states[k]` the grasp state of orientation `k`'s Phi.
+    ///
+    /// # Errors
+    /// As [`geometry_gradients`].
+    pub fn geometry(
+        &self,
+        hand: &Hand,
+        object: &Object,
+        angles: &[Vec<Real>],
+        states: &[GraspState],
+    ) -> Result<(GeometryGradient, GeometryGradient)> {
+        if states.len() != self.at.len() {
             return Err(Error::DimensionMismatch {
-                what: Subject::Named("grasp state fingers"),
-                expected: fingers.len(),
-                got: state.fingers.len(),
+                what: Subject::Named("grasp states, one per Phi"),
+                expected: self.at.len(),
+                got: states.len(),
             });
         }
-        for (i, fs) in state.fingers.iter().enumerate() {
-            let mut row = Vec::with_capacity(fs.contacts.len());
-            for ct in &fs.contacts {
-                if ct.generators.is_some() {
-                    return Err(refuse("contacts with explicit generators"));
-                }
-                if !matches!(fingers[i].link_shape(ct.link), LinkShape::Capsule { .. }) {
-                    return Err(refuse("contacts on links other than capsules"));
-                }
-                let seg = poses[i].links.get(ct.link).ok_or(Error::DimensionMismatch {
-                    what: Subject::Named("contact link"),
-                    expected: poses[i].links.len(),
-                    got: ct.link + 1,
-                })?;
-                let ab = seg.b - seg.a;
-                let len2 = ab.norm_squared();
-                let t = if len2 > 0.0 {
-                    ((c - seg.a).dot(&ab) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let q = seg.a + ab * t;
-                let rho = (c - q).norm();
-                let n = (c - q) / rho;
-                let p = c - n * radius;
-                if rho.is_nan()
-                    || rho <= 0.0
-                    || (p - ct.point).norm() > MATCH_REL * radius
-                    || (n - ct.normal.into_inner()).norm() > MATCH_REL
-                {
-                    return Err(Error::DimensionMismatch {
-                        what: Subject::Named(
-                            "contacts of the grasp state against the sphere at these angles",
-                        ),
-                        expected: 0,
-                        got: 1,
-                    });
-                }
-                let inside = len2 > 0.0 && t > 0.0 && t < 1.0;
-                let near_end = len2 > 0.0 && {
-                    let s = (c - seg.a).dot(&ab) / len2;
-                    (s.abs() <= EDGE_EPS) || ((s - 1.0).abs() <= EDGE_EPS)
-                };
-                smooth &= !near_end && !basis_tie(&ct.normal);
-                row.push(Touch {
-                    q,
-                    u: if len2 > 0.0 {
-                        ab / len2.sqrt()
-                    } else {
-                        Vector3::zeros()
-                    },
-                    inside,
-                    rho,
+        let refuse = |what: &'static str| Error::OutOfRange {
+            what: Subject::Named(what),
+            value: 0.0,
+            range: "sphere objects against capsule links and the palm plane (sensitivity::geometry)",
+        };
+        let radius = object
+            .shape()
+            .sphere_radius()
+            .ok_or_else(|| refuse("object shape for geometry gradients"))?;
+        if hand.palm_solid().is_some() {
+            return Err(refuse("palm geometry for geometry gradients"));
+        }
+        let fingers = hand.fingers();
+        if angles.len() != fingers.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("joint angles (fingers)"),
+                expected: fingers.len(),
+                got: angles.len(),
+            });
+        }
+        let poses = fingers
+            .iter()
+            .zip(angles)
+            .map(|(f, q)| f.pose(q))
+            .collect::<Result<Vec<_>>>()?;
+        let origin = Point3::from(object.pose().translation.vector);
+        let c = object.pose() * Point3::origin();
+        // The parameters: the six of the pose, then every joint, finger by finger.
+        let mut motions: Vec<Motion> = Vec::new();
+        for m in 0..6 {
+            // p_G moves with the object too (per state, below).
+            let (t, w) = unit_pose(m);
+            motions.push(Motion {
+                dc: t + w.cross(&(c - origin)),
+                dp_g: Vector3::zeros(),
+                links: None,
+            });
+        }
+        for (i, p) in poses.iter().enumerate() {
+            for (j, jt) in p.joints.iter().enumerate() {
+                motions.push(Motion {
+                    dc: Vector3::zeros(),
+                    dp_g: Vector3::zeros(),
+                    links: Some((i, j, jt.axis().into_inner(), jt.origin())),
                 });
             }
-            touches.push(row);
         }
-        for pc in &state.palm {
-            if pc.generators.is_some() {
-                return Err(refuse("palm contacts with explicit generators"));
+        let mut lows = Vec::with_capacity(self.at.len());
+        let mut highs = Vec::with_capacity(self.at.len());
+        for (state, pair) in states.iter().zip(&self.at) {
+            // Each contact's closed form, checked against the state's.
+            let mut touches: Vec<Vec<Touch>> = Vec::with_capacity(state.fingers.len());
+            let mut smooth = true;
+            if state.fingers.len() != fingers.len() {
+                return Err(Error::DimensionMismatch {
+                    what: Subject::Named("grasp state fingers"),
+                    expected: fingers.len(),
+                    got: state.fingers.len(),
+                });
             }
-            smooth &= !basis_tie(&pc.normal);
-        }
-        let p_g = state.center_of_gravity;
-        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
-            let d6 = e6 * sign;
-            let (value, scale, d, g) = match bounded(phi, &d6, k) {
-                Ok(b) => b,
-                Err(why) => return Ok(Err(why)),
-            };
-            let grad: Vec<Real> = motions
-                .iter()
-                .enumerate()
-                .map(|(m, motion)| {
-                    // The pose's p_G moves with the object; a joint's motion leaves it.
-                    let dp_g = if m < 6 {
-                        let (t, w) = unit_pose(m);
-                        t + w.cross(&(p_g - origin))
+            for (i, fs) in state.fingers.iter().enumerate() {
+                let mut row = Vec::with_capacity(fs.contacts.len());
+                for ct in &fs.contacts {
+                    if ct.generators.is_some() {
+                        return Err(refuse("contacts with explicit generators"));
+                    }
+                    if !matches!(fingers[i].link_shape(ct.link), LinkShape::Capsule { .. }) {
+                        return Err(refuse("contacts on links other than capsules"));
+                    }
+                    let seg = poses[i].links.get(ct.link).ok_or(Error::DimensionMismatch {
+                        what: Subject::Named("contact link"),
+                        expected: poses[i].links.len(),
+                        got: ct.link + 1,
+                    })?;
+                    let ab = seg.b - seg.a;
+                    let len2 = ab.norm_squared();
+                    let t = if len2 > 0.0 {
+                        ((c - seg.a).dot(&ab) / len2).clamp(0.0, 1.0)
                     } else {
-                        motion.dp_g
+                        0.0
                     };
-                    sign * rate(state, &d, &g, &d6, &touches, motion, dp_g, radius)
+                    let q = seg.a + ab * t;
+                    let rho = (c - q).norm();
+                    let n = (c - q) / rho;
+                    let p = c - n * radius;
+                    if rho.is_nan()
+                        || rho <= 0.0
+                        || (p - ct.point).norm() > MATCH_REL * radius
+                        || (n - ct.normal.into_inner()).norm() > MATCH_REL
+                    {
+                        return Err(Error::DimensionMismatch {
+                            what: Subject::Named(
+                                "contacts of the grasp state against the sphere at these angles",
+                            ),
+                            expected: 0,
+                            got: 1,
+                        });
+                    }
+                    let inside = len2 > 0.0 && t > 0.0 && t < 1.0;
+                    let near_end = len2 > 0.0 && {
+                        let s = (c - seg.a).dot(&ab) / len2;
+                        (s.abs() <= EDGE_EPS) || ((s - 1.0).abs() <= EDGE_EPS)
+                    };
+                    smooth &= !near_end && !basis_tie(&ct.normal);
+                    row.push(Touch {
+                        q,
+                        u: if len2 > 0.0 {
+                            ab / len2.sqrt()
+                        } else {
+                            Vector3::zeros()
+                        },
+                        inside,
+                        rho,
+                    });
+                }
+                touches.push(row);
+            }
+            for pc in &state.palm {
+                if pc.generators.is_some() {
+                    return Err(refuse("palm contacts with explicit generators"));
+                }
+                smooth &= !basis_tie(&pc.normal);
+            }
+            let p_g = state.center_of_gravity;
+            for ((sign, out), (value, scale, d, g)) in
+                [(-1.0, &mut lows), (1.0, &mut highs)].into_iter().zip(pair)
+            {
+                let d6 = self.e6 * sign;
+                let grad: Vec<Real> = motions
+                    .iter()
+                    .enumerate()
+                    .map(|(m, motion)| {
+                        // The pose's p_G moves with the object; a joint's motion leaves it.
+                        let dp_g = if m < 6 {
+                            let (t, w) = unit_pose(m);
+                            t + w.cross(&(p_g - origin))
+                        } else {
+                            motion.dp_g
+                        };
+                        sign * rate(state, d, g, &d6, &touches, motion, dp_g, radius)
+                    })
+                    .collect();
+                out.push((sign * value, *scale, grad, d.degenerate || !smooth));
+            }
+        }
+        let shaped = |t: TorqueGradient| {
+            let mut pose = [0.0; 6];
+            pose.copy_from_slice(&t.torques[..6]);
+            let mut at = 6;
+            let angles = poses
+                .iter()
+                .map(|p| {
+                    let row = t.torques[at..at + p.joints.len()].to_vec();
+                    at += p.joints.len();
+                    row
                 })
                 .collect();
-            out.push((sign * value, scale, grad, d.degenerate || !smooth));
-        }
+            GeometryGradient {
+                value: t.value,
+                pose,
+                angles,
+                differentiable: t.differentiable,
+            }
+        };
+        Ok((
+            shaped(pick(&lows, |a, b| a < b)),
+            shaped(pick(&highs, |a, b| a > b)),
+        ))
     }
-    let shaped = |t: TorqueGradient| {
-        let mut pose = [0.0; 6];
-        pose.copy_from_slice(&t.torques[..6]);
-        let mut at = 6;
-        let angles = poses
-            .iter()
-            .map(|p| {
-                let row = t.torques[at..at + p.joints.len()].to_vec();
-                at += p.joints.len();
-                row
-            })
-            .collect();
-        GeometryGradient {
-            value: t.value,
-            pose,
-            angles,
-            differentiable: t.differentiable,
-        }
-    };
-    Ok(Ok((
-        shaped(pick(&lows, |a, b| a < b)),
-        shaped(pick(&highs, |a, b| a > b)),
-    )))
 }
 
 /// The unit translation and rotation of pose parameter `m` (`0..3` position, `3..6` rotation).
@@ -454,79 +474,103 @@ pub fn closing_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(ClosingGradient, ClosingGradient), NoGradient>> {
-    let refuse = |what: &'static str| Error::OutOfRange {
-        what: Subject::Named(what),
-        value: 0.0,
-        range: "an uncoupled hand closed by the paper's rule, each link touching once",
-    };
-    if hand.is_coupled() || hand.actuators().iter().any(|a| hand.is_held(a)) {
-        return Err(refuse("coupled or held actuators in a closing derivative"));
+    if phis.is_empty() || states.len() != phis.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("grasp states, one per Phi"),
+            expected: phis.len().max(1),
+            got: states.len(),
+        });
     }
-    let partial = match geometry_gradients(hand, object, angles, states, phis, e)? {
-        Ok(p) => p,
-        Err(why) => return Ok(Err(why)),
-    };
-    let c = object.pose() * Point3::origin();
-    let origin = Point3::from(object.pose().translation.vector);
-    // dq/dc per finger, joint by joint (3 columns), from the first state's contacts.
-    let mut dq_dc: Vec<Vec<Vector3>> = Vec::with_capacity(hand.fingers().len());
-    let mut smooth = true;
-    for (i, (f, q)) in hand.fingers().iter().zip(angles).enumerate() {
-        let pose = f.pose(q)?;
-        let n = f.links();
-        let contacts = &states[0].fingers[i].contacts;
-        if contacts.len() != n || (0..n).any(|k| contacts.iter().filter(|ct| ct.link == k).count() != 1) {
-            return Err(refuse("fingers whose links do not each touch once"));
-        }
-        for (k, &qk) in q.iter().enumerate() {
-            let (lo, hi) = f.limits()[k];
-            smooth &= (qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS;
-        }
-        // Rows k: A_km and n_k.
-        let mut a = vec![vec![0.0; n]; n];
-        let mut normals = Vec::with_capacity(n);
-        for (k, (seg, ak)) in pose.links.iter().zip(a.iter_mut()).enumerate() {
-            let ab = seg.b - seg.a;
-            let t = ((c - seg.a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
-            let qk = seg.a + ab * t;
-            let nk = (c - qk).normalize();
-            for (m, row) in ak.iter_mut().enumerate().take(k + 1) {
-                let jt = &pose.joints[m];
-                *row = nk.dot(&jt.axis().cross(&(qk - jt.origin())));
-            }
-            normals.push(nk);
-        }
-        // Forward substitution, column by column of N dc.
-        let mut rows: Vec<Vector3> = Vec::with_capacity(n);
-        for k in 0..n {
-            let scale = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
-            if a[k][k].abs() <= 1e-9 * scale.max(Real::MIN_POSITIVE) {
-                smooth = false;
-            }
-            let mut r = normals[k];
-            for (m, done) in rows.iter().enumerate() {
-                r -= done * a[k][m];
-            }
-            rows.push(r / a[k][k]);
-        }
-        dq_dc.push(rows);
+    match optima(phis, e)? {
+        Ok(o) => o.closing(hand, object, angles, states).map(Ok),
+        Err(why) => Ok(Err(why)),
     }
-    let total = |g: &GeometryGradient| {
-        let mut pose = g.pose;
-        for (m, out) in pose.iter_mut().enumerate() {
-            let (t, w) = unit_pose(m);
-            let dc = t + w.cross(&(c - origin));
-            for (gi, rows) in g.angles.iter().zip(&dq_dc) {
-                for (gq, r) in gi.iter().zip(rows) {
-                    *out += gq * r.dot(&dc);
+}
+
+impl Optima {
+    /// The two values with their pose derivatives through the closing
+    /// ([`closing_gradients`]).
+    ///
+    /// # Errors
+    /// As [`closing_gradients`].
+    pub fn closing(
+        &self,
+        hand: &Hand,
+        object: &Object,
+        angles: &[Vec<Real>],
+        states: &[GraspState],
+    ) -> Result<(ClosingGradient, ClosingGradient)> {
+        let refuse = |what: &'static str| Error::OutOfRange {
+            what: Subject::Named(what),
+            value: 0.0,
+            range: "an uncoupled hand closed by the paper's rule, each link touching once",
+        };
+        if hand.is_coupled() || hand.actuators().iter().any(|a| hand.is_held(a)) {
+            return Err(refuse("coupled or held actuators in a closing derivative"));
+        }
+        let partial = self.geometry(hand, object, angles, states)?;
+        let c = object.pose() * Point3::origin();
+        let origin = Point3::from(object.pose().translation.vector);
+        // dq/dc per finger, joint by joint (3 columns), from the first state's contacts.
+        let mut dq_dc: Vec<Vec<Vector3>> = Vec::with_capacity(hand.fingers().len());
+        let mut smooth = true;
+        for (i, (f, q)) in hand.fingers().iter().zip(angles).enumerate() {
+            let pose = f.pose(q)?;
+            let n = f.links();
+            let contacts = &states[0].fingers[i].contacts;
+            if contacts.len() != n || (0..n).any(|k| contacts.iter().filter(|ct| ct.link == k).count() != 1) {
+                return Err(refuse("fingers whose links do not each touch once"));
+            }
+            for (k, &qk) in q.iter().enumerate() {
+                let (lo, hi) = f.limits()[k];
+                smooth &= (qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS;
+            }
+            // Rows k: A_km and n_k.
+            let mut a = vec![vec![0.0; n]; n];
+            let mut normals = Vec::with_capacity(n);
+            for (k, (seg, ak)) in pose.links.iter().zip(a.iter_mut()).enumerate() {
+                let ab = seg.b - seg.a;
+                let t = ((c - seg.a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
+                let qk = seg.a + ab * t;
+                let nk = (c - qk).normalize();
+                for (m, row) in ak.iter_mut().enumerate().take(k + 1) {
+                    let jt = &pose.joints[m];
+                    *row = nk.dot(&jt.axis().cross(&(qk - jt.origin())));
+                }
+                normals.push(nk);
+            }
+            // Forward substitution, column by column of N dc.
+            let mut rows: Vec<Vector3> = Vec::with_capacity(n);
+            for k in 0..n {
+                let scale = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
+                if a[k][k].abs() <= 1e-9 * scale.max(Real::MIN_POSITIVE) {
+                    smooth = false;
+                }
+                let mut r = normals[k];
+                for (m, done) in rows.iter().enumerate() {
+                    r -= done * a[k][m];
+                }
+                rows.push(r / a[k][k]);
+            }
+            dq_dc.push(rows);
+        }
+        let total = |g: &GeometryGradient| {
+            let mut pose = g.pose;
+            for (m, out) in pose.iter_mut().enumerate() {
+                let (t, w) = unit_pose(m);
+                let dc = t + w.cross(&(c - origin));
+                for (gi, rows) in g.angles.iter().zip(&dq_dc) {
+                    for (gq, r) in gi.iter().zip(rows) {
+                        *out += gq * r.dot(&dc);
+                    }
                 }
             }
-        }
-        ClosingGradient {
-            value: g.value,
-            pose,
-            differentiable: g.differentiable && smooth && pose.iter().all(|v| v.is_finite()),
-        }
-    };
-    Ok(Ok((total(&partial.0), total(&partial.1))))
+            ClosingGradient {
+                value: g.value,
+                pose,
+                differentiable: g.differentiable && smooth && pose.iter().all(|v| v.is_finite()),
+            }
+        };
+        Ok((total(&partial.0), total(&partial.1)))
+    }
 }

@@ -31,6 +31,7 @@ pub mod geometry;
 
 pub use geometry::{closing_gradients, geometry_gradients, ClosingGradient, GeometryGradient};
 
+
 use crate::error::{Error, Result, Subject};
 use crate::grasp::GraspState;
 use crate::math::{Real, UnitVector3, Vector3, Wrench};
@@ -72,6 +73,100 @@ pub enum NoGradient {
     },
 }
 
+/// The optima behind Theorem 1's two values along one direction, orientation by orientation:
+/// the simplex path's support along `-e` and `+e` with its contact forces and torque duals.
+/// Every derivative here reads them, so computing them once ([`optima`]) serves all
+/// ([`Optima::torques`], [`Optima::friction`], [`Optima::geometry`], [`Optima::closing`]).
+#[derive(Clone, Debug)]
+pub struct Optima {
+    e6: Wrench,
+    /// Per orientation: the optimum along `-e` (for `f^min`) and along `+e` (for `f^max`).
+    at: Vec<[Bounded; 2]>,
+}
+
+/// The optima of every orientation's Phi along `-e` and `+e` ([`Optima`]), or why a direction
+/// has none to differentiate.
+///
+/// # Errors
+/// No Phis, or a Phi with exact Coulomb cones (its certificate's duals are not read yet).
+pub fn optima(phis: &[Phi], e: &UnitVector3) -> Result<std::result::Result<Optima, NoGradient>> {
+    if phis.is_empty() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("orientation set"),
+            expected: 1,
+            got: 0,
+        });
+    }
+    polyhedral(
+        phis,
+        "polyhedral cones (gradients come from the simplex path's duals)",
+    )?;
+    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+    let mut at = Vec::with_capacity(phis.len());
+    for (k, phi) in phis.iter().enumerate() {
+        let lo = match bounded(phi, &(-e6), k) {
+            Ok(b) => b,
+            Err(why) => return Ok(Err(why)),
+        };
+        let hi = match bounded(phi, &e6, k) {
+            Ok(b) => b,
+            Err(why) => return Ok(Err(why)),
+        };
+        at.push([lo, hi]);
+    }
+    Ok(Ok(Optima { e6, at }))
+}
+
+impl Optima {
+    /// The number of orientations.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.at.len()
+    }
+
+    /// Whether there are none (never, for an [`Optima`] from [`optima`]).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.at.is_empty()
+    }
+
+    /// The two values with their torque derivatives ([`torque_gradients`]).
+    ///
+    /// # Errors
+    /// Phis with different command forms (torque rows) across the orientation set.
+    pub fn torques(&self) -> Result<SlidingGradients> {
+        // Per orientation: (value, scale, gradient, degenerate) of f^min and of f^max.
+        let mut lows = Vec::with_capacity(self.at.len());
+        let mut highs = Vec::with_capacity(self.at.len());
+        for pair in &self.at {
+            for ((sign, out), (value, scale, d, g)) in
+                [(-1.0, &mut lows), (1.0, &mut highs)].into_iter().zip(pair)
+            {
+                // f^min = -h(-e), f^max = h(e): the value and its gradient carry the same sign.
+                let grad: Vec<Real> = g.concat().into_iter().map(|v| sign * v).collect();
+                out.push((sign * value, *scale, grad, d.degenerate));
+            }
+        }
+        let n = lows[0].2.len();
+        if lows.iter().chain(&highs).any(|l| l.2.len() != n) {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("torque rows across the orientation set"),
+                expected: n,
+                got: lows
+                    .iter()
+                    .chain(&highs)
+                    .map(|l| l.2.len())
+                    .find(|&m| m != n)
+                    .unwrap_or(n),
+            });
+        }
+        Ok(SlidingGradients {
+            min_min: pick(&lows, |a, b| a < b),
+            max_max: pick(&highs, |a, b| a > b),
+        })
+    }
+}
+
 /// `{f_e^min}^min` and `{f_e^max}^max` over the orientations `phis` along the force direction
 /// `e`, with their derivatives with respect to the torque command (the module docs).
 ///
@@ -82,49 +177,10 @@ pub fn torque_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<SlidingGradients, NoGradient>> {
-    if phis.is_empty() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("orientation set"),
-            expected: 1,
-            got: 0,
-        });
+    match optima(phis, e)? {
+        Ok(o) => o.torques().map(Ok),
+        Err(why) => Ok(Err(why)),
     }
-    polyhedral(
-        phis,
-        "polyhedral cones (torque gradients come from the simplex path's duals)",
-    )?;
-    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-    // Per orientation: (value, scale, gradient, degenerate) of f^min and of f^max.
-    let mut lows = Vec::with_capacity(phis.len());
-    let mut highs = Vec::with_capacity(phis.len());
-    for (k, phi) in phis.iter().enumerate() {
-        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
-            let (value, scale, d, g) = match bounded(phi, &(e6 * sign), k) {
-                Ok(b) => b,
-                Err(why) => return Ok(Err(why)),
-            };
-            // f^min = -h(-e), f^max = h(e): the value and its gradient carry the same sign.
-            let grad: Vec<Real> = g.concat().into_iter().map(|v| sign * v).collect();
-            out.push((sign * value, scale, grad, d.degenerate));
-        }
-    }
-    let n = lows[0].2.len();
-    if lows.iter().chain(&highs).any(|l| l.2.len() != n) {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("torque rows across the orientation set"),
-            expected: n,
-            got: lows
-                .iter()
-                .chain(&highs)
-                .map(|l| l.2.len())
-                .find(|&m| m != n)
-                .unwrap_or(n),
-        });
-    }
-    Ok(Ok(SlidingGradients {
-        min_min: pick(&lows, |a, b| a < b),
-        max_max: pick(&highs, |a, b| a > b),
-    }))
 }
 
 /// Refuses Phis with exact cones (`range` says why).
@@ -214,81 +270,96 @@ pub fn friction_gradients(
             got: states.len(),
         });
     }
-    polyhedral(
-        phis,
-        "polyhedral cones (friction gradients come from the simplex path's duals)",
-    )?;
-    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-    let mut lows = Vec::with_capacity(phis.len());
-    let mut highs = Vec::with_capacity(phis.len());
-    for (k, (state, phi)) in states.iter().zip(phis).enumerate() {
-        let model = &state.friction;
-        let m = model.edge_mu();
-        if m.is_nan() || m <= 0.0 {
-            return Err(Error::OutOfRange {
-                what: Subject::Named("friction coefficient"),
-                value: model.mu(),
-                range: "> 0 for a friction derivative",
+    match optima(phis, e)? {
+        Ok(o) => o.friction(states).map(Ok),
+        Err(why) => Ok(Err(why)),
+    }
+}
+
+impl Optima {
+    /// The two values with their friction derivatives ([`friction_gradients`]), `states[k]`
+    /// the grasp state of orientation `k`'s Phi.
+    ///
+    /// # Errors
+    /// `states` not one per orientation, or `mu = 0` (the pyramid's edges meet at the normal
+    /// there: no derivative from the edges).
+    pub fn friction(&self, states: &[GraspState]) -> Result<(FrictionGradient, FrictionGradient)> {
+        if states.len() != self.at.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("grasp states, one per Phi"),
+                expected: self.at.len(),
+                got: states.len(),
             });
         }
-        let dm = m / model.mu();
-        for (sign, out) in [(-1.0, &mut lows), (1.0, &mut highs)] {
-            let d6 = e6 * sign;
-            let (value, scale, d, g) = match bounded(phi, &d6, k) {
-                Ok(b) => b,
-                Err(why) => return Ok(Err(why)),
-            };
-            // The rate of a contact's optimal force as its edges turn.
-            let turn = |f: &Vector3, n: &Vector3| {
-                let fn_ = f.dot(n);
-                let ft = f - n * fn_;
-                (ft / m - n * (m * fn_)) * (dm / (1.0 + m * m))
-            };
-            let wrench_rate = |p: &crate::math::Point3, df: &Vector3| {
-                let r = p - state.center_of_gravity;
-                d6.fixed_rows::<3>(0).dot(df) + d6.fixed_rows::<3>(3).dot(&r.cross(df))
-            };
-            let mut dh = 0.0;
-            for (fi, (f, forces)) in state.fingers.iter().zip(&d.contact_forces).enumerate() {
-                for (c, force) in f.contacts.iter().zip(forces) {
-                    if c.mu.is_some() || c.generators.is_some() {
-                        continue;
-                    }
-                    let df = turn(force, &c.normal.into_inner());
-                    dh += wrench_rate(&c.point, &df);
-                    // The torque rows: (J^T df)_j = (a_j x (p - o_j)) . df for j <= link.
-                    let arm = |j: usize| {
-                        let jt = &f.joints[j];
-                        jt.axis().cross(&(c.point - jt.origin())).dot(&df)
-                    };
-                    if state.actuators.is_empty() {
-                        for j in 0..=c.link.min(f.joints.len().saturating_sub(1)) {
-                            dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * arm(j);
+        let mut lows = Vec::with_capacity(self.at.len());
+        let mut highs = Vec::with_capacity(self.at.len());
+        for (state, pair) in states.iter().zip(&self.at) {
+            let model = &state.friction;
+            let m = model.edge_mu();
+            if m.is_nan() || m <= 0.0 {
+                return Err(Error::OutOfRange {
+                    what: Subject::Named("friction coefficient"),
+                    value: model.mu(),
+                    range: "> 0 for a friction derivative",
+                });
+            }
+            let dm = m / model.mu();
+            for ((sign, out), (value, scale, d, g)) in
+                [(-1.0, &mut lows), (1.0, &mut highs)].into_iter().zip(pair)
+            {
+                let d6 = self.e6 * sign;
+                // The rate of a contact's optimal force as its edges turn.
+                let turn = |f: &Vector3, n: &Vector3| {
+                    let fn_ = f.dot(n);
+                    let ft = f - n * fn_;
+                    (ft / m - n * (m * fn_)) * (dm / (1.0 + m * m))
+                };
+                let wrench_rate = |p: &crate::math::Point3, df: &Vector3| {
+                    let r = p - state.center_of_gravity;
+                    d6.fixed_rows::<3>(0).dot(df) + d6.fixed_rows::<3>(3).dot(&r.cross(df))
+                };
+                let mut dh = 0.0;
+                for (fi, (f, forces)) in state.fingers.iter().zip(&d.contact_forces).enumerate() {
+                    for (c, force) in f.contacts.iter().zip(forces) {
+                        if c.mu.is_some() || c.generators.is_some() {
+                            continue;
                         }
-                    } else {
-                        for (a, ga) in state.actuators.iter().zip(&g[0]) {
-                            for dr in a.drives.iter().filter(|dr| dr.finger == fi && dr.joint <= c.link) {
-                                dh -= ga * dr.ratio * arm(dr.joint);
+                        let df = turn(force, &c.normal.into_inner());
+                        dh += wrench_rate(&c.point, &df);
+                        // The torque rows: (J^T df)_j = (a_j x (p - o_j)) . df for j <= link.
+                        let arm = |j: usize| {
+                            let jt = &f.joints[j];
+                            jt.axis().cross(&(c.point - jt.origin())).dot(&df)
+                        };
+                        if state.actuators.is_empty() {
+                            for j in 0..=c.link.min(f.joints.len().saturating_sub(1)) {
+                                dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * arm(j);
+                            }
+                        } else {
+                            for (a, ga) in state.actuators.iter().zip(&g[0]) {
+                                for dr in a.drives.iter().filter(|dr| dr.finger == fi && dr.joint <= c.link) {
+                                    dh -= ga * dr.ratio * arm(dr.joint);
+                                }
                             }
                         }
                     }
                 }
-            }
-            for (c, force) in state.palm.iter().zip(&d.palm_forces) {
-                if c.mu.is_none() && c.generators.is_none() {
-                    dh += wrench_rate(&c.point, &turn(force, &c.normal.into_inner()));
+                for (c, force) in state.palm.iter().zip(&d.palm_forces) {
+                    if c.mu.is_none() && c.generators.is_none() {
+                        dh += wrench_rate(&c.point, &turn(force, &c.normal.into_inner()));
+                    }
                 }
+                out.push((sign * value, *scale, vec![sign * dh], d.degenerate));
             }
-            out.push((sign * value, scale, vec![sign * dh], d.degenerate));
         }
+        let as_mu = |t: TorqueGradient| FrictionGradient {
+            value: t.value,
+            mu: t.torques[0],
+            differentiable: t.differentiable,
+        };
+        Ok((
+            as_mu(pick(&lows, |a, b| a < b)),
+            as_mu(pick(&highs, |a, b| a > b)),
+        ))
     }
-    let as_mu = |t: TorqueGradient| FrictionGradient {
-        value: t.value,
-        mu: t.torques[0],
-        differentiable: t.differentiable,
-    };
-    Ok(Ok((
-        as_mu(pick(&lows, |a, b| a < b)),
-        as_mu(pick(&highs, |a, b| a > b)),
-    )))
 }
