@@ -104,6 +104,12 @@ fn time_coupled(one: &rayon::ThreadPool, reps: usize, figure: &str) -> (f64, f64
 /// single calls do it: `posture_at`, the grasp state of one torque per actuator, Phi and
 /// Theorem 1 along x, y, z. Best of `reps` runs of `iters` grasps, one thread: us per grasp.
 fn time_chain(iters: usize, reps: usize) -> f64 {
+    time_chain_with(iters, reps, false)
+}
+
+/// [`time_chain`], with every derivative of Theorem 1's values along x, y, z (torques, mu, pose
+/// and angles at the given angles) when `gradients`: us per grasp.
+fn time_chain_with(iters: usize, reps: usize, gradients: bool) -> f64 {
     use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
     use forceflow::grasp::GraspState;
     use forceflow::sliding::Theorem1;
@@ -129,7 +135,23 @@ fn time_chain(iters: usize, reps: usize) -> f64 {
         let phi = Phi::new(&state).expect("a valid Phi");
         let mut t = Theorem1::new(&dirs);
         t.add(&phi, Method::Auto);
-        t.outcome(2).verdict().map_or(0.0, |v| v.min_min)
+        let mut sink = t.outcome(2).verdict().map_or(0.0, |v| v.min_min);
+        if gradients {
+            let all =
+                forceflow::sensitivity::optima_along(std::slice::from_ref(&phi), &dirs).expect("polyhedral");
+            for o in all {
+                let Ok(o) = o else {
+                    continue;
+                };
+                let states = std::slice::from_ref(&state);
+                sink += o.torques().map_or(0.0, |g| g.min_min.torques[0]);
+                sink += o.friction(states).map_or(0.0, |g| g.0.mu);
+                sink += o
+                    .geometry(&hand, &obj, &p.angles, states)
+                    .map_or(0.0, |g| g.0.pose[0]);
+            }
+        }
+        sink
     };
     (0..reps)
         .map(|_| {
@@ -264,6 +286,14 @@ fn main() {
     println!(
         "pipe (485 samples, 1 thread): {pipe_ms:.2} ms from scratch, {margin_ms:.2} ms prepared; 41 x 41 torque atlas ({threads} threads, candidates prepared): {atlas_s:.2} s; proven synthesis to 1e-3 N ({threads} threads, no incumbent): {proof_s:.2} s, gap {proof_gap:.1e} N"
     );
+    let (value_us, gradients_us) = (
+        time_chain_with(5000, reps, false),
+        time_chain_with(5000, reps, true),
+    );
+    println!(
+        "one grasp at given angles (posture_at, Phi, Theorem 1 along x, y, z; 1 thread): {value_us:.1} us; with every derivative (torques, mu, pose, angles): {gradients_us:.1} us, {:.2} x (target 3 x)",
+        gradients_us / value_us
+    );
     let (bh8_ms, fig12_24_ms) = time_coupled(&one, reps.max(5), "fig12");
     let (bh8_ms_b, fig8b_24_ms) = time_coupled(&one, reps.max(5), "fig8b");
     println!(
@@ -277,7 +307,7 @@ fn main() {
                 "{}",
                 serde_json::json!({"figure": name, "n": n, "cells": cells, "threads": 1, "fast_ms": fast_ms, "reference_ms": reference_ms,
                     "pipe_ms": pipe_ms, "pipe_prepared_ms": margin_ms, "atlas_s": atlas_s, "proof_s": proof_s, "proof_gap": proof_gap,
-                    "exact_ms": exact_ms, "robust_ms": robust_ms, "box_ms": box_ms, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
+                    "exact_ms": exact_ms, "robust_ms": robust_ms, "box_ms": box_ms, "grasp_us": value_us, "grasp_gradients_us": gradients_us, "coupled_bh8_ms": bh8_ms, "fig12_n24_ms": fig12_24_ms, "fig8b_n24_ms": fig8b_24_ms})
             );
         }
     }

@@ -7,6 +7,7 @@ use forceflow::friction::{ConeKind, FrictionModel};
 use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object};
 use forceflow::grasp::{Command, GraspState, Posture};
 use forceflow::math::{Real, UnitVector3, Wrench};
+use forceflow::sensitivity::GeometryGradient;
 use forceflow::sliding::{Sense, SlidingOutcome, Theorem1};
 use forceflow::snapshot::Snapshot;
 use forceflow::urdf::NamedHand;
@@ -652,49 +653,45 @@ pub fn sliding_test<'py>(
             });
             // Pose: at given angles, or through the paper's closing (the angles following the
             // object; no angle derivative then); NaN where neither is differentiated.
-            let per_axis_geometry: Vec<Option<([Real; 6], [Real; 6], Option<_>, bool)>> = py.detach(|| {
-                dirs.iter()
-                    .map(|e| {
-                        let (h, o, q, how) = geometry.as_ref()?;
-                        match how {
-                            None => {
-                                forceflow::sensitivity::geometry_gradients(&h.hand, o, q, &states, &phis, e)
-                                    .ok()
-                                    .and_then(Result::ok)
-                                    .map(|(lo, hi)| {
-                                        let d = lo.differentiable && hi.differentiable;
-                                        (lo.pose, hi.pose, Some((lo, hi)), d)
-                                    })
-                            }
-                            Some(false) => {
-                                forceflow::sensitivity::closing_gradients(&h.hand, o, q, &states, &phis, e)
-                                    .ok()
-                                    .and_then(Result::ok)
-                                    .map(|(lo, hi)| {
-                                        (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
-                                    })
-                            }
-                            Some(true) => None,
-                        }
-                    })
-                    .collect()
-            });
-            let (per_axis, per_axis_mu) = py
+            // Each axis' optima once, read by every derivative. An exact cone has none: the
+            // torque derivative is the error it always was; mu, pose and angles NaN.
+            type Geo = Option<(
+                [Real; 6],
+                [Real; 6],
+                Option<(GeometryGradient, GeometryGradient)>,
+                bool,
+            )>;
+            let (per_axis, per_axis_mu, per_axis_geometry) = py
                 .detach(|| {
-                    let t = dirs
-                        .iter()
-                        .map(|e| forceflow::sensitivity::torque_gradients(&phis, e))
-                        .collect::<forceflow::Result<Vec<_>>>()?;
-                    // mu = 0 or an exact cone: no friction derivative (NaN), not an error.
-                    let m: Vec<Option<_>> = dirs
-                        .iter()
-                        .map(|e| {
-                            forceflow::sensitivity::friction_gradients(&states, &phis, e)
-                                .ok()
-                                .and_then(Result::ok)
-                        })
-                        .collect();
-                    Ok::<_, forceflow::Error>((t, m))
+                    let (mut t, mut m, mut geo) = (Vec::new(), Vec::new(), Vec::<Geo>::new());
+                    for o in forceflow::sensitivity::optima_along(&phis, &dirs)? {
+                        let o = match o {
+                            Ok(o) => o,
+                            Err(why) => {
+                                t.push(Err(why));
+                                m.push(None);
+                                geo.push(None);
+                                continue;
+                            }
+                        };
+                        t.push(Ok(o.torques()?));
+                        // mu = 0: no friction derivative (NaN), not an error.
+                        m.push(o.friction(&states).ok());
+                        // Pose: at given angles, or through the paper's closing (the angles
+                        // following the object; no angle derivative then); NaN where neither
+                        // is differentiated.
+                        geo.push(geometry.as_ref().and_then(|(h, ob, q, how)| match how {
+                            None => o.geometry(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
+                                let d = lo.differentiable && hi.differentiable;
+                                (lo.pose, hi.pose, Some((lo, hi)), d)
+                            }),
+                            Some(false) => o.closing(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
+                                (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
+                            }),
+                            Some(true) => None,
+                        }));
+                    }
+                    Ok::<_, forceflow::Error>((t, m, geo))
                 })
                 .map_err(to_py)?;
             // In the hand's actuator order (held columns zero), or the rows as they are.

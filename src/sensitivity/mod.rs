@@ -31,7 +31,6 @@ pub mod geometry;
 
 pub use geometry::{closing_gradients, geometry_gradients, ClosingGradient, GeometryGradient};
 
-
 use crate::error::{Error, Result, Subject};
 use crate::grasp::GraspState;
 use crate::math::{Real, UnitVector3, Vector3, Wrench};
@@ -90,6 +89,22 @@ pub struct Optima {
 /// # Errors
 /// No Phis, or a Phi with exact Coulomb cones (its certificate's duals are not read yet).
 pub fn optima(phis: &[Phi], e: &UnitVector3) -> Result<std::result::Result<Optima, NoGradient>> {
+    let mut all = optima_along(phis, std::slice::from_ref(e))?;
+    Ok(all.pop().unwrap_or(Err(NoGradient::Support {
+        orientation: 0,
+        outcome: SupportOutcome::SolverTrouble(crate::wrench::SolverTrouble::NotRun),
+    })))
+}
+
+/// [`optima`] along each of `dirs`, one phase 1 per Phi block serving them all
+/// ([`Phi::support_details`]).
+///
+/// # Errors
+/// As [`optima`].
+pub fn optima_along(
+    phis: &[Phi],
+    dirs: &[UnitVector3],
+) -> Result<Vec<std::result::Result<Optima, NoGradient>>> {
     if phis.is_empty() {
         return Err(Error::DimensionMismatch {
             what: Subject::Named("orientation set"),
@@ -101,20 +116,41 @@ pub fn optima(phis: &[Phi], e: &UnitVector3) -> Result<std::result::Result<Optim
         phis,
         "polyhedral cones (gradients come from the simplex path's duals)",
     )?;
-    let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
-    let mut at = Vec::with_capacity(phis.len());
-    for (k, phi) in phis.iter().enumerate() {
-        let lo = match bounded(phi, &(-e6), k) {
-            Ok(b) => b,
-            Err(why) => return Ok(Err(why)),
-        };
-        let hi = match bounded(phi, &e6, k) {
-            Ok(b) => b,
-            Err(why) => return Ok(Err(why)),
-        };
-        at.push([lo, hi]);
+    let e6s: Vec<Wrench> = dirs
+        .iter()
+        .map(|e| Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0))
+        .collect();
+    let both: Vec<Wrench> = e6s.iter().flat_map(|e| [-e, *e]).collect();
+    let mut per_phi: Vec<std::vec::IntoIter<crate::wrench::SupportDetail>> = phis
+        .iter()
+        .map(|p| p.support_details(&both, Method::Simplex).into_iter())
+        .collect();
+    let mut out = Vec::with_capacity(dirs.len());
+    for e6 in e6s {
+        let mut at = Vec::with_capacity(phis.len());
+        let mut why = None;
+        for (k, details) in per_phi.iter_mut().enumerate() {
+            let (lo, hi) = (details.next(), details.next());
+            if why.is_some() {
+                continue;
+            }
+            match (lo.map(|d| bounded(d, k)), hi.map(|d| bounded(d, k))) {
+                (Some(Ok(lo)), Some(Ok(hi))) => at.push([lo, hi]),
+                (Some(Err(w)), _) | (_, Some(Err(w))) => why = Some(w),
+                _ => {
+                    why = Some(NoGradient::Support {
+                        orientation: k,
+                        outcome: SupportOutcome::SolverTrouble(crate::wrench::SolverTrouble::NotRun),
+                    })
+                }
+            }
+        }
+        out.push(match why {
+            Some(w) => Err(w),
+            None => Ok(Optima { e6, at }),
+        });
     }
-    Ok(Ok(Optima { e6, at }))
+    Ok(out)
 }
 
 impl Optima {
@@ -199,10 +235,9 @@ fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
 /// gradient (taken out of the detail).
 type Bounded = (Real, Real, crate::wrench::SupportDetail, Vec<Vec<Real>>);
 
-/// Orientation `k`'s support along `d` on the simplex path ([`Bounded`]), or why there is none
+/// Orientation `k`'s support detail on the simplex path as a [`Bounded`], or why there is none
 /// to differentiate.
-fn bounded(phi: &Phi, d: &Wrench, k: usize) -> std::result::Result<Bounded, NoGradient> {
-    let mut detail = phi.support_detail(d, Method::Simplex);
+fn bounded(mut detail: crate::wrench::SupportDetail, k: usize) -> std::result::Result<Bounded, NoGradient> {
     let why = |outcome| NoGradient::Support {
         orientation: k,
         outcome,

@@ -32,80 +32,112 @@ impl Phi {
     /// simplex path, its gradient with respect to the torque command.
     #[must_use]
     pub fn support_detail(&self, d: &Wrench, method: Method) -> SupportDetail {
-        let empty = |outcome| SupportDetail {
-            outcome,
-            contact_forces: vec![],
-            palm_forces: vec![],
-            torque_gradient: None,
-            degenerate: false,
-        };
+        self.support_details(std::slice::from_ref(d), method)
+            .pop()
+            .unwrap_or_else(|| empty(SupportOutcome::SolverTrouble(SolverTrouble::NotRun)))
+    }
+
+    /// [`Phi::support_detail`] in many directions at once: on the simplex path one phase 1 per
+    /// block serves every direction (as [`Phi::support_batch`] does), one detail per direction
+    /// in order.
+    #[must_use]
+    pub fn support_details(&self, dirs: &[Wrench], method: Method) -> Vec<SupportDetail> {
         if !self.uses_simplex(method) {
-            return match super::conic::solve_with_x(&self.blocks, &self.offset, d) {
-                Ok((outcome, x)) => {
-                    let columns: Vec<&[Real]> = split(&self.blocks, &x);
-                    let (contact_forces, palm_forces) = self.forces(&columns);
-                    SupportDetail {
-                        outcome,
-                        contact_forces,
-                        palm_forces,
-                        torque_gradient: None,
-                        degenerate: false,
-                    }
-                }
-                Err(g) => empty(g.outcome()),
-            };
+            return dirs
+                .iter()
+                .map(
+                    |d| match super::conic::solve_with_x(&self.blocks, &self.offset, d) {
+                        Ok((outcome, x)) => {
+                            let columns: Vec<&[Real]> = split(&self.blocks, &x);
+                            let (contact_forces, palm_forces) = self.forces(&columns);
+                            SupportDetail {
+                                outcome,
+                                contact_forces,
+                                palm_forces,
+                                torque_gradient: None,
+                                degenerate: false,
+                            }
+                        }
+                        Err(g) => empty(g.outcome()),
+                    },
+                )
+                .collect();
         }
-        let outcome = self.support_with(d, method);
-        if !matches!(outcome, SupportOutcome::Bounded { .. }) {
-            return empty(outcome);
-        }
-        // Re-solve block by block, keeping each optimum's columns and duals.
         let mut ws = LpWorkspace::default();
-        let mut values: Vec<Vec<Real>> = Vec::with_capacity(self.blocks.len());
-        let mut gradient = Vec::with_capacity(self.fingers);
-        let mut degenerate = false;
+        let mut outcomes = Vec::with_capacity(dirs.len());
+        self.support_batch(dirs, method, &mut ws, &mut outcomes);
+        // Re-solve block by block, keeping each direction's optimum columns and duals.
+        let k = dirs.len();
+        let mut values: Vec<Vec<Vec<Real>>> = vec![Vec::with_capacity(self.blocks.len()); k];
+        let mut gradient: Vec<Vec<Vec<Real>>> = vec![Vec::with_capacity(self.fingers); k];
+        let mut degenerate = vec![false; k];
+        let mut failed = vec![false; k];
+        let wanted: Vec<bool> = outcomes
+            .iter()
+            .map(|o| matches!(o, SupportOutcome::Bounded { .. }))
+            .collect();
         for b in &self.blocks {
             if fast::feasible_basis(b, &mut ws).is_err() {
-                return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
+                failed.iter_mut().for_each(|f| *f = true);
+                break;
             }
-            fast::objective(b, d, &mut ws.c);
-            if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
-                return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
+            for (i, d) in dirs.iter().enumerate() {
+                if !wanted[i] || failed[i] {
+                    continue;
+                }
+                fast::objective(b, d, &mut ws.c);
+                if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+                    failed[i] = true;
+                    continue;
+                }
+                let mut x = vec![0.0; b.cols()];
+                let mut top: Real = 0.0;
+                for (j, v) in ws.scratch.basic(b.cols()) {
+                    x[j] = v;
+                    top = top.max(v.abs());
+                }
+                // A basic value at zero, or a row the phase 1 dropped (one no column reaches,
+                // or a dependent one): the duals need not be unique.
+                degenerate[i] |= ws
+                    .scratch
+                    .basic(b.cols())
+                    .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
+                    || ws.scratch.basic(b.cols()).count() < b.tau.len();
+                values[i].push(x);
+                // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
+                let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
+                // The command rows' duals (torque-box rows, after them, are not the command).
+                gradient[i].push(y.into_iter().take(b.command_rows).map(|v| -v).collect::<Vec<_>>());
             }
-            let mut x = vec![0.0; b.cols()];
-            let mut top: Real = 0.0;
-            for (j, v) in ws.scratch.basic(b.cols()) {
-                x[j] = v;
-                top = top.max(v.abs());
-            }
-            // A basic value at zero, or a row the phase 1 dropped (one no column reaches, or a
-            // dependent one): the duals need not be unique.
-            degenerate |= ws
-                .scratch
-                .basic(b.cols())
-                .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
-                || ws.scratch.basic(b.cols()).count() < b.tau.len();
-            values.push(x);
-            // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
-            let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
-            // The command rows' duals (torque-box rows, after them, are not the command).
-            gradient.push(y.into_iter().take(b.command_rows).map(|v| -v).collect::<Vec<_>>());
         }
-        if self.is_coupled() {
-            let per_actuator = self.actuator_rows.iter().map(|&(b, r)| gradient[b][r]).collect();
-            gradient = vec![per_actuator];
-        } else {
-            gradient.truncate(self.fingers);
-        }
-        let columns: Vec<&[Real]> = values.iter().map(Vec::as_slice).collect();
-        let (contact_forces, palm_forces) = self.forces(&columns);
-        SupportDetail {
-            outcome,
-            contact_forces,
-            palm_forces,
-            torque_gradient: Some(gradient),
-            degenerate,
-        }
+        outcomes
+            .into_iter()
+            .enumerate()
+            .map(|(i, outcome)| {
+                if !wanted[i] {
+                    return empty(outcome);
+                }
+                if failed[i] {
+                    return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
+                }
+                let mut g = std::mem::take(&mut gradient[i]);
+                if self.is_coupled() {
+                    let per_actuator = self.actuator_rows.iter().map(|&(b, r)| g[b][r]).collect();
+                    g = vec![per_actuator];
+                } else {
+                    g.truncate(self.fingers);
+                }
+                let columns: Vec<&[Real]> = values[i].iter().map(Vec::as_slice).collect();
+                let (contact_forces, palm_forces) = self.forces(&columns);
+                SupportDetail {
+                    outcome,
+                    contact_forces,
+                    palm_forces,
+                    torque_gradient: Some(g),
+                    degenerate: degenerate[i],
+                }
+            })
+            .collect()
     }
 
     /// Per-contact forces from per-block column values.
@@ -139,4 +171,15 @@ fn split<'a>(blocks: &[super::assemble::CoupledBlock], x: &'a [Real]) -> Vec<&'a
         off += b.cols();
     }
     out
+}
+
+/// A detail with only its outcome (no optimum to show).
+fn empty(outcome: SupportOutcome) -> SupportDetail {
+    SupportDetail {
+        outcome,
+        contact_forces: vec![],
+        palm_forces: vec![],
+        torque_gradient: None,
+        degenerate: false,
+    }
 }
