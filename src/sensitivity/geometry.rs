@@ -23,9 +23,9 @@
 //!
 //! Flagged (`differentiable: false`, one element of the generalized gradient): the flags of
 //! [`super::torque_gradients`] (a tie between orientations, a degenerate optimum), a nearest
-//! point within `1e-9` of a segment's end (the contact leaves the side for the cap), and a
-//! normal where the tangent basis switches its reference axis (two of `|n|`'s components
-//! within `1e-9`).
+//! point within `1e-9` of the segment's length from its end (the contact leaves the side for
+//! the cap), and a finger contact's normal where the tangent basis switches its reference axis
+//! (two of `|n|`'s components within `1e-9`; the palm plane's normal does not move).
 //!
 //! Today: sphere objects against capsule links and the palm plane (the paper's hand and every
 //! capsule hand), both cone pyramids, coupled hands, limit reactions and torque boxes (their
@@ -268,7 +268,7 @@ impl Optima {
                 if pc.generators.is_some() {
                     return Err(refuse("palm contacts with explicit generators"));
                 }
-                smooth &= !basis_tie(&pc.normal);
+                // The palm plane's normal does not move: its basis cannot switch.
             }
             let p_g = state.center_of_gravity;
             for ((sign, out), (value, scale, d, g)) in
