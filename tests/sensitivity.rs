@@ -282,16 +282,79 @@ fn check_geometry(
         &forceflow::geometry::Object,
     ) -> forceflow::grasp::GraspState,
 ) -> usize {
-    use forceflow::geometry::{
-        envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object, Shape,
-    };
-    use forceflow::sensitivity::geometry_gradients;
-    let sphere = Object::try_new(
+    check_geometry_on(hand, &paper_sphere(), &SPHERE_AT, state_of)
+}
+
+/// The paper's sphere at the origin.
+fn paper_sphere() -> forceflow::geometry::Object {
+    use forceflow::geometry::{Object, Shape};
+    Object::try_new(
         Shape::sphere(forceflow::paper::R).unwrap(),
         Isometry3::identity(),
         Vector3::new(0.0, 0.0, -1.0),
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// Sphere centres about the paper's workspace.
+const SPHERE_AT: [[f64; 3]; 6] = [
+    [0.02, 0.04, -0.22],
+    [0.0, 0.0, -0.25],
+    [0.05, -0.03, -0.28],
+    [-0.04, 0.02, -0.3],
+    [0.03, 0.05, -0.26],
+    [-0.02, -0.05, -0.24],
+];
+
+/// Tsuzumi and cylinder placements about Fig. 12's plane.
+const SOLID_AT: [[f64; 3]; 6] = [
+    [0.02, 0.04, -0.22],
+    [0.0, 0.0, -0.24],
+    [0.04, -0.06, -0.22],
+    [-0.03, 0.08, -0.23],
+    [0.05, 0.02, -0.21],
+    [-0.05, -0.03, -0.22],
+];
+
+/// [`check_geometry`] on `shape` (placed at each of `at`, its orientation kept).
+fn check_geometry_on(
+    hand: &forceflow::kinematics::Hand,
+    shape: &forceflow::geometry::Object,
+    at: &[[f64; 3]],
+    state_of: &dyn Fn(
+        forceflow::grasp::Posture,
+        &forceflow::geometry::Object,
+    ) -> forceflow::grasp::GraspState,
+) -> usize {
+    use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object};
+    use forceflow::sensitivity::geometry_gradients;
+    let sphere = shape.clone();
+    let r0: Rotation3 = shape.pose().rotation;
+    // The values are computed to about 1e-13 N on the sphere's closed form and 1e-11 N on a
+    // solid of revolution (its contacts' minima found numerically): the step and the absolute
+    // floor follow (a central difference resolves about noise / h).
+    // The values are computed to about 1e-13 N on the sphere's closed form; on a solid of
+    // revolution the contacts' minima are found numerically and a value can jump by 1e-10 N, so
+    // there the derivative is the median of central differences at five steps, and agreement
+    // is what those resolve (1e-5 relative plus 1e-6 absolute; the sphere's: 1e-6 and 1e-9).
+    let (steps, rel, floor): (&[f64], f64, f64) = if shape.shape().sphere_radius().is_some() {
+        (&[1e-6], 1e-6, 1e-9)
+    } else {
+        (&[1e-4, 3e-5, 1e-5, 3e-6, 1e-6], 1e-5, 1e-6)
+    };
+    // The median over `steps` of the central differences of `f`'s two values.
+    let fd = |f: &dyn Fn(f64) -> (Option<f64>, Option<f64>)| {
+        let mut lo: Vec<f64> = Vec::new();
+        let mut hi: Vec<f64> = Vec::new();
+        for &h in steps {
+            let (a, b) = (f(h), f(-h));
+            lo.push((a.0.unwrap() - b.0.unwrap()) / (2.0 * h));
+            hi.push((a.1.unwrap() - b.1.unwrap()) / (2.0 * h));
+        }
+        lo.sort_by(f64::total_cmp);
+        hi.sort_by(f64::total_cmp);
+        (lo[lo.len() / 2], hi[hi.len() / 2])
+    };
     let opts = ContactOptions {
         tolerance: None,
         palm_contact: true,
@@ -302,15 +365,8 @@ fn check_geometry(
         (value(&phi, &(-*e6)).map(|v| -v), value(&phi, e6))
     };
     let mut checked = 0;
-    for p_g in [
-        [0.02, 0.04, -0.22],
-        [0.0, 0.0, -0.25],
-        [0.05, -0.03, -0.28],
-        [-0.04, 0.02, -0.3],
-        [0.03, 0.05, -0.26],
-        [-0.02, -0.05, -0.24],
-    ] {
-        let obj = sphere.placed(&Point3::from(p_g), &Rotation3::identity());
+    for &p_g in at {
+        let obj = sphere.placed(&Point3::from(p_g), &r0);
         let Envelopment::Posture(post) = envelop(hand, &obj, &EnvelopOptions::default()) else {
             continue;
         };
@@ -333,22 +389,19 @@ fn check_geometry(
             if !(lo.differentiable && hi.differentiable) {
                 continue;
             }
-            let h = 1e-6;
-            let tol = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs()) + 1e-9;
+            let tol = |a: f64, b: f64| (a - b).abs() <= rel * a.abs().max(b.abs()) + floor;
             // Position and rotation (about the object's origin, hand-frame axes).
             for m in 0..6 {
                 let moved = |s: f64| {
                     let mut v = Vector3::zeros();
                     v[m % 3] = s;
                     if m < 3 {
-                        obj.placed(&Point3::from(Vector3::from(p_g) + v), &Rotation3::identity())
+                        obj.placed(&Point3::from(Vector3::from(p_g) + v), &r0)
                     } else {
-                        obj.placed(&Point3::from(p_g), &Rotation3::new(v))
+                        obj.placed(&Point3::from(p_g), &(Rotation3::new(v) * r0))
                     }
                 };
-                let (a, b) = (values(&moved(h), &q, &e6), values(&moved(-h), &q, &e6));
-                let fd_lo = (a.0.unwrap() - b.0.unwrap()) / (2.0 * h);
-                let fd_hi = (a.1.unwrap() - b.1.unwrap()) / (2.0 * h);
+                let (fd_lo, fd_hi) = fd(&|h| values(&moved(h), &q, &e6));
                 assert!(
                     tol(fd_lo, lo.pose[m]),
                     "{p_g:?} e {e:?} pose {m}: min {fd_lo} vs {}",
@@ -368,9 +421,7 @@ fn check_geometry(
                         r[i][j] += s;
                         r
                     };
-                    let (a, b) = (values(&obj, &turned(h), &e6), values(&obj, &turned(-h), &e6));
-                    let fd_lo = (a.0.unwrap() - b.0.unwrap()) / (2.0 * h);
-                    let fd_hi = (a.1.unwrap() - b.1.unwrap()) / (2.0 * h);
+                    let (fd_lo, fd_hi) = fd(&|h| values(&obj, &turned(h), &e6));
                     assert!(
                         tol(fd_lo, lo.angles[i][j]),
                         "{p_g:?} e {e:?} q{i}{j}: min {fd_lo} vs {}",
@@ -389,27 +440,73 @@ fn check_geometry(
     checked
 }
 
-/// What the closed form does not cover is refused by name, not differentiated wrongly.
+/// Solids of revolution at given angles: the paper's tsuzumi (its waist curves the other way)
+/// and a cylinder, rotations included (they move the contacts now).
+#[test]
+fn geometry_gradients_match_central_differences_on_solids_of_revolution() {
+    let hand = forceflow::paper::hand();
+    let state_of = |p, obj: &forceflow::geometry::Object| {
+        forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    };
+    let tsuzumi = forceflow::paper::tsuzumi(0.1, Point3::origin()).unwrap();
+    let checked = check_geometry_on(&hand, &tsuzumi, &SOLID_AT, &state_of);
+    assert!(checked >= 6, "tsuzumi: checked {checked}");
+    let cylinder = forceflow::geometry::Object::try_new(
+        forceflow::geometry::Shape::cylinder(0.12, 0.25).unwrap(),
+        *tsuzumi.pose(),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let checked = check_geometry_on(&hand, &cylinder, &SOLID_AT, &state_of);
+    assert!(checked >= 3, "cylinder: checked {checked}");
+}
+
+/// What the closed forms do not cover is refused by name, not differentiated wrongly.
 #[test]
 fn geometry_gradients_refuse_other_shapes() {
-    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
     use forceflow::sensitivity::geometry_gradients;
     let hand = forceflow::paper::hand();
-    let obj = forceflow::paper::tsuzumi(0.1, Point3::new(0.0, 0.0, -0.3)).unwrap();
-    let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
-        panic!("the tsuzumi is enveloped");
-    };
+    // An octahedron-like hull near the paper's sphere: the first placement the hand envelops.
+    let (hull, p) = [0.08, 0.1, 0.12, 0.15]
+        .iter()
+        .flat_map(|&a| [-0.2, -0.22, -0.25, -0.28].map(move |z| (a, z)))
+        .find_map(|(a, z)| {
+            let pts: Vec<Point3> = (0..64)
+                .map(|k| {
+                    let (t, f) = (k as f64 * 0.7, k as f64 * 0.37);
+                    Point3::new(a * t.cos() * f.sin(), a * t.sin() * f.sin(), a * f.cos())
+                })
+                .collect();
+            let hull = Object::try_new(
+                Shape::convex_hull(&pts).ok()?,
+                Isometry3::translation(0.0, 0.0, z),
+                Vector3::new(0.0, 0.0, -1.0),
+            )
+            .ok()?;
+            match envelop(&hand, &hull, &EnvelopOptions::default()) {
+                Envelopment::Posture(p) => Some((hull, p)),
+                _ => None,
+            }
+        })
+        .expect("some hull is enveloped");
     let q = p.angles.clone();
     let state = forceflow::grasp::GraspState::from_posture(
         p,
         &forceflow::paper::torques(),
         forceflow::paper::friction(),
-        obj.weight(),
-        obj.center_of_gravity(),
+        hull.weight(),
+        hull.center_of_gravity(),
     );
     let phi = Phi::new(&state).unwrap();
     let e = UnitVector3::new_normalize(Vector3::z());
-    let err = geometry_gradients(&hand, &obj, &q, &[state], &[phi], &e).unwrap_err();
+    let err = geometry_gradients(&hand, &hull, &q, &[state], &[phi], &e).unwrap_err();
     assert!(err.to_string().contains("object shape"), "{err}");
 }
 

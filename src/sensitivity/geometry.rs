@@ -38,6 +38,7 @@ use crate::geometry::Object;
 use crate::grasp::GraspState;
 use crate::kinematics::{Hand, LinkShape};
 use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
+type Matrix3 = nalgebra::Matrix3<Real>;
 use crate::wrench::Phi;
 
 /// One of Theorem 1's values with its derivatives with respect to the object pose and the
@@ -62,16 +63,15 @@ pub struct GeometryGradient {
 /// must be to be differentiable.
 const EDGE_EPS: Real = 1e-9;
 
-/// How close (relative to the sphere's radius; and for the unit normal) a state's contact must
-/// be to the closed form's to be taken as the sphere's contact at these angles.
+/// How far (relative to the object's bounding radius) a state's contact may be from lying on
+/// the normal line of its link's segment point to be taken as that link's contact here.
 const MATCH_REL: Real = 1e-6;
 
-/// A first-order motion: of the sphere's centre, of the object's reference point `p_G`, and a
-/// rigid velocity field of some links (`omega`, `origin`: `v(x) = omega x (x - origin)`) from
-/// joint `first` of finger `finger` on.
+/// A first-order motion: of the object (`t + w x (x - origin)`), or of some links, a rigid
+/// velocity field (`omega`, `origin`: `v(x) = omega x (x - origin)`) from joint `first` of
+/// finger `finger` on.
 struct Motion {
-    dc: Vector3,
-    dp_g: Vector3,
+    object: Option<(Vector3, Vector3)>,
     links: Option<(usize, usize, Vector3, Point3)>,
 }
 
@@ -83,16 +83,44 @@ impl Motion {
             _ => Vector3::zeros(),
         }
     }
+
+    /// The angular velocity of link `link` of finger `finger`.
+    fn w_link(&self, finger: usize, link: usize) -> Vector3 {
+        match self.links {
+            Some((f, first, w, _)) if f == finger && link >= first => w,
+            _ => Vector3::zeros(),
+        }
+    }
+
+    /// The velocity of the object's point `x` (its origin at `origin`).
+    fn vo(&self, x: &Point3, origin: &Point3) -> Vector3 {
+        self.object
+            .map_or_else(Vector3::zeros, |(t, w)| t + w.cross(&(x - origin)))
+    }
+
+    /// The object's angular velocity.
+    fn wo(&self) -> Vector3 {
+        self.object.map_or_else(Vector3::zeros, |(_, w)| w)
+    }
 }
 
-/// One contact's geometry, recomputed in closed form.
+/// One contact's geometry: the link's segment point `q` whose nearest surface point is the
+/// contact, and the surface's second-order terms there.
 struct Touch {
-    /// Nearest point of the link's segment to the centre.
+    /// The segment point.
     q: Point3,
-    /// Unit axis of the segment (when `inside`).
+    /// Unit axis of the segment.
     u: Vector3,
+    /// Whether `q` is inside the segment (else at an end).
     inside: bool,
-    rho: Real,
+    /// The object's outward normal at the contact.
+    n_out: Vector3,
+    /// `d n_out / d q` (the distance function's Hessian at `q`).
+    h: Matrix3,
+    /// `d p / d q` (the nearest-point map's derivative at `q`).
+    dpi: Matrix3,
+    /// `u . h u`: how the distance curves along the segment.
+    uhu: Real,
 }
 
 /// `{f_e^min}^min` and `{f_e^max}^max` over the orientations (`states[k]`, `phis[k]`) of the
@@ -121,6 +149,7 @@ pub fn geometry_gradients(
             got: states.len(),
         });
     }
+    supported(hand, object)?;
     match optima(phis, e)? {
         Ok(o) => o.geometry(hand, object, angles, states).map(Ok),
         Err(why) => Ok(Err(why)),
@@ -147,18 +176,8 @@ impl Optima {
                 got: states.len(),
             });
         }
-        let refuse = |what: &'static str| Error::OutOfRange {
-            what: Subject::Named(what),
-            value: 0.0,
-            range: "sphere objects against capsule links and the palm plane (sensitivity::geometry)",
-        };
-        let radius = object
-            .shape()
-            .sphere_radius()
-            .ok_or_else(|| refuse("object shape for geometry gradients"))?;
-        if hand.palm_solid().is_some() {
-            return Err(refuse("palm geometry for geometry gradients"));
-        }
+        supported(hand, object)?;
+        let scale = object.shape().bounding_radius();
         let fingers = hand.fingers();
         if angles.len() != fingers.len() {
             return Err(Error::DimensionMismatch {
@@ -173,23 +192,18 @@ impl Optima {
             .map(|(f, q)| f.pose(q))
             .collect::<Result<Vec<_>>>()?;
         let origin = Point3::from(object.pose().translation.vector);
-        let c = object.pose() * Point3::origin();
         // The parameters: the six of the pose, then every joint, finger by finger.
         let mut motions: Vec<Motion> = Vec::new();
         for m in 0..6 {
-            // p_G moves with the object too (per state, below).
-            let (t, w) = unit_pose(m);
             motions.push(Motion {
-                dc: t + w.cross(&(c - origin)),
-                dp_g: Vector3::zeros(),
+                object: Some(unit_pose(m)),
                 links: None,
             });
         }
         for (i, p) in poses.iter().enumerate() {
             for (j, jt) in p.joints.iter().enumerate() {
                 motions.push(Motion {
-                    dc: Vector3::zeros(),
-                    dp_g: Vector3::zeros(),
+                    object: None,
                     links: Some((i, j, jt.axis().into_inner(), jt.origin())),
                 });
             }
@@ -221,46 +235,10 @@ impl Optima {
                         expected: poses[i].links.len(),
                         got: ct.link + 1,
                     })?;
-                    let ab = seg.b - seg.a;
-                    let len2 = ab.norm_squared();
-                    let t = if len2 > 0.0 {
-                        ((c - seg.a).dot(&ab) / len2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    let q = seg.a + ab * t;
-                    let rho = (c - q).norm();
-                    let n = (c - q) / rho;
-                    let p = c - n * radius;
-                    if rho.is_nan()
-                        || rho <= 0.0
-                        || (p - ct.point).norm() > MATCH_REL * radius
-                        || (n - ct.normal.into_inner()).norm() > MATCH_REL
-                    {
-                        return Err(Error::DimensionMismatch {
-                            what: Subject::Named(
-                                "contacts of the grasp state against the sphere at these angles",
-                            ),
-                            expected: 0,
-                            got: 1,
-                        });
-                    }
-                    let inside = len2 > 0.0 && t > 0.0 && t < 1.0;
-                    let near_end = len2 > 0.0 && {
-                        let s = (c - seg.a).dot(&ab) / len2;
-                        (s.abs() <= EDGE_EPS) || ((s - 1.0).abs() <= EDGE_EPS)
-                    };
-                    smooth &= !near_end && !basis_tie(&ct.normal);
-                    row.push(Touch {
-                        q,
-                        u: if len2 > 0.0 {
-                            ab / len2.sqrt()
-                        } else {
-                            Vector3::zeros()
-                        },
-                        inside,
-                        rho,
-                    });
+                    let (tc, ok) = touch(object, seg, ct, scale)
+                        .ok_or_else(|| refuse("contacts where the surface gives no curvature (a rim, a hull or mesh, a function profile, a focal point)"))??;
+                    smooth &= ok;
+                    row.push(tc);
                 }
                 touches.push(row);
             }
@@ -268,7 +246,11 @@ impl Optima {
                 if pc.generators.is_some() {
                     return Err(refuse("palm contacts with explicit generators"));
                 }
-                // The palm plane's normal does not move: its basis cannot switch.
+                // The palm plane's normal does not move: its basis cannot switch. Its contact
+                // point moves with the sphere's centre; other shapes roll on it.
+                if object.shape().sphere_radius().is_none() {
+                    return Err(refuse("palm contacts of objects other than spheres"));
+                }
             }
             let p_g = state.center_of_gravity;
             for ((sign, out), (value, scale, d, g)) in
@@ -277,16 +259,12 @@ impl Optima {
                 let d6 = self.e6 * sign;
                 let grad: Vec<Real> = motions
                     .iter()
-                    .enumerate()
-                    .map(|(m, motion)| {
-                        // The pose's p_G moves with the object; a joint's motion leaves it.
-                        let dp_g = if m < 6 {
-                            let (t, w) = unit_pose(m);
-                            t + w.cross(&(p_g - origin))
-                        } else {
-                            motion.dp_g
-                        };
-                        sign * rate(state, d, g, &d6, &touches, motion, dp_g, radius)
+                    .map(|motion| {
+                        // p_G moves with the object; a joint's motion leaves it.
+                        let dp_g = motion.vo(&p_g, &origin);
+                        let centre = object.pose() * Point3::origin();
+                        let palm = motion.vo(&centre, &origin);
+                        sign * rate(state, d, g, &d6, &touches, motion, dp_g, palm, &origin)
                     })
                     .collect();
                 out.push((sign * value, *scale, grad, d.degenerate || !smooth));
@@ -316,6 +294,26 @@ impl Optima {
             shaped(pick(&highs, |a, b| a > b)),
         ))
     }
+}
+
+/// What [`geometry_gradients`] refuses: the reason as an [`Error::OutOfRange`] naming `what`.
+fn refuse(what: &'static str) -> Error {
+    Error::OutOfRange {
+        what: Subject::Named(what),
+        value: 0.0,
+        range: "spheres and solids of revolution against capsule links (and a sphere on the palm plane): sensitivity::geometry",
+    }
+}
+
+/// Refuses an object or hand the closed forms do not cover, before any solve.
+fn supported(hand: &Hand, object: &Object) -> Result<()> {
+    if !object.shape().is_analytic() {
+        return Err(refuse("object shape for geometry gradients"));
+    }
+    if hand.palm_solid().is_some() {
+        return Err(refuse("palm geometry for geometry gradients"));
+    }
+    Ok(())
 }
 
 /// The unit translation and rotation of pose parameter `m` (`0..3` position, `3..6` rotation).
@@ -359,6 +357,83 @@ fn basis_rate(n: &Vector3, dn: &Vector3) -> (Vector3, Vector3, Vector3, Vector3)
     (t1, dt1, t2, dt2)
 }
 
+/// Contact `ct` of a capsule link's segment `seg` on `object` as a [`Touch`], with whether it
+/// is smooth there (not within `EDGE_EPS` of the segment's end, not a line contact, no basis
+/// switch); `None` where the surface gives no curvature; an error when the contact does not lie
+/// on the normal line of a segment point (not this link's contact at these angles).
+fn touch(
+    object: &Object,
+    seg: &crate::kinematics::Segment,
+    ct: &crate::grasp::Contact,
+    scale: Real,
+) -> Option<Result<(Touch, bool)>> {
+    let n_out = -ct.normal.into_inner();
+    let p = ct.point;
+    let rot = object.pose().rotation;
+    let local = object.pose().inverse_transform_point(&p);
+    let (kappa, dirs, mut smooth) = object
+        .shape()
+        .principal_curvatures(&local, &(rot.inverse() * n_out))?;
+    let ab = seg.b - seg.a;
+    let len2 = ab.norm_squared();
+    let along = if len2 > 0.0 {
+        (p - seg.a).dot(&ab) / len2
+    } else {
+        0.0
+    };
+    let t = along.clamp(0.0, 1.0);
+    let inside = len2 > 0.0 && along > 0.0 && along < 1.0;
+    smooth &= !(len2 > 0.0 && (along.abs() <= EDGE_EPS || (along - 1.0).abs() <= EDGE_EPS));
+    smooth &= !basis_tie(&ct.normal);
+    let q = seg.a + ab * t;
+    let dist = (q - p).dot(&n_out);
+    if ((q - p) - n_out * dist).norm() > MATCH_REL * scale {
+        return Some(Err(Error::DimensionMismatch {
+            what: Subject::Named("contacts of the grasp state on their links' normal lines at these angles"),
+            expected: 0,
+            got: 1,
+        }));
+    }
+    let (mut h, mut dpi) = (Matrix3::zeros(), Matrix3::zeros());
+    for (k, e) in kappa.iter().zip(&dirs) {
+        let denom = 1.0 + dist * k;
+        if denom.is_nan() || denom <= 1e-9 {
+            return None;
+        }
+        let e = rot * e;
+        h += e * e.transpose() * (k / denom);
+        dpi += e * e.transpose() * (1.0 / denom);
+    }
+    let u = if len2 > 0.0 {
+        ab / len2.sqrt()
+    } else {
+        Vector3::zeros()
+    };
+    let uhu = u.dot(&(h * u));
+    // A segment lying along a straight line of the surface (a generatrix, a flat cap): a line
+    // contact, whose point along the segment is not determined.
+    let kmax = kappa.iter().fold(0.0, |m: Real, k| m.max(k.abs()));
+    if inside && uhu.abs() <= 1e-9 * (kmax + 1.0 / scale) {
+        smooth = false;
+    }
+    Some(Ok((
+        Touch {
+            q,
+            u,
+            inside,
+            n_out,
+            h,
+            dpi,
+            uhu: if smooth || uhu.abs() > 1e-9 * (kmax + 1.0 / scale) {
+                uhu
+            } else {
+                0.0
+            },
+        },
+        smooth,
+    )))
+}
+
 /// `dh` under one motion (module docs).
 #[allow(clippy::too_many_arguments)]
 fn rate(
@@ -369,12 +444,13 @@ fn rate(
     touches: &[Vec<Touch>],
     motion: &Motion,
     dp_g: Vector3,
-    radius: Real,
+    palm: Vector3,
+    origin: &Point3,
 ) -> Real {
     let df_dir = d6.fixed_rows::<3>(0).into_owned();
     let dm_dir = d6.fixed_rows::<3>(3).into_owned();
-    let c = motion.dc;
     let p_g = state.center_of_gravity;
+    let wo = motion.wo();
     // The cone's turn at fixed edge weights.
     let turn = |f: &Vector3, n: &Vector3, dn: &Vector3| {
         let (t1, dt1, t2, dt2) = basis_rate(n, dn);
@@ -390,15 +466,18 @@ fn rate(
     {
         for ((ct, f), tc) in fs.contacts.iter().zip(forces).zip(row) {
             let n = ct.normal.into_inner();
-            let centre = ct.point + n * radius;
-            let vq = motion.v(fi, ct.link, &tc.q);
-            let dq = if tc.inside {
-                vq + tc.u * (c - motion.v(fi, ct.link, &centre)).dot(&tc.u)
+            // The segment point's motion relative to the object, at fixed segment parameter,
+            // then along the segment as the nearest point slides (u . n_out stays 0).
+            let fixed = motion.v(fi, ct.link, &tc.q) - motion.vo(&tc.q, origin);
+            let dq = if tc.inside && tc.uhu != 0.0 {
+                let du = motion.w_link(fi, ct.link).cross(&tc.u);
+                let dn_fixed = wo.cross(&tc.n_out) + tc.h * fixed;
+                fixed - tc.u * ((du.dot(&tc.n_out) + tc.u.dot(&dn_fixed)) / tc.uhu)
             } else {
-                vq
+                fixed
             };
-            let dn = (c - dq - n * n.dot(&(c - dq))) / tc.rho;
-            let dp = c - dn * radius;
+            let dn = -(wo.cross(&tc.n_out) + tc.h * dq);
+            let dp = motion.vo(&ct.point, origin) + tc.dpi * dq;
             let df = turn(f, &n, &dn);
             let r = ct.point - p_g;
             dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
@@ -431,10 +510,9 @@ fn rate(
             }
         }
     }
-    for (pc, f) in state.palm.iter().zip(&d.palm_forces) {
-        // The palm plane stays: dn = 0, dp = dc.
-        let _ = pc;
-        dh += dm_dir.dot(&(c - dp_g).cross(f));
+    for f in &d.palm_forces {
+        // The palm plane stays: dn = 0; the sphere's lowest point moves with its centre.
+        dh += dm_dir.dot(&(palm - dp_g).cross(f));
     }
     dh
 }
@@ -509,10 +587,9 @@ impl Optima {
             return Err(refuse("coupled or held actuators in a closing derivative"));
         }
         let partial = self.geometry(hand, object, angles, states)?;
-        let c = object.pose() * Point3::origin();
         let origin = Point3::from(object.pose().translation.vector);
-        // dq/dc per finger, joint by joint (3 columns), from the first state's contacts.
-        let mut dq_dc: Vec<Vec<Vector3>> = Vec::with_capacity(hand.fingers().len());
+        // d q / d pose per finger, joint by joint (6 columns), from the first state's contacts.
+        let mut dq_dc: Vec<Vec<[Real; 6]>> = Vec::with_capacity(hand.fingers().len());
         let mut smooth = true;
         for (i, (f, q)) in hand.fingers().iter().zip(angles).enumerate() {
             let pose = f.pose(q)?;
@@ -525,43 +602,47 @@ impl Optima {
                 let (lo, hi) = f.limits()[k];
                 smooth &= (qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS;
             }
-            // Rows k: A_km and n_k.
+            // Rows k: A_km = n_k . (a_m x (q_k - o_m)) and the object's share
+            // n_k . (t + w x (q_k - origin)) = [n_k, (q_k - origin) x n_k] . (t, w).
             let mut a = vec![vec![0.0; n]; n];
-            let mut normals = Vec::with_capacity(n);
+            let mut rhs: Vec<[Real; 6]> = Vec::with_capacity(n);
+            let scale = object.shape().bounding_radius();
             for (k, (seg, ak)) in pose.links.iter().zip(a.iter_mut()).enumerate() {
-                let ab = seg.b - seg.a;
-                let t = ((c - seg.a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
-                let qk = seg.a + ab * t;
-                let nk = (c - qk).normalize();
+                let ct = contacts.iter().find(|ct| ct.link == k).expect("counted once");
+                let (tc, ok) = touch(object, seg, ct, scale)
+                    .ok_or_else(|| refuse("contacts where the surface gives no curvature"))??;
+                smooth &= ok;
+                let nk = ct.normal.into_inner();
                 for (m, row) in ak.iter_mut().enumerate().take(k + 1) {
                     let jt = &pose.joints[m];
-                    *row = nk.dot(&jt.axis().cross(&(qk - jt.origin())));
+                    *row = nk.dot(&jt.axis().cross(&(tc.q - jt.origin())));
                 }
-                normals.push(nk);
+                let arm = (tc.q - origin).cross(&nk);
+                rhs.push([nk.x, nk.y, nk.z, arm.x, arm.y, arm.z]);
             }
-            // Forward substitution, column by column of N dc.
-            let mut rows: Vec<Vector3> = Vec::with_capacity(n);
+            // Forward substitution, all six columns at once.
+            let mut rows: Vec<[Real; 6]> = Vec::with_capacity(n);
             for k in 0..n {
-                let scale = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
-                if a[k][k].abs() <= 1e-9 * scale.max(Real::MIN_POSITIVE) {
+                let top = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
+                if a[k][k].abs() <= 1e-9 * top.max(Real::MIN_POSITIVE) {
                     smooth = false;
                 }
-                let mut r = normals[k];
+                let mut r = rhs[k];
                 for (m, done) in rows.iter().enumerate() {
-                    r -= done * a[k][m];
+                    for (x, y) in r.iter_mut().zip(done) {
+                        *x -= y * a[k][m];
+                    }
                 }
-                rows.push(r / a[k][k]);
+                rows.push(r.map(|x| x / a[k][k]));
             }
             dq_dc.push(rows);
         }
         let total = |g: &GeometryGradient| {
             let mut pose = g.pose;
             for (m, out) in pose.iter_mut().enumerate() {
-                let (t, w) = unit_pose(m);
-                let dc = t + w.cross(&(c - origin));
                 for (gi, rows) in g.angles.iter().zip(&dq_dc) {
                     for (gq, r) in gi.iter().zip(rows) {
-                        *out += gq * r.dot(&dc);
+                        *out += gq * r[m];
                     }
                 }
             }

@@ -361,6 +361,37 @@ impl Profile {
     }
 }
 
+impl Profile {
+    /// `rho''(s)` and whether `s` sits on a knot of a sampled profile (where the Hermite
+    /// interpolant's second derivative jumps); `None` for a function profile (it gives no
+    /// second derivative).
+    pub(crate) fn second(&self, s: Real) -> Option<(Real, bool)> {
+        match &self.0 {
+            Repr::Constant { .. } => Some((0.0, false)),
+            Repr::Tsuzumi { k, .. } => Some((2.0 * k, false)),
+            Repr::Function(_) => None,
+            Repr::Samples {
+                s: xs, rho, slope, ..
+            } => {
+                let n = xs.len();
+                let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
+                    Ok(i) => i.min(n - 2),
+                    Err(i) => i.clamp(1, n - 1) - 1,
+                };
+                let hk = xs[k + 1] - xs[k];
+                let t = ((s - xs[k]) / hk).clamp(0.0, 1.0);
+                let knot = t <= 1e-9 || t >= 1.0 - 1e-9;
+                let v = ((12.0 * t - 6.0) * rho[k]
+                    + (6.0 * t - 4.0) * hk * slope[k]
+                    + (6.0 - 12.0 * t) * rho[k + 1]
+                    + (6.0 * t - 2.0) * hk * slope[k + 1])
+                    / (hk * hk);
+                Some((v, knot))
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

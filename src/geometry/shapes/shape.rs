@@ -223,6 +223,53 @@ impl Shape {
         }
     }
 
+    /// The principal curvatures and directions (local frame) of the surface at the local point
+    /// `p` with outward normal `n`, and whether they vary smoothly there: a sphere's, a solid of
+    /// revolution's lateral surface (`1 / (rho w)` about the axis and `-rho'' / w^3` along the
+    /// meridian, `w = sqrt(1 + rho'^2)`) and its flat end caps. `None` where the surface has no
+    /// curvature to give: a cap's rim, a function profile, hulls and meshes.
+    pub(crate) fn principal_curvatures(
+        &self,
+        p: &Point3,
+        n: &Vector3,
+    ) -> Option<([Real; 2], [Vector3; 2], bool)> {
+        let any_tangents = |n: &Vector3| {
+            let (t1, t2) = crate::friction::tangent_basis(&UnitVector3::new_normalize(*n));
+            [t1.into_inner(), t2.into_inner()]
+        };
+        match &self.kind {
+            Kind::Sphere { radius } => Some(([1.0 / radius; 2], any_tangents(n), true)),
+            Kind::Revolution {
+                profile, half_length, ..
+            } => {
+                let (s, h) = (p.y, *half_length);
+                let radial = Vector3::new(p.x, 0.0, p.z);
+                let rho_l = radial.norm();
+                let tol = 1e-9 * (h + rho_l).max(Real::MIN_POSITIVE);
+                if n.y.abs() >= 1.0 - 1e-9 && (s.abs() - h).abs() <= tol {
+                    let (rho_end, _) = profile.eval(s.signum() * h);
+                    // A flat cap, away from its rim.
+                    return (rho_l < rho_end - tol).then(|| ([0.0; 2], any_tangents(n), true));
+                }
+                if s.abs() > h - tol || rho_l <= tol {
+                    return None;
+                }
+                let e = radial / rho_l;
+                let (rho, d1) = profile.eval(s);
+                let (d2, knot) = profile.second(s)?;
+                let w = (1.0 + d1 * d1).sqrt();
+                let expected = (e - Vector3::y() * d1) / w;
+                if (expected - n).norm() > 1e-6 || (rho - rho_l).abs() > 1e-6 * (rho + h) {
+                    return None;
+                }
+                let meridian = (e * d1 + Vector3::y()) / w;
+                let parallel = Vector3::y().cross(&e);
+                Some(([-d2 / (w * w * w), 1.0 / (rho * w)], [meridian, parallel], !knot))
+            }
+            _ => None,
+        }
+    }
+
     /// True for shapes with an analytic path (sphere, solids of revolution).
     #[must_use]
     pub fn is_analytic(&self) -> bool {
