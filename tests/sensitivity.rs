@@ -514,17 +514,33 @@ fn geometry_gradients_refuse_other_shapes() {
 /// paper's rule, against central differences of `envelop` + Phi.
 #[test]
 fn closing_gradients_match_central_differences_through_envelop() {
-    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
+    let (checked, share) = check_closing(&paper_sphere(), &SPHERE_AT, &[1e-6], 1e-6, 1e-9);
+    assert!(checked >= 12, "checked {checked}");
+    assert!(share > 0.1, "the angles' share is {share} N/m");
+    // The tsuzumi: its closings are numerical to 1e-12 rad, its values move by up to 1e-10 N,
+    // so the median of five steps and agreement to what they resolve (as at given angles).
+    let tsuzumi = forceflow::paper::tsuzumi(0.1, Point3::origin()).unwrap();
+    let (checked, _) = check_closing(&tsuzumi, &SOLID_AT, &[1e-4, 3e-5, 1e-5, 3e-6, 1e-6], 1e-5, 1e-6);
+    assert!(checked >= 6, "tsuzumi: checked {checked}");
+}
+
+/// Checks the closing's pose derivatives of `shape` placed at each of `at` (orientation kept)
+/// against the median over `steps` of central differences of `envelop` + Phi, to `rel`
+/// relative plus `floor`; returns the pairs checked and the largest share of the angles.
+fn check_closing(
+    shape: &forceflow::geometry::Object,
+    at: &[[f64; 3]],
+    steps: &[f64],
+    rel: f64,
+    floor: f64,
+) -> (usize, f64) {
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object};
     use forceflow::grasp::GraspState;
     use forceflow::paper;
     use forceflow::sensitivity::closing_gradients;
     let hand = paper::hand();
-    let sphere = Object::try_new(
-        Shape::sphere(paper::R).unwrap(),
-        Isometry3::identity(),
-        Vector3::new(0.0, 0.0, -1.0),
-    )
-    .unwrap();
+    let sphere = shape.clone();
+    let r0: Rotation3 = shape.pose().rotation;
     let closed = |obj: &Object| match envelop(&hand, obj, &EnvelopOptions::default()) {
         Envelopment::Posture(p) => {
             let q = p.angles.clone();
@@ -540,15 +556,8 @@ fn closing_gradients_match_central_differences_through_envelop() {
         _ => None,
     };
     let (mut checked, mut share) = (0, 0.0_f64);
-    for p_g in [
-        [0.02, 0.04, -0.22],
-        [0.0, 0.0, -0.25],
-        [0.05, -0.03, -0.28],
-        [-0.04, 0.02, -0.3],
-        [0.03, 0.05, -0.26],
-        [-0.02, -0.05, -0.24],
-    ] {
-        let obj = sphere.placed(&Point3::from(p_g), &Rotation3::identity());
+    for &p_g in at {
+        let obj = sphere.placed(&Point3::from(p_g), &r0);
         let Some((q, state)) = closed(&obj) else { continue };
         let phi = Phi::new(&state).unwrap();
         for e in [Vector3::x(), Vector3::y(), Vector3::z()] {
@@ -584,18 +593,24 @@ fn closing_gradients_match_central_differences_through_envelop() {
                     .map(|m| (glo.pose[m] - lo.pose[m]).abs())
                     .fold(0.0, f64::max),
             );
-            let h = 1e-6;
             for m in 0..3 {
                 let at = |s: f64| {
                     let mut v = Vector3::from(p_g);
                     v[m] += s;
-                    let (_, st) = closed(&sphere.placed(&Point3::from(v), &Rotation3::identity())).unwrap();
+                    let (_, st) = closed(&sphere.placed(&Point3::from(v), &r0)).unwrap();
                     let phi = Phi::new(&st).unwrap();
                     (-value(&phi, &(-e6)).unwrap(), value(&phi, &e6).unwrap())
                 };
-                let (a, b) = (at(h), at(-h));
-                let (fd_lo, fd_hi) = ((a.0 - b.0) / (2.0 * h), (a.1 - b.1) / (2.0 * h));
-                let tol = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()) + 1e-9;
+                let (mut lo_fd, mut hi_fd) = (Vec::new(), Vec::new());
+                for &h in steps {
+                    let (a, b) = (at(h), at(-h));
+                    lo_fd.push((a.0 - b.0) / (2.0 * h));
+                    hi_fd.push((a.1 - b.1) / (2.0 * h));
+                }
+                lo_fd.sort_by(f64::total_cmp);
+                hi_fd.sort_by(f64::total_cmp);
+                let (fd_lo, fd_hi) = (lo_fd[steps.len() / 2], hi_fd[steps.len() / 2]);
+                let tol = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs()) + floor;
                 assert!(
                     tol(fd_lo, lo.pose[m]),
                     "{p_g:?} {e:?} {m}: min {fd_lo} vs {}",
@@ -610,6 +625,5 @@ fn closing_gradients_match_central_differences_through_envelop() {
             checked += 1;
         }
     }
-    assert!(checked >= 12, "checked {checked}");
-    assert!(share > 0.1, "the angles' share is {share} N/m");
+    (checked, share)
 }
