@@ -14,12 +14,12 @@
 //! tangent basis `t1 = e x n / |e x n|`, `t2 = n x t1` ([`crate::friction`]), so at fixed edge
 //! weights `df_c = (f_c . n) dn + (f_c . t1) dt1 + (f_c . t2) dt2`.
 //!
-//! The contact geometry, in closed form: a sphere (centre `c`, radius `R`) against a capsule
-//! link (axis `u` through its segment): the segment's point nearest the centre, `q`, the
-//! normal `n = (c - q) / |c - q|` and the point `p = c - R n`. Under a rigid motion of the link
-//! (velocity field `v`) and a motion `dc` of the centre, `dq = v(q) + ((dc - v(c)) . u) u` when
-//! `q` is inside the segment and `dq = v(q)` at an end; `dn = (I - n n^T)(dc - dq) / |c - q|`,
-//! `dp = dc - R dn`. On the palm plane `dn = 0`, `dp = dc`.
+//! The contact geometry: the capsule's segment point `q` whose nearest surface point is the
+//! contact, the distance function's Hessian `H` and the nearest-point map's derivative there
+//! from the surface's principal curvatures ([`crate::geometry::Shape`]'s sphere and solids of
+//! revolution); `q` moves with its link and slides along the segment so that `u . N` stays 0
+//! (docs/method.md, "Derivatives for optimizing planners"). On the palm plane a sphere's
+//! contact moves with its centre.
 //!
 //! Flagged (`differentiable: false`, one element of the generalized gradient): the flags of
 //! [`super::torque_gradients`] (a tie between orientations, a degenerate optimum), a nearest
@@ -27,10 +27,11 @@
 //! the cap), and a finger contact's normal where the tangent basis switches its reference axis
 //! (two of `|n|`'s components within `1e-9`; the palm plane's normal does not move).
 //!
-//! Today: sphere objects against capsule links and the palm plane (the paper's hand and every
-//! capsule hand), both cone pyramids, coupled hands, limit reactions and torque boxes (their
-//! columns do not move). Other shapes, solid links and palm geometry are refused
-//! ([`Error::OutOfRange`] naming what), as are exact cones.
+//! Today: spheres and solids of revolution against capsule links (the paper's hand and every
+//! capsule hand), a sphere on the palm plane, both cone pyramids, coupled hands, limit
+//! reactions and torque boxes (their columns do not move). Hulls, meshes, rims, function
+//! profiles, solid links and palm geometry are refused ([`Error::OutOfRange`] naming what), as
+//! are exact cones.
 
 use super::{optima, pick, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};

@@ -23,9 +23,10 @@
 //! [`geometry`]): the same optimum, with the contacts sliding on both surfaces.
 //!
 //! Today: the torque command and the friction coefficient on the simplex path (polyhedral
-//! cones), limit reactions and torque boxes included; pose and angles for sphere objects
-//! against capsule links and the palm plane. Not yet: other shapes and solid links, the
-//! closing's derivative (`envelop`), exact cones, pipe margins.
+//! cones), limit reactions and torque boxes included; pose and angles, at given angles and
+//! through the paper's closing, for spheres and solids of revolution against capsule links.
+//! Not yet: hulls, meshes, rims and solid links, the tip rule and coupled closings, exact
+//! cones, pipe margins.
 
 pub mod geometry;
 
