@@ -130,11 +130,11 @@ struct Touch {
 ///
 /// # Errors
 /// No Phis, `states` and `phis` of different lengths, an exact-cone Phi,
-/// [`Error::OutOfRange`] for what is not differentiated yet (an object other than a sphere, a
-/// contact on a link that is not a capsule, a palm-geometry hand, explicit generators), and
-/// [`Error::DimensionMismatch`] when a state's contacts are not the sphere's at these angles
-/// (a contact more than `1e-6` of the sphere's radius, or its normal more than `1e-6`, from
-/// where the closed form puts it).
+/// [`Error::OutOfRange`] for what is not differentiated yet (a hull or mesh, a contact on a rim
+/// or on a link that is not a capsule, a function profile, a palm-geometry hand, a palm contact
+/// of another shape than a sphere, explicit generators), and [`Error::DimensionMismatch`] when
+/// a state's contact does not lie on the normal line of its link's segment point at these
+/// angles (within `1e-6` of the object's bounding radius).
 pub fn geometry_gradients(
     hand: &Hand,
     object: &Object,
@@ -535,10 +535,10 @@ pub struct ClosingGradient {
 
 /// `{f_e^min}^min` and `{f_e^max}^max` with their derivatives with respect to the object pose
 /// through the paper's closing rule ([`crate::geometry::envelop`] without tip contacts): each
-/// link `k` touches the sphere, `D_k(q, c) = |c - q_k| - (R + r_k) = 0` with `q_k` the nearest
-/// point of its segment, so by implicit differentiation `A dq = N dc` finger by finger, with
+/// link `k` touches the object, `D_k = dist(q_k, S) - r_k = 0` with `q_k` its segment's point
+/// nearest the surface, so by implicit differentiation `A dq = b` finger by finger, with
 /// `A_km = n_k . (a_m x (q_k - o_m))` (lower triangular: link `k` moves with joints `0..=k`)
-/// and `N`'s rows the normals `n_k`. The total derivative is the partial at given angles plus
+/// and `b_k = n_k . (t + w x (q_k - origin))` for the object's motion `(t, w)`. The total derivative is the partial at given angles plus
 /// the angles' share, `d h / d q . dq / dc`. `angles` are the closing's (its posture's).
 ///
 /// # Errors
