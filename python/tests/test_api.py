@@ -394,9 +394,10 @@ def test_sliding_test_gradients_match_central_differences() -> None:
     assert t.shape == (2, 4)
     assert np.all(t[:, 0] == 0.0)
     # Pose and angle derivatives at given angles (a sphere on the paper hand's capsule links),
-    # against central differences of posture_at; NaN where the closed form does not reach (the
-    # tsuzumi above).
-    assert np.all(np.isnan(out["d_min_min"]["pose"]))
+    # against central differences of posture_at. The tsuzumi above came from envelop: its
+    # "pose" is the closing's derivative (finite where differentiable), its "angles" NaN.
+    ok = out["differentiable"] & (out["status"] == 0)
+    assert np.all(np.isfinite(out["d_min_min"]["pose"][ok])) and np.all(np.isnan(out["d_min_min"]["angles"]))
     hand = ff.Hand.paper()
     at = (0.02, 0.04, -0.22)
     closed = ff.envelop(hand, ff.Object.sphere(0.2, position=at))
