@@ -63,9 +63,10 @@ impl Phi {
                 )
                 .collect();
         }
-        let mut ws = LpWorkspace::default();
         let mut outcomes = Vec::with_capacity(dirs.len());
-        self.support_batch(dirs, method, &mut ws, &mut outcomes);
+        self.support_batch(dirs, method, &mut LpWorkspace::default(), &mut outcomes);
+        // A fresh workspace for the re-solve, as each value's own solve starts from one.
+        let mut ws = LpWorkspace::default();
         // Re-solve block by block, keeping each direction's optimum columns and duals.
         let k = dirs.len();
         let mut values: Vec<Vec<Vec<Real>>> = vec![Vec::with_capacity(self.blocks.len()); k];
