@@ -189,6 +189,7 @@ def score_grasps(
     threads: Optional[int] = None,
     errors: bool = False,
     torque_tolerance: Optional[Union[float, Sequence[float]]] = None,
+    gradients: Sequence[str] = (),
 ) -> Dict[str, Any]:
     """Theorem 1 for ``N`` grasps at once, on all cores with the GIL released.
 
@@ -203,11 +204,24 @@ def score_grasps(
     ``threads``. ``torque_tolerance`` (a fraction of each torque such as ``0.05``, or one N m
     value per actuator) makes each row's verdict hold for every command in the box around its
     torques; a row whose box holds a command without equilibrium is ``no_equilibrium``.
+    With ``gradients`` naming any of ``"torques"``, ``"pose"``, ``"angles"`` (for example
+    ``gradients=("torques", "pose", "angles")``) also, for each named, ``d_min_min_d_torques``
+    and ``d_max_max_d_torques`` ``(N, k, actuators)`` (a held actuator's column 0),
+    ``d_min_min_d_pose`` and ``d_max_max_d_pose`` ``(N, k, 6)`` (position, then a rotation
+    vector about the hand-frame axes through the object's origin), ``d_min_min_d_angles`` and
+    ``d_max_max_d_angles`` ``(N, k, actuators)`` at the row's angles, and ``differentiable``
+    ``(N, k)`` bool (of every derivative computed); NaN where a value has no
+    derivative (no verdict, polyhedral cones only, pose and angles for spheres and solids of
+    revolution on capsule links).
     """
     index = np.ascontiguousarray(object_index, dtype=np.int64)
     if index.ndim != 1:
         raise InvalidInputError(f"object_index: shape {index.shape}, expected (N,)")
-    return _forceflow.score_grasps(  # type: ignore[no-any-return]
+    wanted = (gradients,) if isinstance(gradients, str) else tuple(gradients)
+    unknown = [g for g in wanted if g not in ("torques", "pose", "angles")]
+    if unknown:
+        raise InvalidInputError(f"gradients: {unknown} (any of 'torques', 'pose', 'angles')")
+    out: Dict[str, Any] = _forceflow.score_grasps(
         hand,
         list(objects),
         index,
@@ -222,7 +236,13 @@ def score_grasps(
         threads,
         errors,
         torque_tolerance,
+        bool(wanted),
     )
+    for name in ("torques", "pose", "angles"):
+        if name not in wanted:
+            for value in ("min_min", "max_max"):
+                out.pop(f"d_{value}_d_{name}", None)
+    return out
 
 
 def _matrix(x: npt.ArrayLike, what: str) -> npt.NDArray[np.float64]:

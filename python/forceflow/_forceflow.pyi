@@ -191,6 +191,7 @@ def score_grasps(
     threads: Optional[int] = None,
     errors: bool = False,
     torque_tolerance: Optional[Union[float, Sequence[float]]] = None,
+    gradients: bool = False,
 ) -> Dict[str, Any]: ...
 def transition_report_json(
     hand: Hand,

@@ -411,6 +411,10 @@ pub fn posture_at_(
 }
 
 /// Phi, the set of external wrenches the hand holds in a posture under a torque command.
+/// The hand, object and joint angles behind a Phi, and how the angles came
+/// (`PyPosture::closing`).
+pub type PhiGeometry = (Arc<NamedHand>, Object, Vec<Vec<Real>>, Option<bool>);
+
 #[pyclass(name = "Phi", module = "forceflow", frozen)]
 pub struct PyPhi {
     /// Phi.
@@ -424,7 +428,7 @@ pub struct PyPhi {
     /// The hand, object and joint angles of its posture (for the pose and angle derivatives);
     /// `None` for a Phi from a snapshot.
     /// With how its angles came (`PyPosture::closing`).
-    pub geometry: Option<(Arc<NamedHand>, Object, Vec<Vec<Real>>, Option<bool>)>,
+    pub geometry: Option<PhiGeometry>,
 }
 
 #[pymethods]

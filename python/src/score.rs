@@ -33,6 +33,32 @@ pub struct Row {
     pub contacts: u32,
     /// Why the row has no verdict (an error's or a panic's text), empty otherwise.
     pub error: String,
+    /// With gradients: per axis, the derivatives of `min_min` and `max_max`.
+    pub gradients: Option<Vec<AxisGradients>>,
+}
+
+/// One axis' derivatives of a row's two values (NaN where there are none).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisGradients {
+    /// `d min_min / d torques` and `d max_max / d torques`, per actuator (held: 0).
+    pub torques: [Vec<Real>; 2],
+    /// `d / d pose`: position, then a rotation vector at the pose.
+    pub pose: [[Real; 6]; 2],
+    /// `d / d angles`, per actuator.
+    pub angles: [Vec<Real>; 2],
+    /// Whether these are derivatives.
+    pub differentiable: bool,
+}
+
+impl AxisGradients {
+    fn none(acts: usize) -> Self {
+        Self {
+            torques: [vec![Real::NAN; acts], vec![Real::NAN; acts]],
+            pose: [[Real::NAN; 6]; 2],
+            angles: [vec![Real::NAN; acts], vec![Real::NAN; acts]],
+            differentiable: false,
+        }
+    }
 }
 
 impl Row {
@@ -44,6 +70,7 @@ impl Row {
             max_max: vec![Real::NAN; axes],
             contacts: 0,
             error: error.into(),
+            gradients: None,
         }
     }
 
@@ -98,6 +125,8 @@ pub struct Batch<'a> {
     pub tolerance: Option<Real>,
     /// The torque box around each row's command, if any.
     pub torque_tolerance: Option<forceflow::grasp::TorqueTolerance>,
+    /// Whether rows carry their values' derivatives (torques, pose, angles).
+    pub gradients: bool,
 }
 
 impl Batch<'_> {
@@ -181,6 +210,9 @@ impl Batch<'_> {
         } else {
             code::name(status).to_string()
         };
+        let gradients = self
+            .gradients
+            .then(|| self.gradients_of(phi, &state, &obj, &angles));
         Row {
             error,
             status,
@@ -188,7 +220,68 @@ impl Batch<'_> {
             min_min: per_axis.iter().map(|a| a.2).collect(),
             max_max: per_axis.iter().map(|a| a.3).collect(),
             contacts: contacts as u32,
+            gradients,
         }
+    }
+
+    /// Per axis, the derivatives of the row's two values (`sensitivity`): torques in actuator
+    /// order (a held actuator's 0), pose and actuator angles at the given angles; NaN where a
+    /// value has none (no bounded optimum, a shape not differentiated yet).
+    fn gradients_of(
+        &self,
+        phi: &Phi,
+        state: &GraspState,
+        obj: &Object,
+        actuator_angles: &[Real],
+    ) -> Vec<AxisGradients> {
+        let acts = self.hand.actuators();
+        let n = acts.len();
+        let none = || vec![AxisGradients::none(n); self.dirs.len()];
+        let Ok(all) = forceflow::sensitivity::optima_along(std::slice::from_ref(phi), &self.dirs) else {
+            return none();
+        };
+        let Ok(q) = self.hand.joint_angles(actuator_angles) else {
+            return none();
+        };
+        // Phi's torque rows in actuator order: a held actuator has none.
+        let mut next = 0;
+        let rows: Vec<Option<usize>> = acts
+            .iter()
+            .map(|a| {
+                (!self.hand.is_held(a)).then(|| {
+                    next += 1;
+                    next - 1
+                })
+            })
+            .collect();
+        let spread = |t: &[Real]| -> Vec<Real> {
+            rows.iter()
+                .map(|r| r.map_or(0.0, |r| t.get(r).copied().unwrap_or(Real::NAN)))
+                .collect()
+        };
+        let per_actuator = |g: &[Vec<Real>]| -> Vec<Real> {
+            acts.iter()
+                .map(|a| a.drives().iter().map(|d| d.ratio * g[d.finger][d.joint]).sum())
+                .collect()
+        };
+        all.into_iter()
+            .map(|o| {
+                let Ok(o) = o else {
+                    return AxisGradients::none(n);
+                };
+                let mut out = AxisGradients::none(n);
+                if let Ok(t) = o.torques() {
+                    out.torques = [spread(&t.min_min.torques), spread(&t.max_max.torques)];
+                    out.differentiable = t.min_min.differentiable && t.max_max.differentiable;
+                }
+                if let Ok((lo, hi)) = o.geometry(self.hand, obj, &q, std::slice::from_ref(state)) {
+                    out.pose = [lo.pose, hi.pose];
+                    out.angles = [per_actuator(&lo.angles), per_actuator(&hi.angles)];
+                    out.differentiable &= lo.differentiable && hi.differentiable;
+                }
+                out
+            })
+            .collect()
     }
 
     /// Every row, in order, on the current rayon pool (each row independent: the same result
@@ -230,7 +323,7 @@ impl Batch<'_> {
 /// (a fraction of each torque, or one N m value per actuator) makes each row's verdict hold for
 /// every command in the box around its torques.
 #[pyfunction]
-#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None, errors=false, torque_tolerance=None))]
+#[pyo3(signature = (hand, objects, object_index, poses, angles, torques, mu=None, edges=8, cone="inscribed", axes="xyz", tolerance=None, threads=None, errors=false, torque_tolerance=None, gradients=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn score_grasps<'py>(
     py: Python<'py>,
@@ -248,6 +341,7 @@ pub fn score_grasps<'py>(
     threads: Option<usize>,
     errors: bool,
     torque_tolerance: Option<&Bound<'py, PyAny>>,
+    gradients: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let torque_tolerance =
@@ -281,6 +375,7 @@ pub fn score_grasps<'py>(
             dirs: directions(axes)?,
             tolerance,
             torque_tolerance,
+            gradients,
         };
         // Owned copies: another Python thread may write the arrays once the GIL is released.
         let (index, poses, angles, torques) = (
@@ -315,6 +410,42 @@ pub fn score_grasps<'py>(
             "contacts",
             Array1::from_iter(rows.iter().map(|r| r.contacts as i32)).into_pyarray(py),
         )?;
+        if gradients {
+            let cube = |w: usize, f: &dyn Fn(&AxisGradients, usize) -> Real| {
+                numpy::ndarray::Array3::from_shape_fn((n, k, w), |(i, j, c)| {
+                    rows[i]
+                        .gradients
+                        .as_ref()
+                        .and_then(|g| g.get(j))
+                        .map_or(Real::NAN, |g| f(g, c))
+                })
+            };
+            for (s, name) in [(0, "min_min"), (1, "max_max")] {
+                out.set_item(
+                    format!("d_{name}_d_torques"),
+                    cube(acts, &|g, c| g.torques[s][c]).into_pyarray(py),
+                )?;
+                out.set_item(
+                    format!("d_{name}_d_pose"),
+                    cube(6, &|g, c| g.pose[s][c]).into_pyarray(py),
+                )?;
+                out.set_item(
+                    format!("d_{name}_d_angles"),
+                    cube(acts, &|g, c| g.angles[s][c]).into_pyarray(py),
+                )?;
+            }
+            out.set_item(
+                "differentiable",
+                Array2::from_shape_fn((n, k), |(i, j)| {
+                    rows[i]
+                        .gradients
+                        .as_ref()
+                        .and_then(|g| g.get(j))
+                        .is_some_and(|g| g.differentiable)
+                })
+                .into_pyarray(py),
+            )?;
+        }
         if errors {
             out.set_item(
                 "errors",

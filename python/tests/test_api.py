@@ -476,3 +476,44 @@ def test_robustness_equals_the_diagram_tool() -> None:
     with pytest.raises(ff.InvalidInputError):
         ff.force_flow(ff.Hand.from_urdf(PAPER_URDF), ff.Object.tsuzumi(0.1), n=4,
                       torques=[0.5, 0.1, 0.5, 0.1, 0.5, 0.1], robustness=True, torque_tolerance=0.05)
+
+
+def test_score_grasps_gradients_match_central_differences() -> None:
+    # Rows of the paper sphere at the closing's angles, a few placements; every derivative
+    # column against central differences of score_grasps itself (steps 1e-6).
+    hand = ff.Hand.paper()
+    tau = ff.paper_torques()
+    sphere = ff.Object.sphere(0.2)
+    rows = []
+    for at in ((0.02, 0.04, -0.22), (0.0, 0.0, -0.25), (0.03, 0.05, -0.26)):
+        p = ff.envelop(hand, ff.Object.sphere(0.2, position=at))
+        assert isinstance(p, ff.Posture)
+        rows.append((at, np.array(p.angles)))
+    poses = np.array([[*at, 0.0, 0.0, 0.0] for at, _ in rows])
+    angles = np.array([q for _, q in rows])
+    torques = np.tile(tau, (len(rows), 1))
+    index = np.zeros(len(rows), dtype=np.int64)
+    g = ff.score_grasps(hand, [sphere], index, poses, angles, torques, gradients=("torques", "pose", "angles"))
+    assert g["d_min_min_d_torques"].shape == (3, 3, 6) and g["d_max_max_d_pose"].shape == (3, 3, 6)
+    only = ff.score_grasps(hand, [sphere], index, poses, angles, torques, gradients=("pose",))
+    assert "d_min_min_d_torques" not in only and "d_min_min_d_pose" in only
+    with pytest.raises(ff.InvalidInputError):
+        ff.score_grasps(hand, [sphere], index, poses, angles, torques, gradients=("velocity",))
+    h = 1e-6
+    checked = 0
+    for name, array, width in (("torques", torques, 6), ("pose", poses, 3), ("angles", angles, 6)):
+        for c in range(width):
+            up, down = array.copy(), array.copy()
+            up[:, c] += h
+            down[:, c] -= h
+            args = {"poses": poses, "angles": angles, "torques": torques}
+            key = {"torques": "torques", "pose": "poses", "angles": "angles"}[name]
+            a = ff.score_grasps(hand, [sphere], index, **{**args, key: up})
+            b = ff.score_grasps(hand, [sphere], index, **{**args, key: down})
+            for value in ("min_min", "max_max"):
+                fd = (a[value] - b[value]) / (2 * h)
+                mine = g[f"d_{value}_d_{name}"][:, :, c]
+                ok = g["differentiable"] & (g["status"][:, None] == 0)
+                assert np.all(np.abs(fd - mine)[ok] <= 1e-6 * np.abs(fd)[ok] + 1e-9), (name, c, value)
+                checked += int(ok.sum())
+    assert checked >= 100
