@@ -306,6 +306,19 @@ const SPHERE_AT: [[f64; 3]; 6] = [
     [-0.02, -0.05, -0.24],
 ];
 
+/// The medians over `steps` of the central differences of `f`'s two values.
+fn median_fd(steps: &[f64], f: &dyn Fn(f64) -> (f64, f64)) -> (f64, f64) {
+    let (mut lo, mut hi) = (Vec::new(), Vec::new());
+    for &h in steps {
+        let (a, b) = (f(h), f(-h));
+        lo.push((a.0 - b.0) / (2.0 * h));
+        hi.push((a.1 - b.1) / (2.0 * h));
+    }
+    lo.sort_by(f64::total_cmp);
+    hi.sort_by(f64::total_cmp);
+    (lo[lo.len() / 2], hi[hi.len() / 2])
+}
+
 /// Tsuzumi and cylinder placements about Fig. 12's plane.
 const SOLID_AT: [[f64; 3]; 6] = [
     [0.02, 0.04, -0.22],
@@ -344,16 +357,10 @@ fn check_geometry_on(
     };
     // The median over `steps` of the central differences of `f`'s two values.
     let fd = |f: &dyn Fn(f64) -> (Option<f64>, Option<f64>)| {
-        let mut lo: Vec<f64> = Vec::new();
-        let mut hi: Vec<f64> = Vec::new();
-        for &h in steps {
-            let (a, b) = (f(h), f(-h));
-            lo.push((a.0.unwrap() - b.0.unwrap()) / (2.0 * h));
-            hi.push((a.1.unwrap() - b.1.unwrap()) / (2.0 * h));
-        }
-        lo.sort_by(f64::total_cmp);
-        hi.sort_by(f64::total_cmp);
-        (lo[lo.len() / 2], hi[hi.len() / 2])
+        median_fd(steps, &|h| {
+            let v = f(h);
+            (v.0.unwrap(), v.1.unwrap())
+        })
     };
     let opts = ContactOptions {
         tolerance: None,
@@ -601,15 +608,7 @@ fn check_closing(
                     let phi = Phi::new(&st).unwrap();
                     (-value(&phi, &(-e6)).unwrap(), value(&phi, &e6).unwrap())
                 };
-                let (mut lo_fd, mut hi_fd) = (Vec::new(), Vec::new());
-                for &h in steps {
-                    let (a, b) = (at(h), at(-h));
-                    lo_fd.push((a.0 - b.0) / (2.0 * h));
-                    hi_fd.push((a.1 - b.1) / (2.0 * h));
-                }
-                lo_fd.sort_by(f64::total_cmp);
-                hi_fd.sort_by(f64::total_cmp);
-                let (fd_lo, fd_hi) = (lo_fd[steps.len() / 2], hi_fd[steps.len() / 2]);
+                let (fd_lo, fd_hi) = median_fd(steps, &at);
                 let tol = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs()) + floor;
                 assert!(
                     tol(fd_lo, lo.pose[m]),

@@ -33,7 +33,7 @@
 //! profiles, solid links and palm geometry are refused ([`Error::OutOfRange`] naming what), as
 //! are exact cones.
 
-use super::{optima, pick, NoGradient, Optima, TorqueGradient};
+use super::{pick, with_optima, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};
 use crate::geometry::Object;
 use crate::grasp::GraspState;
@@ -143,18 +143,8 @@ pub fn geometry_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(GeometryGradient, GeometryGradient), NoGradient>> {
-    if phis.is_empty() || states.len() != phis.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("grasp states, one per Phi"),
-            expected: phis.len().max(1),
-            got: states.len(),
-        });
-    }
     supported(hand, object)?;
-    match optima(phis, e)? {
-        Ok(o) => o.geometry(hand, object, angles, states).map(Ok),
-        Err(why) => Ok(Err(why)),
-    }
+    with_optima(states, phis, e, |o| o.geometry(hand, object, angles, states))
 }
 
 impl Optima {
@@ -170,13 +160,7 @@ impl Optima {
         angles: &[Vec<Real>],
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
-        if states.len() != self.at.len() {
-            return Err(Error::DimensionMismatch {
-                what: Subject::Named("grasp states, one per Phi"),
-                expected: self.at.len(),
-                got: states.len(),
-            });
-        }
+        self.one_state_each(states)?;
         supported(hand, object)?;
         let scale = object.shape().bounding_radius();
         let fingers = hand.fingers();
@@ -553,17 +537,7 @@ pub fn closing_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(ClosingGradient, ClosingGradient), NoGradient>> {
-    if phis.is_empty() || states.len() != phis.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("grasp states, one per Phi"),
-            expected: phis.len().max(1),
-            got: states.len(),
-        });
-    }
-    match optima(phis, e)? {
-        Ok(o) => o.closing(hand, object, angles, states).map(Ok),
-        Err(why) => Ok(Err(why)),
-    }
+    with_optima(states, phis, e, |o| o.closing(hand, object, angles, states))
 }
 
 impl Optima {
@@ -625,6 +599,13 @@ impl Optima {
             let mut rows: Vec<[Real; 6]> = Vec::with_capacity(n);
             for k in 0..n {
                 let top = (0..=k).map(|m| a[k][m].abs()).fold(0.0, Real::max);
+                if a[k][k] == 0.0 || !a[k][k].is_finite() {
+                    return Err(Error::NumericalFailure {
+                        place: format!(
+                            "the closing derivative: finger {i} link {k}'s own joint does not move its touching point along the normal"
+                        ),
+                    });
+                }
                 if a[k][k].abs() <= 1e-9 * top.max(Real::MIN_POSITIVE) {
                     smooth = false;
                 }

@@ -220,6 +220,41 @@ pub fn torque_gradients(
     }
 }
 
+/// The derivatives `f` reads from the optima of `phis` along `e`, `states[k]` the grasp state of
+/// orientation `k`'s Phi: what the per-derivative functions share.
+fn with_optima<T>(
+    states: &[GraspState],
+    phis: &[Phi],
+    e: &UnitVector3,
+    f: impl FnOnce(&Optima) -> Result<T>,
+) -> Result<std::result::Result<T, NoGradient>> {
+    if phis.is_empty() || states.len() != phis.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("grasp states, one per Phi"),
+            expected: phis.len().max(1),
+            got: states.len(),
+        });
+    }
+    match optima(phis, e)? {
+        Ok(o) => f(&o).map(Ok),
+        Err(why) => Ok(Err(why)),
+    }
+}
+
+impl Optima {
+    /// Refuses `states` that are not one per orientation.
+    fn one_state_each(&self, states: &[GraspState]) -> Result<()> {
+        if states.len() == self.at.len() {
+            return Ok(());
+        }
+        Err(Error::DimensionMismatch {
+            what: Subject::Named("grasp states, one per Phi"),
+            expected: self.at.len(),
+            got: states.len(),
+        })
+    }
+}
+
 /// Refuses Phis with exact cones (`range` says why).
 fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
     match phis.iter().position(|p| !p.is_polyhedral()) {
@@ -299,17 +334,7 @@ pub fn friction_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(FrictionGradient, FrictionGradient), NoGradient>> {
-    if phis.is_empty() || states.len() != phis.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("grasp states, one per Phi"),
-            expected: phis.len().max(1),
-            got: states.len(),
-        });
-    }
-    match optima(phis, e)? {
-        Ok(o) => o.friction(states).map(Ok),
-        Err(why) => Ok(Err(why)),
-    }
+    with_optima(states, phis, e, |o| o.friction(states))
 }
 
 impl Optima {
@@ -320,13 +345,7 @@ impl Optima {
     /// `states` not one per orientation, or `mu = 0` (the pyramid's edges meet at the normal
     /// there: no derivative from the edges).
     pub fn friction(&self, states: &[GraspState]) -> Result<(FrictionGradient, FrictionGradient)> {
-        if states.len() != self.at.len() {
-            return Err(Error::DimensionMismatch {
-                what: Subject::Named("grasp states, one per Phi"),
-                expected: self.at.len(),
-                got: states.len(),
-            });
-        }
+        self.one_state_each(states)?;
         let mut lows = Vec::with_capacity(self.at.len());
         let mut highs = Vec::with_capacity(self.at.len());
         for (state, pair) in states.iter().zip(&self.at) {

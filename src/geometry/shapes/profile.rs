@@ -333,13 +333,7 @@ impl Profile {
             Repr::Samples {
                 s: xs, rho, slope, ..
             } => {
-                let n = xs.len();
-                let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
-                    Ok(i) => i.min(n - 2),
-                    Err(i) => i.clamp(1, n - 1) - 1,
-                };
-                let hk = xs[k + 1] - xs[k];
-                let t = ((s - xs[k]) / hk).clamp(0.0, 1.0);
+                let (k, hk, t) = piece(xs, s);
                 let (t2, t3) = (t * t, t * t * t);
                 let (h00, h10, h01, h11) = (
                     2.0 * t3 - 3.0 * t2 + 1.0,
@@ -361,6 +355,18 @@ impl Profile {
     }
 }
 
+/// The Hermite piece of the knots `xs` that holds `s` (the end pieces beyond them): its index,
+/// width and the local parameter `t` in `[0, 1]`.
+fn piece(xs: &[Real], s: Real) -> (usize, Real, Real) {
+    let n = xs.len();
+    let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
+        Ok(i) => i.min(n - 2),
+        Err(i) => i.clamp(1, n - 1) - 1,
+    };
+    let hk = xs[k + 1] - xs[k];
+    (k, hk, ((s - xs[k]) / hk).clamp(0.0, 1.0))
+}
+
 impl Profile {
     /// `rho''(s)` and whether `s` sits on a knot of a sampled profile (where the Hermite
     /// interpolant's second derivative jumps); `None` for a function profile (it gives no
@@ -373,13 +379,7 @@ impl Profile {
             Repr::Samples {
                 s: xs, rho, slope, ..
             } => {
-                let n = xs.len();
-                let k = match xs.binary_search_by(|x| x.total_cmp(&s)) {
-                    Ok(i) => i.min(n - 2),
-                    Err(i) => i.clamp(1, n - 1) - 1,
-                };
-                let hk = xs[k + 1] - xs[k];
-                let t = ((s - xs[k]) / hk).clamp(0.0, 1.0);
+                let (k, hk, t) = piece(xs, s);
                 let knot = t <= 1e-9 || t >= 1.0 - 1e-9;
                 let v = ((12.0 * t - 6.0) * rho[k]
                     + (6.0 * t - 4.0) * hk * slope[k]
