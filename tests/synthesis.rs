@@ -531,3 +531,101 @@ fn the_proof_is_the_same_for_any_thread_count() {
     );
     assert_eq!(a.candidate_upper, b.candidate_upper);
 }
+
+#[test]
+fn the_margin_gradient_is_the_lever_s_closed_form_and_flags_the_kink() {
+    // min(tau / a, 1 - mu tau / a): slope 1 / a below tau* = a / (1 + mu), -mu / a above, a tie
+    // (flagged) at tau*.
+    let (a, mu) = (0.25, 0.2);
+    let lever = two_sided_lever();
+    for (tau, slope, sample) in [(0.1, 1.0 / a, 0), (0.5, -mu / a, 1)] {
+        let g = lever.margin_gradient(&vec![vec![tau]].into()).unwrap().unwrap();
+        assert!(g.differentiable, "{tau}: {g:?}");
+        assert_eq!(g.sample, sample);
+        assert!((g.torques[0] - slope).abs() < 1e-12 * slope.abs(), "{tau}: {g:?}");
+        let want = (tau / a).min(1.0 - mu * tau / a);
+        assert!((g.margin - want).abs() < 1e-8 * want, "{tau}: {g:?}");
+    }
+    let kink = lever
+        .margin_gradient(&vec![vec![a / (1.0 + mu)]].into())
+        .unwrap()
+        .unwrap();
+    assert!(!kink.differentiable, "{kink:?}");
+    assert!([1.0 / a, -mu / a]
+        .iter()
+        .any(|s| (kink.torques[0] - s).abs() < 1e-12));
+    // No equilibrium at a negative torque: no worst margin, and the evaluation says why.
+    match lever.margin_gradient(&vec![vec![-0.5]].into()).unwrap() {
+        Err(NoMarginGradient::NoWorst(m)) => assert_eq!(m.no_equilibrium, 2),
+        other => panic!("{other:?}"),
+    }
+    assert!(lever.margin_gradient(&vec![vec![0.5, 0.1]].into()).is_err());
+}
+
+#[test]
+fn the_margin_gradient_matches_central_differences_on_the_paper_hand() {
+    // Fig. 12's scene, candidate pipes about its plane, the paper command and three others in a
+    // box: every differentiable gradient entry against the median of central differences of
+    // `PreparedPipe::margin` (steps 1e-5, 2e-5 and 4e-5 N m), to 1e-6 relative plus 1e-9 N.
+    let scene = paper::figure("fig12").unwrap().valid_scene();
+    let candidates = small_candidates(&scene, (-0.23, -0.21));
+    let mut ws = MarginWorkspace::default();
+    let commands = [
+        [0.5, 0.1, 0.5, 0.1, 0.5, 0.1],
+        [0.42, 0.13, 0.55, 0.08, 0.61, 0.12],
+        [0.65, 0.07, 0.38, 0.16, 0.47, 0.1],
+        [0.53, 0.18, 0.49, 0.06, 0.58, 0.15],
+    ];
+    let (mut checked, mut flagged) = (0, 0);
+    for c in &candidates {
+        for flat in &commands {
+            let cmd = |t: &[f64]| Command::Joints(t.chunks(2).map(<[f64]>::to_vec).collect());
+            let mut margin = |t: &[f64]| c.margin(&cmd(t), Method::Simplex, None, &mut ws).unwrap().worst();
+            let Ok(g) = c.margin_gradient(&cmd(flat)).unwrap() else {
+                assert_eq!(margin(flat), None);
+                continue;
+            };
+            assert_eq!(Some(g.margin), margin(flat));
+            assert_eq!(g.p_g, c.samples()[g.sample].p_g);
+            if !g.differentiable {
+                flagged += 1;
+                continue;
+            }
+            for j in 0..6 {
+                let mut fd = Vec::new();
+                for h in [1e-5, 2e-5, 4e-5] {
+                    let (mut up, mut down) = (flat.to_vec(), flat.to_vec());
+                    up[j] += h;
+                    down[j] -= h;
+                    fd.push((margin(&up).unwrap() - margin(&down).unwrap()) / (2.0 * h));
+                }
+                fd.sort_by(f64::total_cmp);
+                let tol = 1e-6 * g.torques[j].abs() + 1e-9;
+                assert!(
+                    (fd[1] - g.torques[j]).abs() <= tol,
+                    "{flat:?} joint {j}: {} vs {}",
+                    g.torques[j],
+                    fd[1]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 24, "{checked} entries checked, {flagged} flagged");
+    // The worst margin agrees with the transition report's.
+    for c in &candidates {
+        let r = transition_stability(&scene, c.pipe(), &SAMPLING).unwrap();
+        let g = c.margin_gradient(&scene.scene().torques).unwrap();
+        match (r.condition_i.worst, r.condition_ii.worst, g) {
+            (Some(i), Some(ii), Ok(g)) if r.excluded.is_empty() => {
+                let want = i.margin.min(ii.margin);
+                assert!(
+                    (g.margin - want).abs() <= 1e-9 * want.abs().max(1.0),
+                    "{want} vs {g:?}"
+                );
+            }
+            (_, _, Err(NoMarginGradient::NoWorst(_))) => assert!(!r.excluded.is_empty()),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -108,17 +108,40 @@ def transition_report(
     rings: int = 3,
     angles: int = 16,
     tip_contacts: bool = False,
+    gradients: bool = False,
 ) -> Dict[str, Any]:
     """Transition stability (Definition 2) of one virtual pipe under ``torques`` (one per
     actuator, N m). ``pipe`` is ``{"base": (x, y, z), "radius": r, "z_range": (a, b)}`` with
     optional ``"axis"`` (default ``(0, 0, 1)``) and ``"goal"`` (+1 or -1 along the axis).
     Returns the report of docs/formats.md as a dict: ``stable``, ``condition_i`` and
-    ``condition_ii`` (``pass``, ``samples``, ``worst_margin``, ``worst_at``), ``excluded``."""
+    ``condition_ii`` (``pass``, ``samples``, ``worst_margin``, ``worst_at``), ``excluded``.
+
+    With ``gradients=True`` (polyhedral cones) also ``worst_margin_gradient``: the worst margin
+    over both conditions (``margin``, N), where (``at``, ``condition``), its derivative with
+    respect to the torques (``torques``, a numpy array in actuator order, 0 for a held
+    actuator) and ``differentiable`` (False at a tie between samples or orientations, or a
+    degenerate optimum: then one element of the generalized gradient); or None with
+    ``worst_margin_gradient_reason`` when the pipe has no worst margin (a sample outside U_G or
+    without equilibrium). The pipe's samples are closed a second time for it."""
     result: Dict[str, Any] = json.loads(
         _forceflow.transition_report_json(
-            hand, obj, dict(pipe), torques, mu, edges, cone, sections, rings, angles, tip_contacts
+            hand,
+            obj,
+            dict(pipe),
+            torques,
+            mu,
+            edges,
+            cone,
+            sections,
+            rings,
+            angles,
+            tip_contacts,
+            gradients,
         )
     )
+    g = result.get("worst_margin_gradient")
+    if g is not None:
+        g["torques"] = np.asarray(g["torques"], dtype=float)
     return result
 
 

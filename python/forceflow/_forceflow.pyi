@@ -205,6 +205,7 @@ def transition_report_json(
     rings: int,
     angles: int,
     tip_contacts: bool,
+    gradients: bool = False,
 ) -> str: ...
 def synthesize_json(
     hand: Hand,

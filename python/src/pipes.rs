@@ -9,7 +9,7 @@ use forceflow::math::{Point3, Real, Vector3};
 use forceflow::pipe::{transition_stability, PipeSampling, VirtualPipe};
 use forceflow::sliding::Sense;
 use forceflow::synthesis::{
-    prove_synthesis, synthesize as search, PreparedPipe, ProofOptions, SynthesisOptions, TorqueBounds,
+    prove_synthesis, synthesize as search, Condition, NoMarginGradient, PreparedPipe, ProofOptions, SynthesisOptions, TorqueBounds,
 };
 use forceflow::wrench::Method;
 use pyo3::prelude::*;
@@ -66,9 +66,11 @@ fn sampling(sections: usize, rings: usize, angles: usize) -> PyResult<PipeSampli
 
 /// Transition stability of one pipe under `torques` (one per actuator): the report of
 /// `docs/formats.md` (`stable`, `condition_i`, `condition_ii` with worst margins, ...) as
-/// JSON text.
+/// JSON text. With `gradients`, also `worst_margin_gradient`: the pipe's worst margin over both
+/// conditions with its derivative with respect to the torques
+/// ([`PreparedPipe::margin_gradient`]), or `null` with `worst_margin_gradient_reason`.
 #[pyfunction]
-#[pyo3(signature = (hand, obj, pipe, torques, mu=None, edges=8, cone="inscribed", sections=9, rings=3, angles=16, tip_contacts=false))]
+#[pyo3(signature = (hand, obj, pipe, torques, mu=None, edges=8, cone="inscribed", sections=9, rings=3, angles=16, tip_contacts=false, gradients=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn transition_report_json(
     py: Python<'_>,
@@ -83,13 +85,49 @@ pub fn transition_report_json(
     rings: usize,
     angles: usize,
     tip_contacts: bool,
+    gradients: bool,
 ) -> PyResult<String> {
     guard(|| {
         let torques = crate::analysis::vec_of(torques, "torques")?;
         let sc = scene(hand, obj, torques, friction(mu, edges, cone)?, tip_contacts)?;
         let (p, s) = (pipe_of(pipe)?, sampling(sections, rings, angles)?);
         let r = py.detach(|| transition_stability(&sc, &p, &s)).map_err(to_py)?;
-        Ok(forceflow::report::transition_json(&r).to_string())
+        let mut out = forceflow::report::transition_json(&r);
+        if gradients {
+            let g = py
+                .detach(|| PreparedPipe::new(&sc, &p, &s)?.margin_gradient(&sc.scene().torques))
+                .map_err(to_py)?;
+            let (value, reason) = match g {
+                Ok(g) => (
+                    serde_json::json!({
+                        "margin": g.margin,
+                        "torques": g.torques,
+                        "differentiable": g.differentiable,
+                        "at": [g.p_g.x, g.p_g.y, g.p_g.z],
+                        "condition": match g.condition {
+                            Condition::I => "i",
+                            Condition::II => "ii",
+                        },
+                    }),
+                    serde_json::Value::Null,
+                ),
+                Err(NoMarginGradient::NoWorst(m)) => (
+                    serde_json::Value::Null,
+                    format!(
+                        "no worst margin: {} samples outside U_G, {} without equilibrium, {} at reduced accuracy, {} unbounded or without a verdict",
+                        m.outside, m.no_equilibrium, m.undetermined, m.other
+                    )
+                    .into(),
+                ),
+                Err(NoMarginGradient::Sample { sample, why }) => (
+                    serde_json::Value::Null,
+                    format!("sample {sample} has no derivative: {why:?}").into(),
+                ),
+            };
+            out["worst_margin_gradient"] = value;
+            out["worst_margin_gradient_reason"] = reason;
+        }
+        Ok(out.to_string())
     })
 }
 

@@ -26,7 +26,7 @@
 //! cones), limit reactions and torque boxes included; pose and angles, at given angles and
 //! through the paper's closing, for spheres and solids of revolution against capsule links.
 //! Not yet: hulls, meshes, rims and solid links, the tip rule and coupled closings, exact
-//! cones, pipe margins.
+//! cones. A pipe's worst margin: [`crate::synthesis::PreparedPipe::margin_gradient`].
 
 pub mod geometry;
 
@@ -256,7 +256,7 @@ impl Optima {
 }
 
 /// Refuses Phis with exact cones (`range` says why).
-fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
+pub(crate) fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
     match phis.iter().position(|p| !p.is_polyhedral()) {
         Some(k) => Err(Error::OutOfRange {
             what: Subject::Orientation { index: k },
@@ -269,11 +269,14 @@ fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
 
 /// A bounded support on the simplex path: its value and scale, the detail and its torque
 /// gradient (taken out of the detail).
-type Bounded = (Real, Real, crate::wrench::SupportDetail, Vec<Vec<Real>>);
+pub(crate) type Bounded = (Real, Real, crate::wrench::SupportDetail, Vec<Vec<Real>>);
 
 /// Orientation `k`'s support detail on the simplex path as a [`Bounded`], or why there is none
 /// to differentiate.
-fn bounded(mut detail: crate::wrench::SupportDetail, k: usize) -> std::result::Result<Bounded, NoGradient> {
+pub(crate) fn bounded(
+    mut detail: crate::wrench::SupportDetail,
+    k: usize,
+) -> std::result::Result<Bounded, NoGradient> {
     let why = |outcome| NoGradient::Support {
         orientation: k,
         outcome,
@@ -289,7 +292,10 @@ fn bounded(mut detail: crate::wrench::SupportDetail, k: usize) -> std::result::R
 
 /// The orientation that attains the extreme (`better(a, b)`: `a` beats `b`), flagged where
 /// another comes within the sign band of it or its optimum is degenerate.
-fn pick(values: &[(Real, Real, Vec<Real>, bool)], better: impl Fn(Real, Real) -> bool) -> TorqueGradient {
+pub(crate) fn pick(
+    values: &[(Real, Real, Vec<Real>, bool)],
+    better: impl Fn(Real, Real) -> bool,
+) -> TorqueGradient {
     let mut best = 0;
     for (k, v) in values.iter().enumerate() {
         if better(v.0, values[best].0) {

@@ -13,7 +13,8 @@
 //! its samples falls below the best margin so far), then a local ascent from the best starts
 //! that uses the LP duals as subgradients: the margin's active sample gives
 //! `d margin / d tau = -d h(d) / d tau` ([`crate::wrench::SupportDetail::torque_gradient`]),
-//! projected on the box, with a backtracking step. docs/method.md reports the measurement behind
+//! projected on the box, with a backtracking step ([`PreparedPipe::margin_gradient`] gives that
+//! derivative with its flags). docs/method.md reports the measurement behind
 //! this choice. The search's answers hold at the commands it tried.
 //!
 //! Proof ([`prove_synthesis`]): branch and bound over boxes of commands with an upper bound that
@@ -24,10 +25,12 @@
 //! [`SlidingVerdict::margin`]: crate::sliding::SlidingVerdict::margin
 
 mod atlas;
+mod gradient;
 mod proof;
 mod search;
 
 pub use atlas::{torque_atlas, Atlas, AtlasBest};
+pub use gradient::{MarginGradient, NoMarginGradient};
 pub use proof::{prove_synthesis, ProofOptions, ProvenSynthesis};
 pub use search::{
     synthesize, synthesize_pipe, PipeSearchOptions, Synthesis, SynthesisBest, SynthesisOptions, TorqueBounds,
@@ -375,52 +378,6 @@ impl PreparedPipe {
             }
         }
         Ok(best)
-    }
-
-    /// `d margin / d tau` of sample `i` under `command`, from the LP duals of its active
-    /// orientation, as one list in actuator order (per joint finger by finger for a hand with
-    /// one actuator per joint; 0 for held actuators); `None` off the simplex path or without a
-    /// verdict.
-    fn gradient(&self, i: usize, command: &Command) -> Option<Vec<Real>> {
-        let g = self.phi_gradient(i, &self.phi_command(command))?.concat();
-        if self.held.is_empty() {
-            return Some(g);
-        }
-        let mut free = g.into_iter();
-        Some(
-            self.held
-                .iter()
-                .map(|&h| if h { 0.0 } else { free.next().unwrap_or(0.0) })
-                .collect(),
-        )
-    }
-
-    /// [`PreparedPipe::gradient`] as the Phi gives it (per finger, or one per-actuator list).
-    fn phi_gradient(&self, i: usize, command: &Command) -> Option<Vec<Vec<Real>>> {
-        let s = &self.samples[i];
-        let phis = s.phis.as_ref().ok()?;
-        let e = s.dir.into_inner();
-        // margin = -max_k h_k(d) with d = -sense e (module docs).
-        let d = -Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0) * s.sense.sign();
-        let mut best: Option<(Real, Vec<Vec<Real>>)> = None;
-        for phi in phis {
-            let mut phi = phi.clone();
-            phi.set_command(command).ok()?;
-            let det = phi.support_detail(&d, Method::Simplex);
-            let SupportOutcome::Bounded { value, .. } = det.outcome else {
-                return None;
-            };
-            let g = det.torque_gradient?;
-            if best.as_ref().is_none_or(|b| value > b.0) {
-                best = Some((
-                    value,
-                    g.into_iter()
-                        .map(|r| r.into_iter().map(|x| -x).collect())
-                        .collect(),
-                ));
-            }
-        }
-        best.map(|b| b.1)
     }
 }
 

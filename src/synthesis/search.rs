@@ -334,7 +334,7 @@ fn ascend(
             break;
         };
         evaluations += 1;
-        let Some(g) = pipe.gradient(active, &torques) else {
+        let Some(g) = pipe.gradient(active, &torques)? else {
             break;
         };
         let g = bounds.fold(&g);
