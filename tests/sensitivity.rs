@@ -339,10 +339,35 @@ fn check_geometry_on(
         &forceflow::geometry::Object,
     ) -> forceflow::grasp::GraspState,
 ) -> usize {
-    use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment, Object};
-    use forceflow::sensitivity::geometry_gradients;
-    let sphere = shape.clone();
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
     let r0: Rotation3 = shape.pose().rotation;
+    let cases: Vec<_> = at
+        .iter()
+        .filter_map(|&p_g| {
+            let obj = shape.placed(&Point3::from(p_g), &r0);
+            match envelop(hand, &obj, &EnvelopOptions::default()) {
+                Envelopment::Posture(post) => Some((obj, post.angles)),
+                _ => None,
+            }
+        })
+        .collect();
+    check_geometry_at(hand, &cases, state_of)
+}
+
+/// [`check_geometry_on`] at given (object, angles) cases: the contacts are `posture_at`'s.
+fn check_geometry_at(
+    hand: &forceflow::kinematics::Hand,
+    cases: &[(forceflow::geometry::Object, Vec<Vec<f64>>)],
+    state_of: &dyn Fn(
+        forceflow::grasp::Posture,
+        &forceflow::geometry::Object,
+    ) -> forceflow::grasp::GraspState,
+) -> usize {
+    use forceflow::geometry::{posture_at, ContactOptions, Object};
+    use forceflow::sensitivity::geometry_gradients;
+    let Some(shape) = cases.first().map(|c| &c.0) else {
+        return 0;
+    };
     // The values are computed to about 1e-13 N on the sphere's closed form and 1e-11 N on a
     // solid of revolution (its contacts' minima found numerically): the step and the absolute
     // floor follow (a central difference resolves about noise / h).
@@ -350,8 +375,18 @@ fn check_geometry_on(
     // revolution the contacts' minima are found numerically and a value can jump by 1e-10 N, so
     // there the derivative is the median of central differences at five steps, and agreement
     // is what those resolve (1e-5 relative plus 1e-6 absolute; the sphere's: 1e-6 and 1e-9).
+    // Solid links' contacts come from parry's queries, a value to about 1e-15 N (so the median
+    // of three steps, 2e-6 to 8e-6: their truncation error and noise stay below 1e-9 N).
+    let solid = hand.palm_solid().is_some()
+        || hand.fingers().iter().any(|f| {
+            (0..f.links()).any(|k| matches!(f.link_shape(k), forceflow::kinematics::LinkShape::Solid(_)))
+        });
     let (steps, rel, floor): (&[f64], f64, f64) = if shape.shape().sphere_radius().is_some() {
-        (&[1e-6], 1e-6, 1e-9)
+        if solid {
+            (&[2e-6, 4e-6, 8e-6], 1e-6, 1e-9)
+        } else {
+            (&[1e-6], 1e-6, 1e-9)
+        }
     } else {
         (&[1e-4, 3e-5, 1e-5, 3e-6, 1e-6], 1e-5, 1e-6)
     };
@@ -372,12 +407,10 @@ fn check_geometry_on(
         (value(&phi, &(-*e6)).map(|v| -v), value(&phi, e6))
     };
     let mut checked = 0;
-    for &p_g in at {
-        let obj = sphere.placed(&Point3::from(p_g), &r0);
-        let Envelopment::Posture(post) = envelop(hand, &obj, &EnvelopOptions::default()) else {
-            continue;
-        };
-        let q = post.angles.clone();
+    for (obj, q) in cases {
+        let (obj, q) = (obj.clone(), q.clone());
+        let r0: Rotation3 = obj.pose().rotation;
+        let p_g: [f64; 3] = obj.pose().translation.vector.into();
         let state = state_at(&obj, &q);
         let phi = Phi::new(&state).unwrap();
         for e in [Vector3::x(), Vector3::y(), Vector3::z()] {
@@ -521,13 +554,27 @@ fn geometry_gradients_refuse_other_shapes() {
 /// paper's rule, against central differences of `envelop` + Phi.
 #[test]
 fn closing_gradients_match_central_differences_through_envelop() {
-    let (checked, share) = check_closing(&paper_sphere(), &SPHERE_AT, &[1e-6], 1e-6, 1e-9);
+    let (checked, share) = check_closing(
+        &forceflow::paper::hand(),
+        &paper_sphere(),
+        &SPHERE_AT,
+        &[1e-6],
+        1e-6,
+        1e-9,
+    );
     assert!(checked >= 12, "checked {checked}");
     assert!(share > 0.1, "the angles' share is {share} N/m");
     // The tsuzumi: its closings are numerical to 1e-12 rad, its values move by up to 1e-10 N,
     // so the median of five steps and agreement to what they resolve (as at given angles).
     let tsuzumi = forceflow::paper::tsuzumi(0.1, Point3::origin()).unwrap();
-    let (checked, _) = check_closing(&tsuzumi, &SOLID_AT, &[1e-4, 3e-5, 1e-5, 3e-6, 1e-6], 1e-5, 1e-6);
+    let (checked, _) = check_closing(
+        &forceflow::paper::hand(),
+        &tsuzumi,
+        &SOLID_AT,
+        &[1e-4, 3e-5, 1e-5, 3e-6, 1e-6],
+        1e-5,
+        1e-6,
+    );
     assert!(checked >= 6, "tsuzumi: checked {checked}");
 }
 
@@ -535,6 +582,7 @@ fn closing_gradients_match_central_differences_through_envelop() {
 /// against the median over `steps` of central differences of `envelop` + Phi, to `rel`
 /// relative plus `floor`; returns the pairs checked and the largest share of the angles.
 fn check_closing(
+    hand: &forceflow::kinematics::Hand,
     shape: &forceflow::geometry::Object,
     at: &[[f64; 3]],
     steps: &[f64],
@@ -545,10 +593,9 @@ fn check_closing(
     use forceflow::grasp::GraspState;
     use forceflow::paper;
     use forceflow::sensitivity::closing_gradients;
-    let hand = paper::hand();
     let sphere = shape.clone();
     let r0: Rotation3 = shape.pose().rotation;
-    let closed = |obj: &Object| match envelop(&hand, obj, &EnvelopOptions::default()) {
+    let closed = |obj: &Object| match envelop(hand, obj, &EnvelopOptions::default()) {
         Envelopment::Posture(p) => {
             let q = p.angles.clone();
             let s = GraspState::from_posture(
@@ -571,7 +618,7 @@ fn check_closing(
             let e = UnitVector3::new_normalize(e);
             let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
             let Ok((lo, hi)) = closing_gradients(
-                &hand,
+                hand,
                 &obj,
                 &q,
                 std::slice::from_ref(&state),
@@ -586,7 +633,7 @@ fn check_closing(
             }
             // The angles' share: the closing derivative is not the one at given angles.
             let (glo, _) = forceflow::sensitivity::geometry_gradients(
-                &hand,
+                hand,
                 &obj,
                 &q,
                 std::slice::from_ref(&state),
@@ -625,4 +672,169 @@ fn check_closing(
         }
     }
     (checked, share)
+}
+
+/// The paper hand with solid links, from its URDF with the capsules replaced: box links (face
+/// contacts, sliding in two directions); the distal links a box with a ball protruding from it
+/// (the ball's centre fixed on the link) or a capsule part off the link's segment (a solid's
+/// capsule part); with or without a palm box whose face is the palm plane.
+fn solid_paper_hand(distal: &str, palm_box: bool) -> forceflow::kinematics::Hand {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data/hands/paper_hand.urdf");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    text = text.replace(
+        r#"<geometry><capsule radius="0.025" length="0.4"/></geometry>"#,
+        r#"<geometry><box size="0.05 0.05 0.4"/></geometry>"#,
+    );
+    let distal = match distal {
+        "box" => r#"<geometry><box size="0.05 0.05 0.3"/></geometry>"#,
+        "ball" => {
+            r#"<geometry><box size="0.05 0.05 0.3"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 -0.15"/>
+      <geometry><sphere radius="0.04"/></geometry>"#
+        }
+        _ => {
+            r#"<geometry><box size="0.03 0.03 0.3"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.004 0 -0.15"/>
+      <geometry><capsule radius="0.025" length="0.3"/></geometry>"#
+        }
+    };
+    text = text.replace(
+        r#"<geometry><capsule radius="0.025" length="0.3"/></geometry>"#,
+        distal,
+    );
+    if palm_box {
+        text = text.replace(
+            r#"<link name="palm"/>"#,
+            r#"<link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.8 0.8 0.02"/></geometry></collision></link>"#,
+        );
+    }
+    forceflow::urdf::hand_from_urdf(&text, &forceflow::urdf::UrdfOptions::default())
+        .unwrap()
+        .hand
+}
+
+/// Solid links (boxes, a ball part, a capsule part) against the paper's sphere: the pose and
+/// angle derivatives at given angles against central differences, as on the capsule hand (to
+/// 1e-6 relative plus 1e-9 N). The placements at `z = -0.2` touch the palm plane (made
+/// frictionless: a palm contact's force is unbounded along its cone, so the values along the
+/// axes are bounded only where the palm cannot push along them). With a palm box whose face is
+/// the palm plane, the palm contacts' derivatives are the palm plane's closed form (the
+/// frictionless palm's values along `x` and `y` are bounded only while its normal is exactly
+/// normal to them, which central differences through parry's queries do not keep).
+#[test]
+fn geometry_gradients_match_central_differences_on_solid_links_and_palm() {
+    use forceflow::geometry::{envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment};
+    use forceflow::sensitivity::geometry_gradients;
+    let opts = EnvelopOptions {
+        palm_contact: true,
+        tip_contacts: false,
+    };
+    let state_of = |p, obj: &forceflow::geometry::Object| {
+        let mut s = forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        );
+        for pc in &mut s.palm {
+            pc.mu = Some(0.0);
+        }
+        s
+    };
+    let cases_of = |hand: &forceflow::kinematics::Hand| {
+        let mut cases = Vec::new();
+        for z in [-0.2, -0.22, -0.25] {
+            for x in [-0.04, 0.0, 0.04] {
+                let obj = paper_sphere().placed(&Point3::new(x, 0.02, z), &Rotation3::identity());
+                if let Envelopment::Posture(p) = envelop(hand, &obj, &opts) {
+                    let palm = p.palm.len();
+                    cases.push((obj, p.angles, palm));
+                }
+            }
+        }
+        cases
+    };
+    for (distal, palm_box) in [
+        ("box", false),
+        ("ball", false),
+        ("capsule", false),
+        ("capsule", true),
+    ] {
+        let hand = solid_paper_hand(distal, palm_box);
+        assert_eq!(hand.palm_solid().is_some(), palm_box);
+        assert!(matches!(
+            hand.fingers()[0].link_shape(1),
+            forceflow::kinematics::LinkShape::Solid(_)
+        ));
+        let all = cases_of(&hand);
+        assert!(
+            all.len() >= 9 && all.iter().filter(|c| c.2 > 0).count() >= 3,
+            "{distal}"
+        );
+        let cases: Vec<_> = all
+            .into_iter()
+            .filter(|c| !palm_box || c.2 == 0)
+            .map(|(o, q, _)| (o, q))
+            .collect();
+        let checked = check_geometry_at(&hand, &cases, &state_of);
+        assert!(checked >= 12, "{distal} {palm_box}: checked {checked}");
+    }
+    // The palm box against the palm plane at the same contacts.
+    let (planar, boxed) = (solid_paper_hand("box", false), solid_paper_hand("box", true));
+    let copts = ContactOptions {
+        tolerance: None,
+        palm_contact: true,
+    };
+    let mut compared = 0;
+    for (obj, q, palm) in cases_of(&planar) {
+        if palm == 0 {
+            continue;
+        }
+        let mut grads = Vec::new();
+        for hand in [&planar, &boxed] {
+            let state = state_of(posture_at(hand, &obj, &q, &copts).unwrap(), &obj);
+            assert_eq!(state.palm.len(), 1);
+            let phi = Phi::new(&state).unwrap();
+            let e = UnitVector3::new_normalize(Vector3::x());
+            grads.push(
+                geometry_gradients(hand, &obj, &q, &[state], &[phi], &e)
+                    .unwrap()
+                    .unwrap(),
+            );
+        }
+        for (a, b) in [(&grads[0].0, &grads[1].0), (&grads[0].1, &grads[1].1)] {
+            assert!(a.differentiable && b.differentiable);
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-12;
+            assert!(close(a.value, b.value), "{a:?} vs {b:?}");
+            for m in 0..6 {
+                assert!(close(a.pose[m], b.pose[m]), "pose {m}: {a:?} vs {b:?}");
+            }
+            for (ra, rb) in a.angles.iter().zip(&b.angles) {
+                for (x, y) in ra.iter().zip(rb) {
+                    assert!(close(*x, *y), "{a:?} vs {b:?}");
+                }
+            }
+        }
+        compared += 1;
+    }
+    assert!(compared >= 3, "compared {compared}");
+    // Through the closing on box links (its angles found numerically: the median of three
+    // steps, as at given angles).
+    let (checked, share) = check_closing(
+        &planar,
+        &paper_sphere(),
+        &SPHERE_AT,
+        &[2e-6, 4e-6, 8e-6],
+        1e-6,
+        1e-9,
+    );
+    assert!(
+        checked >= 9 && share > 0.1,
+        "closing: checked {checked}, share {share}"
+    );
 }

@@ -27,18 +27,25 @@
 //! the cap), and a finger contact's normal where the tangent basis switches its reference axis
 //! (two of `|n|`'s components within `1e-9`; the palm plane's normal does not move).
 //!
+//! Solid links against a sphere: the link's point is the touching part's nearest point to the
+//! centre, sliding on a box face in two directions, along a box edge or a capsule part's core in
+//! one, fixed at a box vertex or a ball part's centre; the palm's solid is a link that never
+//! moves. Flagged besides: a box point within `1e-9` of its part's size from another feature,
+//! a contact two parts predict.
+//!
 //! Today: spheres and solids of revolution against capsule links (the paper's hand and every
-//! capsule hand), a sphere on the palm plane, both cone pyramids, coupled hands, limit
+//! capsule hand), spheres against solid links of boxes, balls and capsules and against the
+//! palm's solid, a sphere on the palm plane, both cone pyramids, coupled hands, limit
 //! reactions and torque boxes (their columns do not move). Hulls, meshes, rims, function
-//! profiles, solid links and palm geometry are refused ([`Error::OutOfRange`] naming what), as
-//! are exact cones.
+//! profiles, other objects on solid links and other solid parts are refused
+//! ([`Error::OutOfRange`] naming what), as are exact cones.
 
 use super::{pick, with_optima, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};
 use crate::geometry::Object;
 use crate::grasp::GraspState;
 use crate::kinematics::{Hand, LinkShape};
-use crate::math::{Point3, Real, UnitVector3, Vector3, Wrench};
+use crate::math::{Isometry3, Point3, Real, UnitVector3, Vector3, Wrench};
 type Matrix3 = nalgebra::Matrix3<Real>;
 use crate::wrench::Phi;
 
@@ -105,23 +112,75 @@ impl Motion {
     }
 }
 
-/// One contact's geometry: the link's segment point `q` whose nearest surface point is the
-/// contact, and the surface's second-order terms there.
+/// One contact's geometry: the link's point `q` whose nearest surface point is the contact (on
+/// a capsule's segment, a solid part's face, edge or vertex, a ball part's centre), the
+/// directions on the link along which `q` slides as the contact moves, and the surface's
+/// second-order terms there.
 struct Touch {
-    /// The segment point.
+    /// The link's point.
     q: Point3,
-    /// Unit axis of the segment.
-    u: Vector3,
-    /// Whether `q` is inside the segment (else at an end).
-    inside: bool,
+    /// Unit directions on the link along which `q` slides (`k` of them: 1 inside a capsule's
+    /// segment or along a box edge, 2 on a box face, 0 at a segment end, a vertex or a ball).
+    slides: [Vector3; 2],
+    /// How many of `slides` are in use.
+    k: usize,
+    /// `(U^T h U)^-1` over the slides in use (how the distance curves along them).
+    minv: nalgebra::Matrix2<Real>,
     /// The object's outward normal at the contact.
     n_out: Vector3,
     /// `d n_out / d q` (the distance function's Hessian at `q`).
     h: Matrix3,
     /// `d p / d q` (the nearest-point map's derivative at `q`).
     dpi: Matrix3,
-    /// `u . h u`: how the distance curves along the segment.
-    uhu: Real,
+}
+
+impl Touch {
+    /// The touch at `q` sliding along `dirs` (at most two), with whether the slide is
+    /// determined: a slide along which the distance does not curve (a line or flat contact)
+    /// is dropped and flagged. `kmax` is the surface's largest curvature magnitude.
+    fn new(
+        q: Point3,
+        dirs: &[Vector3],
+        n_out: Vector3,
+        (h, dpi): (Matrix3, Matrix3),
+        kmax: Real,
+        scale: Real,
+    ) -> (Self, bool) {
+        let mut t = Touch {
+            q,
+            slides: [Vector3::zeros(); 2],
+            k: 0,
+            minv: nalgebra::Matrix2::zeros(),
+            n_out,
+            h,
+            dpi,
+        };
+        let k = dirs.len().min(2);
+        if k == 0 {
+            return (t, true);
+        }
+        let mut m = nalgebra::Matrix2::identity();
+        for a in 0..k {
+            t.slides[a] = dirs[a];
+            for b in 0..k {
+                m[(a, b)] = dirs[a].dot(&(h * dirs[b]));
+            }
+        }
+        let curv = 1e-9 * (kmax + 1.0 / scale);
+        let det = if k == 1 { m[(0, 0)] } else { m.determinant() };
+        // A slide along a straight line or flat of the surface (a generatrix, a flat cap): a
+        // line or area contact, whose point is not determined.
+        if det.abs() <= curv.powi(k as i32) || !det.is_finite() {
+            return (t, false);
+        }
+        t.k = k;
+        t.minv = if k == 1 {
+            nalgebra::Matrix2::new(1.0 / m[(0, 0)], 0.0, 0.0, 1.0)
+        } else {
+            m.try_inverse().unwrap_or_else(nalgebra::Matrix2::zeros)
+        };
+        (t, true)
+    }
 }
 
 /// `{f_e^min}^min` and `{f_e^max}^max` over the orientations (`states[k]`, `phis[k]`) of the
@@ -130,9 +189,10 @@ struct Touch {
 ///
 /// # Errors
 /// No Phis, `states` and `phis` of different lengths, an exact-cone Phi,
-/// [`Error::OutOfRange`] for what is not differentiated yet (a hull or mesh, a contact on a rim
-/// or on a link that is not a capsule, a function profile, a palm-geometry hand, a palm contact
-/// of another shape than a sphere, explicit generators), and [`Error::DimensionMismatch`] when
+/// [`Error::OutOfRange`] for what is not differentiated yet (a hull or mesh, a contact on a rim,
+/// a function profile, a solid link against another object than a sphere or with a touching
+/// part other than a box, a ball or a capsule, a palm contact of another shape than a sphere,
+/// explicit generators), and [`Error::DimensionMismatch`] when
 /// a state's contact does not lie on the normal line of its link's segment point at these
 /// angles (within `1e-6` of the object's bounding radius).
 pub fn geometry_gradients(
@@ -143,7 +203,7 @@ pub fn geometry_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(GeometryGradient, GeometryGradient), NoGradient>> {
-    supported(hand, object)?;
+    supported(object)?;
     with_optima(states, phis, e, |o| o.geometry(hand, object, angles, states))
 }
 
@@ -161,7 +221,7 @@ impl Optima {
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
-        supported(hand, object)?;
+        supported(object)?;
         let scale = object.shape().bounding_radius();
         let fingers = hand.fingers();
         if angles.len() != fingers.len() {
@@ -212,21 +272,13 @@ impl Optima {
                     if ct.generators.is_some() {
                         return Err(refuse("contacts with explicit generators"));
                     }
-                    if !matches!(fingers[i].link_shape(ct.link), LinkShape::Capsule { .. }) {
-                        return Err(refuse("contacts on links other than capsules"));
-                    }
-                    let seg = poses[i].links.get(ct.link).ok_or(Error::DimensionMismatch {
-                        what: Subject::Named("contact link"),
-                        expected: poses[i].links.len(),
-                        got: ct.link + 1,
-                    })?;
-                    let (tc, ok) = touch(object, seg, ct, scale)
-                        .ok_or_else(|| refuse("contacts where the surface gives no curvature (a rim, a hull or mesh, a function profile, a focal point)"))??;
+                    let (tc, ok) = link_touch(&fingers[i], &angles[i], &poses[i], ct, object, scale)?;
                     smooth &= ok;
                     row.push(tc);
                 }
                 touches.push(row);
             }
+            let mut palm_touches = Vec::with_capacity(state.palm.len());
             for pc in &state.palm {
                 if pc.generators.is_some() {
                     return Err(refuse("palm contacts with explicit generators"));
@@ -235,6 +287,18 @@ impl Optima {
                 // point moves with the sphere's centre; other shapes roll on it.
                 if object.shape().sphere_radius().is_none() {
                     return Err(refuse("palm contacts of objects other than spheres"));
+                }
+                // The palm's own solid: a link that never moves.
+                if let Some(palm) = hand.palm_solid() {
+                    let (tc, ok) = solid_touch(
+                        (palm, &Isometry3::identity(), true),
+                        &pc.point,
+                        &pc.normal,
+                        object,
+                        scale,
+                    )?;
+                    smooth &= ok;
+                    palm_touches.push(tc);
                 }
             }
             let p_g = state.center_of_gravity;
@@ -249,7 +313,17 @@ impl Optima {
                         let dp_g = motion.vo(&p_g, &origin);
                         let centre = object.pose() * Point3::origin();
                         let palm = motion.vo(&centre, &origin);
-                        sign * rate(state, d, g, &d6, &touches, motion, dp_g, palm, &origin)
+                        sign * rate(
+                            state,
+                            d,
+                            g,
+                            &d6,
+                            (&touches, &palm_touches),
+                            motion,
+                            dp_g,
+                            palm,
+                            &origin,
+                        )
                     })
                     .collect();
                 out.push((sign * value, *scale, grad, d.degenerate || !smooth));
@@ -291,12 +365,9 @@ fn refuse(what: &'static str) -> Error {
 }
 
 /// Refuses an object or hand the closed forms do not cover, before any solve.
-fn supported(hand: &Hand, object: &Object) -> Result<()> {
+fn supported(object: &Object) -> Result<()> {
     if !object.shape().is_analytic() {
         return Err(refuse("object shape for geometry gradients"));
-    }
-    if hand.palm_solid().is_some() {
-        return Err(refuse("palm geometry for geometry gradients"));
     }
     Ok(())
 }
@@ -342,6 +413,78 @@ fn basis_rate(n: &Vector3, dn: &Vector3) -> (Vector3, Vector3, Vector3, Vector3)
     (t1, dt1, t2, dt2)
 }
 
+/// Contact `ct` on link `ct.link` of `finger` (at `angles`, placed as `pose`) as a [`Touch`],
+/// with whether it is smooth there.
+///
+/// # Errors
+/// A contact on a link without geometry or beyond the finger, what [`touch`] and
+/// [`solid_touch`] refuse, or a contact that is not this link's at these angles.
+fn link_touch(
+    finger: &crate::kinematics::Finger,
+    angles: &[Real],
+    pose: &crate::kinematics::FingerPose,
+    ct: &crate::grasp::Contact,
+    object: &Object,
+    scale: Real,
+) -> Result<(Touch, bool)> {
+    let beyond = || Error::DimensionMismatch {
+        what: Subject::Named("contact link"),
+        expected: pose.links.len(),
+        got: ct.link + 1,
+    };
+    if ct.link >= pose.links.len() || ct.link >= angles.len() {
+        return Err(beyond());
+    }
+    match finger.link_shape(ct.link) {
+        LinkShape::Capsule { .. } => touch(object, &pose.links[ct.link], ct, scale).ok_or_else(|| {
+            refuse("contacts where the surface gives no curvature (a rim, a hull or mesh, a function profile, a focal point)")
+        })?,
+        LinkShape::Solid(solid) => {
+            let motion = finger.link_motion(angles, ct.link, angles[ct.link]);
+            solid_touch((solid, &motion, false), &ct.point, &ct.normal, object, scale)
+        }
+        LinkShape::None => Err(refuse("contacts on links without collision geometry")),
+    }
+}
+
+/// The distance function's Hessian `h` and the nearest-point map's derivative `dpi` at the
+/// point at distance `dist` along the outward normal `n_out` from the contact `p`, with
+/// whether the surface is smooth at `p` and its largest curvature magnitude; `None` where the
+/// surface gives no curvature (or the point is on a focal point).
+fn second_order(
+    object: &Object,
+    p: &Point3,
+    n_out: &Vector3,
+    dist: Real,
+) -> Option<((Matrix3, Matrix3), bool, Real)> {
+    let rot = object.pose().rotation;
+    let local = object.pose().inverse_transform_point(p);
+    let (kappa, dirs, smooth) = object
+        .shape()
+        .principal_curvatures(&local, &(rot.inverse() * n_out))?;
+    let (mut h, mut dpi) = (Matrix3::zeros(), Matrix3::zeros());
+    for (k, e) in kappa.iter().zip(&dirs) {
+        let denom = 1.0 + dist * k;
+        if denom.is_nan() || denom <= 1e-9 {
+            return None;
+        }
+        let e = rot * e;
+        h += e * e.transpose() * (k / denom);
+        dpi += e * e.transpose() * (1.0 / denom);
+    }
+    let kmax = kappa.iter().fold(0.0, |m: Real, k| m.max(k.abs()));
+    Some(((h, dpi), smooth, kmax))
+}
+
+/// The error for a state's contact that is not on the normal line of its link's point.
+fn off_normal_line() -> Error {
+    Error::DimensionMismatch {
+        what: Subject::Named("contacts of the grasp state on their links' normal lines at these angles"),
+        expected: 0,
+        got: 1,
+    }
+}
+
 /// Contact `ct` of a capsule link's segment `seg` on `object` as a [`Touch`], with whether it
 /// is smooth there (not within `EDGE_EPS` of the segment's end, not a line contact, no basis
 /// switch); `None` where the surface gives no curvature; an error when the contact does not lie
@@ -354,11 +497,6 @@ fn touch(
 ) -> Option<Result<(Touch, bool)>> {
     let n_out = -ct.normal.into_inner();
     let p = ct.point;
-    let rot = object.pose().rotation;
-    let local = object.pose().inverse_transform_point(&p);
-    let (kappa, dirs, mut smooth) = object
-        .shape()
-        .principal_curvatures(&local, &(rot.inverse() * n_out))?;
     let ab = seg.b - seg.a;
     let len2 = ab.norm_squared();
     let along = if len2 > 0.0 {
@@ -368,55 +506,121 @@ fn touch(
     };
     let t = along.clamp(0.0, 1.0);
     let inside = len2 > 0.0 && along > 0.0 && along < 1.0;
-    smooth &= !(len2 > 0.0 && (along.abs() <= EDGE_EPS || (along - 1.0).abs() <= EDGE_EPS));
+    let mut smooth = !(len2 > 0.0 && (along.abs() <= EDGE_EPS || (along - 1.0).abs() <= EDGE_EPS));
     smooth &= !basis_tie(&ct.normal);
     let q = seg.a + ab * t;
     let dist = (q - p).dot(&n_out);
     if ((q - p) - n_out * dist).norm() > MATCH_REL * scale {
-        return Some(Err(Error::DimensionMismatch {
-            what: Subject::Named("contacts of the grasp state on their links' normal lines at these angles"),
-            expected: 0,
-            got: 1,
-        }));
+        return Some(Err(off_normal_line()));
     }
-    let (mut h, mut dpi) = (Matrix3::zeros(), Matrix3::zeros());
-    for (k, e) in kappa.iter().zip(&dirs) {
-        let denom = 1.0 + dist * k;
-        if denom.is_nan() || denom <= 1e-9 {
-            return None;
-        }
-        let e = rot * e;
-        h += e * e.transpose() * (k / denom);
-        dpi += e * e.transpose() * (1.0 / denom);
-    }
-    let u = if len2 > 0.0 {
-        ab / len2.sqrt()
+    let (second, surface_smooth, kmax) = second_order(object, &p, &n_out, dist)?;
+    let dirs = if inside {
+        vec![ab / len2.sqrt()]
     } else {
-        Vector3::zeros()
+        Vec::new()
     };
-    let uhu = u.dot(&(h * u));
-    // A segment lying along a straight line of the surface (a generatrix, a flat cap): a line
-    // contact, whose point along the segment is not determined.
-    let kmax = kappa.iter().fold(0.0, |m: Real, k| m.max(k.abs()));
-    if inside && uhu.abs() <= 1e-9 * (kmax + 1.0 / scale) {
-        smooth = false;
+    let (tc, determined) = Touch::new(q, &dirs, n_out, second, kmax, scale);
+    Some(Ok((tc, smooth && surface_smooth && determined)))
+}
+
+/// A contact at `point` with inward normal `normal` on a solid link (`solid` placed by
+/// `motion`) against a sphere, as a [`Touch`]: the link's point `q` is the nearest point of the
+/// touching part to the sphere's centre (a box's face, edge or vertex, sliding on a face in two
+/// directions and along an edge in one; a ball part's centre; a capsule part's segment point).
+/// `motion_free`: the solid never moves (the palm's). Flagged: a box point within `EDGE_EPS` of
+/// its part's size from another feature, a contact two parts predict, a tangent-basis switch
+/// (except on a face of a solid that never moves, whose normal stays).
+///
+/// # Errors
+/// [`Error::OutOfRange`] for an object other than a sphere or a touching part other than a
+/// box, a ball or a capsule; the off-normal-line error when no part predicts this contact.
+fn solid_touch(
+    (solid, motion, motion_free): (&crate::kinematics::LinkSolid, &Isometry3, bool),
+    point: &Point3,
+    normal: &UnitVector3,
+    object: &Object,
+    scale: Real,
+) -> Result<(Touch, bool)> {
+    use crate::kinematics::Primitive;
+    let Some(radius) = object.shape().sphere_radius() else {
+        return Err(refuse("contacts on solid links with objects other than spheres"));
+    };
+    let c = object.pose() * Point3::origin();
+    let n_out = -normal.into_inner();
+    let mut found: Option<(Touch, bool)> = None;
+    let mut matches = 0;
+    let mut unsupported = false;
+    for part in solid.parts() {
+        let frame = motion * part.pose;
+        let cl = frame.inverse_transform_point(&c);
+        // The part's nearest point to the centre (local), its slide axes and whether it is
+        // clear of another feature.
+        let (ql, axes, clear): (Point3, Vec<Vector3>, bool) = match &part.primitive {
+            Primitive::Cuboid { half_extents: he } => {
+                let size = he.max();
+                let mut q = cl;
+                let mut axes = Vec::new();
+                let mut clear = true;
+                for i in 0..3 {
+                    q[i] = cl[i].clamp(-he[i], he[i]);
+                    if cl[i].abs() < he[i] {
+                        axes.push(Vector3::ith(i, 1.0));
+                    }
+                    clear &= (cl[i].abs() - he[i]).abs() > EDGE_EPS * size;
+                }
+                if axes.len() == 3 {
+                    continue; // the centre inside the box: no contact of this kind
+                }
+                (q, axes, clear)
+            }
+            Primitive::Ball { .. } => (Point3::origin(), Vec::new(), true),
+            Primitive::Capsule { half_length, .. } => {
+                let z = cl.z.clamp(-half_length, *half_length);
+                let inside = cl.z.abs() < *half_length;
+                let clear = (cl.z.abs() - half_length).abs() > EDGE_EPS * half_length.max(Real::MIN_POSITIVE);
+                (
+                    Point3::new(0.0, 0.0, z),
+                    if inside { vec![Vector3::z()] } else { Vec::new() },
+                    clear,
+                )
+            }
+            _ => {
+                unsupported = true;
+                continue;
+            }
+        };
+        let q = frame * ql;
+        let toward = q - c;
+        let Some(dir) = UnitVector3::try_new(toward, 1e-300) else {
+            continue;
+        };
+        let predicted = c + dir.into_inner() * radius;
+        if (predicted - point).norm() > MATCH_REL * scale || (dir.into_inner() - n_out).norm() > MATCH_REL {
+            continue;
+        }
+        matches += 1;
+        if found.is_some() {
+            continue;
+        }
+        let dist = toward.norm() - radius;
+        let (second, surface_smooth, kmax) = second_order(object, point, &n_out, dist)
+            .ok_or_else(|| refuse("contacts where the surface gives no curvature"))?;
+        let dirs: Vec<Vector3> = axes.iter().map(|a| frame.rotation * a).collect();
+        let (tc, determined) = Touch::new(q, &dirs, n_out, second, kmax, scale);
+        // A face of a solid that does not move (the palm's) keeps its normal: no basis switch.
+        let still = motion_free && tc.k == 2;
+        found = Some((
+            tc,
+            clear && surface_smooth && determined && (still || !basis_tie(normal)),
+        ));
     }
-    Some(Ok((
-        Touch {
-            q,
-            u,
-            inside,
-            n_out,
-            h,
-            dpi,
-            uhu: if smooth || uhu.abs() > 1e-9 * (kmax + 1.0 / scale) {
-                uhu
-            } else {
-                0.0
-            },
-        },
-        smooth,
-    )))
+    match found {
+        Some((tc, ok)) => Ok((tc, ok && matches == 1)),
+        None if unsupported => Err(refuse(
+            "contacts on solid-link parts other than boxes, balls and capsules",
+        )),
+        None => Err(off_normal_line()),
+    }
 }
 
 /// `dh` under one motion (module docs).
@@ -426,7 +630,7 @@ fn rate(
     d: &crate::wrench::SupportDetail,
     g: &[Vec<Real>],
     d6: &Wrench,
-    touches: &[Vec<Touch>],
+    (touches, palm_touches): (&[Vec<Touch>], &[Touch]),
     motion: &Motion,
     dp_g: Vector3,
     palm: Vector3,
@@ -435,12 +639,6 @@ fn rate(
     let df_dir = d6.fixed_rows::<3>(0).into_owned();
     let dm_dir = d6.fixed_rows::<3>(3).into_owned();
     let p_g = state.center_of_gravity;
-    let wo = motion.wo();
-    // The cone's turn at fixed edge weights.
-    let turn = |f: &Vector3, n: &Vector3, dn: &Vector3| {
-        let (t1, dt1, t2, dt2) = basis_rate(n, dn);
-        dn * f.dot(n) + dt1 * f.dot(&t1) + dt2 * f.dot(&t2)
-    };
     let mut dh = 0.0;
     for (fi, ((fs, forces), row)) in state
         .fingers
@@ -451,19 +649,8 @@ fn rate(
     {
         for ((ct, f), tc) in fs.contacts.iter().zip(forces).zip(row) {
             let n = ct.normal.into_inner();
-            // The segment point's motion relative to the object, at fixed segment parameter,
-            // then along the segment as the nearest point slides (u . n_out stays 0).
-            let fixed = motion.v(fi, ct.link, &tc.q) - motion.vo(&tc.q, origin);
-            let dq = if tc.inside && tc.uhu != 0.0 {
-                let du = motion.w_link(fi, ct.link).cross(&tc.u);
-                let dn_fixed = wo.cross(&tc.n_out) + tc.h * fixed;
-                fixed - tc.u * ((du.dot(&tc.n_out) + tc.u.dot(&dn_fixed)) / tc.uhu)
-            } else {
-                fixed
-            };
-            let dn = -(wo.cross(&tc.n_out) + tc.h * dq);
-            let dp = motion.vo(&ct.point, origin) + tc.dpi * dq;
-            let df = turn(f, &n, &dn);
+            let (v, w) = (motion.v(fi, ct.link, &tc.q), motion.w_link(fi, ct.link));
+            let (df, dp) = contact_motion(tc, (&ct.point, &n, f), (v, w), motion, origin);
             let r = ct.point - p_g;
             dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
             // The torque rows: T_j = a_j . ((p - o_j) x f) for the joints up to the link.
@@ -495,11 +682,59 @@ fn rate(
             }
         }
     }
-    for f in &d.palm_forces {
-        // The palm plane stays: dn = 0; the sphere's lowest point moves with its centre.
-        dh += dm_dir.dot(&(palm - dp_g).cross(f));
+    for (k, (pc, f)) in state.palm.iter().zip(&d.palm_forces).enumerate() {
+        match palm_touches.get(k) {
+            // The palm's solid: a link that never moves.
+            Some(tc) => {
+                let n = pc.normal.into_inner();
+                let (df, dp) = contact_motion(
+                    tc,
+                    (&pc.point, &n, f),
+                    (Vector3::zeros(), Vector3::zeros()),
+                    motion,
+                    origin,
+                );
+                let r = pc.point - p_g;
+                dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
+            }
+            // The palm plane stays: dn = 0; the sphere's lowest point moves with its centre.
+            None => dh += dm_dir.dot(&(palm - dp_g).cross(f)),
+        }
     }
     dh
+}
+
+/// A contact's first-order change under a motion: its force's turn `df` (the cone following
+/// its normal at fixed edge weights) and its point's motion `dp`, for the link's velocity `v`
+/// at its point `q` and angular velocity `w` (the object's motion is `motion`'s, through `vo`).
+fn contact_motion(
+    tc: &Touch,
+    (point, n, f): (&Point3, &Vector3, &Vector3),
+    (v, w): (Vector3, Vector3),
+    motion: &Motion,
+    origin: &Point3,
+) -> (Vector3, Vector3) {
+    let wo = motion.wo();
+    // The link point's motion relative to the object at fixed place on the link, then along
+    // its slides as the nearest point moves (each slide direction stays normal to n_out).
+    let fixed = v - motion.vo(&tc.q, origin);
+    let mut dq = fixed;
+    if tc.k > 0 {
+        let dn_fixed = wo.cross(&tc.n_out) + tc.h * fixed;
+        let mut r = nalgebra::Vector2::zeros();
+        for (a, u) in tc.slides.iter().enumerate().take(tc.k) {
+            r[a] = w.cross(u).dot(&tc.n_out) + u.dot(&dn_fixed);
+        }
+        let step = -(tc.minv * r);
+        for (a, u) in tc.slides.iter().enumerate().take(tc.k) {
+            dq += u * step[a];
+        }
+    }
+    let dn = -(wo.cross(&tc.n_out) + tc.h * dq);
+    let dp = motion.vo(point, origin) + tc.dpi * dq;
+    // The cone's turn at fixed edge weights.
+    let (t1, dt1, t2, dt2) = basis_rate(n, &dn);
+    (dn * f.dot(n) + dt1 * f.dot(&t1) + dt2 * f.dot(&t2), dp)
 }
 
 /// One of Theorem 1's values with its derivative with respect to the object pose through the
@@ -582,10 +817,9 @@ impl Optima {
             let mut a = vec![vec![0.0; n]; n];
             let mut rhs: Vec<[Real; 6]> = Vec::with_capacity(n);
             let scale = object.shape().bounding_radius();
-            for (k, (seg, ak)) in pose.links.iter().zip(a.iter_mut()).enumerate() {
+            for (k, ak) in a.iter_mut().enumerate() {
                 let ct = contacts.iter().find(|ct| ct.link == k).expect("counted once");
-                let (tc, ok) = touch(object, seg, ct, scale)
-                    .ok_or_else(|| refuse("contacts where the surface gives no curvature"))??;
+                let (tc, ok) = link_touch(f, q, &pose, ct, object, scale)?;
                 smooth &= ok;
                 let nk = ct.normal.into_inner();
                 for (m, row) in ak.iter_mut().enumerate().take(k + 1) {

@@ -24,9 +24,10 @@
 //!
 //! Today: the torque command and the friction coefficient on the simplex path (polyhedral
 //! cones), limit reactions and torque boxes included; pose and angles, at given angles and
-//! through the paper's closing, for spheres and solids of revolution against capsule links.
-//! Not yet: hulls, meshes, rims and solid links, the tip rule and coupled closings, exact
-//! cones. A pipe's worst margin: [`crate::synthesis::PreparedPipe::margin_gradient`].
+//! through the paper's closing, for spheres and solids of revolution against capsule links and
+//! spheres against solid links (boxes, balls, capsules) and the palm's solid. Not yet: hulls, meshes, rims, solid links against other objects than spheres, the tip rule
+//! and coupled closings, exact cones. A pipe's worst margin:
+//! [`crate::synthesis::PreparedPipe::margin_gradient`].
 
 pub mod geometry;
 
