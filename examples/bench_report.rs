@@ -147,7 +147,7 @@ fn time_chain_with(iters: usize, reps: usize, gradients: bool) -> f64 {
                 sink += o.torques().map_or(0.0, |g| g.min_min.torques[0]);
                 sink += o.friction(states).map_or(0.0, |g| g.0.mu);
                 sink += o
-                    .geometry(&hand, &obj, &p.angles, states)
+                    .geometry(&hand, &obj, &p.angles, &ContactOptions::default(), states)
                     .map_or(0.0, |g| g.0.pose[0]);
             }
         }

@@ -420,6 +420,7 @@ fn check_geometry_at(
                 hand,
                 &obj,
                 &q,
+                &opts,
                 std::slice::from_ref(&state),
                 std::slice::from_ref(&phi),
                 &e,
@@ -510,7 +511,7 @@ fn geometry_gradients_match_central_differences_on_solids_of_revolution() {
 /// What the closed forms do not cover is refused by name, not differentiated wrongly.
 #[test]
 fn geometry_gradients_refuse_other_shapes() {
-    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment, Object, Shape};
+    use forceflow::geometry::{envelop, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
     use forceflow::sensitivity::geometry_gradients;
     let hand = forceflow::paper::hand();
     // An octahedron-like hull near the paper's sphere: the first placement the hand envelops.
@@ -546,7 +547,8 @@ fn geometry_gradients_refuse_other_shapes() {
     );
     let phi = Phi::new(&state).unwrap();
     let e = UnitVector3::new_normalize(Vector3::z());
-    let err = geometry_gradients(&hand, &hull, &q, &[state], &[phi], &e).unwrap_err();
+    let err =
+        geometry_gradients(&hand, &hull, &q, &ContactOptions::default(), &[state], &[phi], &e).unwrap_err();
     assert!(err.to_string().contains("object shape"), "{err}");
 }
 
@@ -636,6 +638,7 @@ fn check_closing(
                 hand,
                 &obj,
                 &q,
+                &forceflow::geometry::ContactOptions::default(),
                 std::slice::from_ref(&state),
                 std::slice::from_ref(&phi),
                 &e,
@@ -802,7 +805,7 @@ fn geometry_gradients_match_central_differences_on_solid_links_and_palm() {
             let phi = Phi::new(&state).unwrap();
             let e = UnitVector3::new_normalize(Vector3::x());
             grads.push(
-                geometry_gradients(hand, &obj, &q, &[state], &[phi], &e)
+                geometry_gradients(hand, &obj, &q, &copts, &[state], &[phi], &e)
                     .unwrap()
                     .unwrap(),
             );
@@ -837,4 +840,58 @@ fn geometry_gradients_match_central_differences_on_solid_links_and_palm() {
         checked >= 9 && share > 0.1,
         "closing: checked {checked}, share {share}"
     );
+}
+
+/// A contact about to appear or vanish is flagged: a finger opened off the sphere has a gap
+/// `g` (closed form: the centre's distance to its link's segment less both radii); with the
+/// contact tolerance at `g` the contact set is about to change (margin 0, flagged), at `2 g`
+/// it is `g` away (not flagged for it).
+#[test]
+fn a_contact_about_to_appear_or_vanish_is_flagged() {
+    use forceflow::geometry::{
+        contact_margin, envelop, posture_at, ContactOptions, EnvelopOptions, Envelopment,
+    };
+    use forceflow::sensitivity::geometry_gradients;
+    let hand = forceflow::paper::hand();
+    let obj = paper_sphere().placed(&Point3::from(SPHERE_AT[0]), &Rotation3::identity());
+    let Envelopment::Posture(p) = envelop(&hand, &obj, &EnvelopOptions::default()) else {
+        panic!("enveloped")
+    };
+    let mut q = p.angles.clone();
+    q[0][1] -= 0.01;
+    let seg = hand.fingers()[0].pose(&q[0]).unwrap().links[1];
+    let c = Point3::from(SPHERE_AT[0]);
+    let t = ((c - seg.a).dot(&(seg.b - seg.a)) / (seg.b - seg.a).norm_squared()).clamp(0.0, 1.0);
+    let g = (c - (seg.a + (seg.b - seg.a) * t)).norm() - forceflow::paper::R - 0.025;
+    assert!(g > 1e-4 && g < 0.01, "{g}");
+    let wide = ContactOptions {
+        tolerance: Some(0.01),
+        palm_contact: false,
+    };
+    let m = contact_margin(&hand, &obj, &q, &wide).unwrap();
+    assert!((m - (0.01 - g)).abs() < 1e-12, "{m} vs {}", 0.01 - g);
+    let e = UnitVector3::new_normalize(Vector3::z());
+    let grad = |tol: f64| {
+        let opts = ContactOptions {
+            tolerance: Some(tol),
+            palm_contact: false,
+        };
+        let state = forceflow::grasp::GraspState::from_posture(
+            posture_at(&hand, &obj, &q, &opts).unwrap(),
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        );
+        let phi = Phi::new(&state).unwrap();
+        geometry_gradients(&hand, &obj, &q, &opts, &[state], &[phi], &e)
+            .unwrap()
+            .unwrap()
+    };
+    let (at_edge, _) = grad(g);
+    assert_eq!(at_edge.contact_margin, Some(0.0));
+    assert!(!at_edge.differentiable);
+    let (clear, _) = grad(2.0 * g);
+    let m = clear.contact_margin.unwrap();
+    assert!((m - g).abs() < 1e-12 * g.max(1.0), "{m} vs {g}");
 }

@@ -188,8 +188,21 @@ pub struct PyPosture {
     pub object: PyObject_,
     /// The posture.
     pub posture: Posture,
-    /// How its angles came: `Some(tip_contacts)` from a closing (`envelop`), `None` given.
-    pub closing: Option<bool>,
+    /// How its angles came: a closing (`envelop`) or given (`posture_at`, with its contact
+    /// options).
+    pub closing: Origin,
+}
+
+/// How a posture's angles came.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Origin {
+    /// From a closing (`envelop`), by the tip rule or the paper's.
+    Closing {
+        /// The tip rule.
+        tip_contacts: bool,
+    },
+    /// Given (`posture_at`), its contacts those within these options' tolerance.
+    At(ContactOptions),
 }
 
 /// No enveloping posture: the object position is outside U_G.
@@ -350,7 +363,7 @@ pub fn envelop_(py: Python<'_>, hand: &PyHand, obj: &PyObject_, tip_contacts: bo
                     hand: hand.urdf.clone(),
                     object: obj.clone(),
                     posture,
-                    closing: Some(tip_contacts),
+                    closing: Origin::Closing { tip_contacts },
                 },
             )?
             .into_any()),
@@ -405,7 +418,7 @@ pub fn posture_at_(
             hand: hand.urdf.clone(),
             object: obj.clone(),
             posture,
-            closing: None,
+            closing: Origin::At(opts),
         })
     })
 }
@@ -413,7 +426,7 @@ pub fn posture_at_(
 /// Phi, the set of external wrenches the hand holds in a posture under a torque command.
 /// The hand, object and joint angles behind a Phi, and how the angles came
 /// (`PyPosture::closing`).
-pub type PhiGeometry = (Arc<NamedHand>, Object, Vec<Vec<Real>>, Option<bool>);
+pub type PhiGeometry = (Arc<NamedHand>, Object, Vec<Vec<Real>>, Origin);
 
 #[pyclass(name = "Phi", module = "forceflow", frozen)]
 pub struct PyPhi {
@@ -685,14 +698,18 @@ pub fn sliding_test<'py>(
                         // following the object; no angle derivative then); NaN where neither
                         // is differentiated.
                         geo.push(geometry.as_ref().and_then(|(h, ob, q, how)| match how {
-                            None => o.geometry(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
-                                let d = lo.differentiable && hi.differentiable;
-                                (lo.pose, hi.pose, Some((lo, hi)), d)
-                            }),
-                            Some(false) => o.closing(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
-                                (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
-                            }),
-                            Some(true) => None,
+                            Origin::At(contacts) => o.geometry(&h.hand, ob, q, contacts, &states).ok().map(
+                                |(lo, hi)| {
+                                    let d = lo.differentiable && hi.differentiable;
+                                    (lo.pose, hi.pose, Some((lo, hi)), d)
+                                },
+                            ),
+                            Origin::Closing { tip_contacts: false } => {
+                                o.closing(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
+                                    (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
+                                })
+                            }
+                            Origin::Closing { tip_contacts: true } => None,
                         }));
                     }
                     Ok::<_, forceflow::Error>((t, m, geo))

@@ -9,7 +9,8 @@ use forceflow::math::{Point3, Real, Vector3};
 use forceflow::pipe::{transition_stability, PipeSampling, VirtualPipe};
 use forceflow::sliding::Sense;
 use forceflow::synthesis::{
-    prove_synthesis, synthesize as search, Condition, NoMarginGradient, PreparedPipe, ProofOptions, SynthesisOptions, TorqueBounds,
+    prove_synthesis, synthesize as search, Condition, NoMarginGradient, PreparedPipe, ProofOptions,
+    SynthesisOptions, TorqueBounds,
 };
 use forceflow::wrench::Method;
 use pyo3::prelude::*;

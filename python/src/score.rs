@@ -274,7 +274,11 @@ impl Batch<'_> {
                     out.torques = [spread(&t.min_min.torques), spread(&t.max_max.torques)];
                     out.differentiable = t.min_min.differentiable && t.max_max.differentiable;
                 }
-                if let Ok((lo, hi)) = o.geometry(self.hand, obj, &q, std::slice::from_ref(state)) {
+                let contacts = ContactOptions {
+                    tolerance: self.tolerance,
+                    palm_contact: false,
+                };
+                if let Ok((lo, hi)) = o.geometry(self.hand, obj, &q, &contacts, std::slice::from_ref(state)) {
                     out.pose = [lo.pose, hi.pose];
                     out.angles = [per_actuator(&lo.angles), per_actuator(&hi.angles)];
                     out.differentiable &= lo.differentiable && hi.differentiable;

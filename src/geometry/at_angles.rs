@@ -250,3 +250,102 @@ fn palm_contact(
         Vec::new()
     })
 }
+
+/// How far the contact set of [`posture_at`] (same arguments) is from changing: the smallest
+/// `|gap - tolerance|` over every local minimum of every link's gap to the object (and the
+/// palm's, with palm contacts on), capped at the tolerance (a minimum farther than twice the
+/// tolerance is at least that far). A contact appears or vanishes where a gap crosses the
+/// tolerance, so a derivative of [`posture_at`]'s values holds while the object and the links
+/// move by less than this (at unit rate of the gap); where it is 0 the values jump.
+///
+/// # Errors
+/// As [`posture_at`], for the angles, the tolerance and a failed gap query (never a margin
+/// read from a failed proof).
+pub fn contact_margin(
+    hand: &Hand,
+    object: &Object,
+    angles: &[Vec<Real>],
+    options: &ContactOptions,
+) -> Result<Real> {
+    let fingers = hand.fingers();
+    if angles.len() != fingers.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("joint angles (fingers)"),
+            expected: fingers.len(),
+            got: angles.len(),
+        });
+    }
+    let scale = object.shape().bounding_radius();
+    let tol = options.tolerance.unwrap_or(DEFAULT_CONTACT_TOL * scale);
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("contact tolerance"),
+            value: tol,
+            range: "> 0 and finite",
+        });
+    }
+    let mut margin = tol;
+    let mut note = |gap: Real| {
+        if gap.is_nan() {
+            return Err(Error::NumericalFailure {
+                place: "the contact margin at given angles: a gap is NaN".into(),
+            });
+        }
+        margin = margin.min((gap - tol).abs());
+        Ok(())
+    };
+    for (i, (f, q)) in fingers.iter().zip(angles).enumerate() {
+        let pose = f.pose(q)?;
+        for k in 0..f.links() {
+            let at = Gauge {
+                finger: i,
+                link: k,
+                tol,
+                scale: scale + f.link_reach(k),
+            };
+            match f.link_shape(k) {
+                LinkShape::Capsule { radius } => {
+                    let ctx = Ctx::new(object, *radius);
+                    let minima = ctx
+                        .minima(&pose.links[k], (0.0, ctx.rc + 2.0 * tol))
+                        .map_err(|e| at.failed("the capsule's gap minima", e))?;
+                    for (_, d) in minima {
+                        note(d - ctx.rc)?;
+                    }
+                }
+                LinkShape::None => {}
+                LinkShape::Solid(s) => {
+                    let motion = f.link_motion(q, k, q[k]);
+                    let hits = solid::hits(
+                        s,
+                        &motion,
+                        object,
+                        2.0 * tol,
+                        solid::MERGE * f.link_reach(k),
+                        at.scale,
+                    )
+                    .map_err(|e| at.failed("the solid's surface points within twice the tolerance", e))?;
+                    for h in hits {
+                        note(h.gap)?;
+                    }
+                }
+            }
+        }
+    }
+    if options.palm_contact {
+        let failed = |e| Error::NumericalFailure {
+            place: format!("the contact margin at given angles, the object against the palm: {e}"),
+        };
+        if let Some(palm) = hand.palm_solid() {
+            let at = crate::math::Isometry3::identity();
+            let reach = scale + palm.reach_from(&crate::math::Point3::origin());
+            for h in solid::hits(palm, &at, object, 2.0 * tol, solid::MERGE * reach, scale).map_err(failed)? {
+                note(h.gap)?;
+            }
+        } else {
+            let (gap, _) = palm_clearance(object, &hand.palm_point(), &hand.palm_normal()).map_err(failed)?;
+            note(gap)?;
+        }
+    }
+    Ok(margin)
+}

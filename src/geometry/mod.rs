@@ -41,7 +41,7 @@ pub(crate) mod roots;
 pub(crate) mod shapes;
 pub(crate) mod stop;
 
-pub use at_angles::{posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
+pub use at_angles::{contact_margin, posture_at, ContactOptions, DEFAULT_CONTACT_TOL};
 pub use closing::{LENGTH_TOL, MULTI_CONTACT_TOL};
 pub use envelop::{envelop, EnvelopOptions, Envelopment};
 pub use object::{tilt_grid, Object};

@@ -24,8 +24,11 @@
 //! Flagged (`differentiable: false`, one element of the generalized gradient): the flags of
 //! [`super::torque_gradients`] (a tie between orientations, a degenerate optimum), a nearest
 //! point within `1e-9` of the segment's length from its end (the contact leaves the side for
-//! the cap), and a finger contact's normal where the tangent basis switches its reference axis
-//! (two of `|n|`'s components within `1e-9`; the palm plane's normal does not move).
+//! the cap), a finger contact's normal where the tangent basis switches its reference axis
+//! (two of `|n|`'s components within `1e-9`; the palm plane's normal does not move), and a
+//! contact about to appear or vanish: a link's gap within `1e-9` of the object's size from the
+//! contact tolerance ([`crate::geometry::contact_margin`], reported as
+//! [`GeometryGradient::contact_margin`] so that a planner can bound its step).
 //!
 //! Solid links against a sphere: the link's point is the touching part's nearest point to the
 //! centre, sliding on a box face in two directions, along a box edge or a capsule part's core in
@@ -42,7 +45,7 @@
 
 use super::{pick, with_optima, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};
-use crate::geometry::Object;
+use crate::geometry::{ContactOptions, Object};
 use crate::grasp::GraspState;
 use crate::kinematics::{Hand, LinkShape};
 use crate::math::{Isometry3, Point3, Real, UnitVector3, Vector3, Wrench};
@@ -65,6 +68,11 @@ pub struct GeometryGradient {
     /// Whether these are derivatives (module docs: where they are not, one element of the
     /// generalized gradient).
     pub differentiable: bool,
+    /// How far (m, in gap) the contact set is from changing ([`crate::geometry::contact_margin`]):
+    /// the derivatives hold while the object and links move the gaps by less than this; within
+    /// `1e-9` of the object's size of it a contact is about to appear or vanish, and the value
+    /// is flagged. `None` for the given-angles part of a closing's derivative.
+    pub contact_margin: Option<Real>,
 }
 
 /// How far from a segment's end, or from a tie of the normal's components, a point or normal
@@ -199,17 +207,21 @@ pub fn geometry_gradients(
     hand: &Hand,
     object: &Object,
     angles: &[Vec<Real>],
+    contacts: &ContactOptions,
     states: &[GraspState],
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(GeometryGradient, GeometryGradient), NoGradient>> {
     supported(object)?;
-    with_optima(states, phis, e, |o| o.geometry(hand, object, angles, states))
+    with_optima(states, phis, e, |o| {
+        o.geometry(hand, object, angles, contacts, states)
+    })
 }
 
 impl Optima {
     /// The two values with their pose and angle derivatives at given angles
-    /// ([`geometry_gradients`]), `states[k]` the grasp state of orientation `k`'s Phi.
+    /// ([`geometry_gradients`]), `states[k]` the grasp state of orientation `k`'s Phi, its
+    /// contacts [`crate::geometry::posture_at`]'s under `contacts`.
     ///
     /// # Errors
     /// As [`geometry_gradients`].
@@ -218,11 +230,31 @@ impl Optima {
         hand: &Hand,
         object: &Object,
         angles: &[Vec<Real>],
+        contacts: &ContactOptions,
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
         supported(object)?;
+        let margin = crate::geometry::contact_margin(hand, object, angles, contacts)?;
+        self.geometry_with(hand, object, angles, states, Some(margin))
+    }
+
+    /// [`Optima::geometry`] with the contact margin known (`None`: contacts of a closing, all at
+    /// gap zero, whose set the closing itself keeps).
+    fn geometry_with(
+        &self,
+        hand: &Hand,
+        object: &Object,
+        angles: &[Vec<Real>],
+        states: &[GraspState],
+        margin: Option<Real>,
+    ) -> Result<(GeometryGradient, GeometryGradient)> {
+        self.one_state_each(states)?;
+        supported(object)?;
         let scale = object.shape().bounding_radius();
+        // A contact about to appear or vanish: a gap within `EDGE_EPS` of the object's size
+        // from the contact tolerance.
+        let steady = margin.is_none_or(|m| m > EDGE_EPS * scale);
         let fingers = hand.fingers();
         if angles.len() != fingers.len() {
             return Err(Error::DimensionMismatch {
@@ -345,7 +377,8 @@ impl Optima {
                 value: t.value,
                 pose,
                 angles,
-                differentiable: t.differentiable,
+                differentiable: t.differentiable && steady,
+                contact_margin: margin,
             }
         };
         Ok((
@@ -796,7 +829,7 @@ impl Optima {
         if hand.is_coupled() || hand.actuators().iter().any(|a| hand.is_held(a)) {
             return Err(refuse("coupled or held actuators in a closing derivative"));
         }
-        let partial = self.geometry(hand, object, angles, states)?;
+        let partial = self.geometry_with(hand, object, angles, states, None)?;
         let origin = Point3::from(object.pose().translation.vector);
         // d q / d pose per finger, joint by joint (6 columns), from the first state's contacts.
         let mut dq_dc: Vec<Vec<[Real; 6]>> = Vec::with_capacity(hand.fingers().len());
