@@ -100,8 +100,91 @@ fn a_tie_between_orientations_is_flagged_and_exact_cones_are_refused() {
         friction: s.friction.with_kind(ConeKind::Exact),
         ..s.clone()
     };
-    assert!(torque_gradients(&[Phi::new(&exact).unwrap()], &e).is_err());
+    // Exact cones: torque derivatives from the SOCP's duals (tested below); the friction,
+    // pose and angle derivatives read pyramid edges and refuse them.
+    let exact_phi = Phi::new(&exact).unwrap();
+    let o = forceflow::sensitivity::optima(std::slice::from_ref(&exact_phi), &e).unwrap();
+    if let Ok(o) = o {
+        assert!(o.torques().is_ok());
+        let err = o.friction(std::slice::from_ref(&exact)).unwrap_err();
+        assert!(err.to_string().contains("exact cones"), "{err}");
+    }
     assert!(torque_gradients(&[], &e).is_err());
+}
+
+/// Exact Coulomb cones: the torque derivatives (the SOCP's optimal duals, through clarabel)
+/// against central differences of the exact-cone values (the certificate path, Newton to
+/// 1e-13), steps 1e-5 (1 + |tau|), to 1e-6 relative plus 1e-9.
+#[test]
+fn exact_cone_torque_gradients_match_central_differences() {
+    let mut rng = Rng(0x51c0_e4ac);
+    let (mut checked, mut flagged) = (0, 0);
+    let exact_value = |phi: &Phi, d: &Wrench| match phi.support_with(d, Method::Auto) {
+        SupportOutcome::Bounded {
+            value,
+            accuracy: Accuracy::Full,
+            ..
+        } => Some(value),
+        _ => None,
+    };
+    for _ in 0..300 {
+        let fingers = 1 + (rng.next() * 2.0) as usize;
+        let s = random_state(&mut rng, fingers, 2, 2, ConeKind::Exact);
+        let e = UnitVector3::new_normalize(rng.vec(1.0));
+        let phi = Phi::new(&s).unwrap();
+        let Ok(Ok(g)) = torque_gradients(std::slice::from_ref(&phi), &e) else {
+            continue;
+        };
+        if !(g.min_min.differentiable && g.max_max.differentiable) {
+            flagged += 1;
+            continue;
+        }
+        let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+        // The value agrees with the certificate path's.
+        let (Some(lo0), Some(hi0)) = (exact_value(&phi, &(-e6)), exact_value(&phi, &e6)) else {
+            continue;
+        };
+        assert!(
+            (-lo0 - g.min_min.value).abs() <= 1e-8 * (1.0 + lo0.abs()),
+            "{lo0} vs {g:?}"
+        );
+        assert!(
+            (hi0 - g.max_max.value).abs() <= 1e-8 * (1.0 + hi0.abs()),
+            "{hi0} vs {g:?}"
+        );
+        let tau: Vec<Vec<f64>> = s.fingers.iter().map(|f| f.torques.clone()).collect();
+        let flat: Vec<f64> = tau.concat();
+        let mut ok = true;
+        for (j, tj) in flat.iter().enumerate() {
+            let h = 1e-5 * (1.0 + tj.abs());
+            let at = |dt: f64| {
+                let mut t = tau.clone();
+                t[j / 2][j % 2] += dt;
+                let mut p = phi.clone();
+                p.set_torques(&t).unwrap();
+                (exact_value(&p, &(-e6)).map(|v| -v), exact_value(&p, &e6))
+            };
+            let ((Some(a), Some(c)), (Some(b), Some(d))) = (at(h), at(-h)) else {
+                ok = false;
+                break;
+            };
+            let (fd_min, fd_max) = ((a - b) / (2.0 * h), (c - d) / (2.0 * h));
+            let tol = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()) + 1e-9;
+            assert!(
+                tol(fd_min, g.min_min.torques[j]),
+                "min, row {j}: {fd_min} vs {}",
+                g.min_min.torques[j]
+            );
+            assert!(
+                tol(fd_max, g.max_max.torques[j]),
+                "max, row {j}: {fd_max} vs {}",
+                g.max_max.torques[j]
+            );
+        }
+        checked += usize::from(ok);
+    }
+    eprintln!("exact: {checked} checked, {flagged} flagged");
+    assert!(checked >= 30, "{checked} checked, {flagged} flagged");
 }
 
 #[test]
@@ -120,6 +203,17 @@ fn a_degenerate_optimum_is_flagged() {
     // f_y = tau_0 / 0.25: its derivative in tau_0 is 4 all the same.
     assert!(
         (g.min_min.torques[0] - 4.0).abs() < 1e-9 && (g.max_max.torques[0] - 4.0).abs() < 1e-9,
+        "{g:?}"
+    );
+    // The same with an exact cone (the SOCP's duals): flagged, and 4 as well.
+    s.friction = s.friction.with_kind(ConeKind::Exact);
+    let phi = Phi::new(&s).unwrap();
+    let Ok(Ok(g)) = torque_gradients(std::slice::from_ref(&phi), &Vector3::y_axis()) else {
+        panic!()
+    };
+    assert!(!g.min_min.differentiable && !g.max_max.differentiable, "{g:?}");
+    assert!(
+        (g.min_min.torques[0] - 4.0).abs() < 1e-8 && (g.max_max.torques[0] - 4.0).abs() < 1e-8,
         "{g:?}"
     );
 }

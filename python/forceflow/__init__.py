@@ -116,7 +116,7 @@ def transition_report(
     Returns the report of docs/formats.md as a dict: ``stable``, ``condition_i`` and
     ``condition_ii`` (``pass``, ``samples``, ``worst_margin``, ``worst_at``), ``excluded``.
 
-    With ``gradients=True`` (polyhedral cones) also ``worst_margin_gradient``: the worst margin
+    With ``gradients=True`` also ``worst_margin_gradient``: the worst margin
     over both conditions (``margin``, N), where (``at``, ``condition``), its derivative with
     respect to the torques (``torques``, a numpy array in actuator order, 0 for a held
     actuator) and ``differentiable`` (False at a tie between samples or orientations, or a
@@ -234,8 +234,8 @@ def score_grasps(
     vector about the hand-frame axes through the object's origin), ``d_min_min_d_angles`` and
     ``d_max_max_d_angles`` ``(N, k, actuators)`` at the row's angles, and ``differentiable``
     ``(N, k)`` bool (of every derivative computed); NaN where a value has no
-    derivative (no verdict, polyhedral cones only, pose and angles for spheres and solids of
-    revolution on capsule links).
+    derivative (no verdict, pose and angles with exact cones, pose and angles of shapes other
+    than spheres and solids of revolution on capsule links and spheres on solid links).
     """
     index = np.ascontiguousarray(object_index, dtype=np.int64)
     if index.ndim != 1:

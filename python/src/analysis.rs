@@ -670,8 +670,8 @@ pub fn sliding_test<'py>(
             });
             // Pose: at given angles, or through the paper's closing (the angles following the
             // object; no angle derivative then); NaN where neither is differentiated.
-            // Each axis' optima once, read by every derivative. An exact cone has none: the
-            // torque derivative is the error it always was; mu, pose and angles NaN.
+            // Each axis' optima once, read by every derivative. An exact cone's come from the
+            // SOCP: torque derivatives; mu, pose and angles NaN.
             type Geo = Option<(
                 [Real; 6],
                 [Real; 6],

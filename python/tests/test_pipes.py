@@ -77,35 +77,35 @@ def test_pipe_and_box_errors() -> None:
 
 def test_the_worst_margin_gradient_matches_central_differences_of_the_report() -> None:
     # Every differentiable entry against the median of central differences of the reports'
-    # worst margin (steps 1e-5, 2e-5, 4e-5 N m), to 1e-6 relative plus 1e-9 N.
+    # worst margin (steps 1e-5, 2e-5, 4e-5 N m), to 1e-6 relative plus 1e-9 N, with the
+    # inscribed pyramid and with exact cones (the SOCP's duals).
     hand = ff.Hand.paper()
     tau = np.array([0.42, 0.13, 0.55, 0.08, 0.61, 0.12])
-    kw = dict(sections=3, rings=1, angles=8)
-    checked = 0
-    for pipe in CANDIDATES:
-        r = ff.transition_report(hand, TSUZUMI, pipe, tau, gradients=True, **kw)
-        g = r["worst_margin_gradient"]
-        if g is None:
-            assert r["excluded"] and "no worst margin" in r["worst_margin_gradient_reason"]
-            continue
-        assert g["margin"] == pytest.approx(margin(r), abs=1e-9)
-        assert g["condition"] in ("i", "ii") and len(g["at"]) == 3
-        assert isinstance(g["torques"], np.ndarray) and g["torques"].shape == (6,)
-        if not g["differentiable"]:
-            continue
-        for j in range(6):
-            fd = []
-            for h in (1e-5, 2e-5, 4e-5):
-                up, down = tau.copy(), tau.copy()
-                up[j] += h
-                down[j] -= h
-                fd.append((margin(ff.transition_report(hand, TSUZUMI, pipe, up, **kw))
-                           - margin(ff.transition_report(hand, TSUZUMI, pipe, down, **kw))) / (2 * h))
-            want = float(np.median(fd))
-            assert abs(want - g["torques"][j]) <= 1e-6 * abs(g["torques"][j]) + 1e-9, (pipe, j, want, g)
-            checked += 1
-    assert checked >= 6
-    # Without gradients the report has no such key; exact cones are refused with gradients.
-    assert "worst_margin_gradient" not in ff.transition_report(hand, TSUZUMI, CANDIDATES[0], tau, **kw)
-    with pytest.raises(ff.InvalidInputError):
-        ff.transition_report(hand, TSUZUMI, CANDIDATES[0], tau, cone="exact", gradients=True, **kw)
+    for cone in ("inscribed", "exact"):
+        kw = dict(sections=3, rings=1, angles=8, cone=cone)
+        checked = 0
+        for pipe in CANDIDATES:
+            r = ff.transition_report(hand, TSUZUMI, pipe, tau, gradients=True, **kw)
+            g = r["worst_margin_gradient"]
+            if g is None:
+                assert r["excluded"] and "no worst margin" in r["worst_margin_gradient_reason"]
+                continue
+            assert g["margin"] == pytest.approx(margin(r), abs=1e-9)
+            assert g["condition"] in ("i", "ii") and len(g["at"]) == 3
+            assert isinstance(g["torques"], np.ndarray) and g["torques"].shape == (6,)
+            if not g["differentiable"]:
+                continue
+            for j in range(6):
+                fd = []
+                for h in (1e-5, 2e-5, 4e-5):
+                    up, down = tau.copy(), tau.copy()
+                    up[j] += h
+                    down[j] -= h
+                    fd.append((margin(ff.transition_report(hand, TSUZUMI, pipe, up, **kw))
+                               - margin(ff.transition_report(hand, TSUZUMI, pipe, down, **kw))) / (2 * h))
+                want = float(np.median(fd))
+                assert abs(want - g["torques"][j]) <= 1e-6 * abs(g["torques"][j]) + 1e-9, (cone, pipe, j, want, g)
+                checked += 1
+        assert checked >= 6, cone
+    # Without gradients the report has no such key.
+    assert "worst_margin_gradient" not in ff.transition_report(hand, TSUZUMI, CANDIDATES[0], tau, sections=3, rings=1, angles=8)

@@ -250,6 +250,7 @@ impl Optima {
         margin: Option<Real>,
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
+        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
         supported(object)?;
         let scale = object.shape().bounding_radius();
         // A contact about to appear or vanish: a gap within `EDGE_EPS` of the object's size

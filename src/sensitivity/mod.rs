@@ -22,8 +22,9 @@
 //! The object pose and the joint angles at given angles ([`geometry_gradients`], module
 //! [`geometry`]): the same optimum, with the contacts sliding on both surfaces.
 //!
-//! Today: the torque command and the friction coefficient on the simplex path (polyhedral
-//! cones), limit reactions and torque boxes included; pose and angles, at given angles and
+//! Today: the torque command on the simplex path (polyhedral cones) and from the SOCP's duals
+//! (exact cones: clarabel to `1e-13`, strict complementarity checked for the flag), the
+//! friction coefficient on pyramids, limit reactions and torque boxes included; pose and angles, at given angles and
 //! through the paper's closing, for spheres and solids of revolution against capsule links and
 //! spheres against solid links (boxes, balls, capsules) and the palm's solid. Not yet: hulls, meshes, rims, solid links against other objects than spheres, the tip rule
 //! and coupled closings, exact cones. A pipe's worst margin:
@@ -81,6 +82,9 @@ pub enum NoGradient {
 #[derive(Clone, Debug)]
 pub struct Optima {
     e6: Wrench,
+    /// Whether some Phi has exact Coulomb cones (their optima come from the SOCP: torque
+    /// derivatives only).
+    exact: bool,
     /// Per orientation: the optimum along `-e` (for `f^min`) and along `+e` (for `f^max`).
     at: Vec<[Bounded; 2]>,
 }
@@ -89,7 +93,7 @@ pub struct Optima {
 /// has none to differentiate.
 ///
 /// # Errors
-/// No Phis, or a Phi with exact Coulomb cones (its certificate's duals are not read yet).
+/// No Phis.
 pub fn optima(phis: &[Phi], e: &UnitVector3) -> Result<std::result::Result<Optima, NoGradient>> {
     let mut all = optima_along(phis, std::slice::from_ref(e))?;
     Ok(all.pop().unwrap_or(Err(NoGradient::Support {
@@ -114,10 +118,6 @@ pub fn optima_along(
             got: 0,
         });
     }
-    polyhedral(
-        phis,
-        "polyhedral cones (gradients come from the simplex path's duals)",
-    )?;
     let e6s: Vec<Wrench> = dirs
         .iter()
         .map(|e| Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0))
@@ -149,7 +149,11 @@ pub fn optima_along(
         }
         out.push(match why {
             Some(w) => Err(w),
-            None => Ok(Optima { e6, at }),
+            None => Ok(Optima {
+                e6,
+                exact: phis.iter().any(|p| !p.is_polyhedral()),
+                at,
+            }),
         });
     }
     Ok(out)
@@ -243,6 +247,18 @@ fn with_optima<T>(
 }
 
 impl Optima {
+    /// Refuses optima of exact-cone Phis for a derivative that reads pyramid edges (`what`).
+    pub(crate) fn pyramids(&self, what: &'static str) -> Result<()> {
+        if self.exact {
+            return Err(Error::OutOfRange {
+                what: Subject::Named(what),
+                value: 0.0,
+                range: "polyhedral cones (exact cones: torque derivatives only)",
+            });
+        }
+        Ok(())
+    }
+
     /// Refuses `states` that are not one per orientation.
     fn one_state_each(&self, states: &[GraspState]) -> Result<()> {
         if states.len() == self.at.len() {
@@ -253,18 +269,6 @@ impl Optima {
             expected: self.at.len(),
             got: states.len(),
         })
-    }
-}
-
-/// Refuses Phis with exact cones (`range` says why).
-pub(crate) fn polyhedral(phis: &[Phi], range: &'static str) -> Result<()> {
-    match phis.iter().position(|p| !p.is_polyhedral()) {
-        Some(k) => Err(Error::OutOfRange {
-            what: Subject::Orientation { index: k },
-            value: k as Real,
-            range,
-        }),
-        None => Ok(()),
     }
 }
 
@@ -282,7 +286,14 @@ pub(crate) fn bounded(
         orientation: k,
         outcome,
     };
-    let SupportOutcome::Bounded { value, scale, .. } = detail.outcome else {
+    // A reduced-accuracy optimum is no value to differentiate.
+    let SupportOutcome::Bounded {
+        value,
+        scale,
+        accuracy: crate::wrench::Accuracy::Full,
+        ..
+    } = detail.outcome
+    else {
         return Err(why(detail.outcome));
     };
     match detail.torque_gradient.take() {
@@ -353,6 +364,7 @@ impl Optima {
     /// there: no derivative from the edges).
     pub fn friction(&self, states: &[GraspState]) -> Result<(FrictionGradient, FrictionGradient)> {
         self.one_state_each(states)?;
+        self.pyramids("a friction derivative (pyramid edges turning with mu)")?;
         let mut lows = Vec::with_capacity(self.at.len());
         let mut highs = Vec::with_capacity(self.at.len());
         for (state, pair) in states.iter().zip(&self.at) {

@@ -63,8 +63,7 @@ impl PreparedPipe {
     /// with its derivative with respect to the command (the module docs), or why it has none.
     ///
     /// # Errors
-    /// A command of the wrong shape or with a non-finite torque, or Phis with exact Coulomb
-    /// cones (their certificates' duals are not read yet).
+    /// A command of the wrong shape or with a non-finite torque.
     pub fn margin_gradient(
         &self,
         command: &Command,
@@ -144,10 +143,6 @@ impl PreparedPipe {
         command: &Command,
     ) -> Result<std::result::Result<(TorqueGradient, Real), NoGradient>> {
         let s = &self.samples()[i];
-        crate::sensitivity::polyhedral(
-            phis,
-            "polyhedral cones (gradients come from the simplex path's duals)",
-        )?;
         let e = s.dir.into_inner();
         let d = -Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0) * s.sense.sign();
         let mut values = Vec::with_capacity(phis.len());

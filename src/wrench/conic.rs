@@ -17,6 +17,11 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, S
 /// Solver tolerances of the reference path (absolute and relative gap, feasibility).
 pub(crate) const CLARABEL_TOL: Real = 1e-10;
 
+/// The tolerances of a solve whose duals are read as derivatives ([`solve_detail`]): at
+/// [`CLARABEL_TOL`] an interior point's duals can be off by 1e-5 relative; here 1e-9 or better.
+/// A solve that cannot reach them is reduced accuracy, and gives no derivative.
+const DETAIL_TOL: Real = 1e-13;
+
 struct Problem {
     n: usize,
     rows: Vec<usize>,
@@ -30,6 +35,25 @@ struct Problem {
     x_scale: Real,
     /// The constraint matrix, built once from the triplets (every direction reuses it).
     a: CscMatrix<Real>,
+    /// Each equality row's equilibration divisor (its largest entry before scaling; 1 where
+    /// the row is empty).
+    row_scale: Vec<Real>,
+    /// Whether some equality row has no entry.
+    empty_rows: bool,
+}
+
+/// A clarabel solve, unscaled where it says so.
+struct Solution {
+    status: SolverStatus,
+    /// The variables (unscaled).
+    x: Vec<Real>,
+    /// The objective `q^T x` (unscaled) and the primal-dual gap.
+    obj: Real,
+    gap: Real,
+    /// The scaled problem's duals and slacks, and the objective's divisor.
+    z: Vec<Real>,
+    s: Vec<Real>,
+    qs: Real,
 }
 
 impl Problem {
@@ -55,6 +79,8 @@ impl Problem {
             wrench: blocks.iter().flat_map(|b| b.wrench.iter().copied()).collect(),
             x_scale: 1.0,
             a: CscMatrix::zeros((0, 0)),
+            row_scale: Vec::new(),
+            empty_rows: false,
         };
         p.equalities(blocks, pin);
         p.equilibrate();
@@ -114,6 +140,11 @@ impl Problem {
                 *b /= m;
             }
         }
+        self.empty_rows = row_max.contains(&0.0);
+        self.row_scale = row_max
+            .iter()
+            .map(|&m| if m > 0.0 && m.is_finite() { m } else { 1.0 })
+            .collect();
         let bmax = self.b.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
         if bmax > 0.0 && bmax.is_finite() {
             self.x_scale = bmax;
@@ -159,6 +190,12 @@ impl Problem {
     /// Minimizes `q^T x`; returns the status, `x`, the objective and the gap between the
     /// primal and dual objectives.
     fn solve(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real, Real), SolverTrouble> {
+        self.solve_full(q, CLARABEL_TOL)
+            .map(|s| (s.status, s.x, s.obj, s.gap))
+    }
+
+    /// [`Problem::solve`] to tolerance `tol`, with the duals and slacks.
+    fn solve_full(&self, q: &[Real], tol: Real) -> Result<Solution, SolverTrouble> {
         if self.n == 0 {
             // No variables (no contacts): clarabel cannot factor an empty system. The problem
             // is feasible exactly when every torque is zero, and the objective is 0.
@@ -167,15 +204,23 @@ impl Problem {
             } else {
                 SolverStatus::PrimalInfeasible
             };
-            return Ok((status, Vec::new(), 0.0, 0.0));
+            return Ok(Solution {
+                status,
+                x: Vec::new(),
+                obj: 0.0,
+                gap: 0.0,
+                z: vec![0.0; self.b.len()],
+                s: vec![0.0; self.b.len()],
+                qs: 1.0,
+            });
         }
         // clarabel is not expected to panic on finite data; if it ever does, that is solver
         // trouble for this query, not a crash of the caller.
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.solve_clarabel(q)))
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.solve_clarabel(q, tol)))
             .unwrap_or_else(|_| Err(SolverTrouble::Setup("clarabel panicked".into())))
     }
 
-    fn solve_clarabel(&self, q: &[Real]) -> Result<(SolverStatus, Vec<Real>, Real, Real), SolverTrouble> {
+    fn solve_clarabel(&self, q: &[Real], tol: Real) -> Result<Solution, SolverTrouble> {
         let pm = CscMatrix::<Real>::zeros((self.n, self.n));
         // The objective scaled to a largest entry of 1 (the constraint rows are equilibrated in
         // `build`): clarabel's absolute tolerances then mean the same at every unit scale.
@@ -185,9 +230,9 @@ impl Problem {
         #[allow(unused_mut)]
         let mut settings = DefaultSettings {
             verbose: false,
-            tol_gap_abs: CLARABEL_TOL,
-            tol_gap_rel: CLARABEL_TOL,
-            tol_feas: CLARABEL_TOL,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
             max_iter: 200,
             ..DefaultSettings::default()
         };
@@ -197,10 +242,15 @@ impl Problem {
             .map_err(|e| SolverTrouble::Setup(e.to_string()))?;
         s.solve();
         let sol = &s.solution;
-        let x: Vec<Real> = sol.x.iter().map(|v| v * self.x_scale).collect();
-        let obj = sol.obj_val * qs * self.x_scale;
-        let gap = (sol.obj_val - sol.obj_val_dual).abs() * qs * self.x_scale;
-        Ok((sol.status, x, obj, gap))
+        Ok(Solution {
+            status: sol.status,
+            x: sol.x.iter().map(|v| v * self.x_scale).collect(),
+            obj: sol.obj_val * qs * self.x_scale,
+            gap: (sol.obj_val - sol.obj_val_dual).abs() * qs * self.x_scale,
+            z: sol.z.clone(),
+            s: sol.s.clone(),
+            qs,
+        })
     }
 
     fn combine(&self, x: &[Real]) -> Wrench {
@@ -211,6 +261,21 @@ impl Problem {
     fn support(&self, offset: &Wrench, d: &Wrench) -> Result<(SupportOutcome, Vec<Real>), Global> {
         let q: Vec<Real> = self.wrench.iter().map(|w| -w.dot(d)).collect();
         let (status, x, obj, gap) = self.solve(&q).map_err(Global::Trouble)?;
+        self.outcome_of(offset, d, &q, status, x, obj, gap)
+    }
+
+    /// The outcome of a solve of direction `d` (objective `q`), with the solution `x`.
+    #[allow(clippy::too_many_arguments)]
+    fn outcome_of(
+        &self,
+        offset: &Wrench,
+        d: &Wrench,
+        q: &[Real],
+        status: SolverStatus,
+        x: Vec<Real>,
+        obj: Real,
+        gap: Real,
+    ) -> Result<(SupportOutcome, Vec<Real>), Global> {
         let outcome = match classify(status) {
             Verdict::Solved(accuracy) => SupportOutcome::Bounded {
                 value: d.dot(offset) - obj,
@@ -279,13 +344,97 @@ pub(crate) fn section_dirs(
         .collect()
 }
 
-/// One direction's outcome with the solution `x` (every block's columns, concatenated).
-pub(crate) fn solve_with_x(
+/// One direction's optimum in detail: the outcome, the solution `x` (every block's columns,
+/// concatenated), per block the derivative of `h(d)` with respect to each of its equality
+/// rows' right-hand sides (its torque rows), and whether the optimum may be degenerate.
+pub(crate) struct ConicDetail {
+    pub outcome: SupportOutcome,
+    pub x: Vec<Real>,
+    pub torque_gradient: Vec<Vec<Real>>,
+    pub degenerate: bool,
+}
+
+/// [`ConicDetail`] of one direction. By the envelope theorem on the SOCP, `dh / d tau_r` is the
+/// optimal dual of torque row `r` (clarabel's `z`, unscaled: `qs z_r / m_r` for the objective's
+/// divisor `qs` and the row's equilibration divisor `m_r`). The optimum is taken as possibly
+/// degenerate (its duals need not be unique) where strict complementarity fails at some cone:
+/// a slack and its dual both zero, or a second-order pair not on complementary faces (zero or
+/// interior against a boundary point), judged at `1e-9` of the largest slack or dual (the
+/// solve stops at [`DETAIL_TOL`]: a complementary pair's smaller member is near that, a
+/// non-strict pair's both near its square root), or where a torque row meets no column (its
+/// dual is free: any other torque there has no equilibrium).
+pub(crate) fn solve_detail(
     blocks: &[CoupledBlock],
     offset: &Wrench,
     d: &Wrench,
-) -> Result<(SupportOutcome, Vec<Real>), Global> {
-    feasible_problem(blocks)?.support(offset, d)
+) -> Result<ConicDetail, Global> {
+    let p = feasible_problem(blocks)?;
+    let q: Vec<Real> = p.wrench.iter().map(|w| -w.dot(d)).collect();
+    let sol = p.solve_full(&q, DETAIL_TOL).map_err(Global::Trouble)?;
+    let (outcome, x) = p.outcome_of(offset, d, &q, sol.status, sol.x.clone(), sol.obj, sol.gap)?;
+    let mut torque_gradient = Vec::with_capacity(blocks.len());
+    let mut r = 0;
+    for b in blocks {
+        torque_gradient.push(
+            (0..b.tau.len())
+                .map(|i| {
+                    let row = r + i;
+                    sol.qs * sol.z.get(row).copied().unwrap_or(0.0)
+                        / p.row_scale.get(row).copied().unwrap_or(1.0)
+                })
+                .collect(),
+        );
+        r += b.tau.len();
+    }
+    Ok(ConicDetail {
+        outcome,
+        x,
+        torque_gradient,
+        degenerate: !strictly_complementary(&p.cones, &sol.s, &sol.z) || p.empty_rows,
+    })
+}
+
+/// Whether every cone's slack and dual pair is strictly complementary ([`solve_detail`]).
+fn strictly_complementary(cones: &[SupportedConeT<Real>], s: &[Real], z: &[Real]) -> bool {
+    let top = s.iter().chain(z).fold(0.0, |a: Real, v| a.max(v.abs()));
+    let eps = 1e-9 * top.max(Real::MIN_POSITIVE);
+    // 0: zero, 1: on the boundary, 2: interior.
+    let face = |v: &[Real]| -> u8 {
+        let norm = v.iter().map(|x| x * x).sum::<Real>().sqrt();
+        if norm <= eps {
+            return 0;
+        }
+        let tail = v[1..].iter().map(|x| x * x).sum::<Real>().sqrt();
+        if v[0] - tail > eps {
+            2
+        } else {
+            1
+        }
+    };
+    let mut at = 0;
+    for cone in cones {
+        match cone {
+            SupportedConeT::ZeroConeT(n) => at += n,
+            SupportedConeT::NonnegativeConeT(n) => {
+                for j in at..at + n {
+                    let (zs, zz) = (s[j] <= eps, z[j] <= eps);
+                    if zs == zz {
+                        return false;
+                    }
+                }
+                at += n;
+            }
+            SupportedConeT::SecondOrderConeT(n) => {
+                let (fs, fz) = (face(&s[at..at + n]), face(&z[at..at + n]));
+                if !matches!((fs, fz), (2, 0) | (0, 2) | (1, 1)) {
+                    return false;
+                }
+                at += n;
+            }
+            _ => return false,
+        }
+    }
+    true
 }
 
 /// The problem of `blocks`, once it is known to be feasible.

@@ -19,7 +19,8 @@ pub struct SupportDetail {
     pub palm_forces: Vec<Vector3>,
     /// For a bounded outcome on the simplex path: `d h / d tau`, per finger one value per joint
     /// (the LP duals of the torque rows; a subgradient where the optimal basis is degenerate);
-    /// for a coupled Phi one list, one value per actuator. `None` on the clarabel path.
+    /// for a coupled Phi one list, one value per actuator. On the clarabel path (exact cones)
+    /// the SOCP's duals.
     pub torque_gradient: Option<Vec<Vec<Real>>>,
     /// Whether some block's optimal basis is degenerate (a basic value at zero, or a torque row
     /// its phase 1 dropped: one no column reaches, or a dependent one): its duals, and
@@ -46,16 +47,25 @@ impl Phi {
             return dirs
                 .iter()
                 .map(
-                    |d| match super::conic::solve_with_x(&self.blocks, &self.offset, d) {
-                        Ok((outcome, x)) => {
-                            let columns: Vec<&[Real]> = split(&self.blocks, &x);
+                    |d| match super::conic::solve_detail(&self.blocks, &self.offset, d) {
+                        Ok(det) => {
+                            let columns: Vec<&[Real]> = split(&self.blocks, &det.x);
                             let (contact_forces, palm_forces) = self.forces(&columns);
+                            // The command rows' derivatives (torque-box rows, after them, are
+                            // not the command), per finger or per actuator as on the simplex
+                            // path.
+                            let g: Vec<Vec<Real>> = det
+                                .torque_gradient
+                                .into_iter()
+                                .zip(&self.blocks)
+                                .map(|(g, b)| g.into_iter().take(b.command_rows).collect())
+                                .collect();
                             SupportDetail {
-                                outcome,
+                                outcome: det.outcome,
                                 contact_forces,
                                 palm_forces,
-                                torque_gradient: None,
-                                degenerate: false,
+                                torque_gradient: Some(self.command_form(g)),
+                                degenerate: det.degenerate,
                             }
                         }
                         Err(g) => empty(g.outcome()),
@@ -121,13 +131,7 @@ impl Phi {
                 if failed[i] {
                     return empty(SupportOutcome::SolverTrouble(SolverTrouble::Inconsistent));
                 }
-                let mut g = std::mem::take(&mut gradient[i]);
-                if self.is_coupled() {
-                    let per_actuator = self.actuator_rows.iter().map(|&(b, r)| g[b][r]).collect();
-                    g = vec![per_actuator];
-                } else {
-                    g.truncate(self.fingers);
-                }
+                let g = self.command_form(std::mem::take(&mut gradient[i]));
                 let columns: Vec<&[Real]> = values[i].iter().map(Vec::as_slice).collect();
                 let (contact_forces, palm_forces) = self.forces(&columns);
                 SupportDetail {
@@ -139,6 +143,22 @@ impl Phi {
                 }
             })
             .collect()
+    }
+
+    /// Per-block command-row derivatives in the command's form: per finger, or one list per
+    /// actuator for a coupled Phi.
+    fn command_form(&self, mut g: Vec<Vec<Real>>) -> Vec<Vec<Real>> {
+        if self.is_coupled() {
+            let per_actuator = self
+                .actuator_rows
+                .iter()
+                .map(|&(b, r)| g.get(b).and_then(|row| row.get(r)).copied().unwrap_or(0.0))
+                .collect();
+            vec![per_actuator]
+        } else {
+            g.truncate(self.fingers);
+            g
+        }
     }
 
     /// Per-contact forces from per-block column values.
