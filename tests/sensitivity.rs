@@ -481,6 +481,10 @@ fn check_geometry_at(
         } else {
             (&[1e-6], 1e-6, 1e-9)
         }
+    } else if !shape.shape().is_analytic() {
+        // Hulls and meshes: flat faces, straight edges; the contacts' points along the links
+        // are numerical minima (the median of three steps).
+        (&[2e-6, 4e-6, 8e-6], 1e-6, 1e-9)
     } else {
         (&[1e-4, 3e-5, 1e-5, 3e-6, 1e-6], 1e-5, 1e-6)
     };
@@ -524,7 +528,17 @@ fn check_geometry_at(
             if !(lo.differentiable && hi.differentiable) {
                 continue;
             }
-            let tol = |a: f64, b: f64| (a - b).abs() <= rel * a.abs().max(b.abs()) + floor;
+            // Relative to the entry, plus the floor, plus 1e-9 of the gradient's largest entry:
+            // the contacts behind both sides are found to about that (a numerical minimum's
+            // place along a link moves the values' references by as much).
+            let gmax = lo
+                .pose
+                .iter()
+                .chain(&hi.pose)
+                .chain(lo.angles.iter().flatten())
+                .chain(hi.angles.iter().flatten())
+                .fold(0.0, |m: f64, v| m.max(v.abs()));
+            let tol = |a: f64, b: f64| (a - b).abs() <= rel * a.abs().max(b.abs()) + floor + 1e-9 * gmax;
             // Position and rotation (about the object's origin, hand-frame axes).
             for m in 0..6 {
                 let moved = |s: f64| {
@@ -602,48 +616,98 @@ fn geometry_gradients_match_central_differences_on_solids_of_revolution() {
     assert!(checked >= 3, "cylinder: checked {checked}");
 }
 
-/// What the closed forms do not cover is refused by name, not differentiated wrongly.
+/// A polyhedral sphere of radius 0.2 (a 14 x 9 latitude-longitude grid, the poles included):
+/// its vertices, and its triangles (coplanar pairs on every quad).
+fn uv_sphere() -> (Vec<Point3>, Vec<[u32; 3]>) {
+    let (na, nl) = (14u32, 9u32);
+    let mut v = vec![Point3::new(0.0, 0.0, -0.2)];
+    for i in 1..nl {
+        let th = std::f64::consts::PI * f64::from(i) / f64::from(nl);
+        for j in 0..na {
+            let ph = std::f64::consts::TAU * (f64::from(j) + 0.3) / f64::from(na);
+            v.push(Point3::new(
+                0.2 * th.sin() * ph.cos(),
+                0.2 * th.sin() * ph.sin(),
+                -0.2 * th.cos(),
+            ));
+        }
+    }
+    v.push(Point3::new(0.0, 0.0, 0.2));
+    let top = v.len() as u32 - 1;
+    let at = |i: u32, j: u32| 1 + (i - 1) * na + j % na;
+    let mut t = Vec::new();
+    for j in 0..na {
+        t.push([0, at(1, j + 1), at(1, j)]);
+        t.push([top, at(nl - 1, j), at(nl - 1, j + 1)]);
+        for i in 1..nl - 1 {
+            t.push([at(i, j), at(i, j + 1), at(i + 1, j + 1)]);
+            t.push([at(i, j), at(i + 1, j + 1), at(i + 1, j)]);
+        }
+    }
+    (v, t)
+}
+
+/// Hulls and meshes on the capsule hand at given angles: contacts on edges and vertices (a
+/// polyhedral sphere under the paper's rule) and on faces (a tilted box under fingertips, the
+/// tip rule), the distance's second-order terms by feature, against the median of central
+/// differences at three steps (2e-6 to 8e-6), to 1e-6 relative plus 1e-9.
 #[test]
-fn geometry_gradients_refuse_other_shapes() {
-    use forceflow::geometry::{envelop, ContactOptions, EnvelopOptions, Envelopment, Object, Shape};
-    use forceflow::sensitivity::geometry_gradients;
+fn geometry_gradients_match_central_differences_on_hulls_and_meshes() {
+    use forceflow::geometry::{Object, Shape};
     let hand = forceflow::paper::hand();
-    // An octahedron-like hull near the paper's sphere: the first placement the hand envelops.
-    let (hull, p) = [0.08, 0.1, 0.12, 0.15]
-        .iter()
-        .flat_map(|&a| [-0.2, -0.22, -0.25, -0.28].map(move |z| (a, z)))
-        .find_map(|(a, z)| {
-            let pts: Vec<Point3> = (0..64)
-                .map(|k| {
-                    let (t, f) = (k as f64 * 0.7, k as f64 * 0.37);
-                    Point3::new(a * t.cos() * f.sin(), a * t.sin() * f.sin(), a * f.cos())
-                })
-                .collect();
-            let hull = Object::try_new(
-                Shape::convex_hull(&pts).ok()?,
-                Isometry3::translation(0.0, 0.0, z),
-                Vector3::new(0.0, 0.0, -1.0),
+    let state_of = |p, obj: &Object| {
+        forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            forceflow::paper::friction(),
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    };
+    let (v, t) = uv_sphere();
+    for (name, shape) in [
+        ("hull", Shape::convex_hull(&v).unwrap()),
+        ("mesh", Shape::mesh(&v, &t).unwrap()),
+    ] {
+        let obj = Object::try_new(shape, Isometry3::identity(), Vector3::new(0.0, 0.0, -1.0)).unwrap();
+        let checked = check_geometry_on(&hand, &obj, &SPHERE_AT, &state_of);
+        assert!(checked >= 6, "{name}: checked {checked}");
+    }
+    // Face contacts: a box's faces under fingertips (the tip rule's closings).
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+    let corners: Vec<Point3> = (0..8)
+        .map(|k| {
+            Point3::new(
+                if k & 1 == 0 { -0.16 } else { 0.16 },
+                if k & 2 == 0 { -0.13 } else { 0.13 },
+                if k & 4 == 0 { -0.15 } else { 0.15 },
             )
-            .ok()?;
-            match envelop(&hand, &hull, &EnvelopOptions::default()) {
-                Envelopment::Posture(p) => Some((hull, p)),
-                _ => None,
-            }
         })
-        .expect("some hull is enveloped");
-    let q = p.angles.clone();
-    let state = forceflow::grasp::GraspState::from_posture(
-        p,
-        &forceflow::paper::torques(),
-        forceflow::paper::friction(),
-        hull.weight(),
-        hull.center_of_gravity(),
-    );
-    let phi = Phi::new(&state).unwrap();
-    let e = UnitVector3::new_normalize(Vector3::z());
-    let err =
-        geometry_gradients(&hand, &hull, &q, &ContactOptions::default(), &[state], &[phi], &e).unwrap_err();
-    assert!(err.to_string().contains("object shape"), "{err}");
+        .collect();
+    let cube = Object::try_new(
+        Shape::convex_hull(&corners).unwrap(),
+        Isometry3::identity(),
+        Vector3::new(0.0, 0.0, -1.0),
+    )
+    .unwrap();
+    let opts = EnvelopOptions {
+        palm_contact: false,
+        tip_contacts: true,
+    };
+    let mut cases = Vec::new();
+    for z in [-0.2, -0.22, -0.25, -0.28] {
+        for x in [-0.03, 0.0, 0.03] {
+            let obj = cube.placed(
+                &Point3::new(x, 0.01, z),
+                &Rotation3::from_euler_angles(0.1, 0.2, 0.3),
+            );
+            if let Envelopment::Posture(p) = envelop(&hand, &obj, &opts) {
+                cases.push((obj, p.angles));
+            }
+        }
+    }
+    let checked = check_geometry_at(&hand, &cases, &state_of);
+    assert!(checked >= 3, "cube: {} cases, checked {checked}", cases.len());
 }
 
 /// Through the closing: the object's pose derivative with the angles following it by the

@@ -248,6 +248,7 @@ fn support_detail_gives_the_forces_and_the_torque_gradient() {
     // up to the optimal wrench; the gradient matches a finite difference of the command.
     let mut rng = Rng(0x51ed);
     let mut checked = 0;
+    let mut checked_duals = 0;
     for _ in 0..40 {
         let s = random_state(&mut rng, 2, 2, 2, ConeKind::Inscribed);
         let mut phi = Phi::new(&s).unwrap();
@@ -256,8 +257,20 @@ fn support_detail_gives_the_forces_and_the_torque_gradient() {
             let SupportOutcome::Bounded { value, point, .. } = det.outcome else {
                 continue;
             };
+            // The reference path's gradient (clarabel's duals) is the simplex's where both
+            // optima are nondegenerate (a second method).
             let reference = phi.support_detail(&d, Method::Clarabel);
-            assert!(reference.torque_gradient.is_none());
+            if let (Some(a), Some(b), false, false) = (
+                &det.torque_gradient,
+                &reference.torque_gradient,
+                det.degenerate,
+                reference.degenerate,
+            ) {
+                for (x, y) in a.concat().iter().zip(b.concat()) {
+                    assert!((x - y).abs() <= 1e-6 * (1.0 + x.abs()), "{x} vs {y}");
+                }
+                checked_duals += 1;
+            }
             let mut u = Wrench::new(s.weight.x, s.weight.y, s.weight.z, 0.0, 0.0, 0.0);
             for (f, forces) in s.fingers.iter().zip(&det.contact_forces) {
                 let mut tau = DVector::zeros(f.joints.len());
@@ -315,6 +328,7 @@ fn support_detail_gives_the_forces_and_the_torque_gradient() {
         }
     }
     assert!(checked > 100, "{checked}");
+    assert!(checked_duals > 50, "{checked_duals}");
 }
 
 #[test]

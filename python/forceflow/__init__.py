@@ -235,7 +235,8 @@ def score_grasps(
     ``d_max_max_d_angles`` ``(N, k, actuators)`` at the row's angles, and ``differentiable``
     ``(N, k)`` bool (of every derivative computed); NaN where a value has no
     derivative (no verdict, pose and angles with exact cones, pose and angles of shapes other
-    than spheres and solids of revolution on capsule links and spheres on solid links).
+    than spheres, solids of revolution, hulls and meshes on capsule links and spheres on solid
+    links).
     """
     index = np.ascontiguousarray(object_index, dtype=np.int64)
     if index.ndim != 1:

@@ -36,11 +36,15 @@
 //! moves. Flagged besides: a box point within `1e-9` of its part's size from another feature,
 //! a contact two parts predict.
 //!
-//! Today: spheres and solids of revolution against capsule links (the paper's hand and every
-//! capsule hand), spheres against solid links of boxes, balls and capsules and against the
-//! palm's solid, a sphere on the palm plane, both cone pyramids, coupled hands, limit
-//! reactions and torque boxes (their columns do not move). Hulls, meshes, rims, function
-//! profiles, other objects on solid links and other solid parts are refused
+//! Hulls and meshes against capsule links: by the feature the contact lies on (the faces' or
+//! triangles' planes through it): flat on a face, the distance to a line on a convex edge, to a
+//! point at a vertex; flagged on the boundary of the feature's normal cone.
+//!
+//! Today: spheres, solids of revolution, hulls and meshes against capsule links (the paper's
+//! hand and every capsule hand), spheres against solid links of boxes, balls and capsules and
+//! against the palm's solid, a sphere on the palm plane, both cone pyramids, coupled hands,
+//! limit reactions and torque boxes (their columns do not move). Rims, concave mesh edges,
+//! function profiles, other objects on solid links and other solid parts are refused
 //! ([`Error::OutOfRange`] naming what), as are exact cones.
 
 use super::{pick, with_optima, NoGradient, Optima, TorqueGradient};
@@ -212,7 +216,6 @@ pub fn geometry_gradients(
     phis: &[Phi],
     e: &UnitVector3,
 ) -> Result<std::result::Result<(GeometryGradient, GeometryGradient), NoGradient>> {
-    supported(object)?;
     with_optima(states, phis, e, |o| {
         o.geometry(hand, object, angles, contacts, states)
     })
@@ -234,7 +237,6 @@ impl Optima {
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
-        supported(object)?;
         let margin = crate::geometry::contact_margin(hand, object, angles, contacts)?;
         self.geometry_with(hand, object, angles, states, Some(margin))
     }
@@ -251,7 +253,6 @@ impl Optima {
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
         self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
-        supported(object)?;
         let scale = object.shape().bounding_radius();
         // A contact about to appear or vanish: a gap within `EDGE_EPS` of the object's size
         // from the contact tolerance.
@@ -398,14 +399,6 @@ fn refuse(what: &'static str) -> Error {
     }
 }
 
-/// Refuses an object or hand the closed forms do not cover, before any solve.
-fn supported(object: &Object) -> Result<()> {
-    if !object.shape().is_analytic() {
-        return Err(refuse("object shape for geometry gradients"));
-    }
-    Ok(())
-}
-
 /// The unit translation and rotation of pose parameter `m` (`0..3` position, `3..6` rotation).
 fn unit_pose(m: usize) -> (Vector3, Vector3) {
     let mut t = Vector3::zeros();
@@ -493,6 +486,12 @@ fn second_order(
 ) -> Option<((Matrix3, Matrix3), bool, Real)> {
     let rot = object.pose().rotation;
     let local = object.pose().inverse_transform_point(p);
+    if !object.shape().is_analytic() {
+        let ((h, dpi), smooth, kmax) =
+            polyhedral_second_order(object, &local, &(rot.inverse() * n_out), dist)?;
+        let r = rot.to_rotation_matrix().into_inner();
+        return Some(((r * h * r.transpose(), r * dpi * r.transpose()), smooth, kmax));
+    }
     let (kappa, dirs, smooth) = object
         .shape()
         .principal_curvatures(&local, &(rot.inverse() * n_out))?;
@@ -508,6 +507,71 @@ fn second_order(
     }
     let kmax = kappa.iter().fold(0.0, |m: Real, k| m.max(k.abs()));
     Some(((h, dpi), smooth, kmax))
+}
+
+/// [`second_order`] on a hull or a mesh (local frame), by the feature the contact `p` lies on
+/// ([`crate::geometry::Shape`]'s planes through it, within `EDGE_EPS` of the object's size):
+/// on a face the distance is flat (`H = 0`, the nearest point moves in the face: `I - n n^T`);
+/// on a convex edge along `u` it is the distance to the edge's line (`H = (I - u u^T - N N^T) /
+/// dist`, the point moves along the edge: `u u^T`); at a vertex the distance to the vertex
+/// (`H = (I - N N^T) / dist`, the point stays). Not smooth: a normal on the boundary of its
+/// feature's normal cone (an edge or vertex contact whose normal is a face's, a vertex contact
+/// whose normal is normal to one of its edges), about to change feature. `None` for a concave
+/// edge or vertex, a normal its feature cannot have, or a point at the surface (`dist` near 0).
+fn polyhedral_second_order(
+    object: &Object,
+    p: &Point3,
+    n: &Vector3,
+    dist: Real,
+) -> Option<((Matrix3, Matrix3), bool, Real)> {
+    let scale = object.shape().bounding_radius();
+    let planes = object.shape().planes_through(p, EDGE_EPS * scale)?;
+    let id = Matrix3::identity();
+    let nn = n * n.transpose();
+    let on_face = |m: &Vector3| (m - n).norm() <= 1e-9;
+    match planes.len() {
+        0 => None,
+        1 => {
+            let m = planes[0].0;
+            // The nearest point of a point above the face: its normal is the face's.
+            (m.dot(n) >= 1.0 - 1e-9).then(|| ((Matrix3::zeros(), id - m * m.transpose()), true, 0.0))
+        }
+        k => {
+            if dist <= EDGE_EPS * scale {
+                return None;
+            }
+            // The normal lies in the feature's normal cone: a nonnegative combination of its
+            // faces' normals (a convex edge or vertex); on its boundary it is about to change.
+            if planes.iter().any(|(m, _)| m.dot(n) < -1e-9) {
+                return None;
+            }
+            let boundary = planes.iter().any(|(m, _)| on_face(m));
+            if k == 2 {
+                let u = planes[0].0.cross(&planes[1].0);
+                let u = u.try_normalize(1e-12)?;
+                if u.dot(n).abs() > 1e-6 {
+                    return None;
+                }
+                let uu = u * u.transpose();
+                Some((((id - uu - nn) / dist, uu), !boundary, 1.0 / dist))
+            } else {
+                // At a vertex: the normal may not be normal to an edge there (it would slide).
+                let mut on_edge = false;
+                for i in 0..k {
+                    for j in i + 1..k {
+                        if let Some(u) = planes[i].0.cross(&planes[j].0).try_normalize(1e-12) {
+                            on_edge |= u.dot(n).abs() <= 1e-9;
+                        }
+                    }
+                }
+                Some((
+                    ((id - nn) / dist, Matrix3::zeros()),
+                    !boundary && !on_edge,
+                    1.0 / dist,
+                ))
+            }
+        }
+    }
 }
 
 /// The error for a state's contact that is not on the normal line of its link's point.

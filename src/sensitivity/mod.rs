@@ -24,10 +24,11 @@
 //!
 //! Today: the torque command on the simplex path (polyhedral cones) and from the SOCP's duals
 //! (exact cones: clarabel to `1e-13`, strict complementarity checked for the flag), the
-//! friction coefficient on pyramids, limit reactions and torque boxes included; pose and angles, at given angles and
-//! through the paper's closing, for spheres and solids of revolution against capsule links and
-//! spheres against solid links (boxes, balls, capsules) and the palm's solid. Not yet: hulls, meshes, rims, solid links against other objects than spheres, the tip rule
-//! and coupled closings, exact cones. A pipe's worst margin:
+//! friction coefficient on pyramids, limit reactions and torque boxes included; pose and
+//! angles, at given angles and through the paper's closing, for spheres, solids of revolution,
+//! hulls and meshes against capsule links, and spheres against solid links (boxes, balls,
+//! capsules) and the palm's solid. Not yet: rims, other objects on solid links, the tip rule and
+//! coupled closings, the pose and angles with exact cones. A pipe's worst margin:
 //! [`crate::synthesis::PreparedPipe::margin_gradient`].
 
 pub mod geometry;

@@ -270,6 +270,47 @@ impl Shape {
         }
     }
 
+    /// The distinct planes (outward unit normal, offset `n . x`, local frame) of a hull's faces
+    /// or a mesh's triangles that pass within `eps` of the local surface point `p`: one on a
+    /// face, two on an edge, three or more at a vertex. `None` for the analytic shapes.
+    pub(crate) fn planes_through(&self, p: &Point3, eps: Real) -> Option<Vec<(Vector3, Real)>> {
+        let mut out: Vec<(Vector3, Real)> = Vec::new();
+        let mut add = |n: Vector3, off: Real| {
+            if !out.iter().any(|(m, _)| (m - n).norm() <= 1e-9) {
+                out.push((n, off));
+            }
+        };
+        match &self.kind {
+            Kind::Convex(c, _) => {
+                let (pts, adj) = (c.points(), c.vertices_adj_to_face());
+                for f in c.faces() {
+                    let n = Vector3::new(f.normal.x, f.normal.y, f.normal.z);
+                    let v0 = from_pv(*pts.get(*adj.get(f.first_vertex_or_edge as usize)? as usize)?);
+                    let off = n.dot(&v0.coords);
+                    if (n.dot(&p.coords) - off).abs() <= eps {
+                        add(n, off);
+                    }
+                }
+            }
+            Kind::Mesh(m) => {
+                let c = pv(p);
+                let aabb =
+                    parry3d_f64::bounding_volume::Aabb::new(c - PVec::splat(eps), c + PVec::splat(eps));
+                for t in m.bvh().intersect_aabb(&aabb) {
+                    let tri = m.triangle(t);
+                    if tri.distance_to_local_point(c, true) <= eps {
+                        if let Some(n) = tri.normal() {
+                            let n = Vector3::new(n.x, n.y, n.z);
+                            add(n, n.dot(&from_pv(tri.a).coords));
+                        }
+                    }
+                }
+            }
+            _ => return None,
+        }
+        Some(out)
+    }
+
     /// True for shapes with an analytic path (sphere, solids of revolution).
     #[must_use]
     pub fn is_analytic(&self) -> bool {
