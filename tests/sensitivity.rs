@@ -736,6 +736,21 @@ fn closing_gradients_match_central_differences_through_envelop() {
         1e-6,
     );
     assert!(checked >= 6, "tsuzumi: checked {checked}");
+    // Held joints stay through the closing (dq = 0): finger 0's first joint held a little
+    // open (its link clear) or a little closed than the free closing at SPHERE_AT[0].
+    use forceflow::geometry::{envelop, EnvelopOptions, Envelopment};
+    let free = forceflow::paper::hand();
+    let at0 = paper_sphere().placed(&Point3::from(SPHERE_AT[0]), &Rotation3::identity());
+    let Envelopment::Posture(p) = envelop(&free, &at0, &EnvelopOptions::default()) else {
+        panic!("enveloped")
+    };
+    let mut total = 0;
+    for dq in [-0.05, -0.02] {
+        let held = free.clone().with_held(0, p.angles[0][0] + dq).unwrap();
+        let (checked, _) = check_closing(&held, &paper_sphere(), &SPHERE_AT, &[1e-6], 1e-6, 1e-9);
+        total += checked;
+    }
+    assert!(total >= 6, "held: checked {total}");
 }
 
 /// Checks the closing's pose derivatives of `shape` placed at each of `at` (orientation kept)
@@ -755,16 +770,19 @@ fn check_closing(
     use forceflow::sensitivity::closing_gradients;
     let sphere = shape.clone();
     let r0: Rotation3 = shape.pose().rotation;
+    // The hand's statics: a held joint's torque is free.
     let closed = |obj: &Object| match envelop(hand, obj, &EnvelopOptions::default()) {
         Envelopment::Posture(p) => {
             let q = p.angles.clone();
-            let s = GraspState::from_posture(
+            let s = GraspState::from_command(
                 p,
-                &paper::torques(),
+                hand,
+                &forceflow::grasp::Command::Joints(paper::torques()),
                 paper::friction(),
                 obj.weight(),
                 obj.center_of_gravity(),
-            );
+            )
+            .unwrap();
             Some((q, s))
         }
         _ => None,

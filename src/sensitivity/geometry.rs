@@ -855,13 +855,15 @@ pub struct ClosingGradient {
 /// link `k` touches the object, `D_k = dist(q_k, S) - r_k = 0` with `q_k` its segment's point
 /// nearest the surface, so by implicit differentiation `A dq = b` finger by finger, with
 /// `A_km = n_k . (a_m x (q_k - o_m))` (lower triangular: link `k` moves with joints `0..=k`)
-/// and `b_k = n_k . (t + w x (q_k - origin))` for the object's motion `(t, w)`. The total derivative is the partial at given angles plus
-/// the angles' share, `d h / d q . dq / dc`. `angles` are the closing's (its posture's).
+/// and `b_k = n_k . (t + w x (q_k - origin))` for the object's motion `(t, w)`; a held joint
+/// (its limits coincide, [`Hand::with_held`]) stays, `dq_k = 0`, its link touching or not. The
+/// total derivative is the partial at given angles plus the angles' share,
+/// `d h / d q . dq / dc`. `angles` are the closing's (its posture's).
 ///
 /// # Errors
-/// As [`geometry_gradients`], and [`Error::OutOfRange`] for a coupled hand or held
-/// actuators (their closing is not differentiated yet) and for a finger whose links do not
-/// each touch once (not a posture of the paper's rule).
+/// As [`geometry_gradients`], and [`Error::OutOfRange`] for a coupled hand (its closing is not
+/// differentiated yet) and for a finger whose free links do not each touch once (not a posture
+/// of the paper's rule).
 pub fn closing_gradients(
     hand: &Hand,
     object: &Object,
@@ -891,8 +893,8 @@ impl Optima {
             value: 0.0,
             range: "an uncoupled hand closed by the paper's rule, each link touching once",
         };
-        if hand.is_coupled() || hand.actuators().iter().any(|a| hand.is_held(a)) {
-            return Err(refuse("coupled or held actuators in a closing derivative"));
+        if hand.is_coupled() {
+            return Err(refuse("coupled actuators in a closing derivative"));
         }
         let partial = self.geometry_with(hand, object, angles, states, None)?;
         let origin = Point3::from(object.pose().translation.vector);
@@ -903,12 +905,17 @@ impl Optima {
             let pose = f.pose(q)?;
             let n = f.links();
             let contacts = &states[0].fingers[i].contacts;
-            if contacts.len() != n || (0..n).any(|k| contacts.iter().filter(|ct| ct.link == k).count() != 1) {
-                return Err(refuse("fingers whose links do not each touch once"));
+            // A held joint (its limits coincide) stays: its link touches only if it happens to.
+            let held = |k: usize| f.limits().get(k).is_some_and(|l| l.0 == l.1);
+            let count = |k: usize| contacts.iter().filter(|ct| ct.link == k).count();
+            if (0..n).any(|k| if held(k) { count(k) > 1 } else { count(k) != 1 })
+                || contacts.iter().any(|ct| ct.link >= n)
+            {
+                return Err(refuse("fingers whose free links do not each touch once"));
             }
             for (k, &qk) in q.iter().enumerate() {
                 let (lo, hi) = f.limits()[k];
-                smooth &= (qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS;
+                smooth &= held(k) || ((qk - lo).abs() > EDGE_EPS && (hi - qk).abs() > EDGE_EPS);
             }
             // Rows k: A_km = n_k . (a_m x (q_k - o_m)) and the object's share
             // n_k . (t + w x (q_k - origin)) = [n_k, (q_k - origin) x n_k] . (t, w).
@@ -916,6 +923,12 @@ impl Optima {
             let mut rhs: Vec<[Real; 6]> = Vec::with_capacity(n);
             let scale = object.shape().bounding_radius();
             for (k, ak) in a.iter_mut().enumerate() {
+                if held(k) {
+                    // d q_k = 0.
+                    ak[k] = 1.0;
+                    rhs.push([0.0; 6]);
+                    continue;
+                }
                 let ct = contacts.iter().find(|ct| ct.link == k).expect("counted once");
                 let (tc, ok) = link_touch(f, q, &pose, ct, object, scale)?;
                 smooth &= ok;
