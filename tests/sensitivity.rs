@@ -448,7 +448,8 @@ fn check_geometry_on(
     check_geometry_at(hand, &cases, state_of)
 }
 
-/// [`check_geometry_on`] at given (object, angles) cases: the contacts are `posture_at`'s.
+/// [`check_geometry_on`] at given (object, angles) cases: the contacts are `posture_at`'s
+/// (default tolerance, palm contacts on).
 fn check_geometry_at(
     hand: &forceflow::kinematics::Hand,
     cases: &[(forceflow::geometry::Object, Vec<Vec<f64>>)],
@@ -457,7 +458,24 @@ fn check_geometry_at(
         &forceflow::geometry::Object,
     ) -> forceflow::grasp::GraspState,
 ) -> usize {
-    use forceflow::geometry::{posture_at, ContactOptions, Object};
+    let opts = forceflow::geometry::ContactOptions {
+        tolerance: None,
+        palm_contact: true,
+    };
+    check_geometry_with(hand, cases, state_of, &opts)
+}
+
+/// [`check_geometry_at`] with the contacts within `opts`.
+fn check_geometry_with(
+    hand: &forceflow::kinematics::Hand,
+    cases: &[(forceflow::geometry::Object, Vec<Vec<f64>>)],
+    state_of: &dyn Fn(
+        forceflow::grasp::Posture,
+        &forceflow::geometry::Object,
+    ) -> forceflow::grasp::GraspState,
+    opts: &forceflow::geometry::ContactOptions,
+) -> usize {
+    use forceflow::geometry::{posture_at, Object};
     use forceflow::sensitivity::geometry_gradients;
     let Some(shape) = cases.first().map(|c| &c.0) else {
         return 0;
@@ -495,11 +513,7 @@ fn check_geometry_at(
             (v.0.unwrap(), v.1.unwrap())
         })
     };
-    let opts = ContactOptions {
-        tolerance: None,
-        palm_contact: true,
-    };
-    let state_at = |obj: &Object, q: &[Vec<f64>]| state_of(posture_at(hand, obj, q, &opts).unwrap(), obj);
+    let state_at = |obj: &Object, q: &[Vec<f64>]| state_of(posture_at(hand, obj, q, opts).unwrap(), obj);
     let values = |obj: &Object, q: &[Vec<f64>], e6: &Wrench| {
         let phi = Phi::new(&state_at(obj, q)).unwrap();
         (value(&phi, &(-*e6)).map(|v| -v), value(&phi, e6))
@@ -518,7 +532,7 @@ fn check_geometry_at(
                 hand,
                 &obj,
                 &q,
-                &opts,
+                opts,
                 std::slice::from_ref(&state),
                 std::slice::from_ref(&phi),
                 &e,
