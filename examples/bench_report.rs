@@ -134,21 +134,32 @@ fn time_chain_with(iters: usize, reps: usize, gradients: bool) -> f64 {
         .expect("a valid state");
         let phi = Phi::new(&state).expect("a valid Phi");
         let mut t = Theorem1::new(&dirs);
-        t.add(&phi, Method::Auto);
+        // With gradients, the values and their optima from one batch, as score_grasps does.
+        let all = if gradients {
+            forceflow::sensitivity::theorem1_and_optima(&mut t, &phi, &dirs)
+        } else {
+            t.add(&phi, Method::Auto);
+            Vec::new()
+        };
         let mut sink = t.outcome(2).verdict().map_or(0.0, |v| v.min_min);
         if gradients {
-            let all =
-                forceflow::sensitivity::optima_along(std::slice::from_ref(&phi), &dirs).expect("polyhedral");
+            let states = std::slice::from_ref(&state);
+            // The contacts' kinematics once for the three axes, as score_grasps does.
+            let plan = forceflow::sensitivity::GeometryPlan::new(
+                &hand,
+                &obj,
+                &p.angles,
+                &ContactOptions::default(),
+                states,
+            )
+            .expect("a plan");
             for o in all {
                 let Ok(o) = o else {
                     continue;
                 };
-                let states = std::slice::from_ref(&state);
                 sink += o.torques().map_or(0.0, |g| g.min_min.torques[0]);
                 sink += o.friction(states).map_or(0.0, |g| g.0.mu);
-                sink += o
-                    .geometry(&hand, &obj, &p.angles, &ContactOptions::default(), states)
-                    .map_or(0.0, |g| g.0.pose[0]);
+                sink += o.geometry_planned(&plan, states).map_or(0.0, |g| g.0.pose[0]);
             }
         }
         sink

@@ -280,6 +280,13 @@ impl Theorem1 {
         self.supports = supports;
     }
 
+    /// [`Theorem1::add`], returning this orientation's support values (in the order
+    /// [`Theorem1::add_supports`] takes them) and the accumulator's directions.
+    pub(crate) fn add_and_show(&mut self, phi: &Phi, method: Method) -> (&[Wrench], &[SupportOutcome]) {
+        self.add(phi, method);
+        (&self.dirs, &self.supports)
+    }
+
     /// Adds the next orientation from its support values in the accumulator's directions, in
     /// the order `h(-e_0), h(+e_0), h(-e_1), ...` (what [`Phi::support_batch`] returns for
     /// them).

@@ -1085,3 +1085,40 @@ fn a_contact_about_to_appear_or_vanish_is_flagged() {
     let m = clear.contact_margin.unwrap();
     assert!((m - g).abs() < 1e-12 * g.max(1.0), "{m} vs {g}");
 }
+
+/// Theorem 1's values with their optima from one batch are the values and the optima computed
+/// apart, bit for bit (pyramids and exact cones).
+#[test]
+fn theorem1_and_optima_from_one_batch_are_the_separate_ones() {
+    let mut rng = Rng(0x0b7c_44e1);
+    let dirs = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+    let mut compared = 0;
+    for i in 0..60 {
+        let kind = if i % 3 == 0 {
+            ConeKind::Exact
+        } else {
+            ConeKind::Inscribed
+        };
+        let s = random_state(&mut rng, 2, 2, 2, kind);
+        let phi = Phi::new(&s).unwrap();
+        let mut together = forceflow::sliding::Theorem1::new(&dirs);
+        let both = forceflow::sensitivity::theorem1_and_optima(&mut together, &phi, &dirs);
+        let mut apart = forceflow::sliding::Theorem1::new(&dirs);
+        apart.add(&phi, Method::Auto);
+        let optima = forceflow::sensitivity::optima_along(std::slice::from_ref(&phi), &dirs).unwrap();
+        for k in 0..3 {
+            assert_eq!(together.outcome(k), apart.outcome(k));
+        }
+        for (a, b) in both.iter().zip(&optima) {
+            match (a, b) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(a.torques().unwrap(), b.torques().unwrap());
+                    compared += 1;
+                }
+                (Err(a), Err(b)) => assert_eq!(a, b),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+    assert!(compared >= 30, "{compared}");
+}

@@ -681,6 +681,8 @@ pub fn sliding_test<'py>(
             let (per_axis, per_axis_mu, per_axis_geometry) = py
                 .detach(|| {
                     let (mut t, mut m, mut geo) = (Vec::new(), Vec::new(), Vec::<Geo>::new());
+                    // Given angles: the contacts' kinematics once for every axis.
+                    let mut plan: Option<Option<forceflow::sensitivity::GeometryPlan>> = None;
                     for o in forceflow::sensitivity::optima_along(&phis, &dirs)? {
                         let o = match o {
                             Ok(o) => o,
@@ -697,19 +699,28 @@ pub fn sliding_test<'py>(
                         // Pose: at given angles, or through the paper's closing (the angles
                         // following the object; no angle derivative then); NaN where neither
                         // is differentiated.
-                        geo.push(geometry.as_ref().and_then(|(h, ob, q, how)| match how {
-                            Origin::At(contacts) => o.geometry(&h.hand, ob, q, contacts, &states).ok().map(
-                                |(lo, hi)| {
-                                    let d = lo.differentiable && hi.differentiable;
-                                    (lo.pose, hi.pose, Some((lo, hi)), d)
-                                },
-                            ),
-                            Origin::Closing { tip_contacts: false } => {
-                                o.closing(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
-                                    (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
-                                })
+                        geo.push(geometry.as_ref().and_then(|(h, ob, q, how)| {
+                            match how {
+                                Origin::At(contacts) => plan
+                                    .get_or_insert_with(|| {
+                                        forceflow::sensitivity::GeometryPlan::new(
+                                            &h.hand, ob, q, contacts, &states,
+                                        )
+                                        .ok()
+                                    })
+                                    .as_ref()
+                                    .and_then(|p| o.geometry_planned(p, &states).ok())
+                                    .map(|(lo, hi)| {
+                                        let d = lo.differentiable && hi.differentiable;
+                                        (lo.pose, hi.pose, Some((lo, hi)), d)
+                                    }),
+                                Origin::Closing { tip_contacts: false } => {
+                                    o.closing(&h.hand, ob, q, &states).ok().map(|(lo, hi)| {
+                                        (lo.pose, hi.pose, None, lo.differentiable && hi.differentiable)
+                                    })
+                                }
+                                Origin::Closing { tip_contacts: true } => None,
                             }
-                            Origin::Closing { tip_contacts: true } => None,
                         }));
                     }
                     Ok::<_, forceflow::Error>((t, m, geo))

@@ -201,8 +201,14 @@ impl Batch<'_> {
             }
         };
         let t = &mut scratch.theorem1;
-        t.reset(self.dirs.iter().map(|e| e.into_inner()));
-        t.add(phi, Method::Auto);
+        // With gradients, the values and their optima from one batch.
+        let optima = if self.gradients {
+            Some(forceflow::sensitivity::theorem1_and_optima(t, phi, &self.dirs))
+        } else {
+            t.reset(self.dirs.iter().map(|e| e.into_inner()));
+            t.add(phi, Method::Auto);
+            None
+        };
         let per_axis: Vec<(i8, i8, Real, Real)> = t.outcomes().iter().map(axis_result).collect();
         let status = worst_status(per_axis.iter().map(|a| a.0));
         let error = if status == code::OK {
@@ -210,9 +216,7 @@ impl Batch<'_> {
         } else {
             code::name(status).to_string()
         };
-        let gradients = self
-            .gradients
-            .then(|| self.gradients_of(phi, &state, &obj, &angles));
+        let gradients = optima.map(|all| self.gradients_of(all, &state, &obj, &angles));
         Row {
             error,
             status,
@@ -229,7 +233,7 @@ impl Batch<'_> {
     /// value has none (no bounded optimum, a shape not differentiated yet).
     fn gradients_of(
         &self,
-        phi: &Phi,
+        all: Vec<std::result::Result<forceflow::sensitivity::Optima, forceflow::sensitivity::NoGradient>>,
         state: &GraspState,
         obj: &Object,
         actuator_angles: &[Real],
@@ -237,9 +241,6 @@ impl Batch<'_> {
         let acts = self.hand.actuators();
         let n = acts.len();
         let none = || vec![AxisGradients::none(n); self.dirs.len()];
-        let Ok(all) = forceflow::sensitivity::optima_along(std::slice::from_ref(phi), &self.dirs) else {
-            return none();
-        };
         let Ok(q) = self.hand.joint_angles(actuator_angles) else {
             return none();
         };
@@ -264,6 +265,18 @@ impl Batch<'_> {
                 .map(|a| a.drives().iter().map(|d| d.ratio * g[d.finger][d.joint]).sum())
                 .collect()
         };
+        // The contacts' kinematics once for every axis (none where no axis has an optimum, or
+        // the shape is not differentiated: pose and angles NaN then).
+        let contacts = ContactOptions {
+            tolerance: self.tolerance,
+            palm_contact: false,
+        };
+        let states = std::slice::from_ref(state);
+        let plan = all
+            .iter()
+            .any(|o| o.is_ok())
+            .then(|| forceflow::sensitivity::GeometryPlan::new(self.hand, obj, &q, &contacts, states).ok())
+            .flatten();
         all.into_iter()
             .map(|o| {
                 let Ok(o) = o else {
@@ -274,11 +287,7 @@ impl Batch<'_> {
                     out.torques = [spread(&t.min_min.torques), spread(&t.max_max.torques)];
                     out.differentiable = t.min_min.differentiable && t.max_max.differentiable;
                 }
-                let contacts = ContactOptions {
-                    tolerance: self.tolerance,
-                    palm_contact: false,
-                };
-                if let Ok((lo, hi)) = o.geometry(self.hand, obj, &q, &contacts, std::slice::from_ref(state)) {
+                if let Some(Ok((lo, hi))) = plan.as_ref().map(|p| o.geometry_planned(p, states)) {
                     out.pose = [lo.pose, hi.pose];
                     out.angles = [per_actuator(&lo.angles), per_actuator(&hi.angles)];
                     out.differentiable &= lo.differentiable && hi.differentiable;

@@ -221,38 +221,79 @@ pub fn geometry_gradients(
     })
 }
 
-impl Optima {
-    /// The two values with their pose and angle derivatives at given angles
-    /// ([`geometry_gradients`]), `states[k]` the grasp state of orientation `k`'s Phi, its
+/// The contact kinematics of grasp states under every pose and angle parameter: what the
+/// derivatives of every direction's values share ([`Optima::geometry_planned`]), computed once.
+/// Built from the hand, the object, the angles and the states of the orientation set (one per
+/// orientation, their contacts `posture_at`'s under the contact options).
+#[derive(Clone, Debug)]
+pub struct GeometryPlan {
+    /// Joints per finger (the angle derivatives' shape).
+    joints: Vec<usize>,
+    /// The contact margin (`None` through a closing).
+    margin: Option<Real>,
+    /// No contact about to appear or vanish.
+    steady: bool,
+    /// Per state: whether its contacts are smooth, and each parameter's kinematics.
+    states: Vec<(bool, Vec<MotionKin>)>,
+}
+
+/// One contact's first-order change under one motion, independent of its force: the normal's
+/// and the tangent basis' turn and the point's motion.
+#[derive(Clone, Copy, Debug)]
+struct Kin {
+    dn: Vector3,
+    dp: Vector3,
+    t1: Vector3,
+    dt1: Vector3,
+    t2: Vector3,
+    dt2: Vector3,
+}
+
+impl Kin {
+    /// The cone's turn at fixed edge weights for the optimal force `f` at normal `n`.
+    fn df(&self, f: &Vector3, n: &Vector3) -> Vector3 {
+        self.dn * f.dot(n) + self.dt1 * f.dot(&self.t1) + self.dt2 * f.dot(&self.t2)
+    }
+}
+
+/// Every contact's [`Kin`] under one motion (`None` where neither its link nor the object
+/// moves: it contributes nothing), with the motion of `p_G` and of the sphere's lowest point on
+/// the palm plane, and the moving links (for the torque rows).
+#[derive(Clone, Debug)]
+struct MotionKin {
+    contacts: Vec<Vec<Option<Kin>>>,
+    palm: Vec<Kin>,
+    dp_g: Vector3,
+    palm_v: Vector3,
+    links: Option<(usize, usize, Vector3, Point3)>,
+}
+
+impl GeometryPlan {
+    /// The plan of `states` (one per orientation) of `object` held by `hand` at `angles`, their
     /// contacts [`crate::geometry::posture_at`]'s under `contacts`.
     ///
     /// # Errors
     /// As [`geometry_gradients`].
-    pub fn geometry(
-        &self,
+    pub fn new(
         hand: &Hand,
         object: &Object,
         angles: &[Vec<Real>],
         contacts: &ContactOptions,
         states: &[GraspState],
-    ) -> Result<(GeometryGradient, GeometryGradient)> {
-        self.one_state_each(states)?;
+    ) -> Result<Self> {
         let margin = crate::geometry::contact_margin(hand, object, angles, contacts)?;
-        self.geometry_with(hand, object, angles, states, Some(margin))
+        Self::build(hand, object, angles, states, Some(margin))
     }
 
-    /// [`Optima::geometry`] with the contact margin known (`None`: contacts of a closing, all at
+    /// [`GeometryPlan::new`] with the contact margin known (`None`: contacts of a closing, all at
     /// gap zero, whose set the closing itself keeps).
-    fn geometry_with(
-        &self,
+    fn build(
         hand: &Hand,
         object: &Object,
         angles: &[Vec<Real>],
         states: &[GraspState],
         margin: Option<Real>,
-    ) -> Result<(GeometryGradient, GeometryGradient)> {
-        self.one_state_each(states)?;
-        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
+    ) -> Result<Self> {
         let scale = object.shape().bounding_radius();
         // A contact about to appear or vanish: a gap within `EDGE_EPS` of the object's size
         // from the contact tolerance.
@@ -287,9 +328,8 @@ impl Optima {
                 });
             }
         }
-        let mut lows = Vec::with_capacity(self.at.len());
-        let mut highs = Vec::with_capacity(self.at.len());
-        for (state, pair) in states.iter().zip(&self.at) {
+        let mut planned = Vec::with_capacity(states.len());
+        for state in states {
             // Each contact's closed form, checked against the state's.
             let mut touches: Vec<Vec<Touch>> = Vec::with_capacity(state.fingers.len());
             let mut smooth = true;
@@ -336,30 +376,122 @@ impl Optima {
                 }
             }
             let p_g = state.center_of_gravity;
+            let centre = object.pose() * Point3::origin();
+            let kins = motions
+                .iter()
+                .map(|motion| MotionKin {
+                    contacts: state
+                        .fingers
+                        .iter()
+                        .zip(&touches)
+                        .enumerate()
+                        .map(|(fi, (fs, row))| {
+                            fs.contacts
+                                .iter()
+                                .zip(row)
+                                .map(|(ct, tc)| {
+                                    let moves = motion.object.is_some()
+                                        || motion
+                                            .links
+                                            .is_some_and(|(f, first, ..)| f == fi && ct.link >= first);
+                                    moves.then(|| {
+                                        let (v, w) =
+                                            (motion.v(fi, ct.link, &tc.q), motion.w_link(fi, ct.link));
+                                        contact_motion(
+                                            tc,
+                                            (&ct.point, &ct.normal.into_inner()),
+                                            (v, w),
+                                            motion,
+                                            &origin,
+                                        )
+                                    })
+                                })
+                                .collect()
+                        })
+                        .collect(),
+                    palm: state
+                        .palm
+                        .iter()
+                        .zip(&palm_touches)
+                        .map(|(pc, tc)| {
+                            contact_motion(
+                                tc,
+                                (&pc.point, &pc.normal.into_inner()),
+                                (Vector3::zeros(), Vector3::zeros()),
+                                motion,
+                                &origin,
+                            )
+                        })
+                        .collect(),
+                    // p_G moves with the object; a joint's motion leaves it.
+                    dp_g: motion.vo(&p_g, &origin),
+                    palm_v: motion.vo(&centre, &origin),
+                    links: motion.links,
+                })
+                .collect();
+            planned.push((smooth, kins));
+        }
+        Ok(Self {
+            joints: poses.iter().map(|p| p.joints.len()).collect(),
+            margin,
+            steady,
+            states: planned,
+        })
+    }
+}
+
+impl Optima {
+    /// The two values with their pose and angle derivatives at given angles
+    /// ([`geometry_gradients`]), `states[k]` the grasp state of orientation `k`'s Phi, its
+    /// contacts [`crate::geometry::posture_at`]'s under `contacts`. For several directions of
+    /// the same states, [`GeometryPlan`] and [`Optima::geometry_planned`] share the contact
+    /// kinematics.
+    ///
+    /// # Errors
+    /// As [`geometry_gradients`].
+    pub fn geometry(
+        &self,
+        hand: &Hand,
+        object: &Object,
+        angles: &[Vec<Real>],
+        contacts: &ContactOptions,
+        states: &[GraspState],
+    ) -> Result<(GeometryGradient, GeometryGradient)> {
+        self.one_state_each(states)?;
+        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
+        let plan = GeometryPlan::new(hand, object, angles, contacts, states)?;
+        self.geometry_planned(&plan, states)
+    }
+
+    /// [`Optima::geometry`] from a plan of the same states.
+    ///
+    /// # Errors
+    /// States that are not one per orientation or not the plan's, an exact-cone optimum.
+    pub fn geometry_planned(
+        &self,
+        plan: &GeometryPlan,
+        states: &[GraspState],
+    ) -> Result<(GeometryGradient, GeometryGradient)> {
+        self.one_state_each(states)?;
+        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
+        if plan.states.len() != states.len() {
+            return Err(Error::DimensionMismatch {
+                what: Subject::Named("grasp states of the geometry plan"),
+                expected: plan.states.len(),
+                got: states.len(),
+            });
+        }
+        let mut lows = Vec::with_capacity(self.at.len());
+        let mut highs = Vec::with_capacity(self.at.len());
+        for ((state, pair), (smooth, kins)) in states.iter().zip(&self.at).zip(&plan.states) {
             for ((sign, out), (value, scale, d, g)) in
                 [(-1.0, &mut lows), (1.0, &mut highs)].into_iter().zip(pair)
             {
                 let d6 = self.e6 * sign;
-                let grad: Vec<Real> = motions
+                let grad = kins
                     .iter()
-                    .map(|motion| {
-                        // p_G moves with the object; a joint's motion leaves it.
-                        let dp_g = motion.vo(&p_g, &origin);
-                        let centre = object.pose() * Point3::origin();
-                        let palm = motion.vo(&centre, &origin);
-                        sign * rate(
-                            state,
-                            d,
-                            g,
-                            &d6,
-                            (&touches, &palm_touches),
-                            motion,
-                            dp_g,
-                            palm,
-                            &origin,
-                        )
-                    })
-                    .collect();
+                    .map(|kin| rate(state, d, g, &d6, kin).map(|v| sign * v))
+                    .collect::<Result<Vec<Real>>>()?;
                 out.push((sign * value, *scale, grad, d.degenerate || !smooth));
             }
         }
@@ -367,11 +499,12 @@ impl Optima {
             let mut pose = [0.0; 6];
             pose.copy_from_slice(&t.torques[..6]);
             let mut at = 6;
-            let angles = poses
+            let angles = plan
+                .joints
                 .iter()
-                .map(|p| {
-                    let row = t.torques[at..at + p.joints.len()].to_vec();
-                    at += p.joints.len();
+                .map(|&n| {
+                    let row = t.torques[at..at + n].to_vec();
+                    at += n;
                     row
                 })
                 .collect();
@@ -379,8 +512,8 @@ impl Optima {
                 value: t.value,
                 pose,
                 angles,
-                differentiable: t.differentiable && steady,
-                contact_margin: margin,
+                differentiable: t.differentiable && plan.steady,
+                contact_margin: plan.margin,
             }
         };
         Ok((
@@ -721,41 +854,49 @@ fn solid_touch(
     }
 }
 
-/// `dh` under one motion (module docs).
-#[allow(clippy::too_many_arguments)]
+/// `dh` under one motion (module docs), from its contact kinematics.
+///
+/// # Errors
+/// A detail whose contacts are not the state's (a different posture).
 fn rate(
     state: &GraspState,
     d: &crate::wrench::SupportDetail,
     g: &[Vec<Real>],
     d6: &Wrench,
-    (touches, palm_touches): (&[Vec<Touch>], &[Touch]),
-    motion: &Motion,
-    dp_g: Vector3,
-    palm: Vector3,
-    origin: &Point3,
-) -> Real {
+    kin: &MotionKin,
+) -> Result<Real> {
     let df_dir = d6.fixed_rows::<3>(0).into_owned();
     let dm_dir = d6.fixed_rows::<3>(3).into_owned();
     let p_g = state.center_of_gravity;
+    let dp_g = kin.dp_g;
     let mut dh = 0.0;
+    if d.contact_forces.len() != state.fingers.len() || kin.contacts.len() != state.fingers.len() {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("optimal contact forces per finger"),
+            expected: state.fingers.len(),
+            got: d.contact_forces.len(),
+        });
+    }
     for (fi, ((fs, forces), row)) in state
         .fingers
         .iter()
         .zip(&d.contact_forces)
-        .zip(touches)
+        .zip(&kin.contacts)
         .enumerate()
     {
-        for ((ct, f), tc) in fs.contacts.iter().zip(forces).zip(row) {
+        for ((ct, f), k) in fs.contacts.iter().zip(forces).zip(row) {
+            // Neither the link nor the object moves: nothing changes (the torque rows' joints
+            // up to the link stay too).
+            let Some(k) = k else { continue };
             let n = ct.normal.into_inner();
-            let (v, w) = (motion.v(fi, ct.link, &tc.q), motion.w_link(fi, ct.link));
-            let (df, dp) = contact_motion(tc, (&ct.point, &n, f), (v, w), motion, origin);
+            let (df, dp) = (k.df(f, &n), k.dp);
             let r = ct.point - p_g;
             dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
             // The torque rows: T_j = a_j . ((p - o_j) x f) for the joints up to the link.
             let row_rate = |j: usize| {
                 let jt = &fs.joints[j];
                 let (o, a) = (jt.origin(), jt.axis().into_inner());
-                let (do_, da) = match motion.links {
+                let (do_, da) = match kin.links {
                     Some((mf, first, w, wo)) if mf == fi && j > first => (w.cross(&(o - wo)), w.cross(&a)),
                     _ => (Vector3::zeros(), Vector3::zeros()),
                 };
@@ -781,37 +922,30 @@ fn rate(
         }
     }
     for (k, (pc, f)) in state.palm.iter().zip(&d.palm_forces).enumerate() {
-        match palm_touches.get(k) {
+        match kin.palm.get(k) {
             // The palm's solid: a link that never moves.
-            Some(tc) => {
-                let n = pc.normal.into_inner();
-                let (df, dp) = contact_motion(
-                    tc,
-                    (&pc.point, &n, f),
-                    (Vector3::zeros(), Vector3::zeros()),
-                    motion,
-                    origin,
-                );
+            Some(pk) => {
+                let df = pk.df(f, &pc.normal.into_inner());
                 let r = pc.point - p_g;
-                dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (dp - dp_g).cross(f)));
+                dh += df_dir.dot(&df) + dm_dir.dot(&(r.cross(&df) + (pk.dp - dp_g).cross(f)));
             }
             // The palm plane stays: dn = 0; the sphere's lowest point moves with its centre.
-            None => dh += dm_dir.dot(&(palm - dp_g).cross(f)),
+            None => dh += dm_dir.dot(&(kin.palm_v - dp_g).cross(f)),
         }
     }
-    dh
+    Ok(dh)
 }
 
-/// A contact's first-order change under a motion: its force's turn `df` (the cone following
-/// its normal at fixed edge weights) and its point's motion `dp`, for the link's velocity `v`
+/// A contact's first-order change under a motion, independent of its force ([`Kin`]): its
+/// normal's turn, its tangent basis' and its point's motion `dp`, for the link's velocity `v`
 /// at its point `q` and angular velocity `w` (the object's motion is `motion`'s, through `vo`).
 fn contact_motion(
     tc: &Touch,
-    (point, n, f): (&Point3, &Vector3, &Vector3),
+    (point, n): (&Point3, &Vector3),
     (v, w): (Vector3, Vector3),
     motion: &Motion,
     origin: &Point3,
-) -> (Vector3, Vector3) {
+) -> Kin {
     let wo = motion.wo();
     // The link point's motion relative to the object at fixed place on the link, then along
     // its slides as the nearest point moves (each slide direction stays normal to n_out).
@@ -832,7 +966,14 @@ fn contact_motion(
     let dp = motion.vo(point, origin) + tc.dpi * dq;
     // The cone's turn at fixed edge weights.
     let (t1, dt1, t2, dt2) = basis_rate(n, &dn);
-    (dn * f.dot(n) + dt1 * f.dot(&t1) + dt2 * f.dot(&t2), dp)
+    Kin {
+        dn,
+        dp,
+        t1,
+        dt1,
+        t2,
+        dt2,
+    }
 }
 
 /// One of Theorem 1's values with its derivative with respect to the object pose through the
@@ -896,7 +1037,8 @@ impl Optima {
         if hand.is_coupled() {
             return Err(refuse("coupled actuators in a closing derivative"));
         }
-        let partial = self.geometry_with(hand, object, angles, states, None)?;
+        let partial =
+            self.geometry_planned(&GeometryPlan::build(hand, object, angles, states, None)?, states)?;
         let origin = Point3::from(object.pose().translation.vector);
         // d q / d pose per finger, joint by joint (6 columns), from the first state's contacts.
         let mut dq_dc: Vec<Vec<[Real; 6]>> = Vec::with_capacity(hand.fingers().len());

@@ -33,7 +33,7 @@
 
 pub mod geometry;
 
-pub use geometry::{closing_gradients, geometry_gradients, ClosingGradient, GeometryGradient};
+pub use geometry::{closing_gradients, geometry_gradients, ClosingGradient, GeometryGradient, GeometryPlan};
 
 use crate::error::{Error, Result, Subject};
 use crate::grasp::GraspState;
@@ -124,12 +124,48 @@ pub fn optima_along(
         .map(|e| Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0))
         .collect();
     let both: Vec<Wrench> = e6s.iter().flat_map(|e| [-e, *e]).collect();
-    let mut per_phi: Vec<std::vec::IntoIter<crate::wrench::SupportDetail>> = phis
+    let per_phi: Vec<Vec<crate::wrench::SupportDetail>> = phis
         .iter()
-        .map(|p| p.support_details(&both, Method::Simplex).into_iter())
+        .map(|p| p.support_details(&both, Method::Simplex))
         .collect();
-    let mut out = Vec::with_capacity(dirs.len());
-    for e6 in e6s {
+    Ok(assemble(phis, &e6s, per_phi))
+}
+
+/// Theorem 1's values of one Phi along `dirs` into `theorem` (reset to them) and their
+/// [`optima_along`], from one support batch on the simplex path (the values' own solves name
+/// which optima to re-solve): the values with gradients at the cost of the optima alone. An
+/// exact-cone Phi's values and optima are solved apart (its optima are the SOCP's).
+pub fn theorem1_and_optima(
+    theorem: &mut crate::sliding::Theorem1,
+    phi: &Phi,
+    dirs: &[UnitVector3],
+) -> Vec<std::result::Result<Optima, NoGradient>> {
+    theorem.reset(dirs.iter().map(|e| e.into_inner()));
+    let e6s: Vec<Wrench> = dirs
+        .iter()
+        .map(|e| Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0))
+        .collect();
+    let phis = std::slice::from_ref(phi);
+    if !phi.is_polyhedral() {
+        theorem.add(phi, Method::Auto);
+        let both: Vec<Wrench> = e6s.iter().flat_map(|e| [-e, *e]).collect();
+        return assemble(phis, &e6s, vec![phi.support_details(&both, Method::Simplex)]);
+    }
+    let (both, outcomes) = theorem.add_and_show(phi, Method::Auto);
+    let details = phi.simplex_details(both, outcomes.to_vec());
+    assemble(phis, &e6s, vec![details])
+}
+
+/// The optima per direction from each Phi's details along `-e, +e` of every direction.
+fn assemble(
+    phis: &[Phi],
+    e6s: &[Wrench],
+    per_phi: Vec<Vec<crate::wrench::SupportDetail>>,
+) -> Vec<std::result::Result<Optima, NoGradient>> {
+    let mut per_phi: Vec<std::vec::IntoIter<crate::wrench::SupportDetail>> =
+        per_phi.into_iter().map(Vec::into_iter).collect();
+    let mut out = Vec::with_capacity(e6s.len());
+    for &e6 in e6s {
         let mut at = Vec::with_capacity(phis.len());
         let mut why = None;
         for (k, details) in per_phi.iter_mut().enumerate() {
@@ -157,7 +193,7 @@ pub fn optima_along(
             }),
         });
     }
-    Ok(out)
+    out
 }
 
 impl Optima {

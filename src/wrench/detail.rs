@@ -75,6 +75,17 @@ impl Phi {
         }
         let mut outcomes = Vec::with_capacity(dirs.len());
         self.support_batch(dirs, method, &mut LpWorkspace::default(), &mut outcomes);
+        self.simplex_details(dirs, outcomes)
+    }
+
+    /// [`Phi::support_details`] on the simplex path from the outcomes its
+    /// [`Phi::support_batch`] gave for `dirs` (a caller that has them: Theorem 1's values and
+    /// their optima from one batch).
+    pub(crate) fn simplex_details(
+        &self,
+        dirs: &[Wrench],
+        outcomes: Vec<SupportOutcome>,
+    ) -> Vec<SupportDetail> {
         // A fresh workspace for the re-solve, as each value's own solve starts from one.
         let mut ws = LpWorkspace::default();
         // Re-solve block by block, keeping each direction's optimum columns and duals.
