@@ -196,10 +196,13 @@ fn main() {
         return;
     }
     let json = args.iter().any(|a| a == "--json");
-    let get = |name: &str, default: usize| {
-        common::flag(&args, name)
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(default)
+    // A count that does not parse is refused, never replaced by the default.
+    let get = |name: &str, default: usize| match common::flag(&args, name) {
+        None => default,
+        Some(v) => v.parse().unwrap_or_else(|_| {
+            eprintln!("bench_report: {name} {v:?} is not a count (see --help)");
+            std::process::exit(2);
+        }),
     };
     let (n, reps) = (get("--n", 40), get("--reps", 5).max(1));
     let one = rayon::ThreadPoolBuilder::new()
