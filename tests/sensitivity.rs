@@ -76,7 +76,7 @@ fn torque_gradients_match_central_differences_where_they_are_differentiable() {
 }
 
 #[test]
-fn a_tie_between_orientations_is_flagged_and_exact_cones_are_refused() {
+fn a_tie_between_orientations_is_flagged_and_exact_cones_refuse_the_geometry() {
     let mut rng = Rng(7);
     let s = loop {
         let s = random_state(&mut rng, 1, 2, 2, ConeKind::Inscribed);
@@ -106,7 +106,16 @@ fn a_tie_between_orientations_is_flagged_and_exact_cones_are_refused() {
     let o = forceflow::sensitivity::optima(std::slice::from_ref(&exact_phi), &e).unwrap();
     if let Ok(o) = o {
         assert!(o.torques().is_ok());
-        let err = o.friction(std::slice::from_ref(&exact)).unwrap_err();
+        assert!(o.friction(std::slice::from_ref(&exact)).is_ok());
+        let err = o
+            .geometry(
+                &forceflow::paper::hand(),
+                &forceflow::paper::sphere(Point3::origin()),
+                &vec![vec![0.0; 2]; 3],
+                &forceflow::geometry::ContactOptions::default(),
+                std::slice::from_ref(&exact),
+            )
+            .unwrap_err();
         assert!(err.to_string().contains("exact cones"), "{err}");
     }
     assert!(torque_gradients(&[], &e).is_err());
@@ -301,18 +310,28 @@ fn a_lever_s_friction_derivative_in_closed_form() {
         (lo.value + 0.3 * 2.0).abs() < 1e-9 && (lo.mu + 2.0).abs() < 1e-9,
         "{lo:?}"
     );
-    // mu = 0 and exact cones are refused.
+    // The exact cone reaches +-mu f_y along x as well: the same closed form, from the SOCP's
+    // cone-row duals.
     let exact = forceflow::grasp::GraspState {
         friction: s.friction.with_kind(ConeKind::Exact),
         ..s.clone()
     };
     let pe = Phi::new(&exact).unwrap();
-    assert!(friction_gradients(
+    let (lo, hi) = friction_gradients(
         std::slice::from_ref(&exact),
         std::slice::from_ref(&pe),
-        &Vector3::x_axis()
+        &Vector3::x_axis(),
     )
-    .is_err());
+    .unwrap()
+    .unwrap();
+    assert!(
+        (hi.value - 0.6).abs() < 1e-8 && (hi.mu - 2.0).abs() < 1e-7,
+        "{hi:?}"
+    );
+    assert!(
+        (lo.value + 0.6).abs() < 1e-8 && (lo.mu + 2.0).abs() < 1e-7,
+        "{lo:?}"
+    );
 }
 
 /// The paper hand around its sphere at given angles: pose and joint-angle derivatives of
@@ -1121,4 +1140,62 @@ fn theorem1_and_optima_from_one_batch_are_the_separate_ones() {
         }
     }
     assert!(compared >= 30, "{compared}");
+}
+
+/// Exact Coulomb cones: the friction derivative from the SOCP's duals (each cone row
+/// `mu n . f` moving with mu) against central differences of the certificate path's values in
+/// the model's mu (steps 1e-5 (1 + mu)), to 1e-6 relative plus 1e-9.
+#[test]
+fn exact_cone_friction_gradients_match_central_differences() {
+    use forceflow::friction::FrictionModel;
+    use forceflow::sensitivity::friction_gradients;
+    let mut rng = Rng(0x77e1_5c0d);
+    let (mut checked, mut flagged) = (0, 0);
+    let exact_value = |phi: &Phi, d: &Wrench| match phi.support_with(d, Method::Auto) {
+        SupportOutcome::Bounded {
+            value,
+            accuracy: Accuracy::Full,
+            ..
+        } => Some(value),
+        _ => None,
+    };
+    for _ in 0..300 {
+        let fingers = 1 + (rng.next() * 2.0) as usize;
+        let s = random_state(&mut rng, fingers, 2, 2, ConeKind::Exact);
+        let e = UnitVector3::new_normalize(rng.vec(1.0));
+        let phi = Phi::new(&s).unwrap();
+        let Ok(Ok((lo, hi))) = friction_gradients(std::slice::from_ref(&s), std::slice::from_ref(&phi), &e)
+        else {
+            continue;
+        };
+        if !(lo.differentiable && hi.differentiable) {
+            flagged += 1;
+            continue;
+        }
+        let e6 = Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0);
+        let mu = s.friction.mu();
+        let at = |dm: f64| {
+            let mut t = s.clone();
+            t.friction = FrictionModel::try_new(mu + dm, s.friction.edges(), ConeKind::Exact).unwrap();
+            let p = Phi::new(&t).unwrap();
+            (exact_value(&p, &(-e6)).map(|v| -v), exact_value(&p, &e6))
+        };
+        let steps = [1e-6 * (1.0 + mu), 2e-6 * (1.0 + mu), 4e-6 * (1.0 + mu)];
+        if steps
+            .iter()
+            .any(|&h| [at(h), at(-h)].iter().any(|v| v.0.is_none() || v.1.is_none()))
+        {
+            continue;
+        }
+        let (fd_min, fd_max) = median_fd(&steps, &|h| {
+            let v = at(h);
+            (v.0.unwrap(), v.1.unwrap())
+        });
+        let tol = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()) + 1e-9;
+        assert!(tol(fd_min, lo.mu), "min: {fd_min} vs {}", lo.mu);
+        assert!(tol(fd_max, hi.mu), "max: {fd_max} vs {}", hi.mu);
+        checked += 1;
+    }
+    eprintln!("exact mu: {checked} checked, {flagged} flagged");
+    assert!(checked >= 30, "{checked} checked, {flagged} flagged");
 }

@@ -605,7 +605,7 @@ pub fn phi_extremes_json(py: Python<'_>, snapshot_json: &str) -> PyResult<String
 /// `d_min_min` and `d_max_max`, dicts whose `"torques"` is a `(k, actuators)` array of the
 /// values' derivatives with respect to the command (a held actuator's column zero; NaN rows
 /// without a value) and `"mu"` a `(k,)` array of their derivatives with respect to the
-/// friction coefficient (NaN for an exact cone or mu = 0), and `differentiable` `(k,)` bool
+/// friction coefficient (NaN at mu = 0), and `differentiable` `(k,)` bool
 /// (`False` at a tie between orientations or a degenerate optimum, where the row is one element
 /// of the generalized gradient).
 #[pyfunction]
@@ -671,7 +671,7 @@ pub fn sliding_test<'py>(
             // Pose: at given angles, or through the paper's closing (the angles following the
             // object; no angle derivative then); NaN where neither is differentiated.
             // Each axis' optima once, read by every derivative. An exact cone's come from the
-            // SOCP: torque derivatives; mu, pose and angles NaN.
+            // SOCP: torque and mu derivatives; pose and angles NaN.
             type Geo = Option<(
                 [Real; 6],
                 [Real; 6],

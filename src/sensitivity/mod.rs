@@ -24,7 +24,8 @@
 //!
 //! Today: the torque command on the simplex path (polyhedral cones) and from the SOCP's duals
 //! (exact cones: clarabel to `1e-13`, strict complementarity checked for the flag), the
-//! friction coefficient on pyramids, limit reactions and torque boxes included; pose and
+//! friction coefficient (pyramids; exact cones from the cone rows' duals), limit reactions and
+//! torque boxes included; pose and
 //! angles, at given angles and through the paper's closing, for spheres, solids of revolution,
 //! hulls and meshes against capsule links, and spheres against solid links (boxes, balls,
 //! capsules) and the palm's solid. Not yet: rims, other objects on solid links, the tip rule and
@@ -83,8 +84,8 @@ pub enum NoGradient {
 #[derive(Clone, Debug)]
 pub struct Optima {
     e6: Wrench,
-    /// Whether some Phi has exact Coulomb cones (their optima come from the SOCP: torque
-    /// derivatives only).
+    /// Whether some Phi has exact Coulomb cones (their optima come from the SOCP: torque and
+    /// friction derivatives only).
     exact: bool,
     /// Per orientation: the optimum along `-e` (for `f^min`) and along `+e` (for `f^max`).
     at: Vec<[Bounded; 2]>,
@@ -290,7 +291,7 @@ impl Optima {
             return Err(Error::OutOfRange {
                 what: Subject::Named(what),
                 value: 0.0,
-                range: "polyhedral cones (exact cones: torque derivatives only)",
+                range: "polyhedral cones (exact cones: torque and friction derivatives only)",
             });
         }
         Ok(())
@@ -401,7 +402,6 @@ impl Optima {
     /// there: no derivative from the edges).
     pub fn friction(&self, states: &[GraspState]) -> Result<(FrictionGradient, FrictionGradient)> {
         self.one_state_each(states)?;
-        self.pyramids("a friction derivative (pyramid edges turning with mu)")?;
         let mut lows = Vec::with_capacity(self.at.len());
         let mut highs = Vec::with_capacity(self.at.len());
         for (state, pair) in states.iter().zip(&self.at) {
@@ -418,6 +418,17 @@ impl Optima {
             for ((sign, out), (value, scale, d, g)) in
                 [(-1.0, &mut lows), (1.0, &mut highs)].into_iter().zip(pair)
             {
+                if self.exact {
+                    // The SOCP's cone rows `mu n . f` move with the model's mu at the contacts
+                    // that follow it (a contact's own mu does not move).
+                    let follows = |&&(fi, ci, _): &&(usize, usize, Real)| match state.fingers.get(fi) {
+                        Some(f) => f.contacts.get(ci).is_some_and(|c| c.mu.is_none()),
+                        None => state.palm.get(ci).is_some_and(|c| c.mu.is_none()),
+                    };
+                    let dh: Real = d.cone_mu_rates.iter().filter(follows).map(|r| r.2).sum();
+                    out.push((sign * value, *scale, vec![sign * dh], d.degenerate));
+                    continue;
+                }
                 let d6 = self.e6 * sign;
                 // The rate of a contact's optimal force as its edges turn.
                 let turn = |f: &Vector3, n: &Vector3| {

@@ -352,6 +352,9 @@ pub(crate) struct ConicDetail {
     pub x: Vec<Real>,
     pub torque_gradient: Vec<Vec<Real>>,
     pub degenerate: bool,
+    /// Per block, per exact Coulomb contact (its order in the block's `soc`): `dh / d mu_c` of
+    /// its own coefficient, `qs z_c0 (n . f_c)` (its cone row `mu n . f` moves with `mu`).
+    pub cone_rates: Vec<Vec<Real>>,
 }
 
 /// [`ConicDetail`] of one direction. By the envelope theorem on the SOCP, `dh / d tau_r` is the
@@ -386,11 +389,38 @@ pub(crate) fn solve_detail(
         );
         r += b.tau.len();
     }
+    // The second-order cones come after the zero and non-negative cones, three rows each, in
+    // block and contact order.
+    let mut row = p
+        .cones
+        .iter()
+        .map(|c| match c {
+            SupportedConeT::ZeroConeT(n) | SupportedConeT::NonnegativeConeT(n) => *n,
+            _ => 0,
+        })
+        .sum::<usize>();
+    let mut off = 0;
+    let mut cone_rates = Vec::with_capacity(blocks.len());
+    for b in blocks {
+        let mut rates = Vec::with_capacity(b.soc.len());
+        for (first, normal, _) in &b.soc {
+            let f = crate::math::Vector3::new(
+                x.get(off + first).copied().unwrap_or(0.0),
+                x.get(off + first + 1).copied().unwrap_or(0.0),
+                x.get(off + first + 2).copied().unwrap_or(0.0),
+            );
+            rates.push(sol.qs * sol.z.get(row).copied().unwrap_or(0.0) * normal.dot(&f));
+            row += 3;
+        }
+        cone_rates.push(rates);
+        off += b.cols();
+    }
     Ok(ConicDetail {
         outcome,
         x,
         torque_gradient,
         degenerate: !strictly_complementary(&p.cones, &sol.s, &sol.z) || p.empty_rows,
+        cone_rates,
     })
 }
 

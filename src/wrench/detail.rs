@@ -26,6 +26,11 @@ pub struct SupportDetail {
     /// its phase 1 dropped: one no column reaches, or a dependent one): its duals, and
     /// so `torque_gradient`, may not be unique (one element of the generalized gradient).
     pub degenerate: bool,
+    /// For a bounded outcome on the exact-cone (SOCP) path: per exact Coulomb contact, as
+    /// `(finger, contact, rate)` (the finger count for a palm contact), `d h / d mu_c` of that
+    /// contact's coefficient from the SOCP's duals (its cone row `mu_c n . f` moves with it).
+    /// Empty on the simplex path.
+    pub cone_mu_rates: Vec<(usize, usize, Real)>,
 }
 
 impl Phi {
@@ -60,12 +65,21 @@ impl Phi {
                                 .zip(&self.blocks)
                                 .map(|(g, b)| g.into_iter().take(b.command_rows).collect())
                                 .collect();
+                            let mut cone_mu_rates = Vec::new();
+                            for (b, rates) in self.blocks.iter().zip(&det.cone_rates) {
+                                for ((first, ..), &r) in b.soc.iter().zip(rates) {
+                                    let (fi, ci) =
+                                        (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
+                                    cone_mu_rates.push((fi, ci, r));
+                                }
+                            }
                             SupportDetail {
                                 outcome: det.outcome,
                                 contact_forces,
                                 palm_forces,
                                 torque_gradient: Some(self.command_form(g)),
                                 degenerate: det.degenerate,
+                                cone_mu_rates,
                             }
                         }
                         Err(g) => empty(g.outcome()),
@@ -151,6 +165,7 @@ impl Phi {
                     palm_forces,
                     torque_gradient: Some(g),
                     degenerate: degenerate[i],
+                    cone_mu_rates: Vec::new(),
                 }
             })
             .collect()
@@ -213,5 +228,6 @@ fn empty(outcome: SupportOutcome) -> SupportDetail {
         palm_forces: vec![],
         torque_gradient: None,
         degenerate: false,
+        cone_mu_rates: Vec::new(),
     }
 }
