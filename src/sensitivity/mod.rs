@@ -421,11 +421,24 @@ impl Optima {
                 if self.exact {
                     // The SOCP's cone rows `mu n . f` move with the model's mu at the contacts
                     // that follow it (a contact's own mu does not move).
-                    let follows = |&&(fi, ci, _): &&(usize, usize, Real)| match state.fingers.get(fi) {
-                        Some(f) => f.contacts.get(ci).is_some_and(|c| c.mu.is_none()),
-                        None => state.palm.get(ci).is_some_and(|c| c.mu.is_none()),
-                    };
-                    let dh: Real = d.cone_mu_rates.iter().filter(follows).map(|r| r.2).sum();
+                    // d(mu n . f) / d mu = n . f at the optimal force.
+                    let dh: Real = d
+                        .cone_duals
+                        .iter()
+                        .filter_map(|&(fi, ci, _, z)| {
+                            let (c_mu, n, f) = match state.fingers.get(fi) {
+                                Some(fs) => {
+                                    let c = fs.contacts.get(ci)?;
+                                    (c.mu, c.normal, d.contact_forces.get(fi)?.get(ci)?)
+                                }
+                                None => {
+                                    let c = state.palm.get(ci)?;
+                                    (c.mu, c.normal, d.palm_forces.get(ci)?)
+                                }
+                            };
+                            c_mu.is_none().then(|| z[0] * n.dot(f))
+                        })
+                        .sum();
                     out.push((sign * value, *scale, vec![sign * dh], d.degenerate));
                     continue;
                 }

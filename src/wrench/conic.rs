@@ -352,9 +352,9 @@ pub(crate) struct ConicDetail {
     pub x: Vec<Real>,
     pub torque_gradient: Vec<Vec<Real>>,
     pub degenerate: bool,
-    /// Per block, per exact Coulomb contact (its order in the block's `soc`): `dh / d mu_c` of
-    /// its own coefficient, `qs z_c0 (n . f_c)` (its cone row `mu n . f` moves with `mu`).
-    pub cone_rates: Vec<Vec<Real>>,
+    /// Per block, per exact Coulomb contact (its order in the block's `soc`): the duals of its
+    /// three cone rows `(mu n . f, t1 . f, t2 . f)`, unscaled (`qs z`): `dh / dA = z x^T` there.
+    pub cone_duals: Vec<Vec<[Real; 3]>>,
 }
 
 /// [`ConicDetail`] of one direction. By the envelope theorem on the SOCP, `dh / d tau_r` is the
@@ -399,28 +399,22 @@ pub(crate) fn solve_detail(
             _ => 0,
         })
         .sum::<usize>();
-    let mut off = 0;
-    let mut cone_rates = Vec::with_capacity(blocks.len());
+    let mut cone_duals = Vec::with_capacity(blocks.len());
     for b in blocks {
-        let mut rates = Vec::with_capacity(b.soc.len());
-        for (first, normal, _) in &b.soc {
-            let f = crate::math::Vector3::new(
-                x.get(off + first).copied().unwrap_or(0.0),
-                x.get(off + first + 1).copied().unwrap_or(0.0),
-                x.get(off + first + 2).copied().unwrap_or(0.0),
-            );
-            rates.push(sol.qs * sol.z.get(row).copied().unwrap_or(0.0) * normal.dot(&f));
+        let mut duals = Vec::with_capacity(b.soc.len());
+        for _ in &b.soc {
+            let z = |k: usize| sol.qs * sol.z.get(row + k).copied().unwrap_or(0.0);
+            duals.push([z(0), z(1), z(2)]);
             row += 3;
         }
-        cone_rates.push(rates);
-        off += b.cols();
+        cone_duals.push(duals);
     }
     Ok(ConicDetail {
         outcome,
         x,
         torque_gradient,
         degenerate: !strictly_complementary(&p.cones, &sol.s, &sol.z) || p.empty_rows,
-        cone_rates,
+        cone_duals,
     })
 }
 

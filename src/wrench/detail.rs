@@ -27,10 +27,11 @@ pub struct SupportDetail {
     /// so `torque_gradient`, may not be unique (one element of the generalized gradient).
     pub degenerate: bool,
     /// For a bounded outcome on the exact-cone (SOCP) path: per exact Coulomb contact, as
-    /// `(finger, contact, rate)` (the finger count for a palm contact), `d h / d mu_c` of that
-    /// contact's coefficient from the SOCP's duals (its cone row `mu_c n . f` moves with it).
-    /// Empty on the simplex path.
-    pub cone_mu_rates: Vec<(usize, usize, Real)>,
+    /// `(finger, contact, mu, z)` (the finger count for a palm contact), its coefficient and
+    /// the optimal duals `z` of its cone rows `(mu n . f, t1 . f, t2 . f)` (the tangent basis of
+    /// [`crate::friction`]): `d h` is `z . d(rows)` as the rows move with `mu`, `n` and the
+    /// basis at the optimal force. Empty on the simplex path.
+    pub cone_duals: Vec<(usize, usize, Real, [Real; 3])>,
 }
 
 impl Phi {
@@ -65,12 +66,12 @@ impl Phi {
                                 .zip(&self.blocks)
                                 .map(|(g, b)| g.into_iter().take(b.command_rows).collect())
                                 .collect();
-                            let mut cone_mu_rates = Vec::new();
-                            for (b, rates) in self.blocks.iter().zip(&det.cone_rates) {
-                                for ((first, ..), &r) in b.soc.iter().zip(rates) {
+                            let mut cone_duals = Vec::new();
+                            for (b, duals) in self.blocks.iter().zip(&det.cone_duals) {
+                                for ((first, _, mu), &z) in b.soc.iter().zip(duals) {
                                     let (fi, ci) =
                                         (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
-                                    cone_mu_rates.push((fi, ci, r));
+                                    cone_duals.push((fi, ci, *mu, z));
                                 }
                             }
                             SupportDetail {
@@ -79,7 +80,7 @@ impl Phi {
                                 palm_forces,
                                 torque_gradient: Some(self.command_form(g)),
                                 degenerate: det.degenerate,
-                                cone_mu_rates,
+                                cone_duals,
                             }
                         }
                         Err(g) => empty(g.outcome()),
@@ -165,7 +166,7 @@ impl Phi {
                     palm_forces,
                     torque_gradient: Some(g),
                     degenerate: degenerate[i],
-                    cone_mu_rates: Vec::new(),
+                    cone_duals: Vec::new(),
                 }
             })
             .collect()
@@ -228,6 +229,6 @@ fn empty(outcome: SupportOutcome) -> SupportDetail {
         palm_forces: vec![],
         torque_gradient: None,
         degenerate: false,
-        cone_mu_rates: Vec::new(),
+        cone_duals: Vec::new(),
     }
 }
