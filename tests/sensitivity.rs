@@ -6,6 +6,18 @@ use forceflow::math::*;
 use forceflow::sensitivity::torque_gradients;
 use forceflow::wrench::*;
 
+/// The full-accuracy value of an exact-cone Phi on its certificate path (Newton to 1e-13).
+fn exact_value(phi: &Phi, d: &Wrench) -> Option<f64> {
+    match phi.support_with(d, Method::Auto) {
+        SupportOutcome::Bounded {
+            value,
+            accuracy: Accuracy::Full,
+            ..
+        } => Some(value),
+        _ => None,
+    }
+}
+
 fn value(phi: &Phi, d: &Wrench) -> Option<f64> {
     match phi.support_with(d, Method::Simplex) {
         SupportOutcome::Bounded { value, .. } => Some(value),
@@ -128,14 +140,6 @@ fn a_tie_between_orientations_is_flagged_and_exact_cones_refuse_the_geometry() {
 fn exact_cone_torque_gradients_match_central_differences() {
     let mut rng = Rng(0x51c0_e4ac);
     let (mut checked, mut flagged) = (0, 0);
-    let exact_value = |phi: &Phi, d: &Wrench| match phi.support_with(d, Method::Auto) {
-        SupportOutcome::Bounded {
-            value,
-            accuracy: Accuracy::Full,
-            ..
-        } => Some(value),
-        _ => None,
-    };
     for _ in 0..300 {
         let fingers = 1 + (rng.next() * 2.0) as usize;
         let s = random_state(&mut rng, fingers, 2, 2, ConeKind::Exact);
@@ -1151,14 +1155,6 @@ fn exact_cone_friction_gradients_match_central_differences() {
     use forceflow::sensitivity::friction_gradients;
     let mut rng = Rng(0x77e1_5c0d);
     let (mut checked, mut flagged) = (0, 0);
-    let exact_value = |phi: &Phi, d: &Wrench| match phi.support_with(d, Method::Auto) {
-        SupportOutcome::Bounded {
-            value,
-            accuracy: Accuracy::Full,
-            ..
-        } => Some(value),
-        _ => None,
-    };
     for _ in 0..300 {
         let fingers = 1 + (rng.next() * 2.0) as usize;
         let s = random_state(&mut rng, fingers, 2, 2, ConeKind::Exact);

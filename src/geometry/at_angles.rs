@@ -44,23 +44,7 @@ pub fn posture_at(
     options: &ContactOptions,
 ) -> Result<Posture> {
     let fingers = hand.fingers();
-    if angles.len() != fingers.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("joint angles (fingers)"),
-            expected: fingers.len(),
-            got: angles.len(),
-        });
-    }
-    let tol = options
-        .tolerance
-        .unwrap_or(DEFAULT_CONTACT_TOL * object.shape().bounding_radius());
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(Error::OutOfRange {
-            what: Subject::Named("contact tolerance"),
-            value: tol,
-            range: "> 0 and finite",
-        });
-    }
+    let tol = checked(hand, object, angles, options)?;
     let mut posture = Posture::default();
     for (i, (f, q)) in fingers.iter().zip(angles).enumerate() {
         // Checks the angle count and finiteness.
@@ -90,6 +74,48 @@ pub fn posture_at(
     }
     posture.palm.extend(palm_contact(hand, object, options, tol)?);
     Ok(posture)
+}
+
+/// One angle list per finger, and the contact tolerance `options` give for `object`
+/// (positive and finite).
+///
+/// # Errors
+/// [`Error::DimensionMismatch`] for another finger count, [`Error::OutOfRange`] for a bad
+/// tolerance.
+pub(crate) fn checked(
+    hand: &Hand,
+    object: &Object,
+    angles: &[Vec<Real>],
+    options: &ContactOptions,
+) -> Result<Real> {
+    check_fingers(hand, angles)?;
+    let tol = options
+        .tolerance
+        .unwrap_or(DEFAULT_CONTACT_TOL * object.shape().bounding_radius());
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(Error::OutOfRange {
+            what: Subject::Named("contact tolerance"),
+            value: tol,
+            range: "> 0 and finite",
+        });
+    }
+    Ok(tol)
+}
+
+/// Refuses angles that are not one list per finger of `hand`.
+///
+/// # Errors
+/// [`Error::DimensionMismatch`].
+pub(crate) fn check_fingers(hand: &Hand, angles: &[Vec<Real>]) -> Result<()> {
+    let fingers = hand.fingers().len();
+    if angles.len() != fingers {
+        return Err(Error::DimensionMismatch {
+            what: Subject::Named("joint angles (fingers)"),
+            expected: fingers,
+            got: angles.len(),
+        });
+    }
+    Ok(())
 }
 
 /// Where a link's gaps are measured and against what: finger and link, the tolerance, and
@@ -268,22 +294,8 @@ pub fn contact_margin(
     options: &ContactOptions,
 ) -> Result<Real> {
     let fingers = hand.fingers();
-    if angles.len() != fingers.len() {
-        return Err(Error::DimensionMismatch {
-            what: Subject::Named("joint angles (fingers)"),
-            expected: fingers.len(),
-            got: angles.len(),
-        });
-    }
     let scale = object.shape().bounding_radius();
-    let tol = options.tolerance.unwrap_or(DEFAULT_CONTACT_TOL * scale);
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(Error::OutOfRange {
-            what: Subject::Named("contact tolerance"),
-            value: tol,
-            range: "> 0 and finite",
-        });
-    }
+    let tol = checked(hand, object, angles, options)?;
     let mut margin = tol;
     let mut note = |gap: Real| {
         if gap.is_nan() {

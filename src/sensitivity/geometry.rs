@@ -299,13 +299,7 @@ impl GeometryPlan {
         // from the contact tolerance.
         let steady = margin.is_none_or(|m| m > EDGE_EPS * scale);
         let fingers = hand.fingers();
-        if angles.len() != fingers.len() {
-            return Err(Error::DimensionMismatch {
-                what: Subject::Named("joint angles (fingers)"),
-                expected: fingers.len(),
-                got: angles.len(),
-            });
-        }
+        crate::geometry::at_angles::check_fingers(hand, angles)?;
         let poses = fingers
             .iter()
             .zip(angles)
