@@ -189,7 +189,11 @@ impl Touch {
         t.minv = if k == 1 {
             nalgebra::Matrix2::new(1.0 / m[(0, 0)], 0.0, 0.0, 1.0)
         } else {
-            m.try_inverse().unwrap_or_else(nalgebra::Matrix2::zeros)
+            match m.try_inverse() {
+                Some(inv) => inv,
+                // Not invertible after all: the slide is not determined (flagged, no slide).
+                None => return (t, false),
+            }
         };
         (t, true)
     }
@@ -486,6 +490,12 @@ impl Optima {
                     .iter()
                     .map(|kin| rate(state, d, g, &d6, kin).map(|v| sign * v))
                     .collect::<Result<Vec<Real>>>()?;
+                // A non-finite rate is a failure, never a flagged number.
+                if !grad.iter().all(|v| v.is_finite()) {
+                    return Err(Error::NumericalFailure {
+                        place: "the pose and angle derivatives: a rate is not finite".into(),
+                    });
+                }
                 out.push((sign * value, *scale, grad, d.degenerate || !smooth));
             }
         }
@@ -900,7 +910,12 @@ fn rate(
             };
             if state.actuators.is_empty() {
                 for j in 0..=ct.link.min(fs.joints.len().saturating_sub(1)) {
-                    dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * row_rate(j);
+                    let gj = g.get(fi).and_then(|r| r.get(j)).ok_or(Error::DimensionMismatch {
+                        what: Subject::Named("torque-row derivatives of the contact's joints"),
+                        expected: j + 1,
+                        got: g.get(fi).map_or(0, Vec::len),
+                    })?;
+                    dh -= gj * row_rate(j);
                 }
             } else {
                 for (a, ga) in state.actuators.iter().zip(&g[0]) {
@@ -1109,12 +1124,18 @@ impl Optima {
                     }
                 }
             }
-            ClosingGradient {
+            // A non-finite derivative is a failure, never a flagged number.
+            if !pose.iter().all(|v| v.is_finite()) {
+                return Err(Error::NumericalFailure {
+                    place: "the closing derivative: a pose derivative is not finite".into(),
+                });
+            }
+            Ok(ClosingGradient {
                 value: g.value,
                 pose,
-                differentiable: g.differentiable && smooth && pose.iter().all(|v| v.is_finite()),
-            }
+                differentiable: g.differentiable && smooth,
+            })
         };
-        Ok((total(&partial.0), total(&partial.1)))
+        Ok((total(&partial.0)?, total(&partial.1)?))
     }
 }

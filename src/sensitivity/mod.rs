@@ -142,19 +142,15 @@ pub fn theorem1_and_optima(
     dirs: &[UnitVector3],
 ) -> Vec<std::result::Result<Optima, NoGradient>> {
     theorem.reset(dirs.iter().map(|e| e.into_inner()));
-    let e6s: Vec<Wrench> = dirs
-        .iter()
-        .map(|e| Wrench::new(e.x, e.y, e.z, 0.0, 0.0, 0.0))
-        .collect();
-    let phis = std::slice::from_ref(phi);
-    if !phi.is_polyhedral() {
-        theorem.add(phi, Method::Auto);
-        let both: Vec<Wrench> = e6s.iter().flat_map(|e| [-e, *e]).collect();
-        return assemble(phis, &e6s, vec![phi.support_details(&both, Method::Simplex)]);
-    }
     let (both, outcomes) = theorem.add_and_show(phi, Method::Auto);
-    let details = phi.simplex_details(both, outcomes.to_vec());
-    assemble(phis, &e6s, vec![details])
+    // The accumulator's directions are `-e, +e` of every axis.
+    let e6s: Vec<Wrench> = both.iter().skip(1).step_by(2).copied().collect();
+    let details = if phi.is_polyhedral() {
+        phi.simplex_details(both, outcomes.to_vec())
+    } else {
+        phi.support_details(both, Method::Simplex)
+    };
+    assemble(std::slice::from_ref(phi), &e6s, vec![details])
 }
 
 /// The optima per direction from each Phi's details along `-e, +e` of every direction.
@@ -334,8 +330,20 @@ pub(crate) fn bounded(
     else {
         return Err(why(detail.outcome));
     };
+    let forces_finite = detail
+        .contact_forces
+        .iter()
+        .flatten()
+        .chain(&detail.palm_forces)
+        .all(|f| f.iter().all(|v| v.is_finite()));
     match detail.torque_gradient.take() {
-        Some(g) => Ok((value, scale, detail, g)),
+        // A non-finite dual or optimal force is no derivative: the solver's trouble.
+        Some(g) if g.iter().flatten().all(|v| v.is_finite()) && forces_finite => {
+            Ok((value, scale, detail, g))
+        }
+        Some(_) => Err(why(SupportOutcome::SolverTrouble(
+            crate::wrench::SolverTrouble::NumericalError,
+        ))),
         None => Err(why(detail.outcome)),
     }
 }
@@ -468,7 +476,15 @@ impl Optima {
                         };
                         if state.actuators.is_empty() {
                             for j in 0..=c.link.min(f.joints.len().saturating_sub(1)) {
-                                dh -= g.get(fi).and_then(|r| r.get(j)).copied().unwrap_or(0.0) * arm(j);
+                                let gj =
+                                    g.get(fi).and_then(|r| r.get(j)).ok_or(Error::DimensionMismatch {
+                                        what: Subject::Named(
+                                            "torque-row derivatives of the contact's joints",
+                                        ),
+                                        expected: j + 1,
+                                        got: g.get(fi).map_or(0, Vec::len),
+                                    })?;
+                                dh -= gj * arm(j);
                             }
                         } else {
                             for (a, ga) in state.actuators.iter().zip(&g[0]) {
