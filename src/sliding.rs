@@ -26,7 +26,7 @@
 
 use crate::error::{check_finite, Error, Result, Subject};
 use crate::math::{try_unit, Real, UnitVector3, Vector3, Wrench};
-use crate::wrench::{LpWorkspace, Method, Phi, SolverTrouble, SupportOutcome};
+use crate::wrench::{Accuracy, LpWorkspace, Method, Phi, SolverTrouble, SupportOutcome};
 
 /// The relative sign tolerance of Theorem 1 (see the module docs): `1e-9`, above the rounding
 /// of both solvers (the simplex's pivots at `1e-11` relative, clarabel's gap at `1e-10`).
@@ -145,17 +145,21 @@ pub enum UndeterminedReason {
     UncertifiedInfeasible,
     /// A support value, its scale or its error bound came out non-finite.
     NonFinite,
+    /// A simplex optimum's floating-point error could not be bounded
+    /// ([`crate::wrench::Accuracy::Unproven`]).
+    UnprovenBound,
 }
 
 impl UndeterminedReason {
-    /// `"reduced_accuracy"`, `"uncertified_infeasible"` or `"non_finite"` (the JSON's
-    /// `reason` of an undetermined cell).
+    /// `"reduced_accuracy"`, `"uncertified_infeasible"`, `"non_finite"` or `"unproven_bound"`
+    /// (the JSON's `reason` of an undetermined cell).
     #[must_use]
     pub fn code(self) -> &'static str {
         match self {
             UndeterminedReason::ReducedAccuracy => "reduced_accuracy",
             UndeterminedReason::UncertifiedInfeasible => "uncertified_infeasible",
             UndeterminedReason::NonFinite => "non_finite",
+            UndeterminedReason::UnprovenBound => "unproven_bound",
         }
     }
 }
@@ -307,6 +311,17 @@ impl Theorem1 {
                     SupportOutcome::AlmostInfeasible => SlidingOutcome::Undetermined {
                         orientation: k,
                         reason: UndeterminedReason::UncertifiedInfeasible,
+                    },
+                    SupportOutcome::Bounded {
+                        accuracy: Accuracy::Unproven,
+                        ..
+                    }
+                    | SupportOutcome::Unbounded {
+                        accuracy: Accuracy::Unproven,
+                        ..
+                    } => SlidingOutcome::Undetermined {
+                        orientation: k,
+                        reason: UndeterminedReason::UnprovenBound,
                     },
                     _ if !s.is_full_accuracy() && !matches!(s, SupportOutcome::SolverTrouble(_)) => {
                         SlidingOutcome::Undetermined {

@@ -338,7 +338,7 @@ impl SnapshotFinger {
 /// The JSON report of Phi's twelve extremes printed by the `phi_extremes` example:
 /// `{"status": "bounded" | "unbounded" | "infeasible" | "undetermined" | "solver_trouble",
 /// "force_min": [..],
-/// "force_max": [..], "moment_min": [..], "moment_max": [..], "accuracy": "full" | "reduced",
+/// "force_max": [..], "moment_min": [..], "moment_max": [..], "accuracy": "full" | "reduced" | "unproven",
 /// "gap": g}` with `null` for an infinite side; `gap` is [`crate::wrench::Extremes::gap`]. The
 /// arrays are absent when infeasible, and `"detail"` names the trouble. Extremes reached only
 /// at reduced accuracy are no verdict: their status is `"undetermined"` (the values are
@@ -356,11 +356,14 @@ pub fn extremes_report(outcome: &crate::wrench::PhiOutcome) -> serde_json::Value
             "force_max": side(&e.max[..3]),
             "moment_min": side(&e.min[3..]),
             "moment_max": side(&e.max[3..]),
-            "accuracy": if full { "full" } else { "reduced" },
+            "accuracy": e.accuracy.code(),
             "gap": e.gap,
         });
         if !full {
-            v["detail"] = json!(format!("{status} at reduced accuracy"));
+            v["detail"] = json!(match e.accuracy {
+                Accuracy::Unproven => format!("{status}, but its error bound could not be proven"),
+                _ => format!("{status} at reduced accuracy"),
+            });
         }
         v
     };

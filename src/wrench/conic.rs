@@ -475,7 +475,7 @@ fn feasible_pinned(blocks: &[CoupledBlock], pin: Option<(&Wrench, [bool; 6])>) -
     match feasible(&p).map_err(Global::Trouble)? {
         (true, _) => Ok(p),
         (false, Accuracy::Full) => Err(Global::Infeasible),
-        (false, Accuracy::Reduced) => Err(Global::AlmostInfeasible),
+        (false, Accuracy::Reduced | Accuracy::Unproven) => Err(Global::AlmostInfeasible),
     }
 }
 
@@ -496,13 +496,13 @@ fn feasible(p: &Problem) -> Result<(bool, Accuracy), SolverTrouble> {
 pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membership {
     let run = || -> Result<Membership, SolverTrouble> {
         match feasible(&Problem::build(blocks, None))? {
-            (_, Accuracy::Reduced) => return Ok(Membership::Undetermined),
+            (_, Accuracy::Reduced | Accuracy::Unproven) => return Ok(Membership::Undetermined),
             (false, Accuracy::Full) => return Ok(Membership::Infeasible),
             (true, Accuracy::Full) => {}
         }
         Ok(
             match feasible(&Problem::build(blocks, Some((offset, [true; 6]))))? {
-                (_, Accuracy::Reduced) => Membership::Undetermined,
+                (_, Accuracy::Reduced | Accuracy::Unproven) => Membership::Undetermined,
                 (true, Accuracy::Full) => Membership::Inside,
                 (false, Accuracy::Full) => Membership::Outside,
             },

@@ -4,6 +4,7 @@
 use super::assemble::CoupledBlock;
 use super::outcome::{Accuracy, Membership, SolverTrouble, SupportOutcome};
 use super::simplex::{self, CapReached, Solved};
+use super::verify;
 pub(crate) use super::workspace::LpWorkspace;
 use super::Global;
 use crate::math::{Real, Wrench};
@@ -77,7 +78,7 @@ pub(crate) fn start(offset: &Wrench, dirs: &[Wrench], out: &mut Vec<SupportOutco
         value: d.dot(offset),
         point: *offset,
         scale: d.dot(offset).abs(),
-        gap: 0.0,
+        gap: verify::dot_error(d.as_slice(), offset.as_slice()),
         accuracy: Accuracy::Full,
     }));
 }
@@ -100,10 +101,19 @@ pub(crate) fn add_block(
         objective(b, d, &mut ws.c);
         match ws.fb.solve(&ws.c, &mut ws.scratch) {
             Solved::Optimal(v) => {
+                let proof = prove_optimum(&b.torque_map, tau, n, &ws.c, &ws.scratch, v, &mut ws.verify);
                 if let SupportOutcome::Bounded {
-                    value, point, scale, ..
+                    value,
+                    point,
+                    scale,
+                    gap,
+                    accuracy,
                 } = o
                 {
+                    match proof {
+                        Ok(g) => *gap += g + verify::add_error(*value - v),
+                        Err(_) => *accuracy = accuracy.min(Accuracy::Unproven),
+                    }
                     *value -= v;
                     for (j, x) in ws.scratch.basic(n) {
                         *point += b.wrench[j] * x;
@@ -115,13 +125,53 @@ pub(crate) fn add_block(
                 let ray = ws.scratch.ray(n, j).map(|(i, x)| b.wrench[i] * x).sum();
                 *o = SupportOutcome::Unbounded {
                     ray,
-                    accuracy: Accuracy::Full,
+                    accuracy: ray_accuracy(&b.torque_map, n, &ws.c, &ws.scratch, j, &mut ws.verify),
                 };
             }
             Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
         }
     }
     Ok(())
+}
+
+/// `Full` when the unbounded solve in `s` along column `j` is proven a ray of descent
+/// (the problem is feasible: a ray of a non-empty set), else `Unproven`.
+fn ray_accuracy(a: &[Real], n: usize, c: &[Real], s: &simplex::Scratch, j: usize, v: &mut verify::Scratch) -> Accuracy {
+    let (mut cols, mut w) = (std::mem::take(&mut v.cols), std::mem::take(&mut v.x));
+    cols.clear();
+    w.clear();
+    for (k, x) in s.entering(n, j) {
+        cols.push(k);
+        w.push(x);
+    }
+    let out = match verify::prove_ray(a, n, c, &cols, j, &w, v) {
+        Ok(()) => Accuracy::Full,
+        Err(_) => Accuracy::Unproven,
+    };
+    (v.cols, v.x) = (cols, w);
+    out
+}
+
+/// A proven bound on `|v - p*|` for the optimum `v` of the last solve in `s`.
+fn prove_optimum(
+    a: &[Real],
+    b: &[Real],
+    n: usize,
+    c: &[Real],
+    s: &simplex::Scratch,
+    v: Real,
+    vs: &mut verify::Scratch,
+) -> Result<Real, verify::Unproven> {
+    let (mut cols, mut x) = (std::mem::take(&mut vs.cols), std::mem::take(&mut vs.x));
+    cols.clear();
+    x.clear();
+    for (k, xk) in s.basic(n) {
+        cols.push(k);
+        x.push(xk);
+    }
+    let out = verify::enclose(a, b, n, c, &cols, &x, vs).map(|e| e.gap_to(v));
+    (vs.cols, vs.x) = (cols, x);
+    out
 }
 
 /// The dense LP over all blocks: their torque rows, plus `sum_c w_c[k] lambda_c = -offset[k]`
@@ -171,6 +221,7 @@ pub(crate) fn section_dirs(
         fb,
         scratch,
         c,
+        verify: vs,
         ..
     } = ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
@@ -192,17 +243,25 @@ pub(crate) fn section_dirs(
                     point += wrench[j] * x;
                     scale += (x * c[j]).abs();
                 }
+                let value = d.dot(offset) - v;
+                let (gap, accuracy) = match prove_optimum(dense, rhs, n, c, scratch, v, vs) {
+                    Ok(g) => (
+                        g + verify::dot_error(d.as_slice(), offset.as_slice()) + verify::add_error(value),
+                        Accuracy::Full,
+                    ),
+                    Err(_) => (0.0, Accuracy::Unproven),
+                };
                 SupportOutcome::Bounded {
-                    value: d.dot(offset) - v,
+                    value,
                     point,
                     scale,
-                    gap: 0.0,
-                    accuracy: Accuracy::Full,
+                    gap,
+                    accuracy,
                 }
             }
             Solved::Unbounded(j) => SupportOutcome::Unbounded {
                 ray: scratch.ray(n, j).map(|(i, x)| wrench[i] * x).sum(),
-                accuracy: Accuracy::Full,
+                accuracy: ray_accuracy(dense, n, c, scratch, j, vs),
             },
             Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
         });
@@ -229,10 +288,18 @@ pub(crate) fn contains_origin(blocks: &[CoupledBlock], offset: &Wrench) -> Membe
         rhs,
         fb,
         scratch,
+        verify: vs,
         ..
     } = &mut ws;
     match simplex::phase1_into(dense, rhs, n, fb, scratch) {
-        Ok(true) => Membership::Inside,
+        // Inside only when the phase-1 basis is proven feasible, floating-point error included.
+        Ok(true) => {
+            let (cols, x): (Vec<usize>, Vec<Real>) = fb.basic().unzip();
+            match verify::prove_feasible(dense, rhs, n, &cols, &x, vs) {
+                Ok(()) => Membership::Inside,
+                Err(_) => Membership::Undetermined,
+            }
+        }
         // Outside only with a Farkas certificate (the origin's rows separated from the cone).
         Ok(false) if super::farkas::certified_infeasible(dense, rhs) => Membership::Outside,
         Ok(false) => Membership::Undetermined,

@@ -36,6 +36,7 @@ mod farkas;
 mod fast;
 mod outcome;
 pub(crate) mod simplex;
+mod verify;
 mod workspace;
 
 pub use detail::SupportDetail;

@@ -10,6 +10,32 @@ pub enum Accuracy {
     Full,
     /// Reduced accuracy (clarabel `AlmostSolved`, `AlmostPrimalInfeasible`, `AlmostDualInfeasible`).
     Reduced,
+    /// A simplex optimum (or ray) whose floating-point error could not be bounded: the basis
+    /// is degenerate or ill-conditioned in a way the proof of `src/wrench/verify.rs` does not
+    /// close. The value is the solver's, but nothing rests on it.
+    Unproven,
+}
+
+impl Accuracy {
+    /// The lower of two accuracies (`Full` above `Reduced` above `Unproven`).
+    #[must_use]
+    pub fn min(self, other: Accuracy) -> Accuracy {
+        match (self, other) {
+            (Accuracy::Unproven, _) | (_, Accuracy::Unproven) => Accuracy::Unproven,
+            (Accuracy::Reduced, _) | (_, Accuracy::Reduced) => Accuracy::Reduced,
+            _ => Accuracy::Full,
+        }
+    }
+
+    /// `"full"`, `"reduced"` or `"unproven"` (the JSON's `accuracy`).
+    #[must_use]
+    pub fn code(self) -> &'static str {
+        match self {
+            Accuracy::Full => "full",
+            Accuracy::Reduced => "reduced",
+            Accuracy::Unproven => "unproven",
+        }
+    }
 }
 
 /// Why a solver gave no verdict. Never a number: the caller decides what to do.
@@ -58,11 +84,12 @@ pub enum SupportOutcome {
         /// LP's columns of `|lambda_c d^T w_c|`. Rounding in `value` is relative to it, so
         /// sign decisions on `value` use tolerances relative to it.
         scale: Real,
-        /// An estimate of `|value - h(d)|`, not a proven bound: `0` on the simplex path (an
-        /// optimal basis, accepted at a relative feasibility residual of `1e-9`: its rounding is
-        /// left to the sign band `SIGN_REL * scale`); on the exact-cone fast path the duality
-        /// gap of the certificate (a primal point and a dual point of the SOCP, first order in
-        /// their residuals); on clarabel the gap between its primal and dual objectives (its
+        /// A bound on `|value - h(d)|`. On the simplex path it is proven, floating-point error
+        /// included (each block's optimum enclosed from its final basis, `src/wrench/verify.rs`;
+        /// a block whose proof does not close makes the outcome [`Accuracy::Unproven`]). On the
+        /// exact-cone certificate it is an estimate: the certificate's duality gap (a primal
+        /// and a dual point of the SOCP) plus the first-order effect of its residuals; on
+        /// clarabel an estimate too, the gap between its primal and dual objectives (its
         /// residuals not included).
         gap: Real,
         /// Solver accuracy.
@@ -170,8 +197,9 @@ pub struct Extremes {
     pub max: [Bound; 6],
     /// The lowest accuracy among the twelve solves.
     pub accuracy: Accuracy,
-    /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: an estimate of
-    /// each finite extreme's error, not a proven bound.
+    /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: a proven bound of
+    /// each finite extreme's error on the simplex path, an estimate on the exact-cone
+    /// certificate and on clarabel.
     pub gap: Real,
 }
 
@@ -233,9 +261,7 @@ impl PhiOutcome {
                 SupportOutcome::AlmostInfeasible => return PhiOutcome::AlmostInfeasible,
                 SupportOutcome::SolverTrouble(t) => return PhiOutcome::SolverTrouble(t.clone()),
             };
-            if acc == Accuracy::Reduced {
-                accuracy = Accuracy::Reduced;
-            }
+            accuracy = accuracy.min(acc);
             if k % 2 == 0 {
                 min[k / 2] = b;
             } else {

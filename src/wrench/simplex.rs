@@ -225,6 +225,16 @@ impl Scratch {
             .map(move |(i, &j)| (j, self.t[i * w + n]))
     }
 
+    /// The basic columns and the entering column `j` of the last tableau: `(column, (B^-1
+    /// A_j)_i)` per basic row (an unbounded solve's ray is `e_j - B^-1 A_j`).
+    pub(crate) fn entering(&self, n: usize, j: usize) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let w = n + 1;
+        self.basis
+            .iter()
+            .enumerate()
+            .map(move |(i, &b)| (b, self.t[i * w + j]))
+    }
+
     /// The recession ray of an unbounded solve along entering column `j`: `(column, weight)`.
     pub(crate) fn ray(&self, n: usize, j: usize) -> impl Iterator<Item = (usize, Real)> + '_ {
         let w = n + 1;
@@ -318,6 +328,15 @@ impl FeasibleBasis {
             }
             Solved::Cap => LpResult::Cap,
         }
+    }
+
+    /// The feasible basis: `(column, value)` per kept row.
+    pub(crate) fn basic(&self) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let w = self.n + 1;
+        self.basis
+            .iter()
+            .enumerate()
+            .map(move |(i, &j)| (j, self.tab[i * w + self.n]))
     }
 
     /// Number of structural columns.

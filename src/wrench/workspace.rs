@@ -14,4 +14,5 @@ pub struct LpWorkspace {
     pub(crate) dense: Vec<Real>,
     pub(crate) rhs: Vec<Real>,
     pub(crate) exact: ExactScratch,
+    pub(crate) verify: super::verify::Scratch,
 }

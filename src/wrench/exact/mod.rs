@@ -161,9 +161,7 @@ impl Part {
                     *pt += point;
                     *sc += scale;
                     *g += gap;
-                    if acc == Accuracy::Reduced {
-                        *accuracy = Accuracy::Reduced;
-                    }
+                    *accuracy = accuracy.min(acc);
                 }
             }
             // One unbounded share makes the sum unbounded whatever the others' accuracy: a
