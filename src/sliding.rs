@@ -14,11 +14,13 @@
 //! units and LP rounding never becomes an arrow.
 //!
 //! **Accuracy.** A verdict rests only on full-accuracy outcomes, and each value counts with its
-//! own error estimate ([`SupportOutcome::Bounded::gap`]: `0` on the simplex path, the duality
-//! gap of the exact cone's certificate or of clarabel's solve; an estimate, not a proven bound):
-//! the band is widened by the largest gap behind the direction's two values, so an arrow's value
-//! clears the band by more than its estimated error. A reduced-accuracy outcome at any orientation (clarabel's `AlmostSolved`,
-//! `AlmostPrimalInfeasible`, `AlmostDualInfeasible`) makes the direction
+//! own error bound ([`SupportOutcome::Bounded::gap`]: proven on the simplex path, floating-point
+//! error included; the duality gap of the exact cone's certificate or of clarabel's solve, an
+//! estimate, on those paths): the band is widened by the largest gap behind the direction's two
+//! values, so an arrow's value clears the band by more than its error. A reduced-accuracy
+//! outcome at any orientation (clarabel's `AlmostSolved`, `AlmostPrimalInfeasible`,
+//! `AlmostDualInfeasible`) or an unproven simplex optimum ([`Accuracy::Unproven`]) makes the
+//! direction
 //! [`SlidingOutcome::Undetermined`], never an arrow, an empty Phi or an unbounded side.
 //!
 //! One accumulator, [`Theorem1`], computes this everywhere (the diagrams, the pipes, and

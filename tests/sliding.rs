@@ -265,6 +265,40 @@ fn a_non_finite_support_value_is_undetermined_never_dropped() {
     }
 }
 
+/// A simplex optimum whose error bound did not close (a value or a ray) is no verdict either:
+/// the direction is undetermined with its own reason, whatever the other orientations say.
+#[test]
+fn an_unproven_support_value_is_undetermined() {
+    for bad in [
+        SupportOutcome::Bounded {
+            value: 1.0,
+            point: Wrench::zeros(),
+            scale: 1.0,
+            gap: 0.0,
+            accuracy: Accuracy::Unproven,
+        },
+        SupportOutcome::Unbounded {
+            ray: Wrench::ith(0, 1.0),
+            accuracy: Accuracy::Unproven,
+        },
+    ] {
+        let mut t = Theorem1::new(&[axis(0)]);
+        t.add_supports(&[bounded(-1.0, 1.0), bounded(2.0, 1.0)]);
+        t.add_supports(&[bounded(-1.0, 1.0), bad.clone()]);
+        let o = t.outcome(0);
+        assert_eq!(
+            o,
+            SlidingOutcome::Undetermined {
+                orientation: 1,
+                reason: UndeterminedReason::UnprovenBound
+            },
+            "{bad:?}"
+        );
+        assert!(o.verdict().is_none());
+    }
+    assert_eq!(UndeterminedReason::UnprovenBound.code(), "unproven_bound");
+}
+
 #[test]
 fn the_first_failing_orientation_decides_each_direction() {
     // Orientation 0 is unbounded along -z only; orientation 1 is infeasible.

@@ -9,7 +9,10 @@
 //! by more than the tolerance joins the inner polytope (a beneath-beyond convex hull); a facet
 //! whose support lies within the tolerance is a facet of the projection. Every vertex is an LP
 //! optimum, so the result is exact to the LP tolerance, stated as [`Polytope::tolerance`]:
-//! `rel_tol` (default `1e-9`) times the largest LP scale met.
+//! `rel_tol` (default `1e-9`) times the largest LP scale met. The tolerance is an estimate, not
+//! a proven bound: a section optimum whose own error bound does not close
+//! ([`crate::wrench::Accuracy::Unproven`], a degenerate section LP, common on symmetric
+//! hands) is used as the solver's point, while reduced-accuracy solves are refused.
 //!
 //! **Limits.** The number of vertices is capped ([`ProjectionOptions::max_vertices`], default
 //! 2000), and a query past it returns [`ProjectionOutcome::TooLarge`] instead of running on;

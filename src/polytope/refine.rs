@@ -5,7 +5,7 @@ use super::finish::finish;
 use super::hull::Hull;
 use super::{ProjectionOptions, ProjectionOutcome};
 use crate::math::{DVector, Real, Wrench};
-use crate::wrench::{SolverTrouble, SupportOutcome};
+use crate::wrench::{Accuracy, SolverTrouble, SupportOutcome};
 
 /// A support point in the subspace: the point, the value `c . x` and the LP scale behind it.
 pub(super) struct Support {
@@ -32,7 +32,20 @@ pub(super) fn collect(
     let mut rays = Vec::new();
     for o in out {
         // A projection's vertices and rays are facts about Phi: none rests on a reduced solve.
-        if !o.is_full_accuracy() && !matches!(o, SupportOutcome::SolverTrouble(_)) {
+        // A simplex optimum whose 1e-15-level error bound did not close (`Unproven`: a
+        // degenerate section, common on symmetric hands) is taken as the solver's point, to
+        // the projection's own tolerance, which is many orders coarser.
+        let unproven_only = matches!(
+            o,
+            SupportOutcome::Bounded {
+                accuracy: Accuracy::Unproven,
+                ..
+            } | SupportOutcome::Unbounded {
+                accuracy: Accuracy::Unproven,
+                ..
+            }
+        );
+        if !unproven_only && !o.is_full_accuracy() && !matches!(o, SupportOutcome::SolverTrouble(_)) {
             return Err(Stop::Trouble(SolverTrouble::ReducedAccuracy));
         }
         match o {

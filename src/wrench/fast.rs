@@ -136,7 +136,14 @@ pub(crate) fn add_block(
 
 /// `Full` when the unbounded solve in `s` along column `j` is proven a ray of descent
 /// (the problem is feasible: a ray of a non-empty set), else `Unproven`.
-fn ray_accuracy(a: &[Real], n: usize, c: &[Real], s: &simplex::Scratch, j: usize, v: &mut verify::Scratch) -> Accuracy {
+fn ray_accuracy(
+    a: &[Real],
+    n: usize,
+    c: &[Real],
+    s: &simplex::Scratch,
+    j: usize,
+    v: &mut verify::Scratch,
+) -> Accuracy {
     let (mut cols, mut w) = (std::mem::take(&mut v.cols), std::mem::take(&mut v.x));
     cols.clear();
     w.clear();

@@ -125,7 +125,14 @@ impl Scratch {
     /// Factors the basis of the columns `cols` over the rows they reach (with `all_rows`, over
     /// every row that any column reaches). A row outside holds only zeros in those columns: it
     /// must have a zero right-hand side, and any point on `cols` satisfies it exactly.
-    fn factor(&mut self, a: &[Real], b: &[Real], n: usize, cols: &[usize], all_rows: bool) -> Result<(), Unproven> {
+    fn factor(
+        &mut self,
+        a: &[Real],
+        b: &[Real],
+        n: usize,
+        cols: &[usize],
+        all_rows: bool,
+    ) -> Result<(), Unproven> {
         let m = b.len();
         self.rows.clear();
         for i in 0..m {
@@ -141,6 +148,17 @@ impl Scratch {
                 return Err(Unproven::Rows);
             }
         }
+        if self.rows.len() > cols.len() {
+            if all_rows {
+                // A dual point may be zero on any rows (weak duality holds for every y): keep
+                // the rows that partial pivoting on `A[rows, cols]` picks.
+                self.pick_pivot_rows(a, n, cols);
+            } else {
+                // A primal point must satisfy every row: drop only rows that are exact
+                // multiples of a kept one on `cols`, right-hand side included.
+                self.drop_multiple_rows(a, b, n, cols);
+            }
+        }
         let r = self.rows.len();
         if cols.len() != r {
             return Err(Unproven::Rows);
@@ -150,11 +168,11 @@ impl Scratch {
         let same = self.valid
             && self.bm.len() == r * r
             && self.prev_rows == self.rows
-            && self
-                .rows
-                .iter()
-                .enumerate()
-                .all(|(k, &i)| cols.iter().enumerate().all(|(q, &j)| self.bm[k * r + q] == a[i * n + j]));
+            && self.rows.iter().enumerate().all(|(k, &i)| {
+                cols.iter()
+                    .enumerate()
+                    .all(|(q, &j)| self.bm[k * r + q] == a[i * n + j])
+            });
         if same {
             return Ok(());
         }
@@ -185,6 +203,66 @@ impl Scratch {
         } else {
             Err(Unproven::Conditioning)
         }
+    }
+
+    /// Keeps the rows of `self.rows` that partial pivoting on `A[rows, cols]` chooses (as many
+    /// as `cols`, fewer when the columns are dependent).
+    fn pick_pivot_rows(&mut self, a: &[Real], n: usize, cols: &[usize]) {
+        let (mr, r) = (self.rows.len(), cols.len());
+        self.work.clear();
+        for &i in &self.rows {
+            self.work.extend(cols.iter().map(|&j| a[i * n + j]));
+        }
+        let mut order: Vec<usize> = (0..mr).collect();
+        let mut kept = 0;
+        for k in 0..r {
+            let Some(p) = (kept..mr).max_by(|&p, &q| {
+                self.work[order[p] * r + k]
+                    .abs()
+                    .total_cmp(&self.work[order[q] * r + k].abs())
+            }) else {
+                break;
+            };
+            let piv = self.work[order[p] * r + k];
+            if piv == 0.0 || !piv.is_finite() {
+                continue;
+            }
+            order.swap(kept, p);
+            for q in kept + 1..mr {
+                let f = self.work[order[q] * r + k] / piv;
+                for col in k..r {
+                    let v = self.work[order[kept] * r + col];
+                    self.work[order[q] * r + col] -= f * v;
+                }
+            }
+            kept += 1;
+        }
+        let mut chosen: Vec<usize> = order[..kept].iter().map(|&q| self.rows[q]).collect();
+        chosen.sort_unstable();
+        self.rows = chosen;
+    }
+
+    /// Drops from `self.rows` each row that is an exact multiple `alpha` of an earlier kept row
+    /// on `cols` and in `b` (checked with fused multiply-adds: `alpha a_kj - a_ij` exactly 0).
+    fn drop_multiple_rows(&mut self, a: &[Real], b: &[Real], n: usize, cols: &[usize]) {
+        let mut kept: Vec<usize> = Vec::with_capacity(self.rows.len());
+        for &i in &self.rows {
+            let multiple = kept.iter().any(|&k| {
+                let Some(&j0) = cols.iter().find(|&&j| a[k * n + j] != 0.0) else {
+                    return false;
+                };
+                let alpha = a[i * n + j0] / a[k * n + j0];
+                alpha.is_finite()
+                    && cols
+                        .iter()
+                        .all(|&j| alpha.mul_add(a[k * n + j], -a[i * n + j]) == 0.0)
+                    && alpha.mul_add(b[k], -b[i]) == 0.0
+            });
+            if !multiple {
+                kept.push(i);
+            }
+        }
+        self.rows = kept;
     }
 
     /// `R ~ B^-1` by Gauss-Jordan elimination with partial pivoting (its accuracy is checked by
@@ -261,7 +339,15 @@ impl Scratch {
     }
 
     /// The bound of [`primal_upper`] on one set of columns.
-    fn primal_on(&mut self, a: &[Real], b: &[Real], n: usize, c: &[Real], cols: &[usize], x: &[Real]) -> Result<Real, Unproven> {
+    fn primal_on(
+        &mut self,
+        a: &[Real],
+        b: &[Real],
+        n: usize,
+        c: &[Real],
+        cols: &[usize],
+        x: &[Real],
+    ) -> Result<Real, Unproven> {
         self.factor(a, b, n, cols, false)?;
         self.solution_error(b, x);
         if !x.iter().zip(&self.eps).all(|(v, e)| *v >= *e) {
@@ -278,7 +364,15 @@ impl Scratch {
     /// error of zero, the columns with larger values alone over the rows they reach (a
     /// degenerate value that is zero by structure, such as a contact that no torque of a later
     /// joint reaches, is then no column at all).
-    fn primal_upper(&mut self, a: &[Real], b: &[Real], n: usize, c: &[Real], cols: &[usize], x: &[Real]) -> Result<Real, Unproven> {
+    fn primal_upper(
+        &mut self,
+        a: &[Real],
+        b: &[Real],
+        n: usize,
+        c: &[Real],
+        cols: &[usize],
+        x: &[Real],
+    ) -> Result<Real, Unproven> {
         match self.primal_on(a, b, n, c, cols, x) {
             Err(Unproven::Primal | Unproven::Rows | Unproven::Conditioning) => {
                 // The values within their error of zero (all non-positive ones when the basis
@@ -299,8 +393,13 @@ impl Scratch {
                 let out = if kc.len() == cols.len() {
                     Err(Unproven::Primal)
                 } else {
-                    self.primal_on(a, b, n, c, &kc, &kx)
-                        .map_err(|e| if e == Unproven::NonFinite { e } else { Unproven::Primal })
+                    self.primal_on(a, b, n, c, &kc, &kx).map_err(|e| {
+                        if e == Unproven::NonFinite {
+                            e
+                        } else {
+                            Unproven::Primal
+                        }
+                    })
                 };
                 self.kc = kc;
                 self.kx = kx;
@@ -320,20 +419,30 @@ impl Scratch {
         let (g_up, g_dot, g1, g2) = (1.0 + gamma(r + 1), gamma(r + 1), 1.0 + gamma(2), 1.0 + gamma(3));
         let eta_dot = (r as Real + 1.0) * ETA * g_dot + 2.0 * (r as Real + 1.0) * ETA;
         for j in 0..n {
-            let (mut dot, mut mag) = (0.0, 0.0);
+            let (mut dot, mut mag, mut exact) = (0.0, 0.0, true);
             for i in 0..r {
-                let p = a[self.rows[i] * n + j] * self.y[i];
-                dot += p;
-                mag += p.abs();
+                let (aij, yi) = (a[self.rows[i] * n + j], self.y[i]);
+                dot += aij * yi;
+                mag += (aij * yi).abs();
+                exact &= aij == 0.0 || yi == 0.0;
             }
-            let err_dot = mag * g_up * g_dot + eta_dot;
+            // Products with a zero factor are exactly zero: then s_j = c_j exactly.
             let sj = c[j] - dot;
-            let inner = err_dot + (sj.abs() * g1 + 2.0 * ETA) * U;
-            let err = inner * g2 + 3.0 * ETA;
+            let err = if exact {
+                0.0
+            } else {
+                let err_dot = mag * g_up * g_dot + eta_dot;
+                let inner = err_dot + (sj.abs() * g1 + 2.0 * ETA) * U;
+                inner * g2 + 3.0 * ETA
+            };
             // A NaN (from a non-finite entry of `a`) is a shortfall no move repairs: `max`
             // would drop it.
             let short = err - sj;
-            need = if short.is_nan() { Real::INFINITY } else { need.max(short) };
+            need = if short.is_nan() {
+                Real::INFINITY
+            } else {
+                need.max(short)
+            };
             self.rc.push((sj, err));
         }
         need
@@ -346,10 +455,12 @@ impl Scratch {
         if !(umax > 0.0 && umax.is_finite()) {
             return false;
         }
-        // The first step already moves y past its last digits.
+        // `u` is scaled so that the tight reduced costs grow by about `t` (`A_B^T R^T 1 = 1`
+        // on the basic columns): the limit and the shortfall are in reduced-cost units. The
+        // first step already moves y past its last digits.
         let ymax = self.y0.iter().fold(0.0, |m: Real, v| m.max(v.abs()));
-        let mut t = 4.0 * need.max(2.0 * U * ymax) / umax;
-        while t * umax <= limit {
+        let mut t = (4.0 * need).max(4.0 * U * ymax / umax);
+        while t <= limit {
             for i in 0..self.y.len() {
                 self.y[i] = self.y0[i] - t * self.u[i];
             }
@@ -362,9 +473,54 @@ impl Scratch {
     }
 }
 
+/// The exact sign of `c - sum a_i y_i` (floating-point data, exact real arithmetic): every
+/// product split exactly into two doubles by a fused multiply-add, the terms summed into a
+/// non-overlapping expansion with Knuth's two-sum (Shewchuk), whose largest component has the
+/// sign of the sum. Products that overflow or underflow give `-1` (no sign proven).
+fn exact_sign(terms: impl Iterator<Item = (Real, Real)>, c: Real) -> i32 {
+    fn two_sum(a: Real, b: Real) -> (Real, Real) {
+        let s = a + b;
+        let bb = s - a;
+        (s, (a - (s - bb)) + (b - bb))
+    }
+    let mut e: Vec<Real> = vec![c];
+    let mut grow = |x: Real, e: &mut Vec<Real>| {
+        let mut q = x;
+        for v in e.iter_mut() {
+            let (s, err) = two_sum(q, *v);
+            *v = err;
+            q = s;
+        }
+        e.push(q);
+    };
+    for (a, y) in terms {
+        let p = -(a * y);
+        let lo = (-a).mul_add(y, -p);
+        if !p.is_finite() || (p != 0.0 && p.abs() < 1e-290) || (a != 0.0 && y != 0.0 && p == 0.0) {
+            return -1;
+        }
+        grow(p, &mut e);
+        grow(lo, &mut e);
+    }
+    // The components are non-overlapping and increasing in magnitude: the last non-zero one
+    // has the sign of the exact sum.
+    match e.iter().rev().find(|v| **v != 0.0) {
+        Some(v) if *v > 0.0 => 1,
+        Some(_) => -1,
+        None => 0,
+    }
+}
+
 /// Proves that `A x = b, x >= 0` has a solution on the basis `cols` (computed values `x`,
 /// ordered as `cols`), as [`Scratch::primal_upper`] does.
-pub(crate) fn prove_feasible(a: &[Real], b: &[Real], n: usize, cols: &[usize], x: &[Real], s: &mut Scratch) -> Result<(), Unproven> {
+pub(crate) fn prove_feasible(
+    a: &[Real],
+    b: &[Real],
+    n: usize,
+    cols: &[usize],
+    x: &[Real],
+    s: &mut Scratch,
+) -> Result<(), Unproven> {
     if x.iter().chain(a).chain(b).any(|v| !v.is_finite()) {
         return Err(Unproven::NonFinite);
     }
@@ -375,7 +531,15 @@ pub(crate) fn prove_feasible(a: &[Real], b: &[Real], n: usize, cols: &[usize], x
 /// Proves that column `j` with the basis `cols` (and `w ~ B^-1 A_j`, ordered as `cols`) is a
 /// ray of descent: some `r = e_j + v`, `v >= 0` on `cols`, has `A r = 0` exactly and
 /// `c^T r < 0`, so `min c^T x` is unbounded below once the problem is feasible.
-pub(crate) fn prove_ray(a: &[Real], n: usize, c: &[Real], cols: &[usize], j: usize, w: &[Real], s: &mut Scratch) -> Result<(), Unproven> {
+pub(crate) fn prove_ray(
+    a: &[Real],
+    n: usize,
+    c: &[Real],
+    cols: &[usize],
+    j: usize,
+    w: &[Real],
+    s: &mut Scratch,
+) -> Result<(), Unproven> {
     let m = a.len() / n.max(1);
     let mut rhs = std::mem::take(&mut s.rhs);
     rhs.clear();
@@ -420,7 +584,10 @@ pub(crate) fn enclose(
     s: &mut Scratch,
 ) -> Result<Enclosure, Unproven> {
     // A non-finite entry of `a` reaches a reduced cost or the factorization, and fails there.
-    if !(x.iter().all(|v| v.is_finite()) && c.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
+    if !(x.iter().all(|v| v.is_finite())
+        && c.iter().all(|v| v.is_finite())
+        && b.iter().all(|v| v.is_finite()))
+    {
         return Err(Unproven::NonFinite);
     }
     // Lower bound first (its factorization then serves the primal side in the common case),
@@ -436,7 +603,14 @@ pub(crate) fn enclose(
 
 /// A proven lower bound of the optimum: a dual point y (over every row a column reaches; zero
 /// on the zero rows) with every reduced cost proven non-negative, and `b^T y` rounded down.
-fn dual_lower(a: &[Real], b: &[Real], n: usize, c: &[Real], cols: &[usize], s: &mut Scratch) -> Result<Real, Unproven> {
+fn dual_lower(
+    a: &[Real],
+    b: &[Real],
+    n: usize,
+    c: &[Real],
+    cols: &[usize],
+    s: &mut Scratch,
+) -> Result<Real, Unproven> {
     s.factor(a, b, n, cols, true)?;
     let r = s.rows.len();
     s.y.clear();
@@ -460,11 +634,11 @@ fn dual_lower(a: &[Real], b: &[Real], n: usize, c: &[Real], cols: &[usize], s: &
     let a_max = a.iter().fold(0.0, |m: Real, v| m.max(v.abs()));
     s.y0.clone_from(&s.y);
     if umax > 0.0 && umax.is_finite() {
-        let t = 8.0 * (r as Real + 2.0) * U * (c_max + a_max * ymax) / umax;
+        let t = (8.0 * (r as Real + 2.0) * U * (c_max + a_max * ymax)).max(4.0 * U * ymax / umax);
         for i in 0..r {
             s.y[i] = s.y0[i] - t * s.u[i];
         }
-        if t * umax <= MOVE_REL * c_max && s.reduced(a, n, c) <= 0.0 {
+        if t <= MOVE_REL * c_max && s.reduced(a, n, c) <= 0.0 {
             return Ok(dual_value(b, s));
         }
         s.y.clone_from(&s.y0);
@@ -510,10 +684,31 @@ fn dual_lower(a: &[Real], b: &[Real], n: usize, c: &[Real], cols: &[usize], s: &
                     }
                 }
             }
-            moved = s.try_move(a, n, c, need, limit);
+            // Scaled so that the smallest growth among the tight columns is 1 (none may shrink).
+            let mut grow = Real::INFINITY;
+            for j in 0..n {
+                let (sj, err) = s.rc[j];
+                if sj - err <= MOVE_REL * c_max {
+                    let g: Real = (0..r).map(|i| a[s.rows[i] * n + j] * s.u[i]).sum();
+                    grow = grow.min(g);
+                }
+            }
+            if grow > 0.0 && grow.is_finite() {
+                for v in &mut s.u {
+                    *v /= grow;
+                }
+                moved = s.try_move(a, n, c, need, limit);
+            }
         }
         if !moved {
-            return Err(Unproven::Dual);
+            // Last: the exact signs of the reduced costs at y0 itself (ties that the data make
+            // exactly zero, such as a zero-cost ray, can be proven only there).
+            s.y.clone_from(&s.y0);
+            let rows = &s.rows;
+            let exact = (0..n).all(|j| exact_sign((0..r).map(|i| (a[rows[i] * n + j], s.y0[i])), c[j]) >= 0);
+            if !exact {
+                return Err(Unproven::Dual);
+            }
         }
     }
     Ok(dual_value(b, s))
@@ -553,9 +748,44 @@ mod tests {
         let a = [1.0, 1.0];
         let b = [1.0];
         let c = [2.0, 1.0];
-        assert_eq!(enclose(&a, &b, 2, &c, &[0], &[1.0], &mut Scratch::default()).unwrap_err(), Unproven::Dual);
+        assert_eq!(
+            enclose(&a, &b, 2, &c, &[0], &[1.0], &mut Scratch::default()).unwrap_err(),
+            Unproven::Dual
+        );
         let e = enclose(&a, &b, 2, &c, &[1], &[1.0], &mut Scratch::default()).unwrap();
         assert!(e.lower <= 1.0 && 1.0 <= e.upper);
+    }
+
+    /// A zero-cost ray that rounding hides: `min x0 - x1` with `3 x0 - 3 x1 = 1` is 1/3 on the
+    /// whole ray, but `y = fl(1/3)` leaves the tie's reduced cost `-1 + 3 fl(1/3)` below zero
+    /// in exact arithmetic, and no move of `y` raises both columns: not proven, never a number.
+    /// With `2 x0 - 2 x1 = 1` (`y = 1/2` exact) the tie is exactly zero and proven.
+    #[test]
+    fn a_tie_rounding_hides_is_unproven_and_an_exact_one_is_proven() {
+        let e = enclose(
+            &[3.0, -3.0],
+            &[1.0],
+            2,
+            &[1.0, -1.0],
+            &[0],
+            &[1.0 / 3.0],
+            &mut Scratch::default(),
+        );
+        assert_eq!(e.unwrap_err(), Unproven::Dual);
+        let e = enclose(
+            &[2.0, -2.0],
+            &[1.0],
+            2,
+            &[1.0, -1.0],
+            &[0],
+            &[0.5],
+            &mut Scratch::default(),
+        )
+        .unwrap();
+        assert!(
+            e.lower <= 0.5 && 0.5 <= e.upper && e.upper - e.lower < 1e-15,
+            "{e:?}"
+        );
     }
 
     /// Perturbed data: the enclosure holds the exact rational optimum of a random LP, found by
@@ -566,7 +796,9 @@ mod tests {
     fn random_lps_are_enclosed_with_their_brute_force_optimum() {
         let mut seed: u64 = 7;
         let mut rnd = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
         };
         let mut proven = 0;
@@ -603,5 +835,176 @@ mod tests {
             }
         }
         assert!(proven > 100, "only {proven} proven");
+    }
+
+    /// `x <= num / den` exactly (`den > 0`), for the magnitudes of these tests.
+    fn le_rational(x: Real, num: i128, den: i128) -> bool {
+        assert!(den > 0 && x.is_finite());
+        if x == 0.0 {
+            return num >= 0;
+        }
+        let bits = x.to_bits();
+        let neg = bits >> 63 == 1;
+        let exp = ((bits >> 52) & 0x7ff) as i64;
+        let frac = (bits & ((1u64 << 52) - 1)) as i128;
+        let (mant, e) = if exp == 0 {
+            (frac, -1074)
+        } else {
+            (frac | (1i128 << 52), exp - 1075)
+        };
+        let mant = if neg { -mant } else { mant };
+        if e >= 0 {
+            assert!(e < 40, "value too large for the exact comparison");
+            (mant << e) * den <= num
+        } else if -e <= 80 {
+            mant * den <= num << (-e)
+        } else {
+            // |x| < 2^-27, far below any non-zero num / den of these tests (|den| < 2^20).
+            assert!(den < 1 << 20);
+            if num != 0 {
+                num > 0
+            } else {
+                neg
+            }
+        }
+    }
+
+    fn det(m: &[i128], r: usize) -> i128 {
+        match r {
+            1 => m[0],
+            2 => m[0] * m[3] - m[1] * m[2],
+            3 => {
+                m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
+                    + m[2] * (m[3] * m[7] - m[4] * m[6])
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    /// The exact optimum `num / den` of `min c^T x, A x = b, x >= 0` (integer data, full row
+    /// rank) by enumerating every basis in exact integer arithmetic (Cramer's rule): a basis
+    /// that is primal and dual feasible. `None` when none is (infeasible or unbounded).
+    fn exact_optimum(a: &[i128], b: &[i128], c: &[i128], m: usize, n: usize) -> Option<(i128, i128)> {
+        let mut pick = vec![0usize; m];
+        fn next(p: &mut [usize], n: usize) -> bool {
+            let m = p.len();
+            for i in (0..m).rev() {
+                if p[i] < n - m + i {
+                    p[i] += 1;
+                    for k in i + 1..m {
+                        p[k] = p[k - 1] + 1;
+                    }
+                    return true;
+                }
+            }
+            false
+        }
+        for (i, v) in pick.iter_mut().enumerate() {
+            *v = i;
+        }
+        loop {
+            let bm: Vec<i128> = (0..m * m).map(|k| a[(k / m) * n + pick[k % m]]).collect();
+            let d = det(&bm, m);
+            if d != 0 {
+                // x_k = D_k / d, D_k with column k replaced by b.
+                let dk: Vec<i128> = (0..m)
+                    .map(|k| {
+                        let mut t = bm.clone();
+                        for i in 0..m {
+                            t[i * m + k] = b[i];
+                        }
+                        det(&t, m)
+                    })
+                    .collect();
+                let primal = dk.iter().all(|v| v * d.signum() >= 0);
+                // y_i = E_i / d from B^T y = c_B; s_j d = c_j d - sum_i A_ij E_i.
+                let bt: Vec<i128> = (0..m * m).map(|k| bm[(k % m) * m + k / m]).collect();
+                let e: Vec<i128> = (0..m)
+                    .map(|i| {
+                        let mut t = bt.clone();
+                        for r in 0..m {
+                            t[r * m + i] = c[pick[r]];
+                        }
+                        det(&t, m)
+                    })
+                    .collect();
+                let dual = (0..n).all(|j| {
+                    let sd = c[j] * d - (0..m).map(|i| a[i * n + j] * e[i]).sum::<i128>();
+                    sd * d.signum() >= 0
+                });
+                if primal && dual {
+                    let num: i128 = (0..m).map(|k| c[pick[k]] * dk[k]).sum();
+                    return Some(if d < 0 { (-num, -d) } else { (num, d) });
+                }
+            }
+            if !next(&mut pick, n) {
+                return None;
+            }
+        }
+    }
+
+    /// Small-integer LPs (many zeros, ties and degenerate bases) solved by the simplex in
+    /// floating point: every enclosure holds the exact rational optimum, compared exactly, and
+    /// almost every optimum is proven (the rest are degenerate in ways only exact arithmetic
+    /// decides: a basic value that may be zero or slightly negative with more rows than kept
+    /// columns, a tie that no dual move resolves).
+    #[test]
+    fn enclosures_hold_the_exact_rational_optimum() {
+        use crate::wrench::simplex::{phase1, Scratch as LpScratch, Solved};
+        let mut seed: u64 = 11;
+        let mut rnd = move |k: i128| -> i128 {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as i128).rem_euclid(2 * k + 1) - k
+        };
+        let (mut solved, mut proven) = (0, 0);
+        for trial in 0..8000 {
+            let m = 1 + trial % 3;
+            let n = m + 2 + trial % 4;
+            // About a third of the entries zero, as contacts that miss a joint make them.
+            let a: Vec<i128> = (0..m * n).map(|_| if rnd(2) == 0 { 0 } else { rnd(6) }).collect();
+            let b: Vec<i128> = (0..m)
+                .map(|_| if rnd(3) == 0 { 0 } else { rnd(5).abs() })
+                .collect();
+            let c: Vec<i128> = (0..n).map(|_| rnd(4)).collect();
+            let Some((num, den)) = exact_optimum(&a, &b, &c, m, n) else {
+                continue;
+            };
+            let af: Vec<Real> = a.iter().map(|v| *v as Real).collect();
+            let bf: Vec<Real> = b.iter().map(|v| *v as Real).collect();
+            let cf: Vec<Real> = c.iter().map(|v| *v as Real).collect();
+            let Some(fb) = phase1(&af, &bf, n) else { continue };
+            let mut ls = LpScratch::default();
+            let Solved::Optimal(v) = fb.solve(&cf, &mut ls) else {
+                continue;
+            };
+            solved += 1;
+            let (cols, x): (Vec<usize>, Vec<Real>) = ls.basic(n).unzip();
+            if let Ok(e) = enclose(&af, &bf, n, &cf, &cols, &x, &mut Scratch::default()) {
+                proven += 1;
+                assert!(
+                    le_rational(e.lower, num, den),
+                    "lower {} above {num}/{den}",
+                    e.lower
+                );
+                // upper >= num / den  <=>  -upper <= -num / den.
+                assert!(
+                    le_rational(-e.upper, -num, den),
+                    "upper {} below {num}/{den}",
+                    e.upper
+                );
+                let g = e.gap_to(v);
+                assert!(
+                    le_rational(v - g, num, den) && le_rational(-(v + g), -num, den),
+                    "gap {g} of {v} misses {num}/{den}"
+                );
+                // Tight next to Theorem 1's band (SIGN_REL = 1e-9 of the scale): the dual move
+                // can cost up to about 1e-12 of the value on ties.
+                assert!(e.upper - e.lower <= 1e-10 * (1.0 + v.abs()), "{e:?}");
+            }
+        }
+        assert!(solved > 1500, "only {solved} solved");
+        assert!(proven * 100 >= solved * 97, "only {proven} of {solved} proven");
     }
 }
