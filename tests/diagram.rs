@@ -296,7 +296,7 @@ fn pipe_closed_form_without_fingers() {
     assert!(r.condition_i.pass);
     // The closed form less the proven rounding bound of `t . Mg` (a few ulps).
     let m = r.condition_i.worst.unwrap().margin;
-    assert!(m <= 1.0 - SIGN_REL && m >= 1.0 - SIGN_REL - 1e-15, "{m}");
+    assert!((1.0 - SIGN_REL - 1e-15..=1.0 - SIGN_REL).contains(&m), "{m}");
     assert!(!r.condition_ii.pass && r.condition_ii.worst.unwrap().margin.abs() < 1e-12);
     assert_eq!(r.condition_i.samples, 9 * (1 + 3 * 16));
     assert_eq!(r.condition_ii.samples, 9 * 16);
@@ -313,7 +313,7 @@ fn pipe_closed_form_without_fingers() {
     .unwrap();
     assert!(!r.condition_i.pass);
     let m = r.condition_i.worst.unwrap().margin;
-    assert!(m <= -1.0 - SIGN_REL && m >= -1.0 - SIGN_REL - 1e-15, "{m}");
+    assert!((-1.0 - SIGN_REL - 1e-15..=-1.0 - SIGN_REL).contains(&m), "{m}");
     assert!(transition_stability(
         &fingerless(),
         &VirtualPipe { radius: -1.0, ..pipe },

@@ -484,7 +484,7 @@ fn exact_sign(terms: impl Iterator<Item = (Real, Real)>, c: Real) -> i32 {
         (s, (a - (s - bb)) + (b - bb))
     }
     let mut e: Vec<Real> = vec![c];
-    let mut grow = |x: Real, e: &mut Vec<Real>| {
+    let grow = |x: Real, e: &mut Vec<Real>| {
         let mut q = x;
         for v in e.iter_mut() {
             let (s, err) = two_sum(q, *v);
