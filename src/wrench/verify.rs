@@ -31,9 +31,29 @@ const ETA: Real = Real::MIN_POSITIVE;
 const MOVE_REL: Real = 1e-9;
 
 /// Higham's `gamma_k = k u / (1 - k u)`, enlarged for the rounding of its own evaluation.
-fn gamma(k: usize) -> Real {
+const fn gamma_of(k: usize) -> Real {
     let ku = (k as Real + 2.0) * U;
     ku / (1.0 - ku)
+}
+
+/// `gamma_of(k)` for the small `k` of the hot loops, computed at compile time.
+const GAMMAS: [Real; 32] = {
+    let mut g = [0.0; 32];
+    let mut k = 0;
+    while k < 32 {
+        g[k] = gamma_of(k);
+        k += 1;
+    }
+    g
+};
+
+#[inline]
+fn gamma(k: usize) -> Real {
+    if k < GAMMAS.len() {
+        GAMMAS[k]
+    } else {
+        gamma_of(k)
+    }
 }
 
 /// An upper bound of a sum of `k` non-negative terms computed in floating point as `s`.
