@@ -111,7 +111,7 @@ pub(crate) fn add_block(
                 } = o
                 {
                     match proof {
-                        Ok(g) => *gap += g + verify::add_error(*value - v),
+                        Ok(g) => *gap = verify::sum_up(*gap, g + verify::add_error(*value - v)),
                         Err(_) => *accuracy = accuracy.min(Accuracy::Unproven),
                     }
                     *value -= v;
@@ -253,7 +253,10 @@ pub(crate) fn section_dirs(
                 let value = d.dot(offset) - v;
                 let (gap, accuracy) = match prove_optimum(dense, rhs, n, c, scratch, v, vs) {
                     Ok(g) => (
-                        g + verify::dot_error(d.as_slice(), offset.as_slice()) + verify::add_error(value),
+                        verify::sum_up(
+                            g,
+                            verify::dot_error(d.as_slice(), offset.as_slice()) + verify::add_error(value),
+                        ),
                         Accuracy::Full,
                     ),
                     Err(_) => (0.0, Accuracy::Unproven),

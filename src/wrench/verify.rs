@@ -587,6 +587,11 @@ pub(crate) fn dot_error(a: &[Real], b: &[Real]) -> Real {
     dot_err(a.iter().copied().zip(b.iter().copied())).1
 }
 
+/// `a + b` for non-negative error bounds, rounded up (the sum of bounds is a bound).
+pub(crate) fn sum_up(a: Real, b: Real) -> Real {
+    up(a + b, 2)
+}
+
 /// A proven bound on the rounding of one floating-point addition whose result is `x`.
 pub(crate) fn add_error(x: Real) -> Real {
     up(x.abs(), 1) * U
