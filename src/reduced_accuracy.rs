@@ -216,14 +216,14 @@ fn undetermined_cells_are_drawn_and_counted_apart() {
         v_name: "y".into(),
     };
     let svg = crate::render::diagram_svg(&d, &labels);
-    assert!(svg.contains("no verdict: reduced solver accuracy"));
+    assert!(svg.contains("no verdict: reduced accuracy or unproven bound"));
     assert_eq!(
         svg.matches(r##"stroke="#7b3fa0""##).count(),
         2,
         "the cell and its legend mark"
     );
     let plain = crate::render::diagram_svg(&full, &labels);
-    assert!(!plain.contains("reduced solver accuracy") && !plain.contains("#7b3fa0"));
+    assert!(!plain.contains("no verdict: reduced accuracy") && !plain.contains("#7b3fa0"));
     let counts = d.state_counts();
     assert!(counts.contains(&("undetermined", 1)));
     let j = crate::report::diagram_json(&d, "t", "sphere");

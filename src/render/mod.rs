@@ -555,7 +555,7 @@ fn legend_items(d: &Diagram) -> Vec<(Mark, String)> {
     {
         items.push((
             Mark::Square { k: 4.0 },
-            "no verdict: reduced solver accuracy".to_string(),
+            "no verdict: reduced accuracy or unproven bound".to_string(),
         ));
     }
     items
