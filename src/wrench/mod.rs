@@ -23,8 +23,9 @@
 //! Two solvers: [`Method::Simplex`], exact per-finger dense simplex (the torque constraints are
 //! block-diagonal per finger, Eq. 15, 17, so each extreme is a sum of per-finger extremes), with
 //! exact Coulomb cones completed to a primal-dual certificate of each block's SOCP (the inner
-//! pyramid's optimum, then Newton on its active set; [`SupportOutcome::Bounded::gap`] estimates
-//! the rest; on polyhedral blocks it is a proven bound, from each optimum's final basis), and [`Method::Clarabel`], the whole problem as one LP (or SOCP for the exact cone)
+//! pyramid's optimum, then Newton on its active set; [`SupportOutcome::Bounded::gap`] is a proven
+//! bound there too, from an enclosure of each block's optimum, and on polyhedral blocks from each
+//! optimum's final basis), and [`Method::Clarabel`], the whole problem as one LP (or SOCP for the exact cone)
 //! solved by clarabel's interior-point method, kept as the reference (and where a certificate
 //! cannot be completed).
 

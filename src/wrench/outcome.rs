@@ -87,10 +87,11 @@ pub enum SupportOutcome {
         /// A bound on `|value - h(d)|`. On the simplex path it is proven, floating-point error
         /// included (each block's optimum enclosed from its final basis, `src/wrench/verify.rs`;
         /// a block whose proof does not close makes the outcome [`Accuracy::Unproven`]). On the
-        /// exact-cone certificate it is an estimate: the certificate's duality gap (a primal
-        /// and a dual point of the SOCP) plus the first-order effect of its residuals; on
-        /// clarabel an estimate too, the gap between its primal and dual objectives (its
-        /// residuals not included).
+        /// exact-cone certificate it is proven too (each block's SOCP optimum enclosed between
+        /// a point proven feasible and a dual point proven feasible, `src/wrench/exact/enclose.rs`;
+        /// same rule for a proof that does not close). On clarabel (the reference, and the
+        /// exact path's fallback) it is an estimate: the gap between its primal and dual
+        /// objectives (its residuals not included).
         gap: Real,
         /// Solver accuracy.
         accuracy: Accuracy,
@@ -198,8 +199,8 @@ pub struct Extremes {
     /// The lowest accuracy among the twelve solves.
     pub accuracy: Accuracy,
     /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: a proven bound of
-    /// each finite extreme's error on the simplex path, an estimate on the exact-cone
-    /// certificate and on clarabel.
+    /// each finite extreme's error on the simplex path and the exact-cone certificate, an
+    /// estimate on clarabel.
     pub gap: Real,
 }
 

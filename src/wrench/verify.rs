@@ -23,9 +23,9 @@
 use crate::math::Real;
 
 /// The unit roundoff of `f64`.
-const U: Real = Real::EPSILON / 2.0;
+pub(crate) const U: Real = Real::EPSILON / 2.0;
 /// An underflow allowance per floating-point operation (far above the subnormal spacing).
-const ETA: Real = Real::MIN_POSITIVE;
+pub(crate) const ETA: Real = Real::MIN_POSITIVE;
 
 /// The largest reduced-cost shortfall the dual move repairs, relative to `max |c_j|`.
 const MOVE_REL: Real = 1e-9;
@@ -57,12 +57,12 @@ fn gamma(k: usize) -> Real {
 }
 
 /// An upper bound of a sum of `k` non-negative terms computed in floating point as `s`.
-fn up(s: Real, k: usize) -> Real {
+pub(crate) fn up(s: Real, k: usize) -> Real {
     s * (1.0 + gamma(k + 1)) + (k as Real + 1.0) * ETA
 }
 
 /// `sum a_i b_i` and a bound on its rounding error.
-fn dot_err<'a>(terms: impl Iterator<Item = (Real, Real)> + 'a) -> (Real, Real) {
+pub(crate) fn dot_err<'a>(terms: impl Iterator<Item = (Real, Real)> + 'a) -> (Real, Real) {
     let (mut s, mut mag, mut k) = (0.0, 0.0, 0usize);
     for (a, b) in terms {
         s += a * b;
@@ -289,48 +289,7 @@ impl Scratch {
     /// `alpha`, not assumed).
     fn invert(&mut self) -> Result<(), Unproven> {
         let r = self.rows.len();
-        let w = 2 * r;
-        self.work.clear();
-        self.work.resize(r * w, 0.0);
-        for i in 0..r {
-            self.work[i * w..i * w + r].copy_from_slice(&self.bm[i * r..(i + 1) * r]);
-            self.work[i * w + r + i] = 1.0;
-        }
-        let t = &mut self.work;
-        for k in 0..r {
-            let p = (k..r)
-                .max_by(|&p, &q| t[p * w + k].abs().total_cmp(&t[q * w + k].abs()))
-                .unwrap_or(k);
-            let piv = t[p * w + k];
-            if !(piv.abs() > 0.0 && piv.is_finite()) {
-                return Err(Unproven::Conditioning);
-            }
-            if p != k {
-                for col in 0..w {
-                    t.swap(p * w + col, k * w + col);
-                }
-            }
-            for col in 0..w {
-                t[k * w + col] /= piv;
-            }
-            for i in 0..r {
-                let f = t[i * w + k];
-                if i != k && f != 0.0 {
-                    for col in 0..w {
-                        t[i * w + col] -= f * t[k * w + col];
-                    }
-                }
-            }
-        }
-        self.inv.clear();
-        for i in 0..r {
-            self.inv.extend_from_slice(&t[i * w + r..(i + 1) * w]);
-        }
-        if self.inv.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(Unproven::Conditioning)
-        }
+        gauss_jordan(&self.bm, r, &mut self.work, &mut self.inv)
     }
 
     /// Proven bounds `eps_i >= |x*_i - x_i|` for the exact solution `x*` of `B x* = rhs`
@@ -490,6 +449,53 @@ impl Scratch {
             t *= 4.0;
         }
         false
+    }
+}
+
+/// `inv ~ bm^-1` (`bm` row-major `r x r`) by Gauss-Jordan elimination with partial pivoting,
+/// `work` its `r x 2r` space. Its accuracy is not assumed: callers bound `||I - inv bm||`.
+pub(crate) fn gauss_jordan(bm: &[Real], r: usize, work: &mut Vec<Real>, inv: &mut Vec<Real>) -> Result<(), Unproven> {
+    let w = 2 * r;
+    work.clear();
+    work.resize(r * w, 0.0);
+    for i in 0..r {
+        work[i * w..i * w + r].copy_from_slice(&bm[i * r..(i + 1) * r]);
+        work[i * w + r + i] = 1.0;
+    }
+    let t = work;
+    for k in 0..r {
+        let p = (k..r)
+            .max_by(|&p, &q| t[p * w + k].abs().total_cmp(&t[q * w + k].abs()))
+            .unwrap_or(k);
+        let piv = t[p * w + k];
+        if !(piv.abs() > 0.0 && piv.is_finite()) {
+            return Err(Unproven::Conditioning);
+        }
+        if p != k {
+            for col in 0..w {
+                t.swap(p * w + col, k * w + col);
+            }
+        }
+        for col in 0..w {
+            t[k * w + col] /= piv;
+        }
+        for i in 0..r {
+            let f = t[i * w + k];
+            if i != k && f != 0.0 {
+                for col in 0..w {
+                    t[i * w + col] -= f * t[k * w + col];
+                }
+            }
+        }
+    }
+    inv.clear();
+    for i in 0..r {
+        inv.extend_from_slice(&t[i * w + r..(i + 1) * w]);
+    }
+    if inv.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Unproven::Conditioning)
     }
 }
 

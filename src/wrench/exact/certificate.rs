@@ -7,6 +7,7 @@ use super::{Part, MAX_NEWTON, MAX_ROUNDS, NEWTON_REL, VERIFY_REL};
 use crate::math::{Real, Vector3, Wrench};
 use crate::wrench::assemble::{ColumnKind, CoupledBlock};
 use crate::wrench::outcome::Accuracy;
+use crate::wrench::verify::Enclosure;
 use crate::wrench::workspace::LpWorkspace;
 
 /// The certificate for block `b` in direction `d` from the inner optimum in `ws.scratch`, or
@@ -35,7 +36,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
     // The inner optimum itself is a certificate when its duals are feasible for the true cones
     // (forces at the apex, objectives blind to a contact's free direction): its forces lie in
     // the cones already.
-    if let Some(part) = inner_certificate(ib, s, m, ws.scratch.basic(n_inner)) {
+    if let Some(part) = inner_certificate(b, ib, s, m, ws.scratch.basic(n_inner)) {
         return Some(part);
     }
     if let Some(part) = dual_vertex(b, s, m).or_else(|| one_slide(b, s, m)) {
@@ -371,28 +372,59 @@ impl Primal {
         self.scale += magnitude;
     }
 
-    /// The bound with the duals `y`: the value `-primal`, and as its error the duality gap,
-    /// the residual priced by `|y|`, and `violation` (the duals' distance from their cones
-    /// times the force scale). The residual's storage is handed back.
-    fn part(self, tau: &[Real], y: &[Real], violation: Real) -> (Part, Vec<Real>) {
-        let dual: Real = tau.iter().zip(y).map(|(t, y)| t * y).sum();
-        let resid_term: Real = self.resid.iter().zip(y).map(|(r, y)| (r * y).abs()).sum();
+    /// The bound with the duals `y`: the value `-primal`, and as its error the proven bound of
+    /// `enclosure` (`None`: the proof did not close, the value is [`Accuracy::Unproven`] and
+    /// its error the estimate below). The estimate is the duality gap, the residual priced by
+    /// `|y|`, and `violation` (the duals' distance from their cones times the force scale).
+    /// The residual's storage is handed back.
+    fn part(self, tau: &[Real], y: &[Real], violation: Real, enclosure: Option<Enclosure>) -> (Part, Vec<Real>) {
+        let (gap, accuracy) = match enclosure {
+            Some(enc) => (enc.gap_to(self.primal), Accuracy::Full),
+            None => {
+                let dual: Real = tau.iter().zip(y).map(|(t, y)| t * y).sum();
+                let resid_term: Real = self.resid.iter().zip(y).map(|(r, y)| (r * y).abs()).sum();
+                ((self.primal - dual).abs() + resid_term + violation, Accuracy::Unproven)
+            }
+        };
         let part = Part::Bounded {
             value: -self.primal,
             point: self.point,
             scale: self.scale,
-            gap: (self.primal - dual).abs() + resid_term + violation,
-            accuracy: Accuracy::Full,
+            gap,
+            accuracy,
         };
         (part, self.resid)
     }
 }
 
+/// The proven enclosure of block `b`'s optimum at the point `forces`, `lin` (per Coulomb
+/// contact and explicit column) and the duals in `s.y`, or `None`.
+fn enclosure(
+    b: &CoupledBlock,
+    s: &mut ExactScratch,
+    m: usize,
+    point: impl FnOnce(&ExactScratch, &mut Vec<Vector3>, &mut Vec<Real>),
+) -> Option<Enclosure> {
+    // A row no column reaches holds only when its torque is exactly zero.
+    let live = |k: usize| s.rows.binary_search(&k).is_ok();
+    if b.tau.iter().enumerate().any(|(k, t)| !live(k) && *t != 0.0) {
+        return None;
+    }
+    let mut e = std::mem::take(&mut s.enc);
+    e.f.clear();
+    e.x.clear();
+    point(s, &mut e.f, &mut e.x);
+    let out = super::enclose::enclose(s, m, &mut e);
+    s.enc = e;
+    out
+}
+
 /// The inner LP's optimum (basic columns `basic`) with the duals in `s.y` as a certificate of
 /// the SOCP, when those duals are feasible for every true cone.
 pub(super) fn inner_certificate(
+    b: &CoupledBlock,
     ib: &CoupledBlock,
-    s: &ExactScratch,
+    s: &mut ExactScratch,
     m: usize,
     basic: impl Iterator<Item = (usize, Real)>,
 ) -> Option<Part> {
@@ -432,7 +464,11 @@ pub(super) fn inner_certificate(
             p.resid[i] += tm[k * n_inner + col] * x;
         }
     }
-    Some(p.part(&s.tau, &s.y, viol.max(0.0) * f_scale).0)
+    let enc = enclosure(b, s, m, |s, f, x| {
+        f.extend_from_slice(&s.forces);
+        x.extend(s.lin.iter().map(|x| x.unwrap_or(0.0)));
+    });
+    Some(p.part(&s.tau, &s.y, viol.max(0.0) * f_scale, enc).0)
 }
 
 /// The azimuth of the cone surface direction that contact `j` prices best against the current
@@ -476,10 +512,14 @@ pub(super) fn price_in(s: &mut ExactScratch, m: usize) -> bool {
     changed
 }
 
-/// A block without torque rows (the palm): each contact alone, in closed form.
+/// A block without torque rows (the palm): each contact alone, in closed form. The optimum is
+/// 0 (at no force) when every cone's `q_c` lies in its dual cone, proven with its rounding
+/// ([`super::enclose::dual_cone_holds`]); it is unbounded when some `q_c` is outside by more
+/// than [`VERIFY_REL`] (the ray `(1 + eta) n + mu e` inside the cone then still descends); in
+/// between the value 0 is [`Accuracy::Unproven`].
 pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch) -> Option<Part> {
-    // The inner LP was bounded, so every explicit column has a non-negative cost; the optimum
-    // is 0 unless a Coulomb cone holds a direction of negative cost.
+    // The inner LP was bounded, so every explicit column has a non-negative cost.
+    let mut accuracy = Accuracy::Full;
     for (sd, q) in s.soc.iter().zip(&s.q) {
         let qn = q.dot(&sd.n);
         let qt = q - sd.n * qn;
@@ -490,13 +530,16 @@ pub(super) fn rowless(b: &CoupledBlock, s: &ExactScratch) -> Option<Part> {
             let ray: Wrench = (0..3).map(|i| b.wrench[sd.first + i] * f[i]).sum();
             return Some(Part::Unbounded(ray, Accuracy::Full));
         }
+        if !super::enclose::dual_cone_holds(q, &sd.n, sd.mu) {
+            accuracy = Accuracy::Unproven;
+        }
     }
     Some(Part::Bounded {
         value: 0.0,
         point: Wrench::zeros(),
         scale: 0.0,
         gap: 0.0,
-        accuracy: Accuracy::Full,
+        accuracy,
     })
 }
 
@@ -658,7 +701,11 @@ fn certified(b: &CoupledBlock, s: &mut ExactScratch, m: usize, f_scale: Real) ->
             *r += s.a[j * m + k].dot(&f);
         }
     }
-    let (part, resid) = p.part(&s.tau, &s.y, viol_dual);
+    let enc = enclosure(b, s, m, |s, f, x| {
+        f.extend((0..s.soc.len()).map(|j| force(&s.soc[j], &s.state[j])));
+        x.extend(s.lin.iter().map(|x| x.map_or(0.0, |v| v.max(0.0))));
+    });
+    let (part, resid) = p.part(&s.tau, &s.y, viol_dual, enc);
     s.resid = resid;
     part
 }

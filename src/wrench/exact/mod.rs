@@ -20,13 +20,17 @@
 //!    a zero reduced cost. Newton's method solves it from the inner optimum, with each row
 //!    equilibrated, so no unit enters.
 //! 3. The solution is a certificate: the forces lie in the cones (primal feasible) and every
-//!    `sigma_c` lies in `K_c*` (dual feasible), so `tau^T y <= min <= q^T f`. The reported
-//!    `gap` is `|q^T f - tau^T y|` plus the first-order effect of the final residuals. When a
+//!    `sigma_c` lies in `K_c*` (dual feasible), so `tau^T y <= min <= q^T f`. Both sides are
+//!    then proven in floating point (`enclose.rs`: a point moved inside the cones and corrected
+//!    to an exactly feasible one, a dual point moved into the dual cones), and the reported
+//!    `gap` bounds the value's distance to the block's optimum; a proof that does not close
+//!    makes the value [`Accuracy::Unproven`] (no verdict). When a
 //!    check fails the active set is corrected (a contact leaves, joins, starts or stops
 //!    sliding) and Newton runs again; after [`MAX_ROUNDS`] corrections, or when Newton does not
 //!    converge, that block and direction go to clarabel, the reference.
 
 mod certificate;
+mod enclose;
 mod kkt;
 pub(crate) mod scratch;
 
@@ -327,7 +331,14 @@ mod tests {
         // m = (0.25, 0, 0) x f: m_y = -0.25 f_z, m_z = 0.25 f_y.
         assert!(close(e.range(Axis::My).1, 0.25 * 2.0 * mu));
         assert!(close(e.range(Axis::Mz).0, 0.5));
-        assert!(e.gap <= 1e-14, "gap {}", e.gap);
+        // Every value proven (`enclose.rs`): the gap bounds each extreme's distance to the
+        // closed forms above, and the sliding contacts' interior margin (1e-13 relative) keeps
+        // it a few 1e-14 N.
+        assert_eq!(e.accuracy, crate::wrench::Accuracy::Full);
+        assert!(e.gap <= 1e-13, "gap {}", e.gap);
+        for (got, want) in [(e.range(Axis::Fx).1, 2.0 * mu), (e.range(Axis::Fz).0, -2.0 * mu - 1.0)] {
+            assert!((got.unwrap() - want).abs() <= e.gap + 4.0 * Real::EPSILON, "{got:?} vs {want}");
+        }
     }
 
     #[test]
@@ -357,7 +368,8 @@ mod tests {
                     assert!((p - q).abs() <= 1e-7 * (1.0 + q.abs()), "{k}: {p} vs {q}");
                 }
             }
-            assert!(ea.gap <= 1e-12, "gap {}", ea.gap);
+            assert_eq!(ea.accuracy, crate::wrench::Accuracy::Full, "every value proven");
+            assert!(ea.gap <= 1e-11, "gap {}", ea.gap);
         }
         assert!(bounded >= 4, "{bounded} bounded postures");
         assert_eq!(fallbacks(), before, "every block certified on the fast path");

@@ -55,6 +55,8 @@ pub(crate) struct ExactScratch {
     pub(crate) lin_a: Vec<Real>,
     pub(crate) y_start: Vec<Real>,
     pub(crate) resid: Vec<Real>,
+    /// The enclosures' storage.
+    pub(crate) enc: super::enclose::EncloseScratch,
 }
 
 /// The force of a sliding contact per unit `beta`, and its derivative in `phi` over `mu`.
