@@ -253,6 +253,41 @@ impl Problem {
         })
     }
 
+    /// A proven bound on `|obj - p*|` for a solved direction: each block's optimum enclosed
+    /// from clarabel's point and torque duals (`y = -z` in the problem's units,
+    /// [`super::exact::enclose_block`]); `None` when a block's proof does not close.
+    fn proven_gap(
+        &self,
+        blocks: &[CoupledBlock],
+        d: &Wrench,
+        x: &[Real],
+        sol: &Solution,
+        scratch: &mut super::exact::ExactScratch,
+    ) -> Option<Real> {
+        use super::verify::{up, U};
+        let (mut lo, mut hi, mut mag) = (0.0, 0.0, sol.obj.abs());
+        let (mut off, mut row) = (0, 0);
+        for b in blocks {
+            let (n, m) = (b.cols(), b.tau.len());
+            let y: Vec<Real> = (row..row + m)
+                .map(|r| {
+                    -sol.qs * sol.z.get(r).copied().unwrap_or(0.0)
+                        / self.row_scale.get(r).copied().unwrap_or(1.0)
+                })
+                .collect();
+            let enc = super::exact::enclose_block(b, d, &x[off..off + n], &y, scratch)?;
+            lo += enc.lower;
+            hi += enc.upper;
+            mag += enc.lower.abs() + enc.upper.abs();
+            off += n;
+            row += m;
+        }
+        let gap = (hi - sol.obj).max(sol.obj - lo).max(0.0);
+        let k = 2 * blocks.len() + 2;
+        let g = up(gap + up(mag, k) * U * k as Real, 2);
+        g.is_finite().then_some(g)
+    }
+
     fn combine(&self, x: &[Real]) -> Wrench {
         self.wrench.iter().zip(x).map(|(w, &xi)| w * xi).sum()
     }
@@ -325,8 +360,27 @@ pub(crate) fn solve_dirs(
     dirs: &[Wrench],
 ) -> Result<Vec<SupportOutcome>, Global> {
     let p = feasible_problem(blocks)?;
+    let mut scratch = super::exact::ExactScratch::default();
     dirs.iter()
-        .map(|d| p.support(offset, d).map(|(o, _)| o))
+        .map(|d| {
+            let q: Vec<Real> = p.wrench.iter().map(|w| -w.dot(d)).collect();
+            let sol = p.solve_full(&q, CLARABEL_TOL).map_err(Global::Trouble)?;
+            let (mut o, x) = p.outcome_of(offset, d, &q, sol.status, sol.x.clone(), sol.obj, sol.gap)?;
+            if let SupportOutcome::Bounded {
+                gap, accuracy, value, ..
+            } = &mut o
+            {
+                let value = *value;
+                if *accuracy == Accuracy::Full {
+                    match p.proven_gap(blocks, d, &x, &sol, &mut scratch) {
+                        // `value = d . offset - obj` rounds once more.
+                        Some(g) => *gap = super::verify::sum_up(g, super::verify::add_error(value)),
+                        None => *accuracy = Accuracy::Unproven,
+                    }
+                }
+            }
+            Ok(o)
+        })
         .collect()
 }
 

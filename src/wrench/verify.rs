@@ -454,7 +454,12 @@ impl Scratch {
 
 /// `inv ~ bm^-1` (`bm` row-major `r x r`) by Gauss-Jordan elimination with partial pivoting,
 /// `work` its `r x 2r` space. Its accuracy is not assumed: callers bound `||I - inv bm||`.
-pub(crate) fn gauss_jordan(bm: &[Real], r: usize, work: &mut Vec<Real>, inv: &mut Vec<Real>) -> Result<(), Unproven> {
+pub(crate) fn gauss_jordan(
+    bm: &[Real],
+    r: usize,
+    work: &mut Vec<Real>,
+    inv: &mut Vec<Real>,
+) -> Result<(), Unproven> {
     let w = 2 * r;
     work.clear();
     work.resize(r * w, 0.0);

@@ -47,7 +47,7 @@ pub(super) fn certify(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, ws: &mut 
 
 /// The objective pieces of direction `d`: `q_c = -W_c^T d` per Coulomb contact and
 /// `c_j = -w_j . d` per explicit column (the first `lin`).
-fn objective_pieces(b: &CoupledBlock, d: &Wrench, lin: usize, s: &mut ExactScratch) {
+pub(super) fn objective_pieces(b: &CoupledBlock, d: &Wrench, lin: usize, s: &mut ExactScratch) {
     s.q.clear();
     for sd in &s.soc {
         s.q.push(-Vector3::new(
@@ -377,13 +377,22 @@ impl Primal {
     /// its error the estimate below). The estimate is the duality gap, the residual priced by
     /// `|y|`, and `violation` (the duals' distance from their cones times the force scale).
     /// The residual's storage is handed back.
-    fn part(self, tau: &[Real], y: &[Real], violation: Real, enclosure: Option<Enclosure>) -> (Part, Vec<Real>) {
+    fn part(
+        self,
+        tau: &[Real],
+        y: &[Real],
+        violation: Real,
+        enclosure: Option<Enclosure>,
+    ) -> (Part, Vec<Real>) {
         let (gap, accuracy) = match enclosure {
             Some(enc) => (enc.gap_to(self.primal), Accuracy::Full),
             None => {
                 let dual: Real = tau.iter().zip(y).map(|(t, y)| t * y).sum();
                 let resid_term: Real = self.resid.iter().zip(y).map(|(r, y)| (r * y).abs()).sum();
-                ((self.primal - dual).abs() + resid_term + violation, Accuracy::Unproven)
+                (
+                    (self.primal - dual).abs() + resid_term + violation,
+                    Accuracy::Unproven,
+                )
             }
         };
         let part = Part::Bounded {

@@ -53,7 +53,10 @@ const REFINE: usize = 2;
 enum Kind {
     Off,
     /// On the cone's surface at the unit tangent `e` with normal force `beta`.
-    Slide { e: Vector3, beta: Real },
+    Slide {
+        e: Vector3,
+        beta: Real,
+    },
     Stick,
 }
 
@@ -112,10 +115,18 @@ pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Opt
         return None;
     }
     let finite = |v: &Vector3| v.iter().all(|x| x.is_finite());
-    if !(s.tau.iter().chain(&s.y).chain(&s.c_lin).chain(&s.lin_a).all(|v| v.is_finite())
+    if !(s
+        .tau
+        .iter()
+        .chain(&s.y)
+        .chain(&s.c_lin)
+        .chain(&s.lin_a)
+        .all(|v| v.is_finite())
         && e.x.iter().all(|v| v.is_finite())
         && e.f.iter().chain(&s.q).chain(&s.a).all(finite)
-        && s.soc.iter().all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n)))
+        && s.soc
+            .iter()
+            .all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n)))
     {
         return None;
     }
@@ -134,12 +145,11 @@ pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Opt
 
 /// Each contact off, sliding or sticking, and the explicit columns' values (tiny ones zero).
 fn classify(s: &ExactScratch, e: &mut EncloseScratch) {
-    let fmax = e
-        .f
-        .iter()
-        .map(|f| f.norm())
-        .chain(e.x.iter().map(|x| x.abs()))
-        .fold(0.0, Real::max);
+    let fmax =
+        e.f.iter()
+            .map(|f| f.norm())
+            .chain(e.x.iter().map(|x| x.abs()))
+            .fold(0.0, Real::max);
     let off = OFF_REL * fmax;
     e.kinds.clear();
     for (f, sd) in e.f.iter().zip(&s.soc) {
@@ -166,7 +176,11 @@ fn classify(s: &ExactScratch, e: &mut EncloseScratch) {
 
 /// A unit vector orthogonal to `n` (the tangent of a contact pushing along its normal).
 fn tangent_of(n: &Vector3) -> Vector3 {
-    let a = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let a = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let t = n.cross(&a);
     t / t.norm()
 }
@@ -351,7 +365,11 @@ fn residual(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Real {
         let rho = up(d.abs() + err + up(d.abs(), 1) * U, 2);
         e.r.push(d);
         e.rho.push(rho);
-        rmax = if rho.is_nan() { Real::INFINITY } else { rmax.max(rho) };
+        rmax = if rho.is_nan() {
+            Real::INFINITY
+        } else {
+            rmax.max(rho)
+        };
     }
     rmax
 }
@@ -446,13 +464,17 @@ fn dual_margin(sg: &Vector3, es: &Vector3, n: &Vector3, mu: Real) -> Real {
         return 0.0;
     }
     let (nu, e_dot) = dot_err(sg.iter().copied().zip(n.iter().copied()));
-    let e_nu = up(e_dot + es.iter().zip(n.iter()).map(|(a, b)| a * b.abs()).sum::<Real>(), 4);
+    let e_nu = up(
+        e_dot + es.iter().zip(n.iter()).map(|(a, b)| a * b.abs()).sum::<Real>(),
+        4,
+    );
     let (nn, nn_err) = dot_err(n.iter().copied().zip(n.iter().copied()));
     let eps_n = up((nn - 1.0).abs() + nn_err + U, 2);
     let p = sg - n * nu;
     let mut e2: Real = 0.0;
     for i in 0..3 {
-        let ei = es[i] + n[i].abs() * e_nu + 2.0 * U * (sg[i].abs() + (nu * n[i]).abs()) * (1.0 + 2.0 * U) + ETA;
+        let ei =
+            es[i] + n[i].abs() * e_nu + 2.0 * U * (sg[i].abs() + (nu * n[i]).abs()) * (1.0 + 2.0 * U) + ETA;
         e2 += ei * ei;
     }
     let pn = up(p.norm(), 6) + up(e2.sqrt(), 6);
@@ -474,7 +496,11 @@ fn dual_shortfall(s: &ExactScratch, m: usize, e: &EncloseScratch) -> Real {
         let (dot, err) = dot_err((0..m).map(|k| (s.lin_a[k * lin + j], e.y[k])));
         let r = s.c_lin[j] - dot;
         let lo = r - up(err + up(r.abs(), 1) * U, 2);
-        need = if lo.is_nan() { Real::INFINITY } else { need.max(-lo) };
+        need = if lo.is_nan() {
+            Real::INFINITY
+        } else {
+            need.max(-lo)
+        };
     }
     for (c, sd) in s.soc.iter().enumerate() {
         let mut sg = s.q[c];
@@ -485,7 +511,11 @@ fn dual_shortfall(s: &ExactScratch, m: usize, e: &EncloseScratch) -> Real {
             es[i] = up(err + up(sg[i].abs(), 1) * U, 2);
         }
         let lo = dual_margin(&sg, &es, &sd.n, sd.mu);
-        need = if lo.is_nan() { Real::INFINITY } else { need.max(-lo) };
+        need = if lo.is_nan() {
+            Real::INFINITY
+        } else {
+            need.max(-lo)
+        };
     }
     need
 }
@@ -499,12 +529,11 @@ fn dual_lower(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Option<Real
         return None;
     }
     if need > 0.0 {
-        let scale = s
-            .q
-            .iter()
-            .map(|q| q.norm())
-            .chain(s.c_lin.iter().map(|c| c.abs()))
-            .fold(0.0, Real::max);
+        let scale =
+            s.q.iter()
+                .map(|q| q.norm())
+                .chain(s.c_lin.iter().map(|c| c.abs()))
+                .fold(0.0, Real::max);
         // An absolute floor far below any force for the underflow allowances of a zero
         // objective (a direction the block's forces do not reach).
         let limit = MOVE_REL * scale + 1e-290;
@@ -514,7 +543,8 @@ fn dual_lower(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Option<Real
         // u = R^T w over the chosen directions (the last factorization of the primal side);
         // failing that, the least-squares u that pushes every tight test at once.
         basis_move(s, m, e);
-        if !try_move(s, m, e, need, limit) && !(tight_move(s, m, e, limit) && try_move(s, m, e, need, limit)) {
+        if !try_move(s, m, e, need, limit) && !(tight_move(s, m, e, limit) && try_move(s, m, e, need, limit))
+        {
             return None;
         }
     }
@@ -569,7 +599,11 @@ fn tight_move(s: &ExactScratch, m: usize, e: &mut EncloseScratch, tight: Real) -
                 e.mw.push(sd.n[axis]);
             }
         } else if nu - sd.mu * p.norm() <= tight {
-            let grad = if p.norm() > 0.0 { sd.n - p * (sd.mu / p.norm()) } else { sd.n };
+            let grad = if p.norm() > 0.0 {
+                sd.n - p * (sd.mu / p.norm())
+            } else {
+                sd.n
+            };
             e.mrows.extend((0..m).map(|k| s.a[c * m + k].dot(&grad)));
             e.mw.push(1.0);
         }
@@ -673,7 +707,10 @@ mod tests {
         let mut e = EncloseScratch::default();
         e.f.push(Vector3::new(0.0, 0.0, 0.5));
         let enc = enclose(&s, 1, &mut e).expect("a valid enclosure");
-        assert!(enc.lower <= -0.25 && enc.upper >= 0.0 && enc.lower <= -0.2 && -0.2 <= enc.upper, "{enc:?}");
+        assert!(
+            enc.lower <= -0.25 && enc.upper >= 0.0 && enc.lower <= -0.2 && -0.2 <= enc.upper,
+            "{enc:?}"
+        );
         // y = 0.1 puts sigma = (-1.1, 0, -0.2) far outside the dual cone: no bound.
         s.y[0] = 0.1;
         e.f[0] = Vector3::new(0.2, 0.0, 0.4);
@@ -747,7 +784,13 @@ mod tests {
             let phi = (lo + hi) / 2.0;
             let want = cost(phi);
             let mut s = ExactScratch::default();
-            s.soc.push(SocData { first: 0, n, t1, t2, mu });
+            s.soc.push(SocData {
+                first: 0,
+                n,
+                t1,
+                t2,
+                mu,
+            });
             s.a.push(a);
             s.q.push(q);
             s.tau.push(tau);
@@ -757,7 +800,10 @@ mod tests {
             if let Some(enc) = enclose(&s, 1, &mut e) {
                 proven += 1;
                 let scale = q.norm() * e.f[0].norm();
-                assert!(enc.lower <= want + 1e-13 * scale && want - 1e-13 * scale <= enc.upper, "{enc:?} vs {want}");
+                assert!(
+                    enc.lower <= want + 1e-13 * scale && want - 1e-13 * scale <= enc.upper,
+                    "{enc:?} vs {want}"
+                );
                 assert!(enc.upper - enc.lower <= 1e-10 * scale, "{enc:?}");
             }
         }

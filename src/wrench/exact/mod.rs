@@ -273,6 +273,57 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     r
 }
 
+/// A proven enclosure of block `b`'s share `min q^T x` (`q = -W^T d`) from an approximate
+/// optimum: its columns' values `x` (a Coulomb contact's three world force components at its
+/// columns) and the duals `y` of its torque rows (`q - A^T y` in the dual cones), as clarabel
+/// returns them; `None` when the proof does not close (`enclose.rs`).
+pub(crate) fn enclose_block(
+    b: &CoupledBlock,
+    d: &Wrench,
+    x: &[Real],
+    y: &[Real],
+    s: &mut ExactScratch,
+) -> Option<super::verify::Enclosure> {
+    if x.len() != b.cols() || y.len() != b.tau.len() {
+        return None;
+    }
+    load_block(b, s);
+    let lin = b.soc.first().map_or(b.cols(), |c| c.0);
+    certificate::objective_pieces(b, d, lin, s);
+    let live = |k: usize| s.rows.binary_search(&k).is_ok();
+    if b.tau.iter().enumerate().any(|(k, t)| !live(k) && *t != 0.0) {
+        return None;
+    }
+    let m = s.rows.len();
+    if m == 0 {
+        // No torque rows: the optimum is 0 (no force) exactly when every cost is proven
+        // non-negative on its cone.
+        let holds = s.c_lin.iter().all(|c| *c >= 0.0)
+            && s.soc
+                .iter()
+                .zip(&s.q)
+                .all(|(sd, q)| enclose::dual_cone_holds(q, &sd.n, sd.mu));
+        return holds.then_some(super::verify::Enclosure {
+            lower: 0.0,
+            upper: 0.0,
+        });
+    }
+    s.y.clear();
+    s.y.extend(s.rows.iter().map(|&k| y[k]));
+    let mut e = std::mem::take(&mut s.enc);
+    e.f.clear();
+    e.f.extend(
+        b.soc
+            .iter()
+            .map(|(first, _, _)| Vector3::new(x[*first], x[first + 1], x[first + 2])),
+    );
+    e.x.clear();
+    e.x.extend_from_slice(&x[..lin]);
+    let out = enclose::enclose(s, m, &mut e);
+    s.enc = e;
+    out
+}
+
 /// Block `b`'s share in direction `d` from clarabel, the reference.
 fn reference_part(b: &CoupledBlock, d: &Wrench) -> Result<Part, Global> {
     let r = super::conic::solve_dirs(std::slice::from_ref(b), &Wrench::zeros(), std::slice::from_ref(d))?;
@@ -336,8 +387,14 @@ mod tests {
         // it a few 1e-14 N.
         assert_eq!(e.accuracy, crate::wrench::Accuracy::Full);
         assert!(e.gap <= 1e-13, "gap {}", e.gap);
-        for (got, want) in [(e.range(Axis::Fx).1, 2.0 * mu), (e.range(Axis::Fz).0, -2.0 * mu - 1.0)] {
-            assert!((got.unwrap() - want).abs() <= e.gap + 4.0 * Real::EPSILON, "{got:?} vs {want}");
+        for (got, want) in [
+            (e.range(Axis::Fx).1, 2.0 * mu),
+            (e.range(Axis::Fz).0, -2.0 * mu - 1.0),
+        ] {
+            assert!(
+                (got.unwrap() - want).abs() <= e.gap + 4.0 * Real::EPSILON,
+                "{got:?} vs {want}"
+            );
         }
     }
 
@@ -362,9 +419,22 @@ mod tests {
                 continue;
             };
             bounded += 1;
+            // Both paths prove their values (clarabel's from its own point and duals): the two
+            // enclosures must meet.
+            assert_eq!(
+                eb.accuracy,
+                crate::wrench::Accuracy::Full,
+                "clarabel's values proven"
+            );
             for k in 0..6 {
                 for (p, q) in [(&ea.min[k], &eb.min[k]), (&ea.max[k], &eb.max[k])] {
                     let (p, q) = (p.finite().unwrap(), q.finite().unwrap());
+                    assert!(
+                        (p - q).abs() <= ea.gap + eb.gap,
+                        "{k}: {p} vs {q}, gaps {} {}",
+                        ea.gap,
+                        eb.gap
+                    );
                     assert!((p - q).abs() <= 1e-7 * (1.0 + q.abs()), "{k}: {p} vs {q}");
                 }
             }
