@@ -14,12 +14,11 @@
 //! units and LP rounding never becomes an arrow.
 //!
 //! **Accuracy.** A verdict rests only on full-accuracy outcomes, and each value counts with its
-//! own error bound ([`SupportOutcome::Bounded::gap`]: proven on the simplex path, floating-point
-//! error included; the duality gap of the exact cone's certificate or of clarabel's solve, an
-//! estimate, on those paths): the band is widened by the largest gap behind the direction's two
+//! own error bound ([`SupportOutcome::Bounded::gap`], proven on every solver path, floating-point
+//! error included): the band is widened by the largest gap behind the direction's two
 //! values, so an arrow's value clears the band by more than its error. A reduced-accuracy
 //! outcome at any orientation (clarabel's `AlmostSolved`, `AlmostPrimalInfeasible`,
-//! `AlmostDualInfeasible`) or an unproven simplex optimum ([`Accuracy::Unproven`]) makes the
+//! `AlmostDualInfeasible`) or an unproven optimum ([`Accuracy::Unproven`]) makes the
 //! direction
 //! [`SlidingOutcome::Undetermined`], never an arrow, an empty Phi or an unbounded side.
 //!

@@ -25,9 +25,10 @@
 //! exact Coulomb cones completed to a primal-dual certificate of each block's SOCP (the inner
 //! pyramid's optimum, then Newton on its active set; [`SupportOutcome::Bounded::gap`] is a proven
 //! bound there too, from an enclosure of each block's optimum, and on polyhedral blocks from each
-//! optimum's final basis), and [`Method::Clarabel`], the whole problem as one LP (or SOCP for the exact cone)
-//! solved by clarabel's interior-point method, kept as the reference (and where a certificate
-//! cannot be completed).
+//! optimum's final basis), and [`Method::Clarabel`], the whole problem as one LP (or SOCP for the
+//! exact cone) solved by clarabel's interior-point method, kept as the reference (and where a
+//! certificate cannot be completed), its values proven by the same enclosure from its point and
+//! duals.
 
 mod assemble;
 pub(crate) mod conic;

@@ -10,9 +10,10 @@ pub enum Accuracy {
     Full,
     /// Reduced accuracy (clarabel `AlmostSolved`, `AlmostPrimalInfeasible`, `AlmostDualInfeasible`).
     Reduced,
-    /// A simplex optimum (or ray) whose floating-point error could not be bounded: the basis
-    /// is degenerate or ill-conditioned in a way the proof of `src/wrench/verify.rs` does not
-    /// close. The value is the solver's, but nothing rests on it.
+    /// An optimum (or a simplex ray) whose floating-point error could not be bounded: a
+    /// simplex basis, or an exact-cone or clarabel optimum, degenerate or ill-conditioned in a
+    /// way the proofs of `src/wrench/verify.rs` and `src/wrench/exact/enclose.rs` do not close.
+    /// The value is the solver's, but nothing rests on it.
     Unproven,
 }
 
@@ -90,8 +91,9 @@ pub enum SupportOutcome {
         /// exact-cone certificate it is proven too (each block's SOCP optimum enclosed between
         /// a point proven feasible and a dual point proven feasible, `src/wrench/exact/enclose.rs`;
         /// same rule for a proof that does not close). On clarabel (the reference, and the
-        /// exact path's fallback) it is an estimate: the gap between its primal and dual
-        /// objectives (its residuals not included).
+        /// exact path's fallback) it is proven by the same enclosure from clarabel's point and
+        /// torque duals; only a section's value (pinned coordinates, for the polytope) keeps
+        /// an estimate there, the gap between its primal and dual objectives.
         gap: Real,
         /// Solver accuracy.
         accuracy: Accuracy,
@@ -199,8 +201,8 @@ pub struct Extremes {
     /// The lowest accuracy among the twelve solves.
     pub accuracy: Accuracy,
     /// The largest [`SupportOutcome::Bounded::gap`] among the finite extremes: a proven bound of
-    /// each finite extreme's error on the simplex path and the exact-cone certificate, an
-    /// estimate on clarabel.
+    /// each finite extreme's error on every path (the simplex, the exact-cone certificate and
+    /// clarabel).
     pub gap: Real,
 }
 

@@ -389,6 +389,12 @@ fn choose_columns(m: usize, e: &mut EncloseScratch) -> Option<()> {
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
     }
+    let fmax =
+        e.pf.iter()
+            .map(|f| f.norm())
+            .chain(e.px.iter().map(|x| x.abs()))
+            .fold(0.0, Real::max);
+    let big = 1e-6 * fmax;
     let (row_used, col_used) = (&mut e.row_used, &mut e.col_used);
     row_used.clear();
     row_used.resize(m, false);
@@ -397,14 +403,19 @@ fn choose_columns(m: usize, e: &mut EncloseScratch) -> Option<()> {
     e.chosen.clear();
     for _ in 0..m {
         // The largest pivot, preferring the directions that carry force (not a sliding
-        // contact's `h`) when theirs is within 1e-3 of it: the dual move of `dual_lower` then
-        // pushes those contacts into their cones.
+        // contact's `h`, nor a value near zero, as an interior point's inactive columns are)
+        // when theirs is within 1e-3 of it: the correction then moves the large values, and
+        // the dual move of `dual_lower` pushes the loaded contacts into their cones.
         let (mut best, mut best_f) = ((0.0, 0, 0), (0.0, 0, 0));
         for col in 0..k {
             if col_used[col] {
                 continue;
             }
-            let carries = !matches!(e.unknowns[col], Unknown::H(_));
+            let carries = match e.unknowns[col] {
+                Unknown::H(_) => false,
+                Unknown::Lin(j) => e.px[j] >= big,
+                Unknown::Comp(c, _) | Unknown::G(c) => e.pf[c].norm() >= big,
+            };
             for (row, used) in row_used.iter().enumerate() {
                 let v = w[col * m + row].abs();
                 if !used && v > best.0 {
