@@ -146,8 +146,8 @@ pub enum UndeterminedReason {
     UncertifiedInfeasible,
     /// A support value, its scale or its error bound came out non-finite.
     NonFinite,
-    /// A simplex optimum's floating-point error could not be bounded
-    /// ([`crate::wrench::Accuracy::Unproven`]).
+    /// An optimum's floating-point error could not be bounded (simplex, exact-cone certificate
+    /// or clarabel: [`crate::wrench::Accuracy::Unproven`]).
     UnprovenBound,
 }
 

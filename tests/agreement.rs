@@ -192,11 +192,24 @@ fn magnitude(e: &Extremes) -> f64 {
 }
 
 /// Relative agreement of the exact-cone fast path and clarabel's SOCP: same status, values
-/// to `1e-6 (1 + |v|)`, and the fast path's gap bound below `1e-9 (1 + |v|)`.
+/// to `1e-6 (1 + |v|)`, and the fast path's proven gap below `1e-8 (1 + |v|)` (the enclosure's
+/// interior margin reaches `1e-9` of the forces on ill-conditioned blocks, `enclose.rs`), and
+/// where both values are proven the two enclosures meet.
 fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
+    if let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) {
+        if ea.accuracy == Accuracy::Full && eb.accuracy == Accuracy::Full {
+            for (p, q) in ea.min.iter().zip(&eb.min).chain(ea.max.iter().zip(&eb.max)) {
+                if let (Some(p), Some(q)) = (p.finite(), q.finite()) {
+                    if (p - q).abs() > ea.gap + eb.gap {
+                        return Err(format!("{p} vs {q}: enclosures of widths {} and {} apart", ea.gap, eb.gap));
+                    }
+                }
+            }
+        }
+    }
     if let Some(e) = a.extremes() {
         let mag = magnitude(e);
-        if e.gap > 1e-9 * (1.0 + mag) {
+        if e.gap > 1e-8 * (1.0 + mag) {
             return Err(format!("gap {} at magnitude {mag}", e.gap));
         }
     }
