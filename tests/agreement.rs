@@ -40,7 +40,7 @@ fn agree_to(a: &PhiOutcome, b: &PhiOutcome, tol: f64) -> std::result::Result<(),
     }
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Degeneracy {
     None,
     /// Two identical contacts (ties between bases).
@@ -193,15 +193,18 @@ fn magnitude(e: &Extremes) -> f64 {
 
 /// Relative agreement of the exact-cone fast path and clarabel's SOCP: same status, values
 /// to `1e-6 (1 + |v|)`, and the fast path's proven gap below `1e-8 (1 + |v|)` (the enclosure's
-/// interior margin reaches `1e-9` of the forces on ill-conditioned blocks, `enclose.rs`), and
-/// where both values are proven the two enclosures meet.
-fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String> {
+/// interior margin reaches `1e-9` of the forces on ill-conditioned blocks, `enclose.rs`;
+/// `gap_rel` overrides it), and where both values are proven the two enclosures meet.
+fn agree_exact(a: &PhiOutcome, b: &PhiOutcome, gap_rel: f64) -> std::result::Result<(), String> {
     if let (Some(ea), Some(eb)) = (a.extremes(), b.extremes()) {
         if ea.accuracy == Accuracy::Full && eb.accuracy == Accuracy::Full {
             for (p, q) in ea.min.iter().zip(&eb.min).chain(ea.max.iter().zip(&eb.max)) {
                 if let (Some(p), Some(q)) = (p.finite(), q.finite()) {
                     if (p - q).abs() > ea.gap + eb.gap {
-                        return Err(format!("{p} vs {q}: enclosures of widths {} and {} apart", ea.gap, eb.gap));
+                        return Err(format!(
+                            "{p} vs {q}: enclosures of widths {} and {} apart",
+                            ea.gap, eb.gap
+                        ));
                     }
                 }
             }
@@ -209,7 +212,7 @@ fn agree_exact(a: &PhiOutcome, b: &PhiOutcome) -> std::result::Result<(), String
     }
     if let Some(e) = a.extremes() {
         let mag = magnitude(e);
-        if e.gap > 1e-8 * (1.0 + mag) {
+        if e.gap > gap_rel * (1.0 + mag) {
             return Err(format!("gap {} at magnitude {mag}", e.gap));
         }
     }
@@ -277,7 +280,12 @@ proptest! {
             prop_assert!(holds_command(&s).is_ok(), "{:?}: {}", kinds[kind], holds_command(&s).unwrap_err());
             return Ok(());
         }
-        prop_assert!(agree_exact(&a, &b).is_ok(), "{:?}: {}", kinds[kind], agree_exact(&a, &b).unwrap_err());
+        // Degenerate blocks (duplicates, the edge of feasibility) may go to clarabel, whose
+        // proven gap is its interior point's distance to the optimum (about its tolerance
+        // times the duals, which grow there): within 1e-5 of the values. The fast path's own
+        // certificates stay within 1e-8.
+        let gap_rel = if kinds[kind] == Degeneracy::None { 1e-8 } else { 1e-5 };
+        prop_assert!(agree_exact(&a, &b, gap_rel).is_ok(), "{:?}: {}", kinds[kind], agree_exact(&a, &b, gap_rel).unwrap_err());
     }
 }
 

@@ -102,6 +102,8 @@ pub(crate) struct EncloseScratch {
     dc: Vec<Real>,
     row_used: Vec<bool>,
     col_used: Vec<bool>,
+    /// Whether the point is a ray (`A r = 0`: the torques read as zero).
+    ray: bool,
     /// The tight tests' rows and targets of the least-squares move.
     mrows: Vec<Real>,
     mw: Vec<Real>,
@@ -130,6 +132,7 @@ pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Opt
     {
         return None;
     }
+    e.ray = false;
     classify(s, e);
     let mut upper = None;
     for eta in ETAS {
@@ -141,6 +144,33 @@ pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Opt
     let upper = upper?;
     let lower = dual_lower(s, m, e)?;
     (lower.is_finite() && upper.is_finite() && lower <= upper).then_some(Enclosure { lower, upper })
+}
+
+/// Whether the ray in `e.f`, `e.x` (per Coulomb contact and explicit column) is proven: an exact
+/// `r` near it, moved inside the cones and corrected as the upper bound's point is (with the
+/// torques zero), has `A r = 0`, lies in the cones and has `q^T r < 0` (proven), so `min q^T f`
+/// is unbounded below once the block is feasible.
+pub(super) fn ray_holds(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> bool {
+    let lin = s.c_lin.len();
+    let finite = |v: &Vector3| v.iter().all(|x| x.is_finite());
+    if e.f.len() != s.soc.len() || e.x.len() != lin || m == 0 {
+        return false;
+    }
+    if !(s.c_lin.iter().chain(&s.lin_a).chain(&e.x).all(|v| v.is_finite())
+        && e.f.iter().chain(&s.q).chain(&s.a).all(finite)
+        && s.soc
+            .iter()
+            .all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n)))
+    {
+        return false;
+    }
+    e.ray = true;
+    classify(s, e);
+    let proven = ETAS
+        .iter()
+        .any(|&eta| primal_upper(s, m, eta, e).is_some_and(|hi| hi < 0.0));
+    e.ray = false;
+    proven
 }
 
 /// Each contact off, sliding or sticking, and the explicit columns' values (tiny ones zero).
@@ -361,7 +391,7 @@ fn residual(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Real {
             .map(|(c, i)| (s.a[c * m + k][i], e.pf[c][i]))
             .chain((0..lin).map(|j| (s.lin_a[k * lin + j], e.px[j])));
         let (sum, err) = dot_err(terms);
-        let d = s.tau[k] - sum;
+        let d = if e.ray { -sum } else { s.tau[k] - sum };
         let rho = up(d.abs() + err + up(d.abs(), 1) * U, 2);
         e.r.push(d);
         e.rho.push(rho);
@@ -819,5 +849,29 @@ mod tests {
             }
         }
         assert!(proven >= 290, "{proven} of 300 proven");
+    }
+
+    /// One row `f_x = 0` on a contact with normal `+z`, `mu = 0.5`: the rays are `(0, f_y, f_z)`
+    /// with `|f_y| <= 0.5 f_z`. A descending one is proven, on the cone's axis and on its
+    /// surface; an ascending one, or a tie, is not.
+    #[test]
+    fn rays_are_proven_when_they_descend_inside_the_cones() {
+        let ray = |q: Vector3, r: Vector3| {
+            let mut s = lever(q);
+            s.a[0] = Vector3::new(1.0, 0.0, 0.0);
+            s.tau[0] = 0.0;
+            let mut e = EncloseScratch::default();
+            e.f.push(r);
+            ray_holds(&s, 1, &mut e)
+        };
+        assert!(ray(Vector3::new(0.0, 0.0, -1.0), Vector3::new(0.0, 0.0, 1.0)));
+        assert!(ray(Vector3::new(0.0, -1.0, 0.4), Vector3::new(0.0, 0.5, 1.0)));
+        assert!(!ray(Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.0, 0.0, 1.0)));
+        // A force outside the cone is taken back to its surface: (0, 0.6, 1) stands for
+        // (0, 0.5, 1), a descending ray for q = (0, -1, 0.4), none for q = (0, -1, 0.6).
+        assert!(ray(Vector3::new(0.0, -1.0, 0.4), Vector3::new(0.0, 0.6, 1.0)));
+        assert!(!ray(Vector3::new(0.0, -1.0, 0.6), Vector3::new(0.0, 0.6, 1.0)));
+        // A tie: q . r = 0 exactly is no descent.
+        assert!(!ray(Vector3::new(0.0, -1.0, 0.5), Vector3::new(0.0, 0.5, 1.0)));
     }
 }

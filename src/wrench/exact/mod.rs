@@ -123,9 +123,15 @@ fn add_exact_block(
         let part = match solved {
             Solved::Cap => return Err(Global::Trouble(SolverTrouble::MaxIterations)),
             Solved::Unbounded(j) => {
-                // The inner pyramid lies in the true cone: its ray is a ray of the SOCP.
+                // The inner pyramid lies in the true cone: its ray is a ray of the SOCP, proven
+                // with its rounding (`enclose.rs`), else unproven.
                 let ray = ws.scratch.ray(n_inner, j).map(|(i, x)| ib.wrench[i] * x).sum();
-                Part::Unbounded(ray, Accuracy::Full)
+                let accuracy = if ray_proven(b, ib, d, j, ws) {
+                    Accuracy::Full
+                } else {
+                    Accuracy::Unproven
+                };
+                Part::Unbounded(ray, accuracy)
             }
             Solved::Optimal(_) => match certificate::certify(b, ib, d, ws) {
                 Some(p) => p,
@@ -271,6 +277,29 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     };
     ws.exact.outer = outer;
     r
+}
+
+/// Whether the inner LP's ray (entering column `j`, in `ws.scratch`) is proven a ray of block
+/// `b`'s SOCP in direction `d`.
+fn ray_proven(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, j: usize, ws: &mut LpWorkspace) -> bool {
+    let s = &mut ws.exact;
+    let lin = b.soc.first().map_or(b.cols(), |c| c.0);
+    certificate::objective_pieces(b, d, lin, s);
+    let m = s.rows.len();
+    let mut e = std::mem::take(&mut s.enc);
+    e.f.clear();
+    e.f.resize(s.soc.len(), Vector3::zeros());
+    e.x.clear();
+    e.x.resize(lin, 0.0);
+    for (col, x) in ws.scratch.ray(ib.cols(), j) {
+        match ib.column_kind[col] {
+            ColumnKind::Linear(k) | ColumnKind::Reaction(k) => e.x[k] += x,
+            ColumnKind::Edge(c) => e.f[c] += ib.wrench[col].fixed_rows::<3>(0) * x,
+        }
+    }
+    let out = enclose::ray_holds(s, m, &mut e);
+    s.enc = e;
+    out
 }
 
 /// A proven enclosure of block `b`'s share `min q^T x` (`q = -W^T d`) from an approximate
