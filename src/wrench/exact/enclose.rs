@@ -33,6 +33,9 @@
 //! A proof that does not close (a degenerate optimum, an ill-conditioned active set, fewer
 //! independent directions than rows) is `None`: the caller's value is then unproven.
 
+// Every test is written `!(x >= bound)` so that a NaN fails it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::scratch::ExactScratch;
 use crate::math::{Real, Vector3};
 use crate::wrench::verify::{dot_err, gauss_jordan, up, Enclosure, ETA, U};
@@ -358,13 +361,13 @@ fn primal_upper(s: &ExactScratch, m: usize, eta: Real, e: &mut EncloseScratch) -
             return None;
         }
     }
-    for c in 0..nc {
+    for (c, dc) in dc.iter().enumerate() {
         if e.kinds[c] == Kind::Off {
             continue;
         }
         let sd = &s.soc[c];
         let lip = up(sd.mu * up(sd.n.norm(), 4) + 1.0, 2);
-        let need = up(lip * up(dc[c], 3 * m), 1);
+        let need = up(lip * up(*dc, 3 * m), 1);
         if !(cone_margin(&e.pf[c], &sd.n, sd.mu) > need) {
             return None;
         }
@@ -584,8 +587,9 @@ fn dual_lower(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Option<Real
         // u = R^T w over the chosen directions (the last factorization of the primal side);
         // failing that, the least-squares u that pushes every tight test at once.
         basis_move(s, m, e);
-        if !try_move(s, m, e, need, limit) && !(tight_move(s, m, e, limit) && try_move(s, m, e, need, limit))
-        {
+        let moved =
+            try_move(s, m, e, need, limit) || (tight_move(s, m, e, limit) && try_move(s, m, e, need, limit));
+        if !moved {
             return None;
         }
     }
