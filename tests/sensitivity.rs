@@ -88,7 +88,7 @@ fn torque_gradients_match_central_differences_where_they_are_differentiable() {
 }
 
 #[test]
-fn a_tie_between_orientations_is_flagged_and_exact_cones_refuse_the_geometry() {
+fn a_tie_between_orientations_is_flagged() {
     let mut rng = Rng(7);
     let s = loop {
         let s = random_state(&mut rng, 1, 2, 2, ConeKind::Inscribed);
@@ -112,30 +112,21 @@ fn a_tie_between_orientations_is_flagged_and_exact_cones_refuse_the_geometry() {
         friction: s.friction.with_kind(ConeKind::Exact),
         ..s.clone()
     };
-    // Exact cones: torque derivatives from the SOCP's duals (tested below); the friction,
-    // pose and angle derivatives read pyramid edges and refuse them.
+    // Exact cones: torque and friction derivatives from the SOCP's duals (tested below; the
+    // pose and angle derivatives in `geometry_gradients_match_central_differences_with_exact_cones`).
     let exact_phi = Phi::new(&exact).unwrap();
     let o = forceflow::sensitivity::optima(std::slice::from_ref(&exact_phi), &e).unwrap();
     if let Ok(o) = o {
         assert!(o.torques().is_ok());
         assert!(o.friction(std::slice::from_ref(&exact)).is_ok());
-        let err = o
-            .geometry(
-                &forceflow::paper::hand(),
-                &forceflow::paper::sphere(Point3::origin()),
-                &vec![vec![0.0; 2]; 3],
-                &forceflow::geometry::ContactOptions::default(),
-                std::slice::from_ref(&exact),
-            )
-            .unwrap_err();
-        assert!(err.to_string().contains("exact cones"), "{err}");
     }
     assert!(torque_gradients(&[], &e).is_err());
 }
 
-/// Exact Coulomb cones: the torque derivatives (the SOCP's optimal duals, through clarabel)
-/// against central differences of the exact-cone values (the certificate path, Newton to
-/// 1e-13), steps 1e-5 (1 + |tau|), to 1e-6 relative plus 1e-9.
+/// Exact Coulomb cones: the torque derivatives (the SOCP's optimal duals, from the certificate
+/// path's KKT solution) against central differences of the exact-cone values (the certificate
+/// path, Newton to 1e-13), steps 1e-5 (1 + |tau|) and half that with one Richardson step, to
+/// 1e-6 relative plus 1e-9.
 #[test]
 fn exact_cone_torque_gradients_match_central_differences() {
     let mut rng = Rng(0x51c0_e4ac);
@@ -177,11 +168,21 @@ fn exact_cone_torque_gradients_match_central_differences() {
                 p.set_torques(&t).unwrap();
                 (exact_value(&p, &(-e6)).map(|v| -v), exact_value(&p, &e6))
             };
-            let ((Some(a), Some(c)), (Some(b), Some(d))) = (at(h), at(-h)) else {
+            // Central differences at h and h / 2 and one Richardson step (error O(h^4)): an
+            // exact-cone value can curve sharply (a sliding contact's azimuth turns with the
+            // command), where a plain central difference at 1e-5 is off by 1e-7.
+            let (p1, m1, p2, m2) = (at(h), at(-h), at(h / 2.0), at(-h / 2.0));
+            let ((Some(a), Some(c)), (Some(b), Some(d)), (Some(a2), Some(c2)), (Some(b2), Some(d2))) =
+                (p1, m1, p2, m2)
+            else {
                 ok = false;
                 break;
             };
-            let (fd_min, fd_max) = ((a - b) / (2.0 * h), (c - d) / (2.0 * h));
+            let rich = |d1: f64, d2: f64| (4.0 * d2 - d1) / 3.0;
+            let (fd_min, fd_max) = (
+                rich((a - b) / (2.0 * h), (a2 - b2) / h),
+                rich((c - d) / (2.0 * h), (c2 - d2) / h),
+            );
             let tol = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs()) + 1e-9;
             assert!(
                 tol(fd_min, g.min_min.torques[j]),
@@ -356,6 +357,27 @@ fn geometry_gradients_match_central_differences_on_the_paper_sphere() {
     assert!(checked >= 12, "checked {checked}");
 }
 
+/// The paper hand around its sphere at given angles with exact Coulomb cones: the pose and
+/// angle derivatives from the SOCP's optimal forces and duals against central differences of
+/// the exact-cone values (the certificate path, Newton to `1e-13`).
+#[test]
+fn geometry_gradients_match_central_differences_with_exact_cones() {
+    let hand = forceflow::paper::hand();
+    let model =
+        forceflow::friction::FrictionModel::try_new(forceflow::paper::friction().mu(), 8, ConeKind::Exact)
+            .unwrap();
+    let checked = check_geometry(&hand, &|p, obj| {
+        forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            model,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    });
+    assert!(checked >= 12, "checked {checked}");
+}
+
 /// The same on a coupled paper hand: finger 0's joints driven by one actuator (ratio 0.8),
 /// the torque rows per actuator.
 #[test]
@@ -516,8 +538,17 @@ fn check_geometry_with(
         || hand.fingers().iter().any(|f| {
             (0..f.links()).any(|k| matches!(f.link_shape(k), forceflow::kinematics::LinkShape::Solid(_)))
         });
+    // Exact cones: the values come from Newton on the SOCP's active set (to about 1e-12 N), so
+    // the median of three steps as for solid links.
+    let exact = {
+        let (obj, q) = &cases[0];
+        state_of(posture_at(hand, obj, q, opts).unwrap(), obj)
+            .friction
+            .kind()
+            == ConeKind::Exact
+    };
     let (steps, rel, floor): (&[f64], f64, f64) = if shape.shape().sphere_radius().is_some() {
-        if solid {
+        if solid || exact {
             (&[2e-6, 4e-6, 8e-6], 1e-6, 1e-9)
         } else {
             (&[1e-6], 1e-6, 1e-9)

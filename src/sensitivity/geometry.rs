@@ -42,10 +42,19 @@
 //!
 //! Today: spheres, solids of revolution, hulls and meshes against capsule links (the paper's
 //! hand and every capsule hand), spheres against solid links of boxes, balls and capsules and
-//! against the palm's solid, a sphere on the palm plane, both cone pyramids, coupled hands,
-//! limit reactions and torque boxes (their columns do not move). Rims, concave mesh edges,
-//! function profiles, other objects on solid links and other solid parts are refused
-//! ([`Error::OutOfRange`] naming what), as are exact cones.
+//! against the palm's solid, a sphere on the palm plane, both cone pyramids and the exact cone,
+//! coupled hands, limit reactions and torque boxes (their columns do not move). Rims, concave
+//! mesh edges, function profiles, other objects on solid links and other solid parts are refused
+//! ([`Error::OutOfRange`] naming what).
+//!
+//! The exact cone: `K(n) = R(n) K_0` with `R = [t1 t2 n]`; at fixed local coordinates
+//! `phi = R^T f_c` the force turns as `df_c = dR phi`, the same `df_c` as a pyramid's at fixed
+//! edge weights, so the envelope theorem on the SOCP (the cone fixed, the parameter in the
+//! objective and the torque rows) gives the same `dh`, read from its optimal forces and torque
+//! duals. The cone is symmetric about `n`, so the tangent basis' choice changes `df_c` only by a
+//! turn about `n`, which the cone's optimal dual `sigma_c = q_c - A_c^T y` does not see
+//! (`sigma_c . (n x f_c) = 0` at the optimum: zero for a sticking or unloaded contact, and
+//! orthogonal to the azimuth's normal `e_perp` for a sliding one).
 
 use super::{pick, with_optima, NoGradient, Optima, TorqueGradient};
 use crate::error::{Error, Result, Subject};
@@ -204,7 +213,7 @@ impl Touch {
 /// object pose and the joint angles (module docs).
 ///
 /// # Errors
-/// No Phis, `states` and `phis` of different lengths, an exact-cone Phi,
+/// No Phis, `states` and `phis` of different lengths,
 /// [`Error::OutOfRange`] for what is not differentiated yet (a hull or mesh, a contact on a rim,
 /// a function profile, a solid link against another object than a sphere or with a touching
 /// part other than a box, a ball or a capsule, a palm contact of another shape than a sphere,
@@ -456,7 +465,6 @@ impl Optima {
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
-        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
         let plan = GeometryPlan::new(hand, object, angles, contacts, states)?;
         self.geometry_planned(&plan, states)
     }
@@ -464,14 +472,13 @@ impl Optima {
     /// [`Optima::geometry`] from a plan of the same states.
     ///
     /// # Errors
-    /// States that are not one per orientation or not the plan's, an exact-cone optimum.
+    /// States that are not one per orientation or not the plan's.
     pub fn geometry_planned(
         &self,
         plan: &GeometryPlan,
         states: &[GraspState],
     ) -> Result<(GeometryGradient, GeometryGradient)> {
         self.one_state_each(states)?;
-        self.pyramids("a pose or angle derivative (pyramid edges turning with the normals)")?;
         if plan.states.len() != states.len() {
             return Err(Error::DimensionMismatch {
                 what: Subject::Named("grasp states of the geometry plan"),

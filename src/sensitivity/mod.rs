@@ -28,8 +28,10 @@
 //! torque boxes included; pose and
 //! angles, at given angles and through the paper's closing, for spheres, solids of revolution,
 //! hulls and meshes against capsule links, and spheres against solid links (boxes, balls,
-//! capsules) and the palm's solid. Not yet: rims, other objects on solid links, the tip rule and
-//! coupled closings, the pose and angles with exact cones. A pipe's worst margin:
+//! capsules) and the palm's solid, with pyramids and exact cones (a Coulomb cone turns with its
+//! normal at fixed local coordinates, as a pyramid's edges do at fixed weights: the same
+//! formula, from the SOCP's optimal forces and duals). Not yet: rims, other objects on solid
+//! links, the tip rule and coupled closings. A pipe's worst margin:
 //! [`crate::synthesis::PreparedPipe::margin_gradient`].
 
 pub mod geometry;
@@ -84,8 +86,8 @@ pub enum NoGradient {
 #[derive(Clone, Debug)]
 pub struct Optima {
     e6: Wrench,
-    /// Whether some Phi has exact Coulomb cones (their optima come from the SOCP: torque and
-    /// friction derivatives only).
+    /// Whether some Phi has exact Coulomb cones (their optima come from the SOCP, and the
+    /// friction derivative reads the cone rows' duals).
     exact: bool,
     /// Per orientation: the optimum along `-e` (for `f^min`) and along `+e` (for `f^max`).
     at: Vec<[Bounded; 2]>,
@@ -247,8 +249,7 @@ impl Optima {
 /// `e`, with their derivatives with respect to the torque command (the module docs).
 ///
 /// # Errors
-/// No Phis, Phis with different command forms, or a Phi with exact Coulomb cones (its
-/// certificate's duals are not read yet).
+/// No Phis, or Phis with different command forms.
 pub fn torque_gradients(
     phis: &[Phi],
     e: &UnitVector3,
@@ -281,18 +282,6 @@ fn with_optima<T>(
 }
 
 impl Optima {
-    /// Refuses optima of exact-cone Phis for a derivative that reads pyramid edges (`what`).
-    pub(crate) fn pyramids(&self, what: &'static str) -> Result<()> {
-        if self.exact {
-            return Err(Error::OutOfRange {
-                what: Subject::Named(what),
-                value: 0.0,
-                range: "polyhedral cones (exact cones: torque and friction derivatives only)",
-            });
-        }
-        Ok(())
-    }
-
     /// Refuses `states` that are not one per orientation.
     fn one_state_each(&self, states: &[GraspState]) -> Result<()> {
         if states.len() == self.at.len() {

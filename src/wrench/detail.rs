@@ -50,47 +50,135 @@ impl Phi {
     #[must_use]
     pub fn support_details(&self, dirs: &[Wrench], method: Method) -> Vec<SupportDetail> {
         if !self.uses_simplex(method) {
+            // Exact cones: each block's optimum from its certificate (Newton on the KKT
+            // system, every value proven), else clarabel's SOCP for that direction.
+            let certificate = method != Method::Clarabel && self.inner.len() == self.blocks.len();
+            let mut ws = LpWorkspace::default();
             return dirs
                 .iter()
-                .map(
-                    |d| match super::conic::solve_detail(&self.blocks, &self.offset, d) {
-                        Ok(det) => {
-                            let columns: Vec<&[Real]> = split(&self.blocks, &det.x);
-                            let (contact_forces, palm_forces) = self.forces(&columns);
-                            // The command rows' derivatives (torque-box rows, after them, are
-                            // not the command), per finger or per actuator as on the simplex
-                            // path.
-                            let g: Vec<Vec<Real>> = det
-                                .torque_gradient
-                                .into_iter()
-                                .zip(&self.blocks)
-                                .map(|(g, b)| g.into_iter().take(b.command_rows).collect())
-                                .collect();
-                            let mut cone_duals = Vec::new();
-                            for (b, duals) in self.blocks.iter().zip(&det.cone_duals) {
-                                for ((first, _, mu), &z) in b.soc.iter().zip(duals) {
-                                    let (fi, ci) =
-                                        (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
-                                    cone_duals.push((fi, ci, *mu, z));
-                                }
-                            }
-                            SupportDetail {
-                                outcome: det.outcome,
-                                contact_forces,
-                                palm_forces,
-                                torque_gradient: Some(self.command_form(g)),
-                                degenerate: det.degenerate,
-                                cone_duals,
-                            }
-                        }
-                        Err(g) => empty(g.outcome()),
-                    },
-                )
+                .map(|d| {
+                    certificate
+                        .then(|| self.certificate_detail(d, &mut ws))
+                        .flatten()
+                        .unwrap_or_else(|| self.clarabel_detail(d))
+                })
                 .collect();
         }
         let mut outcomes = Vec::with_capacity(dirs.len());
         self.support_batch(dirs, method, &mut LpWorkspace::default(), &mut outcomes);
         self.simplex_details(dirs, outcomes)
+    }
+
+    /// The detail of direction `d` from clarabel's SOCP (exact cones): its optimal forces,
+    /// torque duals and cone-row duals.
+    fn clarabel_detail(&self, d: &Wrench) -> SupportDetail {
+        match super::conic::solve_detail(&self.blocks, &self.offset, d) {
+            Ok(det) => {
+                let columns: Vec<&[Real]> = split(&self.blocks, &det.x);
+                let (contact_forces, palm_forces) = self.forces(&columns);
+                // The command rows' derivatives (torque-box rows, after them, are not the
+                // command), per finger or per actuator as on the simplex path.
+                let g: Vec<Vec<Real>> = det
+                    .torque_gradient
+                    .into_iter()
+                    .zip(&self.blocks)
+                    .map(|(g, b)| g.into_iter().take(b.command_rows).collect())
+                    .collect();
+                let mut cone_duals = Vec::new();
+                for (b, duals) in self.blocks.iter().zip(&det.cone_duals) {
+                    for ((first, _, mu), &z) in b.soc.iter().zip(duals) {
+                        let (fi, ci) = (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
+                        cone_duals.push((fi, ci, *mu, z));
+                    }
+                }
+                SupportDetail {
+                    outcome: det.outcome,
+                    contact_forces,
+                    palm_forces,
+                    torque_gradient: Some(self.command_form(g)),
+                    degenerate: det.degenerate,
+                    cone_duals,
+                }
+            }
+            Err(g) => empty(g.outcome()),
+        }
+    }
+
+    /// The detail of direction `d` on the exact cone's certificate path: the value as
+    /// [`Phi::support_with`] gives it, each Coulomb block's certified optimum and each
+    /// polyhedral block's simplex optimum; `None` when a block's certificate does not complete
+    /// (then clarabel). The cone-row duals are clarabel's convention: `z = (sigma . n / mu,
+    /// sigma . t1, sigma . t2)` for the cone dual `sigma = q - A^T y` of rows `(mu n . f, t1 . f,
+    /// t2 . f)`.
+    fn certificate_detail(&self, d: &Wrench, ws: &mut LpWorkspace) -> Option<SupportDetail> {
+        let outcome = self.support_with(d, Method::Auto);
+        if !matches!(
+            outcome,
+            SupportOutcome::Bounded {
+                accuracy: super::Accuracy::Full,
+                ..
+            }
+        ) {
+            return Some(empty(outcome));
+        }
+        let mut values: Vec<Vec<Real>> = Vec::with_capacity(self.blocks.len());
+        let mut gradient: Vec<Vec<Real>> = Vec::with_capacity(self.blocks.len());
+        let mut cone_duals = Vec::new();
+        let mut degenerate = false;
+        for (b, ib) in self.blocks.iter().zip(&self.inner) {
+            let (x, y) = if b.soc.is_empty() {
+                fast::feasible_basis(b, ws).ok()?;
+                fast::objective(b, d, &mut ws.c);
+                if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+                    return None;
+                }
+                let mut x = vec![0.0; b.cols()];
+                let mut top: Real = 0.0;
+                for (j, v) in ws.scratch.basic(b.cols()) {
+                    x[j] = v;
+                    top = top.max(v.abs());
+                }
+                degenerate |= ws
+                    .scratch
+                    .basic(b.cols())
+                    .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
+                    || ws.scratch.basic(b.cols()).count() < b.tau.len();
+                (x, ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch))
+            } else {
+                let opt = super::exact::block_optimum(b, ib, d, ws).ok()??;
+                degenerate |= opt.degenerate;
+                for (first, normal, mu) in &b.soc {
+                    let (t1, t2) = crate::friction::tangent_basis(normal);
+                    let mut sg = -Vector3::new(
+                        b.wrench[*first].dot(d),
+                        b.wrench[first + 1].dot(d),
+                        b.wrench[first + 2].dot(d),
+                    );
+                    let cols = b.cols();
+                    for (k, yk) in opt.y.iter().enumerate() {
+                        let r = &b.torque_map[k * cols + first..k * cols + first + 3];
+                        sg -= Vector3::new(r[0], r[1], r[2]) * *yk;
+                    }
+                    let z0 = if *mu > 0.0 { sg.dot(normal) / mu } else { 0.0 };
+                    let (fi, ci) = (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
+                    cone_duals.push((fi, ci, *mu, [z0, sg.dot(&t1), sg.dot(&t2)]));
+                }
+                (opt.x, opt.y)
+            };
+            values.push(x);
+            // The block minimizes c^T x = -(d^T W x): d h / d tau = -y (command rows only).
+            gradient.push(y.into_iter().take(b.command_rows).map(|v| -v).collect());
+        }
+        let columns: Vec<&[Real]> = values.iter().map(Vec::as_slice).collect();
+        let (contact_forces, palm_forces) = self.forces(&columns);
+        Some(SupportDetail {
+            outcome,
+            contact_forces,
+            palm_forces,
+            torque_gradient: Some(self.command_form(gradient)),
+            degenerate,
+            cone_duals,
+        })
     }
 
     /// [`Phi::support_details`] on the simplex path from the outcomes its

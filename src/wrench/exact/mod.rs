@@ -279,6 +279,93 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     r
 }
 
+/// The band of [`block_optimum`]'s degeneracy tests, relative to each test's scale: an optimum
+/// whose complementary pair is this close to a non-strict one has a kink within a small step.
+const DEGENERATE_REL: Real = 1e-7;
+
+/// One block's optimum on the certificate path: its column values (a Coulomb contact's three
+/// world force components at its columns), the duals `y` of its torque rows (`q - A^T y` in the
+/// dual cones; zero on a row no column reaches), and whether the optimum is degenerate.
+pub(crate) struct BlockOptimum {
+    pub(crate) x: Vec<Real>,
+    pub(crate) y: Vec<Real>,
+    pub(crate) degenerate: bool,
+}
+
+/// Block `b`'s optimum in direction `d` from its certificate (`ib` its inner pyramid), when
+/// the certificate completes with a proven bound; `None` otherwise (unbounded, infeasible, or
+/// no certificate: the caller asks clarabel). Degenerate: a row no column reaches, an unloaded
+/// contact whose dual lies on its cone's surface, a loaded sliding one whose dual is at the
+/// apex, or an explicit column at zero with a zero reduced cost (each within
+/// [`DEGENERATE_REL`] of its scale): there the duals need not be unique, or a kink is near.
+pub(crate) fn block_optimum(
+    b: &CoupledBlock,
+    ib: &CoupledBlock,
+    d: &Wrench,
+    ws: &mut LpWorkspace,
+) -> Result<Option<BlockOptimum>, Global> {
+    load_block(b, &mut ws.exact);
+    if !fast::phase1_raw(ib, &b.tau, ws)? {
+        return Ok(None);
+    }
+    fast::objective(ib, d, &mut ws.c);
+    if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+        return Ok(None);
+    }
+    let proven = matches!(
+        certificate::certify(b, ib, d, ws),
+        Some(Part::Bounded {
+            accuracy: Accuracy::Full,
+            ..
+        })
+    );
+    if !proven {
+        return Ok(None);
+    }
+    let s = &ws.exact;
+    let (cols, rows) = (b.cols(), b.tau.len());
+    let lin = b.soc.first().map_or(cols, |c| c.0);
+    let mut x = vec![0.0; cols];
+    let mut y = vec![0.0; rows];
+    let m = s.rows.len();
+    if m > 0 {
+        // The certified point, as the enclosure received it.
+        x[..lin].copy_from_slice(&s.enc.x);
+        for ((first, _, _), f) in b.soc.iter().zip(&s.enc.f) {
+            x[*first..*first + 3].copy_from_slice(f.as_slice());
+        }
+        for (i, &k) in s.rows.iter().enumerate() {
+            y[k] = s.y[i];
+        }
+    }
+    let fmax = x.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
+    let tight = |v: Real, scale: Real| v <= DEGENERATE_REL * scale;
+    let mut degenerate = m < rows;
+    for j in 0..lin {
+        let (r, sc) = (
+            s.c_lin[j] - (0..m).map(|k| s.lin_a[k * lin + j] * s.y[k]).sum::<Real>(),
+            s.c_lin[j].abs()
+                + (0..m)
+                    .map(|k| (s.lin_a[k * lin + j] * s.y[k]).abs())
+                    .sum::<Real>(),
+        );
+        degenerate |= tight(x[j].abs(), fmax) && tight(r.abs(), sc);
+    }
+    for (c, sd) in s.soc.iter().enumerate() {
+        let f = Vector3::new(x[sd.first], x[sd.first + 1], x[sd.first + 2]);
+        let sg = certificate::sigma(s, c, m, &s.y);
+        let sc = certificate::sigma_scale(s, c, m, &s.y);
+        let nu = sg.dot(&sd.n);
+        let margin = nu - sd.mu * (sg - sd.n * nu).norm();
+        let fnn = f.dot(&sd.n);
+        let surface = sd.mu * fnn - (f - sd.n * fnn).norm();
+        let off = tight(f.norm(), fmax);
+        degenerate |=
+            (off && tight(margin, sc)) || (!off && tight(surface, f.norm()) && tight(sg.norm(), sc));
+    }
+    Ok(Some(BlockOptimum { x, y, degenerate }))
+}
+
 /// Whether the inner LP's ray (entering column `j`, in `ws.scratch`) is proven a ray of block
 /// `b`'s SOCP in direction `d`.
 fn ray_proven(b: &CoupledBlock, ib: &CoupledBlock, d: &Wrench, j: usize, ws: &mut LpWorkspace) -> bool {
