@@ -684,6 +684,28 @@ fn geometry_gradients_match_central_differences_on_solids_of_revolution() {
     assert!(checked >= 3, "cylinder: checked {checked}");
 }
 
+/// The tsuzumi with exact Coulomb cones: the same derivatives from the SOCP's optimal forces
+/// and duals.
+#[test]
+fn geometry_gradients_match_central_differences_on_the_tsuzumi_with_exact_cones() {
+    let hand = forceflow::paper::hand();
+    let model =
+        forceflow::friction::FrictionModel::try_new(forceflow::paper::friction().mu(), 8, ConeKind::Exact)
+            .unwrap();
+    let state_of = |p, obj: &forceflow::geometry::Object| {
+        forceflow::grasp::GraspState::from_posture(
+            p,
+            &forceflow::paper::torques(),
+            model,
+            obj.weight(),
+            obj.center_of_gravity(),
+        )
+    };
+    let tsuzumi = forceflow::paper::tsuzumi(0.1, Point3::origin()).unwrap();
+    let checked = check_geometry_on(&hand, &tsuzumi, &SOLID_AT, &state_of);
+    assert!(checked >= 6, "tsuzumi: checked {checked}");
+}
+
 /// A polyhedral sphere of radius 0.2 (a 14 x 9 latitude-longitude grid, the poles included):
 /// its vertices, and its triangles (coplanar pairs on every quad).
 fn uv_sphere() -> (Vec<Point3>, Vec<[u32; 3]>) {

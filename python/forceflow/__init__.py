@@ -234,7 +234,7 @@ def score_grasps(
     vector about the hand-frame axes through the object's origin), ``d_min_min_d_angles`` and
     ``d_max_max_d_angles`` ``(N, k, actuators)`` at the row's angles, and ``differentiable``
     ``(N, k)`` bool (of every derivative computed); NaN where a value has no
-    derivative (no verdict, pose and angles with exact cones, pose and angles of shapes other
+    derivative (no verdict, pose and angles of shapes other
     than spheres, solids of revolution, hulls and meshes on capsule links and spheres on solid
     links).
     """
