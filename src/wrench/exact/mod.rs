@@ -341,7 +341,7 @@ pub(crate) fn block_optimum(
     let fmax = x.iter().fold(0.0, |a: Real, v| a.max(v.abs()));
     let tight = |v: Real, scale: Real| v <= DEGENERATE_REL * scale;
     let mut degenerate = m < rows;
-    for j in 0..lin {
+    for (j, xj) in x[..lin].iter().enumerate() {
         let (r, sc) = (
             s.c_lin[j] - (0..m).map(|k| s.lin_a[k * lin + j] * s.y[k]).sum::<Real>(),
             s.c_lin[j].abs()
@@ -349,7 +349,7 @@ pub(crate) fn block_optimum(
                     .map(|k| (s.lin_a[k * lin + j] * s.y[k]).abs())
                     .sum::<Real>(),
         );
-        degenerate |= tight(x[j].abs(), fmax) && tight(r.abs(), sc);
+        degenerate |= tight(xj.abs(), fmax) && tight(r.abs(), sc);
     }
     for (c, sd) in s.soc.iter().enumerate() {
         let f = Vector3::new(x[sd.first], x[sd.first + 1], x[sd.first + 2]);
