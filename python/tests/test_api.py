@@ -460,6 +460,47 @@ def test_sliding_test_gradients_match_central_differences() -> None:
     assert checked >= 2
 
 
+def test_exact_cone_pose_and_angle_gradients_match_central_differences() -> None:
+    # The paper hand around a sphere at given angles with exact Coulomb cones: the pose and angle
+    # derivatives come from the certificate path's optimal forces and duals; central differences
+    # of the exact-cone values (Newton to 1e-13) at h = 4e-6 resolve them to about 1e-6.
+    hand = ff.Hand.paper()
+    tau = ff.paper_torques()
+    at = (0.02, 0.04, -0.22)
+    closed = ff.envelop(hand, ff.Object.sphere(0.2, position=at))
+    assert isinstance(closed, ff.Posture)
+    q = np.array(closed.angles)
+
+    def values(position: tuple, angles: np.ndarray, gradients: bool = False) -> dict:
+        p = ff.posture_at(hand, ff.Object.sphere(0.2, position=position), angles)
+        return ff.sliding_test(ff.Phi(p, tau, cone="exact"), "xyz", gradients=gradients)
+
+    g = values(at, q, gradients=True)
+    h = 4e-6
+    checked = 0
+    for k in range(3):
+        if not g["differentiable"][k] or g["status"][k] != 0:
+            continue
+        for m in range(3):
+            up, down = np.array(at), np.array(at)
+            up[m] += h
+            down[m] -= h
+            a, b = values(tuple(up), q), values(tuple(down), q)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 1e-5 * abs(fd) + 1e-8, (key, k, m)
+        for j in range(6):
+            up, down = q.copy(), q.copy()
+            up[j] += h
+            down[j] -= h
+            a, b = values(at, up), values(at, down)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 1e-5 * abs(fd) + 1e-8, (key, k, j)
+        checked += 1
+    assert checked >= 2
+
+
 def test_robustness_equals_the_diagram_tool() -> None:
     rust = tool_json(
         "diagram", "--hand", PAPER_URDF, "--object", "tsuzumi:0.1", "--plane=xy", "--at=-0.22",
