@@ -458,10 +458,37 @@ impl Phi {
     #[must_use]
     pub fn contains_origin_with(&self, method: Method) -> Membership {
         if self.uses_simplex(method) {
-            fast::contains_origin(&self.blocks, &self.offset)
-        } else {
-            conic::contains_origin(&self.blocks, &self.offset)
+            return fast::contains_origin(&self.blocks, &self.offset);
         }
+        // Exact cones: an empty Phi only with a certificate, block by block (the inscribed
+        // pyramid holds the command, or the circumscribed one is empty with a checked Farkas
+        // certificate); then clarabel places the origin.
+        if method != Method::Clarabel && self.inner.len() == self.blocks.len() {
+            let mut ws = LpWorkspace::default();
+            for (b, ib) in self.blocks.iter().zip(&self.inner) {
+                if b.soc.is_empty() {
+                    match fast::feasible_basis(b, &mut ws) {
+                        Ok(()) => {}
+                        Err(Global::Infeasible) => return Membership::Infeasible,
+                        Err(Global::AlmostInfeasible) => return Membership::Undetermined,
+                        Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
+                    }
+                    continue;
+                }
+                match exact::block_holds(b, ib, &mut ws) {
+                    Ok(true) => {}
+                    Ok(false) => return Membership::Infeasible,
+                    Err(Global::AlmostInfeasible | Global::Infeasible) => return Membership::Undetermined,
+                    Err(Global::Trouble(t)) => return Membership::SolverTrouble(t),
+                }
+            }
+            // Every block holds its command: clarabel's "empty" is no verdict.
+            return match conic::contains_origin(&self.blocks, &self.offset) {
+                Membership::Infeasible => Membership::Undetermined,
+                m => m,
+            };
+        }
+        conic::contains_origin(&self.blocks, &self.offset)
     }
 
     /// The support function of a section of Phi (the wrenches of Phi whose `section`

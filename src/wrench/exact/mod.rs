@@ -279,6 +279,22 @@ fn outer_infeasible(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -
     r
 }
 
+/// Whether block `b` (inner pyramid `ib`) can hold its command: `Ok(true)` when the inner
+/// pyramid's phase 1 finds forces (they lie in the true cones), `Ok(false)` when the
+/// circumscribed pyramid is empty with a Farkas certificate checked in floating point (no force
+/// in the true cones holds it), [`Global::AlmostInfeasible`] in between (no verdict).
+pub(crate) fn block_holds(b: &CoupledBlock, ib: &CoupledBlock, ws: &mut LpWorkspace) -> Result<bool, Global> {
+    load_block(b, &mut ws.exact);
+    if fast::phase1_raw(ib, &b.tau, ws)? {
+        return Ok(true);
+    }
+    if outer_infeasible(b, ib, ws)? {
+        Ok(false)
+    } else {
+        Err(Global::AlmostInfeasible)
+    }
+}
+
 /// The band of [`block_optimum`]'s degeneracy tests, relative to each test's scale: an optimum
 /// whose complementary pair is this close to a non-strict one has a kink within a small step.
 const DEGENERATE_REL: Real = 1e-7;
@@ -481,6 +497,24 @@ mod tests {
 
     fn fallbacks() -> usize {
         FALLBACKS.with(std::cell::Cell::get)
+    }
+
+    /// Membership with exact cones: the lever holds its command (Phi non-empty; the origin is
+    /// outside, the weight acts), and with the torque reversed the contact would have to pull:
+    /// Phi is empty, proven by the circumscribed pyramid's checked Farkas certificate, as
+    /// clarabel says too.
+    #[test]
+    fn exact_cone_membership_rests_on_certificates() {
+        use crate::wrench::Membership;
+        let s = lever(0.3);
+        let phi = Phi::new(&s).unwrap();
+        assert_eq!(phi.contains_origin(), phi.contains_origin_with(Method::Clarabel));
+        assert_ne!(phi.contains_origin(), Membership::Infeasible);
+        let mut pull = s.clone();
+        pull.fingers[0].torques[0] = -0.5;
+        let phi = Phi::new(&pull).unwrap();
+        assert_eq!(phi.contains_origin(), Membership::Infeasible);
+        assert_eq!(phi.contains_origin_with(Method::Clarabel), Membership::Infeasible);
     }
 
     #[test]
