@@ -344,6 +344,35 @@ def test_the_palm_box_refuses_a_sphere_inside_it() -> None:
     assert "penetrates the palm" in res["errors"][0]
 
 
+def pose_and_angle_gradients_checked(values, g: dict, at: tuple, q: np.ndarray, h: float,
+                                     rel: float, floor: float) -> int:
+    # The "pose" (position) and "angles" derivatives of sliding_test's output g at (at, q)
+    # against central differences of values(position, angles) with step h, to rel * |fd| +
+    # floor, at every differentiable axis with a verdict; returns how many axes were checked.
+    checked = 0
+    for k in range(3):
+        if not g["differentiable"][k] or g["status"][k] != 0:
+            continue
+        for m in range(3):
+            up, down = np.array(at), np.array(at)
+            up[m] += h
+            down[m] -= h
+            a, b = values(tuple(up), q), values(tuple(down), q)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["pose"][k, m]) <= rel * abs(fd) + floor, (key, k, m)
+        for j in range(len(q)):
+            up, down = q.copy(), q.copy()
+            up[j] += h
+            down[j] -= h
+            a, b = values(at, up), values(at, down)
+            for key in ("min_min", "max_max"):
+                fd = (a[key][k] - b[key][k]) / (2 * h)
+                assert abs(fd - g["d_" + key]["angles"][k, j]) <= rel * abs(fd) + floor, (key, k, j)
+        checked += 1
+    return checked
+
+
 def test_sliding_test_gradients_match_central_differences() -> None:
     # The paper hand on the concave tsuzumi: d min_min / d tau and d max_max / d tau against
     # central differences of the same values, where they are differentiable.
@@ -412,28 +441,7 @@ def test_sliding_test_gradients_match_central_differences() -> None:
         p = ff.posture_at(hand, ff.Object.sphere(0.2, position=position), angles)
         return ff.sliding_test(ff.Phi(p, tau), "xyz")
 
-    checked = 0
-    for k in range(3):
-        if not g["differentiable"][k] or g["status"][k] != 0:
-            continue
-        for m in range(3):
-            up, down = np.array(at), np.array(at)
-            up[m] += h
-            down[m] -= h
-            a, b = values(tuple(up), q), values(tuple(down), q)
-            for key in ("min_min", "max_max"):
-                fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 1e-6 * abs(fd) + 1e-9, (key, k, m)
-        for j in range(6):
-            up, down = q.copy(), q.copy()
-            up[j] += h
-            down[j] -= h
-            a, b = values(at, up), values(at, down)
-            for key in ("min_min", "max_max"):
-                fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 1e-6 * abs(fd) + 1e-9, (key, k, j)
-        checked += 1
-    assert checked >= 2
+    assert pose_and_angle_gradients_checked(values, g, at, q, h, 1e-6, 1e-9) >= 2
     # From envelop, "pose" is the closing's derivative (the angles following the object) and there
     # is no angle derivative.
     c = ff.sliding_test(ff.Phi(closed, tau), "xyz", gradients=True)
@@ -477,28 +485,7 @@ def test_exact_cone_pose_and_angle_gradients_match_central_differences() -> None
 
     g = values(at, q, gradients=True)
     h = 4e-6
-    checked = 0
-    for k in range(3):
-        if not g["differentiable"][k] or g["status"][k] != 0:
-            continue
-        for m in range(3):
-            up, down = np.array(at), np.array(at)
-            up[m] += h
-            down[m] -= h
-            a, b = values(tuple(up), q), values(tuple(down), q)
-            for key in ("min_min", "max_max"):
-                fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["pose"][k, m]) <= 1e-5 * abs(fd) + 1e-8, (key, k, m)
-        for j in range(6):
-            up, down = q.copy(), q.copy()
-            up[j] += h
-            down[j] -= h
-            a, b = values(at, up), values(at, down)
-            for key in ("min_min", "max_max"):
-                fd = (a[key][k] - b[key][k]) / (2 * h)
-                assert abs(fd - g["d_" + key]["angles"][k, j]) <= 1e-5 * abs(fd) + 1e-8, (key, k, j)
-        checked += 1
-    assert checked >= 2
+    assert pose_and_angle_gradients_checked(values, g, at, q, h, 1e-5, 1e-8) >= 2
 
 
 def test_robustness_equals_the_diagram_tool() -> None:

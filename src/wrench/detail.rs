@@ -128,37 +128,14 @@ impl Phi {
         for (b, ib) in self.blocks.iter().zip(&self.inner) {
             let (x, y) = if b.soc.is_empty() {
                 fast::feasible_basis(b, ws).ok()?;
-                fast::objective(b, d, &mut ws.c);
-                if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
-                    return None;
-                }
-                let mut x = vec![0.0; b.cols()];
-                let mut top: Real = 0.0;
-                for (j, v) in ws.scratch.basic(b.cols()) {
-                    x[j] = v;
-                    top = top.max(v.abs());
-                }
-                degenerate |= ws
-                    .scratch
-                    .basic(b.cols())
-                    .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
-                    || ws.scratch.basic(b.cols()).count() < b.tau.len();
-                (x, ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch))
+                let (x, y, deg) = simplex_optimum(b, d, ws)?;
+                degenerate |= deg;
+                (x, y)
             } else {
                 let opt = super::exact::block_optimum(b, ib, d, ws).ok()??;
                 degenerate |= opt.degenerate;
-                for (first, normal, mu) in &b.soc {
+                for ((first, normal, mu), sg) in b.soc.iter().zip(&opt.sigma) {
                     let (t1, t2) = crate::friction::tangent_basis(normal);
-                    let mut sg = -Vector3::new(
-                        b.wrench[*first].dot(d),
-                        b.wrench[first + 1].dot(d),
-                        b.wrench[first + 2].dot(d),
-                    );
-                    let cols = b.cols();
-                    for (k, yk) in opt.y.iter().enumerate() {
-                        let r = &b.torque_map[k * cols + first..k * cols + first + 3];
-                        sg -= Vector3::new(r[0], r[1], r[2]) * *yk;
-                    }
                     let z0 = if *mu > 0.0 { sg.dot(normal) / mu } else { 0.0 };
                     let (fi, ci) = (b.finger_of[*first].min(self.fingers), b.contact_of[*first]);
                     cone_duals.push((fi, ci, *mu, [z0, sg.dot(&t1), sg.dot(&t2)]));
@@ -210,27 +187,13 @@ impl Phi {
                 if !wanted[i] || failed[i] {
                     continue;
                 }
-                fast::objective(b, d, &mut ws.c);
-                if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+                let Some((x, y, deg)) = simplex_optimum(b, d, &mut ws) else {
                     failed[i] = true;
                     continue;
-                }
-                let mut x = vec![0.0; b.cols()];
-                let mut top: Real = 0.0;
-                for (j, v) in ws.scratch.basic(b.cols()) {
-                    x[j] = v;
-                    top = top.max(v.abs());
-                }
-                // A basic value at zero, or a row the phase 1 dropped (one no column reaches,
-                // or a dependent one): the duals need not be unique.
-                degenerate[i] |= ws
-                    .scratch
-                    .basic(b.cols())
-                    .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
-                    || ws.scratch.basic(b.cols()).count() < b.tau.len();
+                };
+                degenerate[i] |= deg;
                 values[i].push(x);
                 // The block minimizes c^T x = -(d^T W x): d h / d tau = -y.
-                let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
                 // The command rows' duals (torque-box rows, after them, are not the command).
                 gradient[i].push(y.into_iter().take(b.command_rows).map(|v| -v).collect::<Vec<_>>());
             }
@@ -295,6 +258,34 @@ impl Phi {
         let palm = per_finger.pop().unwrap_or_default();
         (per_finger, palm)
     }
+}
+
+/// Polyhedral block `b`'s optimum in direction `d` from the phase-1 basis in `ws`: its column
+/// values, the torque rows' duals `y` (`c - A^T y >= 0`), and whether the basis is degenerate
+/// (a basic value at zero, or a row the phase 1 dropped: one no column reaches, or a dependent
+/// one), where the duals need not be unique. `None` when the phase 2 finds no optimum.
+fn simplex_optimum(
+    b: &super::assemble::CoupledBlock,
+    d: &Wrench,
+    ws: &mut LpWorkspace,
+) -> Option<(Vec<Real>, Vec<Real>, bool)> {
+    fast::objective(b, d, &mut ws.c);
+    if !matches!(ws.fb.solve(&ws.c, &mut ws.scratch), Solved::Optimal(_)) {
+        return None;
+    }
+    let mut x = vec![0.0; b.cols()];
+    let mut top: Real = 0.0;
+    for (j, v) in ws.scratch.basic(b.cols()) {
+        x[j] = v;
+        top = top.max(v.abs());
+    }
+    let degenerate = ws
+        .scratch
+        .basic(b.cols())
+        .any(|(_, v)| v.abs() <= 1e-12 * (1.0 + top))
+        || ws.scratch.basic(b.cols()).count() < b.tau.len();
+    let y = ws.fb.duals(&b.torque_map, b.tau.len(), &ws.c, &ws.scratch);
+    Some((x, y, degenerate))
 }
 
 /// The concatenated column values `x` split per block.

@@ -408,7 +408,7 @@ impl Primal {
 
 /// The proven enclosure of block `b`'s optimum at the point `forces`, `lin` (per Coulomb
 /// contact and explicit column) and the duals in `s.y`, or `None`.
-fn enclosure(
+pub(super) fn enclosure(
     b: &CoupledBlock,
     s: &mut ExactScratch,
     m: usize,
@@ -563,7 +563,7 @@ pub(super) fn sigma(s: &ExactScratch, j: usize, m: usize, y: &[Real]) -> Vector3
 
 /// The reduced cost of explicit column `j` at the dual point `s.y`, and the magnitude of its
 /// terms (for relative tests).
-fn lin_reduced_cost(s: &ExactScratch, j: usize, m: usize) -> (Real, Real) {
+pub(super) fn lin_reduced_cost(s: &ExactScratch, j: usize, m: usize) -> (Real, Real) {
     let lin = s.lin.len();
     let mut r = s.c_lin[j];
     let mut sc = s.c_lin[j].abs();

@@ -36,6 +36,7 @@
 // Every test is written `!(x >= bound)` so that a NaN fails it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::certificate::{lin_reduced_cost, sigma};
 use super::scratch::ExactScratch;
 use crate::math::{Real, Vector3};
 use crate::wrench::verify::{dot_err, gauss_jordan, up, Enclosure, ETA, U};
@@ -115,23 +116,10 @@ pub(crate) struct EncloseScratch {
 /// A proven enclosure of the block's `p*` at the point in `e.f`, `e.x` and the duals `s.y`
 /// (over the `m` live rows), or `None` when the proof does not close.
 pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Option<Enclosure> {
-    let lin = s.c_lin.len();
-    if e.f.len() != s.soc.len() || e.x.len() != lin || s.y.len() != m || s.tau.len() != m || m == 0 {
-        return None;
-    }
-    let finite = |v: &Vector3| v.iter().all(|x| x.is_finite());
-    if !(s
-        .tau
-        .iter()
-        .chain(&s.y)
-        .chain(&s.c_lin)
-        .chain(&s.lin_a)
-        .all(|v| v.is_finite())
-        && e.x.iter().all(|v| v.is_finite())
-        && e.f.iter().chain(&s.q).chain(&s.a).all(finite)
-        && s.soc
-            .iter()
-            .all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n)))
+    if !point_fits(s, m, e)
+        || s.y.len() != m
+        || s.tau.len() != m
+        || !s.tau.iter().chain(&s.y).all(|v| v.is_finite())
     {
         return None;
     }
@@ -149,22 +137,27 @@ pub(super) fn enclose(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> Opt
     (lower.is_finite() && upper.is_finite() && lower <= upper).then_some(Enclosure { lower, upper })
 }
 
+/// Whether the point in `e` has one force per Coulomb contact and one value per explicit
+/// column, the block has live rows, and the point, costs, torque rows and cones are finite
+/// (mu non-negative).
+fn point_fits(s: &ExactScratch, m: usize, e: &EncloseScratch) -> bool {
+    let finite = |v: &Vector3| v.iter().all(|x| x.is_finite());
+    m > 0
+        && e.f.len() == s.soc.len()
+        && e.x.len() == s.c_lin.len()
+        && s.c_lin.iter().chain(&s.lin_a).chain(&e.x).all(|v| v.is_finite())
+        && e.f.iter().chain(&s.q).chain(&s.a).all(finite)
+        && s.soc
+            .iter()
+            .all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n))
+}
+
 /// Whether the ray in `e.f`, `e.x` (per Coulomb contact and explicit column) is proven: an exact
 /// `r` near it, moved inside the cones and corrected as the upper bound's point is (with the
 /// torques zero), has `A r = 0`, lies in the cones and has `q^T r < 0` (proven), so `min q^T f`
 /// is unbounded below once the block is feasible.
 pub(super) fn ray_holds(s: &ExactScratch, m: usize, e: &mut EncloseScratch) -> bool {
-    let lin = s.c_lin.len();
-    let finite = |v: &Vector3| v.iter().all(|x| x.is_finite());
-    if e.f.len() != s.soc.len() || e.x.len() != lin || m == 0 {
-        return false;
-    }
-    if !(s.c_lin.iter().chain(&s.lin_a).chain(&e.x).all(|v| v.is_finite())
-        && e.f.iter().chain(&s.q).chain(&s.a).all(finite)
-        && s.soc
-            .iter()
-            .all(|sd| sd.mu.is_finite() && sd.mu >= 0.0 && finite(&sd.n)))
-    {
+    if !point_fits(s, m, e) {
         return false;
     }
     e.ray = true;
@@ -625,17 +618,13 @@ fn tight_move(s: &ExactScratch, m: usize, e: &mut EncloseScratch, tight: Real) -
     e.mrows.clear();
     e.mw.clear();
     for j in 0..lin {
-        let r = s.c_lin[j] - (0..m).map(|k| s.lin_a[k * lin + j] * s.y[k]).sum::<Real>();
-        if r <= tight {
+        if lin_reduced_cost(s, j, m).0 <= tight {
             e.mrows.extend((0..m).map(|k| s.lin_a[k * lin + j]));
             e.mw.push(1.0);
         }
     }
     for (c, sd) in s.soc.iter().enumerate() {
-        let mut sg = s.q[c];
-        for k in 0..m {
-            sg -= s.a[c * m + k] * s.y[k];
-        }
+        let sg = sigma(s, c, m, &s.y);
         let nu = sg.dot(&sd.n);
         let p = sg - sd.n * nu;
         if sg.norm() <= tight {

@@ -305,6 +305,8 @@ const DEGENERATE_REL: Real = 1e-7;
 pub(crate) struct BlockOptimum {
     pub(crate) x: Vec<Real>,
     pub(crate) y: Vec<Real>,
+    /// Per Coulomb contact, its cone's dual `sigma_c = q_c - A_c^T y`.
+    pub(crate) sigma: Vec<Vector3>,
     pub(crate) degenerate: bool,
 }
 
@@ -358,18 +360,14 @@ pub(crate) fn block_optimum(
     let tight = |v: Real, scale: Real| v <= DEGENERATE_REL * scale;
     let mut degenerate = m < rows;
     for (j, xj) in x[..lin].iter().enumerate() {
-        let (r, sc) = (
-            s.c_lin[j] - (0..m).map(|k| s.lin_a[k * lin + j] * s.y[k]).sum::<Real>(),
-            s.c_lin[j].abs()
-                + (0..m)
-                    .map(|k| (s.lin_a[k * lin + j] * s.y[k]).abs())
-                    .sum::<Real>(),
-        );
+        let (r, sc) = certificate::lin_reduced_cost(s, j, m);
         degenerate |= tight(xj.abs(), fmax) && tight(r.abs(), sc);
     }
+    let mut sigma = Vec::with_capacity(s.soc.len());
     for (c, sd) in s.soc.iter().enumerate() {
         let f = Vector3::new(x[sd.first], x[sd.first + 1], x[sd.first + 2]);
         let sg = certificate::sigma(s, c, m, &s.y);
+        sigma.push(sg);
         let sc = certificate::sigma_scale(s, c, m, &s.y);
         let nu = sg.dot(&sd.n);
         let margin = nu - sd.mu * (sg - sd.n * nu).norm();
@@ -379,7 +377,12 @@ pub(crate) fn block_optimum(
         degenerate |=
             (off && tight(margin, sc)) || (!off && tight(surface, f.norm()) && tight(sg.norm(), sc));
     }
-    Ok(Some(BlockOptimum { x, y, degenerate }))
+    Ok(Some(BlockOptimum {
+        x,
+        y,
+        sigma,
+        degenerate,
+    }))
 }
 
 /// Whether the inner LP's ray (entering column `j`, in `ws.scratch`) is proven a ray of block
@@ -422,15 +425,12 @@ pub(crate) fn enclose_block(
     load_block(b, s);
     let lin = b.soc.first().map_or(b.cols(), |c| c.0);
     certificate::objective_pieces(b, d, lin, s);
-    let live = |k: usize| s.rows.binary_search(&k).is_ok();
-    if b.tau.iter().enumerate().any(|(k, t)| !live(k) && *t != 0.0) {
-        return None;
-    }
     let m = s.rows.len();
     if m == 0 {
-        // No torque rows: the optimum is 0 (no force) exactly when every cost is proven
-        // non-negative on its cone.
-        let holds = s.c_lin.iter().all(|c| *c >= 0.0)
+        // No torque rows: the optimum is 0 (no force) exactly when every torque is zero and
+        // every cost is proven non-negative on its cone.
+        let holds = b.tau.iter().all(|t| *t == 0.0)
+            && s.c_lin.iter().all(|c| *c >= 0.0)
             && s.soc
                 .iter()
                 .zip(&s.q)
@@ -442,18 +442,14 @@ pub(crate) fn enclose_block(
     }
     s.y.clear();
     s.y.extend(s.rows.iter().map(|&k| y[k]));
-    let mut e = std::mem::take(&mut s.enc);
-    e.f.clear();
-    e.f.extend(
-        b.soc
-            .iter()
-            .map(|(first, _, _)| Vector3::new(x[*first], x[first + 1], x[first + 2])),
-    );
-    e.x.clear();
-    e.x.extend_from_slice(&x[..lin]);
-    let out = enclose::enclose(s, m, &mut e);
-    s.enc = e;
-    out
+    certificate::enclosure(b, s, m, |_, f, xs| {
+        f.extend(
+            b.soc
+                .iter()
+                .map(|(first, _, _)| Vector3::new(x[*first], x[first + 1], x[first + 2])),
+        );
+        xs.extend_from_slice(&x[..lin]);
+    })
 }
 
 /// Block `b`'s share in direction `d` from clarabel, the reference.
